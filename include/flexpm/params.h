@@ -1,0 +1,100 @@
+/* flexpm/params.h — the plain-number description of one manipulator design
+ * and one simulation (SI units, angles in radians).
+ *
+ * The config layer (flexpm/config.h) fills this struct from YAML; the model
+ * and simulation stages take it as their only input, so they can be driven
+ * from C without any file (see tests/).  Defaults are those of
+ * shared/spec/MODEL.md (the paper's manipulator, Tables I–III).
+ */
+#ifndef FLEXPM_PARAMS_H
+#define FLEXPM_PARAMS_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define FPM_MAX_MODES 8   /* r = 0 … 8 assumed modes per link */
+#define FPM_NCHAINS 3
+#define FPM_PI 3.14159265358979323846
+
+typedef enum { FPM_KE_PAPER = 0, FPM_KE_FULL = 1 } fpm_kinetic_energy;
+typedef enum { FPM_GAMMA_PAPER = 0, FPM_GAMMA_EXACT = 1 } fpm_gamma_kind;
+typedef enum { FPM_FORM_EMBEDDED = 0, FPM_FORM_MULTIPLIERS = 1 } fpm_formulation;
+
+typedef struct {
+  /* manipulator (Table I, MODEL.md §1) */
+  double rail_angle[FPM_NCHAINS];    /* α_i [rad] */
+  double rail_offset;                /* D [m]: rail start A_i = −D·a_i */
+  double rail_stroke;                /* usable ρ range [0, stroke] [m] */
+  double link_length;                /* l [m] */
+  double platform_side;              /* s [m] */
+  double vertex_angle[FPM_NCHAINS];  /* φ_i of vertex i in platform frame [rad] */
+  double slider_mass;                /* m_s [kg] */
+  double platform_mass;              /* m_p [kg] */
+  double platform_inertia;           /* I_p [kg m²], used when !platform_inertia_auto */
+  int platform_inertia_auto;         /* 1: I_p = m_p s²/12 (thin equilateral plate) */
+
+  /* link (Table II) */
+  char material[64];                 /* label only */
+  double density;                    /* [kg/m³] */
+  double youngs_modulus;             /* E [Pa] */
+  double width;                      /* b [m] */
+  double thickness;                  /* h [m] */
+
+  /* model */
+  int modes;                         /* r, 0 … FPM_MAX_MODES; 0 = rigid links */
+  fpm_kinetic_energy kinetic_energy; /* Eq. (16) as printed, or with −w·β̇·b_i */
+  fpm_gamma_kind gamma;              /* γ_j = (j+¼)π, or roots of tan γ = tanh γ */
+  fpm_formulation formulation;       /* independent coordinates, or Eq. (18) */
+  double baumgarte;                  /* multipliers: stabilization rate [1/s] */
+
+  /* PD servo, Eq. (31) with corrected sign (Table III) */
+  double kp;                         /* [N/m] */
+  double kd;                         /* [N s/m] */
+
+  /* PZT patch and L-type feedback, Eqs. (32)–(33) */
+  int pzt_enabled;
+  double kf;                         /* [V s/m] */
+  double a1, a2;                     /* patch ends from B_i [m] */
+  double v_max;                      /* saturation [V] */
+  int saturate;                      /* 1: clamp V to ±v_max */
+  double pzt_youngs_modulus;         /* E_p [Pa] */
+  double d31;                        /* [m/V] */
+  double pzt_width;                  /* b_p [m] */
+  double pzt_thickness;              /* t_p [m] */
+
+  /* desired move, Eq. (35) */
+  double home_x, home_y;             /* [m] */
+  double home_phi;                   /* [rad] */
+  double stroke;                     /* x_f [m] */
+  double duration;                   /* t_f [s] */
+  double direction;                  /* direction of the move in the X–Y plane [rad] */
+
+  /* simulation */
+  double horizon;                    /* [s] */
+  double rtol, atol;
+  double output_dt;                  /* [s] */
+  long max_steps;                    /* CVODES mxstep per output interval */
+
+  /* metrics */
+  double settle_band;                /* [m] */
+
+  /* initial link deflection η_ij(0) (zero for the paper's move) [m] */
+  double eta0[FPM_NCHAINS][FPM_MAX_MODES];
+} fpm_params;
+
+/* Fill p with the defaults of MODEL.md (the paper's manipulator, r = 3,
+ * PZT on). */
+void fpm_params_default(fpm_params *p);
+
+/* Effective platform inertia I_p [kg m²]. */
+double fpm_params_platform_inertia(const fpm_params *p);
+
+/* PZT bending moment per volt, perfectly bonded static model (MODEL.md §3):
+ * c = E_p d31 b_p (h + t_p)/2 [N m/V]. */
+double fpm_params_moment_per_volt(const fpm_params *p);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

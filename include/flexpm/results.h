@@ -1,0 +1,49 @@
+/* flexpm/results.h — writing result files, atomically.
+ *
+ * Every result file is written to a temporary file in the target directory
+ * and renamed into place only when complete, so a failed or interrupted run
+ * never leaves a half-written result.  Formats are documented in README.md.
+ */
+#ifndef FLEXPM_RESULTS_H
+#define FLEXPM_RESULTS_H
+
+#include <stdio.h>
+
+#include "flexpm/sim.h"
+#include "flexpm/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Create directory DIR and its parents (mode 0777 & ~umask). */
+fpm_status fpm_results_mkdir(const char *dir, fpm_error *err);
+
+/* An open temporary file that becomes PATH on commit. */
+typedef struct fpm_atomic_file fpm_atomic_file;
+
+fpm_status fpm_atomic_open(const char *path, fpm_atomic_file **out, FILE **fp,
+                           fpm_error *err);
+/* Flush, close and rename into place; frees af.  On a write error the
+ * temporary file is removed and the target left untouched. */
+fpm_status fpm_atomic_commit(fpm_atomic_file *af, fpm_error *err);
+/* Close and remove the temporary file; frees af. */
+void fpm_atomic_abort(fpm_atomic_file *af);
+
+/* What a simulation's summary.json records besides the metrics. */
+typedef struct {
+  const char *config_name;
+  const char *config_path;
+  const char *config_source;   /* text that made the config */
+  const char *config_resolved; /* every key, as fpm_config_write_yaml prints it */
+} fpm_provenance;
+
+/* Write DIR/trajectory.csv and DIR/summary.json of a finished run. */
+fpm_status fpm_results_write_simulation(const char *dir, const fpm_sim *sim,
+                                        const fpm_model *m, const fpm_provenance *prov,
+                                        fpm_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

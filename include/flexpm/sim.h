@@ -1,0 +1,89 @@
+/* flexpm/sim.h — time integration of the model with CVODES (BDF, dense
+ * direct solver), in one of two formulations that share the model's terms:
+ *
+ *  - FPM_FORM_EMBEDDED: independent coordinates z = (x_p, y_p, φ, η); ρ and
+ *    β from the closed form of Eq. (7) and the velocity transformation
+ *    q̇ = T(q) ż.  Constraints hold to rounding by construction.
+ *  - FPM_FORM_MULTIPLIERS: all of q with the multipliers of Eq. (18), the
+ *    acceleration-level constraint (index 1), optional Baumgarte terms and a
+ *    CVODES projection of (q, q̇) onto Γ = 0, G q̇ = 0 after every step.
+ *
+ * The run samples the state every output_dt into a table (column names
+ * from fpm_sim_colname) and computes the summary metrics on the way:
+ * settling time from CVODES root finding on the band crossings, residual
+ * vibration and input work as CVODES quadratures.
+ */
+#ifndef FLEXPM_SIM_H
+#define FLEXPM_SIM_H
+
+#include "flexpm/model.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct fpm_sim fpm_sim;
+
+typedef struct {
+  long steps, rhs_evals, jac_evals, lin_setups;
+  long err_test_fails, nonlin_conv_fails, proj_evals, root_events;
+  int last_order;
+  double last_step;
+} fpm_sim_stats;
+
+typedef struct {
+  int settled;              /* 1 if within the band from settling_time to the horizon */
+  double settling_time;     /* [s], meaningful when settled */
+  double band;              /* [m] */
+  double residual_rms;      /* RMS of (e_x, e_y, R e_φ) over [t_f, horizon] [m] */
+  double max_abs_w;         /* tip deflection [m] */
+  double max_abs_V;         /* PZT voltage [V] */
+  double max_abs_F;         /* actuator force [N] */
+  int voltage_saturated;    /* 1 if any output sample had |V| = v_max */
+  double max_constraint_pos;  /* max |Γ| over the samples [m] */
+  double max_constraint_vel;  /* max |G q̇| over the samples [m/s] */
+  double energy_initial;      /* T + V at t = 0 [J] */
+  double max_energy_balance;  /* max |T + V − E0 − ∫P dt| over the samples [J] */
+} fpm_summary;
+
+/* Prepare a simulation of model m (not copied: it must outlive the sim). */
+fpm_status fpm_sim_create(const fpm_model *m, fpm_sim **out, fpm_error *err);
+void fpm_sim_free(fpm_sim *s);
+
+/* Integrate from rest at the home pose (with η(0) = params.eta0) to the
+ * horizon.  On failure the error says what happened, at which t and, where
+ * it applies, in which chain; the rows sampled so far stay readable. */
+fpm_status fpm_sim_run(fpm_sim *s, fpm_error *err);
+
+int fpm_sim_ncols(const fpm_sim *s);
+const char *fpm_sim_colname(const fpm_sim *s, int c);
+/* Column index by name, or −1. */
+int fpm_sim_col(const fpm_sim *s, const char *name);
+int fpm_sim_nrows(const fpm_sim *s);
+const double *fpm_sim_row(const fpm_sim *s, int k);
+
+const fpm_summary *fpm_sim_get_summary(const fpm_sim *s);
+const fpm_sim_stats *fpm_sim_get_stats(const fpm_sim *s);
+
+/* ---- linearization about the home pose (flexpm modes) ------------------ */
+
+typedef struct {
+  int nmodes;                       /* oscillatory pole pairs */
+  double freq_hz[2 * (3 + 3 * FPM_MAX_MODES)];       /* natural frequency |λ|/2π */
+  double damping_ratio[2 * (3 + 3 * FPM_MAX_MODES)]; /* −Re λ/|λ| */
+  int nreal;                        /* real poles */
+  double real_poles[2 * (3 + 3 * FPM_MAX_MODES)];    /* [1/s] */
+  int stable;                       /* 1 if no pole has a positive real part */
+} fpm_modes;
+
+/* Eigenvalues of the linearization at the home pose, with the sliders locked
+ * and inputs off (locked), and with the configured PD and PZT feedback
+ * (closed_loop); see flexpm/sim.h's implementation linearize.c for the
+ * reduction to the independent coordinates. */
+fpm_status fpm_linearize_modes(const fpm_model *m, fpm_modes *locked,
+                               fpm_modes *closed_loop, fpm_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,41 @@
+# flexpm — design tool for structurally-flexible planar parallel manipulators.
+project('flexpm', 'c',
+  version: '0.1.0',
+  license: 'MIT',
+  meson_version: '>= 1.0.0',
+  default_options: ['c_std=c11', 'warning_level=3', 'buildtype=release', 'b_ndebug=if-release'])
+
+cc = meson.get_compiler('c')
+add_project_arguments('-D_POSIX_C_SOURCE=200809L', language: 'c')
+
+m_dep = cc.find_library('m')
+# SUNDIALS ships no pkg-config file on Debian (TOOLCHAIN.md §1).
+sundials_deps = [m_dep]
+foreach n : ['sundials_cvodes', 'sundials_nvecserial', 'sundials_sunmatrixdense',
+             'sundials_sunlinsoldense']
+  sundials_deps += cc.find_library(n)
+endforeach
+yaml_dep = dependency('yaml-0.1')
+cjson_dep = dependency('libcjson')
+lapack_dep = [dependency('lapacke'), dependency('lapack')]
+
+inc = include_directories('include', 'src')
+conf = configuration_data()
+conf.set_quoted('FPM_VERSION', meson.project_version())
+configure_file(output: 'fpm_version.h', configuration: conf)
+version_inc = include_directories('.')
+
+flexpm_sources = []
+subdir('src')
+
+libflexpm = static_library('flexpm', flexpm_sources,
+  include_directories: [inc, version_inc],
+  dependencies: [sundials_deps, yaml_dep, cjson_dep, lapack_dep])
+flexpm_dep = declare_dependency(link_with: libflexpm,
+  include_directories: [inc, version_inc],
+  dependencies: [sundials_deps, yaml_dep, cjson_dep, lapack_dep])
+
+flexpm_exe = executable('flexpm', cli_sources, dependencies: flexpm_dep, install: true)
+
+subdir('tests')
+subdir('bench')

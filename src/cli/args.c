@@ -1,0 +1,68 @@
+/* args.c — option parsing and config loading shared by the commands. */
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+
+static int usage_error(const char *cmd, const char *usage, const char *fmt, const char *arg)
+{
+  fprintf(stderr, "flexpm %s: ", cmd);
+  fprintf(stderr, fmt, arg);
+  fprintf(stderr, "\nusage: %s\n", usage);
+  return 2;
+}
+
+int fpm_cli_parse(int argc, char **argv, const char *cmd, const char *usage, int opts,
+                  fpm_cli_args *a)
+{
+  memset(a, 0, sizeof *a);
+  for (int k = 1; k < argc; k++) {
+    const char *s = argv[k];
+    if (!strcmp(s, "--help") || !strcmp(s, "-h"))
+      return 0;
+    if (!strcmp(s, "--set") || !strncmp(s, "--set=", 6)) {
+      const char *v = s[5] == '=' ? s + 6 : (k + 1 < argc ? argv[++k] : NULL);
+      if (!v)
+        return usage_error(cmd, usage, "%s needs a section.key=value argument", "--set");
+      if (a->nsets == FPM_CLI_MAX_SETS)
+        return usage_error(cmd, usage, "too many --set options (at most %s)", "256");
+      a->sets[a->nsets++] = v;
+    } else if ((opts & FPM_OPT_OUTDIR) && !strcmp(s, "-o")) {
+      if (k + 1 >= argc)
+        return usage_error(cmd, usage, "%s needs a directory", "-o");
+      a->outdir = argv[++k];
+    } else if ((opts & FPM_OPT_JSON) && !strcmp(s, "--json")) {
+      a->json = 1;
+    } else if ((opts & FPM_OPT_QUIET) && !strcmp(s, "--quiet")) {
+      a->quiet = 1;
+    } else if (s[0] == '-' && s[1] != '\0') {
+      return usage_error(cmd, usage, "unknown option '%s'", s);
+    } else if (a->config_path) {
+      return usage_error(cmd, usage, "unexpected argument '%s'", s);
+    } else {
+      a->config_path = s;
+    }
+  }
+  if (!a->config_path)
+    return usage_error(cmd, usage, "%s", "missing CONFIG argument");
+  return -1;
+}
+
+int fpm_cli_load_config(const fpm_cli_args *a, fpm_config **cfg)
+{
+  fpm_error err;
+  fpm_error_clear(&err);
+  fpm_status st = fpm_config_load(a->config_path, a->sets, a->nsets, cfg, &err);
+  if (st != FPM_OK) {
+    fprintf(stderr, "flexpm: error: %s\n", err.msg);
+    return fpm_status_exit_code(st == FPM_ERR_IO ? FPM_ERR_CONFIG : st);
+  }
+  return 0;
+}
+
+int fpm_cli_fail(const char *cmd, fpm_status st, const fpm_error *err)
+{
+  fprintf(stderr, "flexpm %s: error: %s\n", cmd,
+          err && err->msg[0] ? err->msg : fpm_strerror(st));
+  return fpm_status_exit_code(st);
+}

@@ -1,0 +1,38 @@
+/* cli.h — the pieces every flexpm command shares: option parsing,
+ * config loading and error printing.  The command line holds no physics. */
+#ifndef FPM_CLI_H
+#define FPM_CLI_H
+
+#include "flexpm/config.h"
+#include "flexpm/status.h"
+
+#define FPM_CLI_MAX_SETS 256
+
+typedef struct {
+  const char *config_path;
+  const char *sets[FPM_CLI_MAX_SETS];
+  int nsets;
+  const char *outdir;   /* -o DIR, or NULL */
+  int json;             /* --json */
+  int quiet;            /* --quiet */
+} fpm_cli_args;
+
+/* Options a command accepts, besides --set and --help. */
+enum { FPM_OPT_OUTDIR = 1, FPM_OPT_JSON = 2, FPM_OPT_QUIET = 4 };
+
+/* Parse argv[1..] of command CMD.  Returns -1 to go on, or the exit code
+ * (0 after --help, 2 after a usage error, with a message on stderr). */
+int fpm_cli_parse(int argc, char **argv, const char *cmd, const char *usage, int opts,
+                  fpm_cli_args *a);
+
+/* Load the config named in a with its --set overrides; prints the error and
+ * returns its exit code (2 for bad input), or 0 with *cfg set. */
+int fpm_cli_load_config(const fpm_cli_args *a, fpm_config **cfg);
+
+/* Print "flexpm CMD: error: MSG" to stderr and return the exit code of st. */
+int fpm_cli_fail(const char *cmd, fpm_status st, const fpm_error *err);
+
+int fpm_cmd_simulate(int argc, char **argv);
+int fpm_cmd_modes(int argc, char **argv);
+
+#endif

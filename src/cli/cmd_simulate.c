@@ -1,0 +1,114 @@
+/* cmd_simulate.c — `flexpm simulate`: run the move, write the results. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "flexpm/results.h"
+#include "flexpm/sim.h"
+
+static const char usage[] = "flexpm simulate CONFIG [--set section.key=value ...] [-o DIR] [--quiet]";
+
+static const char help[] =
+  "Simulate the configured move (Eq. 35) from rest at the home pose to the\n"
+  "horizon and write, into DIR (default results/<config name>/):\n"
+  "  trajectory.csv  one row per output_dt: t, platform pose and error, slider\n"
+  "                  positions, link angles, tip deflections, forces, voltages,\n"
+  "                  modal coordinates, energy, input work, constraint residuals\n"
+  "  summary.json    settling time, residual vibration, peaks, solver settings\n"
+  "                  and statistics, version and config\n"
+  "Files are written only when the run succeeds (temporary file, then rename).\n"
+  "\n"
+  "  --set section.key=value   override a config key (repeatable)\n"
+  "  -o DIR                    output directory\n"
+  "  --quiet                   no summary on stdout\n";
+
+/* The resolved config as YAML text (caller frees). */
+char *fpm_cli_resolved_yaml(const fpm_params *p)
+{
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&buf, &len);
+  if (!f)
+    return NULL;
+  int bad = fpm_config_write_yaml(p, f) != 0;
+  fclose(f);
+  if (bad) {
+    free(buf);
+    return NULL;
+  }
+  return buf;
+}
+
+static void print_summary(const char *name, const fpm_params *p, const fpm_sim *sim,
+                          const char *dir)
+{
+  const fpm_summary *S = fpm_sim_get_summary(sim);
+  const fpm_sim_stats *st = fpm_sim_get_stats(sim);
+  printf("flexpm simulate: %s (%s formulation, r = %d): %d samples, %ld steps\n", name,
+         p->formulation == FPM_FORM_MULTIPLIERS ? "multipliers" : "embedded", p->modes,
+         fpm_sim_nrows(sim), st->steps);
+  if (S->settled)
+    printf("  settling time       %.6g ms (band %g um)\n", 1e3 * S->settling_time, 1e6 * S->band);
+  else
+    printf("  settling time       not settled within %g um by the horizon (%g ms)\n",
+           1e6 * S->band, 1e3 * p->horizon);
+  printf("  residual vibration  %.4g um RMS over [%g, %g] ms\n", 1e6 * S->residual_rms,
+         1e3 * p->duration, 1e3 * p->horizon);
+  printf("  peak tip deflection %.4g um\n", 1e6 * S->max_abs_w);
+  printf("  peak force          %.4g N\n", S->max_abs_F);
+  printf("  peak PZT voltage    %.4g V%s\n", S->max_abs_V,
+         S->voltage_saturated ? " (saturated)" : "");
+  printf("  results in          %s/\n", dir);
+}
+
+int fpm_cmd_simulate(int argc, char **argv)
+{
+  fpm_cli_args a;
+  int rc = fpm_cli_parse(argc, argv, "simulate", usage, FPM_OPT_OUTDIR | FPM_OPT_QUIET, &a);
+  if (rc == 0) {
+    printf("usage: %s\n\n%s", usage, help);
+    return 0;
+  }
+  if (rc > 0)
+    return rc;
+  fpm_config *cfg = NULL;
+  if ((rc = fpm_cli_load_config(&a, &cfg)) != 0)
+    return rc;
+
+  const fpm_params *p = fpm_config_params(cfg);
+  char dir[4096];
+  if (a.outdir)
+    snprintf(dir, sizeof dir, "%s", a.outdir);
+  else
+    snprintf(dir, sizeof dir, "results/%s", fpm_config_name(cfg));
+
+  fpm_error err;
+  fpm_error_clear(&err);
+  fpm_model *m = NULL;
+  fpm_sim *sim = NULL;
+  char *resolved = NULL;
+  fpm_status st = fpm_model_create(p, &m, &err);
+  if (st == FPM_OK)
+    st = fpm_sim_create(m, &sim, &err);
+  if (st == FPM_OK)
+    st = fpm_sim_run(sim, &err);
+  if (st == FPM_OK) {
+    resolved = fpm_cli_resolved_yaml(p);
+    fpm_provenance pv = {fpm_config_name(cfg), a.config_path, fpm_config_source_text(cfg),
+                         resolved};
+    st = fpm_results_write_simulation(dir, sim, m, &pv, &err);
+  }
+  if (st == FPM_OK) {
+    if (!a.quiet)
+      print_summary(fpm_config_name(cfg), p, sim, dir);
+    rc = 0;
+  } else {
+    rc = fpm_cli_fail("simulate", st, &err);
+  }
+  free(resolved);
+  fpm_sim_free(sim);
+  fpm_model_free(m);
+  fpm_config_free(cfg);
+  return rc;
+}

@@ -1,0 +1,1 @@
+flexpm_sources += files('settling.c')

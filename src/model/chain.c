@@ -1,0 +1,195 @@
+/* chain.c — the terms of one P-R-R chain's equations of motion.
+ *
+ * Derived from the energies, not copied from the printed Appendix
+ * (MODEL.md §5).  A point at distance x along link i moves with
+ *
+ *   v = ρ̇ a_i + (x β̇ + ẇ) n_i − w β̇ b_i,
+ *
+ * so with s = sin(α − β), c = cos(α − β) and, per link, m = ρ_A l,
+ * e_j = ∫ψ_j dξ, f_j = ∫ξψ_j dξ, M̂ = ∫ψψᵀ dξ, W1 = eᵀη, W2 = ηᵀM̂η:
+ *
+ *   Eq. (16) as printed ("paper"), which drops −w β̇ b_i:
+ *   T = ½(m_s+m) ρ̇² + ½ ml²/3 β̇² + ½ m η̇ᵀM̂η̇ + ml β̇ fᵀη̇
+ *       + s ρ̇ (ml/2 β̇ + m eᵀη̇)
+ *   "full" adds ½ m W2 β̇² − c m W1 ρ̇ β̇.
+ *
+ * Lagrange's equations (18) give M(u) ü + h(u, u̇) + K η = Q + Gᵀλ with
+ * h = Ṁu̇ − ∂T/∂u; for "paper" h reproduces Eqs. (19)–(22) (with the typo
+ * fixes of MODEL.md §5).  Strain energy V = ½ ηᵀKη, K = (EI/l³)K̂ (Eq. 17
+ * with the ½).
+ */
+#include <math.h>
+#include <string.h>
+
+#include "model_impl.h"
+
+void fpm_chain_gather(const fpm_model *m, int i, const double *q, const double *qd,
+                      fpm_chain_state *s)
+{
+  s->u[0] = q[FPM_Q_RHO(i)];
+  s->u[1] = q[FPM_Q_BETA(i)];
+  s->ud[0] = qd ? qd[FPM_Q_RHO(i)] : 0.0;
+  s->ud[1] = qd ? qd[FPM_Q_BETA(i)] : 0.0;
+  for (int j = 0; j < m->r; j++) {
+    s->u[2 + j] = q[FPM_Q_ETA(m->r, i, j)];
+    s->ud[2 + j] = qd ? qd[FPM_Q_ETA(m->r, i, j)] : 0.0;
+  }
+}
+
+void fpm_chain_tip(const fpm_model *m, const fpm_chain_state *s, double *w, double *wd)
+{
+  /* ψ_j(1) = 1, so w_i(l) = Σ_j η_ij (Eq. 13). */
+  double a = 0.0, b = 0.0;
+  for (int j = 0; j < m->r; j++) {
+    a += s->u[2 + j];
+    b += s->ud[2 + j];
+  }
+  *w = a;
+  *wd = b;
+}
+
+static void modal_sums(const fpm_model *m, const fpm_chain_state *s, double *W1,
+                       double *W2, double *E1d, double *W2d, double *Meta)
+{
+  /* W1 = eᵀη, W2 = ηᵀM̂η, E1d = eᵀη̇, W2d = ηᵀM̂η̇, Meta = M̂η. */
+  const double *eta = s->u + 2, *etad = s->ud + 2;
+  *W1 = *W2 = *E1d = *W2d = 0.0;
+  for (int j = 0; j < m->r; j++) {
+    double mj = 0.0;
+    for (int k = 0; k < m->r; k++)
+      mj += m->mi.Mhat[j][k] * eta[k];
+    Meta[j] = mj;
+    *W1 += m->mi.e[j] * eta[j];
+    *W2 += eta[j] * mj;
+    *E1d += m->mi.e[j] * etad[j];
+    *W2d += mj * etad[j];
+  }
+}
+
+void fpm_chain_mass(const fpm_model *m, int i, const fpm_chain_state *s, double *M)
+{
+  const int r = m->r, nc = 2 + r;
+  double ab = m->p.rail_angle[i] - s->u[1];
+  double sn = sin(ab), cs = cos(ab), ml = m->m * m->l;
+  double W1, W2, E1d, W2d, Meta[FPM_MAX_MODES];
+  modal_sums(m, s, &W1, &W2, &E1d, &W2d, Meta);
+
+  memset(M, 0, sizeof(double) * nc * nc);
+  M[0] = m->ms + m->m;
+  M[1] = M[nc] = sn * ml / 2.0;
+  M[nc + 1] = ml * m->l / 3.0;
+  if (m->p.kinetic_energy == FPM_KE_FULL) {
+    M[1] = M[nc] = M[1] - cs * m->m * W1;
+    M[nc + 1] += m->m * W2;
+  }
+  for (int j = 0; j < r; j++) {
+    M[2 + j] = M[(2 + j) * nc] = sn * m->m * m->mi.e[j];
+    M[nc + 2 + j] = M[(2 + j) * nc + 1] = ml * m->mi.f[j];
+    for (int k = 0; k < r; k++)
+      M[(2 + j) * nc + 2 + k] = m->m * m->mi.Mhat[j][k];
+  }
+}
+
+void fpm_chain_velocity_terms(const fpm_model *m, int i, const fpm_chain_state *s, double *h)
+{
+  const int r = m->r;
+  double ab = m->p.rail_angle[i] - s->u[1];
+  double sn = sin(ab), cs = cos(ab), ml = m->m * m->l, mm = m->m;
+  double rd = s->ud[0], bd = s->ud[1];
+  double W1, W2, E1d, W2d, Meta[FPM_MAX_MODES];
+  modal_sums(m, s, &W1, &W2, &E1d, &W2d, Meta);
+
+  /* Eqs. (19), (20), (22): velocity-dependent parts. */
+  h[0] = -cs * bd * (ml / 2.0 * bd + mm * E1d);
+  h[1] = cs * mm * rd * E1d;
+  for (int j = 0; j < r; j++)
+    h[2 + j] = -cs * mm * m->mi.e[j] * rd * bd;
+
+  if (m->p.kinetic_energy == FPM_KE_FULL) {
+    /* From ½ m W2 β̇² − c m W1 ρ̇ β̇ (the term −w β̇ b_i). */
+    h[0] += -sn * mm * W1 * bd * bd - cs * mm * E1d * bd;
+    h[1] += 2.0 * mm * W2d * bd - cs * mm * E1d * rd;
+    for (int j = 0; j < r; j++)
+      h[2 + j] += -mm * Meta[j] * bd * bd + cs * mm * m->mi.e[j] * rd * bd;
+  }
+}
+
+void fpm_chain_constraint(const fpm_model *m, int i, const fpm_chain_state *s,
+                          const double X[3], const double Xd[3], fpm_chain_terms *ct)
+{
+  /* Eqs. (23)–(24) with the rail start A_i (MODEL.md §5.9):
+   * Γ = A_i + ρ a_i + l b + w n − X − R (cos θ, sin θ), θ = φ_i + φ. */
+  const int nc = 2 + m->r;
+  double beta = s->u[1], cb = cos(beta), sb = sin(beta);
+  double w, wd;
+  fpm_chain_tip(m, s, &w, &wd);
+  double th = m->p.vertex_angle[i] + X[2], ct_ = cos(th), st = sin(th);
+  double R = m->R, l = m->l, rho = s->u[0], bd = s->ud[1];
+
+  ct->nc = nc;
+  ct->w = w;
+  ct->wd = wd;
+  ct->gam[0] = m->A[i][0] + rho * m->a[i][0] + l * cb - w * sb - X[0] - R * ct_;
+  ct->gam[1] = m->A[i][1] + rho * m->a[i][1] + l * sb + w * cb - X[1] - R * st;
+
+  double *G0 = ct->Gu, *G1 = ct->Gu + nc;
+  G0[0] = m->a[i][0];
+  G1[0] = m->a[i][1];
+  G0[1] = -l * sb - w * cb;   /* Eq. (26) */
+  G1[1] = l * cb - w * sb;
+  for (int j = 0; j < m->r; j++) { /* Eqs. (28)–(30) */
+    G0[2 + j] = -sb;
+    G1[2 + j] = cb;
+  }
+  /* Eq. (27) with the sign fix of MODEL.md §5.4. */
+  ct->GX[0] = -1.0; ct->GX[1] = 0.0;  ct->GX[2] = R * st;
+  ct->GX[3] = 0.0;  ct->GX[4] = -1.0; ct->GX[5] = -R * ct_;
+
+  /* Ġq̇ = −β̇²(l b + w n) − 2 β̇ ẇ b + φ̇² R (cos θ, sin θ). */
+  double pd2 = Xd[2] * Xd[2];
+  ct->bias[0] = -bd * bd * (l * cb - w * sb) - 2.0 * bd * wd * cb + pd2 * R * ct_;
+  ct->bias[1] = -bd * bd * (l * sb + w * cb) - 2.0 * bd * wd * sb + pd2 * R * st;
+}
+
+double fpm_chain_pzt_voltage_raw(const fpm_model *m, const fpm_chain_state *s)
+{
+  /* Eq. (32): V = −k_f [ẇ(a2) − ẇ(a1)] = −k_f Σ_j (ψ_j(ξ2) − ψ_j(ξ1)) η̇_j. */
+  double v = 0.0;
+  for (int j = 0; j < m->r; j++)
+    v += m->dpsi[j] * s->ud[2 + j];
+  return -m->p.kf * v;
+}
+
+void fpm_chain_eval(const fpm_model *m, int i, const fpm_chain_state *s,
+                    const double X[3], const double Xd[3], double F, double V,
+                    fpm_chain_terms *ct)
+{
+  const int r = m->r;
+  double h[FPM_NC_MAX];
+  fpm_chain_mass(m, i, s, ct->M);
+  fpm_chain_velocity_terms(m, i, s, h);
+  fpm_chain_constraint(m, i, s, X, Xd, ct);
+
+  ct->f[0] = F - h[0];              /* Eq. (25) */
+  ct->f[1] = -h[1];
+  for (int j = 0; j < r; j++) {
+    double kj = 0.0;
+    for (int k = 0; k < r; k++)
+      kj += m->K[j][k] * s->u[2 + k];
+    /* Eq. (33): generalized force of the patch on η_j. */
+    ct->f[2 + j] = m->c_pzt * V * m->ddpsi[j] - h[2 + j] - kj;
+  }
+}
+
+double fpm_chain_solve_dependent(const fpm_model *m, int i, double beta, double w,
+                                 const double v[2], double out[2])
+{
+  /* Columns a_i and ∂Γ/∂β = k × (l b + w n). */
+  double a0 = m->a[i][0], a1 = m->a[i][1];
+  double g0 = -m->l * sin(beta) - w * cos(beta);
+  double g1 = m->l * cos(beta) - w * sin(beta);
+  double det = a0 * g1 - a1 * g0;
+  out[0] = (g1 * v[0] - g0 * v[1]) / det;
+  out[1] = (-a1 * v[0] + a0 * v[1]) / det;
+  return det;
+}

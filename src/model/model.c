@@ -1,0 +1,424 @@
+/* model.c — fpm_model construction and the assembled (dense) model terms.
+ *
+ * The dense functions gather the per-chain blocks of chain.c into the n × n
+ * and 6 × n matrices of Eq. (18); they serve the linearization and the
+ * tests, while the integrators work block by block.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "model_impl.h"
+
+static fpm_status check_params(const fpm_params *p, fpm_error *err)
+{
+  if (p->modes < 0 || p->modes > FPM_MAX_MODES)
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "model.modes = %d is outside 0 … %d",
+                         p->modes, FPM_MAX_MODES);
+  const double pos[] = {p->link_length, p->platform_side, p->slider_mass, p->platform_mass,
+                        p->density, p->youngs_modulus, p->width, p->thickness,
+                        p->rail_stroke, p->duration, p->horizon};
+  for (size_t k = 0; k < sizeof pos / sizeof pos[0]; k++)
+    if (!(pos[k] > 0.0) || !isfinite(pos[k]))
+      return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
+                           "a length, mass, stiffness or time parameter is not positive");
+  if (!p->platform_inertia_auto && !(p->platform_inertia > 0.0))
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "platform inertia must be positive");
+  if (p->pzt_enabled && !(p->a1 >= 0.0 && p->a1 < p->a2 && p->a2 <= p->link_length))
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
+                         "PZT patch [%g, %g] m must satisfy 0 <= a1 < a2 <= l = %g m",
+                         p->a1, p->a2, p->link_length);
+  return FPM_OK;
+}
+
+static void derive_pzt(fpm_model *m)
+{
+  /* Δψ and Δψ' between the patch ends; ψ' per metre is (1/l) dψ/dξ. */
+  const fpm_params *p = &m->p;
+  double x1 = p->a1 / m->l, x2 = p->a2 / m->l;
+  m->c_pzt = p->pzt_enabled ? fpm_params_moment_per_volt(p) : 0.0;
+  for (int j = 0; j < m->r; j++) {
+    double d1[4], d2[4];
+    fpm_shape(m->mi.gamma[j], x1, d1);
+    fpm_shape(m->mi.gamma[j], x2, d2);
+    m->dpsi[j] = d2[0] - d1[0];
+    m->ddpsi[j] = (d2[1] - d1[1]) / m->l;
+  }
+}
+
+static fpm_status check_path(const fpm_model *m, fpm_error *err)
+{
+  /* The desired move must be reachable: home, mid-move and final pose. */
+  const double ts[] = {0.0, 0.5 * m->p.duration, m->p.duration};
+  for (int k = 0; k < 3; k++) {
+    double rho[3], rd[3];
+    fpm_status st = fpm_model_desired_sliders(m, ts[k], rho, rd, err);
+    if (st != FPM_OK)
+      return st;
+    for (int i = 0; i < 3; i++)
+      if (rho[i] < 0.0 || rho[i] > m->p.rail_stroke)
+        return fpm_error_set(err, FPM_ERR_STROKE, ts[k], i + 1,
+                             "chain %d: the desired pose at t = %g s needs slider position "
+                             "rho = %.6g m, outside the rail stroke [0, %g] m",
+                             i + 1, ts[k], rho[i], m->p.rail_stroke);
+  }
+  return FPM_OK;
+}
+
+fpm_status fpm_model_create(const fpm_params *p, fpm_model **out, fpm_error *err)
+{
+  *out = NULL;
+  fpm_status st = check_params(p, err);
+  if (st != FPM_OK)
+    return st;
+  fpm_model *m = calloc(1, sizeof *m);
+  if (!m)
+    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory creating the model");
+  m->p = *p;
+  m->r = p->modes;
+  m->n = 9 + 3 * m->r;
+  m->l = p->link_length;
+  m->rhoA = p->density * p->width * p->thickness;
+  m->m = m->rhoA * m->l;
+  m->EI = p->youngs_modulus * p->width * pow(p->thickness, 3) / 12.0;
+  m->ms = p->slider_mass;
+  m->mp = p->platform_mass;
+  m->Ip = fpm_params_platform_inertia(p);
+  m->R = p->platform_side / sqrt(3.0);
+  for (int i = 0; i < 3; i++) {
+    m->a[i][0] = cos(p->rail_angle[i]);
+    m->a[i][1] = sin(p->rail_angle[i]);
+    m->A[i][0] = -p->rail_offset * m->a[i][0];
+    m->A[i][1] = -p->rail_offset * m->a[i][1];
+  }
+  fpm_mode_integrals_compute(p->gamma, m->r, &m->mi);
+  double kscale = m->EI / (m->l * m->l * m->l);
+  for (int j = 0; j < m->r; j++)
+    for (int k = 0; k < m->r; k++)
+      m->K[j][k] = kscale * m->mi.Khat[j][k];
+  derive_pzt(m);
+  st = check_path(m, err);
+  if (st != FPM_OK) {
+    free(m);
+    return st;
+  }
+  *out = m;
+  return FPM_OK;
+}
+
+void fpm_model_free(fpm_model *m) { free(m); }
+
+const fpm_params *fpm_model_params(const fpm_model *m) { return &m->p; }
+int fpm_model_modes(const fpm_model *m) { return m->r; }
+int fpm_model_ncoords(const fpm_model *m) { return m->n; }
+double fpm_model_circumradius(const fpm_model *m) { return m->R; }
+const fpm_mode_integrals *fpm_model_mode_integrals(const fpm_model *m) { return &m->mi; }
+double fpm_model_link_mass(const fpm_model *m) { return m->m; }
+double fpm_model_link_EI(const fpm_model *m) { return m->EI; }
+
+/* ---- kinematics -------------------------------------------------------- */
+
+/* Relative size of √(l² + w² − S²)/l below which the two roots of Eq. (7)
+ * merge: the link is perpendicular to its rail and ∂Γ/∂(ρ, β) is singular. */
+#define SINGULAR_DET 1e-6
+
+fpm_status fpm_model_inverse_kinematics(const fpm_model *m, const double X[3],
+                                        const double w[3], double rho[3],
+                                        double beta[3], fpm_error *err)
+{
+  for (int i = 0; i < 3; i++) {
+    double th = m->p.vertex_angle[i] + X[2];
+    double dx = X[0] + m->R * cos(th) - m->A[i][0];
+    double dy = X[1] + m->R * sin(th) - m->A[i][1];
+    double ca = m->a[i][0], sa = m->a[i][1];
+    double M = dx * ca + dy * sa, S = dx * sa - dy * ca;   /* Eq. (7) */
+    double disc = m->l * m->l + w[i] * w[i] - S * S;
+    if (!(disc >= 0.0))
+      return fpm_error_set(err, FPM_ERR_NO_IK_ROOT, -1, i + 1,
+                           "chain %d: Eq. (7) has no real root at pose (x, y, phi) = "
+                           "(%.6g m, %.6g m, %.6g deg), tip deflection %.3g m "
+                           "(l^2 + w^2 - S^2 = %.3g m^2)",
+                           i + 1, X[0], X[1], X[2] * 180.0 / FPM_PI, w[i], disc);
+    double sq = sqrt(disc);
+    if (sq < SINGULAR_DET * m->l)
+      return fpm_error_set(err, FPM_ERR_SINGULAR, -1, i + 1,
+                           "chain %d: link %d is perpendicular to its rail at pose "
+                           "(%.6g m, %.6g m, %.6g deg): the constraint Jacobian is singular",
+                           i + 1, i + 1, X[0], X[1], X[2] * 180.0 / FPM_PI);
+    rho[i] = M - sq;
+    /* l b + w n = d − ρ a is (l, w) rotated by β. */
+    double qx = dx - rho[i] * ca, qy = dy - rho[i] * sa;
+    beta[i] = atan2(qy, qx) - atan2(w[i], m->l);
+  }
+  return FPM_OK;
+}
+
+void fpm_chain_platform_velocity(const fpm_model *m, int i, const double X[3],
+                                 const double Xd[3], double v[2])
+{
+  /* Velocity of vertex C_i of the platform, Eqs. (5)–(6) differentiated. */
+  double th = m->p.vertex_angle[i] + X[2];
+  v[0] = Xd[0] - Xd[2] * m->R * sin(th);
+  v[1] = Xd[1] + Xd[2] * m->R * cos(th);
+}
+
+fpm_status fpm_model_complete_state(const fpm_model *m, const double *z,
+                                    const double *zdot, double *q, double *qdot,
+                                    fpm_error *err)
+{
+  const int r = m->r;
+  double w[3] = {0, 0, 0}, wd[3] = {0, 0, 0}, rho[3], beta[3];
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < r; j++) {
+      w[i] += z[3 + i * r + j];
+      wd[i] += zdot ? zdot[3 + i * r + j] : 0.0;
+    }
+  fpm_status st = fpm_model_inverse_kinematics(m, z, w, rho, beta, err);
+  if (st != FPM_OK)
+    return st;
+  for (int i = 0; i < 3; i++) {
+    q[FPM_Q_RHO(i)] = rho[i];
+    q[FPM_Q_BETA(i)] = beta[i];
+  }
+  memcpy(q + 6, z, sizeof(double) * (3 + 3 * r));
+  if (!qdot)
+    return FPM_OK;
+  memcpy(qdot + 6, zdot, sizeof(double) * (3 + 3 * r));
+  for (int i = 0; i < 3; i++) {
+    /* Velocity constraint: a ρ̇ + k×(l b + w n) β̇ = v_C − ẇ n. */
+    double v[2], out[2];
+    fpm_chain_platform_velocity(m, i, z, zdot, v);
+    v[0] += wd[i] * sin(beta[i]);
+    v[1] -= wd[i] * cos(beta[i]);
+    fpm_chain_solve_dependent(m, i, beta[i], w[i], v, out);
+    qdot[FPM_Q_RHO(i)] = out[0];
+    qdot[FPM_Q_BETA(i)] = out[1];
+  }
+  return FPM_OK;
+}
+
+/* Column of chain coordinate c (0 ρ, 1 β, 2+j η_j) of chain i in q. */
+static int chain_col(const fpm_model *m, int i, int c)
+{
+  return c == 0 ? FPM_Q_RHO(i) : c == 1 ? FPM_Q_BETA(i) : FPM_Q_ETA(m->r, i, c - 2);
+}
+
+static void chain_terms_at(const fpm_model *m, int i, const double *q, const double *qd,
+                           fpm_chain_state *s, fpm_chain_terms *ct)
+{
+  static const double zero3[3] = {0, 0, 0};
+  fpm_chain_gather(m, i, q, qd, s);
+  fpm_chain_constraint(m, i, s, q + 6, qd ? qd + 6 : zero3, ct);
+}
+
+void fpm_model_constraints(const fpm_model *m, const double *q, double g[6])
+{
+  for (int i = 0; i < 3; i++) {
+    fpm_chain_state s;
+    fpm_chain_terms ct;
+    chain_terms_at(m, i, q, NULL, &s, &ct);
+    g[2 * i] = ct.gam[0];
+    g[2 * i + 1] = ct.gam[1];
+  }
+}
+
+void fpm_model_constraint_jacobian(const fpm_model *m, const double *q, double *G)
+{
+  const int n = m->n;
+  memset(G, 0, sizeof(double) * 6 * n);
+  for (int i = 0; i < 3; i++) {
+    fpm_chain_state s;
+    fpm_chain_terms ct;
+    chain_terms_at(m, i, q, NULL, &s, &ct);
+    for (int row = 0; row < 2; row++) {
+      double *Gr = G + (2 * i + row) * n;
+      for (int c = 0; c < ct.nc; c++)
+        Gr[chain_col(m, i, c)] = ct.Gu[row * ct.nc + c];
+      for (int k = 0; k < 3; k++)
+        Gr[6 + k] = ct.GX[row * 3 + k];
+    }
+  }
+}
+
+void fpm_model_constraint_bias(const fpm_model *m, const double *q, const double *qdot,
+                               double b[6])
+{
+  for (int i = 0; i < 3; i++) {
+    fpm_chain_state s;
+    fpm_chain_terms ct;
+    chain_terms_at(m, i, q, qdot, &s, &ct);
+    b[2 * i] = ct.bias[0];
+    b[2 * i + 1] = ct.bias[1];
+  }
+}
+
+/* ---- energies and equations of motion ---------------------------------- */
+
+void fpm_model_mass_matrix(const fpm_model *m, const double *q, double *M)
+{
+  const int n = m->n;
+  memset(M, 0, sizeof(double) * n * n);
+  for (int i = 0; i < 3; i++) {
+    fpm_chain_state s;
+    double Mc[FPM_NC_MAX * FPM_NC_MAX];
+    int nc = 2 + m->r;
+    fpm_chain_gather(m, i, q, NULL, &s);
+    fpm_chain_mass(m, i, &s, Mc);
+    for (int a = 0; a < nc; a++)
+      for (int b = 0; b < nc; b++)
+        M[chain_col(m, i, a) * n + chain_col(m, i, b)] = Mc[a * nc + b];
+  }
+  M[6 * n + 6] = m->mp;   /* Eq. (21) */
+  M[7 * n + 7] = m->mp;
+  M[8 * n + 8] = m->Ip;
+}
+
+void fpm_model_velocity_terms(const fpm_model *m, const double *q, const double *qdot,
+                              double *h)
+{
+  memset(h, 0, sizeof(double) * m->n);
+  for (int i = 0; i < 3; i++) {
+    fpm_chain_state s;
+    double hc[FPM_NC_MAX];
+    fpm_chain_gather(m, i, q, qdot, &s);
+    fpm_chain_velocity_terms(m, i, &s, hc);
+    for (int c = 0; c < 2 + m->r; c++)
+      h[chain_col(m, i, c)] = hc[c];
+  }
+}
+
+void fpm_model_elastic_forces(const fpm_model *m, const double *q, double *k)
+{
+  const int r = m->r;
+  memset(k, 0, sizeof(double) * m->n);
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < r; j++)
+      for (int l = 0; l < r; l++)
+        k[FPM_Q_ETA(r, i, j)] += m->K[j][l] * q[FPM_Q_ETA(r, i, l)];
+}
+
+double fpm_model_kinetic_energy(const fpm_model *m, const double *q, const double *qdot)
+{
+  /* T = ½ q̇ᵀ M q̇, chain by chain (Eq. 16) plus the platform. */
+  double T = 0.5 * (m->mp * (qdot[6] * qdot[6] + qdot[7] * qdot[7]) + m->Ip * qdot[8] * qdot[8]);
+  const int nc = 2 + m->r;
+  for (int i = 0; i < 3; i++) {
+    fpm_chain_state s;
+    double Mc[FPM_NC_MAX * FPM_NC_MAX];
+    fpm_chain_gather(m, i, q, qdot, &s);
+    fpm_chain_mass(m, i, &s, Mc);
+    for (int a = 0; a < nc; a++)
+      for (int b = 0; b < nc; b++)
+        T += 0.5 * s.ud[a] * Mc[a * nc + b] * s.ud[b];
+  }
+  return T;
+}
+
+double fpm_model_strain_energy(const fpm_model *m, const double *q)
+{
+  double k[9 + 3 * FPM_MAX_MODES], V = 0.0;
+  fpm_model_elastic_forces(m, q, k);
+  for (int c = 9; c < m->n; c++)
+    V += 0.5 * q[c] * k[c];
+  return V;
+}
+
+/* ---- move, servo and PZT ----------------------------------------------- */
+
+void fpm_model_desired_pose(const fpm_model *m, double t, double X[3], double Xdot[3])
+{
+  /* Eq. (35) along the configured direction. */
+  const fpm_params *p = &m->p;
+  double s = p->stroke, sd = 0.0;
+  if (t <= 0.0) {
+    s = 0.0;
+  } else if (t < p->duration) {
+    double w = 2.0 * FPM_PI / p->duration;
+    s = p->stroke * (t / p->duration - sin(w * t) / (2.0 * FPM_PI));
+    sd = p->stroke / p->duration * (1.0 - cos(w * t));
+  }
+  double cd = cos(p->direction), sdn = sin(p->direction);
+  X[0] = p->home_x + s * cd;
+  X[1] = p->home_y + s * sdn;
+  X[2] = p->home_phi;
+  Xdot[0] = sd * cd;
+  Xdot[1] = sd * sdn;
+  Xdot[2] = 0.0;
+}
+
+fpm_status fpm_model_desired_sliders(const fpm_model *m, double t, double rho[3],
+                                     double rhodot[3], fpm_error *err)
+{
+  /* Rigid inverse kinematics (w = 0) of the desired pose (Eqs. 7 and 9). */
+  double X[3], Xd[3], beta[3];
+  const double w0[3] = {0, 0, 0};
+  fpm_model_desired_pose(m, t, X, Xd);
+  fpm_status st = fpm_model_inverse_kinematics(m, X, w0, rho, beta, err);
+  if (st != FPM_OK) {
+    if (err) {
+      err->t = t;
+      size_t len = strlen(err->msg);
+      snprintf(err->msg + len, sizeof err->msg - len, " (desired pose at t = %g s)", t);
+    }
+    return st;
+  }
+  for (int i = 0; i < 3; i++) {
+    double v[2], out[2];
+    fpm_chain_platform_velocity(m, i, X, Xd, v);
+    fpm_chain_solve_dependent(m, i, beta[i], 0.0, v, out);
+    rhodot[i] = out[0];
+  }
+  return FPM_OK;
+}
+
+fpm_status fpm_model_inputs(const fpm_model *m, double t, const double *q,
+                            const double *qdot, fpm_inputs *u, fpm_error *err)
+{
+  double rd[3], rdd[3];
+  fpm_status st = fpm_model_desired_sliders(m, t, rd, rdd, err);
+  if (st != FPM_OK)
+    return st;
+  for (int i = 0; i < 3; i++) {
+    /* Eq. (31) with the sign corrected (MODEL.md §3). */
+    u->F[i] = m->p.kp * (rd[i] - q[FPM_Q_RHO(i)]) + m->p.kd * (rdd[i] - qdot[FPM_Q_RHO(i)]);
+    fpm_chain_state s;
+    fpm_chain_gather(m, i, q, qdot, &s);
+    double V = m->p.pzt_enabled ? fpm_chain_pzt_voltage_raw(m, &s) : 0.0;
+    u->saturated[i] = 0;
+    if (m->p.saturate && fabs(V) > m->p.v_max) {
+      V = copysign(m->p.v_max, V);
+      u->saturated[i] = 1;
+    }
+    u->V[i] = V;
+  }
+  return FPM_OK;
+}
+
+void fpm_model_generalized_forces(const fpm_model *m, const fpm_inputs *u, double *Q)
+{
+  memset(Q, 0, sizeof(double) * m->n);
+  for (int i = 0; i < 3; i++) {
+    Q[FPM_Q_RHO(i)] = u->F[i];                       /* Eq. (25) */
+    for (int j = 0; j < m->r; j++)                    /* Eq. (33) */
+      Q[FPM_Q_ETA(m->r, i, j)] = m->c_pzt * u->V[i] * m->ddpsi[j];
+  }
+}
+
+double fpm_model_input_power(const fpm_model *m, const fpm_inputs *u, const double *qdot)
+{
+  double Q[9 + 3 * FPM_MAX_MODES], P = 0.0;
+  fpm_model_generalized_forces(m, u, Q);
+  for (int c = 0; c < m->n; c++)
+    P += Q[c] * qdot[c];
+  return P;
+}
+
+double fpm_model_sign_condition(const fpm_model *m, int j, double a1, double a2)
+{
+  /* Eq. (34) */
+  double d1[4], d2[4], g = fpm_gamma(m->p.gamma, j);
+  fpm_shape(g, a1 / m->l, d1);
+  fpm_shape(g, a2 / m->l, d2);
+  return (d2[0] - d1[0]) * (d2[1] - d1[1]) / m->l;
+}

@@ -1,0 +1,87 @@
+/* model_impl.h — the fpm_model struct and the per-chain kernel that both
+ * simulation formulations share (internal to libflexpm).
+ *
+ * The mass matrix of Eq. (16) is block diagonal: one (2+r)×(2+r) block per
+ * chain in u_i = (ρ_i, β_i, η_i1 … η_ir) and a diagonal platform block.
+ * The hot paths work chain by chain; the dense n × n functions of
+ * flexpm/model.h assemble these blocks for tests and linearization.
+ */
+#ifndef FPM_MODEL_IMPL_H
+#define FPM_MODEL_IMPL_H
+
+#include "flexpm/model.h"
+
+#define FPM_NC_MAX (2 + FPM_MAX_MODES) /* chain coordinates */
+
+struct fpm_model {
+  fpm_params p;
+  int r;                 /* modes per link */
+  int n;                 /* 9 + 3r */
+  fpm_mode_integrals mi;
+  /* link */
+  double l, rhoA, m, EI;
+  double K[FPM_MAX_MODES][FPM_MAX_MODES];   /* (EI/l³) K̂ */
+  /* platform */
+  double mp, Ip, R;
+  double ms;
+  /* rails: unit vector a_i and start point A_i = −D a_i */
+  double a[3][2], A[3][2];
+  /* PZT: c, ψ_j(ξ2) − ψ_j(ξ1) and ψ'_j(a2) − ψ'_j(a1) (per metre) */
+  double c_pzt;
+  double dpsi[FPM_MAX_MODES], ddpsi[FPM_MAX_MODES];
+};
+
+/* State of one chain: coordinates, rates and the platform pose. */
+typedef struct {
+  double u[FPM_NC_MAX];   /* ρ, β, η_1 … η_r */
+  double ud[FPM_NC_MAX];  /* rates */
+} fpm_chain_state;
+
+/* Terms of one chain's equations, evaluated at one state. */
+typedef struct {
+  int nc;                         /* 2 + r */
+  double w, wd;                   /* tip deflection Σ_j η_j and its rate */
+  double M[FPM_NC_MAX * FPM_NC_MAX]; /* mass block, row-major */
+  double f[FPM_NC_MAX];           /* Q − h − ∂V/∂u */
+  double Gu[2 * FPM_NC_MAX];      /* ∂Γ/∂u (2 × nc) */
+  double GX[2 * 3];               /* ∂Γ/∂X_p (2 × 3) */
+  double bias[2];                 /* Ġ q̇ */
+  double gam[2];                  /* Γ */
+} fpm_chain_terms;
+
+/* Mode integrals of the first r modes by quadrature (modes.c). */
+void fpm_mode_integrals_compute(fpm_gamma_kind kind, int r, fpm_mode_integrals *mi);
+
+/* Tip deflection and its rate from a chain state. */
+void fpm_chain_tip(const fpm_model *m, const fpm_chain_state *s, double *w, double *wd);
+
+/* Mass block (Eq. 16, paper or full), velocity terms h, constraint blocks
+ * and bias for chain i at state s and platform pose X, Xd. */
+void fpm_chain_mass(const fpm_model *m, int i, const fpm_chain_state *s, double *M);
+void fpm_chain_velocity_terms(const fpm_model *m, int i, const fpm_chain_state *s, double *h);
+void fpm_chain_constraint(const fpm_model *m, int i, const fpm_chain_state *s,
+                          const double X[3], const double Xd[3], fpm_chain_terms *ct);
+
+/* All terms of chain i; F and V are the chain's actuator force and voltage. */
+void fpm_chain_eval(const fpm_model *m, int i, const fpm_chain_state *s,
+                    const double X[3], const double Xd[3], double F, double V,
+                    fpm_chain_terms *ct);
+
+/* Solve [a_i, k × (l b + w n)] (ρ̇, β̇)ᵀ = v for chain i at angle beta and
+ * tip deflection w; returns the determinant (= √(l² + w² − S²) on the
+ * model's branch). */
+double fpm_chain_solve_dependent(const fpm_model *m, int i, double beta, double w,
+                                 const double v[2], double out[2]);
+
+/* Velocity of platform vertex C_i for pose X and rates Xd. */
+void fpm_chain_platform_velocity(const fpm_model *m, int i, const double X[3],
+                                 const double Xd[3], double v[2]);
+
+/* Gather chain i's state from full q, q̇ and scatter back. */
+void fpm_chain_gather(const fpm_model *m, int i, const double *q, const double *qd,
+                      fpm_chain_state *s);
+
+/* Input voltage of chain i's patch before saturation, Eq. (32). */
+double fpm_chain_pzt_voltage_raw(const fpm_model *m, const fpm_chain_state *s);
+
+#endif

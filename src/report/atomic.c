@@ -1,0 +1,112 @@
+/* atomic.c — temporary-file-and-rename writes and mkdir -p (results.h). */
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "flexpm/results.h"
+
+struct fpm_atomic_file {
+  FILE *fp;
+  char *path;
+  char *tmp;
+};
+
+fpm_status fpm_results_mkdir(const char *dir, fpm_error *err)
+{
+  char buf[4096];
+  size_t len = strlen(dir);
+  if (len == 0 || len >= sizeof buf)
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0, "output directory name '%s' is invalid", dir);
+  memcpy(buf, dir, len + 1);
+  for (size_t k = 1; k <= len; k++) {
+    if (buf[k] != '/' && buf[k] != '\0')
+      continue;
+    char c = buf[k];
+    buf[k] = '\0';
+    if (mkdir(buf, 0777) != 0 && errno != EEXIST)
+      return fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot create directory '%s': %s", buf,
+                           strerror(errno));
+    buf[k] = c;
+  }
+  struct stat sb;
+  if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0, "'%s' is not a directory", dir);
+  return FPM_OK;
+}
+
+fpm_status fpm_atomic_open(const char *path, fpm_atomic_file **out, FILE **fp,
+                           fpm_error *err)
+{
+  *out = NULL;
+  *fp = NULL;
+  fpm_atomic_file *af = calloc(1, sizeof *af);
+  size_t len = strlen(path);
+  if (af) {
+    af->path = strdup(path);
+    af->tmp = malloc(len + 16);
+  }
+  if (!af || !af->path || !af->tmp) {
+    if (af) {
+      free(af->path);
+      free(af->tmp);
+    }
+    free(af);
+    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  }
+  snprintf(af->tmp, len + 16, "%s.tmp.XXXXXX", path);
+  int fd = mkstemp(af->tmp);
+  /* mkstemp creates the file 0600; results are meant to be shared. */
+  if (fd < 0 || fchmod(fd, 0644) != 0 || !(af->fp = fdopen(fd, "w"))) {
+    int e = errno;
+    if (fd >= 0) {
+      close(fd);
+      unlink(af->tmp);
+    }
+    fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot write '%s': %s", path, strerror(e));
+    free(af->path);
+    free(af->tmp);
+    free(af);
+    return FPM_ERR_IO;
+  }
+  *out = af;
+  *fp = af->fp;
+  return FPM_OK;
+}
+
+static void atomic_release(fpm_atomic_file *af)
+{
+  free(af->path);
+  free(af->tmp);
+  free(af);
+}
+
+fpm_status fpm_atomic_commit(fpm_atomic_file *af, fpm_error *err)
+{
+  /* Keep the first failure: a full disk shows at fflush or fsync. */
+  int e = ferror(af->fp) ? EIO : 0;
+  if (fflush(af->fp) != 0 && !e)
+    e = errno;
+  if (fsync(fileno(af->fp)) != 0 && !e)
+    e = errno;
+  if (fclose(af->fp) != 0 && !e)
+    e = errno;
+  if (!e && rename(af->tmp, af->path) != 0)
+    e = errno;
+  if (e) {
+    unlink(af->tmp);
+    fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot write '%s': %s", af->path, strerror(e));
+  }
+  atomic_release(af);
+  return e ? FPM_ERR_IO : FPM_OK;
+}
+
+void fpm_atomic_abort(fpm_atomic_file *af)
+{
+  if (!af)
+    return;
+  fclose(af->fp);
+  unlink(af->tmp);
+  atomic_release(af);
+}

@@ -1,0 +1,1 @@
+flexpm_sources += files('atomic.c', 'write_sim.c')

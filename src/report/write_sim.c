@@ -1,0 +1,139 @@
+/* write_sim.c — trajectory.csv and summary.json of a simulation.
+ *
+ * summary.json holds the metrics, the solver settings and statistics, the
+ * version and the config (as given and fully resolved), so that a result
+ * can always be traced back to what made it.  No wall-clock time is
+ * written: the same config gives byte-identical files.
+ */
+#include <cjson/cJSON.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "flexpm/results.h"
+#include "fpm_version.h"
+
+static fpm_status write_csv(FILE *f, const fpm_sim *sim)
+{
+  const int nc = fpm_sim_ncols(sim), nr = fpm_sim_nrows(sim);
+  for (int c = 0; c < nc; c++)
+    fprintf(f, "%s%s", c ? "," : "", fpm_sim_colname(sim, c));
+  fputc('\n', f);
+  for (int k = 0; k < nr; k++) {
+    const double *row = fpm_sim_row(sim, k);
+    for (int c = 0; c < nc; c++)
+      fprintf(f, "%s%.15g", c ? "," : "", row[c]);
+    fputc('\n', f);
+  }
+  return FPM_OK;
+}
+
+static const char *formulation_name(fpm_formulation f)
+{
+  return f == FPM_FORM_MULTIPLIERS ? "multipliers" : "embedded";
+}
+
+static cJSON *solver_json(const fpm_params *p, const fpm_sim_stats *st)
+{
+  cJSON *s = cJSON_CreateObject();
+  cJSON_AddStringToObject(s, "integrator", "SUNDIALS CVODES " "BDF");
+  cJSON_AddStringToObject(s, "linear_solver", "dense direct, difference-quotient Jacobian");
+  cJSON_AddStringToObject(s, "formulation", formulation_name(p->formulation));
+  cJSON_AddNumberToObject(s, "rtol", p->rtol);
+  cJSON_AddNumberToObject(s, "atol", p->atol);
+  cJSON_AddNumberToObject(s, "output_dt_s", p->output_dt);
+  cJSON_AddNumberToObject(s, "max_steps", (double)p->max_steps);
+  if (p->formulation == FPM_FORM_MULTIPLIERS)
+    cJSON_AddNumberToObject(s, "baumgarte_per_s", p->baumgarte);
+  cJSON *t = cJSON_AddObjectToObject(s, "stats");
+  cJSON_AddNumberToObject(t, "steps", (double)st->steps);
+  cJSON_AddNumberToObject(t, "rhs_evals", (double)st->rhs_evals);
+  cJSON_AddNumberToObject(t, "jac_evals", (double)st->jac_evals);
+  cJSON_AddNumberToObject(t, "err_test_fails", (double)st->err_test_fails);
+  cJSON_AddNumberToObject(t, "nonlin_conv_fails", (double)st->nonlin_conv_fails);
+  cJSON_AddNumberToObject(t, "projections", (double)st->proj_evals);
+  cJSON_AddNumberToObject(t, "band_crossings", (double)st->root_events);
+  return s;
+}
+
+static cJSON *summary_json(const fpm_sim *sim, const fpm_model *m, const fpm_provenance *pv)
+{
+  const fpm_summary *S = fpm_sim_get_summary(sim);
+  const fpm_params *p = fpm_model_params(m);
+  cJSON *j = cJSON_CreateObject();
+  cJSON_AddStringToObject(j, "flexpm_version", FPM_VERSION);
+  cJSON_AddStringToObject(j, "config_name", pv->config_name);
+  cJSON_AddStringToObject(j, "config_path", pv->config_path);
+  if (S->settled)
+    cJSON_AddNumberToObject(j, "settling_time_s", S->settling_time);
+  else
+    cJSON_AddNullToObject(j, "settling_time_s");
+  cJSON_AddBoolToObject(j, "settled", S->settled);
+  cJSON_AddNumberToObject(j, "band_m", S->band);
+  cJSON_AddNumberToObject(j, "residual_rms_m", S->residual_rms);
+  cJSON_AddNumberToObject(j, "max_abs_w_m", S->max_abs_w);
+  cJSON_AddNumberToObject(j, "max_abs_V_V", S->max_abs_V);
+  cJSON_AddNumberToObject(j, "max_abs_F_N", S->max_abs_F);
+  cJSON_AddBoolToObject(j, "voltage_saturated", S->voltage_saturated);
+  cJSON_AddNumberToObject(j, "max_constraint_residual_m", S->max_constraint_pos);
+  cJSON_AddNumberToObject(j, "max_constraint_rate_mps", S->max_constraint_vel);
+  cJSON_AddNumberToObject(j, "energy_initial_J", S->energy_initial);
+  cJSON_AddNumberToObject(j, "max_energy_balance_error_J", S->max_energy_balance);
+  cJSON *mo = cJSON_AddObjectToObject(j, "model");
+  cJSON_AddNumberToObject(mo, "modes", p->modes);
+  cJSON_AddStringToObject(mo, "kinetic_energy", p->kinetic_energy == FPM_KE_FULL ? "full" : "paper");
+  cJSON_AddStringToObject(mo, "gamma", p->gamma == FPM_GAMMA_EXACT ? "exact" : "paper");
+  cJSON_AddNumberToObject(mo, "link_mass_kg", fpm_model_link_mass(m));
+  cJSON_AddNumberToObject(mo, "link_EI_Nm2", fpm_model_link_EI(m));
+  cJSON_AddNumberToObject(mo, "pzt_moment_per_volt_NmV", fpm_params_moment_per_volt(p));
+  cJSON_AddItemToObject(j, "solver", solver_json(p, fpm_sim_get_stats(sim)));
+  cJSON_AddStringToObject(j, "config_resolved", pv->config_resolved ? pv->config_resolved : "");
+  cJSON_AddStringToObject(j, "config_source", pv->config_source ? pv->config_source : "");
+  return j;
+}
+
+static fpm_status write_json(FILE *f, const fpm_sim *sim, const fpm_model *m,
+                             const fpm_provenance *pv, fpm_error *err)
+{
+  cJSON *j = summary_json(sim, m, pv);
+  char *text = j ? cJSON_Print(j) : NULL;
+  cJSON_Delete(j);
+  if (!text)
+    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory writing summary.json");
+  fputs(text, f);
+  fputc('\n', f);
+  free(text);
+  return FPM_OK;
+}
+
+fpm_status fpm_results_write_simulation(const char *dir, const fpm_sim *sim,
+                                        const fpm_model *m, const fpm_provenance *pv,
+                                        fpm_error *err)
+{
+  char csv_path[4200], json_path[4200];
+  snprintf(csv_path, sizeof csv_path, "%s/trajectory.csv", dir);
+  snprintf(json_path, sizeof json_path, "%s/summary.json", dir);
+  fpm_status st = fpm_results_mkdir(dir, err);
+  if (st != FPM_OK)
+    return st;
+  fpm_atomic_file *a = NULL, *b = NULL;
+  FILE *fa, *fb;
+  if ((st = fpm_atomic_open(csv_path, &a, &fa, err)) != FPM_OK)
+    return st;
+  if ((st = fpm_atomic_open(json_path, &b, &fb, err)) != FPM_OK) {
+    fpm_atomic_abort(a);
+    return st;
+  }
+  write_csv(fa, sim);
+  if ((st = write_json(fb, sim, m, pv, err)) != FPM_OK) {
+    fpm_atomic_abort(a);
+    fpm_atomic_abort(b);
+    return st;
+  }
+  /* summary.json last: its presence means the trajectory is complete. */
+  st = fpm_atomic_commit(a, err);
+  if (st != FPM_OK) {
+    fpm_atomic_abort(b);
+    return st;
+  }
+  return fpm_atomic_commit(b, err);
+}

@@ -1,0 +1,459 @@
+/* driver.c — the CVODES run: set-up, output sampling, root finding on the
+ * settling band, quadratures of input work and residual error, and error
+ * reporting.  It is the same for both formulations (sim_impl.h).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include "metrics/settling.h"
+#include "sim_impl.h"
+
+/* Quadratures: input work ∫P dt and ∫(e_x² + e_y² + R² e_φ²) dt. */
+enum { QUAD_WORK, QUAD_ERR2, NQUAD };
+
+struct fpm_sim {
+  const fpm_model *m;
+  const fpm_formulation_ops *ops;
+  fpm_rhs_ctx ctx;
+  SUNContext sunctx;
+  void *cv;
+  N_Vector y, yq;
+  SUNMatrix A;
+  SUNLinearSolver LS;
+  int ny;
+  /* output table */
+  int ncols;
+  char **colnames;
+  double *rows;
+  int nrows, cap;
+  fpm_summary sum;
+  fpm_sim_stats stats;
+  fpm_settling settle;
+  double err2_at_tf;
+};
+
+int fpm_rhs_fail(fpm_rhs_ctx *ctx, double t, const fpm_error *e)
+{
+  /* Keep the first failure: later ones are usually its consequences. */
+  if (!ctx->failed) {
+    ctx->err = *e;
+    ctx->err.t = t;
+    ctx->failed = 1;
+  }
+  return 1;   /* recoverable: CVODES may retry with a smaller step */
+}
+
+fpm_status fpm_initial_coordinates(const fpm_model *m, double *q, double *qd,
+                                   fpm_error *err)
+{
+  const int r = m->r, nz = 3 + 3 * r;
+  double z[3 + 3 * FPM_MAX_MODES], zd[3 + 3 * FPM_MAX_MODES] = {0};
+  z[0] = m->p.home_x;
+  z[1] = m->p.home_y;
+  z[2] = m->p.home_phi;
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < r; j++)
+      z[3 + i * r + j] = m->p.eta0[i][j];
+  (void)nz;
+  fpm_status st = fpm_model_complete_state(m, z, zd, q, qd, err);
+  if (st != FPM_OK && err)
+    err->t = 0.0;
+  return st;
+}
+
+/* ---- output table ------------------------------------------------------ */
+
+static const char *const fixed_cols[] = {
+  "t", "xp", "yp", "phi", "ex", "ey", "ephi",
+  "rho1", "rho2", "rho3", "beta1", "beta2", "beta3",
+  "w1", "w2", "w3", "F1", "F2", "F3", "V1", "V2", "V3"};
+#define NFIXED ((int)(sizeof fixed_cols / sizeof fixed_cols[0]))
+/* After the η columns: energy T + V, input work, constraint residuals. */
+static const char *const tail_cols[] = {"energy", "work", "res_pos", "res_vel"};
+#define NTAIL 4
+
+static fpm_status make_columns(fpm_sim *s, fpm_error *err)
+{
+  const int r = s->m->r;
+  s->ncols = NFIXED + 3 * r + NTAIL;
+  s->colnames = calloc((size_t)s->ncols, sizeof(char *));
+  if (!s->colnames)
+    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  int c = 0;
+  for (int k = 0; k < NFIXED; k++)
+    s->colnames[c++] = strdup(fixed_cols[k]);
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < r; j++) {
+      char buf[16];
+      snprintf(buf, sizeof buf, "eta%d_%d", i + 1, j + 1);
+      s->colnames[c++] = strdup(buf);
+    }
+  for (int k = 0; k < NTAIL; k++)
+    s->colnames[c++] = strdup(tail_cols[k]);
+  for (int k = 0; k < s->ncols; k++)
+    if (!s->colnames[k])
+      return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  return FPM_OK;
+}
+
+static double *new_row(fpm_sim *s)
+{
+  if (s->nrows == s->cap) {
+    int cap = s->cap ? 2 * s->cap : 1024;
+    double *p = realloc(s->rows, sizeof(double) * (size_t)cap * (size_t)s->ncols);
+    if (!p)
+      return NULL;
+    s->rows = p;
+    s->cap = cap;
+  }
+  return s->rows + (size_t)s->nrows++ * (size_t)s->ncols;
+}
+
+/* Platform tracking error e = X_d − X_p, Eq. (35). */
+static void tracking_error(const fpm_model *m, double t, const double *Xp, double e[3])
+{
+  double Xd[3], Xdd[3];
+  fpm_model_desired_pose(m, t, Xd, Xdd);
+  for (int k = 0; k < 3; k++)
+    e[k] = Xd[k] - Xp[k];
+}
+
+static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error *err)
+{
+  const fpm_model *m = s->m;
+  const int r = m->r, n = m->n;
+  double q[FPM_NQ_MAX], qd[FPM_NQ_MAX], e[3], g[6], gv[6], G[6 * FPM_NQ_MAX];
+  fpm_inputs u;
+  fpm_status st = s->ops->full_state(m, y, q, qd, err);
+  if (st == FPM_OK)
+    st = fpm_model_inputs(m, t, q, qd, &u, err);
+  if (st != FPM_OK) {
+    err->t = t;
+    return st;
+  }
+  double *row = new_row(s);
+  if (!row)
+    return fpm_error_set(err, FPM_ERR_NOMEM, t, 0, "out of memory storing the trajectory");
+  tracking_error(m, t, q + 6, e);
+  fpm_model_constraints(m, q, g);
+  fpm_model_constraint_jacobian(m, q, G);
+  for (int k = 0; k < 6; k++) {
+    gv[k] = 0.0;
+    for (int c = 0; c < n; c++)
+      gv[k] += G[k * n + c] * qd[c];
+  }
+  int c = 0;
+  row[c++] = t;
+  for (int k = 0; k < 3; k++) row[c++] = q[6 + k];
+  for (int k = 0; k < 3; k++) row[c++] = e[k];
+  for (int i = 0; i < 3; i++) row[c++] = q[FPM_Q_RHO(i)];
+  for (int i = 0; i < 3; i++) row[c++] = q[FPM_Q_BETA(i)];
+  double w[3] = {0, 0, 0};
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < r; j++)
+      w[i] += q[FPM_Q_ETA(r, i, j)];
+  for (int i = 0; i < 3; i++) row[c++] = w[i];
+  for (int i = 0; i < 3; i++) row[c++] = u.F[i];
+  for (int i = 0; i < 3; i++) row[c++] = u.V[i];
+  for (int k = 9; k < n; k++) row[c++] = q[k];
+  double energy = fpm_model_kinetic_energy(m, q, qd) + fpm_model_strain_energy(m, q);
+  double gmax = 0.0, gvmax = 0.0;
+  for (int k = 0; k < 6; k++) {
+    gmax = fmax(gmax, fabs(g[k]));
+    gvmax = fmax(gvmax, fabs(gv[k]));
+  }
+  double work = 0.0;
+  if (t > 0.0) {   /* before the first step CVODES has no quadrature to give */
+    sunrealtype tq;
+    CVodeGetQuad(s->cv, &tq, s->yq);
+    work = NV_Ith_S(s->yq, QUAD_WORK);
+  }
+  row[c++] = energy;
+  row[c++] = work;
+  row[c++] = gmax;
+  row[c++] = gvmax;
+
+  /* Running summary over the samples. */
+  fpm_summary *S = &s->sum;
+  if (s->nrows == 1)
+    S->energy_initial = energy;
+  S->max_energy_balance = fmax(S->max_energy_balance, fabs(energy - S->energy_initial - work));
+  S->max_constraint_pos = fmax(S->max_constraint_pos, gmax);
+  S->max_constraint_vel = fmax(S->max_constraint_vel, gvmax);
+  for (int i = 0; i < 3; i++) {
+    S->max_abs_w = fmax(S->max_abs_w, fabs(w[i]));
+    S->max_abs_F = fmax(S->max_abs_F, fabs(u.F[i]));
+    S->max_abs_V = fmax(S->max_abs_V, fabs(u.V[i]));
+    S->voltage_saturated |= u.saturated[i];
+    if (!(q[FPM_Q_RHO(i)] >= 0.0 && q[FPM_Q_RHO(i)] <= m->p.rail_stroke))
+      return fpm_error_set(err, FPM_ERR_STROKE, t, i + 1,
+                           "chain %d: slider left its rail at t = %.9g s "
+                           "(rho = %.6g m outside [0, %g] m)",
+                           i + 1, t, q[FPM_Q_RHO(i)], m->p.rail_stroke);
+  }
+  for (int k = 0; k < c; k++)
+    if (!isfinite(row[k]))
+      return fpm_error_set(err, FPM_ERR_NUMERIC, t, 0,
+                           "non-finite value in column %s at t = %.9g s",
+                           s->colnames[k], t);
+  fpm_settling_check(&s->settle, t, e[0], e[1], m->R * e[2]);
+  return FPM_OK;
+}
+
+/* ---- CVODES callbacks shared by both formulations ---------------------- */
+
+static int quad_rhs(sunrealtype t, N_Vector yv, N_Vector qdot, void *ud)
+{
+  fpm_rhs_ctx *ctx = ud;
+  const fpm_model *m = ctx->m;
+  double q[FPM_NQ_MAX], qd[FPM_NQ_MAX], e[3];
+  fpm_inputs u;
+  fpm_error err;
+  if (ctx->ops->full_state(m, N_VGetArrayPointer(yv), q, qd, &err) != FPM_OK ||
+      fpm_model_inputs(m, t, q, qd, &u, &err) != FPM_OK)
+    return fpm_rhs_fail(ctx, t, &err);
+  tracking_error(m, t, q + 6, e);
+  NV_Ith_S(qdot, QUAD_WORK) = fpm_model_input_power(m, &u, qd);
+  NV_Ith_S(qdot, QUAD_ERR2) = e[0] * e[0] + e[1] * e[1] + m->R * m->R * e[2] * e[2];
+  return 0;
+}
+
+/* Roots of band² − e_k², k = x, y, R·φ: the settling-band crossings. */
+static int band_roots(sunrealtype t, N_Vector yv, sunrealtype *g, void *ud)
+{
+  fpm_rhs_ctx *ctx = ud;
+  const fpm_model *m = ctx->m;
+  int off = ctx->ops->plat_offset;
+  double e[3], b2 = m->p.settle_band * m->p.settle_band;
+  tracking_error(m, t, N_VGetArrayPointer(yv) + off, e);
+  g[0] = b2 - e[0] * e[0];
+  g[1] = b2 - e[1] * e[1];
+  g[2] = b2 - m->R * m->R * e[2] * e[2];
+  return 0;
+}
+
+/* ---- set-up ------------------------------------------------------------ */
+
+static fpm_status cv_check(int flag, const char *what, fpm_error *err)
+{
+  if (flag >= 0)
+    return FPM_OK;
+  return fpm_error_set(err, FPM_ERR_INTEGRATOR, -1, 0, "CVODES %s failed: %s", what,
+                       CVodeGetReturnFlagName(flag));
+}
+
+static fpm_status setup_cvodes(fpm_sim *s, fpm_error *err)
+{
+  const fpm_params *p = &s->m->p;
+  fpm_status st;
+  if (SUNContext_Create(NULL, &s->sunctx) != 0)
+    return fpm_error_set(err, FPM_ERR_INTEGRATOR, -1, 0, "SUNContext_Create failed");
+  s->y = N_VNew_Serial(s->ny, s->sunctx);
+  s->yq = N_VNew_Serial(NQUAD, s->sunctx);
+  s->cv = CVodeCreate(CV_BDF, s->sunctx);
+  if (!s->y || !s->yq || !s->cv)
+    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory creating CVODES");
+  st = s->ops->initial(s->m, N_VGetArrayPointer(s->y), err);
+  if (st != FPM_OK)
+    return st;
+  N_VConst(0.0, s->yq);
+  if ((st = cv_check(CVodeInit(s->cv, s->ops->rhs, 0.0, s->y), "CVodeInit", err)) ||
+      (st = cv_check(CVodeSStolerances(s->cv, p->rtol, p->atol), "tolerances", err)) ||
+      (st = cv_check(CVodeSetUserData(s->cv, &s->ctx), "user data", err)) ||
+      (st = cv_check(CVodeSetMaxNumSteps(s->cv, p->max_steps), "max steps", err)))
+    return st;
+  s->A = SUNDenseMatrix(s->ny, s->ny, s->sunctx);
+  s->LS = s->A ? SUNLinSol_Dense(s->y, s->A, s->sunctx) : NULL;
+  if (!s->LS)
+    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory creating the linear solver");
+  if ((st = cv_check(CVodeSetLinearSolver(s->cv, s->LS, s->A), "linear solver", err)) ||
+      (st = cv_check(CVodeQuadInit(s->cv, quad_rhs, s->yq), "quadrature", err)) ||
+      (st = cv_check(CVodeQuadSStolerances(s->cv, p->rtol, p->atol), "quad tolerances", err)) ||
+      (st = cv_check(CVodeSetQuadErrCon(s->cv, SUNTRUE), "quad error control", err)) ||
+      (st = cv_check(CVodeRootInit(s->cv, 3, band_roots), "root finding", err)))
+    return st;
+  if (s->ops->project &&
+      (st = cv_check(CVodeSetProjFn(s->cv, s->ops->project), "projection", err)))
+    return st;
+  return FPM_OK;
+}
+
+fpm_status fpm_sim_create(const fpm_model *m, fpm_sim **out, fpm_error *err)
+{
+  *out = NULL;
+  fpm_sim *s = calloc(1, sizeof *s);
+  if (!s)
+    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  s->m = m;
+  s->ops = m->p.formulation == FPM_FORM_MULTIPLIERS ? &fpm_multipliers_ops : &fpm_embedded_ops;
+  s->ctx.m = m;
+  s->ctx.ops = s->ops;
+  s->ny = s->ops->nstate(m);
+  fpm_status st = make_columns(s, err);
+  if (st == FPM_OK)
+    st = setup_cvodes(s, err);
+  if (st != FPM_OK) {
+    fpm_sim_free(s);
+    return st;
+  }
+  *out = s;
+  return FPM_OK;
+}
+
+void fpm_sim_free(fpm_sim *s)
+{
+  if (!s)
+    return;
+  if (s->cv)
+    CVodeFree(&s->cv);
+  if (s->LS)
+    SUNLinSolFree(s->LS);
+  if (s->A)
+    SUNMatDestroy(s->A);
+  if (s->y)
+    N_VDestroy(s->y);
+  if (s->yq)
+    N_VDestroy(s->yq);
+  if (s->sunctx)
+    SUNContext_Free(&s->sunctx);
+  for (int k = 0; s->colnames && k < s->ncols; k++)
+    free(s->colnames[k]);
+  free(s->colnames);
+  free(s->rows);
+  free(s);
+}
+
+/* ---- the run ----------------------------------------------------------- */
+
+static fpm_status integrator_failure(fpm_sim *s, int flag, double t, fpm_error *err)
+{
+  if (s->ctx.failed) {
+    /* A model failure (no IK root, singular Jacobian) caused it. */
+    *err = s->ctx.err;
+    size_t len = strlen(err->msg);
+    snprintf(err->msg + len, sizeof err->msg - len, "; the integrator stopped (%s) at t = %.9g s",
+             CVodeGetReturnFlagName(flag), t);
+    return err->status;
+  }
+  return fpm_error_set(err, FPM_ERR_INTEGRATOR, t, 0,
+                       "CVODES failed at t = %.9g s: %s", t, CVodeGetReturnFlagName(flag));
+}
+
+static void collect_stats(fpm_sim *s)
+{
+  fpm_sim_stats *st = &s->stats;
+  CVodeGetNumSteps(s->cv, &st->steps);
+  CVodeGetNumRhsEvals(s->cv, &st->rhs_evals);
+  CVodeGetNumJacEvals(s->cv, &st->jac_evals);
+  CVodeGetNumLinSolvSetups(s->cv, &st->lin_setups);
+  CVodeGetNumErrTestFails(s->cv, &st->err_test_fails);
+  CVodeGetNumNonlinSolvConvFails(s->cv, &st->nonlin_conv_fails);
+  CVodeGetLastOrder(s->cv, &st->last_order);
+  CVodeGetLastStep(s->cv, &st->last_step);
+  if (s->ops->project)
+    CVodeGetNumProjEvals(s->cv, &st->proj_evals);
+}
+
+/* Advance to tout, handling band-crossing roots on the way. */
+static fpm_status advance(fpm_sim *s, double tout, fpm_error *err)
+{
+  for (;;) {
+    sunrealtype t;
+    int flag = CVode(s->cv, tout, s->y, &t, CV_NORMAL);
+    if (flag == CV_ROOT_RETURN) {
+      int dir[3];
+      CVodeGetRootInfo(s->cv, dir);
+      fpm_settling_event(&s->settle, t, dir);
+      s->stats.root_events++;
+      continue;
+    }
+    if (flag < 0)
+      return integrator_failure(s, flag, t, err);
+    return FPM_OK;
+  }
+}
+
+/* Back to the initial state, so that a sim can be run repeatedly. */
+static fpm_status restart(fpm_sim *s, fpm_error *err)
+{
+  fpm_status st = s->ops->initial(s->m, N_VGetArrayPointer(s->y), err);
+  if (st != FPM_OK)
+    return st;
+  N_VConst(0.0, s->yq);
+  if ((st = cv_check(CVodeReInit(s->cv, 0.0, s->y), "CVodeReInit", err)) ||
+      (st = cv_check(CVodeQuadReInit(s->cv, s->yq), "CVodeQuadReInit", err)))
+    return st;
+  s->ctx.failed = 0;
+  s->nrows = 0;
+  memset(&s->sum, 0, sizeof s->sum);
+  memset(&s->stats, 0, sizeof s->stats);
+  s->sum.band = s->m->p.settle_band;
+  fpm_settling_init(&s->settle, s->m->p.settle_band);
+  return FPM_OK;
+}
+
+fpm_status fpm_sim_run(fpm_sim *s, fpm_error *err)
+{
+  const fpm_params *p = &s->m->p;
+  fpm_error local;
+  if (!err)
+    err = &local;
+  fpm_error_clear(err);
+  fpm_status st = restart(s, err);
+  if (st == FPM_OK)
+    st = record_sample(s, 0.0, N_VGetArrayPointer(s->y), err);
+  int tf_done = 0;
+  for (long k = 1; st == FPM_OK; k++) {
+    double tout = k * p->output_dt;
+    if (tout > p->horizon - 1e-6 * p->output_dt)
+      tout = p->horizon;
+    if (!tf_done && tout >= p->duration) {
+      /* Stop exactly at the end of the move: the reference jerk jumps
+       * there, and the residual-vibration integral starts there. */
+      CVodeSetStopTime(s->cv, p->duration);
+      st = advance(s, p->duration, err);
+      if (st != FPM_OK)
+        break;
+      sunrealtype tq;
+      CVodeGetQuad(s->cv, &tq, s->yq);
+      s->err2_at_tf = NV_Ith_S(s->yq, QUAD_ERR2);
+      tf_done = 1;
+    }
+    st = advance(s, tout, err);
+    if (st == FPM_OK)
+      st = record_sample(s, tout, N_VGetArrayPointer(s->y), err);
+    if (tout >= p->horizon)
+      break;
+  }
+  collect_stats(s);
+  if (st != FPM_OK)
+    return st;
+
+  sunrealtype tq;
+  CVodeGetQuad(s->cv, &tq, s->yq);
+  double span = p->horizon - p->duration;
+  s->sum.residual_rms = span > 0.0
+      ? sqrt(fmax(0.0, NV_Ith_S(s->yq, QUAD_ERR2) - s->err2_at_tf) / span) : 0.0;
+  s->sum.settled = fpm_settling_result(&s->settle, &s->sum.settling_time);
+  return FPM_OK;
+}
+
+int fpm_sim_ncols(const fpm_sim *s) { return s->ncols; }
+const char *fpm_sim_colname(const fpm_sim *s, int c) { return s->colnames[c]; }
+int fpm_sim_nrows(const fpm_sim *s) { return s->nrows; }
+const double *fpm_sim_row(const fpm_sim *s, int k) { return s->rows + (size_t)k * s->ncols; }
+const fpm_summary *fpm_sim_get_summary(const fpm_sim *s) { return &s->sum; }
+const fpm_sim_stats *fpm_sim_get_stats(const fpm_sim *s) { return &s->stats; }
+
+int fpm_sim_col(const fpm_sim *s, const char *name)
+{
+  for (int c = 0; c < s->ncols; c++)
+    if (strcmp(s->colnames[c], name) == 0)
+      return c;
+  return -1;
+}

@@ -1,0 +1,149 @@
+/* embedded.c — the independent-coordinate formulation.
+ *
+ * State y = (z, ż) with z = (x_p, y_p, φ, η11 … η3r).  At every evaluation
+ * ρ and β come from the closed form of Eq. (7) and (ρ̇, β̇) from the
+ * velocity constraint, so q̇ = T ż and q̈ = T z̈ + ζ with, per chain,
+ *
+ *   D (ρ̇, β̇)ᵀ = −G_X Ẋ − n ẇ,   D (ρ̈, β̈)ᵀ = −G_X Ẍ − n ẅ − Ġq̇,
+ *
+ * D = [a_i, k × (l b + w n)].  Premultiplying Eq. (18) by Tᵀ removes the
+ * multipliers (Tᵀ Gᵀ = 0):  Tᵀ M T z̈ = Tᵀ (Q − h − ∂V/∂q − M ζ).
+ */
+#include <string.h>
+
+#include "dense.h"
+#include "sim_impl.h"
+
+#define NZ_MAX (3 + 3 * FPM_MAX_MODES)
+#define NL_MAX (3 + FPM_MAX_MODES)   /* chain-local independent coordinates */
+
+static int embedded_nstate(const fpm_model *m) { return 2 * (3 + 3 * m->r); }
+
+/* Velocity transformation of chain i: T (nc × nl, local columns X_p, η_i)
+ * and the acceleration offset ζ (rows ρ, β only). */
+static void chain_transform(const fpm_model *m, int i, const fpm_chain_state *s,
+                            const fpm_chain_terms *ct, double *T, double zeta[2])
+{
+  const int r = m->r, nc = 2 + r, nl = 3 + r;
+  double beta = s->u[1], w = ct->w, v[2], out[2];
+  memset(T, 0, sizeof(double) * nc * nl);
+  for (int k = 0; k < 3; k++) {
+    v[0] = -ct->GX[k];
+    v[1] = -ct->GX[3 + k];
+    fpm_chain_solve_dependent(m, i, beta, w, v, out);
+    T[k] = out[0];
+    T[nl + k] = out[1];
+  }
+  if (r > 0) {
+    v[0] = -ct->Gu[2];       /* ∂Γ/∂η_j = n for every j */
+    v[1] = -ct->Gu[nc + 2];
+    fpm_chain_solve_dependent(m, i, beta, w, v, out);
+    for (int j = 0; j < r; j++) {
+      T[3 + j] = out[0];
+      T[nl + 3 + j] = out[1];
+      T[(2 + j) * nl + 3 + j] = 1.0;
+    }
+  }
+  v[0] = -ct->bias[0];
+  v[1] = -ct->bias[1];
+  fpm_chain_solve_dependent(m, i, beta, w, v, zeta);
+}
+
+/* Add chain i's Tᵀ M T and Tᵀ (f − M ζ) to the reduced system. */
+static void chain_reduce(const fpm_model *m, int i, const fpm_chain_terms *ct,
+                         const double *T, const double zeta[2], double *Mr, double *fr)
+{
+  const int r = m->r, nc = 2 + r, nl = 3 + r, nz = 3 + 3 * r;
+  double P[FPM_NC_MAX * NL_MAX], g[FPM_NC_MAX];
+  int idx[NL_MAX];
+  for (int a = 0; a < nc; a++) {
+    g[a] = ct->f[a] - ct->M[a * nc] * zeta[0] - ct->M[a * nc + 1] * zeta[1];
+    for (int c = 0; c < nl; c++) {
+      double sum = 0.0;
+      for (int b = 0; b < nc; b++)
+        sum += ct->M[a * nc + b] * T[b * nl + c];
+      P[a * nl + c] = sum;
+    }
+  }
+  for (int c = 0; c < nl; c++)
+    idx[c] = c < 3 ? c : 3 + i * r + (c - 3);
+  for (int c = 0; c < nl; c++) {
+    double fs = 0.0;
+    for (int a = 0; a < nc; a++)
+      fs += T[a * nl + c] * g[a];
+    fr[idx[c]] += fs;
+    for (int d = 0; d < nl; d++) {
+      double sum = 0.0;
+      for (int a = 0; a < nc; a++)
+        sum += T[a * nl + c] * P[a * nl + d];
+      Mr[idx[c] * nz + idx[d]] += sum;
+    }
+  }
+}
+
+static int embedded_rhs(sunrealtype t, N_Vector yv, N_Vector ydv, void *ud)
+{
+  fpm_rhs_ctx *ctx = ud;
+  const fpm_model *m = ctx->m;
+  const int nz = 3 + 3 * m->r;
+  const double *y = N_VGetArrayPointer(yv);
+  double *yd = N_VGetArrayPointer(ydv);
+  double q[FPM_NQ_MAX], qd[FPM_NQ_MAX], Mr[NZ_MAX * NZ_MAX], fr[NZ_MAX];
+  fpm_inputs u;
+  fpm_error e;
+
+  if (fpm_model_complete_state(m, y, y + nz, q, qd, &e) != FPM_OK ||
+      fpm_model_inputs(m, t, q, qd, &u, &e) != FPM_OK)
+    return fpm_rhs_fail(ctx, t, &e);
+
+  memset(Mr, 0, sizeof(double) * nz * nz);
+  memset(fr, 0, sizeof(double) * nz);
+  Mr[0] = Mr[nz + 1] = m->mp;   /* Eq. (21) */
+  Mr[2 * nz + 2] = m->Ip;
+  for (int i = 0; i < 3; i++) {
+    fpm_chain_state s;
+    fpm_chain_terms ct;
+    double T[FPM_NC_MAX * NL_MAX], zeta[2];
+    fpm_chain_gather(m, i, q, qd, &s);
+    fpm_chain_eval(m, i, &s, q + 6, qd + 6, u.F[i], u.V[i], &ct);
+    chain_transform(m, i, &s, &ct, T, zeta);
+    chain_reduce(m, i, &ct, T, zeta, Mr, fr);
+  }
+  if (fpm_chol_factor(nz, Mr, 1e-14) != 0) {
+    fpm_error_set(&e, FPM_ERR_SINGULAR, t, 0,
+                  "the reduced mass matrix T^T M T is singular at t = %.9g s", t);
+    return fpm_rhs_fail(ctx, t, &e);
+  }
+  fpm_chol_solve(nz, Mr, fr);
+  memcpy(yd, y + nz, sizeof(double) * nz);
+  memcpy(yd + nz, fr, sizeof(double) * nz);
+  return 0;
+}
+
+static fpm_status embedded_initial(const fpm_model *m, double *y, fpm_error *err)
+{
+  double q[FPM_NQ_MAX], qd[FPM_NQ_MAX];
+  const int nz = 3 + 3 * m->r;
+  fpm_status st = fpm_initial_coordinates(m, q, qd, err);
+  if (st != FPM_OK)
+    return st;
+  memcpy(y, q + 6, sizeof(double) * nz);
+  memcpy(y + nz, qd + 6, sizeof(double) * nz);
+  return FPM_OK;
+}
+
+static fpm_status embedded_full_state(const fpm_model *m, const double *y, double *q,
+                                      double *qd, fpm_error *err)
+{
+  return fpm_model_complete_state(m, y, y + 3 + 3 * m->r, q, qd, err);
+}
+
+const fpm_formulation_ops fpm_embedded_ops = {
+  .name = "embedded",
+  .nstate = embedded_nstate,
+  .plat_offset = 0,
+  .initial = embedded_initial,
+  .rhs = embedded_rhs,
+  .full_state = embedded_full_state,
+  .project = NULL,
+};

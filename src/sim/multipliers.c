@@ -1,0 +1,252 @@
+/* multipliers.c — the Lagrange-multiplier formulation, Eq. (18).
+ *
+ * State y = (q, q̇), all 9 + 3r coordinates.  The constraints are imposed at
+ * acceleration level (index 1),
+ *
+ *   M q̈ = f + Gᵀλ,   G q̈ = −Ġq̇ − 2α G q̇ − α² Γ   (α: Baumgarte rate),
+ *
+ * solved through the Schur complement S = G M⁻¹ Gᵀ, which is cheap because
+ * M is block diagonal (one block per chain plus the platform).  Drift is
+ * removed by a CVODES projection after every step: (q, q̇) is moved, in the
+ * metric of M, back onto Γ(q) = 0 and G q̇ = 0.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "dense.h"
+#include "sim_impl.h"
+
+/* Factored mass blocks and Schur complement at one q. */
+typedef struct {
+  fpm_chain_state s[3];
+  fpm_chain_terms ct[3];
+  double L[3][FPM_NC_MAX * FPM_NC_MAX]; /* Cholesky factors of the chain blocks */
+  double Y[3][FPM_NC_MAX * 2];          /* M_i⁻¹ G_uᵀ, column-major (2 columns) */
+  double mp_inv[3];
+  double S[36];                         /* Cholesky factor of G M⁻¹ Gᵀ */
+} schur;
+
+static int mult_nstate(const fpm_model *m) { return 2 * m->n; }
+
+static fpm_status singular_report(const fpm_model *m, const schur *w, double t,
+                                  fpm_error *e)
+{
+  /* Name the chain whose [a_i, ∂Γ/∂β_i] is closest to singular. */
+  int worst = 0;
+  double dmin = INFINITY;
+  for (int i = 0; i < 3; i++) {
+    double v[2] = {0, 0}, out[2];
+    double d = fabs(fpm_chain_solve_dependent(m, i, w->s[i].u[1], w->ct[i].w, v, out));
+    if (d < dmin) {
+      dmin = d;
+      worst = i;
+    }
+  }
+  return fpm_error_set(e, FPM_ERR_SINGULAR, t, worst + 1,
+                       "chain %d: constraint Jacobian singular at t = %.9g s "
+                       "(det[a, dGamma/dbeta] = %.3g m)",
+                       worst + 1, t, dmin);
+}
+
+/* Factor M and S from ct[i].M, Gu, GX (already evaluated). */
+static int schur_factor(const fpm_model *m, schur *w)
+{
+  const int nc = 2 + m->r;
+  w->mp_inv[0] = w->mp_inv[1] = 1.0 / m->mp;
+  w->mp_inv[2] = 1.0 / m->Ip;
+  memset(w->S, 0, sizeof w->S);
+  for (int i = 0; i < 3; i++) {
+    const fpm_chain_terms *ct = &w->ct[i];
+    memcpy(w->L[i], ct->M, sizeof(double) * nc * nc);
+    if (fpm_chol_factor(nc, w->L[i], 1e-14) != 0)
+      return -1;
+    for (int a = 0; a < 2; a++) {
+      double *y = w->Y[i] + a * nc;
+      memcpy(y, ct->Gu + a * nc, sizeof(double) * nc);
+      fpm_chol_solve(nc, w->L[i], y);
+    }
+    for (int a = 0; a < 2; a++)
+      for (int b = 0; b < 2; b++) {
+        double s = 0.0;
+        for (int c = 0; c < nc; c++)
+          s += ct->Gu[a * nc + c] * w->Y[i][b * nc + c];
+        w->S[(2 * i + a) * 6 + 2 * i + b] += s;
+      }
+  }
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++)
+      for (int a = 0; a < 2; a++)
+        for (int b = 0; b < 2; b++) {
+          double s = 0.0;
+          for (int k = 0; k < 3; k++)
+            s += w->ct[i].GX[a * 3 + k] * w->ct[j].GX[b * 3 + k] * w->mp_inv[k];
+          w->S[(2 * i + a) * 6 + 2 * j + b] += s;
+        }
+  return fpm_chol_factor(6, w->S, 1e-12) == 0 ? 0 : -1;
+}
+
+/* v ← v − M⁻¹ Gᵀ S⁻¹ c for a vector v in q layout and a constraint value c. */
+static void schur_correct(const fpm_model *m, const schur *w, const double c[6], double *v)
+{
+  const int nc = 2 + m->r;
+  double lam[6];
+  memcpy(lam, c, sizeof lam);
+  fpm_chol_solve(6, w->S, lam);
+  for (int i = 0; i < 3; i++) {
+    for (int k = 0; k < nc; k++) {
+      int col = k == 0 ? FPM_Q_RHO(i) : k == 1 ? FPM_Q_BETA(i) : FPM_Q_ETA(m->r, i, k - 2);
+      v[col] -= w->Y[i][k] * lam[2 * i] + w->Y[i][nc + k] * lam[2 * i + 1];
+    }
+    for (int k = 0; k < 3; k++)
+      v[6 + k] -= w->mp_inv[k] *
+                  (w->ct[i].GX[k] * lam[2 * i] + w->ct[i].GX[3 + k] * lam[2 * i + 1]);
+  }
+}
+
+/* G v for v in q layout. */
+static void schur_apply_G(const fpm_model *m, const schur *w, const double *v, double c[6])
+{
+  for (int i = 0; i < 3; i++) {
+    fpm_chain_state s;
+    fpm_chain_gather(m, i, v, NULL, &s);
+    for (int a = 0; a < 2; a++) {
+      const fpm_chain_terms *ct = &w->ct[i];
+      double sum = 0.0;
+      for (int k = 0; k < ct->nc; k++)
+        sum += ct->Gu[a * ct->nc + k] * s.u[k];
+      for (int k = 0; k < 3; k++)
+        sum += ct->GX[a * 3 + k] * v[6 + k];
+      c[2 * i + a] = sum;
+    }
+  }
+}
+
+static int mult_rhs(sunrealtype t, N_Vector yv, N_Vector ydv, void *ud)
+{
+  fpm_rhs_ctx *ctx = ud;
+  const fpm_model *m = ctx->m;
+  const int n = m->n, nc = 2 + m->r;
+  const double *q = N_VGetArrayPointer(yv), *qd = q + n;
+  double *yd = N_VGetArrayPointer(ydv), *acc = yd + n;
+  const double alpha = m->p.baumgarte;
+  fpm_inputs u;
+  fpm_error e;
+  schur w;
+
+  if (fpm_model_inputs(m, t, q, qd, &u, &e) != FPM_OK)
+    return fpm_rhs_fail(ctx, t, &e);
+  for (int i = 0; i < 3; i++) {
+    fpm_chain_gather(m, i, q, qd, &w.s[i]);
+    fpm_chain_eval(m, i, &w.s[i], q + 6, qd + 6, u.F[i], u.V[i], &w.ct[i]);
+  }
+  if (schur_factor(m, &w) != 0) {
+    singular_report(m, &w, t, &e);
+    return fpm_rhs_fail(ctx, t, &e);
+  }
+  /* Unconstrained accelerations M⁻¹ f (no external platform force). */
+  memset(acc, 0, sizeof(double) * n);
+  for (int i = 0; i < 3; i++) {
+    double zc[FPM_NC_MAX];
+    memcpy(zc, w.ct[i].f, sizeof(double) * nc);
+    fpm_chol_solve(nc, w.L[i], zc);
+    for (int k = 0; k < nc; k++) {
+      int col = k == 0 ? FPM_Q_RHO(i) : k == 1 ? FPM_Q_BETA(i) : FPM_Q_ETA(m->r, i, k - 2);
+      acc[col] = zc[k];
+    }
+  }
+  /* Constraint defect of M⁻¹f: c = G M⁻¹ f + Ġq̇ + 2α G q̇ + α² Γ, then
+   * q̈ = M⁻¹ f − M⁻¹ Gᵀ S⁻¹ c satisfies the stabilized G q̈ = … exactly. */
+  double c[6], gv[6];
+  schur_apply_G(m, &w, acc, c);
+  schur_apply_G(m, &w, qd, gv);
+  for (int i = 0; i < 3; i++)
+    for (int a = 0; a < 2; a++) {
+      int k = 2 * i + a;
+      c[k] += w.ct[i].bias[a] + 2.0 * alpha * gv[k] + alpha * alpha * w.ct[i].gam[a];
+    }
+  schur_correct(m, &w, c, acc);
+  memcpy(yd, qd, sizeof(double) * n);
+  return 0;
+}
+
+/* Evaluate mass and constraint blocks at q (no forces) and factor. */
+static int schur_at(const fpm_model *m, const double *q, schur *w)
+{
+  static const double zero3[3] = {0, 0, 0};
+  for (int i = 0; i < 3; i++) {
+    fpm_chain_gather(m, i, q, NULL, &w->s[i]);
+    fpm_chain_mass(m, i, &w->s[i], w->ct[i].M);
+    fpm_chain_constraint(m, i, &w->s[i], q + 6, zero3, &w->ct[i]);
+  }
+  return schur_factor(m, w);
+}
+
+/* CVProjFn: project (q, q̇) onto Γ = 0 and G q̇ = 0 in the metric of M,
+ * and the error estimate onto the tangent space (CVODES projection). */
+static int mult_project(sunrealtype t, N_Vector ycur, N_Vector corr, sunrealtype epsProj,
+                        N_Vector errv, void *ud)
+{
+  fpm_rhs_ctx *ctx = ud;
+  const fpm_model *m = ctx->m;
+  const int n = m->n;
+  const double *y = N_VGetArrayPointer(ycur);
+  double *dc = N_VGetArrayPointer(corr);
+  double qn[FPM_NQ_MAX], vn[FPM_NQ_MAX], g[6];
+  schur w;
+  fpm_error e;
+  (void)epsProj;
+
+  memcpy(qn, y, sizeof(double) * n);
+  for (int it = 0; it < 6; it++) {
+    if (schur_at(m, qn, &w) != 0) {
+      singular_report(m, &w, t, &e);
+      return fpm_rhs_fail(ctx, t, &e);
+    }
+    fpm_model_constraints(m, qn, g);
+    double gmax = 0.0;
+    for (int k = 0; k < 6; k++)
+      gmax = fmax(gmax, fabs(g[k]));
+    if (gmax < 1e-15 * m->l)
+      break;
+    schur_correct(m, &w, g, qn);
+  }
+  memcpy(vn, y + n, sizeof(double) * n);
+  schur_apply_G(m, &w, vn, g);
+  schur_correct(m, &w, g, vn);
+  for (int k = 0; k < n; k++) {
+    dc[k] = qn[k] - y[k];
+    dc[n + k] = vn[k] - y[n + k];
+  }
+  if (errv) {
+    double *ev = N_VGetArrayPointer(errv);
+    schur_apply_G(m, &w, ev, g);
+    schur_correct(m, &w, g, ev);
+    schur_apply_G(m, &w, ev + n, g);
+    schur_correct(m, &w, g, ev + n);
+  }
+  return 0;
+}
+
+static fpm_status mult_initial(const fpm_model *m, double *y, fpm_error *err)
+{
+  return fpm_initial_coordinates(m, y, y + m->n, err);
+}
+
+static fpm_status mult_full_state(const fpm_model *m, const double *y, double *q,
+                                  double *qd, fpm_error *err)
+{
+  (void)err;
+  memcpy(q, y, sizeof(double) * m->n);
+  memcpy(qd, y + m->n, sizeof(double) * m->n);
+  return FPM_OK;
+}
+
+const fpm_formulation_ops fpm_multipliers_ops = {
+  .name = "multipliers",
+  .nstate = mult_nstate,
+  .plat_offset = 6,
+  .initial = mult_initial,
+  .rhs = mult_rhs,
+  .full_state = mult_full_state,
+  .project = mult_project,
+};

@@ -1,0 +1,52 @@
+/* sim_impl.h — what the CVODES driver needs from a formulation.
+ *
+ * A formulation maps its CVODES state y to the model's full (q, q̇) and
+ * supplies the right-hand side y' = f(t, y) (and, for the multipliers, a
+ * projection onto the constraint manifold).  The driver (driver.c) knows
+ * nothing else about it.
+ */
+#ifndef FPM_SIM_IMPL_H
+#define FPM_SIM_IMPL_H
+
+#include <cvodes/cvodes.h>
+#include <cvodes/cvodes_proj.h>
+#include <nvector/nvector_serial.h>
+
+#include "flexpm/sim.h"
+#include "model/model_impl.h"
+
+#define FPM_NQ_MAX (9 + 3 * FPM_MAX_MODES)
+
+/* User data of every CVODES callback.  The first model failure inside a
+ * callback is kept in err so the driver can report what stopped the run. */
+typedef struct fpm_formulation_ops fpm_formulation_ops;
+
+typedef struct {
+  const fpm_model *m;
+  const fpm_formulation_ops *ops;
+  fpm_error err;
+  int failed;
+} fpm_rhs_ctx;
+
+struct fpm_formulation_ops {
+  const char *name;
+  int (*nstate)(const fpm_model *m);
+  int plat_offset;   /* index of x_p in y */
+  fpm_status (*initial)(const fpm_model *m, double *y, fpm_error *err);
+  CVRhsFn rhs;
+  fpm_status (*full_state)(const fpm_model *m, const double *y, double *q, double *qd,
+                           fpm_error *err);
+  CVProjFn project;  /* NULL if the formulation needs none */
+};
+
+extern const fpm_formulation_ops fpm_embedded_ops;
+extern const fpm_formulation_ops fpm_multipliers_ops;
+
+/* Record a failure in a callback; returns the CVODES code (1 recoverable). */
+int fpm_rhs_fail(fpm_rhs_ctx *ctx, double t, const fpm_error *e);
+
+/* Initial (q, q̇): home pose at rest, deflections params.eta0. */
+fpm_status fpm_initial_coordinates(const fpm_model *m, double *q, double *qd,
+                                   fpm_error *err);
+
+#endif

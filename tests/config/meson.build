@@ -1,0 +1,6 @@
+# Config layer: loading, --set, round trip, one test per error class.
+test_config_exe = executable('test_config', 'test_config.c',
+  dependencies: [flexpm_dep, dependency('cmocka')])
+test('config', test_config_exe,
+  args: [meson.project_source_root() / 'configs'],
+  suite: 'config')
