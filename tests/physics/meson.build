@@ -1,0 +1,8 @@
+# Physics checks of MODEL.md §6 (energy, constraints, formulations,
+# frequencies, limits), run on the library from C.
+cmocka_dep = dependency('cmocka')
+foreach t : ['energy', 'formulations', 'modes', 'limits']
+  test('physics_' + t,
+    executable('test_' + t, 'test_' + t + '.c', dependencies: [flexpm_dep, cmocka_dep]),
+    suite: 'physics', timeout: 300)
+endforeach
