@@ -18,9 +18,10 @@ static double energy_drift(const fpm_params *p)
   double drift = 0.0;
   for (int k = 0; k < fpm_sim_nrows(r.s); k++)
     drift = fmax(drift, fabs(fpm_sim_row(r.s, k)[ce] - S->energy_initial));
-  assert_true(S->energy_initial > 1e-3);   /* a real deflection: ~3 mJ */
+  double e0 = S->energy_initial;
+  assert_true(e0 > 1e-3);   /* a real deflection: ~4 mJ */
   sim_done(&r);
-  return drift / S->energy_initial;
+  return drift / e0;
 }
 
 static void conservation(fpm_formulation form, fpm_kinetic_energy ke)
