@@ -1,0 +1,3 @@
+# Benchmarks (not tests): build/bench/bench_sim, or meson test --benchmark.
+bench_sim = executable('bench_sim', 'bench_sim.c', dependencies: flexpm_dep)
+benchmark('sim', bench_sim, args: ['1'], timeout: 600)

@@ -34,5 +34,9 @@ int fpm_cli_fail(const char *cmd, fpm_status st, const fpm_error *err);
 
 int fpm_cmd_simulate(int argc, char **argv);
 int fpm_cmd_modes(int argc, char **argv);
+int fpm_cmd_config(int argc, char **argv);
+
+/* The resolved config as YAML text (caller frees), or NULL. */
+char *fpm_cli_resolved_yaml(const fpm_params *p);
 
 #endif
