@@ -66,3 +66,17 @@ int fpm_cli_fail(const char *cmd, fpm_status st, const fpm_error *err)
           err && err->msg[0] ? err->msg : fpm_strerror(st));
   return fpm_status_exit_code(st);
 }
+
+int fpm_cli_begin(const fpm_cli_command *c, int argc, char **argv, fpm_cli_args *a,
+                  fpm_config **cfg)
+{
+  int rc = fpm_cli_parse(argc, argv, c->name, c->usage, c->opts, a);
+  if (rc == 0) {
+    printf("usage: %s\n\n%s", c->usage, c->help);
+    return 0;
+  }
+  if (rc > 0)
+    return rc;
+  rc = fpm_cli_load_config(a, cfg);
+  return rc ? rc : -1;
+}

@@ -29,6 +29,18 @@ int fpm_cli_parse(int argc, char **argv, const char *cmd, const char *usage, int
  * returns its exit code (2 for bad input), or 0 with *cfg set. */
 int fpm_cli_load_config(const fpm_cli_args *a, fpm_config **cfg);
 
+typedef struct {
+  const char *name;   /* command name */
+  const char *usage;  /* one-line usage */
+  const char *help;   /* text after the usage for --help */
+  int opts;           /* FPM_OPT_* accepted */
+} fpm_cli_command;
+
+/* Parse the options and load the config: returns -1 with *cfg set to go
+ * on, or the exit code (0 after --help). */
+int fpm_cli_begin(const fpm_cli_command *c, int argc, char **argv, fpm_cli_args *a,
+                  fpm_config **cfg);
+
 /* Print "flexpm CMD: error: MSG" to stderr and return the exit code of st. */
 int fpm_cli_fail(const char *cmd, fpm_status st, const fpm_error *err);
 

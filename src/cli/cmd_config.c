@@ -15,15 +15,10 @@ static const char help[] =
 int fpm_cmd_config(int argc, char **argv)
 {
   fpm_cli_args a;
-  int rc = fpm_cli_parse(argc, argv, "config", usage, 0, &a);
-  if (rc == 0) {
-    printf("usage: %s\n\n%s", usage, help);
-    return 0;
-  }
-  if (rc > 0)
-    return rc;
   fpm_config *cfg = NULL;
-  if ((rc = fpm_cli_load_config(&a, &cfg)) != 0)
+  const fpm_cli_command c = {"config", usage, help, 0};
+  int rc = fpm_cli_begin(&c, argc, argv, &a, &cfg);
+  if (rc >= 0)
     return rc;
   rc = fpm_config_write_yaml(fpm_config_params(cfg), stdout) == 0 && fflush(stdout) == 0 ? 0 : 1;
   if (rc)

@@ -48,15 +48,10 @@ static void warn_unstable(const fpm_modes *md)
 int fpm_cmd_modes(int argc, char **argv)
 {
   fpm_cli_args a;
-  int rc = fpm_cli_parse(argc, argv, "modes", usage, 0, &a);
-  if (rc == 0) {
-    printf("usage: %s\n\n%s", usage, help);
-    return 0;
-  }
-  if (rc > 0)
-    return rc;
   fpm_config *cfg = NULL;
-  if ((rc = fpm_cli_load_config(&a, &cfg)) != 0)
+  const fpm_cli_command c = {"modes", usage, help, 0};
+  int rc = fpm_cli_begin(&c, argc, argv, &a, &cfg);
+  if (rc >= 0)
     return rc;
   fpm_error err;
   fpm_error_clear(&err);

@@ -65,15 +65,10 @@ static void print_summary(const char *name, const fpm_params *p, const fpm_sim *
 int fpm_cmd_simulate(int argc, char **argv)
 {
   fpm_cli_args a;
-  int rc = fpm_cli_parse(argc, argv, "simulate", usage, FPM_OPT_OUTDIR | FPM_OPT_QUIET, &a);
-  if (rc == 0) {
-    printf("usage: %s\n\n%s", usage, help);
-    return 0;
-  }
-  if (rc > 0)
-    return rc;
   fpm_config *cfg = NULL;
-  if ((rc = fpm_cli_load_config(&a, &cfg)) != 0)
+  const fpm_cli_command c = {"simulate", usage, help, FPM_OPT_OUTDIR | FPM_OPT_QUIET};
+  int rc = fpm_cli_begin(&c, argc, argv, &a, &cfg);
+  if (rc >= 0)
     return rc;
 
   const fpm_params *p = fpm_config_params(cfg);
