@@ -78,7 +78,8 @@ fpm_status fpm_model_inverse_kinematics(const fpm_model *m, const double X[3],
                                         double beta[3], fpm_error *err);
 
 /* Complete q and q̇ from the independent coordinates (X_p, η) and their rates
- * through Eq. (7) and the velocity constraint (the embedded formulation). */
+ * through Eq. (7) and the velocity constraint (the embedded formulation).
+ * zdot NULL means at rest; qdot may be NULL when only q is wanted. */
 fpm_status fpm_model_complete_state(const fpm_model *m, const double *z,
                                     const double *zdot, double *q, double *qdot,
                                     fpm_error *err);

@@ -49,19 +49,21 @@ static void derive_pzt(fpm_model *m)
 
 static fpm_status check_path(const fpm_model *m, fpm_error *err)
 {
-  /* The desired move must be reachable: home, mid-move and final pose. */
-  const double ts[] = {0.0, 0.5 * m->p.duration, m->p.duration};
-  for (int k = 0; k < 3; k++) {
-    double rho[3], rd[3];
-    fpm_status st = fpm_model_desired_sliders(m, ts[k], rho, rd, err);
+  /* The desired move must be reachable.  ρ_d(t) need not be monotone along
+   * the path (ρ = M − √(l² − S²) with M, S linear in the pose), so sample
+   * it densely rather than at the ends only. */
+  enum { NPATH = 64 };
+  for (int k = 0; k <= NPATH; k++) {
+    double t = m->p.duration * k / NPATH, rho[3], rd[3];
+    fpm_status st = fpm_model_desired_sliders(m, t, rho, rd, err);
     if (st != FPM_OK)
       return st;
     for (int i = 0; i < 3; i++)
       if (rho[i] < 0.0 || rho[i] > m->p.rail_stroke)
-        return fpm_error_set(err, FPM_ERR_STROKE, ts[k], i + 1,
+        return fpm_error_set(err, FPM_ERR_STROKE, t, i + 1,
                              "chain %d: the desired pose at t = %g s needs slider position "
                              "rho = %.6g m, outside the rail stroke [0, %g] m",
-                             i + 1, ts[k], rho[i], m->p.rail_stroke);
+                             i + 1, t, rho[i], m->p.rail_stroke);
   }
   return FPM_OK;
 }
@@ -184,11 +186,15 @@ fpm_status fpm_model_complete_state(const fpm_model *m, const double *z,
   memcpy(q + 6, z, sizeof(double) * (3 + 3 * r));
   if (!qdot)
     return FPM_OK;
-  memcpy(qdot + 6, zdot, sizeof(double) * (3 + 3 * r));
+  if (zdot)
+    memcpy(qdot + 6, zdot, sizeof(double) * (3 + 3 * r));
+  else
+    memset(qdot + 6, 0, sizeof(double) * (3 + 3 * r));
   for (int i = 0; i < 3; i++) {
     /* Velocity constraint: a ρ̇ + k×(l b + w n) β̇ = v_C − ẇ n. */
     double v[2], out[2];
-    fpm_chain_platform_velocity(m, i, z, zdot, v);
+    static const double rest[3] = {0, 0, 0};
+    fpm_chain_platform_velocity(m, i, z, zdot ? zdot : rest, v);
     v[0] += wd[i] * sin(beta[i]);
     v[1] -= wd[i] * cos(beta[i]);
     fpm_chain_solve_dependent(m, i, beta[i], w[i], v, out);
