@@ -1,3 +1,4 @@
 subdir('config')
 subdir('physics')
 subdir('model')
+subdir('cli')

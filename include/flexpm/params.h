@@ -16,6 +16,7 @@ extern "C" {
 #define FPM_MAX_MODES 8   /* r = 0 … 8 assumed modes per link */
 #define FPM_NCHAINS 3
 #define FPM_PI 3.14159265358979323846
+#define FPM_MAX_SAMPLES 1000000 /* output rows of one simulation */
 
 typedef enum { FPM_KE_PAPER = 0, FPM_KE_FULL = 1 } fpm_kinetic_energy;
 typedef enum { FPM_GAMMA_PAPER = 0, FPM_GAMMA_EXACT = 1 } fpm_gamma_kind;

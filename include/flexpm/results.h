@@ -27,6 +27,10 @@ fpm_status fpm_atomic_open(const char *path, fpm_atomic_file **out, FILE **fp,
 /* Flush, close and rename into place; frees af.  On a write error the
  * temporary file is removed and the target left untouched. */
 fpm_status fpm_atomic_commit(fpm_atomic_file *af, fpm_error *err);
+/* Commit several files as one: all are flushed and synced first, then
+ * renamed; if any step fails none of them is left in place (the targets
+ * already renamed are removed again).  Frees every af[k]. */
+fpm_status fpm_atomic_commit_all(fpm_atomic_file **af, int n, fpm_error *err);
 /* Close and remove the temporary file; frees af. */
 void fpm_atomic_abort(fpm_atomic_file *af);
 

@@ -31,6 +31,8 @@ int fpm_cli_parse(int argc, char **argv, const char *cmd, const char *usage, int
       if (k + 1 >= argc)
         return usage_error(cmd, usage, "%s needs a directory", "-o");
       a->outdir = argv[++k];
+      if (!a->outdir[0])
+        return usage_error(cmd, usage, "%s needs a non-empty output directory name", "-o");
     } else if ((opts & FPM_OPT_JSON) && !strcmp(s, "--json")) {
       a->json = 1;
     } else if ((opts & FPM_OPT_QUIET) && !strcmp(s, "--quiet")) {

@@ -77,6 +77,8 @@ int fpm_cmd_simulate(int argc, char **argv)
     snprintf(dir, sizeof dir, "%s", a.outdir);
   else
     snprintf(dir, sizeof dir, "results/%s", fpm_config_name(cfg));
+  for (size_t len = strlen(dir); len > 1 && dir[len - 1] == '/'; len--)
+    dir[len - 1] = '\0';   /* "dir/" prints as "dir", not "dir//" */
 
   fpm_error err;
   fpm_error_clear(&err);

@@ -82,7 +82,8 @@ static void atomic_release(fpm_atomic_file *af)
   free(af);
 }
 
-fpm_status fpm_atomic_commit(fpm_atomic_file *af, fpm_error *err)
+/* Flush, sync and close the temporary file; returns 0 or an errno. */
+static int atomic_finish(fpm_atomic_file *af)
 {
   /* Keep the first failure: a full disk shows at fflush or fsync. */
   int e = ferror(af->fp) ? EIO : 0;
@@ -92,13 +93,45 @@ fpm_status fpm_atomic_commit(fpm_atomic_file *af, fpm_error *err)
     e = errno;
   if (fclose(af->fp) != 0 && !e)
     e = errno;
-  if (!e && rename(af->tmp, af->path) != 0)
-    e = errno;
-  if (e) {
-    unlink(af->tmp);
-    fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot write '%s': %s", af->path, strerror(e));
+  af->fp = NULL;
+  return e;
+}
+
+fpm_status fpm_atomic_commit(fpm_atomic_file *af, fpm_error *err)
+{
+  return fpm_atomic_commit_all(&af, 1, err);
+}
+
+fpm_status fpm_atomic_commit_all(fpm_atomic_file **af, int n, fpm_error *err)
+{
+  /* Phase 1: every file complete on disk, and no target in the way. */
+  int e = 0, bad = -1;
+  for (int k = 0; k < n; k++) {
+    int ek = atomic_finish(af[k]);
+    struct stat sb;
+    if (!ek && stat(af[k]->path, &sb) == 0 && S_ISDIR(sb.st_mode))
+      ek = EISDIR;
+    if (ek && !e) {
+      e = ek;
+      bad = k;
+    }
   }
-  atomic_release(af);
+  /* Phase 2: rename in order; on a failure take back what was placed, so
+   * that the set of files appears whole or not at all. */
+  int placed = 0;
+  for (; !e && placed < n; placed++)
+    if (rename(af[placed]->tmp, af[placed]->path) != 0) {
+      e = errno;
+      bad = placed;
+      break;
+    }
+  if (e) {
+    fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot write '%s': %s", af[bad]->path, strerror(e));
+    for (int k = 0; k < n; k++)
+      unlink(k < placed ? af[k]->path : af[k]->tmp);
+  }
+  for (int k = 0; k < n; k++)
+    atomic_release(af[k]);
   return e ? FPM_ERR_IO : FPM_OK;
 }
 
@@ -106,7 +139,8 @@ void fpm_atomic_abort(fpm_atomic_file *af)
 {
   if (!af)
     return;
-  fclose(af->fp);
+  if (af->fp)
+    fclose(af->fp);
   unlink(af->tmp);
   atomic_release(af);
 }

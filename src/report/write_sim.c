@@ -130,10 +130,6 @@ fpm_status fpm_results_write_simulation(const char *dir, const fpm_sim *sim,
     return st;
   }
   /* summary.json last: its presence means the trajectory is complete. */
-  st = fpm_atomic_commit(a, err);
-  if (st != FPM_OK) {
-    fpm_atomic_abort(b);
-    return st;
-  }
-  return fpm_atomic_commit(b, err);
+  fpm_atomic_file *both[2] = {a, b};
+  return fpm_atomic_commit_all(both, 2, err);
 }

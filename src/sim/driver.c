@@ -35,6 +35,7 @@ struct fpm_sim {
   fpm_sim_stats stats;
   fpm_settling settle;
   double err2_at_tf;
+  char cv_msg[256];   /* CVODES's own last error message */
 };
 
 int fpm_rhs_fail(fpm_rhs_ctx *ctx, double t, const fpm_error *e)
@@ -193,7 +194,8 @@ static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error
     if (!(q[FPM_Q_RHO(i)] >= 0.0 && q[FPM_Q_RHO(i)] <= m->p.rail_stroke))
       return fpm_error_set(err, FPM_ERR_STROKE, t, i + 1,
                            "chain %d: slider left its rail at t = %.9g s "
-                           "(rho = %.6g m outside [0, %g] m)",
+                           "(rho = %.6g m outside [0, %g] m); if the motion grows, check "
+                           "the closed loop with `flexpm modes`",
                            i + 1, t, q[FPM_Q_RHO(i)], m->p.rail_stroke);
   }
   for (int k = 0; k < c; k++)
@@ -247,6 +249,17 @@ static fpm_status cv_check(int flag, const char *what, fpm_error *err)
                        CVodeGetReturnFlagName(flag));
 }
 
+/* Keep CVODES's messages for our error report instead of printing them. */
+static void cv_error_handler(int code, const char *module, const char *function, char *msg,
+                             void *ud)
+{
+  fpm_sim *s = ud;
+  (void)code;
+  (void)module;
+  (void)function;
+  snprintf(s->cv_msg, sizeof s->cv_msg, "%s", msg);
+}
+
 static fpm_status setup_cvodes(fpm_sim *s, fpm_error *err)
 {
   const fpm_params *p = &s->m->p;
@@ -258,6 +271,7 @@ static fpm_status setup_cvodes(fpm_sim *s, fpm_error *err)
   s->cv = CVodeCreate(CV_BDF, s->sunctx);
   if (!s->y || !s->yq || !s->cv)
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory creating CVODES");
+  CVodeSetErrHandlerFn(s->cv, cv_error_handler, s);
   st = s->ops->initial(s->m, N_VGetArrayPointer(s->y), err);
   if (st != FPM_OK)
     return st;
@@ -294,7 +308,13 @@ fpm_status fpm_sim_create(const fpm_model *m, fpm_sim **out, fpm_error *err)
   s->ctx.m = m;
   s->ctx.ops = s->ops;
   s->ny = s->ops->nstate(m);
-  fpm_status st = make_columns(s, err);
+  fpm_status st = FPM_OK;
+  if (!(m->p.output_dt > 0.0) || m->p.horizon / m->p.output_dt > FPM_MAX_SAMPLES)
+    st = fpm_error_set(err, FPM_ERR_ARG, -1, 0,
+                       "output_dt = %g s over a horizon of %g s gives more than %d samples",
+                       m->p.output_dt, m->p.horizon, FPM_MAX_SAMPLES);
+  if (st == FPM_OK)
+    st = make_columns(s, err);
   if (st == FPM_OK)
     st = setup_cvodes(s, err);
   if (st != FPM_OK) {
@@ -330,6 +350,24 @@ void fpm_sim_free(fpm_sim *s)
 
 /* ---- the run ----------------------------------------------------------- */
 
+/* What a CVODES failure means for a user, and which setting to look at. */
+static const char *failure_hint(int flag)
+{
+  switch (flag) {
+  case CV_TOO_MUCH_WORK:
+    return "more than simulation.max_steps steps between two output samples; "
+           "raise simulation.max_steps or loosen simulation.rtol/atol";
+  case CV_TOO_MUCH_ACC:
+    return "simulation.rtol/atol are below what double precision can deliver";
+  case CV_ERR_FAILURE:
+  case CV_CONV_FAILURE:
+    return "the step size fell to its minimum: the motion may be growing without bound "
+           "(check the closed loop with `flexpm modes`) or the tolerances are too tight";
+  default:
+    return "see the CVODES message";
+  }
+}
+
 static fpm_status integrator_failure(fpm_sim *s, int flag, double t, fpm_error *err)
 {
   if (s->ctx.failed) {
@@ -341,7 +379,8 @@ static fpm_status integrator_failure(fpm_sim *s, int flag, double t, fpm_error *
     return err->status;
   }
   return fpm_error_set(err, FPM_ERR_INTEGRATOR, t, 0,
-                       "CVODES failed at t = %.9g s: %s", t, CVodeGetReturnFlagName(flag));
+                       "the integrator failed at t = %.9g s with %s: %s (CVODES: %s)", t,
+                       CVodeGetReturnFlagName(flag), failure_hint(flag), s->cv_msg);
 }
 
 static void collect_stats(fpm_sim *s)
@@ -362,19 +401,27 @@ static void collect_stats(fpm_sim *s)
 /* Advance to tout, handling band-crossing roots on the way. */
 static fpm_status advance(fpm_sim *s, double tout, fpm_error *err)
 {
-  for (;;) {
-    sunrealtype t;
+  /* CVode may return early: at a band crossing (a root), or at the stop
+   * time t_f when that was reached by a CV_NORMAL return one call before
+   * (SUNDIALS 6.4 then reports CV_TSTOP_RETURN on the next call). */
+  sunrealtype t = -1.0, tprev = -2.0;
+  for (int stalls = 0;;) {
     int flag = CVode(s->cv, tout, s->y, &t, CV_NORMAL);
+    if (flag < 0)
+      return integrator_failure(s, flag, t, err);
     if (flag == CV_ROOT_RETURN) {
       int dir[3];
       CVodeGetRootInfo(s->cv, dir);
       fpm_settling_event(&s->settle, t, dir);
       s->stats.root_events++;
-      continue;
     }
-    if (flag < 0)
-      return integrator_failure(s, flag, t, err);
-    return FPM_OK;
+    if (t >= tout - 1e-12 * fabs(tout))
+      return FPM_OK;
+    if (t <= tprev && ++stalls > 3)
+      return fpm_error_set(err, FPM_ERR_INTEGRATOR, t, 0,
+                           "CVODES made no progress at t = %.9g s (flag %s)", t,
+                           CVodeGetReturnFlagName(flag));
+    tprev = t;
   }
 }
 

@@ -587,6 +587,19 @@ static fpm_status check_pair(loader *ld, const cross_check *c,
                     c->why ? ": " : "", c->why ? c->why : "");
 }
 
+/* The trajectory table is held in memory: bound its size. */
+static fpm_status check_samples(loader *ld, const fpm_params *p)
+{
+  int a = fpm_key_find("simulation", "output_dt"), b = fpm_key_find("simulation", "horizon");
+  double n = p->horizon / p->output_dt;
+  char ta[FPM_YESC_LEN], tb[FPM_YESC_LEN];
+  if (n <= FPM_MAX_SAMPLES) return FPM_OK;
+  return node_error(ld, ld->val[ld->order[a] >= ld->order[b] ? a : b],
+                    "simulation.output_dt (%s) gives %.3g samples over simulation.horizon "
+                    "(%s); at most %d are allowed", written(ld, a, p->output_dt, ta, sizeof ta),
+                    n, written(ld, b, p->horizon, tb, sizeof tb), FPM_MAX_SAMPLES);
+}
+
 static fpm_status check_all(loader *ld, const fpm_params *p)
 {
   size_t i;
@@ -594,7 +607,7 @@ static fpm_status check_all(loader *ld, const fpm_params *p)
     fpm_status st = check_pair(ld, &cross_checks[i], p);
     if (st) return st;
   }
-  return FPM_OK;
+  return check_samples(ld, p);
 }
 
 /* ---- the config object ------------------------------------------------- */

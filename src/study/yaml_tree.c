@@ -81,7 +81,9 @@ char *fpm_ydescribe(const fpm_ynode *node, char *buf, size_t size)
     break;
   case FPM_YSCALAR:
     fpm_yescape(node->text, node->len, FPM_YVALUE_MAX, v, sizeof v);
-    if (node->style == FPM_YPLAIN)
+    if (node->style == FPM_YPLAIN && node->len == 0)
+      snprintf(buf, size, "an empty value");
+    else if (node->style == FPM_YPLAIN)
       snprintf(buf, size, "'%s'", v);
     else if (node->style == FPM_YQUOTED)
       snprintf(buf, size, "'\"%s\"' (a quoted string)", v);
@@ -142,6 +144,11 @@ static fpm_status syntax_error(builder *b)
   else
     snprintf(what, sizeof what, "YAML syntax error: %s",
              p->problem ? p->problem : "unknown problem");
+  if (p->problem && strstr(p->problem, "cannot start any token") &&
+      m.index < b->len && b->text[m.index] == '\t') {
+    size_t len = strlen(what);
+    snprintf(what + len, sizeof what - len, " (a tab: YAML indents with spaces only)");
+  }
   return mark_error(b, &m, what);
 }
 

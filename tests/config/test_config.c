@@ -367,7 +367,8 @@ static void test_set_validated(void **state)
                    "--set 'control.kp=[1,': YAML syntax error: did not find expected node "
                    "content (while parsing a flow node)");
   expect_set_error(state, "control.kp=",
-                   "--set 'control.kp=': control.kp: expected a number >= 0 [N/m], got ''");
+                   "--set 'control.kp=': control.kp: expected a number >= 0 [N/m], "
+                   "got an empty value");
   /* A --set breaks a relation: the message points at the --set. */
   expect_set_error(state, "pzt.a1=0.2",
                    "--set 'pzt.a1=0.2': pzt.a1 (0.2) must be less than pzt.a2 (0.106)");
@@ -528,9 +529,12 @@ static void test_err_lax_numbers(void **state)
   for (i = 0; i < sizeof bad / sizeof bad[0]; i++) {
     char body[96], want[192];
     snprintf(body, sizeof body, "control:\n  kp: %s\n", bad[i]);
-    snprintf(want, sizeof want,
-             "t.yaml:3:%d: control.kp: expected a number >= 0 [N/m], got '%s'",
-             bad[i][0] ? 7 : 6, bad[i]);
+    if (bad[i][0])
+      snprintf(want, sizeof want,
+               "t.yaml:3:7: control.kp: expected a number >= 0 [N/m], got '%s'", bad[i]);
+    else
+      snprintf(want, sizeof want,
+               "t.yaml:3:6: control.kp: expected a number >= 0 [N/m], got an empty value");
     expect_body_error(state, body, want);
   }
   expect_body_error(state, "control:\n  kp: \"12\"\n",
@@ -681,7 +685,8 @@ static void test_err_yaml_syntax(void **state)
                "(while parsing a flow mapping at line 1, column 10)");
   expect_error("model:\n\tmodes: 3\n",
                "t.yaml:2:1: YAML syntax error: found character that cannot start any "
-               "token (while scanning for the next token at line 2, column 1)");
+               "token (while scanning for the next token at line 2, column 1) "
+               "(a tab: YAML indents with spaces only)");
   expect_error("model:\n  modes: \xff\n",
                "t.yaml:2:10: YAML syntax error: invalid leading UTF-8 octet");
   expect_error("model: {}\n---\nmodel: {}\n",

@@ -1,0 +1,5 @@
+# expect: 2 :5:7: control.kp: expected a number >= 0 [N/m], got '.nan'
+# YAML's not-a-number
+base: ../../configs/paper.yaml
+control:
+  kp: .nan

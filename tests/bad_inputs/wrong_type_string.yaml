@@ -1,0 +1,5 @@
+# expect: 2 :5:7: control.kp: expected a number >= 0 [N/m], got 'abc'
+# a string where a number is expected
+base: ../../configs/paper.yaml
+control:
+  kp: abc

@@ -1,0 +1,808 @@
+#!/usr/bin/env bash
+# test_cli.sh — end-to-end and bad-input tests of the flexpm command line.
+#
+#   bash tests/cli/test_cli.sh [BUILD/flexpm [SOURCE_ROOT]]
+#
+# One function per case; each runs in a subshell in a fresh directory under
+# a temporary root and prints `ok N - name` or `not ok N - name` (with `#`
+# diagnostics).  A case marked TODO is a known bug: it is reported as
+# `not ok N - name # TODO ...` and does not fail the run (TAP semantics);
+# set FLEXPM_TEST_STRICT=1 to count TODO failures as failures.  The run
+# exits non-zero if any case failed and ends with "cli: N passed, N failed,
+# N skipped".  Needs bash, coreutils, grep, sed and awk (any POSIX awk,
+# mawk included); no python3 or jq.  KEEP_TMP=1 keeps the temporary root.
+set -u
+
+SRC=${2:-$(cd "$(dirname "$0")/../.." && pwd)}
+FLEXPM=${1:-$SRC/build/flexpm}
+case $FLEXPM in /*) ;; *) FLEXPM=$(pwd)/$FLEXPM ;; esac
+SRC=$(cd "$SRC" && pwd) || exit 1
+CONFIGS=$SRC/configs
+BAD=$SRC/tests/bad_inputs
+# Every flexpm run is bounded: a hang is a failure, not a stuck CI.
+RUN_TIMEOUT=${FLEXPM_TEST_TIMEOUT:-120}
+
+if [ ! -x "$FLEXPM" ]; then
+  echo "not ok 1 - flexpm executable '$FLEXPM' not found"
+  echo "cli: 0 passed, 1 failed, 0 skipped"
+  exit 1
+fi
+
+ROOT=$(mktemp -d "${TMPDIR:-/tmp}/flexpm-cli.XXXXXX") || exit 1
+if [ "${KEEP_TMP:-0}" = 1 ]; then
+  echo "# temporary files kept in $ROOT"
+else
+  trap 'rm -rf "$ROOT"' EXIT
+fi
+
+# ---- helpers ---------------------------------------------------------------
+
+# diag MSG...: a diagnostic line; fail MSG...: diagnostic, then return 1.
+diag() { printf '#   %s\n' "$*"; }
+fail() { diag "$@"; return 1; }
+
+# fx ARGS...: run flexpm; stdout -> ./out, stderr -> ./err, status -> $RC.
+fx() {
+  timeout "$RUN_TIMEOUT" "$FLEXPM" "$@" >out 2>err
+  RC=$?
+  return 0
+}
+
+show_err() { sed 's/^/#     stderr: /' err | head -n 12; }
+
+# expect_rc N: the last fx exited with N.
+expect_rc() {
+  [ "$RC" = "$1" ] && return 0
+  diag "exit status $RC, expected $1 (flexpm ${LAST_ARGS:-})"
+  show_err
+  return 1
+}
+
+# err_has TEXT...: each TEXT occurs in stderr (fixed strings).
+err_has() {
+  local s
+  for s in "$@"; do
+    grep -qF -- "$s" err || { diag "stderr lacks '$s'"; show_err; return 1; }
+  done
+}
+
+# err_matches ERE: stderr matches the extended regular expression.
+err_matches() {
+  grep -qE -- "$1" err || { diag "stderr does not match /$1/"; show_err; return 1; }
+}
+
+# no_output DIR: DIR does not exist or is empty (a failed run writes nothing).
+no_output() {
+  if [ -e "$1" ] && [ -n "$(ls -A "$1" 2>/dev/null)" ]; then
+    diag "failed run left files in $1:"
+    ls -la "$1" | sed 's/^/#     /'
+    return 1
+  fi
+  [ ! -e "$1" ] || [ -d "$1" ] || fail "failed run created the file $1"
+}
+
+# no_tmp_files DIR: no temporary file (NAME.tmp.XXXXXX) left anywhere under DIR.
+no_tmp_files() {
+  local left
+  left=$(find "$1" -name '*.tmp.*' 2>/dev/null)
+  [ -z "$left" ] || fail "temporary files left behind: $left"
+}
+
+# The JSON flattener: reads one JSON text, prints one "path<TAB>value" line
+# per scalar (path like solver.stats.steps or locked[0].freq_hz; strings keep
+# their quotes and escapes), exits 1 on a syntax error.  Written for any
+# POSIX awk so that the tests need no python3 or jq.
+JSON_AWK='
+function fail(msg) { printf "json: %s at offset %d\n", msg, pos > "/dev/stderr"; bad = 1; exit 1 }
+function skip_ws() { while (pos <= len && index(" \t\r\n", substr(s, pos, 1))) pos++ }
+function value(path,   c, rest) {
+  skip_ws(); c = substr(s, pos, 1)
+  if (c == "{") return object(path)
+  if (c == "[") return array(path)
+  rest = substr(s, pos)
+  if (c == "\"") { if (!match(rest, /^"([^"\\]|\\.)*"/)) fail("bad string") }
+  else if (!match(rest, /^-?(0|[1-9][0-9]*)(\.[0-9]+)?([eE][+-]?[0-9]+)?/) &&
+           !match(rest, /^(true|false|null)/)) fail("bad value")
+  print path "\t" substr(rest, 1, RLENGTH); pos += RLENGTH
+}
+function object(path,   key, rest, c) {
+  pos++; skip_ws()
+  if (substr(s, pos, 1) == "}") { pos++; print path "\t{}"; return }
+  for (;;) {
+    skip_ws(); rest = substr(s, pos)
+    if (!match(rest, /^"([^"\\]|\\.)*"/)) fail("expected a key")
+    key = substr(rest, 2, RLENGTH - 2); pos += RLENGTH; skip_ws()
+    if (substr(s, pos, 1) != ":") fail("expected a colon")
+    pos++; value(path == "" ? key : path "." key); skip_ws()
+    c = substr(s, pos, 1); pos++
+    if (c == "}") return
+    if (c != ",") fail("expected a comma or }")
+  }
+}
+function array(path,   i, c) {
+  pos++; skip_ws()
+  if (substr(s, pos, 1) == "]") { pos++; print path "\t[]"; return }
+  for (i = 0; ; i++) {
+    value(path "[" i "]"); skip_ws()
+    c = substr(s, pos, 1); pos++
+    if (c == "]") return
+    if (c != ",") fail("expected a comma or ]")
+  }
+}
+{ s = s $0 "\n" }
+END {
+  if (bad) exit 1
+  len = length(s); pos = 1
+  if (len <= 1) fail("empty input")
+  value(""); skip_ws()
+  if (pos <= len) fail("trailing text")
+}'
+
+# json_flat FILE > FLAT: flatten a JSON file; fails on invalid JSON.
+json_flat() {
+  awk "$JSON_AWK" "$1" || { diag "$1 is not valid JSON"; return 1; }
+}
+
+# jget FLAT PATH: the value at PATH of a flattened JSON ("" if absent).
+jget() { awk -F '\t' -v k="$2" '$1 == k { print substr($0, length(k) + 2); exit }' "$1"; }
+
+# jhas FLAT PATH...: every PATH (an exact path, or a prefix of one such as
+# "locked" for locked[0].freq_hz) is in the flattened JSON.
+jhas() {
+  local f=$1 k
+  shift
+  for k in "$@"; do
+    awk -F '\t' -v k="$k" '$1 == k || index($1, k "[") == 1 || index($1, k ".") == 1 { found = 1 }
+      END { exit !found }' "$f" || { diag "JSON has no key $k"; return 1; }
+  done
+}
+
+# num_cmp A OP B: numeric comparison in awk (OP one of < <= > >= == !=).
+num_cmp() { awk -v a="$1" -v b="$3" -v op="$2" 'BEGIN {
+  if (op == "<") r = a < b; else if (op == "<=") r = a <= b; else if (op == ">") r = a > b
+  else if (op == ">=") r = a >= b; else if (op == "==") r = a == b; else r = a != b
+  exit !r }'; }
+
+# The columns every trajectory.csv starts with, in this order.
+CSV_PREFIX=t,xp,yp,phi,ex,ey,ephi,rho1,rho2,rho3,beta1,beta2,beta3,w1,w2,w3,F1,F2,F3,V1,V2,V3
+
+# check_csv FILE HORIZON DT: header, one numeric row per DT from 0 to HORIZON.
+check_csv() {
+  local f=$1 h=$2 dt=$3 msg
+  [ -s "$f" ] || fail "$f missing or empty" || return 1
+  msg=$(awk -F, -v prefix="$CSV_PREFIX" -v h="$h" -v dt="$dt" '
+    function abs(x) { return x < 0 ? -x : x }
+    NR == 1 {
+      n = split(prefix, want, ",")
+      for (i = 1; i <= n; i++)
+        if ($i != want[i]) { printf "header column %d is \"%s\", expected \"%s\"\n", i, $i, want[i]; bad = 1; exit }
+      ncol = NF; next
+    }
+    {
+      if (NF != ncol) { printf "row %d has %d fields, the header %d\n", NR, NF, ncol; bad = 1; exit }
+      for (i = 1; i <= NF; i++)
+        if ($i !~ /^-?(0|[1-9][0-9]*)(\.[0-9]+)?([eE][-+]?[0-9]+)?$/) {
+          printf "row %d column %d is not a number: \"%s\"\n", NR, i, $i; bad = 1; exit }
+      k = NR - 2
+      if (abs($1 - k * dt) > 1e-9 * dt + 1e-15) {
+        printf "row %d: t = %s, expected %.17g\n", NR, $1, k * dt; bad = 1; exit }
+      last = $1
+    }
+    END {
+      if (bad) exit 1
+      rows = NR - 1; want_rows = int(h / dt + 0.5) + 1
+      if (rows != want_rows) { printf "%d data rows, expected horizon/output_dt + 1 = %d\n", rows, want_rows; exit 1 }
+      if (abs(last - h) > 1e-9 * dt) { printf "last t = %s, expected the horizon %s\n", last, h; exit 1 }
+    }' "$f") || fail "$f: $msg"
+}
+
+# ---- the runner ------------------------------------------------------------
+
+N=0 PASSED=0 FAILED=0 SKIPPED=0 TODO_OPEN=0
+
+# t NAME FUNCTION [TODO-REASON]: run FUNCTION in a subshell in its own
+# directory.  Exit status 0 = ok, 77 = skipped (reason on the last line of
+# its output), anything else = not ok.
+t() {
+  local name=$1 fn=$2 todo=${3:-} dir rc output
+  N=$((N + 1))
+  dir=$ROOT/$N
+  mkdir -p "$dir"
+  output=$(cd "$dir" && (set -u; "$fn") 2>&1)
+  rc=$?
+  if [ "$rc" = 77 ]; then
+    echo "ok $N - $name # SKIP ${output##*$'\n'}"
+    SKIPPED=$((SKIPPED + 1))
+  elif [ -n "$todo" ]; then
+    if [ "$rc" = 0 ]; then
+      echo "ok $N - $name # TODO $todo (passes now: remove the TODO)"
+      PASSED=$((PASSED + 1))
+    else
+      echo "not ok $N - $name # TODO $todo"
+      [ -n "$output" ] && printf '%s\n' "$output"
+      TODO_OPEN=$((TODO_OPEN + 1))
+      if [ "${FLEXPM_TEST_STRICT:-0}" = 1 ]; then FAILED=$((FAILED + 1)); else SKIPPED=$((SKIPPED + 1)); fi
+    fi
+  elif [ "$rc" = 0 ]; then
+    echo "ok $N - $name"
+    PASSED=$((PASSED + 1))
+  else
+    echo "not ok $N - $name"
+    [ -n "$output" ] && printf '%s\n' "$output"
+    FAILED=$((FAILED + 1))
+  fi
+}
+
+skip() { echo "$*"; exit 77; }
+
+# ---- 8. help and version ---------------------------------------------------
+
+case_help_top() {
+  local a
+  for a in --help -h help; do
+    fx "$a"; LAST_ARGS=$a
+    expect_rc 0 || return 1
+    grep -q '^usage: flexpm COMMAND' out || fail "flexpm $a: no usage line on stdout" || return 1
+    grep -q 'simulate CONFIG' out && grep -q 'modes CONFIG' out ||
+      fail "flexpm $a does not list the commands" || return 1
+  done
+}
+
+case_help_simulate() {
+  fx simulate --help; LAST_ARGS="simulate --help"
+  expect_rc 0 || return 1
+  grep -q '^usage: flexpm simulate CONFIG' out || fail "no usage line on stdout" || return 1
+  grep -q -- '--set section.key=value' out && grep -q -- '-o DIR' out &&
+    grep -q 'trajectory.csv' out && grep -q 'summary.json' out ||
+    fail "the help does not describe --set, -o and the output files"
+  [ ! -s err ] || fail "stderr not empty"
+}
+
+case_help_modes() {
+  fx modes --help; LAST_ARGS="modes --help"
+  expect_rc 0 || return 1
+  grep -q '^usage: flexpm modes CONFIG' out || fail "no usage line on stdout" || return 1
+  grep -q 'closed_loop_stable' out || fail "the help does not mention closed_loop_stable"
+}
+
+case_help_after_config() {
+  # --help anywhere among the options wins, and runs nothing.
+  fx simulate "$CONFIGS/rigid.yaml" -o sim --help; LAST_ARGS="simulate CONFIG -o sim --help"
+  expect_rc 0 || return 1
+  grep -q '^usage: flexpm simulate' out || fail "no usage" || return 1
+  [ ! -e sim ] || fail "--help ran the simulation"
+}
+
+case_version() {
+  fx --version; LAST_ARGS=--version
+  expect_rc 0 || return 1
+  grep -qE '^flexpm [0-9]+\.[0-9]+\.[0-9]+' out || fail "no version in: $(cat out)"
+}
+
+# ---- 1. outputs ------------------------------------------------------------
+
+case_outputs() {
+  local k flat
+  fx simulate "$CONFIGS/rigid.yaml" -o x; LAST_ARGS="simulate rigid.yaml -o x"
+  expect_rc 0 || return 1
+  [ -f x/trajectory.csv ] && [ -f x/summary.json ] || fail "x/ lacks trajectory.csv or summary.json" || return 1
+  check_csv x/trajectory.csv 0.1 1e-4 || return 1
+  json_flat x/summary.json > flat || return 1
+  jhas flat settling_time_s settled band_m residual_rms_m max_abs_w_m max_abs_V_V max_abs_F_N \
+    flexpm_version config_source config_resolved solver.rtol solver.atol solver.output_dt_s \
+    solver.max_steps solver.stats.steps || return 1
+  [ "$(jget flat solver.rtol)" = 1e-08 ] || fail "solver.rtol = $(jget flat solver.rtol), expected 1e-08" || return 1
+  [ "$(jget flat band_m)" = 2e-05 ] || fail "band_m = $(jget flat band_m)" || return 1
+  fx --version
+  [ "$(jget flat flexpm_version)" = "\"$(awk '{ print $2 }' out)\"" ] ||
+    fail "summary flexpm_version $(jget flat flexpm_version) is not the version $(cat out)" || return 1
+  no_tmp_files . || return 1
+  [ "$(ls -A x | sort | tr '\n' ' ')" = "summary.json trajectory.csv " ] ||
+    fail "unexpected files in x/: $(ls -A x)"
+}
+
+case_stdout_summary() {
+  fx simulate "$CONFIGS/rigid.yaml" -o x; LAST_ARGS="simulate rigid.yaml -o x"
+  expect_rc 0 || return 1
+  grep -q 'settling time' out && grep -q 'results in *x/' out ||
+    fail "stdout lacks the summary: $(cat out)" || return 1
+  fx simulate "$CONFIGS/rigid.yaml" -o y --quiet; LAST_ARGS="simulate rigid.yaml -o y --quiet"
+  expect_rc 0 || return 1
+  [ ! -s out ] || fail "--quiet printed: $(cat out)" || return 1
+  [ -f y/summary.json ] || fail "--quiet wrote no results"
+}
+
+case_short_grid() {
+  # A coarser grid and a shorter horizon: 0.02/5e-4 + 1 = 41 rows.  The
+  # rigid move does not settle in 20 ms: that is reported as such, not as
+  # a settling time equal to the horizon.
+  local flat
+  fx simulate "$CONFIGS/rigid.yaml" --set simulation.horizon=0.02 --set simulation.output_dt=5e-4 -o x
+  LAST_ARGS="simulate rigid.yaml horizon=0.02 output_dt=5e-4"
+  expect_rc 0 || return 1
+  check_csv x/trajectory.csv 0.02 5e-4 || return 1
+  json_flat x/summary.json > flat || return 1
+  [ "$(jget flat settled)" = false ] || fail "settled = $(jget flat settled), expected false" || return 1
+  [ "$(jget flat settling_time_s)" = null ] ||
+    fail "settling_time_s = $(jget flat settling_time_s), expected null when not settled"
+}
+
+case_default_outdir() {
+  cp -R "$CONFIGS" configs || return 1
+  fx simulate configs/rigid.yaml --quiet; LAST_ARGS="simulate configs/rigid.yaml (no -o)"
+  expect_rc 0 || return 1
+  [ -f results/rigid/trajectory.csv ] && [ -f results/rigid/summary.json ] ||
+    fail "no results/rigid/{trajectory.csv,summary.json}: $(find . -path ./configs -prune -o -print)" || return 1
+  check_csv results/rigid/trajectory.csv 0.1 1e-4 || return 1
+  no_tmp_files .
+}
+
+case_overwrite() {
+  # A second run into the same directory replaces the results completely.
+  fx simulate "$CONFIGS/rigid.yaml" --quiet --set control.kp=20000 -o x
+  expect_rc 0 || return 1
+  fx simulate "$CONFIGS/rigid.yaml" --quiet -o x
+  expect_rc 0 || return 1
+  fx simulate "$CONFIGS/rigid.yaml" --quiet -o fresh
+  expect_rc 0 || return 1
+  cmp -s x/trajectory.csv fresh/trajectory.csv || fail "trajectory.csv not replaced" || return 1
+  cmp -s x/summary.json fresh/summary.json || fail "summary.json not replaced" || return 1
+  no_tmp_files .
+}
+
+# ---- 2. settling time vs the CSV -------------------------------------------
+
+# settle_consistent DIR: the last sample outside the band is before
+# settling_time_s; every sample from settling_time_s + output_dt on is inside.
+# Also the peaks of summary.json are the peaks of the samples.
+settle_consistent() {
+  local d=$1 flat ts band dt msg
+  json_flat "$d/summary.json" > "$d.flat" || return 1
+  flat=$d.flat
+  [ "$(jget "$flat" settled)" = true ] || fail "$d: not settled" || return 1
+  ts=$(jget "$flat" settling_time_s) band=$(jget "$flat" band_m) dt=$(jget "$flat" solver.output_dt_s)
+  msg=$(awk -F, -v ts="$ts" -v band="$band" -v dt="$dt" \
+      -v W="$(jget "$flat" max_abs_w_m)" -v F="$(jget "$flat" max_abs_F_N)" -v V="$(jget "$flat" max_abs_V_V)" '
+    function abs(x) { return x < 0 ? -x : x }
+    function max3(a, b, c) { a = abs(a); b = abs(b); c = abs(c); return a > b ? (a > c ? a : c) : (b > c ? b : c) }
+    function close_to(a, b) { return abs(a - b) <= 1e-12 * abs(b) + 1e-300 }
+    NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; R = 0.1 / sqrt(3); next }
+    {
+      t = $col["t"]
+      m = max3($col["ex"], $col["ey"], R * $col["ephi"])
+      if (m > band * (1 + 1e-9)) { last_out = t; any_out = 1 }
+      if (t >= ts + dt && m > band * (1 + 1e-9)) {
+        printf "sample t = %s is outside the band (%.6g m > %g m) after settling_time_s = %s\n", t, m, band, ts; bad = 1; exit }
+      w = max3($col["w1"], $col["w2"], $col["w3"]); if (w > maxw) maxw = w
+      f = max3($col["F1"], $col["F2"], $col["F3"]); if (f > maxf) maxf = f
+      v = max3($col["V1"], $col["V2"], $col["V3"]); if (v > maxv) maxv = v
+    }
+    END {
+      if (bad) exit 1
+      if (!any_out) { print "no sample is ever outside the band: the check is vacuous"; exit 1 }
+      if (!(last_out < ts)) { printf "last sample outside the band at t = %s, not before settling_time_s = %s\n", last_out, ts; exit 1 }
+      if (!close_to(maxw, W)) { printf "max |w| of the samples %.17g != max_abs_w_m %s\n", maxw, W; exit 1 }
+      if (!close_to(maxf, F)) { printf "max |F| of the samples %.17g != max_abs_F_N %s\n", maxf, F; exit 1 }
+      if (!close_to(maxv, V)) { printf "max |V| of the samples %.17g != max_abs_V_V %s\n", maxv, V; exit 1 }
+    }' "$d/trajectory.csv") || fail "$d: $msg"
+}
+
+case_settling_rigid() {
+  fx simulate "$CONFIGS/rigid.yaml" --quiet -o rigid
+  expect_rc 0 || return 1
+  settle_consistent rigid
+}
+
+case_settling_flexible() {
+  fx simulate "$CONFIGS/aluminium.yaml" --quiet -o alu
+  expect_rc 0 || return 1
+  settle_consistent alu
+}
+
+case_peaks_pzt() {
+  # Short PZT run: the voltage peak of summary.json is the samples' peak.
+  local flat
+  fx simulate "$CONFIGS/paper.yaml" --quiet --set simulation.horizon=0.03 -o pzt
+  expect_rc 0 || return 1
+  check_csv pzt/trajectory.csv 0.03 1e-4 || return 1
+  json_flat pzt/summary.json > flat || return 1
+  num_cmp "$(jget flat max_abs_V_V)" '>' 0 || fail "max_abs_V_V is 0 with the PZT on" || return 1
+  awk -F, -v V="$(jget flat max_abs_V_V)" 'function abs(x) { return x < 0 ? -x : x }
+    NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
+    { for (k = 1; k <= 3; k++) { v = abs($col["V" k]); if (v > m) m = v } }
+    END { exit !(abs(m - V) <= 1e-12 * V) }' pzt/trajectory.csv ||
+    fail "max |V| of the samples differs from max_abs_V_V"
+}
+
+case_grid_independence() {
+  # The trajectory must not depend on the output grid: the samples of a
+  # coarse grid (0.003 s, not a divisor of t_f = 0.01 s) and of a single
+  # interval (output_dt = horizon) equal those of the fine grid.
+  local msg
+  fx simulate "$CONFIGS/rigid.yaml" --quiet -o fine
+  expect_rc 0 || return 1
+  fx simulate "$CONFIGS/rigid.yaml" --quiet --set simulation.output_dt=0.003 --set simulation.horizon=0.099 -o coarse
+  expect_rc 0 || return 1
+  fx simulate "$CONFIGS/rigid.yaml" --quiet --set simulation.output_dt=0.1 -o one
+  expect_rc 0 || return 1
+  msg=$(awk -F, 'function abs(x) { return x < 0 ? -x : x }
+    FNR == 1 { file++; next }
+    file == 1 { x[sprintf("%.6f", $1)] = $2; next }
+    { key = sprintf("%.6f", $1)
+      if (!(key in x)) next
+      if (abs($2 - x[key]) > 1e-9) {
+        printf "%s: xp(t = %s) = %s, the fine grid has %s\n", FILENAME, $1, $2, x[key]; bad = 1; exit } }
+    END { exit bad }' fine/trajectory.csv coarse/trajectory.csv one/trajectory.csv) || { fail "$msg"; return 1; }
+  json_flat fine/summary.json > f1 && json_flat one/summary.json > f2 || return 1
+  [ "$(jget f1 settling_time_s)" = "$(jget f2 settling_time_s)" ] ||
+    num_cmp "$(awk -v a="$(jget f1 settling_time_s)" -v b="$(jget f2 settling_time_s)" 'BEGIN { d = a - b; print (d < 0 ? -d : d) }')" '<' 1e-6 ||
+    fail "settling_time_s is $(jget f1 settling_time_s) with output_dt = 1e-4, $(jget f2 settling_time_s) with output_dt = 0.1"
+}
+
+# ---- 3. determinism --------------------------------------------------------
+
+case_determinism() {
+  local cfg
+  for cfg in rigid aluminium; do
+    fx simulate "$CONFIGS/$cfg.yaml" --quiet -o "$cfg.1"; expect_rc 0 || return 1
+    fx simulate "$CONFIGS/$cfg.yaml" --quiet -o "$cfg.2"; expect_rc 0 || return 1
+    cmp "$cfg.1/trajectory.csv" "$cfg.2/trajectory.csv" >/dev/null || fail "$cfg: trajectory.csv differs between two runs" || return 1
+    cmp "$cfg.1/summary.json" "$cfg.2/summary.json" >/dev/null || fail "$cfg: summary.json differs between two runs" || return 1
+  done
+}
+
+# ---- 4. --set --------------------------------------------------------------
+
+case_set_override() {
+  fx simulate "$CONFIGS/rigid.yaml" --quiet -o base; expect_rc 0 || return 1
+  fx simulate "$CONFIGS/rigid.yaml" --quiet --set control.kp=20000 -o kp; expect_rc 0 || return 1
+  json_flat base/summary.json > b && json_flat kp/summary.json > k || return 1
+  [ "$(jget b settling_time_s)" != "$(jget k settling_time_s)" ] ||
+    fail "control.kp=20000 did not change the settling time" || return 1
+  if cmp -s base/trajectory.csv kp/trajectory.csv; then fail "control.kp=20000 did not change the trajectory"; return 1; fi
+  jget k config_source | grep -qF '# --set control.kp=20000' ||
+    fail "config_source does not record the --set" || return 1
+  jget k config_resolved | grep -qF 'kp: 20000' ||
+    fail "config_resolved does not have kp: 20000" || return 1
+  if jget b config_source | grep -qF -- '# --set'; then fail "config_source of a run without --set records one"; return 1; fi
+}
+
+case_set_equals_form() {
+  fx simulate "$CONFIGS/rigid.yaml" --quiet --set control.kp=20000 -o a; expect_rc 0 || return 1
+  fx simulate "$CONFIGS/rigid.yaml" --quiet --set=control.kp=20000 -o b; expect_rc 0 || return 1
+  cmp -s a/trajectory.csv b/trajectory.csv || fail "--set=k=v and --set k=v give different results" || return 1
+  # The last --set of a key wins; options may come before CONFIG.
+  fx simulate --set control.kp=1 --quiet --set=control.kp=20000 "$CONFIGS/rigid.yaml" -o c; expect_rc 0 || return 1
+  cmp -s a/trajectory.csv c/trajectory.csv || fail "the last --set did not win"
+}
+
+case_set_modes() {
+  local a b
+  fx modes "$CONFIGS/aluminium.yaml"; expect_rc 0 || return 1
+  json_flat out > a || return 1
+  fx modes "$CONFIGS/aluminium.yaml" --set=link.youngs_modulus=730e9; expect_rc 0 || return 1
+  json_flat out > b || return 1
+  num_cmp "$(jget b 'locked[0].freq_hz')" '>' "$(jget a 'locked[0].freq_hz')" ||
+    fail "a stiffer link did not raise the first locked frequency"
+}
+
+# ---- 5. modes --------------------------------------------------------------
+
+case_modes_aluminium() {
+  fx modes "$CONFIGS/aluminium.yaml"; LAST_ARGS="modes aluminium.yaml"
+  expect_rc 0 || return 1
+  json_flat out > flat || return 1
+  jhas flat locked closed_loop real_poles_per_s closed_loop_stable 'locked[0].freq_hz' \
+    'locked[0].damping_ratio' 'closed_loop[0].freq_hz' || return 1
+  [ "$(jget flat closed_loop_stable)" = true ] || fail "closed_loop_stable = $(jget flat closed_loop_stable), expected true" || return 1
+  if grep -q 'WARNING' err; then fail "a warning for a stable loop: $(cat err)"; return 1; fi
+  # Frequencies are sorted and positive.
+  awk -F '\t' '$1 ~ /^locked\[[0-9]+\]\.freq_hz$/ { if ($2 <= 0 || $2 < prev) bad = 1; prev = $2 } END { exit bad }' flat ||
+    fail "locked frequencies not positive and sorted"
+}
+
+case_modes_paper_unstable() {
+  fx modes "$CONFIGS/paper.yaml"; LAST_ARGS="modes paper.yaml"
+  expect_rc 0 || return 1
+  json_flat out > flat || return 1
+  jhas flat locked closed_loop real_poles_per_s closed_loop_stable || return 1
+  [ "$(jget flat closed_loop_stable)" = false ] || fail "closed_loop_stable = $(jget flat closed_loop_stable), expected false (PZT, r = 3)" || return 1
+  grep 'WARNING' err | grep -q 'UNSTABLE' || fail "no WARNING ... UNSTABLE line on stderr" || return 1
+  awk -F '\t' '$1 ~ /^closed_loop\[[0-9]+\]\.damping_ratio$/ && $2 < 0 { n++ } END { exit !n }' flat ||
+    fail "unstable, yet no closed-loop mode has a negative damping ratio"
+}
+
+case_modes_rigid() {
+  fx modes "$CONFIGS/rigid.yaml"; LAST_ARGS="modes rigid.yaml"
+  expect_rc 0 || return 1
+  json_flat out > flat || return 1
+  [ "$(jget flat locked)" = "[]" ] || fail "rigid links have locked modes: $(jget flat locked)" || return 1
+  [ "$(jget flat closed_loop_stable)" = true ] || fail "rigid closed loop not stable"
+}
+
+# ---- 6. the bad-input catalogue --------------------------------------------
+
+# bad_file FILE: run simulate (and modes) on FILE; the exit status and a
+# substring of the message come from its first line "# expect: CODE TEXT".
+bad_file() {
+  local f=$1 exp code text
+  exp=$(sed -n '1s/^# expect: //p' "$f")
+  [ -n "$exp" ] || fail "$f: no '# expect: CODE TEXT' first line" || return 1
+  code=${exp%% *} text=${exp#* }
+  fx simulate "$f" -o case_out; LAST_ARGS="simulate $(basename "$f") -o case_out"
+  expect_rc "$code" || return 1
+  err_has "$(basename "$f")" "$text" || return 1
+  [ "$(wc -l < err)" -le 3 ] || fail "a message of $(wc -l < err) lines" || return 1
+  no_output case_out || return 1
+  [ ! -s out ] || fail "stdout not empty: $(head -3 out)" || return 1
+  fx modes "$f"; LAST_ARGS="modes $(basename "$f")"
+  expect_rc "$code" || return 1
+  err_has "$text" || return 1
+  [ ! -s out ] || fail "modes printed on stdout: $(head -3 out)"
+}
+
+# ---- 6. bad input on the command line --------------------------------------
+
+case_missing_config() {
+  fx simulate "$PWD/does_not_exist.yaml" -o case_out; LAST_ARGS="simulate does_not_exist.yaml"
+  expect_rc 2 && err_has does_not_exist.yaml 'No such file' && no_output case_out
+}
+
+case_unreadable_config() {
+  [ "$(id -u)" != 0 ] || skip "running as root: chmod 000 does not stop root from reading"
+  cp "$CONFIGS/rigid.yaml" locked.yaml && chmod 000 locked.yaml || return 1
+  fx simulate locked.yaml -o case_out; LAST_ARGS="simulate locked.yaml (mode 000)"
+  chmod 644 locked.yaml
+  expect_rc 2 && err_has locked.yaml 'Permission denied' && no_output case_out
+}
+
+case_config_is_directory() {
+  mkdir cfgdir
+  fx simulate cfgdir -o case_out; LAST_ARGS="simulate cfgdir"
+  expect_rc 2 && err_has cfgdir 'Is a directory' && no_output case_out
+}
+
+case_empty_config() {
+  : > empty.yaml
+  fx simulate empty.yaml -o case_out; LAST_ARGS="simulate empty.yaml"
+  expect_rc 2 && err_has empty.yaml 'missing required value' && no_output case_out
+}
+
+case_unknown_option() {
+  fx simulate -o case_out "$CONFIGS/rigid.yaml" --bogus; LAST_ARGS="simulate CONFIG --bogus"
+  expect_rc 2 && err_has "unknown option '--bogus'" 'usage: flexpm simulate' && no_output case_out || return 1
+  fx modes "$CONFIGS/rigid.yaml" -o case_out; LAST_ARGS="modes CONFIG -o case_out"
+  expect_rc 2 && err_has "unknown option '-o'" 'usage: flexpm modes' && no_output case_out
+}
+
+case_missing_config_arg() {
+  fx simulate -o case_out; LAST_ARGS="simulate -o case_out"
+  expect_rc 2 && err_has 'missing CONFIG' 'usage: flexpm simulate' && no_output case_out || return 1
+  fx modes; LAST_ARGS=modes
+  expect_rc 2 && err_has 'missing CONFIG' 'usage: flexpm modes'
+}
+
+case_extra_argument() {
+  fx simulate -o case_out "$CONFIGS/rigid.yaml" "$CONFIGS/paper.yaml"; LAST_ARGS="simulate CONFIG CONFIG"
+  expect_rc 2 && err_has 'unexpected argument' && no_output case_out
+}
+
+case_o_without_dir() {
+  fx simulate "$CONFIGS/rigid.yaml" -o; LAST_ARGS="simulate CONFIG -o"
+  expect_rc 2 && err_has '-o needs a directory'
+}
+
+case_set_without_value() {
+  fx simulate -o case_out "$CONFIGS/rigid.yaml" --set; LAST_ARGS="simulate CONFIG --set"
+  expect_rc 2 && err_has '--set needs' && no_output case_out
+}
+
+case_set_without_equals() {
+  fx simulate -o case_out "$CONFIGS/rigid.yaml" --set control.kp; LAST_ARGS="--set control.kp"
+  expect_rc 2 && err_has "--set 'control.kp'" 'expected section.key=value' && no_output case_out
+}
+
+case_set_without_dot() {
+  fx simulate -o case_out "$CONFIGS/rigid.yaml" --set kp=1; LAST_ARGS="--set kp=1"
+  expect_rc 2 && err_has "--set 'kp=1'" 'expected section.key=value' && no_output case_out
+}
+
+case_set_unknown_key() {
+  fx simulate -o case_out "$CONFIGS/rigid.yaml" --set control.kq=1; LAST_ARGS="--set control.kq=1"
+  expect_rc 2 && err_has "--set 'control.kq=1'" 'control.kq: unknown key' 'kp, kd' && no_output case_out
+}
+
+case_set_unknown_section() {
+  fx simulate -o case_out "$CONFIGS/rigid.yaml" --set controls.kp=1; LAST_ARGS="--set controls.kp=1"
+  expect_rc 2 && err_has "unknown section 'controls'" && no_output case_out
+}
+
+case_set_bad_value() {
+  local v
+  for v in abc 12abc 010 nan .inf 1e999 '"5"' -1 ''; do
+    fx simulate -o case_out "$CONFIGS/rigid.yaml" --set "control.kp=$v"; LAST_ARGS="--set control.kp=$v"
+    expect_rc 2 && err_has "--set 'control.kp=$v'" 'control.kp: expected a number >= 0 [N/m]' &&
+      no_output case_out || return 1
+  done
+  fx simulate -o case_out "$CONFIGS/rigid.yaml" --set model.modes=9; LAST_ARGS="--set model.modes=9"
+  expect_rc 2 && err_has 'model.modes: expected an integer from 0 to 8' && no_output case_out || return 1
+  fx simulate -o case_out "$CONFIGS/rigid.yaml" --set 'control.kp=[1'; LAST_ARGS="--set control.kp=[1"
+  expect_rc 2 && err_has 'YAML syntax error' && no_output case_out || return 1
+  # A cross-key check broken by a --set names the --set.
+  fx simulate -o case_out "$CONFIGS/paper.yaml" --set pzt.a2=0.3; LAST_ARGS="--set pzt.a2=0.3"
+  expect_rc 2 && err_has "--set 'pzt.a2=0.3'" 'patch outside the link' && no_output case_out
+}
+
+case_unknown_command() {
+  fx frobnicate "$CONFIGS/rigid.yaml"; LAST_ARGS=frobnicate
+  expect_rc 2 && err_has "unknown command 'frobnicate'"
+}
+
+case_no_arguments() {
+  fx; LAST_ARGS="(none)"
+  expect_rc 2 || return 1
+  grep -q 'usage: flexpm COMMAND' err || fail "no usage on stderr" || return 1
+  [ ! -s out ] || fail "usage went to stdout"
+}
+
+# ---- 7. run failures (exit 1) ----------------------------------------------
+
+case_fail_home_unreachable() {
+  fx simulate "$CONFIGS/rigid.yaml" --set trajectory.home_x=0.5 -o case_out; LAST_ARGS="home_x=0.5"
+  expect_rc 1 && err_has 'chain 1' 'Eq. (7) has no real root' 't = 0 s' && no_output case_out || return 1
+  fx modes "$CONFIGS/rigid.yaml" --set trajectory.home_x=0.5; LAST_ARGS="modes home_x=0.5"
+  expect_rc 1 && err_has 'no real root'
+}
+
+case_fail_target_unreachable() {
+  fx simulate "$CONFIGS/rigid.yaml" --set trajectory.stroke=0.3 -o case_out; LAST_ARGS="stroke=0.3"
+  expect_rc 1 && err_has 'no real root' && err_matches 'chain [123]' &&
+    err_matches 't = [0-9.e-]+ s' && no_output case_out
+}
+
+case_fail_off_rail() {
+  # A reachable move that needs a slider beyond its rail.
+  fx simulate "$CONFIGS/rigid.yaml" --set trajectory.stroke=0.15 --set trajectory.direction_deg=90 -o case_out
+  LAST_ARGS="stroke=0.15 direction_deg=90"
+  expect_rc 1 && err_has 'chain 2' 'outside the rail stroke' && err_matches 't = [0-9.e-]+ s' &&
+    no_output case_out
+}
+
+case_fail_integrator() {
+  fx simulate "$CONFIGS/rigid.yaml" --set simulation.max_steps=5 -o case_out; LAST_ARGS="max_steps=5"
+  expect_rc 1 && err_matches 'at t = [0-9][0-9.e+-]* s' && no_output case_out
+}
+
+case_fail_integrator_message() {
+  # The message should tell the user which setting ran out, in the
+  # command's own words, without the solver library's raw dump.
+  fx simulate "$CONFIGS/rigid.yaml" --set simulation.max_steps=5 -o case_out; LAST_ARGS="max_steps=5"
+  expect_rc 1 || return 1
+  err_has 'max_steps' || return 1
+  if grep -q 'CVODES ERROR' err; then fail "the library's own error text is on stderr"; return 1; fi
+}
+
+case_fail_unsaturated_pzt() {
+  fx simulate "$CONFIGS/paper.yaml" --set pzt.saturate=false --set simulation.horizon=0.03 -o case_out
+  LAST_ARGS="paper.yaml pzt.saturate=false"
+  expect_rc 1 && err_matches 'chain [123]' && err_matches 't = [0-9][0-9.e+-]* s' && no_output case_out
+}
+
+case_fail_outdir_under_file() {
+  : > file.txt
+  fx simulate "$CONFIGS/rigid.yaml" -o "$PWD/file.txt/sub"; LAST_ARGS="-o file.txt/sub"
+  expect_rc 1 && err_has "file.txt/sub" && [ ! -s file.txt ] || return 1
+  fx simulate "$CONFIGS/rigid.yaml" -o file.txt; LAST_ARGS="-o file.txt"
+  expect_rc 1 && err_has 'file.txt' 'not a directory' && [ ! -s file.txt ]
+}
+
+case_fail_outdir_proc() {
+  fx simulate "$CONFIGS/rigid.yaml" -o /proc/flexpm_test; LAST_ARGS="-o /proc/flexpm_test"
+  expect_rc 1 && err_has /proc/flexpm_test && [ ! -e /proc/flexpm_test ]
+}
+
+case_fail_summary_blocked() {
+  # summary.json cannot be written (a non-empty directory of that name).
+  mkdir -p o/summary.json/keep
+  fx simulate "$CONFIGS/rigid.yaml" -o o; LAST_ARGS="-o o (o/summary.json is a directory)"
+  expect_rc 1 && err_has 'o/summary.json' && no_tmp_files o
+}
+
+case_fail_summary_blocked_no_partial() {
+  # ... and then nothing else is left either ("Files are written only
+  # when the run succeeds").
+  mkdir -p o/summary.json/keep
+  fx simulate "$CONFIGS/rigid.yaml" -o o; LAST_ARGS="-o o (o/summary.json is a directory)"
+  expect_rc 1 || return 1
+  [ ! -e o/trajectory.csv ] || fail "a failed run (exit 1) left o/trajectory.csv behind"
+}
+
+case_huge_sample_count() {
+  # horizon / output_dt = 1e11 samples cannot be stored: bad input (2),
+  # said at once, not an out-of-memory after minutes.  Memory and time
+  # are capped here so that the case cannot take the machine down.
+  ( ulimit -v 1000000 2>/dev/null; exec timeout 30 "$FLEXPM" simulate "$CONFIGS/rigid.yaml" \
+      --set simulation.output_dt=1e-12 -o case_out >out 2>err )
+  RC=$?; LAST_ARGS="output_dt=1e-12"
+  no_output case_out || return 1
+  [ "$RC" = 1 ] || [ "$RC" = 2 ] || fail "exit status $RC (killed or crashed)" || return 1
+  expect_rc 2 && err_has output_dt
+}
+
+case_empty_outdir_name() {
+  fx simulate "$CONFIGS/rigid.yaml" -o ''; LAST_ARGS="-o ''"
+  expect_rc 2 && err_has 'output directory'
+}
+
+# ---- run ----------------------------------------------------------------------
+
+echo "# flexpm: $FLEXPM"
+echo "# source: $SRC"
+
+t "flexpm --help, -h, help print the usage" case_help_top
+t "flexpm simulate --help prints its usage" case_help_simulate
+t "flexpm modes --help prints its usage" case_help_modes
+t "--help after other options runs nothing" case_help_after_config
+t "flexpm --version prints a version" case_version
+
+t "simulate rigid -o DIR: trajectory.csv and summary.json" case_outputs
+t "simulate prints a summary; --quiet prints nothing" case_stdout_summary
+t "short horizon, coarse grid: 41 rows; not settled is null" case_short_grid
+t "default output directory results/<config>/" case_default_outdir
+t "a second run into the same directory replaces the results" case_overwrite
+
+t "settling time agrees with the samples (rigid)" case_settling_rigid
+t "settling time and peaks agree with the samples (aluminium)" case_settling_flexible
+t "voltage peak agrees with the samples (paper, PZT on)" case_peaks_pzt
+t "the trajectory does not depend on the output grid" case_grid_independence
+
+t "two runs give byte-identical results" case_determinism
+
+t "--set control.kp=20000 changes the run and is recorded" case_set_override
+t "--set=k=v form; the last --set wins" case_set_equals_form
+t "--set= with modes" case_set_modes
+
+t "modes aluminium: JSON, stable" case_modes_aluminium
+t "modes paper (PZT, r = 3): unstable, WARNING on stderr" case_modes_paper_unstable
+t "modes rigid: no link modes" case_modes_rigid
+
+for f in "$BAD"/*.yaml; do
+  [ -e "$f" ] || { t "bad-input catalogue present" false; break; }
+  eval "case_bad_$N() { bad_file '$f'; }"
+  t "bad input $(basename "$f"): $(sed -n '1s/^# expect: //p' "$f" | cut -c1-70)" "case_bad_$N"
+done
+
+t "missing config file -> 2" case_missing_config
+t "unreadable config file -> 2" case_unreadable_config
+t "config that is a directory -> 2" case_config_is_directory
+t "empty config file -> 2" case_empty_config
+t "unknown option -> 2" case_unknown_option
+t "missing CONFIG -> 2" case_missing_config_arg
+t "second CONFIG -> 2" case_extra_argument
+t "-o without a directory -> 2" case_o_without_dir
+t "--set without an argument -> 2" case_set_without_value
+t "--set without = -> 2" case_set_without_equals
+t "--set without section. -> 2" case_set_without_dot
+t "--set of an unknown key -> 2" case_set_unknown_key
+t "--set of an unknown section -> 2" case_set_unknown_section
+t "--set with bad values -> 2" case_set_bad_value
+t "unknown command -> 2" case_unknown_command
+t "no arguments -> 2 with usage on stderr" case_no_arguments
+t "-o '' -> 2 (bad input)" case_empty_outdir_name
+
+t "home pose without a real root of Eq. (7) -> 1" case_fail_home_unreachable
+t "move to an unreachable pose -> 1" case_fail_target_unreachable
+t "move that drives a slider off its rail -> 1" case_fail_off_rail
+t "integrator failure (max_steps=5) -> 1 with the time" case_fail_integrator
+t "integrator failure names simulation.max_steps, no raw CVODES dump" case_fail_integrator_message
+t "unsaturated unstable PZT loop -> 1 naming chain and t" case_fail_unsaturated_pzt
+t "output directory under a regular file -> 1" case_fail_outdir_under_file
+t "output directory in /proc -> 1" case_fail_outdir_proc
+t "summary.json not writable -> 1, no temporary files" case_fail_summary_blocked
+t "summary.json not writable -> no trajectory.csv left" case_fail_summary_blocked_no_partial
+t "horizon/output_dt = 1e11 samples -> 2, not out of memory" case_huge_sample_count
+
+echo "1..$N"
+[ "$TODO_OPEN" = 0 ] || echo "# $TODO_OPEN known bug(s) marked TODO still fail (FLEXPM_TEST_STRICT=1 counts them)"
+echo "cli: $PASSED passed, $FAILED failed, $SKIPPED skipped"
+[ "$FAILED" = 0 ]
