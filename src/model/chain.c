@@ -48,89 +48,91 @@ void fpm_chain_tip(const fpm_model *m, const fpm_chain_state *s, double *w, doub
   *wd = b;
 }
 
-static void modal_sums(const fpm_model *m, const fpm_chain_state *s, double *W1,
-                       double *W2, double *E1d, double *W2d, double *Meta)
+void fpm_chain_geometry(const fpm_model *m, int i, const fpm_chain_state *s, const double X[3],
+                        fpm_chain_geom *g)
 {
-  /* W1 = eᵀη, W2 = ηᵀM̂η, E1d = eᵀη̇, W2d = ηᵀM̂η̇, Meta = M̂η. */
   const double *eta = s->u + 2, *etad = s->ud + 2;
-  *W1 = *W2 = *E1d = *W2d = 0.0;
+  double ab = m->p.rail_angle[i] - s->u[1], th = m->p.vertex_angle[i] + X[2];
+  g->sn = sin(ab);
+  g->cs = cos(ab);
+  g->sb = sin(s->u[1]);
+  g->cb = cos(s->u[1]);
+  g->sth = sin(th);
+  g->cth = cos(th);
+  fpm_chain_tip(m, s, &g->w, &g->wd);
+  g->W1 = g->W2 = g->E1d = g->W2d = 0.0;
   for (int j = 0; j < m->r; j++) {
-    double mj = 0.0;
-    for (int k = 0; k < m->r; k++)
+    double mj = 0.0, mdj = 0.0;
+    for (int k = 0; k < m->r; k++) {
       mj += m->mi.Mhat[j][k] * eta[k];
-    Meta[j] = mj;
-    *W1 += m->mi.e[j] * eta[j];
-    *W2 += eta[j] * mj;
-    *E1d += m->mi.e[j] * etad[j];
-    *W2d += mj * etad[j];
+      mdj += m->mi.Mhat[j][k] * etad[k];
+    }
+    g->Meta[j] = mj;
+    g->Metad[j] = mdj;
+    g->W1 += m->mi.e[j] * eta[j];
+    g->W2 += eta[j] * mj;
+    g->E1d += m->mi.e[j] * etad[j];
+    g->W2d += mj * etad[j];
   }
 }
 
-void fpm_chain_mass(const fpm_model *m, int i, const fpm_chain_state *s, double *M)
+static void chain_mass_g(const fpm_model *m, const fpm_chain_geom *g, double *M)
 {
   const int r = m->r, nc = 2 + r;
-  double ab = m->p.rail_angle[i] - s->u[1];
-  double sn = sin(ab), cs = cos(ab), ml = m->m * m->l;
-  double W1, W2, E1d, W2d, Meta[FPM_MAX_MODES];
-  modal_sums(m, s, &W1, &W2, &E1d, &W2d, Meta);
-
+  double ml = m->m * m->l;
   memset(M, 0, sizeof(double) * nc * nc);
   M[0] = m->ms + m->m;
-  M[1] = M[nc] = sn * ml / 2.0;
+  M[1] = M[nc] = g->sn * ml / 2.0;
   M[nc + 1] = ml * m->l / 3.0;
   if (m->p.kinetic_energy == FPM_KE_FULL) {
-    M[1] = M[nc] = M[1] - cs * m->m * W1;
-    M[nc + 1] += m->m * W2;
+    M[1] = M[nc] = M[1] - g->cs * m->m * g->W1;
+    M[nc + 1] += m->m * g->W2;
   }
   for (int j = 0; j < r; j++) {
-    M[2 + j] = M[(2 + j) * nc] = sn * m->m * m->mi.e[j];
+    M[2 + j] = M[(2 + j) * nc] = g->sn * m->m * m->mi.e[j];
     M[nc + 2 + j] = M[(2 + j) * nc + 1] = ml * m->mi.f[j];
     for (int k = 0; k < r; k++)
       M[(2 + j) * nc + 2 + k] = m->m * m->mi.Mhat[j][k];
   }
 }
 
-void fpm_chain_velocity_terms(const fpm_model *m, int i, const fpm_chain_state *s, double *h)
+static void chain_velocity_terms_g(const fpm_model *m, const fpm_chain_state *s,
+                                   const fpm_chain_geom *g, double *h)
 {
   const int r = m->r;
-  double ab = m->p.rail_angle[i] - s->u[1];
-  double sn = sin(ab), cs = cos(ab), ml = m->m * m->l, mm = m->m;
+  double sn = g->sn, cs = g->cs, ml = m->m * m->l, mm = m->m;
   double rd = s->ud[0], bd = s->ud[1];
-  double W1, W2, E1d, W2d, Meta[FPM_MAX_MODES];
-  modal_sums(m, s, &W1, &W2, &E1d, &W2d, Meta);
 
   /* Eqs. (19), (20), (22): velocity-dependent parts. */
-  h[0] = -cs * bd * (ml / 2.0 * bd + mm * E1d);
-  h[1] = cs * mm * rd * E1d;
+  h[0] = -cs * bd * (ml / 2.0 * bd + mm * g->E1d);
+  h[1] = cs * mm * rd * g->E1d;
   for (int j = 0; j < r; j++)
     h[2 + j] = -cs * mm * m->mi.e[j] * rd * bd;
 
   if (m->p.kinetic_energy == FPM_KE_FULL) {
     /* From ½ m W2 β̇² − c m W1 ρ̇ β̇ (the term −w β̇ b_i). */
-    h[0] += -sn * mm * W1 * bd * bd - cs * mm * E1d * bd;
-    h[1] += 2.0 * mm * W2d * bd - cs * mm * E1d * rd;
+    h[0] += -sn * mm * g->W1 * bd * bd - cs * mm * g->E1d * bd;
+    h[1] += 2.0 * mm * g->W2d * bd - cs * mm * g->E1d * rd;
     for (int j = 0; j < r; j++)
-      h[2 + j] += -mm * Meta[j] * bd * bd + cs * mm * m->mi.e[j] * rd * bd;
+      h[2 + j] += -mm * g->Meta[j] * bd * bd + cs * mm * m->mi.e[j] * rd * bd;
   }
 }
 
-void fpm_chain_constraint(const fpm_model *m, int i, const fpm_chain_state *s,
-                          const double X[3], const double Xd[3], fpm_chain_terms *ct)
+static void chain_constraint_g(const fpm_model *m, int i, const fpm_chain_state *s,
+                               const double X[3], const double Xd[3], fpm_chain_terms *ct)
 {
   /* Eqs. (23)–(24) with the rail start A_i (MODEL.md §5.9):
    * Γ = A_i + ρ a_i + l b + w n − X − R (cos θ, sin θ), θ = φ_i + φ. */
+  const fpm_chain_geom *g = &ct->g;
   const int nc = 2 + m->r;
-  double beta = s->u[1], cb = cos(beta), sb = sin(beta);
-  double w, wd;
-  fpm_chain_tip(m, s, &w, &wd);
-  double th = m->p.vertex_angle[i] + X[2], ct_ = cos(th), st = sin(th);
+  double cb = g->cb, sb = g->sb, w = g->w, wd = g->wd;
   double R = m->R, l = m->l, rho = s->u[0], bd = s->ud[1];
 
   ct->nc = nc;
   ct->w = w;
   ct->wd = wd;
-  ct->gam[0] = m->A[i][0] + rho * m->a[i][0] + l * cb - w * sb - X[0] - R * ct_;
-  ct->gam[1] = m->A[i][1] + rho * m->a[i][1] + l * sb + w * cb - X[1] - R * st;
+  ct->gam[0] = m->A[i][0] + rho * m->a[i][0] + l * cb - w * sb - X[0] - R * g->cth;
+  ct->gam[1] = m->A[i][1] + rho * m->a[i][1] + l * sb + w * cb - X[1] - R * g->sth;
 
   double *G0 = ct->Gu, *G1 = ct->Gu + nc;
   G0[0] = m->a[i][0];
@@ -142,13 +144,36 @@ void fpm_chain_constraint(const fpm_model *m, int i, const fpm_chain_state *s,
     G1[2 + j] = cb;
   }
   /* Eq. (27) with the sign fix of MODEL.md §5.4. */
-  ct->GX[0] = -1.0; ct->GX[1] = 0.0;  ct->GX[2] = R * st;
-  ct->GX[3] = 0.0;  ct->GX[4] = -1.0; ct->GX[5] = -R * ct_;
+  ct->GX[0] = -1.0; ct->GX[1] = 0.0;  ct->GX[2] = R * g->sth;
+  ct->GX[3] = 0.0;  ct->GX[4] = -1.0; ct->GX[5] = -R * g->cth;
 
   /* Ġq̇ = −β̇²(l b + w n) − 2 β̇ ẇ b + φ̇² R (cos θ, sin θ). */
   double pd2 = Xd[2] * Xd[2];
-  ct->bias[0] = -bd * bd * (l * cb - w * sb) - 2.0 * bd * wd * cb + pd2 * R * ct_;
-  ct->bias[1] = -bd * bd * (l * sb + w * cb) - 2.0 * bd * wd * sb + pd2 * R * st;
+  ct->bias[0] = -bd * bd * (l * cb - w * sb) - 2.0 * bd * wd * cb + pd2 * R * g->cth;
+  ct->bias[1] = -bd * bd * (l * sb + w * cb) - 2.0 * bd * wd * sb + pd2 * R * g->sth;
+}
+
+void fpm_chain_mass(const fpm_model *m, int i, const fpm_chain_state *s, double *M)
+{
+  static const double X0[3] = {0, 0, 0};   /* the mass does not depend on the pose */
+  fpm_chain_geom g;
+  fpm_chain_geometry(m, i, s, X0, &g);
+  chain_mass_g(m, &g, M);
+}
+
+void fpm_chain_velocity_terms(const fpm_model *m, int i, const fpm_chain_state *s, double *h)
+{
+  static const double X0[3] = {0, 0, 0};
+  fpm_chain_geom g;
+  fpm_chain_geometry(m, i, s, X0, &g);
+  chain_velocity_terms_g(m, s, &g, h);
+}
+
+void fpm_chain_constraint(const fpm_model *m, int i, const fpm_chain_state *s,
+                          const double X[3], const double Xd[3], fpm_chain_terms *ct)
+{
+  fpm_chain_geometry(m, i, s, X, &ct->g);
+  chain_constraint_g(m, i, s, X, Xd, ct);
 }
 
 double fpm_chain_pzt_voltage_raw(const fpm_model *m, const fpm_chain_state *s)
@@ -165,19 +190,19 @@ void fpm_chain_eval(const fpm_model *m, int i, const fpm_chain_state *s,
                     fpm_chain_terms *ct)
 {
   const int r = m->r;
-  double h[FPM_NC_MAX];
-  fpm_chain_mass(m, i, s, ct->M);
-  fpm_chain_velocity_terms(m, i, s, h);
-  fpm_chain_constraint(m, i, s, X, Xd, ct);
+  fpm_chain_geometry(m, i, s, X, &ct->g);
+  chain_mass_g(m, &ct->g, ct->M);
+  chain_velocity_terms_g(m, s, &ct->g, ct->h);
+  chain_constraint_g(m, i, s, X, Xd, ct);
 
-  ct->f[0] = F - h[0];              /* Eq. (25) */
-  ct->f[1] = -h[1];
+  ct->f[0] = F - ct->h[0];              /* Eq. (25) */
+  ct->f[1] = -ct->h[1];
   for (int j = 0; j < r; j++) {
     double kj = 0.0;
     for (int k = 0; k < r; k++)
       kj += m->K[j][k] * s->u[2 + k];
     /* Eq. (33): generalized force of the patch on η_j. */
-    ct->f[2 + j] = m->c_pzt * V * m->ddpsi[j] - h[2 + j] - kj;
+    ct->f[2 + j] = m->c_pzt * V * m->ddpsi[j] - ct->h[2 + j] - kj;
   }
 }
 
@@ -188,6 +213,18 @@ double fpm_chain_solve_dependent(const fpm_model *m, int i, double beta, double 
   double a0 = m->a[i][0], a1 = m->a[i][1];
   double g0 = -m->l * sin(beta) - w * cos(beta);
   double g1 = m->l * cos(beta) - w * sin(beta);
+  double det = a0 * g1 - a1 * g0;
+  out[0] = (g1 * v[0] - g0 * v[1]) / det;
+  out[1] = (-a1 * v[0] + a0 * v[1]) / det;
+  return det;
+}
+
+double fpm_chain_solve_dependent_g(const fpm_model *m, int i, const fpm_chain_geom *g,
+                                   const double v[2], double out[2])
+{
+  double a0 = m->a[i][0], a1 = m->a[i][1];
+  double g0 = -m->l * g->sb - g->w * g->cb;
+  double g1 = m->l * g->cb - g->w * g->sb;
   double det = a0 * g1 - a1 * g0;
   out[0] = (g1 * v[0] - g0 * v[1]) / det;
   out[1] = (-a1 * v[0] + a0 * v[1]) / det;

@@ -37,9 +37,23 @@ typedef struct {
   double ud[FPM_NC_MAX];  /* rates */
 } fpm_chain_state;
 
+/* Trigonometry and modal sums of one chain state, computed once and shared
+ * by the mass, velocity, constraint and tangent terms. */
+typedef struct {
+  double sn, cs;                  /* sin, cos (α_i − β) */
+  double sb, cb;                  /* sin, cos β */
+  double sth, cth;                /* sin, cos θ, θ = φ_i + φ */
+  double w, wd;                   /* tip deflection Σ_j η_j and its rate */
+  double W1, W2, E1d, W2d;        /* eᵀη, ηᵀM̂η, eᵀη̇, ηᵀM̂η̇ */
+  double Meta[FPM_MAX_MODES];     /* M̂ η */
+  double Metad[FPM_MAX_MODES];    /* M̂ η̇ */
+} fpm_chain_geom;
+
 /* Terms of one chain's equations, evaluated at one state. */
 typedef struct {
   int nc;                         /* 2 + r */
+  fpm_chain_geom g;
+  double h[FPM_NC_MAX];           /* velocity terms Ṁu̇ − ∂T/∂u */
   double w, wd;                   /* tip deflection Σ_j η_j and its rate */
   double M[FPM_NC_MAX * FPM_NC_MAX]; /* mass block, row-major */
   double f[FPM_NC_MAX];           /* Q − h − ∂V/∂u */
@@ -54,6 +68,10 @@ void fpm_mode_integrals_compute(fpm_gamma_kind kind, int r, fpm_mode_integrals *
 
 /* Tip deflection and its rate from a chain state. */
 void fpm_chain_tip(const fpm_model *m, const fpm_chain_state *s, double *w, double *wd);
+
+/* Trigonometry and modal sums of chain i at state s and platform angle X[2]. */
+void fpm_chain_geometry(const fpm_model *m, int i, const fpm_chain_state *s, const double X[3],
+                        fpm_chain_geom *g);
 
 /* Mass block (Eq. 16, paper or full), velocity terms h, constraint blocks
  * and bias for chain i at state s and platform pose X, Xd. */
@@ -72,6 +90,9 @@ void fpm_chain_eval(const fpm_model *m, int i, const fpm_chain_state *s,
  * model's branch). */
 double fpm_chain_solve_dependent(const fpm_model *m, int i, double beta, double w,
                                  const double v[2], double out[2]);
+/* The same with the trigonometry of g. */
+double fpm_chain_solve_dependent_g(const fpm_model *m, int i, const fpm_chain_geom *g,
+                                   const double v[2], double out[2]);
 
 /* Velocity of platform vertex C_i for pose X and rates Xd. */
 void fpm_chain_platform_velocity(const fpm_model *m, int i, const double X[3],

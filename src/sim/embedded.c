@@ -21,23 +21,23 @@ static int embedded_nstate(const fpm_model *m) { return 2 * (3 + 3 * m->r); }
 
 /* Velocity transformation of chain i: T (nc × nl, local columns X_p, η_i)
  * and the acceleration offset ζ (rows ρ, β only). */
-static void chain_transform(const fpm_model *m, int i, const fpm_chain_state *s,
-                            const fpm_chain_terms *ct, double *T, double zeta[2])
+static void chain_transform(const fpm_model *m, int i, const fpm_chain_terms *ct, double *T,
+                            double zeta[2])
 {
   const int r = m->r, nc = 2 + r, nl = 3 + r;
-  double beta = s->u[1], w = ct->w, v[2], out[2];
+  double v[2], out[2];
   memset(T, 0, sizeof(double) * nc * nl);
   for (int k = 0; k < 3; k++) {
     v[0] = -ct->GX[k];
     v[1] = -ct->GX[3 + k];
-    fpm_chain_solve_dependent(m, i, beta, w, v, out);
+    fpm_chain_solve_dependent_g(m, i, &ct->g, v, out);
     T[k] = out[0];
     T[nl + k] = out[1];
   }
   if (r > 0) {
     v[0] = -ct->Gu[2];       /* ∂Γ/∂η_j = n for every j */
     v[1] = -ct->Gu[nc + 2];
-    fpm_chain_solve_dependent(m, i, beta, w, v, out);
+    fpm_chain_solve_dependent_g(m, i, &ct->g, v, out);
     for (int j = 0; j < r; j++) {
       T[3 + j] = out[0];
       T[nl + 3 + j] = out[1];
@@ -46,7 +46,7 @@ static void chain_transform(const fpm_model *m, int i, const fpm_chain_state *s,
   }
   v[0] = -ct->bias[0];
   v[1] = -ct->bias[1];
-  fpm_chain_solve_dependent(m, i, beta, w, v, zeta);
+  fpm_chain_solve_dependent_g(m, i, &ct->g, v, zeta);
 }
 
 /* Add chain i's Tᵀ M T and Tᵀ (f − M ζ) to the reduced system. */
@@ -106,7 +106,7 @@ static int embedded_rhs(sunrealtype t, N_Vector yv, N_Vector ydv, void *ud)
     double T[FPM_NC_MAX * NL_MAX], zeta[2];
     fpm_chain_gather(m, i, q, qd, &s);
     fpm_chain_eval(m, i, &s, q + 6, qd + 6, u.F[i], u.V[i], &ct);
-    chain_transform(m, i, &s, &ct, T, zeta);
+    chain_transform(m, i, &ct, T, zeta);
     chain_reduce(m, i, &ct, T, zeta, Mr, fr);
   }
   if (fpm_chol_factor(nz, Mr, 1e-14) != 0) {
