@@ -44,6 +44,7 @@ pzt:
   d31: 179e-12                             # [m/V] d_31 (Table II)
   width: 0.025                             # [m] b_p (Table II: 25 mm)
   thickness: 0.00075                       # [m] t_p (Table II: 0.75 mm)
+  density: 7800                            # [kg/m^3] PZT ceramic; moving mass only (the paper neglects it)
 
 trajectory:
   home_x: 0                                # [m] home pose x_p (MODEL.md 1)
@@ -62,3 +63,7 @@ simulation:
 
 metrics:
   settle_band: 20e-6                       # [m] 20 um settling band, 1 % of the stroke (MODEL.md 4)
+  ks_rho: 100                              # KS aggregate sharpness (peak metrics, flexpm gradcheck)
+  force_ref: 100                           # [N] force scale of the KS peak-force aggregate
+  stress_ref: 100e6                        # [Pa] stress scale of the KS peak-stress aggregate
+  deflection_ref: 1e-3                     # [m] deflection scale of the KS peak-deflection aggregate

@@ -63,6 +63,7 @@ typedef struct {
   double d31;                        /* [m/V] */
   double pzt_width;                  /* b_p [m] */
   double pzt_thickness;              /* t_p [m] */
+  double pzt_density;                /* [kg/m³], moving mass only */
 
   /* desired move, Eq. (35) */
   double home_x, home_y;             /* [m] */
@@ -79,6 +80,10 @@ typedef struct {
 
   /* metrics */
   double settle_band;                /* [m] */
+  double ks_rho;                     /* KS sharpness, relative to the references */
+  double force_ref;                  /* [N] */
+  double stress_ref;                 /* [Pa] */
+  double deflection_ref;             /* [m] */
 
   /* initial link deflection η_ij(0) (zero for the paper's move) [m] */
   double eta0[FPM_NCHAINS][FPM_MAX_MODES];

@@ -378,18 +378,14 @@ fpm_status fpm_model_desired_sliders(const fpm_model *m, double t, double rho[3]
   return FPM_OK;
 }
 
-fpm_status fpm_model_inputs(const fpm_model *m, double t, const double *q,
-                            const double *qdot, fpm_inputs *u, fpm_error *err)
+void fpm_inputs_eval(const fpm_model *m, const double rho_d[3], const double rhod_d[3],
+                     const double *q, const double *qd, fpm_inputs *u)
 {
-  double rd[3], rdd[3];
-  fpm_status st = fpm_model_desired_sliders(m, t, rd, rdd, err);
-  if (st != FPM_OK)
-    return st;
   for (int i = 0; i < 3; i++) {
     /* Eq. (31) with the sign corrected (MODEL.md §3). */
-    u->F[i] = m->p.kp * (rd[i] - q[FPM_Q_RHO(i)]) + m->p.kd * (rdd[i] - qdot[FPM_Q_RHO(i)]);
+    u->F[i] = m->p.kp * (rho_d[i] - q[FPM_Q_RHO(i)]) + m->p.kd * (rhod_d[i] - qd[FPM_Q_RHO(i)]);
     fpm_chain_state s;
-    fpm_chain_gather(m, i, q, qdot, &s);
+    fpm_chain_gather(m, i, q, qd, &s);
     double V = m->p.pzt_enabled ? fpm_chain_pzt_voltage_raw(m, &s) : 0.0;
     u->saturated[i] = 0;
     if (m->p.saturate && fabs(V) > m->p.v_max) {
@@ -398,7 +394,16 @@ fpm_status fpm_model_inputs(const fpm_model *m, double t, const double *q,
     }
     u->V[i] = V;
   }
-  return FPM_OK;
+}
+
+fpm_status fpm_model_inputs(const fpm_model *m, double t, const double *q,
+                            const double *qdot, fpm_inputs *u, fpm_error *err)
+{
+  double rd[3], rdd[3];
+  fpm_status st = fpm_model_desired_sliders(m, t, rd, rdd, err);
+  if (st == FPM_OK)
+    fpm_inputs_eval(m, rd, rdd, q, qdot, u);
+  return st;
 }
 
 void fpm_model_generalized_forces(const fpm_model *m, const fpm_inputs *u, double *Q)

@@ -63,8 +63,57 @@ typedef struct {
   double gam[2];                  /* Γ */
 } fpm_chain_terms;
 
+/* Derivatives of the model's derived constants along one design-parameter
+ * direction (src/sens/design.c fills it; the tangents read it). */
+typedef struct {
+  double m, ms, mp, Ip;           /* link, slider, platform masses, inertia */
+  double EI_rel;                  /* δEI/EI, so δK = EI_rel · K */
+  double c_pzt;                   /* moment per volt */
+  double dpsi[FPM_MAX_MODES];     /* δ(ψ_j(ξ2) − ψ_j(ξ1)) */
+  double ddpsi[FPM_MAX_MODES];    /* δ(ψ'_j(a2) − ψ'_j(a1)) */
+  double kp, kd, kf;
+} fpm_model_dot;
+
 /* Mode integrals of the first r modes by quadrature (modes.c). */
 void fpm_mode_integrals_compute(fpm_gamma_kind kind, int r, fpm_mode_integrals *mi);
+
+/* First-order changes of fpm_chain_terms (tangent.c). */
+typedef struct {
+  fpm_chain_geom dg;              /* δ of the trigonometry and modal sums */
+  double dM[FPM_NC_MAX * FPM_NC_MAX];
+  double df[FPM_NC_MAX];
+  double dGu[2 * FPM_NC_MAX];
+  double dGX[2 * 3];
+  double dbias[2];
+  double dgam[2];
+} fpm_chain_dterms;
+
+/* Tangent of fpm_chain_eval at (s, X, Xd) with voltage V, along the state
+ * direction (ds, dX, dXd), input changes dF, dV and constants md. */
+void fpm_chain_tangent(const fpm_model *m, int i, const fpm_chain_state *s,
+                       const fpm_chain_terms *ct, const fpm_chain_state *ds,
+                       const double dX[3], const double Xd[3], const double dXd[3], double V,
+                       double dF, double dV, const fpm_model_dot *md, fpm_chain_dterms *dt);
+
+/* Tangent of Eq. (7) for chain i: δρ, δβ from δX and δw. */
+void fpm_chain_ik_tangent(const fpm_model *m, int i, const double X[3], double w, double beta,
+                          const double dX[3], double dw, double *drho, double *dbeta);
+
+/* Tangent of the dependent rates (ρ̇, β̇) of the velocity constraint; g is
+ * the primal geometry, bd the primal β̇. */
+void fpm_chain_rates_tangent(const fpm_model *m, int i, const fpm_chain_geom *g, double bd,
+                             const double Xd[3], const double dX[3], const double dXd[3],
+                             double dbeta, double dw, double dwd, double out[2]);
+
+/* PD forces and voltages from precomputed slider references (model.c). */
+void fpm_inputs_eval(const fpm_model *m, const double rho_d[3], const double rhod_d[3],
+                     const double *q, const double *qd, fpm_inputs *u);
+
+/* Tangent of fpm_inputs_eval: δF, δV (zero where V is saturated). */
+void fpm_inputs_tangent(const fpm_model *m, const double rho_d[3], const double rhod_d[3],
+                        const fpm_inputs *u, const double *q, const double *qd,
+                        const double *dq, const double *dqd, const fpm_model_dot *md,
+                        double dF[3], double dV[3]);
 
 /* Tip deflection and its rate from a chain state. */
 void fpm_chain_tip(const fpm_model *m, const fpm_chain_state *s, double *w, double *wd);

@@ -47,6 +47,7 @@ void fpm_params_default(fpm_params *p)
   p->d31 = 179e-12;
   p->pzt_width = 0.025;
   p->pzt_thickness = 0.00075;
+  p->pzt_density = 7800.0;
   /* Eq. (35) */
   p->home_phi = deg(10.0);
   p->stroke = 0.002;
@@ -57,6 +58,10 @@ void fpm_params_default(fpm_params *p)
   p->output_dt = 1e-4;
   p->max_steps = 100000;
   p->settle_band = 20e-6;
+  p->ks_rho = 100.0;
+  p->force_ref = 100.0;
+  p->stress_ref = 100e6;
+  p->deflection_ref = 1e-3;
 }
 
 double fpm_params_platform_inertia(const fpm_params *p)

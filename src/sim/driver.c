@@ -38,6 +38,43 @@ struct fpm_sim {
   char cv_msg[256];   /* CVODES's own last error message */
 };
 
+fpm_status fpm_rhs_ctx_init(fpm_rhs_ctx *ctx, const fpm_model *m, const fpm_formulation_ops *ops,
+                            fpm_error *err)
+{
+  memset(ctx, 0, sizeof *ctx);
+  ctx->m = m;
+  ctx->ops = ops;
+  ctx->ny = ops->nstate(m);
+  ctx->work = ops->work_size ? calloc(1, ops->work_size) : NULL;
+  ctx->work_y = calloc((size_t)ctx->ny, sizeof(double));
+  if ((ops->work_size && !ctx->work) || !ctx->work_y) {
+    fpm_rhs_ctx_free(ctx);
+    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  }
+  return FPM_OK;
+}
+
+void fpm_rhs_ctx_free(fpm_rhs_ctx *ctx)
+{
+  free(ctx->work);
+  free(ctx->work_y);
+  ctx->work = NULL;
+  ctx->work_y = NULL;
+}
+
+void fpm_rhs_cache_set(fpm_rhs_ctx *ctx, double t, const double *y)
+{
+  ctx->work_valid = 1;
+  ctx->work_t = t;
+  memcpy(ctx->work_y, y, sizeof(double) * (size_t)ctx->ny);
+}
+
+int fpm_rhs_cache_hit(const fpm_rhs_ctx *ctx, double t, const double *y)
+{
+  return ctx->work_valid && ctx->work_t == t &&
+         memcmp(ctx->work_y, y, sizeof(double) * (size_t)ctx->ny) == 0;
+}
+
 int fpm_rhs_fail(fpm_rhs_ctx *ctx, double t, const fpm_error *e)
 {
   /* Keep the first failure: later ones are usually its consequences. */
@@ -305,11 +342,10 @@ fpm_status fpm_sim_create(const fpm_model *m, fpm_sim **out, fpm_error *err)
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   s->m = m;
   s->ops = m->p.formulation == FPM_FORM_MULTIPLIERS ? &fpm_multipliers_ops : &fpm_embedded_ops;
-  s->ctx.m = m;
-  s->ctx.ops = s->ops;
   s->ny = s->ops->nstate(m);
-  fpm_status st = FPM_OK;
-  if (!(m->p.output_dt > 0.0) || m->p.horizon / m->p.output_dt > FPM_MAX_SAMPLES)
+  fpm_status st = fpm_rhs_ctx_init(&s->ctx, m, s->ops, err);
+  if (st == FPM_OK &&
+      (!(m->p.output_dt > 0.0) || m->p.horizon / m->p.output_dt > FPM_MAX_SAMPLES))
     st = fpm_error_set(err, FPM_ERR_ARG, -1, 0,
                        "output_dt = %g s over a horizon of %g s gives more than %d samples",
                        m->p.output_dt, m->p.horizon, FPM_MAX_SAMPLES);
@@ -345,6 +381,7 @@ void fpm_sim_free(fpm_sim *s)
     free(s->colnames[k]);
   free(s->colnames);
   free(s->rows);
+  fpm_rhs_ctx_free(&s->ctx);
   free(s);
 }
 

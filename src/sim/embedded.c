@@ -12,10 +12,10 @@
 #include <string.h>
 
 #include "dense.h"
-#include "sim_impl.h"
+#include "embedded.h"
 
-#define NZ_MAX (3 + 3 * FPM_MAX_MODES)
-#define NL_MAX (3 + FPM_MAX_MODES)   /* chain-local independent coordinates */
+#define NZ_MAX FPM_NZ_MAX
+#define NL_MAX FPM_NL_MAX
 
 static int embedded_nstate(const fpm_model *m) { return 2 * (3 + 3 * m->r); }
 
@@ -49,13 +49,13 @@ static void chain_transform(const fpm_model *m, int i, const fpm_chain_terms *ct
   fpm_chain_solve_dependent_g(m, i, &ct->g, v, zeta);
 }
 
-/* Add chain i's Tᵀ M T and Tᵀ (f − M ζ) to the reduced system. */
+/* Add chain i's Tᵀ M T and Tᵀ g, g = f − M ζ, to the reduced system. */
 static void chain_reduce(const fpm_model *m, int i, const fpm_chain_terms *ct,
-                         const double *T, const double zeta[2], double *Mr, double *fr)
+                         const double *T, const double zeta[2], double *g, double *Mr,
+                         double *fr)
 {
   const int r = m->r, nc = 2 + r, nl = 3 + r, nz = 3 + 3 * r;
-  double P[FPM_NC_MAX * NL_MAX], g[FPM_NC_MAX];
-  int idx[NL_MAX];
+  double P[FPM_NC_MAX * NL_MAX];
   for (int a = 0; a < nc; a++) {
     g[a] = ct->f[a] - ct->M[a * nc] * zeta[0] - ct->M[a * nc + 1] * zeta[1];
     for (int c = 0; c < nl; c++) {
@@ -65,58 +65,62 @@ static void chain_reduce(const fpm_model *m, int i, const fpm_chain_terms *ct,
       P[a * nl + c] = sum;
     }
   }
-  for (int c = 0; c < nl; c++)
-    idx[c] = c < 3 ? c : 3 + i * r + (c - 3);
   for (int c = 0; c < nl; c++) {
     double fs = 0.0;
     for (int a = 0; a < nc; a++)
       fs += T[a * nl + c] * g[a];
-    fr[idx[c]] += fs;
+    fr[fpm_embedded_index(r, i, c)] += fs;
     for (int d = 0; d < nl; d++) {
       double sum = 0.0;
       for (int a = 0; a < nc; a++)
         sum += T[a * nl + c] * P[a * nl + d];
-      Mr[idx[c] * nz + idx[d]] += sum;
+      Mr[fpm_embedded_index(r, i, c) * nz + fpm_embedded_index(r, i, d)] += sum;
     }
   }
 }
 
-static int embedded_rhs(sunrealtype t, N_Vector yv, N_Vector ydv, void *ud)
+fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y,
+                               fpm_embedded_work *w, fpm_error *e)
 {
-  fpm_rhs_ctx *ctx = ud;
-  const fpm_model *m = ctx->m;
   const int nz = 3 + 3 * m->r;
-  const double *y = N_VGetArrayPointer(yv);
-  double *yd = N_VGetArrayPointer(ydv);
-  double q[FPM_NQ_MAX], qd[FPM_NQ_MAX], Mr[NZ_MAX * NZ_MAX], fr[NZ_MAX];
-  fpm_inputs u;
-  fpm_error e;
+  fpm_status st = fpm_model_complete_state(m, y, y + nz, w->q, w->qd, e);
+  if (st == FPM_OK)
+    st = fpm_model_desired_sliders(m, t, w->rho_d, w->rhod_d, e);
+  if (st != FPM_OK)
+    return st;
+  fpm_inputs_eval(m, w->rho_d, w->rhod_d, w->q, w->qd, &w->u);
 
-  if (fpm_model_complete_state(m, y, y + nz, q, qd, &e) != FPM_OK ||
-      fpm_model_inputs(m, t, q, qd, &u, &e) != FPM_OK)
-    return fpm_rhs_fail(ctx, t, &e);
-
+  double *Mr = w->L, *fr = w->zdd;
   memset(Mr, 0, sizeof(double) * nz * nz);
   memset(fr, 0, sizeof(double) * nz);
   Mr[0] = Mr[nz + 1] = m->mp;   /* Eq. (21) */
   Mr[2 * nz + 2] = m->Ip;
   for (int i = 0; i < 3; i++) {
-    fpm_chain_state s;
-    fpm_chain_terms ct;
-    double T[FPM_NC_MAX * NL_MAX], zeta[2];
-    fpm_chain_gather(m, i, q, qd, &s);
-    fpm_chain_eval(m, i, &s, q + 6, qd + 6, u.F[i], u.V[i], &ct);
-    chain_transform(m, i, &ct, T, zeta);
-    chain_reduce(m, i, &ct, T, zeta, Mr, fr);
+    fpm_chain_gather(m, i, w->q, w->qd, &w->s[i]);
+    fpm_chain_eval(m, i, &w->s[i], w->q + 6, w->qd + 6, w->u.F[i], w->u.V[i], &w->ct[i]);
+    chain_transform(m, i, &w->ct[i], w->T[i], w->zeta[i]);
+    chain_reduce(m, i, &w->ct[i], w->T[i], w->zeta[i], w->g[i], Mr, fr);
   }
-  if (fpm_chol_factor(nz, Mr, 1e-14) != 0) {
-    fpm_error_set(&e, FPM_ERR_SINGULAR, t, 0,
-                  "the reduced mass matrix T^T M T is singular at t = %.9g s", t);
-    return fpm_rhs_fail(ctx, t, &e);
-  }
+  if (fpm_chol_factor(nz, Mr, 1e-14) != 0)
+    return fpm_error_set(e, FPM_ERR_SINGULAR, t, 0,
+                         "the reduced mass matrix T^T M T is singular at t = %.9g s", t);
   fpm_chol_solve(nz, Mr, fr);
+  return FPM_OK;
+}
+
+static int embedded_rhs(sunrealtype t, N_Vector yv, N_Vector ydv, void *ud)
+{
+  fpm_rhs_ctx *ctx = ud;
+  const int nz = 3 + 3 * ctx->m->r;
+  const double *y = N_VGetArrayPointer(yv);
+  double *yd = N_VGetArrayPointer(ydv);
+  fpm_embedded_work *w = ctx->work;
+  fpm_error e;
+  if (fpm_embedded_primal(ctx->m, t, y, w, &e) != FPM_OK)
+    return fpm_rhs_fail(ctx, t, &e);
+  fpm_rhs_cache_set(ctx, t, y);
   memcpy(yd, y + nz, sizeof(double) * nz);
-  memcpy(yd + nz, fr, sizeof(double) * nz);
+  memcpy(yd + nz, w->zdd, sizeof(double) * nz);
   return 0;
 }
 
@@ -146,4 +150,5 @@ const fpm_formulation_ops fpm_embedded_ops = {
   .rhs = embedded_rhs,
   .full_state = embedded_full_state,
   .project = NULL,
+  .work_size = sizeof(fpm_embedded_work),
 };

@@ -249,4 +249,5 @@ const fpm_formulation_ops fpm_multipliers_ops = {
   .rhs = mult_rhs,
   .full_state = mult_full_state,
   .project = mult_project,
+  .work_size = 0,
 };

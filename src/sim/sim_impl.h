@@ -12,6 +12,7 @@
 #include <cvodes/cvodes_proj.h>
 #include <nvector/nvector_serial.h>
 
+#include "flexpm/sens.h"
 #include "flexpm/sim.h"
 #include "model/model_impl.h"
 
@@ -26,7 +27,28 @@ typedef struct {
   const fpm_formulation_ops *ops;
   fpm_error err;
   int failed;
+  /* The formulation's primal intermediates of the last right-hand side,
+   * reused by the sensitivity right-hand side at the same (t, y). */
+  void *work;
+  int work_valid;
+  double work_t;
+  double *work_y;
+  int ny;
+  /* Sensitivities: the design-parameter directions. */
+  int ns;
+  fpm_model_dot md[FPM_NDESIGN];
 } fpm_rhs_ctx;
+
+/* Set up ctx for model m and formulation ops (allocates the workspace);
+ * release with fpm_rhs_ctx_free. */
+fpm_status fpm_rhs_ctx_init(fpm_rhs_ctx *ctx, const fpm_model *m, const fpm_formulation_ops *ops,
+                            fpm_error *err);
+void fpm_rhs_ctx_free(fpm_rhs_ctx *ctx);
+
+/* Mark ctx->work as holding the primal at (t, y). */
+void fpm_rhs_cache_set(fpm_rhs_ctx *ctx, double t, const double *y);
+/* 1 if ctx->work holds the primal at (t, y). */
+int fpm_rhs_cache_hit(const fpm_rhs_ctx *ctx, double t, const double *y);
 
 struct fpm_formulation_ops {
   const char *name;
@@ -37,6 +59,7 @@ struct fpm_formulation_ops {
   fpm_status (*full_state)(const fpm_model *m, const double *y, double *q, double *qd,
                            fpm_error *err);
   CVProjFn project;  /* NULL if the formulation needs none */
+  size_t work_size;  /* bytes of the primal workspace kept in fpm_rhs_ctx */
 };
 
 extern const fpm_formulation_ops fpm_embedded_ops;

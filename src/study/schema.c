@@ -155,6 +155,8 @@ const fpm_key fpm_keys[] = {
       "patch width b_p (Table II)"),
   NUM("pzt", "thickness", pzt_thickness, GT(0), NONE, "m", NULL,
       "patch thickness t_p (Table II)"),
+  NUM("pzt", "density", pzt_density, GT(0), NONE, "kg/m^3", "7800",
+      "patch density, counted in the moving mass only (PZT ceramic)"),
 
   NUM("trajectory", "home_x", home_x, NONE, NONE, "m", NULL,
       "home position x_p (MODEL.md 1)"),
@@ -182,6 +184,14 @@ const fpm_key fpm_keys[] = {
 
   NUM("metrics", "settle_band", settle_band, GT(0), NONE, "m", NULL,
       "settling band on |e_x|, |e_y|, R |e_phi| (MODEL.md 4)"),
+  NUM("metrics", "ks_rho", ks_rho, GT(0), NONE, "", "100",
+      "sharpness of the KS peak aggregates, relative to each reference"),
+  NUM("metrics", "force_ref", force_ref, GT(0), NONE, "N", "100",
+      "force scale of the KS peak-force aggregate"),
+  NUM("metrics", "stress_ref", stress_ref, GT(0), NONE, "Pa", "100e6",
+      "stress scale of the KS peak-stress aggregate"),
+  NUM("metrics", "deflection_ref", deflection_ref, GT(0), NONE, "m", "1e-3",
+      "deflection scale of the KS peak-deflection aggregate"),
 };
 
 /* ---- lookup ------------------------------------------------------------ */

@@ -125,7 +125,8 @@ static void fd_modes(const fpm_model *m, fpm_modes *md)
   double *y = calloc((size_t)ny, sizeof(double)), *A = calloc((size_t)ny * ny, sizeof(double));
   double wr[2 * (3 + 3 * FPM_MAX_MODES)], wi[2 * (3 + 3 * FPM_MAX_MODES)], dum[1];
   fpm_error e;
-  fpm_rhs_ctx ctx = {.m = m, .ops = &fpm_embedded_ops};
+  fpm_rhs_ctx ctx;
+  assert_int_equal(fpm_rhs_ctx_init(&ctx, m, &fpm_embedded_ops, &e), FPM_OK);
   SUNContext sctx;
   SUNContext_Create(NULL, &sctx);
   N_Vector yv = N_VNew_Serial(ny, sctx), fp = N_VNew_Serial(ny, sctx), fm = N_VNew_Serial(ny, sctx);
@@ -166,6 +167,7 @@ static void fd_modes(const fpm_model *m, fpm_modes *md)
   N_VDestroy(fp);
   N_VDestroy(fm);
   SUNContext_Free(&sctx);
+  fpm_rhs_ctx_free(&ctx);
   free(y);
   free(A);
 }

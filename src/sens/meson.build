@@ -1,0 +1,1 @@
+flexpm_sources += files('design.c', 'embedded_sens.c')

@@ -1,0 +1,18 @@
+/* sens_impl.h — internal: the sensitivity right-hand sides of the two
+ * formulations (CVSensRhsFn, all parameters at once) and their tangents. */
+#ifndef FPM_SENS_IMPL_H
+#define FPM_SENS_IMPL_H
+
+#include "sens/design.h"
+#include "sim/embedded.h"
+#include "sim/sim_impl.h"
+
+/* Tangent of the embedded right-hand side at the primal w along the state
+ * direction s and constants md: writes ṡ and the full δq, δq̇. */
+void fpm_embedded_tangent(const fpm_model *m, const fpm_embedded_work *w, const double *s,
+                          const fpm_model_dot *md, double *sdot, double *dq, double *dqd);
+
+int fpm_embedded_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Vector *yS,
+                          N_Vector *ySdot, void *ud, N_Vector tmp1, N_Vector tmp2);
+
+#endif

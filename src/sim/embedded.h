@@ -1,0 +1,32 @@
+/* embedded.h — internal: the primal intermediates of the embedded
+ * formulation, kept so that the sensitivity right-hand side
+ * (src/sens/embedded_sens.c) can differentiate them without recomputing. */
+#ifndef FPM_EMBEDDED_H
+#define FPM_EMBEDDED_H
+
+#include "sim_impl.h"
+
+#define FPM_NZ_MAX (3 + 3 * FPM_MAX_MODES)
+#define FPM_NL_MAX (3 + FPM_MAX_MODES)   /* chain-local independent coordinates */
+
+typedef struct {
+  double q[FPM_NQ_MAX], qd[FPM_NQ_MAX];  /* full coordinates and rates */
+  double rho_d[3], rhod_d[3];           /* slider references */
+  fpm_inputs u;
+  fpm_chain_state s[3];
+  fpm_chain_terms ct[3];
+  double T[3][FPM_NC_MAX * FPM_NL_MAX];  /* velocity transformation per chain */
+  double zeta[3][2];                    /* acceleration offset (ρ̈, β̈ rows) */
+  double g[3][FPM_NC_MAX];              /* f − M ζ */
+  double L[FPM_NZ_MAX * FPM_NZ_MAX];    /* Cholesky factor of Tᵀ M T */
+  double zdd[FPM_NZ_MAX];               /* z̈ */
+} fpm_embedded_work;
+
+/* Evaluate the right-hand side at (t, y) and keep every intermediate. */
+fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y,
+                               fpm_embedded_work *w, fpm_error *e);
+
+/* Scatter index of chain-local independent coordinate c (X_p, then η_i). */
+static inline int fpm_embedded_index(int r, int i, int c) { return c < 3 ? c : 3 + i * r + (c - 3); }
+
+#endif

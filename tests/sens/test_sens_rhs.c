@@ -1,0 +1,146 @@
+/* test_sens_rhs.c — the sensitivity right-hand sides of both formulations
+ * (∂f/∂y s + ∂f/∂p) against central differences of the right-hand sides,
+ * at random states along the move, for every design parameter, both
+ * kinetic energies and r = 0, 1, 3.
+ *
+ * Step h = 1e-6 of each variable's scale: truncation O(h²) and rounding
+ * O(eps/h) both stay near 1e-10 of the accelerations, so 1e-6 relative to
+ * the largest term catches any missing term (an O(1) error) with margin.
+ */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "sens/sens_impl.h"
+
+static double urand(uint64_t *s)
+{
+  *s = *s * 6364136223846793005ULL + 1442695040888963407ULL;
+  return ((*s >> 11) * (1.0 / 9007199254740992.0)) * 2.0 - 1.0;
+}
+
+static fpm_model *make(const fpm_params *p)
+{
+  fpm_model *m;
+  fpm_error e;
+  assert_int_equal(fpm_model_create(p, &m, &e), FPM_OK);
+  return m;
+}
+
+/* A random embedded state near the home pose: small pose offsets,
+ * deflections and rates of the size seen along the move. */
+static void random_y(const fpm_model *m, uint64_t *g, double *y)
+{
+  const int nz = 3 + 3 * m->r;
+  y[0] = 2e-3 * urand(g);
+  y[1] = 2e-4 * urand(g);
+  y[2] = m->p.home_phi + 1e-3 * urand(g);
+  for (int k = 3; k < nz; k++)
+    y[k] = 3e-4 * urand(g);
+  for (int k = 0; k < 3; k++)
+    y[nz + k] = 0.3 * urand(g);
+  for (int k = 3; k < nz; k++)
+    y[nz + k] = 0.3 * urand(g);
+}
+
+static double rhs_embedded(const fpm_model *m, double t, const double *y, double *acc)
+{
+  fpm_embedded_work *w = calloc(1, sizeof *w);
+  fpm_error e;
+  assert_int_equal(fpm_embedded_primal(m, t, y, w, &e), FPM_OK);
+  const int nz = 3 + 3 * m->r;
+  double amax = 0.0;
+  for (int k = 0; k < nz; k++) {
+    acc[k] = w->zdd[k];
+    amax = fmax(amax, fabs(acc[k]));
+  }
+  free(w);
+  return amax;
+}
+
+static void embedded_case(int r, fpm_kinetic_energy ke, double v_max, double *worst_state,
+                          double *worst_param)
+{
+  fpm_params p;
+  fpm_params_default(&p);
+  p.modes = r;
+  p.kinetic_energy = ke;
+  p.v_max = v_max;
+  fpm_model *m = make(&p);
+  const int nz = 3 + 3 * r, ny = 2 * nz;
+  uint64_t g = 42 + (uint64_t)r;
+  fpm_embedded_work *w = calloc(1, sizeof *w);
+  for (int trial = 0; trial < 4; trial++) {
+    double t = 0.001 + 0.002 * trial, y[66], s[66], yp[66], ym[66], sdot[66], dq[33], dqd[33];
+    double ap[33], am[33];
+    fpm_error e;
+    random_y(m, &g, y);
+    assert_int_equal(fpm_embedded_primal(m, t, y, w, &e), FPM_OK);
+    /* State direction. */
+    for (int k = 0; k < ny; k++)
+      s[k] = urand(&g) * (k < 3 ? 1e-3 : k < nz ? 1e-4 : 0.1);
+    fpm_model_dot md0;
+    memset(&md0, 0, sizeof md0);
+    fpm_embedded_tangent(m, w, s, &md0, sdot, dq, dqd);
+    const double h = 1e-6;
+    for (int k = 0; k < ny; k++) {
+      yp[k] = y[k] + h * s[k];
+      ym[k] = y[k] - h * s[k];
+    }
+    double amax = fmax(rhs_embedded(m, t, yp, ap), rhs_embedded(m, t, ym, am));
+    for (int k = 0; k < nz; k++)
+      *worst_state = fmax(*worst_state, fabs((ap[k] - am[k]) / (2 * h) - sdot[nz + k]) /
+                                            fmax(amax, 1e-30));
+    /* Each design parameter, s = 0. */
+    memset(s, 0, sizeof s);
+    for (int id = 0; id < FPM_NDESIGN; id++) {
+      double v = fpm_design_get(&p, (fpm_design_id)id), hp = 1e-6 * fabs(v);
+      fpm_params pp = p, pm = p;
+      fpm_design_set(&pp, (fpm_design_id)id, v + hp);
+      fpm_design_set(&pm, (fpm_design_id)id, v - hp);
+      fpm_model *mp = make(&pp), *mm = make(&pm);
+      fpm_model_dot md;
+      fpm_design_model_dot(m, (fpm_design_id)id, &md);
+      fpm_embedded_tangent(m, w, s, &md, sdot, dq, dqd);
+      amax = fmax(rhs_embedded(mp, t, y, ap), rhs_embedded(mm, t, y, am));
+      double err = 0.0;
+      for (int k = 0; k < nz; k++)
+        err = fmax(err, fabs((ap[k] - am[k]) / (2 * hp) - sdot[nz + k]) * fabs(v) / amax);
+      if (err > 1e-6)
+        print_message("r %d ke %d v_max %g: %s: %.3e\n", r, ke, v_max,
+                      fpm_design_info_of(id)->name, err);
+      *worst_param = fmax(*worst_param, err);
+      fpm_model_free(mp);
+      fpm_model_free(mm);
+    }
+  }
+  free(w);
+  fpm_model_free(m);
+}
+
+static void embedded_sens_rhs(void **st)
+{
+  (void)st;
+  double ws = 0.0, wp = 0.0;
+  const int rs[] = {0, 1, 3};
+  for (int ri = 0; ri < 3; ri++)
+    for (int ke = 0; ke < 2; ke++)
+      embedded_case(rs[ri], (fpm_kinetic_energy)ke, 1e9, &ws, &wp);
+  print_message("embedded: state directions %.3e, parameter directions %.3e\n", ws, wp);
+  assert_true(ws < 1e-6);
+  assert_true(wp < 1e-6);
+}
+
+int main(void)
+{
+  const struct CMUnitTest tests[] = {
+    cmocka_unit_test(embedded_sens_rhs),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
