@@ -204,11 +204,6 @@ fpm_status fpm_model_complete_state(const fpm_model *m, const double *z,
   return FPM_OK;
 }
 
-/* Column of chain coordinate c (0 ρ, 1 β, 2+j η_j) of chain i in q. */
-static int chain_col(const fpm_model *m, int i, int c)
-{
-  return c == 0 ? FPM_Q_RHO(i) : c == 1 ? FPM_Q_BETA(i) : FPM_Q_ETA(m->r, i, c - 2);
-}
 
 static void chain_terms_at(const fpm_model *m, int i, const double *q, const double *qd,
                            fpm_chain_state *s, fpm_chain_terms *ct)
@@ -240,7 +235,7 @@ void fpm_model_constraint_jacobian(const fpm_model *m, const double *q, double *
     for (int row = 0; row < 2; row++) {
       double *Gr = G + (2 * i + row) * n;
       for (int c = 0; c < ct.nc; c++)
-        Gr[chain_col(m, i, c)] = ct.Gu[row * ct.nc + c];
+        Gr[fpm_chain_col(m, i, c)] = ct.Gu[row * ct.nc + c];
       for (int k = 0; k < 3; k++)
         Gr[6 + k] = ct.GX[row * 3 + k];
     }
@@ -273,7 +268,7 @@ void fpm_model_mass_matrix(const fpm_model *m, const double *q, double *M)
     fpm_chain_mass(m, i, &s, Mc);
     for (int a = 0; a < nc; a++)
       for (int b = 0; b < nc; b++)
-        M[chain_col(m, i, a) * n + chain_col(m, i, b)] = Mc[a * nc + b];
+        M[fpm_chain_col(m, i, a) * n + fpm_chain_col(m, i, b)] = Mc[a * nc + b];
   }
   M[6 * n + 6] = m->mp;   /* Eq. (21) */
   M[7 * n + 7] = m->mp;
@@ -290,7 +285,7 @@ void fpm_model_velocity_terms(const fpm_model *m, const double *q, const double 
     fpm_chain_gather(m, i, q, qdot, &s);
     fpm_chain_velocity_terms(m, i, &s, hc);
     for (int c = 0; c < 2 + m->r; c++)
-      h[chain_col(m, i, c)] = hc[c];
+      h[fpm_chain_col(m, i, c)] = hc[c];
   }
 }
 

@@ -147,7 +147,13 @@ double fpm_chain_solve_dependent_g(const fpm_model *m, int i, const fpm_chain_ge
 void fpm_chain_platform_velocity(const fpm_model *m, int i, const double X[3],
                                  const double Xd[3], double v[2]);
 
-/* Gather chain i's state from full q, q̇ and scatter back. */
+/* Column in q of chain i's coordinate c (0 ρ, 1 β, 2 + j η_j). */
+static inline int fpm_chain_col(const fpm_model *m, int i, int c)
+{
+  return c == 0 ? FPM_Q_RHO(i) : c == 1 ? FPM_Q_BETA(i) : FPM_Q_ETA(m->r, i, c - 2);
+}
+
+/* Gather chain i's state from full q, q̇. */
 void fpm_chain_gather(const fpm_model *m, int i, const double *q, const double *qd,
                       fpm_chain_state *s);
 

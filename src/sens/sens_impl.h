@@ -5,6 +5,7 @@
 
 #include "sens/design.h"
 #include "sim/embedded.h"
+#include "sim/multipliers.h"
 #include "sim/sim_impl.h"
 
 /* Tangent of the embedded right-hand side at the primal w along the state
@@ -14,5 +15,12 @@ void fpm_embedded_tangent(const fpm_model *m, const fpm_embedded_work *w, const 
 
 int fpm_embedded_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Vector *yS,
                           N_Vector *ySdot, void *ud, N_Vector tmp1, N_Vector tmp2);
+
+/* Tangent of the multiplier right-hand side at (y, primal mw) along s, md. */
+void fpm_multipliers_tangent(const fpm_model *m, const double *y, const fpm_mult_work *mw,
+                             const double *s, const fpm_model_dot *md, double *sdot);
+
+int fpm_multipliers_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Vector *yS,
+                             N_Vector *ySdot, void *ud, N_Vector tmp1, N_Vector tmp2);
 
 #endif

@@ -14,21 +14,11 @@
 #include <string.h>
 
 #include "dense.h"
-#include "sim_impl.h"
-
-/* Factored mass blocks and Schur complement at one q. */
-typedef struct {
-  fpm_chain_state s[3];
-  fpm_chain_terms ct[3];
-  double L[3][FPM_NC_MAX * FPM_NC_MAX]; /* Cholesky factors of the chain blocks */
-  double Y[3][FPM_NC_MAX * 2];          /* M_i⁻¹ G_uᵀ, column-major (2 columns) */
-  double mp_inv[3];
-  double S[36];                         /* Cholesky factor of G M⁻¹ Gᵀ */
-} schur;
+#include "multipliers.h"
 
 static int mult_nstate(const fpm_model *m) { return 2 * m->n; }
 
-static fpm_status singular_report(const fpm_model *m, const schur *w, double t,
+static fpm_status singular_report(const fpm_model *m, const fpm_schur *w, double t,
                                   fpm_error *e)
 {
   /* Name the chain whose [a_i, ∂Γ/∂β_i] is closest to singular. */
@@ -49,7 +39,7 @@ static fpm_status singular_report(const fpm_model *m, const schur *w, double t,
 }
 
 /* Factor M and S from ct[i].M, Gu, GX (already evaluated). */
-static int schur_factor(const fpm_model *m, schur *w)
+int fpm_schur_factor(const fpm_model *m, fpm_schur *w)
 {
   const int nc = 2 + m->r;
   w->mp_inv[0] = w->mp_inv[1] = 1.0 / m->mp;
@@ -86,7 +76,7 @@ static int schur_factor(const fpm_model *m, schur *w)
 }
 
 /* v ← v − M⁻¹ Gᵀ S⁻¹ c for a vector v in q layout and a constraint value c. */
-static void schur_correct(const fpm_model *m, const schur *w, const double c[6], double *v)
+void fpm_schur_correct(const fpm_model *m, const fpm_schur *w, const double c[6], double *v)
 {
   const int nc = 2 + m->r;
   double lam[6];
@@ -94,8 +84,7 @@ static void schur_correct(const fpm_model *m, const schur *w, const double c[6],
   fpm_chol_solve(6, w->S, lam);
   for (int i = 0; i < 3; i++) {
     for (int k = 0; k < nc; k++) {
-      int col = k == 0 ? FPM_Q_RHO(i) : k == 1 ? FPM_Q_BETA(i) : FPM_Q_ETA(m->r, i, k - 2);
-      v[col] -= w->Y[i][k] * lam[2 * i] + w->Y[i][nc + k] * lam[2 * i + 1];
+      v[fpm_chain_col(m, i, k)] -= w->Y[i][k] * lam[2 * i] + w->Y[i][nc + k] * lam[2 * i + 1];
     }
     for (int k = 0; k < 3; k++)
       v[6 + k] -= w->mp_inv[k] *
@@ -104,7 +93,7 @@ static void schur_correct(const fpm_model *m, const schur *w, const double c[6],
 }
 
 /* G v for v in q layout. */
-static void schur_apply_G(const fpm_model *m, const schur *w, const double *v, double c[6])
+void fpm_schur_apply_G(const fpm_model *m, const fpm_schur *w, const double *v, double c[6])
 {
   for (int i = 0; i < 3; i++) {
     fpm_chain_state s;
@@ -121,56 +110,69 @@ static void schur_apply_G(const fpm_model *m, const schur *w, const double *v, d
   }
 }
 
-static int mult_rhs(sunrealtype t, N_Vector yv, N_Vector ydv, void *ud)
+fpm_status fpm_multipliers_primal(const fpm_model *m, double t, const double *y,
+                                  fpm_mult_work *mw, fpm_error *e)
 {
-  fpm_rhs_ctx *ctx = ud;
-  const fpm_model *m = ctx->m;
   const int n = m->n, nc = 2 + m->r;
-  const double *q = N_VGetArrayPointer(yv), *qd = q + n;
-  double *yd = N_VGetArrayPointer(ydv), *acc = yd + n;
+  const double *q = y, *qd = y + n;
   const double alpha = m->p.baumgarte;
-  fpm_inputs u;
-  fpm_error e;
-  schur w;
-
-  if (fpm_model_inputs(m, t, q, qd, &u, &e) != FPM_OK)
-    return fpm_rhs_fail(ctx, t, &e);
+  fpm_schur *w = &mw->sc;
+  double *acc = mw->acc;
+  fpm_status st = fpm_model_desired_sliders(m, t, mw->rho_d, mw->rhod_d, e);
+  if (st != FPM_OK)
+    return st;
+  fpm_inputs_eval(m, mw->rho_d, mw->rhod_d, q, qd, &mw->u);
   for (int i = 0; i < 3; i++) {
-    fpm_chain_gather(m, i, q, qd, &w.s[i]);
-    fpm_chain_eval(m, i, &w.s[i], q + 6, qd + 6, u.F[i], u.V[i], &w.ct[i]);
+    fpm_chain_gather(m, i, q, qd, &w->s[i]);
+    fpm_chain_eval(m, i, &w->s[i], q + 6, qd + 6, mw->u.F[i], mw->u.V[i], &w->ct[i]);
   }
-  if (schur_factor(m, &w) != 0) {
-    singular_report(m, &w, t, &e);
-    return fpm_rhs_fail(ctx, t, &e);
-  }
+  if (fpm_schur_factor(m, w) != 0)
+    return singular_report(m, w, t, e);
   /* Unconstrained accelerations M⁻¹ f (no external platform force). */
   memset(acc, 0, sizeof(double) * n);
   for (int i = 0; i < 3; i++) {
     double zc[FPM_NC_MAX];
-    memcpy(zc, w.ct[i].f, sizeof(double) * nc);
-    fpm_chol_solve(nc, w.L[i], zc);
-    for (int k = 0; k < nc; k++) {
-      int col = k == 0 ? FPM_Q_RHO(i) : k == 1 ? FPM_Q_BETA(i) : FPM_Q_ETA(m->r, i, k - 2);
-      acc[col] = zc[k];
-    }
+    memcpy(zc, w->ct[i].f, sizeof(double) * nc);
+    fpm_chol_solve(nc, w->L[i], zc);
+    for (int k = 0; k < nc; k++)
+      acc[fpm_chain_col(m, i, k)] = zc[k];
   }
-  /* Constraint defect of M⁻¹f: c = G M⁻¹ f + Ġq̇ + 2α G q̇ + α² Γ, then
-   * q̈ = M⁻¹ f − M⁻¹ Gᵀ S⁻¹ c satisfies the stabilized G q̈ = … exactly. */
+  /* Constraint defect of M⁻¹f: c = G M⁻¹ f + Ġq̇ + 2α G q̇ + α² Γ; then
+   * λ = −S⁻¹ c and q̈ = M⁻¹ (f + Gᵀλ) satisfies the stabilized G q̈ = …. */
   double c[6], gv[6];
-  schur_apply_G(m, &w, acc, c);
-  schur_apply_G(m, &w, qd, gv);
+  fpm_schur_apply_G(m, w, acc, c);
+  fpm_schur_apply_G(m, w, qd, gv);
   for (int i = 0; i < 3; i++)
     for (int a = 0; a < 2; a++) {
       int k = 2 * i + a;
-      c[k] += w.ct[i].bias[a] + 2.0 * alpha * gv[k] + alpha * alpha * w.ct[i].gam[a];
+      c[k] += w->ct[i].bias[a] + 2.0 * alpha * gv[k] + alpha * alpha * w->ct[i].gam[a];
     }
-  schur_correct(m, &w, c, acc);
-  memcpy(yd, qd, sizeof(double) * n);
+  memcpy(mw->lambda, c, sizeof c);
+  fpm_chol_solve(6, w->S, mw->lambda);
+  for (int k = 0; k < 6; k++)
+    mw->lambda[k] = -mw->lambda[k];
+  fpm_schur_correct(m, w, c, acc);
+  return FPM_OK;
+}
+
+static int mult_rhs(sunrealtype t, N_Vector yv, N_Vector ydv, void *ud)
+{
+  fpm_rhs_ctx *ctx = ud;
+  const int n = ctx->m->n;
+  const double *y = N_VGetArrayPointer(yv);
+  double *yd = N_VGetArrayPointer(ydv);
+  fpm_mult_work *mw = ctx->work;
+  fpm_error e;
+  if (fpm_multipliers_primal(ctx->m, t, y, mw, &e) != FPM_OK)
+    return fpm_rhs_fail(ctx, t, &e);
+  fpm_rhs_cache_set(ctx, t, y);
+  memcpy(yd, y + n, sizeof(double) * n);
+  memcpy(yd + n, mw->acc, sizeof(double) * n);
   return 0;
 }
 
 /* Evaluate mass and constraint blocks at q (no forces) and factor. */
-static int schur_at(const fpm_model *m, const double *q, schur *w)
+static int schur_at(const fpm_model *m, const double *q, fpm_schur *w)
 {
   static const double zero3[3] = {0, 0, 0};
   for (int i = 0; i < 3; i++) {
@@ -178,7 +180,7 @@ static int schur_at(const fpm_model *m, const double *q, schur *w)
     fpm_chain_mass(m, i, &w->s[i], w->ct[i].M);
     fpm_chain_constraint(m, i, &w->s[i], q + 6, zero3, &w->ct[i]);
   }
-  return schur_factor(m, w);
+  return fpm_schur_factor(m, w);
 }
 
 /* CVProjFn: project (q, q̇) onto Γ = 0 and G q̇ = 0 in the metric of M,
@@ -192,7 +194,7 @@ static int mult_project(sunrealtype t, N_Vector ycur, N_Vector corr, sunrealtype
   const double *y = N_VGetArrayPointer(ycur);
   double *dc = N_VGetArrayPointer(corr);
   double qn[FPM_NQ_MAX], vn[FPM_NQ_MAX], g[6];
-  schur w;
+  fpm_schur w;
   fpm_error e;
   (void)epsProj;
 
@@ -208,21 +210,21 @@ static int mult_project(sunrealtype t, N_Vector ycur, N_Vector corr, sunrealtype
       gmax = fmax(gmax, fabs(g[k]));
     if (gmax < 1e-15 * m->l)
       break;
-    schur_correct(m, &w, g, qn);
+    fpm_schur_correct(m, &w, g, qn);
   }
   memcpy(vn, y + n, sizeof(double) * n);
-  schur_apply_G(m, &w, vn, g);
-  schur_correct(m, &w, g, vn);
+  fpm_schur_apply_G(m, &w, vn, g);
+  fpm_schur_correct(m, &w, g, vn);
   for (int k = 0; k < n; k++) {
     dc[k] = qn[k] - y[k];
     dc[n + k] = vn[k] - y[n + k];
   }
   if (errv) {
     double *ev = N_VGetArrayPointer(errv);
-    schur_apply_G(m, &w, ev, g);
-    schur_correct(m, &w, g, ev);
-    schur_apply_G(m, &w, ev + n, g);
-    schur_correct(m, &w, g, ev + n);
+    fpm_schur_apply_G(m, &w, ev, g);
+    fpm_schur_correct(m, &w, g, ev);
+    fpm_schur_apply_G(m, &w, ev + n, g);
+    fpm_schur_correct(m, &w, g, ev + n);
   }
   return 0;
 }
@@ -249,5 +251,5 @@ const fpm_formulation_ops fpm_multipliers_ops = {
   .rhs = mult_rhs,
   .full_state = mult_full_state,
   .project = mult_project,
-  .work_size = 0,
+  .work_size = sizeof(fpm_mult_work),
 };

@@ -137,10 +137,108 @@ static void embedded_sens_rhs(void **st)
   assert_true(wp < 1e-6);
 }
 
+/* A full (q, q̇) near the manifold: consistent coordinates plus a small
+ * violation, since the multiplier right-hand side is defined everywhere. */
+static void random_full(const fpm_model *m, uint64_t *g, double *y)
+{
+  const int n = m->n, nz = 3 + 3 * m->r;
+  double z[66];
+  fpm_error e;
+  random_y(m, g, z);
+  assert_int_equal(fpm_model_complete_state(m, z, z + nz, y, y + n, &e), FPM_OK);
+  for (int k = 0; k < 2 * n; k++)
+    y[k] += 1e-7 * urand(g);
+}
+
+static double rhs_mult(const fpm_model *m, double t, const double *y, double *acc)
+{
+  fpm_mult_work *w = calloc(1, sizeof *w);
+  fpm_error e;
+  assert_int_equal(fpm_multipliers_primal(m, t, y, w, &e), FPM_OK);
+  double amax = 0.0;
+  for (int k = 0; k < m->n; k++) {
+    acc[k] = w->acc[k];
+    amax = fmax(amax, fabs(acc[k]));
+  }
+  free(w);
+  return amax;
+}
+
+static void mult_case(int r, fpm_kinetic_energy ke, double alpha, double *worst_state,
+                      double *worst_param)
+{
+  fpm_params p;
+  fpm_params_default(&p);
+  p.modes = r;
+  p.kinetic_energy = ke;
+  p.v_max = 1e9;
+  p.formulation = FPM_FORM_MULTIPLIERS;
+  p.baumgarte = alpha;
+  fpm_model *m = make(&p);
+  const int n = m->n, ny = 2 * n;
+  uint64_t g = 4242 + (uint64_t)r;
+  fpm_mult_work *w = calloc(1, sizeof *w);
+  for (int trial = 0; trial < 4; trial++) {
+    double t = 0.001 + 0.002 * trial, y[66], s[66], yp[66], ym[66], sdot[66], ap[33], am[33];
+    fpm_error e;
+    random_full(m, &g, y);
+    assert_int_equal(fpm_multipliers_primal(m, t, y, w, &e), FPM_OK);
+    for (int k = 0; k < ny; k++)
+      s[k] = urand(&g) * (k < n ? 1e-4 : 0.1);
+    fpm_model_dot md0;
+    memset(&md0, 0, sizeof md0);
+    fpm_multipliers_tangent(m, y, w, s, &md0, sdot);
+    const double h = 1e-6;
+    for (int k = 0; k < ny; k++) {
+      yp[k] = y[k] + h * s[k];
+      ym[k] = y[k] - h * s[k];
+    }
+    double amax = fmax(rhs_mult(m, t, yp, ap), rhs_mult(m, t, ym, am));
+    for (int k = 0; k < n; k++)
+      *worst_state = fmax(*worst_state, fabs((ap[k] - am[k]) / (2 * h) - sdot[n + k]) / amax);
+    memset(s, 0, sizeof s);
+    for (int id = 0; id < FPM_NDESIGN; id++) {
+      double v = fpm_design_get(&p, (fpm_design_id)id), hp = 1e-6 * fabs(v);
+      fpm_params pp = p, pm = p;
+      fpm_design_set(&pp, (fpm_design_id)id, v + hp);
+      fpm_design_set(&pm, (fpm_design_id)id, v - hp);
+      fpm_model *mp = make(&pp), *mm = make(&pm);
+      fpm_model_dot md;
+      fpm_design_model_dot(m, (fpm_design_id)id, &md);
+      fpm_multipliers_tangent(m, y, w, s, &md, sdot);
+      amax = fmax(rhs_mult(mp, t, y, ap), rhs_mult(mm, t, y, am));
+      double err = 0.0;
+      for (int k = 0; k < n; k++)
+        err = fmax(err, fabs((ap[k] - am[k]) / (2 * hp) - sdot[n + k]) * fabs(v) / amax);
+      if (err > 1e-6)
+        print_message("mult r %d ke %d: %s: %.3e\n", r, ke, fpm_design_info_of(id)->name, err);
+      *worst_param = fmax(*worst_param, err);
+      fpm_model_free(mp);
+      fpm_model_free(mm);
+    }
+  }
+  free(w);
+  fpm_model_free(m);
+}
+
+static void multipliers_sens_rhs(void **st)
+{
+  (void)st;
+  double ws = 0.0, wp = 0.0;
+  const int rs[] = {0, 1, 3};
+  for (int ri = 0; ri < 3; ri++)
+    for (int ke = 0; ke < 2; ke++)
+      mult_case(rs[ri], (fpm_kinetic_energy)ke, ke ? 0.0 : 500.0, &ws, &wp);
+  print_message("multipliers: state directions %.3e, parameter directions %.3e\n", ws, wp);
+  assert_true(ws < 1e-6);
+  assert_true(wp < 1e-6);
+}
+
 int main(void)
 {
   const struct CMUnitTest tests[] = {
     cmocka_unit_test(embedded_sens_rhs),
+    cmocka_unit_test(multipliers_sens_rhs),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,0 +1,106 @@
+/* multipliers_sens.c — forward sensitivities of the multiplier formulation.
+ *
+ * Differentiating M q̈ = f + Gᵀλ and G q̈ = γ (γ = −Ġq̇ − 2αGq̇ − α²Γ)
+ * along (δq, δq̇, δp) gives the same saddle-point system for (δq̈, δλ):
+ *
+ *   M δq̈ − Gᵀ δλ = δf − δM q̈ + δGᵀ λ =: ρ,
+ *   G δq̈         = δγ − δG q̈           =: c,
+ *
+ * solved with the primal's factors: δq̈ = M⁻¹ρ − M⁻¹Gᵀ S⁻¹ (G M⁻¹ρ − c).
+ * The CVODES projection is a correction after each step, not part of f, so
+ * sensitivity runs of this formulation rely on the Baumgarte terms instead.
+ */
+#include <string.h>
+
+#include "sens/sens_impl.h"
+#include "sim/dense.h"
+#include "sim/multipliers.h"
+
+void fpm_multipliers_tangent(const fpm_model *m, const double *y, const fpm_mult_work *mw,
+                             const double *s, const fpm_model_dot *md, double *sdot)
+{
+  const int n = m->n, nc = 2 + m->r;
+  const double *q = y, *qd = y + n, *dq = s, *dqd = s + n, *acc = mw->acc;
+  const double alpha = m->p.baumgarte;
+  const fpm_schur *w = &mw->sc;
+  double rho[FPM_NQ_MAX], c[6], dF[3], dV[3];
+  fpm_inputs_tangent(m, mw->rho_d, mw->rhod_d, &mw->u, q, qd, dq, dqd, md, dF, dV);
+
+  /* Platform rows: δf = 0, δM = diag(δm_p, δm_p, δI_p). */
+  rho[6] = -md->mp * acc[6];
+  rho[7] = -md->mp * acc[7];
+  rho[8] = -md->Ip * acc[8];
+  for (int i = 0; i < 3; i++) {
+    fpm_chain_state ds;
+    fpm_chain_dterms dt;
+    const fpm_chain_terms *ct = &w->ct[i];
+    const double *lam = mw->lambda + 2 * i;
+    fpm_chain_gather(m, i, dq, dqd, &ds);
+    fpm_chain_tangent(m, i, &w->s[i], ct, &ds, dq + 6, qd + 6, dqd + 6, mw->u.V[i], dF[i],
+                      dV[i], md, &dt);
+    for (int a = 0; a < nc; a++) {
+      double sum = dt.df[a] + dt.dGu[a] * lam[0] + dt.dGu[nc + a] * lam[1];
+      for (int b = 0; b < nc; b++)
+        sum -= dt.dM[a * nc + b] * acc[fpm_chain_col(m, i, b)];
+      rho[fpm_chain_col(m, i, a)] = sum;
+    }
+    for (int k = 0; k < 3; k++)
+      rho[6 + k] += dt.dGX[k] * lam[0] + dt.dGX[3 + k] * lam[1];
+    for (int a = 0; a < 2; a++) {
+      /* δγ − δG q̈, with δΓ = dt.dgam and δ(G q̇) = δG q̇ + G δq̇ */
+      double dGqd = 0.0, Gdqd = 0.0, dGacc = 0.0;
+      for (int k = 0; k < nc; k++) {
+        int col = fpm_chain_col(m, i, k);
+        dGqd += dt.dGu[a * nc + k] * qd[col];
+        Gdqd += ct->Gu[a * nc + k] * dqd[col];
+        dGacc += dt.dGu[a * nc + k] * acc[col];
+      }
+      for (int k = 0; k < 3; k++) {
+        dGqd += dt.dGX[a * 3 + k] * qd[6 + k];
+        Gdqd += ct->GX[a * 3 + k] * dqd[6 + k];
+        dGacc += dt.dGX[a * 3 + k] * acc[6 + k];
+      }
+      c[2 * i + a] = -dt.dbias[a] - 2.0 * alpha * (dGqd + Gdqd) - alpha * alpha * dt.dgam[a] -
+                     dGacc;
+    }
+  }
+  /* M⁻¹ ρ, then the constraint correction with G M⁻¹ ρ − c. */
+  double *v = sdot + n, gm[6];
+  for (int i = 0; i < 3; i++) {
+    double zc[FPM_NC_MAX];
+    for (int k = 0; k < nc; k++)
+      zc[k] = rho[fpm_chain_col(m, i, k)];
+    fpm_chol_solve(nc, w->L[i], zc);
+    for (int k = 0; k < nc; k++)
+      v[fpm_chain_col(m, i, k)] = zc[k];
+  }
+  for (int k = 0; k < 3; k++)
+    v[6 + k] = rho[6 + k] * w->mp_inv[k];
+  fpm_schur_apply_G(m, w, v, gm);
+  for (int k = 0; k < 6; k++)
+    gm[k] -= c[k];
+  fpm_schur_correct(m, w, gm, v);
+  memcpy(sdot, dqd, sizeof(double) * n);
+}
+
+int fpm_multipliers_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Vector *yS,
+                             N_Vector *ySdot, void *ud, N_Vector tmp1, N_Vector tmp2)
+{
+  fpm_rhs_ctx *ctx = ud;
+  const fpm_model *m = ctx->m;
+  fpm_mult_work *mw = ctx->work;
+  const double *yv = N_VGetArrayPointer(y);
+  (void)ydot;
+  (void)tmp1;
+  (void)tmp2;
+  if (!fpm_rhs_cache_hit(ctx, t, yv)) {
+    fpm_error e;
+    if (fpm_multipliers_primal(m, t, yv, mw, &e) != FPM_OK)
+      return fpm_rhs_fail(ctx, t, &e);
+    fpm_rhs_cache_set(ctx, t, yv);
+  }
+  for (int k = 0; k < Ns; k++)
+    fpm_multipliers_tangent(m, yv, mw, N_VGetArrayPointer(yS[k]), &ctx->md[k],
+                            N_VGetArrayPointer(ySdot[k]));
+  return 0;
+}

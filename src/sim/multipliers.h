@@ -1,0 +1,38 @@
+/* multipliers.h — internal: the block Schur complement and the primal
+ * intermediates of the multiplier formulation, shared with its
+ * sensitivity right-hand side (src/sens/multipliers_sens.c). */
+#ifndef FPM_MULTIPLIERS_H
+#define FPM_MULTIPLIERS_H
+
+#include "sim_impl.h"
+
+/* Factored mass blocks and Schur complement S = G M⁻¹ Gᵀ at one q. */
+typedef struct {
+  fpm_chain_state s[3];
+  fpm_chain_terms ct[3];
+  double L[3][FPM_NC_MAX * FPM_NC_MAX]; /* Cholesky factors of the chain blocks */
+  double Y[3][FPM_NC_MAX * 2];          /* M_i⁻¹ G_uᵀ, column-major (2 columns) */
+  double mp_inv[3];
+  double S[36];                         /* Cholesky factor of G M⁻¹ Gᵀ */
+} fpm_schur;
+
+typedef struct {
+  double rho_d[3], rhod_d[3];
+  fpm_inputs u;
+  fpm_schur sc;
+  double lambda[6];          /* multipliers of Eq. (18) */
+  double acc[FPM_NQ_MAX];    /* q̈ */
+} fpm_mult_work;
+
+/* Factor the chain mass blocks and S from w->ct (M, Gu, GX filled). */
+int fpm_schur_factor(const fpm_model *m, fpm_schur *w);
+/* v ← v − M⁻¹ Gᵀ S⁻¹ c for v in q layout. */
+void fpm_schur_correct(const fpm_model *m, const fpm_schur *w, const double c[6], double *v);
+/* c = G v for v in q layout. */
+void fpm_schur_apply_G(const fpm_model *m, const fpm_schur *w, const double *v, double c[6]);
+
+/* Right-hand side at (t, y), keeping every intermediate. */
+fpm_status fpm_multipliers_primal(const fpm_model *m, double t, const double *y,
+                                  fpm_mult_work *mw, fpm_error *e);
+
+#endif
