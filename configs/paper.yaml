@@ -63,7 +63,7 @@ simulation:
 
 metrics:
   settle_band: 20e-6                       # [m] 20 um settling band, 1 % of the stroke (MODEL.md 4)
-  ks_rho: 100                              # KS aggregate sharpness (peak metrics, flexpm gradcheck)
+  ks_rho: 400                              # KS sharpness: the peak aggregates exceed the max by at most ln(2N)/400 of their reference
   force_ref: 100                           # [N] force scale of the KS peak-force aggregate
   stress_ref: 100e6                        # [Pa] stress scale of the KS peak-stress aggregate
   deflection_ref: 1e-3                     # [m] deflection scale of the KS peak-deflection aggregate

@@ -17,6 +17,7 @@
 #define FLEXPM_SIM_H
 
 #include "flexpm/model.h"
+#include "flexpm/sens.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -64,6 +65,31 @@ const double *fpm_sim_row(const fpm_sim *s, int k);
 
 const fpm_summary *fpm_sim_get_summary(const fpm_sim *s);
 const fpm_sim_stats *fpm_sim_get_stats(const fpm_sim *s);
+
+/* A metric of the last run (value; gradient with sensitivities on). */
+const fpm_metric *fpm_sim_get_metric(const fpm_sim *s, fpm_metric_id id);
+
+/* ---- forward sensitivities (CVODES, analytic right-hand side) ---------- */
+
+/* Compute, in every following run, the sensitivities of the state with
+ * respect to the n design parameters ids[] (fpm_design_id, distinct), and
+ * the gradients of every metric (fpm_metric.grad, in the order of ids).
+ * With the multiplier formulation the step projection is replaced by
+ * Baumgarte stabilization at max(model.baumgarte, FPM_SENS_BAUMGARTE). */
+#define FPM_SENS_BAUMGARTE 1000.0
+fpm_status fpm_sim_set_sensitivities(fpm_sim *s, const int *ids, int n, fpm_error *err);
+
+/* Keep the sensitivities of x_p, y_p, φ at every output sample. */
+void fpm_sim_record_sensitivities(fpm_sim *s, int on);
+/* Rows of the kept sensitivities: t, then for each parameter k
+ * d x_p/d p_k, d y_p/d p_k, d φ/d p_k (1 + 3n columns). */
+int fpm_sim_sens_nrows(const fpm_sim *s);
+const double *fpm_sim_sens_row(const fpm_sim *s, int k);
+int fpm_sim_sens_nparams(const fpm_sim *s);
+const int *fpm_sim_sens_params(const fpm_sim *s);
+
+/* Closed-loop stability at the home pose, as the sensitivities saw it. */
+int fpm_sim_sens_stable(const fpm_sim *s, double *zeta_min);
 
 /* ---- linearization about the home pose (flexpm modes) ------------------ */
 

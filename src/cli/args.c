@@ -82,3 +82,58 @@ int fpm_cli_begin(const fpm_cli_command *c, int argc, char **argv, fpm_cli_args 
   rc = fpm_cli_load_config(a, cfg);
   return rc ? rc : -1;
 }
+
+int fpm_cli_take(int *argc, char **argv, const char *name, int has_value, const char **value)
+{
+  int found = 0, n = 1;
+  for (int k = 1; k < *argc; k++) {
+    if (strcmp(argv[k], name) != 0) {
+      argv[n++] = argv[k];
+      continue;
+    }
+    if (has_value) {
+      if (k + 1 >= *argc) {
+        fprintf(stderr, "flexpm: %s needs a value\n", name);
+        return -1;
+      }
+      *value = argv[++k];
+    }
+    found = 1;
+  }
+  *argc = n;
+  return found;
+}
+
+int fpm_cli_parse_list(const char *cmd, const char *list, int (*find)(const char *), int *out,
+                       int max, const char *what)
+{
+  int n = 0;
+  const char *s = list;
+  while (*s) {
+    const char *e = strchr(s, ',');
+    size_t len = e ? (size_t)(e - s) : strlen(s);
+    char name[96];
+    if (len == 0 || len >= sizeof name || n == max) {
+      fprintf(stderr, "flexpm %s: bad %s list '%s'\n", cmd, what, list);
+      return -1;
+    }
+    memcpy(name, s, len);
+    name[len] = '\0';
+    int id = find(name);
+    if (id < 0) {
+      fprintf(stderr, "flexpm %s: unknown %s '%s' (see flexpm %s --help)\n", cmd, what, name,
+              cmd);
+      return -1;
+    }
+    for (int j = 0; j < n; j++)
+      if (out[j] == id) {
+        fprintf(stderr, "flexpm %s: %s '%s' is listed twice\n", cmd, what, name);
+        return -1;
+      }
+    out[n++] = id;
+    s += len + (e ? 1 : 0);
+  }
+  if (n == 0)
+    fprintf(stderr, "flexpm %s: empty %s list\n", cmd, what);
+  return n ? n : -1;
+}

@@ -41,12 +41,22 @@ typedef struct {
 int fpm_cli_begin(const fpm_cli_command *c, int argc, char **argv, fpm_cli_args *a,
                   fpm_config **cfg);
 
+/* Remove option NAME (and its value if has_value) from argv; returns 1 if
+ * found, 0 if not, −1 (message printed) if its value is missing. */
+int fpm_cli_take(int *argc, char **argv, const char *name, int has_value, const char **value);
+
+/* Parse a comma list of names with find() into out[]; returns the count,
+ * or −1 after printing what is wrong. */
+int fpm_cli_parse_list(const char *cmd, const char *list, int (*find)(const char *), int *out,
+                       int max, const char *what);
+
 /* Print "flexpm CMD: error: MSG" to stderr and return the exit code of st. */
 int fpm_cli_fail(const char *cmd, fpm_status st, const fpm_error *err);
 
 int fpm_cmd_simulate(int argc, char **argv);
 int fpm_cmd_modes(int argc, char **argv);
 int fpm_cmd_config(int argc, char **argv);
+int fpm_cmd_gradcheck(int argc, char **argv);
 
 /* The resolved config as YAML text (caller frees), or NULL. */
 char *fpm_cli_resolved_yaml(const fpm_params *p);

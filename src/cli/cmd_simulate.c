@@ -7,7 +7,9 @@
 #include "flexpm/results.h"
 #include "flexpm/sim.h"
 
-static const char usage[] = "flexpm simulate CONFIG [--set section.key=value ...] [-o DIR] [--quiet]";
+static const char usage[] =
+  "flexpm simulate CONFIG [--set section.key=value ...] [-o DIR] [--quiet]\n"
+  "                [--sens p1,p2,... [--sens-trajectory]]";
 
 static const char help[] =
   "Simulate the configured move (Eq. 35) from rest at the home pose to the\n"
@@ -21,7 +23,13 @@ static const char help[] =
   "\n"
   "  --set section.key=value   override a config key (repeatable)\n"
   "  -o DIR                    output directory\n"
-  "  --quiet                   no summary on stdout\n";
+  "  --quiet                   no summary on stdout\n"
+  "  --sens p1,p2,...          forward sensitivities with respect to these design\n"
+  "                            parameters (config keys, see flexpm gradcheck --help);\n"
+  "                            summary.json gains \"gradients\" (metric -> parameter ->\n"
+  "                            value, null where not differentiable, with the reason\n"
+  "                            in \"gradient_notes\")\n"
+  "  --sens-trajectory         also write sensitivity.csv: d(xp, yp, phi)/dp per sample\n";
 
 /* The resolved config as YAML text (caller frees). */
 char *fpm_cli_resolved_yaml(const fpm_params *p)
@@ -64,6 +72,20 @@ static void print_summary(const char *name, const fpm_params *p, const fpm_sim *
 
 int fpm_cmd_simulate(int argc, char **argv)
 {
+  const char *sens_list = NULL;
+  int ids[FPM_NDESIGN], nsens = 0;
+  int want_sens = fpm_cli_take(&argc, argv, "--sens", 1, &sens_list);
+  int want_traj = fpm_cli_take(&argc, argv, "--sens-trajectory", 0, NULL);
+  if (want_sens < 0 || want_traj < 0)
+    return 2;
+  if (want_traj && !want_sens) {
+    fprintf(stderr, "flexpm simulate: --sens-trajectory needs --sens p1,p2,...\n");
+    return 2;
+  }
+  if (want_sens &&
+      (nsens = fpm_cli_parse_list("simulate", sens_list, fpm_design_find, ids, FPM_NDESIGN,
+                                  "design parameter")) < 0)
+    return 2;
   fpm_cli_args a;
   fpm_config *cfg = NULL;
   const fpm_cli_command c = {"simulate", usage, help, FPM_OPT_OUTDIR | FPM_OPT_QUIET};
@@ -88,6 +110,10 @@ int fpm_cmd_simulate(int argc, char **argv)
   fpm_status st = fpm_model_create(p, &m, &err);
   if (st == FPM_OK)
     st = fpm_sim_create(m, &sim, &err);
+  if (st == FPM_OK && nsens) {
+    st = fpm_sim_set_sensitivities(sim, ids, nsens, &err);
+    fpm_sim_record_sensitivities(sim, want_traj);
+  }
   if (st == FPM_OK)
     st = fpm_sim_run(sim, &err);
   if (st == FPM_OK) {

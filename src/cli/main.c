@@ -17,6 +17,8 @@ static const char help_text[] =
   "  modes CONFIG [--set k=v ...]               natural frequencies and damping at\n"
   "                                              the home pose, as JSON\n"
   "  config CONFIG [--set k=v ...]              print the resolved config (every key)\n"
+  "  gradcheck CONFIG --params p1,...           metric gradients (forward sensitivities)\n"
+  "                                              against central finite differences\n"
   "\n"
   "  flexpm COMMAND --help    help on one command\n"
   "  flexpm --version         print the version\n"
@@ -40,6 +42,8 @@ int main(int argc, char **argv)
     return fpm_cmd_modes(argc - 1, argv + 1);
   if (!strcmp(argv[1], "config"))
     return fpm_cmd_config(argc - 1, argv + 1);
+  if (!strcmp(argv[1], "gradcheck"))
+    return fpm_cmd_gradcheck(argc - 1, argv + 1);
   fprintf(stderr, "flexpm: unknown command '%s' (try flexpm --help)\n", argv[1]);
   return 2;
 }

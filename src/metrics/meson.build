@@ -1,1 +1,1 @@
-flexpm_sources += files('settling.c')
+flexpm_sources += files('settling.c', 'peaks.c', 'metrics.c')

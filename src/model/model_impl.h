@@ -72,6 +72,7 @@ typedef struct {
   double dpsi[FPM_MAX_MODES];     /* δ(ψ_j(ξ2) − ψ_j(ξ1)) */
   double ddpsi[FPM_MAX_MODES];    /* δ(ψ'_j(a2) − ψ'_j(a1)) */
   double kp, kd, kf;
+  double Eh2;                     /* δ(E h/2), the stress per unit curvature */
 } fpm_model_dot;
 
 /* Mode integrals of the first r modes by quadrature (modes.c). */

@@ -58,7 +58,7 @@ void fpm_params_default(fpm_params *p)
   p->output_dt = 1e-4;
   p->max_steps = 100000;
   p->settle_band = 20e-6;
-  p->ks_rho = 100.0;
+  p->ks_rho = 400.0;
   p->force_ref = 100.0;
   p->stress_ref = 100e6;
   p->deflection_ref = 1e-3;

@@ -55,6 +55,42 @@ static cJSON *solver_json(const fpm_params *p, const fpm_sim_stats *st)
   return s;
 }
 
+/* Every metric with its value; with sensitivities also its gradient
+ * (metric → parameter → value, or null with the reason in "notes"). */
+static void metrics_json(cJSON *j, const fpm_sim *sim)
+{
+  const int np = fpm_sim_sens_nparams(sim);
+  const int *ids = fpm_sim_sens_params(sim);
+  cJSON *mj = cJSON_AddObjectToObject(j, "metrics");
+  cJSON *gj = np ? cJSON_AddObjectToObject(j, "gradients") : NULL;
+  cJSON *nj = np ? cJSON_AddObjectToObject(j, "gradient_notes") : NULL;
+  for (int id = 0; id < FPM_NMETRICS; id++) {
+    const fpm_metric *M = fpm_sim_get_metric(sim, id);
+    cJSON *e = cJSON_AddObjectToObject(mj, fpm_metric_name(id));
+    if (M->defined)
+      cJSON_AddNumberToObject(e, "value", M->value);
+    else
+      cJSON_AddNullToObject(e, "value");
+    cJSON_AddStringToObject(e, "unit", fpm_metric_unit(id));
+    if (id >= FPM_M_PEAK_VOLTAGE && id <= FPM_M_PEAK_DEFLECTION)
+      cJSON_AddNumberToObject(e, "exact_max", M->exact_max);
+    if (M->note[0])
+      cJSON_AddStringToObject(e, "note", M->note);
+    if (!np)
+      continue;
+    cJSON *g = cJSON_AddObjectToObject(gj, fpm_metric_name(id));
+    for (int k = 0; k < np; k++) {
+      const char *pn = fpm_design_info_of(ids[k])->name;
+      if (M->defined && M->differentiable)
+        cJSON_AddNumberToObject(g, pn, M->grad[k]);
+      else
+        cJSON_AddNullToObject(g, pn);
+    }
+    if (M->note[0])
+      cJSON_AddStringToObject(nj, fpm_metric_name(id), M->note);
+  }
+}
+
 static cJSON *summary_json(const fpm_sim *sim, const fpm_model *m, const fpm_provenance *pv)
 {
   const fpm_summary *S = fpm_sim_get_summary(sim);
@@ -85,6 +121,7 @@ static cJSON *summary_json(const fpm_sim *sim, const fpm_model *m, const fpm_pro
   cJSON_AddNumberToObject(mo, "link_mass_kg", fpm_model_link_mass(m));
   cJSON_AddNumberToObject(mo, "link_EI_Nm2", fpm_model_link_EI(m));
   cJSON_AddNumberToObject(mo, "pzt_moment_per_volt_NmV", fpm_params_moment_per_volt(p));
+  metrics_json(j, sim);
   cJSON_AddItemToObject(j, "solver", solver_json(p, fpm_sim_get_stats(sim)));
   cJSON_AddStringToObject(j, "config_resolved", pv->config_resolved ? pv->config_resolved : "");
   cJSON_AddStringToObject(j, "config_source", pv->config_source ? pv->config_source : "");
@@ -105,6 +142,23 @@ static fpm_status write_json(FILE *f, const fpm_sim *sim, const fpm_model *m,
   return FPM_OK;
 }
 
+static void write_sens_csv(FILE *f, const fpm_sim *sim)
+{
+  const int np = fpm_sim_sens_nparams(sim), *ids = fpm_sim_sens_params(sim);
+  static const char *const what[3] = {"xp", "yp", "phi"};
+  fputs("t", f);
+  for (int k = 0; k < np; k++)
+    for (int c = 0; c < 3; c++)
+      fprintf(f, ",d%s_d(%s)", what[c], fpm_design_info_of(ids[k])->name);
+  fputc('\n', f);
+  for (int r = 0; r < fpm_sim_sens_nrows(sim); r++) {
+    const double *row = fpm_sim_sens_row(sim, r);
+    for (int c = 0; c < 1 + 3 * np; c++)
+      fprintf(f, "%s%.15g", c ? "," : "", row[c]);
+    fputc('\n', f);
+  }
+}
+
 fpm_status fpm_results_write_simulation(const char *dir, const fpm_sim *sim,
                                         const fpm_model *m, const fpm_provenance *pv,
                                         fpm_error *err)
@@ -123,13 +177,28 @@ fpm_status fpm_results_write_simulation(const char *dir, const fpm_sim *sim,
     fpm_atomic_abort(a);
     return st;
   }
+  fpm_atomic_file *files[3] = {a, NULL, b};
+  int nf = 2;
+  if (fpm_sim_sens_nrows(sim) > 0) {
+    char sens_path[4200];
+    FILE *fc;
+    snprintf(sens_path, sizeof sens_path, "%s/sensitivity.csv", dir);
+    if ((st = fpm_atomic_open(sens_path, &files[1], &fc, err)) != FPM_OK) {
+      fpm_atomic_abort(a);
+      fpm_atomic_abort(b);
+      return st;
+    }
+    write_sens_csv(fc, sim);
+    nf = 3;
+  } else {
+    files[1] = b;
+  }
   write_csv(fa, sim);
   if ((st = write_json(fb, sim, m, pv, err)) != FPM_OK) {
-    fpm_atomic_abort(a);
-    fpm_atomic_abort(b);
+    for (int k = 0; k < nf; k++)
+      fpm_atomic_abort(files[k]);
     return st;
   }
-  /* summary.json last: its presence means the trajectory is complete. */
-  fpm_atomic_file *both[2] = {a, b};
-  return fpm_atomic_commit_all(both, 2, err);
+  /* summary.json last: its presence means the other files are complete. */
+  return fpm_atomic_commit_all(files, nf, err);
 }

@@ -88,10 +88,14 @@ void fpm_design_model_dot(const fpm_model *m, fpm_design_id id, fpm_model_dot *d
   case FPM_DP_THICKNESS:         /* ρ_A ∝ h, EI ∝ h³, c = E_p d31 b_p (h + t_p)/2 */
     d->m = m->m / p->thickness;
     d->EI_rel = 3.0 / p->thickness;
+    d->Eh2 = p->youngs_modulus / 2.0;
     if (p->pzt_enabled)
       d->c_pzt = p->pzt_youngs_modulus * p->d31 * p->pzt_width / 2.0;
     break;
-  case FPM_DP_YOUNGS_MODULUS: d->EI_rel = 1.0 / p->youngs_modulus; break;
+  case FPM_DP_YOUNGS_MODULUS:
+    d->EI_rel = 1.0 / p->youngs_modulus;
+    d->Eh2 = p->thickness / 2.0;
+    break;
   case FPM_DP_DENSITY: d->m = m->m / p->density; break;
   case FPM_DP_PLATFORM_MASS:
     d->mp = 1.0;

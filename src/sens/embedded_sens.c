@@ -18,9 +18,7 @@
 #include "sim/dense.h"
 #include "sim/embedded.h"
 
-/* δ(q, q̇) of the full coordinates along the independent direction
- * (δz, δż) and constants md, from the primal w. */
-static void full_state_tangent(const fpm_model *m, const fpm_embedded_work *w,
+void fpm_embedded_state_tangent(const fpm_model *m, const fpm_embedded_work *w,
                                const double *dz, const double *dzd, double *dq, double *dqd)
 {
   const int r = m->r, nz = 3 + 3 * r;
@@ -119,7 +117,7 @@ void fpm_embedded_tangent(const fpm_model *m, const fpm_embedded_work *w, const 
   const int r = m->r, nz = 3 + 3 * r;
   const double *dz = s, *dzd = s + nz;
   double dMr[FPM_NZ_MAX * FPM_NZ_MAX], dfr[FPM_NZ_MAX], dF[3], dV[3];
-  full_state_tangent(m, w, dz, dzd, dq, dqd);
+  fpm_embedded_state_tangent(m, w, dz, dzd, dq, dqd);
   fpm_inputs_tangent(m, w->rho_d, w->rhod_d, &w->u, w->q, w->qd, dq, dqd, md, dF, dV);
 
   memset(dMr, 0, sizeof(double) * nz * nz);

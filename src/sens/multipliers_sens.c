@@ -21,7 +21,7 @@ void fpm_multipliers_tangent(const fpm_model *m, const double *y, const fpm_mult
 {
   const int n = m->n, nc = 2 + m->r;
   const double *q = y, *qd = y + n, *dq = s, *dqd = s + n, *acc = mw->acc;
-  const double alpha = m->p.baumgarte;
+  const double alpha = mw->alpha;
   const fpm_schur *w = &mw->sc;
   double rho[FPM_NQ_MAX], c[6], dF[3], dV[3];
   fpm_inputs_tangent(m, mw->rho_d, mw->rhod_d, &mw->u, q, qd, dq, dqd, md, dF, dV);

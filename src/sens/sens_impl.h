@@ -13,6 +13,11 @@
 void fpm_embedded_tangent(const fpm_model *m, const fpm_embedded_work *w, const double *s,
                           const fpm_model_dot *md, double *sdot, double *dq, double *dqd);
 
+/* δ(q, q̇) of the full coordinates along the independent direction
+ * (δz, δż), from the primal w (Eq. 7 and the velocity constraint). */
+void fpm_embedded_state_tangent(const fpm_model *m, const fpm_embedded_work *w, const double *dz,
+                                const double *dzd, double *dq, double *dqd);
+
 int fpm_embedded_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Vector *yS,
                           N_Vector *ySdot, void *ud, N_Vector tmp1, N_Vector tmp2);
 

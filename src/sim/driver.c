@@ -10,33 +10,9 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
-#include "metrics/settling.h"
-#include "sim_impl.h"
-
-/* Quadratures: input work ∫P dt and ∫(e_x² + e_y² + R² e_φ²) dt. */
-enum { QUAD_WORK, QUAD_ERR2, NQUAD };
-
-struct fpm_sim {
-  const fpm_model *m;
-  const fpm_formulation_ops *ops;
-  fpm_rhs_ctx ctx;
-  SUNContext sunctx;
-  void *cv;
-  N_Vector y, yq;
-  SUNMatrix A;
-  SUNLinearSolver LS;
-  int ny;
-  /* output table */
-  int ncols;
-  char **colnames;
-  double *rows;
-  int nrows, cap;
-  fpm_summary sum;
-  fpm_sim_stats stats;
-  fpm_settling settle;
-  double err2_at_tf;
-  char cv_msg[256];   /* CVODES's own last error message */
-};
+#include "metrics/metrics.h"
+#include "sens/sens_run.h"
+#include "sim_struct.h"
 
 fpm_status fpm_rhs_ctx_init(fpm_rhs_ctx *ctx, const fpm_model *m, const fpm_formulation_ops *ops,
                             fpm_error *err)
@@ -51,6 +27,8 @@ fpm_status fpm_rhs_ctx_init(fpm_rhs_ctx *ctx, const fpm_model *m, const fpm_form
     fpm_rhs_ctx_free(ctx);
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   }
+  if (ops->init_work)
+    ops->init_work(m, ctx->work);
   return FPM_OK;
 }
 
@@ -152,13 +130,16 @@ static double *new_row(fpm_sim *s)
   return s->rows + (size_t)s->nrows++ * (size_t)s->ncols;
 }
 
-/* Platform tracking error e = X_d − X_p, Eq. (35). */
-static void tracking_error(const fpm_model *m, double t, const double *Xp, double e[3])
+void fpm_tracking_error(const fpm_model *m, double t, const double *Xp, const double *Xpd,
+                        double e[3], double edot[3])
 {
   double Xd[3], Xdd[3];
   fpm_model_desired_pose(m, t, Xd, Xdd);
-  for (int k = 0; k < 3; k++)
+  for (int k = 0; k < 3; k++) {
     e[k] = Xd[k] - Xp[k];
+    if (edot)
+      edot[k] = Xdd[k] - Xpd[k];
+  }
 }
 
 static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error *err)
@@ -177,7 +158,7 @@ static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error
   double *row = new_row(s);
   if (!row)
     return fpm_error_set(err, FPM_ERR_NOMEM, t, 0, "out of memory storing the trajectory");
-  tracking_error(m, t, q + 6, e);
+  fpm_tracking_error(m, t, q + 6, NULL, e, NULL);
   fpm_model_constraints(m, q, g);
   fpm_model_constraint_jacobian(m, q, G);
   for (int k = 0; k < 6; k++) {
@@ -209,7 +190,7 @@ static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error
   if (t > 0.0) {   /* before the first step CVODES has no quadrature to give */
     sunrealtype tq;
     CVodeGetQuad(s->cv, &tq, s->yq);
-    work = NV_Ith_S(s->yq, QUAD_WORK);
+    work = NV_Ith_S(s->yq, FPM_QUAD_WORK);
   }
   row[c++] = energy;
   row[c++] = work;
@@ -241,7 +222,11 @@ static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error
                            "non-finite value in column %s at t = %.9g s",
                            s->colnames[k], t);
   fpm_settling_check(&s->settle, t, e[0], e[1], m->R * e[2]);
-  return FPM_OK;
+  if (!s->sens) {
+    fpm_peaks_add(&s->peaks, m, q, &u, NULL);
+    return FPM_OK;
+  }
+  return fpm_sens_on_sample(s, t, y, q, qd, &u, err);
 }
 
 /* ---- CVODES callbacks shared by both formulations ---------------------- */
@@ -256,29 +241,39 @@ static int quad_rhs(sunrealtype t, N_Vector yv, N_Vector qdot, void *ud)
   if (ctx->ops->full_state(m, N_VGetArrayPointer(yv), q, qd, &err) != FPM_OK ||
       fpm_model_inputs(m, t, q, qd, &u, &err) != FPM_OK)
     return fpm_rhs_fail(ctx, t, &err);
-  tracking_error(m, t, q + 6, e);
-  NV_Ith_S(qdot, QUAD_WORK) = fpm_model_input_power(m, &u, qd);
-  NV_Ith_S(qdot, QUAD_ERR2) = e[0] * e[0] + e[1] * e[1] + m->R * m->R * e[2] * e[2];
+  fpm_tracking_error(m, t, q + 6, NULL, e, NULL);
+  NV_Ith_S(qdot, FPM_QUAD_WORK) = fpm_model_input_power(m, &u, qd);
+  double e2 = e[0] * e[0] + e[1] * e[1] + m->R * m->R * e[2] * e[2];
+  NV_Ith_S(qdot, FPM_QUAD_ERR2) = e2;
+  NV_Ith_S(qdot, FPM_QUAD_ITSE) = t * e2 / (m->p.settle_band * m->p.settle_band);
   return 0;
 }
 
-/* Roots of band² − e_k², k = x, y, R·φ: the settling-band crossings. */
+/* Roots of band² − e_k², k = x, y, R·φ: the settling-band crossings; with
+ * sensitivities also ė_k, the extrema of the errors (to tell whether the
+ * settling time is differentiable). */
 static int band_roots(sunrealtype t, N_Vector yv, sunrealtype *g, void *ud)
 {
   fpm_rhs_ctx *ctx = ud;
   const fpm_model *m = ctx->m;
+  const double *y = N_VGetArrayPointer(yv);
   int off = ctx->ops->plat_offset;
-  double e[3], b2 = m->p.settle_band * m->p.settle_band;
-  tracking_error(m, t, N_VGetArrayPointer(yv) + off, e);
+  double e[3], ed[3], b2 = m->p.settle_band * m->p.settle_band;
+  fpm_tracking_error(m, t, y + off, y + ctx->ny / 2 + off, e, ed);
   g[0] = b2 - e[0] * e[0];
   g[1] = b2 - e[1] * e[1];
   g[2] = b2 - m->R * m->R * e[2] * e[2];
+  if (ctx->ns > 0) {
+    g[3] = ed[0];
+    g[4] = ed[1];
+    g[5] = m->R * ed[2];
+  }
   return 0;
 }
 
 /* ---- set-up ------------------------------------------------------------ */
 
-static fpm_status cv_check(int flag, const char *what, fpm_error *err)
+fpm_status fpm_cv_check(int flag, const char *what, fpm_error *err)
 {
   if (flag >= 0)
     return FPM_OK;
@@ -304,7 +299,7 @@ static fpm_status setup_cvodes(fpm_sim *s, fpm_error *err)
   if (SUNContext_Create(NULL, &s->sunctx) != 0)
     return fpm_error_set(err, FPM_ERR_INTEGRATOR, -1, 0, "SUNContext_Create failed");
   s->y = N_VNew_Serial(s->ny, s->sunctx);
-  s->yq = N_VNew_Serial(NQUAD, s->sunctx);
+  s->yq = N_VNew_Serial(FPM_NQUAD, s->sunctx);
   s->cv = CVodeCreate(CV_BDF, s->sunctx);
   if (!s->y || !s->yq || !s->cv)
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory creating CVODES");
@@ -313,23 +308,22 @@ static fpm_status setup_cvodes(fpm_sim *s, fpm_error *err)
   if (st != FPM_OK)
     return st;
   N_VConst(0.0, s->yq);
-  if ((st = cv_check(CVodeInit(s->cv, s->ops->rhs, 0.0, s->y), "CVodeInit", err)) ||
-      (st = cv_check(CVodeSStolerances(s->cv, p->rtol, p->atol), "tolerances", err)) ||
-      (st = cv_check(CVodeSetUserData(s->cv, &s->ctx), "user data", err)) ||
-      (st = cv_check(CVodeSetMaxNumSteps(s->cv, p->max_steps), "max steps", err)))
+  if ((st = fpm_cv_check(CVodeInit(s->cv, s->ops->rhs, 0.0, s->y), "CVodeInit", err)) ||
+      (st = fpm_cv_check(CVodeSStolerances(s->cv, p->rtol, p->atol), "tolerances", err)) ||
+      (st = fpm_cv_check(CVodeSetUserData(s->cv, &s->ctx), "user data", err)) ||
+      (st = fpm_cv_check(CVodeSetMaxNumSteps(s->cv, p->max_steps), "max steps", err)))
     return st;
   s->A = SUNDenseMatrix(s->ny, s->ny, s->sunctx);
   s->LS = s->A ? SUNLinSol_Dense(s->y, s->A, s->sunctx) : NULL;
   if (!s->LS)
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory creating the linear solver");
-  if ((st = cv_check(CVodeSetLinearSolver(s->cv, s->LS, s->A), "linear solver", err)) ||
-      (st = cv_check(CVodeQuadInit(s->cv, quad_rhs, s->yq), "quadrature", err)) ||
-      (st = cv_check(CVodeQuadSStolerances(s->cv, p->rtol, p->atol), "quad tolerances", err)) ||
-      (st = cv_check(CVodeSetQuadErrCon(s->cv, SUNTRUE), "quad error control", err)) ||
-      (st = cv_check(CVodeRootInit(s->cv, 3, band_roots), "root finding", err)))
+  if ((st = fpm_cv_check(CVodeSetLinearSolver(s->cv, s->LS, s->A), "linear solver", err)) ||
+      (st = fpm_cv_check(CVodeQuadInit(s->cv, quad_rhs, s->yq), "quadrature", err)) ||
+      (st = fpm_cv_check(CVodeQuadSStolerances(s->cv, p->rtol, p->atol), "quad tolerances", err)) ||
+      (st = fpm_cv_check(CVodeSetQuadErrCon(s->cv, SUNTRUE), "quad error control", err)))
     return st;
   if (s->ops->project &&
-      (st = cv_check(CVodeSetProjFn(s->cv, s->ops->project), "projection", err)))
+      (st = fpm_cv_check(CVodeSetProjFn(s->cv, s->ops->project), "projection", err)))
     return st;
   return FPM_OK;
 }
@@ -344,6 +338,7 @@ fpm_status fpm_sim_create(const fpm_model *m, fpm_sim **out, fpm_error *err)
   s->ops = m->p.formulation == FPM_FORM_MULTIPLIERS ? &fpm_multipliers_ops : &fpm_embedded_ops;
   s->ny = s->ops->nstate(m);
   fpm_status st = fpm_rhs_ctx_init(&s->ctx, m, s->ops, err);
+  s->ctx.sim = s;
   if (st == FPM_OK &&
       (!(m->p.output_dt > 0.0) || m->p.horizon / m->p.output_dt > FPM_MAX_SAMPLES))
     st = fpm_error_set(err, FPM_ERR_ARG, -1, 0,
@@ -381,6 +376,7 @@ void fpm_sim_free(fpm_sim *s)
     free(s->colnames[k]);
   free(s->colnames);
   free(s->rows);
+  fpm_sens_free(s);
   fpm_rhs_ctx_free(&s->ctx);
   free(s);
 }
@@ -447,9 +443,11 @@ static fpm_status advance(fpm_sim *s, double tout, fpm_error *err)
     if (flag < 0)
       return integrator_failure(s, flag, t, err);
     if (flag == CV_ROOT_RETURN) {
-      int dir[3];
+      int dir[6] = {0, 0, 0, 0, 0, 0};
       CVodeGetRootInfo(s->cv, dir);
       fpm_settling_event(&s->settle, t, dir);
+      if (s->sens)
+        fpm_sens_on_root(s, t, dir);
       s->stats.root_events++;
     }
     if (t >= tout - 1e-12 * fabs(tout))
@@ -469,8 +467,10 @@ static fpm_status restart(fpm_sim *s, fpm_error *err)
   if (st != FPM_OK)
     return st;
   N_VConst(0.0, s->yq);
-  if ((st = cv_check(CVodeReInit(s->cv, 0.0, s->y), "CVodeReInit", err)) ||
-      (st = cv_check(CVodeQuadReInit(s->cv, s->yq), "CVodeQuadReInit", err)))
+  s->nroots = s->sens ? 6 : 3;
+  if ((st = fpm_cv_check(CVodeReInit(s->cv, 0.0, s->y), "CVodeReInit", err)) ||
+      (st = fpm_cv_check(CVodeQuadReInit(s->cv, s->yq), "CVodeQuadReInit", err)) ||
+      (st = fpm_cv_check(CVodeRootInit(s->cv, s->nroots, band_roots), "root finding", err)))
     return st;
   s->ctx.failed = 0;
   s->nrows = 0;
@@ -478,7 +478,50 @@ static fpm_status restart(fpm_sim *s, fpm_error *err)
   memset(&s->stats, 0, sizeof s->stats);
   s->sum.band = s->m->p.settle_band;
   fpm_settling_init(&s->settle, s->m->p.settle_band);
-  return FPM_OK;
+  fpm_peaks_init(&s->peaks, s->m, s->sens ? s->ctx.ns : 0);
+  memset(s->metrics, 0, sizeof s->metrics);
+  return s->sens ? fpm_sens_restart(s, err) : FPM_OK;
+}
+
+static void exactly_zero(fpm_metric *M, const char *why)
+{
+  M->value = M->exact_max = 0.0;
+  snprintf(M->note, sizeof M->note, "%s", why);
+}
+
+/* The metrics of a finished run (values; gradients come from the sens layer). */
+static void metric_values(fpm_sim *s)
+{
+  const fpm_params *p = &s->m->p;
+  fpm_metric *M = s->metrics;
+  static const int ks_of[] = {
+    [FPM_M_PEAK_VOLTAGE] = FPM_PEAK_V, [FPM_M_PEAK_FORCE] = FPM_PEAK_F,
+    [FPM_M_PEAK_STRESS] = FPM_PEAK_STRESS, [FPM_M_PEAK_DEFLECTION] = FPM_PEAK_W};
+  M[FPM_M_SETTLING_TIME].defined = s->sum.settled;
+  M[FPM_M_SETTLING_TIME].value = s->sum.settled ? s->sum.settling_time : 0.0;
+  if (!s->sum.settled)
+    snprintf(M[FPM_M_SETTLING_TIME].note, sizeof M[0].note,
+             "not settled within the band by the horizon");
+  M[FPM_M_RESIDUAL_RMS].defined = 1;
+  M[FPM_M_RESIDUAL_RMS].value = s->sum.residual_rms;
+  M[FPM_M_SETTLING_SURROGATE].defined = 1;
+  M[FPM_M_SETTLING_SURROGATE].value = NV_Ith_S(s->yq, FPM_QUAD_ITSE) / p->horizon;
+  for (int id = FPM_M_PEAK_VOLTAGE; id <= FPM_M_PEAK_DEFLECTION; id++) {
+    const fpm_ks *k = &s->peaks.ks[ks_of[id]];
+    M[id].defined = k->n > 0;
+    M[id].value = fpm_ks_value(k);
+    M[id].exact_max = k->max;
+  }
+  /* Quantities that are zero by construction: no aggregate overestimate. */
+  if (!p->pzt_enabled)
+    exactly_zero(&M[FPM_M_PEAK_VOLTAGE], "PZT feedback off");
+  if (p->modes == 0) {
+    exactly_zero(&M[FPM_M_PEAK_STRESS], "rigid links (r = 0)");
+    exactly_zero(&M[FPM_M_PEAK_DEFLECTION], "rigid links (r = 0)");
+  }
+  fpm_metric_moving_mass(s->m, NULL, 0, &M[FPM_M_MOVING_MASS]);
+  for (int j = 0; j < FPM_MAX_MODES; j++)
+    fpm_metric_eq34(s->m, j + 1, NULL, 0, &M[FPM_M_EQ34_MARGIN + j]);
 }
 
 fpm_status fpm_sim_run(fpm_sim *s, fpm_error *err)
@@ -505,7 +548,10 @@ fpm_status fpm_sim_run(fpm_sim *s, fpm_error *err)
         break;
       sunrealtype tq;
       CVodeGetQuad(s->cv, &tq, s->yq);
-      s->err2_at_tf = NV_Ith_S(s->yq, QUAD_ERR2);
+      for (int q = 0; q < FPM_NQUAD; q++)
+        s->quad_at_tf[q] = NV_Ith_S(s->yq, q);
+      if (s->sens)
+        fpm_sens_at_tf(s);
       tf_done = 1;
     }
     st = advance(s, tout, err);
@@ -522,10 +568,14 @@ fpm_status fpm_sim_run(fpm_sim *s, fpm_error *err)
   CVodeGetQuad(s->cv, &tq, s->yq);
   double span = p->horizon - p->duration;
   s->sum.residual_rms = span > 0.0
-      ? sqrt(fmax(0.0, NV_Ith_S(s->yq, QUAD_ERR2) - s->err2_at_tf) / span) : 0.0;
+      ? sqrt(fmax(0.0, NV_Ith_S(s->yq, FPM_QUAD_ERR2) - s->quad_at_tf[FPM_QUAD_ERR2]) / span)
+      : 0.0;
   s->sum.settled = fpm_settling_result(&s->settle, &s->sum.settling_time);
-  return FPM_OK;
+  metric_values(s);
+  return s->sens ? fpm_sens_finish(s, err) : FPM_OK;
 }
+
+const fpm_metric *fpm_sim_get_metric(const fpm_sim *s, fpm_metric_id id) { return &s->metrics[id]; }
 
 int fpm_sim_ncols(const fpm_sim *s) { return s->ncols; }
 const char *fpm_sim_colname(const fpm_sim *s, int c) { return s->colnames[c]; }

@@ -115,7 +115,7 @@ fpm_status fpm_multipliers_primal(const fpm_model *m, double t, const double *y,
 {
   const int n = m->n, nc = 2 + m->r;
   const double *q = y, *qd = y + n;
-  const double alpha = m->p.baumgarte;
+  const double alpha = mw->alpha;
   fpm_schur *w = &mw->sc;
   double *acc = mw->acc;
   fpm_status st = fpm_model_desired_sliders(m, t, mw->rho_d, mw->rhod_d, e);
@@ -229,6 +229,11 @@ static int mult_project(sunrealtype t, N_Vector ycur, N_Vector corr, sunrealtype
   return 0;
 }
 
+static void mult_init_work(const fpm_model *m, void *work)
+{
+  ((fpm_mult_work *)work)->alpha = m->p.baumgarte;
+}
+
 static fpm_status mult_initial(const fpm_model *m, double *y, fpm_error *err)
 {
   return fpm_initial_coordinates(m, y, y + m->n, err);
@@ -252,4 +257,5 @@ const fpm_formulation_ops fpm_multipliers_ops = {
   .full_state = mult_full_state,
   .project = mult_project,
   .work_size = sizeof(fpm_mult_work),
+  .init_work = mult_init_work,
 };

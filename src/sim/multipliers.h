@@ -17,6 +17,7 @@ typedef struct {
 } fpm_schur;
 
 typedef struct {
+  double alpha;              /* Baumgarte rate in use [1/s] */
   double rho_d[3], rhod_d[3];
   fpm_inputs u;
   fpm_schur sc;

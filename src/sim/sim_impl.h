@@ -25,6 +25,7 @@ typedef struct fpm_formulation_ops fpm_formulation_ops;
 typedef struct {
   const fpm_model *m;
   const fpm_formulation_ops *ops;
+  struct fpm_sim *sim;   /* the owning run, NULL outside fpm_sim */
   fpm_error err;
   int failed;
   /* The formulation's primal intermediates of the last right-hand side,
@@ -60,6 +61,7 @@ struct fpm_formulation_ops {
                            fpm_error *err);
   CVProjFn project;  /* NULL if the formulation needs none */
   size_t work_size;  /* bytes of the primal workspace kept in fpm_rhs_ctx */
+  void (*init_work)(const fpm_model *m, void *work);   /* NULL: zeroed is ready */
 };
 
 extern const fpm_formulation_ops fpm_embedded_ops;

@@ -184,7 +184,7 @@ const fpm_key fpm_keys[] = {
 
   NUM("metrics", "settle_band", settle_band, GT(0), NONE, "m", NULL,
       "settling band on |e_x|, |e_y|, R |e_phi| (MODEL.md 4)"),
-  NUM("metrics", "ks_rho", ks_rho, GT(0), NONE, "", "100",
+  NUM("metrics", "ks_rho", ks_rho, GT(0), NONE, "", "400",
       "sharpness of the KS peak aggregates, relative to each reference"),
   NUM("metrics", "force_ref", force_ref, GT(0), NONE, "N", "100",
       "force scale of the KS peak-force aggregate"),

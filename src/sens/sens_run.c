@@ -1,0 +1,487 @@
+/* sens_run.c — forward sensitivity runs with CVODES and the gradients of
+ * the metrics.
+ *
+ * CVODES integrates the state sensitivities s_k = ∂y/∂p_k (staggered
+ * corrector, analytic right-hand side from embedded_sens.c or
+ * multipliers_sens.c) and the sensitivities of the quadratures (analytic
+ * fQS below).  From them:
+ *   - residual RMS and the settling surrogate: quadrature sensitivities;
+ *   - peak aggregates: sample by sample (metrics/peaks.c);
+ *   - settling time T_s: at the last entry into the band of component k,
+ *     e_k(T_s, p) = ±band, so dT_s/dp = −(∂e_k/∂p)/(de_k/dt) (implicit
+ *     function theorem).  T_s jumps, and is not differentiable, when an
+ *     oscillation peak of an error is within FPM_SETTLE_MARGIN of the band
+ *     (a later peak may cross it, or the last excursion may vanish) or the
+ *     final crossing is tangential; both are detected from the error
+ *     extrema, found by root finding on ė_k;
+ *   - moving mass and Eq. (34) margins: analytic (metrics.c).
+ * Gradients of trajectory metrics are withheld when the closed loop is
+ * unstable at the home pose: they would describe a diverging response.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "metrics/metrics.h"
+#include "sens/sens_impl.h"
+#include "sens/sens_run.h"
+#include "sim/sim_struct.h"
+
+/* Relative distance to the band below which a peak makes T_s jump. */
+#define FPM_SETTLE_MARGIN 1e-3
+
+typedef struct {
+  double t, a;   /* time, |e_k|/band */
+  int k;
+} extremum;
+
+struct fpm_sens_state {
+  int ns;
+  int ids[FPM_NDESIGN];
+  double pbar[FPM_NDESIGN];
+  N_Vector *yS, *yQS;
+  CVSensRhsFn rhs;
+  /* the latest entry into the band after which all errors were inside */
+  int entry_valid, entry_k;
+  double entry_t, entry_rate, entry_dT[FPM_NDESIGN];
+  extremum *ext;
+  int next, capext;
+  double quadS_tf[FPM_NDESIGN][FPM_NQUAD];
+  int record;
+  double *rows;
+  int nrows, caprows;
+  int stable;
+  double zeta_min;
+};
+
+/* ---- per-parameter state tangents ---------------------------------------- */
+
+/* δq, δq̇ of the full coordinates for sensitivity k at (t, y). */
+static fpm_status state_tangent(fpm_sim *s, double t, const double *y, const double *sk,
+                                double *dq, double *dqd, fpm_error *e)
+{
+  const fpm_model *m = s->m;
+  if (s->ops == &fpm_multipliers_ops) {
+    memcpy(dq, sk, sizeof(double) * m->n);
+    memcpy(dqd, sk + m->n, sizeof(double) * m->n);
+    return FPM_OK;
+  }
+  fpm_embedded_work *w = s->ctx.work;
+  if (!fpm_rhs_cache_hit(&s->ctx, t, y)) {
+    fpm_status st = fpm_embedded_primal(m, t, y, w, e);
+    if (st != FPM_OK)
+      return st;
+    fpm_rhs_cache_set(&s->ctx, t, y);
+  }
+  fpm_embedded_state_tangent(m, w, sk, sk + 3 + 3 * m->r, dq, dqd);
+  return FPM_OK;
+}
+
+/* δ of the input power Qᵀq̇. */
+static double power_tangent(const fpm_model *m, const fpm_inputs *u, const double *qd,
+                            const double *dqd, const double dF[3], const double dV[3],
+                            const fpm_model_dot *md)
+{
+  const int r = m->r;
+  double dP = 0.0;
+  for (int i = 0; i < 3; i++) {
+    dP += dF[i] * qd[FPM_Q_RHO(i)] + u->F[i] * dqd[FPM_Q_RHO(i)];
+    for (int j = 0; j < r; j++) {
+      int c = FPM_Q_ETA(r, i, j);
+      double Q = m->c_pzt * u->V[i] * m->ddpsi[j];
+      double dQ = (md->c_pzt * u->V[i] + m->c_pzt * dV[i]) * m->ddpsi[j] +
+                  m->c_pzt * u->V[i] * md->ddpsi[j];
+      dP += dQ * qd[c] + Q * dqd[c];
+    }
+  }
+  return dP;
+}
+
+/* CVQuadSensRhsFn: sensitivities of the three quadrature integrands. */
+static int quad_sens_rhs(int Ns, sunrealtype t, N_Vector yv, N_Vector *yS, N_Vector yQdot,
+                         N_Vector *yQSdot, void *ud, N_Vector tmp, N_Vector tmpQ)
+{
+  fpm_sim *s = ((fpm_rhs_ctx *)ud)->sim;
+  const fpm_model *m = s->m;
+  const int off = s->ops->plat_offset;
+  const double *y = N_VGetArrayPointer(yv), R2 = m->R * m->R;
+  const double b2 = m->p.settle_band * m->p.settle_band;
+  double q[FPM_NQ_MAX], qd[FPM_NQ_MAX], dq[FPM_NQ_MAX], dqd[FPM_NQ_MAX], e[3];
+  double rd[3], rdd[3], dF[3], dV[3];
+  fpm_inputs u;
+  fpm_error err;
+  (void)yQdot;
+  (void)tmp;
+  (void)tmpQ;
+  if (s->ops->full_state(m, y, q, qd, &err) != FPM_OK ||
+      fpm_model_desired_sliders(m, t, rd, rdd, &err) != FPM_OK)
+    return fpm_rhs_fail(&s->ctx, t, &err);
+  fpm_inputs_eval(m, rd, rdd, q, qd, &u);
+  fpm_tracking_error(m, t, q + 6, NULL, e, NULL);
+  for (int k = 0; k < Ns; k++) {
+    const double *sk = N_VGetArrayPointer(yS[k]);
+    double *out = N_VGetArrayPointer(yQSdot[k]);
+    if (state_tangent(s, t, y, sk, dq, dqd, &err) != FPM_OK)
+      return fpm_rhs_fail(&s->ctx, t, &err);
+    fpm_inputs_tangent(m, rd, rdd, &u, q, qd, dq, dqd, &s->ctx.md[k], dF, dV);
+    /* e = X_d − X: δe = −δX */
+    double de2 = -2.0 * (e[0] * sk[off] + e[1] * sk[off + 1] + R2 * e[2] * sk[off + 2]);
+    out[FPM_QUAD_WORK] = power_tangent(m, &u, qd, dqd, dF, dV, &s->ctx.md[k]);
+    out[FPM_QUAD_ERR2] = de2;
+    out[FPM_QUAD_ITSE] = t * de2 / b2;
+  }
+  return 0;
+}
+
+/* ---- set-up -------------------------------------------------------------- */
+
+static fpm_status check_ids(const int *ids, int n, fpm_error *err)
+{
+  if (n < 1 || n > FPM_NDESIGN)
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "between 1 and %d design parameters, not %d",
+                         FPM_NDESIGN, n);
+  for (int k = 0; k < n; k++) {
+    if (ids[k] < 0 || ids[k] >= FPM_NDESIGN)
+      return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "design parameter id %d is unknown", ids[k]);
+    for (int j = 0; j < k; j++)
+      if (ids[j] == ids[k])
+        return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "design parameter %s is listed twice",
+                             fpm_design_info_of(ids[k])->name);
+  }
+  return FPM_OK;
+}
+
+static fpm_status check_stability(fpm_sim *s, fpm_error *err)
+{
+  fpm_modes lk, cl;
+  fpm_status st = fpm_linearize_modes(s->m, &lk, &cl, err);
+  if (st != FPM_OK)
+    return st;
+  s->sens->stable = cl.stable;
+  s->sens->zeta_min = INFINITY;
+  for (int k = 0; k < cl.nmodes; k++)
+    s->sens->zeta_min = fmin(s->sens->zeta_min, cl.damping_ratio[k]);
+  return FPM_OK;
+}
+
+fpm_status fpm_sim_set_sensitivities(fpm_sim *s, const int *ids, int n, fpm_error *err)
+{
+  const fpm_params *p = &s->m->p;
+  fpm_status st = check_ids(ids, n, err);
+  if (st != FPM_OK)
+    return st;
+  if (s->sens)
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "sensitivities are already set");
+  fpm_sens_state *ss = calloc(1, sizeof *ss);
+  if (!ss)
+    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  s->sens = ss;
+  ss->ns = s->ctx.ns = n;
+  ss->rhs = s->ops == &fpm_multipliers_ops ? fpm_multipliers_sens_rhs : fpm_embedded_sens_rhs;
+  for (int k = 0; k < n; k++) {
+    ss->ids[k] = ids[k];
+    fpm_design_model_dot(s->m, (fpm_design_id)ids[k], &s->ctx.md[k]);
+    double v = fabs(fpm_design_get(p, (fpm_design_id)ids[k]));
+    ss->pbar[k] = v > 0.0 ? v : 1.0;   /* tolerance scaling of s_k */
+  }
+  ss->yS = N_VCloneVectorArray(n, s->y);
+  ss->yQS = N_VCloneVectorArray(n, s->yq);
+  if (!ss->yS || !ss->yQS)
+    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  for (int k = 0; k < n; k++) {
+    N_VConst(0.0, ss->yS[k]);
+    N_VConst(0.0, ss->yQS[k]);
+  }
+  if ((st = fpm_cv_check(CVodeSensInit(s->cv, n, CV_STAGGERED, ss->rhs, ss->yS), "SensInit", err)) ||
+      (st = fpm_cv_check(CVodeSetSensParams(s->cv, NULL, ss->pbar, NULL), "SensParams", err)) ||
+      (st = fpm_cv_check(CVodeSensEEtolerances(s->cv), "sensitivity tolerances", err)) ||
+      (st = fpm_cv_check(CVodeSetSensErrCon(s->cv, SUNTRUE), "sensitivity error control", err)) ||
+      (st = fpm_cv_check(CVodeQuadSensInit(s->cv, quad_sens_rhs, ss->yQS), "QuadSensInit", err)) ||
+      (st = fpm_cv_check(CVodeQuadSensEEtolerances(s->cv), "quad sens tolerances", err)) ||
+      (st = fpm_cv_check(CVodeSetQuadSensErrCon(s->cv, SUNTRUE), "quad sens error control", err)))
+    return st;
+  if (s->ops == &fpm_multipliers_ops) {
+    /* The projection corrects the state only, not its sensitivities: use
+     * the Baumgarte terms, which are part of the right-hand side. */
+    CVodeSetProjFrequency(s->cv, 0);
+    ((fpm_mult_work *)s->ctx.work)->alpha = fmax(p->baumgarte, FPM_SENS_BAUMGARTE);
+  }
+  return check_stability(s, err);
+}
+
+void fpm_sim_record_sensitivities(fpm_sim *s, int on)
+{
+  if (s->sens)
+    s->sens->record = on;
+}
+
+int fpm_sim_sens_nrows(const fpm_sim *s) { return s->sens ? s->sens->nrows : 0; }
+int fpm_sim_sens_nparams(const fpm_sim *s) { return s->sens ? s->sens->ns : 0; }
+const int *fpm_sim_sens_params(const fpm_sim *s) { return s->sens ? s->sens->ids : NULL; }
+
+const double *fpm_sim_sens_row(const fpm_sim *s, int k)
+{
+  return s->sens->rows + (size_t)k * (size_t)(1 + 3 * s->sens->ns);
+}
+
+int fpm_sim_sens_stable(const fpm_sim *s, double *zeta_min)
+{
+  if (!s->sens)
+    return 1;
+  if (zeta_min)
+    *zeta_min = s->sens->zeta_min;
+  return s->sens->stable;
+}
+
+void fpm_sens_free(fpm_sim *s)
+{
+  fpm_sens_state *ss = s->sens;
+  if (!ss)
+    return;
+  if (ss->yS)
+    N_VDestroyVectorArray(ss->yS, ss->ns);
+  if (ss->yQS)
+    N_VDestroyVectorArray(ss->yQS, ss->ns);
+  free(ss->ext);
+  free(ss->rows);
+  free(ss);
+  s->sens = NULL;
+}
+
+/* ---- during the run ------------------------------------------------------ */
+
+fpm_status fpm_sens_restart(fpm_sim *s, fpm_error *err)
+{
+  fpm_sens_state *ss = s->sens;
+  fpm_status st;
+  for (int k = 0; k < ss->ns; k++) {
+    N_VConst(0.0, ss->yS[k]);   /* the initial state does not depend on p */
+    N_VConst(0.0, ss->yQS[k]);
+  }
+  if ((st = fpm_cv_check(CVodeSensReInit(s->cv, CV_STAGGERED, ss->yS), "SensReInit", err)) ||
+      (st = fpm_cv_check(CVodeQuadSensReInit(s->cv, ss->yQS), "QuadSensReInit", err)))
+    return st;
+  ss->entry_valid = 0;
+  ss->next = 0;
+  ss->nrows = 0;
+  return FPM_OK;
+}
+
+static int push_extremum(fpm_sens_state *ss, double t, int k, double a)
+{
+  if (ss->next == ss->capext) {
+    int cap = ss->capext ? 2 * ss->capext : 256;
+    extremum *p = realloc(ss->ext, sizeof *p * (size_t)cap);
+    if (!p)
+      return -1;
+    ss->ext = p;
+    ss->capext = cap;
+  }
+  ss->ext[ss->next++] = (extremum){t, a, k};
+  return 0;
+}
+
+void fpm_sens_on_root(fpm_sim *s, double t, const int *dir)
+{
+  fpm_sens_state *ss = s->sens;
+  const fpm_model *m = s->m;
+  const double *y = N_VGetArrayPointer(s->y);
+  const int off = s->ops->plat_offset;
+  double e[3], ed[3];
+  fpm_tracking_error(m, t, y + off, y + s->ny / 2 + off, e, ed);
+  e[2] *= m->R;
+  ed[2] *= m->R;
+  for (int k = 0; k < 3; k++)
+    if (dir[3 + k] && push_extremum(ss, t, k, fabs(e[k]) / m->p.settle_band) != 0)
+      ss->entry_valid = 0;   /* out of memory: no settling gradient */
+  const int *out = s->settle.outside;
+  int entered = -1;
+  for (int k = 0; k < 3; k++)
+    if (dir[k] > 0)
+      entered = k;
+  if (entered < 0 || out[0] || out[1] || out[2])
+    return;
+  /* A candidate T_s: e_k(T_s, p) = ±band ⇒ dT_s/dp = −(∂e_k/∂p)/ė_k, with
+   * ∂e_k/∂p = −∂X_k/∂p (R ∂φ/∂p for the angle). */
+  sunrealtype ts;
+  CVodeGetSens(s->cv, &ts, ss->yS);
+  double scale = entered == 2 ? m->R : 1.0;
+  ss->entry_valid = 1;
+  ss->entry_t = t;
+  ss->entry_k = entered;
+  ss->entry_rate = ed[entered];
+  for (int p = 0; p < ss->ns; p++)
+    ss->entry_dT[p] = scale * NV_Ith_S(ss->yS[p], off + entered) / ed[entered];
+}
+
+static int push_sens_row(fpm_sens_state *ss, double t, int off)
+{
+  const int nc = 1 + 3 * ss->ns;
+  if (ss->nrows == ss->caprows) {
+    int cap = ss->caprows ? 2 * ss->caprows : 1024;
+    double *p = realloc(ss->rows, sizeof(double) * (size_t)cap * (size_t)nc);
+    if (!p)
+      return -1;
+    ss->rows = p;
+    ss->caprows = cap;
+  }
+  double *row = ss->rows + (size_t)ss->nrows++ * (size_t)nc;
+  row[0] = t;
+  for (int p = 0; p < ss->ns; p++)
+    for (int c = 0; c < 3; c++)
+      row[1 + 3 * p + c] = NV_Ith_S(ss->yS[p], off + c);
+  return 0;
+}
+
+fpm_status fpm_sens_on_sample(fpm_sim *s, double t, const double *y, const double *q,
+                              const double *qd, const fpm_inputs *u, fpm_error *err)
+{
+  fpm_sens_state *ss = s->sens;
+  const fpm_model *m = s->m;
+  double dq[FPM_NDESIGN][9 + 3 * FPM_MAX_MODES], dqd[9 + 3 * FPM_MAX_MODES];
+  double dF[FPM_NDESIGN][3], dV[FPM_NDESIGN][3], rd[3], rdd[3];
+  if (t > 0.0) {
+    sunrealtype ts;
+    CVodeGetSens(s->cv, &ts, ss->yS);
+  }
+  fpm_status st = fpm_model_desired_sliders(m, t, rd, rdd, err);
+  for (int k = 0; st == FPM_OK && k < ss->ns; k++) {
+    st = state_tangent(s, t, y, N_VGetArrayPointer(ss->yS[k]), dq[k], dqd, err);
+    if (st == FPM_OK)
+      fpm_inputs_tangent(m, rd, rdd, u, q, qd, dq[k], dqd, &s->ctx.md[k], dF[k], dV[k]);
+  }
+  if (st != FPM_OK)
+    return st;
+  fpm_peaks_dsample d = {(const double(*)[9 + 3 * FPM_MAX_MODES])dq, (const double(*)[3])dF,
+                         (const double(*)[3])dV, s->ctx.md};
+  fpm_peaks_add(&s->peaks, m, q, u, &d);
+  if (ss->record && push_sens_row(ss, t, s->ops->plat_offset) != 0)
+    return fpm_error_set(err, FPM_ERR_NOMEM, t, 0, "out of memory storing the sensitivities");
+  return FPM_OK;
+}
+
+void fpm_sens_at_tf(fpm_sim *s)
+{
+  fpm_sens_state *ss = s->sens;
+  sunrealtype t;
+  CVodeGetQuadSens(s->cv, &t, ss->yQS);
+  for (int p = 0; p < ss->ns; p++)
+    for (int q = 0; q < FPM_NQUAD; q++)
+      ss->quadS_tf[p][q] = NV_Ith_S(ss->yQS[p], q);
+}
+
+/* ---- gradients ----------------------------------------------------------- */
+
+static void settling_gradient(fpm_sim *s, fpm_metric *M)
+{
+  fpm_sens_state *ss = s->sens;
+  const double Ts = M->value, band = s->m->p.settle_band, h = s->m->p.horizon;
+  if (!M->defined)
+    return;   /* the note says why */
+  if (Ts == 0.0) {
+    /* Never left the band: T_s = 0 unless a peak reaches it. */
+    memset(M->grad, 0, sizeof M->grad);
+  } else if (!ss->entry_valid || fabs(ss->entry_t - Ts) > 1e-12 * h) {
+    snprintf(M->note, sizeof M->note,
+             "no band crossing recorded at the settling time: gradient unavailable");
+    return;
+  } else if (fabs(ss->entry_rate) * h < FPM_SETTLE_MARGIN * band) {
+    snprintf(M->note, sizeof M->note,
+             "not differentiable: the error touches the band tangentially at t = %.6g s", Ts);
+    return;
+  } else {
+    memcpy(M->grad, ss->entry_dT, sizeof(double) * (size_t)ss->ns);
+  }
+  /* Peaks near the band make T_s jump: a later one may cross it, or the
+   * last excursion of the settling component may disappear. */
+  double last_peak = INFINITY, t_last = 0.0;
+  for (int k = 0; k < ss->next; k++) {
+    const extremum *x = &ss->ext[k];
+    if (x->t > Ts && x->a >= 1.0 - FPM_SETTLE_MARGIN) {
+      snprintf(M->note, sizeof M->note,
+               "not differentiable: after the settling time an error peak at t = %.6g s "
+               "reaches %.4f%% of the band, so a small change may make it cross",
+               x->t, 100.0 * x->a);
+      return;
+    }
+    if (Ts > 0.0 && x->t < Ts && x->k == ss->entry_k) {
+      last_peak = x->a;
+      t_last = x->t;
+    }
+  }
+  if (Ts > 0.0 && last_peak <= 1.0 + FPM_SETTLE_MARGIN) {
+    snprintf(M->note, sizeof M->note,
+             "not differentiable: the last excursion (peak at t = %.6g s) exceeds the band "
+             "by only %.4f%%, so a small change may make it vanish",
+             t_last, 100.0 * (last_peak - 1.0));
+    return;
+  }
+  M->differentiable = 1;
+}
+
+static void quad_gradients(fpm_sim *s)
+{
+  fpm_sens_state *ss = s->sens;
+  const fpm_params *p = &s->m->p;
+  fpm_metric *rms = &s->metrics[FPM_M_RESIDUAL_RMS], *sur = &s->metrics[FPM_M_SETTLING_SURROGATE];
+  sunrealtype t;
+  CVodeGetQuadSens(s->cv, &t, ss->yQS);
+  double span = p->horizon - p->duration;
+  for (int k = 0; k < ss->ns; k++) {
+    double dQ = NV_Ith_S(ss->yQS[k], FPM_QUAD_ERR2) - ss->quadS_tf[k][FPM_QUAD_ERR2];
+    /* R = √(Q/span) ⇒ dR = dQ/(2 R span) */
+    rms->grad[k] = rms->value > 0.0 ? dQ / (2.0 * rms->value * span) : 0.0;
+    sur->grad[k] = NV_Ith_S(ss->yQS[k], FPM_QUAD_ITSE) / p->horizon;
+  }
+  rms->differentiable = rms->value > 0.0;
+  if (!rms->differentiable)
+    snprintf(rms->note, sizeof rms->note, "zero residual: the square root has no derivative");
+  sur->differentiable = 1;
+}
+
+fpm_status fpm_sens_finish(fpm_sim *s, fpm_error *err)
+{
+  fpm_sens_state *ss = s->sens;
+  static const int ks_of[] = {
+    [FPM_M_PEAK_VOLTAGE] = FPM_PEAK_V, [FPM_M_PEAK_FORCE] = FPM_PEAK_F,
+    [FPM_M_PEAK_STRESS] = FPM_PEAK_STRESS, [FPM_M_PEAK_DEFLECTION] = FPM_PEAK_W};
+  (void)err;
+  quad_gradients(s);
+  settling_gradient(s, &s->metrics[FPM_M_SETTLING_TIME]);
+  for (int id = FPM_M_PEAK_VOLTAGE; id <= FPM_M_PEAK_DEFLECTION; id++) {
+    fpm_metric *M = &s->metrics[id];
+    if (M->value == 0.0 && M->note[0])
+      memset(M->grad, 0, sizeof M->grad);   /* zero by construction (PZT off, r = 0) */
+    else
+      fpm_ks_gradient(&s->peaks.ks[ks_of[id]], ss->ns, M->grad);
+    M->differentiable = M->defined;
+  }
+  if (s->sum.voltage_saturated && s->m->p.pzt_enabled) {
+    /* Samples clamped at ±v_max enter the aggregate with a kink each time
+     * one starts or stops saturating: no derivative to speak of. */
+    fpm_metric *M = &s->metrics[FPM_M_PEAK_VOLTAGE];
+    M->differentiable = 0;
+    snprintf(M->note, sizeof M->note,
+             "not differentiable: samples are clamped at the saturation voltage %g V",
+             s->m->p.v_max);
+  }
+  fpm_metric_moving_mass(s->m, ss->ids, ss->ns, &s->metrics[FPM_M_MOVING_MASS]);
+  for (int j = 0; j < FPM_MAX_MODES; j++)
+    fpm_metric_eq34(s->m, j + 1, ss->ids, ss->ns, &s->metrics[FPM_M_EQ34_MARGIN + j]);
+  for (int id = 0; id < FPM_M_MOVING_MASS; id++) {
+    fpm_metric *M = &s->metrics[id];
+    if (!ss->stable) {
+      M->differentiable = 0;
+      snprintf(M->note, sizeof M->note,
+               "closed loop unstable at the home pose (smallest damping ratio %.4g): the "
+               "response diverges and its gradient is not meaningful (see flexpm modes)",
+               ss->zeta_min);
+    } else if (s->sum.voltage_saturated && M->differentiable && !M->note[0]) {
+      snprintf(M->note, sizeof M->note,
+               "PZT voltage saturated in places: the gradient holds while the pattern of "
+               "saturation does not change");
+    }
+  }
+  return FPM_OK;
+}

@@ -1,0 +1,52 @@
+/* sim_struct.h — internal: the fpm_sim object, shared by the CVODES
+ * driver (driver.c) and the sensitivity layer (src/sens/sens_run.c). */
+#ifndef FPM_SIM_STRUCT_H
+#define FPM_SIM_STRUCT_H
+
+#include <sundials/sundials_linearsolver.h>
+#include <sundials/sundials_matrix.h>
+
+#include "metrics/peaks.h"
+#include "metrics/settling.h"
+#include "sim_impl.h"
+
+/* Quadratures: input work ∫P dt, ∫ |e|² dt (e = (e_x, e_y, R e_φ)) and
+ * ∫ t |e|²/band² dt. */
+enum { FPM_QUAD_WORK, FPM_QUAD_ERR2, FPM_QUAD_ITSE, FPM_NQUAD };
+
+typedef struct fpm_sens_state fpm_sens_state;
+
+struct fpm_sim {
+  const fpm_model *m;
+  const fpm_formulation_ops *ops;
+  fpm_rhs_ctx ctx;
+  SUNContext sunctx;
+  void *cv;
+  N_Vector y, yq;
+  SUNMatrix A;
+  SUNLinearSolver LS;
+  int ny;
+  int nroots;            /* 3 band crossings, + 3 error extrema with sensitivities */
+  /* output table */
+  int ncols;
+  char **colnames;
+  double *rows;
+  int nrows, cap;
+  fpm_summary sum;
+  fpm_sim_stats stats;
+  fpm_settling settle;
+  fpm_peaks peaks;
+  double quad_at_tf[FPM_NQUAD];
+  fpm_metric metrics[FPM_NMETRICS];
+  fpm_sens_state *sens;  /* NULL without sensitivities */
+  char cv_msg[256];      /* CVODES's own last error message */
+};
+
+/* Platform tracking error e = X_d − X_p (Eq. 35) and its rate. */
+void fpm_tracking_error(const fpm_model *m, double t, const double *Xp, const double *Xpd,
+                        double e[3], double edot[3]);
+
+/* Map a CVODES return flag to an fpm_status with a message. */
+fpm_status fpm_cv_check(int flag, const char *what, fpm_error *err);
+
+#endif
