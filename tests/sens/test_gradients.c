@@ -1,0 +1,320 @@
+/* test_gradients.c — every design parameter × every smooth metric: the
+ * gradient from CVODES forward sensitivities against central finite
+ * differences (flexpm/gradcheck.h), in both formulations, on designs that
+ * are stable in closed loop, with and without PZT voltage saturation; the
+ * settling-time jump detection on a constructed example; and the withheld
+ * gradients of an unstable loop.
+ *
+ * The reference: the sixth-order central stencil with h = 1e-3 |p| at
+ * rtol 1e-12.  Its truncation error (∝ h⁶) and its noise (integration
+ * error ~1e-10 of the metric, divided by h) both stay below ~1e-6 of the
+ * derivative, so 1e-5 is a tolerance the analytic gradient must meet.
+ */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "flexpm/gradcheck.h"
+#include "flexpm/sim.h"
+
+static int all_params(int *ids)
+{
+  for (int k = 0; k < FPM_NDESIGN; k++)
+    ids[k] = k;
+  return FPM_NDESIGN;
+}
+
+/* Every metric but the Eq. (34) margins of modes above r. */
+static int smooth_metrics(int r, int *ids)
+{
+  int n = 0;
+  for (int k = 0; k < FPM_M_EQ34_MARGIN + r; k++)
+    ids[n++] = k;
+  return n;
+}
+
+/* The paper's manipulator with the first two modes: the PZT loop is
+ * stable (test_modes.c: smallest damping ratio 0.0026). */
+static void stable_design(fpm_params *p, fpm_formulation form)
+{
+  fpm_params_default(p);
+  p->modes = 2;
+  p->formulation = form;
+  p->rtol = 1e-12;
+  p->atol = 1e-16;
+}
+
+static fpm_gradcheck_result *check(const fpm_params *p, const fpm_gradcheck_opts *o)
+{
+  int params[FPM_NDESIGN], metrics[FPM_NMETRICS];
+  int np = all_params(params), nm = smooth_metrics(p->modes, metrics);
+  fpm_gradcheck_result *r = malloc(sizeof *r);
+  fpm_error e;
+  assert_non_null(r);
+  if (fpm_gradcheck(p, params, np, metrics, nm, o, r, &e) != FPM_OK)
+    fail_msg("gradcheck: %s", e.msg);
+  return r;
+}
+
+static void report(const fpm_gradcheck_result *r, const char *what, double tol)
+{
+  int checked = 0;
+  for (int j = 0; j < r->nm; j++)
+    for (int k = 0; k < r->np; k++) {
+      const fpm_gradcheck_entry *e = &r->e[j][k];
+      checked += e->checked;
+      if (e->checked && e->rel_err > tol)
+        print_message("%s: %s / %s: analytic %.9e fd %.9e rel %.2e\n", what,
+                      fpm_metric_name(r->metrics[j]), fpm_design_info_of(r->params[k])->name,
+                      e->analytic, e->fd, e->rel_err);
+    }
+  print_message("%s: %d entries checked, worst relative error %.3e\n", what, checked,
+                r->worst_rel);
+}
+
+static void unsaturated(fpm_formulation form)
+{
+  fpm_params p;
+  fpm_gradcheck_opts o;
+  stable_design(&p, form);
+  fpm_gradcheck_opts_default(&o);   /* order 6, h = 1e-3 |p| */
+  o.tol = 1e-5;
+  fpm_gradcheck_result *r = check(&p, &o);
+  report(r, form == FPM_FORM_EMBEDDED ? "embedded" : "multipliers", o.tol);
+  /* Everything here is smooth: all 11 × 10 entries are checked. */
+  for (int j = 0; j < r->nm; j++)
+    for (int k = 0; k < r->np; k++)
+      assert_true(r->e[j][k].checked);
+  assert_int_equal(r->failures, 0);
+  free(r);
+}
+
+static void embedded_unsaturated(void **st) { (void)st; unsaturated(FPM_FORM_EMBEDDED); }
+static void multipliers_unsaturated(void **st) { (void)st; unsaturated(FPM_FORM_MULTIPLIERS); }
+
+/* Gradients of one sensitivity run at the given tolerance. */
+static void analytic_at(fpm_params p, double rtol, fpm_metric *out)
+{
+  int ids[FPM_NDESIGN], n = all_params(ids);
+  fpm_model *m;
+  fpm_sim *s;
+  fpm_error e;
+  p.rtol = rtol;
+  p.atol = rtol * 1e-4;
+  assert_int_equal(fpm_model_create(&p, &m, &e), FPM_OK);
+  assert_int_equal(fpm_sim_create(m, &s, &e), FPM_OK);
+  assert_int_equal(fpm_sim_set_sensitivities(s, ids, n, &e), FPM_OK);
+  assert_int_equal(fpm_sim_run(s, &e), FPM_OK);
+  for (int k = 0; k < FPM_NMETRICS; k++)
+    out[k] = *fpm_sim_get_metric(s, k);
+  fpm_sim_free(s);
+  fpm_model_free(m);
+}
+
+/* With the voltage clamped at 2 V the right-hand side is continuous but
+ * only piecewise smooth: the solution stays differentiable (sensitivities
+ * need no jump where f is continuous), but the metrics are only C¹ in p,
+ * so high-order stencils with large h do not apply, and the finite
+ * differences scatter with the step and the tolerance (truncation falls
+ * and integration noise grows as h shrinks).  Two checks:
+ *  - the analytic gradient is converged: rtol 1e-10 and 1e-13 agree to
+ *    1e-6 (measured: 8 digits), which no finite difference achieves here;
+ *  - it lies within the range of the fourth-order references at rtol
+ *    1e-13 over h = 1e-4, 3e-5, 1e-5 |p|, widened by 1e-4, and that range
+ *    is itself narrower than 5e-3 (measured up to 2.4e-3). */
+static void saturated(fpm_formulation form)
+{
+  static const double steps[3] = {1e-4, 3e-5, 1e-5};
+  static fpm_metric loose[FPM_NMETRICS], tight[FPM_NMETRICS];
+  fpm_params p;
+  fpm_gradcheck_opts o;
+  fpm_gradcheck_result *r[3];
+  stable_design(&p, form);
+  p.v_max = 2.0;
+  analytic_at(p, 1e-10, loose);
+  analytic_at(p, 1e-13, tight);
+  p.rtol = 1e-13;
+  p.atol = 1e-17;
+  fpm_gradcheck_opts_default(&o);
+  o.order = 4;
+  for (int k = 0; k < 3; k++) {
+    o.step = steps[k];
+    r[k] = check(&p, &o);
+  }
+  double worst = 0.0, widest = 0.0, drift = 0.0;
+  int nd = 0;
+  for (int j = 0; j < r[0]->nm; j++)
+    for (int k = 0; k < r[0]->np; k++) {
+      const fpm_gradcheck_entry *e = &r[0]->e[j][k];
+      int id = r[0]->metrics[j];
+      if (!e->checked) {
+        /* Only the voltage aggregate, whose samples sit at the clamp. */
+        assert_int_equal(id, FPM_M_PEAK_VOLTAGE);
+        assert_non_null(strstr(e->note, "not differentiable"));
+        nd++;
+        continue;
+      }
+      double a = e->analytic, scale = fmax(fabs(a), e->floor), lo = INFINITY, hi = -INFINITY;
+      drift = fmax(drift, fabs(loose[id].grad[k] - tight[id].grad[k]) / scale);
+      for (int q = 0; q < 3; q++) {
+        lo = fmin(lo, r[q]->e[j][k].fd);
+        hi = fmax(hi, r[q]->e[j][k].fd);
+      }
+      double out = a < lo ? lo - a : a > hi ? a - hi : 0.0;
+      worst = fmax(worst, out / scale);
+      widest = fmax(widest, (hi - lo) / scale);
+    }
+  print_message("saturated (%s): analytic drift rtol 1e-10 → 1e-13 %.2e; outside the reference "
+                "range by %.2e at most; reference spread up to %.2e; %d not differentiable\n",
+                form == FPM_FORM_EMBEDDED ? "embedded" : "multipliers", drift, worst, widest, nd);
+  assert_int_equal(nd, FPM_NDESIGN);
+  assert_true(drift < 1e-6);
+  assert_true(widest < 5e-3);
+  assert_true(worst < 1e-4);
+  for (int k = 0; k < 3; k++)
+    free(r[k]);
+}
+
+static void embedded_saturated(void **st) { (void)st; saturated(FPM_FORM_EMBEDDED); }
+
+/* The two formulations share only the model's terms: their sensitivity
+ * runs must give the same gradients, with and without saturation. */
+static void formulations_agree(void **st)
+{
+  (void)st;
+  static fpm_metric emb[FPM_NMETRICS], mul[FPM_NMETRICS];
+  for (int sat = 0; sat < 2; sat++) {
+    fpm_params p;
+    stable_design(&p, FPM_FORM_EMBEDDED);
+    p.v_max = sat ? 2.0 : 200.0;
+    analytic_at(p, 1e-11, emb);
+    p.formulation = FPM_FORM_MULTIPLIERS;
+    analytic_at(p, 1e-11, mul);
+    double worst = 0.0;
+    for (int id = 0; id < FPM_M_EQ34_MARGIN + 2; id++) {
+      assert_int_equal(emb[id].differentiable, mul[id].differentiable);
+      if (!emb[id].differentiable)
+        continue;
+      for (int k = 0; k < FPM_NDESIGN; k++) {
+        double scale = fmax(fabs(emb[id].grad[k]), 1e-8 * fabs(emb[id].value) /
+                                                        fabs(fpm_design_get(&p, k)));
+        worst = fmax(worst, fabs(emb[id].grad[k] - mul[id].grad[k]) / scale);
+      }
+    }
+    print_message("%s: embedded vs multipliers gradients, worst relative difference %.3e\n",
+                  sat ? "saturated" : "unsaturated", worst);
+    /* Both integrate to rtol 1e-11; the multipliers carry Baumgarte terms
+     * instead of the projection, which moves the solution by ~1e-12. */
+    assert_true(worst < 1e-6);
+  }
+}
+
+/* Run the aluminium links without PZT (they ring after settling; the rigid
+ * model is overdamped) with sensitivities to k_p and band b; output every
+ * microsecond so that the sampled peaks are the true ones to ~1e-6. */
+static fpm_metric settling_at_band(double band, double *peak_after)
+{
+  fpm_params p;
+  fpm_params_default(&p);
+  p.pzt_enabled = 0;
+  p.settle_band = band;
+  p.output_dt = 1e-6;
+  int id = FPM_DP_KP;
+  fpm_model *m;
+  fpm_sim *s;
+  fpm_error e;
+  assert_int_equal(fpm_model_create(&p, &m, &e), FPM_OK);
+  assert_int_equal(fpm_sim_create(m, &s, &e), FPM_OK);
+  assert_int_equal(fpm_sim_set_sensitivities(s, &id, 1, &e), FPM_OK);
+  assert_int_equal(fpm_sim_run(s, &e), FPM_OK);
+  fpm_metric ts = *fpm_sim_get_metric(s, FPM_M_SETTLING_TIME);
+  /* The largest local maximum of |e_x|, |e_y|, R|e_φ| after T_s (not the
+   * value just after T_s, which is the band itself). */
+  double R = fpm_model_circumradius(m), peak = 0.0;
+  int c = fpm_sim_col(s, "ex");
+  for (int k = 1; k + 1 < fpm_sim_nrows(s); k++) {
+    const double *a = fpm_sim_row(s, k - 1), *b = fpm_sim_row(s, k), *d = fpm_sim_row(s, k + 1);
+    for (int q = 0; q < 3; q++) {
+      double f = q == 2 ? R : 1.0;
+      double ea = f * fabs(a[c + q]), eb = f * fabs(b[c + q]), ed = f * fabs(d[c + q]);
+      if (b[0] > ts.value && eb > ea && eb >= ed)
+        peak = fmax(peak, eb);
+    }
+  }
+  *peak_after = peak;
+  fpm_sim_free(s);
+  fpm_model_free(m);
+  return ts;
+}
+
+/* The settling time jumps where an error peak touches the band.  Put the
+ * band just above the largest peak after settling (the peak may then
+ * cross it: T_s would jump later), and just below it (the last excursion
+ * may vanish: T_s would jump earlier); both must be reported instead of a
+ * gradient, while the 20 µm case is differentiable. */
+static void settling_jump_detected(void **st)
+{
+  (void)st;
+  double peak, dummy;
+  fpm_metric ts = settling_at_band(20e-6, &peak);
+  assert_true(ts.defined && ts.differentiable);
+  assert_true(peak > 0.0 && peak < 20e-6);
+  const double bands[2] = {peak * (1.0 + 3e-4), peak * (1.0 - 3e-4)};
+  for (int k = 0; k < 2; k++) {
+    ts = settling_at_band(bands[k], &dummy);
+    print_message("band %.9e m (peak %.9e m): %s\n", bands[k], peak, ts.note);
+    assert_true(ts.defined);
+    assert_false(ts.differentiable);
+    assert_non_null(strstr(ts.note, "not differentiable"));
+  }
+}
+
+/* The paper's PZT design with r = 3 is unstable (mode 3, Eq. 34): the
+ * trajectory gradients are withheld; the design-only ones are not. */
+static void unstable_loop_withheld(void **st)
+{
+  (void)st;
+  fpm_params p;
+  fpm_params_default(&p);
+  p.horizon = 0.03;
+  int ids[2] = {FPM_DP_KF, FPM_DP_A1};
+  fpm_model *m;
+  fpm_sim *s;
+  fpm_error e;
+  double zmin;
+  assert_int_equal(fpm_model_create(&p, &m, &e), FPM_OK);
+  assert_int_equal(fpm_sim_create(m, &s, &e), FPM_OK);
+  assert_int_equal(fpm_sim_set_sensitivities(s, ids, 2, &e), FPM_OK);
+  assert_int_equal(fpm_sim_run(s, &e), FPM_OK);
+  assert_false(fpm_sim_sens_stable(s, &zmin));
+  assert_true(zmin < -0.3);
+  for (int id = 0; id < FPM_M_MOVING_MASS; id++) {
+    const fpm_metric *M = fpm_sim_get_metric(s, id);
+    assert_false(M->differentiable);
+    assert_non_null(strstr(M->note, "unstable"));
+  }
+  assert_true(fpm_sim_get_metric(s, FPM_M_MOVING_MASS)->differentiable);
+  assert_true(fpm_sim_get_metric(s, FPM_M_EQ34_MARGIN + 2)->differentiable);
+  fpm_sim_free(s);
+  fpm_model_free(m);
+}
+
+int main(void)
+{
+  const struct CMUnitTest tests[] = {
+    cmocka_unit_test(embedded_unsaturated),
+    cmocka_unit_test(multipliers_unsaturated),
+    cmocka_unit_test(embedded_saturated),
+    cmocka_unit_test(formulations_agree),
+    cmocka_unit_test(settling_jump_detected),
+    cmocka_unit_test(unstable_loop_withheld),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
