@@ -1,3 +1,5 @@
 # Benchmarks (not tests): build/bench/bench_sim, or meson test --benchmark.
 bench_sim = executable('bench_sim', 'bench_sim.c', dependencies: flexpm_dep)
 benchmark('sim', bench_sim, args: ['1'], timeout: 600)
+bench_sens = executable('bench_sens', 'bench_sens.c', dependencies: flexpm_dep)
+benchmark('sens', bench_sens, args: ['1'], timeout: 600)

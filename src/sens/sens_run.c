@@ -53,6 +53,10 @@ struct fpm_sens_state {
   int nrows, caprows;
   int stable;
   double zeta_min;
+  /* kinematics of the last state the quadratures or samples asked for */
+  fpm_embedded_work *kin;
+  int kin_valid;
+  double kin_y[2 * FPM_NQ_MAX];
 };
 
 /* ---- per-parameter state tangents ---------------------------------------- */
@@ -67,14 +71,19 @@ static fpm_status state_tangent(fpm_sim *s, double t, const double *y, const dou
     memcpy(dqd, sk + m->n, sizeof(double) * m->n);
     return FPM_OK;
   }
-  fpm_embedded_work *w = s->ctx.work;
-  if (!fpm_rhs_cache_hit(&s->ctx, t, y)) {
-    fpm_status st = fpm_embedded_primal(m, t, y, w, e);
+  /* The kinematics alone (Eq. 7, the velocity constraint): the full
+   * right-hand side is not needed, and the sensitivity right-hand side's
+   * cache is left alone. */
+  fpm_sens_state *ss = s->sens;
+  (void)t;
+  if (!ss->kin_valid || memcmp(ss->kin_y, y, sizeof(double) * (size_t)s->ny) != 0) {
+    fpm_status st = fpm_embedded_kinematics(m, y, ss->kin, e);
     if (st != FPM_OK)
       return st;
-    fpm_rhs_cache_set(&s->ctx, t, y);
+    memcpy(ss->kin_y, y, sizeof(double) * (size_t)s->ny);
+    ss->kin_valid = 1;
   }
-  fpm_embedded_state_tangent(m, w, sk, sk + 3 + 3 * m->r, dq, dqd);
+  fpm_embedded_state_tangent(m, ss->kin, sk, sk + 3 + 3 * m->r, dq, dqd);
   return FPM_OK;
 }
 
@@ -187,7 +196,8 @@ fpm_status fpm_sim_set_sensitivities(fpm_sim *s, const int *ids, int n, fpm_erro
   }
   ss->yS = N_VCloneVectorArray(n, s->y);
   ss->yQS = N_VCloneVectorArray(n, s->yq);
-  if (!ss->yS || !ss->yQS)
+  ss->kin = calloc(1, sizeof *ss->kin);
+  if (!ss->yS || !ss->yQS || !ss->kin)
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   for (int k = 0; k < n; k++) {
     N_VConst(0.0, ss->yS[k]);
@@ -245,6 +255,7 @@ void fpm_sens_free(fpm_sim *s)
     N_VDestroyVectorArray(ss->yQS, ss->ns);
   free(ss->ext);
   free(ss->rows);
+  free(ss->kin);
   free(ss);
   s->sens = NULL;
 }
@@ -263,6 +274,7 @@ fpm_status fpm_sens_restart(fpm_sim *s, fpm_error *err)
       (st = fpm_cv_check(CVodeQuadSensReInit(s->cv, ss->yQS), "QuadSensReInit", err)))
     return st;
   ss->entry_valid = 0;
+  ss->kin_valid = 0;
   ss->next = 0;
   ss->nrows = 0;
   return FPM_OK;

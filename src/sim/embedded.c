@@ -79,6 +79,17 @@ static void chain_reduce(const fpm_model *m, int i, const fpm_chain_terms *ct,
   }
 }
 
+fpm_status fpm_embedded_kinematics(const fpm_model *m, const double *y, fpm_embedded_work *w,
+                                   fpm_error *e)
+{
+  fpm_status st = fpm_model_complete_state(m, y, y + 3 + 3 * m->r, w->q, w->qd, e);
+  for (int i = 0; st == FPM_OK && i < 3; i++) {
+    fpm_chain_gather(m, i, w->q, w->qd, &w->s[i]);
+    fpm_chain_geometry(m, i, &w->s[i], w->q + 6, &w->ct[i].g);
+  }
+  return st;
+}
+
 fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y,
                                fpm_embedded_work *w, fpm_error *e)
 {

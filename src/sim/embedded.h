@@ -26,6 +26,11 @@ typedef struct {
 fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y,
                                fpm_embedded_work *w, fpm_error *e);
 
+/* Only the full coordinates and the chain geometry (w->q, w->qd, w->s,
+ * w->ct[i].g): what the state tangent needs. */
+fpm_status fpm_embedded_kinematics(const fpm_model *m, const double *y, fpm_embedded_work *w,
+                                   fpm_error *e);
+
 /* Scatter index of chain-local independent coordinate c (X_p, then η_i). */
 static inline int fpm_embedded_index(int r, int i, int c) { return c < 3 ? c : 3 + i * r + (c - 3); }
 

@@ -1,0 +1,95 @@
+/* bench_sens.c — cost of the metric gradients for the 7 design parameters
+ * (pzt.a1, pzt.a2, control.kp, control.kd, pzt.kf, link.width,
+ * link.thickness): one simulation with CVODES forward sensitivities, as a
+ * ratio to the plain simulation measured in the same run, next to the
+ * central finite-difference gradient (1 + 2·7 plain runs, timed).  Median of
+ * repeated runs at rtol 1e-8, for two designs that are stable in closed
+ * loop.
+ *
+ * usage: bench_sens [min_seconds_per_case (default 2)]
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+
+#include "flexpm/sim.h"
+
+static double now(void)
+{
+  struct timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+static int cmp(const void *a, const void *b)
+{
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* Median wall time of one run, and the step count. */
+static double median_run(const fpm_params *p, int ns, const int *ids, double min_s, long *steps)
+{
+  fpm_model *m;
+  fpm_sim *s;
+  fpm_error e;
+  if (fpm_model_create(p, &m, &e) || fpm_sim_create(m, &s, &e) ||
+      (ns && fpm_sim_set_sensitivities(s, ids, ns, &e))) {
+    fprintf(stderr, "bench_sens: %s\n", e.msg);
+    exit(1);
+  }
+  double t[200], start = now();
+  int n = 0;
+  while (n < 200 && (n < 5 || now() - start < min_s)) {
+    double t0 = now();
+    if (fpm_sim_run(s, &e) != FPM_OK) {
+      fprintf(stderr, "bench_sens: %s\n", e.msg);
+      exit(1);
+    }
+    t[n++] = now() - t0;
+  }
+  qsort(t, (size_t)n, sizeof t[0], cmp);
+  *steps = fpm_sim_get_stats(s)->steps;
+  fpm_sim_free(s);
+  fpm_model_free(m);
+  return t[n / 2];
+}
+
+int main(int argc, char **argv)
+{
+  double min_s = argc > 1 ? atof(argv[1]) : 2.0;
+  const int ids[7] = {FPM_DP_A1, FPM_DP_A2, FPM_DP_KP, FPM_DP_KD, FPM_DP_KF, FPM_DP_WIDTH,
+                      FPM_DP_THICKNESS};
+  struct {
+    const char *name;
+    int modes, pzt;
+  } cases[] = {{"paper, PZT on, r = 2", 2, 1}, {"aluminium, no PZT, r = 3", 3, 0}};
+  printf("%-26s %10s %8s %12s %8s %9s %12s\n", "design", "plain_ms", "steps", "sens7_ms",
+         "steps", "x_plain", "fd_x_plain");
+  for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+    fpm_params p;
+    fpm_params_default(&p);
+    p.modes = cases[c].modes;
+    p.pzt_enabled = cases[c].pzt;
+    p.rtol = 1e-8;
+    long st0, st1;
+    double plain = median_run(&p, 0, NULL, min_s, &st0);
+    double sens = median_run(&p, 7, ids, min_s, &st1);
+    /* Central differences, measured: the base run plus the runs at
+     * p ± h for each parameter (h = 1e-6 |p|). */
+    double t0 = now();
+    long dummy;
+    median_run(&p, 0, NULL, 0.0, &dummy);
+    for (int k = 0; k < 7; k++)
+      for (int sg = -1; sg <= 1; sg += 2) {
+        fpm_params q = p;
+        double v = fpm_design_get(&p, (fpm_design_id)ids[k]);
+        fpm_design_set(&q, (fpm_design_id)ids[k], v * (1.0 + sg * 1e-6));
+        median_run(&q, 0, NULL, 0.0, &dummy);
+      }
+    double fd = (now() - t0) / 5.0 / plain;   /* median_run does at least 5 runs */
+    printf("%-26s %10.2f %8ld %12.2f %8ld %9.2f %12.1f\n", cases[c].name, 1e3 * plain, st0,
+           1e3 * sens, st1, sens / plain, fd);
+  }
+  return 0;
+}
