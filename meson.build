@@ -18,6 +18,7 @@ endforeach
 yaml_dep = dependency('yaml-0.1')
 cjson_dep = dependency('libcjson')
 lapack_dep = [dependency('lapacke'), dependency('lapack')]
+opt_deps = [dependency('nlopt'), dependency('ipopt'), dependency('sqlite3')]
 
 inc = include_directories('include', 'src')
 conf = configuration_data()
@@ -30,10 +31,10 @@ subdir('src')
 
 libflexpm = static_library('flexpm', flexpm_sources,
   include_directories: [inc, version_inc],
-  dependencies: [sundials_deps, yaml_dep, cjson_dep, lapack_dep])
+  dependencies: [sundials_deps, yaml_dep, cjson_dep, lapack_dep, opt_deps])
 flexpm_dep = declare_dependency(link_with: libflexpm,
   include_directories: [inc, version_inc],
-  dependencies: [sundials_deps, yaml_dep, cjson_dep, lapack_dep])
+  dependencies: [sundials_deps, yaml_dep, cjson_dep, lapack_dep, opt_deps])
 
 flexpm_exe = executable('flexpm', cli_sources, dependencies: flexpm_dep, install: true)
 

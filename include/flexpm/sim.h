@@ -109,6 +109,23 @@ typedef struct {
 fpm_status fpm_linearize_modes(const fpm_model *m, fpm_modes *locked,
                                fpm_modes *closed_loop, fpm_error *err);
 
+/* Closed-loop damping ratios and real poles at the home pose, with their
+ * gradients with respect to the np design parameters ids[] (eigenvalue
+ * perturbation); oscillatory modes sorted by frequency, real poles by value. */
+typedef struct {
+  int nmodes;
+  double freq_hz[2 * (3 + 3 * FPM_MAX_MODES)];
+  double zeta[2 * (3 + 3 * FPM_MAX_MODES)];
+  double dzeta[2 * (3 + 3 * FPM_MAX_MODES)][FPM_NDESIGN];
+  int nreal;
+  double real_pole[2 * (3 + 3 * FPM_MAX_MODES)];            /* [1/s] */
+  double dreal[2 * (3 + 3 * FPM_MAX_MODES)][FPM_NDESIGN];
+  int stable;
+} fpm_stability;
+
+fpm_status fpm_stability_margins(const fpm_model *m, const int *ids, int np, fpm_stability *out,
+                                 fpm_error *err);
+
 #ifdef __cplusplus
 }
 #endif

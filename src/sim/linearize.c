@@ -17,20 +17,12 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "sim_impl.h"
-
-#define NMAX FPM_NQ_MAX
-
-typedef struct {
-  int n, k;            /* coordinates, independent coordinates */
-  double N[NMAX * NMAX]; /* n × k basis, row-major */
-  double M[NMAX * NMAX], C[NMAX * NMAX], K[NMAX * NMAX]; /* full n × n */
-} linsys;
+#include "linearize.h"
 
 /* Orthonormal basis of the null space of the rows × n matrix A. */
-static fpm_status null_space(int rows, int n, const double *A, linsys *ls, fpm_error *err)
+fpm_status fpm_lin_null_space(int rows, int n, const double *A, fpm_linsys *ls, fpm_error *err)
 {
-  double a[(6 + 3) * NMAX], s[NMAX], u[1], vt[NMAX * NMAX], superb[NMAX];
+  double a[(6 + 3) * FPM_NQ_MAX], s[FPM_NQ_MAX], u[1], vt[FPM_NQ_MAX * FPM_NQ_MAX], superb[FPM_NQ_MAX];
   memcpy(a, A, sizeof(double) * rows * n);
   lapack_int info = LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'N', 'A', rows, n, a, n, s, u, 1, vt, n,
                                    superb);
@@ -52,10 +44,10 @@ static fpm_status null_space(int rows, int n, const double *A, linsys *ls, fpm_e
 }
 
 /* R = Nᵀ A N (k × k) for a full n × n matrix A. */
-static void reduce(const linsys *ls, const double *A, double *R)
+void fpm_lin_reduce(const fpm_linsys *ls, const double *A, double *R)
 {
   const int n = ls->n, k = ls->k;
-  double AN[NMAX * NMAX];
+  double AN[FPM_NQ_MAX * FPM_NQ_MAX];
   for (int i = 0; i < n; i++)
     for (int j = 0; j < k; j++) {
       double s = 0.0;
@@ -73,11 +65,11 @@ static void reduce(const linsys *ls, const double *A, double *R)
 }
 
 /* Full M, C, K at the home pose; with_inputs adds the PD and PZT loops. */
-static fpm_status assemble(const fpm_model *m, int with_inputs, double *q, linsys *ls,
-                           fpm_error *err)
+fpm_status fpm_lin_assemble(const fpm_model *m, int with_inputs, double *q, fpm_linsys *ls,
+                            fpm_error *err)
 {
   const int n = m->n, r = m->r;
-  double qd[NMAX];
+  double qd[FPM_NQ_MAX];
   fpm_status st = fpm_initial_coordinates(m, q, qd, err);
   if (st != FPM_OK)
     return st;
@@ -123,12 +115,12 @@ static void sort_modes(fpm_modes *md)
 }
 
 /* Undamped: ω² from the symmetric-definite pencil (Kr, Mr). */
-static fpm_status undamped_modes(const linsys *ls, fpm_modes *md, fpm_error *err)
+static fpm_status undamped_modes(const fpm_linsys *ls, fpm_modes *md, fpm_error *err)
 {
   const int k = ls->k;
-  double Mr[NMAX * NMAX], Kr[NMAX * NMAX], w[NMAX];
-  reduce(ls, ls->M, Mr);
-  reduce(ls, ls->K, Kr);
+  double Mr[FPM_NQ_MAX * FPM_NQ_MAX], Kr[FPM_NQ_MAX * FPM_NQ_MAX], w[FPM_NQ_MAX];
+  fpm_lin_reduce(ls, ls->M, Mr);
+  fpm_lin_reduce(ls, ls->K, Kr);
   memset(md, 0, sizeof *md);
   md->stable = 1;
   if (k == 0)
@@ -150,21 +142,21 @@ static fpm_status undamped_modes(const linsys *ls, fpm_modes *md, fpm_error *err
 }
 
 /* Damped: eigenvalues of [[0, I], [−Mr⁻¹Kr, −Mr⁻¹Cr]]. */
-static fpm_status damped_modes(const linsys *ls, fpm_modes *md, fpm_error *err)
+static fpm_status damped_modes(const fpm_linsys *ls, fpm_modes *md, fpm_error *err)
 {
   const int k = ls->k, k2 = 2 * k;
-  double Mr[NMAX * NMAX], Kr[NMAX * NMAX], Cr[NMAX * NMAX];
-  double A[4 * NMAX * NMAX], wr[2 * NMAX], wi[2 * NMAX], vdum[1];
-  lapack_int ipiv[NMAX];
-  reduce(ls, ls->M, Mr);
-  reduce(ls, ls->K, Kr);
-  reduce(ls, ls->C, Cr);
+  double Mr[FPM_NQ_MAX * FPM_NQ_MAX], Kr[FPM_NQ_MAX * FPM_NQ_MAX], Cr[FPM_NQ_MAX * FPM_NQ_MAX];
+  double A[4 * FPM_NQ_MAX * FPM_NQ_MAX], wr[2 * FPM_NQ_MAX], wi[2 * FPM_NQ_MAX], vdum[1];
+  lapack_int ipiv[FPM_NQ_MAX];
+  fpm_lin_reduce(ls, ls->M, Mr);
+  fpm_lin_reduce(ls, ls->K, Kr);
+  fpm_lin_reduce(ls, ls->C, Cr);
   memset(md, 0, sizeof *md);
   md->stable = 1;
   if (k == 0)
     return FPM_OK;
   /* Mr⁻¹ [Kr Cr] in one solve with k × 2k right-hand side. */
-  double B[NMAX * 2 * NMAX];
+  double B[FPM_NQ_MAX * 2 * FPM_NQ_MAX];
   for (int i = 0; i < k; i++)
     for (int j = 0; j < k; j++) {
       B[i * 2 * k + j] = Kr[i * k + j];
@@ -207,26 +199,26 @@ fpm_status fpm_linearize_modes(const fpm_model *m, fpm_modes *locked,
                                fpm_modes *closed_loop, fpm_error *err)
 {
   const int n = m->n;
-  double q[NMAX], G[(6 + 3) * NMAX];
-  linsys *ls = malloc(sizeof *ls);
+  double q[FPM_NQ_MAX], G[(6 + 3) * FPM_NQ_MAX];
+  fpm_linsys *ls = malloc(sizeof *ls);
   if (!ls)
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-  fpm_status st = assemble(m, 0, q, ls, err);
+  fpm_status st = fpm_lin_assemble(m, 0, q, ls, err);
   if (st == FPM_OK) {
     /* Sliders locked: Γ = 0 and δρ_i = 0. */
     fpm_model_constraint_jacobian(m, q, G);
     memset(G + 6 * n, 0, sizeof(double) * 3 * n);
     for (int i = 0; i < 3; i++)
       G[(6 + i) * n + FPM_Q_RHO(i)] = 1.0;
-    st = null_space(9, n, G, ls, err);
+    st = fpm_lin_null_space(9, n, G, ls, err);
   }
   if (st == FPM_OK)
     st = undamped_modes(ls, locked, err);
   if (st == FPM_OK)
-    st = assemble(m, 1, q, ls, err);
+    st = fpm_lin_assemble(m, 1, q, ls, err);
   if (st == FPM_OK) {
     fpm_model_constraint_jacobian(m, q, G);
-    st = null_space(6, n, G, ls, err);
+    st = fpm_lin_null_space(6, n, G, ls, err);
   }
   if (st == FPM_OK)
     st = damped_modes(ls, closed_loop, err);

@@ -1,0 +1,83 @@
+/* flexpm/opt.h — the optimizer layer: a problem is n variables with
+ * bounds, an objective f(x) with gradient, and m inequality constraints
+ * c_j(x) ≤ 0 with their Jacobian.  One call runs NLopt or Ipopt on it
+ * (each driver in its own file, src/opt/), in scaled variables so that
+ * tolerances mean the same across problems.  Nothing here knows about the
+ * manipulator: src/study/ builds flexpm's design problems on this.
+ */
+#ifndef FLEXPM_OPT_H
+#define FLEXPM_OPT_H
+
+#include "flexpm/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define FPM_OPT_MAX_VARS 32
+#define FPM_OPT_MAX_CONS 128
+
+/* Result of one evaluation. */
+enum {
+  FPM_EVAL_OK = 0,      /* f, c (and the gradients asked for) are valid */
+  FPM_EVAL_FAILED = 1,  /* the point could not be evaluated (e.g. the simulation
+                           failed): the driver rejects or penalizes it */
+  FPM_EVAL_STOP = -1    /* stop the optimization now (interrupt) */
+};
+
+/* Evaluate at x (unscaled, n): f, c (m) and, when grad != NULL, ∇f (n)
+ * and ∂c/∂x (m × n, row-major).  Returns an FPM_EVAL_* code. */
+typedef int (*fpm_opt_eval_fn)(const double *x, double *f, double *grad, double *c,
+                               double *cjac, void *ud);
+
+typedef struct {
+  int n, m;
+  double lb[FPM_OPT_MAX_VARS], ub[FPM_OPT_MAX_VARS];
+  double x0[FPM_OPT_MAX_VARS];
+  double x_scale[FPM_OPT_MAX_VARS];   /* typical magnitude of each variable (> 0) */
+  double f_scale;                     /* typical magnitude of f (> 0) */
+  double c_scale[FPM_OPT_MAX_CONS];   /* typical magnitude of each constraint (> 0) */
+  fpm_opt_eval_fn eval;
+  void *ud;
+} fpm_opt_problem;
+
+typedef struct {
+  char algorithm[32];   /* NLopt name ("LD_SLSQP", "LD_MMA", "LD_CCSAQ", "LN_COBYLA",
+                           "LN_BOBYQA", "GN_ISRES", "G_MLSL_LDS", …) or "IPOPT" */
+  char local_algorithm[32]; /* for G_MLSL*: the local optimizer (default "LD_SLSQP") */
+  double xtol_rel;      /* relative tolerance on the (scaled) variables */
+  double ftol_rel;      /* relative tolerance on f */
+  double ctol;          /* constraint violation accepted, in scaled units */
+  int max_evals;        /* per start */
+  int multistart;       /* number of starts (≥ 1); starts after the first are
+                           drawn uniformly in the bounds from the seed */
+  unsigned seed;
+} fpm_opt_settings;
+
+void fpm_opt_settings_default(fpm_opt_settings *s);
+
+typedef struct {
+  double x[FPM_OPT_MAX_VARS];
+  double f;
+  double c[FPM_OPT_MAX_CONS];
+  double max_violation;   /* max_j max(c_j, 0) in unscaled units */
+  int feasible;           /* max violation ≤ ctol (scaled) */
+  int nevals;             /* evaluations, all starts */
+  int best_start;         /* 0-based start that gave x */
+  int interrupted;        /* stopped by FPM_EVAL_STOP */
+  char solver_status[96]; /* the optimizer's own status of the best start */
+} fpm_opt_result;
+
+/* Run the optimizer named in s on p.  FPM_ERR_ARG for an unknown algorithm
+ * or one that cannot handle the problem (say LN_BOBYQA with constraints),
+ * FPM_ERR_NUMERIC when no start produced a valid point. */
+fpm_status fpm_optimize(const fpm_opt_problem *p, const fpm_opt_settings *s,
+                        fpm_opt_result *r, fpm_error *err);
+
+/* 1 if name is an algorithm fpm_optimize accepts. */
+int fpm_opt_algorithm_known(const char *name);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

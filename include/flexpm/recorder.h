@@ -1,0 +1,67 @@
+/* flexpm/recorder.h — every evaluation of a study in a SQLite database, so
+ * that a study can be inspected, and resumed after an interruption with
+ * the same optimizer path and no repeated work.
+ *
+ * Tables: `cases` (one row per evaluation: iteration, design vector,
+ * objective, constraints, gradients, gradient norm, wall time, status) and
+ * `meta` (key/value run metadata: config text, version, optimizer settings,
+ * start and end time).  WAL mode, one transaction per evaluation: a study
+ * killed at any point loses no recorded evaluation.
+ */
+#ifndef FLEXPM_RECORDER_H
+#define FLEXPM_RECORDER_H
+
+#include "flexpm/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct fpm_recorder fpm_recorder;
+
+/* One evaluation. */
+typedef struct {
+  long iteration;        /* 1-based evaluation counter of the study */
+  int n, m;
+  const double *x;       /* n */
+  double f;
+  const double *c;       /* m */
+  const double *grad;    /* n, or NULL if not evaluated */
+  const double *cjac;    /* m × n, or NULL */
+  double grad_norm;
+  double wall_s;
+  int status;            /* FPM_EVAL_OK / FPM_EVAL_FAILED */
+  const char *note;      /* may be NULL */
+} fpm_case;
+
+/* Open (create) PATH.  With resume = 0 an existing database is an error
+ * (FPM_ERR_IO with a message naming the file), so no study is overwritten
+ * by accident; with resume = 1 it must exist and hold a study with n
+ * variables and m constraints. */
+fpm_status fpm_recorder_open(const char *path, int resume, int n, int m, fpm_recorder **out,
+                             fpm_error *err);
+void fpm_recorder_close(fpm_recorder *r);
+
+/* Run metadata (replaces an existing key). */
+fpm_status fpm_recorder_set_meta(fpm_recorder *r, const char *key, const char *value,
+                                 fpm_error *err);
+/* Value of a metadata key (owned by the caller, free()), or NULL. */
+char *fpm_recorder_get_meta(fpm_recorder *r, const char *key);
+
+/* Append one evaluation (its own transaction). */
+fpm_status fpm_recorder_store(fpm_recorder *r, const fpm_case *c, fpm_error *err);
+
+/* The recorded evaluation at exactly x (bit for bit) that has gradients if
+ * need_grad: *found = 1 and f, c, grad, cjac, status copied out (buffers of
+ * n, m, n, m × n).  *found = 0 if there is none. */
+fpm_status fpm_recorder_lookup(fpm_recorder *r, const double *x, int need_grad, int *found,
+                               double *f, double *c, double *grad, double *cjac, int *status,
+                               fpm_error *err);
+
+/* Number of recorded evaluations. */
+long fpm_recorder_count(fpm_recorder *r);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
