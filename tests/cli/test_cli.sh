@@ -734,6 +734,423 @@ case_empty_outdir_name() {
   expect_rc 2 && err_has 'output directory'
 }
 
+# ---- 9. sensitivities (simulate --sens) and gradcheck ----------------------
+
+# Every metric of summary.json, in the order of fpm_metric_id.
+METRICS="settling_time residual_rms settling_surrogate peak_voltage peak_force peak_stress
+  peak_deflection moving_mass eq34_margin_1 eq34_margin_2 eq34_margin_3 eq34_margin_4
+  eq34_margin_5 eq34_margin_6 eq34_margin_7 eq34_margin_8"
+# The metrics that depend on the trajectory (withheld when the loop is unstable).
+TRAJ_METRICS="settling_time residual_rms settling_surrogate peak_voltage peak_force peak_stress
+  peak_deflection"
+# The stable PZT configuration (r = 2) every sensitivity case uses.
+PAPER2="$CONFIGS/paper.yaml --set model.modes=2"
+# Tight tolerances for the runs that are differenced.
+TIGHT="--set simulation.rtol=1e-12 --set simulation.atol=1e-16"
+JSON_NUM='^-?(0|[1-9][0-9]*)(\.[0-9]+)?([eE][+-]?[0-9]+)?$'
+
+# is_num VALUE: VALUE is a JSON number (cJSON writes no inf or nan: those are null).
+is_num() { printf '%s\n' "$1" | grep -qE "$JSON_NUM"; }
+
+# rel_close A B TOL: |A - B| <= TOL max(|A|, |B|) (A = B = 0 passes).
+rel_close() { awk -v a="$1" -v b="$2" -v tol="$3" 'function abs(x) { return x < 0 ? -x : x }
+  BEGIN { m = abs(a) > abs(b) ? abs(a) : abs(b); exit !(abs(a - b) <= tol * m) }'; }
+
+# cfg_get RESOLVED SECTION.KEY: a value of the YAML printed by `flexpm config`.
+cfg_get() {
+  awk -v want="$2" '/^[A-Za-z_]+:/ { sec = $1; sub(/:$/, "", sec); next }
+    /^  [A-Za-z_0-9]+:/ { k = $1; sub(/:$/, "", k); if (sec "." k == want) { print $2; exit } }' "$1"
+}
+
+# check_gradients FLAT PARAM...: "gradients" has every metric with exactly
+# these parameters; a gradient is a number or null, and every null has its
+# reason in "gradient_notes".  "metrics" has every metric with a value.
+check_gradients() {
+  local f=$1 m p v n
+  shift
+  jhas "$f" gradients gradient_notes || return 1
+  for m in $METRICS; do
+    v=$(jget "$f" "metrics.$m.value")
+    is_num "$v" || [ "$v" = null ] || fail "metrics.$m.value is '$v', not a number or null" || return 1
+    n=$(awk -F '\t' -v k="gradients.$m." 'index($1, k) == 1 { n++ } END { print n + 0 }' "$f")
+    [ "$n" = $# ] || fail "gradients.$m has $n entries, expected $# ($*)" || return 1
+    for p in "$@"; do
+      v=$(jget "$f" "gradients.$m.$p")
+      if [ "$v" = null ]; then
+        jhas "$f" "gradient_notes.$m" 2>/dev/null ||
+          fail "gradients.$m.$p is null, and gradient_notes.$m gives no reason" || return 1
+      else
+        is_num "$v" || fail "gradients.$m.$p is '$v', not a number or null" || return 1
+      fi
+    done
+  done
+}
+
+case_sens_summary() {
+  local f m v
+  fx simulate $PAPER2 --sens control.kp,link.thickness -o s
+  LAST_ARGS="simulate paper.yaml modes=2 --sens control.kp,link.thickness -o s"
+  expect_rc 0 || return 1
+  grep -q 'results in *s/' out || fail "no summary on stdout: $(head -3 out)" || return 1
+  [ "$(ls -A s | sort | tr '\n' ' ')" = "summary.json trajectory.csv " ] ||
+    fail "without --sens-trajectory s/ should hold summary.json and trajectory.csv only: $(ls -A s)" || return 1
+  json_flat s/summary.json > f || return 1
+  check_gradients f control.kp link.thickness || return 1
+  # The stable loop: every metric is defined and every gradient a number.
+  for m in $METRICS; do
+    for v in "$(jget f "metrics.$m.value")" "$(jget f "gradients.$m.control.kp")" \
+             "$(jget f "gradients.$m.link.thickness")"; do
+      is_num "$v" || fail "stable loop, yet $m has a value or gradient '$v'" || return 1
+    done
+  done
+  # The metrics agree with the summary fields of the same run; a KS
+  # aggregate is an upper bound of the exact maximum.
+  [ "$(jget f metrics.settling_time.value)" = "$(jget f settling_time_s)" ] ||
+    fail "metrics.settling_time.value $(jget f metrics.settling_time.value) != settling_time_s $(jget f settling_time_s)" || return 1
+  [ "$(jget f metrics.residual_rms.value)" = "$(jget f residual_rms_m)" ] ||
+    fail "metrics.residual_rms.value != residual_rms_m" || return 1
+  [ "$(jget f metrics.peak_voltage.exact_max)" = "$(jget f max_abs_V_V)" ] &&
+    [ "$(jget f metrics.peak_force.exact_max)" = "$(jget f max_abs_F_N)" ] &&
+    [ "$(jget f metrics.peak_deflection.exact_max)" = "$(jget f max_abs_w_m)" ] ||
+    fail "the exact_max of the peaks differ from max_abs_V_V, max_abs_F_N, max_abs_w_m" || return 1
+  for m in peak_voltage peak_force peak_stress peak_deflection; do
+    num_cmp "$(jget f "metrics.$m.value")" '>=' "$(jget f "metrics.$m.exact_max")" ||
+      fail "KS aggregate $m = $(jget f "metrics.$m.value") below its exact_max $(jget f "metrics.$m.exact_max")" || return 1
+  done
+  # Rigid links and no PZT: the undefined ones are null, with the reason.
+  fx simulate "$CONFIGS/rigid.yaml" --quiet --sens control.kp,pzt.a1 -o r; LAST_ARGS="simulate rigid.yaml --sens control.kp,pzt.a1"
+  expect_rc 0 || return 1
+  json_flat r/summary.json > rf || return 1
+  check_gradients rf control.kp pzt.a1 || return 1
+  [ "$(jget rf gradients.peak_stress.control.kp)" = null ] ||
+    fail "rigid links: gradients.peak_stress.control.kp = $(jget rf gradients.peak_stress.control.kp), expected null" || return 1
+  is_num "$(jget rf gradients.residual_rms.control.kp)" ||
+    fail "rigid: gradients.residual_rms.control.kp is not a number" || return 1
+  [ ! -e r/sensitivity.csv ] || fail "sensitivity.csv written without --sens-trajectory"
+}
+
+case_sens_trajectory() {
+  local msg
+  fx simulate $PAPER2 --quiet --set simulation.horizon=0.03 --set simulation.output_dt=3e-4 \
+    --sens control.kp,link.thickness --sens-trajectory -o s
+  LAST_ARGS="simulate paper.yaml modes=2 --sens control.kp,link.thickness --sens-trajectory"
+  expect_rc 0 || return 1
+  [ -f s/sensitivity.csv ] || fail "no s/sensitivity.csv: $(ls -A s)" || return 1
+  check_csv s/trajectory.csv 0.03 3e-4 || return 1
+  [ "$(head -n 1 s/sensitivity.csv)" = 't,dxp_d(control.kp),dyp_d(control.kp),dphi_d(control.kp),dxp_d(link.thickness),dyp_d(link.thickness),dphi_d(link.thickness)' ] ||
+    fail "sensitivity.csv header: $(head -n 1 s/sensitivity.csv)" || return 1
+  [ "$(wc -l < s/sensitivity.csv)" = "$(wc -l < s/trajectory.csv)" ] ||
+    fail "sensitivity.csv has $(wc -l < s/sensitivity.csv) lines, trajectory.csv $(wc -l < s/trajectory.csv)" || return 1
+  cut -d, -f1 s/trajectory.csv > t1 && cut -d, -f1 s/sensitivity.csv > t2 || return 1
+  cmp -s t1 t2 || fail "the t columns differ: $(diff t1 t2 | head -4 | tr '\n' ' ')" || return 1
+  msg=$(awk -F, -v re="$JSON_NUM" 'function abs(x) { return x < 0 ? -x : x }
+    NR == 1 { next }
+    NF != 7 { printf "row %d has %d fields, expected 7\n", NR, NF; bad = 1; exit }
+    { for (i = 1; i <= NF; i++) if ($i !~ re) { printf "row %d column %d is not a number: %s\n", NR, i, $i; bad = 1; exit } }
+    NR == 2 { for (i = 1; i <= NF; i++) if ($i + 0 != 0) { printf "first row is not all zeros: %s\n", $0; bad = 1; exit } }
+    NR > 2 { for (i = 2; i <= NF; i++) if (abs($i) > mx[i]) mx[i] = abs($i) }
+    END { if (bad) exit 1
+      for (i = 2; i <= 7; i++) if (!(mx[i] > 0)) { printf "column %d is zero throughout\n", i; exit 1 } }' s/sensitivity.csv) ||
+    fail "s/sensitivity.csv: $msg"
+}
+
+case_sens_vs_differences() {
+  # The gradients of summary.json and the columns of sensitivity.csv against
+  # central differences of plain runs (h = 10 N/m in control.kp; the
+  # moving mass is linear in link.thickness, so its difference is exact).
+  local msg g fd e
+  fx simulate $PAPER2 $TIGHT --quiet --sens control.kp,link.thickness --sens-trajectory -o s
+  LAST_ARGS="simulate paper.yaml modes=2 rtol=1e-12 --sens control.kp,link.thickness --sens-trajectory"
+  expect_rc 0 || return 1
+  fx simulate $PAPER2 $TIGHT --quiet --set control.kp=10010 -o kp_p; expect_rc 0 || return 1
+  fx simulate $PAPER2 $TIGHT --quiet --set control.kp=9990 -o kp_m; expect_rc 0 || return 1
+  fx simulate $PAPER2 --quiet --set simulation.horizon=0.01 --set link.thickness=0.0015015 -o h_p; expect_rc 0 || return 1
+  fx simulate $PAPER2 --quiet --set simulation.horizon=0.01 --set link.thickness=0.0014985 -o h_m; expect_rc 0 || return 1
+  fx config $PAPER2; expect_rc 0 || return 1
+  cp out resolved
+  for d in s kp_p kp_m h_p h_m; do json_flat $d/summary.json > $d.flat || return 1; done
+  # d(moving mass)/d(thickness) = 3 rho b l exactly.
+  e=$(awk -v r="$(cfg_get resolved link.density)" -v b="$(cfg_get resolved link.width)" \
+        -v l="$(cfg_get resolved manipulator.link_length)" 'BEGIN { printf "%.17g", 3 * r * b * l }')
+  g=$(jget s.flat gradients.moving_mass.link.thickness)
+  rel_close "$g" "$e" 1e-9 || fail "d moving_mass/d link.thickness = $g, expected 3 density width link_length = $e" || return 1
+  fd=$(awk -v a="$(jget h_p.flat metrics.moving_mass.value)" -v b="$(jget h_m.flat metrics.moving_mass.value)" \
+         'BEGIN { printf "%.17g", (a - b) / 3e-6 }')
+  rel_close "$g" "$fd" 1e-7 || fail "d moving_mass/d link.thickness = $g, central difference $fd" || return 1
+  [ "$(jget s.flat gradients.moving_mass.control.kp)" = 0 ] ||
+    fail "d moving_mass/d control.kp = $(jget s.flat gradients.moving_mass.control.kp), expected 0" || return 1
+  # d(residual RMS)/d kp.
+  g=$(jget s.flat gradients.residual_rms.control.kp)
+  fd=$(awk -v a="$(jget kp_p.flat metrics.residual_rms.value)" -v b="$(jget kp_m.flat metrics.residual_rms.value)" \
+         'BEGIN { printf "%.17g", (a - b) / 20 }')
+  rel_close "$g" "$fd" 1e-3 || fail "d residual_rms/d control.kp = $g, central difference $fd (h = 10 N/m)" || return 1
+  # d(settling time)/d kp (smooth here: the same band crossing at kp +- h).
+  g=$(jget s.flat gradients.settling_time.control.kp)
+  fd=$(awk -v a="$(jget kp_p.flat metrics.settling_time.value)" -v b="$(jget kp_m.flat metrics.settling_time.value)" \
+         'BEGIN { printf "%.17g", (a - b) / 20 }')
+  rel_close "$g" "$fd" 1e-3 || fail "d settling_time/d control.kp = $g, central difference $fd (h = 10 N/m)" || return 1
+  # d(xp, yp, phi)/d kp per sample.
+  msg=$(awk -F, 'function abs(x) { return x < 0 ? -x : x }
+    FNR == 1 { file++; if (file == 3) for (i = 1; i <= NF; i++) col[$i] = i; next }
+    file == 1 { p[FNR, 1] = $2; p[FNR, 2] = $3; p[FNR, 3] = $4; next }
+    file == 2 { m[FNR, 1] = $2; m[FNR, 2] = $3; m[FNR, 3] = $4; next }
+    { for (c = 1; c <= 3; c++) {
+        a = $(col["d" (c == 1 ? "xp" : c == 2 ? "yp" : "phi") "_d(control.kp)"])
+        e = abs(a - (p[FNR, c] - m[FNR, c]) / 20); if (e > err[c]) { err[c] = e; at[c] = $1 }
+        if (abs(a) > mx[c]) mx[c] = abs(a) } }
+    END { for (c = 1; c <= 3; c++)
+      if (!(err[c] <= 1e-3 * mx[c])) { printf "column %d: |sensitivity - central difference| = %g at t = %s, the largest sensitivity %g\n", c, err[c], at[c], mx[c]; exit 1 } }' \
+    kp_p/trajectory.csv kp_m/trajectory.csv s/sensitivity.csv) || fail "sensitivity.csv vs differences of trajectory.csv: $msg"
+}
+
+case_sens_unstable() {
+  local m v
+  fx simulate "$CONFIGS/paper.yaml" --quiet --sens pzt.kf --set simulation.horizon=0.02 -o u
+  LAST_ARGS="simulate paper.yaml (r = 3, unstable) --sens pzt.kf horizon=0.02"
+  expect_rc 0 || return 1
+  json_flat u/summary.json > f || return 1
+  check_gradients f pzt.kf || return 1
+  for m in $TRAJ_METRICS; do
+    [ "$(jget f "gradients.$m.pzt.kf")" = null ] ||
+      fail "unstable loop: gradients.$m.pzt.kf = $(jget f "gradients.$m.pzt.kf"), expected null" || return 1
+    jget f "gradient_notes.$m" | grep -q unstable ||
+      fail "gradient_notes.$m does not say unstable: $(jget f "gradient_notes.$m")" || return 1
+    is_num "$(jget f "metrics.$m.value")" ||
+      fail "unstable loop: metrics.$m.value = $(jget f "metrics.$m.value"), the value should still be given" || return 1
+  done
+  for m in moving_mass eq34_margin_1; do
+    v=$(jget f "gradients.$m.pzt.kf")
+    is_num "$v" || fail "gradients.$m.pzt.kf = '$v': a design metric is differentiable in any loop" || return 1
+  done
+}
+
+GC_ARGS="--params control.kp,pzt.a1 --metrics residual_rms,moving_mass,eq34_margin_1"
+
+# gc_rows: the rows of the gradcheck table in ./out for the 3 metrics x 2
+# parameters of GC_ARGS, as "metric parameter analytic status".
+gc_rows() {
+  awk '($1 == "residual_rms" || $1 == "moving_mass" || $1 == "eq34_margin_1") &&
+       ($2 == "control.kp" || $2 == "pzt.a1") { print $1, $2, $3, $8 }' out
+}
+
+case_gradcheck_table() {
+  local rows
+  fx gradcheck $PAPER2 $GC_ARGS; LAST_ARGS="gradcheck paper.yaml modes=2 $GC_ARGS"
+  expect_rc 0 || return 1
+  rows=$(gc_rows)
+  [ "$(printf '%s\n' "$rows" | awk '{ print $1, $2 }' | sort -u | wc -l)" = 6 ] ||
+    fail "the table lacks some of the 6 metric x parameter rows: $(cat out)" || return 1
+  [ "$(printf '%s\n' "$rows" | awk '$4 == "ok"' | wc -l)" = 6 ] ||
+    fail "not every row is ok: $(cat out)" || return 1
+  [ "$(awk 'NF' out | wc -l)" = 8 ] || fail "expected a header, 6 rows and a summary line: $(cat out)" || return 1
+  tail -n 1 out | grep -qE '^0 of 6 checked entries exceed' ||
+    fail "last line: $(tail -n 1 out)" || return 1
+  # The analytic d moving_mass/d a1 is -3 rho_p b_p t_p.
+  printf '%s\n' "$rows" | awk '$1 == "moving_mass" && $2 == "pzt.a1" { print $3 }' > g
+  fx config $PAPER2
+  rel_close "$(cat g)" "$(awk -v r="$(cfg_get out pzt.density)" -v b="$(cfg_get out pzt.width)" \
+      -v t="$(cfg_get out pzt.thickness)" 'BEGIN { printf "%.17g", -3 * r * b * t }')" 1e-7 ||
+    fail "d moving_mass/d pzt.a1 = $(cat g), expected -3 pzt.density pzt.width pzt.thickness"
+}
+
+case_gradcheck_json() {
+  local k m p
+  fx gradcheck $PAPER2 $GC_ARGS --json; LAST_ARGS="gradcheck paper.yaml modes=2 $GC_ARGS --json"
+  expect_rc 0 || return 1
+  json_flat out > f || return 1
+  [ "$(jget f failures)" = 0 ] || fail "failures = $(jget f failures)" || return 1
+  jhas f 'entries[5]' || return 1
+  ! jhas f 'entries[6]' 2>/dev/null || fail "more than 6 entries" || return 1
+  for k in 0 1 2 3 4 5; do
+    jhas f "entries[$k].metric" "entries[$k].parameter" "entries[$k].analytic" "entries[$k].fd" \
+      "entries[$k].rel_error" "entries[$k].pass" || return 1
+    m=$(jget f "entries[$k].metric") p=$(jget f "entries[$k].parameter")
+    printf '%s %s\n' "$m" "$p" >> pairs
+    [ "$(jget f "entries[$k].pass")" = true ] || fail "entries[$k] ($m, $p) does not pass" || return 1
+    is_num "$(jget f "entries[$k].analytic")" && is_num "$(jget f "entries[$k].fd")" &&
+      is_num "$(jget f "entries[$k].rel_error")" || fail "entries[$k]: analytic, fd or rel_error not a number" || return 1
+    num_cmp "$(jget f "entries[$k].rel_error")" '<=' "$(jget f tolerance)" ||
+      fail "entries[$k] passes with rel_error $(jget f "entries[$k].rel_error") > tolerance $(jget f tolerance)" || return 1
+    rel_close "$(jget f "entries[$k].abs_error")" \
+      "$(awk -v a="$(jget f "entries[$k].analytic")" -v b="$(jget f "entries[$k].fd")" 'BEGIN { d = a - b; printf "%.17g", d < 0 ? -d : d }')" 1e-6 ||
+      fail "entries[$k]: abs_error $(jget f "entries[$k].abs_error") is not |analytic - fd|" || return 1
+  done
+  [ "$(sort -u pairs | wc -l)" = 6 ] || fail "the 6 entries are not the 6 metric x parameter pairs: $(cat pairs)"
+}
+
+case_gradcheck_tol_fail() {
+  fx gradcheck $PAPER2 $GC_ARGS --tol 1e-30; LAST_ARGS="gradcheck paper.yaml modes=2 $GC_ARGS --tol 1e-30"
+  expect_rc 1 || return 1
+  gc_rows | grep -q ' FAIL$' || fail "exit 1, but no row says FAIL: $(cat out)" || return 1
+  tail -n 1 out | grep -qE '^[1-6] of 6 checked entries exceed the tolerance 1e-30' ||
+    fail "last line: $(tail -n 1 out)"
+}
+
+case_gradcheck_summary_counts_checked() {
+  # A metric that is not differentiable is "not checked"; the summary line
+  # must not count it among the checked entries.  Rigid links, 20 ms: the
+  # move has not settled (settling_time not checked) and there is no stress
+  # (peak_stress not checked); only moving_mass is checked.
+  fx gradcheck "$CONFIGS/rigid.yaml" --set simulation.horizon=0.02 --params control.kp \
+    --metrics settling_time,peak_stress,moving_mass
+  LAST_ARGS="gradcheck rigid.yaml horizon=0.02 --params control.kp --metrics settling_time,peak_stress,moving_mass"
+  expect_rc 0 || return 1
+  [ "$(grep -c 'not checked' out)" = 2 ] || fail "expected 2 rows 'not checked': $(cat out)" || return 1
+  tail -n 1 out | grep -qE '^0 of 1 checked entries exceed' ||
+    fail "2 of 3 entries are not checked, yet the summary says: $(tail -n 1 out)"
+}
+
+case_gradcheck_json_undefined_value() {
+  # A metric without a value (never settled) is null in summary.json; the
+  # gradcheck JSON should not report it as 0 s.
+  fx gradcheck "$CONFIGS/rigid.yaml" --set simulation.horizon=0.02 --params control.kp \
+    --metrics settling_time --json
+  LAST_ARGS="gradcheck rigid.yaml horizon=0.02 --params control.kp --metrics settling_time --json"
+  expect_rc 0 || return 1
+  json_flat out > f || return 1
+  [ "$(jget f 'entries[0].checked')" = false ] || fail "settling_time checked although never settled" || return 1
+  [ "$(jget f 'entries[0].value')" = null ] ||
+    fail "never settled, yet entries[0].value = $(jget f 'entries[0].value') (summary.json has null)"
+}
+
+# bad_cli TEXT ARGS...: flexpm ARGS exits 2, stderr names TEXT in at most 3
+# lines, stdout is empty and no case_out/ is created.
+bad_cli() {
+  local text=$1
+  shift
+  fx "$@"; LAST_ARGS="$*"
+  expect_rc 2 || return 1
+  err_has "$text" || return 1
+  [ "$(wc -l < err)" -le 3 ] || fail "flexpm $*: a message of $(wc -l < err) lines" || return 1
+  [ ! -s out ] || fail "flexpm $*: stdout not empty: $(head -3 out)" || return 1
+  [ ! -e case_out ] || fail "flexpm $*: created case_out" || return 1
+}
+
+case_sens_bad_input() {
+  local R=$CONFIGS/rigid.yaml
+  bad_cli "'nosuch.param'" simulate "$R" --sens nosuch.param -o case_out || return 1
+  bad_cli 'empty design parameter list' simulate "$R" --sens '' -o case_out || return 1
+  bad_cli "'control.kp' is listed twice" simulate "$R" --sens control.kp,control.kp -o case_out || return 1
+  bad_cli "'control.kp,,link.width'" simulate "$R" --sens control.kp,,link.width -o case_out || return 1
+  bad_cli "',control.kp'" simulate "$R" --sens ,control.kp -o case_out || return 1
+  bad_cli '--sens-trajectory needs --sens' simulate "$R" --sens-trajectory -o case_out || return 1
+  bad_cli '--sens needs a value' simulate "$R" -o case_out --sens || return 1
+}
+
+case_gradcheck_bad_input() {
+  local R=$CONFIGS/rigid.yaml
+  bad_cli '--params is required' gradcheck "$R" || return 1
+  bad_cli '--params needs a value' gradcheck "$R" --params || return 1
+  bad_cli "unknown parameter 'nosuch'" gradcheck "$R" --params nosuch || return 1
+  bad_cli "'control.kp' is listed twice" gradcheck "$R" --params control.kp,control.kp || return 1
+  bad_cli "unknown metric 'nosuch'" gradcheck "$R" --params control.kp --metrics nosuch || return 1
+  bad_cli "metric 'moving_mass' is listed twice" gradcheck "$R" --params control.kp --metrics moving_mass,moving_mass || return 1
+  bad_cli "--step expects a number > 0, got '-1'" gradcheck "$R" --params control.kp --step -1 || return 1
+  bad_cli "--step expects a number > 0, got '0'" gradcheck "$R" --params control.kp --step 0 || return 1
+  bad_cli "--tol expects a number > 0, got 'abc'" gradcheck "$R" --params control.kp --tol abc || return 1
+  bad_cli "--tol expects a number > 0, got 'nan'" gradcheck "$R" --params control.kp --tol nan || return 1
+  bad_cli "--atol expects a number > 0, got '-1'" gradcheck "$R" --params control.kp --atol -1 || return 1
+  bad_cli "unknown option '-o'" gradcheck "$R" --params control.kp -o case_out || return 1
+  bad_cli 'missing CONFIG' gradcheck --params control.kp || return 1
+}
+
+case_gradcheck_bad_order() {
+  # --order 3 must say what is wrong (it exits 2 without a word).
+  local v
+  for v in 3 2.5; do
+    bad_cli '--order' gradcheck "$CONFIGS/rigid.yaml" --params control.kp --order "$v" || return 1
+  done
+}
+
+case_gradcheck_bad_numbers() {
+  # Values the simulation cannot use are bad input (2), said at once: an
+  # infinite step, a tolerance outside the range simulation.rtol accepts.
+  bad_cli '--step' gradcheck "$CONFIGS/rigid.yaml" --params control.kp --metrics moving_mass --step inf || return 1
+  bad_cli '--rtol' gradcheck "$CONFIGS/rigid.yaml" --params control.kp --metrics moving_mass --rtol 0.5
+}
+
+case_sens_trailing_comma() {
+  # 'control.kp,' is as malformed as ',control.kp' (rejected): it is accepted.
+  bad_cli "'control.kp,'" simulate "$CONFIGS/rigid.yaml" --sens control.kp, -o case_out
+}
+
+case_sens_help_wins() {
+  # "--help anywhere among the options wins, and runs nothing" (as with a
+  # bad --set): also with a bad --sens list.
+  local a
+  for a in "--sens nosuch" "--sens-trajectory"; do
+    fx simulate "$CONFIGS/rigid.yaml" $a --help; LAST_ARGS="simulate CONFIG $a --help"
+    expect_rc 0 || return 1
+    grep -q '^usage: flexpm simulate' out || fail "$a --help: no usage on stdout" || return 1
+  done
+}
+
+case_sens_determinism() {
+  local f1 f2 k
+  for k in 1 2; do
+    fx simulate $PAPER2 --quiet --set simulation.horizon=0.03 --sens control.kp,link.thickness,pzt.a1 \
+      --sens-trajectory -o "run$k"
+    LAST_ARGS="simulate paper.yaml modes=2 --sens control.kp,link.thickness,pzt.a1 --sens-trajectory"
+    expect_rc 0 || return 1
+  done
+  for k in summary.json sensitivity.csv trajectory.csv; do
+    cmp -s "run1/$k" "run2/$k" || fail "$k differs between two identical runs" || return 1
+  done
+  # The order of the parameters changes the order of the columns only.
+  fx simulate $PAPER2 --quiet --set simulation.horizon=0.03 --sens link.thickness,pzt.a1,control.kp \
+    --sens-trajectory -o rev
+  expect_rc 0 || return 1
+  [ "$(head -n 1 rev/sensitivity.csv | cut -d, -f2)" = 'dxp_d(link.thickness)' ] ||
+    fail "reordered --sens: header $(head -n 1 rev/sensitivity.csv)" || return 1
+  json_flat run1/summary.json > f1 && json_flat rev/summary.json > f2 || return 1
+  for k in residual_rms.control.kp residual_rms.link.thickness peak_force.pzt.a1 moving_mass.pzt.a1; do
+    rel_close "$(jget f1 "gradients.$k")" "$(jget f2 "gradients.$k")" 1e-9 ||
+      fail "gradients.$k is $(jget f1 "gradients.$k"), $(jget f2 "gradients.$k") with the parameters reordered" || return 1
+  done
+}
+
+case_sens_run_failure() {
+  # A failed run with sensitivities writes nothing: the integrator gives up,
+  # or summary.json cannot be written (no sensitivity.csv left either).
+  fx simulate $PAPER2 --sens control.kp --sens-trajectory --set simulation.max_steps=5 -o case_out
+  LAST_ARGS="--sens control.kp --sens-trajectory max_steps=5"
+  expect_rc 1 && err_has max_steps && no_output case_out || return 1
+  mkdir -p o/summary.json/keep
+  fx simulate $PAPER2 --quiet --set simulation.horizon=0.03 --sens control.kp --sens-trajectory -o o
+  LAST_ARGS="--sens-trajectory -o o (o/summary.json is a directory)"
+  expect_rc 1 && err_has 'o/summary.json' && no_tmp_files o || return 1
+  [ ! -e o/sensitivity.csv ] && [ ! -e o/trajectory.csv ] ||
+    fail "a failed run left $(ls -A o | tr '\n' ' ')"
+}
+
+case_sens_stale_file() {
+  # A run replaces the results of the one before in the same directory
+  # completely: a plain run after a --sens-trajectory run must not leave
+  # the old sensitivity.csv (of another trajectory) beside the new files.
+  fx simulate $PAPER2 --quiet --set simulation.horizon=0.03 --sens control.kp --sens-trajectory -o x
+  expect_rc 0 || return 1
+  fx simulate $PAPER2 --quiet -o x; LAST_ARGS="simulate paper.yaml modes=2 -o x (after --sens-trajectory -o x)"
+  expect_rc 0 || return 1
+  [ ! -e x/sensitivity.csv ] ||
+    fail "x/sensitivity.csv of the earlier run is left: $(wc -l < x/sensitivity.csv) lines, x/trajectory.csv $(wc -l < x/trajectory.csv)"
+}
+
+case_help_gradcheck() {
+  fx --help; LAST_ARGS=--help
+  expect_rc 0 || return 1
+  grep -q 'gradcheck CONFIG' out || fail "flexpm --help does not list gradcheck" || return 1
+  fx gradcheck --help; LAST_ARGS="gradcheck --help"
+  expect_rc 0 || return 1
+  grep -q '^usage: flexpm gradcheck CONFIG --params' out || fail "no usage line on stdout" || return 1
+  grep -q -- '--metrics' out && grep -q -- '--tol' out && grep -q -- '--json' out &&
+    grep -q 'control.kp' out && grep -q 'eq34_margin_1' out ||
+    fail "the help does not describe --metrics, --tol, --json, the parameters and metrics" || return 1
+  [ ! -s err ] || fail "stderr not empty" || return 1
+  fx simulate --help; LAST_ARGS="simulate --help"
+  grep -q -- '--sens p1,p2' out && grep -q -- '--sens-trajectory' out ||
+    fail "simulate --help does not describe --sens and --sens-trajectory"
+}
+
 # ---- run ----------------------------------------------------------------------
 
 echo "# flexpm: $FLEXPM"
@@ -801,6 +1218,34 @@ t "output directory in /proc -> 1" case_fail_outdir_proc
 t "summary.json not writable -> 1, no temporary files" case_fail_summary_blocked
 t "summary.json not writable -> no trajectory.csv left" case_fail_summary_blocked_no_partial
 t "horizon/output_dt = 1e11 samples -> 2, not out of memory" case_huge_sample_count
+
+
+t "flexpm --help lists gradcheck; gradcheck --help; simulate --help has --sens" case_help_gradcheck
+t "simulate --sens: gradients of every metric in summary.json" case_sens_summary
+t "simulate --sens-trajectory: sensitivity.csv rows, t column, zero start" case_sens_trajectory
+t "--sens gradients and sensitivity.csv agree with central differences" case_sens_vs_differences
+t "unstable loop (paper, r = 3): trajectory gradients null, 'unstable'" case_sens_unstable
+t "gradcheck: table of 6 entries, all ok" case_gradcheck_table
+t "gradcheck --json: 6 entries, failures 0" case_gradcheck_json
+t "gradcheck --tol 1e-30 -> 1 with FAIL rows" case_gradcheck_tol_fail
+t "gradcheck summary line counts only checked entries" case_gradcheck_summary_counts_checked \
+  "the summary line's total is metrics x parameters, unchecked entries included"
+t "gradcheck --json: an undefined metric value is null, not 0" case_gradcheck_json_undefined_value \
+  "print_json writes values[m] (0) for a metric without a value"
+t "simulate --sens bad lists -> 2" case_sens_bad_input
+t "gradcheck bad options -> 2" case_gradcheck_bad_input
+t "gradcheck --order 3 -> 2 with a message" case_gradcheck_bad_order \
+  "take_options returns -1 for an order not 2, 4, 6 without printing anything"
+t "gradcheck --step inf, --rtol 0.5 -> 2" case_gradcheck_bad_numbers \
+  "number_arg accepts inf (run fails with 1); --rtol bypasses the (0, 0.1] range of simulation.rtol"
+t "simulate --sens 'control.kp,' (trailing comma) -> 2" case_sens_trailing_comma \
+  "fpm_cli_parse_list accepts a trailing comma, rejects leading and double ones"
+t "--help wins over a bad --sens / lone --sens-trajectory" case_sens_help_wins \
+  "--sens is parsed and rejected before fpm_cli_begin looks for --help"
+t "two --sens --sens-trajectory runs give byte-identical files" case_sens_determinism
+t "failed --sens runs write nothing" case_sens_run_failure
+t "a plain run replaces an earlier sensitivity.csv" case_sens_stale_file \
+  "fpm_results_write_simulation leaves an old DIR/sensitivity.csv when the new run has none"
 
 echo "1..$N"
 [ "$TODO_OPEN" = 0 ] || echo "# $TODO_OPEN known bug(s) marked TODO still fail (FLEXPM_TEST_STRICT=1 counts them)"

@@ -1,9 +1,9 @@
 /* test_stability.c — closed-loop damping ratios and real poles with their
  * eigenvalue-perturbation gradients: the values equal those of flexpm
  * modes, and every gradient matches a central difference of the
- * eigenvalues (h = 1e-4 |p|: the eigenvalues are smooth where simple, the
- * truncation is ~1e-8 and the rounding ~1e-11/h, so 1e-6 is a
- * tolerance any wrong term in dM, dC or dK would miss by decades). */
+ * eigenvalues (h = 1e-4 |p|: the eigenvalues are smooth where simple and
+ * the truncation is ~1e-8 relative, so 1e-5 is a tolerance any wrong term
+ * in dM, dC or dK would miss by decades). */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
