@@ -52,10 +52,15 @@ typedef enum {
   FPM_M_PEAK_FORCE,          /* [N] KS aggregate of |F_i| */
   FPM_M_PEAK_STRESS,         /* [Pa] KS aggregate of E h/2 |w_i''(x)| */
   FPM_M_PEAK_DEFLECTION,     /* [m] KS aggregate of |w_i(l)| */
+  FPM_M_PEAK_COMPRESSION,    /* [N] KS aggregate of the axial link compression at C_i */
   FPM_M_MOVING_MASS,         /* [kg] sliders, links, patches, platform */
   FPM_M_EQ34_MARGIN,         /* Eq. (34) for mode 1 (+j−1 for mode j) [1/m] */
   FPM_NMETRICS = FPM_M_EQ34_MARGIN + FPM_MAX_MODES
 } fpm_metric_id;
+
+/* The KS peak aggregates are the metrics FPM_M_FIRST_PEAK … FPM_M_LAST_PEAK. */
+#define FPM_M_FIRST_PEAK FPM_M_PEAK_VOLTAGE
+#define FPM_M_LAST_PEAK FPM_M_PEAK_COMPRESSION
 
 /* Name of a metric ("settling_time", "eq34_margin_2", …). */
 const char *fpm_metric_name(fpm_metric_id id);

@@ -1,5 +1,5 @@
 /* flexpm/study.h — optimization studies: a study file names the system
- * config, the problem (problems/*.yaml: design variables, objective,
+ * config, the problem (a YAML file in problems/: design variables, objective,
  * constraints) and the optimizer settings.  Loading validates all three
  * with the same strictness as configs (file:line:column, key, value, what
  * was expected).

@@ -15,6 +15,7 @@ static const struct {
   [FPM_M_PEAK_FORCE] = {"peak_force", "N"},
   [FPM_M_PEAK_STRESS] = {"peak_stress", "Pa"},
   [FPM_M_PEAK_DEFLECTION] = {"peak_deflection", "m"},
+  [FPM_M_PEAK_COMPRESSION] = {"peak_compression", "N"},
   [FPM_M_MOVING_MASS] = {"moving_mass", "kg"},
   [FPM_M_EQ34_MARGIN + 0] = {"eq34_margin_1", "1/m"},
   [FPM_M_EQ34_MARGIN + 1] = {"eq34_margin_2", "1/m"},

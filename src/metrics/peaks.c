@@ -4,6 +4,11 @@
 
 #include "peaks.h"
 
+const int fpm_peak_metric[FPM_NPEAKS] = {
+  [FPM_PEAK_V] = FPM_M_PEAK_VOLTAGE, [FPM_PEAK_F] = FPM_M_PEAK_FORCE,
+  [FPM_PEAK_STRESS] = FPM_M_PEAK_STRESS, [FPM_PEAK_W] = FPM_M_PEAK_DEFLECTION,
+  [FPM_PEAK_COMP] = FPM_M_PEAK_COMPRESSION};
+
 static void ks_init(fpm_ks *k, double rho)
 {
   memset(k, 0, sizeof *k);
@@ -27,7 +32,7 @@ static void ks_add(fpm_ks *k, double x, const double *dx, int np)
   if (dx)
     for (int p = 0; p < np; p++)
       k->gsum[p] += wgt * dx[p];
-  k->max = fmax(k->max, fabs(x));
+  k->max = k->n ? fmax(k->max, x) : x;
   k->n++;
 }
 
@@ -48,6 +53,7 @@ void fpm_peaks_init(fpm_peaks *pk, const fpm_model *m, int np)
   ks_init(&pk->ks[FPM_PEAK_F], p->ks_rho / p->force_ref);
   ks_init(&pk->ks[FPM_PEAK_STRESS], p->ks_rho / p->stress_ref);
   ks_init(&pk->ks[FPM_PEAK_W], p->ks_rho / p->deflection_ref);
+  ks_init(&pk->ks[FPM_PEAK_COMP], p->ks_rho / p->force_ref);
   for (int k = 0; k < FPM_STRESS_POINTS; k++)
     for (int j = 0; j < m->r; j++) {
       double d[4];
@@ -106,5 +112,16 @@ void fpm_peaks_add(fpm_peaks *pk, const fpm_model *m, const double *q, const fpm
         dx[p] = eh2 * dx[p] + d->md[p].Eh2 * curv;
       ks_add_abs(&pk->ks[FPM_PEAK_STRESS], eh2 * curv, dx, np);
     }
+  }
+}
+
+void fpm_peaks_add_compression(fpm_peaks *pk, const double P[3], const double (*dP)[3])
+{
+  double dx[FPM_NDESIGN];
+  const int np = dP ? pk->np : 0;
+  for (int i = 0; i < 3; i++) {
+    for (int p = 0; p < np; p++)
+      dx[p] = dP[p][i];
+    ks_add(&pk->ks[FPM_PEAK_COMP], P[i], np ? dx : NULL, np);
   }
 }

@@ -26,7 +26,7 @@ typedef struct {
   long n;
 } fpm_ks;
 
-enum { FPM_PEAK_V, FPM_PEAK_F, FPM_PEAK_STRESS, FPM_PEAK_W, FPM_NPEAKS };
+enum { FPM_PEAK_V, FPM_PEAK_F, FPM_PEAK_STRESS, FPM_PEAK_W, FPM_PEAK_COMP, FPM_NPEAKS };
 
 typedef struct {
   fpm_ks ks[FPM_NPEAKS];
@@ -47,6 +47,14 @@ typedef struct {
 /* Add one output sample. */
 void fpm_peaks_add(fpm_peaks *pk, const fpm_model *m, const double *q, const fpm_inputs *u,
                    const fpm_peaks_dsample *d);
+
+/* Add the axial compressions P_i (positive when the link is pushed toward
+ * its slider) of one sample, with dP[p][i] when d != NULL.  Signed: the
+ * aggregate is of max P, not of |P|. */
+void fpm_peaks_add_compression(fpm_peaks *pk, const double P[3], const double (*dP)[3]);
+
+/* Metric id of each aggregate. */
+extern const int fpm_peak_metric[FPM_NPEAKS];
 
 double fpm_ks_value(const fpm_ks *k);
 /* Gradient of the KS value (np components). */

@@ -230,3 +230,16 @@ double fpm_chain_solve_dependent_g(const fpm_model *m, int i, const fpm_chain_ge
   out[1] = (-a1 * v[0] + a0 * v[1]) / det;
   return det;
 }
+
+double fpm_chain_solve_dependent_transposed(const fpm_model *m, int i, const fpm_chain_geom *g,
+                                            const double v[2], double out[2])
+{
+  /* Dᵀ x = v with D = [a_i, ∂Γ/∂β]: rows (a0, a1) and (g0, g1). */
+  double a0 = m->a[i][0], a1 = m->a[i][1];
+  double g0 = -m->l * g->sb - g->w * g->cb;
+  double g1 = m->l * g->cb - g->w * g->sb;
+  double det = a0 * g1 - a1 * g0;
+  out[0] = (g1 * v[0] - a1 * v[1]) / det;
+  out[1] = (-g0 * v[0] + a0 * v[1]) / det;
+  return det;
+}

@@ -143,6 +143,9 @@ double fpm_chain_solve_dependent(const fpm_model *m, int i, double beta, double 
 /* The same with the trigonometry of g. */
 double fpm_chain_solve_dependent_g(const fpm_model *m, int i, const fpm_chain_geom *g,
                                    const double v[2], double out[2]);
+/* Solve Dᵀ x = v (the multipliers from the ρ and β equations). */
+double fpm_chain_solve_dependent_transposed(const fpm_model *m, int i, const fpm_chain_geom *g,
+                                            const double v[2], double out[2]);
 
 /* Velocity of platform vertex C_i for pose X and rates Xd. */
 void fpm_chain_platform_velocity(const fpm_model *m, int i, const double X[3],

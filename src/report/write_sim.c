@@ -72,7 +72,7 @@ static void metrics_json(cJSON *j, const fpm_sim *sim)
     else
       cJSON_AddNullToObject(e, "value");
     cJSON_AddStringToObject(e, "unit", fpm_metric_unit(id));
-    if (id >= FPM_M_PEAK_VOLTAGE && id <= FPM_M_PEAK_DEFLECTION)
+    if (id >= FPM_M_FIRST_PEAK && id <= FPM_M_LAST_PEAK)
       cJSON_AddNumberToObject(e, "exact_max", M->exact_max);
     if (M->note[0])
       cJSON_AddStringToObject(e, "note", M->note);

@@ -111,12 +111,44 @@ static void reduce_tangent(const fpm_model *m, int i, const fpm_embedded_work *w
   }
 }
 
+/* δλ of chain i: with δü = δT z̈ + T δz̈ + δζ and Dᵀλ = (M ü − f)_{ρ,β},
+ * Dᵀ δλ = (δM ü + M δü − δf)_{ρ,β} − δDᵀ λ, δD = [0, δg]. */
+static void multiplier_tangent(const fpm_model *m, int i, const fpm_embedded_work *w,
+                               const fpm_chain_dterms *dt, const double *dT,
+                               const double dzeta[2], const double *dzdd, double dlam[2])
+{
+  const int r = m->r, nc = 2 + r, nl = 3 + r;
+  const double *T = w->T[i], *M = w->ct[i].M, *udd = w->udd[i], *lam = w->lambda + 2 * i;
+  double dudd[FPM_NC_MAX], rr[2];
+  for (int a = 0; a < 2; a++) {
+    double s = dzeta[a];
+    for (int c = 0; c < nl; c++) {
+      int ic = fpm_embedded_index(r, i, c);
+      s += dT[a * nl + c] * w->zdd[ic] + T[a * nl + c] * dzdd[ic];
+    }
+    dudd[a] = s;
+  }
+  for (int j = 0; j < r; j++)
+    dudd[2 + j] = dzdd[3 + i * r + j];
+  for (int a = 0; a < 2; a++) {
+    double s = -dt->df[a];
+    for (int b = 0; b < nc; b++)
+      s += dt->dM[a * nc + b] * udd[b] + M[a * nc + b] * dudd[b];
+    rr[a] = s;
+  }
+  rr[1] -= dt->dGu[1] * lam[0] + dt->dGu[nc + 1] * lam[1];
+  fpm_chain_solve_dependent_transposed(m, i, &w->ct[i].g, rr, dlam);
+}
+
 void fpm_embedded_tangent(const fpm_model *m, const fpm_embedded_work *w, const double *s,
-                          const fpm_model_dot *md, double *sdot, double *dq, double *dqd)
+                          const fpm_model_dot *md, double *sdot, double *dq, double *dqd,
+                          double *dlambda)
 {
   const int r = m->r, nz = 3 + 3 * r;
   const double *dz = s, *dzd = s + nz;
   double dMr[FPM_NZ_MAX * FPM_NZ_MAX], dfr[FPM_NZ_MAX], dF[3], dV[3];
+  fpm_chain_dterms dts[3];
+  double dTs[3][FPM_NC_MAX * FPM_NL_MAX], dzetas[3][2];
   fpm_embedded_state_tangent(m, w, dz, dzd, dq, dqd);
   fpm_inputs_tangent(m, w->rho_d, w->rhod_d, &w->u, w->q, w->qd, dq, dqd, md, dF, dV);
 
@@ -126,13 +158,11 @@ void fpm_embedded_tangent(const fpm_model *m, const fpm_embedded_work *w, const 
   dMr[2 * nz + 2] = md->Ip;
   for (int i = 0; i < 3; i++) {
     fpm_chain_state ds;
-    fpm_chain_dterms dt;
-    double dT[FPM_NC_MAX * FPM_NL_MAX], dzeta[2];
     fpm_chain_gather(m, i, dq, dqd, &ds);
     fpm_chain_tangent(m, i, &w->s[i], &w->ct[i], &ds, dz, w->qd + 6, dzd, w->u.V[i], dF[i],
-                      dV[i], md, &dt);
-    transform_tangent(m, i, w, &dt, dT, dzeta);
-    reduce_tangent(m, i, w, &dt, dT, dzeta, dMr, dfr);
+                      dV[i], md, &dts[i]);
+    transform_tangent(m, i, w, &dts[i], dTs[i], dzetas[i]);
+    reduce_tangent(m, i, w, &dts[i], dTs[i], dzetas[i], dMr, dfr);
   }
   /* δz̈ = M_r⁻¹ (δf_r − δM_r z̈) */
   for (int a = 0; a < nz; a++) {
@@ -144,6 +174,9 @@ void fpm_embedded_tangent(const fpm_model *m, const fpm_embedded_work *w, const 
   fpm_chol_solve(nz, w->L, dfr);
   memcpy(sdot, dzd, sizeof(double) * nz);
   memcpy(sdot + nz, dfr, sizeof(double) * nz);
+  if (dlambda)
+    for (int i = 0; i < 3; i++)
+      multiplier_tangent(m, i, w, &dts[i], dTs[i], dzetas[i], dfr, dlambda + 2 * i);
 }
 
 int fpm_embedded_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Vector *yS,
@@ -165,6 +198,6 @@ int fpm_embedded_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Ve
   }
   for (int k = 0; k < Ns; k++)
     fpm_embedded_tangent(m, w, N_VGetArrayPointer(yS[k]), &ctx->md[k],
-                         N_VGetArrayPointer(ySdot[k]), dq, dqd);
+                         N_VGetArrayPointer(ySdot[k]), dq, dqd, NULL);
   return 0;
 }

@@ -17,7 +17,8 @@
 #include "sim/multipliers.h"
 
 void fpm_multipliers_tangent(const fpm_model *m, const double *y, const fpm_mult_work *mw,
-                             const double *s, const fpm_model_dot *md, double *sdot)
+                             const double *s, const fpm_model_dot *md, double *sdot,
+                             double *dlambda)
 {
   const int n = m->n, nc = 2 + m->r;
   const double *q = y, *qd = y + n, *dq = s, *dqd = s + n, *acc = mw->acc;
@@ -79,6 +80,12 @@ void fpm_multipliers_tangent(const fpm_model *m, const double *y, const fpm_mult
   fpm_schur_apply_G(m, w, v, gm);
   for (int k = 0; k < 6; k++)
     gm[k] -= c[k];
+  if (dlambda) {
+    /* δλ = S⁻¹ (c − G M⁻¹ρ) */
+    for (int k = 0; k < 6; k++)
+      dlambda[k] = -gm[k];
+    fpm_chol_solve(6, w->S, dlambda);
+  }
   fpm_schur_correct(m, w, gm, v);
   memcpy(sdot, dqd, sizeof(double) * n);
 }
@@ -101,6 +108,6 @@ int fpm_multipliers_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N
   }
   for (int k = 0; k < Ns; k++)
     fpm_multipliers_tangent(m, yv, mw, N_VGetArrayPointer(yS[k]), &ctx->md[k],
-                            N_VGetArrayPointer(ySdot[k]));
+                            N_VGetArrayPointer(ySdot[k]), NULL);
   return 0;
 }

@@ -346,28 +346,56 @@ static int push_sens_row(fpm_sens_state *ss, double t, int off)
   return 0;
 }
 
+/* The full tangent at a sample (the primal at (t, y) is in s->ctx.work:
+ * the driver just asked it for the constraint forces): δq, δq̇ and δλ. */
+static void sample_tangent(fpm_sim *s, const double *y, const double *sk,
+                           const fpm_model_dot *md, double *dq, double *dqd, double *dlam)
+{
+  const fpm_model *m = s->m;
+  double sdot[2 * FPM_NQ_MAX];
+  if (s->ops == &fpm_multipliers_ops) {
+    memcpy(dq, sk, sizeof(double) * m->n);
+    memcpy(dqd, sk + m->n, sizeof(double) * m->n);
+    fpm_multipliers_tangent(m, y, s->ctx.work, sk, md, sdot, dlam);
+  } else {
+    fpm_embedded_tangent(m, s->ctx.work, sk, md, sdot, dq, dqd, dlam);
+  }
+}
+
 fpm_status fpm_sens_on_sample(fpm_sim *s, double t, const double *y, const double *q,
-                              const double *qd, const fpm_inputs *u, fpm_error *err)
+                              const double *qd, const fpm_inputs *u, const double *lambda,
+                              fpm_error *err)
 {
   fpm_sens_state *ss = s->sens;
   const fpm_model *m = s->m;
   double dq[FPM_NDESIGN][9 + 3 * FPM_MAX_MODES], dqd[9 + 3 * FPM_MAX_MODES];
-  double dF[FPM_NDESIGN][3], dV[FPM_NDESIGN][3], rd[3], rdd[3];
+  double dF[FPM_NDESIGN][3], dV[FPM_NDESIGN][3], dP[FPM_NDESIGN][3], P[3], rd[3], rdd[3];
   if (t > 0.0) {
     sunrealtype ts;
     CVodeGetSens(s->cv, &ts, ss->yS);
   }
   fpm_status st = fpm_model_desired_sliders(m, t, rd, rdd, err);
-  for (int k = 0; st == FPM_OK && k < ss->ns; k++) {
-    st = state_tangent(s, t, y, N_VGetArrayPointer(ss->yS[k]), dq[k], dqd, err);
-    if (st == FPM_OK)
-      fpm_inputs_tangent(m, rd, rdd, u, q, qd, dq[k], dqd, &s->ctx.md[k], dF[k], dV[k]);
-  }
   if (st != FPM_OK)
     return st;
+  for (int i = 0; i < 3; i++) {
+    double b = q[FPM_Q_BETA(i)];
+    P[i] = -(lambda[2 * i] * cos(b) + lambda[2 * i + 1] * sin(b));
+  }
+  for (int k = 0; k < ss->ns; k++) {
+    double dlam[6];
+    sample_tangent(s, y, N_VGetArrayPointer(ss->yS[k]), &s->ctx.md[k], dq[k], dqd, dlam);
+    fpm_inputs_tangent(m, rd, rdd, u, q, qd, dq[k], dqd, &s->ctx.md[k], dF[k], dV[k]);
+    for (int i = 0; i < 3; i++) {
+      /* P = −λ·b, δP = −(δλ·b + λ·δb), δb = (−sin β, cos β) δβ */
+      double b = q[FPM_Q_BETA(i)], db = dq[k][FPM_Q_BETA(i)];
+      dP[k][i] = -(dlam[2 * i] * cos(b) + dlam[2 * i + 1] * sin(b) +
+                   (-lambda[2 * i] * sin(b) + lambda[2 * i + 1] * cos(b)) * db);
+    }
+  }
   fpm_peaks_dsample d = {(const double(*)[9 + 3 * FPM_MAX_MODES])dq, (const double(*)[3])dF,
                          (const double(*)[3])dV, s->ctx.md};
   fpm_peaks_add(&s->peaks, m, q, u, &d);
+  fpm_peaks_add_compression(&s->peaks, P, (const double(*)[3])dP);
   if (ss->record && push_sens_row(ss, t, s->ops->plat_offset) != 0)
     return fpm_error_set(err, FPM_ERR_NOMEM, t, 0, "out of memory storing the sensitivities");
   return FPM_OK;
@@ -455,18 +483,15 @@ static void quad_gradients(fpm_sim *s)
 fpm_status fpm_sens_finish(fpm_sim *s, fpm_error *err)
 {
   fpm_sens_state *ss = s->sens;
-  static const int ks_of[] = {
-    [FPM_M_PEAK_VOLTAGE] = FPM_PEAK_V, [FPM_M_PEAK_FORCE] = FPM_PEAK_F,
-    [FPM_M_PEAK_STRESS] = FPM_PEAK_STRESS, [FPM_M_PEAK_DEFLECTION] = FPM_PEAK_W};
   (void)err;
   quad_gradients(s);
   settling_gradient(s, &s->metrics[FPM_M_SETTLING_TIME]);
-  for (int id = FPM_M_PEAK_VOLTAGE; id <= FPM_M_PEAK_DEFLECTION; id++) {
-    fpm_metric *M = &s->metrics[id];
+  for (int pk = 0; pk < FPM_NPEAKS; pk++) {
+    fpm_metric *M = &s->metrics[fpm_peak_metric[pk]];
     if (M->value == 0.0 && M->note[0])
       memset(M->grad, 0, sizeof M->grad);   /* zero by construction (PZT off, r = 0) */
     else
-      fpm_ks_gradient(&s->peaks.ks[ks_of[id]], ss->ns, M->grad);
+      fpm_ks_gradient(&s->peaks.ks[pk], ss->ns, M->grad);
     M->differentiable = M->defined;
   }
   if (s->sum.voltage_saturated && s->m->p.pzt_enabled) {

@@ -16,7 +16,8 @@ void fpm_sens_on_root(struct fpm_sim *s, double t, const int *dir);
 /* An output sample: peak aggregates with their gradients, and the
  * sensitivity trajectory. */
 fpm_status fpm_sens_on_sample(struct fpm_sim *s, double t, const double *y, const double *q,
-                              const double *qd, const fpm_inputs *u, fpm_error *err);
+                              const double *qd, const fpm_inputs *u, const double *lambda,
+                              fpm_error *err);
 /* At the end of the move, for the residual-vibration integral. */
 void fpm_sens_at_tf(struct fpm_sim *s);
 /* Assemble every metric's gradient into s->metrics. */

@@ -89,9 +89,10 @@ static const char *const fixed_cols[] = {
   "rho1", "rho2", "rho3", "beta1", "beta2", "beta3",
   "w1", "w2", "w3", "F1", "F2", "F3", "V1", "V2", "V3"};
 #define NFIXED ((int)(sizeof fixed_cols / sizeof fixed_cols[0]))
-/* After the η columns: energy T + V, input work, constraint residuals. */
-static const char *const tail_cols[] = {"energy", "work", "res_pos", "res_vel"};
-#define NTAIL 4
+/* After the η columns: energy T + V, input work, constraint residuals, and
+ * the axial force of each link at C_i (tension positive). */
+static const char *const tail_cols[] = {"energy", "work", "res_pos", "res_vel", "N1", "N2", "N3"};
+#define NTAIL 7
 
 static fpm_status make_columns(fpm_sim *s, fpm_error *err)
 {
@@ -196,6 +197,18 @@ static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error
   row[c++] = work;
   row[c++] = gmax;
   row[c++] = gvmax;
+  double lam[6], P[3];
+  if ((st = s->ops->constraint_forces(&s->ctx, t, y, lam, err)) != FPM_OK) {
+    err->t = t;
+    return st;
+  }
+  for (int i = 0; i < 3; i++) {
+    /* λ_i is the force of the platform on the link tip: along b_i it is the
+     * link's axial force (tension > 0); P_i = −λ_i·b_i is its compression. */
+    double N = lam[2 * i] * cos(q[FPM_Q_BETA(i)]) + lam[2 * i + 1] * sin(q[FPM_Q_BETA(i)]);
+    row[c++] = N;
+    P[i] = -N;
+  }
 
   /* Running summary over the samples. */
   fpm_summary *S = &s->sum;
@@ -224,9 +237,10 @@ static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error
   fpm_settling_check(&s->settle, t, e[0], e[1], m->R * e[2]);
   if (!s->sens) {
     fpm_peaks_add(&s->peaks, m, q, &u, NULL);
+    fpm_peaks_add_compression(&s->peaks, P, NULL);
     return FPM_OK;
   }
-  return fpm_sens_on_sample(s, t, y, q, qd, &u, err);
+  return fpm_sens_on_sample(s, t, y, q, qd, &u, lam, err);
 }
 
 /* ---- CVODES callbacks shared by both formulations ---------------------- */
@@ -494,9 +508,6 @@ static void metric_values(fpm_sim *s)
 {
   const fpm_params *p = &s->m->p;
   fpm_metric *M = s->metrics;
-  static const int ks_of[] = {
-    [FPM_M_PEAK_VOLTAGE] = FPM_PEAK_V, [FPM_M_PEAK_FORCE] = FPM_PEAK_F,
-    [FPM_M_PEAK_STRESS] = FPM_PEAK_STRESS, [FPM_M_PEAK_DEFLECTION] = FPM_PEAK_W};
   M[FPM_M_SETTLING_TIME].defined = s->sum.settled;
   M[FPM_M_SETTLING_TIME].value = s->sum.settled ? s->sum.settling_time : 0.0;
   if (!s->sum.settled)
@@ -506,8 +517,9 @@ static void metric_values(fpm_sim *s)
   M[FPM_M_RESIDUAL_RMS].value = s->sum.residual_rms;
   M[FPM_M_SETTLING_SURROGATE].defined = 1;
   M[FPM_M_SETTLING_SURROGATE].value = NV_Ith_S(s->yq, FPM_QUAD_ITSE) / p->horizon;
-  for (int id = FPM_M_PEAK_VOLTAGE; id <= FPM_M_PEAK_DEFLECTION; id++) {
-    const fpm_ks *k = &s->peaks.ks[ks_of[id]];
+  for (int pk = 0; pk < FPM_NPEAKS; pk++) {
+    const fpm_ks *k = &s->peaks.ks[pk];
+    int id = fpm_peak_metric[pk];
     M[id].defined = k->n > 0;
     M[id].value = fpm_ks_value(k);
     M[id].exact_max = k->max;

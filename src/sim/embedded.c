@@ -79,6 +79,30 @@ static void chain_reduce(const fpm_model *m, int i, const fpm_chain_terms *ct,
   }
 }
 
+/* Chain i's accelerations ü = T z̈ + ζ and, from its ρ and β rows,
+ * M ü − f = Gᵀλ = Dᵀλ, the force λ of the platform on the link tip. */
+static void chain_multipliers(const fpm_model *m, int i, fpm_embedded_work *w)
+{
+  const int r = m->r, nc = 2 + r, nl = 3 + r;
+  const fpm_chain_terms *ct = &w->ct[i];
+  double *udd = w->udd[i], rr[2];
+  for (int a = 0; a < 2; a++) {
+    double s = w->zeta[i][a];
+    for (int c = 0; c < nl; c++)
+      s += w->T[i][a * nl + c] * w->zdd[fpm_embedded_index(r, i, c)];
+    udd[a] = s;
+  }
+  for (int j = 0; j < r; j++)
+    udd[2 + j] = w->zdd[3 + i * r + j];
+  for (int a = 0; a < 2; a++) {
+    double s = -ct->f[a];
+    for (int b = 0; b < nc; b++)
+      s += ct->M[a * nc + b] * udd[b];
+    rr[a] = s;
+  }
+  fpm_chain_solve_dependent_transposed(m, i, &ct->g, rr, w->lambda + 2 * i);
+}
+
 fpm_status fpm_embedded_kinematics(const fpm_model *m, const double *y, fpm_embedded_work *w,
                                    fpm_error *e)
 {
@@ -116,6 +140,8 @@ fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y,
     return fpm_error_set(e, FPM_ERR_SINGULAR, t, 0,
                          "the reduced mass matrix T^T M T is singular at t = %.9g s", t);
   fpm_chol_solve(nz, Mr, fr);
+  for (int i = 0; i < 3; i++)
+    chain_multipliers(m, i, w);
   return FPM_OK;
 }
 
@@ -153,6 +179,20 @@ static fpm_status embedded_full_state(const fpm_model *m, const double *y, doubl
   return fpm_model_complete_state(m, y, y + 3 + 3 * m->r, q, qd, err);
 }
 
+static fpm_status embedded_forces(fpm_rhs_ctx *ctx, double t, const double *y, double *lambda,
+                                  fpm_error *e)
+{
+  fpm_embedded_work *w = ctx->work;
+  if (!fpm_rhs_cache_hit(ctx, t, y)) {
+    fpm_status st = fpm_embedded_primal(ctx->m, t, y, w, e);
+    if (st != FPM_OK)
+      return st;
+    fpm_rhs_cache_set(ctx, t, y);
+  }
+  memcpy(lambda, w->lambda, sizeof w->lambda);
+  return FPM_OK;
+}
+
 const fpm_formulation_ops fpm_embedded_ops = {
   .name = "embedded",
   .nstate = embedded_nstate,
@@ -161,5 +201,6 @@ const fpm_formulation_ops fpm_embedded_ops = {
   .rhs = embedded_rhs,
   .full_state = embedded_full_state,
   .project = NULL,
+  .constraint_forces = embedded_forces,
   .work_size = sizeof(fpm_embedded_work),
 };

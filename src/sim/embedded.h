@@ -20,6 +20,8 @@ typedef struct {
   double g[3][FPM_NC_MAX];              /* f − M ζ */
   double L[FPM_NZ_MAX * FPM_NZ_MAX];    /* Cholesky factor of Tᵀ M T */
   double zdd[FPM_NZ_MAX];               /* z̈ */
+  double udd[3][FPM_NC_MAX];            /* ü of each chain */
+  double lambda[6];                     /* constraint forces on the link tips, Eq. (18) */
 } fpm_embedded_work;
 
 /* Evaluate the right-hand side at (t, y) and keep every intermediate. */

@@ -229,6 +229,20 @@ static int mult_project(sunrealtype t, N_Vector ycur, N_Vector corr, sunrealtype
   return 0;
 }
 
+static fpm_status mult_forces(fpm_rhs_ctx *ctx, double t, const double *y, double *lambda,
+                              fpm_error *e)
+{
+  fpm_mult_work *mw = ctx->work;
+  if (!fpm_rhs_cache_hit(ctx, t, y)) {
+    fpm_status st = fpm_multipliers_primal(ctx->m, t, y, mw, e);
+    if (st != FPM_OK)
+      return st;
+    fpm_rhs_cache_set(ctx, t, y);
+  }
+  memcpy(lambda, mw->lambda, sizeof mw->lambda);
+  return FPM_OK;
+}
+
 static void mult_init_work(const fpm_model *m, void *work)
 {
   ((fpm_mult_work *)work)->alpha = m->p.baumgarte;
@@ -256,6 +270,7 @@ const fpm_formulation_ops fpm_multipliers_ops = {
   .rhs = mult_rhs,
   .full_state = mult_full_state,
   .project = mult_project,
+  .constraint_forces = mult_forces,
   .work_size = sizeof(fpm_mult_work),
   .init_work = mult_init_work,
 };

@@ -60,6 +60,9 @@ struct fpm_formulation_ops {
   fpm_status (*full_state)(const fpm_model *m, const double *y, double *q, double *qd,
                            fpm_error *err);
   CVProjFn project;  /* NULL if the formulation needs none */
+  /* The constraint forces λ (6) at (t, y), through the primal workspace. */
+  fpm_status (*constraint_forces)(fpm_rhs_ctx *ctx, double t, const double *y, double *lambda,
+                                  fpm_error *e);
   size_t work_size;  /* bytes of the primal workspace kept in fpm_rhs_ctx */
   void (*init_work)(const fpm_model *m, void *work);   /* NULL: zeroed is ready */
 };

@@ -48,7 +48,10 @@ static void agreement(int pzt, int modes, fpm_kinetic_energy ke)
   /* Relative to the size of each signal; both runs carry an integration
    * error of order rtol (1e-11); rates such as V ∝ η̇ carry a few decades
    * more, so 1e-8 still leaves a margin of ~10x (measured 1e-9 for V). */
-  const char *cols[] = {"ex", "ey", "ephi", "rho1", "rho2", "rho3", "w1", "w2", "w3", "F1", "V1"};
+  /* N_i: the axial link forces from the multipliers; the embedded
+   * formulation has none and recovers them from the chain equations. */
+  const char *cols[] = {"ex", "ey", "ephi", "rho1", "rho2", "rho3", "w1", "w2", "w3", "F1", "V1",
+                        "N1", "N2", "N3"};
   for (size_t k = 0; k < sizeof cols / sizeof cols[0]; k++) {
     double scale = sim_colmax(&a, cols[k]);
     if (cols[k][0] == 'r') /* slider motion, not position: the 2 mm move */

@@ -1,5 +1,6 @@
 /* test_sens_rhs.c — the sensitivity right-hand sides of both formulations
- * (∂f/∂y s + ∂f/∂p) against central differences of the right-hand sides,
+ * (∂f/∂y s + ∂f/∂p), and the tangents of the constraint forces λ, against
+ * central differences of the right-hand sides,
  * at random states along the move, for every design parameter, both
  * kinetic energies and r = 0, 1, 3.
  *
@@ -49,6 +50,7 @@ static void random_y(const fpm_model *m, uint64_t *g, double *y)
     y[nz + k] = 0.3 * urand(g);
 }
 
+/* z̈ into acc[0..nz) and the constraint forces λ into acc[nz..nz+6). */
 static double rhs_embedded(const fpm_model *m, double t, const double *y, double *acc)
 {
   fpm_embedded_work *w = calloc(1, sizeof *w);
@@ -60,8 +62,18 @@ static double rhs_embedded(const fpm_model *m, double t, const double *y, double
     acc[k] = w->zdd[k];
     amax = fmax(amax, fabs(acc[k]));
   }
+  memcpy(acc + nz, w->lambda, sizeof w->lambda);
   free(w);
   return amax;
+}
+
+/* Largest |λ| (6 values at v), for scaling the force comparisons. */
+static double lam_scale(const double *v)
+{
+  double s = 0.0;
+  for (int k = 0; k < 6; k++)
+    s = fmax(s, fabs(v[k]));
+  return s;
 }
 
 static void embedded_case(int r, fpm_kinetic_energy ke, double v_max, double *worst_state,
@@ -78,7 +90,7 @@ static void embedded_case(int r, fpm_kinetic_energy ke, double v_max, double *wo
   fpm_embedded_work *w = calloc(1, sizeof *w);
   for (int trial = 0; trial < 4; trial++) {
     double t = 0.001 + 0.002 * trial, y[66], s[66], yp[66], ym[66], sdot[66], dq[33], dqd[33];
-    double ap[33], am[33];
+    double ap[40], am[40], dlam[6];
     fpm_error e;
     random_y(m, &g, y);
     assert_int_equal(fpm_embedded_primal(m, t, y, w, &e), FPM_OK);
@@ -87,7 +99,7 @@ static void embedded_case(int r, fpm_kinetic_energy ke, double v_max, double *wo
       s[k] = urand(&g) * (k < 3 ? 1e-3 : k < nz ? 1e-4 : 0.1);
     fpm_model_dot md0;
     memset(&md0, 0, sizeof md0);
-    fpm_embedded_tangent(m, w, s, &md0, sdot, dq, dqd);
+    fpm_embedded_tangent(m, w, s, &md0, sdot, dq, dqd, dlam);
     const double h = 1e-6;
     for (int k = 0; k < ny; k++) {
       yp[k] = y[k] + h * s[k];
@@ -97,6 +109,12 @@ static void embedded_case(int r, fpm_kinetic_energy ke, double v_max, double *wo
     for (int k = 0; k < nz; k++)
       *worst_state = fmax(*worst_state, fabs((ap[k] - am[k]) / (2 * h) - sdot[nz + k]) /
                                             fmax(amax, 1e-30));
+    /* δλ against the difference of the recovered forces, relative to the
+     * largest force change in the direction (h-scaled) or the forces. */
+    double lmax = fmax(lam_scale(ap + nz), lam_scale(dlam));
+    for (int k = 0; k < 6; k++)
+      *worst_state = fmax(*worst_state,
+                          fabs((ap[nz + k] - am[nz + k]) / (2 * h) - dlam[k]) / lmax);
     /* Each design parameter, s = 0. */
     memset(s, 0, sizeof s);
     for (int id = 0; id < FPM_NDESIGN; id++) {
@@ -107,11 +125,13 @@ static void embedded_case(int r, fpm_kinetic_energy ke, double v_max, double *wo
       fpm_model *mp = make(&pp), *mm = make(&pm);
       fpm_model_dot md;
       fpm_design_model_dot(m, (fpm_design_id)id, &md);
-      fpm_embedded_tangent(m, w, s, &md, sdot, dq, dqd);
+      fpm_embedded_tangent(m, w, s, &md, sdot, dq, dqd, dlam);
       amax = fmax(rhs_embedded(mp, t, y, ap), rhs_embedded(mm, t, y, am));
-      double err = 0.0;
+      double err = 0.0, lmax = lam_scale(ap + nz);
       for (int k = 0; k < nz; k++)
         err = fmax(err, fabs((ap[k] - am[k]) / (2 * hp) - sdot[nz + k]) * fabs(v) / amax);
+      for (int k = 0; k < 6; k++)
+        err = fmax(err, fabs((ap[nz + k] - am[nz + k]) / (2 * hp) - dlam[k]) * fabs(v) / lmax);
       if (err > 1e-6)
         print_message("r %d ke %d v_max %g: %s: %.3e\n", r, ke, v_max,
                       fpm_design_info_of(id)->name, err);
@@ -150,16 +170,19 @@ static void random_full(const fpm_model *m, uint64_t *g, double *y)
     y[k] += 1e-7 * urand(g);
 }
 
-static double rhs_mult(const fpm_model *m, double t, const double *y, double *acc)
+/* q̈ into acc[0..n) and λ into acc[n..n+6). */
+static double rhs_mult(const fpm_model *m, double t, const double *y, double *acc, double alpha)
 {
   fpm_mult_work *w = calloc(1, sizeof *w);
   fpm_error e;
+  w->alpha = alpha;
   assert_int_equal(fpm_multipliers_primal(m, t, y, w, &e), FPM_OK);
   double amax = 0.0;
   for (int k = 0; k < m->n; k++) {
     acc[k] = w->acc[k];
     amax = fmax(amax, fabs(acc[k]));
   }
+  memcpy(acc + m->n, w->lambda, sizeof w->lambda);
   free(w);
   return amax;
 }
@@ -179,23 +202,29 @@ static void mult_case(int r, fpm_kinetic_energy ke, double alpha, double *worst_
   uint64_t g = 4242 + (uint64_t)r;
   fpm_mult_work *w = calloc(1, sizeof *w);
   for (int trial = 0; trial < 4; trial++) {
-    double t = 0.001 + 0.002 * trial, y[66], s[66], yp[66], ym[66], sdot[66], ap[33], am[33];
+    double t = 0.001 + 0.002 * trial, y[66], s[66], yp[66], ym[66], sdot[66], ap[40], am[40];
+    double dlam[6];
     fpm_error e;
     random_full(m, &g, y);
+    w->alpha = alpha;
     assert_int_equal(fpm_multipliers_primal(m, t, y, w, &e), FPM_OK);
     for (int k = 0; k < ny; k++)
       s[k] = urand(&g) * (k < n ? 1e-4 : 0.1);
     fpm_model_dot md0;
     memset(&md0, 0, sizeof md0);
-    fpm_multipliers_tangent(m, y, w, s, &md0, sdot);
+    fpm_multipliers_tangent(m, y, w, s, &md0, sdot, dlam);
     const double h = 1e-6;
     for (int k = 0; k < ny; k++) {
       yp[k] = y[k] + h * s[k];
       ym[k] = y[k] - h * s[k];
     }
-    double amax = fmax(rhs_mult(m, t, yp, ap), rhs_mult(m, t, ym, am));
+    double amax = fmax(rhs_mult(m, t, yp, ap, alpha), rhs_mult(m, t, ym, am, alpha));
     for (int k = 0; k < n; k++)
       *worst_state = fmax(*worst_state, fabs((ap[k] - am[k]) / (2 * h) - sdot[n + k]) / amax);
+    double lmax = fmax(lam_scale(ap + n), lam_scale(dlam));
+    for (int k = 0; k < 6; k++)
+      *worst_state = fmax(*worst_state,
+                          fabs((ap[n + k] - am[n + k]) / (2 * h) - dlam[k]) / lmax);
     memset(s, 0, sizeof s);
     for (int id = 0; id < FPM_NDESIGN; id++) {
       double v = fpm_design_get(&p, (fpm_design_id)id), hp = 1e-6 * fabs(v);
@@ -205,11 +234,13 @@ static void mult_case(int r, fpm_kinetic_energy ke, double alpha, double *worst_
       fpm_model *mp = make(&pp), *mm = make(&pm);
       fpm_model_dot md;
       fpm_design_model_dot(m, (fpm_design_id)id, &md);
-      fpm_multipliers_tangent(m, y, w, s, &md, sdot);
-      amax = fmax(rhs_mult(mp, t, y, ap), rhs_mult(mm, t, y, am));
-      double err = 0.0;
+      fpm_multipliers_tangent(m, y, w, s, &md, sdot, dlam);
+      amax = fmax(rhs_mult(mp, t, y, ap, alpha), rhs_mult(mm, t, y, am, alpha));
+      double err = 0.0, lmax = lam_scale(ap + n);
       for (int k = 0; k < n; k++)
         err = fmax(err, fabs((ap[k] - am[k]) / (2 * hp) - sdot[n + k]) * fabs(v) / amax);
+      for (int k = 0; k < 6; k++)
+        err = fmax(err, fabs((ap[n + k] - am[n + k]) / (2 * hp) - dlam[k]) * fabs(v) / lmax);
       if (err > 1e-6)
         print_message("mult r %d ke %d: %s: %.3e\n", r, ke, fpm_design_info_of(id)->name, err);
       *worst_param = fmax(*worst_param, err);
