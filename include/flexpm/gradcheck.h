@@ -41,6 +41,7 @@ typedef struct {
   int params[FPM_NDESIGN];
   int metrics[FPM_NMETRICS];
   double values[FPM_NMETRICS];
+  int defined[FPM_NMETRICS];   /* 0: the metric has no value (e.g. never settled) */
   fpm_gradcheck_entry e[FPM_NMETRICS][FPM_NDESIGN];
   int failures;                /* entries checked and not passing */
   double worst_rel;

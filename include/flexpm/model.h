@@ -114,6 +114,7 @@ fpm_status fpm_model_desired_sliders(const fpm_model *m, double t, double rho[3]
 typedef struct {
   double F[3];       /* actuator forces [N] */
   double V[3];       /* PZT voltages [V] (after saturation) */
+  double V_cmd[3];   /* voltages the feedback commands, before the ±v_max clamp [V] */
   int saturated[3];  /* 1 where |V| was clamped to v_max */
 } fpm_inputs;
 

@@ -77,6 +77,11 @@ fpm_status fpm_optimize(const fpm_opt_problem *p, const fpm_opt_settings *s,
 /* 1 if name is an algorithm fpm_optimize accepts. */
 int fpm_opt_algorithm_known(const char *name);
 
+/* Start k of fpm_optimize for this seed, into x (n): x0 for k = 0, else
+ * uniform in [lb, ub] (finite bounds needed), a pure function of (seed, k),
+ * so that result.best_start can be reproduced. */
+void fpm_opt_start_point(const fpm_opt_problem *p, unsigned seed, int k, double *x);
+
 #ifdef __cplusplus
 }
 #endif

@@ -58,7 +58,16 @@ fpm_status fpm_recorder_lookup(fpm_recorder *r, const double *x, int need_grad, 
                                double *f, double *c, double *grad, double *cjac, int *status,
                                fpm_error *err);
 
-/* Number of recorded evaluations. */
+/* Wait at most ms milliseconds for a database another process holds
+ * (default 5000). */
+fpm_status fpm_recorder_set_busy_timeout(fpm_recorder *r, int ms, fpm_error *err);
+
+/* Read one meta value of the study recorded in PATH (read-only; *value is
+ * NULL when the key is absent; the caller frees it). */
+fpm_status fpm_recorder_read_meta(const char *path, const char *key, char **value,
+                                  fpm_error *err);
+
+/* Number of recorded evaluations (−1 on a database error). */
 long fpm_recorder_count(fpm_recorder *r);
 
 #ifdef __cplusplus

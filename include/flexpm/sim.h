@@ -121,6 +121,13 @@ typedef struct {
   double real_pole[2 * (3 + 3 * FPM_MAX_MODES)];            /* [1/s] */
   double dreal[2 * (3 + 3 * FPM_MAX_MODES)][FPM_NDESIGN];
   int stable;
+  /* Every eigenvalue (conjugates included), sorted by |λ| then Im λ, with
+   * its derivatives: a fixed-size list for constraints such as
+   * Re λ + ζ_min |λ| ≤ 0, which stay smooth where a pair turns real. */
+  int neig;
+  double eig_re[2 * (3 + 3 * FPM_MAX_MODES)], eig_im[2 * (3 + 3 * FPM_MAX_MODES)];
+  double deig_re[2 * (3 + 3 * FPM_MAX_MODES)][FPM_NDESIGN];
+  double deig_im[2 * (3 + 3 * FPM_MAX_MODES)][FPM_NDESIGN];
 } fpm_stability;
 
 fpm_status fpm_stability_margins(const fpm_model *m, const int *ids, int np, fpm_stability *out,

@@ -83,17 +83,35 @@ int fpm_cli_begin(const fpm_cli_command *c, int argc, char **argv, fpm_cli_args 
   return rc ? rc : -1;
 }
 
-int fpm_cli_take(int *argc, char **argv, const char *name, int has_value, const char **value)
+int fpm_cli_has_help(int argc, char **argv)
+{
+  for (int k = 1; k < argc; k++)
+    if (!strcmp(argv[k], "--help") || !strcmp(argv[k], "-h"))
+      return 1;
+  return 0;
+}
+
+int fpm_cli_take(const char *cmd, int *argc, char **argv, const char *name, int has_value,
+                 const char **value)
 {
   int found = 0, n = 1;
+  size_t len = strlen(name);
   for (int k = 1; k < *argc; k++) {
-    if (strcmp(argv[k], name) != 0) {
+    const char *a = argv[k];
+    int eq = has_value && !strncmp(a, name, len) && a[len] == '=';
+    if (strcmp(a, name) != 0 && !eq) {
       argv[n++] = argv[k];
       continue;
     }
-    if (has_value) {
+    if (found) {
+      fprintf(stderr, "flexpm %s: %s is given twice\n", cmd, name);
+      return -1;
+    }
+    if (eq) {
+      *value = a + len + 1;
+    } else if (has_value) {
       if (k + 1 >= *argc) {
-        fprintf(stderr, "flexpm: %s needs a value\n", name);
+        fprintf(stderr, "flexpm %s: %s needs a value\n", cmd, name);
         return -1;
       }
       *value = argv[++k];
@@ -132,6 +150,10 @@ int fpm_cli_parse_list(const char *cmd, const char *list, int (*find)(const char
       }
     out[n++] = id;
     s += len + (e ? 1 : 0);
+    if (e && !*s) {
+      fprintf(stderr, "flexpm %s: bad %s list '%s' (ends with a comma)\n", cmd, what, list);
+      return -1;
+    }
   }
   if (n == 0)
     fprintf(stderr, "flexpm %s: empty %s list\n", cmd, what);

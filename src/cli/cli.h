@@ -41,9 +41,14 @@ typedef struct {
 int fpm_cli_begin(const fpm_cli_command *c, int argc, char **argv, fpm_cli_args *a,
                   fpm_config **cfg);
 
-/* Remove option NAME (and its value if has_value) from argv; returns 1 if
- * found, 0 if not, −1 (message printed) if its value is missing. */
-int fpm_cli_take(int *argc, char **argv, const char *name, int has_value, const char **value);
+/* 1 if argv holds --help or -h: help then wins over every other option. */
+int fpm_cli_has_help(int argc, char **argv);
+
+/* Remove option NAME (with its value if has_value, as "NAME VALUE" or
+ * "NAME=VALUE") from argv; returns 1 if found, 0 if not, −1 (message
+ * printed) if its value is missing or it is given twice. */
+int fpm_cli_take(const char *cmd, int *argc, char **argv, const char *name, int has_value,
+                 const char **value);
 
 /* Parse a comma list of names with find() into out[]; returns the count,
  * or −1 after printing what is wrong. */
@@ -57,6 +62,7 @@ int fpm_cmd_simulate(int argc, char **argv);
 int fpm_cmd_modes(int argc, char **argv);
 int fpm_cmd_config(int argc, char **argv);
 int fpm_cmd_gradcheck(int argc, char **argv);
+int fpm_cmd_optimize(int argc, char **argv);
 
 /* The resolved config as YAML text (caller frees), or NULL. */
 char *fpm_cli_resolved_yaml(const fpm_params *p);

@@ -2,6 +2,7 @@
  * sensitivities against central finite differences. */
 #include <cjson/cJSON.h>
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -36,14 +37,15 @@ static const char help[] =
   "               the differences divide the integration error by h)\n"
   "  --json       JSON instead of the table\n";
 
-static int number_arg(const char *opt, const char *v, double lo, double *out)
+/* A finite number in (lo, hi]; prints the problem and returns −1. */
+static int number_arg(const char *opt, const char *v, double lo, double hi, double *out)
 {
   char *end;
   errno = 0;
   double x = v ? strtod(v, &end) : 0.0;
-  if (!v || end == v || *end || errno || !(x > lo)) {
-    fprintf(stderr, "flexpm gradcheck: %s expects a number > %g, got '%s'\n", opt, lo,
-            v ? v : "");
+  if (!v || end == v || *end || errno || !isfinite(x) || !(x > lo) || !(x <= hi)) {
+    fprintf(stderr, "flexpm gradcheck: %s expects a number > %g and <= %g, got '%s'\n", opt, lo,
+            hi, v ? v : "");
     return -1;
   }
   *out = x;
@@ -59,40 +61,32 @@ typedef struct {
 /* Take the gradcheck options out of argv, leaving the common ones. */
 static int take_options(int *argc, char **argv, gc_opts *g)
 {
-  int n = 1;
-  for (int k = 1; k < *argc; k++) {
-    const char *a = argv[k], *v = k + 1 < *argc ? argv[k + 1] : NULL;
-    double x;
-    int used = 1;
-    if (!strcmp(a, "--params"))
-      g->params = v;
-    else if (!strcmp(a, "--metrics"))
-      g->metrics = v;
-    else if (!strcmp(a, "--tol") && number_arg(a, v, 0.0, &g->o.tol) == 0)
-      ;
-    else if (!strcmp(a, "--step") && number_arg(a, v, 0.0, &g->o.step) == 0)
-      ;
-    else if (!strcmp(a, "--order") && number_arg(a, v, 0.0, &x) == 0 && (x == 2 || x == 4 || x == 6))
+  const char *v;
+  double x;
+  int r;
+  if ((r = fpm_cli_take("gradcheck", argc, argv, "--params", 1, &g->params)) < 0 ||
+      (r = fpm_cli_take("gradcheck", argc, argv, "--metrics", 1, &g->metrics)) < 0)
+    return -1;
+  const struct {
+    const char *name;
+    double lo, hi;
+    double *out;
+  } nums[] = {{"--tol", 0.0, 1.0, &g->o.tol},     {"--step", 0.0, 0.1, &g->o.step},
+              {"--rtol", 0.0, 0.1, &g->rtol},     {"--atol", 0.0, 1.0, &g->atol},
+              {"--order", 0.0, 6.0, &x}};
+  for (size_t k = 0; k < sizeof nums / sizeof nums[0]; k++) {
+    if ((r = fpm_cli_take("gradcheck", argc, argv, nums[k].name, 1, &v)) < 0)
+      return -1;
+    if (r && number_arg(nums[k].name, v, nums[k].lo, nums[k].hi, nums[k].out) != 0)
+      return -1;
+    if (r && nums[k].out == &x) {
+      if (x != 2 && x != 4 && x != 6) {
+        fprintf(stderr, "flexpm gradcheck: --order expects 2, 4 or 6, got '%s'\n", v);
+        return -1;
+      }
       g->o.order = (int)x;
-    else if (!strcmp(a, "--rtol") && number_arg(a, v, 0.0, &g->rtol) == 0)
-      ;
-    else if (!strcmp(a, "--atol") && number_arg(a, v, 0.0, &g->atol) == 0)
-      ;
-    else if (!strcmp(a, "--tol") || !strcmp(a, "--step") || !strcmp(a, "--order") ||
-             !strcmp(a, "--rtol") || !strcmp(a, "--atol"))
-      return -1;
-    else
-      used = 0;
-    if (used && !v) {
-      fprintf(stderr, "flexpm gradcheck: %s needs a value\n", a);
-      return -1;
     }
-    if (used)
-      k++;
-    else
-      argv[n++] = argv[k];
   }
-  *argc = n;
   return 0;
 }
 
@@ -109,8 +103,12 @@ static void print_table(const fpm_gradcheck_result *r, const fpm_gradcheck_opts 
              !e->checked ? "not checked" : e->pass ? "ok" : "FAIL",
              e->note[0] ? ": " : "", e->note);
     }
-  printf("%d of %d checked entries exceed the tolerance %g; worst relative error %.3g\n",
-         r->failures, r->nm * r->np, o->tol, r->worst_rel);
+  int checked = 0;
+  for (int j = 0; j < r->nm; j++)
+    for (int k = 0; k < r->np; k++)
+      checked += r->e[j][k].checked;
+  printf("%d of %d checked entries exceed the tolerance %g (%d not checked); worst relative "
+         "error %.3g\n", r->failures, checked, o->tol, r->nm * r->np - checked, r->worst_rel);
 }
 
 static void print_json(const fpm_gradcheck_result *r, const fpm_gradcheck_opts *o,
@@ -130,14 +128,20 @@ static void print_json(const fpm_gradcheck_result *r, const fpm_gradcheck_opts *
       cJSON *x = cJSON_CreateObject();
       cJSON_AddStringToObject(x, "metric", fpm_metric_name(r->metrics[m]));
       cJSON_AddStringToObject(x, "parameter", fpm_design_info_of(r->params[k])->name);
-      cJSON_AddNumberToObject(x, "value", r->values[m]);
+      if (r->defined[m])
+        cJSON_AddNumberToObject(x, "value", r->values[m]);
+      else
+        cJSON_AddNullToObject(x, "value");
       cJSON_AddNumberToObject(x, "analytic", e->analytic);
       cJSON_AddNumberToObject(x, "fd", e->fd);
       cJSON_AddNumberToObject(x, "fd_step", e->step);
       cJSON_AddNumberToObject(x, "abs_error", e->abs_err);
       cJSON_AddNumberToObject(x, "rel_error", e->rel_err);
       cJSON_AddBoolToObject(x, "checked", e->checked);
-      cJSON_AddBoolToObject(x, "pass", e->pass);
+      if (e->checked)
+        cJSON_AddBoolToObject(x, "pass", e->pass);
+      else
+        cJSON_AddNullToObject(x, "pass");
       cJSON_AddStringToObject(x, "note", e->note);
       cJSON_AddItemToArray(list, x);
     }
@@ -164,6 +168,10 @@ int fpm_cmd_gradcheck(int argc, char **argv)
 {
   gc_opts g = {NULL, NULL, 1e-12, 1e-16, {0, 0, 0}};
   fpm_gradcheck_opts_default(&g.o);
+  if (fpm_cli_has_help(argc, argv)) {
+    printf("usage: %s\n\n%s", usage, help);
+    return 0;
+  }
   if (take_options(&argc, argv, &g) != 0)
     return 2;
   fpm_cli_args a;

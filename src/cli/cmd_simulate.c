@@ -74,8 +74,12 @@ int fpm_cmd_simulate(int argc, char **argv)
 {
   const char *sens_list = NULL;
   int ids[FPM_NDESIGN], nsens = 0;
-  int want_sens = fpm_cli_take(&argc, argv, "--sens", 1, &sens_list);
-  int want_traj = fpm_cli_take(&argc, argv, "--sens-trajectory", 0, NULL);
+  if (fpm_cli_has_help(argc, argv)) {
+    printf("usage: %s\n\n%s", usage, help);
+    return 0;
+  }
+  int want_sens = fpm_cli_take("simulate", &argc, argv, "--sens", 1, &sens_list);
+  int want_traj = fpm_cli_take("simulate", &argc, argv, "--sens-trajectory", 0, NULL);
   if (want_sens < 0 || want_traj < 0)
     return 2;
   if (want_traj && !want_sens) {

@@ -19,6 +19,8 @@ static const char help_text[] =
   "  config CONFIG [--set k=v ...]              print the resolved config (every key)\n"
   "  gradcheck CONFIG --params p1,...           metric gradients (forward sensitivities)\n"
   "                                              against central finite differences\n"
+  "  optimize STUDY [--set k=v ...] [-o DIR]    run an optimization study (NLopt, Ipopt);\n"
+  "  optimize --resume DIR                      continue an interrupted one\n"
   "\n"
   "  flexpm COMMAND --help    help on one command\n"
   "  flexpm --version         print the version\n"
@@ -44,6 +46,8 @@ int main(int argc, char **argv)
     return fpm_cmd_config(argc - 1, argv + 1);
   if (!strcmp(argv[1], "gradcheck"))
     return fpm_cmd_gradcheck(argc - 1, argv + 1);
+  if (!strcmp(argv[1], "optimize"))
+    return fpm_cmd_optimize(argc - 1, argv + 1);
   fprintf(stderr, "flexpm: unknown command '%s' (try flexpm --help)\n", argv[1]);
   return 2;
 }

@@ -82,9 +82,11 @@ void fpm_peaks_add(fpm_peaks *pk, const fpm_model *m, const double *q, const fpm
   const double eh2 = m->p.youngs_modulus * m->p.thickness / 2.0;
   double dx[FPM_NDESIGN];
   for (int i = 0; i < 3; i++) {
+    /* The commanded voltage: smooth also where the patch saturates, and
+     * above v_max exactly when it does. */
     for (int p = 0; p < np; p++)
       dx[p] = d->dV[p][i];
-    ks_add_abs(&pk->ks[FPM_PEAK_V], u->V[i], dx, np);
+    ks_add_abs(&pk->ks[FPM_PEAK_V], u->V_cmd[i], dx, np);
     for (int p = 0; p < np; p++)
       dx[p] = d->dF[p][i];
     ks_add_abs(&pk->ks[FPM_PEAK_F], u->F[i], dx, np);

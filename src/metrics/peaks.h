@@ -36,7 +36,8 @@ typedef struct {
 
 void fpm_peaks_init(fpm_peaks *pk, const fpm_model *m, int np);
 
-/* Sample derivatives: δq (state) and δF, δV per parameter, NULL in plain runs. */
+/* Sample derivatives: δq (state), δF and the commanded δV per parameter,
+ * NULL in plain runs. */
 typedef struct {
   const double (*dq)[9 + 3 * FPM_MAX_MODES];
   const double (*dF)[3];

@@ -382,6 +382,7 @@ void fpm_inputs_eval(const fpm_model *m, const double rho_d[3], const double rho
     fpm_chain_state s;
     fpm_chain_gather(m, i, q, qd, &s);
     double V = m->p.pzt_enabled ? fpm_chain_pzt_voltage_raw(m, &s) : 0.0;
+    u->V_cmd[i] = V;
     u->saturated[i] = 0;
     if (m->p.saturate && fabs(V) > m->p.v_max) {
       V = copysign(m->p.v_max, V);

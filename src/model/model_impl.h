@@ -116,6 +116,10 @@ void fpm_inputs_tangent(const fpm_model *m, const double rho_d[3], const double 
                         const double *dq, const double *dqd, const fpm_model_dot *md,
                         double dF[3], double dV[3]);
 
+/* Tangent of the commanded (unclamped) voltages u.V_cmd. */
+void fpm_voltage_command_tangent(const fpm_model *m, const double *qd, const double *dqd,
+                                 const fpm_model_dot *md, double dVc[3]);
+
 /* Tip deflection and its rate from a chain state. */
 void fpm_chain_tip(const fpm_model *m, const fpm_chain_state *s, double *w, double *wd);
 

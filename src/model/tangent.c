@@ -219,3 +219,17 @@ void fpm_inputs_tangent(const fpm_model *m, const double rho_d[3], const double 
     dV[i] = -md->kf * v - m->p.kf * dv;
   }
 }
+
+void fpm_voltage_command_tangent(const fpm_model *m, const double *qd, const double *dqd,
+                                 const fpm_model_dot *md, double dVc[3])
+{
+  const int r = m->r;
+  for (int i = 0; i < 3; i++) {
+    double v = 0.0, dv = 0.0;
+    for (int j = 0; m->p.pzt_enabled && j < r; j++) {
+      v += m->dpsi[j] * qd[FPM_Q_ETA(r, i, j)];
+      dv += md->dpsi[j] * qd[FPM_Q_ETA(r, i, j)] + m->dpsi[j] * dqd[FPM_Q_ETA(r, i, j)];
+    }
+    dVc[i] = m->p.pzt_enabled ? -md->kf * v - m->p.kf * dv : 0.0;
+  }
+}

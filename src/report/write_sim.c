@@ -6,6 +6,8 @@
  * written: the same config gives byte-identical files.
  */
 #include <cjson/cJSON.h>
+#include <errno.h>
+#include <unistd.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -200,5 +202,14 @@ fpm_status fpm_results_write_simulation(const char *dir, const fpm_sim *sim,
     return st;
   }
   /* summary.json last: its presence means the other files are complete. */
-  return fpm_atomic_commit_all(files, nf, err);
+  st = fpm_atomic_commit_all(files, nf, err);
+  if (st == FPM_OK && nf == 2) {
+    /* A sensitivity file of an earlier run would not belong to these. */
+    char sens_path[4200];
+    snprintf(sens_path, sizeof sens_path, "%s/sensitivity.csv", dir);
+    if (unlink(sens_path) != 0 && errno != ENOENT)
+      st = fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot remove the stale '%s': %s", sens_path,
+                         strerror(errno));
+  }
+  return st;
 }

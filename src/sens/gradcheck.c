@@ -17,7 +17,7 @@ void fpm_gradcheck_opts_default(fpm_gradcheck_opts *o)
 /* One simulation; the metrics go to vals (and the run's metric records to
  * full, when given, for the analytic side). */
 static fpm_status run_once(const fpm_params *p, const int *params, int np, const int *metrics,
-                           int nm, double *vals, fpm_metric *full, fpm_error *err)
+                           int nm, double *vals, int *defined, fpm_metric *full, fpm_error *err)
 {
   fpm_model *m = NULL;
   fpm_sim *s = NULL;
@@ -31,6 +31,8 @@ static fpm_status run_once(const fpm_params *p, const int *params, int np, const
   for (int k = 0; st == FPM_OK && k < nm; k++) {
     const fpm_metric *M = fpm_sim_get_metric(s, metrics[k]);
     vals[k] = M->value;
+    if (defined)
+      defined[k] = M->defined;
     if (full)
       full[k] = *M;
   }
@@ -51,7 +53,7 @@ static fpm_status difference(const fpm_params *p, int id, const int *metrics, in
   for (int k = 0; k < nrun; k++) {
     fpm_params q = *p;
     fpm_design_set(&q, id, v + off[k]);
-    fpm_status st = run_once(&q, NULL, 0, metrics, nm, f[k], NULL, err);
+    fpm_status st = run_once(&q, NULL, 0, metrics, nm, f[k], NULL, NULL, err);
     if (st != FPM_OK) {
       size_t len = strlen(err->msg);
       snprintf(err->msg + len, sizeof err->msg - len, " (finite difference in %s at %.9g)",
@@ -100,7 +102,7 @@ fpm_status fpm_gradcheck(const fpm_params *p, const int *params, int np, const i
   res->nm = nm;
   memcpy(res->params, params, sizeof(int) * (size_t)np);
   memcpy(res->metrics, metrics, sizeof(int) * (size_t)nm);
-  fpm_status st = run_once(p, params, np, metrics, nm, res->values, full, err);
+  fpm_status st = run_once(p, params, np, metrics, nm, res->values, res->defined, full, err);
   for (int k = 0; st == FPM_OK && k < np; k++) {
     double h;
     st = difference(p, params[k], metrics, nm, o, fd, &h, err);

@@ -385,6 +385,7 @@ fpm_status fpm_sens_on_sample(fpm_sim *s, double t, const double *y, const doubl
     double dlam[6];
     sample_tangent(s, y, N_VGetArrayPointer(ss->yS[k]), &s->ctx.md[k], dq[k], dqd, dlam);
     fpm_inputs_tangent(m, rd, rdd, u, q, qd, dq[k], dqd, &s->ctx.md[k], dF[k], dV[k]);
+    fpm_voltage_command_tangent(m, qd, dqd, &s->ctx.md[k], dV[k]);
     for (int i = 0; i < 3; i++) {
       /* P = −λ·b, δP = −(δλ·b + λ·δb), δb = (−sin β, cos β) δβ */
       double b = q[FPM_Q_BETA(i)], db = dq[k][FPM_Q_BETA(i)];
@@ -493,15 +494,6 @@ fpm_status fpm_sens_finish(fpm_sim *s, fpm_error *err)
     else
       fpm_ks_gradient(&s->peaks.ks[pk], ss->ns, M->grad);
     M->differentiable = M->defined;
-  }
-  if (s->sum.voltage_saturated && s->m->p.pzt_enabled) {
-    /* Samples clamped at ±v_max enter the aggregate with a kink each time
-     * one starts or stops saturating: no derivative to speak of. */
-    fpm_metric *M = &s->metrics[FPM_M_PEAK_VOLTAGE];
-    M->differentiable = 0;
-    snprintf(M->note, sizeof M->note,
-             "not differentiable: samples are clamped at the saturation voltage %g V",
-             s->m->p.v_max);
   }
   fpm_metric_moving_mass(s->m, ss->ids, ss->ns, &s->metrics[FPM_M_MOVING_MASS]);
   for (int j = 0; j < FPM_MAX_MODES; j++)

@@ -499,6 +499,7 @@ static fpm_status restart(fpm_sim *s, fpm_error *err)
 
 static void exactly_zero(fpm_metric *M, const char *why)
 {
+  M->defined = 1;
   M->value = M->exact_max = 0.0;
   snprintf(M->note, sizeof M->note, "%s", why);
 }

@@ -172,10 +172,32 @@ static int dA_blocks(const fpm_model *m, const fpm_linsys *ls, const double *q,
   return 0;
 }
 
+static void swap_eig(fpm_stability *s, int a, int b, int np)
+{
+  double t, d[FPM_NDESIGN];
+  t = s->eig_re[a]; s->eig_re[a] = s->eig_re[b]; s->eig_re[b] = t;
+  t = s->eig_im[a]; s->eig_im[a] = s->eig_im[b]; s->eig_im[b] = t;
+  memcpy(d, s->deig_re[a], sizeof(double) * (size_t)np);
+  memcpy(s->deig_re[a], s->deig_re[b], sizeof(double) * (size_t)np);
+  memcpy(s->deig_re[b], d, sizeof(double) * (size_t)np);
+  memcpy(d, s->deig_im[a], sizeof(double) * (size_t)np);
+  memcpy(s->deig_im[a], s->deig_im[b], sizeof(double) * (size_t)np);
+  memcpy(s->deig_im[b], d, sizeof(double) * (size_t)np);
+}
+
+static int eig_before(const fpm_stability *s, int a, int b)
+{
+  double ma = hypot(s->eig_re[a], s->eig_im[a]), mb = hypot(s->eig_re[b], s->eig_im[b]);
+  return ma < mb || (ma == mb && s->eig_im[a] < s->eig_im[b]);
+}
+
 /* Order modes by frequency and real poles by value, so that a constraint
  * index keeps meaning the same mode while the design changes. */
 static void sort_stability(fpm_stability *s, int np)
 {
+  for (int i = 1; i < s->neig; i++)
+    for (int j = i; j > 0 && eig_before(s, j, j - 1); j--)
+      swap_eig(s, j, j - 1, np);
   for (int i = 1; i < s->nmodes; i++)
     for (int j = i; j > 0 && s->freq_hz[j] < s->freq_hz[j - 1]; j--) {
       double t = s->freq_hz[j], z = s->zeta[j], dz[FPM_NDESIGN];
@@ -223,13 +245,21 @@ fpm_status fpm_stability_margins(const fpm_model *m, const int *ids, int np, fpm
     for (int j = 0; j < k2; j++) {
       double complex lam = w->wr[j] + I * w->wi[j], u[2 * KMAX], v[2 * KMAX];
       int oscill = fabs(w->wi[j]) > 1e-9 * scale;
-      if (oscill && w->wi[j] < 0.0)
-        continue;   /* one of each conjugate pair */
       eigvec(k2, w->VR, w->wi, j, v);
       eigvec(k2, w->VL, w->wi, j, u);
       double complex uv = 0.0;
       for (int i = 0; i < k2; i++)
         uv += conj(u[i]) * v[i];
+      int e = out->neig++;
+      out->eig_re[e] = creal(lam);
+      out->eig_im[e] = cimag(lam);
+      for (int p = 0; p < np; p++) {
+        double complex dl = quad_form(w->k, &d[p], u, v) / uv;
+        out->deig_re[e][p] = creal(dl);
+        out->deig_im[e][p] = cimag(dl);
+      }
+      if (oscill && w->wi[j] < 0.0)
+        continue;   /* one of each conjugate pair in the mode lists */
       double mag = cabs(lam);
       if (oscill) {
         int c = out->nmodes++;

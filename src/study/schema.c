@@ -392,6 +392,13 @@ static int scalar_long(const fpm_ynode *v, long *x)
   return *end == '\0' && errno != ERANGE;
 }
 
+int fpm_scalar_number(const fpm_ynode *v, double *x)
+{
+  return scalar_number(v, x);
+}
+
+int fpm_scalar_long(const fpm_ynode *v, long *x) { return scalar_long(v, x); }
+
 static int in_bounds(const fpm_key *k, double x)
 {
   if (k->lo.kind == FPM_BD_INCL && !(x >= k->lo.value)) return 0;

@@ -75,6 +75,13 @@ void fpm_section_keys(const char *section, char *buf, size_t size);
 /* What a key's value must be, e.g. "a number > 0 [m]". */
 void fpm_key_describe(const fpm_key *k, char *buf, size_t size);
 
+/* The strict scalar rules of this file, for the other YAML readers (study
+ * and problem files): 1 and *x set if V is a plain decimal number that is
+ * finite (fpm_scalar_number) or a plain decimal integer that fits a long
+ * (fpm_scalar_long); 0 otherwise. */
+int fpm_scalar_number(const fpm_ynode *v, double *x);
+int fpm_scalar_long(const fpm_ynode *v, long *x);
+
 /* Check VALUE strictly against key K and store it (converted) in P.  On a
  * bad value: FPM_ERR_CONFIG with "LOC: section.key: expected WHAT, got
  * 'VALUE'" in err. */

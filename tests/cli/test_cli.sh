@@ -750,11 +750,14 @@ TIGHT="--set simulation.rtol=1e-12 --set simulation.atol=1e-16"
 JSON_NUM='^-?(0|[1-9][0-9]*)(\.[0-9]+)?([eE][+-]?[0-9]+)?$'
 
 # is_num VALUE: VALUE is a JSON number (cJSON writes no inf or nan: those are null).
-is_num() { printf '%s\n' "$1" | grep -qE "$JSON_NUM"; }
+is_num() { [[ $1 =~ $JSON_NUM ]]; }
 
 # rel_close A B TOL: |A - B| <= TOL max(|A|, |B|) (A = B = 0 passes).
-rel_close() { awk -v a="$1" -v b="$2" -v tol="$3" 'function abs(x) { return x < 0 ? -x : x }
-  BEGIN { m = abs(a) > abs(b) ? abs(a) : abs(b); exit !(abs(a - b) <= tol * m) }'; }
+rel_close() {
+  is_num "$1" && is_num "$2" || { diag "not numbers: '$1', '$2'"; return 1; }
+  awk -v a="$1" -v b="$2" -v tol="$3" 'function abs(x) { return x < 0 ? -x : x }
+    BEGIN { m = abs(a) > abs(b) ? abs(a) : abs(b); exit !(abs(a - b) <= tol * m) }'
+}
 
 # cfg_get RESOLVED SECTION.KEY: a value of the YAML printed by `flexpm config`.
 cfg_get() {
@@ -762,32 +765,44 @@ cfg_get() {
     /^  [A-Za-z_0-9]+:/ { k = $1; sub(/:$/, "", k); if (sec "." k == want) { print $2; exit } }' "$1"
 }
 
-# check_gradients FLAT PARAM...: "gradients" has every metric with exactly
-# these parameters; a gradient is a number or null, and every null has its
-# reason in "gradient_notes".  "metrics" has every metric with a value.
+# check_gradients FLAT NULLS NOTE PARAM...: "metrics" has every metric with
+# a numeric value, and "gradients" every metric with exactly the PARAMs.
+# The gradients of the metrics in NULLS are null with the reason in
+# "gradient_notes" (containing NOTE, when not empty; an empty NOTE also lets
+# their value be null); every other gradient is a number.
 check_gradients() {
-  local f=$1 m p v n
-  shift
-  jhas "$f" gradients gradient_notes || return 1
-  for m in $METRICS; do
-    v=$(jget "$f" "metrics.$m.value")
-    is_num "$v" || [ "$v" = null ] || fail "metrics.$m.value is '$v', not a number or null" || return 1
-    n=$(awk -F '\t' -v k="gradients.$m." 'index($1, k) == 1 { n++ } END { print n + 0 }' "$f")
-    [ "$n" = $# ] || fail "gradients.$m has $n entries, expected $# ($*)" || return 1
-    for p in "$@"; do
-      v=$(jget "$f" "gradients.$m.$p")
-      if [ "$v" = null ]; then
-        jhas "$f" "gradient_notes.$m" 2>/dev/null ||
-          fail "gradients.$m.$p is null, and gradient_notes.$m gives no reason" || return 1
-      else
-        is_num "$v" || fail "gradients.$m.$p is '$v', not a number or null" || return 1
-      fi
-    done
-  done
+  local f=$1 nulls=$2 note=$3 msg
+  shift 3
+  msg=$(awk -F '\t' -v metrics="$METRICS" -v nulls="$nulls" -v note="$note" -v params="$*" -v re="$JSON_NUM" '
+    { v[$1] = $2; key[NR] = $1 }
+    END {
+      nm = split(metrics, M, " "); np = split(params, P, " "); split(nulls, N, " ")
+      for (i in N) isnull[N[i]] = 1
+      for (k = 1; k <= NR; k++) if (key[k] == "gradient_notes" || index(key[k], "gradient_notes.") == 1) notes = 1
+      if (!notes) { print "no gradient_notes"; exit 1 }
+      for (i = 1; i <= nm; i++) {
+        m = M[i]; val = v["metrics." m ".value"]
+        if (!(val ~ re) && !(val == "null" && isnull[m] && note == "")) {
+          printf "metrics.%s.value is \"%s\"\n", m, val; exit 1 }
+        n = 0
+        for (k = 1; k <= NR; k++) if (index(key[k], "gradients." m ".") == 1) n++
+        if (n != np) { printf "gradients.%s has %d entries, expected %d (%s)\n", m, n, np, params; exit 1 }
+        for (j = 1; j <= np; j++) {
+          g = "gradients." m "." P[j]
+          if (!(g in v)) { printf "no %s\n", g; exit 1 }
+          if (isnull[m]) {
+            if (v[g] != "null") { printf "%s = %s, expected null\n", g, v[g]; exit 1 }
+            r = v["gradient_notes." m]
+            if (r == "") { printf "%s is null, and gradient_notes.%s gives no reason\n", g, m; exit 1 }
+            if (note != "" && index(r, note) == 0) { printf "gradient_notes.%s = %s does not say %s\n", m, r, note; exit 1 }
+          } else if (!(v[g] ~ re)) { printf "%s = \"%s\", expected a number\n", g, v[g]; exit 1 }
+        }
+      }
+    }' "$f") || fail "$f: $msg"
 }
 
 case_sens_summary() {
-  local f m v
+  local m
   fx simulate $PAPER2 --sens control.kp,link.thickness -o s
   LAST_ARGS="simulate paper.yaml modes=2 --sens control.kp,link.thickness -o s"
   expect_rc 0 || return 1
@@ -795,14 +810,8 @@ case_sens_summary() {
   [ "$(ls -A s | sort | tr '\n' ' ')" = "summary.json trajectory.csv " ] ||
     fail "without --sens-trajectory s/ should hold summary.json and trajectory.csv only: $(ls -A s)" || return 1
   json_flat s/summary.json > f || return 1
-  check_gradients f control.kp link.thickness || return 1
   # The stable loop: every metric is defined and every gradient a number.
-  for m in $METRICS; do
-    for v in "$(jget f "metrics.$m.value")" "$(jget f "gradients.$m.control.kp")" \
-             "$(jget f "gradients.$m.link.thickness")"; do
-      is_num "$v" || fail "stable loop, yet $m has a value or gradient '$v'" || return 1
-    done
-  done
+  check_gradients f "" "" control.kp link.thickness || return 1
   # The metrics agree with the summary fields of the same run; a KS
   # aggregate is an upper bound of the exact maximum.
   [ "$(jget f metrics.settling_time.value)" = "$(jget f settling_time_s)" ] ||
@@ -817,15 +826,14 @@ case_sens_summary() {
     num_cmp "$(jget f "metrics.$m.value")" '>=' "$(jget f "metrics.$m.exact_max")" ||
       fail "KS aggregate $m = $(jget f "metrics.$m.value") below its exact_max $(jget f "metrics.$m.exact_max")" || return 1
   done
-  # Rigid links and no PZT: the undefined ones are null, with the reason.
+  # Rigid links, no PZT: stress and voltage are zero by construction (value
+  # 0, gradient 0, a note says why); every metric is defined.
   fx simulate "$CONFIGS/rigid.yaml" --quiet --sens control.kp,pzt.a1 -o r; LAST_ARGS="simulate rigid.yaml --sens control.kp,pzt.a1"
   expect_rc 0 || return 1
   json_flat r/summary.json > rf || return 1
-  check_gradients rf control.kp pzt.a1 || return 1
-  [ "$(jget rf gradients.peak_stress.control.kp)" = null ] ||
-    fail "rigid links: gradients.peak_stress.control.kp = $(jget rf gradients.peak_stress.control.kp), expected null" || return 1
-  is_num "$(jget rf gradients.residual_rms.control.kp)" ||
-    fail "rigid: gradients.residual_rms.control.kp is not a number" || return 1
+  check_gradients rf "" "" control.kp pzt.a1 || return 1
+  [ "$(jget rf metrics.peak_stress.value)" = 0 ] && [ "$(jget rf gradients.peak_stress.control.kp)" = 0 ] ||
+    fail "rigid peak_stress is not exactly 0 with a zero gradient" || return 1
   [ ! -e r/sensitivity.csv ] || fail "sensitivity.csv written without --sens-trajectory"
 }
 
@@ -904,24 +912,13 @@ case_sens_vs_differences() {
 }
 
 case_sens_unstable() {
-  local m v
   fx simulate "$CONFIGS/paper.yaml" --quiet --sens pzt.kf --set simulation.horizon=0.02 -o u
   LAST_ARGS="simulate paper.yaml (r = 3, unstable) --sens pzt.kf horizon=0.02"
   expect_rc 0 || return 1
   json_flat u/summary.json > f || return 1
-  check_gradients f pzt.kf || return 1
-  for m in $TRAJ_METRICS; do
-    [ "$(jget f "gradients.$m.pzt.kf")" = null ] ||
-      fail "unstable loop: gradients.$m.pzt.kf = $(jget f "gradients.$m.pzt.kf"), expected null" || return 1
-    jget f "gradient_notes.$m" | grep -q unstable ||
-      fail "gradient_notes.$m does not say unstable: $(jget f "gradient_notes.$m")" || return 1
-    is_num "$(jget f "metrics.$m.value")" ||
-      fail "unstable loop: metrics.$m.value = $(jget f "metrics.$m.value"), the value should still be given" || return 1
-  done
-  for m in moving_mass eq34_margin_1; do
-    v=$(jget f "gradients.$m.pzt.kf")
-    is_num "$v" || fail "gradients.$m.pzt.kf = '$v': a design metric is differentiable in any loop" || return 1
-  done
+  # The trajectory metrics keep their values, their gradients are null
+  # ("unstable"); moving_mass and the Eq. (34) margins keep their gradients.
+  check_gradients f "$TRAJ_METRICS" unstable pzt.kf
 }
 
 GC_ARGS="--params control.kp,pzt.a1 --metrics residual_rms,moving_mass,eq34_margin_1"
@@ -954,28 +951,34 @@ case_gradcheck_table() {
 }
 
 case_gradcheck_json() {
-  local k m p
+  local msg
   fx gradcheck $PAPER2 $GC_ARGS --json; LAST_ARGS="gradcheck paper.yaml modes=2 $GC_ARGS --json"
   expect_rc 0 || return 1
   json_flat out > f || return 1
   [ "$(jget f failures)" = 0 ] || fail "failures = $(jget f failures)" || return 1
-  jhas f 'entries[5]' || return 1
-  ! jhas f 'entries[6]' 2>/dev/null || fail "more than 6 entries" || return 1
-  for k in 0 1 2 3 4 5; do
-    jhas f "entries[$k].metric" "entries[$k].parameter" "entries[$k].analytic" "entries[$k].fd" \
-      "entries[$k].rel_error" "entries[$k].pass" || return 1
-    m=$(jget f "entries[$k].metric") p=$(jget f "entries[$k].parameter")
-    printf '%s %s\n' "$m" "$p" >> pairs
-    [ "$(jget f "entries[$k].pass")" = true ] || fail "entries[$k] ($m, $p) does not pass" || return 1
-    is_num "$(jget f "entries[$k].analytic")" && is_num "$(jget f "entries[$k].fd")" &&
-      is_num "$(jget f "entries[$k].rel_error")" || fail "entries[$k]: analytic, fd or rel_error not a number" || return 1
-    num_cmp "$(jget f "entries[$k].rel_error")" '<=' "$(jget f tolerance)" ||
-      fail "entries[$k] passes with rel_error $(jget f "entries[$k].rel_error") > tolerance $(jget f tolerance)" || return 1
-    rel_close "$(jget f "entries[$k].abs_error")" \
-      "$(awk -v a="$(jget f "entries[$k].analytic")" -v b="$(jget f "entries[$k].fd")" 'BEGIN { d = a - b; printf "%.17g", d < 0 ? -d : d }')" 1e-6 ||
-      fail "entries[$k]: abs_error $(jget f "entries[$k].abs_error") is not |analytic - fd|" || return 1
-  done
-  [ "$(sort -u pairs | wc -l)" = 6 ] || fail "the 6 entries are not the 6 metric x parameter pairs: $(cat pairs)"
+  # 6 entries, one per metric x parameter pair, each passing: numbers,
+  # rel_error <= tolerance, abs_error = |analytic - fd|.
+  msg=$(awk -F '\t' -v re="$JSON_NUM" 'function abs(x) { return x < 0 ? -x : x }
+    { v[$1] = $2 }
+    $1 ~ /^entries\[[0-9]+\]\.metric$/ { n++ }
+    END {
+      if (n != 6) { printf "%d entries, expected 6\n", n; exit 1 }
+      for (k = 0; k < 6; k++) {
+        e = "entries[" k "]."
+        split("analytic fd abs_error rel_error", F, " ")
+        for (i = 1; i <= 4; i++)
+          if (!(v[e F[i]] ~ re)) { printf "%s%s = \"%s\", not a number\n", e, F[i], v[e F[i]]; exit 1 }
+        pair = v[e "metric"] " " v[e "parameter"]
+        if (!(v[e "metric"] ~ /^"(residual_rms|moving_mass|eq34_margin_1)"$/) ||
+            !(v[e "parameter"] ~ /^"(control\.kp|pzt\.a1)"$/) || (pair in seen)) {
+          printf "%s is (%s), not a new one of the 6 pairs\n", e, pair; exit 1 }
+        seen[pair] = 1
+        if (v[e "pass"] != "true" || v[e "checked"] != "true") { printf "%s(%s) checked %s, pass %s\n", e, pair, v[e "checked"], v[e "pass"]; exit 1 }
+        if (!(v[e "rel_error"] + 0 <= v["tolerance"] + 0)) { printf "%s passes with rel_error %s > tolerance %s\n", e, v[e "rel_error"], v["tolerance"]; exit 1 }
+        d = abs(v[e "analytic"] - v[e "fd"])
+        if (abs(v[e "abs_error"] - d) > 1e-6 * d) { printf "%sabs_error %s is not |analytic - fd| = %.17g\n", e, v[e "abs_error"], d; exit 1 }
+      }
+    }' f) || fail "gradcheck --json: $msg"
 }
 
 case_gradcheck_tol_fail() {
@@ -989,15 +992,15 @@ case_gradcheck_tol_fail() {
 case_gradcheck_summary_counts_checked() {
   # A metric that is not differentiable is "not checked"; the summary line
   # must not count it among the checked entries.  Rigid links, 20 ms: the
-  # move has not settled (settling_time not checked) and there is no stress
-  # (peak_stress not checked); only moving_mass is checked.
+  # move has not settled (settling_time not checked); the stress is zero by
+  # construction and moving_mass analytic (both checked).
   fx gradcheck "$CONFIGS/rigid.yaml" --set simulation.horizon=0.02 --params control.kp \
     --metrics settling_time,peak_stress,moving_mass
   LAST_ARGS="gradcheck rigid.yaml horizon=0.02 --params control.kp --metrics settling_time,peak_stress,moving_mass"
   expect_rc 0 || return 1
-  [ "$(grep -c 'not checked' out)" = 2 ] || fail "expected 2 rows 'not checked': $(cat out)" || return 1
-  tail -n 1 out | grep -qE '^0 of 1 checked entries exceed' ||
-    fail "2 of 3 entries are not checked, yet the summary says: $(tail -n 1 out)"
+  [ "$(grep -c 'not checked' out)" = 2 ] || fail "expected 2 'not checked' (1 row, 1 summary): $(cat out)" || return 1
+  tail -n 1 out | grep -qE '^0 of 2 checked entries exceed .*\(1 not checked\)' ||
+    fail "1 of 3 entries is not checked, yet the summary says: $(tail -n 1 out)"
 }
 
 case_gradcheck_json_undefined_value() {
@@ -1045,11 +1048,11 @@ case_gradcheck_bad_input() {
   bad_cli "'control.kp' is listed twice" gradcheck "$R" --params control.kp,control.kp || return 1
   bad_cli "unknown metric 'nosuch'" gradcheck "$R" --params control.kp --metrics nosuch || return 1
   bad_cli "metric 'moving_mass' is listed twice" gradcheck "$R" --params control.kp --metrics moving_mass,moving_mass || return 1
-  bad_cli "--step expects a number > 0, got '-1'" gradcheck "$R" --params control.kp --step -1 || return 1
-  bad_cli "--step expects a number > 0, got '0'" gradcheck "$R" --params control.kp --step 0 || return 1
-  bad_cli "--tol expects a number > 0, got 'abc'" gradcheck "$R" --params control.kp --tol abc || return 1
-  bad_cli "--tol expects a number > 0, got 'nan'" gradcheck "$R" --params control.kp --tol nan || return 1
-  bad_cli "--atol expects a number > 0, got '-1'" gradcheck "$R" --params control.kp --atol -1 || return 1
+  bad_cli "--step expects a number > 0 and <= 0.1, got '-1'" gradcheck "$R" --params control.kp --step -1 || return 1
+  bad_cli "--step expects a number > 0 and <= 0.1, got '0'" gradcheck "$R" --params control.kp --step 0 || return 1
+  bad_cli "--tol expects a number > 0 and <= 1, got 'abc'" gradcheck "$R" --params control.kp --tol abc || return 1
+  bad_cli "--tol expects a number > 0 and <= 1, got 'nan'" gradcheck "$R" --params control.kp --tol nan || return 1
+  bad_cli "--atol expects a number > 0 and <= 1, got '-1'" gradcheck "$R" --params control.kp --atol -1 || return 1
   bad_cli "unknown option '-o'" gradcheck "$R" --params control.kp -o case_out || return 1
   bad_cli 'missing CONFIG' gradcheck --params control.kp || return 1
 }
@@ -1228,24 +1231,17 @@ t "unstable loop (paper, r = 3): trajectory gradients null, 'unstable'" case_sen
 t "gradcheck: table of 6 entries, all ok" case_gradcheck_table
 t "gradcheck --json: 6 entries, failures 0" case_gradcheck_json
 t "gradcheck --tol 1e-30 -> 1 with FAIL rows" case_gradcheck_tol_fail
-t "gradcheck summary line counts only checked entries" case_gradcheck_summary_counts_checked \
-  "the summary line's total is metrics x parameters, unchecked entries included"
-t "gradcheck --json: an undefined metric value is null, not 0" case_gradcheck_json_undefined_value \
-  "print_json writes values[m] (0) for a metric without a value"
+t "gradcheck summary line counts only checked entries" case_gradcheck_summary_counts_checked
+t "gradcheck --json: an undefined metric value is null, not 0" case_gradcheck_json_undefined_value
 t "simulate --sens bad lists -> 2" case_sens_bad_input
 t "gradcheck bad options -> 2" case_gradcheck_bad_input
-t "gradcheck --order 3 -> 2 with a message" case_gradcheck_bad_order \
-  "take_options returns -1 for an order not 2, 4, 6 without printing anything"
-t "gradcheck --step inf, --rtol 0.5 -> 2" case_gradcheck_bad_numbers \
-  "number_arg accepts inf (run fails with 1); --rtol bypasses the (0, 0.1] range of simulation.rtol"
-t "simulate --sens 'control.kp,' (trailing comma) -> 2" case_sens_trailing_comma \
-  "fpm_cli_parse_list accepts a trailing comma, rejects leading and double ones"
-t "--help wins over a bad --sens / lone --sens-trajectory" case_sens_help_wins \
-  "--sens is parsed and rejected before fpm_cli_begin looks for --help"
+t "gradcheck --order 3 -> 2 with a message" case_gradcheck_bad_order
+t "gradcheck --step inf, --rtol 0.5 -> 2" case_gradcheck_bad_numbers
+t "simulate --sens 'control.kp,' (trailing comma) -> 2" case_sens_trailing_comma
+t "--help wins over a bad --sens / lone --sens-trajectory" case_sens_help_wins
 t "two --sens --sens-trajectory runs give byte-identical files" case_sens_determinism
 t "failed --sens runs write nothing" case_sens_run_failure
-t "a plain run replaces an earlier sensitivity.csv" case_sens_stale_file \
-  "fpm_results_write_simulation leaves an old DIR/sensitivity.csv when the new run has none"
+t "a plain run replaces an earlier sensitivity.csv" case_sens_stale_file
 
 echo "1..$N"
 [ "$TODO_OPEN" = 0 ] || echo "# $TODO_OPEN known bug(s) marked TODO still fail (FLEXPM_TEST_STRICT=1 counts them)"

@@ -155,9 +155,8 @@ static void saturated(fpm_formulation form)
       const fpm_gradcheck_entry *e = &r[0]->e[j][k];
       int id = r[0]->metrics[j];
       if (!e->checked) {
-        /* Only the voltage aggregate, whose samples sit at the clamp. */
-        assert_int_equal(id, FPM_M_PEAK_VOLTAGE);
-        assert_non_null(strstr(e->note, "not differentiable"));
+        print_message("not checked: %s / %s: %s\n", fpm_metric_name(id),
+                      fpm_design_info_of(r[0]->params[k])->name, e->note);
         nd++;
         continue;
       }
@@ -174,7 +173,9 @@ static void saturated(fpm_formulation form)
   print_message("saturated (%s): analytic drift rtol 1e-10 → 1e-13 %.2e; outside the reference "
                 "range by %.2e at most; reference spread up to %.2e; %d not differentiable\n",
                 form == FPM_FORM_EMBEDDED ? "embedded" : "multipliers", drift, worst, widest, nd);
-  assert_int_equal(nd, FPM_NDESIGN);
+  /* Every metric stays differentiable: the voltage aggregate is of the
+   * commanded voltage, which the clamp does not flatten. */
+  assert_int_equal(nd, 0);
   assert_true(drift < 1e-6);
   assert_true(widest < 5e-3);
   assert_true(worst < 1e-4);

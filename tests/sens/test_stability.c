@@ -62,18 +62,33 @@ static void check_design(int modes, int pzt, fpm_kinetic_energy ke)
     fpm_design_set(&pm, id, v - h);
     margins(&pp, NULL, 0, sp);
     margins(&pm, NULL, 0, sm);
-    int nq = s->nmodes + s->nreal;
+    assert_int_equal(s->neig, 2 * s->nmodes + s->nreal);
+    int nq = s->nmodes + s->nreal + 2 * s->neig;
     for (int k = 0; k < nq; k++) {
-      int osc = k < s->nmodes, kk = osc ? k : k - s->nmodes;
-      double an = osc ? s->dzeta[kk][id] : s->dreal[kk][id];
-      double fd = osc ? (sp->zeta[kk] - sm->zeta[kk]) / (2 * h)
-                      : (sp->real_pole[kk] - sm->real_pole[kk]) / (2 * h);
+      int osc = k < s->nmodes, real = !osc && k < s->nmodes + s->nreal;
+      int kk = osc ? k : real ? k - s->nmodes : (k - s->nmodes - s->nreal) / 2;
+      int im = !osc && !real && (k - s->nmodes - s->nreal) % 2;
+      double an, fd;
+      if (osc) {
+        an = s->dzeta[kk][id];
+        fd = (sp->zeta[kk] - sm->zeta[kk]) / (2 * h);
+      } else if (real) {
+        an = s->dreal[kk][id];
+        fd = (sp->real_pole[kk] - sm->real_pole[kk]) / (2 * h);
+      } else if (!im) {   /* every eigenvalue, real and imaginary parts */
+        an = s->deig_re[kk][id];
+        fd = (sp->eig_re[kk] - sm->eig_re[kk]) / (2 * h);
+      } else {
+        an = s->deig_im[kk][id];
+        fd = (sp->eig_im[kk] - sm->eig_im[kk]) / (2 * h);
+      }
       /* The change over a 100 % change of the parameter, against a scale
        * of 1e-4 (of ζ, or of |λ| for a real pole).  Below it the
        * eigenvalues' rounding (~1e-9 1/s, divided by h by the difference)
        * swamps the difference: both must then merely agree that the
        * derivative is negligible. */
-      double scale = osc ? 1e-4 : 1e-4 * fabs(s->real_pole[kk]);
+      double scale = osc ? 1e-4 : real ? 1e-4 * fabs(s->real_pole[kk])
+                                       : 1e-4 * hypot(s->eig_re[kk], s->eig_im[kk]);
       double a = fabs(an * v), f = fabs(fd * v);
       if (a < scale && f < scale) {
         tiny++;
@@ -82,7 +97,8 @@ static void check_design(int modes, int pzt, fpm_kinetic_energy ke)
       double err = fabs(fd - an) / fmax(fabs(an), fabs(fd));
       if (err > 1e-5)
         print_message("r %d pzt %d %s %s %d: analytic %.9e fd %.9e\n", modes, pzt,
-                      fpm_design_info_of(id)->name, osc ? "mode" : "real pole", kk, an, fd);
+                      fpm_design_info_of(id)->name,
+                      osc ? "mode" : real ? "real pole" : im ? "Im eig" : "Re eig", kk, an, fd);
       worst = fmax(worst, err);
       checked++;
     }

@@ -1,0 +1,15 @@
+# study_gains.yaml — study: the PD gains kp, kd and the PZT gain kf of the
+# paper's manipulator (problems/gains.yaml), patch and links as in paper.yaml
+# (Tables II and III, r = 3 modes).
+# Paths are relative to this file.
+
+study:
+  name: gains
+  system: paper.yaml
+  problem: ../problems/gains.yaml
+
+optimizer:
+  algorithm: LD_SLSQP                    # gradient-based SQP (NLopt)
+  xtol_rel: 1e-4
+  ftol_rel: 1e-8
+  max_evals: 80

@@ -1,0 +1,51 @@
+/* flexpm/design.h — a design problem of the manipulator as an optimizer
+ * problem: one evaluation sets the design variables into the system's
+ * parameters, runs the simulation with forward sensitivities and the
+ * linearization at the home pose, and returns the objective and the
+ * constraints (all in the form c_j ≤ 0) with their exact gradients.
+ */
+#ifndef FLEXPM_DESIGN_H
+#define FLEXPM_DESIGN_H
+
+#include "flexpm/opt.h"
+#include "flexpm/sim.h"
+#include "flexpm/study.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct fpm_design_eval fpm_design_eval;
+
+/* Prepare the evaluation of problem pb on the system base (the variables'
+ * initial values come from pb or, where it has none, from base). */
+fpm_status fpm_design_eval_create(const fpm_params *base, const fpm_problem_def *pb,
+                                  fpm_design_eval **out, fpm_error *err);
+void fpm_design_eval_free(fpm_design_eval *ev);
+
+/* The optimizer's view: bounds, start, scales and the callback (ud = ev). */
+void fpm_design_eval_problem(fpm_design_eval *ev, fpm_opt_problem *p);
+
+int fpm_design_eval_ncons(const fpm_design_eval *ev);
+/* Name of constraint j ("eq34_mode_1", "voltage", "stability_eig_3", …). */
+const char *fpm_design_eval_con_name(const fpm_design_eval *ev, int j);
+/* The limit constraint j compares against and the unit, for reports
+ * (c_j = value − limit, or limit − value, as the name says). */
+double fpm_design_eval_con_limit(const fpm_design_eval *ev, int j);
+
+/* One evaluation (the fpm_opt_eval_fn of the problem): FPM_EVAL_OK, or
+ * FPM_EVAL_FAILED with the reason in fpm_design_eval_error(ev). */
+int fpm_design_evaluate(const double *x, double *f, double *grad, double *c, double *cjac,
+                        void *ev);
+const fpm_error *fpm_design_eval_error(const fpm_design_eval *ev);
+
+/* The parameters of design x (base with the variables set). */
+void fpm_design_params(const fpm_design_eval *ev, const double *x, fpm_params *p);
+
+/* The metrics of the last successful evaluation (values, gradients). */
+const fpm_metric *fpm_design_eval_metric(const fpm_design_eval *ev, fpm_metric_id id);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

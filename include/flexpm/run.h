@@ -1,0 +1,58 @@
+/* flexpm/run.h — running an optimization study end to end: every
+ * evaluation recorded in DIR/study.db (and answered from it when the
+ * study is resumed, so the optimizer retraces its path without repeating
+ * work), a progress line, a clean stop on interrupt, and the results
+ * DIR/design.yaml and DIR/optimum.json written atomically.
+ */
+#ifndef FLEXPM_RUN_H
+#define FLEXPM_RUN_H
+
+#include <signal.h>
+#include <stdio.h>
+
+#include "flexpm/study.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct {
+  const char *outdir;
+  int resume;                       /* continue the study recorded in outdir */
+  FILE *progress;                   /* progress line, or NULL for none */
+  int progress_tty;                 /* 1: redraw in place ("\r"), 0: one line each */
+  volatile sig_atomic_t *interrupt; /* set asynchronously to stop cleanly, or NULL */
+  const char *study_path;           /* recorded for --resume */
+  const char *const *sets;          /* the --set list, recorded for --resume */
+  int nsets;
+} fpm_study_run_opts;
+
+typedef struct {
+  int evaluations;       /* evaluations the optimizer asked for */
+  int new_evaluations;   /* of these, computed (not answered from study.db) */
+  int failed;            /* evaluations that failed (rejected points) */
+  int interrupted;
+  int feasible;
+  double f_best, f_baseline;
+  char solver_status[96];
+} fpm_study_outcome;
+
+fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
+                         fpm_study_outcome *out, fpm_error *err);
+
+/* The study path and --set list recorded in DIR/study.db, for --resume
+ * (caller frees the strings with fpm_study_resume_args_free). */
+typedef struct {
+  char *study_path;
+  char **sets;
+  int nsets;
+} fpm_study_resume_args;
+
+fpm_status fpm_study_resume_args_read(const char *outdir, fpm_study_resume_args *a,
+                                      fpm_error *err);
+void fpm_study_resume_args_free(fpm_study_resume_args *a);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

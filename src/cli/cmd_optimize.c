@@ -1,0 +1,130 @@
+/* cmd_optimize.c — `flexpm optimize`: run an optimization study, or resume
+ * an interrupted one.  Ctrl-C (SIGINT) or SIGTERM stops cleanly: the
+ * evaluation in progress finishes and is recorded, and the best design so
+ * far is written. */
+#include <signal.h>
+#include <stdio.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "cli.h"
+#include "flexpm/run.h"
+
+static const char usage[] =
+  "flexpm optimize STUDY [--set section.key=value ...] [-o DIR] [--quiet]\n"
+  "       flexpm optimize --resume DIR [--quiet]";
+
+static const char help[] =
+  "Run the optimization study STUDY (a config with a `study:` section naming the\n"
+  "system config and the problem, and an `optimizer:` section; see configs/codesign.yaml)\n"
+  "and write into DIR (default results/<study name>/):\n"
+  "  study.db      every evaluation (SQLite: tables cases and meta)\n"
+  "  design.yaml   the optimum as a complete config: flexpm simulate DIR/design.yaml\n"
+  "  optimum.json  variables, objective, constraints with margins, baseline and optimum\n"
+  "                metrics, optimizer status and counts\n"
+  "A progress line goes to stderr (--quiet: none).  Ctrl-C stops cleanly and keeps\n"
+  "the best design so far; --resume DIR continues the study recorded in DIR, answering\n"
+  "the evaluations already made from study.db so that the optimizer takes the same path.\n"
+  "\n"
+  "  --set section.key=value   study.*, optimizer.* keys, or any system config key\n"
+  "  -o DIR                    output directory (must not hold a study already)\n"
+  "  --resume DIR              continue the study in DIR\n"
+  "  --quiet                   no progress line\n";
+
+/* Set by the signal handler; read by the evaluation loop (flexpm/run.h). */
+static volatile sig_atomic_t stop_requested;
+
+static void on_signal(int sig)
+{
+  (void)sig;
+  stop_requested = 1;
+}
+
+static void catch_signals(void)
+{
+  struct sigaction sa;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, NULL);
+  sigaction(SIGTERM, &sa, NULL);
+}
+
+static int run(const char *study_path, const char *const *sets, int nsets, const char *outdir,
+               int resume, int quiet)
+{
+  fpm_error err;
+  fpm_error_clear(&err);
+  fpm_study *st = NULL;
+  fpm_status s = fpm_study_load(study_path, sets, nsets, &st, &err);
+  if (s != FPM_OK) {
+    fprintf(stderr, "flexpm optimize: error: %s\n", err.msg);
+    return fpm_status_exit_code(s == FPM_ERR_IO ? FPM_ERR_CONFIG : s);
+  }
+  char dir[4096];
+  if (outdir)
+    snprintf(dir, sizeof dir, "%s", outdir);
+  else
+    snprintf(dir, sizeof dir, "results/%s", fpm_study_name(st));
+  for (size_t len = strlen(dir); len > 1 && dir[len - 1] == '/'; len--)
+    dir[len - 1] = '\0';
+  catch_signals();
+  fpm_study_run_opts o = {dir, resume, quiet ? NULL : stderr, isatty(2), &stop_requested,
+                          study_path, sets, nsets};
+  fpm_study_outcome out;
+  s = fpm_study_run(st, &o, &out, &err);
+  int rc;
+  if (s != FPM_OK) {
+    rc = fpm_cli_fail("optimize", s, &err);
+  } else if (out.interrupted) {
+    fprintf(stderr, "flexpm optimize: interrupted after %d evaluations; the best design so far "
+                    "is in %s/; continue with: flexpm optimize --resume %s\n",
+            out.evaluations, dir, dir);
+    rc = 1;
+  } else {
+    if (!quiet)
+      printf("flexpm optimize %s: %s; objective %.6g (baseline %.6g), %s; %d evaluations "
+             "(%d computed, %d failed); results in %s/\n",
+             fpm_study_name(st), out.solver_status, out.f_best, out.f_baseline,
+             out.feasible ? "feasible" : "NOT feasible", out.evaluations, out.new_evaluations,
+             out.failed, dir);
+    rc = 0;
+  }
+  fpm_study_free(st);
+  return rc;
+}
+
+int fpm_cmd_optimize(int argc, char **argv)
+{
+  const char *resume_dir = NULL;
+  if (fpm_cli_has_help(argc, argv)) {
+    printf("usage: %s\n\n%s", usage, help);
+    return 0;
+  }
+  int want_resume = fpm_cli_take("optimize", &argc, argv, "--resume", 1, &resume_dir);
+  int quiet = fpm_cli_take("optimize", &argc, argv, "--quiet", 0, NULL);
+  if (want_resume < 0 || quiet < 0)
+    return 2;
+  if (want_resume) {
+    if (argc > 1) {
+      fprintf(stderr, "flexpm optimize: --resume DIR takes no other arguments (the study and "
+                      "its --set options are those recorded in DIR)\nusage: %s\n", usage);
+      return 2;
+    }
+    fpm_error err;
+    fpm_study_resume_args ra;
+    fpm_status s = fpm_study_resume_args_read(resume_dir, &ra, &err);
+    if (s != FPM_OK) {
+      fprintf(stderr, "flexpm optimize: error: %s\n", err.msg);
+      return 2;
+    }
+    int rc = run(ra.study_path, (const char *const *)ra.sets, ra.nsets, resume_dir, 1, quiet);
+    fpm_study_resume_args_free(&ra);
+    return rc;
+  }
+  fpm_cli_args a;
+  int rc = fpm_cli_parse(argc, argv, "optimize", usage, FPM_OPT_OUTDIR, &a);
+  if (rc >= 0)
+    return rc;
+  return run(a.config_path, a.sets, a.nsets, a.outdir, 0, quiet);
+}

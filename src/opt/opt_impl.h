@@ -1,0 +1,75 @@
+/* opt_impl.h — internal: the problem as the optimizer drivers see it.
+ *
+ * optimize.c turns an fpm_opt_problem into an fpm_opt_scaled: variables
+ * u = x / x_scale, objective f / f_scale, constraints c_j / c_scale_j, and
+ * gradients scaled to match.  A driver (driver_nlopt.c, driver_ipopt.c)
+ * runs one start on it through fpm_opt_scaled_eval and never calls the
+ * user's function itself, so counting, the evaluation cache, the
+ * bookkeeping of the best point and the handling of FPM_EVAL_STOP are the
+ * same for every optimizer.
+ */
+#ifndef FPM_OPT_IMPL_H
+#define FPM_OPT_IMPL_H
+
+#include "flexpm/opt.h"
+
+typedef struct {
+  const fpm_opt_problem *p; /* the user's (unscaled) problem */
+  int n, m;
+  int want_grad;  /* the algorithm uses derivatives: every evaluation asks for
+                     them, so that f, ∇f, c and ∂c at one point cost one call */
+  int max_evals;  /* budget of this start */
+  double ctol;    /* accepted violation, scaled units */
+  double lb[FPM_OPT_MAX_VARS], ub[FPM_OPT_MAX_VARS]; /* scaled bounds (may be ±inf) */
+  double u0[FPM_OPT_MAX_VARS];                      /* scaled start */
+
+  /* The last evaluation, scaled (valid when last_rc == FPM_EVAL_OK): drivers
+   * read f, grad, c and cjac (m × n row-major, as NLopt wants it) here. */
+  int have_last, last_grad, last_rc;
+  double last_u[FPM_OPT_MAX_VARS];
+  double f;
+  double grad[FPM_OPT_MAX_VARS];
+  double c[FPM_OPT_MAX_CONS];
+  double cjac[FPM_OPT_MAX_CONS * FPM_OPT_MAX_VARS];
+
+  /* This start so far. */
+  int nevals;      /* calls of the user's eval */
+  int nfailed;     /* of which FPM_EVAL_FAILED (or non-finite output) */
+  int stopped;     /* FPM_EVAL_STOP seen: no further call of the user's eval */
+  double big;      /* largest |f|, |c_j| seen (scaled): base of NLopt's penalty */
+  int have_best;   /* best valid point: feasible first, then lowest f */
+  double best_x[FPM_OPT_MAX_VARS], best_f, best_c[FPM_OPT_MAX_CONS]; /* unscaled */
+  double best_viol;  /* max_j max(c_j / c_scale_j, 0) */
+
+  double x[FPM_OPT_MAX_VARS]; /* scratch: the unscaled point */
+} fpm_opt_scaled;
+
+/* What a driver reports about its start beyond the evaluations. */
+typedef struct {
+  char status[96]; /* the optimizer's own status, e.g. "NLopt LD_SLSQP: XTOL_REACHED" */
+  int interrupted; /* ended by FPM_EVAL_STOP */
+} fpm_opt_run;
+
+/* Evaluate at the scaled point u (n), with gradients when need_grad or
+ * s->want_grad.  Returns FPM_EVAL_OK (results in s->f, grad, c, cjac),
+ * FPM_EVAL_FAILED (also for NaN/Inf output) or FPM_EVAL_STOP (also for
+ * every call after the first stop).  The same u twice costs one call. */
+int fpm_opt_scaled_eval(fpm_opt_scaled *s, const double *u, int need_grad);
+
+/* NLopt: 1 if name is an NLopt algorithm compiled into the library. */
+int fpm_opt_nlopt_known(const char *name);
+
+/* NLopt: can the algorithm (and its local optimizer) run p?  Sets
+ * *want_grad.  FPM_ERR_ARG with the reason if not. */
+fpm_status fpm_opt_nlopt_check(const fpm_opt_problem *p, const fpm_opt_settings *st,
+                               int *want_grad, fpm_error *err);
+
+/* One start from s->u0.  seed goes to nlopt_srand (stochastic algorithms).
+ * FPM_OK unless the optimizer could not run at all; a run that ends without
+ * convergence is FPM_OK with its status in out. */
+fpm_status fpm_opt_nlopt_run(fpm_opt_scaled *s, const fpm_opt_settings *st, unsigned long seed,
+                             fpm_opt_run *out, fpm_error *err);
+fpm_status fpm_opt_ipopt_run(fpm_opt_scaled *s, const fpm_opt_settings *st, fpm_opt_run *out,
+                             fpm_error *err);
+
+#endif

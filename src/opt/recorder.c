@@ -1,0 +1,738 @@
+/* recorder.c — the SQLite case recorder (flexpm/recorder.h): every
+ * evaluation of an optimization study, kept so that it can be inspected
+ * with the sqlite3 command line and resumed without repeating work.
+ *
+ * Schema, schema_version 1.  Keep it stable: studies written by one flexpm
+ * version are resumed by the next, and users query the file directly.
+ *
+ *   meta(key TEXT PRIMARY KEY, value TEXT)
+ *     written at creation: "schema_version" = "1", "n", "m" (decimal) and
+ *     "blob_format" = "float64-le"; the caller adds its own keys.
+ *   cases(id INTEGER PRIMARY KEY,  -- insertion order; "latest" = largest
+ *         iteration INTEGER,       -- fpm_case.iteration
+ *         x BLOB,                  -- n doubles
+ *         x_text TEXT,             -- the same as a JSON array (%.17g)
+ *         f REAL,
+ *         c BLOB,                  -- m doubles (zero-length if m = 0)
+ *         c_text TEXT,             -- JSON array
+ *         grad BLOB,               -- n doubles, NULL if not evaluated
+ *         cjac BLOB,               -- m × n doubles row-major, or NULL
+ *         grad_norm REAL,
+ *         max_violation REAL,      -- max_j max(c_j, 0); 0 if m = 0
+ *         wall_s REAL,
+ *         status INTEGER,          -- FPM_EVAL_OK / FPM_EVAL_FAILED
+ *         note TEXT)
+ *   INDEX cases_x ON cases(x)      -- fpm_recorder_lookup
+ *
+ * The BLOBs are IEEE-754 binary64 in little-endian byte order, assembled
+ * byte by byte from the bit pattern, so a file is the same on every host;
+ * open checks that the host's double really is binary64 with the byte
+ * order of its uint64_t (true of every platform flexpm targets) instead of
+ * assuming it silently.  The BLOBs are the authoritative values: lookup
+ * compares and returns them bit for bit.  The *_text columns are for
+ * people; JSON has no NaN or infinity, so those print as null there.
+ * SQLite stores NaN in a REAL column as NULL (read back as NaN here) and an
+ * integral REAL as an integer, so f = -0.0 reads back as +0.0: the sign of
+ * a zero objective is the one value not kept bit for bit.
+ *
+ * Durability: WAL journal, synchronous=FULL and one BEGIN IMMEDIATE …
+ * COMMIT per stored case, so a study killed at any moment loses no case
+ * whose store returned FPM_OK.
+ */
+#include <errno.h>
+#include <fcntl.h>
+#include <limits.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <sqlite3.h>
+
+#include "flexpm/recorder.h"
+
+_Static_assert(sizeof(double) == sizeof(uint64_t), "double must be 64-bit IEEE-754");
+
+#define FPM_REC_SCHEMA_VERSION 1
+/* How long a store waits for another process holding the database. */
+#define FPM_REC_BUSY_MS 5000
+/* Largest BLOB we write: below SQLite's default SQLITE_MAX_LENGTH (1e9). */
+#define FPM_REC_MAX_BYTES 500000000u
+/* Room for one "%.17g," element (at most 24 characters + comma). */
+#define FPM_REC_JSON_ELEM 32
+
+struct fpm_recorder {
+  sqlite3 *db;
+  char *path;
+  int n, m;
+  int busy_ms;
+  /* Prepared once, reset after every use. */
+  sqlite3_stmt *begin, *commit, *rollback;
+  sqlite3_stmt *insert, *lookup, *count, *set_meta, *get_meta;
+  /* Encoding buffers of the current store / lookup (SQLITE_STATIC binds):
+   * x (n), c (m), grad (n), cjac (m n) doubles, and JSON text. */
+  unsigned char *xb, *cb, *gb, *jb;
+  char *json;
+  size_t json_len;
+};
+
+static const char *schema_sql =
+    "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);"
+    "CREATE TABLE cases(id INTEGER PRIMARY KEY, iteration INTEGER, x BLOB, x_text TEXT,"
+    " f REAL, c BLOB, c_text TEXT, grad BLOB, cjac BLOB, grad_norm REAL,"
+    " max_violation REAL, wall_s REAL, status INTEGER, note TEXT);"
+    "CREATE INDEX cases_x ON cases(x);";
+
+/* ---- errors ------------------------------------------------------------ */
+
+/* A hint for the result codes a user can act on. */
+static const char *db_hint(int rc)
+{
+  switch (rc & 0xff) {
+  case SQLITE_BUSY:
+  case SQLITE_LOCKED: return " (another process holds the database: is a second study using it?)";
+  case SQLITE_FULL: return " (disk full?)";
+  case SQLITE_IOERR: return " (disk full, quota or file size limit?)";
+  case SQLITE_NOTADB: return " (not a SQLite database)";
+  case SQLITE_CORRUPT: return " (the database is damaged)";
+  case SQLITE_READONLY: return " (no write permission?)";
+  case SQLITE_CANTOPEN: return " (missing or unwritable directory?)";
+  default: return "";
+  }
+}
+
+/* FPM_ERR_IO naming the file, what we were doing and SQLite's message;
+ * for an I/O failure also the system's reason when SQLite kept it, since
+ * its own text ("disk I/O error") does not say which. */
+static fpm_status db_fail(sqlite3 *db, const char *path, int rc, const char *what,
+                          fpm_error *err)
+{
+  const char *msg = db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
+  int os = db ? sqlite3_system_errno(db) : 0;
+  int io = (rc & 0xff) == SQLITE_IOERR || (rc & 0xff) == SQLITE_FULL ||
+           (rc & 0xff) == SQLITE_CANTOPEN;
+  if (io && os != 0)
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0, "case database '%s': cannot %s: %s (%s)%s",
+                         path, what, msg, strerror(os), db_hint(rc));
+  return fpm_error_set(err, FPM_ERR_IO, -1, 0, "case database '%s': cannot %s: %s%s", path,
+                       what, msg, db_hint(rc));
+}
+
+static fpm_status rec_fail(const fpm_recorder *r, int rc, const char *what, fpm_error *err)
+{
+  if ((rc & 0xff) == SQLITE_BUSY)
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0,
+                         "case database '%s': cannot %s: %s after waiting %.1f s (another "
+                         "process holds the database: is a second study using it?)",
+                         r->path, what, sqlite3_errmsg(r->db), 1e-3 * r->busy_ms);
+  return db_fail(r->db, r->path, rc, what, err);
+}
+
+/* ---- portable double encoding ----------------------------------------- */
+
+static void put_f64(unsigned char *p, double v)
+{
+  uint64_t u;
+  memcpy(&u, &v, sizeof u);
+  for (int k = 0; k < 8; k++)
+    p[k] = (unsigned char)(u >> (8 * k));
+}
+
+static double get_f64(const unsigned char *p)
+{
+  uint64_t u = 0;
+  double v;
+  for (int k = 0; k < 8; k++)
+    u |= (uint64_t)p[k] << (8 * k);
+  memcpy(&v, &u, sizeof v);
+  return v;
+}
+
+static void encode(unsigned char *out, const double *v, size_t count)
+{
+  for (size_t k = 0; k < count; k++)
+    put_f64(out + 8 * k, v[k]);
+}
+
+/* 1.0 must be the binary64 pattern 0x3FF0000000000000: otherwise the
+ * bit-pattern encoding above would write a file other hosts misread. */
+static int host_double_ok(void)
+{
+  static const unsigned char one[8] = {0, 0, 0, 0, 0, 0, 0xf0, 0x3f};
+  unsigned char b[8];
+  put_f64(b, 1.0);
+  return memcmp(b, one, 8) == 0 && get_f64(one) == 1.0;
+}
+
+/* JSON array of v (%.17g: round-trips a double); non-finite → null. */
+static const char *to_json(fpm_recorder *r, const double *v, size_t count)
+{
+  size_t pos = 0;
+  r->json[pos++] = '[';
+  for (size_t k = 0; k < count; k++) {
+    const char *sep = k ? "," : "";
+    int w = isfinite(v[k]) ? snprintf(r->json + pos, r->json_len - pos, "%s%.17g", sep, v[k])
+                           : snprintf(r->json + pos, r->json_len - pos, "%snull", sep);
+    if (w > 0)
+      pos += (size_t)w;
+  }
+  r->json[pos++] = ']';
+  r->json[pos] = '\0';
+  return r->json;
+}
+
+/* ---- statements -------------------------------------------------------- */
+
+static fpm_status prepare(fpm_recorder *r, const char *sql, sqlite3_stmt **st, fpm_error *err)
+{
+  int rc = sqlite3_prepare_v3(r->db, sql, -1, SQLITE_PREPARE_PERSISTENT, st, NULL);
+  if (rc != SQLITE_OK)
+    return rec_fail(r, rc, "prepare a statement", err);
+  return FPM_OK;
+}
+
+static fpm_status prepare_all(fpm_recorder *r, fpm_error *err)
+{
+  fpm_status s;
+  if ((s = prepare(r, "BEGIN IMMEDIATE", &r->begin, err)) ||
+      (s = prepare(r, "COMMIT", &r->commit, err)) ||
+      (s = prepare(r, "ROLLBACK", &r->rollback, err)) ||
+      (s = prepare(r,
+                   "INSERT INTO cases(iteration, x, x_text, f, c, c_text, grad, cjac,"
+                   " grad_norm, max_violation, wall_s, status, note)"
+                   " VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)",
+                   &r->insert, err)) ||
+      (s = prepare(r,
+                   "SELECT f, c, grad, cjac, status, id FROM cases WHERE x = ?1"
+                   " AND (?2 = 0 OR (grad IS NOT NULL AND (?3 = 0 OR cjac IS NOT NULL)))"
+                   " ORDER BY id DESC LIMIT 1",
+                   &r->lookup, err)) ||
+      (s = prepare(r, "SELECT count(*) FROM cases", &r->count, err)) ||
+      (s = prepare(r, "INSERT OR REPLACE INTO meta(key, value) VALUES(?1, ?2)", &r->set_meta,
+                   err)) ||
+      (s = prepare(r, "SELECT value FROM meta WHERE key = ?1", &r->get_meta, err)))
+    return s;
+  return FPM_OK;
+}
+
+/* Run a one-row statement to completion (and reset it). */
+static int step_done(sqlite3_stmt *st)
+{
+  int rc = sqlite3_step(st);
+  sqlite3_reset(st);
+  return rc == SQLITE_DONE || rc == SQLITE_ROW ? SQLITE_OK : rc;
+}
+
+/* ---- allocation -------------------------------------------------------- */
+
+static fpm_status alloc_buffers(fpm_recorder *r, fpm_error *err)
+{
+  size_t n = (size_t)r->n, m = (size_t)r->m;
+  if (m != 0 && n > FPM_REC_MAX_BYTES / 8 / m)
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
+                         "case database '%s': %d variables × %d constraints is too large "
+                         "to record", r->path, r->n, r->m);
+  r->xb = malloc(8 * n);
+  r->cb = malloc(8 * m + 1); /* +1: a valid pointer binds a zero-length BLOB */
+  r->gb = malloc(8 * n);
+  r->jb = malloc(8 * m * n + 1);
+  r->json_len = FPM_REC_JSON_ELEM * (n > m ? n : m) + 3;
+  r->json = malloc(r->json_len);
+  if (!r->xb || !r->cb || !r->gb || !r->jb || !r->json)
+    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "case database '%s': out of memory",
+                         r->path);
+  return FPM_OK;
+}
+
+static fpm_status rec_new(const char *path, int n, int m, fpm_recorder **out, fpm_error *err)
+{
+  fpm_recorder *r = calloc(1, sizeof *r);
+  size_t len = strlen(path);
+  if (!r || !(r->path = malloc(len + 1))) {
+    free(r);
+    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "case database '%s': out of memory", path);
+  }
+  memcpy(r->path, path, len + 1);
+  r->n = n;
+  r->m = m;
+  r->busy_ms = FPM_REC_BUSY_MS;
+  *out = r;
+  return alloc_buffers(r, err);
+}
+
+void fpm_recorder_close(fpm_recorder *r)
+{
+  if (!r)
+    return;
+  sqlite3_stmt *st[] = {r->begin,  r->commit, r->rollback, r->insert,
+                        r->lookup, r->count,  r->set_meta, r->get_meta};
+  for (size_t k = 0; k < sizeof st / sizeof st[0]; k++)
+    sqlite3_finalize(st[k]);
+  /* All statements are finalized, so close cannot be refused as busy; it
+   * checkpoints the WAL into the database file. */
+  sqlite3_close(r->db);
+  free(r->xb);
+  free(r->cb);
+  free(r->gb);
+  free(r->jb);
+  free(r->json);
+  free(r->path);
+  free(r);
+}
+
+/* ---- open -------------------------------------------------------------- */
+
+/* Reserve PATH atomically (O_EXCL), so two studies started at once into
+ * the same directory cannot both believe they created it. */
+static fpm_status create_file(const char *path, fpm_error *err)
+{
+  int fd = open(path, O_WRONLY | O_CREAT | O_EXCL, 0666);
+  if (fd >= 0) {
+    close(fd);
+    return FPM_OK;
+  }
+  if (errno == EEXIST)
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0,
+                         "case database '%s' exists: use --resume to continue that study, "
+                         "or another output directory", path);
+  return fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot create case database '%s': %s", path,
+                       strerror(errno));
+}
+
+/* Connection settings: wait for other processes, WAL, fsync every commit. */
+static fpm_status configure(fpm_recorder *r, fpm_error *err)
+{
+  sqlite3_stmt *st = NULL;
+  int rc = sqlite3_busy_timeout(r->db, r->busy_ms);
+  if (rc != SQLITE_OK)
+    return rec_fail(r, rc, "set the busy timeout", err);
+  rc = sqlite3_prepare_v2(r->db, "PRAGMA journal_mode=WAL", -1, &st, NULL);
+  if (rc == SQLITE_OK)
+    rc = sqlite3_step(st);
+  if (rc != SQLITE_ROW) {
+    /* The first read of the file: where a non-database shows itself. */
+    fpm_status s = (rc & 0xff) == SQLITE_NOTADB
+                       ? fpm_error_set(err, FPM_ERR_IO, -1, 0,
+                                       "'%s' is not a flexpm case database (SQLite: %s)",
+                                       r->path, sqlite3_errmsg(r->db))
+                       : rec_fail(r, rc, "read it", err);
+    sqlite3_finalize(st);
+    return s;
+  }
+  /* The pragma answers with the mode in force; a file system without
+   * shared memory keeps the old one, and we promised WAL. */
+  const unsigned char *mode = sqlite3_column_text(st, 0);
+  int wal = mode && strcmp((const char *)mode, "wal") == 0;
+  sqlite3_finalize(st);
+  if (!wal)
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0,
+                         "case database '%s': cannot switch to WAL journal mode "
+                         "(network file system?)", r->path);
+  rc = sqlite3_exec(r->db, "PRAGMA synchronous=FULL", NULL, NULL, NULL);
+  if (rc != SQLITE_OK)
+    return rec_fail(r, rc, "set synchronous=FULL", err);
+  return FPM_OK;
+}
+
+static fpm_status meta_put(fpm_recorder *r, const char *key, long value, fpm_error *err)
+{
+  char buf[32];
+  snprintf(buf, sizeof buf, "%ld", value);
+  return fpm_recorder_set_meta(r, key, buf, err);
+}
+
+/* Tables and the creation metadata, all in one transaction so that a
+ * database is either a complete empty study or nothing. */
+static fpm_status create_schema(fpm_recorder *r, fpm_error *err)
+{
+  int rc = sqlite3_exec(r->db, "BEGIN IMMEDIATE", NULL, NULL, NULL);
+  if (rc != SQLITE_OK)
+    return rec_fail(r, rc, "begin creating the tables", err);
+  fpm_status s = FPM_OK;
+  rc = sqlite3_exec(r->db, schema_sql, NULL, NULL, NULL);
+  if (rc != SQLITE_OK)
+    s = rec_fail(r, rc, "create the tables", err);
+  if (!s)
+    s = prepare_all(r, err);
+  if (!s && !(s = meta_put(r, "schema_version", FPM_REC_SCHEMA_VERSION, err)) &&
+      !(s = meta_put(r, "n", r->n, err)) && !(s = meta_put(r, "m", r->m, err)))
+    s = fpm_recorder_set_meta(r, "blob_format", "float64-le", err);
+  if (!s && (rc = sqlite3_exec(r->db, "COMMIT", NULL, NULL, NULL)) != SQLITE_OK)
+    s = rec_fail(r, rc, "commit the new tables", err);
+  if (s)
+    sqlite3_exec(r->db, "ROLLBACK", NULL, NULL, NULL);
+  return s;
+}
+
+/* Integer value of a meta key written at creation, or -1 if absent/bad. */
+static long meta_long(fpm_recorder *r, const char *key)
+{
+  char *v = fpm_recorder_get_meta(r, key), *end = NULL;
+  long out = -1;
+  if (v) {
+    errno = 0;
+    long x = strtol(v, &end, 10);
+    if (errno == 0 && end != v && *end == '\0' && x >= 0)
+      out = x;
+  }
+  free(v);
+  return out;
+}
+
+/* Whether table NAME exists; -1 on a SQLite error (left in r->db). */
+static int table_exists(fpm_recorder *r, const char *name, int *rc_out)
+{
+  sqlite3_stmt *st = NULL;
+  int rc = sqlite3_prepare_v2(
+      r->db, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?1", -1, &st, NULL);
+  if (rc == SQLITE_OK)
+    rc = sqlite3_bind_text(st, 1, name, -1, SQLITE_STATIC);
+  if (rc == SQLITE_OK)
+    rc = sqlite3_step(st);
+  *rc_out = rc;
+  sqlite3_finalize(st);
+  return rc == SQLITE_ROW ? 1 : rc == SQLITE_DONE ? 0 : -1;
+}
+
+/* The existing file must be a flexpm study of the same size. */
+static fpm_status check_study(fpm_recorder *r, fpm_error *err)
+{
+  int rc = SQLITE_OK, has_meta = table_exists(r, "meta", &rc);
+  int has_cases = has_meta == 1 ? table_exists(r, "cases", &rc) : 0;
+  if (has_meta < 0 || has_cases < 0)
+    return rec_fail(r, rc, "read it", err);
+  if (!has_meta || !has_cases)
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0,
+                         "'%s' is not a flexpm case database (no '%s' table)", r->path,
+                         has_meta ? "cases" : "meta");
+  fpm_status s = prepare_all(r, err);
+  if (s)
+    return s;
+  long ver = meta_long(r, "schema_version"), n = meta_long(r, "n"), m = meta_long(r, "m");
+  if (ver != FPM_REC_SCHEMA_VERSION)
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0,
+                         "case database '%s' has schema version %ld, this flexpm reads "
+                         "version %d", r->path, ver, FPM_REC_SCHEMA_VERSION);
+  if (n != r->n || m != r->m)
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0,
+                         "case database '%s' holds a study with n = %ld design variables and "
+                         "m = %ld constraints, but this study has n = %d and m = %d: resume "
+                         "needs the same design variables and constraints",
+                         r->path, n, m, r->n, r->m);
+  return FPM_OK;
+}
+
+/* Open the SQLite connection to an existing (possibly just reserved) file. */
+static fpm_status db_connect(fpm_recorder *r, fpm_error *err)
+{
+  int rc = sqlite3_open_v2(r->path, &r->db, SQLITE_OPEN_READWRITE, NULL);
+  if (rc != SQLITE_OK)
+    return rec_fail(r, rc, "open it", err);
+  sqlite3_extended_result_codes(r->db, 1);
+  /* READWRITE silently falls back to read-only on a write-protected file;
+   * better to say so now than at the first store. */
+  if (sqlite3_db_readonly(r->db, "main") == 1)
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0,
+                         "case database '%s' is read-only: cannot record into it", r->path);
+  return configure(r, err);
+}
+
+static fpm_status check_args(const char *path, int n, int m, fpm_recorder **out,
+                             fpm_error *err)
+{
+  if (!out || !path || !*path || n < 1 || m < 0)
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
+                         "fpm_recorder_open: need a path, n >= 1 and m >= 0 (got n = %d, "
+                         "m = %d)", n, m);
+  if (!host_double_ok())
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
+                         "case database '%s': this host's double is not IEEE-754 binary64 "
+                         "in the byte order of uint64_t; the recorder cannot write portable "
+                         "files", path);
+  return FPM_OK;
+}
+
+/* Remove a database we created ourselves but could not initialise, so the
+ * next attempt is not refused as "exists". */
+static void remove_created(const char *path)
+{
+  char buf[4096];
+  unlink(path);
+  if (snprintf(buf, sizeof buf, "%s-wal", path) < (int)sizeof buf)
+    unlink(buf);
+  if (snprintf(buf, sizeof buf, "%s-shm", path) < (int)sizeof buf)
+    unlink(buf);
+}
+
+fpm_status fpm_recorder_open(const char *path, int resume, int n, int m, fpm_recorder **out,
+                             fpm_error *err)
+{
+  fpm_recorder *r = NULL;
+  struct stat sb;
+  fpm_status s = check_args(path, n, m, out, err);
+  if (s)
+    return s;
+  *out = NULL;
+  if (resume && stat(path, &sb) != 0)
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0,
+                         "cannot resume: case database '%s' %s (%s)", path,
+                         errno == ENOENT || errno == ENOTDIR ? "does not exist" : "is unreadable",
+                         strerror(errno));
+  if (!resume && (s = create_file(path, err)))
+    return s;
+  if (!(s = rec_new(path, n, m, &r, err)) && !(s = db_connect(r, err)))
+    s = resume ? check_study(r, err) : create_schema(r, err);
+  if (s) {
+    fpm_recorder_close(r);
+    if (!resume)
+      remove_created(path);
+    return s;
+  }
+  *out = r;
+  return FPM_OK;
+}
+
+/* Wait at most MS milliseconds for a busy database (default 5000). */
+fpm_status fpm_recorder_set_busy_timeout(fpm_recorder *r, int ms, fpm_error *err)
+{
+  if (!r || ms < 0)
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "fpm_recorder_set_busy_timeout: bad argument");
+  int rc = sqlite3_busy_timeout(r->db, ms);
+  if (rc != SQLITE_OK)
+    return rec_fail(r, rc, "set the busy timeout", err);
+  r->busy_ms = ms;
+  return FPM_OK;
+}
+
+/* ---- meta -------------------------------------------------------------- */
+
+fpm_status fpm_recorder_set_meta(fpm_recorder *r, const char *key, const char *value,
+                                 fpm_error *err)
+{
+  if (!r || !key)
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "fpm_recorder_set_meta: no key");
+  int rc = sqlite3_bind_text(r->set_meta, 1, key, -1, SQLITE_STATIC);
+  if (rc == SQLITE_OK)
+    rc = value ? sqlite3_bind_text(r->set_meta, 2, value, -1, SQLITE_STATIC)
+               : sqlite3_bind_null(r->set_meta, 2);
+  if (rc == SQLITE_OK)
+    rc = step_done(r->set_meta);
+  sqlite3_clear_bindings(r->set_meta);
+  if (rc != SQLITE_OK)
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0,
+                         "case database '%s': cannot write meta key '%s': %s%s", r->path, key,
+                         sqlite3_errmsg(r->db), db_hint(rc));
+  return FPM_OK;
+}
+
+char *fpm_recorder_get_meta(fpm_recorder *r, const char *key)
+{
+  char *out = NULL;
+  if (!r || !key || sqlite3_bind_text(r->get_meta, 1, key, -1, SQLITE_STATIC) != SQLITE_OK)
+    return NULL;
+  if (sqlite3_step(r->get_meta) == SQLITE_ROW) {
+    const unsigned char *v = sqlite3_column_text(r->get_meta, 0);
+    size_t len = (size_t)sqlite3_column_bytes(r->get_meta, 0);
+    if (v && (out = malloc(len + 1)))
+      memcpy(out, v, len + 1);
+  }
+  sqlite3_reset(r->get_meta);
+  sqlite3_clear_bindings(r->get_meta);
+  return out;
+}
+
+/* ---- store ------------------------------------------------------------- */
+
+/* max_j max(c_j, 0); NaN if any c_j is NaN (the violation is unknown). */
+static double max_violation(const double *c, int m)
+{
+  double v = 0.0;
+  for (int j = 0; j < m; j++) {
+    if (isnan(c[j]))
+      return NAN;
+    if (c[j] > v)
+      v = c[j];
+  }
+  return v;
+}
+
+static int bind_vec(sqlite3_stmt *st, int col, unsigned char *buf, const double *v,
+                    size_t count)
+{
+  if (!v)
+    return sqlite3_bind_null(st, col);
+  encode(buf, v, count);
+  return sqlite3_bind_blob(st, col, buf, (int)(8 * count), SQLITE_STATIC);
+}
+
+/* Bind all columns of the insert; stops at the first failing bind. */
+static int bind_case(fpm_recorder *r, const fpm_case *c)
+{
+  sqlite3_stmt *st = r->insert;
+  size_t n = (size_t)r->n, m = (size_t)r->m;
+  static const double none = 0.0; /* m = 0: a zero-length, non-NULL c */
+  const double *cv = c->c ? c->c : &none;
+  int rc = sqlite3_bind_int64(st, 1, c->iteration);
+  if (!rc) rc = bind_vec(st, 2, r->xb, c->x, n);
+  if (!rc) rc = sqlite3_bind_text(st, 3, to_json(r, c->x, n), -1, SQLITE_TRANSIENT);
+  if (!rc) rc = sqlite3_bind_double(st, 4, c->f);
+  if (!rc) rc = bind_vec(st, 5, r->cb, cv, m);
+  if (!rc) rc = sqlite3_bind_text(st, 6, to_json(r, cv, m), -1, SQLITE_TRANSIENT);
+  if (!rc) rc = bind_vec(st, 7, r->gb, c->grad, n);
+  if (!rc) rc = bind_vec(st, 8, r->jb, c->cjac, m * n);
+  if (!rc) rc = sqlite3_bind_double(st, 9, c->grad_norm);
+  if (!rc) rc = sqlite3_bind_double(st, 10, max_violation(cv, r->m));
+  if (!rc) rc = sqlite3_bind_double(st, 11, c->wall_s);
+  if (!rc) rc = sqlite3_bind_int(st, 12, c->status);
+  if (!rc) rc = c->note ? sqlite3_bind_text(st, 13, c->note, -1, SQLITE_STATIC)
+                        : sqlite3_bind_null(st, 13);
+  return rc;
+}
+
+static fpm_status check_case(const fpm_recorder *r, const fpm_case *c, fpm_error *err)
+{
+  if (!c || !c->x || c->n != r->n || c->m != r->m || (r->m > 0 && !c->c))
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
+                         "case database '%s': case with n = %d, m = %d (or without x / c) "
+                         "in a study of n = %d, m = %d", r->path, c ? c->n : -1,
+                         c ? c->m : -1, r->n, r->m);
+  return FPM_OK;
+}
+
+fpm_status fpm_recorder_store(fpm_recorder *r, const fpm_case *c, fpm_error *err)
+{
+  if (!r)
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "fpm_recorder_store: no recorder");
+  fpm_status s = check_case(r, c, err);
+  if (s)
+    return s;
+  int rc = step_done(r->begin);
+  if (rc != SQLITE_OK)
+    return rec_fail(r, rc, "begin storing a case", err);
+  rc = bind_case(r, c);
+  if (rc == SQLITE_OK)
+    rc = step_done(r->insert);
+  if (rc != SQLITE_OK)
+    s = rec_fail(r, rc, "store a case", err);
+  else if ((rc = step_done(r->commit)) != SQLITE_OK)
+    s = rec_fail(r, rc, "commit a case", err);
+  sqlite3_clear_bindings(r->insert);
+  /* The message is formatted before the rollback overwrites errmsg. */
+  if (s && sqlite3_get_autocommit(r->db) == 0)
+    step_done(r->rollback);
+  return s;
+}
+
+/* ---- lookup ------------------------------------------------------------ */
+
+/* Copy a BLOB column of COUNT doubles into out (if non-NULL), checking its
+ * size: a wrong size means a damaged or foreign file, not a miss. */
+static fpm_status read_vec(fpm_recorder *r, int col, double *out, size_t count,
+                           const char *name, fpm_error *err)
+{
+  sqlite3_stmt *st = r->lookup;
+  const unsigned char *p = sqlite3_column_blob(st, col);
+  size_t bytes = (size_t)sqlite3_column_bytes(st, col);
+  if (bytes != 8 * count || (count > 0 && !p))
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0,
+                         "case database '%s': case %lld has a '%s' of %zu bytes, expected %zu",
+                         r->path, (long long)sqlite3_column_int64(st, 5), name, bytes,
+                         8 * count);
+  for (size_t k = 0; out && k < count; k++)
+    out[k] = get_f64(p + 8 * k);
+  return FPM_OK;
+}
+
+static fpm_status read_row(fpm_recorder *r, int need_grad, double *f, double *c, double *grad,
+                           double *cjac, int *status, fpm_error *err)
+{
+  sqlite3_stmt *st = r->lookup;
+  size_t n = (size_t)r->n, m = (size_t)r->m;
+  fpm_status s = read_vec(r, 1, c, m, "c", err);
+  if (!s && need_grad)
+    s = read_vec(r, 2, grad, n, "grad", err);
+  if (!s && need_grad && m > 0)
+    s = read_vec(r, 3, cjac, m * n, "cjac", err);
+  if (s)
+    return s;
+  /* SQLite keeps a NaN objective as NULL. */
+  if (f)
+    *f = sqlite3_column_type(st, 0) == SQLITE_NULL ? NAN : sqlite3_column_double(st, 0);
+  if (status)
+    *status = sqlite3_column_int(st, 4);
+  return FPM_OK;
+}
+
+fpm_status fpm_recorder_lookup(fpm_recorder *r, const double *x, int need_grad, int *found,
+                               double *f, double *c, double *grad, double *cjac, int *status,
+                               fpm_error *err)
+{
+  if (!r || !x || !found)
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "fpm_recorder_lookup: bad argument");
+  sqlite3_stmt *st = r->lookup;
+  fpm_status s = FPM_OK;
+  *found = 0;
+  int rc = bind_vec(st, 1, r->xb, x, (size_t)r->n);
+  if (rc == SQLITE_OK)
+    rc = sqlite3_bind_int(st, 2, need_grad != 0);
+  if (rc == SQLITE_OK)
+    rc = sqlite3_bind_int(st, 3, r->m);
+  if (rc == SQLITE_OK)
+    rc = sqlite3_step(st);
+  if (rc == SQLITE_ROW) {
+    s = read_row(r, need_grad, f, c, grad, cjac, status, err);
+    *found = s == FPM_OK;
+  } else if (rc != SQLITE_DONE) {
+    s = rec_fail(r, rc, "look up a case", err);
+  }
+  sqlite3_reset(st);
+  sqlite3_clear_bindings(st);
+  return s;
+}
+
+long fpm_recorder_count(fpm_recorder *r)
+{
+  long out = -1;
+  if (r && sqlite3_step(r->count) == SQLITE_ROW)
+    out = (long)sqlite3_column_int64(r->count, 0);
+  if (r)
+    sqlite3_reset(r->count);
+  return out;
+}
+
+/* ---- reading a recorded study without opening it for recording --------- */
+
+fpm_status fpm_recorder_read_meta(const char *path, const char *key, char **value,
+                                  fpm_error *err)
+{
+  sqlite3 *db = NULL;
+  sqlite3_stmt *st = NULL;
+  struct stat sb;
+  *value = NULL;
+  if (stat(path, &sb) != 0)
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot resume: '%s' %s (%s)", path,
+                         errno == ENOENT || errno == ENOTDIR ? "does not exist" : "is unreadable",
+                         strerror(errno));
+  int rc = sqlite3_open_v2(path, &db, SQLITE_OPEN_READONLY, NULL);
+  if (rc == SQLITE_OK)
+    rc = sqlite3_prepare_v2(db, "SELECT value FROM meta WHERE key = ?1", -1, &st, NULL);
+  if (rc == SQLITE_OK)
+    rc = sqlite3_bind_text(st, 1, key, -1, SQLITE_STATIC);
+  if (rc == SQLITE_OK && (rc = sqlite3_step(st)) == SQLITE_ROW) {
+    const unsigned char *v = sqlite3_column_text(st, 0);
+    *value = v ? strdup((const char *)v) : NULL;
+    rc = SQLITE_OK;
+  } else if (rc == SQLITE_DONE) {
+    rc = SQLITE_OK;
+  }
+  fpm_status s = FPM_OK;
+  if (rc != SQLITE_OK)
+    s = fpm_error_set(err, FPM_ERR_IO, -1, 0, "'%s' is not a flexpm case database (SQLite: %s)",
+                      path, db ? sqlite3_errmsg(db) : "out of memory");
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  return s;
+}

@@ -1,0 +1,415 @@
+/* run.c — an optimization study end to end (flexpm/run.h): the recorded
+ * evaluation loop around fpm_optimize, the progress line, and the result
+ * files design.yaml and optimum.json.
+ *
+ * Resuming relies on the optimizers being deterministic: given the same
+ * answers they ask the same questions.  Every evaluation is looked up in
+ * study.db first (bit-exact design vector), so a resumed study replays the
+ * recorded part of its path from the database and computes only the rest.
+ */
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "flexpm/design.h"
+#include "flexpm/recorder.h"
+#include "flexpm/results.h"
+#include "flexpm/run.h"
+#include "fpm_version.h"
+
+typedef struct {
+  fpm_design_eval *ev;
+  fpm_recorder *rec;
+  const fpm_study_run_opts *o;
+  const char *name;
+  fpm_opt_problem prob;
+  long evals, fresh, failed;
+  int have_best;
+  double best_f, best_viol, t0;
+  fpm_error rec_err;    /* a recording failure stops the study */
+  int rec_failed;
+} runner;
+
+static double now(void)
+{
+  struct timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+static double max_violation(const runner *R, const double *c)
+{
+  double v = 0.0;
+  for (int j = 0; j < R->prob.m; j++)
+    v = fmax(v, c[j] / R->prob.c_scale[j]);
+  return v;
+}
+
+static void progress(runner *R, double f, const double *c, int status)
+{
+  if (status == FPM_EVAL_OK) {
+    double v = max_violation(R, c);
+    /* Best: feasible first (scaled violation ≤ 1e-6), then the lowest f. */
+    int feas = v <= 1e-6, best_feas = R->have_best && R->best_viol <= 1e-6;
+    if (!R->have_best || (feas && !best_feas) || (feas == best_feas && (feas ? f < R->best_f
+                                                                               : v < R->best_viol))) {
+      R->have_best = 1;
+      R->best_f = f;
+      R->best_viol = v;
+    }
+  }
+  if (!R->o->progress)
+    return;
+  fprintf(R->o->progress,
+          "%sflexpm optimize %s: evaluation %ld (%ld new, %ld failed) | best f %.6g | "
+          "max violation %.2e | %.1f s%s",
+          R->o->progress_tty ? "\r" : "", R->name, R->evals, R->fresh, R->failed,
+          R->have_best ? R->best_f : NAN, R->have_best ? R->best_viol : NAN, now() - R->t0,
+          R->o->progress_tty ? "   " : "\n");
+  fflush(R->o->progress);
+}
+
+static double norm2(const double *v, int n)
+{
+  double s = 0.0;
+  for (int k = 0; k < n; k++)
+    s += v[k] * v[k];
+  return sqrt(s);
+}
+
+/* The optimizer's evaluation: from study.db when recorded, else computed
+ * and recorded (one transaction) before the optimizer sees it. */
+static int run_eval(const double *x, double *f, double *grad, double *c, double *cjac, void *ud)
+{
+  runner *R = ud;
+  const int n = R->prob.n, m = R->prob.m;
+  if ((R->o->interrupt && *R->o->interrupt) || R->rec_failed)
+    return FPM_EVAL_STOP;
+  R->evals++;
+  int found = 0, status = FPM_EVAL_OK;
+  if (fpm_recorder_lookup(R->rec, x, grad != NULL, &found, f, c, grad, cjac, &status,
+                          &R->rec_err) != FPM_OK) {
+    R->rec_failed = 1;
+    return FPM_EVAL_STOP;
+  }
+  if (!found) {
+    double t = now();
+    status = fpm_design_evaluate(x, f, grad, c, cjac, R->ev);
+    fpm_case cs = {R->evals, n, m, x, *f, c, grad, cjac, grad ? norm2(grad, n) : 0.0,
+                   now() - t, status, NULL};
+    if (status != FPM_EVAL_OK) {
+      /* Nothing of a failed point is valid: record why, pass no numbers on. */
+      *f = NAN;
+      for (int j = 0; j < m; j++)
+        c[j] = NAN;
+      cs.f = NAN;
+      cs.grad = cs.cjac = NULL;
+      cs.grad_norm = 0.0;
+      cs.note = fpm_design_eval_error(R->ev)->msg;
+    }
+    if (fpm_recorder_store(R->rec, &cs, &R->rec_err) != FPM_OK) {
+      R->rec_failed = 1;
+      return FPM_EVAL_STOP;
+    }
+    R->fresh++;
+  }
+  if (status != FPM_EVAL_OK)
+    R->failed++;
+  progress(R, *f, c, status);
+  return status;
+}
+
+/* ---- provenance in study.db -------------------------------------------- */
+
+static char *settings_json(const fpm_opt_settings *s)
+{
+  cJSON *j = cJSON_CreateObject();
+  cJSON_AddStringToObject(j, "algorithm", s->algorithm);
+  cJSON_AddStringToObject(j, "local_algorithm", s->local_algorithm);
+  cJSON_AddNumberToObject(j, "xtol_rel", s->xtol_rel);
+  cJSON_AddNumberToObject(j, "ftol_rel", s->ftol_rel);
+  cJSON_AddNumberToObject(j, "ctol", s->ctol);
+  cJSON_AddNumberToObject(j, "max_evals", s->max_evals);
+  cJSON_AddNumberToObject(j, "multistart", s->multistart);
+  cJSON_AddNumberToObject(j, "seed", s->seed);
+  char *text = cJSON_PrintUnformatted(j);
+  cJSON_Delete(j);
+  return text;
+}
+
+static void timestamp(char *buf, size_t size)
+{
+  time_t t = time(NULL);
+  struct tm tm;
+  gmtime_r(&t, &tm);
+  strftime(buf, size, "%Y-%m-%dT%H:%M:%SZ", &tm);
+}
+
+static fpm_status record_meta(fpm_recorder *rec, const fpm_study *st,
+                              const fpm_study_run_opts *o, fpm_error *err)
+{
+  char when[32], *opt = settings_json(fpm_study_optimizer(st));
+  cJSON *sets = cJSON_CreateArray();
+  for (int k = 0; k < o->nsets; k++)
+    cJSON_AddItemToArray(sets, cJSON_CreateString(o->sets[k]));
+  char *sets_text = cJSON_PrintUnformatted(sets);
+  cJSON_Delete(sets);
+  timestamp(when, sizeof when);
+  fpm_status s = opt && sets_text ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  if (s == FPM_OK && !o->resume) {
+    const char *kv[][2] = {{"study_path", o->study_path ? o->study_path : ""},
+                           {"sets", sets_text},
+                           {"study_source", fpm_study_source_text(st)},
+                           {"flexpm_version", FPM_VERSION},
+                           {"optimizer", opt},
+                           {"start_time", when}};
+    for (size_t k = 0; s == FPM_OK && k < sizeof kv / sizeof kv[0]; k++)
+      s = fpm_recorder_set_meta(rec, kv[k][0], kv[k][1], err);
+  } else if (s == FPM_OK) {
+    /* The same study must continue: its files may not have changed. */
+    char *was = fpm_recorder_get_meta(rec, "study_source");
+    if (!was || strcmp(was, fpm_study_source_text(st)) != 0)
+      s = fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
+                        "cannot resume: the study's files or --set options differ from those "
+                        "recorded in %s/study.db", o->outdir);
+    free(was);
+    if (s == FPM_OK)
+      s = fpm_recorder_set_meta(rec, "resume_time", when, err);
+  }
+  free(opt);
+  free(sets_text);
+  return s;
+}
+
+/* ---- results ----------------------------------------------------------- */
+
+static cJSON *metrics_json(const fpm_design_eval *ev)
+{
+  cJSON *j = cJSON_CreateObject();
+  for (int id = 0; id < FPM_NMETRICS; id++) {
+    const fpm_metric *M = fpm_design_eval_metric(ev, id);
+    if (M->defined)
+      cJSON_AddNumberToObject(j, fpm_metric_name(id), M->value);
+    else
+      cJSON_AddNullToObject(j, fpm_metric_name(id));
+  }
+  return j;
+}
+
+/* Evaluate x for the report (values only, not recorded). */
+static int report_eval(runner *R, const double *x, double *f, double *c, cJSON **metrics)
+{
+  int st = fpm_design_evaluate(x, f, NULL, c, NULL, R->ev);
+  *metrics = st == FPM_EVAL_OK ? metrics_json(R->ev) : cJSON_CreateNull();
+  return st;
+}
+
+static cJSON *variables_json(const runner *R, const fpm_problem_def *pb, const double *x)
+{
+  cJSON *a = cJSON_CreateArray();
+  for (int k = 0; k < R->prob.n; k++) {
+    const fpm_design_info *di = fpm_design_info_of(pb->var[k].design);
+    cJSON *v = cJSON_CreateObject();
+    cJSON_AddStringToObject(v, "name", di->name);
+    cJSON_AddStringToObject(v, "unit", di->unit);
+    cJSON_AddNumberToObject(v, "lower", R->prob.lb[k]);
+    cJSON_AddNumberToObject(v, "upper", R->prob.ub[k]);
+    cJSON_AddNumberToObject(v, "baseline", R->prob.x0[k]);
+    cJSON_AddNumberToObject(v, "optimum", x[k]);
+    double tol = 1e-6 * (R->prob.ub[k] - R->prob.lb[k]);
+    cJSON_AddStringToObject(v, "at_bound", x[k] <= R->prob.lb[k] + tol   ? "lower"
+                                           : x[k] >= R->prob.ub[k] - tol ? "upper"
+                                                                         : "none");
+    cJSON_AddItemToArray(a, v);
+  }
+  return a;
+}
+
+static cJSON *constraints_json(const runner *R, const double *c, const double *c0)
+{
+  cJSON *a = cJSON_CreateArray();
+  for (int j = 0; j < R->prob.m; j++) {
+    cJSON *v = cJSON_CreateObject();
+    cJSON_AddStringToObject(v, "name", fpm_design_eval_con_name(R->ev, j));
+    cJSON_AddNumberToObject(v, "limit", fpm_design_eval_con_limit(R->ev, j));
+    cJSON_AddNumberToObject(v, "value", c[j]);                /* c ≤ 0 is satisfied */
+    cJSON_AddNumberToObject(v, "margin", -c[j]);
+    cJSON_AddNumberToObject(v, "scaled_margin", -c[j] / R->prob.c_scale[j]);
+    cJSON_AddNumberToObject(v, "baseline_value", c0[j]);
+    cJSON_AddBoolToObject(v, "satisfied", c[j] <= 0.0);
+    cJSON_AddBoolToObject(v, "active", fabs(c[j] / R->prob.c_scale[j]) < 1e-3);
+    cJSON_AddItemToArray(a, v);
+  }
+  return a;
+}
+
+static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_result *res,
+                                fpm_study_outcome *out, fpm_error *err)
+{
+  const fpm_problem_def *pb = fpm_study_problem(st);
+  const int m = R->prob.m;
+  double f0, f1, *c0 = calloc((size_t)m + 1, sizeof(double)), *c1 = calloc((size_t)m + 1, sizeof(double));
+  cJSON *m0, *m1;
+  report_eval(R, R->prob.x0, &f0, c0, &m0);
+  int ok1 = report_eval(R, res->x, &f1, c1, &m1) == FPM_EVAL_OK;
+  out->f_baseline = f0;
+  out->f_best = f1;
+  cJSON *j = cJSON_CreateObject();
+  cJSON_AddStringToObject(j, "flexpm_version", FPM_VERSION);
+  cJSON_AddStringToObject(j, "study", R->name);
+  cJSON_AddStringToObject(j, "problem", pb->name);
+  cJSON *s = cJSON_AddObjectToObject(j, "status");
+  cJSON_AddStringToObject(s, "solver", res->solver_status);
+  cJSON_AddBoolToObject(s, "feasible", res->feasible);
+  cJSON_AddBoolToObject(s, "interrupted", res->interrupted);
+  cJSON_AddNumberToObject(s, "evaluations", (double)R->evals);
+  cJSON_AddNumberToObject(s, "failed_evaluations", (double)R->failed);
+  cJSON_AddNumberToObject(s, "best_start", res->best_start);
+  cJSON_AddNumberToObject(s, "max_violation", res->max_violation);
+  cJSON *o = cJSON_AddObjectToObject(j, "objective");
+  cJSON_AddNumberToObject(o, "optimum", f1);
+  cJSON_AddNumberToObject(o, "baseline", f0);
+  cJSON *terms = cJSON_AddArrayToObject(o, "terms");
+  for (int t = 0; t < pb->nterms; t++) {
+    cJSON *x = cJSON_CreateObject();
+    cJSON_AddStringToObject(x, "metric", fpm_metric_name(pb->term[t].metric));
+    cJSON_AddNumberToObject(x, "weight", pb->term[t].weight);
+    cJSON_AddNumberToObject(x, "scale", pb->term[t].scale);
+    cJSON_AddItemToArray(terms, x);
+  }
+  cJSON_AddItemToObject(j, "variables", variables_json(R, pb, res->x));
+  cJSON_AddItemToObject(j, "constraints", constraints_json(R, c1, c0));
+  cJSON *mt = cJSON_AddObjectToObject(j, "metrics");
+  cJSON_AddItemToObject(mt, "baseline", m0);
+  cJSON_AddItemToObject(mt, "optimum", m1);
+  char *opt = settings_json(fpm_study_optimizer(st));
+  cJSON_AddItemToObject(j, "optimizer", cJSON_Parse(opt ? opt : "{}"));
+  free(opt);
+  cJSON_AddStringToObject(j, "config_source", fpm_study_source_text(st));
+  char *text = cJSON_Print(j);
+  cJSON_Delete(j);
+  free(c0);
+  free(c1);
+
+  char path_json[4200], path_yaml[4200];
+  snprintf(path_json, sizeof path_json, "%s/optimum.json", R->o->outdir);
+  snprintf(path_yaml, sizeof path_yaml, "%s/design.yaml", R->o->outdir);
+  fpm_atomic_file *files[2] = {NULL, NULL};
+  FILE *fy, *fj;
+  fpm_status st2 = text ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  if (st2 == FPM_OK && (st2 = fpm_atomic_open(path_yaml, &files[0], &fy, err)) == FPM_OK &&
+      (st2 = fpm_atomic_open(path_json, &files[1], &fj, err)) == FPM_OK) {
+    fpm_params p;
+    fpm_design_params(R->ev, res->x, &p);
+    fprintf(fy, "# design.yaml — the optimum of study %s (flexpm %s): a complete config;\n"
+                "# re-simulate it with: flexpm simulate design.yaml\n", R->name, FPM_VERSION);
+    if (fpm_config_write_yaml(&p, fy) != 0)
+      st2 = fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot write %s", path_yaml);
+    fputs(text, fj);
+    fputc('\n', fj);
+  }
+  if (st2 == FPM_OK)
+    st2 = fpm_atomic_commit_all(files, 2, err);
+  else
+    for (int k = 0; k < 2; k++)
+      fpm_atomic_abort(files[k]);
+  free(text);
+  if (st2 == FPM_OK && !ok1)
+    st2 = fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "the optimum could not be re-evaluated: %s",
+                        fpm_design_eval_error(R->ev)->msg);
+  return st2;
+}
+
+/* ---- the run ------------------------------------------------------------ */
+
+fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
+                         fpm_study_outcome *out, fpm_error *err)
+{
+  runner R;
+  char dbpath[4200], when[32];
+  fpm_opt_result res;
+  memset(&R, 0, sizeof R);
+  memset(out, 0, sizeof *out);
+  R.o = o;
+  R.name = fpm_study_name(st);
+  R.t0 = now();
+  snprintf(dbpath, sizeof dbpath, "%s/study.db", o->outdir);
+  fpm_status s = fpm_results_mkdir(o->outdir, err);
+  if (s == FPM_OK)
+    s = fpm_design_eval_create(fpm_config_params(fpm_study_system(st)), fpm_study_problem(st),
+                               &R.ev, err);
+  if (s == FPM_OK) {
+    fpm_design_eval_problem(R.ev, &R.prob);
+    s = fpm_recorder_open(dbpath, o->resume, R.prob.n, R.prob.m, &R.rec, err);
+  }
+  if (s == FPM_OK)
+    s = record_meta(R.rec, st, o, err);
+  if (s == FPM_OK) {
+    fpm_opt_problem p = R.prob;
+    p.eval = run_eval;
+    p.ud = &R;
+    s = fpm_optimize(&p, fpm_study_optimizer(st), &res, err);
+    if (o->progress && o->progress_tty)
+      fputc('\n', o->progress);
+  }
+  if (s == FPM_OK && R.rec_failed)
+    s = fpm_error_set(err, R.rec_err.status, -1, 0, "%s", R.rec_err.msg);
+  if (s == FPM_OK)
+    s = write_results(&R, st, &res, out, err);
+  if (R.rec) {
+    timestamp(when, sizeof when);
+    fpm_error e2;
+    fpm_recorder_set_meta(R.rec, res.interrupted ? "interrupt_time" : "end_time", when, &e2);
+  }
+  out->evaluations = (int)R.evals;
+  out->new_evaluations = (int)R.fresh;
+  out->failed = (int)R.failed;
+  if (s == FPM_OK) {
+    out->interrupted = res.interrupted;
+    out->feasible = res.feasible;
+    snprintf(out->solver_status, sizeof out->solver_status, "%s", res.solver_status);
+  }
+  fpm_recorder_close(R.rec);
+  fpm_design_eval_free(R.ev);
+  return s;
+}
+
+fpm_status fpm_study_resume_args_read(const char *outdir, fpm_study_resume_args *a,
+                                      fpm_error *err)
+{
+  char dbpath[4200], *sets = NULL;
+  memset(a, 0, sizeof *a);
+  snprintf(dbpath, sizeof dbpath, "%s/study.db", outdir);
+  fpm_status s = fpm_recorder_read_meta(dbpath, "study_path", &a->study_path, err);
+  if (s == FPM_OK)
+    s = fpm_recorder_read_meta(dbpath, "sets", &sets, err);
+  if (s != FPM_OK) {
+    free(sets);
+    fpm_study_resume_args_free(a);
+    return s;
+  }
+  cJSON *j = sets ? cJSON_Parse(sets) : NULL;
+  free(sets);
+  if (!a->study_path || !a->study_path[0] || !cJSON_IsArray(j)) {
+    cJSON_Delete(j);
+    fpm_study_resume_args_free(a);
+    return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0, "%s holds no study to resume", dbpath);
+  }
+  a->nsets = cJSON_GetArraySize(j);
+  a->sets = calloc((size_t)a->nsets + 1, sizeof(char *));
+  for (int k = 0; a->sets && k < a->nsets; k++)
+    a->sets[k] = strdup(cJSON_GetStringValue(cJSON_GetArrayItem(j, k)));
+  cJSON_Delete(j);
+  return FPM_OK;
+}
+
+void fpm_study_resume_args_free(fpm_study_resume_args *a)
+{
+  for (int k = 0; a->sets && k < a->nsets; k++)
+    free(a->sets[k]);
+  free(a->sets);
+  free(a->study_path);
+  memset(a, 0, sizeof *a);
+}
