@@ -1,11 +1,12 @@
 # study_cross_section.yaml — study: the width and thickness of the links of
-# the paper's manipulator (problems/cross_section.yaml), gains and patch as
-# in paper.yaml (Tables II and III, r = 3 modes).
+# the paper's manipulator (problems/cross_section.yaml), gains as in
+# paper.yaml (Tables II and III, r = 3 modes), the patch near the tip
+# (tip_patch.yaml), where the feedback damps every mode.
 # Paths are relative to this file.
 
 study:
   name: cross_section
-  system: paper.yaml
+  system: tip_patch.yaml
   problem: ../problems/cross_section.yaml
 
 optimizer:

@@ -22,6 +22,12 @@
 #   moving mass <= 1.6 kg (cross_section.yaml).
 # - eq34_modes [1, 2]: Eq. (34) for modes 1 and 2 (MODEL.md 3);
 #   stability_margin 0.002: every closed-loop damping ratio >= 0.2 %.
+# - Start: the paper's gains and cross-section with the patch near the link
+#   tip, a1 = 150 mm, a2 = 190 mm (a1 up to 170 mm here), where every
+#   closed-loop mode is damped (smallest damping ratio 0.12, a scan of
+#   flexpm modes over the placements).  From the paper's placement, whose
+#   mode 3 is unstable, SLSQP stalls in that infeasible region (it did so in
+#   our runs); optimum.json still reports the paper's design as baseline.
 name: codesign
 description: >
   Co-design of the PZT patch (a1, a2), the gains (kp, kd, kf) and the link
@@ -30,8 +36,8 @@ description: >
   stress, buckling and mass limits.
 
 variables:
-  - {name: pzt.a1, lower: 0.005, upper: 0.15, scale: 0.05}              # [m]
-  - {name: pzt.a2, lower: 0.02, upper: 0.195, scale: 0.05}              # [m]
+  - {name: pzt.a1, lower: 0.005, upper: 0.17, scale: 0.05, initial: 0.15}   # [m]
+  - {name: pzt.a2, lower: 0.02, upper: 0.195, scale: 0.05, initial: 0.19}   # [m]
   - {name: control.kp, lower: 2000, upper: 40000, scale: 1e4}           # [N/m]
   - {name: control.kd, lower: 50, upper: 2000, scale: 500}              # [N s/m]
   - {name: pzt.kf, lower: 0, upper: 6000, scale: 1500}                  # [V s/m]

@@ -25,14 +25,19 @@
 # - stability_margin 0.002: every closed-loop damping ratio >= 0.2 %; the
 #   PD servo alone gives 0.04 ... 1 % on the 88 Hz modes (README), the
 #   paper's placement -40 % on mode 3 at 888 Hz.
+# - Start: a1 = 145 mm, a2 = 195 mm, near the link tip (xi 0.725 ... 0.975),
+#   where every closed-loop mode is damped (configs/tip_patch.yaml: smallest
+#   damping ratio 0.15 at k_f = 1500).  From the
+#   paper's unstable placement a local optimizer stalls in the region it
+#   starts in; the baseline reported in optimum.json is still the paper's.
 name: pzt_placement
 description: >
   PZT patch placement (a1, a2) on the paper's manipulator for the 2 mm / 10 ms
   move: fast settling with every closed-loop mode damped.
 
 variables:
-  - {name: pzt.a1, lower: 0.005, upper: 0.15, scale: 0.05}    # [m] patch start from B_i
-  - {name: pzt.a2, lower: 0.02, upper: 0.195, scale: 0.05}    # [m] patch end from B_i
+  - {name: pzt.a1, lower: 0.005, upper: 0.15, scale: 0.05, initial: 0.145}  # [m] patch start from B_i
+  - {name: pzt.a2, lower: 0.02, upper: 0.195, scale: 0.05, initial: 0.195}  # [m] patch end from B_i
 
 objective:
   - {metric: settling_surrogate, weight: 1, scale: 0.01}      # [s]

@@ -1,4 +1,3 @@
-fs = import('fs')
 # Library sources, one folder per stage (see README "Architecture").
 subdir('model')
 subdir('sim')
@@ -6,8 +5,6 @@ subdir('metrics')
 subdir('study')
 subdir('report')
 subdir('sens')
-if fs.exists('opt/meson.build')
-  subdir('opt')
-endif
+subdir('opt')
 cli_sources = files()
 subdir('cli')

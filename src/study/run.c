@@ -9,6 +9,8 @@
  */
 #include <cjson/cJSON.h>
 #include <math.h>
+#include <signal.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -30,6 +32,11 @@ typedef struct {
   double best_f, best_viol, t0;
   fpm_error rec_err;    /* a recording failure stops the study */
   int rec_failed;
+  double ctol;
+  /* Fault injection for the tests of interruption and resume: after this
+   * many computed evaluations, raise signal fault_sig (0: never). */
+  long fault_after;
+  int fault_sig;
 } runner;
 
 static double now(void)
@@ -114,6 +121,8 @@ static int run_eval(const double *x, double *f, double *grad, double *c, double 
       return FPM_EVAL_STOP;
     }
     R->fresh++;
+    if (R->fault_after && R->fresh == R->fault_after)
+      raise(R->fault_sig);
   }
   if (status != FPM_EVAL_OK)
     R->failed++;
@@ -206,7 +215,8 @@ static int report_eval(runner *R, const double *x, double *f, double *c, cJSON *
   return st;
 }
 
-static cJSON *variables_json(const runner *R, const fpm_problem_def *pb, const double *x)
+static cJSON *variables_json(const runner *R, const fpm_problem_def *pb, const double *xb,
+                             const double *x)
 {
   cJSON *a = cJSON_CreateArray();
   for (int k = 0; k < R->prob.n; k++) {
@@ -216,7 +226,8 @@ static cJSON *variables_json(const runner *R, const fpm_problem_def *pb, const d
     cJSON_AddStringToObject(v, "unit", di->unit);
     cJSON_AddNumberToObject(v, "lower", R->prob.lb[k]);
     cJSON_AddNumberToObject(v, "upper", R->prob.ub[k]);
-    cJSON_AddNumberToObject(v, "baseline", R->prob.x0[k]);
+    cJSON_AddNumberToObject(v, "baseline", xb[k]);
+    cJSON_AddNumberToObject(v, "start", R->prob.x0[k]);
     cJSON_AddNumberToObject(v, "optimum", x[k]);
     double tol = 1e-6 * (R->prob.ub[k] - R->prob.lb[k]);
     cJSON_AddStringToObject(v, "at_bound", x[k] <= R->prob.lb[k] + tol   ? "lower"
@@ -238,7 +249,8 @@ static cJSON *constraints_json(const runner *R, const double *c, const double *c
     cJSON_AddNumberToObject(v, "margin", -c[j]);
     cJSON_AddNumberToObject(v, "scaled_margin", -c[j] / R->prob.c_scale[j]);
     cJSON_AddNumberToObject(v, "baseline_value", c0[j]);
-    cJSON_AddBoolToObject(v, "satisfied", c[j] <= 0.0);
+    /* Within the optimizer's constraint tolerance, in scaled units. */
+    cJSON_AddBoolToObject(v, "satisfied", c[j] / R->prob.c_scale[j] <= R->ctol);
     cJSON_AddBoolToObject(v, "active", fabs(c[j] / R->prob.c_scale[j]) < 1e-3);
     cJSON_AddItemToArray(a, v);
   }
@@ -251,8 +263,14 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
   const fpm_problem_def *pb = fpm_study_problem(st);
   const int m = R->prob.m;
   double f0, f1, *c0 = calloc((size_t)m + 1, sizeof(double)), *c1 = calloc((size_t)m + 1, sizeof(double));
+  double xb[FPM_OPT_MAX_VARS];
   cJSON *m0, *m1;
-  report_eval(R, R->prob.x0, &f0, c0, &m0);
+  /* The baseline is the system config's design (the paper's, for the
+   * shipped studies), which need not be where the optimizer started. */
+  for (int k = 0; k < R->prob.n; k++)
+    xb[k] = fpm_design_get(fpm_config_params(fpm_study_system(st)),
+                           (fpm_design_id)pb->var[k].design);
+  report_eval(R, xb, &f0, c0, &m0);
   int ok1 = report_eval(R, res->x, &f1, c1, &m1) == FPM_EVAL_OK;
   out->f_baseline = f0;
   out->f_best = f1;
@@ -279,7 +297,7 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
     cJSON_AddNumberToObject(x, "scale", pb->term[t].scale);
     cJSON_AddItemToArray(terms, x);
   }
-  cJSON_AddItemToObject(j, "variables", variables_json(R, pb, res->x));
+  cJSON_AddItemToObject(j, "variables", variables_json(R, pb, xb, res->x));
   cJSON_AddItemToObject(j, "constraints", constraints_json(R, c1, c0));
   cJSON *mt = cJSON_AddObjectToObject(j, "metrics");
   cJSON_AddItemToObject(mt, "baseline", m0);
@@ -324,6 +342,20 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
 
 /* ---- the run ------------------------------------------------------------ */
 
+/* FLEXPM_FAULT="N:KILL" or "N:INT" makes the process receive SIGKILL or
+ * SIGINT right after its N-th computed (and recorded) evaluation: the
+ * tests of resume and of a clean interrupt use it (README, Reliability). */
+static void fault_injection(runner *R)
+{
+  const char *f = getenv("FLEXPM_FAULT");
+  char kind[8] = "";
+  long n = 0;
+  if (f && sscanf(f, "%ld:%7s", &n, kind) == 2 && n > 0) {
+    R->fault_after = n;
+    R->fault_sig = !strcmp(kind, "KILL") ? SIGKILL : SIGINT;
+  }
+}
+
 fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
                          fpm_study_outcome *out, fpm_error *err)
 {
@@ -335,6 +367,8 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
   R.o = o;
   R.name = fpm_study_name(st);
   R.t0 = now();
+  R.ctol = fpm_study_optimizer(st)->ctol;
+  fault_injection(&R);
   snprintf(dbpath, sizeof dbpath, "%s/study.db", o->outdir);
   fpm_status s = fpm_results_mkdir(o->outdir, err);
   if (s == FPM_OK)

@@ -1,0 +1,297 @@
+/* test_optimize.c — optimization studies end to end (flexpm/run.h):
+ *  - the pzt_placement study reaches a feasible optimum that, simulated
+ *    again from its design.yaml, satisfies the constraints and improves the
+ *    paper's baseline settling time and residual vibration;
+ *  - SLSQP, MMA and Ipopt reach the same optimum of the gains study;
+ *  - a study killed with SIGKILL after 4 evaluations and resumed ends with
+ *    byte-identical results to an uninterrupted run, computing only the
+ *    remaining evaluations; an interrupt (SIGINT) stops cleanly with the
+ *    best design so far and resumes to the same end;
+ *  - a directory that holds a study is not overwritten.
+ * argv[1]: the source root (configs/, problems/).
+ */
+#include <math.h>
+#include <setjmp.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cjson/cJSON.h>
+#include <cmocka.h>
+
+#include "flexpm/config.h"
+#include "flexpm/run.h"
+#include "flexpm/sim.h"
+
+static const char *root;
+static char tmpdir[256];
+/* Set by SIGINT in the child of run_faulty, as the command line does. */
+static volatile sig_atomic_t stop_flag;
+
+static void on_sigint(int sig)
+{
+  (void)sig;
+  stop_flag = 1;
+}
+
+static char *path_of(const char *rel)
+{
+  static char buf[8][1024];
+  static int k;
+  k = (k + 1) % 8;
+  snprintf(buf[k], sizeof buf[k], "%s/%s", root, rel);
+  return buf[k];
+}
+
+static char *out_of(const char *name)
+{
+  static char buf[8][1024];
+  static int k;
+  k = (k + 1) % 8;
+  snprintf(buf[k], sizeof buf[k], "%s/%s", tmpdir, name);
+  return buf[k];
+}
+
+/* Run a study in this process; returns the status. */
+static fpm_status run_study(const char *study, const char *const *sets, int nsets,
+                            const char *outdir, int resume, fpm_study_outcome *out)
+{
+  fpm_study *st;
+  fpm_error e;
+  fpm_status s = fpm_study_load(study, sets, nsets, &st, &e);
+  if (s != FPM_OK)
+    fail_msg("load %s: %s", study, e.msg);
+  fpm_study_run_opts o = {outdir, resume, NULL, 0, &stop_flag, study, sets, nsets};
+  s = fpm_study_run(st, &o, out, &e);
+  if (s != FPM_OK)
+    print_message("run: %s\n", e.msg);
+  fpm_study_free(st);
+  return s;
+}
+
+static char *slurp(const char *path)
+{
+  FILE *f = fopen(path, "rb");
+  if (!f)
+    return NULL;
+  fseek(f, 0, SEEK_END);
+  long n = ftell(f);
+  fseek(f, 0, SEEK_SET);
+  char *b = malloc((size_t)n + 1);
+  if (fread(b, 1, (size_t)n, f) != (size_t)n)
+    n = 0;
+  b[n] = '\0';
+  fclose(f);
+  return b;
+}
+
+static cJSON *load_json(const char *dir)
+{
+  char p[1200];
+  snprintf(p, sizeof p, "%s/optimum.json", dir);
+  char *t = slurp(p);
+  assert_non_null(t);
+  cJSON *j = cJSON_Parse(t);
+  free(t);
+  assert_non_null(j);
+  return j;
+}
+
+static double num(const cJSON *j, const char *a, const char *b, const char *c)
+{
+  const cJSON *x = cJSON_GetObjectItem(j, a);
+  if (b)
+    x = cJSON_GetObjectItem(x, b);
+  if (c)
+    x = cJSON_GetObjectItem(x, c);
+  return cJSON_IsNumber(x) ? x->valuedouble : NAN;
+}
+
+/* The optimum, simulated again from design.yaml, satisfies the problem's
+ * limits and beats the paper's baseline. */
+static void placement_optimum_verified(void **st)
+{
+  (void)st;
+  fpm_study_outcome out;
+  const char *dir = out_of("placement");
+  assert_int_equal(run_study(path_of("configs/study_pzt_placement.yaml"), NULL, 0, dir, 0, &out),
+                   FPM_OK);
+  assert_true(out.feasible);
+  assert_false(out.interrupted);
+  cJSON *j = load_json(dir);
+  const cJSON *c;
+  cJSON_ArrayForEach(c, cJSON_GetObjectItem(j, "constraints"))
+    assert_true(cJSON_IsTrue(cJSON_GetObjectItem(c, "satisfied")));
+  double ts0 = num(j, "metrics", "baseline", "settling_time");
+  double ts1 = num(j, "metrics", "optimum", "settling_time");
+  double r0 = num(j, "metrics", "baseline", "residual_rms");
+  double r1 = num(j, "metrics", "optimum", "residual_rms");
+  /* The paper's placement never settles (mode 3 unstable: null). */
+  assert_true(isnan(ts0));
+  assert_true(ts1 > 0.0 && ts1 < 0.1);
+  assert_true(r1 < r0);
+
+  /* Re-simulate design.yaml: same settling, every mode damped, Eq. (34)
+   * for modes 1 and 2, the patch 45 … 55 mm long. */
+  char p[1200];
+  snprintf(p, sizeof p, "%s/design.yaml", dir);
+  fpm_config *cfg;
+  fpm_error e;
+  assert_int_equal(fpm_config_load(p, NULL, 0, &cfg, &e), FPM_OK);
+  const fpm_params *pp = fpm_config_params(cfg);
+  fpm_model *m;
+  fpm_sim *s;
+  fpm_modes lk, cl;
+  assert_int_equal(fpm_model_create(pp, &m, &e), FPM_OK);
+  assert_int_equal(fpm_sim_create(m, &s, &e), FPM_OK);
+  assert_int_equal(fpm_sim_run(s, &e), FPM_OK);
+  const fpm_summary *S = fpm_sim_get_summary(s);
+  print_message("optimum: a1 %.5f a2 %.5f, settling %.4f ms (baseline never), residual %.3e m "
+                "(baseline %.3e)\n", pp->a1, pp->a2, 1e3 * S->settling_time, S->residual_rms, r0);
+  assert_true(S->settled && fabs(S->settling_time - ts1) < 1e-9);
+  assert_int_equal(fpm_linearize_modes(m, &lk, &cl, &e), FPM_OK);
+  assert_true(cl.stable);
+  for (int k = 0; k < cl.nmodes; k++)
+    assert_true(cl.damping_ratio[k] >= 0.002 * (1.0 - 1e-4));
+  assert_true(fpm_model_sign_condition(m, 1, pp->a1, pp->a2) >= -1e-9);
+  assert_true(fpm_model_sign_condition(m, 2, pp->a1, pp->a2) >= -1e-9);
+  assert_true(pp->a2 - pp->a1 >= 0.045 - 1e-9 && pp->a2 - pp->a1 <= 0.055 + 1e-9);
+  fpm_sim_free(s);
+  fpm_model_free(m);
+  fpm_config_free(cfg);
+  cJSON_Delete(j);
+}
+
+/* SLSQP, MMA and Ipopt from the same start reach the same optimum. */
+static void algorithms_agree(void **st)
+{
+  (void)st;
+  static const char *algs[] = {"LD_SLSQP", "LD_MMA", "IPOPT"};
+  double f[3], x[3][3];
+  for (int a = 0; a < 3; a++) {
+    char set[64], name[32];
+    snprintf(set, sizeof set, "optimizer.algorithm=%s", algs[a]);
+    snprintf(name, sizeof name, "gains_%s", algs[a]);
+    const char *sets[] = {set};
+    fpm_study_outcome out;
+    assert_int_equal(run_study(path_of("configs/study_gains.yaml"), sets, 1, out_of(name), 0, &out),
+                     FPM_OK);
+    assert_true(out.feasible);
+    cJSON *j = load_json(out_of(name));
+    f[a] = num(j, "objective", "optimum", NULL);
+    int k = 0;
+    const cJSON *v;
+    cJSON_ArrayForEach(v, cJSON_GetObjectItem(j, "variables"))
+      x[a][k++] = cJSON_GetObjectItem(v, "optimum")->valuedouble;
+    print_message("%s: %d evaluations, f %.8f, kp %.3f kd %.3f kf %.3f\n", algs[a], out.evaluations,
+                  f[a], x[a][0], x[a][1], x[a][2]);
+    cJSON_Delete(j);
+  }
+  /* Each stops at its own tolerance (xtol_rel 1e-4 on the scaled
+   * variables): the same optimum to that order. */
+  for (int a = 1; a < 3; a++) {
+    assert_true(fabs(f[a] - f[0]) / fabs(f[0]) < 1e-4);
+    for (int k = 0; k < 3; k++)
+      assert_true(fabs(x[a][k] - x[0][k]) / fabs(x[0][k]) < 1e-3);
+  }
+}
+
+/* A child runs the study with FLEXPM_FAULT set; returns its wait status. */
+static int run_faulty(const char *study, const char *dir, const char *fault)
+{
+  pid_t pid = fork();
+  if (pid == 0) {
+    setenv("FLEXPM_FAULT", fault, 1);
+    signal(SIGINT, on_sigint);
+    fpm_study_outcome out;
+    fpm_status s = run_study(study, NULL, 0, dir, 0, &out);
+    _exit(s == FPM_OK && !out.interrupted ? 0 : 1);
+  }
+  int ws;
+  waitpid(pid, &ws, 0);
+  return ws;
+}
+
+static int files_equal(const char *a, const char *b, const char *name)
+{
+  char pa[1200], pb[1200];
+  snprintf(pa, sizeof pa, "%s/%s", a, name);
+  snprintf(pb, sizeof pb, "%s/%s", b, name);
+  char *x = slurp(pa), *y = slurp(pb);
+  int eq = x && y && strcmp(x, y) == 0;
+  free(x);
+  free(y);
+  return eq;
+}
+
+static void kill_and_resume(void **st)
+{
+  (void)st;
+  const char *study = path_of("configs/study_pzt_placement.yaml");
+  fpm_study_outcome ref, out;
+  assert_int_equal(run_study(study, NULL, 0, out_of("ref"), 0, &ref), FPM_OK);
+  for (int k = 2; k <= 4; k += 2) {
+    char name[32], fault[32];
+    snprintf(name, sizeof name, "killed%d", k);
+    snprintf(fault, sizeof fault, "%d:KILL", k);
+    int ws = run_faulty(study, out_of(name), fault);
+    assert_true(WIFSIGNALED(ws) && WTERMSIG(ws) == SIGKILL);
+    assert_int_equal(run_study(study, NULL, 0, out_of(name), 1, &out), FPM_OK);
+    print_message("killed after %d: resumed with %d evaluations, %d computed (uninterrupted: %d)\n",
+                  k, out.evaluations, out.new_evaluations, ref.evaluations);
+    assert_int_equal(out.evaluations, ref.evaluations);
+    assert_int_equal(out.new_evaluations, ref.evaluations - k);
+    assert_true(files_equal(out_of(name), out_of("ref"), "optimum.json"));
+    assert_true(files_equal(out_of(name), out_of("ref"), "design.yaml"));
+  }
+  /* An interrupt stops cleanly: results with the best design so far. */
+  int ws = run_faulty(study, out_of("interrupted"), "3:INT");
+  assert_true(WIFEXITED(ws) && WEXITSTATUS(ws) == 1);
+  cJSON *j = load_json(out_of("interrupted"));
+  assert_true(cJSON_IsTrue(cJSON_GetObjectItem(cJSON_GetObjectItem(j, "status"), "interrupted")));
+  cJSON_Delete(j);
+  assert_int_equal(run_study(study, NULL, 0, out_of("interrupted"), 1, &out), FPM_OK);
+  assert_int_equal(out.new_evaluations, ref.evaluations - 3);
+  assert_true(files_equal(out_of("interrupted"), out_of("ref"), "optimum.json"));
+}
+
+static void existing_study_not_overwritten(void **st)
+{
+  (void)st;
+  fpm_study *s;
+  fpm_error e;
+  fpm_study_outcome out;
+  assert_int_equal(fpm_study_load(path_of("configs/study_pzt_placement.yaml"), NULL, 0, &s, &e),
+                   FPM_OK);
+  fpm_study_run_opts o = {out_of("ref"), 0, NULL, 0, NULL, "x", NULL, 0};
+  assert_int_not_equal(fpm_study_run(s, &o, &out, &e), FPM_OK);
+  print_message("%s\n", e.msg);
+  assert_non_null(strstr(e.msg, "resume"));
+  fpm_study_free(s);
+}
+
+int main(int argc, char **argv)
+{
+  root = argc > 1 ? argv[1] : ".";
+  snprintf(tmpdir, sizeof tmpdir, "/tmp/flexpm_optXXXXXX");
+  if (!mkdtemp(tmpdir))
+    return 1;
+  const struct CMUnitTest tests[] = {
+    cmocka_unit_test(placement_optimum_verified),
+    cmocka_unit_test(algorithms_agree),
+    cmocka_unit_test(kill_and_resume),
+    cmocka_unit_test(existing_study_not_overwritten),
+  };
+  int rc = cmocka_run_group_tests(tests, NULL, NULL);
+  char cmd[300];
+  snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmpdir);
+  if (system(cmd) != 0)
+    rc = rc ? rc : 1;
+  return rc;
+}
