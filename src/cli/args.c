@@ -12,6 +12,22 @@ static int usage_error(const char *cmd, const char *usage, const char *fmt, cons
   return 2;
 }
 
+/* The positional argument's name as the usage text spells it ("CONFIG",
+ * "STUDY"): the word after "flexpm CMD ". */
+static const char *positional_name(const char *usage, const char *cmd, int *len)
+{
+  char head[64];
+  snprintf(head, sizeof head, "flexpm %s ", cmd);
+  const char *p = strstr(usage, head);
+  if (!p) {
+    *len = 6;
+    return "CONFIG";
+  }
+  p += strlen(head);
+  *len = (int)strcspn(p, " \n[");
+  return p;
+}
+
 int fpm_cli_parse(int argc, char **argv, const char *cmd, const char *usage, int opts,
                   fpm_cli_args *a)
 {
@@ -45,8 +61,13 @@ int fpm_cli_parse(int argc, char **argv, const char *cmd, const char *usage, int
       a->config_path = s;
     }
   }
-  if (!a->config_path)
-    return usage_error(cmd, usage, "%s", "missing CONFIG argument");
+  if (!a->config_path) {
+    char what[80];
+    int n;
+    const char *name = positional_name(usage, cmd, &n);
+    snprintf(what, sizeof what, "%.*s", n, name);
+    return usage_error(cmd, usage, "missing %s argument", what);
+  }
   return -1;
 }
 

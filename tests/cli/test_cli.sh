@@ -1154,6 +1154,85 @@ case_help_gradcheck() {
     fail "simulate --help does not describe --sens and --sens-trajectory"
 }
 
+# ---- optimize --------------------------------------------------------------
+
+STUDY_GAINS=$CONFIGS/study_gains.yaml
+
+case_optimize_help() {
+  fx optimize --help; LAST_ARGS="optimize --help"
+  expect_rc 0 || return 1
+  grep -q '^usage: flexpm optimize STUDY' out && grep -q -- '--resume DIR' out &&
+    grep -q 'study.db' out && grep -q 'optimum.json' out && grep -q 'design.yaml' out ||
+    fail "optimize --help does not describe STUDY, --resume and the outputs" || return 1
+  fx --help; LAST_ARGS=--help
+  grep -q 'optimize STUDY' out || fail "flexpm --help does not list optimize"
+}
+
+case_optimize_bad_args() {
+  fx optimize; LAST_ARGS=optimize
+  expect_rc 2 && err_has "missing STUDY argument" || return 1
+  fx optimize nonexistent.yaml -o o; LAST_ARGS="optimize nonexistent.yaml"
+  expect_rc 2 && err_has "nonexistent.yaml" && no_output o || return 1
+  mkdir empty
+  fx optimize --resume empty; LAST_ARGS="optimize --resume empty"
+  expect_rc 2 && err_has "empty/study.db" || return 1
+  fx optimize "$STUDY_GAINS" --set optimizer.algorithm=FOO -o o; LAST_ARGS="--set optimizer.algorithm=FOO"
+  expect_rc 2 && err_has "optimizer.algorithm" "FOO" "LD_SLSQP" && no_output o || return 1
+  fx optimize "$STUDY_GAINS" --set control.kp=abc -o o; LAST_ARGS="--set control.kp=abc"
+  expect_rc 2 && err_has "control.kp" "abc" && no_output o || return 1
+  fx optimize "$CONFIGS/paper.yaml" -o o; LAST_ARGS="optimize paper.yaml"
+  expect_rc 2 && err_has "paper.yaml" "study" && no_output o
+}
+
+# The gains study end to end: a feasible optimum whose design.yaml, simulated
+# again, gives the settling time optimum.json reports; a second -o into the
+# same directory is refused; --resume of the finished study computes nothing.
+case_optimize_end_to_end() {
+  fx optimize "$STUDY_GAINS" -o g --quiet; LAST_ARGS="optimize study_gains.yaml"
+  expect_rc 0 || return 1
+  [ ! -s err ] && [ ! -s out ] || fail "--quiet but output on stdout or stderr" || return 1
+  [ -s g/study.db ] && [ -s g/design.yaml ] && [ -s g/optimum.json ] ||
+    fail "missing study.db, design.yaml or optimum.json" || return 1
+  no_tmp_files g || return 1
+  json_flat g/optimum.json >opt.tsv || fail "optimum.json is not JSON" || return 1
+  [ "$(jget opt.tsv status.feasible)" = true ] || fail "status.feasible is not true" || return 1
+  local ts n
+  ts=$(jget opt.tsv metrics.optimum.settling_time)
+  n=$(jget opt.tsv status.evaluations)
+  num_cmp "$ts" '>' 0 || fail "no optimum settling time" || return 1
+  fx simulate g/design.yaml -o sim --quiet; LAST_ARGS="simulate g/design.yaml"
+  expect_rc 0 || return 1
+  json_flat sim/summary.json >sim.tsv || return 1
+  local ts2
+  ts2=$(jget sim.tsv settling_time_s)
+  awk -v a="$ts" -v b="$ts2" 'BEGIN { d = a - b; exit !(d < 1e-9 && d > -1e-9) }' ||
+    fail "design.yaml settles at $ts2 s, optimum.json says $ts s" || return 1
+  fx optimize "$STUDY_GAINS" -o g; LAST_ARGS="optimize -o g (again)"
+  expect_rc 1 && err_has "resume" || return 1
+  fx optimize --resume g; LAST_ARGS="optimize --resume g"
+  expect_rc 0 || return 1
+  grep -q 'feasible' out && grep -q 'evaluation 1 ' err ||
+    fail "no summary line on stdout or no progress on stderr" || return 1
+  grep -q "$n evaluations (0 computed" out || fail "resume of a finished study recomputed: $(cat out)"
+}
+
+# An interrupt (SIGINT after the 3rd evaluation) stops cleanly with exit 1
+# and the best design so far; --resume finishes with the results of an
+# uninterrupted run, byte for byte.
+case_optimize_interrupt_resume() {
+  FLEXPM_FAULT=3:INT fx optimize "$STUDY_GAINS" -o i --quiet; LAST_ARGS="FLEXPM_FAULT=3:INT optimize"
+  expect_rc 1 || return 1
+  json_flat i/optimum.json >i.tsv || fail "no optimum.json after the interrupt" || return 1
+  [ "$(jget i.tsv status.interrupted)" = true ] || fail "status.interrupted is not true" || return 1
+  [ -s i/design.yaml ] || fail "no design.yaml after the interrupt" || return 1
+  fx optimize --resume i --quiet; LAST_ARGS="optimize --resume i"
+  expect_rc 0 || return 1
+  fx optimize "$STUDY_GAINS" -o ref --quiet; LAST_ARGS="optimize (reference)"
+  expect_rc 0 || return 1
+  cmp -s i/optimum.json ref/optimum.json && cmp -s i/design.yaml ref/design.yaml ||
+    fail "resumed results differ from an uninterrupted run"
+}
+
 # ---- run ----------------------------------------------------------------------
 
 echo "# flexpm: $FLEXPM"
@@ -1242,6 +1321,11 @@ t "--help wins over a bad --sens / lone --sens-trajectory" case_sens_help_wins
 t "two --sens --sens-trajectory runs give byte-identical files" case_sens_determinism
 t "failed --sens runs write nothing" case_sens_run_failure
 t "a plain run replaces an earlier sensitivity.csv" case_sens_stale_file
+
+t "optimize --help describes STUDY, --resume and the outputs" case_optimize_help
+t "optimize bad arguments -> 2, nothing written" case_optimize_bad_args
+t "optimize gains: feasible, design.yaml re-simulates, no overwrite, resume computes 0" case_optimize_end_to_end
+t "optimize interrupted (SIGINT) -> 1, resume gives byte-identical results" case_optimize_interrupt_resume
 
 echo "1..$N"
 [ "$TODO_OPEN" = 0 ] || echo "# $TODO_OPEN known bug(s) marked TODO still fail (FLEXPM_TEST_STRICT=1 counts them)"
