@@ -4,8 +4,9 @@
 # damps every modelled mode: `flexpm modes configs/tip_patch.yaml` gives a
 # smallest closed-loop damping ratio of 0.15 at k_f = 1500, where the
 # paper's placement makes mode 3 unstable (-0.40).  The placement matters
-# to a few mm: at a1 = 130 mm, a2 = 180 mm mode 3 is unstable again.  The system of the gains and cross-section
-# studies, which keep the patch where it is.
+# to a few mm: at a1 = 130 mm, a2 = 180 mm mode 3 is unstable again.
+# The system of the gains and cross-section studies, which keep the patch
+# where it is.
 base: paper.yaml
 
 pzt:

@@ -1,7 +1,8 @@
 # cross_section.yaml — the links' cross-section.
 #
-# The paper's manipulator (configs/paper.yaml, gains and patch of Tables II
-# and III) makes the 2 mm / 10 ms move of Eq. (35); the design variables are
+# The study's system (configs/study_cross_section.yaml: the paper's gains of
+# Table III with the patch near the link tip, configs/tip_patch.yaml) makes
+# the 2 mm / 10 ms move of Eq. (35); the design variables are
 # the width b and thickness h of the three aluminium links.  A thicker link
 # is stiffer (EI ~ b h^3) and heavier (~ b h); this problem trades the two
 # for fast settling within the strength, buckling and mass limits.
@@ -10,8 +11,8 @@
 # 20 um (the settling band), weight 1 each.
 #
 # Bounds and limits:
-# - width in [25, 50] mm (not below the 25 mm patch width), thickness in [0.8, 6] mm, around Table II's
-#   25 x 1.5 mm.
+# - width in [25, 50] mm (not below the 25 mm patch width), thickness in
+#   [0.8, 6] mm, around Table II's 25 x 1.5 mm.
 # - stress: yield 276 MPa, the tensile yield strength of aluminium 6061-T6
 #   (ASM Aerospace Specification Metals / MatWeb, "Aluminum 6061-T6"; the
 #   paper's aluminium is not a named alloy), with a safety factor of 2: the

@@ -1,12 +1,13 @@
 # gains.yaml — the servo and PZT feedback gains.
 #
-# The paper's manipulator (configs/paper.yaml) with its patch where the paper
-# put it (a1 = 56 mm, a2 = 106 mm) makes the 2 mm / 10 ms move of Eq. (35);
-# the design variables are the PD gains k_p, k_d of Eq. (31) and the L-type
-# PZT gain k_f of Eq. (32).  At the paper's gains (Table III: 10 000 N/m,
-# 500 N s/m, 1500 V s/m) the PZT loop pumps mode 3 (README, "The paper's
-# cases"); this problem looks for gains that settle fast and keep every mode
-# damped within the actuators' limits.
+# The study's system (configs/study_gains.yaml: the paper's manipulator with
+# the patch near the link tip, configs/tip_patch.yaml) makes the 2 mm /
+# 10 ms move of Eq. (35); the design variables are the PD gains k_p, k_d of
+# Eq. (31) and the L-type PZT gain k_f of Eq. (32).  With the patch where
+# the paper put it (a1 = 56 mm, a2 = 106 mm) the PZT loop pumps mode 3 for
+# any k_f > 0 (README, "The paper's cases"), so no gains meet the stability
+# margin there.  This problem looks for gains that settle fast and keep
+# every mode damped within the actuators' limits.
 #
 # Units: SI.  Objective: settling_surrogate / 0.01 s plus residual_rms /
 # 20 um (the settling band), weight 1 each.

@@ -245,10 +245,10 @@ static cJSON *constraints_json(const runner *R, const double *c, const double *c
     cJSON *v = cJSON_CreateObject();
     cJSON_AddStringToObject(v, "name", fpm_design_eval_con_name(R->ev, j));
     cJSON_AddNumberToObject(v, "limit", fpm_design_eval_con_limit(R->ev, j));
-    cJSON_AddNumberToObject(v, "value", c[j]);                /* c ≤ 0 is satisfied */
+    cJSON_AddNumberToObject(v, "g", c[j]); /* g ≤ 0 is satisfied (evaluate.c) */
     cJSON_AddNumberToObject(v, "margin", -c[j]);
     cJSON_AddNumberToObject(v, "scaled_margin", -c[j] / R->prob.c_scale[j]);
-    cJSON_AddNumberToObject(v, "baseline_value", c0[j]);
+    cJSON_AddNumberToObject(v, "baseline_g", c0[j]);
     /* Within the optimizer's constraint tolerance, in scaled units. */
     cJSON_AddBoolToObject(v, "satisfied", c[j] / R->prob.c_scale[j] <= R->ctol);
     cJSON_AddBoolToObject(v, "active", fabs(c[j] / R->prob.c_scale[j]) < 1e-3);

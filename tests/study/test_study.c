@@ -166,16 +166,24 @@ static void set_error(void **state, const char *set, const char *want)
 typedef struct {
   const char *name;
   double lower, upper, scale;
+  int has_initial;
+  double initial;
 } var_spec;
 
-static const var_spec A1 = {"pzt.a1", 0.005, 0.15, 0.05};
-static const var_spec A2 = {"pzt.a2", 0.02, 0.195, 0.05};
-static const var_spec KP = {"control.kp", 2000, 40000, 1e4};
-static const var_spec KD = {"control.kd", 50, 2000, 500};
-static const var_spec KF = {"pzt.kf", 0, 6000, 1500};
+/* The patch starts near the link tip, where every mode is damped (the
+ * paper's placement makes mode 3 unstable): a 50 mm patch at 145 … 195 mm
+ * for the placement problem, 150 … 190 mm with a1 up to 170 mm for the
+ * co-design. */
+static const var_spec A1 = {"pzt.a1", 0.005, 0.15, 0.05, 1, 0.145};
+static const var_spec A2 = {"pzt.a2", 0.02, 0.195, 0.05, 1, 0.195};
+static const var_spec A1_CO = {"pzt.a1", 0.005, 0.17, 0.05, 1, 0.15};
+static const var_spec A2_CO = {"pzt.a2", 0.02, 0.195, 0.05, 1, 0.19};
+static const var_spec KP = {"control.kp", 2000, 40000, 1e4, 0, 0};
+static const var_spec KD = {"control.kd", 50, 2000, 500, 0, 0};
+static const var_spec KF = {"pzt.kf", 0, 6000, 1500, 0, 0};
 /* The link stays at least as wide as the 25 mm patch (pzt.width). */
-static const var_spec WIDTH = {"link.width", 0.025, 0.05, 0.025};
-static const var_spec THICK = {"link.thickness", 0.0008, 0.006, 0.0015};
+static const var_spec WIDTH = {"link.width", 0.025, 0.05, 0.025, 0, 0};
+static const var_spec THICK = {"link.thickness", 0.0008, 0.006, 0.0015, 0, 0};
 
 static void assert_vars(const fpm_problem_def *d, const var_spec *const *v, int n)
 {
@@ -186,7 +194,9 @@ static void assert_vars(const fpm_problem_def *d, const var_spec *const *v, int 
     assert_true(d->var[i].lower == v[i]->lower);
     assert_true(d->var[i].upper == v[i]->upper);
     assert_true(d->var[i].scale == v[i]->scale);
-    assert_int_equal(d->var[i].has_initial, 0);
+    assert_int_equal(d->var[i].has_initial, v[i]->has_initial);
+    if (v[i]->has_initial)
+      assert_true(d->var[i].initial == v[i]->initial);
   }
 }
 
@@ -214,13 +224,13 @@ static void assert_optimizer(const fpm_opt_settings *o)
   assert_int_equal(o->seed, def.seed);
 }
 
-/* The system of every shipped study is paper.yaml, unchanged. */
-static void assert_paper_system(const fixture *fx, const fpm_study *s)
+/* The system of a shipped study is the config NAME, unchanged. */
+static void assert_system(const fixture *fx, const fpm_study *s, const char *name)
 {
   char path[2100];
   fpm_config *c = NULL;
   fpm_error e;
-  snprintf(path, sizeof path, "%s/configs/paper.yaml", fx->root);
+  snprintf(path, sizeof path, "%s/configs/%s", fx->root, name);
   assert_int_equal(fpm_config_load(path, NULL, 0, &c, &e), FPM_OK);
   assert_string_equal(fpm_config_source_text(fpm_study_system(s)),
                       fpm_config_source_text(c));
@@ -253,7 +263,7 @@ static void assert_no_constraints_but(const fpm_problem_def *d, int eq34, int pa
 
 static void test_codesign(void **state)
 {
-  static const var_spec *const v[] = {&A1, &A2, &KP, &KD, &KF, &WIDTH, &THICK};
+  static const var_spec *const v[] = {&A1_CO, &A2_CO, &KP, &KD, &KF, &WIDTH, &THICK};
   fpm_study *s = load_shipped(fx_of(state), "codesign.yaml", NULL, 0);
   const fpm_problem_def *d = fpm_study_problem(s);
   assert_string_equal(fpm_study_name(s), "codesign");
@@ -264,7 +274,7 @@ static void test_codesign(void **state)
   assert_no_constraints_but(d, 1, 1, 1, 1, 1, 1, 1);
   assert_true(d->patch_min == 0.02 && d->patch_max == 0.08);
   assert_optimizer(fpm_study_optimizer(s));
-  assert_paper_system(fx_of(state), s);
+  assert_system(fx_of(state), s, "paper.yaml");
   fpm_study_free(s);
 }
 
@@ -280,7 +290,7 @@ static void test_pzt_placement(void **state)
   assert_no_constraints_but(d, 1, 1, 0, 0, 0, 0, 0);
   assert_true(d->patch_min == 0.045 && d->patch_max == 0.055);
   assert_optimizer(fpm_study_optimizer(s));
-  assert_paper_system(fx_of(state), s);
+  assert_system(fx_of(state), s, "paper.yaml");
   fpm_study_free(s);
 }
 
@@ -295,7 +305,7 @@ static void test_gains(void **state)
   assert_objective(d);
   assert_no_constraints_but(d, 0, 0, 1, 1, 0, 0, 0);
   assert_optimizer(fpm_study_optimizer(s));
-  assert_paper_system(fx_of(state), s);
+  assert_system(fx_of(state), s, "tip_patch.yaml");
   fpm_study_free(s);
 }
 
@@ -310,7 +320,7 @@ static void test_cross_section(void **state)
   assert_objective(d);
   assert_no_constraints_but(d, 0, 0, 0, 0, 1, 1, 1);
   assert_optimizer(fpm_study_optimizer(s));
-  assert_paper_system(fx_of(state), s);
+  assert_system(fx_of(state), s, "tip_patch.yaml");
   fpm_study_free(s);
 }
 
