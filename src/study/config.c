@@ -16,13 +16,13 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 
+#include "study/files.h"
 #include "study/schema.h"
 #include "study/yaml_tree.h"
 
 /* A config may name a base, which may name a base, ... up to this depth. */
 #define FPM_MAX_BASE_DEPTH 8
 /* A config is a page of text; anything far larger is not one. */
-#define FPM_MAX_FILE_BYTES (4L << 20)
 
 struct fpm_config {
   fpm_params params;
@@ -77,13 +77,7 @@ static void sb_escaped(strbuf *b, const char *s)
 
 /* ---- the loader -------------------------------------------------------- */
 
-/* A file's identity: two names of one file (a/../b.yaml, links) are the
- * same base, so cycles are found by device and inode, not by name. */
-typedef struct {
-  int known; /* 0 for a config given as a string */
-  dev_t dev;
-  ino_t ino;
-} file_id;
+typedef fpm_file_id file_id;
 
 typedef struct {
   fpm_ydoc **docs; /* every document read; val[] points into them */
@@ -294,76 +288,6 @@ static fpm_status find_base(loader *ld, const fpm_ynode *root,
 
 /* ---- files and bases --------------------------------------------------- */
 
-/* Read a whole file and its identity; on failure returns an errno value
- * (EFBIG if larger than FPM_MAX_FILE_BYTES, ENOMEM if out of memory). */
-static int read_file(const char *path, char **text, size_t *len, file_id *id)
-{
-  FILE *f = fopen(path, "rb");
-  char *buf = NULL;
-  size_t n = 0, cap = 0;
-  struct stat sb;
-  int e = 0;
-  *text = NULL;
-  if (!f) return errno;
-  id->known = fstat(fileno(f), &sb) == 0;
-  id->dev = id->known ? sb.st_dev : 0;
-  id->ino = id->known ? sb.st_ino : 0;
-  for (;;) {
-    size_t got;
-    if (n + 4096 + 1 > cap) {
-      char *t;
-      cap = cap ? 2 * cap : 8192;
-      if (!(t = realloc(buf, cap))) {
-        e = ENOMEM;
-        break;
-      }
-      buf = t;
-    }
-    got = fread(buf + n, 1, 4096, f);
-    n += got;
-    if (n > (size_t)FPM_MAX_FILE_BYTES) {
-      e = EFBIG;
-      break;
-    }
-    if (got < 4096) {
-      if (ferror(f)) e = errno ? errno : EIO;
-      break;
-    }
-  }
-  fclose(f);
-  if (e) {
-    free(buf);
-    return e;
-  }
-  buf[n] = '\0';
-  *text = buf;
-  *len = n;
-  return 0;
-}
-
-/* PATH's directory with a trailing '/', or "" (the current directory). */
-static char *dir_of(const char *path)
-{
-  const char *slash = strrchr(path, '/');
-  size_t n = slash ? (size_t)(slash - path) + 1 : 0;
-  char *d = malloc(n + 1);
-  if (!d) return NULL;
-  memcpy(d, path, n);
-  d[n] = '\0';
-  return d;
-}
-
-/* BASE relative to DIR (absolute bases are kept as they are). */
-static char *join(const char *dir, const char *base)
-{
-  size_t nd = base[0] == '/' ? 0 : strlen(dir), nb = strlen(base);
-  char *p = malloc(nd + nb + 1);
-  if (!p) return NULL;
-  memcpy(p, dir, nd);
-  memcpy(p + nd, base, nb + 1);
-  return p;
-}
-
 static fpm_status load_text(loader *ld, const char *text, size_t len,
                             const char *name, const char *dir, int depth);
 
@@ -398,12 +322,12 @@ static fpm_status load_base(loader *ld, const char *path,
   size_t len;
   file_id id;
   fpm_status st;
-  int e = read_file(path, &text, &len, &id);
+  int e = fpm_file_read(path, &text, &len, &id);
   if (e == ENOMEM) return nomem(ld);
   if (e)
     return node_error(ld, from, "base: cannot read '%s': %s",
                       esc_name(path, n, sizeof n), strerror(e));
-  dir = dir_of(path);
+  dir = fpm_path_dir(path);
   st = dir ? check_cycle(ld, from, path, id, depth) : nomem(ld);
   if (st == FPM_OK) {
     ld->id[depth] = id;
@@ -423,7 +347,7 @@ static fpm_status load_named_base(loader *ld, const fpm_ynode *base,
   if (depth >= FPM_MAX_BASE_DEPTH)
     return node_error(ld, base, "base: more than %d levels of base files",
                       FPM_MAX_BASE_DEPTH);
-  if (!(path = join(dir, base->text))) return nomem(ld);
+  if (!(path = fpm_path_join(dir, base->text))) return nomem(ld);
   st = load_base(ld, path, base, depth + 1);
   free(path);
   return st;
@@ -680,11 +604,11 @@ fpm_status fpm_config_load(const char *path, const char *const *sets,
   memset(&ld, 0, sizeof ld);
   ld.err = err;
   ld.top = path;
-  if ((e = read_file(path, &text, &len, &ld.id[0])))
+  if ((e = fpm_file_read(path, &text, &len, &ld.id[0])))
     return e == ENOMEM ? nomem(&ld)
                        : fpm_error_set(err, FPM_ERR_CONFIG, -1, 0, "%s: cannot read: %s",
                                        esc_name(path, n, sizeof n), strerror(e));
-  if (!(dir = dir_of(path)))
+  if (!(dir = fpm_path_dir(path)))
     st = nomem(&ld);
   else if (!(st = load_text(&ld, text, len, path, dir, 0)))
     st = finish(&ld, sets, nsets, out);

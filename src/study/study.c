@@ -18,12 +18,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "study/files.h"
 #include "study/schema.h"
 #include "study/study_schema.h"
 #include "study/yaml_tree.h"
-
-/* A study or problem file is a page of text (the config layer's limit). */
-#define FPM_MAX_FILE_BYTES (4L << 20)
 
 struct fpm_study {
   char *name;
@@ -101,64 +99,6 @@ static fpm_status parse_doc(sloader *L, const char *text, size_t len,
 
 /* ---- files ------------------------------------------------------------- */
 
-/* Read a whole file; on failure returns an errno value (EFBIG beyond
- * FPM_MAX_FILE_BYTES). */
-static int read_text(const char *path, char **text, size_t *len)
-{
-  FILE *f = fopen(path, "rb");
-  char *buf = NULL, *t;
-  size_t n = 0, cap = 0, got;
-  int e = 0;
-  *text = NULL;
-  if (!f) return errno;
-  do {
-    if (n + 4097 > cap) {
-      cap = cap ? 2 * cap : 8192;
-      if (!(t = realloc(buf, cap))) {
-        e = ENOMEM;
-        break;
-      }
-      buf = t;
-    }
-    got = fread(buf + n, 1, 4096, f);
-    n += got;
-    if (n > (size_t)FPM_MAX_FILE_BYTES) e = EFBIG;
-    else if (got < 4096 && ferror(f)) e = errno ? errno : EIO;
-  } while (!e && got == 4096);
-  fclose(f);
-  if (e) {
-    free(buf);
-    return e;
-  }
-  buf[n] = '\0';
-  *text = buf;
-  *len = n;
-  return 0;
-}
-
-/* PATH's directory with a trailing '/', or "". */
-static char *dir_of(const char *path)
-{
-  const char *slash = strrchr(path, '/');
-  size_t n = slash ? (size_t)(slash - path) + 1 : 0;
-  char *d = malloc(n + 1);
-  if (!d) return NULL;
-  memcpy(d, path, n);
-  d[n] = '\0';
-  return d;
-}
-
-/* NAME relative to DIR (an absolute NAME is kept). */
-static char *join(const char *dir, const char *name)
-{
-  size_t nd = name[0] == '/' ? 0 : strlen(dir), nn = strlen(name);
-  char *p = malloc(nd + nn + 1);
-  if (!p) return NULL;
-  memcpy(p, dir, nd);
-  memcpy(p + nd, name, nn + 1);
-  return p;
-}
-
 /* The base name of PATH without directory and .yaml/.yml. */
 static char *base_name(const char *path)
 {
@@ -181,8 +121,8 @@ static fpm_status read_named(sloader *L, const fpm_ynode *v, const char *key,
 {
   char n[FPM_YESC_LEN];
   int e;
-  if (!(*path = join(L->dir, v->text))) return nomem(L);
-  if ((e = read_text(*path, text, len)) == ENOMEM) return nomem(L);
+  if (!(*path = fpm_path_join(L->dir, v->text))) return nomem(L);
+  if ((e = fpm_file_read(*path, text, len, NULL)) == ENOMEM) return nomem(L);
   if (e)
     return fpm_sc_error(&L->c, v, "study.%s: cannot read '%s': %s", key,
                         fpm_yescape(*path, strlen(*path), FPM_YNAME_MAX, n, sizeof n),
@@ -485,13 +425,13 @@ static fpm_status read_study(sloader *L)
   char n[FPM_YESC_LEN];
   fpm_ydoc *doc = NULL;
   fpm_status st;
-  int e = read_text(L->path, &L->text, &L->len);
+  int e = fpm_file_read(L->path, &L->text, &L->len, NULL);
   if (e == ENOMEM) return nomem(L);
   if (e)
     return fpm_error_set(L->c.err, FPM_ERR_CONFIG, -1, 0, "%s: cannot read: %s",
                          fpm_yescape(L->path, strlen(L->path), FPM_YNAME_MAX, n, sizeof n),
                          strerror(e));
-  if (!(L->dir = dir_of(L->path))) return nomem(L);
+  if (!(L->dir = fpm_path_dir(L->path))) return nomem(L);
   if ((st = parse_doc(L, L->text, L->len, L->path, 1, &doc))) return st;
   return study_root(L, doc->root);
 }
