@@ -317,6 +317,10 @@ static fpm_status setup_cvodes(fpm_sim *s, fpm_error *err)
   s->cv = CVodeCreate(CV_BDF, s->sunctx);
   if (!s->y || !s->yq || !s->cv)
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory creating CVODES");
+  /* Fused vector operations: CVODES then updates all sensitivity vectors
+   * in one call per operation instead of one call per vector. */
+  N_VEnableFusedOps_Serial(s->y, SUNTRUE);
+  N_VEnableFusedOps_Serial(s->yq, SUNTRUE);
   CVodeSetErrHandlerFn(s->cv, cv_error_handler, s);
   st = s->ops->initial(s->m, N_VGetArrayPointer(s->y), err);
   if (st != FPM_OK)
