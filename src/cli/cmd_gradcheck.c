@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "report/json.h"
 #include "cli.h"
 #include "flexpm/gradcheck.h"
 
@@ -147,7 +148,7 @@ static void print_json(const fpm_gradcheck_result *r, const fpm_gradcheck_opts *
     }
   cJSON_AddNumberToObject(j, "failures", r->failures);
   cJSON_AddNumberToObject(j, "worst_rel_error", r->worst_rel);
-  char *text = cJSON_Print(j);
+  char *text = fpm_json_print(j, 1);
   if (text)
     puts(text);
   free(text);

@@ -3,6 +3,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "report/json.h"
 #include "cli.h"
 #include "flexpm/sim.h"
 
@@ -72,7 +73,7 @@ int fpm_cmd_modes(int argc, char **argv)
     cJSON_AddBoolToObject(j, "closed_loop_stable", closed.stable);
     cJSON_Delete(l);
     cJSON_Delete(c);
-    char *text = cJSON_Print(j);
+    char *text = fpm_json_print(j, 1);
     cJSON_Delete(j);
     if (text) {
       puts(text);

@@ -1,1 +1,1 @@
-flexpm_sources += files('atomic.c', 'write_sim.c')
+flexpm_sources += files('atomic.c', 'json.c', 'write_sim.c')

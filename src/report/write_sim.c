@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "report/json.h"
 #include "flexpm/results.h"
 #include "fpm_version.h"
 
@@ -134,7 +135,7 @@ static fpm_status write_json(FILE *f, const fpm_sim *sim, const fpm_model *m,
                              const fpm_provenance *pv, fpm_error *err)
 {
   cJSON *j = summary_json(sim, m, pv);
-  char *text = j ? cJSON_Print(j) : NULL;
+  char *text = j ? fpm_json_print(j, 1) : NULL;
   cJSON_Delete(j);
   if (!text)
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory writing summary.json");

@@ -15,6 +15,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "report/json.h"
 #include "flexpm/design.h"
 #include "flexpm/recorder.h"
 #include "flexpm/results.h"
@@ -143,7 +144,7 @@ static char *settings_json(const fpm_opt_settings *s)
   cJSON_AddNumberToObject(j, "max_evals", s->max_evals);
   cJSON_AddNumberToObject(j, "multistart", s->multistart);
   cJSON_AddNumberToObject(j, "seed", s->seed);
-  char *text = cJSON_PrintUnformatted(j);
+  char *text = fpm_json_print(j, 0);
   cJSON_Delete(j);
   return text;
 }
@@ -306,7 +307,7 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
   cJSON_AddItemToObject(j, "optimizer", cJSON_Parse(opt ? opt : "{}"));
   free(opt);
   cJSON_AddStringToObject(j, "config_source", fpm_study_source_text(st));
-  char *text = cJSON_Print(j);
+  char *text = fpm_json_print(j, 1);
   cJSON_Delete(j);
   free(c0);
   free(c1);

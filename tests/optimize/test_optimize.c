@@ -1,8 +1,11 @@
 /* test_optimize.c — optimization studies end to end (flexpm/run.h):
- *  - the pzt_placement study reaches a feasible optimum that, simulated
- *    again from its design.yaml, satisfies the constraints and improves the
- *    paper's baseline settling time and residual vibration;
- *  - SLSQP, MMA and Ipopt reach the same optimum of the gains study;
+ *  - every shipped study reaches a feasible optimum that, evaluated again
+ *    from its design.yaml (a fresh simulation and linearization), satisfies
+ *    every constraint of its problem and improves the baseline settling
+ *    time and residual vibration; the placement optimum is also checked
+ *    directly (modes, Eq. 34, patch length);
+ *  - SLSQP, MMA and Ipopt reach the same optimum of the pzt_placement,
+ *    gains and codesign studies;
  *  - a study killed with SIGKILL after 4 evaluations and resumed ends with
  *    byte-identical results to an uninterrupted run, computing only the
  *    remaining evaluations; an interrupt (SIGINT) stops cleanly with the
@@ -26,6 +29,7 @@
 #include <cmocka.h>
 
 #include "flexpm/config.h"
+#include "flexpm/design.h"
 #include "flexpm/run.h"
 #include "flexpm/sim.h"
 
@@ -113,29 +117,156 @@ static double num(const cJSON *j, const char *a, const char *b, const char *c)
   return cJSON_IsNumber(x) ? x->valuedouble : NAN;
 }
 
-/* The optimum, simulated again from design.yaml, satisfies the problem's
- * limits and beats the paper's baseline. */
-static void placement_optimum_verified(void **st)
+/* The optimum of optimum.json, in the order of the problem's variables. */
+static int optimum_x(const cJSON *j, double *x)
 {
-  (void)st;
-  fpm_study_outcome out;
-  const char *dir = out_of("placement");
-  assert_int_equal(run_study(path_of("configs/study_pzt_placement.yaml"), NULL, 0, dir, 0, &out),
+  int k = 0;
+  const cJSON *v;
+  cJSON_ArrayForEach(v, cJSON_GetObjectItem(j, "variables"))
+    x[k++] = cJSON_GetObjectItem(v, "optimum")->valuedouble;
+  return k;
+}
+
+/* design.yaml, evaluated afresh as the system of the study's problem:
+ * every constraint within the optimizer's tolerance (scaled as the
+ * optimizer sees it), the objective as optimum.json reports it. */
+static void constraints_hold_again(const char *study, const char *dir, const cJSON *j)
+{
+  char p[1200];
+  fpm_config *cfg;
+  fpm_study *st;
+  fpm_design_eval *ev;
+  fpm_opt_problem op;
+  fpm_error e;
+  double x[FPM_OPT_MAX_VARS], c[FPM_OPT_MAX_CONS], f;
+  snprintf(p, sizeof p, "%s/design.yaml", dir);
+  assert_int_equal(fpm_config_load(p, NULL, 0, &cfg, &e), FPM_OK);
+  assert_int_equal(fpm_study_load(study, NULL, 0, &st, &e), FPM_OK);
+  assert_int_equal(fpm_design_eval_create(fpm_config_params(cfg), fpm_study_problem(st), &ev, &e),
                    FPM_OK);
-  assert_true(out.feasible);
-  assert_false(out.interrupted);
-  cJSON *j = load_json(dir);
-  const cJSON *c;
-  cJSON_ArrayForEach(c, cJSON_GetObjectItem(j, "constraints"))
-    assert_true(cJSON_IsTrue(cJSON_GetObjectItem(c, "satisfied")));
+  fpm_design_eval_problem(ev, &op);
+  assert_int_equal(optimum_x(j, x), op.n);
+  assert_int_equal(fpm_design_evaluate(x, &f, NULL, c, NULL, ev), FPM_EVAL_OK);
+  double worst = -HUGE_VAL, ctol = fpm_study_optimizer(st)->ctol;
+  int jw = 0;
+  for (int k = 0; k < op.m; k++)
+    if (c[k] / op.c_scale[k] > worst) {
+      worst = c[k] / op.c_scale[k];
+      jw = k;
+    }
+  print_message("%s: %d constraints hold again from design.yaml, largest scaled c %.2e (%s); "
+                "objective %.10g\n", dir, op.m, worst, fpm_design_eval_con_name(ev, jw), f);
+  assert_true(worst <= ctol);
+  assert_true(fabs(f - num(j, "objective", "optimum", NULL)) <= 1e-9 * fabs(f));
+  fpm_design_eval_free(ev);
+  fpm_study_free(st);
+  fpm_config_free(cfg);
+}
+
+/* The optimum settles earlier (the baseline may never settle: null) and
+ * vibrates less after the move than the baseline. */
+static void improves_baseline(const cJSON *j)
+{
   double ts0 = num(j, "metrics", "baseline", "settling_time");
   double ts1 = num(j, "metrics", "optimum", "settling_time");
   double r0 = num(j, "metrics", "baseline", "residual_rms");
   double r1 = num(j, "metrics", "optimum", "residual_rms");
-  /* The paper's placement never settles (mode 3 unstable: null). */
-  assert_true(isnan(ts0));
+  print_message("settling %.4g -> %.4g ms, residual %.4g -> %.4g um\n", 1e3 * ts0, 1e3 * ts1,
+                1e6 * r0, 1e6 * r1);
   assert_true(ts1 > 0.0 && ts1 < 0.1);
+  assert_true(isnan(ts0) || ts1 < ts0);
   assert_true(r1 < r0);
+}
+
+/* Run STUDY with ALG into DIR; the optimum is feasible, holds when
+ * evaluated again and improves the baseline.  Returns optimum.json. */
+static cJSON *solved(const char *study, const char *alg, const char *dir)
+{
+  char set[64];
+  snprintf(set, sizeof set, "optimizer.algorithm=%s", alg);
+  const char *sets[] = {set};
+  fpm_study_outcome out;
+  assert_int_equal(run_study(study, sets, 1, dir, 0, &out), FPM_OK);
+  assert_true(out.feasible);
+  assert_false(out.interrupted);
+  cJSON *j = load_json(dir);
+  print_message("%s: %d evaluations, f %.10g\n", alg, out.evaluations, out.f_best);
+  const cJSON *c;
+  cJSON_ArrayForEach(c, cJSON_GetObjectItem(j, "constraints"))
+    assert_true(cJSON_IsTrue(cJSON_GetObjectItem(c, "satisfied")));
+  constraints_hold_again(study, dir, j);
+  improves_baseline(j);
+  return j;
+}
+
+/* SLSQP, MMA and Ipopt from the same start reach the same optimum: each
+ * stops at its own tolerance (xtol_rel 1e-4 on the scaled variables), so
+ * the objectives agree to 1e-4 and the variables to 1e-3 of their range
+ * (measured: 1e-6 and 7e-6 at worst). */
+static void algorithms_agree(const char *study, const char *name)
+{
+  static const char *algs[] = {"LD_SLSQP", "LD_MMA", "IPOPT"};
+  double f[3], x[3][FPM_OPT_MAX_VARS], lo[FPM_OPT_MAX_VARS], hi[FPM_OPT_MAX_VARS];
+  int n = 0;
+  for (int a = 0; a < 3; a++) {
+    char dir[64];
+    snprintf(dir, sizeof dir, "%s_%s", name, algs[a]);
+    cJSON *j = solved(study, algs[a], out_of(dir));
+    f[a] = num(j, "objective", "optimum", NULL);
+    n = optimum_x(j, x[a]);
+    int k = 0;
+    const cJSON *v;
+    cJSON_ArrayForEach(v, cJSON_GetObjectItem(j, "variables")) {
+      lo[k] = cJSON_GetObjectItem(v, "lower")->valuedouble;
+      hi[k++] = cJSON_GetObjectItem(v, "upper")->valuedouble;
+    }
+    cJSON_Delete(j);
+  }
+  for (int a = 1; a < 3; a++) {
+    assert_true(fabs(f[a] - f[0]) / fabs(f[0]) < 1e-4);
+    for (int k = 0; k < n; k++)
+      assert_true(fabs(x[a][k] - x[0][k]) / (hi[k] - lo[k]) < 1e-3);
+  }
+}
+
+static void placement_algorithms_agree(void **st)
+{
+  (void)st;
+  algorithms_agree(path_of("configs/study_pzt_placement.yaml"), "placement");
+}
+
+static void gains_algorithms_agree(void **st)
+{
+  (void)st;
+  algorithms_agree(path_of("configs/study_gains.yaml"), "gains");
+}
+
+static void codesign_algorithms_agree(void **st)
+{
+  (void)st;
+  algorithms_agree(path_of("configs/codesign.yaml"), "codesign");
+}
+
+static void cross_section_solved(void **st)
+{
+  (void)st;
+  cJSON_Delete(solved(path_of("configs/study_cross_section.yaml"), "LD_SLSQP",
+                      out_of("cross_section")));
+}
+
+/* The placement optimum, simulated again from design.yaml: the settling
+ * time of optimum.json, every closed-loop mode damped, Eq. (34) and the
+ * patch length, checked on the model directly. */
+static void placement_optimum_verified(void **st)
+{
+  (void)st;
+  /* The SLSQP run of placement_algorithms_agree. */
+  const char *dir = out_of("placement_LD_SLSQP");
+  cJSON *j = load_json(dir);
+  double ts1 = num(j, "metrics", "optimum", "settling_time");
+  double r0 = num(j, "metrics", "baseline", "residual_rms");
+  /* The paper's placement never settles (mode 3 unstable: null). */
+  assert_true(isnan(num(j, "metrics", "baseline", "settling_time")));
 
   /* Re-simulate design.yaml: same settling, every mode damped, Eq. (34)
    * for modes 1 and 2, the patch 45 … 55 mm long. */
@@ -166,40 +297,6 @@ static void placement_optimum_verified(void **st)
   fpm_model_free(m);
   fpm_config_free(cfg);
   cJSON_Delete(j);
-}
-
-/* SLSQP, MMA and Ipopt from the same start reach the same optimum. */
-static void algorithms_agree(void **st)
-{
-  (void)st;
-  static const char *algs[] = {"LD_SLSQP", "LD_MMA", "IPOPT"};
-  double f[3], x[3][3];
-  for (int a = 0; a < 3; a++) {
-    char set[64], name[32];
-    snprintf(set, sizeof set, "optimizer.algorithm=%s", algs[a]);
-    snprintf(name, sizeof name, "gains_%s", algs[a]);
-    const char *sets[] = {set};
-    fpm_study_outcome out;
-    assert_int_equal(run_study(path_of("configs/study_gains.yaml"), sets, 1, out_of(name), 0, &out),
-                     FPM_OK);
-    assert_true(out.feasible);
-    cJSON *j = load_json(out_of(name));
-    f[a] = num(j, "objective", "optimum", NULL);
-    int k = 0;
-    const cJSON *v;
-    cJSON_ArrayForEach(v, cJSON_GetObjectItem(j, "variables"))
-      x[a][k++] = cJSON_GetObjectItem(v, "optimum")->valuedouble;
-    print_message("%s: %d evaluations, f %.8f, kp %.3f kd %.3f kf %.3f\n", algs[a], out.evaluations,
-                  f[a], x[a][0], x[a][1], x[a][2]);
-    cJSON_Delete(j);
-  }
-  /* Each stops at its own tolerance (xtol_rel 1e-4 on the scaled
-   * variables): the same optimum to that order. */
-  for (int a = 1; a < 3; a++) {
-    assert_true(fabs(f[a] - f[0]) / fabs(f[0]) < 1e-4);
-    for (int k = 0; k < 3; k++)
-      assert_true(fabs(x[a][k] - x[0][k]) / fabs(x[0][k]) < 1e-3);
-  }
 }
 
 /* A child runs the study with FLEXPM_FAULT set; returns its wait status. */
@@ -283,8 +380,11 @@ int main(int argc, char **argv)
   if (!mkdtemp(tmpdir))
     return 1;
   const struct CMUnitTest tests[] = {
+    cmocka_unit_test(placement_algorithms_agree),
     cmocka_unit_test(placement_optimum_verified),
-    cmocka_unit_test(algorithms_agree),
+    cmocka_unit_test(gains_algorithms_agree),
+    cmocka_unit_test(codesign_algorithms_agree),
+    cmocka_unit_test(cross_section_solved),
     cmocka_unit_test(kill_and_resume),
     cmocka_unit_test(existing_study_not_overwritten),
   };

@@ -1,0 +1,49 @@
+/* json.c — exact numbers in the JSON that flexpm writes (json.h). */
+#include "report/json.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* The shortest %.{15,16,17}g form of X that strtod reads back as X. */
+static void exact_text(double x, char *buf, size_t size)
+{
+  if (!isfinite(x)) {
+    snprintf(buf, size, "null");
+    return;
+  }
+  for (int prec = 15; prec <= 17; prec++) {
+    snprintf(buf, size, "%.*g", prec, x);
+    if (strtod(buf, NULL) == x)
+      return;
+  }
+}
+
+/* Turn every number under ITEM into a raw item holding its exact text;
+ * returns 0 when out of memory. */
+static int make_exact(cJSON *item)
+{
+  for (; item; item = item->next) {
+    if (cJSON_IsNumber(item)) {
+      char buf[32];
+      exact_text(item->valuedouble, buf, sizeof buf);
+      char *text = cJSON_malloc(strlen(buf) + 1);
+      if (!text)
+        return 0;
+      strcpy(text, buf);
+      item->type = cJSON_Raw;
+      item->valuestring = text;
+    } else if (item->child && !make_exact(item->child)) {
+      return 0;
+    }
+  }
+  return 1;
+}
+
+char *fpm_json_print(cJSON *root, int formatted)
+{
+  if (!root || !make_exact(root->child))
+    return NULL;
+  return formatted ? cJSON_Print(root) : cJSON_PrintUnformatted(root);
+}
