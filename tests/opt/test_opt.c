@@ -2,7 +2,8 @@
  * whose optima are known in closed form, independent of the manipulator.
  *
  * For every optimizer configuration (LD_SLSQP, LD_MMA, LD_CCSAQ, LN_COBYLA,
- * IPOPT, GN_ISRES with a budget, G_MLSL_LDS with LD_SLSQP as local
+ * LN_BOBYQA (bounds only: constrained problems must be refused), IPOPT,
+ * GN_ISRES with a budget, G_MLSL_LDS with LD_SLSQP as local
  * optimizer, LD_SLSQP with 4 starts): Rosenbrock on [-2, 2]², a minimum
  * outside the box (active bound), the NLopt tutorial problem, a
  * 3-variable problem with two active constraints, and the same from an
@@ -15,6 +16,7 @@
  *   1e-6  gradient methods (SLSQP, MMA, CCSAQ, Ipopt, MLSL+SLSQP) run
  *         with xtol_rel ≤ 1e-10: they stop once steps are that small,
  *         which near a regular minimum puts x within a few xtol of x*;
+ *         BOBYQA too: its quadratic models converge like a Newton method;
  *   1e-4  COBYLA: linear models, so the trust radius, not the gradient,
  *         sets the final accuracy, and curvature costs it digits;
  *   1e-2  ISRES: a stochastic evolution strategy that only stops on its
@@ -58,6 +60,7 @@ static const algo_case CASES[] = {
   {"LD_MMA", "LD_MMA", "LD_SLSQP", 1, 1e-6, 1e-4, 20000, 1e-10, 1},
   {"LD_CCSAQ", "LD_CCSAQ", "LD_SLSQP", 1, 1e-6, 1e-4, 20000, 1e-10, 1},
   {"LN_COBYLA", "LN_COBYLA", "LD_SLSQP", 1, 1e-4, 1e-4, 30000, 1e-8, 1},
+  {"LN_BOBYQA", "LN_BOBYQA", "LD_SLSQP", 1, 1e-6, 1e-6, 30000, 1e-10, 0},
   {"IPOPT", "IPOPT", "LD_SLSQP", 1, 1e-6, 1e-6, 500, 1e-10, 1},
   {"GN_ISRES", "GN_ISRES", "LD_SLSQP", 1, 1e-2, 1e-2, 20000, 1e-10, 1},
   {"G_MLSL_LDS+LD_SLSQP", "G_MLSL_LDS", "LD_SLSQP", 1, 1e-6, 1e-6, 1000, 1e-10, 0},
