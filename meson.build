@@ -19,22 +19,27 @@ yaml_dep = dependency('yaml-0.1')
 cjson_dep = dependency('libcjson')
 lapack_dep = [dependency('lapacke'), dependency('lapack')]
 opt_deps = [dependency('nlopt'), dependency('ipopt'), dependency('sqlite3')]
+# MPI first in every link: Ipopt's MUMPS brings MPI stubs that must not win
+# (TOOLCHAIN.md §3).
+mpi_dep = dependency('mpi', language: 'c', required: get_option('mpi'))
 
 inc = include_directories('include', 'src')
 conf = configuration_data()
 conf.set_quoted('FPM_VERSION', meson.project_version())
+conf.set10('FPM_HAVE_MPI', mpi_dep.found())
 configure_file(output: 'fpm_version.h', configuration: conf)
 version_inc = include_directories('.')
 
 flexpm_sources = []
+subdir('tools')
 subdir('src')
 
 libflexpm = static_library('flexpm', flexpm_sources,
   include_directories: [inc, version_inc],
-  dependencies: [sundials_deps, yaml_dep, cjson_dep, lapack_dep, opt_deps])
+  dependencies: [mpi_dep, sundials_deps, yaml_dep, cjson_dep, lapack_dep, opt_deps])
 flexpm_dep = declare_dependency(link_with: libflexpm,
   include_directories: [inc, version_inc],
-  dependencies: [sundials_deps, yaml_dep, cjson_dep, lapack_dep, opt_deps])
+  dependencies: [mpi_dep, sundials_deps, yaml_dep, cjson_dep, lapack_dep, opt_deps])
 
 flexpm_exe = executable('flexpm', cli_sources, dependencies: flexpm_dep, install: true)
 

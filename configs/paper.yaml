@@ -16,9 +16,10 @@ manipulator:
   platform_inertia: auto                   # [kg m^2] I_p; auto = m_p s^2/12 (MODEL.md 2)
 
 link:
-  material: aluminium                      # label only (Table II: aluminium alloy)
+  material: aluminium                      # configs/materials.yaml; the keys below give its values again
   density: 2770                            # [kg/m^3] (Table II)
   youngs_modulus: 73e9                     # [Pa] E (Table II: 73 GPa)
+  yield_strength: 276e6                    # [Pa] 6061-T6 (ASM); stress constraints only, not the dynamics
   width: 0.025                             # [m] b (Table II: 25 mm)
   thickness: 0.0015                        # [m] h (Table II: 1.5 mm)
 

@@ -4,8 +4,7 @@
 base: paper.yaml
 
 link:
-  material: aluminium_x10                  # label only
-  youngs_modulus: 730e9                    # [Pa] 10 x 73 GPa (Fig. 4 caption)
+  material: aluminium_730                  # configs/materials.yaml: E = 730 GPa, 10 x 73 GPa (Fig. 4 caption)
 
 pzt:
   enabled: false                           # no damping

@@ -4,9 +4,11 @@
  * control, pzt, trajectory, simulation, metrics).  It may start with
  * `base: FILE` (path relative to the including file): the base is loaded
  * first and the file's keys override it.  `--set section.key=value`
- * overrides are applied last, with the same validation.  Every error names
- * the file, line and column, the key, the offending value and what was
- * expected; see README.md for the key reference.
+ * overrides are applied last, with the same validation.  `link.material`
+ * takes the link's material values from the built-in material library
+ * (below).  Every error names the file, line and column, the key, the
+ * offending value and what was expected; see README.md for the key
+ * reference.
  */
 #ifndef FLEXPM_CONFIG_H
 #define FLEXPM_CONFIG_H
@@ -46,9 +48,31 @@ const char *fpm_config_name(const fpm_config *c);
 const char *fpm_config_source_text(const fpm_config *c);
 
 /* Write the complete, resolved parameters as a config that fpm_config_load
- * accepts and that reproduces p exactly (numbers printed with %.17g).
+ * accepts and that reproduces p exactly (numbers in the fewest digits that
+ * read back).  p->material must be custom or a material of the library
+ * below, as it is in every loaded config: the loader refuses other names.
  * Returns 0 on success, -1 on a write error. */
 int fpm_config_write_yaml(const fpm_params *p, FILE *f);
+
+/* ---- the material library ----------------------------------------------
+ * configs/materials.yaml, built into flexpm.  `link.material: NAME` takes
+ * density, youngs_modulus and yield_strength from entry NAME, before the
+ * explicit link keys of the same file (or later --set options) override
+ * them; `custom` takes nothing.  See README.md "Configs". */
+
+typedef struct {
+  char name[64];          /* the link.material value */
+  double density;         /* [kg/m^3] */
+  double youngs_modulus;  /* E [Pa] */
+  double yield_strength;  /* yield, or the strength of a brittle material [Pa] */
+  char source[320];       /* handbook or datasheet the values come from */
+} fpm_material;
+
+/* The library's entries in file order: *out is a new array of *n entries
+ * (free() it).  A library that fails its own checks (an edit to
+ * configs/materials.yaml) gives FPM_ERR_CONFIG with a message that names
+ * the library. */
+fpm_status fpm_materials(fpm_material **out, int *n, fpm_error *err);
 
 #ifdef __cplusplus
 }

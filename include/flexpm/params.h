@@ -36,9 +36,10 @@ typedef struct {
   int platform_inertia_auto;         /* 1: I_p = m_p s²/12 (thin equilateral plate) */
 
   /* link (Table II) */
-  char material[64];                 /* label only */
+  char material[64];                 /* configs/materials.yaml name, or "custom" */
   double density;                    /* [kg/m³] */
   double youngs_modulus;             /* E [Pa] */
+  double yield_strength;             /* [Pa]: stress constraints only, not the model */
   double width;                      /* b [m] */
   double thickness;                  /* h [m] */
 

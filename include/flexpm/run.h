@@ -25,6 +25,8 @@ typedef struct {
   const char *study_path;           /* recorded for --resume */
   const char *const *sets;          /* the --set list, recorded for --resume */
   int nsets;
+  const double *x0;                 /* start instead of the problem's (a warm start,
+                                       clipped to the bounds), or NULL */
 } fpm_study_run_opts;
 
 typedef struct {

@@ -49,6 +49,8 @@ typedef struct {
   double force_max;
   int has_stress;                 /* peak bending stress (KS) ≤ yield / safety [Pa] */
   double yield_strength, stress_safety;
+  int stress_yield_from_system;   /* 1: no `yield` given; yield_strength is the
+                                     system's link.yield_strength */
   int has_buckling;               /* peak axial compression ≤ π²EI/l² / safety */
   double buckling_safety;
   int has_mass;                   /* moving mass ≤ mass_max [kg] */

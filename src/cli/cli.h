@@ -3,6 +3,8 @@
 #ifndef FPM_CLI_H
 #define FPM_CLI_H
 
+#include <signal.h>
+
 #include "flexpm/config.h"
 #include "flexpm/status.h"
 
@@ -58,11 +60,18 @@ int fpm_cli_parse_list(const char *cmd, const char *list, int (*find)(const char
 /* Print "flexpm CMD: error: MSG" to stderr and return the exit code of st. */
 int fpm_cli_fail(const char *cmd, fpm_status st, const fpm_error *err);
 
+/* Catch SIGINT and SIGTERM from now on: the returned flag is set when one
+ * arrives, and the long-running commands stop cleanly after the current
+ * evaluation.  (The flag is the one piece of static state: a signal handler
+ * has nowhere else to write.) */
+volatile sig_atomic_t *fpm_cli_catch_interrupts(void);
+
 int fpm_cmd_simulate(int argc, char **argv);
 int fpm_cmd_modes(int argc, char **argv);
 int fpm_cmd_config(int argc, char **argv);
 int fpm_cmd_gradcheck(int argc, char **argv);
 int fpm_cmd_optimize(int argc, char **argv);
+int fpm_cmd_sweep(int argc, char **argv);
 
 /* The resolved config as YAML text (caller frees), or NULL. */
 char *fpm_cli_resolved_yaml(const fpm_params *p);

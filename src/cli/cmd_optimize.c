@@ -31,25 +31,6 @@ static const char help[] =
   "  --resume DIR              continue the study in DIR\n"
   "  --quiet                   no progress line\n";
 
-/* Set by the signal handler; read by the evaluation loop (flexpm/run.h). */
-static volatile sig_atomic_t stop_requested;
-
-static void on_signal(int sig)
-{
-  (void)sig;
-  stop_requested = 1;
-}
-
-static void catch_signals(void)
-{
-  struct sigaction sa;
-  memset(&sa, 0, sizeof sa);
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, NULL);
-  sigaction(SIGTERM, &sa, NULL);
-}
-
 static int run(const char *study_path, const char *const *sets, int nsets, const char *outdir,
                int resume, int quiet)
 {
@@ -68,9 +49,8 @@ static int run(const char *study_path, const char *const *sets, int nsets, const
     snprintf(dir, sizeof dir, "results/%s", fpm_study_name(st));
   for (size_t len = strlen(dir); len > 1 && dir[len - 1] == '/'; len--)
     dir[len - 1] = '\0';
-  catch_signals();
-  fpm_study_run_opts o = {dir, resume, quiet ? NULL : stderr, isatty(2), &stop_requested,
-                          study_path, sets, nsets};
+  fpm_study_run_opts o = {dir, resume, quiet ? NULL : stderr, isatty(2),
+                          fpm_cli_catch_interrupts(), study_path, sets, nsets, NULL};
   fpm_study_outcome out;
   s = fpm_study_run(st, &o, &out, &err);
   int rc;

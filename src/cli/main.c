@@ -21,6 +21,8 @@ static const char help_text[] =
   "                                              against central finite differences\n"
   "  optimize STUDY [--set k=v ...] [-o DIR]    run an optimization study (NLopt, Ipopt);\n"
   "  optimize --resume DIR                      continue an interrupted one\n"
+  "  sweep SWEEP [--set k=v ...] [-o DIR]       simulate (and re-optimize) over a sweep\n"
+  "                                              of config values or materials\n"
   "\n"
   "  flexpm COMMAND --help    help on one command\n"
   "  flexpm --version         print the version\n"
@@ -48,6 +50,8 @@ int main(int argc, char **argv)
     return fpm_cmd_gradcheck(argc - 1, argv + 1);
   if (!strcmp(argv[1], "optimize"))
     return fpm_cmd_optimize(argc - 1, argv + 1);
+  if (!strcmp(argv[1], "sweep"))
+    return fpm_cmd_sweep(argc - 1, argv + 1);
   fprintf(stderr, "flexpm: unknown command '%s' (try flexpm --help)\n", argv[1]);
   return 2;
 }

@@ -27,6 +27,7 @@ void fpm_params_default(fpm_params *p)
   strcpy(p->material, "aluminium");
   p->density = 2770.0;
   p->youngs_modulus = 73e9;
+  p->yield_strength = 276e6; /* 6061-T6 (configs/materials.yaml: aluminium) */
   p->width = 0.025;
   p->thickness = 0.0015;
   p->modes = 3;

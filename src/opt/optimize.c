@@ -10,6 +10,7 @@
  * ended on a failure.
  */
 #include <math.h>
+#include <stdio.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -304,6 +305,14 @@ static void take_start(fpm_opt_result *r, const fpm_opt_scaled *s, const fpm_opt
   memcpy(r->solver_status, run->status, sizeof r->solver_status);
 }
 
+/* A local NLopt method may stop on a small step while still infeasible
+ * (SLSQP does, warm-started just outside a constraint that has moved):
+ * then it is started again from its best point, within the start's
+ * budget, at most this many times. */
+#define FPM_OPT_FEASIBILITY_RESTARTS 2
+
+static int restartable(const char *alg) { return strncmp(alg, "LD_", 3) == 0 || strncmp(alg, "LN_", 3) == 0; }
+
 static fpm_status run_start(fpm_opt_scaled *s, const fpm_opt_settings *st, int k,
                             fpm_opt_run *run, fpm_error *err)
 {
@@ -313,7 +322,24 @@ static fpm_status run_start(fpm_opt_scaled *s, const fpm_opt_settings *st, int k
   scaled_start(s, x);
   if (is_ipopt(st->algorithm)) return fpm_opt_ipopt_run(s, st, run, err);
   /* A different NLopt seed per start, reproducible from (seed, k). */
-  return fpm_opt_nlopt_run(s, st, (unsigned long)st->seed + (unsigned long)k, run, err);
+  unsigned long seed = (unsigned long)st->seed + (unsigned long)k;
+  fpm_status status = fpm_opt_nlopt_run(s, st, seed, run, err);
+  fpm_opt_settings again = *st;
+  int restarts = 0;
+  while (status == FPM_OK && restartable(st->algorithm) && !run->interrupted && s->have_best &&
+         s->best_viol > s->ctol && s->nevals < st->max_evals &&
+         restarts < FPM_OPT_FEASIBILITY_RESTARTS) {
+    again.max_evals = st->max_evals - s->nevals;
+    for (int i = 0; i < s->n; i++) s->u0[i] = s->best_x[i] / s->p->x_scale[i];
+    status = fpm_opt_nlopt_run(s, &again, seed, run, err);
+    restarts++;
+  }
+  if (restarts) {
+    size_t len = strlen(run->status);
+    snprintf(run->status + len, sizeof run->status - len, " (%d feasibility restart%s)", restarts,
+             restarts > 1 ? "s" : "");
+  }
+  return status;
 }
 
 static fpm_status run_starts(fpm_opt_scaled *s, const fpm_opt_settings *st, fpm_opt_result *r,

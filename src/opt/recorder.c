@@ -35,9 +35,12 @@
  * integral REAL as an integer, so f = -0.0 reads back as +0.0: the sign of
  * a zero objective is the one value not kept bit for bit.
  *
- * Durability: WAL journal, synchronous=FULL and one BEGIN IMMEDIATE …
+ * Durability: WAL journal, synchronous=NORMAL and one BEGIN IMMEDIATE …
  * COMMIT per stored case, so a study killed at any moment loses no case
- * whose store returned FPM_OK.
+ * whose store returned FPM_OK.  NORMAL, not FULL: in WAL mode a commit is
+ * then safe against the process dying (what a kill or a crash does) and
+ * only a power loss may undo the last commits, which a resume recomputes;
+ * FULL's fsync per case cost ~50 ms here, as much as a simulation.
  */
 #include <errno.h>
 #include <fcntl.h>
@@ -331,9 +334,9 @@ static fpm_status configure(fpm_recorder *r, fpm_error *err)
     return fpm_error_set(err, FPM_ERR_IO, -1, 0,
                          "case database '%s': cannot switch to WAL journal mode "
                          "(network file system?)", r->path);
-  rc = sqlite3_exec(r->db, "PRAGMA synchronous=FULL", NULL, NULL, NULL);
+  rc = sqlite3_exec(r->db, "PRAGMA synchronous=NORMAL", NULL, NULL, NULL);
   if (rc != SQLITE_OK)
-    return rec_fail(r, rc, "set synchronous=FULL", err);
+    return rec_fail(r, rc, "set synchronous=NORMAL", err);
   return FPM_OK;
 }
 

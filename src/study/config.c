@@ -6,6 +6,13 @@
  * Merging keeps, for every schema key, the YAML node that set it last; the
  * node carries its file, line and column, so a value is checked only once
  * (where it wins) and every message points at the text that caused it.
+ *
+ * A layer is one file or one --set, applied base first.  Within a layer,
+ * link.material: NAME first stores the nodes of the library entry NAME
+ * (study/materials.h) for density, youngs_modulus and yield_strength, and
+ * then the layer's own keys are stored over them.  So a later layer's
+ * material beats an earlier layer's explicit density, and an explicit key
+ * beats the material of its own layer.
  */
 #include "flexpm/config.h"
 
@@ -17,6 +24,7 @@
 #include <sys/types.h>
 
 #include "study/files.h"
+#include "study/materials.h"
 #include "study/schema.h"
 #include "study/yaml_tree.h"
 
@@ -89,6 +97,7 @@ typedef struct {
   const char *chain[FPM_MAX_BASE_DEPTH + 1]; /* files being loaded */
   file_id id[FPM_MAX_BASE_DEPTH + 1];        /* and their identities */
   strbuf src;
+  fpm_ydoc *lib;                   /* the material library, once named */
   fpm_error *err;
 } loader;
 
@@ -105,11 +114,9 @@ static fpm_status nomem(loader *ld)
   return fpm_error_set(ld->err, FPM_ERR_NOMEM, -1, 0, "out of memory");
 }
 
-/* Parse TEXT as a document the loader keeps until the end. */
-static fpm_status parse_doc(loader *ld, const char *text, size_t len,
-                            const char *name, int has_pos, fpm_ydoc **out)
+/* Room for one more document in ld->docs. */
+static fpm_status reserve_doc(loader *ld)
 {
-  fpm_status st;
   if (ld->ndocs == ld->cap) {
     size_t cap = ld->cap ? 2 * ld->cap : 16;
     fpm_ydoc **d = realloc(ld->docs, cap * sizeof *d);
@@ -117,6 +124,15 @@ static fpm_status parse_doc(loader *ld, const char *text, size_t len,
     ld->docs = d;
     ld->cap = cap;
   }
+  return FPM_OK;
+}
+
+/* Parse TEXT as a document the loader keeps until the end. */
+static fpm_status parse_doc(loader *ld, const char *text, size_t len,
+                            const char *name, int has_pos, fpm_ydoc **out)
+{
+  fpm_status st = reserve_doc(ld);
+  if (st) return st;
   st = fpm_ydoc_parse(text, len, name, has_pos, out, ld->err);
   if (st == FPM_OK) ld->docs[ld->ndocs++] = *out;
   return st;
@@ -172,6 +188,51 @@ static void set_value(loader *ld, int key, const fpm_ynode *v)
   ld->order[key] = ++ld->nset;
 }
 
+/* ---- the material library --------------------------------------------- */
+
+/* The built-in library, parsed and checked when a config first names a
+ * material; kept with the documents, since its nodes become values. */
+static fpm_status library(loader *ld)
+{
+  size_t len;
+  const char *text = fpm_matlib_text(&len);
+  fpm_status st;
+  if (ld->lib) return FPM_OK;
+  if ((st = reserve_doc(ld)) || (st = fpm_matlib_parse(text, len, &ld->lib, ld->err)))
+    return st;
+  ld->docs[ld->ndocs++] = ld->lib;
+  return FPM_OK;
+}
+
+static fpm_status unknown_material(loader *ld, const fpm_ynode *v)
+{
+  char names[FPM_ERRMSG_LEN / 2], got[FPM_YESC_LEN];
+  fpm_matlib_names(ld->lib, names, sizeof names);
+  return node_error(ld, v, "link.material: expected one of the materials in %s (%s) "
+                    "or custom, got %s", FPM_MATLIB_NAME, names,
+                    fpm_ydescribe(v, got, sizeof got));
+}
+
+/* Value V of link.material (key KEY) in the layer being applied: store the
+ * library values of that material, which the layer's own link keys then
+ * override.  custom stores nothing, so the values stay as they were. */
+static fpm_status apply_material(loader *ld, int key, const fpm_ynode *v)
+{
+  fpm_params label;
+  const fpm_ynode *entry;
+  fpm_status st = fpm_key_store(&fpm_keys[key], v, &label, ld->err);
+  int i;
+  if (st) return st;
+  if (strcmp(label.material, "custom") == 0) return FPM_OK;
+  if ((st = library(ld))) return st;
+  entry = fpm_matlib_find(ld->lib, label.material, strlen(label.material));
+  if (!entry) return unknown_material(ld, v);
+  for (i = 0; fpm_matlib_keys[i]; i++)
+    set_value(ld, fpm_key_find("link", fpm_matlib_keys[i]),
+              fpm_matlib_value(entry, fpm_matlib_keys[i]));
+  return FPM_OK;
+}
+
 /* ---- applying one document --------------------------------------------- */
 
 /* Keys must be plain strings; anything else is reported at the key. */
@@ -183,11 +244,14 @@ static fpm_status check_key_node(loader *ld, const fpm_ynode *k)
                     fpm_ydescribe(k, got, sizeof got));
 }
 
+/* Check the keys of section SEC, then store its values: the material's
+ * first (apply_material), so that the section's own keys override them. */
 static fpm_status apply_section(loader *ld, const char *sec,
                                 const fpm_ynode *map)
 {
-  const fpm_ynode *seen[FPM_NKEYS] = {0};
+  const fpm_ynode *seen[FPM_NKEYS] = {0}, *val[FPM_NKEYS];
   char known[FPM_ERRMSG_LEN], name[FPM_YESC_LEN];
+  int keys[FPM_NKEYS], n = 0, j, material = fpm_key_find("link", "material");
   size_t i;
   for (i = 0; i + 1 < map->n; i += 2) {
     const fpm_ynode *k = map->item[i];
@@ -205,8 +269,15 @@ static fpm_status apply_section(loader *ld, const char *sec,
       return node_error(ld, k, "%s.%s: duplicate key (first at line %d, column %d)",
                         sec, k->text, seen[key]->line, seen[key]->col);
     seen[key] = k;
-    set_value(ld, key, map->item[i + 1]);
+    keys[n] = key;
+    val[n++] = map->item[i + 1];
   }
+  for (j = 0; j < n; j++)
+    if (keys[j] == material) {
+      fpm_status st = apply_material(ld, material, val[j]);
+      if (st) return st;
+    }
+  for (j = 0; j < n; j++) set_value(ld, keys[j], val[j]);
   return FPM_OK;
 }
 
@@ -424,6 +495,10 @@ static fpm_status apply_set(loader *ld, const char *set)
   if ((st = set_target(ld, label, set, (size_t)(eq - set), &key))) return st;
   st = parse_doc(ld, eq + 1, strlen(eq + 1), label, 0, &doc);
   if (st) return st;
+  /* One --set is one layer: a material's values, then nothing to override
+   * them but later --set options. */
+  if (key == fpm_key_find("link", "material") && (st = apply_material(ld, key, doc->root)))
+    return st;
   set_value(ld, key, doc->root);
   sb_puts(&ld->src, "# --set ");
   sb_escaped(&ld->src, set);

@@ -377,6 +377,8 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
                                &R.ev, err);
   if (s == FPM_OK) {
     fpm_design_eval_problem(R.ev, &R.prob);
+    for (int k = 0; o->x0 && k < R.prob.n; k++)
+      R.prob.x0[k] = fmin(fmax(o->x0[k], R.prob.lb[k]), R.prob.ub[k]);
     s = fpm_recorder_open(dbpath, o->resume, R.prob.n, R.prob.m, &R.rec, err);
   }
   if (s == FPM_OK)

@@ -51,7 +51,7 @@ typedef struct {
 } fpm_key;
 
 /* Number of keys in the table (checked against the table at compile time). */
-enum { FPM_NKEYS = 48 };
+enum { FPM_NKEYS = 49 };
 
 /* The sections, in file order, NULL-terminated. */
 enum { FPM_NSECTIONS = 8 };

@@ -569,17 +569,29 @@ static fpm_status parse_patch(pctx *p, const fpm_ynode *map)
   return FPM_OK;
 }
 
+/* stress: {yield, safety_factor}.  Without yield the limit is the system's
+ * link.yield_strength, so a problem run on each material of the library
+ * (configs/materials.yaml) is held to that material's strength. */
 static fpm_status parse_stress(pctx *p, const fpm_ynode *map)
 {
   static const char *const keys[] = {"yield", "safety_factor", NULL};
-  static const char *const units[] = {"Pa", ""};
+  const char *path = "constraints.stress";
   const fpm_ynode *v[2];
-  double x[2];
-  fpm_status st = number_pair(p, map, "constraints.stress", keys, units, x, v);
-  if (st) return st;
+  char k[FPM_SPATH_LEN], what[128];
+  fpm_status st;
+  if ((st = fpm_sc_fields(p->c, map, path, path, keys, NULL, v))) return st;
+  p->d->yield_strength = p->sys->yield_strength;
+  p->d->stress_yield_from_system = !v[0];
+  if (v[0] && (st = fpm_sc_number(p->c, v[0], fpm_sc_path(k, path, "yield"), GT(0), NONE,
+                                  "Pa", &p->d->yield_strength)))
+    return st;
+  fpm_sc_path(k, path, "safety_factor");
+  if (!v[1]) {
+    describe(FPM_KT_NUMBER, GT(0), NONE, "", what, sizeof what);
+    return fpm_sc_missing(p->c, map, k, what);
+  }
+  if ((st = fpm_sc_number(p->c, v[1], k, GT(0), NONE, "", &p->d->stress_safety))) return st;
   p->d->has_stress = 1;
-  p->d->yield_strength = x[0];
-  p->d->stress_safety = x[1];
   return FPM_OK;
 }
 

@@ -486,6 +486,26 @@ case_set_modes() {
     fail "a stiffer link did not raise the first locked frequency"
 }
 
+case_material_library() {
+  # The library is built into flexpm (this case runs outside the source
+  # tree); a --set material gives its values, a later --set overrides one,
+  # and the printed config reproduces itself.
+  local want
+  want=$(awk '/^steel:/ { f = 1 } f && $1 == "density:" { print $2; exit }' "$CONFIGS/materials.yaml")
+  [ -n "$want" ] || fail "configs/materials.yaml has no steel density" || return 1
+  fx config "$CONFIGS/paper.yaml" --set link.material=steel --set link.youngs_modulus=190e9
+  LAST_ARGS="config paper.yaml --set link.material=steel --set link.youngs_modulus=190e9"
+  expect_rc 0 || return 1
+  [ "$(cfg_get out link.density)" = "$want" ] ||
+    fail "link.density = $(cfg_get out link.density), expected steel's $want" || return 1
+  [ "$(cfg_get out link.youngs_modulus)" = 190000000000 ] ||
+    fail "link.youngs_modulus = $(cfg_get out link.youngs_modulus), expected the --set 190e9" || return 1
+  cp out resolved.yaml
+  fx config resolved.yaml; LAST_ARGS="config resolved.yaml"
+  expect_rc 0 || return 1
+  cmp -s out resolved.yaml || fail "flexpm config of its own output differs: $(diff resolved.yaml out | head -5)"
+}
+
 # ---- 5. modes --------------------------------------------------------------
 
 case_modes_aluminium() {
@@ -1260,6 +1280,7 @@ t "two runs give byte-identical results" case_determinism
 t "--set control.kp=20000 changes the run and is recorded" case_set_override
 t "--set=k=v form; the last --set wins" case_set_equals_form
 t "--set= with modes" case_set_modes
+t "link.material from the built-in library; its config reproduces itself" case_material_library
 
 t "modes aluminium: JSON, stable" case_modes_aluminium
 t "modes paper (PZT, r = 3): unstable, WARNING on stderr" case_modes_paper_unstable

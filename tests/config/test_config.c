@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "flexpm/config.h"
+#include "study/materials.h"
 
 /* The conversion the config layer promises: YAML degrees * (pi/180). */
 static const double DEG = 3.14159265358979323846 / 180.0;
@@ -82,7 +83,8 @@ static void assert_params_equal(const fpm_params *a, const fpm_params *b)
   SAME(platform_side); SAME(vertex_angle); SAME(slider_mass);
   SAME(platform_mass); SAME(platform_inertia); SAME(platform_inertia_auto);
   assert_string_equal(a->material, b->material);
-  SAME(density); SAME(youngs_modulus); SAME(width); SAME(thickness);
+  SAME(density); SAME(youngs_modulus); SAME(yield_strength); SAME(width);
+  SAME(thickness);
   SAME(modes); SAME(kinetic_energy); SAME(gamma); SAME(formulation);
   SAME(baumgarte); SAME(kp); SAME(kd);
   SAME(pzt_enabled); SAME(kf); SAME(a1); SAME(a2); SAME(v_max); SAME(saturate);
@@ -159,6 +161,29 @@ static char *paper_without(const char *dir, const char *prefix)
   return text;
 }
 
+/* Entry NAME of the built-in material library (which must have it). */
+static fpm_material lib_material(const char *name)
+{
+  fpm_material *list, m;
+  fpm_error e;
+  int n, i;
+  assert_int_equal(fpm_materials(&list, &n, &e), FPM_OK);
+  for (i = 0; i < n && strcmp(list[i].name, name) != 0; i++) continue;
+  assert_true(i < n);
+  m = list[i];
+  free(list);
+  return m;
+}
+
+/* Expect the link's material values of P to be entry NAME's, bit for bit. */
+static void assert_material(const fpm_params *p, const char *name)
+{
+  fpm_material m = lib_material(name);
+  assert_memory_equal(&p->density, &m.density, sizeof m.density);
+  assert_memory_equal(&p->youngs_modulus, &m.youngs_modulus, sizeof m.youngs_modulus);
+  assert_memory_equal(&p->yield_strength, &m.yield_strength, sizeof m.yield_strength);
+}
+
 /* ---- the shipped configs ----------------------------------------------- */
 
 static void paper_expected(fpm_params *p)
@@ -181,6 +206,7 @@ static void paper_expected(fpm_params *p)
   strcpy(p->material, "aluminium");
   p->density = 2770;
   p->youngs_modulus = 73e9;
+  p->yield_strength = 276e6;
   p->width = 0.025;
   p->thickness = 0.0015;
   p->modes = 3;
@@ -259,7 +285,7 @@ static void test_case_configs(void **state)
   c = load_file(dir, "stiff730.yaml", NULL, 0);
   paper_expected(&want);
   want.youngs_modulus = 730e9;
-  strcpy(want.material, "aluminium_x10");
+  strcpy(want.material, "aluminium_730");
   want.pzt_enabled = 0;
   assert_params_equal(fpm_config_params(c), &want);
   fpm_config_free(c);
@@ -316,7 +342,7 @@ static void test_set_overrides(void **state)
     "model.formulation=multipliers",              /* enum */
     "model.kinetic_energy=\"full\"",              /* quoted enum */
     "pzt.saturate=false",                         /* bool */
-    "link.material=steel",                        /* label */
+    "link.material=steel",                        /* material (and its values) */
     "manipulator.platform_inertia=1.5e-4",        /* number instead of auto */
     "model.modes=6",                              /* integer */
     "control.kd=1", "control.kd=2",               /* in order: last wins */
@@ -333,6 +359,9 @@ static void test_set_overrides(void **state)
   want.kinetic_energy = FPM_KE_FULL;
   want.saturate = 0;
   strcpy(want.material, "steel");
+  want.density = lib_material("steel").density;
+  want.youngs_modulus = lib_material("steel").youngs_modulus;
+  want.yield_strength = lib_material("steel").yield_strength;
   want.platform_inertia = 1.5e-4;
   want.platform_inertia_auto = 0;
   want.modes = 6;
@@ -435,7 +464,8 @@ static void test_round_trip_odd(void **state)
     "trajectory.direction_deg=1e-310",
     "trajectory.home_x=-0",
     "trajectory.home_y=0.30000000000000004",
-    "link.material='al \"7075\" \\ \xc3\xa9'",
+    "link.material=\"beryllium\"",
+    "link.youngs_modulus=3.0300000000000006e11", "link.yield_strength=1e-300",
     "manipulator.platform_inertia=1.2345678901234567e-5",
     "model.kinetic_energy=full", "model.gamma=exact",
     "model.formulation=multipliers", "model.modes=8", "model.baumgarte=12.5",
@@ -447,9 +477,35 @@ static void test_round_trip_odd(void **state)
   fpm_config *c = load_file(dir_of(state), "paper.yaml", sets,
                             (int)(sizeof sets / sizeof sets[0]));
   const fpm_params *p = fpm_config_params(c);
-  assert_string_equal(p->material, "al \"7075\" \\ \xc3\xa9");
+  assert_string_equal(p->material, "beryllium");
   assert_true(p->home_x == 0 && 1 / p->home_x < 0); /* -0 kept */
   free(round_trip(p));
+  fpm_config_free(c);
+}
+
+/* A material label set from C is printed escaped; a name the library does
+ * not have is refused when read back, quoting the escaped value. */
+static void test_write_odd_label(void **state)
+{
+  fpm_config *c = load_file(dir_of(state), "paper.yaml", NULL, 0);
+  fpm_params p = *fpm_config_params(c);
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&buf, &len);
+  fpm_error e;
+  fpm_config *back = (fpm_config *)1;
+  assert_non_null(f);
+  strcpy(p.material, "al \"7075\" \\ \xc3\xa9");
+  assert_int_equal(fpm_config_write_yaml(&p, f), 0);
+  assert_int_equal(fclose(f), 0);
+  assert_non_null(strstr(buf, "\n  material: \"al \\\"7075\\\" \\\\ \xc3\xa9\"  # "));
+  assert_int_equal(fpm_config_load_string(buf, "w.yaml", NULL, 0, &back, &e), FPM_ERR_CONFIG);
+  assert_null(back);
+  assert_non_null(strstr(e.msg, ": link.material: expected one of the materials in "
+                                "configs/materials.yaml ("));
+  assert_non_null(strstr(e.msg, ") or custom, got '\"al \"7075\" \\ \xc3\xa9\"' "
+                                "(a quoted string)"));
+  free(buf);
   fpm_config_free(c);
 }
 
@@ -831,7 +887,7 @@ static void test_err_in_base_file(void **state)
   tmp_add(&t, "bad.yaml", bad);
   child = tmp_add(&t, "child.yaml", "base: bad.yaml\n");
   free(bad);
-  expect_file_error(&t, child, "bad.yaml:33:7: control.kp: expected a number >= 0 [N/m], got '1e+x'");
+  expect_file_error(&t, child, "bad.yaml:34:7: control.kp: expected a number >= 0 [N/m], got '1e+x'");
 }
 
 static void test_err_messages_are_clean(void **state)
@@ -850,6 +906,301 @@ static void test_err_messages_are_clean(void **state)
   expect_body_error(state, "link:\n  material: \"a\\nb\"\n",
                     "t.yaml:3:13: link.material: expected a label of 1 to 63 bytes "
                     "without control characters, got '\"a\\x0Ab\"' (a quoted string)");
+}
+
+/* ---- the material library ---------------------------------------------- */
+
+/* The params of paper.yaml with BODY (from line 2) and SETS. */
+static fpm_params paper_with(void **state, const char *body, const char *const *sets,
+                             int nsets)
+{
+  char *text = on_paper(dir_of(state), body);
+  fpm_config *c = NULL;
+  fpm_error e;
+  fpm_params p;
+  fpm_status st = fpm_config_load_string(text, "t.yaml", sets, nsets, &c, &e);
+  if (st) fprintf(stderr, "unexpected error: %s\n", e.msg);
+  assert_int_equal(st, FPM_OK);
+  p = *fpm_config_params(c);
+  fpm_config_free(c);
+  free(text);
+  return p;
+}
+
+/* paper_expected() with the material NAME's values. */
+static void paper_in(fpm_params *want, const char *name)
+{
+  fpm_material m = lib_material(name);
+  paper_expected(want);
+  strcpy(want->material, name);
+  want->density = m.density;
+  want->youngs_modulus = m.youngs_modulus;
+  want->yield_strength = m.yield_strength;
+}
+
+static void test_material_supplies_values(void **state)
+{
+  fpm_params p = paper_with(state, "link:\n  material: steel\n", NULL, 0), want;
+  paper_in(&want, "steel");
+  assert_params_equal(&p, &want);
+  /* A quoted name is the same name (fpm_config_write_yaml quotes labels). */
+  p = paper_with(state, "link:\n  material: \"titanium\"\n", NULL, 0);
+  paper_in(&want, "titanium");
+  assert_params_equal(&p, &want);
+  /* custom takes nothing: the values stay those of the base. */
+  p = paper_with(state, "link:\n  material: custom\n", NULL, 0);
+  paper_expected(&want);
+  strcpy(want.material, "custom");
+  assert_params_equal(&p, &want);
+}
+
+/* The explicit keys of a file override its material, wherever written. */
+static void test_material_explicit_override(void **state)
+{
+  fpm_params p, want;
+  paper_in(&want, "steel");
+  want.youngs_modulus = 190e9;
+  p = paper_with(state, "link:\n  material: steel\n  youngs_modulus: 190e9\n", NULL, 0);
+  assert_params_equal(&p, &want);
+  p = paper_with(state, "link:\n  youngs_modulus: 190e9\n  material: steel\n", NULL, 0);
+  assert_params_equal(&p, &want);
+  paper_in(&want, "cfrp_ud");
+  want.density = 1600;
+  want.yield_strength = 1e9;
+  p = paper_with(state, "link:\n  yield_strength: 1e9\n  material: cfrp_ud\n  density: 1600\n",
+                 NULL, 0);
+  assert_params_equal(&p, &want);
+}
+
+/* A file's material beats the explicit keys of its base; keys the file
+ * does not set keep the base's values, material or explicit. */
+static void test_material_base_and_child(void **state)
+{
+  tmpfiles t;
+  char *head = cat3("base: ", dir_of(state), "/paper.yaml\n");
+  char *base = cat3(head, "link:\n  material: titanium\n  density: 1234\n  youngs_modulus: 99e9\n", "");
+  fpm_params want;
+  fpm_config *c;
+  tmp_init(&t);
+  tmp_add(&t, "base.yaml", base);
+  tmp_add(&t, "steel.yaml", "base: base.yaml\nlink:\n  material: steel\n");
+  tmp_add(&t, "yield.yaml", "base: base.yaml\nlink:\n  yield_strength: 5e8\n");
+  tmp_add(&t, "custom.yaml", "base: base.yaml\nlink:\n  material: custom\n");
+
+  c = load_file(t.dir, "steel.yaml", NULL, 0);
+  paper_in(&want, "steel");
+  assert_params_equal(fpm_config_params(c), &want);
+  fpm_config_free(c);
+
+  c = load_file(t.dir, "yield.yaml", NULL, 0);
+  paper_in(&want, "titanium");
+  want.density = 1234;
+  want.youngs_modulus = 99e9;
+  want.yield_strength = 5e8;
+  assert_params_equal(fpm_config_params(c), &want);
+  fpm_config_free(c);
+
+  c = load_file(t.dir, "custom.yaml", NULL, 0);
+  paper_in(&want, "titanium");
+  strcpy(want.material, "custom");
+  want.density = 1234;
+  want.youngs_modulus = 99e9;
+  assert_params_equal(fpm_config_params(c), &want);
+  fpm_config_free(c);
+
+  tmp_remove(&t);
+  free(head);
+  free(base);
+}
+
+/* Each --set is a layer after the files, in order. */
+static void test_material_set(void **state)
+{
+  const char *body = "link:\n  material: steel\n  density: 8000\n  youngs_modulus: 190e9\n";
+  const char *ti[] = {"link.material=titanium"};
+  const char *ti_then_density[] = {"link.material=titanium", "link.density=5000"};
+  const char *density_then_ti[] = {"link.density=5000", "link.material=titanium"};
+  const char *custom[] = {"link.material=custom"};
+  fpm_params p, want;
+  p = paper_with(state, body, ti, 1);
+  paper_in(&want, "titanium");
+  assert_params_equal(&p, &want);
+  p = paper_with(state, body, density_then_ti, 2);
+  assert_params_equal(&p, &want);
+  p = paper_with(state, body, ti_then_density, 2);
+  want.density = 5000;
+  assert_params_equal(&p, &want);
+  p = paper_with(state, body, custom, 1);
+  paper_in(&want, "steel");
+  strcpy(want.material, "custom");
+  want.density = 8000;
+  want.youngs_modulus = 190e9;
+  assert_params_equal(&p, &want);
+}
+
+/* "aluminium, aluminium_730, ...": the library's names, in file order. */
+static char *library_names(void)
+{
+  fpm_material *list;
+  fpm_error e;
+  char *s = calloc(1, 4096);
+  int n, i;
+  assert_non_null(s);
+  assert_int_equal(fpm_materials(&list, &n, &e), FPM_OK);
+  for (i = 0; i < n; i++) {
+    if (i) strcat(s, ", ");
+    strcat(s, list[i].name);
+  }
+  free(list);
+  return s;
+}
+
+static void test_material_unknown(void **state)
+{
+  char *names = library_names(), *want1, *want, *base, *head;
+  tmpfiles t;
+  assert_memory_equal(names, "aluminium, aluminium_730, ", 26);
+  want1 = cat3("t.yaml:3:13: link.material: expected one of the materials in "
+               "configs/materials.yaml (", names, ") or custom, got 'unobtainium'");
+  expect_body_error(state, "link:\n  material: unobtainium\n", want1);
+  want = cat3("--set 'link.material=Steel': link.material: expected one of the materials in "
+              "configs/materials.yaml (", names, ") or custom, got 'Steel'");
+  expect_set_error(state, "link.material=Steel", want);
+  free(want);
+  /* An unknown name in a base is an error even if the file overrides it. */
+  tmp_init(&t);
+  head = cat3("base: ", dir_of(state), "/paper.yaml\n");
+  base = cat3(head, "link:\n  material: unobtainium\n", "");
+  tmp_add(&t, "base.yaml", base);
+  tmp_add(&t, "child.yaml", "base: base.yaml\nlink:\n  material: steel\n");
+  want = cat3("base.yaml:3:13: link.material: expected one of the materials in "
+              "configs/materials.yaml (", names, ") or custom, got 'unobtainium'");
+  expect_file_error(&t, t.names[1], want);
+  free(want);
+  free(want1);
+  free(head);
+  free(base);
+  free(names);
+}
+
+/* Every entry is complete and loads; the paper's own materials. */
+static void test_material_library(void **state)
+{
+  static const char *const required[] = {"aluminium", "aluminium_730", "steel",
+                                         "titanium", "magnesium", "beryllium",
+                                         "cfrp_ud", "silicon_carbide", "alumina", NULL};
+  fpm_material *list, al, al730;
+  fpm_error e;
+  fpm_config *c;
+  int n, i, j;
+  assert_int_equal(fpm_materials(&list, &n, &e), FPM_OK);
+  for (j = 0; required[j]; j++) {
+    for (i = 0; i < n && strcmp(list[i].name, required[j]) != 0; i++) continue;
+    if (i == n) fprintf(stderr, "the library lacks %s\n", required[j]);
+    assert_true(i < n);
+  }
+  for (i = 0; i < n; i++) {
+    char set[96];
+    const char *sets[1];
+    fpm_params p;
+    assert_true(list[i].density > 0 && list[i].density < 1e5);
+    assert_true(list[i].youngs_modulus > 0 && list[i].youngs_modulus < 1e13);
+    assert_true(list[i].yield_strength > 0 && list[i].yield_strength < 1e11);
+    assert_true(strlen(list[i].source) > 10);
+    snprintf(set, sizeof set, "link.material=%s", list[i].name);
+    sets[0] = set;
+    p = paper_with(state, "", sets, 1);
+    assert_string_equal(p.material, list[i].name);
+    assert_material(&p, list[i].name);
+  }
+  free(list);
+  /* paper.yaml gives the values of its material, aluminium, again. */
+  al = lib_material("aluminium");
+  c = load_file(dir_of(state), "paper.yaml", NULL, 0);
+  assert_string_equal(fpm_config_params(c)->material, "aluminium");
+  assert_true(al.density == 2770 && al.youngs_modulus == 73e9 && al.yield_strength == 276e6);
+  assert_material(fpm_config_params(c), "aluminium");
+  fpm_config_free(c);
+  /* The fictitious 730 GPa aluminium differs only in E (Fig. 4). */
+  al730 = lib_material("aluminium_730");
+  assert_true(al730.youngs_modulus == 730e9);
+  assert_memory_equal(&al730.density, &al.density, sizeof al.density);
+  assert_memory_equal(&al730.yield_strength, &al.yield_strength, sizeof al.yield_strength);
+}
+
+/* A library that fails its checks says so (an edit to materials.yaml). */
+static void test_material_library_errors(void **state)
+{
+  static const char *const cases[][2] = {
+    {"steel: {density: 7850, youngs_modulus: 205e9, yield_strength: 710e6}\n",
+     "configs/materials.yaml:1:8: steel.source: missing required value (the handbook or "
+     "datasheet of the values)"},
+    {"steel: {youngs_modulus: 205e9, yield_strength: 710e6, source: s}\n",
+     "configs/materials.yaml:1:8: steel.density: missing required value (a number > 0 "
+     "[kg/m^3])"},
+    {"steel: {density: 7850x, youngs_modulus: 205e9, yield_strength: 710e6, source: s}\n",
+     "configs/materials.yaml:1:18: steel.density: expected a number > 0 [kg/m^3], got "
+     "'7850x'"},
+    {"steel: {density: 7850, youngs_modulus: 0, yield_strength: 710e6, source: s}\n",
+     "configs/materials.yaml:1:40: steel.youngs_modulus: expected a number > 0 [Pa], got '0'"},
+    {"steel: {density: 7850, youngs_modulus: 205e9, yield_strength: \"710e6\", source: s}\n",
+     "configs/materials.yaml:1:63: steel.yield_strength: expected a number > 0 [Pa], got "
+     "'\"710e6\"' (a quoted string)"},
+    {"steel: {density: 1, youngs_modulus: 1, yield_strength: 1, source: s, colour: grey}\n",
+     "configs/materials.yaml:1:70: steel.colour: unknown key (the keys of a material are: "
+     "density, youngs_modulus, yield_strength, source)"},
+    {"steel: {density: 1, youngs_modulus: 1, yield_strength: 1, source: [a]}\n",
+     "configs/materials.yaml:1:67: steel.source: expected a text of 1 to 319 bytes without "
+     "control characters, got a sequence of 1 item"},
+    {"steel: 3\n",
+     "configs/materials.yaml:1:8: steel: expected a mapping of keys (density, youngs_modulus, "
+     "yield_strength, source), got '3'"},
+    {"a: {density: 1, youngs_modulus: 1, yield_strength: 1, source: s}\n"
+     "a: {density: 1, youngs_modulus: 1, yield_strength: 1, source: s}\n",
+     "configs/materials.yaml:2:1: a: duplicate material (first at line 1, column 1)"},
+    {"custom: {density: 1, youngs_modulus: 1, yield_strength: 1, source: s}\n",
+     "configs/materials.yaml:1:1: custom: not a material name (link.material: custom means "
+     "no library values)"},
+    {"st eel: {density: 1, youngs_modulus: 1, yield_strength: 1, source: s}\n",
+     "configs/materials.yaml:1:1: material name: expected a name of 1 to 63 letters, digits, "
+     "'_', '-' or '.', got 'st eel'"},
+    {"- 1\n",
+     "configs/materials.yaml:1:1: material library: expected a mapping of material names to "
+     "entries, got a sequence of 1 item"},
+    {"steel: [\n",
+     "configs/materials.yaml:2:1: YAML syntax error: did not find expected node content "
+     "(while parsing a flow node at line 2, column 1)"},
+  };
+  const char *note = " (in the material library built into flexpm: fix "
+                     "configs/materials.yaml and rebuild)";
+  size_t i, len;
+  const char *text = fpm_matlib_text(&len);
+  fpm_ydoc *lib;
+  fpm_error e;
+  (void)state;
+  assert_int_equal(fpm_matlib_parse(text, len, &lib, &e), FPM_OK);
+  fpm_ydoc_free(lib);
+  for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    char *want = cat3(cases[i][1], note, "");
+    lib = (fpm_ydoc *)1;
+    assert_int_equal(fpm_matlib_parse(cases[i][0], strlen(cases[i][0]), &lib, &e),
+                     FPM_ERR_CONFIG);
+    assert_null(lib);
+    assert_string_equal(e.msg, want);
+    free(want);
+  }
+}
+
+/* The printed config of a material with overrides reproduces it. */
+static void test_round_trip_material(void **state)
+{
+  const char *sets[] = {"link.yield_strength=3.0000000000000004e8"};
+  fpm_params p = paper_with(state, "link:\n  material: cfrp_ud\n  youngs_modulus: "
+                            "1.2345678901234567e11\n", sets, 1);
+  char *text = round_trip(&p);
+  assert_non_null(strstr(text, "\n  material: \"cfrp_ud\"  # "));
+  assert_non_null(strstr(text, "\n  youngs_modulus: 123456789012.34567  # "));
+  free(text);
 }
 
 static void test_bad_arguments(void **state)
@@ -889,6 +1240,7 @@ int main(int argc, char **argv)
       cmocka_unit_test_prestate(test_set_unknown_key, dir),
       cmocka_unit_test_prestate(test_round_trip_paper, dir),
       cmocka_unit_test_prestate(test_round_trip_odd, dir),
+      cmocka_unit_test_prestate(test_write_odd_label, dir),
       cmocka_unit_test_prestate(test_round_trip_degrees, dir),
       cmocka_unit_test_prestate(test_err_unknown_key, dir),
       cmocka_unit_test_prestate(test_err_unknown_section, dir),
@@ -914,6 +1266,14 @@ int main(int argc, char **argv)
       cmocka_unit_test_prestate(test_err_base_depth, dir),
       cmocka_unit_test_prestate(test_err_in_base_file, dir),
       cmocka_unit_test_prestate(test_err_messages_are_clean, dir),
+      cmocka_unit_test_prestate(test_material_supplies_values, dir),
+      cmocka_unit_test_prestate(test_material_explicit_override, dir),
+      cmocka_unit_test_prestate(test_material_base_and_child, dir),
+      cmocka_unit_test_prestate(test_material_set, dir),
+      cmocka_unit_test_prestate(test_material_unknown, dir),
+      cmocka_unit_test_prestate(test_material_library, dir),
+      cmocka_unit_test_prestate(test_material_library_errors, dir),
+      cmocka_unit_test_prestate(test_round_trip_material, dir),
       cmocka_unit_test_prestate(test_bad_arguments, dir),
     };
     rc = cmocka_run_group_tests(tests, NULL, NULL);

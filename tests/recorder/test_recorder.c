@@ -626,7 +626,7 @@ static void test_store_timing(void **state)
   }
   double dt = (now_s() - t0) / K;
   fpm_recorder_close(r);
-  print_message("recorder: %.3f ms per store (WAL, synchronous=FULL)\n", 1e3 * dt);
+  print_message("recorder: %.3f ms per store (WAL, synchronous=NORMAL)\n", 1e3 * dt);
 }
 
 int main(void)

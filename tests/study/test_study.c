@@ -256,7 +256,8 @@ static void assert_no_constraints_but(const fpm_problem_def *d, int eq34, int pa
   if (eq34) assert_true(d->eq34_modes[0] == 1 && d->eq34_modes[1] == 2);
   if (voltage) assert_true(d->voltage_max == 200);
   if (force) assert_true(d->force_max == 200);
-  if (stress) assert_true(d->yield_strength == 276e6 && d->stress_safety == 2);
+  if (stress) assert_true(d->yield_strength == 276e6 && d->stress_safety == 2 &&
+                          !d->stress_yield_from_system);
   if (buckling) assert_true(d->buckling_safety == 3);
   if (mass) assert_true(d->mass_max == 1.6);
 }
@@ -399,6 +400,50 @@ static void test_defaults(void **state)
   assert_true(fpm_study_problem(s)->var[0].scale == 0);
   assert_true(fpm_study_problem(s)->term[0].weight == 1);
   assert_string_equal(fpm_study_problem(s)->description, "");
+  fpm_study_free(s);
+}
+
+/* constraints.stress without yield: the limit is the system's
+ * link.yield_strength, so each material is held to its own strength. */
+static void test_stress_default_yield(void **state)
+{
+  const fixture *fx = fx_of(state);
+  const char *steel[] = {"link.material=steel"};
+  const char *own[] = {"link.yield_strength=123e6"};
+  char path[2100];
+  fpm_material *list;
+  fpm_error e;
+  fpm_study *s;
+  const fpm_problem_def *d;
+  int n, i;
+  write_pair(fx, STUDY, PROBLEM "constraints:\n  stress: {safety_factor: 2}\n");
+  snprintf(path, sizeof path, "%s/s.yaml", fx->tmp);
+
+  s = load(path, NULL, 0);
+  d = fpm_study_problem(s);
+  assert_true(d->has_stress && d->stress_yield_from_system);
+  assert_true(d->yield_strength == 276e6 && d->stress_safety == 2); /* paper.yaml */
+  fpm_study_free(s);
+
+  s = load(path, steel, 1);
+  d = fpm_study_problem(s);
+  assert_int_equal(fpm_materials(&list, &n, &e), FPM_OK);
+  for (i = 0; i < n && strcmp(list[i].name, "steel") != 0; i++) continue;
+  assert_true(i < n);
+  assert_true(d->yield_strength == list[i].yield_strength);
+  assert_true(d->yield_strength == fpm_config_params(fpm_study_system(s))->yield_strength);
+  free(list);
+  fpm_study_free(s);
+
+  s = load(path, own, 1);
+  assert_true(fpm_study_problem(s)->yield_strength == 123e6);
+  fpm_study_free(s);
+
+  /* An explicit yield wins over the system's. */
+  write_pair(fx, STUDY, PROBLEM "constraints:\n  stress: {yield: 2e8, safety_factor: 3}\n");
+  s = load(path, steel, 1);
+  d = fpm_study_problem(s);
+  assert_true(d->yield_strength == 2e8 && d->stress_safety == 3 && !d->stress_yield_from_system);
   fpm_study_free(s);
 }
 
@@ -693,6 +738,11 @@ static void test_err_eq34(void **state)
 
 static void test_err_limits(void **state)
 {
+  problem_error(state, PROBLEM "constraints:\n  stress: {yield: 0, safety_factor: 2}\n",
+                "{P}:7:19: constraints.stress.yield: expected a number > 0 [Pa], got '0'");
+  problem_error(state, PROBLEM "constraints:\n  stress: {}\n",
+                "{P}:7:11: constraints.stress.safety_factor: missing required value (a "
+                "number > 0)");
   problem_error(state, PROBLEM "constraints:\n  stress: {yield: 276e6, safety_factor: -2}\n",
                 "{P}:7:41: constraints.stress.safety_factor: expected a number > 0, got "
                 "'-2'");
@@ -786,6 +836,7 @@ int main(int argc, char **argv)
       cmocka_unit_test_prestate(test_sets, &fx),
       cmocka_unit_test_prestate(test_source_text, &fx),
       cmocka_unit_test_prestate(test_defaults, &fx),
+      cmocka_unit_test_prestate(test_stress_default_yield, &fx),
       cmocka_unit_test_prestate(test_err_study_unknown_key, &fx),
       cmocka_unit_test_prestate(test_err_optimizer_unknown_key, &fx),
       cmocka_unit_test_prestate(test_err_unknown_section, &fx),

@@ -1,0 +1,73 @@
+/* flexpm/sweep.h — parameter sweeps: the same move simulated over a grid
+ * (or a Latin hypercube) of config values, optionally with a design study
+ * re-optimized at every point, recorded point by point.
+ *
+ * A sweep file names the system config, the axes and how to combine them
+ * (README, "Sweeps").  Every point is the system config with one --set per
+ * axis, so a point is validated exactly like a config on the command line,
+ * and all points are validated when the sweep is loaded.
+ */
+#ifndef FLEXPM_SWEEP_H
+#define FLEXPM_SWEEP_H
+
+#include <signal.h>
+#include <stdio.h>
+
+#include "flexpm/config.h"
+#include "flexpm/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct fpm_sweep fpm_sweep;
+
+/* Load a sweep file.  sets ("section.key=value") with section "sweep"
+ * change the sweep's own keys; all others apply to the system config of
+ * every point (before the axes). */
+fpm_status fpm_sweep_load(const char *path, const char *const *sets, int nsets,
+                          fpm_sweep **out, fpm_error *err);
+void fpm_sweep_free(fpm_sweep *sw);
+
+const char *fpm_sweep_name(const fpm_sweep *sw);
+int fpm_sweep_npoints(const fpm_sweep *sw);
+int fpm_sweep_naxes(const fpm_sweep *sw);
+/* The column name of axis a (its config key, "#2" appended when two axes
+ * share a key). */
+const char *fpm_sweep_axis_name(const fpm_sweep *sw, int a);
+/* The label of point k on axis a ("73e9", "steel", "rigid"). */
+const char *fpm_sweep_point_label(const fpm_sweep *sw, int k, int a);
+/* The number of point k on axis a (a material: its index in the axis;
+ * the rigid case: NaN). */
+double fpm_sweep_point_value(const fpm_sweep *sw, int k, int a);
+/* The --set list of point k (the sweep's own config --set first). */
+int fpm_sweep_point_sets(const fpm_sweep *sw, int k, const char *const **sets);
+/* The system config of point k, loaded afresh (caller frees). */
+fpm_status fpm_sweep_point_config(const fpm_sweep *sw, int k, fpm_config **out, fpm_error *err);
+/* Every text that made the sweep (sweep file, system config, --set). */
+const char *fpm_sweep_source_text(const fpm_sweep *sw);
+
+typedef struct {
+  const char *outdir;
+  FILE *progress;                   /* progress line, or NULL */
+  int progress_tty;                 /* 1: redraw in place */
+  volatile sig_atomic_t *interrupt; /* set asynchronously to stop after the point */
+  int ranks;                        /* MPI ranks sharing the points (1: serial) */
+} fpm_sweep_run_opts;
+
+typedef struct {
+  int points;       /* points evaluated */
+  int failed;       /* of these, points whose simulation (or study) failed */
+  int interrupted;
+  double wall_s;
+} fpm_sweep_outcome;
+
+/* Evaluate every point and write DIR/sweep.csv, DIR/sweep.db and
+ * DIR/sweep.json (and DIR/points/ for re-optimized sweeps). */
+fpm_status fpm_sweep_run(const fpm_sweep *sw, const fpm_sweep_run_opts *o,
+                         fpm_sweep_outcome *out, fpm_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,110 @@
+/* cmd_sweep.c — `flexpm sweep`: simulate a sweep of config values (and
+ * re-optimize a study at each point), recording every point.  Ctrl-C stops
+ * after the point in progress and writes the points done so far. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "cli.h"
+#include "flexpm/sweep.h"
+#include "fpm_version.h"
+#if FPM_HAVE_MPI
+#include <mpi.h>
+#endif
+
+static const char usage[] = "flexpm sweep SWEEP [--set section.key=value ...] [-o DIR] [--quiet]";
+
+static const char help[] =
+  "Simulate the move at every point of the sweep SWEEP (a file with a `sweep:`\n"
+  "section naming the system config and an `axes:` list; see\n"
+  "configs/sweep_stiffness.yaml) and write into DIR (default results/<sweep name>/):\n"
+  "  sweep.csv   one row per point: the axis values, status, every metric, the\n"
+  "              smallest closed-loop damping ratio (and, with sweep.reoptimize,\n"
+  "              the re-optimized variables and metrics), the error of a failed point\n"
+  "  sweep.db    the same rows in the SQLite format of optimization studies, with\n"
+  "              wall times and the run metadata\n"
+  "  sweep.json  the sweep, its axes, columns, counts and source text\n"
+  "  points/     with sweep.reoptimize: the study results of each point\n"
+  "A point that fails (no IK root, integrator failure) is recorded with its error\n"
+  "and the sweep goes on.  A progress line goes to stderr (--quiet: none).\n"
+  "\n"
+  "  --set sweep.key=value     a key of the sweep: section\n"
+  "  --set section.key=value   any system config key, for every point\n"
+  "  -o DIR                    output directory (must not hold a sweep already)\n"
+  "  --quiet                   no progress line, no summary\n"
+  "\n"
+  "Under mpirun (flexpm built with MPI) the points are shared over the ranks,\n"
+  "rank 0 writes the outputs, and they are the serial run's, byte for byte:\n"
+  "  mpirun -n 4 flexpm sweep SWEEP -o DIR\n";
+
+/* This process's rank and the number of ranks: MPI only when started by
+ * mpirun, so that a plain run needs no MPI runtime. */
+static void start_mpi(int *rank, int *ranks)
+{
+  *rank = 0;
+  *ranks = 1;
+#if FPM_HAVE_MPI
+  if (getenv("OMPI_COMM_WORLD_SIZE") || getenv("PMIX_RANK") || getenv("PMI_RANK")) {
+    MPI_Init(NULL, NULL);
+    MPI_Comm_rank(MPI_COMM_WORLD, rank);
+    MPI_Comm_size(MPI_COMM_WORLD, ranks);
+  }
+#endif
+}
+
+static int stop_mpi(int ranks, int rc)
+{
+#if FPM_HAVE_MPI
+  if (ranks > 1 || getenv("OMPI_COMM_WORLD_SIZE")) MPI_Finalize();
+#endif
+  (void)ranks;
+  return rc;
+}
+
+static int run(const fpm_cli_args *a, int rank, int ranks)
+{
+  fpm_error err;
+  fpm_sweep *sw = NULL;
+  int quiet = a->quiet || rank != 0;
+  fpm_error_clear(&err);
+  fpm_status s = fpm_sweep_load(a->config_path, a->sets, a->nsets, &sw, &err);
+  if (s != FPM_OK) {
+    if (rank == 0) fprintf(stderr, "flexpm sweep: error: %s\n", err.msg);
+    return fpm_status_exit_code(s == FPM_ERR_IO ? FPM_ERR_CONFIG : s);
+  }
+  char dir[4096];
+  snprintf(dir, sizeof dir, a->outdir ? "%s" : "results/%s", a->outdir ? a->outdir : fpm_sweep_name(sw));
+  for (size_t len = strlen(dir); len > 1 && dir[len - 1] == '/'; len--) dir[len - 1] = '\0';
+  fpm_sweep_run_opts o = {dir, quiet ? NULL : stderr, isatty(2), fpm_cli_catch_interrupts(), ranks};
+  fpm_sweep_outcome out;
+  s = fpm_sweep_run(sw, &o, &out, &err);
+  int rc = 0;
+  if (s != FPM_OK) {
+    rc = rank == 0 ? fpm_cli_fail("sweep", s, &err) : fpm_status_exit_code(s);
+  } else if (rank != 0) {
+    rc = 0;
+  } else if (out.interrupted) {
+    fprintf(stderr, "flexpm sweep: interrupted after %d of %d points; those are in %s/\n",
+            out.points, fpm_sweep_npoints(sw), dir);
+    rc = 1;
+  } else if (!quiet) {
+    printf("flexpm sweep %s: %d points (%d failed) in %.1f s on %d rank%s; results in %s/\n",
+           fpm_sweep_name(sw), out.points, out.failed, out.wall_s, ranks, ranks > 1 ? "s" : "", dir);
+  }
+  fpm_sweep_free(sw);
+  return rc;
+}
+
+int fpm_cmd_sweep(int argc, char **argv)
+{
+  fpm_cli_args a;
+  int rc = fpm_cli_parse(argc, argv, "sweep", usage, FPM_OPT_OUTDIR | FPM_OPT_QUIET, &a);
+  if (rc >= 0) {
+    if (rc == 0) printf("usage: %s\n\n%s", usage, help);
+    return rc;
+  }
+  int rank, ranks;
+  start_mpi(&rank, &ranks);
+  return stop_mpi(ranks, run(&a, rank, ranks));
+}

@@ -1,0 +1,49 @@
+/* sweep_impl.h — the sweep object shared by the loader (sweep.c) and the
+ * runner (sweep_run.c). */
+#ifndef FPM_STUDY_SWEEP_IMPL_H
+#define FPM_STUDY_SWEEP_IMPL_H
+
+#include "flexpm/sweep.h"
+
+#define FPM_SWEEP_MAX_AXES 8
+#define FPM_SWEEP_MAX_CASES 1000
+#define FPM_SWEEP_MAX_POINTS 100000
+
+typedef struct {
+  char key[64];      /* the config key */
+  char name[72];     /* its column name */
+  int ncases;        /* full factorial: the cases of this axis */
+  char *label[FPM_SWEEP_MAX_CASES], *set[FPM_SWEEP_MAX_CASES];
+  double value[FPM_SWEEP_MAX_CASES];
+  int is_range, log_spacing, count;
+  double from, to;
+} fpm_sweep_axis;
+
+typedef struct {
+  char *label[FPM_SWEEP_MAX_AXES], *set[FPM_SWEEP_MAX_AXES];
+  double value[FPM_SWEEP_MAX_AXES];
+  const char **all;  /* the sweep's --set, then set[] */
+} fpm_sweep_point;
+
+struct fpm_sweep {
+  char *name;
+  char *system_path;   /* absolute */
+  char *study_path;    /* sweep.reoptimize, absolute, or NULL */
+  int warm_start;      /* re-optimization starts from the previous point's optimum */
+  int lhs;             /* 0: full factorial, 1: Latin hypercube */
+  long samples;
+  unsigned long seed;
+  const char **cfg_sets;  /* --set of the system config */
+  int ncfg_sets;
+  int naxes;
+  fpm_sweep_axis ax[FPM_SWEEP_MAX_AXES];
+  int npoints;
+  fpm_sweep_point *pt;
+  int max_modes;       /* the largest model.modes of any point */
+  char *source;
+};
+
+/* The range value at u in [0, 1] (linear or logarithmic spacing). */
+double fpm_sweep_range_value(const fpm_sweep_axis *ax, double u);
+
+#endif

@@ -1,0 +1,466 @@
+/* sweep_run.c — evaluate a sweep (flexpm/sweep.h): every point simulated
+ * (and its study re-optimized, with the optimum simulated again), each
+ * point recorded in sweep.db as it finishes, then sweep.csv and
+ * sweep.json written atomically.
+ *
+ * The rows of sweep.csv and the whole of sweep.json depend only on the
+ * sweep, never on timing or on how the points were shared out, so a run on
+ * several MPI ranks writes the same bytes as a serial one (wall times and
+ * dates go to sweep.db only).
+ */
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "flexpm/design.h"
+#include "flexpm/recorder.h"
+#include "flexpm/results.h"
+#include "flexpm/run.h"
+#include "flexpm/sim.h"
+#include "fpm_version.h"
+#include "report/json.h"
+#include "study/study_schema.h"
+#include "study/sweep_impl.h"
+#include "study/sweep_point.h"
+
+double fpm_sweep_clock(void)
+{
+  struct timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+static void timestamp(char *buf, size_t size)
+{
+  time_t t = time(NULL);
+  struct tm tm;
+  gmtime_r(&t, &tm);
+  strftime(buf, size, "%Y-%m-%dT%H:%M:%SZ", &tm);
+}
+
+/* ---- the columns ------------------------------------------------------------ */
+
+/* Metric columns: the metrics with Eq. (34) margins up to the largest r of
+ * any point, then the closed-loop damping and the step count. */
+static int metric_columns(const fpm_sweep *sw, const char *prefix, const char **names, char *buf,
+                          size_t *used, size_t size)
+{
+  int n = 0;
+  for (int id = 0; id < FPM_NMETRICS; id++) {
+    if (id >= FPM_M_EQ34_MARGIN + sw->max_modes) break;
+    int w = snprintf(buf + *used, size - *used, "%s%s", prefix, fpm_metric_name((fpm_metric_id)id));
+    names[n++] = buf + *used;
+    *used += (size_t)w + 1;
+  }
+  static const char *const extra[] = {"min_damping_ratio", "closed_loop_stable", "steps"};
+  for (int i = 0; i < 3; i++) {
+    int w = snprintf(buf + *used, size - *used, "%s%s", prefix, extra[i]);
+    names[n++] = buf + *used;
+    *used += (size_t)w + 1;
+  }
+  return n;
+}
+
+void fpm_sweep_columns(const fpm_sweep *sw, const fpm_problem_def *pb, fpm_sweep_columns_t *c)
+{
+  size_t used = 0;
+  c->nplain = metric_columns(sw, "", c->name, c->buf, &used, sizeof c->buf);
+  c->n = c->nplain;
+  c->nvars = 0;
+  if (!pb) return;
+  static const char *const head[] = {"objective", "feasible", "evaluations"};
+  for (int i = 0; i < 3; i++) c->name[c->n++] = head[i];
+  c->nvars = pb->nvars;
+  for (int k = 0; k < pb->nvars; k++) {
+    int w = snprintf(c->buf + used, sizeof c->buf - used, "opt.%s",
+                     fpm_design_info_of((fpm_design_id)pb->var[k].design)->name);
+    c->name[c->n++] = c->buf + used;
+    used += (size_t)w + 1;
+  }
+  c->n += metric_columns(sw, "opt.", c->name + c->n, c->buf, &used, sizeof c->buf);
+}
+
+/* ---- one point ---------------------------------------------------------------- */
+
+/* Simulate the config CFG and fill the metric columns at V. */
+static fpm_status simulate_into(const fpm_sweep *sw, const fpm_config *cfg, double *v, fpm_error *err)
+{
+  fpm_model *m = NULL;
+  fpm_sim *s = NULL;
+  fpm_modes lk, cl;
+  fpm_status st = fpm_model_create(fpm_config_params(cfg), &m, err);
+  if (st == FPM_OK) st = fpm_sim_create(m, &s, err);
+  if (st == FPM_OK) st = fpm_sim_run(s, err);
+  if (st == FPM_OK) st = fpm_linearize_modes(m, &lk, &cl, err);
+  if (st == FPM_OK) {
+    int n = 0;
+    for (int id = 0; id < FPM_M_EQ34_MARGIN + sw->max_modes && id < FPM_NMETRICS; id++) {
+      const fpm_metric *M = fpm_sim_get_metric(s, (fpm_metric_id)id);
+      v[n++] = M->defined ? M->value : NAN;
+    }
+    double zmin = NAN;
+    for (int k = 0; k < cl.nmodes; k++)
+      zmin = k == 0 || cl.damping_ratio[k] < zmin ? cl.damping_ratio[k] : zmin;
+    v[n++] = zmin;
+    v[n++] = cl.stable;
+    v[n++] = (double)fpm_sim_get_stats(s)->steps;
+  }
+  fpm_sim_free(s);
+  fpm_model_free(m);
+  return st;
+}
+
+static void point_dir(const char *outdir, int k, char *buf, size_t size)
+{
+  snprintf(buf, size, "%s/points/%04d", outdir, k + 1);
+}
+
+/* Re-optimize the sweep's study at point K into DIR/points/NNNN and fill
+ * the optimization columns from the optimum simulated again. */
+static fpm_status reoptimize(const fpm_sweep *sw, int k, const char *outdir, const double *x0,
+                             const fpm_sweep_columns_t *c, fpm_sweep_row *row, fpm_error *err)
+{
+  const char *const *psets;
+  int np = fpm_sweep_point_sets(sw, k, &psets);
+  const char **sets = malloc((size_t)(np + 1) * sizeof *sets);
+  char sysset[4200], dir[4200], design[4300];
+  if (!sets) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  snprintf(sysset, sizeof sysset, "study.system=%s", sw->system_path);
+  sets[0] = sysset;
+  memcpy(sets + 1, psets, (size_t)np * sizeof *sets);
+  fpm_study *st = NULL;
+  fpm_study_outcome out;
+  fpm_status s = fpm_study_load(sw->study_path, sets, np + 1, &st, err);
+  point_dir(outdir, k, dir, sizeof dir);
+  if (s == FPM_OK) {
+    fpm_study_run_opts o = {dir, 0, NULL, 0, NULL, sw->study_path, sets, np + 1, x0};
+    s = fpm_study_run(st, &o, &out, err);
+  }
+  double *v = row->v + c->nplain;
+  if (s == FPM_OK) {
+    v[0] = out.f_best;
+    v[1] = out.feasible;
+    v[2] = out.evaluations;
+    snprintf(row->solver, sizeof row->solver, "%s", out.solver_status);
+    snprintf(design, sizeof design, "%s/design.yaml", dir);
+    fpm_config *cfg;
+    s = fpm_config_load(design, NULL, 0, &cfg, err);
+    if (s == FPM_OK) {
+      const fpm_problem_def *pb = fpm_study_problem(st);
+      for (int i = 0; i < pb->nvars; i++)
+        v[3 + i] = row->x[i] = fpm_design_get(fpm_config_params(cfg), (fpm_design_id)pb->var[i].design);
+      s = simulate_into(sw, cfg, v + 3 + pb->nvars, err);
+      fpm_config_free(cfg);
+    }
+  }
+  fpm_study_free(st);
+  free(sets);
+  return s;
+}
+
+void fpm_sweep_eval_point(const fpm_sweep *sw, int k, const char *outdir, const double *x0,
+                          const fpm_sweep_columns_t *c, fpm_sweep_row *row)
+{
+  fpm_config *cfg = NULL;
+  fpm_error e;
+  double t0 = fpm_sweep_clock();
+  memset(row, 0, sizeof *row);
+  row->k = k;
+  row->done = 1;
+  for (int i = 0; i < c->n; i++) row->v[i] = NAN;
+  fpm_status s = fpm_sweep_point_config(sw, k, &cfg, &e);
+  if (s == FPM_OK) s = simulate_into(sw, cfg, row->v, &e);
+  fpm_config_free(cfg);
+  if (s == FPM_OK && sw->study_path) s = reoptimize(sw, k, outdir, x0, c, row, &e);
+  row->failed = s != FPM_OK;
+  if (row->failed) snprintf(row->msg, sizeof row->msg, "%s", e.msg);
+  row->wall_s = fpm_sweep_clock() - t0;
+}
+
+/* ---- the outputs ----------------------------------------------------------------- */
+
+/* A CSV field: quoted, with quotes doubled, when it holds , " or a newline. */
+static void put_field(FILE *f, const char *s)
+{
+  if (!strpbrk(s, ",\"\n\r")) {
+    fputs(s, f);
+    return;
+  }
+  fputc('"', f);
+  for (; *s; s++) {
+    if (*s == '"') fputc('"', f);
+    fputc(*s == '\n' || *s == '\r' ? ' ' : *s, f);
+  }
+  fputc('"', f);
+}
+
+static void put_number(FILE *f, double x)
+{
+  char b[40];
+  if (isfinite(x)) fputs(fpm_sc_num(x, b, sizeof b), f);
+}
+
+static void write_csv(FILE *f, const fpm_sweep *sw, const fpm_sweep_columns_t *c,
+                      const fpm_sweep_row *rows, int n)
+{
+  fputs("point", f);
+  for (int a = 0; a < sw->naxes; a++) {
+    fputc(',', f);
+    put_field(f, sw->ax[a].name);
+  }
+  fputs(",status", f);
+  for (int i = 0; i < c->n; i++) fprintf(f, ",%s", c->name[i]);
+  fputs(c->nplain < c->n ? ",solver,message\n" : ",message\n", f);
+  for (int r = 0; r < n; r++) {
+    const fpm_sweep_row *row = &rows[r];
+    if (!row->done) continue;
+    fprintf(f, "%d", row->k + 1);
+    for (int a = 0; a < sw->naxes; a++) {
+      fputc(',', f);
+      put_field(f, sw->pt[row->k].label[a]);
+    }
+    fputs(row->failed ? ",failed" : ",ok", f);
+    for (int i = 0; i < c->n; i++) {
+      fputc(',', f);
+      put_number(f, row->v[i]);
+    }
+    if (c->nplain < c->n) {
+      fputc(',', f);
+      put_field(f, row->solver);
+    }
+    fputc(',', f);
+    put_field(f, row->msg);
+    fputc('\n', f);
+  }
+}
+
+static cJSON *sweep_json(const fpm_sweep *sw, const fpm_sweep_columns_t *c, const fpm_sweep_outcome *out)
+{
+  cJSON *j = cJSON_CreateObject();
+  cJSON_AddStringToObject(j, "flexpm_version", FPM_VERSION);
+  cJSON_AddStringToObject(j, "sweep", sw->name);
+  cJSON_AddStringToObject(j, "system", sw->system_path);
+  cJSON_AddStringToObject(j, "design", sw->lhs ? "latin_hypercube" : "full_factorial");
+  if (sw->lhs) {
+    cJSON_AddNumberToObject(j, "samples", (double)sw->samples);
+    cJSON_AddNumberToObject(j, "seed", (double)sw->seed);
+  }
+  if (sw->study_path) {
+    cJSON_AddStringToObject(j, "reoptimize", sw->study_path);
+    cJSON_AddBoolToObject(j, "warm_start", sw->warm_start);
+  }
+  cJSON *axes = cJSON_AddArrayToObject(j, "axes");
+  for (int a = 0; a < sw->naxes; a++) {
+    cJSON *x = cJSON_CreateObject();
+    cJSON_AddStringToObject(x, "name", sw->ax[a].name);
+    cJSON_AddStringToObject(x, "key", sw->ax[a].key);
+    cJSON_AddItemToArray(axes, x);
+  }
+  cJSON *st = cJSON_AddObjectToObject(j, "status");
+  cJSON_AddNumberToObject(st, "points", sw->npoints);
+  cJSON_AddNumberToObject(st, "evaluated", out->points);
+  cJSON_AddNumberToObject(st, "failed", out->failed);
+  cJSON_AddBoolToObject(st, "interrupted", out->interrupted);
+  cJSON *cols = cJSON_AddArrayToObject(j, "metric_columns");
+  for (int i = 0; i < c->n; i++) cJSON_AddItemToArray(cols, cJSON_CreateString(c->name[i]));
+  cJSON_AddStringToObject(j, "source", sw->source);
+  return j;
+}
+
+static fpm_status write_outputs(const fpm_sweep *sw, const char *dir, const fpm_sweep_columns_t *c,
+                                fpm_sweep_row *rows, int n, const fpm_sweep_outcome *out,
+                                fpm_error *err)
+{
+  char pcsv[4200], pjson[4200];
+  fpm_atomic_file *af[2] = {NULL, NULL};
+  FILE *f[2];
+  snprintf(pcsv, sizeof pcsv, "%s/sweep.csv", dir);
+  snprintf(pjson, sizeof pjson, "%s/sweep.json", dir);
+  fpm_status s = fpm_atomic_open(pcsv, &af[0], &f[0], err);
+  if (s == FPM_OK) s = fpm_atomic_open(pjson, &af[1], &f[1], err);
+  if (s != FPM_OK) {
+    if (af[0]) fpm_atomic_abort(af[0]);
+    return s;
+  }
+  write_csv(f[0], sw, c, rows, n);
+  cJSON *j = sweep_json(sw, c, out);
+  char *text = fpm_json_print(j, 1);
+  cJSON_Delete(j);
+  if (text) {
+    fputs(text, f[1]);
+    fputc('\n', f[1]);
+    cJSON_free(text);
+  }
+  if (!text) {
+    fpm_atomic_abort(af[0]);
+    fpm_atomic_abort(af[1]);
+    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory writing sweep.json");
+  }
+  return fpm_atomic_commit_all(af, 2, err);
+}
+
+/* ---- recording -------------------------------------------------------------------- */
+
+fpm_status fpm_sweep_record(fpm_recorder *rec, const fpm_sweep *sw, const fpm_sweep_columns_t *c,
+                            const fpm_sweep_row *row, fpm_error *err)
+{
+  double x[FPM_SWEEP_MAX_AXES];
+  for (int a = 0; a < sw->naxes; a++) x[a] = sw->pt[row->k].value[a];
+  /* f: the objective of a re-optimized point, else the settling time. */
+  double f = c->nplain < c->n ? row->v[c->nplain] : row->v[FPM_M_SETTLING_TIME];
+  fpm_case cs = {row->k + 1, sw->naxes, c->n, x, f, row->v, NULL, NULL, 0.0, row->wall_s,
+                 row->failed ? FPM_EVAL_FAILED : FPM_EVAL_OK, row->failed ? row->msg : NULL};
+  return fpm_recorder_store(rec, &cs, err);
+}
+
+static fpm_status record_meta(fpm_recorder *rec, const fpm_sweep *sw, const fpm_sweep_columns_t *c,
+                              fpm_error *err)
+{
+  char when[32];
+  timestamp(when, sizeof when);
+  cJSON *cols = cJSON_CreateArray();
+  for (int i = 0; i < c->n; i++) cJSON_AddItemToArray(cols, cJSON_CreateString(c->name[i]));
+  char *ctext = cJSON_PrintUnformatted(cols);
+  cJSON_Delete(cols);
+  fpm_status s = fpm_recorder_set_meta(rec, "flexpm_version", FPM_VERSION, err);
+  if (s == FPM_OK) s = fpm_recorder_set_meta(rec, "kind", "sweep", err);
+  if (s == FPM_OK) s = fpm_recorder_set_meta(rec, "sweep", sw->name, err);
+  if (s == FPM_OK) s = fpm_recorder_set_meta(rec, "source", sw->source, err);
+  if (s == FPM_OK) s = fpm_recorder_set_meta(rec, "columns", ctext ? ctext : "[]", err);
+  if (s == FPM_OK) s = fpm_recorder_set_meta(rec, "start_time", when, err);
+  free(ctext);
+  return s;
+}
+
+/* ---- the run ------------------------------------------------------------------------ */
+
+void fpm_sweep_progress(const fpm_sweep_run_opts *o, const fpm_sweep *sw, int done, int failed,
+                     double t0)
+{
+  if (!o->progress) return;
+  double el = fpm_sweep_clock() - t0, left = done ? el / done * (sw->npoints - done) : NAN;
+  fprintf(o->progress, "%sflexpm sweep %s: point %d/%d (%d failed) | %.1f s | about %.0f s left%s",
+          o->progress_tty ? "\r" : "", sw->name, done, sw->npoints, failed, el, left,
+          o->progress_tty ? "   " : "\n");
+  fflush(o->progress);
+}
+
+fpm_status fpm_sweep_layout(const fpm_sweep *sw, fpm_sweep_columns_t *c, fpm_error *err)
+{
+  const fpm_problem_def *pb = NULL;
+  fpm_study *st = NULL;
+  if (sw->study_path) {
+    /* The study at the sweep's system names the variables' columns. */
+    char sysset[4200];
+    const char *sets[1] = {sysset};
+    snprintf(sysset, sizeof sysset, "study.system=%s", sw->system_path);
+    fpm_status s = fpm_study_load(sw->study_path, sets, 1, &st, err);
+    if (s) return s;
+    pb = fpm_study_problem(st);
+  }
+  fpm_sweep_columns(sw, pb, c);
+  fpm_study_free(st);
+  return FPM_OK;
+}
+
+fpm_status fpm_sweep_open(const fpm_sweep *sw, const char *outdir, fpm_sweep_columns_t *c,
+                          fpm_recorder **rec, fpm_error *err)
+{
+  char dbpath[4200];
+  *rec = NULL;
+  fpm_status s = fpm_sweep_layout(sw, c, err);
+  snprintf(dbpath, sizeof dbpath, "%s/sweep.db", outdir);
+  if (s == FPM_OK) s = fpm_results_mkdir(outdir, err);
+  if (s == FPM_OK) s = fpm_recorder_open(dbpath, 0, sw->naxes, c->n, rec, err);
+  if (s == FPM_OK) s = record_meta(*rec, sw, c, err);
+  return s;
+}
+
+fpm_status fpm_sweep_finish(const fpm_sweep *sw, const char *outdir, const fpm_sweep_columns_t *c,
+                            fpm_recorder *rec, fpm_sweep_row *rows, const fpm_sweep_outcome *out,
+                            fpm_error *err)
+{
+  char when[32];
+  fpm_error e2;
+  timestamp(when, sizeof when);
+  fpm_recorder_set_meta(rec, out->interrupted ? "interrupt_time" : "end_time", when, &e2);
+  return write_outputs(sw, outdir, c, rows, sw->npoints, out, err);
+}
+
+int fpm_sweep_nunits(const fpm_sweep *sw)
+{
+  if (!sw->study_path || !sw->warm_start) return sw->npoints;
+  if (sw->lhs) return 1;
+  return sw->npoints / sw->ax[sw->naxes - 1].ncases;
+}
+
+void fpm_sweep_unit(const fpm_sweep *sw, int u, int *first, int *count)
+{
+  *count = sw->npoints / fpm_sweep_nunits(sw);
+  *first = u * *count;
+}
+
+void fpm_sweep_eval_unit(const fpm_sweep *sw, int u, const char *outdir,
+                         const fpm_sweep_columns_t *c, fpm_sweep_row *rows,
+                         void (*after)(fpm_sweep_row *row, void *ud), void *ud,
+                         volatile sig_atomic_t *stop)
+{
+  int first, count;
+  fpm_sweep_unit(sw, u, &first, &count);
+  for (int k = first; k < first + count; k++) {
+    if (stop && *stop) return;
+    /* Warm start: the previous point's optimum, when it has one. */
+    const double *x0 = k > first && !rows[k - 1].failed ? rows[k - 1].x : NULL;
+    fpm_sweep_eval_point(sw, k, outdir, x0, c, &rows[k]);
+    if (after) after(&rows[k], ud);
+  }
+}
+
+typedef struct {
+  const fpm_sweep *sw;
+  const fpm_sweep_run_opts *o;
+  const fpm_sweep_columns_t *c;
+  fpm_recorder *rec;
+  fpm_sweep_outcome *out;
+  double t0;
+  fpm_status st;
+  fpm_error *err;
+} serial_run;
+
+static void after_point(fpm_sweep_row *row, void *ud)
+{
+  serial_run *R = ud;
+  R->out->points++;
+  R->out->failed += row->failed;
+  if (R->st == FPM_OK) R->st = fpm_sweep_record(R->rec, R->sw, R->c, row, R->err);
+  fpm_sweep_progress(R->o, R->sw, R->out->points, R->out->failed, R->t0);
+}
+
+fpm_status fpm_sweep_run(const fpm_sweep *sw, const fpm_sweep_run_opts *o, fpm_sweep_outcome *out,
+                         fpm_error *err)
+{
+#if FPM_HAVE_MPI
+  if (o->ranks > 1) return fpm_sweep_run_mpi(sw, o, out, err);
+#endif
+  if (o->ranks > 1)
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "flexpm was built without MPI (meson -Dmpi)");
+  fpm_sweep_columns_t c;
+  serial_run R = {sw, o, &c, NULL, out, fpm_sweep_clock(), FPM_OK, err};
+  memset(out, 0, sizeof *out);
+  fpm_status s = fpm_sweep_open(sw, o->outdir, &c, &R.rec, err);
+  fpm_sweep_row *rows = s == FPM_OK ? calloc((size_t)sw->npoints, sizeof *rows) : NULL;
+  if (s == FPM_OK && !rows) s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  for (int u = 0; s == FPM_OK && R.st == FPM_OK && u < fpm_sweep_nunits(sw); u++)
+    fpm_sweep_eval_unit(sw, u, o->outdir, &c, rows, after_point, &R, o->interrupt);
+  if (s == FPM_OK) s = R.st;
+  out->interrupted = out->points < sw->npoints;
+  if (o->progress && o->progress_tty) fputc('\n', o->progress);
+  out->wall_s = fpm_sweep_clock() - R.t0;
+  if (s == FPM_OK) s = fpm_sweep_finish(sw, o->outdir, &c, R.rec, rows, out, err);
+  fpm_recorder_close(R.rec);
+  free(rows);
+  return s;
+}

@@ -1,0 +1,14 @@
+# Sweeps: the shipped stiffness sweep, point order, Latin hypercube, rows
+# against independent simulations, failed points, re-optimization.
+test_sweep_exe = executable('test_sweep', 'test_sweep.c', dependencies: [flexpm_dep, dependency('cmocka')])
+test('sweep', test_sweep_exe,
+  args: [meson.project_source_root()],
+  suite: 'sweep',
+  timeout: 600)
+# Serial and mpirun -n 2 runs give identical outputs (skipped without MPI).
+test('sweep_mpi', find_program('bash'),
+  args: [files('test_sweep_mpi.sh'), flexpm_exe, meson.project_source_root(),
+         mpi_dep.found() ? 'true' : 'false'],
+  depends: flexpm_exe,
+  suite: 'sweep',
+  timeout: 600)
