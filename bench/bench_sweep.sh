@@ -9,7 +9,7 @@
 # Two times, best of REPEAT runs: the sweep's own wall time (the "in X s"
 # of its summary line: loading, MPI_Init and process start excluded) gives
 # the points per second; the whole command's wall time is shown beside it,
-# since MPI_Init alone takes about a second on this machine.
+# since MPI_Init alone takes about half a second on this machine.
 #
 #   bash bench/bench_sweep.sh [BUILD/flexpm [REPEAT (default 3)]]
 set -u

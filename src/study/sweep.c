@@ -320,6 +320,8 @@ static fpm_status one_axis(wloader *L, int a, const fpm_ynode *map)
   const fpm_ynode *v[A_N];
   char path[FPM_SPATH_LEN], p[FPM_SPATH_LEN];
   snprintf(path, sizeof path, "axes[%d]", a + 1);
+  ax->line = map->line;
+  ax->col = map->col;
   fpm_status st = fpm_sc_fields(&L->c, map, path, "an axis", axis_keys, NULL, v);
   if (st) return st;
   int kinds = (v[A_VALUES] != NULL) + (v[A_RANGE] != NULL) + (v[A_MATERIALS] != NULL);
@@ -470,12 +472,19 @@ static fpm_status check_points(wloader *L)
     fpm_error e;
     fpm_status st = fpm_sweep_point_config(sw, k, &cfg, &e);
     if (st) {
+      /* Name the axis whose value the message is about, if one is. */
+      int bad = -1;
+      for (int a = 0; a < sw->naxes; a++)
+        if (strstr(e.msg, sw->pt[k].set[a])) bad = a;
       char where[512] = "";
       for (int a = 0; a < sw->naxes; a++)
         snprintf(where + strlen(where), sizeof where - strlen(where), "%s%s = %s", a ? ", " : "",
                  sw->ax[a].name, sw->pt[k].label[a]);
-      return fpm_error_set(L->c.err, st, -1, 0, "%s: point %d (%s): %s", L->path, k + 1, where,
-                           e.msg);
+      if (bad < 0)
+        return fpm_error_set(L->c.err, st, -1, 0, "%s: point %d (%s): %s", L->path, k + 1, where,
+                             e.msg);
+      return fpm_error_set(L->c.err, st, -1, 0, "%s:%d:%d: axes[%d]: point %d (%s): %s", L->path,
+                           sw->ax[bad].line, sw->ax[bad].col, bad + 1, k + 1, where, e.msg);
     }
     int r = fpm_config_params(cfg)->modes;
     if (r > sw->max_modes) sw->max_modes = r;

@@ -12,6 +12,7 @@
 typedef struct {
   char key[64];      /* the config key */
   char name[72];     /* its column name */
+  int line, col;     /* where the axis is in the sweep file */
   int ncases;        /* full factorial: the cases of this axis */
   char *label[FPM_SWEEP_MAX_CASES], *set[FPM_SWEEP_MAX_CASES];
   double value[FPM_SWEEP_MAX_CASES];

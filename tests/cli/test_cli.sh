@@ -1253,6 +1253,79 @@ case_optimize_interrupt_resume() {
     fail "resumed results differ from an uninterrupted run"
 }
 
+# ---- sweep -----------------------------------------------------------------
+
+case_sweep_help() {
+  fx sweep --help; LAST_ARGS="sweep --help"
+  expect_rc 0 || return 1
+  grep -q '^usage: flexpm sweep SWEEP' out && grep -q 'sweep.csv' out && grep -q 'sweep.db' out &&
+    grep -q 'sweep.json' out && grep -q 'mpirun' out ||
+    fail "sweep --help does not describe SWEEP, the outputs and mpirun" || return 1
+  fx --help; LAST_ARGS=--help
+  grep -q 'sweep SWEEP' out || fail "flexpm --help does not list sweep"
+}
+
+case_sweep_bad_args() {
+  fx sweep; LAST_ARGS=sweep
+  expect_rc 2 && err_has "missing SWEEP argument" || return 1
+  fx sweep nonexistent.yaml -o o; LAST_ARGS="sweep nonexistent.yaml"
+  expect_rc 2 && err_has "nonexistent.yaml" && no_output o || return 1
+  fx sweep "$CONFIGS/sweep_stiffness.yaml" --set link.density=-1 -o o; LAST_ARGS="--set link.density=-1"
+  expect_rc 2 && err_has "point 1" "link.density" "-1" && no_output o || return 1
+  fx sweep "$CONFIGS/sweep_stiffness.yaml" --set sweep.colour=red -o o; LAST_ARGS="--set sweep.colour=red"
+  expect_rc 2 && err_has "sweep.colour=red" "reoptimize" && no_output o || return 1
+  printf 'sweep:\n  system: %s\naxes:\n  - {key: link.nokey, values: [1]}\n' "$CONFIGS/rigid.yaml" >k.yaml
+  fx sweep k.yaml -o o; LAST_ARGS="sweep k.yaml (unknown key)"
+  expect_rc 2 && err_has "link.nokey" && no_output o || return 1
+  printf 'sweep:\n  system: %s\naxes:\n  - key: control.kp\n    values: [1000]\n    range: {from: 1, to: 2, count: 2}\n' \
+    "$CONFIGS/rigid.yaml" >two.yaml
+  fx sweep two.yaml -o o; LAST_ARGS="sweep two.yaml (values and range)"
+  expect_rc 2 && err_has "two.yaml:4" "one of values, range and materials" && no_output o || return 1
+  printf 'sweep:\n  system: %s\naxes:\n  - {materials: [aluminium, unobtainium]}\n' "$CONFIGS/rigid.yaml" >m.yaml
+  fx sweep m.yaml -o o; LAST_ARGS="sweep m.yaml (unknown material)"
+  expect_rc 2 && err_has "m.yaml:4:5: axes[1]: point 2" "unobtainium" "aluminium_730" && no_output o
+}
+
+# The stiffness sweep end to end: 10 rows, the rigid row as configs/rigid.yaml
+# simulated on its own, determinism, and no overwrite of a finished sweep.
+case_sweep_end_to_end() {
+  fx sweep "$CONFIGS/sweep_stiffness.yaml" -o s --quiet; LAST_ARGS="sweep sweep_stiffness.yaml"
+  expect_rc 0 || return 1
+  [ ! -s out ] && [ ! -s err ] || fail "--quiet but output on stdout or stderr" || return 1
+  [ -s s/sweep.csv ] && [ -s s/sweep.db ] && [ -s s/sweep.json ] || fail "missing outputs" || return 1
+  no_tmp_files s || return 1
+  [ "$(wc -l <s/sweep.csv)" = 11 ] || fail "sweep.csv has $(wc -l <s/sweep.csv) lines, expected 11" || return 1
+  head -n 1 s/sweep.csv | grep -q '^point,link.youngs_modulus,status,settling_time,residual_rms,' ||
+    fail "unexpected header: $(head -n 1 s/sweep.csv | cut -c1-120)" || return 1
+  json_flat s/sweep.json >sw.tsv || fail "sweep.json is not JSON" || return 1
+  [ "$(jget sw.tsv status.points)" = 10 ] && [ "$(jget sw.tsv status.failed)" = 0 ] ||
+    fail "sweep.json status: $(grep status sw.tsv)" || return 1
+  local ts_row ts_rigid
+  ts_row=$(awk -F, 'NR == 2 { print $4 }' s/sweep.csv)
+  awk -F, 'NR == 2 { exit !($2 == "rigid" && $3 == "ok") }' s/sweep.csv || fail "row 1 is not the rigid case" || return 1
+  fx simulate "$CONFIGS/rigid.yaml" -o r --quiet; LAST_ARGS="simulate rigid.yaml"
+  json_flat r/summary.json >r.tsv
+  ts_rigid=$(jget r.tsv settling_time_s)
+  awk -v a="$ts_row" -v b="$ts_rigid" 'BEGIN { d = a - b; exit !(d < 1e-12 && d > -1e-12) }' ||
+    fail "rigid row settles at $ts_row s, rigid.yaml at $ts_rigid s" || return 1
+  fx sweep "$CONFIGS/sweep_stiffness.yaml" -o s; LAST_ARGS="sweep -o s (again)"
+  expect_rc 1 && err_has "sweep.db" "exists" || return 1
+  fx sweep "$CONFIGS/sweep_stiffness.yaml" -o s2; LAST_ARGS="sweep -o s2"
+  expect_rc 0 && grep -q '10 points (0 failed)' out || fail "no summary line: $(cat out)" || return 1
+  grep -q 'point 10/10' err || fail "no progress line on stderr" || return 1
+  cmp -s s/sweep.csv s2/sweep.csv && cmp -s s/sweep.json s2/sweep.json ||
+    fail "two runs of the same sweep differ"
+}
+
+case_sweep_failed_point() {
+  fx sweep "$SRC/tests/sweep/fail_point.yaml" -o f; LAST_ARGS="sweep fail_point.yaml"
+  expect_rc 0 || return 1
+  grep -q '2 points (1 failed)' out || fail "summary: $(cat out)" || return 1
+  awk -F, 'NR == 2 { exit !($3 == "failed") } NR == 3 { exit !($3 == "ok") }' f/sweep.csv ||
+    fail "statuses: $(cut -d, -f1-3 f/sweep.csv | tr '\n' ' ')" || return 1
+  sed -n 2p f/sweep.csv | grep -q 'max_steps' || fail "the failed row does not say why"
+}
+
 # ---- run ----------------------------------------------------------------------
 
 echo "# flexpm: $FLEXPM"
@@ -1347,6 +1420,11 @@ t "optimize --help describes STUDY, --resume and the outputs" case_optimize_help
 t "optimize bad arguments -> 2, nothing written" case_optimize_bad_args
 t "optimize gains: feasible, design.yaml re-simulates, no overwrite, resume computes 0" case_optimize_end_to_end
 t "optimize interrupted (SIGINT) -> 1, resume gives byte-identical results" case_optimize_interrupt_resume
+
+t "sweep --help describes SWEEP, the outputs and mpirun" case_sweep_help
+t "sweep bad arguments, axis values, keys and materials -> 2, nothing written" case_sweep_bad_args
+t "sweep stiffness: 10 rows, rigid row = rigid.yaml, deterministic, no overwrite" case_sweep_end_to_end
+t "sweep with a failing point: recorded with its error, the sweep goes on" case_sweep_failed_point
 
 echo "1..$N"
 [ "$TODO_OPEN" = 0 ] || echo "# $TODO_OPEN known bug(s) marked TODO still fail (FLEXPM_TEST_STRICT=1 counts them)"
