@@ -74,6 +74,35 @@ typedef struct {
 fpm_status fpm_optimize(const fpm_opt_problem *p, const fpm_opt_settings *s,
                         fpm_opt_result *r, fpm_error *err);
 
+/* ---- multistart across processes --------------------------------------- */
+
+/* One start of a multistart run. */
+typedef struct {
+  int ran;              /* run (by this process or another) */
+  int have;             /* produced a valid point */
+  double viol;          /* scaled violation of its best point */
+  int nevals;
+  int interrupted;
+  fpm_opt_result r;     /* its best point (x, f, c, violation, feasible, status) */
+} fpm_opt_start;
+
+/* Which starts this process runs, and how the starts of all processes come
+ * together (flexpm's MPI runs of `optimize`).  Starts are independent and
+ * each is a pure function of (problem, settings, k), so picking the best
+ * over all starts in the order of k gives the serial result. */
+typedef struct {
+  int (*next_start)(void *ud);                          /* −1: none left here */
+  void (*combine)(fpm_opt_start *all, int nstarts, void *ud); /* fill others' slots */
+  void *ud;
+} fpm_opt_scheduler;
+
+/* fpm_optimize with the starts scheduled by sch (NULL: all here, in order,
+ * stopping after an interrupted one).  r is the best over the slots that
+ * combine left filled. */
+fpm_status fpm_optimize_scheduled(const fpm_opt_problem *p, const fpm_opt_settings *s,
+                                  const fpm_opt_scheduler *sch, fpm_opt_result *r,
+                                  fpm_error *err);
+
 /* 1 if name is an algorithm fpm_optimize accepts. */
 int fpm_opt_algorithm_known(const char *name);
 

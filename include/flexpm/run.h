@@ -27,6 +27,9 @@ typedef struct {
   int nsets;
   const double *x0;                 /* start instead of the problem's (a warm start,
                                        clipped to the bounds), or NULL */
+  int ranks;                        /* > 1: MPI_COMM_WORLD shares the starts of a
+                                       multistart study (MPI initialized by the caller);
+                                       only rank 0 records and writes */
 } fpm_study_run_opts;
 
 typedef struct {

@@ -66,6 +66,12 @@ int fpm_cli_fail(const char *cmd, fpm_status st, const fpm_error *err);
  * has nowhere else to write.) */
 volatile sig_atomic_t *fpm_cli_catch_interrupts(void);
 
+/* MPI, when mpirun started this process (flexpm built with MPI): this
+ * rank and the number of ranks; 0 and 1 otherwise.  stop finalizes MPI if
+ * it was started and returns rc. */
+void fpm_cli_mpi_start(int *rank, int *ranks);
+int fpm_cli_mpi_stop(int rc);
+
 int fpm_cmd_simulate(int argc, char **argv);
 int fpm_cmd_modes(int argc, char **argv);
 int fpm_cmd_config(int argc, char **argv);

@@ -29,19 +29,30 @@ static const char help[] =
   "  --set section.key=value   study.*, optimizer.* keys, or any system config key\n"
   "  -o DIR                    output directory (must not hold a study already)\n"
   "  --resume DIR              continue the study in DIR\n"
-  "  --quiet                   no progress line\n";
+  "  --quiet                   no progress line\n"
+  "\n"
+  "Under mpirun (flexpm built with MPI) the starts of a multistart study\n"
+  "(optimizer.multistart > 1) are shared over the ranks; rank 0 records every\n"
+  "evaluation and writes the results, which are the serial run's:\n"
+  "  mpirun -n 4 flexpm optimize STUDY --set optimizer.multistart=8\n";
+
+/* This process's place among the MPI ranks (rank 0 of 1 without mpirun). */
+typedef struct {
+  int rank, ranks;
+} place;
 
 static int run(const char *study_path, const char *const *sets, int nsets, const char *outdir,
-               int resume, int quiet)
+               int resume, int quiet, place w)
 {
   fpm_error err;
   fpm_error_clear(&err);
   fpm_study *st = NULL;
   fpm_status s = fpm_study_load(study_path, sets, nsets, &st, &err);
   if (s != FPM_OK) {
-    fprintf(stderr, "flexpm optimize: error: %s\n", err.msg);
+    if (w.rank == 0) fprintf(stderr, "flexpm optimize: error: %s\n", err.msg);
     return fpm_status_exit_code(s == FPM_ERR_IO ? FPM_ERR_CONFIG : s);
   }
+  quiet = quiet || w.rank != 0;
   char dir[4096];
   if (outdir)
     snprintf(dir, sizeof dir, "%s", outdir);
@@ -50,12 +61,14 @@ static int run(const char *study_path, const char *const *sets, int nsets, const
   for (size_t len = strlen(dir); len > 1 && dir[len - 1] == '/'; len--)
     dir[len - 1] = '\0';
   fpm_study_run_opts o = {dir, resume, quiet ? NULL : stderr, isatty(2),
-                          fpm_cli_catch_interrupts(), study_path, sets, nsets, NULL};
+                          fpm_cli_catch_interrupts(), study_path, sets, nsets, NULL, w.ranks};
   fpm_study_outcome out;
   s = fpm_study_run(st, &o, &out, &err);
   int rc;
   if (s != FPM_OK) {
-    rc = fpm_cli_fail("optimize", s, &err);
+    rc = w.rank == 0 ? fpm_cli_fail("optimize", s, &err) : fpm_status_exit_code(s);
+  } else if (w.rank != 0) {
+    rc = 0;
   } else if (out.interrupted) {
     fprintf(stderr, "flexpm optimize: interrupted after %d evaluations; the best design so far "
                     "is in %s/; continue with: flexpm optimize --resume %s\n",
@@ -74,13 +87,9 @@ static int run(const char *study_path, const char *const *sets, int nsets, const
   return rc;
 }
 
-int fpm_cmd_optimize(int argc, char **argv)
+static int optimize_main(int argc, char **argv, place w)
 {
   const char *resume_dir = NULL;
-  if (fpm_cli_has_help(argc, argv)) {
-    printf("usage: %s\n\n%s", usage, help);
-    return 0;
-  }
   int want_resume = fpm_cli_take("optimize", &argc, argv, "--resume", 1, &resume_dir);
   int quiet = fpm_cli_take("optimize", &argc, argv, "--quiet", 0, NULL);
   if (want_resume < 0 || quiet < 0)
@@ -98,7 +107,7 @@ int fpm_cmd_optimize(int argc, char **argv)
       fprintf(stderr, "flexpm optimize: error: %s\n", err.msg);
       return 2;
     }
-    int rc = run(ra.study_path, (const char *const *)ra.sets, ra.nsets, resume_dir, 1, quiet);
+    int rc = run(ra.study_path, (const char *const *)ra.sets, ra.nsets, resume_dir, 1, quiet, w);
     fpm_study_resume_args_free(&ra);
     return rc;
   }
@@ -106,5 +115,16 @@ int fpm_cmd_optimize(int argc, char **argv)
   int rc = fpm_cli_parse(argc, argv, "optimize", usage, FPM_OPT_OUTDIR, &a);
   if (rc >= 0)
     return rc;
-  return run(a.config_path, a.sets, a.nsets, a.outdir, 0, quiet);
+  return run(a.config_path, a.sets, a.nsets, a.outdir, 0, quiet, w);
+}
+
+int fpm_cmd_optimize(int argc, char **argv)
+{
+  if (fpm_cli_has_help(argc, argv)) {
+    printf("usage: %s\n\n%s", usage, help);
+    return 0;
+  }
+  place w;
+  fpm_cli_mpi_start(&w.rank, &w.ranks);
+  return fpm_cli_mpi_stop(optimize_main(argc, argv, w));
 }

@@ -2,16 +2,11 @@
  * re-optimize a study at each point), recording every point.  Ctrl-C stops
  * after the point in progress and writes the points done so far. */
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
 #include "cli.h"
 #include "flexpm/sweep.h"
-#include "fpm_version.h"
-#if FPM_HAVE_MPI
-#include <mpi.h>
-#endif
 
 static const char usage[] = "flexpm sweep SWEEP [--set section.key=value ...] [-o DIR] [--quiet]";
 
@@ -37,30 +32,6 @@ static const char help[] =
   "Under mpirun (flexpm built with MPI) the points are shared over the ranks,\n"
   "rank 0 writes the outputs, and they are the serial run's, byte for byte:\n"
   "  mpirun -n 4 flexpm sweep SWEEP -o DIR\n";
-
-/* This process's rank and the number of ranks: MPI only when started by
- * mpirun, so that a plain run needs no MPI runtime. */
-static void start_mpi(int *rank, int *ranks)
-{
-  *rank = 0;
-  *ranks = 1;
-#if FPM_HAVE_MPI
-  if (getenv("OMPI_COMM_WORLD_SIZE") || getenv("PMIX_RANK") || getenv("PMI_RANK")) {
-    MPI_Init(NULL, NULL);
-    MPI_Comm_rank(MPI_COMM_WORLD, rank);
-    MPI_Comm_size(MPI_COMM_WORLD, ranks);
-  }
-#endif
-}
-
-static int stop_mpi(int ranks, int rc)
-{
-#if FPM_HAVE_MPI
-  if (ranks > 1 || getenv("OMPI_COMM_WORLD_SIZE")) MPI_Finalize();
-#endif
-  (void)ranks;
-  return rc;
-}
 
 static int run(const fpm_cli_args *a, int rank, int ranks)
 {
@@ -105,6 +76,6 @@ int fpm_cmd_sweep(int argc, char **argv)
     return rc;
   }
   int rank, ranks;
-  start_mpi(&rank, &ranks);
-  return stop_mpi(ranks, run(&a, rank, ranks));
+  fpm_cli_mpi_start(&rank, &ranks);
+  return fpm_cli_mpi_stop(run(&a, rank, ranks));
 }

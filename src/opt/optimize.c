@@ -342,26 +342,45 @@ static fpm_status run_start(fpm_opt_scaled *s, const fpm_opt_settings *st, int k
   return status;
 }
 
-static fpm_status run_starts(fpm_opt_scaled *s, const fpm_opt_settings *st, fpm_opt_result *r,
-                             fpm_error *err)
+/* Run start k and keep what the selection needs. */
+static fpm_status one_start(fpm_opt_scaled *s, const fpm_opt_settings *st, int k,
+                            fpm_opt_start *out, fpm_error *err)
 {
   fpm_opt_run run;
-  double best_viol = 0;
+  fpm_status status = run_start(s, st, k, &run, err);
+  memset(out, 0, sizeof *out);
+  out->ran = 1;
+  out->nevals = s->nevals;
+  out->interrupted = run.interrupted;
+  memcpy(out->r.solver_status, run.status, sizeof out->r.solver_status);
+  if (status == FPM_OK && s->have_best) {
+    out->have = 1;
+    out->viol = s->best_viol;
+    take_start(&out->r, s, &run, k);
+  }
+  return status;
+}
+
+/* The best start in the order of k: feasible first, then the lowest f. */
+static fpm_status select_best(const fpm_opt_start *all, int nstarts, double ctol,
+                              fpm_opt_result *r, fpm_error *err)
+{
   int have = 0;
-  for (int k = 0; k < st->multistart; k++) {
-    fpm_status status = run_start(s, st, k, &run, err);
-    r->nevals += s->nevals;
-    if (status) return status;
-    if (s->have_best && (!have || better(s->best_viol, s->best_f, best_viol, r->f, st->ctol))) {
-      take_start(r, s, &run, k);
-      best_viol = s->best_viol;
+  double best_viol = 0;
+  for (int k = 0; k < nstarts; k++) {
+    const fpm_opt_start *a = &all[k];
+    if (!a->ran) continue;
+    r->nevals += a->nevals;
+    r->interrupted |= a->interrupted;
+    if (a->have && (!have || better(a->viol, a->r.f, best_viol, r->f, ctol))) {
+      int nevals = r->nevals, interrupted = r->interrupted;
+      *r = a->r;
+      r->nevals = nevals;
+      r->interrupted = interrupted;
+      best_viol = a->viol;
       have = 1;
     }
-    if (!have) memcpy(r->solver_status, run.status, sizeof r->solver_status);
-    if (run.interrupted) {
-      r->interrupted = 1;
-      break;
-    }
+    if (!have) memcpy(r->solver_status, a->r.solver_status, sizeof r->solver_status);
   }
   if (!have)
     return fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0,
@@ -370,8 +389,28 @@ static fpm_status run_starts(fpm_opt_scaled *s, const fpm_opt_settings *st, fpm_
   return FPM_OK;
 }
 
-fpm_status fpm_optimize(const fpm_opt_problem *p, const fpm_opt_settings *s,
-                        fpm_opt_result *r, fpm_error *err)
+static fpm_status run_starts(fpm_opt_scaled *s, const fpm_opt_settings *st,
+                             const fpm_opt_scheduler *sch, fpm_opt_result *r, fpm_error *err)
+{
+  fpm_opt_start *all = calloc((size_t)st->multistart, sizeof *all);
+  fpm_status status = FPM_OK;
+  if (!all) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "optimizer: out of memory");
+  for (int next = 0;;) {
+    int k = sch ? sch->next_start(sch->ud) : next++;
+    if (k < 0 || k >= st->multistart) break;
+    if ((status = one_start(s, st, k, &all[k], err))) break;
+    /* Alone, an interrupt ends the run; a scheduler decides for itself. */
+    if (!sch && all[k].interrupted) break;
+  }
+  if (sch) sch->combine(all, st->multistart, sch->ud);
+  if (status == FPM_OK) status = select_best(all, st->multistart, st->ctol, r, err);
+  free(all);
+  return status;
+}
+
+fpm_status fpm_optimize_scheduled(const fpm_opt_problem *p, const fpm_opt_settings *s,
+                                  const fpm_opt_scheduler *sch, fpm_opt_result *r,
+                                  fpm_error *err)
 {
   fpm_opt_scaled *sc;
   fpm_status st;
@@ -386,7 +425,13 @@ fpm_status fpm_optimize(const fpm_opt_problem *p, const fpm_opt_settings *s,
   sc = malloc(sizeof *sc);
   if (!sc) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "optimizer: out of memory");
   scaled_init(sc, p, s, want_grad);
-  st = run_starts(sc, s, r, err);
+  st = run_starts(sc, s, sch, r, err);
   free(sc);
   return st;
+}
+
+fpm_status fpm_optimize(const fpm_opt_problem *p, const fpm_opt_settings *s,
+                        fpm_opt_result *r, fpm_error *err)
+{
+  return fpm_optimize_scheduled(p, s, NULL, r, err);
 }

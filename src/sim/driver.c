@@ -287,12 +287,23 @@ static int band_roots(sunrealtype t, N_Vector yv, sunrealtype *g, void *ud)
 
 /* ---- set-up ------------------------------------------------------------ */
 
+/* The name of a CVODES return flag, in buf: CVodeGetReturnFlagName
+ * allocates its answer (SUNDIALS 6), so it is copied and freed here. */
+static const char *flag_name(int flag, char buf[64])
+{
+  char *name = CVodeGetReturnFlagName(flag);
+  snprintf(buf, 64, "%s", name ? name : "unknown flag");
+  free(name);
+  return buf;
+}
+
 fpm_status fpm_cv_check(int flag, const char *what, fpm_error *err)
 {
+  char name[64];
   if (flag >= 0)
     return FPM_OK;
   return fpm_error_set(err, FPM_ERR_INTEGRATOR, -1, 0, "CVODES %s failed: %s", what,
-                       CVodeGetReturnFlagName(flag));
+                       flag_name(flag, name));
 }
 
 /* Keep CVODES's messages for our error report instead of printing them. */
@@ -421,17 +432,18 @@ static const char *failure_hint(int flag)
 
 static fpm_status integrator_failure(fpm_sim *s, int flag, double t, fpm_error *err)
 {
+  char name[64];
   if (s->ctx.failed) {
     /* A model failure (no IK root, singular Jacobian) caused it. */
     *err = s->ctx.err;
     size_t len = strlen(err->msg);
     snprintf(err->msg + len, sizeof err->msg - len, "; the integrator stopped (%s) at t = %.9g s",
-             CVodeGetReturnFlagName(flag), t);
+             flag_name(flag, name), t);
     return err->status;
   }
   return fpm_error_set(err, FPM_ERR_INTEGRATOR, t, 0,
                        "the integrator failed at t = %.9g s with %s: %s (CVODES: %s)", t,
-                       CVodeGetReturnFlagName(flag), failure_hint(flag), s->cv_msg);
+                       flag_name(flag, name), failure_hint(flag), s->cv_msg);
 }
 
 static void collect_stats(fpm_sim *s)
@@ -470,10 +482,12 @@ static fpm_status advance(fpm_sim *s, double tout, fpm_error *err)
     }
     if (t >= tout - 1e-12 * fabs(tout))
       return FPM_OK;
-    if (t <= tprev && ++stalls > 3)
+    if (t <= tprev && ++stalls > 3) {
+      char name[64];
       return fpm_error_set(err, FPM_ERR_INTEGRATOR, t, 0,
                            "CVODES made no progress at t = %.9g s (flag %s)", t,
-                           CVodeGetReturnFlagName(flag));
+                           flag_name(flag, name));
+    }
     tprev = t;
   }
 }

@@ -8,5 +8,5 @@ flexpm_sources += custom_target('materials_yaml_h',
   output: 'materials_yaml.h',
   command: [embed_text, 'fpm_materials_yaml', '@INPUT@', '@OUTPUT@'])
 flexpm_sources += files('evaluate.c')   # a study's design problem for the optimizer (flexpm/design.h)
-flexpm_sources += files('run.c')   # a study end to end (flexpm/run.h)
+flexpm_sources += files('run.c', 'run_mpi.c')   # a study end to end (flexpm/run.h), over MPI ranks
 flexpm_sources += files('sweep.c', 'sweep_run.c', 'sweep_mpi.c')   # parameter sweeps (flexpm/sweep.h)

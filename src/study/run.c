@@ -21,6 +21,10 @@
 #include "flexpm/results.h"
 #include "flexpm/run.h"
 #include "fpm_version.h"
+#include "study/run_mpi.h"
+#if FPM_HAVE_MPI
+#include <mpi.h>
+#endif
 
 typedef struct {
   fpm_design_eval *ev;
@@ -38,6 +42,9 @@ typedef struct {
    * many computed evaluations, raise signal fault_sig (0: never). */
   long fault_after;
   int fault_sig;
+#if FPM_HAVE_MPI
+  fpm_study_mpi *mpi;   /* a multistart study shared over MPI ranks, or NULL */
+#endif
 } runner;
 
 static double now(void)
@@ -95,10 +102,13 @@ static int run_eval(const double *x, double *f, double *grad, double *c, double 
   const int n = R->prob.n, m = R->prob.m;
   if ((R->o->interrupt && *R->o->interrupt) || R->rec_failed)
     return FPM_EVAL_STOP;
+#if FPM_HAVE_MPI
+  if (R->mpi && R->rec) fpm_study_mpi_service(R->mpi); /* rank 0: the others' news */
+#endif
   R->evals++;
   int found = 0, status = FPM_EVAL_OK;
-  if (fpm_recorder_lookup(R->rec, x, grad != NULL, &found, f, c, grad, cjac, &status,
-                          &R->rec_err) != FPM_OK) {
+  if (R->rec && fpm_recorder_lookup(R->rec, x, grad != NULL, &found, f, c, grad, cjac, &status,
+                                    &R->rec_err) != FPM_OK) {
     R->rec_failed = 1;
     return FPM_EVAL_STOP;
   }
@@ -117,10 +127,13 @@ static int run_eval(const double *x, double *f, double *grad, double *c, double 
       cs.grad_norm = 0.0;
       cs.note = fpm_design_eval_error(R->ev)->msg;
     }
-    if (fpm_recorder_store(R->rec, &cs, &R->rec_err) != FPM_OK) {
+    if (R->rec && fpm_recorder_store(R->rec, &cs, &R->rec_err) != FPM_OK) {
       R->rec_failed = 1;
       return FPM_EVAL_STOP;
     }
+#if FPM_HAVE_MPI
+    if (!R->rec && R->mpi) fpm_study_mpi_forward(R->mpi, &cs); /* to rank 0 */
+#endif
     R->fresh++;
     if (R->fault_after && R->fresh == R->fault_after)
       raise(R->fault_sig);
@@ -357,6 +370,79 @@ static void fault_injection(runner *R)
   }
 }
 
+#if FPM_HAVE_MPI
+/* rank 0: an evaluation another rank made, recorded as if made here. */
+static void record_forwarded(const fpm_case *c, void *ud)
+{
+  runner *R = ud;
+  fpm_case cs = *c;
+  cs.iteration = ++R->evals;
+  R->fresh++;
+  if (!R->rec_failed && fpm_recorder_store(R->rec, &cs, &R->rec_err) != FPM_OK) R->rec_failed = 1;
+  if (c->status != FPM_EVAL_OK) R->failed++;
+  progress(R, c->f, c->c, c->status);
+}
+
+/* The optimizer, with the starts shared over the ranks when asked. */
+static fpm_status optimize(runner *R, const fpm_opt_problem *p, const fpm_opt_settings *s,
+                           fpm_opt_result *res, fpm_error *err)
+{
+  if (R->o->ranks <= 1) return fpm_optimize(p, s, res, err);
+  R->mpi = fpm_study_mpi_create(p->n, p->m, s->multistart, record_forwarded, R);
+  if (!R->mpi) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  fpm_opt_scheduler sch = fpm_study_mpi_scheduler(R->mpi);
+  fpm_status st = fpm_optimize_scheduled(p, s, &sch, res, err);
+  fpm_study_mpi_free(R->mpi);
+  R->mpi = NULL;
+  return st;
+}
+#else
+static fpm_status optimize(runner *R, const fpm_opt_problem *p, const fpm_opt_settings *s,
+                           fpm_opt_result *res, fpm_error *err)
+{
+  if (R->o->ranks > 1)
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "flexpm was built without MPI (meson -Dmpi)");
+  return fpm_optimize(p, s, res, err);
+}
+#endif
+
+/* A rank other than 0: its share of the starts, nothing written. */
+static fpm_status run_worker(runner *R, const fpm_study *st, fpm_study_outcome *out,
+                             fpm_error *err)
+{
+  fpm_opt_result res;
+  fpm_status s = fpm_design_eval_create(fpm_config_params(fpm_study_system(st)),
+                                        fpm_study_problem(st), &R->ev, err);
+  if (s == FPM_OK) {
+    fpm_design_eval_problem(R->ev, &R->prob);
+    for (int k = 0; R->o->x0 && k < R->prob.n; k++)
+      R->prob.x0[k] = fmin(fmax(R->o->x0[k], R->prob.lb[k]), R->prob.ub[k]);
+    fpm_opt_problem p = R->prob;
+    p.eval = run_eval;
+    p.ud = R;
+    /* The best start is rank 0's to report; a worker's own "no valid
+     * point" is not an error. */
+    s = optimize(R, &p, fpm_study_optimizer(st), &res, err);
+    if (s == FPM_ERR_NUMERIC) s = FPM_OK;
+  }
+  out->evaluations = (int)R->evals;
+  out->new_evaluations = (int)R->fresh;
+  fpm_design_eval_free(R->ev);
+  return s;
+}
+
+static int is_worker(const fpm_study_run_opts *o)
+{
+#if FPM_HAVE_MPI
+  int rank = 0;
+  if (o->ranks > 1) MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  return rank != 0;
+#else
+  (void)o;
+  return 0;
+#endif
+}
+
 fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
                          fpm_study_outcome *out, fpm_error *err)
 {
@@ -370,6 +456,8 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
   R.t0 = now();
   R.ctol = fpm_study_optimizer(st)->ctol;
   fault_injection(&R);
+  if (is_worker(o))
+    return run_worker(&R, st, out, err);
   snprintf(dbpath, sizeof dbpath, "%s/study.db", o->outdir);
   fpm_status s = fpm_results_mkdir(o->outdir, err);
   if (s == FPM_OK)
@@ -387,7 +475,7 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
     fpm_opt_problem p = R.prob;
     p.eval = run_eval;
     p.ud = &R;
-    s = fpm_optimize(&p, fpm_study_optimizer(st), &res, err);
+    s = optimize(&R, &p, fpm_study_optimizer(st), &res, err);
     if (o->progress && o->progress_tty)
       fputc('\n', o->progress);
   }

@@ -92,6 +92,10 @@ static fpm_status sweep_root(wloader *L, const fpm_ynode *root)
 static fpm_status route_set(wloader *L, const char *set)
 {
   fpm_sweep *sw = L->sw;
+  if (!strncmp(set, "study.", 6) || !strncmp(set, "optimizer.", 10)) {
+    sw->study_sets[sw->nstudy_sets++] = set;
+    return FPM_OK;
+  }
   if (strncmp(set, "sweep.", 6) != 0) {
     sw->cfg_sets[sw->ncfg_sets++] = set;
     return FPM_OK;
@@ -127,7 +131,8 @@ static fpm_status read_sweep(wloader *L, const char *const *sets, int nsets)
   fpm_status st = parse_doc(L, L->text, L->len, L->path, 1, &doc);
   if (st || (st = sweep_root(L, doc->root))) return st;
   L->sw->cfg_sets = calloc((size_t)nsets + 1, sizeof *L->sw->cfg_sets);
-  if (!L->sw->cfg_sets) return nomem(L);
+  L->sw->study_sets = calloc((size_t)nsets + 1, sizeof *L->sw->study_sets);
+  if (!L->sw->cfg_sets || !L->sw->study_sets) return nomem(L);
   for (int i = 0; i < nsets; i++)
     if ((st = route_set(L, sets[i]))) return st;
   return FPM_OK;
@@ -200,6 +205,10 @@ static fpm_status sweep_keys_values(wloader *L)
     return fpm_sc_missing(&L->c, NULL, "sweep.samples", "the number of points of the Latin hypercube");
   if (!sw->lhs && L->val[K_SAMPLES])
     return fpm_sc_error(&L->c, L->val[K_SAMPLES], "sweep.samples: only for design: latin_hypercube");
+  if (sw->nstudy_sets && !sw->study_path)
+    return fpm_error_set(L->c.err, FPM_ERR_CONFIG, -1, 0,
+                         "--set '%s': study and optimizer keys need sweep.reoptimize",
+                         sw->study_sets[0]);
   if (L->val[K_WARM] && !sw->study_path)
     return fpm_sc_error(&L->c, L->val[K_WARM], "sweep.warm_start: only with sweep.reoptimize");
   if (name[0]) {
@@ -511,6 +520,7 @@ static fpm_status make_source(wloader *L)
     fpm_config_free(cfg);
   }
   for (int i = 0; i < sw->ncfg_sets; i++) fprintf(f, "# --set %s\n", sw->cfg_sets[i]);
+  for (int i = 0; i < sw->nstudy_sets; i++) fprintf(f, "# --set %s\n", sw->study_sets[i]);
   int bad = ferror(f);
   if (fclose(f) || bad) return nomem(L);
   return FPM_OK;
@@ -568,6 +578,7 @@ void fpm_sweep_free(fpm_sweep *sw)
   }
   free(sw->pt);
   free(sw->cfg_sets);
+  free(sw->study_sets);
   free(sw->name);
   free(sw->system_path);
   free(sw->study_path);

@@ -36,6 +36,8 @@ struct fpm_sweep {
   unsigned long seed;
   const char **cfg_sets;  /* --set of the system config */
   int ncfg_sets;
+  const char **study_sets; /* --set study.* and optimizer.*: for the re-optimized study */
+  int nstudy_sets;
   int naxes;
   fpm_sweep_axis ax[FPM_SWEEP_MAX_AXES];
   int npoints;

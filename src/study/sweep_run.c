@@ -125,18 +125,21 @@ static fpm_status reoptimize(const fpm_sweep *sw, int k, const char *outdir, con
 {
   const char *const *psets;
   int np = fpm_sweep_point_sets(sw, k, &psets);
-  const char **sets = malloc((size_t)(np + 1) * sizeof *sets);
+  int ns = 1 + sw->nstudy_sets + np;
+  const char **sets = malloc((size_t)ns * sizeof *sets);
   char sysset[4200], dir[4200], design[4300];
   if (!sets) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  /* The sweep's system, its study and optimizer --set, then the point's. */
   snprintf(sysset, sizeof sysset, "study.system=%s", sw->system_path);
   sets[0] = sysset;
-  memcpy(sets + 1, psets, (size_t)np * sizeof *sets);
+  memcpy(sets + 1, sw->study_sets, (size_t)sw->nstudy_sets * sizeof *sets);
+  memcpy(sets + 1 + sw->nstudy_sets, psets, (size_t)np * sizeof *sets);
   fpm_study *st = NULL;
   fpm_study_outcome out;
-  fpm_status s = fpm_study_load(sw->study_path, sets, np + 1, &st, err);
+  fpm_status s = fpm_study_load(sw->study_path, sets, ns, &st, err);
   point_dir(outdir, k, dir, sizeof dir);
   if (s == FPM_OK) {
-    fpm_study_run_opts o = {dir, 0, NULL, 0, NULL, sw->study_path, sets, np + 1, x0};
+    fpm_study_run_opts o = {dir, 0, NULL, 0, NULL, sw->study_path, sets, ns, x0, 1};
     s = fpm_study_run(st, &o, &out, err);
   }
   double *v = row->v + c->nplain;
@@ -355,9 +358,13 @@ fpm_status fpm_sweep_layout(const fpm_sweep *sw, fpm_sweep_columns_t *c, fpm_err
   if (sw->study_path) {
     /* The study at the sweep's system names the variables' columns. */
     char sysset[4200];
-    const char *sets[1] = {sysset};
+    const char **sets = malloc((size_t)(1 + sw->nstudy_sets) * sizeof *sets);
+    if (!sets) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
     snprintf(sysset, sizeof sysset, "study.system=%s", sw->system_path);
-    fpm_status s = fpm_study_load(sw->study_path, sets, 1, &st, err);
+    sets[0] = sysset;
+    memcpy(sets + 1, sw->study_sets, (size_t)sw->nstudy_sets * sizeof *sets);
+    fpm_status s = fpm_study_load(sw->study_path, sets, 1 + sw->nstudy_sets, &st, err);
+    free(sets);
     if (s) return s;
     pb = fpm_study_problem(st);
   }

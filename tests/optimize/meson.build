@@ -6,3 +6,10 @@ test('optimize', test_optimize_exe,
   args: [meson.project_source_root()],
   suite: 'optimize',
   timeout: 600)
+# A multistart study serially and under mpirun -n 2 (skipped without MPI).
+test('optimize_mpi', find_program('bash'),
+  args: [files('test_optimize_mpi.sh'), flexpm_exe, meson.project_source_root(),
+         mpi_dep.found() ? 'true' : 'false'],
+  depends: flexpm_exe,
+  suite: 'optimize',
+  timeout: 600)

@@ -9,19 +9,12 @@
 # Exit 77 (skipped) when flexpm was built without MPI or mpirun is absent.
 set -u
 FLEXPM=$1 SRC=$2 HAVE_MPI=${3:-false}
-if [ "$HAVE_MPI" != true ]; then echo "flexpm built without MPI: skipped"; exit 77; fi
-MPIRUN=$(command -v mpirun) || { echo "no mpirun: skipped"; exit 77; }
-TMP=$(mktemp -d) || exit 1
-trap 'rm -rf "$TMP"' EXIT
-# As root Open MPI needs --allow-run-as-root; --oversubscribe lets 2 ranks
-# run on any machine; one BLAS thread per rank (tiny matrices).
-export OPENBLAS_NUM_THREADS=1
-mpi() { "$MPIRUN" --allow-run-as-root --oversubscribe -n 2 "$@"; }
+. "$(dirname "$0")/../mpi_common.sh"
 fail=0
 for sweep in configs/sweep_stiffness.yaml tests/sweep/reopt_units.yaml; do
   name=$(basename "$sweep" .yaml)
   "$FLEXPM" sweep "$SRC/$sweep" -o "$TMP/$name.serial" --quiet || { echo "not ok: serial $sweep"; fail=1; continue; }
-  mpi "$FLEXPM" sweep "$SRC/$sweep" -o "$TMP/$name.mpi" --quiet || { echo "not ok: mpirun $sweep"; fail=1; continue; }
+  mpi2 "$FLEXPM" sweep "$SRC/$sweep" -o "$TMP/$name.mpi" --quiet || { echo "not ok: mpirun $sweep"; fail=1; continue; }
   for f in sweep.csv sweep.json; do
     if cmp -s "$TMP/$name.serial/$f" "$TMP/$name.mpi/$f"; then
       echo "ok: $sweep $f identical ($(wc -l <"$TMP/$name.serial/$f") lines)"

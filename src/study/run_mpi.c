@@ -1,0 +1,184 @@
+/* run_mpi.c — a multistart study over MPI ranks (run_mpi.h).
+ *
+ * Every start is a pure function of the study and its index k (see
+ * fpm_optimize_scheduled), so the best start picked from all of them in
+ * the order of k is the serial result, and optimum.json and design.yaml are
+ * the serial run's.  study.db holds the same evaluations, in the order
+ * they arrived.
+ */
+#include "study/run_mpi.h"
+
+#if FPM_HAVE_MPI
+#include <mpi.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "flexpm/status.h"
+
+enum { TAG_REQUEST = 11, TAG_START = 12, TAG_CASE = 13, TAG_DONE = 14 };
+
+struct fpm_study_mpi {
+  int rank, nranks, n, m, nstarts;
+  int next;                     /* rank 0: the next start to hand out */
+  int done_ranks;               /* rank 0: ranks whose starts are all in */
+  void (*record)(const fpm_case *c, void *ud);
+  void *ud;
+  char *buf;                    /* one packed evaluation */
+  size_t size;
+};
+
+/* A packed evaluation: the header, then x, c, grad, cjac, then the note. */
+typedef struct {
+  long iteration;
+  int status, has_grad;
+  double f, grad_norm, wall_s;
+} case_head;
+
+static size_t case_size(int n, int m)
+{
+  return sizeof(case_head) + (size_t)(n + m + n + m * n) * sizeof(double) + FPM_ERRMSG_LEN;
+}
+
+fpm_study_mpi *fpm_study_mpi_create(int n, int m, int nstarts,
+                                    void (*record)(const fpm_case *c, void *ud), void *ud)
+{
+  fpm_study_mpi *M = calloc(1, sizeof *M);
+  if (!M) return NULL;
+  MPI_Comm_rank(MPI_COMM_WORLD, &M->rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &M->nranks);
+  M->n = n;
+  M->m = m;
+  M->nstarts = nstarts;
+  M->record = record;
+  M->ud = ud;
+  M->size = case_size(n, m);
+  M->buf = malloc(M->size);
+  if (!M->buf) {
+    free(M);
+    return NULL;
+  }
+  return M;
+}
+
+void fpm_study_mpi_free(fpm_study_mpi *M)
+{
+  if (!M) return;
+  free(M->buf);
+  free(M);
+}
+
+int fpm_study_mpi_is_worker(const fpm_study_mpi *M) { return M->rank != 0; }
+
+/* ---- evaluations ----------------------------------------------------------- */
+
+void fpm_study_mpi_forward(fpm_study_mpi *M, const fpm_case *c)
+{
+  case_head h = {c->iteration, c->status, c->grad != NULL, c->f, c->grad_norm, c->wall_s};
+  char *p = M->buf;
+  int n = M->n, m = M->m;
+  memset(M->buf, 0, M->size);
+  memcpy(p, &h, sizeof h);
+  p += sizeof h;
+  memcpy(p, c->x, (size_t)n * sizeof(double));
+  p += (size_t)n * sizeof(double);
+  memcpy(p, c->c, (size_t)m * sizeof(double));
+  p += (size_t)m * sizeof(double);
+  if (c->grad) {
+    memcpy(p, c->grad, (size_t)n * sizeof(double));
+    memcpy(p + (size_t)n * sizeof(double), c->cjac, (size_t)(m * n) * sizeof(double));
+  }
+  p += (size_t)(n + m * n) * sizeof(double);
+  if (c->note) strncpy(p, c->note, FPM_ERRMSG_LEN - 1);
+  MPI_Send(M->buf, (int)M->size, MPI_BYTE, 0, TAG_CASE, MPI_COMM_WORLD);
+}
+
+static void unpack_and_record(fpm_study_mpi *M)
+{
+  case_head h;
+  const char *p = M->buf;
+  int n = M->n, m = M->m;
+  memcpy(&h, p, sizeof h);
+  p += sizeof h;
+  const double *x = (const double *)p, *c = x + n, *g = c + m, *J = g + n;
+  const char *note = (const char *)(J + m * n);
+  fpm_case cs = {h.iteration, n, m, x, h.f, c, h.has_grad ? g : NULL, h.has_grad ? J : NULL,
+                 h.grad_norm, h.wall_s, h.status, note[0] ? note : NULL};
+  M->record(&cs, M->ud);
+}
+
+/* ---- rank 0 ---------------------------------------------------------------- */
+
+static int take_start(fpm_study_mpi *M) { return M->next < M->nstarts ? M->next++ : -1; }
+
+/* Handle one message from any rank (blocking when wait). */
+static int handle(fpm_study_mpi *M, int wait, fpm_opt_start *all)
+{
+  MPI_Status s;
+  int flag = 1;
+  if (wait) {
+    MPI_Probe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &s);
+  } else {
+    /* Between evaluations: evaluations and requests only (a rank's DONE
+     * waits for combine). */
+    MPI_Iprobe(MPI_ANY_SOURCE, TAG_CASE, MPI_COMM_WORLD, &flag, &s);
+    if (!flag) MPI_Iprobe(MPI_ANY_SOURCE, TAG_REQUEST, MPI_COMM_WORLD, &flag, &s);
+  }
+  if (!flag) return 0;
+  if (s.MPI_TAG == TAG_CASE) {
+    MPI_Recv(M->buf, (int)M->size, MPI_BYTE, s.MPI_SOURCE, TAG_CASE, MPI_COMM_WORLD, &s);
+    unpack_and_record(M);
+  } else if (s.MPI_TAG == TAG_REQUEST) {
+    int dummy, k;
+    MPI_Recv(&dummy, 1, MPI_INT, s.MPI_SOURCE, TAG_REQUEST, MPI_COMM_WORLD, &s);
+    k = take_start(M);
+    MPI_Send(&k, 1, MPI_INT, s.MPI_SOURCE, TAG_START, MPI_COMM_WORLD);
+  } else if (s.MPI_TAG == TAG_DONE) {
+    fpm_opt_start *theirs = malloc((size_t)M->nstarts * sizeof *theirs);
+    if (!theirs) MPI_Abort(MPI_COMM_WORLD, 1);
+    MPI_Recv(theirs, (int)((size_t)M->nstarts * sizeof *theirs), MPI_BYTE, s.MPI_SOURCE, TAG_DONE,
+             MPI_COMM_WORLD, &s);
+    for (int k = 0; k < M->nstarts; k++)
+      if (theirs[k].ran) all[k] = theirs[k];
+    free(theirs);
+    M->done_ranks++;
+  }
+  return 1;
+}
+
+void fpm_study_mpi_service(fpm_study_mpi *M)
+{
+  while (handle(M, 0, NULL)) {
+  }
+}
+
+/* ---- the scheduler ------------------------------------------------------------ */
+
+static int next_start(void *ud)
+{
+  fpm_study_mpi *M = ud;
+  if (M->rank == 0) {
+    fpm_study_mpi_service(M);
+    return take_start(M);
+  }
+  int dummy = 0, k;
+  MPI_Send(&dummy, 1, MPI_INT, 0, TAG_REQUEST, MPI_COMM_WORLD);
+  MPI_Recv(&k, 1, MPI_INT, 0, TAG_START, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  return k;
+}
+
+static void combine(fpm_opt_start *all, int nstarts, void *ud)
+{
+  fpm_study_mpi *M = ud;
+  if (M->rank != 0) {
+    MPI_Send(all, (int)((size_t)nstarts * sizeof *all), MPI_BYTE, 0, TAG_DONE, MPI_COMM_WORLD);
+    return;
+  }
+  while (M->done_ranks < M->nranks - 1) handle(M, 1, all);
+}
+
+fpm_opt_scheduler fpm_study_mpi_scheduler(fpm_study_mpi *M)
+{
+  fpm_opt_scheduler s = {next_start, combine, M};
+  return s;
+}
+#endif
