@@ -22,6 +22,7 @@ opt_deps = [dependency('nlopt'), dependency('ipopt'), dependency('sqlite3')]
 # MPI first in every link: Ipopt's MUMPS brings MPI stubs that must not win
 # (TOOLCHAIN.md §3).
 mpi_dep = dependency('mpi', language: 'c', required: get_option('mpi'))
+plplot_dep = dependency('plplot')   # figures of the reports (SVG driver)
 
 inc = include_directories('include', 'src')
 conf = configuration_data()
@@ -36,10 +37,10 @@ subdir('src')
 
 libflexpm = static_library('flexpm', flexpm_sources,
   include_directories: [inc, version_inc],
-  dependencies: [mpi_dep, sundials_deps, yaml_dep, cjson_dep, lapack_dep, opt_deps])
+  dependencies: [mpi_dep, sundials_deps, yaml_dep, cjson_dep, lapack_dep, opt_deps, plplot_dep])
 flexpm_dep = declare_dependency(link_with: libflexpm,
   include_directories: [inc, version_inc],
-  dependencies: [mpi_dep, sundials_deps, yaml_dep, cjson_dep, lapack_dep, opt_deps])
+  dependencies: [mpi_dep, sundials_deps, yaml_dep, cjson_dep, lapack_dep, opt_deps, plplot_dep])
 
 flexpm_exe = executable('flexpm', cli_sources, dependencies: flexpm_dep, install: true)
 

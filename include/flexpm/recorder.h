@@ -67,6 +67,20 @@ fpm_status fpm_recorder_set_busy_timeout(fpm_recorder *r, int ms, fpm_error *err
 fpm_status fpm_recorder_read_meta(const char *path, const char *key, char **value,
                                   fpm_error *err);
 
+/* Every evaluation recorded in PATH (read-only), in order: the objective
+ * (NaN for a failed point), the m constraints of each (row-major), the
+ * largest scaled violation and the status.  For reports of the
+ * optimizer's convergence. */
+typedef struct {
+  long n;
+  int m;
+  double *f, *c, *viol;
+  int *status;
+} fpm_recorder_history;
+
+fpm_status fpm_recorder_read_history(const char *path, fpm_recorder_history *h, fpm_error *err);
+void fpm_recorder_history_free(fpm_recorder_history *h);
+
 /* Number of recorded evaluations (−1 on a database error). */
 long fpm_recorder_count(fpm_recorder *r);
 

@@ -78,6 +78,12 @@ int fpm_cmd_config(int argc, char **argv);
 int fpm_cmd_gradcheck(int argc, char **argv);
 int fpm_cmd_optimize(int argc, char **argv);
 int fpm_cmd_sweep(int argc, char **argv);
+int fpm_cmd_report(int argc, char **argv);
+int fpm_cmd_reproduce(int argc, char **argv);
+
+/* Write the report of results directory DIR at the end of command CMD:
+ * 0, or the exit code after printing why it failed. */
+int fpm_cli_write_report(const char *cmd, const char *dir, int quiet);
 
 /* The resolved config as YAML text (caller frees), or NULL. */
 char *fpm_cli_resolved_yaml(const fpm_params *p);

@@ -11,8 +11,8 @@
 #include "flexpm/run.h"
 
 static const char usage[] =
-  "flexpm optimize STUDY [--set section.key=value ...] [-o DIR] [--quiet]\n"
-  "       flexpm optimize --resume DIR [--quiet]";
+  "flexpm optimize STUDY [--set section.key=value ...] [-o DIR] [--quiet] [--no-report]\n"
+  "       flexpm optimize --resume DIR [--quiet] [--no-report]";
 
 static const char help[] =
   "Run the optimization study STUDY (a config with a `study:` section naming the\n"
@@ -22,6 +22,7 @@ static const char help[] =
   "  design.yaml   the optimum as a complete config: flexpm simulate DIR/design.yaml\n"
   "  optimum.json  variables, objective, constraints with margins, baseline and optimum\n"
   "                metrics, optimizer status and counts\n"
+  "  report.html   the report (flexpm report DIR), with report.md and figures/\n"
   "A progress line goes to stderr (--quiet: none).  Ctrl-C stops cleanly and keeps\n"
   "the best design so far; --resume DIR continues the study recorded in DIR, answering\n"
   "the evaluations already made from study.db so that the optimizer takes the same path.\n"
@@ -30,6 +31,7 @@ static const char help[] =
   "  -o DIR                    output directory (must not hold a study already)\n"
   "  --resume DIR              continue the study in DIR\n"
   "  --quiet                   no progress line\n"
+  "  --no-report               do not write the report at the end\n"
   "\n"
   "Under mpirun (flexpm built with MPI) the starts of a multistart study\n"
   "(optimizer.multistart > 1) are shared over the ranks; rank 0 records every\n"
@@ -42,7 +44,7 @@ typedef struct {
 } place;
 
 static int run(const char *study_path, const char *const *sets, int nsets, const char *outdir,
-               int resume, int quiet, place w)
+               int resume, int quiet, int report, place w)
 {
   fpm_error err;
   fpm_error_clear(&err);
@@ -81,7 +83,7 @@ static int run(const char *study_path, const char *const *sets, int nsets, const
              fpm_study_name(st), out.solver_status, out.f_best, out.f_baseline,
              out.feasible ? "feasible" : "NOT feasible", out.evaluations, out.new_evaluations,
              out.failed, dir);
-    rc = 0;
+    rc = report ? fpm_cli_write_report("optimize", dir, quiet) : 0;
   }
   fpm_study_free(st);
   return rc;
@@ -92,7 +94,8 @@ static int optimize_main(int argc, char **argv, place w)
   const char *resume_dir = NULL;
   int want_resume = fpm_cli_take("optimize", &argc, argv, "--resume", 1, &resume_dir);
   int quiet = fpm_cli_take("optimize", &argc, argv, "--quiet", 0, NULL);
-  if (want_resume < 0 || quiet < 0)
+  int no_report = fpm_cli_take("optimize", &argc, argv, "--no-report", 0, NULL);
+  if (want_resume < 0 || quiet < 0 || no_report < 0)
     return 2;
   if (want_resume) {
     if (argc > 1) {
@@ -107,7 +110,8 @@ static int optimize_main(int argc, char **argv, place w)
       fprintf(stderr, "flexpm optimize: error: %s\n", err.msg);
       return 2;
     }
-    int rc = run(ra.study_path, (const char *const *)ra.sets, ra.nsets, resume_dir, 1, quiet, w);
+    int rc = run(ra.study_path, (const char *const *)ra.sets, ra.nsets, resume_dir, 1, quiet,
+                 !no_report, w);
     fpm_study_resume_args_free(&ra);
     return rc;
   }
@@ -115,7 +119,7 @@ static int optimize_main(int argc, char **argv, place w)
   int rc = fpm_cli_parse(argc, argv, "optimize", usage, FPM_OPT_OUTDIR, &a);
   if (rc >= 0)
     return rc;
-  return run(a.config_path, a.sets, a.nsets, a.outdir, 0, quiet, w);
+  return run(a.config_path, a.sets, a.nsets, a.outdir, 0, quiet, !no_report, w);
 }
 
 int fpm_cmd_optimize(int argc, char **argv)

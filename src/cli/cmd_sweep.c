@@ -8,7 +8,8 @@
 #include "cli.h"
 #include "flexpm/sweep.h"
 
-static const char usage[] = "flexpm sweep SWEEP [--set section.key=value ...] [-o DIR] [--quiet]";
+static const char usage[] =
+  "flexpm sweep SWEEP [--set section.key=value ...] [-o DIR] [--quiet] [--no-report]";
 
 static const char help[] =
   "Simulate the move at every point of the sweep SWEEP (a file with a `sweep:`\n"
@@ -21,6 +22,7 @@ static const char help[] =
   "              wall times and the run metadata\n"
   "  sweep.json  the sweep, its axes, columns, counts and source text\n"
   "  points/     with sweep.reoptimize: the study results of each point\n"
+  "  report.html the report (flexpm report DIR), with report.md and figures/\n"
   "A point that fails (no IK root, integrator failure) is recorded with its error\n"
   "and the sweep goes on.  A progress line goes to stderr (--quiet: none).\n"
   "\n"
@@ -28,12 +30,13 @@ static const char help[] =
   "  --set section.key=value   any system config key, for every point\n"
   "  -o DIR                    output directory (must not hold a sweep already)\n"
   "  --quiet                   no progress line, no summary\n"
+  "  --no-report               do not write the report at the end\n"
   "\n"
   "Under mpirun (flexpm built with MPI) the points are shared over the ranks,\n"
   "rank 0 writes the outputs, and they are the serial run's, byte for byte:\n"
   "  mpirun -n 4 flexpm sweep SWEEP -o DIR\n";
 
-static int run(const fpm_cli_args *a, int rank, int ranks)
+static int run(const fpm_cli_args *a, int report, int rank, int ranks)
 {
   fpm_error err;
   fpm_sweep *sw = NULL;
@@ -59,9 +62,12 @@ static int run(const fpm_cli_args *a, int rank, int ranks)
     fprintf(stderr, "flexpm sweep: interrupted after %d of %d points; those are in %s/\n",
             out.points, fpm_sweep_npoints(sw), dir);
     rc = 1;
-  } else if (!quiet) {
-    printf("flexpm sweep %s: %d points (%d failed) in %.1f s on %d rank%s; results in %s/\n",
-           fpm_sweep_name(sw), out.points, out.failed, out.wall_s, ranks, ranks > 1 ? "s" : "", dir);
+  } else {
+    if (!quiet)
+      printf("flexpm sweep %s: %d points (%d failed) in %.1f s on %d rank%s; results in %s/\n",
+             fpm_sweep_name(sw), out.points, out.failed, out.wall_s, ranks, ranks > 1 ? "s" : "",
+             dir);
+    rc = report ? fpm_cli_write_report("sweep", dir, quiet) : 0;
   }
   fpm_sweep_free(sw);
   return rc;
@@ -70,6 +76,8 @@ static int run(const fpm_cli_args *a, int rank, int ranks)
 int fpm_cmd_sweep(int argc, char **argv)
 {
   fpm_cli_args a;
+  int no_report = fpm_cli_has_help(argc, argv) ? 0 : fpm_cli_take("sweep", &argc, argv, "--no-report", 0, NULL);
+  if (no_report < 0) return 2;
   int rc = fpm_cli_parse(argc, argv, "sweep", usage, FPM_OPT_OUTDIR | FPM_OPT_QUIET, &a);
   if (rc >= 0) {
     if (rc == 0) printf("usage: %s\n\n%s", usage, help);
@@ -77,5 +85,5 @@ int fpm_cmd_sweep(int argc, char **argv)
   }
   int rank, ranks;
   fpm_cli_mpi_start(&rank, &ranks);
-  return fpm_cli_mpi_stop(run(&a, rank, ranks));
+  return fpm_cli_mpi_stop(run(&a, !no_report, rank, ranks));
 }

@@ -23,6 +23,10 @@ static const char help_text[] =
   "  optimize --resume DIR                      continue an interrupted one\n"
   "  sweep SWEEP [--set k=v ...] [-o DIR]       simulate (and re-optimize) over a sweep\n"
   "                                              of config values or materials\n"
+  "  report DIR [-o FILE]                       the HTML/Markdown report of a results\n"
+  "                                              directory (simulate, optimize, sweep)\n"
+  "  reproduce [CONFIG_DIR] [-o DIR]            the paper's simulations and a report\n"
+  "                                              comparing them with the paper\n"
   "\n"
   "  flexpm COMMAND --help    help on one command\n"
   "  flexpm --version         print the version\n"
@@ -52,6 +56,10 @@ int main(int argc, char **argv)
     return fpm_cmd_optimize(argc - 1, argv + 1);
   if (!strcmp(argv[1], "sweep"))
     return fpm_cmd_sweep(argc - 1, argv + 1);
+  if (!strcmp(argv[1], "report"))
+    return fpm_cmd_report(argc - 1, argv + 1);
+  if (!strcmp(argv[1], "reproduce"))
+    return fpm_cmd_reproduce(argc - 1, argv + 1);
   fprintf(stderr, "flexpm: unknown command '%s' (try flexpm --help)\n", argv[1]);
   return 2;
 }

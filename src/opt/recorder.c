@@ -708,6 +708,20 @@ long fpm_recorder_count(fpm_recorder *r)
 
 /* ---- reading a recorded study without opening it for recording --------- */
 
+/* Open PATH to read it.  Read-write when allowed although nothing is
+ * written: the last connection to a WAL database removes its -wal and -shm
+ * files on close, and a read-only one cannot, leaving them behind. */
+static int open_reader(const char *path, sqlite3 **db)
+{
+  int rc = sqlite3_open_v2(path, db, SQLITE_OPEN_READWRITE, NULL);
+  if (rc != SQLITE_OK) {
+    sqlite3_close(*db);
+    *db = NULL;
+    rc = sqlite3_open_v2(path, db, SQLITE_OPEN_READONLY, NULL);
+  }
+  return rc;
+}
+
 fpm_status fpm_recorder_read_meta(const char *path, const char *key, char **value,
                                   fpm_error *err)
 {
@@ -719,7 +733,7 @@ fpm_status fpm_recorder_read_meta(const char *path, const char *key, char **valu
     return fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot resume: '%s' %s (%s)", path,
                          errno == ENOENT || errno == ENOTDIR ? "does not exist" : "is unreadable",
                          strerror(errno));
-  int rc = sqlite3_open_v2(path, &db, SQLITE_OPEN_READONLY, NULL);
+  int rc = open_reader(path, &db);
   if (rc == SQLITE_OK)
     rc = sqlite3_prepare_v2(db, "SELECT value FROM meta WHERE key = ?1", -1, &st, NULL);
   if (rc == SQLITE_OK)
@@ -738,4 +752,74 @@ fpm_status fpm_recorder_read_meta(const char *path, const char *key, char **valu
   sqlite3_finalize(st);
   sqlite3_close(db);
   return s;
+}
+
+/* ---- history ------------------------------------------------------------- */
+
+static fpm_status history_rows(sqlite3 *db, const char *path, fpm_recorder_history *h,
+                               fpm_error *err)
+{
+  sqlite3_stmt *st = NULL;
+  long cap = 0;
+  int rc = sqlite3_prepare_v2(db, "SELECT f, c, status, max_violation FROM cases ORDER BY iteration, id",
+                              -1, &st, NULL);
+  while (rc == SQLITE_OK || rc == SQLITE_ROW) {
+    if ((rc = sqlite3_step(st)) != SQLITE_ROW) break;
+    const unsigned char *p = sqlite3_column_blob(st, 1);
+    int bytes = sqlite3_column_bytes(st, 1);
+    if (h->n == 0) h->m = bytes / 8;
+    if (bytes != 8 * h->m || (h->m > 0 && !p)) {
+      sqlite3_finalize(st);
+      return fpm_error_set(err, FPM_ERR_IO, -1, 0, "case database '%s': case %ld has %d bytes of "
+                           "constraints, expected %d", path, h->n + 1, bytes, 8 * h->m);
+    }
+    if (h->n == cap) {
+      cap = cap ? 2 * cap : 256;
+      double *f = realloc(h->f, (size_t)cap * sizeof *f);
+      if (f) h->f = f;
+      double *c = f ? realloc(h->c, (size_t)cap * (size_t)(h->m + 1) * sizeof *c) : NULL;
+      if (c) h->c = c;
+      double *v = c ? realloc(h->viol, (size_t)cap * sizeof *v) : NULL;
+      if (v) h->viol = v;
+      int *s = v ? realloc(h->status, (size_t)cap * sizeof *s) : NULL;
+      if (s) h->status = s;
+      if (!s) {
+        sqlite3_finalize(st);
+        return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+      }
+    }
+    /* A NULL f (a failed point) reads back as NaN. */
+    h->f[h->n] = sqlite3_column_type(st, 0) == SQLITE_NULL ? NAN : sqlite3_column_double(st, 0);
+    for (int j = 0; j < h->m; j++) h->c[(size_t)h->n * h->m + j] = get_f64(p + 8 * j);
+    h->status[h->n] = sqlite3_column_int(st, 2);
+    h->viol[h->n] = sqlite3_column_type(st, 3) == SQLITE_NULL ? NAN : sqlite3_column_double(st, 3);
+    h->n++;
+  }
+  sqlite3_finalize(st);
+  if (rc != SQLITE_DONE)
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0, "'%s' is not a flexpm case database (SQLite: %s)",
+                         path, sqlite3_errmsg(db));
+  return FPM_OK;
+}
+
+fpm_status fpm_recorder_read_history(const char *path, fpm_recorder_history *h, fpm_error *err)
+{
+  sqlite3 *db = NULL;
+  memset(h, 0, sizeof *h);
+  int rc = open_reader(path, &db);
+  fpm_status s = rc == SQLITE_OK ? history_rows(db, path, h, err)
+                                 : fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot open '%s': %s", path,
+                                                 db ? sqlite3_errmsg(db) : "out of memory");
+  sqlite3_close(db);
+  if (s) fpm_recorder_history_free(h);
+  return s;
+}
+
+void fpm_recorder_history_free(fpm_recorder_history *h)
+{
+  free(h->f);
+  free(h->c);
+  free(h->viol);
+  free(h->status);
+  memset(h, 0, sizeof *h);
 }

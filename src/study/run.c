@@ -262,6 +262,7 @@ static cJSON *constraints_json(const runner *R, const double *c, const double *c
     cJSON_AddNumberToObject(v, "g", c[j]); /* g ≤ 0 is satisfied (evaluate.c) */
     cJSON_AddNumberToObject(v, "margin", -c[j]);
     cJSON_AddNumberToObject(v, "scaled_margin", -c[j] / R->prob.c_scale[j]);
+    cJSON_AddNumberToObject(v, "scale", R->prob.c_scale[j]);
     cJSON_AddNumberToObject(v, "baseline_g", c0[j]);
     /* Within the optimizer's constraint tolerance, in scaled units. */
     cJSON_AddBoolToObject(v, "satisfied", c[j] / R->prob.c_scale[j] <= R->ctol);

@@ -240,6 +240,31 @@ static void write_csv(FILE *f, const fpm_sweep *sw, const fpm_sweep_columns_t *c
   }
 }
 
+/* Every point as its labels and the --set list that makes its config from
+ * the system config (and, re-optimized, the folder of its study): enough
+ * for a report to simulate any point again. */
+static cJSON *points_json(const fpm_sweep *sw)
+{
+  cJSON *pts = cJSON_CreateArray();
+  char dir[64];
+  for (int k = 0; k < sw->npoints; k++) {
+    cJSON *p = cJSON_CreateObject(), *labels = cJSON_AddArrayToObject(p, "labels");
+    cJSON *sets = cJSON_AddArrayToObject(p, "sets");
+    const char *const *ps;
+    int np = fpm_sweep_point_sets(sw, k, &ps);
+    cJSON_AddNumberToObject(p, "point", k + 1);
+    for (int a = 0; a < sw->naxes; a++)
+      cJSON_AddItemToArray(labels, cJSON_CreateString(fpm_sweep_point_label(sw, k, a)));
+    for (int i = 0; i < np; i++) cJSON_AddItemToArray(sets, cJSON_CreateString(ps[i]));
+    if (sw->study_path) {
+      point_dir("points", k, dir, sizeof dir);
+      cJSON_AddStringToObject(p, "dir", dir);
+    }
+    cJSON_AddItemToArray(pts, p);
+  }
+  return pts;
+}
+
 static cJSON *sweep_json(const fpm_sweep *sw, const fpm_sweep_columns_t *c, const fpm_sweep_outcome *out)
 {
   cJSON *j = cJSON_CreateObject();
@@ -269,6 +294,7 @@ static cJSON *sweep_json(const fpm_sweep *sw, const fpm_sweep_columns_t *c, cons
   cJSON_AddBoolToObject(st, "interrupted", out->interrupted);
   cJSON *cols = cJSON_AddArrayToObject(j, "metric_columns");
   for (int i = 0; i < c->n; i++) cJSON_AddItemToArray(cols, cJSON_CreateString(c->name[i]));
+  cJSON_AddItemToObject(j, "points", points_json(sw));
   cJSON_AddStringToObject(j, "source", sw->source);
   return j;
 }

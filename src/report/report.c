@@ -1,0 +1,214 @@
+/* report.c — `flexpm report`: find out what a results directory holds
+ * (an optimization, a sweep or a simulation) and write its report; and the
+ * pieces the report writers share (report_impl.h). */
+#include "flexpm/report.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+
+#include "fpm_version.h"
+#include "report/report_impl.h"
+
+fpm_status fpm_report_write(const char *dir, const char *html_path, fpm_error *err)
+{
+  struct stat sb;
+  if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0, "report: '%s' is not a directory", dir);
+  /* An optimization and a sweep also hold simulations; they come first. */
+  if (fpm_rp_exists(dir, "optimum.json")) return fpm_report_optimization(dir, html_path, err);
+  if (fpm_rp_exists(dir, "sweep.json")) return fpm_report_sweep(dir, html_path, err);
+  if (fpm_rp_exists(dir, "summary.json")) return fpm_report_simulation(dir, html_path, err);
+  return fpm_error_set(err, FPM_ERR_IO, -1, 0,
+                       "report: '%s' holds no flexpm results (expected optimum.json, sweep.json "
+                       "or summary.json)", dir);
+}
+
+/* ---- result files --------------------------------------------------------- */
+
+int fpm_rp_exists(const char *dir, const char *name)
+{
+  char path[4200];
+  struct stat sb;
+  snprintf(path, sizeof path, "%s/%s", dir, name);
+  return stat(path, &sb) == 0;
+}
+
+fpm_status fpm_rp_read_json(const char *dir, const char *name, cJSON **out, fpm_error *err)
+{
+  char path[4200];
+  snprintf(path, sizeof path, "%s/%s", dir, name);
+  *out = NULL;
+  FILE *f = fopen(path, "rb");
+  if (!f) return fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot read '%s'", path);
+  char *text = NULL;
+  size_t len = 0, cap = 0, got;
+  do {
+    if (len + 65536 > cap) {
+      char *t = realloc(text, cap = 2 * cap + 65536);
+      if (!t) break;
+      text = t;
+    }
+    got = fread(text + len, 1, cap - len - 1, f);
+    len += got;
+  } while (got > 0);
+  int bad = ferror(f) || !text;
+  fclose(f);
+  if (bad) {
+    free(text);
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot read '%s'", path);
+  }
+  text[len] = '\0';
+  *out = cJSON_Parse(text);
+  free(text);
+  if (!*out || !cJSON_IsObject(*out)) {
+    cJSON_Delete(*out);
+    *out = NULL;
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0, "'%s' is not a flexpm JSON result", path);
+  }
+  return FPM_OK;
+}
+
+double fpm_rp_num(const cJSON *o, const char *key)
+{
+  const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
+  return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+}
+
+const char *fpm_rp_str(const cJSON *o, const char *key)
+{
+  const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
+  return cJSON_IsString(v) ? v->valuestring : "";
+}
+
+/* ---- metrics as a reader sees them ------------------------------------------ */
+
+typedef struct {
+  const char *name, *label, *unit;
+  double scale;
+} metric_unit;
+
+static const metric_unit units[] = {
+  {"settling_time", "Settling time", "ms", 1e3},
+  {"residual_rms", "Residual vibration (RMS after the move)", "µm", 1e6},
+  {"settling_surrogate", "Settling surrogate", "", 1.0},
+  {"peak_voltage", "Peak PZT voltage (commanded)", "V", 1.0},
+  {"peak_force", "Peak actuator force", "N", 1.0},
+  {"peak_stress", "Peak bending stress", "MPa", 1e-6},
+  {"peak_deflection", "Peak tip deflection", "mm", 1e3},
+  {"peak_compression", "Peak axial compression", "N", 1.0},
+  {"moving_mass", "Moving mass", "kg", 1.0},
+  {"min_damping_ratio", "Smallest closed-loop damping ratio", "", 1.0},
+};
+
+const char *const fpm_rp_summary_metrics[] = {"settling_time", "residual_rms", "peak_voltage",
+                                              "peak_force",    "peak_stress",  "moving_mass"};
+const int fpm_rp_nsummary_metrics = 6;
+
+static const metric_unit *unit_of(const char *metric)
+{
+  for (size_t i = 0; i < sizeof units / sizeof units[0]; i++)
+    if (strcmp(units[i].name, metric) == 0) return &units[i];
+  return NULL;
+}
+
+const char *fpm_rp_metric_label(const char *metric)
+{
+  const metric_unit *u = unit_of(metric);
+  return u ? u->label : metric;
+}
+
+void fpm_rp_metric_text(const char *metric, double v, char *buf, size_t size)
+{
+  const metric_unit *u = unit_of(metric);
+  /* A move that never settles has no settling time (null in the JSON). */
+  if (strcmp(metric, "settling_time") == 0 && !isfinite(v)) snprintf(buf, size, "never");
+  else if (!isfinite(v)) snprintf(buf, size, "—");
+  else if (u && u->unit[0]) snprintf(buf, size, "%.4g %s", v * u->scale, u->unit);
+  else snprintf(buf, size, "%.4g", u ? v * u->scale : v);
+}
+
+void fpm_rp_metric_table(fpm_doc *d, const char *const *metrics, int nm, const char *const *design,
+                         const double *const *values, int nd)
+{
+  const char *head[8] = {"metric"};
+  char cell[8][64];
+  const char *row[8];
+  if (nd > 6) nd = 6;
+  for (int k = 0; k < nd; k++) head[1 + k] = design[k];
+  head[1 + nd] = "change";
+  fpm_doc_table(d, nd + 2, head);
+  for (int i = 0; i < nm; i++) {
+    row[0] = fpm_rp_metric_label(metrics[i]);
+    for (int k = 0; k < nd; k++) {
+      fpm_rp_metric_text(metrics[i], values[k][i], cell[k], sizeof cell[k]);
+      row[1 + k] = cell[k];
+    }
+    double a = values[0][i], b = values[nd - 1][i];
+    if (isfinite(a) && isfinite(b) && a != 0.0) snprintf(cell[nd], sizeof cell[nd], "%+.1f %%", 100 * (b - a) / fabs(a));
+    else snprintf(cell[nd], sizeof cell[nd], "—");
+    row[1 + nd] = cell[nd];
+    fpm_doc_row(d, row);
+  }
+  fpm_doc_table_end(d);
+}
+
+/* ---- provenance ------------------------------------------------------------------ */
+
+static void report_date(char *buf, size_t size)
+{
+  const char *sde = getenv("SOURCE_DATE_EPOCH");
+  char *end = NULL;
+  long long e = sde ? strtoll(sde, &end, 10) : 0;
+  time_t t = sde && end && *end == '\0' && end != sde ? (time_t)e : time(NULL);
+  struct tm tm;
+  gmtime_r(&t, &tm);
+  strftime(buf, size, "%Y-%m-%d %H:%M:%S UTC", &tm);
+}
+
+void fpm_rp_provenance(fpm_doc *d, const char *const *settings, int nsettings,
+                       const char *const *text_titles, const char *const *texts, int ntexts)
+{
+  static const char *const head[] = {"setting", "value"};
+  char date[64];
+  report_date(date, sizeof date);
+  fpm_doc_section(d, "provenance", "Provenance");
+  fpm_doc_table(d, 2, head);
+  fpm_doc_row(d, (const char *const[]){"flexpm version", FPM_VERSION});
+  fpm_doc_row(d, (const char *const[]){"report written", date});
+  for (int i = 0; i < nsettings; i++) fpm_doc_row(d, settings + 2 * i);
+  fpm_doc_table_end(d);
+  for (int i = 0; i < ntexts; i++)
+    if (texts[i] && texts[i][0]) fpm_doc_details(d, text_titles[i], texts[i]);
+}
+
+/* ---- simulating again ------------------------------------------------------------ */
+
+static fpm_status simulate_config(fpm_config *c, fpm_trace *t, fpm_params *p, fpm_error *err)
+{
+  if (p) *p = *fpm_config_params(c);
+  fpm_status st = fpm_trace_simulate(fpm_config_params(c), t, err);
+  fpm_config_free(c);
+  return st;
+}
+
+fpm_status fpm_rp_simulate_file(const char *path, const char *const *sets, int nsets,
+                                fpm_trace *t, fpm_params *p, fpm_error *err)
+{
+  fpm_config *c;
+  memset(t, 0, sizeof *t);
+  fpm_status st = fpm_config_load(path, sets, nsets, &c, err);
+  return st ? st : simulate_config(c, t, p, err);
+}
+
+fpm_status fpm_rp_simulate_text(const char *text, const char *name, fpm_trace *t, fpm_params *p,
+                                fpm_error *err)
+{
+  fpm_config *c;
+  memset(t, 0, sizeof *t);
+  fpm_status st = fpm_config_load_string(text, name, NULL, 0, &c, err);
+  return st ? st : simulate_config(c, t, p, err);
+}

@@ -1,0 +1,55 @@
+/* report_impl.h — what the report writers for simulations, optimizations,
+ * sweeps and the paper reproduction share: reading result files, the
+ * metrics as a reader sees them (units, "never"), and provenance. */
+#ifndef FPM_REPORT_IMPL_H
+#define FPM_REPORT_IMPL_H
+
+#include <cjson/cJSON.h>
+
+#include "flexpm/config.h"
+#include "flexpm/status.h"
+#include "report/doc.h"
+#include "report/plots.h"
+#include "report/trace.h"
+
+/* DIR/NAME parsed as JSON (the file is named in the error). */
+fpm_status fpm_rp_read_json(const char *dir, const char *name, cJSON **out, fpm_error *err);
+/* 1 if DIR/NAME exists. */
+int fpm_rp_exists(const char *dir, const char *name);
+/* A number (NaN if missing or null) or a string ("" if missing) of o. */
+double fpm_rp_num(const cJSON *o, const char *key);
+const char *fpm_rp_str(const cJSON *o, const char *key);
+
+/* A metric in its reader's unit: "38.05 ms", "never", "0.74 µm".  unit
+ * gets the unit alone when not NULL. */
+void fpm_rp_metric_text(const char *metric, double v, char *buf, size_t size);
+/* The metrics of a design that a summary table shows, in order. */
+extern const char *const fpm_rp_summary_metrics[];
+extern const int fpm_rp_nsummary_metrics;
+/* "Settling time [ms]" for a metric name. */
+const char *fpm_rp_metric_label(const char *metric);
+
+/* A table of metric values of several designs (columns), with the change
+ * of the last against the first in percent. */
+void fpm_rp_metric_table(fpm_doc *d, const char *const *metrics, int nm, const char *const *design,
+                         const double *const *values, int nd);
+
+/* Provenance: version, the report's date (SOURCE_DATE_EPOCH if set, for
+ * reproducible files), a table of settings rows (pairs), then each text
+ * folded away. */
+void fpm_rp_provenance(fpm_doc *d, const char *const *settings, int nsettings,
+                       const char *const *text_titles, const char *const *texts, int ntexts);
+
+/* Simulate a config (a file with sets, or YAML text) and keep the trace;
+ * *msg gets the error message of a run that failed (st != OK). */
+fpm_status fpm_rp_simulate_file(const char *path, const char *const *sets, int nsets,
+                                fpm_trace *t, fpm_params *p, fpm_error *err);
+fpm_status fpm_rp_simulate_text(const char *text, const char *name, fpm_trace *t, fpm_params *p,
+                                fpm_error *err);
+
+/* The report of each kind of results directory. */
+fpm_status fpm_report_simulation(const char *dir, const char *html, fpm_error *err);
+fpm_status fpm_report_optimization(const char *dir, const char *html, fpm_error *err);
+fpm_status fpm_report_sweep(const char *dir, const char *html, fpm_error *err);
+
+#endif

@@ -1,0 +1,213 @@
+/* report_opt.c — the report of `flexpm optimize`'s results: optimum.json
+ * (what was optimized, baseline and optimum, constraints), design.yaml
+ * (the optimum as a config, simulated again with the baseline for the
+ * figures) and study.db (the convergence history). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "flexpm/opt.h"
+#include "flexpm/recorder.h"
+#include "report/report_impl.h"
+
+static void summary(fpm_doc *d, const cJSON *o)
+{
+  const cJSON *st = cJSON_GetObjectItem(o, "status"), *obj = cJSON_GetObjectItem(o, "objective");
+  const cJSON *terms = cJSON_GetObjectItem(obj, "terms"), *t;
+  char expr[1024] = "";
+  size_t n = 0;
+  cJSON_ArrayForEach(t, terms)
+    n += (size_t)snprintf(expr + n, n < sizeof expr ? sizeof expr - n : 0, "%s%g·%s/%g",
+                          n ? " + " : "", fpm_rp_num(t, "weight"), fpm_rp_str(t, "metric"),
+                          fpm_rp_num(t, "scale"));
+  fpm_doc_section(d, "summary", "Summary");
+  fpm_doc_para(d, "Study %s, problem %s: minimize %s over the design variables below, subject to "
+               "the constraints below.", fpm_rp_str(o, "study"), fpm_rp_str(o, "problem"), expr);
+  fpm_doc_para(d, "Result: %s after %g evaluations (%g failed); %s; largest scaled constraint "
+               "violation %.3g. Objective %.6g at the baseline, %.6g at the optimum.",
+               fpm_rp_str(st, "solver"), fpm_rp_num(st, "evaluations"),
+               fpm_rp_num(st, "failed_evaluations"),
+               cJSON_IsTrue(cJSON_GetObjectItem(st, "feasible")) ? "feasible" : "NOT feasible",
+               fpm_rp_num(st, "max_violation"), fpm_rp_num(obj, "baseline"), fpm_rp_num(obj, "optimum"));
+  if (cJSON_IsTrue(cJSON_GetObjectItem(st, "interrupted")))
+    fpm_doc_note(d, "The study was interrupted: this is the best design found so far, not an "
+                 "optimum. Resume it with flexpm optimize --resume.");
+  const cJSON *m = cJSON_GetObjectItem(o, "metrics");
+  const cJSON *mb = cJSON_GetObjectItem(m, "baseline"), *mo = cJSON_GetObjectItem(m, "optimum");
+  double vb[16], vo[16];
+  int nm = fpm_rp_nsummary_metrics;
+  for (int i = 0; i < nm; i++) {
+    vb[i] = fpm_rp_num(mb, fpm_rp_summary_metrics[i]);
+    vo[i] = fpm_rp_num(mo, fpm_rp_summary_metrics[i]);
+  }
+  const double *vals[] = {vb, vo};
+  fpm_rp_metric_table(d, fpm_rp_summary_metrics, nm, (const char *const[]){"baseline", "optimum"},
+                      vals, 2);
+}
+
+static void num(char *buf, size_t size, double v)
+{
+  if (isfinite(v)) snprintf(buf, size, "%.6g", v);
+  else snprintf(buf, size, "—");
+}
+
+static void variables_table(fpm_doc *d, const cJSON *o)
+{
+  static const char *const head[] = {"variable", "unit", "lower", "upper", "baseline", "optimum", "at bound"};
+  const cJSON *v;
+  char c[4][32];
+  fpm_doc_subsection(d, "Design variables");
+  fpm_doc_table(d, 7, head);
+  cJSON_ArrayForEach(v, cJSON_GetObjectItem(o, "variables")) {
+    num(c[0], 32, fpm_rp_num(v, "lower"));
+    num(c[1], 32, fpm_rp_num(v, "upper"));
+    num(c[2], 32, fpm_rp_num(v, "baseline"));
+    num(c[3], 32, fpm_rp_num(v, "optimum"));
+    fpm_doc_row(d, (const char *const[]){fpm_rp_str(v, "name"), fpm_rp_str(v, "unit"), c[0], c[1],
+                                         c[2], c[3], fpm_rp_str(v, "at_bound")});
+  }
+  fpm_doc_table_end(d);
+}
+
+static void constraints_table(fpm_doc *d, const cJSON *o)
+{
+  static const char *const head[] = {"constraint", "limit", "margin at the optimum",
+                                     "scaled margin", "active", "satisfied", "baseline satisfies"};
+  const cJSON *v;
+  char c[3][32];
+  fpm_doc_subsection(d, "Constraints (g ≤ 0; margin = −g, in the constraint's unit)");
+  fpm_doc_table(d, 7, head);
+  cJSON_ArrayForEach(v, cJSON_GetObjectItem(o, "constraints")) {
+    num(c[0], 32, fpm_rp_num(v, "limit"));
+    num(c[1], 32, fpm_rp_num(v, "margin"));
+    num(c[2], 32, fpm_rp_num(v, "scaled_margin"));
+    int active = cJSON_IsTrue(cJSON_GetObjectItem(v, "active"));
+    int sat = cJSON_IsTrue(cJSON_GetObjectItem(v, "satisfied"));
+    fpm_doc_row(d, (const char *const[]){fpm_rp_str(v, "name"), c[0], c[1], c[2], active ? "yes" : "no",
+                                         sat ? "yes" : "NO",
+                                         fpm_rp_num(v, "baseline_g") <= 0 ? "yes" : "no"});
+  }
+  fpm_doc_table_end(d);
+}
+
+/* The baseline as design.yaml with every variable set back (--set). */
+static fpm_status simulate_pair(const char *dir, const cJSON *o, fpm_trace *tb, fpm_trace *to,
+                                fpm_params *po, fpm_error *eb, fpm_error *err)
+{
+  char design[4200], sets[64][160];
+  const char *setp[64];
+  int n = 0;
+  const cJSON *v;
+  snprintf(design, sizeof design, "%s/design.yaml", dir);
+  cJSON_ArrayForEach(v, cJSON_GetObjectItem(o, "variables")) {
+    if (n == 64) break;
+    snprintf(sets[n], sizeof sets[n], "%s=%.17g", fpm_rp_str(v, "name"), fpm_rp_num(v, "baseline"));
+    setp[n] = sets[n];
+    n++;
+  }
+  fpm_status st = fpm_rp_simulate_file(design, NULL, 0, to, po, err);
+  if (st == FPM_OK && fpm_rp_simulate_file(design, setp, n, tb, NULL, eb) != FPM_OK)
+    fpm_trace_free(tb); /* reported in the figures section; the optimum still plots */
+  return st;
+}
+
+static fpm_status history(fpm_doc *d, const char *dir, double ctol, fpm_error *err)
+{
+  char path[4200];
+  fpm_recorder_history h;
+  snprintf(path, sizeof path, "%s/study.db", dir);
+  if (!fpm_rp_exists(dir, "study.db")) {
+    fpm_doc_para(d, "No study.db in this directory: no convergence history.");
+    return FPM_OK;
+  }
+  fpm_status st = fpm_recorder_read_history(path, &h, err);
+  if (st) return st;
+  double *f = malloc((size_t)(h.n ? h.n : 1) * sizeof *f);
+  if (!f) st = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
+  for (long i = 0; f && i < h.n; i++) f[i] = h.status[i] == FPM_EVAL_OK ? h.f[i] : NAN;
+  if (st == FPM_OK) st = fpm_plot_history(d, f, h.viol, (int)h.n, ctol, err);
+  free(f);
+  fpm_recorder_history_free(&h);
+  return st;
+}
+
+static fpm_status figures(fpm_doc *d, const char *dir, const cJSON *o, fpm_error *err)
+{
+  fpm_trace tb = {0}, to = {0};
+  fpm_params po;
+  fpm_error eb = {0};
+  fpm_doc_section(d, "figures", "Figures");
+  fpm_status st = simulate_pair(dir, o, &tb, &to, &po, &eb, err);
+  if (st) return st;
+  fpm_run_ref runs[2] = {{&tb, "baseline"}, {&to, "optimum"}};
+  int first = tb.nrows ? 0 : 1;
+  if (!tb.nrows)
+    fpm_doc_note(d, "The baseline could not be simulated again, so only the optimum is plotted: %s",
+                 eb.msg);
+  st = fpm_plot_errors(d, runs + first, 2 - first, po.settle_band, err);
+  if (st == FPM_OK) st = fpm_plot_tip(d, runs + first, 2 - first, err);
+  if (st == FPM_OK) st = fpm_plot_modal(d, &runs[1], err);
+  if (st == FPM_OK) st = fpm_plot_inputs(d, runs + first, 2 - first, err);
+  if (st == FPM_OK) st = fpm_plot_eq34(d, &po, err);
+  double ctol = fpm_rp_num(cJSON_GetObjectItem(o, "optimizer"), "ctol");
+  if (st == FPM_OK) st = history(d, dir, isfinite(ctol) ? ctol : 1e-6, err);
+  fpm_trace_free(&tb);
+  fpm_trace_free(&to);
+  return st;
+}
+
+/* Every optimizer setting and the study's times as provenance rows. */
+static void provenance(fpm_doc *d, const char *dir, const cJSON *o)
+{
+  char cells[40][2][256], path[4200];
+  const char *rows[80];
+  int n = 0;
+  const cJSON *v;
+  cJSON_ArrayForEach(v, cJSON_GetObjectItem(o, "optimizer")) {
+    if (n == 36) break;
+    snprintf(cells[n][0], 256, "optimizer.%s", v->string);
+    if (cJSON_IsNumber(v)) snprintf(cells[n][1], 256, "%.10g", v->valuedouble);
+    else snprintf(cells[n][1], 256, "%s", cJSON_IsString(v) ? v->valuestring : cJSON_IsTrue(v) ? "true" : "false");
+    n++;
+  }
+  static const char *const meta[] = {"study_path", "sets", "start_time", "end_time"};
+  snprintf(path, sizeof path, "%s/study.db", dir);
+  for (int i = 0; i < 4 && fpm_rp_exists(dir, "study.db"); i++) {
+    char *val = NULL;
+    fpm_error e;
+    if (fpm_recorder_read_meta(path, meta[i], &val, &e) == FPM_OK && val) {
+      snprintf(cells[n][0], 256, "study %s", meta[i]);
+      snprintf(cells[n++][1], 256, "%s", val);
+    }
+    free(val);
+  }
+  for (int i = 0; i < n; i++) rows[2 * i] = cells[i][0], rows[2 * i + 1] = cells[i][1];
+  const char *titles[] = {"Study, problem and system configs (source)"};
+  const char *texts[] = {fpm_rp_str(o, "config_source")};
+  fpm_rp_provenance(d, rows, n, titles, texts, 1);
+}
+
+fpm_status fpm_report_optimization(const char *dir, const char *html, fpm_error *err)
+{
+  cJSON *o = NULL;
+  fpm_doc *d = NULL;
+  char title[512];
+  fpm_status st = fpm_rp_read_json(dir, "optimum.json", &o, err);
+  snprintf(title, sizeof title, "flexpm optimization study: %s", fpm_rp_str(o, "study"));
+  if (st == FPM_OK) st = fpm_doc_create(title, &d, err);
+  if (st == FPM_OK) {
+    summary(d, o);
+    fpm_doc_section(d, "design", "Design");
+    variables_table(d, o);
+    constraints_table(d, o);
+    st = figures(d, dir, o, err);
+  }
+  if (st == FPM_OK) {
+    provenance(d, dir, o);
+    st = fpm_doc_write(d, dir, html, err);
+  }
+  fpm_doc_free(d);
+  cJSON_Delete(o);
+  return st;
+}
