@@ -316,7 +316,8 @@ static void draw_content(const fpm_figure *f, const box *b, PLFLT *x, PLFLT *y)
       plcol0(C_BAND);
       if (x1 > x0) plfill(4, bx, by);
     }
-  const char *xo = f->logx ? "gl" : "g", *yo = f->logy ? "gl" : "g";
+  /* Bars have no x grid: their x axis holds categories, not numbers. */
+  const char *xo = count_kind(f, K_BARS) ? "" : f->logx ? "gl" : "g", *yo = f->logy ? "gl" : "g";
   plcol0(C_GRID);
   plwidth(0.5);
   plbox(xo, log_tick(f->logx, b->x1 - b->x0), 0, yo, log_tick(f->logy, b->y1 - b->y0), 0);

@@ -257,8 +257,8 @@ static cJSON *points_json(const fpm_sweep *sw)
       cJSON_AddItemToArray(labels, cJSON_CreateString(fpm_sweep_point_label(sw, k, a)));
     for (int i = 0; i < np; i++) cJSON_AddItemToArray(sets, cJSON_CreateString(ps[i]));
     if (sw->study_path) {
-      point_dir("points", k, dir, sizeof dir);
-      cJSON_AddStringToObject(p, "dir", dir);
+      point_dir(".", k, dir, sizeof dir);
+      cJSON_AddStringToObject(p, "dir", dir + 2); /* relative to the sweep's folder */
     }
     cJSON_AddItemToArray(pts, p);
   }

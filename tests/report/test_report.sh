@@ -106,6 +106,11 @@ EOF
 $check html mat/report.html --figures materials_settling_time,materials_residual_rms,error_x \
   --text "steel"
 
+# Re-optimized at every point: the profiles are those of each point's optimum.
+"$flexpm" sweep "$root/tests/sweep/reopt.yaml" -o reopt --quiet
+$check html reopt/report.html --figures settling_time_vs_axis1,error_x --text "re-optimized"
+grep -q "could not be simulated" reopt/report.html && fail "a re-optimized point was not simulated again"
+
 echo "== the paper reproduced"
 "$flexpm" reproduce -o repro --quiet "$root/configs"
 $check html repro/report.html --sections summary,statements,fig4,fig5-10,eq34,provenance \
