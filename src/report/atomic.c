@@ -1,4 +1,9 @@
-/* atomic.c — temporary-file-and-rename writes and mkdir -p (results.h). */
+/* atomic.c — temporary-file-and-rename writes and mkdir -p (results.h).
+ *
+ * The caller writes into memory (open_memstream); the bytes go to the
+ * temporary file with write(2) at commit.  A full disk or a file-size limit
+ * then surfaces with its own errno (ENOSPC, EFBIG, EDQUOT), which stdio's
+ * error flag would have turned into a bare "I/O error". */
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
@@ -8,7 +13,10 @@
 #include "flexpm/results.h"
 
 struct fpm_atomic_file {
-  FILE *fp;
+  FILE *fp;    /* memory stream the caller writes */
+  char *buf;   /* its buffer */
+  size_t len;
+  int fd;      /* the temporary file, −1 once closed */
   char *path;
   char *tmp;
 };
@@ -58,7 +66,8 @@ fpm_status fpm_atomic_open(const char *path, fpm_atomic_file **out, FILE **fp,
   snprintf(af->tmp, len + 16, "%s.tmp.XXXXXX", path);
   int fd = mkstemp(af->tmp);
   /* mkstemp creates the file 0600; results are meant to be shared. */
-  if (fd < 0 || fchmod(fd, 0644) != 0 || !(af->fp = fdopen(fd, "w"))) {
+  af->fd = fd;
+  if (fd < 0 || fchmod(fd, 0644) != 0 || !(af->fp = open_memstream(&af->buf, &af->len))) {
     int e = errno;
     if (fd >= 0) {
       close(fd);
@@ -77,23 +86,30 @@ fpm_status fpm_atomic_open(const char *path, fpm_atomic_file **out, FILE **fp,
 
 static void atomic_release(fpm_atomic_file *af)
 {
+  free(af->buf);
   free(af->path);
   free(af->tmp);
   free(af);
 }
 
-/* Flush, sync and close the temporary file; returns 0 or an errno. */
+/* Every byte of the memory stream into the temporary file, synced and
+ * closed; returns 0 or the errno of the first failure. */
 static int atomic_finish(fpm_atomic_file *af)
 {
-  /* Keep the first failure: a full disk shows at fflush or fsync. */
-  int e = ferror(af->fp) ? EIO : 0;
-  if (fflush(af->fp) != 0 && !e)
-    e = errno;
-  if (fsync(fileno(af->fp)) != 0 && !e)
-    e = errno;
-  if (fclose(af->fp) != 0 && !e)
-    e = errno;
+  int e = fclose(af->fp) != 0 ? ENOMEM : 0; /* a memory stream fails only so */
   af->fp = NULL;
+  for (size_t done = 0; !e && done < af->len;) {
+    ssize_t w = write(af->fd, af->buf + done, af->len - done);
+    if (w < 0 && errno != EINTR)
+      e = errno;
+    else if (w > 0)
+      done += (size_t)w;
+  }
+  if (!e && fsync(af->fd) != 0)
+    e = errno;
+  if (close(af->fd) != 0 && !e)
+    e = errno;
+  af->fd = -1;
   return e;
 }
 
@@ -141,6 +157,8 @@ void fpm_atomic_abort(fpm_atomic_file *af)
     return;
   if (af->fp)
     fclose(af->fp);
+  if (af->fd >= 0)
+    close(af->fd);
   unlink(af->tmp);
   atomic_release(af);
 }

@@ -157,7 +157,7 @@ static fpm_status figures(fpm_doc *d, const char *dir, const cJSON *o, fpm_error
   return st;
 }
 
-/* Every optimizer setting and the study's times as provenance rows. */
+/* Every optimizer setting and how the study was started, as provenance rows. */
 static void provenance(fpm_doc *d, const char *dir, const cJSON *o)
 {
   char cells[40][2][256], path[4200];
@@ -171,9 +171,11 @@ static void provenance(fpm_doc *d, const char *dir, const cJSON *o)
     else snprintf(cells[n][1], 256, "%s", cJSON_IsString(v) ? v->valuestring : cJSON_IsTrue(v) ? "true" : "false");
     n++;
   }
-  static const char *const meta[] = {"study_path", "sets", "start_time", "end_time"};
+  /* Not the start and end times (study.db's meta has them): a report of
+   * the same study is then the same file. */
+  static const char *const meta[] = {"study_path", "sets"};
   snprintf(path, sizeof path, "%s/study.db", dir);
-  for (int i = 0; i < 4 && fpm_rp_exists(dir, "study.db"); i++) {
+  for (int i = 0; i < 2 && fpm_rp_exists(dir, "study.db"); i++) {
     char *val = NULL;
     fpm_error e;
     if (fpm_recorder_read_meta(path, meta[i], &val, &e) == FPM_OK && val) {
