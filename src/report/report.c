@@ -185,6 +185,23 @@ void fpm_rp_provenance(fpm_doc *d, const char *const *settings, int nsettings,
     if (texts[i] && texts[i][0]) fpm_doc_details(d, text_titles[i], texts[i]);
 }
 
+int fpm_rp_solver_rows(const fpm_params *p, char cells[][2][128])
+{
+  snprintf(cells[0][0], 128, "integrator");
+  snprintf(cells[0][1], 128, "SUNDIALS CVODES BDF, dense direct solver; %s formulation",
+           p->formulation == FPM_FORM_MULTIPLIERS ? "multipliers (Eq. 18)" : "embedded");
+  snprintf(cells[1][0], 128, "tolerances");
+  snprintf(cells[1][1], 128, "rtol %g, atol %g, at most %ld steps per output interval", p->rtol,
+           p->atol, p->max_steps);
+  snprintf(cells[2][0], 128, "model");
+  snprintf(cells[2][1], 128, "r = %d modes, kinetic energy %s, γ %s", p->modes,
+           p->kinetic_energy == FPM_KE_FULL ? "full" : "paper (Eq. 16)",
+           p->gamma == FPM_GAMMA_EXACT ? "exact" : "paper ((j + 1/4)π)");
+  snprintf(cells[3][0], 128, "samples");
+  snprintf(cells[3][1], 128, "horizon %g s, output every %g s", p->horizon, p->output_dt);
+  return FPM_RP_SOLVER_ROWS;
+}
+
 /* ---- simulating again ------------------------------------------------------------ */
 
 static fpm_status simulate_config(fpm_config *c, fpm_trace *t, fpm_params *p, fpm_error *err)

@@ -40,8 +40,13 @@ void fpm_rp_metric_table(fpm_doc *d, const char *const *metrics, int nm, const c
 void fpm_rp_provenance(fpm_doc *d, const char *const *settings, int nsettings,
                        const char *const *text_titles, const char *const *texts, int ntexts);
 
-/* Simulate a config (a file with sets, or YAML text) and keep the trace;
- * *msg gets the error message of a run that failed (st != OK). */
+/* The integrator and model settings of p as provenance rows (setting,
+ * value); returns the row count (FPM_RP_SOLVER_ROWS). */
+enum { FPM_RP_SOLVER_ROWS = 4 };
+int fpm_rp_solver_rows(const fpm_params *p, char cells[][2][128]);
+
+/* Simulate a config (a file with sets, or YAML text) and keep the trace
+ * (and the params, if p is not NULL). */
 fpm_status fpm_rp_simulate_file(const char *path, const char *const *sets, int nsets,
                                 fpm_trace *t, fpm_params *p, fpm_error *err);
 fpm_status fpm_rp_simulate_text(const char *text, const char *name, fpm_trace *t, fpm_params *p,

@@ -132,7 +132,8 @@ static fpm_status history(fpm_doc *d, const char *dir, double ctol, fpm_error *e
   return st;
 }
 
-static fpm_status figures(fpm_doc *d, const char *dir, const cJSON *o, fpm_error *err)
+static fpm_status figures(fpm_doc *d, const char *dir, const cJSON *o, fpm_params *po_out,
+                          fpm_error *err)
 {
   fpm_trace tb = {0}, to = {0};
   fpm_params po;
@@ -152,16 +153,18 @@ static fpm_status figures(fpm_doc *d, const char *dir, const cJSON *o, fpm_error
   if (st == FPM_OK) st = fpm_plot_eq34(d, &po, err);
   double ctol = fpm_rp_num(cJSON_GetObjectItem(o, "optimizer"), "ctol");
   if (st == FPM_OK) st = history(d, dir, isfinite(ctol) ? ctol : 1e-6, err);
+  *po_out = po;
   fpm_trace_free(&tb);
   fpm_trace_free(&to);
   return st;
 }
 
-/* Every optimizer setting and how the study was started, as provenance rows. */
-static void provenance(fpm_doc *d, const char *dir, const cJSON *o)
+/* Every optimizer setting, how the study was started and the solver
+ * settings of the optimum (p), as provenance rows. */
+static void provenance(fpm_doc *d, const char *dir, const cJSON *o, const fpm_params *p)
 {
-  char cells[40][2][256], path[4200];
-  const char *rows[80];
+  char cells[44][2][256], path[4200], solver[FPM_RP_SOLVER_ROWS][2][128];
+  const char *rows[88];
   int n = 0;
   const cJSON *v;
   cJSON_ArrayForEach(v, cJSON_GetObjectItem(o, "optimizer")) {
@@ -185,6 +188,8 @@ static void provenance(fpm_doc *d, const char *dir, const cJSON *o)
     free(val);
   }
   for (int i = 0; i < n; i++) rows[2 * i] = cells[i][0], rows[2 * i + 1] = cells[i][1];
+  for (int i = 0, ns = fpm_rp_solver_rows(p, solver); i < ns; i++, n++)
+    rows[2 * n] = solver[i][0], rows[2 * n + 1] = solver[i][1];
   const char *titles[] = {"Study, problem and system configs (source)"};
   const char *texts[] = {fpm_rp_str(o, "config_source")};
   fpm_rp_provenance(d, rows, n, titles, texts, 1);
@@ -194,6 +199,7 @@ fpm_status fpm_report_optimization(const char *dir, const char *html, fpm_error 
 {
   cJSON *o = NULL;
   fpm_doc *d = NULL;
+  fpm_params po;
   char title[512];
   fpm_status st = fpm_rp_read_json(dir, "optimum.json", &o, err);
   snprintf(title, sizeof title, "flexpm optimization study: %s", fpm_rp_str(o, "study"));
@@ -203,10 +209,10 @@ fpm_status fpm_report_optimization(const char *dir, const char *html, fpm_error 
     fpm_doc_section(d, "design", "Design");
     variables_table(d, o);
     constraints_table(d, o);
-    st = figures(d, dir, o, err);
+    st = figures(d, dir, o, &po, err);
   }
   if (st == FPM_OK) {
-    provenance(d, dir, o);
+    provenance(d, dir, o, &po);
     st = fpm_doc_write(d, dir, html, err);
   }
   fpm_doc_free(d);

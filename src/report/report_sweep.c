@@ -373,10 +373,21 @@ fpm_status fpm_report_sweep(const char *dir, const char *html, fpm_error *err)
     st = figures(d, dir, sj, &t, err);
   }
   if (st == FPM_OK) {
-    const char *rows[] = {"sweep design", fpm_rp_str(sj, "design"), "system config", fpm_rp_str(sj, "system")};
+    const char *rows[4 + 2 * FPM_RP_SOLVER_ROWS] = {"sweep design", fpm_rp_str(sj, "design"),
+                                                    "system config", fpm_rp_str(sj, "system")};
+    char solver[FPM_RP_SOLVER_ROWS][2][128];
+    int n = 2;
+    fpm_config *sys = NULL;
+    fpm_error e;
+    /* The system's solver settings, which the points share unless an axis
+     * or a --set changes them. */
+    if (fpm_config_load(fpm_rp_str(sj, "system"), NULL, 0, &sys, &e) == FPM_OK)
+      for (int i = 0, ns = fpm_rp_solver_rows(fpm_config_params(sys), solver); i < ns; i++, n++)
+        rows[2 * n] = solver[i][0], rows[2 * n + 1] = solver[i][1];
+    fpm_config_free(sys);
     const char *titles[] = {"Sweep, system and study configs (source)"};
     const char *texts[] = {fpm_rp_str(sj, "source")};
-    fpm_rp_provenance(d, rows, 2, titles, texts, 1);
+    fpm_rp_provenance(d, rows, n, titles, texts, 1);
     st = fpm_doc_write(d, dir, html, err);
   }
   fpm_doc_free(d);
