@@ -54,6 +54,9 @@ const char *fpm_config_source_text(const fpm_config *c);
  * Returns 0 on success, -1 on a write error. */
 int fpm_config_write_yaml(const fpm_params *p, FILE *f);
 
+/* The same as YAML text (malloc'd; NULL if out of memory). */
+char *fpm_config_yaml_text(const fpm_params *p);
+
 /* ---- the material library ----------------------------------------------
  * configs/materials.yaml, built into flexpm.  `link.material: NAME` takes
  * density, youngs_modulus and yield_strength from entry NAME, before the

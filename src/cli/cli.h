@@ -85,7 +85,4 @@ int fpm_cmd_reproduce(int argc, char **argv);
  * 0, or the exit code after printing why it failed. */
 int fpm_cli_write_report(const char *cmd, const char *dir, int quiet);
 
-/* The resolved config as YAML text (caller frees), or NULL. */
-char *fpm_cli_resolved_yaml(const fpm_params *p);
-
 #endif

@@ -31,23 +31,6 @@ static const char help[] =
   "                            in \"gradient_notes\")\n"
   "  --sens-trajectory         also write sensitivity.csv: d(xp, yp, phi)/dp per sample\n";
 
-/* The resolved config as YAML text (caller frees). */
-char *fpm_cli_resolved_yaml(const fpm_params *p)
-{
-  char *buf = NULL;
-  size_t len = 0;
-  FILE *f = open_memstream(&buf, &len);
-  if (!f)
-    return NULL;
-  int bad = fpm_config_write_yaml(p, f) != 0;
-  fclose(f);
-  if (bad) {
-    free(buf);
-    return NULL;
-  }
-  return buf;
-}
-
 static void print_summary(const char *name, const fpm_params *p, const fpm_sim *sim,
                           const char *dir)
 {
@@ -121,7 +104,7 @@ int fpm_cmd_simulate(int argc, char **argv)
   if (st == FPM_OK)
     st = fpm_sim_run(sim, &err);
   if (st == FPM_OK) {
-    resolved = fpm_cli_resolved_yaml(p);
+    resolved = fpm_config_yaml_text(p);
     fpm_provenance pv = {fpm_config_name(cfg), a.config_path, fpm_config_source_text(cfg),
                          resolved};
     st = fpm_results_write_simulation(dir, sim, m, &pv, &err);

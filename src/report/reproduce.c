@@ -34,21 +34,6 @@ typedef struct {
   int have_modes;
 } run;
 
-static char *resolved_yaml(const fpm_params *p)
-{
-  char *buf = NULL;
-  size_t len = 0;
-  FILE *f = open_memstream(&buf, &len);
-  if (!f) return NULL;
-  int bad = fpm_config_write_yaml(p, f) != 0;
-  fclose(f);
-  if (bad) {
-    free(buf);
-    buf = NULL;
-  }
-  return buf;
-}
-
 /* Simulate one case, keep its samples and modes, write OUTDIR/<case>/. */
 static fpm_status run_case(const char *cfgdir, const char *outdir, int k, run *r, fpm_error *err)
 {
@@ -72,7 +57,7 @@ static fpm_status run_case(const char *cfgdir, const char *outdir, int k, run *r
   if (!r->ok) snprintf(r->msg, sizeof r->msg, "%s", e.msg);
   if (s) st = fpm_trace_from_sim(s, &r->t, err);
   if (st == FPM_OK && r->ok) {
-    char *resolved = resolved_yaml(&r->p);
+    char *resolved = fpm_config_yaml_text(&r->p);
     fpm_provenance pv = {fpm_config_name(cfg), path, fpm_config_source_text(cfg), resolved};
     snprintf(dir, sizeof dir, "%s/%.*s", outdir, (int)(strlen(cases[k].file) - 5), cases[k].file);
     st = resolved ? fpm_results_write_simulation(dir, s, m, &pv, err)
@@ -297,7 +282,7 @@ static fpm_status write_report(const char *cfgdir, const char *outdir, run *r, f
       texts[k] = NULL;
     }
     char *res[NCASES] = {NULL};
-    for (int k = 0; k < NCASES; k++) texts[k] = res[k] = resolved_yaml(&r[k].p);
+    for (int k = 0; k < NCASES; k++) texts[k] = res[k] = fpm_config_yaml_text(&r[k].p);
     const char *rows[] = {"configs", cfgdir, "integrator", "SUNDIALS CVODES BDF, dense direct solver"};
     fpm_rp_provenance(d, rows, 2, titles, texts, NCASES);
     for (int k = 0; k < NCASES; k++) free(res[k]);

@@ -751,3 +751,18 @@ int fpm_config_write_yaml(const fpm_params *p, FILE *f)
   }
   return fflush(f) == EOF || ferror(f) ? -1 : 0;
 }
+
+char *fpm_config_yaml_text(const fpm_params *p)
+{
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&buf, &len);
+  if (!f) return NULL;
+  int bad = fpm_config_write_yaml(p, f) != 0;
+  if (fclose(f) != 0) bad = 1;
+  if (bad) {
+    free(buf);
+    buf = NULL;
+  }
+  return buf;
+}
