@@ -740,8 +740,16 @@ case_fail_summary_blocked_no_partial() {
 case_huge_sample_count() {
   # horizon / output_dt = 1e11 samples cannot be stored: bad input (2),
   # said at once, not an out-of-memory after minutes.  Memory and time
-  # are capped here so that the case cannot take the machine down.
-  ( ulimit -v 1000000 2>/dev/null; exec timeout 30 "$FLEXPM" simulate "$CONFIGS/rigid.yaml" \
+  # are capped here so that the case cannot take the machine down.  A
+  # sanitizer build (.ci/hardening) reserves terabytes of address space for
+  # its shadow memory and cannot start under ulimit -v; it gets the same
+  # 1 GB cap from ASan instead: a larger allocation is an ASan error, and
+  # more than 1 GB resident kills it.
+  local cap='ulimit -v 1000000 2>/dev/null'
+  if ! ( (ulimit -v 1000000 2>/dev/null; exec "$FLEXPM" --version); exit $? ) >/dev/null 2>&1; then
+    cap='export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}max_allocation_size_mb=1000:hard_rss_limit_mb=1000"'
+  fi
+  ( eval "$cap"; exec timeout 30 "$FLEXPM" simulate "$CONFIGS/rigid.yaml" \
       --set simulation.output_dt=1e-12 -o case_out >out 2>err )
   RC=$?; LAST_ARGS="output_dt=1e-12"
   no_output case_out || return 1
