@@ -15,7 +15,7 @@
 set -euo pipefail
 flexpm=$(realpath "$1")
 root=$(realpath "$2")
-rounds=${3:-6}
+rounds=${3:-8}
 here=$root/tests/faults
 tmp=$(mktemp -d /tmp/fpm_test_faults.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
@@ -73,21 +73,30 @@ done
 echo "== 2. SIGKILL at random moments, then --resume"
 study=$root/configs/codesign.yaml
 "$flexpm" optimize "$study" -o ref --quiet
+# New evaluations of this run so far: "evaluation 7 (3 new, 0 failed)" on
+# the progress line (a resumed study answers the recorded ones first).
+new_evals() { local n; n=$(grep -o '([0-9]* new' "$1" | tail -n 1 | tr -dc 0-9); echo "${n:-0}"; }
 RANDOM=20261214
 last=0
 kills=0
-cmd=("$flexpm" optimize "$study" -o run --quiet)
+cmd=("$flexpm" optimize "$study" -o run)
 for ((r = 0; r < rounds; r++)); do
-  "${cmd[@]}" & pid=$!
-  # 0.05 … 6 s: from start-up to late in the study (about 8 s in all).
-  sleep "$(awk -v r=$RANDOM 'BEGIN { printf "%.3f", 0.05 + 5.95 * r / 32768 }')"
+  # Kill once 1-3 new evaluations are done (the progress lines on stderr),
+  # 0-0.4 s later: anywhere in the next evaluation, its recording, or the
+  # final writing of the results, whatever the speed of the machine.
+  want=$((1 + RANDOM % 3))
+  "${cmd[@]}" > /dev/null 2> progress.txt & pid=$!
+  while kill -0 $pid 2>/dev/null && [ "$(new_evals progress.txt)" -lt $want ]; do
+    sleep 0.05
+  done
+  sleep "$(awk -v r=$RANDOM 'BEGIN { printf "%.3f", 0.4 * r / 32768 }')"
   if kill -9 $pid 2>/dev/null; then kills=$((kills + 1)); fi
   wait $pid 2>/dev/null || true
   n=$(rows run/study.db)
   [ "$n" -ge "$last" ] || fail "round $r: study.db went from $last to $n evaluations"
-  echo "  round $r: $n evaluations recorded"
+  echo "  round $r: killed after $want new evaluation(s) + a moment; $n recorded"
   last=$n
-  cmd=("$flexpm" optimize --resume run --quiet)
+  cmd=("$flexpm" optimize --resume run)
   [ -e run/optimum.json ] && [ "$n" -ge "$(rows ref/study.db)" ] && break
 done
 [ -e run/study.db ] || fail "no study.db after the kills"
