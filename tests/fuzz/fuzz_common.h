@@ -6,12 +6,18 @@
  * string.  So that the fuzzer can reach those code paths with the seeds as
  * they are (`base: paper.yaml`, `base: ../../configs/paper.yaml`,
  * `problem: ../problems/gains.yaml`) without ever writing into the source
- * tree, each target runs in a private scratch tree made at start-up:
+ * tree, each target works in a private scratch tree made at start-up:
  *
  *     T/configs  -> SRC/configs           (for ../../configs/X of bad_inputs)
  *     T/w/problems -> SRC/problems        (for ../problems/X of the studies)
  *     T/w/x/NAME.yaml -> SRC/configs/NAME.yaml, one link per shipped config
- *     cwd = T/w/x                          (fuzz_study writes its files here)
+ *     T/w/x = the work directory W         (fuzz_study writes its files here)
+ *
+ * A config string's bases are found from the current directory, so the
+ * config and --set targets enter W just for the loader call
+ * (fpm_fuzz_enter/fpm_fuzz_leave) and libFuzzer keeps the caller's: its
+ * relative corpus, input and artifact paths stay valid.  fuzz_study names
+ * its files by absolute path and never changes directory.
  *
  * SRC is the source root: $FPM_FUZZ_SRC, or FPM_FUZZ_SRC_DEFAULT baked in by
  * run.sh.  T is removed at exit.
@@ -29,6 +35,7 @@
 #define _XOPEN_SOURCE 700
 
 #include <dirent.h>
+#include <fcntl.h>
 #include <limits.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -50,7 +57,9 @@
 #define FPM_FUZZ_MAX_INPUT 16384
 
 static char fpm_fuzz_tree[PATH_MAX];   /* T */
+static char fpm_fuzz_work[PATH_MAX];   /* W = T/w/x */
 static char fpm_fuzz_src[PATH_MAX];    /* SRC, absolute */
+static int fpm_fuzz_home = -1;         /* the directory libFuzzer was started in */
 /* FPM_FUZZ_VERBOSE=1: print each input's outcome (to see what a replayed
  * input does, or that the seeds reach the success paths). */
 static int fpm_fuzz_verbose;
@@ -74,7 +83,6 @@ static inline void fpm_fuzz_rm_tree(void)
    * rm -r does not follow the symlinks into the source tree. */
   char cmd[PATH_MAX + 32];
   if (!fpm_fuzz_tree[0]) return;
-  if (chdir("/") != 0) return;
   snprintf(cmd, sizeof cmd, "rm -rf '%s'", fpm_fuzz_tree);
   if (system(cmd) != 0) fprintf(stderr, "fuzz: could not remove %s\n", fpm_fuzz_tree);
 }
@@ -89,7 +97,7 @@ static inline void fpm_fuzz_link(const char *target, const char *fmt, const char
   }
 }
 
-/* Make the scratch tree and enter it (see the header comment). */
+/* Make the scratch tree (see the header comment). */
 static inline void fpm_fuzz_setup(void)
 {
   const char *src = getenv("FPM_FUZZ_SRC");
@@ -128,7 +136,19 @@ static inline void fpm_fuzz_setup(void)
     fpm_fuzz_link(one, "%s/w/x/%s", e->d_name);
   }
   closedir(d);
-  if (chdir(path) != 0) { perror(path); exit(1); }
+  snprintf(fpm_fuzz_work, sizeof fpm_fuzz_work, "%s", path);
+  if ((fpm_fuzz_home = open(".", O_RDONLY | O_DIRECTORY)) < 0) { perror("."); exit(1); }
+}
+
+/* Around a loader call that resolves paths from the current directory. */
+static inline void fpm_fuzz_enter(void)
+{
+  FPM_FUZZ_CHECK(chdir(fpm_fuzz_work) == 0, "cannot enter %s", fpm_fuzz_work);
+}
+
+static inline void fpm_fuzz_leave(void)
+{
+  FPM_FUZZ_CHECK(fchdir(fpm_fuzz_home) == 0, "cannot return to the start directory");
 }
 
 /* Read SRC/REL whole (for the fixed texts a target starts from). */

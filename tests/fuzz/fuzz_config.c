@@ -30,7 +30,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   memcpy(text, data, size);
   text[size] = '\0';
   memset(&err, 0x5a, sizeof err); /* the loader must fill it, not rely on it */
+  fpm_fuzz_enter();
   st = fpm_config_load_string(text, "fuzz.yaml", NULL, 0, &c, &err);
+  fpm_fuzz_leave();
   if (st == FPM_OK) {
     FPM_FUZZ_CHECK(c != NULL, "FPM_OK without a config");
     fpm_fuzz_check_config(c);

@@ -51,7 +51,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
   }
   memset(&err, 0x5a, sizeof err);
+  fpm_fuzz_enter();
   st = fpm_config_load_string(paper, "paper.yaml", (const char *const *)sets, n, &c, &err);
+  fpm_fuzz_leave();
   if (st == FPM_OK) {
     FPM_FUZZ_CHECK(c != NULL, "FPM_OK without a config");
     fpm_fuzz_check_config(c);

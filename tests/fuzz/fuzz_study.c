@@ -5,8 +5,8 @@
  * a problem file's text, optionally followed by another NUL and `--set`
  * overrides, one a line (routed by the loader to the study, the optimizer
  * or the system config).  The study text is written to fuzz_study.yaml and
- * the problem text (when present) to fuzz_problem.yaml in the scratch
- * directory of fuzz_common.h, next to links to every shipped config and
+ * the problem text (when present) to fuzz_problem.yaml in the work
+ * directory W of fuzz_common.h (by absolute path), next to links to every shipped config and
  * below a link to problems/; so a seed may name `system: tip_patch.yaml`,
  * `problem: ../problems/gains.yaml` or `problem: fuzz_problem.yaml`.
  * A study that loads is checked (its accessors, its system config's round
@@ -31,10 +31,19 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
   return 0;
 }
 
+/* W/NAME as an absolute path (valid until the next call): the process
+ * stays in libFuzzer's directory. */
+static const char *in_work(const char *name)
+{
+  static char path[PATH_MAX];
+  snprintf(path, sizeof path, "%s/%s", fpm_fuzz_work, name);
+  return path;
+}
+
 static void write_file(const char *name, const uint8_t *data, size_t size)
 {
-  FILE *f = fopen(name, "wb");
-  FPM_FUZZ_CHECK(f != NULL, "cannot write %s in the scratch directory", name);
+  FILE *f = fopen(in_work(name), "wb");
+  FPM_FUZZ_CHECK(f != NULL, "cannot write %s in %s", name, fpm_fuzz_work);
   FPM_FUZZ_CHECK(fwrite(data, 1, size, f) == size && fclose(f) == 0, "cannot write %s", name);
 }
 
@@ -56,7 +65,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     nul = memchr(prob, '\0', (size_t)(end - prob));
     write_file("fuzz_problem.yaml", prob, (size_t)((nul ? nul : end) - prob));
   } else {
-    unlink("fuzz_problem.yaml"); /* a study naming it then finds no file */
+    unlink(in_work("fuzz_problem.yaml")); /* a study naming it then finds no file */
   }
   if (prob && nul) {
     /* The rest, cut at newlines (a further NUL ends the text). */
@@ -74,7 +83,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
   }
   memset(&err, 0x5a, sizeof err);
-  st = fpm_study_load("fuzz_study.yaml", (const char *const *)sets, nsets, &s, &err);
+  st = fpm_study_load(in_work("fuzz_study.yaml"), (const char *const *)sets, nsets, &s, &err);
   if (st == FPM_OK) {
     const fpm_problem_def *p;
     FPM_FUZZ_CHECK(s != NULL, "FPM_OK without a study");

@@ -33,8 +33,9 @@ SECONDS_PER_TARGET=${1:-60}
 shift || true
 TARGETS=("$@")
 [ ${#TARGETS[@]} -gt 0 ] || TARGETS=(config set study)
-B=${FUZZ_BUILD:-$SRC/build-fuzz}
-W=${FUZZ_WORK:-$B/fuzz-work}
+# Absolute, so that every path handed to libFuzzer and meson is.
+B=$(realpath -m "${FUZZ_BUILD:-$SRC/build-fuzz}")
+W=$(realpath -m "${FUZZ_WORK:-$B/fuzz-work}")
 case $SECONDS_PER_TARGET in ''|*[!0-9]*) echo "run.sh: seconds must be a whole number" >&2; exit 2 ;; esac
 
 log() { printf '[fuzz] %s\n' "$*"; }
@@ -142,6 +143,10 @@ missing=$(grep -oE '^ *(NUM|ANGLE3?|INTEGER|BOOL|ENUM)\("[a-z]+", "[a-z_0-9]+"' 
 
 # ---- (iii) run ----------------------------------------------------------------
 
+# The targets' scratch trees (fuzz_common.h) under W: a target that dies
+# (crash, timeout) cannot remove its own, and there it goes with the build.
+mkdir -p "$W/tmp"
+export TMPDIR=$W/tmp
 # A leak is a failure (detect_leaks); UBSan stops at the first report.
 export ASAN_OPTIONS=${FUZZ_ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0}
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
