@@ -31,23 +31,6 @@ static void summary_table(fpm_doc *d, const cJSON *s)
   fpm_doc_table_end(d);
 }
 
-/* Solver settings of summary.json as provenance rows. */
-static int solver_rows(const cJSON *s, char cells[][2][128])
-{
-  const cJSON *sv = cJSON_GetObjectItem(s, "solver"), *md = cJSON_GetObjectItem(s, "model");
-  int n = 0;
-  snprintf(cells[n][0], 128, "integrator");
-  snprintf(cells[n++][1], 128, "%s, %s", fpm_rp_str(sv, "integrator"), fpm_rp_str(sv, "linear_solver"));
-  snprintf(cells[n][0], 128, "formulation");
-  snprintf(cells[n++][1], 128, "%s", fpm_rp_str(sv, "formulation"));
-  snprintf(cells[n][0], 128, "tolerances");
-  snprintf(cells[n++][1], 128, "rtol %g, atol %g", fpm_rp_num(sv, "rtol"), fpm_rp_num(sv, "atol"));
-  snprintf(cells[n][0], 128, "model");
-  snprintf(cells[n++][1], 128, "r = %g modes, kinetic energy %s, γ %s", fpm_rp_num(md, "modes"),
-           fpm_rp_str(md, "kinetic_energy"), fpm_rp_str(md, "gamma"));
-  return n;
-}
-
 fpm_status fpm_report_simulation(const char *dir, const char *html, fpm_error *err)
 {
   cJSON *s = NULL;
@@ -71,22 +54,22 @@ fpm_status fpm_report_simulation(const char *dir, const char *html, fpm_error *e
     if (st == FPM_OK) st = fpm_plot_modal(d, &run, err);
     if (st == FPM_OK) st = fpm_plot_inputs(d, &run, 1, err);
   }
+  /* The resolved config gives the Eq. (34) map and the solver settings. */
   fpm_config *cfg = NULL;
   if (st == FPM_OK &&
-      fpm_config_load_string(fpm_rp_str(s, "config_resolved"), "summary.json", NULL, 0, &cfg, err) == FPM_OK) {
+      fpm_config_load_string(fpm_rp_str(s, "config_resolved"), "summary.json", NULL, 0, &cfg, err) == FPM_OK)
     st = fpm_plot_eq34(d, fpm_config_params(cfg), err);
-    fpm_config_free(cfg);
-  }
   if (st == FPM_OK) {
-    char cells[8][2][128];
-    const char *rows[16];
-    int n = solver_rows(s, cells);
+    char cells[FPM_RP_SOLVER_ROWS][2][128];
+    const char *rows[2 * FPM_RP_SOLVER_ROWS];
+    int n = cfg ? fpm_rp_solver_rows(fpm_config_params(cfg), cells) : 0;
     for (int i = 0; i < n; i++) rows[2 * i] = cells[i][0], rows[2 * i + 1] = cells[i][1];
     const char *titles[] = {"Config source", "Resolved config (every key)"};
     const char *texts[] = {fpm_rp_str(s, "config_source"), fpm_rp_str(s, "config_resolved")};
     fpm_rp_provenance(d, rows, n, titles, texts, 2);
     st = fpm_doc_write(d, dir, html, err);
   }
+  fpm_config_free(cfg);
   fpm_doc_free(d);
   fpm_trace_free(&t);
   cJSON_Delete(s);
