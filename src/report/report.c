@@ -12,6 +12,7 @@
 
 #include "fpm_version.h"
 #include "report/report_impl.h"
+#include "study/files.h"
 
 fpm_status fpm_report_write(const char *dir, const char *html_path, fpm_error *err)
 {
@@ -42,26 +43,10 @@ fpm_status fpm_rp_read_json(const char *dir, const char *name, cJSON **out, fpm_
   char path[4200];
   snprintf(path, sizeof path, "%s/%s", dir, name);
   *out = NULL;
-  FILE *f = fopen(path, "rb");
-  if (!f) return fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot read '%s'", path);
   char *text = NULL;
-  size_t len = 0, cap = 0, got;
-  do {
-    if (len + 65536 > cap) {
-      char *t = realloc(text, cap = 2 * cap + 65536);
-      if (!t) break;
-      text = t;
-    }
-    got = fread(text + len, 1, cap - len - 1, f);
-    len += got;
-  } while (got > 0);
-  int bad = ferror(f) || !text;
-  fclose(f);
-  if (bad) {
-    free(text);
-    return fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot read '%s'", path);
-  }
-  text[len] = '\0';
+  size_t len;
+  int e = fpm_file_read(path, &text, &len, NULL);
+  if (e) return fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot read '%s': %s", path, strerror(e));
   *out = cJSON_Parse(text);
   free(text);
   if (!*out || !cJSON_IsObject(*out)) {
