@@ -1,4 +1,5 @@
 # Library sources, one folder per stage (see README "Architecture").
+subdir('base')
 subdir('model')
 subdir('sim')
 subdir('metrics')

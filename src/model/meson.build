@@ -1,1 +1,1 @@
-flexpm_sources += files('status.c', 'params.c', 'modes.c', 'chain.c', 'model.c', 'tangent.c')
+flexpm_sources += files('params.c', 'modes.c', 'chain.c', 'model.c', 'tangent.c')

@@ -11,7 +11,7 @@
  *   cases(id INTEGER PRIMARY KEY,  -- insertion order; "latest" = largest
  *         iteration INTEGER,       -- fpm_case.iteration
  *         x BLOB,                  -- n doubles
- *         x_text TEXT,             -- the same as a JSON array (%.17g)
+ *         x_text TEXT,             -- the same as a JSON array (exact numbers)
  *         f REAL,
  *         c BLOB,                  -- m doubles (zero-length if m = 0)
  *         c_text TEXT,             -- JSON array
@@ -50,6 +50,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include "flexpm/numbers.h"
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -64,7 +66,7 @@ _Static_assert(sizeof(double) == sizeof(uint64_t), "double must be 64-bit IEEE-7
 #define FPM_REC_BUSY_MS 5000
 /* Largest BLOB we write: below SQLite's default SQLITE_MAX_LENGTH (1e9). */
 #define FPM_REC_MAX_BYTES 500000000u
-/* Room for one "%.17g," element (at most 24 characters + comma). */
+/* Room for one number and a comma (fpm_num_text: at most 24 characters). */
 #define FPM_REC_JSON_ELEM 32
 
 struct fpm_recorder {
@@ -170,15 +172,16 @@ static int host_double_ok(void)
   return memcmp(b, one, 8) == 0 && get_f64(one) == 1.0;
 }
 
-/* JSON array of v (%.17g: round-trips a double); non-finite → null. */
+/* JSON array of v (shortest round-trip text); non-finite → null. */
 static const char *to_json(fpm_recorder *r, const double *v, size_t count)
 {
   size_t pos = 0;
   r->json[pos++] = '[';
   for (size_t k = 0; k < count; k++) {
     const char *sep = k ? "," : "";
-    int w = isfinite(v[k]) ? snprintf(r->json + pos, r->json_len - pos, "%s%.17g", sep, v[k])
-                           : snprintf(r->json + pos, r->json_len - pos, "%snull", sep);
+    char num[FPM_NUM_LEN];
+    int w = snprintf(r->json + pos, r->json_len - pos, "%s%s", sep,
+                     isfinite(v[k]) ? fpm_num_text(v[k], num, sizeof num) : "null");
     if (w > 0)
       pos += (size_t)w;
   }

@@ -1,23 +1,20 @@
 /* json.c — exact numbers in the JSON that flexpm writes (json.h). */
 #include "report/json.h"
 
+#include "flexpm/numbers.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-/* The shortest %.{15,16,17}g form of X that strtod reads back as X. */
+/* X in its shortest round-trip form; JSON has no non-finite numbers. */
 static void exact_text(double x, char *buf, size_t size)
 {
-  if (!isfinite(x)) {
+  if (isfinite(x))
+    fpm_num_text(x, buf, size);
+  else
     snprintf(buf, size, "null");
-    return;
-  }
-  for (int prec = 15; prec <= 17; prec++) {
-    snprintf(buf, size, "%.*g", prec, x);
-    if (strtod(buf, NULL) == x)
-      return;
-  }
 }
 
 /* Turn every number under ITEM into a raw item holding its exact text;
@@ -26,7 +23,7 @@ static int make_exact(cJSON *item)
 {
   for (; item; item = item->next) {
     if (cJSON_IsNumber(item)) {
-      char buf[32];
+      char buf[FPM_NUM_LEN];
       exact_text(item->valuedouble, buf, sizeof buf);
       char *text = cJSON_malloc(strlen(buf) + 1);
       if (!text)

@@ -10,13 +10,17 @@
 #include <sys/stat.h>
 #include <time.h>
 
+#include "flexpm/clock.h"
+#include "flexpm/files.h"
 #include "fpm_version.h"
 #include "report/report_impl.h"
-#include "study/files.h"
 
 fpm_status fpm_report_write(const char *dir, const char *html_path, fpm_error *err)
 {
   struct stat sb;
+  time_t when;   /* a bad SOURCE_DATE_EPOCH fails before any work */
+  fpm_status st = fpm_clock_epoch(&when, err);
+  if (st != FPM_OK) return st;
   if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
     return fpm_error_set(err, FPM_ERR_IO, -1, 0, "report: '%s' is not a directory", dir);
   /* An optimization and a sweep also hold simulations; they come first. */
@@ -143,15 +147,13 @@ void fpm_rp_metric_table(fpm_doc *d, const char *const *metrics, int nm, const c
 
 /* ---- provenance ------------------------------------------------------------------ */
 
+/* The report's date: SOURCE_DATE_EPOCH if set (checked by fpm_report_write
+ * and fpm_report_reproduce_paper before any work), else now. */
 static void report_date(char *buf, size_t size)
 {
-  const char *sde = getenv("SOURCE_DATE_EPOCH");
-  char *end = NULL;
-  long long e = sde ? strtoll(sde, &end, 10) : 0;
-  time_t t = sde && end && *end == '\0' && end != sde ? (time_t)e : time(NULL);
-  struct tm tm;
-  gmtime_r(&t, &tm);
-  strftime(buf, size, "%Y-%m-%d %H:%M:%S UTC", &tm);
+  time_t t;
+  if (fpm_clock_epoch(&t, NULL) != FPM_OK) t = time(NULL);
+  fpm_clock_utc(t, FPM_CLOCK_REPORT, buf, size);
 }
 
 void fpm_rp_provenance(fpm_doc *d, const char *const *settings, int nsettings,

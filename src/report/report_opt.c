@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "flexpm/numbers.h"
 #include "flexpm/opt.h"
 #include "flexpm/recorder.h"
 #include "report/report_impl.h"
@@ -102,7 +103,9 @@ static fpm_status simulate_pair(const char *dir, const cJSON *o, fpm_trace *tb, 
   snprintf(design, sizeof design, "%s/design.yaml", dir);
   cJSON_ArrayForEach(v, cJSON_GetObjectItem(o, "variables")) {
     if (n == 64) break;
-    snprintf(sets[n], sizeof sets[n], "%s=%.17g", fpm_rp_str(v, "name"), fpm_rp_num(v, "baseline"));
+    char num[FPM_NUM_LEN];
+    snprintf(sets[n], sizeof sets[n], "%s=%s", fpm_rp_str(v, "name"),
+             fpm_num_text(fpm_rp_num(v, "baseline"), num, sizeof num));
     setp[n] = sets[n];
     n++;
   }

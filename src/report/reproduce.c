@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "flexpm/clock.h"
 #include "flexpm/model.h"
 #include "flexpm/report.h"
 #include "flexpm/results.h"
@@ -296,8 +297,10 @@ fpm_status fpm_report_reproduce_paper(const char *config_dir, const char *outdir
                                       fpm_error *err)
 {
   run r[NCASES];
+  time_t when;   /* a bad SOURCE_DATE_EPOCH fails before any work */
   memset(r, 0, sizeof r);
-  fpm_status st = fpm_results_mkdir(outdir, err);
+  fpm_status st = fpm_clock_epoch(&when, err);
+  if (st == FPM_OK) st = fpm_results_mkdir(outdir, err);
   for (int k = 0; st == FPM_OK && k < NCASES; k++) {
     st = run_case(config_dir, outdir, k, &r[k], err);
     if (st == FPM_OK && progress) {

@@ -23,7 +23,8 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 
-#include "study/files.h"
+#include "flexpm/files.h"
+#include "flexpm/numbers.h"
 #include "study/materials.h"
 #include "study/schema.h"
 #include "study/yaml_tree.h"
@@ -564,8 +565,7 @@ static char *written(loader *ld, int key, double v, char *buf, size_t size)
   const fpm_ynode *n = ld->val[key];
   if (n && n->kind == FPM_YSCALAR)
     return fpm_yescape(n->text, n->len, FPM_YVALUE_MAX, buf, size);
-  snprintf(buf, size, "%.17g", v);
-  return buf;
+  return fpm_num_text(v, buf, size);
 }
 
 static fpm_status check_pair(loader *ld, const cross_check *c,

@@ -1,5 +1,5 @@
 # study/: the config layer (YAML -> fpm_params) and the study loader (study + problem files).
-flexpm_sources += files('config.c', 'schema.c', 'yaml_tree.c', 'files.c', 'study.c', 'study_schema.c')
+flexpm_sources += files('config.c', 'schema.c', 'yaml_tree.c', 'study.c', 'study_schema.c')
 # The material library: configs/materials.yaml, built in as a C array by
 # tools/embed_text.c, so flexpm needs no data files; editing it rebuilds.
 flexpm_sources += files('materials.c')

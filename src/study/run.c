@@ -16,6 +16,7 @@
 #include <time.h>
 
 #include "report/json.h"
+#include "flexpm/clock.h"
 #include "flexpm/design.h"
 #include "flexpm/recorder.h"
 #include "flexpm/results.h"
@@ -47,13 +48,6 @@ typedef struct {
 #endif
 } runner;
 
-static double now(void)
-{
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-
 static double max_violation(const runner *R, const double *c)
 {
   double v = 0.0;
@@ -81,7 +75,7 @@ static void progress(runner *R, double f, const double *c, int status)
           "%sflexpm optimize %s: evaluation %ld (%ld new, %ld failed) | best f %.6g | "
           "max violation %.2e | %.1f s%s",
           R->o->progress_tty ? "\r" : "", R->name, R->evals, R->fresh, R->failed,
-          R->have_best ? R->best_f : NAN, R->have_best ? R->best_viol : NAN, now() - R->t0,
+          R->have_best ? R->best_f : NAN, R->have_best ? R->best_viol : NAN, fpm_clock_monotonic() - R->t0,
           R->o->progress_tty ? "   " : "\n");
   fflush(R->o->progress);
 }
@@ -113,10 +107,10 @@ static int run_eval(const double *x, double *f, double *grad, double *c, double 
     return FPM_EVAL_STOP;
   }
   if (!found) {
-    double t = now();
+    double t = fpm_clock_monotonic();
     status = fpm_design_evaluate(x, f, grad, c, cjac, R->ev);
     fpm_case cs = {R->evals, n, m, x, *f, c, grad, cjac, grad ? norm2(grad, n) : 0.0,
-                   now() - t, status, NULL};
+                   fpm_clock_monotonic() - t, status, NULL};
     if (status != FPM_EVAL_OK) {
       /* Nothing of a failed point is valid: record why, pass no numbers on. */
       *f = NAN;
@@ -162,13 +156,6 @@ static char *settings_json(const fpm_opt_settings *s)
   return text;
 }
 
-static void timestamp(char *buf, size_t size)
-{
-  time_t t = time(NULL);
-  struct tm tm;
-  gmtime_r(&t, &tm);
-  strftime(buf, size, "%Y-%m-%dT%H:%M:%SZ", &tm);
-}
 
 static fpm_status record_meta(fpm_recorder *rec, const fpm_study *st,
                               const fpm_study_run_opts *o, fpm_error *err)
@@ -179,7 +166,7 @@ static fpm_status record_meta(fpm_recorder *rec, const fpm_study *st,
     cJSON_AddItemToArray(sets, cJSON_CreateString(o->sets[k]));
   char *sets_text = cJSON_PrintUnformatted(sets);
   cJSON_Delete(sets);
-  timestamp(when, sizeof when);
+  fpm_clock_utc(time(NULL), FPM_CLOCK_ISO, when, sizeof when);
   fpm_status s = opt && sets_text ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   if (s == FPM_OK && !o->resume) {
     const char *kv[][2] = {{"study_path", o->study_path ? o->study_path : ""},
@@ -454,7 +441,7 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
   memset(out, 0, sizeof *out);
   R.o = o;
   R.name = fpm_study_name(st);
-  R.t0 = now();
+  R.t0 = fpm_clock_monotonic();
   R.ctol = fpm_study_optimizer(st)->ctol;
   fault_injection(&R);
   if (is_worker(o))
@@ -485,7 +472,7 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
   if (s == FPM_OK)
     s = write_results(&R, st, &res, out, err);
   if (R.rec) {
-    timestamp(when, sizeof when);
+    fpm_clock_utc(time(NULL), FPM_CLOCK_ISO, when, sizeof when);
     fpm_error e2;
     fpm_recorder_set_meta(R.rec, res.interrupted ? "interrupt_time" : "end_time", when, &e2);
   }

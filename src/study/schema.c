@@ -15,6 +15,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "flexpm/numbers.h"
+
 /* Degrees in YAML, radians in fpm_params.  The same factor converts both
  * ways (fpm_key_store and fpm_key_print), which the round trip relies on. */
 #define DEG (FPM_PI / 180.0)
@@ -534,21 +536,10 @@ static int same_double(double a, double b)
   return a == b && signbit(a) == signbit(b);
 }
 
-/* Digits N (15 ... 17) of the shortest %.Ng that strtod reads back as x. */
-static int digits_needed(double x)
-{
-  char buf[40];
-  int prec;
-  for (prec = 15; prec < 17; prec++) {
-    snprintf(buf, sizeof buf, "%.*g", prec, x);
-    if (same_double(strtod(buf, NULL), x)) break;
-  }
-  return prec;
-}
-
 static int print_double(FILE *f, double x)
 {
-  return fprintf(f, "%.*g", digits_needed(x), x);
+  char buf[FPM_NUM_LEN];
+  return fputs(fpm_num_text(x, buf, sizeof buf), f);
 }
 
 /* The YAML value y with y * scale == x bit for bit, and of those the one
@@ -563,18 +554,18 @@ static double unscale(double x, double scale)
   int i, best_digits = 99;
   if (scale == 1.0) return x;
   if (same_double(y0 * scale, x)) {
-    best_digits = digits_needed(y0);
+    best_digits = fpm_num_digits(y0);
   }
   for (i = 0; i < 8; i++) {
     up = nextafter(up, INFINITY);
     down = nextafter(down, -INFINITY);
-    if (same_double(up * scale, x) && digits_needed(up) < best_digits) {
+    if (same_double(up * scale, x) && fpm_num_digits(up) < best_digits) {
       best = up;
-      best_digits = digits_needed(up);
+      best_digits = fpm_num_digits(up);
     }
-    if (same_double(down * scale, x) && digits_needed(down) < best_digits) {
+    if (same_double(down * scale, x) && fpm_num_digits(down) < best_digits) {
       best = down;
-      best_digits = digits_needed(down);
+      best_digits = fpm_num_digits(down);
     }
   }
   return best;

@@ -18,7 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "study/files.h"
+#include "flexpm/files.h"
 #include "study/schema.h"
 #include "study/study_schema.h"
 #include "study/yaml_tree.h"

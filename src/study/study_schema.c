@@ -61,17 +61,6 @@ char *fpm_sc_path(char *buf, const char *prefix, const char *key)
   return buf;
 }
 
-char *fpm_sc_num(double x, char *buf, size_t size)
-{
-  int prec;
-  for (prec = 15; prec < 17; prec++) {
-    snprintf(buf, size, "%.*g", prec, x);
-    if (strtod(buf, NULL) == x) return buf;
-  }
-  snprintf(buf, size, "%.17g", x);
-  return buf;
-}
-
 char *fpm_sc_written(const fpm_ynode *v, char *buf, size_t size)
 {
   if (v->kind == FPM_YSCALAR)
@@ -341,7 +330,7 @@ static fpm_status var_bounds(const pctx *p, fpm_study_var *var,
     return fpm_sc_error(p->c, v[2], "%s (%s) must not exceed manipulator.link_length (%s) "
                         "of the system config '%s': patch outside the link", ku,
                         fpm_sc_written(v[2], a, sizeof a),
-                        fpm_sc_num(p->sys->link_length, b, sizeof b), sys_name(p, n, sizeof n));
+                        fpm_num_text(p->sys->link_length, b, sizeof b), sys_name(p, n, sizeof n));
   return FPM_OK;
 }
 
@@ -370,7 +359,7 @@ static fpm_status var_initial(const pctx *p, fpm_study_var *var,
   if (x0 < var->lower || x0 > var->upper)
     return fpm_sc_error(p->c, at, "%s: the initial value of %s from the system config '%s' "
                         "(%s) must lie within the bounds [%s, %s]; give %s.initial",
-                        path, name, sys_name(p, n, sizeof n), fpm_sc_num(x0, x, sizeof x),
+                        path, name, sys_name(p, n, sizeof n), fpm_num_text(x0, x, sizeof x),
                         lo, hi, path);
   return FPM_OK;
 }
@@ -663,8 +652,8 @@ static fpm_status check_patch(const pctx *p)
   i1 = i2 >= 0 ? i2 : i1;
   return fpm_sc_error(p->c, p->var_at[i1], "variables[%d]: pzt.a1 (at most %s) and pzt.a2 "
                       "(at least %s) may cross: add constraints.patch_length to keep "
-                      "pzt.a1 < pzt.a2", i1 + 1, fpm_sc_num(a1max, a, sizeof a),
-                      fpm_sc_num(a2min, b, sizeof b));
+                      "pzt.a1 < pzt.a2", i1 + 1, fpm_num_text(a1max, a, sizeof a),
+                      fpm_num_text(a2min, b, sizeof b));
 }
 
 /* ---- the file ---------------------------------------------------------- */

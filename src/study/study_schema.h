@@ -17,6 +17,7 @@
 
 #include <stddef.h>
 
+#include "flexpm/numbers.h"
 #include "flexpm/study.h"
 #include "study/schema.h"
 #include "study/yaml_tree.h"
@@ -85,9 +86,6 @@ fpm_status fpm_sc_name(const fpm_sctx *c, const fpm_ynode *v,
 /* A plain or quoted string of 1 or more bytes without NUL: a file name or
  * an algorithm name. */
 int fpm_sc_is_word(const fpm_ynode *v);
-
-/* X printed in the fewest digits that read back as X; returns buf. */
-char *fpm_sc_num(double x, char *buf, size_t size);
 
 /* The value of V as written, for "KEY (VALUE) must ..." messages. */
 char *fpm_sc_written(const fpm_ynode *v, char *buf, size_t size);

@@ -24,7 +24,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "study/files.h"
+#include "flexpm/files.h"
 #include "study/study_schema.h"
 #include "study/sweep_impl.h"
 #include "study/yaml_tree.h"
@@ -243,7 +243,7 @@ static fpm_status add_case(const wloader *L, fpm_sweep_axis *ax, const char *lab
 static fpm_status add_number(const wloader *L, fpm_sweep_axis *ax, double x)
 {
   char num[40], set[160];
-  fpm_sc_num(x, num, sizeof num);
+  fpm_num_text(x, num, sizeof num);
   snprintf(set, sizeof set, "%s=%s", ax->key, num);
   return add_case(L, ax, num, set, x);
 }
@@ -459,7 +459,7 @@ static fpm_status lhs_points(wloader *L)
     for (int k = 0; k < n && st == FPM_OK; k++) {
       char num[40], set[160];
       double x = fpm_sweep_range_value(ax, (perm[k] + uniform01(&s)) / n);
-      fpm_sc_num(x, num, sizeof num);
+      fpm_num_text(x, num, sizeof num);
       snprintf(set, sizeof set, "%s=%s", ax->key, num);
       sw->pt[k].label[a] = dup_str(num);
       sw->pt[k].set[a] = dup_str(set);

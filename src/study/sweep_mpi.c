@@ -151,7 +151,7 @@ fpm_status fpm_sweep_run_mpi(const fpm_sweep *sw, const fpm_sweep_run_opts *o,
   memset(out, 0, sizeof *out);
   fpm_sweep_columns_t c;
   fpm_recorder *rec = NULL;
-  double t0 = fpm_sweep_clock();
+  double t0 = fpm_clock_monotonic();
   /* Rank 0 creates the outputs; the others learn whether it could. */
   int go = 1;
   fpm_status s = rank == 0 ? fpm_sweep_open(sw, o->outdir, &c, &rec, err)
@@ -175,7 +175,7 @@ fpm_status fpm_sweep_run_mpi(const fpm_sweep *sw, const fpm_sweep_run_opts *o,
   run_master(&M);
   if (o->progress && o->progress_tty) fputc('\n', o->progress);
   out->interrupted = out->points < sw->npoints;
-  out->wall_s = fpm_sweep_clock() - t0;
+  out->wall_s = fpm_clock_monotonic() - t0;
   s = M.st;
   if (s == FPM_OK) s = fpm_sweep_finish(sw, o->outdir, &c, rec, M.rows, out, err);
   fpm_recorder_close(rec);

@@ -5,6 +5,7 @@
 #ifndef FPM_STUDY_SWEEP_POINT_H
 #define FPM_STUDY_SWEEP_POINT_H
 
+#include "flexpm/clock.h"
 #include "flexpm/opt.h"
 #include "flexpm/recorder.h"
 #include "flexpm/sens.h"
@@ -71,9 +72,6 @@ fpm_status fpm_sweep_record(fpm_recorder *rec, const fpm_sweep *sw, const fpm_sw
 fpm_status fpm_sweep_finish(const fpm_sweep *sw, const char *outdir, const fpm_sweep_columns_t *c,
                             fpm_recorder *rec, fpm_sweep_row *rows, const fpm_sweep_outcome *out,
                             fpm_error *err);
-
-/* Monotonic seconds, for wall times and the progress line. */
-double fpm_sweep_clock(void);
 
 /* The progress line: points done of all, failures, time, time left. */
 void fpm_sweep_progress(const fpm_sweep_run_opts *o, const fpm_sweep *sw, int done, int failed,

@@ -15,6 +15,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "flexpm/clock.h"
 #include "flexpm/design.h"
 #include "flexpm/recorder.h"
 #include "flexpm/results.h"
@@ -26,20 +27,6 @@
 #include "study/sweep_impl.h"
 #include "study/sweep_point.h"
 
-double fpm_sweep_clock(void)
-{
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-
-static void timestamp(char *buf, size_t size)
-{
-  time_t t = time(NULL);
-  struct tm tm;
-  gmtime_r(&t, &tm);
-  strftime(buf, size, "%Y-%m-%dT%H:%M:%SZ", &tm);
-}
 
 /* ---- the columns ------------------------------------------------------------ */
 
@@ -169,7 +156,7 @@ void fpm_sweep_eval_point(const fpm_sweep *sw, int k, const char *outdir, const 
 {
   fpm_config *cfg = NULL;
   fpm_error e;
-  double t0 = fpm_sweep_clock();
+  double t0 = fpm_clock_monotonic();
   memset(row, 0, sizeof *row);
   row->k = k;
   row->done = 1;
@@ -180,7 +167,7 @@ void fpm_sweep_eval_point(const fpm_sweep *sw, int k, const char *outdir, const 
   if (s == FPM_OK && sw->study_path) s = reoptimize(sw, k, outdir, x0, c, row, &e);
   row->failed = s != FPM_OK;
   if (row->failed) snprintf(row->msg, sizeof row->msg, "%s", e.msg);
-  row->wall_s = fpm_sweep_clock() - t0;
+  row->wall_s = fpm_clock_monotonic() - t0;
 }
 
 /* ---- the outputs ----------------------------------------------------------------- */
@@ -203,7 +190,7 @@ static void put_field(FILE *f, const char *s)
 static void put_number(FILE *f, double x)
 {
   char b[40];
-  if (isfinite(x)) fputs(fpm_sc_num(x, b, sizeof b), f);
+  if (isfinite(x)) fputs(fpm_num_text(x, b, sizeof b), f);
 }
 
 static void write_csv(FILE *f, const fpm_sweep *sw, const fpm_sweep_columns_t *c,
@@ -349,7 +336,7 @@ static fpm_status record_meta(fpm_recorder *rec, const fpm_sweep *sw, const fpm_
                               fpm_error *err)
 {
   char when[32];
-  timestamp(when, sizeof when);
+  fpm_clock_utc(time(NULL), FPM_CLOCK_ISO, when, sizeof when);
   cJSON *cols = cJSON_CreateArray();
   for (int i = 0; i < c->n; i++) cJSON_AddItemToArray(cols, cJSON_CreateString(c->name[i]));
   char *ctext = cJSON_PrintUnformatted(cols);
@@ -370,7 +357,7 @@ void fpm_sweep_progress(const fpm_sweep_run_opts *o, const fpm_sweep *sw, int do
                      double t0)
 {
   if (!o->progress) return;
-  double el = fpm_sweep_clock() - t0, left = done ? el / done * (sw->npoints - done) : NAN;
+  double el = fpm_clock_monotonic() - t0, left = done ? el / done * (sw->npoints - done) : NAN;
   fprintf(o->progress, "%sflexpm sweep %s: point %d/%d (%d failed) | %.1f s | about %.0f s left%s",
           o->progress_tty ? "\r" : "", sw->name, done, sw->npoints, failed, el, left,
           o->progress_tty ? "   " : "\n");
@@ -418,7 +405,7 @@ fpm_status fpm_sweep_finish(const fpm_sweep *sw, const char *outdir, const fpm_s
 {
   char when[32];
   fpm_error e2;
-  timestamp(when, sizeof when);
+  fpm_clock_utc(time(NULL), FPM_CLOCK_ISO, when, sizeof when);
   fpm_recorder_set_meta(rec, out->interrupted ? "interrupt_time" : "end_time", when, &e2);
   return write_outputs(sw, outdir, c, rows, sw->npoints, out, err);
 }
@@ -481,7 +468,7 @@ fpm_status fpm_sweep_run(const fpm_sweep *sw, const fpm_sweep_run_opts *o, fpm_s
   if (o->ranks > 1)
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "flexpm was built without MPI (meson -Dmpi)");
   fpm_sweep_columns_t c;
-  serial_run R = {sw, o, &c, NULL, out, fpm_sweep_clock(), FPM_OK, err};
+  serial_run R = {sw, o, &c, NULL, out, fpm_clock_monotonic(), FPM_OK, err};
   memset(out, 0, sizeof *out);
   fpm_status s = fpm_sweep_open(sw, o->outdir, &c, &R.rec, err);
   fpm_sweep_row *rows = s == FPM_OK ? calloc((size_t)sw->npoints, sizeof *rows) : NULL;
@@ -491,7 +478,7 @@ fpm_status fpm_sweep_run(const fpm_sweep *sw, const fpm_sweep_run_opts *o, fpm_s
   if (s == FPM_OK) s = R.st;
   out->interrupted = out->points < sw->npoints;
   if (o->progress && o->progress_tty) fputc('\n', o->progress);
-  out->wall_s = fpm_sweep_clock() - R.t0;
+  out->wall_s = fpm_clock_monotonic() - R.t0;
   if (s == FPM_OK) s = fpm_sweep_finish(sw, o->outdir, &c, R.rec, rows, out, err);
   fpm_recorder_close(R.rec);
   free(rows);

@@ -278,13 +278,16 @@ static void test_lookup_exact(void **state)
   fpm_recorder_close(r);
 }
 
-/* What a person sees with the sqlite3 command line. */
+/* What a person sees with the sqlite3 command line: each number in the
+ * fewest digits that read back to the same double (fpm_num_text). */
 static void test_schema_sql(void **state)
 {
   const char *path = path_in(state, "study.db");
-  assert_sql(path, "SELECT x_text FROM cases WHERE id = 1", "[1,-0,4.9406564584124654e-324]");
+  assert_sql(path, "SELECT x_text FROM cases WHERE id = 1", "[1,-0,4.94065645841247e-324]");
+  assert_true(strtod("4.94065645841247e-324", NULL) == xa[2]);
   assert_sql(path, "SELECT c_text FROM cases WHERE id = 2",
-             "[1.7976931348623157e+308,-0.33333333333333331]");
+             "[1.7976931348623157e+308,-0.3333333333333333]");
+  assert_true(strtod("-0.3333333333333333", NULL) == cb[1]);
   /* Little-endian binary64: 1.0 = 0x3FF0000000000000, low byte first. */
   assert_sql(path, "SELECT hex(substr(x, 1, 8)) FROM cases WHERE id = 1", "000000000000F03F");
   assert_sql(path, "SELECT hex(substr(x, 17, 8)) FROM cases WHERE id = 1", "0100000000000000");

@@ -1,6 +1,6 @@
 /* files.c — whole-file reads and relative paths for the input files
  * (files.h). */
-#include "study/files.h"
+#include "flexpm/files.h"
 
 #include <errno.h>
 #include <stdio.h>

@@ -1,0 +1,28 @@
+/* flexpm/numbers.h — numbers as text, exactly: the one printer of doubles
+ * that every config, JSON and CSV writer of flexpm uses, so that a value
+ * written by one stage reads back bit for bit in the next. */
+#ifndef FLEXPM_NUMBERS_H
+#define FLEXPM_NUMBERS_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Room for any finite double in the form of fpm_num_text. */
+#define FPM_NUM_LEN 32
+
+/* The fewest significant digits (15, 16 or 17) of %.Ng that strtod reads
+ * back as x. */
+int fpm_num_digits(double x);
+
+/* x in fpm_num_digits(x) digits ("%.*g") into buf; returns buf.  Non-finite
+ * values print as %g does ("nan", "inf"); writers that need another form
+ * (JSON null) test isfinite first. */
+char *fpm_num_text(double x, char *buf, size_t size);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
