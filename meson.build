@@ -37,10 +37,10 @@ subdir('src')
 
 libflexpm = static_library('flexpm', flexpm_sources,
   include_directories: [inc, version_inc],
-  dependencies: [base_dep, mpi_dep, sundials_deps, yaml_dep, cjson_dep, lapack_dep, opt_deps, plplot_dep])
+  dependencies: [sim_dep, mpi_dep, sundials_deps, yaml_dep, cjson_dep, lapack_dep, opt_deps, plplot_dep])
 flexpm_dep = declare_dependency(link_with: libflexpm,
   include_directories: [inc, version_inc],
-  dependencies: [base_dep, mpi_dep, sundials_deps, yaml_dep, cjson_dep, lapack_dep, opt_deps, plplot_dep])
+  dependencies: [sim_dep, mpi_dep, sundials_deps, yaml_dep, cjson_dep, lapack_dep, opt_deps, plplot_dep])
 
 flexpm_exe = executable('flexpm', cli_sources, dependencies: flexpm_dep, install: true)
 

@@ -1,11 +1,10 @@
 # Library sources, one folder per stage (see README "Architecture").
 subdir('base')
 subdir('model')
-subdir('sim')
 subdir('metrics')
+subdir('sim')
 subdir('study')
 subdir('report')
-subdir('sens')
 subdir('opt')
 cli_sources = files()
 subdir('cli')

@@ -9,7 +9,7 @@
 
 #include "flexpm/config.h"
 #include "flexpm/opt.h"
-#include "flexpm/sens.h"
+#include "flexpm/metrics.h"
 
 #ifdef __cplusplus
 extern "C" {

@@ -3,7 +3,9 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "metrics.h"
+#include "flexpm/metrics.h"
+
+#include "flexpm/kernel.h"
 
 static const struct {
   const char *name, *unit;

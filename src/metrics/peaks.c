@@ -2,7 +2,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "peaks.h"
+#include "flexpm/peaks.h"
 
 const int fpm_peak_metric[FPM_NPEAKS] = {
   [FPM_PEAK_V] = FPM_M_PEAK_VOLTAGE, [FPM_PEAK_F] = FPM_M_PEAK_FORCE,

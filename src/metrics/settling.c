@@ -1,7 +1,7 @@
 /* settling.c — settling-time bookkeeping over band crossings (settling.h). */
 #include <math.h>
 
-#include "settling.h"
+#include "flexpm/settling.h"
 
 static int any_outside(const fpm_settling *s)
 {

@@ -21,7 +21,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "model_impl.h"
+#include "flexpm/kernel.h"
 
 void fpm_chain_gather(const fpm_model *m, int i, const double *q, const double *qd,
                       fpm_chain_state *s)

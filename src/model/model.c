@@ -9,7 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "model_impl.h"
+#include "flexpm/kernel.h"
 
 static fpm_status check_params(const fpm_params *p, fpm_error *err)
 {

@@ -6,7 +6,7 @@
  */
 #include <math.h>
 
-#include "model_impl.h"
+#include "flexpm/kernel.h"
 
 #define QUAD_PANELS 8
 #define QUAD_POINTS 16

@@ -4,7 +4,7 @@
  * design parameters (fpm_model_dot), each function here returns the exact
  * first-order change of the corresponding primal term in chain.c and
  * model.c, reusing the primal trigonometry (fpm_chain_geom).  They are the
- * building blocks of the sensitivity right-hand sides (src/sens/), and
+ * building blocks of the sensitivity right-hand sides (src/sim/*_sens.c), and
  * each is checked against central differences of its primal in
  * tests/sens/test_tangents.c.  The product rule is written out term by
  * term, in the order of the primal code.
@@ -12,7 +12,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "model_impl.h"
+#include "flexpm/kernel.h"
 
 /* δ of the trigonometry and modal sums. */
 static void geom_tangent(const fpm_model *m, const fpm_chain_state *s, const fpm_chain_geom *g,

@@ -10,8 +10,8 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
-#include "metrics/metrics.h"
-#include "sens/sens_run.h"
+#include "flexpm/metrics.h"
+#include "sensitivity.h"
 #include "sim_struct.h"
 
 fpm_status fpm_rhs_ctx_init(fpm_rhs_ctx *ctx, const fpm_model *m, const fpm_formulation_ops *ops,

@@ -203,4 +203,8 @@ const fpm_formulation_ops fpm_embedded_ops = {
   .project = NULL,
   .constraint_forces = embedded_forces,
   .work_size = sizeof(fpm_embedded_work),
+  .sens_rhs = fpm_embedded_sens_rhs,
+  .kin_size = sizeof(fpm_embedded_work),
+  .state_tangent = fpm_embedded_sens_state,
+  .sample_tangent = fpm_embedded_sens_sample,
 };

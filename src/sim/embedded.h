@@ -1,6 +1,7 @@
 /* embedded.h — internal: the primal intermediates of the embedded
- * formulation, kept so that the sensitivity right-hand side
- * (src/sens/embedded_sens.c) can differentiate them without recomputing. */
+ * formulation (embedded.c), kept so that its tangents and sensitivity
+ * right-hand side (embedded_sens.c) can differentiate them without
+ * recomputing. */
 #ifndef FPM_EMBEDDED_H
 #define FPM_EMBEDDED_H
 
@@ -32,6 +33,30 @@ fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y,
  * w->ct[i].g): what the state tangent needs. */
 fpm_status fpm_embedded_kinematics(const fpm_model *m, const double *y, fpm_embedded_work *w,
                                    fpm_error *e);
+
+/* ---- tangents (embedded_sens.c) ---- */
+
+/* Tangent of the embedded right-hand side at the primal w along the state
+ * direction s and constants md: writes ṡ, the full δq, δq̇ and, when
+ * dlambda != NULL, the change of the constraint forces δλ (6). */
+void fpm_embedded_tangent(const fpm_model *m, const fpm_embedded_work *w, const double *s,
+                          const fpm_model_dot *md, double *sdot, double *dq, double *dqd,
+                          double *dlambda);
+
+/* δ(q, q̇) of the full coordinates along the independent direction
+ * (δz, δż), from the primal w (Eq. 7 and the velocity constraint). */
+void fpm_embedded_state_tangent(const fpm_model *m, const fpm_embedded_work *w, const double *dz,
+                                const double *dzd, double *dq, double *dqd);
+
+int fpm_embedded_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Vector *yS,
+                          N_Vector *ySdot, void *ud, N_Vector tmp1, N_Vector tmp2);
+
+/* The ops table's sensitivity entries (sim_impl.h). */
+fpm_status fpm_embedded_sens_state(const fpm_model *m, const double *y, void *kin, int kin_fresh,
+                                   const double *sk, double *dq, double *dqd, fpm_error *e);
+void fpm_embedded_sens_sample(const fpm_model *m, const double *y, const void *work,
+                              const double *sk, const fpm_model_dot *md, double *dq, double *dqd,
+                              double *dlambda);
 
 /* Scatter index of chain-local independent coordinate c (X_p, then η_i). */
 static inline int fpm_embedded_index(int r, int i, int c) { return c < 3 ? c : 3 + i * r + (c - 3); }

@@ -273,4 +273,8 @@ const fpm_formulation_ops fpm_multipliers_ops = {
   .constraint_forces = mult_forces,
   .work_size = sizeof(fpm_mult_work),
   .init_work = mult_init_work,
+  .sens_rhs = fpm_multipliers_sens_rhs,
+  .sens_prepare = fpm_multipliers_sens_prepare,
+  .state_tangent = fpm_multipliers_sens_state,
+  .sample_tangent = fpm_multipliers_sens_sample,
 };

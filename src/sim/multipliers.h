@@ -1,6 +1,6 @@
 /* multipliers.h — internal: the block Schur complement and the primal
- * intermediates of the multiplier formulation, shared with its
- * sensitivity right-hand side (src/sens/multipliers_sens.c). */
+ * intermediates of the multiplier formulation (multipliers.c), shared
+ * with its tangents and sensitivity right-hand side (multipliers_sens.c). */
 #ifndef FPM_MULTIPLIERS_H
 #define FPM_MULTIPLIERS_H
 
@@ -35,5 +35,24 @@ void fpm_schur_apply_G(const fpm_model *m, const fpm_schur *w, const double *v, 
 /* Right-hand side at (t, y), keeping every intermediate. */
 fpm_status fpm_multipliers_primal(const fpm_model *m, double t, const double *y,
                                   fpm_mult_work *mw, fpm_error *e);
+
+/* ---- tangents (multipliers_sens.c) ---- */
+
+/* Tangent of the multiplier right-hand side at (y, primal mw) along s, md. */
+void fpm_multipliers_tangent(const fpm_model *m, const double *y, const fpm_mult_work *mw,
+                             const double *s, const fpm_model_dot *md, double *sdot,
+                             double *dlambda);
+
+int fpm_multipliers_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Vector *yS,
+                             N_Vector *ySdot, void *ud, N_Vector tmp1, N_Vector tmp2);
+
+/* The ops table's sensitivity entries (sim_impl.h). */
+void fpm_multipliers_sens_prepare(fpm_rhs_ctx *ctx, void *cvode_mem);
+fpm_status fpm_multipliers_sens_state(const fpm_model *m, const double *y, void *kin,
+                                      int kin_fresh, const double *sk, double *dq, double *dqd,
+                                      fpm_error *e);
+void fpm_multipliers_sens_sample(const fpm_model *m, const double *y, const void *work,
+                                 const double *sk, const fpm_model_dot *md, double *dq,
+                                 double *dqd, double *dlambda);
 
 #endif

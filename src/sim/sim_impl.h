@@ -2,8 +2,16 @@
  *
  * A formulation maps its CVODES state y to the model's full (q, q̇) and
  * supplies the right-hand side y' = f(t, y) (and, for the multipliers, a
- * projection onto the constraint manifold).  The driver (driver.c) knows
- * nothing else about it.
+ * projection onto the constraint manifold), and for forward sensitivities
+ * its own tangents: the sensitivity right-hand side, δ(q, q̇) of a state
+ * sensitivity, and the full tangent at an output sample.  The driver
+ * (driver.c) and the sensitivity run (sensitivity.c) know nothing else
+ * about it: a new formulation is one ops table, in its own files.
+ *
+ * Sensitivities live inside sim, as CVODES keeps them inside its
+ * integrator: they are integrated with the state, by the same CVODES
+ * object, from tangents of the formulation's own intermediates, so a
+ * separate module would need the sim's internals anyway.
  */
 #ifndef FPM_SIM_IMPL_H
 #define FPM_SIM_IMPL_H
@@ -12,9 +20,9 @@
 #include <cvodes/cvodes_proj.h>
 #include <nvector/nvector_serial.h>
 
-#include "flexpm/sens.h"
+#include "flexpm/metrics.h"
 #include "flexpm/sim.h"
-#include "model/model_impl.h"
+#include "flexpm/kernel.h"
 
 #define FPM_NQ_MAX (9 + 3 * FPM_MAX_MODES)
 
@@ -65,6 +73,24 @@ struct fpm_formulation_ops {
                                   fpm_error *e);
   size_t work_size;  /* bytes of the primal workspace kept in fpm_rhs_ctx */
   void (*init_work)(const fpm_model *m, void *work);   /* NULL: zeroed is ready */
+
+  /* ---- forward sensitivities ---- */
+  CVSensRhsFn sens_rhs;   /* all parameters at once */
+  /* Called once when sensitivities are switched on, before the first run
+   * (the multipliers trade the step projection for Baumgarte terms). */
+  void (*sens_prepare)(fpm_rhs_ctx *ctx, void *cvode_mem);
+  /* δ(q, q̇) of the full coordinates along the state sensitivity sk at y.
+   * kin is a workspace of kin_size bytes that holds what the formulation
+   * needs at y; kin_fresh = 0 says it already holds it (same y as the last
+   * call), so only the linear part is evaluated. */
+  size_t kin_size;
+  fpm_status (*state_tangent)(const fpm_model *m, const double *y, void *kin, int kin_fresh,
+                              const double *sk, double *dq, double *dqd, fpm_error *e);
+  /* At an output sample, with the primal at (t, y) in work (the driver has
+   * just asked for the constraint forces): δq, δq̇ and δλ along sk, md. */
+  void (*sample_tangent)(const fpm_model *m, const double *y, const void *work,
+                         const double *sk, const fpm_model_dot *md, double *dq, double *dqd,
+                         double *dlambda);
 };
 
 extern const fpm_formulation_ops fpm_embedded_ops;

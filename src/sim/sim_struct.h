@@ -1,13 +1,13 @@
 /* sim_struct.h — internal: the fpm_sim object, shared by the CVODES
- * driver (driver.c) and the sensitivity layer (src/sens/sens_run.c). */
+ * driver (driver.c) and the sensitivity run (sensitivity.c). */
 #ifndef FPM_SIM_STRUCT_H
 #define FPM_SIM_STRUCT_H
 
 #include <sundials/sundials_linearsolver.h>
 #include <sundials/sundials_matrix.h>
 
-#include "metrics/peaks.h"
-#include "metrics/settling.h"
+#include "flexpm/peaks.h"
+#include "flexpm/settling.h"
 #include "sim_impl.h"
 
 /* Quadratures: input work ∫P dt, ∫ |e|² dt (e = (e_x, e_y, R e_φ)) and

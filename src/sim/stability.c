@@ -16,7 +16,7 @@
 #include <string.h>
 
 #include "linearize.h"
-#include "sens/design.h"
+#include "flexpm/kernel.h"
 
 #define KMAX (3 + 3 * FPM_MAX_MODES)
 

@@ -19,8 +19,8 @@
 #include <string.h>
 
 #include "flexpm/design.h"
-#include "metrics/metrics.h"
-#include "sens/design.h"
+#include "flexpm/metrics.h"
+#include "flexpm/kernel.h"
 
 enum {
   C_EQ34, C_PATCH_MIN, C_PATCH_MAX, C_VOLTAGE, C_FORCE, C_STRESS, C_BUCKLING, C_MASS,

@@ -8,7 +8,7 @@
 #include "flexpm/clock.h"
 #include "flexpm/opt.h"
 #include "flexpm/recorder.h"
-#include "flexpm/sens.h"
+#include "flexpm/metrics.h"
 #include "flexpm/study.h"
 #include "flexpm/sweep.h"
 #include "fpm_version.h"

@@ -13,7 +13,7 @@
 #include <string.h>
 
 #include "simtest.h"
-#include "sim/sim_impl.h"
+#include "sim_impl.h"
 
 static double beam_omega(const fpm_params *p)
 {

@@ -18,7 +18,8 @@
 
 #include <cmocka.h>
 
-#include "sens/sens_impl.h"
+#include "embedded.h"
+#include "multipliers.h"
 
 static double urand(uint64_t *s)
 {

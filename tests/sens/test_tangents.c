@@ -1,5 +1,5 @@
 /* test_tangents.c — every tangent of src/model/tangent.c and every
- * derivative of the design table (src/sens/design.c) against central
+ * derivative of the design table (src/model/design.c) against central
  * differences of the primal code.
  *
  * Each check differentiates a primal function along a random direction
@@ -19,8 +19,8 @@
 
 #include <cmocka.h>
 
-#include "model/model_impl.h"
-#include "sens/design.h"
+#include "flexpm/kernel.h"
+#include "flexpm/kernel.h"
 
 static double urand(uint64_t *s)
 {

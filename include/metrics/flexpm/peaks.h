@@ -13,8 +13,8 @@
 #ifndef FPM_PEAKS_H
 #define FPM_PEAKS_H
 
-#include "flexpm/sens.h"
-#include "model/model_impl.h"
+#include "flexpm/metrics.h"
+#include "flexpm/kernel.h"
 
 #define FPM_STRESS_POINTS 21   /* evaluation points along each link */
 

@@ -1,13 +1,14 @@
-/* model_impl.h — the fpm_model struct and the per-chain kernel that both
- * simulation formulations share (internal to libflexpm).
+/* flexpm/kernel.h — the fpm_model struct and the per-chain kernel that both
+ * simulation formulations share: the model layer's interface to the
+ * layers above it (metrics, sim, and the study's design evaluation).
  *
  * The mass matrix of Eq. (16) is block diagonal: one (2+r)×(2+r) block per
  * chain in u_i = (ρ_i, β_i, η_i1 … η_ir) and a diagonal platform block.
  * The hot paths work chain by chain; the dense n × n functions of
  * flexpm/model.h assemble these blocks for tests and linearization.
  */
-#ifndef FPM_MODEL_IMPL_H
-#define FPM_MODEL_IMPL_H
+#ifndef FLEXPM_KERNEL_H
+#define FLEXPM_KERNEL_H
 
 #include "flexpm/model.h"
 
@@ -64,7 +65,7 @@ typedef struct {
 } fpm_chain_terms;
 
 /* Derivatives of the model's derived constants along one design-parameter
- * direction (src/sens/design.c fills it; the tangents read it). */
+ * direction (src/model/design.c fills it; the tangents read it). */
 typedef struct {
   double m, ms, mp, Ip;           /* link, slider, platform masses, inertia */
   double EI_rel;                  /* δEI/EI, so δK = EI_rel · K */
@@ -74,6 +75,9 @@ typedef struct {
   double kp, kd, kf;
   double Eh2;                     /* δ(E h/2), the stress per unit curvature */
 } fpm_model_dot;
+
+/* How design parameter ID moves the derived constants of m (design.c). */
+void fpm_design_model_dot(const fpm_model *m, fpm_design_id id, fpm_model_dot *d);
 
 /* Mode integrals of the first r modes by quadrature (modes.c). */
 void fpm_mode_integrals_compute(fpm_gamma_kind kind, int r, fpm_mode_integrals *mi);

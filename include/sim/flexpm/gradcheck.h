@@ -12,7 +12,7 @@
 #define FLEXPM_GRADCHECK_H
 
 #include "flexpm/params.h"
-#include "flexpm/sens.h"
+#include "flexpm/metrics.h"
 #include "flexpm/status.h"
 
 #ifdef __cplusplus

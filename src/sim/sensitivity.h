@@ -1,11 +1,11 @@
-/* sens_run.h — internal: the hooks through which the CVODES driver runs
- * forward sensitivities (sens_run.c).  Each is called only when the sim
+/* sensitivity.h — internal: the hooks through which the CVODES driver runs
+ * forward sensitivities (sensitivity.c).  Each is called only when the sim
  * has sensitivities (s->sens != NULL), except fpm_sens_free. */
-#ifndef FPM_SENS_RUN_H
-#define FPM_SENS_RUN_H
+#ifndef FPM_SIM_SENSITIVITY_H
+#define FPM_SIM_SENSITIVITY_H
 
 #include "flexpm/sim.h"
-#include "model/model_impl.h"
+#include "flexpm/kernel.h"
 
 struct fpm_sim;
 

@@ -1,48 +1,17 @@
-/* flexpm/sens.h — design parameters, the metrics of a design, and their
- * gradients.
- *
- * A design parameter is named once, by its config key ("pzt.a1"), in one
- * table (src/sens/design.c) that also says how it enters the model's
- * derived constants (link mass, EI, PZT moment per volt, ψ at the patch
- * ends …).  Optimizers, --set, gradcheck and reports all use these names.
- */
-#ifndef FLEXPM_SENS_H
-#define FLEXPM_SENS_H
+/* flexpm/metrics.h — the metrics of a design: their names and units, the
+ * value-and-gradient record every stage reads, and the metrics that need
+ * no simulation (moving mass, the Eq. (34) margins), with gradients.
+ * The trajectory metrics are computed during a run (flexpm/sim.h) from
+ * the settling and peak accumulators (flexpm/settling.h, flexpm/peaks.h). */
+#ifndef FLEXPM_METRICS_H
+#define FLEXPM_METRICS_H
 
+#include "flexpm/model.h"
 #include "flexpm/params.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
-
-typedef enum {
-  FPM_DP_A1,               /* pzt.a1 [m] */
-  FPM_DP_A2,               /* pzt.a2 [m] */
-  FPM_DP_KP,               /* control.kp [N/m] */
-  FPM_DP_KD,               /* control.kd [N s/m] */
-  FPM_DP_KF,               /* pzt.kf [V s/m] */
-  FPM_DP_WIDTH,            /* link.width [m] */
-  FPM_DP_THICKNESS,        /* link.thickness [m] */
-  FPM_DP_YOUNGS_MODULUS,   /* link.youngs_modulus [Pa] */
-  FPM_DP_DENSITY,          /* link.density [kg/m³] */
-  FPM_DP_PLATFORM_MASS,    /* manipulator.platform_mass [kg] */
-  FPM_DP_SLIDER_MASS,      /* manipulator.slider_mass [kg] */
-  FPM_NDESIGN
-} fpm_design_id;
-
-typedef struct {
-  const char *name;   /* the config key */
-  const char *unit;
-  const char *what;
-} fpm_design_info;
-
-const fpm_design_info *fpm_design_info_of(fpm_design_id id);
-/* Id of a design parameter by its config key, or −1. */
-int fpm_design_find(const char *name);
-double fpm_design_get(const fpm_params *p, fpm_design_id id);
-void fpm_design_set(fpm_params *p, fpm_design_id id, double v);
-
-/* ---- metrics ------------------------------------------------------------ */
 
 typedef enum {
   FPM_M_SETTLING_TIME,       /* [s] last entry into the band (root finding) */
@@ -76,6 +45,10 @@ typedef struct {
   char note[256];       /* why undefined / not differentiable, or a caveat */
   double grad[FPM_NDESIGN]; /* d value / d p for the sim's parameter list, in its order */
 } fpm_metric;
+
+/* Fill out->value and, for the np parameters ids[], out->grad. */
+void fpm_metric_moving_mass(const fpm_model *m, const int *ids, int np, fpm_metric *out);
+void fpm_metric_eq34(const fpm_model *m, int mode, const int *ids, int np, fpm_metric *out);
 
 #ifdef __cplusplus
 }

@@ -14,9 +14,8 @@
  */
 #include <string.h>
 
-#include "sens/sens_impl.h"
-#include "sim/dense.h"
-#include "sim/embedded.h"
+#include "dense.h"
+#include "embedded.h"
 
 void fpm_embedded_state_tangent(const fpm_model *m, const fpm_embedded_work *w,
                                const double *dz, const double *dzd, double *dq, double *dqd)
@@ -200,4 +199,29 @@ int fpm_embedded_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Ve
     fpm_embedded_tangent(m, w, N_VGetArrayPointer(yS[k]), &ctx->md[k],
                          N_VGetArrayPointer(ySdot[k]), dq, dqd, NULL);
   return 0;
+}
+
+/* ---- the ops table's entries ---------------------------------------------- */
+
+fpm_status fpm_embedded_sens_state(const fpm_model *m, const double *y, void *kin, int kin_fresh,
+                                   const double *sk, double *dq, double *dqd, fpm_error *e)
+{
+  fpm_embedded_work *w = kin;
+  if (kin_fresh) {
+    /* The kinematics alone (Eq. 7, the velocity constraint). */
+    fpm_status st = fpm_embedded_kinematics(m, y, w, e);
+    if (st != FPM_OK)
+      return st;
+  }
+  fpm_embedded_state_tangent(m, w, sk, sk + 3 + 3 * m->r, dq, dqd);
+  return FPM_OK;
+}
+
+void fpm_embedded_sens_sample(const fpm_model *m, const double *y, const void *work,
+                              const double *sk, const fpm_model_dot *md, double *dq, double *dqd,
+                              double *dlambda)
+{
+  double sdot[2 * FPM_NQ_MAX];
+  (void)y;
+  fpm_embedded_tangent(m, work, sk, md, sdot, dq, dqd, dlambda);
 }

@@ -9,9 +9,8 @@
 #include <stddef.h>
 #include <string.h>
 
-#include "flexpm/sens.h"
-#include "model/model_impl.h"
-#include "sens/design.h"
+#include "flexpm/kernel.h"
+#include "flexpm/params.h"
 
 static const struct {
   fpm_design_info info;

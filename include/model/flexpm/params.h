@@ -101,6 +101,40 @@ double fpm_params_platform_inertia(const fpm_params *p);
  * c = E_p d31 b_p (h + t_p)/2 [N m/V]. */
 double fpm_params_moment_per_volt(const fpm_params *p);
 
+/* ---- design parameters ------------------------------------------------
+ *
+ * A design parameter is named once, by its config key ("pzt.a1"), in one
+ * table (src/model/design.c) that also says how it enters the model's
+ * derived constants (link mass, EI, PZT moment per volt, ψ at the patch
+ * ends …).  Optimizers, --set, gradcheck and reports all use these names. */
+
+typedef enum {
+  FPM_DP_A1,               /* pzt.a1 [m] */
+  FPM_DP_A2,               /* pzt.a2 [m] */
+  FPM_DP_KP,               /* control.kp [N/m] */
+  FPM_DP_KD,               /* control.kd [N s/m] */
+  FPM_DP_KF,               /* pzt.kf [V s/m] */
+  FPM_DP_WIDTH,            /* link.width [m] */
+  FPM_DP_THICKNESS,        /* link.thickness [m] */
+  FPM_DP_YOUNGS_MODULUS,   /* link.youngs_modulus [Pa] */
+  FPM_DP_DENSITY,          /* link.density [kg/m³] */
+  FPM_DP_PLATFORM_MASS,    /* manipulator.platform_mass [kg] */
+  FPM_DP_SLIDER_MASS,      /* manipulator.slider_mass [kg] */
+  FPM_NDESIGN
+} fpm_design_id;
+
+typedef struct {
+  const char *name;   /* the config key */
+  const char *unit;
+  const char *what;
+} fpm_design_info;
+
+const fpm_design_info *fpm_design_info_of(fpm_design_id id);
+/* Id of a design parameter by its config key, or −1. */
+int fpm_design_find(const char *name);
+double fpm_design_get(const fpm_params *p, fpm_design_id id);
+void fpm_design_set(fpm_params *p, fpm_design_id id, double v);
+
 #ifdef __cplusplus
 }
 #endif

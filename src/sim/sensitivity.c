@@ -1,8 +1,10 @@
-/* sens_run.c — forward sensitivity runs with CVODES and the gradients of
- * the metrics.
+/* sensitivity.c — forward sensitivity runs with CVODES and the gradients
+ * of the metrics (the fpm_sim_set_sensitivities part of flexpm/sim.h, and
+ * the hooks of sensitivity.h that the driver calls during a run).
  *
  * CVODES integrates the state sensitivities s_k = ∂y/∂p_k (staggered
- * corrector, analytic right-hand side from embedded_sens.c or
+ * corrector, analytic right-hand side of the formulation: its ops table's
+ * sens_rhs, state_tangent and sample_tangent, in embedded_sens.c or
  * multipliers_sens.c) and the sensitivities of the quadratures (analytic
  * fQS below).  From them:
  *   - residual RMS and the settling surrogate: quadrature sensitivities;
@@ -23,10 +25,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "metrics/metrics.h"
-#include "sens/sens_impl.h"
-#include "sens/sens_run.h"
-#include "sim/sim_struct.h"
+#include "flexpm/metrics.h"
+#include "sensitivity.h"
+#include "sim_struct.h"
 
 /* Relative distance to the band below which a peak makes T_s jump. */
 #define FPM_SETTLE_MARGIN 1e-3
@@ -53,8 +54,9 @@ struct fpm_sens_state {
   int nrows, caprows;
   int stable;
   double zeta_min;
-  /* kinematics of the last state the quadratures or samples asked for */
-  fpm_embedded_work *kin;
+  /* the formulation's state-tangent workspace (ops->kin_size bytes), and
+   * the last state it holds */
+  void *kin;
   int kin_valid;
   double kin_y[2 * FPM_NQ_MAX];
 };
@@ -65,26 +67,17 @@ struct fpm_sens_state {
 static fpm_status state_tangent(fpm_sim *s, double t, const double *y, const double *sk,
                                 double *dq, double *dqd, fpm_error *e)
 {
-  const fpm_model *m = s->m;
-  if (s->ops == &fpm_multipliers_ops) {
-    memcpy(dq, sk, sizeof(double) * m->n);
-    memcpy(dqd, sk + m->n, sizeof(double) * m->n);
-    return FPM_OK;
-  }
-  /* The kinematics alone (Eq. 7, the velocity constraint): the full
-   * right-hand side is not needed, and the sensitivity right-hand side's
-   * cache is left alone. */
+  /* Only what the state tangent needs (for the embedded formulation, the
+   * kinematics of Eq. 7): the sensitivity right-hand side's cache of the
+   * full primal is left alone. */
   fpm_sens_state *ss = s->sens;
   (void)t;
-  if (!ss->kin_valid || memcmp(ss->kin_y, y, sizeof(double) * (size_t)s->ny) != 0) {
-    fpm_status st = fpm_embedded_kinematics(m, y, ss->kin, e);
-    if (st != FPM_OK)
-      return st;
+  int fresh = !ss->kin_valid || memcmp(ss->kin_y, y, sizeof(double) * (size_t)s->ny) != 0;
+  fpm_status st = s->ops->state_tangent(s->m, y, ss->kin, fresh, sk, dq, dqd, e);
+  ss->kin_valid = st == FPM_OK;
+  if (st == FPM_OK && fresh)
     memcpy(ss->kin_y, y, sizeof(double) * (size_t)s->ny);
-    ss->kin_valid = 1;
-  }
-  fpm_embedded_state_tangent(m, ss->kin, sk, sk + 3 + 3 * m->r, dq, dqd);
-  return FPM_OK;
+  return st;
 }
 
 /* δ of the input power Qᵀq̇. */
@@ -187,7 +180,7 @@ fpm_status fpm_sim_set_sensitivities(fpm_sim *s, const int *ids, int n, fpm_erro
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   s->sens = ss;
   ss->ns = s->ctx.ns = n;
-  ss->rhs = s->ops == &fpm_multipliers_ops ? fpm_multipliers_sens_rhs : fpm_embedded_sens_rhs;
+  ss->rhs = s->ops->sens_rhs;
   for (int k = 0; k < n; k++) {
     ss->ids[k] = ids[k];
     fpm_design_model_dot(s->m, (fpm_design_id)ids[k], &s->ctx.md[k]);
@@ -196,8 +189,8 @@ fpm_status fpm_sim_set_sensitivities(fpm_sim *s, const int *ids, int n, fpm_erro
   }
   ss->yS = N_VCloneVectorArray(n, s->y);
   ss->yQS = N_VCloneVectorArray(n, s->yq);
-  ss->kin = calloc(1, sizeof *ss->kin);
-  if (!ss->yS || !ss->yQS || !ss->kin)
+  ss->kin = s->ops->kin_size ? calloc(1, s->ops->kin_size) : NULL;
+  if (!ss->yS || !ss->yQS || (s->ops->kin_size && !ss->kin))
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   for (int k = 0; k < n; k++) {
     N_VConst(0.0, ss->yS[k]);
@@ -211,12 +204,8 @@ fpm_status fpm_sim_set_sensitivities(fpm_sim *s, const int *ids, int n, fpm_erro
       (st = fpm_cv_check(CVodeQuadSensEEtolerances(s->cv), "quad sens tolerances", err)) ||
       (st = fpm_cv_check(CVodeSetQuadSensErrCon(s->cv, SUNTRUE), "quad sens error control", err)))
     return st;
-  if (s->ops == &fpm_multipliers_ops) {
-    /* The projection corrects the state only, not its sensitivities: use
-     * the Baumgarte terms, which are part of the right-hand side. */
-    CVodeSetProjFrequency(s->cv, 0);
-    ((fpm_mult_work *)s->ctx.work)->alpha = fmax(p->baumgarte, FPM_SENS_BAUMGARTE);
-  }
+  if (s->ops->sens_prepare)
+    s->ops->sens_prepare(&s->ctx, s->cv);
   return check_stability(s, err);
 }
 
@@ -346,22 +335,6 @@ static int push_sens_row(fpm_sens_state *ss, double t, int off)
   return 0;
 }
 
-/* The full tangent at a sample (the primal at (t, y) is in s->ctx.work:
- * the driver just asked it for the constraint forces): δq, δq̇ and δλ. */
-static void sample_tangent(fpm_sim *s, const double *y, const double *sk,
-                           const fpm_model_dot *md, double *dq, double *dqd, double *dlam)
-{
-  const fpm_model *m = s->m;
-  double sdot[2 * FPM_NQ_MAX];
-  if (s->ops == &fpm_multipliers_ops) {
-    memcpy(dq, sk, sizeof(double) * m->n);
-    memcpy(dqd, sk + m->n, sizeof(double) * m->n);
-    fpm_multipliers_tangent(m, y, s->ctx.work, sk, md, sdot, dlam);
-  } else {
-    fpm_embedded_tangent(m, s->ctx.work, sk, md, sdot, dq, dqd, dlam);
-  }
-}
-
 fpm_status fpm_sens_on_sample(fpm_sim *s, double t, const double *y, const double *q,
                               const double *qd, const fpm_inputs *u, const double *lambda,
                               fpm_error *err)
@@ -383,7 +356,8 @@ fpm_status fpm_sens_on_sample(fpm_sim *s, double t, const double *y, const doubl
   }
   for (int k = 0; k < ss->ns; k++) {
     double dlam[6];
-    sample_tangent(s, y, N_VGetArrayPointer(ss->yS[k]), &s->ctx.md[k], dq[k], dqd, dlam);
+    s->ops->sample_tangent(m, y, s->ctx.work, N_VGetArrayPointer(ss->yS[k]), &s->ctx.md[k],
+                           dq[k], dqd, dlam);
     fpm_inputs_tangent(m, rd, rdd, u, q, qd, dq[k], dqd, &s->ctx.md[k], dF[k], dV[k]);
     fpm_voltage_command_tangent(m, qd, dqd, &s->ctx.md[k], dV[k]);
     for (int i = 0; i < 3; i++) {

@@ -17,7 +17,7 @@
 #define FLEXPM_SIM_H
 
 #include "flexpm/model.h"
-#include "flexpm/sens.h"
+#include "flexpm/metrics.h"
 
 #ifdef __cplusplus
 extern "C" {

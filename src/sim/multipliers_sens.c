@@ -10,11 +10,11 @@
  * The CVODES projection is a correction after each step, not part of f, so
  * sensitivity runs of this formulation rely on the Baumgarte terms instead.
  */
+#include <math.h>
 #include <string.h>
 
-#include "sens/sens_impl.h"
-#include "sim/dense.h"
-#include "sim/multipliers.h"
+#include "dense.h"
+#include "multipliers.h"
 
 void fpm_multipliers_tangent(const fpm_model *m, const double *y, const fpm_mult_work *mw,
                              const double *s, const fpm_model_dot *md, double *sdot,
@@ -110,4 +110,38 @@ int fpm_multipliers_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N
     fpm_multipliers_tangent(m, yv, mw, N_VGetArrayPointer(yS[k]), &ctx->md[k],
                             N_VGetArrayPointer(ySdot[k]), NULL);
   return 0;
+}
+
+/* ---- the ops table's entries ---------------------------------------------- */
+
+void fpm_multipliers_sens_prepare(fpm_rhs_ctx *ctx, void *cvode_mem)
+{
+  /* The projection corrects the state only, not its sensitivities: use
+   * the Baumgarte terms, which are part of the right-hand side. */
+  CVodeSetProjFrequency(cvode_mem, 0);
+  ((fpm_mult_work *)ctx->work)->alpha = fmax(ctx->m->p.baumgarte, FPM_SENS_BAUMGARTE);
+}
+
+/* The state is (q, q̇) itself. */
+fpm_status fpm_multipliers_sens_state(const fpm_model *m, const double *y, void *kin,
+                                      int kin_fresh, const double *sk, double *dq, double *dqd,
+                                      fpm_error *e)
+{
+  (void)y;
+  (void)kin;
+  (void)kin_fresh;
+  (void)e;
+  memcpy(dq, sk, sizeof(double) * m->n);
+  memcpy(dqd, sk + m->n, sizeof(double) * m->n);
+  return FPM_OK;
+}
+
+void fpm_multipliers_sens_sample(const fpm_model *m, const double *y, const void *work,
+                                 const double *sk, const fpm_model_dot *md, double *dq,
+                                 double *dqd, double *dlambda)
+{
+  double sdot[2 * FPM_NQ_MAX];
+  memcpy(dq, sk, sizeof(double) * m->n);
+  memcpy(dqd, sk + m->n, sizeof(double) * m->n);
+  fpm_multipliers_tangent(m, y, work, sk, md, sdot, dlambda);
 }

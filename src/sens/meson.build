@@ -1,1 +1,0 @@
-flexpm_sources += files('design.c', 'embedded_sens.c', 'multipliers_sens.c', 'sens_run.c', 'gradcheck.c')
