@@ -18,7 +18,9 @@ endforeach
 yaml_dep = dependency('yaml-0.1')
 cjson_dep = dependency('libcjson')
 lapack_dep = [dependency('lapacke'), dependency('lapack')]
-opt_deps = [dependency('nlopt'), dependency('ipopt'), dependency('sqlite3')]
+nlopt_dep = dependency('nlopt')
+ipopt_dep = dependency('ipopt')
+sqlite_dep = dependency('sqlite3')
 # MPI first in every link: Ipopt's MUMPS brings MPI stubs that must not win
 # (TOOLCHAIN.md §3).
 mpi_dep = dependency('mpi', language: 'c', required: get_option('mpi'))
@@ -37,10 +39,10 @@ subdir('src')
 
 libflexpm = static_library('flexpm', flexpm_sources,
   include_directories: [inc, version_inc],
-  dependencies: [sim_dep, mpi_dep, sundials_deps, yaml_dep, cjson_dep, lapack_dep, opt_deps, plplot_dep])
+  dependencies: [mpi_dep, io_dep, opt_dep, yaml_dep, plplot_dep])
 flexpm_dep = declare_dependency(link_with: libflexpm,
   include_directories: [inc, version_inc],
-  dependencies: [sim_dep, mpi_dep, sundials_deps, yaml_dep, cjson_dep, lapack_dep, opt_deps, plplot_dep])
+  dependencies: [mpi_dep, io_dep, opt_dep, yaml_dep, plplot_dep])
 
 flexpm_exe = executable('flexpm', cli_sources, dependencies: flexpm_dep, install: true)
 

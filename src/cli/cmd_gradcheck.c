@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "report/json.h"
+#include "flexpm/json.h"
 #include "cli.h"
 #include "flexpm/gradcheck.h"
 

@@ -3,7 +3,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "report/json.h"
+#include "flexpm/json.h"
 #include "cli.h"
 #include "flexpm/sim.h"
 

@@ -4,7 +4,7 @@
  * design parameters (fpm_model_dot), each function here returns the exact
  * first-order change of the corresponding primal term in chain.c and
  * model.c, reusing the primal trigonometry (fpm_chain_geom).  They are the
- * building blocks of the sensitivity right-hand sides (src/sim/*_sens.c), and
+ * building blocks of the sensitivity right-hand sides (the *_sens.c files of src/sim), and
  * each is checked against central differences of its primal in
  * tests/sens/test_tangents.c.  The product rule is written out term by
  * term, in the order of the primal code.

@@ -15,7 +15,7 @@
 
 #include <IpStdCInterface.h>
 
-#include "opt/opt_impl.h"
+#include "opt_impl.h"
 
 /* Ipopt treats |bound| ≥ 1e19 (nlp_*_bound_inf) as no bound. */
 #define IP_INF 2e19

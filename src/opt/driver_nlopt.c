@@ -21,7 +21,7 @@
 
 #include <nlopt.h>
 
-#include "opt/opt_impl.h"
+#include "opt_impl.h"
 
 #define NL_PENALTY_FLOOR 1e6
 

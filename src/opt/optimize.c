@@ -15,7 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "opt/opt_impl.h"
+#include "opt_impl.h"
 
 void fpm_opt_settings_default(fpm_opt_settings *s)
 {

@@ -1,4 +1,3 @@
-flexpm_sources += files('atomic.c', 'json.c', 'write_sim.c',
-                        'figure.c', 'doc.c', 'trace.c', 'plots.c',
+flexpm_sources += files('figure.c', 'doc.c', 'trace.c', 'plots.c',
                         'report.c', 'report_sim.c', 'report_opt.c', 'report_sweep.c',
                         'reproduce.c')

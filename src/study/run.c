@@ -15,7 +15,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "report/json.h"
+#include "flexpm/json.h"
 #include "flexpm/clock.h"
 #include "flexpm/design.h"
 #include "flexpm/recorder.h"

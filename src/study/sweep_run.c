@@ -22,7 +22,7 @@
 #include "flexpm/run.h"
 #include "flexpm/sim.h"
 #include "fpm_version.h"
-#include "report/json.h"
+#include "flexpm/json.h"
 #include "study/study_schema.h"
 #include "study/sweep_impl.h"
 #include "study/sweep_point.h"

@@ -1,4 +1,4 @@
-/* test_recorder.c — the SQLite case recorder (src/opt/recorder.c): bit-exact
+/* test_recorder.c — the SQLite case recorder (src/io/recorder.c): bit-exact
  * round trip across close/reopen, lookup semantics (exact x, need_grad,
  * latest row), metadata, the schema as seen from SQL, every open error,
  * a busy database, a full disk, and a study killed with SIGKILL mid-run.

@@ -1,5 +1,5 @@
 /* json.c — exact numbers in the JSON that flexpm writes (json.h). */
-#include "report/json.h"
+#include "flexpm/json.h"
 
 #include "flexpm/numbers.h"
 

@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "report/json.h"
+#include "flexpm/json.h"
 #include "flexpm/results.h"
 #include "fpm_version.h"
 

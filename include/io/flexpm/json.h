@@ -1,6 +1,6 @@
-/* json.h — printing result JSON with every number exact. */
-#ifndef FPM_REPORT_JSON_H
-#define FPM_REPORT_JSON_H
+/* flexpm/json.h — printing result JSON with every number exact. */
+#ifndef FLEXPM_JSON_H
+#define FLEXPM_JSON_H
 
 #include <cjson/cJSON.h>
 
