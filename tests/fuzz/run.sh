@@ -67,8 +67,11 @@ if [ ! -f "$B/build.ninja" ]; then
     -Dc_args="-fsanitize=fuzzer-no-link -fno-sanitize-recover=all -fno-omit-frame-pointer" \
     >"$B/fuzz-setup.log" 2>&1 || { cat "$B/fuzz-setup.log" >&2; exit 2; }
 fi
-log "building libflexpm.a"
-ninja -C "$B" -j2 libflexpm.a >/dev/null
+log "building the libraries"
+ninja -C "$B" -j2 flexpm >/dev/null   # the command needs every layer's library
+# Each layer's interface is include/<layer>/flexpm/*.h.
+INCS=()
+for d in "$SRC"/include/*/; do INCS+=("-I${d%/}"); done
 
 # The link arguments of the flexpm executable: libflexpm.a and all its
 # dependencies in the order meson chose (MPI-first matters when MPI is on).
@@ -81,7 +84,7 @@ for t in "${TARGETS[@]}"; do
   # shellcheck disable=SC2086  # LINK_ARGS is a list of words by design
   (cd "$B" && clang -std=c11 -g -O1 -Wall -Wextra -Werror \
      -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer \
-     -I"$SRC/include" -DFPM_FUZZ_SRC_DEFAULT="\"$SRC\"" \
+     "${INCS[@]}" -DFPM_FUZZ_SRC_DEFAULT="\"$SRC\"" \
      "$HERE/fuzz_$t.c" -o "fuzz/fuzz_$t" $LINK_ARGS)
 done
 t1=$(date +%s)
