@@ -26,23 +26,20 @@ sqlite_dep = dependency('sqlite3')
 mpi_dep = dependency('mpi', language: 'c', required: get_option('mpi'))
 plplot_dep = dependency('plplot')   # figures of the reports (SVG driver)
 
-inc = include_directories('include', 'src')
 conf = configuration_data()
 conf.set_quoted('FPM_VERSION', meson.project_version())
 conf.set10('FPM_HAVE_MPI', mpi_dep.found())
 configure_file(output: 'fpm_version.h', configuration: conf)
 version_inc = include_directories('.')
 
-flexpm_sources = []
 subdir('tools')
+# The layers, lowest first (docs/architecture.md): each folder of src/ is a
+# static library that links only the layers below it, and sees only their
+# interfaces (include/<layer>/flexpm/*.h), so an upward include fails here.
 subdir('src')
 
-libflexpm = static_library('flexpm', flexpm_sources,
-  include_directories: [inc, version_inc],
-  dependencies: [mpi_dep, io_dep, opt_dep, yaml_dep, plplot_dep])
-flexpm_dep = declare_dependency(link_with: libflexpm,
-  include_directories: [inc, version_inc],
-  dependencies: [mpi_dep, io_dep, opt_dep, yaml_dep, plplot_dep])
+# Everything: the command and the tests.  MPI first (see above).
+flexpm_dep = declare_dependency(dependencies: [mpi_dep, report_dep, sweep_dep])
 
 flexpm_exe = executable('flexpm', cli_sources, dependencies: flexpm_dep, install: true)
 

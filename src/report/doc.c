@@ -1,5 +1,5 @@
 /* doc.c — the HTML and Markdown twins of a report (doc.h). */
-#include "report/doc.h"
+#include "doc.h"
 
 #include <errno.h>
 #include <stdarg.h>

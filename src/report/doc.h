@@ -9,7 +9,7 @@
 #include <stdio.h>
 
 #include "flexpm/status.h"
-#include "report/figure.h"
+#include "figure.h"
 
 typedef struct fpm_doc fpm_doc;
 

@@ -1,7 +1,7 @@
 /* figure.c — figures kept in memory and drawn with PLplot's svg driver
  * (figure.h).  The SVG goes into an open_memstream buffer that PLplot
  * writes and closes at plend1, so no temporary file is involved. */
-#include "report/figure.h"
+#include "figure.h"
 
 #include <math.h>
 #include <plplot.h>

@@ -1,3 +1,11 @@
-flexpm_sources += files('figure.c', 'doc.c', 'trace.c', 'plots.c',
-                        'report.c', 'report_sim.c', 'report_opt.c', 'report_sweep.c',
-                        'reproduce.c')
+# report: reads results directories only (and simulates designs again
+# where a figure needs a trajectory) -> self-contained HTML + Markdown +
+# SVG figures drawn with PLplot; the paper reproduction.
+report_inc = include_directories('../../include/report')
+report_lib = static_library('fpm_report',
+  files('report.c', 'helpers.c', 'figure.c', 'doc.c', 'trace.c', 'plots.c',
+        'report_sim.c', 'report_opt.c', 'report_sweep.c', 'reproduce.c'),
+  include_directories: report_inc,
+  dependencies: [config_dep, io_dep, opt_dep, plplot_dep])
+report_dep = declare_dependency(link_with: report_lib, include_directories: report_inc,
+  dependencies: [config_dep, io_dep, opt_dep, plplot_dep])

@@ -1,5 +1,5 @@
 /* plots.c — the figures of a move and of an optimization (plots.h). */
-#include "report/plots.h"
+#include "plots.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -7,8 +7,8 @@
 #define FPM_REPORT_PLOTS_H
 
 #include "flexpm/params.h"
-#include "report/doc.h"
-#include "report/trace.h"
+#include "doc.h"
+#include "trace.h"
 
 /* One run to plot: its samples and its legend label. */
 typedef struct {

@@ -8,9 +8,9 @@
 
 #include "flexpm/config.h"
 #include "flexpm/status.h"
-#include "report/doc.h"
-#include "report/plots.h"
-#include "report/trace.h"
+#include "doc.h"
+#include "plots.h"
+#include "trace.h"
 
 /* DIR/NAME parsed as JSON (the file is named in the error). */
 fpm_status fpm_rp_read_json(const char *dir, const char *name, cJSON **out, fpm_error *err);

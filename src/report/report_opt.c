@@ -10,7 +10,7 @@
 #include "flexpm/numbers.h"
 #include "flexpm/opt.h"
 #include "flexpm/recorder.h"
-#include "report/report_impl.h"
+#include "report_impl.h"
 
 static void summary(fpm_doc *d, const cJSON *o)
 {

@@ -4,7 +4,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "report/report_impl.h"
+#include "report_impl.h"
 
 /* The move's numbers from summary.json. */
 static void summary_table(fpm_doc *d, const cJSON *s)

@@ -8,8 +8,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "report/report_impl.h"
-#include "study/schema.h"
+#include "report_impl.h"
+#include "flexpm/schema.h"
 
 #define MAX_CELLS 256
 

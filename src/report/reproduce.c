@@ -12,7 +12,7 @@
 #include "flexpm/report.h"
 #include "flexpm/results.h"
 #include "flexpm/sim.h"
-#include "report/report_impl.h"
+#include "report_impl.h"
 
 enum { C_RIGID, C_ALU, C_STIFF, C_PAPER, C_TIP, NCASES };
 

@@ -1,5 +1,5 @@
 /* trace.c — trajectories for the reports (trace.h). */
-#include "report/trace.h"
+#include "trace.h"
 
 #include <errno.h>
 #include <stdio.h>

@@ -22,7 +22,7 @@
 #include "flexpm/results.h"
 #include "flexpm/run.h"
 #include "fpm_version.h"
-#include "study/run_mpi.h"
+#include "run_mpi.h"
 #if FPM_HAVE_MPI
 #include <mpi.h>
 #endif

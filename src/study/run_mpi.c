@@ -6,7 +6,7 @@
  * the serial run's.  study.db holds the same evaluations, in the order
  * they arrived.
  */
-#include "study/run_mpi.h"
+#include "run_mpi.h"
 
 #if FPM_HAVE_MPI
 #include <mpi.h>

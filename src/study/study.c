@@ -19,9 +19,9 @@
 #include <string.h>
 
 #include "flexpm/files.h"
-#include "study/schema.h"
-#include "study/study_schema.h"
-#include "study/yaml_tree.h"
+#include "flexpm/schema.h"
+#include "study_schema.h"
+#include "flexpm/yaml_tree.h"
 
 struct fpm_study {
   char *name;

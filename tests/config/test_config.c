@@ -16,7 +16,7 @@
 #include <unistd.h>
 
 #include "flexpm/config.h"
-#include "study/materials.h"
+#include "materials.h"   /* src/config, white-box */
 
 /* The conversion the config layer promises: YAML degrees * (pi/180). */
 static const double DEG = 3.14159265358979323846 / 180.0;

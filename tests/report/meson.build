@@ -1,7 +1,8 @@
 # Reports: the figure and document writers (unit), and every kind of
 # report end to end, parsed, checked for escaping, rendered by Chromium.
 test_figure_exe = executable('test_figure', 'test_figure.c',
-  include_directories: inc, dependencies: [flexpm_dep, dependency('cmocka')])
+  include_directories: include_directories('../../src/report'),
+  dependencies: [flexpm_dep, dependency('cmocka')])
 test('figure', test_figure_exe, suite: 'report', timeout: 60)
 test('report', find_program('bash'),
   args: [files('test_report.sh'), flexpm_exe, meson.project_source_root()],

@@ -16,8 +16,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "report/doc.h"
-#include "report/figure.h"
+#include "doc.h"   /* src/report, white-box */
+#include "figure.h"
 
 /* 1 if WORD occurs in S as a word of its own ("nan" as a number, not in
  * "dominant-baseline"). */

@@ -1,19 +1,19 @@
 /* materials.h — the material library (configs/materials.yaml, built in):
  * parse and check it, and look entries up for the config loader, which
  * stores an entry's value nodes as if the config had written them
- * (study/config.c).
+ * (config.c).
  *
  * The library is a YAML mapping of names to entries; each entry has
  * exactly density, youngs_modulus, yield_strength (strict numbers, within
  * the bounds of the link keys of the same names) and source (a text).
  */
-#ifndef FLEXPM_STUDY_MATERIALS_H
-#define FLEXPM_STUDY_MATERIALS_H
+#ifndef FPM_CONFIG_MATERIALS_H
+#define FPM_CONFIG_MATERIALS_H
 
 #include <stddef.h>
 
 #include "flexpm/status.h"
-#include "study/yaml_tree.h"
+#include "flexpm/yaml_tree.h"
 
 /* The library's name in messages (its line and column follow). */
 #define FPM_MATLIB_NAME "configs/materials.yaml"

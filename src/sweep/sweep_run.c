@@ -23,9 +23,9 @@
 #include "flexpm/sim.h"
 #include "fpm_version.h"
 #include "flexpm/json.h"
-#include "study/study_schema.h"
-#include "study/sweep_impl.h"
-#include "study/sweep_point.h"
+#include "flexpm/yaml_read.h"
+#include "sweep_impl.h"
+#include "sweep_point.h"
 
 
 /* ---- the columns ------------------------------------------------------------ */

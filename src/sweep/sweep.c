@@ -25,9 +25,9 @@
 #include <string.h>
 
 #include "flexpm/files.h"
-#include "study/study_schema.h"
-#include "study/sweep_impl.h"
-#include "study/yaml_tree.h"
+#include "flexpm/yaml_read.h"
+#include "sweep_impl.h"
+#include "flexpm/yaml_tree.h"
 
 /* ---- the keys of a sweep file ------------------------------------------- */
 

@@ -7,16 +7,16 @@
  * refused here, with a message that says the fault is in the library and
  * not in the user's config.
  */
-#include "study/materials.h"
+#include "materials.h"
 
 #include <stdlib.h>
 #include <string.h>
 
 #include "flexpm/config.h"
-#include "study/schema.h"
-#include "study/study_schema.h"
+#include "flexpm/schema.h"
+#include "flexpm/yaml_read.h"
 
-#include "study/materials_yaml.h" /* generated: unsigned char fpm_materials_yaml[] */
+#include "materials_yaml.h" /* generated: unsigned char fpm_materials_yaml[] */
 
 const char *const fpm_matlib_keys[] = {"density", "youngs_modulus", "yield_strength", NULL};
 

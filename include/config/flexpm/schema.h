@@ -1,19 +1,19 @@
-/* schema.h — the one table of config keys: section, name, type, the
+/* flexpm/schema.h — the one table of config keys: section, name, type, the
  * fpm_params field it fills, bounds, unit conversion, default and help.
  *
  * Every key is described once, here; loading (study/config.c), error
  * messages, fpm_config_write_yaml and any later stage that needs to name a
  * parameter (--set, sweeps, reports) read this table.
  */
-#ifndef FLEXPM_STUDY_SCHEMA_H
-#define FLEXPM_STUDY_SCHEMA_H
+#ifndef FLEXPM_SCHEMA_H
+#define FLEXPM_SCHEMA_H
 
 #include <stddef.h>
 #include <stdio.h>
 
 #include "flexpm/params.h"
 #include "flexpm/status.h"
-#include "study/yaml_tree.h"
+#include "flexpm/yaml_tree.h"
 
 typedef enum {
   FPM_KT_NUMBER,    /* double */

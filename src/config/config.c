@@ -25,9 +25,9 @@
 
 #include "flexpm/files.h"
 #include "flexpm/numbers.h"
-#include "study/materials.h"
-#include "study/schema.h"
-#include "study/yaml_tree.h"
+#include "materials.h"
+#include "flexpm/schema.h"
+#include "flexpm/yaml_tree.h"
 
 /* A config may name a base, which may name a base, ... up to this depth. */
 #define FPM_MAX_BASE_DEPTH 8

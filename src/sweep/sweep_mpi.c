@@ -16,8 +16,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "study/sweep_impl.h"
-#include "study/sweep_point.h"
+#include "sweep_impl.h"
+#include "sweep_point.h"
 
 enum { TAG_UNIT = 1, TAG_ROW = 2, TAG_GO = 3 };
 #define FPM_SWEEP_PREFETCH 2

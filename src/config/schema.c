@@ -7,7 +7,7 @@
  * exactly true or false.  These rules are stricter than YAML 1.1 on purpose:
  * a config value that could be read two ways is an error, not a guess.
  */
-#include "study/schema.h"
+#include "flexpm/schema.h"
 
 #include <errno.h>
 #include <limits.h>

@@ -1,4 +1,4 @@
-/* yaml_tree.h — a small YAML node tree (mapping / sequence / scalar) with
+/* flexpm/yaml_tree.h — a small YAML node tree (mapping / sequence / scalar) with
  * the 1-based line and column of every node, built from libyaml's event
  * API, plus the helpers that format positions and input text for messages.
  *
@@ -8,8 +8,8 @@
  * rejected: a config is plain data, and expanding aliases would let a small
  * file grow without bound.
  */
-#ifndef FLEXPM_STUDY_YAML_TREE_H
-#define FLEXPM_STUDY_YAML_TREE_H
+#ifndef FLEXPM_YAML_TREE_H
+#define FLEXPM_YAML_TREE_H
 
 #include <stddef.h>
 

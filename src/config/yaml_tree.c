@@ -5,7 +5,7 @@
  * reject aliases before they are expanded and keeps every scalar's style,
  * and because it costs no more code than walking the document API.
  */
-#include "study/yaml_tree.h"
+#include "flexpm/yaml_tree.h"
 
 #include <stdio.h>
 #include <stdlib.h>
