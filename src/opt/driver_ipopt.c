@@ -227,9 +227,10 @@ static fpm_status ip_finish(enum ApplicationReturnStatus rc, const ip_data *d, f
   return FPM_OK;
 }
 
-fpm_status fpm_opt_ipopt_run(fpm_opt_scaled *s, const fpm_opt_settings *st, fpm_opt_run *out,
-                             fpm_error *err)
+static fpm_status ip_run(fpm_opt_scaled *s, const fpm_opt_settings *st, unsigned long seed,
+                         fpm_opt_run *out, fpm_error *err)
 {
+  (void)seed;   /* deterministic */
   Number xl[FPM_OPT_MAX_VARS], xu[FPM_OPT_MAX_VARS], gl[FPM_OPT_MAX_CONS], gu[FPM_OPT_MAX_CONS];
   Number u[FPM_OPT_MAX_VARS], g[FPM_OPT_MAX_CONS], mult_g[FPM_OPT_MAX_CONS];
   Number mult_l[FPM_OPT_MAX_VARS], mult_u[FPM_OPT_MAX_VARS];
@@ -253,3 +254,25 @@ fpm_status fpm_opt_ipopt_run(fpm_opt_scaled *s, const fpm_opt_settings *st, fpm_
   FreeIpoptProblem(nlp);
   return status;
 }
+
+/* ---- the driver ----------------------------------------------------------- */
+
+static int ip_knows(const char *algorithm) { return strcmp(algorithm, "IPOPT") == 0; }
+
+static fpm_status ip_check(const fpm_opt_problem *p, const fpm_opt_settings *st, int *want_grad,
+                           fpm_error *err)
+{
+  (void)p;
+  (void)st;
+  (void)err;
+  *want_grad = 1;   /* first derivatives; the Hessian is approximated (L-BFGS) */
+  return FPM_OK;
+}
+
+static int ip_restartable(const char *algorithm)
+{
+  (void)algorithm;
+  return 0;   /* its restoration phase handles infeasible stops itself */
+}
+
+const fpm_opt_driver fpm_opt_ipopt_driver = {"Ipopt", ip_knows, ip_check, ip_restartable, ip_run};

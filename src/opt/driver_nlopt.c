@@ -45,7 +45,7 @@ static int nl_lookup(const char *name, nlopt_algorithm *a)
   return 1;
 }
 
-int fpm_opt_nlopt_known(const char *name)
+static int nl_knows(const char *name)
 {
   nlopt_algorithm a;
   return nl_lookup(name, &a);
@@ -97,8 +97,8 @@ static fpm_status nl_check_box(const fpm_opt_problem *p, const char *name, fpm_e
   return FPM_OK;
 }
 
-fpm_status fpm_opt_nlopt_check(const fpm_opt_problem *p, const fpm_opt_settings *st,
-                               int *want_grad, fpm_error *err)
+static fpm_status nl_check(const fpm_opt_problem *p, const fpm_opt_settings *st, int *want_grad,
+                           fpm_error *err)
 {
   nlopt_algorithm a;
   fpm_status status;
@@ -172,7 +172,7 @@ static fpm_status nl_set_local(nlopt_opt opt, const fpm_opt_settings *st, fpm_er
   nlopt_algorithm a;
   nlopt_opt local;
   nlopt_result r;
-  if (!nl_lookup(st->local_algorithm, &a)) /* checked by fpm_opt_nlopt_check */
+  if (!nl_lookup(st->local_algorithm, &a)) /* checked by nl_check */
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "optimizer: unknown local algorithm \"%s\"",
                          st->local_algorithm);
   local = nlopt_create(a, nlopt_get_dimension(opt));
@@ -215,8 +215,8 @@ static void nl_status(nlopt_opt opt, const fpm_opt_settings *st, nlopt_result r,
            nlopt_result_to_string(r), msg ? ": " : "", msg ? msg : "");
 }
 
-fpm_status fpm_opt_nlopt_run(fpm_opt_scaled *s, const fpm_opt_settings *st, unsigned long seed,
-                             fpm_opt_run *out, fpm_error *err)
+static fpm_status nl_run(fpm_opt_scaled *s, const fpm_opt_settings *st, unsigned long seed,
+                         fpm_opt_run *out, fpm_error *err)
 {
   nlopt_algorithm a;
   nl_data d;
@@ -244,3 +244,14 @@ fpm_status fpm_opt_nlopt_run(fpm_opt_scaled *s, const fpm_opt_settings *st, unsi
   nlopt_destroy(d.opt);
   return status;
 }
+
+/* ---- the driver ----------------------------------------------------------- */
+
+/* A local method (LD_*, LN_*) may stop on a small step while still
+ * infeasible; the global ones explore the box themselves. */
+static int nl_restartable(const char *algorithm)
+{
+  return strncmp(algorithm, "LD_", 3) == 0 || strncmp(algorithm, "LN_", 3) == 0;
+}
+
+const fpm_opt_driver fpm_opt_nlopt_driver = {"NLopt", nl_knows, nl_check, nl_restartable, nl_run};

@@ -56,20 +56,31 @@ typedef struct {
  * every call after the first stop).  The same u twice costs one call. */
 int fpm_opt_scaled_eval(fpm_opt_scaled *s, const double *u, int need_grad);
 
-/* NLopt: 1 if name is an NLopt algorithm compiled into the library. */
-int fpm_opt_nlopt_known(const char *name);
+/* ---- the driver table ------------------------------------------------------
+ *
+ * A driver is a type object: its name, the algorithms it runs, what they
+ * can do, and one start.  optimize.c finds the driver of an algorithm in
+ * its table and never tests names itself, so a third optimizer is one new
+ * file (driver_X.c with its fpm_opt_X_driver) and one row of that table. */
+typedef struct {
+  const char *name;                     /* "NLopt", "Ipopt" */
+  /* 1 if ALGORITHM is one of this driver's names. */
+  int (*knows)(const char *algorithm);
+  /* Can the algorithm of st (and its local optimizer) run p?  Sets
+   * *want_grad (it uses derivatives); FPM_ERR_ARG with the reason if not. */
+  fpm_status (*check)(const fpm_opt_problem *p, const fpm_opt_settings *st, int *want_grad,
+                      fpm_error *err);
+  /* 1 if a start that stops early while still infeasible may be started
+   * again from its best point (the local methods). */
+  int (*restartable)(const char *algorithm);
+  /* One start from s->u0; seed for stochastic algorithms.  FPM_OK unless
+   * the optimizer could not run at all; a run that ends without
+   * convergence is FPM_OK with its status in out. */
+  fpm_status (*run)(fpm_opt_scaled *s, const fpm_opt_settings *st, unsigned long seed,
+                    fpm_opt_run *out, fpm_error *err);
+} fpm_opt_driver;
 
-/* NLopt: can the algorithm (and its local optimizer) run p?  Sets
- * *want_grad.  FPM_ERR_ARG with the reason if not. */
-fpm_status fpm_opt_nlopt_check(const fpm_opt_problem *p, const fpm_opt_settings *st,
-                               int *want_grad, fpm_error *err);
-
-/* One start from s->u0.  seed goes to nlopt_srand (stochastic algorithms).
- * FPM_OK unless the optimizer could not run at all; a run that ends without
- * convergence is FPM_OK with its status in out. */
-fpm_status fpm_opt_nlopt_run(fpm_opt_scaled *s, const fpm_opt_settings *st, unsigned long seed,
-                             fpm_opt_run *out, fpm_error *err);
-fpm_status fpm_opt_ipopt_run(fpm_opt_scaled *s, const fpm_opt_settings *st, fpm_opt_run *out,
-                             fpm_error *err);
+extern const fpm_opt_driver fpm_opt_nlopt_driver;   /* driver_nlopt.c */
+extern const fpm_opt_driver fpm_opt_ipopt_driver;   /* driver_ipopt.c */
 
 #endif

@@ -31,12 +31,18 @@ void fpm_opt_settings_default(fpm_opt_settings *s)
   s->seed = 1;
 }
 
-static int is_ipopt(const char *name) { return strcmp(name, "IPOPT") == 0; }
+/* The drivers, each a type object (opt_impl.h); the first that knows an
+ * algorithm runs it. */
+static const fpm_opt_driver *const drivers[] = {&fpm_opt_ipopt_driver, &fpm_opt_nlopt_driver};
 
-int fpm_opt_algorithm_known(const char *name)
+static const fpm_opt_driver *driver_of(const char *algorithm)
 {
-  return name && (is_ipopt(name) || fpm_opt_nlopt_known(name));
+  for (size_t k = 0; algorithm && k < sizeof drivers / sizeof drivers[0]; k++)
+    if (drivers[k]->knows(algorithm)) return drivers[k];
+  return NULL;
 }
+
+int fpm_opt_algorithm_known(const char *name) { return driver_of(name) != NULL; }
 
 /* ---- starts --------------------------------------------------------------- */
 
@@ -155,11 +161,7 @@ static fpm_status check_settings(const fpm_opt_problem *p, const fpm_opt_setting
                          "LD_SLSQP, LD_MMA, LD_CCSAQ, LN_COBYLA, LN_BOBYQA, GN_ISRES, "
                          "G_MLSL_LDS, or IPOPT)", s->algorithm);
   if ((st = check_numbers(s, err)) || (st = check_multistart(p, s, err))) return st;
-  if (is_ipopt(s->algorithm)) {
-    *want_grad = 1;
-    return FPM_OK;
-  }
-  return fpm_opt_nlopt_check(p, s, want_grad, err);
+  return driver_of(s->algorithm)->check(p, s, want_grad, err);
 }
 
 /* ---- the scaled problem --------------------------------------------------- */
@@ -305,13 +307,11 @@ static void take_start(fpm_opt_result *r, const fpm_opt_scaled *s, const fpm_opt
   memcpy(r->solver_status, run->status, sizeof r->solver_status);
 }
 
-/* A local NLopt method may stop on a small step while still infeasible
- * (SLSQP does, warm-started just outside a constraint that has moved):
- * then it is started again from its best point, within the start's
- * budget, at most this many times. */
+/* A local method may stop on a small step while still infeasible (SLSQP
+ * does, warm-started just outside a constraint that has moved): then it is
+ * started again from its best point, within the start's budget, at most
+ * this many times. */
 #define FPM_OPT_FEASIBILITY_RESTARTS 2
-
-static int restartable(const char *alg) { return strncmp(alg, "LD_", 3) == 0 || strncmp(alg, "LN_", 3) == 0; }
 
 static fpm_status run_start(fpm_opt_scaled *s, const fpm_opt_settings *st, int k,
                             fpm_opt_run *run, fpm_error *err)
@@ -320,18 +320,18 @@ static fpm_status run_start(fpm_opt_scaled *s, const fpm_opt_settings *st, int k
   memset(run, 0, sizeof *run);
   fpm_opt_start_point(s->p, st->seed, k, x);
   scaled_start(s, x);
-  if (is_ipopt(st->algorithm)) return fpm_opt_ipopt_run(s, st, run, err);
-  /* A different NLopt seed per start, reproducible from (seed, k). */
+  const fpm_opt_driver *d = driver_of(st->algorithm);
+  /* A different seed per start, reproducible from (seed, k). */
   unsigned long seed = (unsigned long)st->seed + (unsigned long)k;
-  fpm_status status = fpm_opt_nlopt_run(s, st, seed, run, err);
+  fpm_status status = d->run(s, st, seed, run, err);
   fpm_opt_settings again = *st;
   int restarts = 0;
-  while (status == FPM_OK && restartable(st->algorithm) && !run->interrupted && s->have_best &&
+  while (status == FPM_OK && d->restartable(st->algorithm) && !run->interrupted && s->have_best &&
          s->best_viol > s->ctol && s->nevals < st->max_evals &&
          restarts < FPM_OPT_FEASIBILITY_RESTARTS) {
     again.max_evals = st->max_evals - s->nevals;
     for (int i = 0; i < s->n; i++) s->u0[i] = s->best_x[i] / s->p->x_scale[i];
-    status = fpm_opt_nlopt_run(s, &again, seed, run, err);
+    status = d->run(s, &again, seed, run, err);
     restarts++;
   }
   if (restarts) {
