@@ -195,9 +195,7 @@ static void scaled_start(fpm_opt_scaled *s, const double *x)
   }
 }
 
-/* a better than b: feasible (within ctol) first, then lower f; between two
- * infeasible points the smaller violation. */
-static int better(double viol_a, double f_a, double viol_b, double f_b, double ctol)
+int fpm_opt_better(double viol_a, double f_a, double viol_b, double f_b, double ctol)
 {
   int fa = viol_a <= ctol, fb = viol_b <= ctol;
   if (fa != fb) return fa;
@@ -220,19 +218,21 @@ static int all_finite(const double *v, int k)
   return 1;
 }
 
-static double scaled_violation(const fpm_opt_scaled *s)
+double fpm_opt_violation(const fpm_opt_problem *p, const double *c)
 {
   double v = 0;
-  for (int j = 0; j < s->m; j++)
-    v = fmax(v, s->c[j] / s->p->c_scale[j]);
+  for (int j = 0; j < p->m; j++)
+    v = fmax(v, c[j] / p->c_scale[j]);
   return v;
 }
+
+static double scaled_violation(const fpm_opt_scaled *s) { return fpm_opt_violation(s->p, s->c); }
 
 /* Called with the unscaled f, c of a valid evaluation at s->x. */
 static void track_best(fpm_opt_scaled *s)
 {
   double viol = scaled_violation(s);
-  if (s->have_best && !better(viol, s->f, s->best_viol, s->best_f, s->ctol)) return;
+  if (s->have_best && !fpm_opt_better(viol, s->f, s->best_viol, s->best_f, s->ctol)) return;
   s->have_best = 1;
   s->best_viol = viol;
   s->best_f = s->f;
@@ -372,7 +372,7 @@ static fpm_status select_best(const fpm_opt_start *all, int nstarts, double ctol
     if (!a->ran) continue;
     r->nevals += a->nevals;
     r->interrupted |= a->interrupted;
-    if (a->have && (!have || better(a->viol, a->r.f, best_viol, r->f, ctol))) {
+    if (a->have && (!have || fpm_opt_better(a->viol, a->r.f, best_viol, r->f, ctol))) {
       int nevals = r->nevals, interrupted = r->interrupted;
       *r = a->r;
       r->nevals = nevals;

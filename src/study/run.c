@@ -48,22 +48,12 @@ typedef struct {
 #endif
 } runner;
 
-static double max_violation(const runner *R, const double *c)
-{
-  double v = 0.0;
-  for (int j = 0; j < R->prob.m; j++)
-    v = fmax(v, c[j] / R->prob.c_scale[j]);
-  return v;
-}
-
 static void progress(runner *R, double f, const double *c, int status)
 {
   if (status == FPM_EVAL_OK) {
-    double v = max_violation(R, c);
-    /* Best: feasible first (scaled violation ≤ 1e-6), then the lowest f. */
-    int feas = v <= 1e-6, best_feas = R->have_best && R->best_viol <= 1e-6;
-    if (!R->have_best || (feas && !best_feas) || (feas == best_feas && (feas ? f < R->best_f
-                                                                               : v < R->best_viol))) {
+    /* Best so far by the optimizer's own rule, with the study's ctol. */
+    double v = fpm_opt_violation(&R->prob, c);
+    if (!R->have_best || fpm_opt_better(v, f, R->best_viol, R->best_f, R->ctol)) {
       R->have_best = 1;
       R->best_f = f;
       R->best_viol = v;

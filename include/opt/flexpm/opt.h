@@ -103,6 +103,14 @@ fpm_status fpm_optimize_scheduled(const fpm_opt_problem *p, const fpm_opt_settin
                                   const fpm_opt_scheduler *sch, fpm_opt_result *r,
                                   fpm_error *err);
 
+/* The one rule of feasibility, which every stage that ranks points uses:
+ * the largest scaled violation max(0, max_j c_j / c_scale_j) of the
+ * unscaled constraints c (m of p), and whether a point (viol_a, f_a) is
+ * better than (viol_b, f_b): feasible (viol ≤ ctol) first, then the lower
+ * f; of two infeasible points the smaller violation (then the lower f). */
+double fpm_opt_violation(const fpm_opt_problem *p, const double *c);
+int fpm_opt_better(double viol_a, double f_a, double viol_b, double f_b, double ctol);
+
 /* 1 if name is an algorithm fpm_optimize accepts. */
 int fpm_opt_algorithm_known(const char *name);
 
