@@ -89,8 +89,7 @@ static void sb_escaped(strbuf *b, const char *s)
 typedef fpm_file_id file_id;
 
 typedef struct {
-  fpm_ydoc **docs; /* every document read; val[] points into them */
-  size_t ndocs, cap;
+  fpm_yarena docs; /* every document read; val[] points into them */
   const fpm_ynode *val[FPM_NKEYS]; /* winning node per key, NULL = unset */
   long order[FPM_NKEYS];           /* when val[i] was set (1, 2, ...) */
   long nset;
@@ -104,9 +103,7 @@ typedef struct {
 
 static void loader_free(loader *ld)
 {
-  size_t i;
-  for (i = 0; i < ld->ndocs; i++) fpm_ydoc_free(ld->docs[i]);
-  free(ld->docs);
+  fpm_yarena_free(&ld->docs);
   free(ld->src.s);
 }
 
@@ -115,28 +112,11 @@ static fpm_status nomem(loader *ld)
   return fpm_error_set(ld->err, FPM_ERR_NOMEM, -1, 0, "out of memory");
 }
 
-/* Room for one more document in ld->docs. */
-static fpm_status reserve_doc(loader *ld)
-{
-  if (ld->ndocs == ld->cap) {
-    size_t cap = ld->cap ? 2 * ld->cap : 16;
-    fpm_ydoc **d = realloc(ld->docs, cap * sizeof *d);
-    if (!d) return nomem(ld);
-    ld->docs = d;
-    ld->cap = cap;
-  }
-  return FPM_OK;
-}
-
 /* Parse TEXT as a document the loader keeps until the end. */
 static fpm_status parse_doc(loader *ld, const char *text, size_t len,
                             const char *name, int has_pos, fpm_ydoc **out)
 {
-  fpm_status st = reserve_doc(ld);
-  if (st) return st;
-  st = fpm_ydoc_parse(text, len, name, has_pos, out, ld->err);
-  if (st == FPM_OK) ld->docs[ld->ndocs++] = *out;
-  return st;
+  return fpm_yarena_parse(&ld->docs, text, len, name, has_pos, out, ld->err);
 }
 
 #if defined(__GNUC__)
@@ -198,10 +178,12 @@ static fpm_status library(loader *ld)
   size_t len;
   const char *text = fpm_matlib_text(&len);
   fpm_status st;
+  fpm_ydoc *lib;
   if (ld->lib) return FPM_OK;
-  if ((st = reserve_doc(ld)) || (st = fpm_matlib_parse(text, len, &ld->lib, ld->err)))
+  if ((st = fpm_matlib_parse(text, len, &lib, ld->err)) ||
+      (st = fpm_yarena_keep(&ld->docs, lib, ld->err)))
     return st;
-  ld->docs[ld->ndocs++] = ld->lib;
+  ld->lib = lib;
   return FPM_OK;
 }
 

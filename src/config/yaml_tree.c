@@ -381,3 +381,37 @@ void fpm_ydoc_free(fpm_ydoc *doc)
   free(doc->name);
   free(doc);
 }
+
+/* ---- the loaders' arena -------------------------------------------------- */
+
+fpm_status fpm_yarena_keep(fpm_yarena *a, fpm_ydoc *doc, fpm_error *err)
+{
+  if (a->n == a->cap) {
+    size_t cap = a->cap ? 2 * a->cap : 16;
+    fpm_ydoc **d = realloc(a->doc, cap * sizeof *d);
+    if (!d) {
+      fpm_ydoc_free(doc);
+      return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+    }
+    a->doc = d;
+    a->cap = cap;
+  }
+  a->doc[a->n++] = doc;
+  return FPM_OK;
+}
+
+fpm_status fpm_yarena_parse(fpm_yarena *a, const char *text, size_t len, const char *name,
+                            int has_pos, fpm_ydoc **out, fpm_error *err)
+{
+  fpm_status st = fpm_ydoc_parse(text, len, name, has_pos, out, err);
+  if (st == FPM_OK && (st = fpm_yarena_keep(a, *out, err)) != FPM_OK) *out = NULL;
+  return st;
+}
+
+void fpm_yarena_free(fpm_yarena *a)
+{
+  for (size_t i = 0; i < a->n; i++) fpm_ydoc_free(a->doc[i]);
+  free(a->doc);
+  a->doc = NULL;
+  a->n = a->cap = 0;
+}

@@ -55,8 +55,7 @@ typedef struct {
   char *dir;                  /* the study file's directory with '/', or "" */
   char *text;                 /* the study file as read */
   size_t len;
-  fpm_ydoc **docs;            /* the study file and the --set values */
-  size_t ndocs;
+  fpm_yarena docs;            /* the study file and the --set values */
   const fpm_ynode *val[K_N];  /* winning node per key, NULL = unset */
   const char **sys_sets;      /* the --set overrides of the system */
   int nsys;
@@ -73,9 +72,7 @@ static fpm_status nomem(const sloader *L)
 
 static void loader_free(sloader *L)
 {
-  size_t i;
-  for (i = 0; i < L->ndocs; i++) fpm_ydoc_free(L->docs[i]);
-  free(L->docs);
+  fpm_yarena_free(&L->docs);
   free(L->dir);
   free(L->text);
   free(L->sys_sets);
@@ -88,13 +85,7 @@ static void loader_free(sloader *L)
 static fpm_status parse_doc(sloader *L, const char *text, size_t len,
                             const char *name, int has_pos, fpm_ydoc **out)
 {
-  fpm_ydoc **d = realloc(L->docs, (L->ndocs + 1) * sizeof *d);
-  fpm_status st;
-  if (!d) return nomem(L);
-  L->docs = d;
-  st = fpm_ydoc_parse(text, len, name, has_pos, out, L->c.err);
-  if (st == FPM_OK) L->docs[L->ndocs++] = *out;
-  return st;
+  return fpm_yarena_parse(&L->docs, text, len, name, has_pos, out, L->c.err);
 }
 
 /* ---- files ------------------------------------------------------------- */

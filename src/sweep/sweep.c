@@ -44,8 +44,7 @@ typedef struct {
   const char *path;
   char *dir, *text;
   size_t len;
-  fpm_ydoc **docs;
-  size_t ndocs;
+  fpm_yarena docs;
   const fpm_ynode *val[K_N];
   const fpm_ynode *axes;
 } wloader;
@@ -65,12 +64,7 @@ static char *dup_str(const char *s)
 static fpm_status parse_doc(wloader *L, const char *text, size_t len, const char *name,
                             int has_pos, fpm_ydoc **out)
 {
-  fpm_ydoc **d = realloc(L->docs, (L->ndocs + 1) * sizeof *d);
-  if (!d) return nomem(L);
-  L->docs = d;
-  fpm_status st = fpm_ydoc_parse(text, len, name, has_pos, out, L->c.err);
-  if (st == FPM_OK) L->docs[L->ndocs++] = *out;
-  return st;
+  return fpm_yarena_parse(&L->docs, text, len, name, has_pos, out, L->c.err);
 }
 
 /* ---- the file and --set -------------------------------------------------- */
@@ -548,8 +542,7 @@ fpm_status fpm_sweep_load(const char *path, const char *const *sets, int nsets, 
   if (!st) fill_sets(L.sw);
   if (!st) st = check_points(&L);
   if (!st) st = make_source(&L);
-  for (size_t i = 0; i < L.ndocs; i++) fpm_ydoc_free(L.docs[i]);
-  free(L.docs);
+  fpm_yarena_free(&L.docs);
   free(L.dir);
   free(L.text);
   if (st) {

@@ -53,6 +53,21 @@ fpm_status fpm_ydoc_parse(const char *text, size_t len, const char *name,
 
 void fpm_ydoc_free(fpm_ydoc *doc);
 
+/* The documents a loader keeps until it is done (a file, its bases, the
+ * --set values, the material library): the nodes it holds point into
+ * them.  Zero-initialized is empty; one free releases them all. */
+typedef struct {
+  fpm_ydoc **doc;
+  size_t n, cap;
+} fpm_yarena;
+
+/* fpm_ydoc_parse, with the document kept in A. */
+fpm_status fpm_yarena_parse(fpm_yarena *a, const char *text, size_t len, const char *name,
+                            int has_pos, fpm_ydoc **out, fpm_error *err);
+/* Keep DOC (parsed elsewhere) in A; on failure (out of memory) DOC is freed. */
+fpm_status fpm_yarena_keep(fpm_yarena *a, fpm_ydoc *doc, fpm_error *err);
+void fpm_yarena_free(fpm_yarena *a);
+
 /* Copy S (LEN bytes) into BUF for a message: control characters and DEL
  * become \xNN, and text beyond LIMIT bytes (or what fits in BUF) is cut
  * with "...".  Always NUL-terminates; returns buf. */
