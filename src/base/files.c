@@ -3,20 +3,51 @@
 #include "flexpm/files.h"
 
 #include <errno.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+int fpm_file_open_read(const char *path, FILE **f)
+{
+  *f = NULL;
+  int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return errno;
+  struct stat sb;
+  int e = fstat(fd, &sb) != 0    ? errno
+          : S_ISDIR(sb.st_mode)  ? EISDIR
+          : !S_ISREG(sb.st_mode) ? FPM_ENOTREG
+                                 : 0;
+  if (!e && fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK) != 0) e = errno;
+  if (!e && !(*f = fdopen(fd, "rb"))) e = errno;
+  if (e) close(fd);
+  return e;
+}
+
+int fpm_file_check_regular(const char *path)
+{
+  struct stat sb;
+  if (stat(path, &sb) != 0) return errno == ENOENT ? 0 : errno;
+  return S_ISREG(sb.st_mode) ? 0 : S_ISDIR(sb.st_mode) ? EISDIR : FPM_ENOTREG;
+}
+
+const char *fpm_file_strerror(int e)
+{
+  return e == FPM_ENOTREG ? "not a regular file (a FIFO, socket or device)" : strerror(e);
+}
 
 int fpm_file_read(const char *path, char **text, size_t *len, fpm_file_id *id)
 {
-  FILE *f = fopen(path, "rb");
+  FILE *f;
   char *buf = NULL, *t;
   size_t n = 0, cap = 0, got;
   struct stat sb;
-  int e = 0;
+  int e = fpm_file_open_read(path, &f);
   *text = NULL;
-  if (!f) return errno;
+  if (e) return e;
   if (id) {
     id->known = fstat(fileno(f), &sb) == 0;
     id->dev = id->known ? sb.st_dev : 0;
@@ -65,5 +96,18 @@ char *fpm_path_join(const char *dir, const char *name)
   if (!p) return NULL;
   memcpy(p, dir, nd);
   memcpy(p + nd, name, nn + 1);
+  return p;
+}
+
+char *fpm_path_printf(const char *fmt, ...)
+{
+  va_list ap, aq;
+  va_start(ap, fmt);
+  va_copy(aq, ap);
+  int n = vsnprintf(NULL, 0, fmt, ap);
+  va_end(ap);
+  char *p = n >= 0 ? malloc((size_t)n + 1) : NULL;
+  if (p) vsnprintf(p, (size_t)n + 1, fmt, aq);
+  va_end(aq);
   return p;
 }

@@ -380,7 +380,7 @@ static fpm_status load_base(loader *ld, const char *path,
   if (e == ENOMEM) return nomem(ld);
   if (e)
     return node_error(ld, from, "base: cannot read '%s': %s",
-                      esc_name(path, n, sizeof n), strerror(e));
+                      esc_name(path, n, sizeof n), fpm_file_strerror(e));
   dir = fpm_path_dir(path);
   st = dir ? check_cycle(ld, from, path, id, depth) : nomem(ld);
   if (st == FPM_OK) {
@@ -664,7 +664,7 @@ fpm_status fpm_config_load(const char *path, const char *const *sets,
   if ((e = fpm_file_read(path, &text, &len, &ld.id[0])))
     return e == ENOMEM ? nomem(&ld)
                        : fpm_error_set(err, FPM_ERR_CONFIG, -1, 0, "%s: cannot read: %s",
-                                       esc_name(path, n, sizeof n), strerror(e));
+                                       esc_name(path, n, sizeof n), fpm_file_strerror(e));
   if (!(dir = fpm_path_dir(path)))
     st = nomem(&ld);
   else if (!(st = load_text(&ld, text, len, path, dir, 0)))

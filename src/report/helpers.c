@@ -2,6 +2,7 @@
  * sweeps and the paper reproduction share (report_impl.h): reading result
  * files, the metrics as a reader sees them (units, "never"), provenance,
  * and simulating a design again. */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -18,29 +19,30 @@
 
 int fpm_rp_exists(const char *dir, const char *name)
 {
-  char path[4200];
+  char *path = fpm_path_printf("%s/%s", dir, name);
   struct stat sb;
-  snprintf(path, sizeof path, "%s/%s", dir, name);
-  return stat(path, &sb) == 0;
+  int yes = path && stat(path, &sb) == 0;
+  free(path);
+  return yes;
 }
 
 fpm_status fpm_rp_read_json(const char *dir, const char *name, cJSON **out, fpm_error *err)
 {
-  char path[4200];
-  snprintf(path, sizeof path, "%s/%s", dir, name);
-  *out = NULL;
-  char *text = NULL;
+  char *path = fpm_path_printf("%s/%s", dir, name), *text = NULL;
   size_t len;
-  int e = fpm_file_read(path, &text, &len, NULL);
-  if (e) return fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot read '%s': %s", path, strerror(e));
-  *out = cJSON_Parse(text);
-  free(text);
-  if (!*out || !cJSON_IsObject(*out)) {
+  fpm_status st = FPM_OK;
+  *out = NULL;
+  int e = path ? fpm_file_read(path, &text, &len, NULL) : ENOMEM;
+  if (e) {
+    st = fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot read '%s/%s': %s", dir, name, fpm_file_strerror(e));
+  } else if (!(*out = cJSON_Parse(text)) || !cJSON_IsObject(*out)) {
     cJSON_Delete(*out);
     *out = NULL;
-    return fpm_error_set(err, FPM_ERR_IO, -1, 0, "'%s' is not a flexpm JSON result", path);
+    st = fpm_error_set(err, FPM_ERR_IO, -1, 0, "'%s' is not a flexpm JSON result", path);
   }
-  return FPM_OK;
+  free(text);
+  free(path);
+  return st;
 }
 
 double fpm_rp_num(const cJSON *o, const char *key)

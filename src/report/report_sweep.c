@@ -8,93 +8,37 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "flexpm/csv.h"
+#include "flexpm/files.h"
 #include "report_impl.h"
 #include "flexpm/schema.h"
 
-#define MAX_CELLS 256
+/* sweep.csv as strings (flexpm/csv.h): a header row, then one row per
+ * point; csv_get(t, r, c) is point r's (0-based) column c, "" outside. */
+typedef fpm_csv csv;
 
-/* sweep.csv as strings: a header row, then one row per point. */
-typedef struct {
-  int ncols, nrows;
-  char **cell; /* (nrows + 1) × ncols; row 0 is the header */
-} csv;
+static const char *csv_get(const csv *t, int row, int col) { return fpm_csv_cell(t, row + 1, col); }
+static int csv_col(const csv *t, const char *name) { return fpm_csv_col(t, name); }
 
-static void csv_free(csv *t)
+/* DIR/sweep.csv, checked against sweep.json SJ: the columns point, each
+ * axis by name, status. */
+static fpm_status csv_read(const char *dir, const cJSON *sj, csv *t, fpm_error *err)
 {
-  for (long i = 0; t->cell && i < (long)(t->nrows + 1) * t->ncols; i++) free(t->cell[i]);
-  free(t->cell);
-  memset(t, 0, sizeof *t);
-}
-
-/* Split one CSV record (RFC 4180 quoting, no newlines inside fields, as
- * sweep.csv writes them) into at most MAX_CELLS malloc'd fields. */
-static int split_record(const char *line, char **out)
-{
-  int n = 0;
-  const char *p = line;
-  while (n < MAX_CELLS) {
-    char *f = malloc(strlen(p) + 1), *q = f;
-    if (!f) break;
-    if (*p == '"') {
-      for (p++; *p && !(*p == '"' && p[1] != '"'); p++) {
-        if (*p == '"') p++;
-        *q++ = *p;
-      }
-      if (*p == '"') p++;
-    }
-    while (*p && *p != ',' && *p != '\n' && *p != '\r') *q++ = *p++;
-    *q = '\0';
-    out[n++] = f;
-    if (*p != ',') break;
-    p++;
-  }
-  return n;
-}
-
-static fpm_status csv_read(const char *dir, csv *t, fpm_error *err)
-{
-  char path[4200], line[65536];
-  char *fields[MAX_CELLS];
-  memset(t, 0, sizeof *t);
-  snprintf(path, sizeof path, "%s/sweep.csv", dir);
-  FILE *f = fopen(path, "r");
-  if (!f) return fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot read '%s'", path);
-  fpm_status st = FPM_OK;
-  long cap = 0;
-  for (int row = 0; st == FPM_OK && fgets(line, sizeof line, f); row++) {
-    int n = split_record(line, fields);
-    if (row == 0) t->ncols = n;
-    if (n != t->ncols)
-      st = fpm_error_set(err, FPM_ERR_IO, -1, 0, "'%s' line %d: %d fields, the header has %d", path,
-                         row + 1, n, t->ncols);
-    if (st == FPM_OK && (long)(row + 1) * t->ncols > cap) {
-      cap = 2 * (long)(row + 1) * t->ncols;
-      char **c = realloc(t->cell, (size_t)cap * sizeof *c);
-      if (!c) st = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
-      else t->cell = c;
-    }
-    for (int i = 0; i < n; i++) {
-      if (st == FPM_OK) t->cell[(long)row * t->ncols + i] = fields[i];
-      else free(fields[i]);
-    }
-    if (st == FPM_OK) t->nrows = row;
-  }
-  fclose(f);
-  if (st == FPM_OK && t->ncols == 0) st = fpm_error_set(err, FPM_ERR_IO, -1, 0, "'%s' is empty", path);
-  if (st) csv_free(t);
+  char *path = fpm_path_printf("%s/sweep.csv", dir);
+  if (!path) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
+  fpm_status st = fpm_csv_read(path, t, err);
+  const cJSON *ax;
+  int c = 1, ok = st == FPM_OK && !strcmp(fpm_csv_cell(t, 0, 0), "point");
+  cJSON_ArrayForEach(ax, cJSON_GetObjectItem(sj, "axes"))
+    ok = ok && !strcmp(fpm_csv_cell(t, 0, c++), fpm_rp_str(ax, "name"));
+  ok = ok && !strcmp(fpm_csv_cell(t, 0, c), "status");
+  if (st == FPM_OK && !ok)
+    st = fpm_error_set(err, FPM_ERR_IO, -1, 0,
+                       "%s: the header does not match sweep.json (expected point, the %d axes "
+                       "of sweep.json by name, status, then the metrics)", path, c - 1);
+  if (st) fpm_csv_free(t);
+  free(path);
   return st;
-}
-
-static int csv_col(const csv *t, const char *name)
-{
-  for (int c = 0; c < t->ncols; c++)
-    if (strcmp(t->cell[c], name) == 0) return c;
-  return -1;
-}
-
-static const char *csv_get(const csv *t, int row, int col)
-{
-  return col >= 0 ? t->cell[(long)(row + 1) * t->ncols + col] : "";
 }
 
 /* A number of the table; NaN for an empty cell (a failed point). */
@@ -356,7 +300,7 @@ fpm_status fpm_report_sweep(const char *dir, const char *html, fpm_error *err)
   fpm_doc *d = NULL;
   char title[512];
   fpm_status st = fpm_rp_read_json(dir, "sweep.json", &sj, err);
-  if (st == FPM_OK) st = csv_read(dir, &t, err);
+  if (st == FPM_OK) st = csv_read(dir, sj, &t, err);
   snprintf(title, sizeof title, "flexpm sweep: %s", fpm_rp_str(sj, "sweep"));
   if (st == FPM_OK) st = fpm_doc_create(title, &d, err);
   if (st == FPM_OK) {
@@ -391,7 +335,7 @@ fpm_status fpm_report_sweep(const char *dir, const char *html, fpm_error *err)
     st = fpm_doc_write(d, dir, html, err);
   }
   fpm_doc_free(d);
-  csv_free(&t);
+  fpm_csv_free(&t);
   cJSON_Delete(sj);
   return st;
 }

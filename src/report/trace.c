@@ -1,6 +1,8 @@
 /* trace.c — trajectories for the reports (trace.h). */
 #include "trace.h"
 
+#include "flexpm/csv.h"
+
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -24,77 +26,58 @@ static fpm_status set_names(fpm_trace *t, int ncols, const char *const *names, f
   return FPM_OK;
 }
 
-/* Split the header line (modified in place) at commas. */
-static int split(char *line, char **field, int max)
-{
-  int n = 0;
-  for (char *p = line; n < max;) {
-    field[n++] = p;
-    char *c = strchr(p, ',');
-    if (!c) break;
-    *c = '\0';
-    p = c + 1;
-  }
-  return n;
-}
+/* trajectory.csv through the CSV parser: the header names the columns,
+ * every later field must be a number. */
+typedef struct {
+  fpm_trace *t;
+  const char *path;
+  size_t cap;
+} csv_reader;
 
-static fpm_status read_rows(FILE *f, const char *path, fpm_trace *t, char *line, size_t size,
-                            fpm_error *err)
+static fpm_status trace_row(int row, int n, char *const *field, void *ud, fpm_error *err)
 {
-  size_t cap = 0;
-  for (int lineno = 2; fgets(line, (int)size, f); lineno++) {
-    if ((size_t)(t->nrows + 1) * (size_t)t->ncols > cap) {
-      cap = cap ? 2 * cap : (size_t)t->ncols * 1024;
-      double *v = realloc(t->v, cap * sizeof *v);
-      if (!v) return nomem(err);
-      t->v = v;
-    }
-    char *p = line;
-    for (int c = 0; c < t->ncols; c++) {
-      char *end;
-      errno = 0;
-      double x = strtod(p, &end);
-      if (end == p || errno == ERANGE || (*end != ',' && *end != '\n' && *end != '\0'))
-        return fpm_error_set(err, FPM_ERR_IO, -1, 0, "%s:%d: column %d ('%s'): expected a number",
-                             path, lineno, c + 1, t->name[c]);
-      t->v[(size_t)t->nrows * t->ncols + c] = x;
-      p = *end == ',' ? end + 1 : end;
-    }
-    t->nrows++;
+  csv_reader *R = ud;
+  fpm_trace *t = R->t;
+  if (row == 1) return set_names(t, n, (const char *const *)field, err);
+  if ((size_t)(t->nrows + 1) * (size_t)t->ncols > R->cap) {
+    R->cap = R->cap ? 2 * R->cap : (size_t)t->ncols * 1024;
+    double *v = realloc(t->v, R->cap * sizeof *v);
+    if (!v) return nomem(err);
+    t->v = v;
   }
-  return t->nrows > 0 ? FPM_OK
-                      : fpm_error_set(err, FPM_ERR_IO, -1, 0, "%s: no rows after the header", path);
+  for (int c = 0; c < n; c++) {
+    char *end;
+    errno = 0;
+    double x = strtod(field[c], &end);
+    if (end == field[c] || *end != '\0' || errno == ERANGE)
+      return fpm_error_set(err, FPM_ERR_IO, -1, 0, "%s: row %d, column %d ('%s'): expected a number",
+                           R->path, row, c + 1, t->name[c]);
+    t->v[(size_t)t->nrows * t->ncols + c] = x;
+  }
+  t->nrows++;
+  return FPM_OK;
 }
 
 fpm_status fpm_trace_read_csv(const char *path, fpm_trace *t, fpm_error *err)
 {
-  static char line[1 << 16];
-  char *field[1024];
   memset(t, 0, sizeof *t);
-  FILE *f = fopen(path, "r");
-  if (!f) return fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot read '%s': %s", path, strerror(errno));
-  fpm_status st = FPM_OK;
-  if (!fgets(line, sizeof line, f)) {
-    st = fpm_error_set(err, FPM_ERR_IO, -1, 0, "%s: empty file", path);
-  } else {
-    line[strcspn(line, "\r\n")] = '\0';
-    int n = split(line, field, 1024);
-    st = set_names(t, n, (const char *const *)field, err);
-  }
-  if (st == FPM_OK) st = read_rows(f, path, t, line, sizeof line, err);
-  fclose(f);
+  csv_reader R = {t, path, 0};
+  fpm_status st = fpm_csv_parse(path, trace_row, &R, err);
+  if (st == FPM_OK && t->nrows == 0)
+    st = fpm_error_set(err, FPM_ERR_IO, -1, 0, "%s: no rows after the header", path);
   if (st) fpm_trace_free(t);
   return st;
 }
 
 fpm_status fpm_trace_from_sim(const fpm_sim *s, fpm_trace *t, fpm_error *err)
 {
-  const char *names[1024];
   memset(t, 0, sizeof *t);
   int nc = fpm_sim_ncols(s), nr = fpm_sim_nrows(s);
-  if (nc > 1024) nc = 1024;
-  for (int c = 0; c < nc; c++) names[c] = fpm_sim_colname(s, c);
-  fpm_status st = set_names(t, nc, names, err);
+  const char **names = malloc((size_t)nc * sizeof *names);
+  fpm_status st = names ? FPM_OK : nomem(err);
+  for (int c = 0; names && c < nc; c++) names[c] = fpm_sim_colname(s, c);
+  if (st == FPM_OK) st = set_names(t, nc, names, err);
+  free(names);
   if (st == FPM_OK && !(t->v = malloc((size_t)nr * (size_t)nc * sizeof *t->v))) st = nomem(err);
   if (st) {
     fpm_trace_free(t);

@@ -117,7 +117,7 @@ static fpm_status read_named(sloader *L, const fpm_ynode *v, const char *key,
   if (e)
     return fpm_sc_error(&L->c, v, "study.%s: cannot read '%s': %s", key,
                         fpm_yescape(*path, strlen(*path), FPM_YNAME_MAX, n, sizeof n),
-                        strerror(e));
+                        fpm_file_strerror(e));
   return FPM_OK;
 }
 
@@ -421,7 +421,7 @@ static fpm_status read_study(sloader *L)
   if (e)
     return fpm_error_set(L->c.err, FPM_ERR_CONFIG, -1, 0, "%s: cannot read: %s",
                          fpm_yescape(L->path, strlen(L->path), FPM_YNAME_MAX, n, sizeof n),
-                         strerror(e));
+                         fpm_file_strerror(e));
   if (!(L->dir = fpm_path_dir(L->path))) return nomem(L);
   if ((st = parse_doc(L, L->text, L->len, L->path, 1, &doc))) return st;
   return study_root(L, doc->root);

@@ -120,7 +120,7 @@ static fpm_status read_sweep(wloader *L, const char *const *sets, int nsets)
   if (e)
     return fpm_error_set(L->c.err, FPM_ERR_CONFIG, -1, 0, "%s: cannot read: %s",
                          fpm_yescape(L->path, strlen(L->path), FPM_YNAME_MAX, n, sizeof n),
-                         strerror(e));
+                         fpm_file_strerror(e));
   if (!(L->dir = fpm_path_dir(L->path))) return nomem(L);
   fpm_status st = parse_doc(L, L->text, L->len, L->path, 1, &doc);
   if (st || (st = sweep_root(L, doc->root))) return st;
@@ -148,7 +148,7 @@ static fpm_status get_file(const wloader *L, int id, char **out)
   if (!*out) {
     int e = errno;
     free(joined);
-    return fpm_sc_error(&L->c, v, "%s: cannot read '%s': %s", path, v->text, strerror(e));
+    return fpm_sc_error(&L->c, v, "%s: cannot read '%s': %s", path, v->text, fpm_file_strerror(e));
   }
   free(joined);
   return FPM_OK;

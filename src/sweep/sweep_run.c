@@ -16,6 +16,7 @@
 #include <time.h>
 
 #include "flexpm/clock.h"
+#include "flexpm/csv.h"
 #include "flexpm/design.h"
 #include "flexpm/recorder.h"
 #include "flexpm/results.h"
@@ -172,21 +173,6 @@ void fpm_sweep_eval_point(const fpm_sweep *sw, int k, const char *outdir, const 
 
 /* ---- the outputs ----------------------------------------------------------------- */
 
-/* A CSV field: quoted, with quotes doubled, when it holds , " or a newline. */
-static void put_field(FILE *f, const char *s)
-{
-  if (!strpbrk(s, ",\"\n\r")) {
-    fputs(s, f);
-    return;
-  }
-  fputc('"', f);
-  for (; *s; s++) {
-    if (*s == '"') fputc('"', f);
-    fputc(*s == '\n' || *s == '\r' ? ' ' : *s, f);
-  }
-  fputc('"', f);
-}
-
 static void put_number(FILE *f, double x)
 {
   char b[40];
@@ -199,7 +185,7 @@ static void write_csv(FILE *f, const fpm_sweep *sw, const fpm_sweep_columns_t *c
   fputs("point", f);
   for (int a = 0; a < sw->naxes; a++) {
     fputc(',', f);
-    put_field(f, sw->ax[a].name);
+    fpm_csv_put_field(f, sw->ax[a].name);
   }
   fputs(",status", f);
   for (int i = 0; i < c->n; i++) fprintf(f, ",%s", c->name[i]);
@@ -210,7 +196,7 @@ static void write_csv(FILE *f, const fpm_sweep *sw, const fpm_sweep_columns_t *c
     fprintf(f, "%d", row->k + 1);
     for (int a = 0; a < sw->naxes; a++) {
       fputc(',', f);
-      put_field(f, sw->pt[row->k].label[a]);
+      fpm_csv_put_field(f, sw->pt[row->k].label[a]);
     }
     fputs(row->failed ? ",failed" : ",ok", f);
     for (int i = 0; i < c->n; i++) {
@@ -219,10 +205,10 @@ static void write_csv(FILE *f, const fpm_sweep *sw, const fpm_sweep_columns_t *c
     }
     if (c->nplain < c->n) {
       fputc(',', f);
-      put_field(f, row->solver);
+      fpm_csv_put_field(f, row->solver);
     }
     fputc(',', f);
-    put_field(f, row->msg);
+    fpm_csv_put_field(f, row->msg);
     fputc('\n', f);
   }
 }
