@@ -1,8 +1,11 @@
 /* args.c — option parsing and config loading shared by the commands. */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "cli.h"
+#include "flexpm/files.h"
+#include "flexpm/results.h"
 
 static int usage_error(const char *cmd, const char *usage, const char *fmt, const char *arg)
 {
@@ -179,4 +182,22 @@ int fpm_cli_parse_list(const char *cmd, const char *list, int (*find)(const char
   if (n == 0)
     fprintf(stderr, "flexpm %s: empty %s list\n", cmd, what);
   return n ? n : -1;
+}
+
+char *fpm_cli_outdir(const char *cmd, const char *given, const char *name)
+{
+  char *dir = given ? fpm_path_printf("%s", given) : fpm_path_printf("results/%s", name);
+  fpm_error err;
+  if (!dir) {
+    fprintf(stderr, "flexpm %s: error: out of memory\n", cmd);
+    return NULL;
+  }
+  for (size_t len = strlen(dir); len > 1 && dir[len - 1] == '/'; len--)
+    dir[len - 1] = '\0';   /* "dir/" prints as "dir", not "dir//" */
+  if (fpm_results_check_path(dir, &err) != FPM_OK) {
+    fprintf(stderr, "flexpm %s: error: -o: %s\n", cmd, err.msg);
+    free(dir);
+    return NULL;
+  }
+  return dir;
 }

@@ -57,6 +57,12 @@ int fpm_cli_take(const char *cmd, int *argc, char **argv, const char *name, int 
 int fpm_cli_parse_list(const char *cmd, const char *list, int (*find)(const char *), int *out,
                        int max, const char *what);
 
+/* The output directory: GIVEN (-o) or results/NAME, without trailing
+ * slashes, as a new string (caller frees).  NULL after printing why when
+ * it is empty, too long or has a too-long component (checked before
+ * anything is made; exit 2). */
+char *fpm_cli_outdir(const char *cmd, const char *given, const char *name);
+
 /* Print "flexpm CMD: error: MSG" to stderr and return the exit code of st. */
 int fpm_cli_fail(const char *cmd, fpm_status st, const fpm_error *err);
 

@@ -4,6 +4,7 @@
  * far is written. */
 #include <signal.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -55,13 +56,11 @@ static int run(const char *study_path, const char *const *sets, int nsets, const
     return fpm_status_exit_code(s == FPM_ERR_IO ? FPM_ERR_CONFIG : s);
   }
   quiet = quiet || w.rank != 0;
-  char dir[4096];
-  if (outdir)
-    snprintf(dir, sizeof dir, "%s", outdir);
-  else
-    snprintf(dir, sizeof dir, "results/%s", fpm_study_name(st));
-  for (size_t len = strlen(dir); len > 1 && dir[len - 1] == '/'; len--)
-    dir[len - 1] = '\0';
+  char *dir = fpm_cli_outdir("optimize", outdir, fpm_study_name(st));
+  if (!dir) {
+    fpm_study_free(st);
+    return 2;
+  }
   fpm_study_run_opts o = {dir, resume, quiet ? NULL : stderr, isatty(2),
                           fpm_cli_catch_interrupts(), study_path, sets, nsets, NULL, w.ranks};
   fpm_study_outcome out;
@@ -86,6 +85,7 @@ static int run(const char *study_path, const char *const *sets, int nsets, const
     rc = report ? fpm_cli_write_report("optimize", dir, quiet) : 0;
   }
   fpm_study_free(st);
+  free(dir);
   return rc;
 }
 

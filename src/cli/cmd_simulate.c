@@ -81,13 +81,11 @@ int fpm_cmd_simulate(int argc, char **argv)
     return rc;
 
   const fpm_params *p = fpm_config_params(cfg);
-  char dir[4096];
-  if (a.outdir)
-    snprintf(dir, sizeof dir, "%s", a.outdir);
-  else
-    snprintf(dir, sizeof dir, "results/%s", fpm_config_name(cfg));
-  for (size_t len = strlen(dir); len > 1 && dir[len - 1] == '/'; len--)
-    dir[len - 1] = '\0';   /* "dir/" prints as "dir", not "dir//" */
+  char *dir = fpm_cli_outdir("simulate", a.outdir, fpm_config_name(cfg));
+  if (!dir) {
+    fpm_config_free(cfg);
+    return 2;
+  }
 
   fpm_error err;
   fpm_error_clear(&err);
@@ -117,6 +115,7 @@ int fpm_cmd_simulate(int argc, char **argv)
     rc = fpm_cli_fail("simulate", st, &err);
   }
   free(resolved);
+  free(dir);
   fpm_sim_free(sim);
   fpm_model_free(m);
   fpm_config_free(cfg);

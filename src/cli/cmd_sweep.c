@@ -2,6 +2,7 @@
  * re-optimize a study at each point), recording every point.  Ctrl-C stops
  * after the point in progress and writes the points done so far. */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -47,9 +48,11 @@ static int run(const fpm_cli_args *a, int report, int rank, int ranks)
     if (rank == 0) fprintf(stderr, "flexpm sweep: error: %s\n", err.msg);
     return fpm_status_exit_code(s == FPM_ERR_IO ? FPM_ERR_CONFIG : s);
   }
-  char dir[4096];
-  snprintf(dir, sizeof dir, a->outdir ? "%s" : "results/%s", a->outdir ? a->outdir : fpm_sweep_name(sw));
-  for (size_t len = strlen(dir); len > 1 && dir[len - 1] == '/'; len--) dir[len - 1] = '\0';
+  char *dir = fpm_cli_outdir("sweep", a->outdir, fpm_sweep_name(sw));
+  if (!dir) {
+    fpm_sweep_free(sw);
+    return 2;
+  }
   fpm_sweep_run_opts o = {dir, quiet ? NULL : stderr, isatty(2), fpm_cli_catch_interrupts(), ranks};
   fpm_sweep_outcome out;
   s = fpm_sweep_run(sw, &o, &out, &err);
@@ -70,6 +73,7 @@ static int run(const fpm_cli_args *a, int report, int rank, int ranks)
     rc = report ? fpm_cli_write_report("sweep", dir, quiet) : 0;
   }
   fpm_sweep_free(sw);
+  free(dir);
   return rc;
 }
 

@@ -1,48 +1,167 @@
-/* atomic.c — temporary-file-and-rename writes and mkdir -p (results.h).
+/* atomic.c — result files that appear whole or not at all (results.h),
+ * and the output directory: mkdir -p with its limits checked first.
  *
- * The caller writes into memory (open_memstream); the bytes go to the
- * temporary file with write(2) at commit.  A full disk or a file-size limit
- * then surfaces with its own errno (ENOSPC, EFBIG, EDQUOT), which stdio's
- * error flag would have turned into a bare "I/O error". */
+ * The caller writes into memory (open_memstream); nothing touches the
+ * disk until the commit, which for a group of files
+ *   1. writes each file's bytes to a temporary file beside its target
+ *      (TARGET.tmp.XXXXXX) with write(2), fsyncs and closes it — a full
+ *      disk or a file-size limit then surfaces with its own errno (ENOSPC,
+ *      EFBIG, EDQUOT), which stdio's error flag would have turned into a
+ *      bare "I/O error";
+ *   2. with SIGINT and SIGTERM held back, moves every existing target
+ *      aside (TARGET.old.XXXXXX), renames every temporary into place, and
+ *      removes the old files; if any step fails, the new files are removed
+ *      and the old ones put back, so the group ends wholly old or wholly
+ *      new.
+ * Temporaries being written are listed in a small table that a signal
+ * handler can empty (fpm_atomic_unlink_pending): the one piece of
+ * process-wide state here, because a handler has nowhere else to look.
+ * A run killed outright (SIGKILL, power loss) can leave *.tmp.* and
+ * *.old.* files; fpm_results_clean_stale removes them (and puts an old
+ * file back whose target is missing) when the next run claims the
+ * directory. */
+#include <dirent.h>
 #include <errno.h>
+#include <limits.h>
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "flexpm/files.h"
 #include "flexpm/results.h"
 
 struct fpm_atomic_file {
   FILE *fp;    /* memory stream the caller writes */
   char *buf;   /* its buffer */
   size_t len;
-  int fd;      /* the temporary file, −1 once closed */
   char *path;
-  char *tmp;
+  char *tmp;   /* the temporary file, once made */
+  char *old;   /* where the previous target went, while it is aside */
+  int placed;  /* the new file is at path */
 };
+
+/* ---- temporaries a signal handler removes ---------------------------------- */
+
+#define FPM_ATOMIC_LIVE 64
+static char *volatile live[FPM_ATOMIC_LIVE];
+
+static void live_add(char *tmp)
+{
+  for (int k = 0; k < FPM_ATOMIC_LIVE; k++)
+    if (!live[k]) {
+      live[k] = tmp;
+      return;
+    }
+}
+
+static void live_drop(const char *tmp)
+{
+  for (int k = 0; k < FPM_ATOMIC_LIVE; k++)
+    if (live[k] == tmp) live[k] = NULL;
+}
+
+void fpm_atomic_unlink_pending(void)
+{
+  for (int k = 0; k < FPM_ATOMIC_LIVE; k++) {
+    char *t = live[k];
+    if (t) unlink(t);
+  }
+}
+
+/* ---- the output directory ---------------------------------------------------- */
+
+/* The longest name flexpm adds below an output directory (a point's
+ * folder, a temporary's suffix): a directory that leaves less room than
+ * this for them is refused before anything is made. */
+#define FPM_RESULTS_ROOM 64
+
+fpm_status fpm_results_check_path(const char *dir, fpm_error *err)
+{
+  size_t len = strlen(dir), part = 0;
+  if (len == 0)
+    return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0, "the output directory name is empty");
+  if (len + FPM_RESULTS_ROOM >= PATH_MAX)
+    return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
+                         "the output directory '%.60s...' is %zu bytes long; flexpm needs it "
+                         "below %d bytes (PATH_MAX %d less room for the files it writes)",
+                         dir, len, PATH_MAX - FPM_RESULTS_ROOM, PATH_MAX);
+  for (const char *s = dir;; s++) {
+    if (*s == '/' || *s == '\0') {
+      if (part > NAME_MAX)
+        return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
+                             "the output directory '%.60s...' has a component of %zu bytes; at "
+                             "most %d bytes each", dir, part, NAME_MAX);
+      part = 0;
+      if (!*s) break;
+    } else {
+      part++;
+    }
+  }
+  return FPM_OK;
+}
 
 fpm_status fpm_results_mkdir(const char *dir, fpm_error *err)
 {
-  char buf[4096];
+  fpm_status st = fpm_results_check_path(dir, err);
+  if (st != FPM_OK) return st;
   size_t len = strlen(dir);
-  if (len == 0 || len >= sizeof buf)
-    return fpm_error_set(err, FPM_ERR_IO, -1, 0, "output directory name '%s' is invalid", dir);
+  char *buf = malloc(len + 1);
+  if (!buf) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   memcpy(buf, dir, len + 1);
-  for (size_t k = 1; k <= len; k++) {
-    if (buf[k] != '/' && buf[k] != '\0')
-      continue;
+  for (size_t k = 1; st == FPM_OK && k <= len; k++) {
+    if (buf[k] != '/' && buf[k] != '\0') continue;
     char c = buf[k];
     buf[k] = '\0';
     if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-      return fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot create directory '%s': %s", buf,
-                           strerror(errno));
+      st = fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot create directory '%s': %s", buf,
+                         strerror(errno));
     buf[k] = c;
   }
+  free(buf);
   struct stat sb;
-  if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
-    return fpm_error_set(err, FPM_ERR_IO, -1, 0, "'%s' is not a directory", dir);
-  return FPM_OK;
+  if (st == FPM_OK && (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode)))
+    st = fpm_error_set(err, FPM_ERR_IO, -1, 0, "'%s' is not a directory", dir);
+  return st;
 }
+
+/* NAME ends in ".tmp.XXXXXX" or ".old.XXXXXX" (what this file makes):
+ * returns the length of the target's name, or 0. */
+static size_t stale_target(const char *name)
+{
+  size_t n = strlen(name);
+  if (n < 12) return 0;
+  const char *s = name + n - 11;
+  if (strncmp(s, ".tmp.", 5) != 0 && strncmp(s, ".old.", 5) != 0) return 0;
+  for (int k = 5; k < 11; k++)
+    if (!((s[k] >= 'A' && s[k] <= 'Z') || (s[k] >= 'a' && s[k] <= 'z') ||
+          (s[k] >= '0' && s[k] <= '9')))
+      return 0;
+  return n - 11;
+}
+
+void fpm_results_clean_stale(const char *dir)
+{
+  DIR *d = opendir(dir);
+  struct dirent *e;
+  while (d && (e = readdir(d))) {
+    size_t n = stale_target(e->d_name);
+    char *path = n ? fpm_path_printf("%s/%s", dir, e->d_name) : NULL;
+    char *target = n ? fpm_path_printf("%s/%.*s", dir, (int)n, e->d_name) : NULL;
+    struct stat sb;
+    if (path && target && lstat(path, &sb) == 0 && S_ISREG(sb.st_mode)) {
+      /* An old file whose new one never arrived goes back. */
+      if (e->d_name[n + 1] == 'o' && lstat(target, &sb) != 0) rename(path, target);
+      else unlink(path);
+    }
+    free(path);
+    free(target);
+  }
+  if (d) closedir(d);
+}
+
+/* ---- one file, one group ------------------------------------------------------- */
 
 fpm_status fpm_atomic_open(const char *path, fpm_atomic_file **out, FILE **fp,
                            fpm_error *err)
@@ -50,67 +169,106 @@ fpm_status fpm_atomic_open(const char *path, fpm_atomic_file **out, FILE **fp,
   *out = NULL;
   *fp = NULL;
   fpm_atomic_file *af = calloc(1, sizeof *af);
-  size_t len = strlen(path);
-  if (af) {
-    af->path = strdup(path);
-    af->tmp = malloc(len + 16);
+  if (af && (af->path = strdup(path)) && (af->fp = open_memstream(&af->buf, &af->len))) {
+    *out = af;
+    *fp = af->fp;
+    return FPM_OK;
   }
-  if (!af || !af->path || !af->tmp) {
-    if (af) {
-      free(af->path);
-      free(af->tmp);
-    }
-    free(af);
-    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-  }
-  snprintf(af->tmp, len + 16, "%s.tmp.XXXXXX", path);
-  int fd = mkstemp(af->tmp);
-  /* mkstemp creates the file 0600; results are meant to be shared. */
-  af->fd = fd;
-  if (fd < 0 || fchmod(fd, 0644) != 0 || !(af->fp = open_memstream(&af->buf, &af->len))) {
-    int e = errno;
-    if (fd >= 0) {
-      close(fd);
-      unlink(af->tmp);
-    }
-    fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot write '%s': %s", path, strerror(e));
-    free(af->path);
-    free(af->tmp);
-    free(af);
-    return FPM_ERR_IO;
-  }
-  *out = af;
-  *fp = af->fp;
-  return FPM_OK;
+  if (af) free(af->path);
+  free(af);
+  return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+}
+
+fpm_status fpm_atomic_open_in(const char *dir, const char *name, fpm_atomic_file **out,
+                              FILE **fp, fpm_error *err)
+{
+  char *path = fpm_path_printf("%s/%s", dir, name);
+  fpm_status st = path ? fpm_atomic_open(path, out, fp, err)
+                       : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  free(path);
+  return st;
 }
 
 static void atomic_release(fpm_atomic_file *af)
 {
+  if (af->fp) fclose(af->fp);
+  if (af->tmp) {
+    live_drop(af->tmp);
+    unlink(af->tmp);   /* a no-op once renamed into place */
+  }
   free(af->buf);
   free(af->path);
   free(af->tmp);
+  free(af->old);
   free(af);
 }
 
-/* Every byte of the memory stream into the temporary file, synced and
- * closed; returns 0 or the errno of the first failure. */
-static int atomic_finish(fpm_atomic_file *af)
+/* BASE.SUFFIX.XXXXXX made (empty) with mkstemp, its name in *out. */
+static int make_unique(const char *base, const char *suffix, char **out, int *fd)
+{
+  *out = fpm_path_printf("%s.%s.XXXXXX", base, suffix);
+  if (!*out) return ENOMEM;
+  *fd = mkstemp(*out);
+  if (*fd >= 0) return 0;
+  int e = errno;
+  free(*out);
+  *out = NULL;
+  return e;
+}
+
+/* Step 1: the bytes of the memory stream in a temporary file beside the
+ * target, synced and closed; returns 0 or the errno of the failure. */
+static int write_temporary(fpm_atomic_file *af)
 {
   int e = fclose(af->fp) != 0 ? ENOMEM : 0; /* a memory stream fails only so */
   af->fp = NULL;
+  struct stat sb;
+  if (!e && stat(af->path, &sb) == 0 && S_ISDIR(sb.st_mode)) e = EISDIR;
+  int fd = -1;
+  if (!e) e = make_unique(af->path, "tmp", &af->tmp, &fd);
+  if (!e) live_add(af->tmp);
+  /* mkstemp creates the file 0600; results are meant to be shared. */
+  if (!e && fchmod(fd, 0644) != 0) e = errno;
   for (size_t done = 0; !e && done < af->len;) {
-    ssize_t w = write(af->fd, af->buf + done, af->len - done);
-    if (w < 0 && errno != EINTR)
-      e = errno;
-    else if (w > 0)
-      done += (size_t)w;
+    ssize_t w = write(fd, af->buf + done, af->len - done);
+    if (w < 0 && errno != EINTR) e = errno;
+    else if (w > 0) done += (size_t)w;
   }
-  if (!e && fsync(af->fd) != 0)
-    e = errno;
-  if (close(af->fd) != 0 && !e)
-    e = errno;
-  af->fd = -1;
+  if (!e && fsync(fd) != 0) e = errno;
+  if (fd >= 0 && close(fd) != 0 && !e) e = errno;
   return e;
+}
+
+/* Step 2 for one file: the old target aside, the new one in place. */
+static int place(fpm_atomic_file *af)
+{
+  struct stat sb;
+  if (lstat(af->path, &sb) == 0) {
+    int fd, e = make_unique(af->path, "old", &af->old, &fd);
+    if (e) return e;
+    close(fd);
+    if (rename(af->path, af->old) != 0) {
+      e = errno;
+      unlink(af->old);
+      free(af->old);
+      af->old = NULL;
+      return e;
+    }
+  }
+  if (rename(af->tmp, af->path) != 0) return errno;
+  af->placed = 1;
+  return 0;
+}
+
+/* Undo place(): the new file out, the old one back. */
+static void unplace(fpm_atomic_file *af)
+{
+  if (af->placed) unlink(af->path);
+  if (af->old && rename(af->old, af->path) == 0) {
+    free(af->old);
+    af->old = NULL;
+  }
+  af->placed = 0;
 }
 
 fpm_status fpm_atomic_commit(fpm_atomic_file *af, fpm_error *err)
@@ -120,45 +278,34 @@ fpm_status fpm_atomic_commit(fpm_atomic_file *af, fpm_error *err)
 
 fpm_status fpm_atomic_commit_all(fpm_atomic_file **af, int n, fpm_error *err)
 {
-  /* Phase 1: every file complete on disk, and no target in the way. */
-  int e = 0, bad = -1;
-  for (int k = 0; k < n; k++) {
-    int ek = atomic_finish(af[k]);
-    struct stat sb;
-    if (!ek && stat(af[k]->path, &sb) == 0 && S_ISDIR(sb.st_mode))
-      ek = EISDIR;
-    if (ek && !e) {
-      e = ek;
-      bad = k;
+  int e = 0, bad = 0;
+  for (int k = 0; k < n && !e; k++)
+    if ((e = write_temporary(af[k]))) bad = k;
+  if (!e) {
+    sigset_t hold, was;
+    sigemptyset(&hold);
+    sigaddset(&hold, SIGINT);
+    sigaddset(&hold, SIGTERM);
+    sigprocmask(SIG_BLOCK, &hold, &was);
+    for (int k = 0; k < n && !e; k++)
+      if ((e = place(af[k]))) bad = k;
+    for (int k = 0; k < n; k++) {
+      if (e) unplace(af[k]);
+      else if (af[k]->old && unlink(af[k]->old) == 0) {
+        free(af[k]->old);
+        af[k]->old = NULL;
+      }
     }
+    sigprocmask(SIG_SETMASK, &was, NULL);
   }
-  /* Phase 2: rename in order; on a failure take back what was placed, so
-   * that the set of files appears whole or not at all. */
-  int placed = 0;
-  for (; !e && placed < n; placed++)
-    if (rename(af[placed]->tmp, af[placed]->path) != 0) {
-      e = errno;
-      bad = placed;
-      break;
-    }
-  if (e) {
-    fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot write '%s': %s", af[bad]->path, strerror(e));
-    for (int k = 0; k < n; k++)
-      unlink(k < placed ? af[k]->path : af[k]->tmp);
-  }
-  for (int k = 0; k < n; k++)
-    atomic_release(af[k]);
+  if (e)
+    fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot write '%s': %s%s", af[bad]->path, strerror(e),
+                  n > 1 ? " (the files of the set are left as they were)" : "");
+  for (int k = 0; k < n; k++) atomic_release(af[k]);
   return e ? FPM_ERR_IO : FPM_OK;
 }
 
 void fpm_atomic_abort(fpm_atomic_file *af)
 {
-  if (!af)
-    return;
-  if (af->fp)
-    fclose(af->fp);
-  if (af->fd >= 0)
-    close(af->fd);
-  unlink(af->tmp);
-  atomic_release(af);
+  if (af) atomic_release(af);
 }

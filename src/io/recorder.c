@@ -51,6 +51,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "flexpm/files.h"
 #include "flexpm/numbers.h"
 #include <sys/stat.h>
 #include <unistd.h>
@@ -465,12 +466,12 @@ static fpm_status check_args(const char *path, int n, int m, fpm_recorder **out,
  * next attempt is not refused as "exists". */
 static void remove_created(const char *path)
 {
-  char buf[4096];
   unlink(path);
-  if (snprintf(buf, sizeof buf, "%s-wal", path) < (int)sizeof buf)
-    unlink(buf);
-  if (snprintf(buf, sizeof buf, "%s-shm", path) < (int)sizeof buf)
-    unlink(buf);
+  for (int k = 0; k < 2; k++) {
+    char *p = fpm_path_printf("%s-%s", path, k ? "shm" : "wal");
+    if (p) unlink(p);
+    free(p);
+  }
 }
 
 fpm_status fpm_recorder_open(const char *path, int resume, int n, int m, fpm_recorder **out,

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "flexpm/files.h"
 #include "flexpm/json.h"
 #include "flexpm/results.h"
 #include "fpm_version.h"
@@ -166,27 +167,22 @@ fpm_status fpm_results_write_simulation(const char *dir, const fpm_sim *sim,
                                         const fpm_model *m, const fpm_provenance *pv,
                                         fpm_error *err)
 {
-  char csv_path[4200], json_path[4200];
-  snprintf(csv_path, sizeof csv_path, "%s/trajectory.csv", dir);
-  snprintf(json_path, sizeof json_path, "%s/summary.json", dir);
   fpm_status st = fpm_results_mkdir(dir, err);
   if (st != FPM_OK)
     return st;
   fpm_atomic_file *a = NULL, *b = NULL;
   FILE *fa, *fb;
-  if ((st = fpm_atomic_open(csv_path, &a, &fa, err)) != FPM_OK)
+  if ((st = fpm_atomic_open_in(dir, "trajectory.csv", &a, &fa, err)) != FPM_OK)
     return st;
-  if ((st = fpm_atomic_open(json_path, &b, &fb, err)) != FPM_OK) {
+  if ((st = fpm_atomic_open_in(dir, "summary.json", &b, &fb, err)) != FPM_OK) {
     fpm_atomic_abort(a);
     return st;
   }
   fpm_atomic_file *files[3] = {a, NULL, b};
   int nf = 2;
   if (fpm_sim_sens_nrows(sim) > 0) {
-    char sens_path[4200];
     FILE *fc;
-    snprintf(sens_path, sizeof sens_path, "%s/sensitivity.csv", dir);
-    if ((st = fpm_atomic_open(sens_path, &files[1], &fc, err)) != FPM_OK) {
+    if ((st = fpm_atomic_open_in(dir, "sensitivity.csv", &files[1], &fc, err)) != FPM_OK) {
       fpm_atomic_abort(a);
       fpm_atomic_abort(b);
       return st;
@@ -206,11 +202,13 @@ fpm_status fpm_results_write_simulation(const char *dir, const fpm_sim *sim,
   st = fpm_atomic_commit_all(files, nf, err);
   if (st == FPM_OK && nf == 2) {
     /* A sensitivity file of an earlier run would not belong to these. */
-    char sens_path[4200];
-    snprintf(sens_path, sizeof sens_path, "%s/sensitivity.csv", dir);
-    if (unlink(sens_path) != 0 && errno != ENOENT)
+    char *sens_path = fpm_path_printf("%s/sensitivity.csv", dir);
+    if (!sens_path)
+      st = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+    else if (unlink(sens_path) != 0 && errno != ENOENT)
       st = fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot remove the stale '%s': %s", sens_path,
                          strerror(errno));
+    free(sens_path);
   }
   return st;
 }

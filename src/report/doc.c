@@ -5,8 +5,10 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include <sys/stat.h>
 
+#include "flexpm/files.h"
 #include "flexpm/results.h"
 
 #define FPM_DOC_MAX_FIGURES 32
@@ -296,41 +298,44 @@ void fpm_doc_details(fpm_doc *d, const char *summary, const char *text)
 
 static fpm_status write_all(fpm_doc *d, const char *dir, const char *html_path, fpm_error *err)
 {
-  char path[4400], figdir[4200];
   fpm_atomic_file *af[FPM_DOC_MAX_FIGURES + 2] = {NULL};
   FILE *fp;
-  int n = 0;
-  fpm_status st = FPM_OK;
-  if ((size_t)snprintf(figdir, sizeof figdir, "%s/figures", dir) >= sizeof figdir)
-    return fpm_error_set(err, FPM_ERR_IO, -1, 0, "report: directory name too long: '%s'", dir);
-  if (d->nfig && mkdir(figdir, 0777) != 0 && errno != EEXIST)
-    return fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot create '%s': %s", figdir, strerror(errno));
+  int n = 0, made_figdir = 0;
+  char *figdir = fpm_path_printf("%s/figures", dir);
+  fpm_status st = figdir ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
+  if (st == FPM_OK && d->nfig) {
+    if (mkdir(figdir, 0777) == 0) made_figdir = 1;
+    else if (errno != EEXIST)
+      st = fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot create '%s': %s", figdir, strerror(errno));
+  }
   for (int k = 0; st == FPM_OK && k < d->nfig; k++) {
-    if ((size_t)snprintf(path, sizeof path, "%s/%s.svg", figdir, d->fig_name[k]) >= sizeof path) {
-      st = fpm_error_set(err, FPM_ERR_IO, -1, 0, "report: path too long under '%s'", dir);
-      break;
-    }
-    if ((st = fpm_atomic_open(path, &af[n], &fp, err)) == FPM_OK) {
+    char *name = fpm_path_printf("%s.svg", d->fig_name[k]);
+    st = name ? fpm_atomic_open_in(figdir, name, &af[n], &fp, err)
+              : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
+    free(name);
+    if (st == FPM_OK) {
       fputs(d->fig_svg[k], fp);
       n++;
     }
   }
-  snprintf(path, sizeof path, "%s/report.md", dir);
-  if (st == FPM_OK && (st = fpm_atomic_open(path, &af[n], &fp, err)) == FPM_OK) {
+  if (st == FPM_OK && (st = fpm_atomic_open_in(dir, "report.md", &af[n], &fp, err)) == FPM_OK) {
     fwrite(d->md_text, 1, d->md_len, fp);
     n++;
   }
-  if (html_path) snprintf(path, sizeof path, "%s", html_path);
-  else snprintf(path, sizeof path, "%s/report.html", dir);
-  if (st == FPM_OK && (st = fpm_atomic_open(path, &af[n], &fp, err)) == FPM_OK) {
+  if (st == FPM_OK &&
+      (st = html_path ? fpm_atomic_open(html_path, &af[n], &fp, err)
+                      : fpm_atomic_open_in(dir, "report.html", &af[n], &fp, err)) == FPM_OK) {
     fwrite(d->html_text, 1, d->html_len, fp);
     n++;
   }
-  if (st != FPM_OK) {
+  if (st == FPM_OK) {
+    st = fpm_atomic_commit_all(af, n, err);
+  } else {
     for (int k = 0; k < n; k++) fpm_atomic_abort(af[k]);
-    return st;
   }
-  return fpm_atomic_commit_all(af, n, err);
+  if (st != FPM_OK && made_figdir) rmdir(figdir);   /* nothing of this report stays */
+  free(figdir);
+  return st;
 }
 
 fpm_status fpm_doc_write(fpm_doc *d, const char *dir, const char *html_path, fpm_error *err)

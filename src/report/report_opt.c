@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "flexpm/files.h"
 #include "flexpm/numbers.h"
 #include "flexpm/opt.h"
 #include "flexpm/recorder.h"
@@ -96,35 +97,36 @@ static void constraints_table(fpm_doc *d, const cJSON *o)
 static fpm_status simulate_pair(const char *dir, const cJSON *o, fpm_trace *tb, fpm_trace *to,
                                 fpm_params *po, fpm_error *eb, fpm_error *err)
 {
-  char design[4200], sets[64][160];
-  const char *setp[64];
-  int n = 0;
-  const cJSON *v;
-  snprintf(design, sizeof design, "%s/design.yaml", dir);
-  cJSON_ArrayForEach(v, cJSON_GetObjectItem(o, "variables")) {
-    if (n == 64) break;
+  const cJSON *vars = cJSON_GetObjectItem(o, "variables"), *v;
+  int nv = cJSON_GetArraySize(vars), n = 0;
+  char **sets = calloc((size_t)nv + 1, sizeof *sets), *design = fpm_path_printf("%s/design.yaml", dir);
+  fpm_status st = sets && design ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
+  cJSON_ArrayForEach(v, vars) {
     char num[FPM_NUM_LEN];
-    snprintf(sets[n], sizeof sets[n], "%s=%s", fpm_rp_str(v, "name"),
-             fpm_num_text(fpm_rp_num(v, "baseline"), num, sizeof num));
-    setp[n] = sets[n];
-    n++;
+    if (st == FPM_OK && !(sets[n++] = fpm_path_printf("%s=%s", fpm_rp_str(v, "name"),
+                                                      fpm_num_text(fpm_rp_num(v, "baseline"), num, sizeof num))))
+      st = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
   }
-  fpm_status st = fpm_rp_simulate_file(design, NULL, 0, to, po, err);
-  if (st == FPM_OK && fpm_rp_simulate_file(design, setp, n, tb, NULL, eb) != FPM_OK)
+  if (st == FPM_OK) st = fpm_rp_simulate_file(design, NULL, 0, to, po, err);
+  if (st == FPM_OK && fpm_rp_simulate_file(design, (const char *const *)sets, n, tb, NULL, eb) != FPM_OK)
     fpm_trace_free(tb); /* reported in the figures section; the optimum still plots */
+  for (int k = 0; sets && k < n; k++) free(sets[k]);
+  free(sets);
+  free(design);
   return st;
 }
 
 static fpm_status history(fpm_doc *d, const char *dir, double ctol, fpm_error *err)
 {
-  char path[4200];
   fpm_recorder_history h;
-  snprintf(path, sizeof path, "%s/study.db", dir);
   if (!fpm_rp_exists(dir, "study.db")) {
     fpm_doc_para(d, "No study.db in this directory: no convergence history.");
     return FPM_OK;
   }
-  fpm_status st = fpm_recorder_read_history(path, &h, err);
+  char *path = fpm_path_printf("%s/study.db", dir);
+  fpm_status st = path ? fpm_recorder_read_history(path, &h, err)
+                       : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
+  free(path);
   if (st) return st;
   double *f = malloc((size_t)(h.n ? h.n : 1) * sizeof *f);
   if (!f) st = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
@@ -166,7 +168,8 @@ static fpm_status figures(fpm_doc *d, const char *dir, const cJSON *o, fpm_param
  * settings of the optimum (p), as provenance rows. */
 static void provenance(fpm_doc *d, const char *dir, const cJSON *o, const fpm_params *p)
 {
-  char cells[44][2][256], path[4200], solver[FPM_RP_SOLVER_ROWS][2][128];
+  char cells[44][2][256], solver[FPM_RP_SOLVER_ROWS][2][128];
+  char *path = fpm_path_printf("%s/study.db", dir), *meta_val[2] = {NULL, NULL};
   const char *rows[88];
   int n = 0;
   const cJSON *v;
@@ -180,22 +183,23 @@ static void provenance(fpm_doc *d, const char *dir, const cJSON *o, const fpm_pa
   /* Not the start and end times (study.db's meta has them): a report of
    * the same study is then the same file. */
   static const char *const meta[] = {"study_path", "sets"};
-  snprintf(path, sizeof path, "%s/study.db", dir);
-  for (int i = 0; i < 2 && fpm_rp_exists(dir, "study.db"); i++) {
-    char *val = NULL;
-    fpm_error e;
-    if (fpm_recorder_read_meta(path, meta[i], &val, &e) == FPM_OK && val) {
-      snprintf(cells[n][0], 256, "study %s", meta[i]);
-      snprintf(cells[n++][1], 256, "%s", val);
-    }
-    free(val);
-  }
   for (int i = 0; i < n; i++) rows[2 * i] = cells[i][0], rows[2 * i + 1] = cells[i][1];
+  for (int i = 0; i < 2 && path && fpm_rp_exists(dir, "study.db"); i++) {
+    fpm_error e;   /* a value of any length: no cell cuts it */
+    if (fpm_recorder_read_meta(path, meta[i], &meta_val[i], &e) == FPM_OK && meta_val[i]) {
+      snprintf(cells[n][0], 256, "study %s", meta[i]);
+      rows[2 * n] = cells[n][0];
+      rows[2 * n++ + 1] = meta_val[i];
+    }
+  }
   for (int i = 0, ns = fpm_rp_solver_rows(p, solver); i < ns; i++, n++)
     rows[2 * n] = solver[i][0], rows[2 * n + 1] = solver[i][1];
   const char *titles[] = {"Study, problem and system configs (source)"};
   const char *texts[] = {fpm_rp_str(o, "config_source")};
   fpm_rp_provenance(d, rows, n, titles, texts, 1);
+  free(meta_val[0]);
+  free(meta_val[1]);
+  free(path);
 }
 
 fpm_status fpm_report_optimization(const char *dir, const char *html, fpm_error *err)

@@ -2,8 +2,10 @@
  * and trajectory.csv, plotted as the paper's Figs. 5-10. */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
+#include "flexpm/files.h"
 #include "report_impl.h"
 
 /* The move's numbers from summary.json. */
@@ -36,10 +38,11 @@ fpm_status fpm_report_simulation(const char *dir, const char *html, fpm_error *e
   cJSON *s = NULL;
   fpm_doc *d = NULL;
   fpm_trace t = {0};
-  char path[4200], title[512];
-  fpm_status st = fpm_rp_read_json(dir, "summary.json", &s, err);
-  snprintf(path, sizeof path, "%s/trajectory.csv", dir);
+  char title[512], *path = fpm_path_printf("%s/trajectory.csv", dir);
+  fpm_status st = path ? fpm_rp_read_json(dir, "summary.json", &s, err)
+                       : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
   if (st == FPM_OK) st = fpm_trace_read_csv(path, &t, err);
+  free(path);
   snprintf(title, sizeof title, "flexpm simulation: %s", fpm_rp_str(s, "config_name"));
   if (st == FPM_OK) st = fpm_doc_create(title, &d, err);
   if (st == FPM_OK) {

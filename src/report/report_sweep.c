@@ -215,16 +215,32 @@ static fpm_status simulate_point(const char *dir, const cJSON *sj, const cJSON *
                                  fpm_params *par, fpm_error *err)
 {
   const char *pdir = fpm_rp_str(p, "dir");
-  char path[4300];
-  if (pdir[0]) { /* re-optimized: the point's optimum */
-    snprintf(path, sizeof path, "%s/%s/design.yaml", dir, pdir);
-    return fpm_rp_simulate_file(path, NULL, 0, t, par, err);
+  memset(t, 0, sizeof *t);
+  if (pdir[0]) { /* re-optimized: the point's optimum, in points/NNNN */
+    if (strncmp(pdir, "points/", 7) != 0 || strchr(pdir + 7, '/') || strstr(pdir, ".."))
+      return fpm_error_set(err, FPM_ERR_IO, -1, 0,
+                           "%s/sweep.json: point %g: \"dir\" is not a folder points/NNNN of "
+                           "the sweep: the file is damaged", dir, fpm_rp_num(p, "point"));
+    char *path = fpm_path_printf("%s/%s/design.yaml", dir, pdir);
+    fpm_status st = path ? fpm_rp_simulate_file(path, NULL, 0, t, par, err)
+                         : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
+    free(path);
+    return st;
   }
-  const cJSON *sets = cJSON_GetObjectItem(p, "sets");
-  const char *sv[64];
-  int n = 0;
-  for (const cJSON *s = sets ? sets->child : NULL; s && n < 64; s = s->next) sv[n++] = cJSON_GetStringValue(s);
-  return fpm_rp_simulate_file(fpm_rp_str(sj, "system"), sv, n, t, par, err);
+  const cJSON *sets = cJSON_GetObjectItem(p, "sets"), *s;
+  int n = cJSON_GetArraySize(sets);
+  const char **sv = malloc(((size_t)n + 1) * sizeof *sv);
+  fpm_status st = sv ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
+  n = 0;
+  cJSON_ArrayForEach(s, sets) {
+    if (st == FPM_OK && !(sv[n++] = cJSON_GetStringValue(s)))
+      st = fpm_error_set(err, FPM_ERR_IO, -1, 0,
+                         "%s/sweep.json: point %g: \"sets\" item %d is not a string (a --set "
+                         "option): the file is damaged", dir, fpm_rp_num(p, "point"), n);
+  }
+  if (st == FPM_OK) st = fpm_rp_simulate_file(fpm_rp_str(sj, "system"), sv, n, t, par, err);
+  free(sv);
+  return st;
 }
 
 static fpm_status fig4(fpm_doc *d, const char *dir, const cJSON *sj, fpm_error *err)

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "flexpm/clock.h"
+#include "flexpm/files.h"
 #include "flexpm/model.h"
 #include "flexpm/report.h"
 #include "flexpm/results.h"
@@ -38,14 +39,19 @@ typedef struct {
 /* Simulate one case, keep its samples and modes, write OUTDIR/<case>/. */
 static fpm_status run_case(const char *cfgdir, const char *outdir, int k, run *r, fpm_error *err)
 {
-  char path[4200], dir[4200];
   fpm_config *cfg = NULL;
   fpm_model *m = NULL;
   fpm_sim *s = NULL;
   fpm_error e;
-  snprintf(path, sizeof path, "%s/%s", cfgdir, cases[k].file);
-  fpm_status st = fpm_config_load(path, NULL, 0, &cfg, err);
-  if (st) return st; /* a missing or bad config is the user's to fix */
+  char *path = fpm_path_printf("%s/%s", cfgdir, cases[k].file);
+  char *dir = fpm_path_printf("%s/%.*s", outdir, (int)(strlen(cases[k].file) - 5), cases[k].file);
+  fpm_status st = path && dir ? fpm_config_load(path, NULL, 0, &cfg, err)
+                              : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  if (st) { /* a missing or bad config is the user's to fix */
+    free(path);
+    free(dir);
+    return st;
+  }
   r->p = *fpm_config_params(cfg);
   fpm_status sr = fpm_model_create(&r->p, &m, &e);
   if (sr == FPM_OK) {
@@ -60,7 +66,6 @@ static fpm_status run_case(const char *cfgdir, const char *outdir, int k, run *r
   if (st == FPM_OK && r->ok) {
     char *resolved = fpm_config_yaml_text(&r->p);
     fpm_provenance pv = {fpm_config_name(cfg), path, fpm_config_source_text(cfg), resolved};
-    snprintf(dir, sizeof dir, "%s/%.*s", outdir, (int)(strlen(cases[k].file) - 5), cases[k].file);
     st = resolved ? fpm_results_write_simulation(dir, s, m, &pv, err)
                   : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
     free(resolved);
@@ -68,6 +73,8 @@ static fpm_status run_case(const char *cfgdir, const char *outdir, int k, run *r
   fpm_sim_free(s);
   fpm_model_free(m);
   fpm_config_free(cfg);
+  free(path);
+  free(dir);
   return st;
 }
 

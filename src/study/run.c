@@ -18,6 +18,7 @@
 #include "flexpm/json.h"
 #include "flexpm/clock.h"
 #include "flexpm/design.h"
+#include "flexpm/files.h"
 #include "flexpm/recorder.h"
 #include "flexpm/results.h"
 #include "flexpm/run.h"
@@ -303,20 +304,18 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
   free(c0);
   free(c1);
 
-  char path_json[4200], path_yaml[4200];
-  snprintf(path_json, sizeof path_json, "%s/optimum.json", R->o->outdir);
-  snprintf(path_yaml, sizeof path_yaml, "%s/design.yaml", R->o->outdir);
   fpm_atomic_file *files[2] = {NULL, NULL};
   FILE *fy, *fj;
   fpm_status st2 = text ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-  if (st2 == FPM_OK && (st2 = fpm_atomic_open(path_yaml, &files[0], &fy, err)) == FPM_OK &&
-      (st2 = fpm_atomic_open(path_json, &files[1], &fj, err)) == FPM_OK) {
+  if (st2 == FPM_OK &&
+      (st2 = fpm_atomic_open_in(R->o->outdir, "design.yaml", &files[0], &fy, err)) == FPM_OK &&
+      (st2 = fpm_atomic_open_in(R->o->outdir, "optimum.json", &files[1], &fj, err)) == FPM_OK) {
     fpm_params p;
     fpm_design_params(R->ev, res->x, &p);
     fprintf(fy, "# design.yaml — the optimum of study %s (flexpm %s): a complete config;\n"
                 "# re-simulate it with: flexpm simulate design.yaml\n", R->name, FPM_VERSION);
     if (fpm_config_write_yaml(&p, fy) != 0)
-      st2 = fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot write %s", path_yaml);
+      st2 = fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot write %s/design.yaml", R->o->outdir);
     fputs(text, fj);
     fputc('\n', fj);
   }
@@ -425,7 +424,7 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
                          fpm_study_outcome *out, fpm_error *err)
 {
   runner R;
-  char dbpath[4200], when[32];
+  char when[32], *dbpath = NULL;
   fpm_opt_result res;
   memset(&R, 0, sizeof R);
   memset(out, 0, sizeof *out);
@@ -436,8 +435,9 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
   fault_injection(&R);
   if (is_worker(o))
     return run_worker(&R, st, out, err);
-  snprintf(dbpath, sizeof dbpath, "%s/study.db", o->outdir);
   fpm_status s = fpm_results_mkdir(o->outdir, err);
+  if (s == FPM_OK && !(dbpath = fpm_path_printf("%s/study.db", o->outdir)))
+    s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   if (s == FPM_OK)
     s = fpm_design_eval_create(fpm_config_params(fpm_study_system(st)), fpm_study_problem(st),
                                &R.ev, err);
@@ -476,20 +476,22 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
   }
   fpm_recorder_close(R.rec);
   fpm_design_eval_free(R.ev);
+  free(dbpath);
   return s;
 }
 
 fpm_status fpm_study_resume_args_read(const char *outdir, fpm_study_resume_args *a,
                                       fpm_error *err)
 {
-  char dbpath[4200], *sets = NULL;
+  char *sets = NULL, *dbpath = fpm_path_printf("%s/study.db", outdir);
   memset(a, 0, sizeof *a);
-  snprintf(dbpath, sizeof dbpath, "%s/study.db", outdir);
+  if (!dbpath) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   fpm_status s = fpm_recorder_read_meta(dbpath, "study_path", &a->study_path, err);
   if (s == FPM_OK)
     s = fpm_recorder_read_meta(dbpath, "sets", &sets, err);
   if (s != FPM_OK) {
     free(sets);
+    free(dbpath);
     fpm_study_resume_args_free(a);
     return s;
   }
@@ -498,14 +500,29 @@ fpm_status fpm_study_resume_args_read(const char *outdir, fpm_study_resume_args 
   if (!a->study_path || !a->study_path[0] || !cJSON_IsArray(j)) {
     cJSON_Delete(j);
     fpm_study_resume_args_free(a);
-    return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0, "%s holds no study to resume", dbpath);
+    s = fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
+                      "%s holds no study to resume (its meta rows study_path and sets are "
+                      "missing or damaged)", dbpath);
+    free(dbpath);
+    return s;
   }
+  /* Every value read back is checked as a config is: a list of strings. */
   a->nsets = cJSON_GetArraySize(j);
   a->sets = calloc((size_t)a->nsets + 1, sizeof(char *));
-  for (int k = 0; a->sets && k < a->nsets; k++)
-    a->sets[k] = strdup(cJSON_GetStringValue(cJSON_GetArrayItem(j, k)));
+  if (!a->sets) s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  for (int k = 0; s == FPM_OK && k < a->nsets; k++) {
+    const char *v = cJSON_GetStringValue(cJSON_GetArrayItem(j, k));
+    if (!v)
+      s = fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
+                        "%s: meta row 'sets', item %d: expected a string (a --set option), "
+                        "got another JSON value: the database is damaged", dbpath, k + 1);
+    else if (!(a->sets[k] = strdup(v)))
+      s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  }
   cJSON_Delete(j);
-  return FPM_OK;
+  free(dbpath);
+  if (s != FPM_OK) fpm_study_resume_args_free(a);
+  return s;
 }
 
 void fpm_study_resume_args_free(fpm_study_resume_args *a)

@@ -18,6 +18,7 @@
 #include "flexpm/clock.h"
 #include "flexpm/csv.h"
 #include "flexpm/design.h"
+#include "flexpm/files.h"
 #include "flexpm/recorder.h"
 #include "flexpm/results.h"
 #include "flexpm/run.h"
@@ -101,10 +102,11 @@ static fpm_status simulate_into(const fpm_sweep *sw, const fpm_config *cfg, doub
   return st;
 }
 
-static void point_dir(const char *outdir, int k, char *buf, size_t size)
-{
-  snprintf(buf, size, "%s/points/%04d", outdir, k + 1);
-}
+/* Where point K's study goes, below the sweep's folder. */
+static void point_dir(int k, char buf[32]) { snprintf(buf, 32, "points/%04d", k + 1); }
+
+/* The --set that puts the sweep's system under its study (caller frees). */
+static char *system_set(const fpm_sweep *sw) { return fpm_path_printf("study.system=%s", sw->system_path); }
 
 /* Re-optimize the sweep's study at point K into DIR/points/NNNN and fill
  * the optimization columns from the optimum simulated again. */
@@ -115,17 +117,23 @@ static fpm_status reoptimize(const fpm_sweep *sw, int k, const char *outdir, con
   int np = fpm_sweep_point_sets(sw, k, &psets);
   int ns = 1 + sw->nstudy_sets + np;
   const char **sets = malloc((size_t)ns * sizeof *sets);
-  char sysset[4200], dir[4200], design[4300];
-  if (!sets) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  char pdir[32], *sysset = system_set(sw), *dir = NULL, *design = NULL;
+  point_dir(k, pdir);
+  if (sets && sysset) dir = fpm_path_printf("%s/%s", outdir, pdir);
+  if (dir) design = fpm_path_printf("%s/design.yaml", dir);
+  if (!design) {
+    free(sets);
+    free(sysset);
+    free(dir);
+    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  }
   /* The sweep's system, its study and optimizer --set, then the point's. */
-  snprintf(sysset, sizeof sysset, "study.system=%s", sw->system_path);
   sets[0] = sysset;
   memcpy(sets + 1, sw->study_sets, (size_t)sw->nstudy_sets * sizeof *sets);
   memcpy(sets + 1 + sw->nstudy_sets, psets, (size_t)np * sizeof *sets);
   fpm_study *st = NULL;
   fpm_study_outcome out;
   fpm_status s = fpm_study_load(sw->study_path, sets, ns, &st, err);
-  point_dir(outdir, k, dir, sizeof dir);
   if (s == FPM_OK) {
     fpm_study_run_opts o = {dir, 0, NULL, 0, NULL, sw->study_path, sets, ns, x0, 1};
     s = fpm_study_run(st, &o, &out, err);
@@ -136,7 +144,6 @@ static fpm_status reoptimize(const fpm_sweep *sw, int k, const char *outdir, con
     v[1] = out.feasible;
     v[2] = out.evaluations;
     snprintf(row->solver, sizeof row->solver, "%s", out.solver_status);
-    snprintf(design, sizeof design, "%s/design.yaml", dir);
     fpm_config *cfg;
     s = fpm_config_load(design, NULL, 0, &cfg, err);
     if (s == FPM_OK) {
@@ -149,6 +156,9 @@ static fpm_status reoptimize(const fpm_sweep *sw, int k, const char *outdir, con
   }
   fpm_study_free(st);
   free(sets);
+  free(sysset);
+  free(dir);
+  free(design);
   return s;
 }
 
@@ -230,8 +240,8 @@ static cJSON *points_json(const fpm_sweep *sw)
       cJSON_AddItemToArray(labels, cJSON_CreateString(fpm_sweep_point_label(sw, k, a)));
     for (int i = 0; i < np; i++) cJSON_AddItemToArray(sets, cJSON_CreateString(ps[i]));
     if (sw->study_path) {
-      point_dir(".", k, dir, sizeof dir);
-      cJSON_AddStringToObject(p, "dir", dir + 2); /* relative to the sweep's folder */
+      point_dir(k, dir);
+      cJSON_AddStringToObject(p, "dir", dir); /* relative to the sweep's folder */
     }
     cJSON_AddItemToArray(pts, p);
   }
@@ -276,13 +286,10 @@ static fpm_status write_outputs(const fpm_sweep *sw, const char *dir, const fpm_
                                 fpm_sweep_row *rows, int n, const fpm_sweep_outcome *out,
                                 fpm_error *err)
 {
-  char pcsv[4200], pjson[4200];
   fpm_atomic_file *af[2] = {NULL, NULL};
   FILE *f[2];
-  snprintf(pcsv, sizeof pcsv, "%s/sweep.csv", dir);
-  snprintf(pjson, sizeof pjson, "%s/sweep.json", dir);
-  fpm_status s = fpm_atomic_open(pcsv, &af[0], &f[0], err);
-  if (s == FPM_OK) s = fpm_atomic_open(pjson, &af[1], &f[1], err);
+  fpm_status s = fpm_atomic_open_in(dir, "sweep.csv", &af[0], &f[0], err);
+  if (s == FPM_OK) s = fpm_atomic_open_in(dir, "sweep.json", &af[1], &f[1], err);
   if (s != FPM_OK) {
     if (af[0]) fpm_atomic_abort(af[0]);
     return s;
@@ -356,14 +363,18 @@ fpm_status fpm_sweep_layout(const fpm_sweep *sw, fpm_sweep_columns_t *c, fpm_err
   fpm_study *st = NULL;
   if (sw->study_path) {
     /* The study at the sweep's system names the variables' columns. */
-    char sysset[4200];
+    char *sysset = system_set(sw);
     const char **sets = malloc((size_t)(1 + sw->nstudy_sets) * sizeof *sets);
-    if (!sets) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-    snprintf(sysset, sizeof sysset, "study.system=%s", sw->system_path);
+    if (!sets || !sysset) {
+      free(sets);
+      free(sysset);
+      return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+    }
     sets[0] = sysset;
     memcpy(sets + 1, sw->study_sets, (size_t)sw->nstudy_sets * sizeof *sets);
     fpm_status s = fpm_study_load(sw->study_path, sets, 1 + sw->nstudy_sets, &st, err);
     free(sets);
+    free(sysset);
     if (s) return s;
     pb = fpm_study_problem(st);
   }
@@ -375,13 +386,15 @@ fpm_status fpm_sweep_layout(const fpm_sweep *sw, fpm_sweep_columns_t *c, fpm_err
 fpm_status fpm_sweep_open(const fpm_sweep *sw, const char *outdir, fpm_sweep_columns_t *c,
                           fpm_recorder **rec, fpm_error *err)
 {
-  char dbpath[4200];
+  char *dbpath = NULL;
   *rec = NULL;
   fpm_status s = fpm_sweep_layout(sw, c, err);
-  snprintf(dbpath, sizeof dbpath, "%s/sweep.db", outdir);
   if (s == FPM_OK) s = fpm_results_mkdir(outdir, err);
+  if (s == FPM_OK && !(dbpath = fpm_path_printf("%s/sweep.db", outdir)))
+    s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   if (s == FPM_OK) s = fpm_recorder_open(dbpath, 0, sw->naxes, c->n, rec, err);
   if (s == FPM_OK) s = record_meta(*rec, sw, c, err);
+  free(dbpath);
   return s;
 }
 

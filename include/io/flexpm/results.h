@@ -16,20 +16,40 @@
 extern "C" {
 #endif
 
-/* Create directory DIR and its parents (mode 0777 & ~umask). */
+/* FPM_ERR_CONFIG if DIR cannot hold flexpm's results whatever the disk
+ * says: empty, too long for PATH_MAX with room for the files below it, or
+ * with a component longer than NAME_MAX.  Checked before anything is made. */
+fpm_status fpm_results_check_path(const char *dir, fpm_error *err);
+
+/* Create directory DIR and its parents (mode 0777 & ~umask), after
+ * fpm_results_check_path. */
 fpm_status fpm_results_mkdir(const char *dir, fpm_error *err);
+
+/* Remove what an earlier run killed outright left in DIR: temporaries
+ * (*.tmp.XXXXXX), and moved-aside old files (*.old.XXXXXX), which go back
+ * where their target is missing.  For a directory this process holds. */
+void fpm_results_clean_stale(const char *dir);
+
+/* Remove the temporary files being written now (async-signal-safe: for a
+ * SIGINT or SIGTERM handler that ends the process). */
+void fpm_atomic_unlink_pending(void);
 
 /* An open temporary file that becomes PATH on commit. */
 typedef struct fpm_atomic_file fpm_atomic_file;
 
 fpm_status fpm_atomic_open(const char *path, fpm_atomic_file **out, FILE **fp,
                            fpm_error *err);
-/* Flush, close and rename into place; frees af.  On a write error the
+/* The same for DIR/NAME. */
+fpm_status fpm_atomic_open_in(const char *dir, const char *name, fpm_atomic_file **out,
+                              FILE **fp, fpm_error *err);
+/* Write, sync and rename into place; frees af.  On a failure the
  * temporary file is removed and the target left untouched. */
 fpm_status fpm_atomic_commit(fpm_atomic_file *af, fpm_error *err);
-/* Commit several files as one: all are flushed and synced first, then
- * renamed; if any step fails none of them is left in place (the targets
- * already renamed are removed again).  Frees every af[k]. */
+/* Commit several files as one: all are written and synced first, then,
+ * with SIGINT and SIGTERM held, the old targets are moved aside and the
+ * new files renamed into place; if any step fails, the new files are
+ * removed and the old ones put back: the set ends wholly old or wholly
+ * new.  Frees every af[k]. */
 fpm_status fpm_atomic_commit_all(fpm_atomic_file **af, int n, fpm_error *err);
 /* Close and remove the temporary file; frees af. */
 void fpm_atomic_abort(fpm_atomic_file *af);
