@@ -9,7 +9,7 @@ cc = meson.get_compiler('c')
 add_project_arguments('-D_POSIX_C_SOURCE=200809L', language: 'c')
 
 m_dep = cc.find_library('m')
-# SUNDIALS ships no pkg-config file on Debian (TOOLCHAIN.md §1).
+# SUNDIALS ships no pkg-config file on Debian: its libraries are found by name.
 sundials_deps = [m_dep]
 foreach n : ['sundials_cvodes', 'sundials_nvecserial', 'sundials_sunmatrixdense',
              'sundials_sunlinsoldense']
@@ -22,7 +22,7 @@ nlopt_dep = dependency('nlopt')
 ipopt_dep = dependency('ipopt')
 sqlite_dep = dependency('sqlite3')
 # MPI first in every link: Ipopt's MUMPS brings MPI stubs that must not win
-# (TOOLCHAIN.md §3).
+# (libdmumps_seq exports stub MPI_Init and friends; linked after MPI, they lose).
 mpi_dep = dependency('mpi', language: 'c', required: get_option('mpi'))
 plplot_dep = dependency('plplot')   # figures of the reports (SVG driver)
 

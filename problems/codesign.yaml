@@ -20,7 +20,7 @@
 # - width [25, 50] mm (not below the patch), thickness [0.8, 6] mm around Table II; yield 276 MPa
 #   (6061-T6, ASM / MatWeb) with factor 2, Euler buckling with factor 3,
 #   moving mass <= 1.6 kg (cross_section.yaml).
-# - eq34_modes [1, 2]: Eq. (34) for modes 1 and 2 (MODEL.md 3);
+# - eq34_modes [1, 2]: Eq. (34) for modes 1 and 2 (docs/model.md §3);
 #   stability_margin 0.002: every closed-loop damping ratio >= 0.2 %.
 # - Start: the paper's gains and cross-section with the patch near the link
 #   tip, a1 = 150 mm, a2 = 190 mm (a1 up to 170 mm here), where every

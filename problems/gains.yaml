@@ -16,7 +16,7 @@
 # - kp in [2000, 40000] N/m: 1/5 to 4x Table III; kd in [50, 2000] N s/m:
 #   1/10 to 4x Table III; kf in [0, 6000] V s/m: from the PZT loop off to 4x
 #   Table III.
-# - voltage_max 200 V: the patch's drive limit pzt.v_max (MODEL.md 3).  With
+# - voltage_max 200 V: the patch's drive limit pzt.v_max (docs/model.md §3).  With
 #   pzt.saturate on the voltage is clamped there anyway; the constraint keeps
 #   the design off the clamp, where the loop is linear and the gradients hold.
 # - force_max 200 N: the linear actuators' peak force (an assumed rating; the

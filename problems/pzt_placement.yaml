@@ -21,7 +21,7 @@
 #   a2 - a1 = 50 mm would leave SLSQP no interior to move in), so +-5 mm
 #   (10 %) is allowed: the patch slides along the link at nearly its length.
 # - eq34_modes [1, 2]: the sign condition Eq. (34) for the modes the patch
-#   must damp (MODEL.md 3: the paper's placement meets it for modes 1 and 2).
+#   must damp (docs/model.md §3: the paper's placement meets it for modes 1 and 2).
 # - stability_margin 0.002: every closed-loop damping ratio >= 0.2 %; the
 #   PD servo alone gives 0.04 ... 1 % on the 88 Hz modes (README), the
 #   paper's placement -40 % on mode 3 at 888 Hz.

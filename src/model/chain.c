@@ -1,7 +1,7 @@
 /* chain.c — the terms of one P-R-R chain's equations of motion.
  *
  * Derived from the energies, not copied from the printed Appendix
- * (MODEL.md §5).  A point at distance x along link i moves with
+ * (docs/model.md §5).  A point at distance x along link i moves with
  *
  *   v = ρ̇ a_i + (x β̇ + ẇ) n_i − w β̇ b_i,
  *
@@ -15,7 +15,7 @@
  *
  * Lagrange's equations (18) give M(u) ü + h(u, u̇) + K η = Q + Gᵀλ with
  * h = Ṁu̇ − ∂T/∂u; for "paper" h reproduces Eqs. (19)–(22) (with the typo
- * fixes of MODEL.md §5).  Strain energy V = ½ ηᵀKη, K = (EI/l³)K̂ (Eq. 17
+ * fixes of docs/model.md §5).  Strain energy V = ½ ηᵀKη, K = (EI/l³)K̂ (Eq. 17
  * with the ½).
  */
 #include <math.h>
@@ -121,7 +121,7 @@ static void chain_velocity_terms_g(const fpm_model *m, const fpm_chain_state *s,
 static void chain_constraint_g(const fpm_model *m, int i, const fpm_chain_state *s,
                                const double X[3], const double Xd[3], fpm_chain_terms *ct)
 {
-  /* Eqs. (23)–(24) with the rail start A_i (MODEL.md §5.9):
+  /* Eqs. (23)–(24) with the rail start A_i (docs/model.md §5.9):
    * Γ = A_i + ρ a_i + l b + w n − X − R (cos θ, sin θ), θ = φ_i + φ. */
   const fpm_chain_geom *g = &ct->g;
   const int nc = 2 + m->r;
@@ -143,7 +143,7 @@ static void chain_constraint_g(const fpm_model *m, int i, const fpm_chain_state 
     G0[2 + j] = -sb;
     G1[2 + j] = cb;
   }
-  /* Eq. (27) with the sign fix of MODEL.md §5.4. */
+  /* Eq. (27) with the sign fix of docs/model.md §5.4. */
   ct->GX[0] = -1.0; ct->GX[1] = 0.0;  ct->GX[2] = R * g->sth;
   ct->GX[3] = 0.0;  ct->GX[4] = -1.0; ct->GX[5] = -R * g->cth;
 

@@ -377,7 +377,7 @@ void fpm_inputs_eval(const fpm_model *m, const double rho_d[3], const double rho
                      const double *q, const double *qd, fpm_inputs *u)
 {
   for (int i = 0; i < 3; i++) {
-    /* Eq. (31) with the sign corrected (MODEL.md §3). */
+    /* Eq. (31) with the sign corrected (docs/model.md §3). */
     u->F[i] = m->p.kp * (rho_d[i] - q[FPM_Q_RHO(i)]) + m->p.kd * (rhod_d[i] - qd[FPM_Q_RHO(i)]);
     fpm_chain_state s;
     fpm_chain_gather(m, i, q, qd, &s);

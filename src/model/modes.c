@@ -2,7 +2,7 @@
  *
  * The integrals are computed by Gauss–Legendre quadrature instead of being
  * assumed diagonal: with the paper's γ_j = (j + ¼)π the shapes are only
- * nearly orthogonal (MODEL.md §2).
+ * nearly orthogonal (docs/model.md §2).
  */
 #include <math.h>
 

@@ -1,4 +1,4 @@
-/* params.c — the defaults of MODEL.md and quantities derived from params. */
+/* params.c — the defaults of docs/model.md and quantities derived from params. */
 #include <math.h>
 #include <string.h>
 
@@ -9,7 +9,7 @@ static double deg(double d) { return d * FPM_PI / 180.0; }
 void fpm_params_default(fpm_params *p)
 {
   memset(p, 0, sizeof *p);
-  /* Table I and MODEL.md §1 */
+  /* Table I and docs/model.md §1 */
   p->rail_angle[0] = deg(120.0);
   p->rail_angle[1] = deg(270.0);
   p->rail_angle[2] = deg(30.0);

@@ -89,7 +89,7 @@ static double column_max_after(const fpm_trace *t, const char *name, double t0, 
   return m;
 }
 
-/* The smallest band the error (|e_x|, |e_y|, R|e_φ|, MODEL.md §4) stays in
+/* The smallest band the error (|e_x|, |e_y|, R|e_φ|, docs/model.md §4) stays in
  * from t0 on: the band for which the run would settle at t0. */
 static double band_after(const run *r, double t0)
 {
@@ -210,7 +210,7 @@ static void statements(fpm_doc *d, const run *r)
 
   if (!agree[0])
     fpm_doc_note(d, "Rigid model, %s against about 30 ms: the paper gives no settling criterion. "
-                 "Ours is MODEL.md §4 (|e_x|, |e_y|, R|e_φ| within %.3g µm until the horizon). The "
+                 "Ours is docs/model.md §4 (|e_x|, |e_y|, R|e_φ| within %.3g µm until the horizon). The "
                  "error after 30 ms stays within %.3g µm, so a band of that size would give the "
                  "paper's 30 ms; the rigid PD response itself is the same underdamped decay as the "
                  "paper's Fig. 4.", ts[0], band, 1e6 * b30);
@@ -218,7 +218,7 @@ static void statements(fpm_doc *d, const run *r)
     fpm_doc_note(d, "Aluminium links: the oscillation is not persistent in the verified model. The PD "
                  "servo damps the chain modes through the sliders, weakly (ζ = %.2g), so the platform "
                  "settles at %s, later than the rigid model (%s). Energy balance and formulation "
-                 "checks (README, Verification) rule out numerical damping; the paper's 1 ms RK4 "
+                 "checks (docs/verification.md) rule out numerical damping; the paper's 1 ms RK4 "
                  "step cannot resolve the closed-loop modes up to %.0f Hz, which may explain what "
                  "it shows.", za, ts[1], ts[0], highest_mode(al));
   if (!agree[2] || !agree[4])
@@ -273,7 +273,7 @@ static fpm_status write_report(const char *cfgdir, const char *outdir, run *r, f
   if (st) return st;
   fpm_doc_section(d, "summary", "Summary");
   fpm_doc_para(d, "The simulations of the paper's Section 5 (the 2 mm / 10 ms move, 100 ms), run "
-               "by flexpm with the conventions of MODEL.md from the configs in %s. Each case's "
+               "by flexpm with the conventions of docs/model.md from the configs in %s. Each case's "
                "trajectory.csv and summary.json are in the folder of its config's name.", cfgdir);
   for (int k = 0; k < NCASES; k++)
     if (!r[k].ok) fpm_doc_note(d, "Case %s stopped early: %s", cases[k].file, r[k].msg);

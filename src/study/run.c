@@ -335,7 +335,7 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
 
 /* FLEXPM_FAULT="N:KILL" or "N:INT" makes the process receive SIGKILL or
  * SIGINT right after its N-th computed (and recorded) evaluation: the
- * tests of resume and of a clean interrupt use it (README, Reliability). */
+ * tests of resume and of a clean interrupt use it (docs/reliability.md). */
 static void fault_injection(runner *R)
 {
   const char *f = getenv("FLEXPM_FAULT");

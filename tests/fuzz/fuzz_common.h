@@ -236,7 +236,7 @@ static inline void fpm_fuzz_check_error(fpm_status st, const void *out, const fp
 /* The resolved config, printed by fpm_config_yaml_text (that is,
  * fpm_config_write_yaml, what `flexpm config`, summary.json and the
  * reports show), reloads to the same parameters bit for bit (config.h;
- * README "flexpm config").  The loader zeroes fpm_params before storing
+ * docs/commands.md, "config").  The loader zeroes fpm_params before storing
  * into it, so memcmp also sees the padding and the tail of the material
  * label as zeros on both sides. */
 static inline void fpm_fuzz_check_round_trip(const fpm_config *c)

@@ -338,7 +338,7 @@ static void test_sign_condition(void **state)
     printf("  Eq. (34), mode %d: %+.6e  (dpsi %+.4f, dpsi' %+.4f /m)\n", j, got, d2[0] - d1[0],
            (d2[1] - d1[1]) / l);
     if (j <= 2)
-      assert_true(got > 0.0); /* MODEL.md §3: modes 1 and 2 satisfied */
+      assert_true(got > 0.0); /* docs/model.md §3: modes 1 and 2 satisfied */
     if (j == 3)
       assert_true(got < 0.0); /* … and mode 3 violated */
   }

@@ -1,4 +1,4 @@
-# Physics checks of MODEL.md §6 (energy, constraints, formulations,
+# Physics checks of docs/model.md §6 (energy, constraints, formulations,
 # frequencies, limits), run on the library from C.
 cmocka_dep = dependency('cmocka')
 foreach t : ['energy', 'formulations', 'modes', 'limits']

@@ -1,4 +1,4 @@
-/* test_energy.c — MODEL.md §6, energy:
+/* test_energy.c — docs/model.md §6, energy:
  *  - inputs off, initial deflection: T + V is conserved (relative drift
  *    below 1e-8 over the 100 ms horizon at tight tolerances), in both
  *    formulations and both kinetic-energy variants, and the drift falls

@@ -1,4 +1,4 @@
-/* test_formulations.c — MODEL.md §6, constraints and the two formulations:
+/* test_formulations.c — docs/model.md §6, constraints and the two formulations:
  *  - the multiplier formulation keeps |Γ| and |G q̇| below 1e-10 (m, m/s)
  *    over the horizon (projection after every step);
  *  - the embedded formulation satisfies them to rounding by construction;

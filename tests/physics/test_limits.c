@@ -1,4 +1,4 @@
-/* test_limits.c — MODEL.md §6, limits:
+/* test_limits.c — docs/model.md §6, limits:
  *  - as E grows the flexible model tends to the rigid one (r = 0): the
  *    platform error differs from the rigid run by an amount that falls like
  *    1/E (link deflections are inversely proportional to EI), and the

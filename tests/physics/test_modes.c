@@ -1,4 +1,4 @@
-/* test_modes.c — MODEL.md §6, analytical frequencies and the linearization:
+/* test_modes.c — docs/model.md §6, analytical frequencies and the linearization:
  *  - one link on its own (pinned at B, free at C) reproduces
  *    γ_j² √(EI/(ρ_A l⁴)): exactly with the exact γ (the assumed shapes are
  *    then the eigenfunctions), from above with the paper's γ (Rayleigh–Ritz);

@@ -7,7 +7,7 @@
  * overrides are applied last, with the same validation.  `link.material`
  * takes the link's material values from the built-in material library
  * (below).  Every error names the file, line and column, the key, the
- * offending value and what was expected; see README.md for the key
+ * offending value and what was expected; see docs/configs.md for the key
  * reference.
  */
 #ifndef FLEXPM_CONFIG_H
@@ -61,7 +61,7 @@ char *fpm_config_yaml_text(const fpm_params *p);
  * configs/materials.yaml, built into flexpm.  `link.material: NAME` takes
  * density, youngs_modulus and yield_strength from entry NAME, before the
  * explicit link keys of the same file (or later --set options) override
- * them; `custom` takes nothing.  See README.md "Configs". */
+ * them; `custom` takes nothing.  See docs/configs.md. */
 
 typedef struct {
   char name[64];          /* the link.material value */

@@ -47,7 +47,7 @@ typedef struct {
   int (*get_enum)(const fpm_params *p);
   void (*set_enum)(fpm_params *p, int choice);
   const char *def;        /* YAML text of the default; NULL = required */
-  const char *help;       /* one line, with its source (Table / MODEL.md §) */
+  const char *help;       /* one line, with its source (Table / docs/model.md §) */
 } fpm_key;
 
 /* Number of keys in the table (checked against the table at compile time). */

@@ -2,7 +2,7 @@
  *
  * Every result file is written to a temporary file in the target directory
  * and renamed into place only when complete, so a failed or interrupted run
- * never leaves a half-written result.  Formats are documented in README.md.
+ * never leaves a half-written result.  Formats are documented in docs/commands.md.
  */
 #ifndef FLEXPM_RESULTS_H
 #define FLEXPM_RESULTS_H

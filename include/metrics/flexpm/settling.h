@@ -1,7 +1,7 @@
 /* settling.h — settling time from the band crossings found by CVODES.
  *
  * The settling time is the earliest t after which |e_x|, |e_y| and R|e_φ|
- * all stay within the band until the horizon (MODEL.md §4).  The driver
+ * all stay within the band until the horizon (docs/model.md §4).  The driver
  * asks CVODES for the roots of band² − e_k² and feeds every crossing here;
  * the settling time is then the time of the last entry into the band, found
  * to the integrator's root tolerance instead of rounded to output samples.

@@ -4,7 +4,7 @@
  * The config layer (flexpm/config.h) fills this struct from YAML; the model
  * and simulation stages take it as their only input, so they can be driven
  * from C without any file (see tests/).  Defaults are those of
- * shared/spec/MODEL.md (the paper's manipulator, Tables I–III).
+ * docs/model.md (the paper's manipulator, Tables I–III).
  */
 #ifndef FLEXPM_PARAMS_H
 #define FLEXPM_PARAMS_H
@@ -23,7 +23,7 @@ typedef enum { FPM_GAMMA_PAPER = 0, FPM_GAMMA_EXACT = 1 } fpm_gamma_kind;
 typedef enum { FPM_FORM_EMBEDDED = 0, FPM_FORM_MULTIPLIERS = 1 } fpm_formulation;
 
 typedef struct {
-  /* manipulator (Table I, MODEL.md §1) */
+  /* manipulator (Table I, docs/model.md §1) */
   double rail_angle[FPM_NCHAINS];    /* α_i [rad] */
   double rail_offset;                /* D [m]: rail start A_i = −D·a_i */
   double rail_stroke;                /* usable ρ range [0, stroke] [m] */
@@ -90,14 +90,14 @@ typedef struct {
   double eta0[FPM_NCHAINS][FPM_MAX_MODES];
 } fpm_params;
 
-/* Fill p with the defaults of MODEL.md (the paper's manipulator, r = 3,
+/* Fill p with the defaults of docs/model.md (the paper's manipulator, r = 3,
  * PZT on). */
 void fpm_params_default(fpm_params *p);
 
 /* Effective platform inertia I_p [kg m²]. */
 double fpm_params_platform_inertia(const fpm_params *p);
 
-/* PZT bending moment per volt, perfectly bonded static model (MODEL.md §3):
+/* PZT bending moment per volt, perfectly bonded static model (docs/model.md §3):
  * c = E_p d31 b_p (h + t_p)/2 [N m/V]. */
 double fpm_params_moment_per_volt(const fpm_params *p);
 

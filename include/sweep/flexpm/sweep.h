@@ -3,7 +3,7 @@
  * re-optimized at every point, recorded point by point.
  *
  * A sweep file names the system config, the axes and how to combine them
- * (README, "Sweeps").  Every point is the system config with one --set per
+ * (docs/sweeps.md).  Every point is the system config with one --set per
  * axis, so a point is validated exactly like a config on the command line,
  * and all points are validated when the sweep is loaded.
  */
