@@ -47,23 +47,52 @@ static void derive_pzt(fpm_model *m)
   }
 }
 
+/* A desired path that cannot be followed is bad input: the error names the
+ * keys that set it, with their values (degrees as in the config), and
+ * keeps the reason in the model's words. */
+static fpm_status path_error(const fpm_model *m, double t, int chain, const char *why,
+                             fpm_error *err)
+{
+  const fpm_params *p = &m->p;
+  const double deg = 180.0 / FPM_PI;
+  if (t == 0.0)
+    return fpm_error_set(err, FPM_ERR_CONFIG, t, chain,
+                         "trajectory.home_x = %g m, trajectory.home_y = %g m, "
+                         "trajectory.home_phi_deg = %g: the home pose cannot be reached (%s); "
+                         "change the home pose (or manipulator.link_length, rail_offset)",
+                         p->home_x, p->home_y, p->home_phi * deg, why);
+  return fpm_error_set(err, FPM_ERR_CONFIG, t, chain,
+                       "trajectory.stroke = %g m, trajectory.direction_deg = %g (from home "
+                       "(%g m, %g m, %g deg)): the desired path cannot be followed at t = %.6g "
+                       "s of the move (%s); shorten the stroke or change its direction or the "
+                       "home pose",
+                       p->stroke, p->direction * deg, p->home_x, p->home_y, p->home_phi * deg, t,
+                       why);
+}
+
 static fpm_status check_path(const fpm_model *m, fpm_error *err)
 {
-  /* The desired move must be reachable.  ρ_d(t) need not be monotone along
-   * the path (ρ = M − √(l² − S²) with M, S linear in the pose), so sample
-   * it densely rather than at the ends only. */
+  /* The desired move must be reachable, before anything is integrated.
+   * ρ_d(t) need not be monotone along the path (ρ = M − √(l² − S²) with
+   * M, S linear in the pose), so sample it densely rather than at the ends
+   * only. */
   enum { NPATH = 64 };
   for (int k = 0; k <= NPATH; k++) {
     double t = m->p.duration * k / NPATH, rho[3], rd[3];
-    fpm_status st = fpm_model_desired_sliders(m, t, rho, rd, err);
-    if (st != FPM_OK)
-      return st;
+    fpm_error why;
+    char msg[FPM_ERRMSG_LEN / 2];
+    if (fpm_model_desired_sliders(m, t, rho, rd, &why) != FPM_OK) {
+      snprintf(msg, sizeof msg, "%.300s", why.msg);
+      return path_error(m, t, why.chain, msg, err);
+    }
     for (int i = 0; i < 3; i++)
-      if (rho[i] < 0.0 || rho[i] > m->p.rail_stroke)
-        return fpm_error_set(err, FPM_ERR_STROKE, t, i + 1,
-                             "chain %d: the desired pose at t = %g s needs slider position "
-                             "rho = %.6g m, outside the rail stroke [0, %g] m",
-                             i + 1, t, rho[i], m->p.rail_stroke);
+      if (rho[i] < 0.0 || rho[i] > m->p.rail_stroke) {
+        snprintf(msg, sizeof msg,
+                 "chain %d: the desired pose at t = %g s needs slider position rho = %.6g m, "
+                 "outside the rail stroke [0, %g] m of manipulator.rail_stroke",
+                 i + 1, t, rho[i], m->p.rail_stroke);
+        return path_error(m, t, i + 1, msg, err);
+      }
   }
   return FPM_OK;
 }

@@ -665,28 +665,35 @@ case_no_arguments() {
   [ ! -s out ] || fail "usage went to stdout"
 }
 
-# ---- 7. run failures (exit 1) ----------------------------------------------
+# ---- 7. a desired path that cannot be followed: bad input (exit 2) ---------
+# The whole path is checked before anything is integrated; the error names
+# the keys to change with their values, and keeps the reason.
 
 case_fail_home_unreachable() {
   fx simulate "$CONFIGS/rigid.yaml" --set trajectory.home_x=0.5 -o case_out; LAST_ARGS="home_x=0.5"
-  expect_rc 1 && err_has 'chain 1' 'Eq. (7) has no real root' 't = 0 s' && no_output case_out || return 1
+  expect_rc 2 && err_has 'chain 1' 'Eq. (7) has no real root' 't = 0 s' \
+    'trajectory.home_x = 0.5 m' 'trajectory.home_y = 0 m' 'trajectory.home_phi_deg = 10' &&
+    no_output case_out || return 1
   fx modes "$CONFIGS/rigid.yaml" --set trajectory.home_x=0.5; LAST_ARGS="modes home_x=0.5"
-  expect_rc 1 && err_has 'no real root'
+  expect_rc 2 && err_has 'no real root' 'trajectory.home_x = 0.5 m'
 }
 
 case_fail_target_unreachable() {
   fx simulate "$CONFIGS/rigid.yaml" --set trajectory.stroke=0.3 -o case_out; LAST_ARGS="stroke=0.3"
-  expect_rc 1 && err_has 'no real root' && err_matches 'chain [123]' &&
-    err_matches 't = [0-9.e-]+ s' && no_output case_out
+  expect_rc 2 && err_has 'no real root' 'trajectory.stroke = 0.3 m' 'trajectory.direction_deg = 0' &&
+    err_matches 'chain [123]' && err_matches 't = [0-9.e-]+ s' && no_output case_out
 }
 
 case_fail_off_rail() {
   # A reachable move that needs a slider beyond its rail.
   fx simulate "$CONFIGS/rigid.yaml" --set trajectory.stroke=0.15 --set trajectory.direction_deg=90 -o case_out
   LAST_ARGS="stroke=0.15 direction_deg=90"
-  expect_rc 1 && err_has 'chain 2' 'outside the rail stroke' && err_matches 't = [0-9.e-]+ s' &&
-    no_output case_out
+  expect_rc 2 && err_has 'chain 2' 'outside the rail stroke' 'manipulator.rail_stroke' \
+    'trajectory.stroke = 0.15 m' 'trajectory.direction_deg = 90' &&
+    err_matches 't = [0-9.e-]+ s' && no_output case_out
 }
+
+# ---- 7b. run failures (exit 1) ----------------------------------------------
 
 case_fail_integrator() {
   fx simulate "$CONFIGS/rigid.yaml" --set simulation.max_steps=5 -o case_out; LAST_ARGS="max_steps=5"
@@ -1391,9 +1398,9 @@ t "unknown command -> 2" case_unknown_command
 t "no arguments -> 2 with usage on stderr" case_no_arguments
 t "-o '' -> 2 (bad input)" case_empty_outdir_name
 
-t "home pose without a real root of Eq. (7) -> 1" case_fail_home_unreachable
-t "move to an unreachable pose -> 1" case_fail_target_unreachable
-t "move that drives a slider off its rail -> 1" case_fail_off_rail
+t "home pose without a real root of Eq. (7) -> 2, naming trajectory.home_*" case_fail_home_unreachable
+t "move to an unreachable pose -> 2, naming stroke and direction" case_fail_target_unreachable
+t "move that drives a slider off its rail -> 2, naming stroke and direction" case_fail_off_rail
 t "integrator failure (max_steps=5) -> 1 with the time" case_fail_integrator
 t "integrator failure names simulation.max_steps, no raw CVODES dump" case_fail_integrator_message
 t "unsaturated unstable PZT loop -> 1 naming chain and t" case_fail_unsaturated_pzt

@@ -388,10 +388,14 @@ static void test_create_rejects(void **state)
   fpm_model *m = make_model_p(&p);
   fpm_model_free(m);
 
-  /* D = 0.1 m: at home ρ_i ≈ D + C_i·a_i − √(l² − S_i²) < 0. */
+  /* D = 0.1 m: at home ρ_i ≈ D + C_i·a_i − √(l² − S_i²) < 0.  A path
+   * that cannot be followed is bad input, named by the keys to change. */
   fpm_params_default(&p);
   p.rail_offset = 0.1;
-  expect_reject(&p, FPM_ERR_STROKE, "outside the rail stroke");
+  expect_reject(&p, FPM_ERR_CONFIG, "outside the rail stroke");
+  expect_reject(&p, FPM_ERR_CONFIG, "trajectory.home_x = 0 m, trajectory.home_y = 0 m, "
+                                    "trajectory.home_phi_deg = 10");
+  expect_reject(&p, FPM_ERR_CONFIG, "rail_offset");
   fpm_error e;
   fpm_model *m2 = NULL;
   fpm_model_create(&p, &m2, &e);
