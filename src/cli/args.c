@@ -201,3 +201,10 @@ char *fpm_cli_outdir(const char *cmd, const char *given, const char *name)
   }
   return dir;
 }
+
+int fpm_cli_claim(const char *cmd, const char *dir, fpm_results_kind kind, fpm_claim **c)
+{
+  fpm_error err;
+  fpm_status s = fpm_results_claim(dir, kind, c, &err);
+  return s == FPM_OK ? 0 : fpm_cli_fail(cmd, s, &err);
+}

@@ -6,6 +6,7 @@
 #include <signal.h>
 
 #include "flexpm/config.h"
+#include "flexpm/results.h"
 #include "flexpm/status.h"
 
 #define FPM_CLI_MAX_SETS 256
@@ -63,14 +64,23 @@ int fpm_cli_parse_list(const char *cmd, const char *list, int (*find)(const char
  * anything is made; exit 2). */
 char *fpm_cli_outdir(const char *cmd, const char *given, const char *name);
 
+/* Claim the results directory DIR for a run of KIND (fpm_results_claim):
+ * 0 with *c set, or the exit code after printing why not. */
+int fpm_cli_claim(const char *cmd, const char *dir, fpm_results_kind kind, fpm_claim **c);
+
 /* Print "flexpm CMD: error: MSG" to stderr and return the exit code of st. */
 int fpm_cli_fail(const char *cmd, fpm_status st, const fpm_error *err);
 
-/* Catch SIGINT and SIGTERM from now on: the returned flag is set when one
- * arrives, and the long-running commands stop cleanly after the current
- * evaluation.  (The flag is the one piece of static state: a signal handler
- * has nowhere else to write.) */
+/* SIGINT and SIGTERM (signals.c).  From fpm_cli_signals_install on (main,
+ * for every command) a signal is a hard stop: the temporaries being
+ * written are removed, exit 1.  fpm_cli_catch_interrupts switches to a
+ * clean stop: the returned flag is set and the long-running commands stop
+ * after the current evaluation; a second signal is a hard stop.
+ * fpm_cli_hard_stop goes back to hard stops, printing MESSAGE (if not
+ * NULL) when one comes, and returns 1 if a stop was already asked for. */
+void fpm_cli_signals_install(void);
 volatile sig_atomic_t *fpm_cli_catch_interrupts(void);
+int fpm_cli_hard_stop(const char *message);
 
 /* MPI, when mpirun started this process (flexpm built with MPI): this
  * rank and the number of ranks; 0 and 1 otherwise.  stop finalizes MPI if

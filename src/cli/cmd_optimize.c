@@ -2,6 +2,8 @@
  * an interrupted one.  Ctrl-C (SIGINT) or SIGTERM stops cleanly: the
  * evaluation in progress finishes and is recorded, and the best design so
  * far is written. */
+#define _XOPEN_SOURCE 700 /* realpath */
+#include <errno.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -9,6 +11,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "flexpm/results.h"
 #include "flexpm/run.h"
 
 static const char usage[] =
@@ -44,6 +47,14 @@ typedef struct {
   int rank, ranks;
 } place;
 
+/* Rank 0 claims the results directory for the run (one writer, one kind
+ * of results); the other ranks write nothing there. */
+static int claim(const char *dir, place w, fpm_claim **c)
+{
+  *c = NULL;
+  return w.rank == 0 ? fpm_cli_claim("optimize", dir, FPM_RESULTS_STUDY, c) : 0;
+}
+
 static int run(const char *study_path, const char *const *sets, int nsets, const char *outdir,
                int resume, int quiet, int report, place w)
 {
@@ -57,15 +68,17 @@ static int run(const char *study_path, const char *const *sets, int nsets, const
   }
   quiet = quiet || w.rank != 0;
   char *dir = fpm_cli_outdir("optimize", outdir, fpm_study_name(st));
-  if (!dir) {
+  fpm_claim *held = NULL;
+  int rc = !dir ? 2 : resume ? 0 : claim(dir, w, &held);   /* --resume claimed it already */
+  if (rc) {
     fpm_study_free(st);
-    return 2;
+    free(dir);
+    return rc;
   }
   fpm_study_run_opts o = {dir, resume, quiet ? NULL : stderr, isatty(2),
                           fpm_cli_catch_interrupts(), study_path, sets, nsets, NULL, w.ranks};
   fpm_study_outcome out;
   s = fpm_study_run(st, &o, &out, &err);
-  int rc;
   if (s != FPM_OK) {
     rc = w.rank == 0 ? fpm_cli_fail("optimize", s, &err) : fpm_status_exit_code(s);
   } else if (w.rank != 0) {
@@ -84,7 +97,44 @@ static int run(const char *study_path, const char *const *sets, int nsets, const
              out.failed, dir);
     rc = report ? fpm_cli_write_report("optimize", dir, quiet) : 0;
   }
+  fpm_results_release(held, rc == 0);
   fpm_study_free(st);
+  free(dir);
+  return rc;
+}
+
+/* --resume DIR: claimed first, so that a second --resume (or the run
+ * itself, still going) is refused before study.db is read; then the
+ * study recorded there is loaded from the directory it was started in,
+ * so that a relative study path (and the paths inside it) mean what they
+ * meant. */
+static int resume(const char *resume_dir, int quiet, int report, place w)
+{
+  fpm_error err;
+  fpm_study_resume_args ra = {0};
+  fpm_claim *held = NULL;
+  char *dir = realpath(resume_dir, NULL);
+  if (!dir) {
+    if (w.rank == 0)
+      fprintf(stderr, "flexpm optimize: error: --resume %s: %s\n", resume_dir, strerror(errno));
+    return 2;
+  }
+  int rc = claim(dir, w, &held);
+  fpm_status s = rc ? FPM_OK : fpm_study_resume_args_read(dir, &ra, &err);
+  if (!rc && s != FPM_OK) {
+    if (w.rank == 0) fprintf(stderr, "flexpm optimize: error: %s\n", err.msg);
+    rc = 2;
+  }
+  if (!rc && ra.study_path[0] != '/' && ra.cwd && chdir(ra.cwd) != 0) {
+    if (w.rank == 0)
+      fprintf(stderr, "flexpm optimize: error: the study %s was given relative to %s, where it "
+                      "was started, and that directory cannot be entered: %s\n",
+              ra.study_path, ra.cwd, strerror(errno));
+    rc = 2;
+  }
+  if (!rc) rc = run(ra.study_path, (const char *const *)ra.sets, ra.nsets, dir, 1, quiet, report, w);
+  fpm_results_release(held, 1);
+  fpm_study_resume_args_free(&ra);
   free(dir);
   return rc;
 }
@@ -103,17 +153,7 @@ static int optimize_main(int argc, char **argv, place w)
                       "its --set options are those recorded in DIR)\nusage: %s\n", usage);
       return 2;
     }
-    fpm_error err;
-    fpm_study_resume_args ra;
-    fpm_status s = fpm_study_resume_args_read(resume_dir, &ra, &err);
-    if (s != FPM_OK) {
-      fprintf(stderr, "flexpm optimize: error: %s\n", err.msg);
-      return 2;
-    }
-    int rc = run(ra.study_path, (const char *const *)ra.sets, ra.nsets, resume_dir, 1, quiet,
-                 !no_report, w);
-    fpm_study_resume_args_free(&ra);
-    return rc;
+    return resume(resume_dir, quiet, !no_report, w);
   }
   fpm_cli_args a;
   int rc = fpm_cli_parse(argc, argv, "optimize", usage, FPM_OPT_OUTDIR, &a);

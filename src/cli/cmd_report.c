@@ -3,6 +3,7 @@
  * the end of `optimize` and `sweep`. */
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "cli.h"
 #include "flexpm/report.h"
@@ -20,7 +21,16 @@ static const char help[] =
 int fpm_cli_write_report(const char *cmd, const char *dir, int quiet)
 {
   fpm_error err;
+  char later[640];
   fpm_error_clear(&err);
+  /* A stop asked for now, or while the report is made, ends the command
+   * at once (exit 1): the results are complete, the report can wait. */
+  snprintf(later, sizeof later, "flexpm %s: interrupted: the results in %.200s/ are complete; "
+           "the report was not written (make it with: flexpm report %.200s)", cmd, dir, dir);
+  if (fpm_cli_hard_stop(later)) {
+    fprintf(stderr, "%s\n", later);
+    return 1;
+  }
   fpm_status s = fpm_report_write(dir, NULL, &err);
   if (s != FPM_OK) {
     fprintf(stderr, "flexpm %s: the results are complete, but the report failed: %s\n", cmd, err.msg);
@@ -47,11 +57,21 @@ int fpm_cmd_report(int argc, char **argv)
   }
   fpm_error err;
   fpm_error_clear(&err);
+  struct stat sb;
+  if (stat(argv[1], &sb) != 0 || !S_ISDIR(sb.st_mode)) {
+    fprintf(stderr, "flexpm report: error: report: '%s' is not a directory\n", argv[1]);
+    return 2;
+  }
+  fpm_claim *held = NULL;   /* not while a run still writes there */
+  int rc = fpm_cli_claim("report", argv[1], FPM_RESULTS_ANY, &held);
+  if (rc) return rc;
   fpm_status s = fpm_report_write(argv[1], html, &err);
+  fpm_results_release(held, 1);
   if (s != FPM_OK) {
+    /* Missing or damaged results are bad input (2); an output that cannot
+     * be written is a failed run (1). */
     fprintf(stderr, "flexpm report: error: %s\n", err.msg);
-    /* A directory without results is bad input, not a failed run. */
-    return fpm_status_exit_code(s == FPM_ERR_IO ? FPM_ERR_CONFIG : s);
+    return fpm_status_exit_code(s);
   }
   if (html) printf("flexpm report: %s\n", html);
   else printf("flexpm report: %s/report.html\n", argv[1]);

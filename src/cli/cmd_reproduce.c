@@ -1,6 +1,7 @@
 /* cmd_reproduce.c — `flexpm reproduce`: run the paper's simulations from
  * the shipped configs and write the report comparing them with the paper. */
 #include <stdio.h>
+#include <stdlib.h>
 
 #include "cli.h"
 #include "flexpm/report.h"
@@ -37,8 +38,13 @@ int fpm_cmd_reproduce(int argc, char **argv)
   const char *cfgdir = argc == 2 ? argv[1] : "configs";
   fpm_error err;
   fpm_error_clear(&err);
-  fpm_status s = fpm_report_reproduce_paper(cfgdir, outdir, quiet ? NULL : stderr, &err);
-  if (s != FPM_OK) return fpm_cli_fail("reproduce", s, &err);
-  if (!quiet) printf("flexpm reproduce: report in %s/report.html\n", outdir);
-  return 0;
+  char *dir = fpm_cli_outdir("reproduce", outdir, NULL);
+  fpm_claim *held = NULL;
+  int rc = dir ? fpm_cli_claim("reproduce", dir, FPM_RESULTS_REPRODUCTION, &held) : 2;
+  fpm_status s = rc ? FPM_OK : fpm_report_reproduce_paper(cfgdir, dir, quiet ? NULL : stderr, &err);
+  if (!rc && s != FPM_OK) rc = fpm_cli_fail("reproduce", s, &err);
+  if (!rc && !quiet) printf("flexpm reproduce: report in %s/report.html\n", dir);
+  fpm_results_release(held, rc == 0);
+  free(dir);
+  return rc;
 }

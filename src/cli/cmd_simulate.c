@@ -82,9 +82,12 @@ int fpm_cmd_simulate(int argc, char **argv)
 
   const fpm_params *p = fpm_config_params(cfg);
   char *dir = fpm_cli_outdir("simulate", a.outdir, fpm_config_name(cfg));
-  if (!dir) {
+  fpm_claim *held = NULL;
+  rc = dir ? fpm_cli_claim("simulate", dir, FPM_RESULTS_SIMULATION, &held) : 2;
+  if (rc) {
     fpm_config_free(cfg);
-    return 2;
+    free(dir);
+    return rc;
   }
 
   fpm_error err;
@@ -114,6 +117,7 @@ int fpm_cmd_simulate(int argc, char **argv)
   } else {
     rc = fpm_cli_fail("simulate", st, &err);
   }
+  fpm_results_release(held, rc == 0);
   free(resolved);
   free(dir);
   fpm_sim_free(sim);

@@ -49,14 +49,16 @@ static int run(const fpm_cli_args *a, int report, int rank, int ranks)
     return fpm_status_exit_code(s == FPM_ERR_IO ? FPM_ERR_CONFIG : s);
   }
   char *dir = fpm_cli_outdir("sweep", a->outdir, fpm_sweep_name(sw));
-  if (!dir) {
+  fpm_claim *held = NULL;   /* rank 0 writes the outputs: it holds the directory */
+  int rc = !dir ? 2 : rank == 0 ? fpm_cli_claim("sweep", dir, FPM_RESULTS_SWEEP, &held) : 0;
+  if (rc) {
     fpm_sweep_free(sw);
-    return 2;
+    free(dir);
+    return rc;
   }
   fpm_sweep_run_opts o = {dir, quiet ? NULL : stderr, isatty(2), fpm_cli_catch_interrupts(), ranks};
   fpm_sweep_outcome out;
   s = fpm_sweep_run(sw, &o, &out, &err);
-  int rc = 0;
   if (s != FPM_OK) {
     rc = rank == 0 ? fpm_cli_fail("sweep", s, &err) : fpm_status_exit_code(s);
   } else if (rank != 0) {
@@ -72,6 +74,7 @@ static int run(const fpm_cli_args *a, int report, int rank, int ranks)
              dir);
     rc = report ? fpm_cli_write_report("sweep", dir, quiet) : 0;
   }
+  fpm_results_release(held, rc == 0);
   fpm_sweep_free(sw);
   free(dir);
   return rc;

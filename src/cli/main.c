@@ -56,6 +56,7 @@ static void print_help(FILE *f)
 
 int main(int argc, char **argv)
 {
+  fpm_cli_signals_install();
   if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") ||
       !strcmp(argv[1], "help")) {
     print_help(argc < 2 ? stderr : stdout);

@@ -17,12 +17,9 @@
  * handler can empty (fpm_atomic_unlink_pending): the one piece of
  * process-wide state here, because a handler has nowhere else to look.
  * A run killed outright (SIGKILL, power loss) can leave *.tmp.* and
- * *.old.* files; fpm_results_clean_stale removes them (and puts an old
- * file back whose target is missing) when the next run claims the
- * directory. */
-#include <dirent.h>
+ * *.old.* files; fpm_results_clean_stale (claim.c) removes them when the
+ * next run claims the directory. */
 #include <errno.h>
-#include <limits.h>
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
@@ -68,97 +65,6 @@ void fpm_atomic_unlink_pending(void)
     char *t = live[k];
     if (t) unlink(t);
   }
-}
-
-/* ---- the output directory ---------------------------------------------------- */
-
-/* The longest name flexpm adds below an output directory (a point's
- * folder, a temporary's suffix): a directory that leaves less room than
- * this for them is refused before anything is made. */
-#define FPM_RESULTS_ROOM 64
-
-fpm_status fpm_results_check_path(const char *dir, fpm_error *err)
-{
-  size_t len = strlen(dir), part = 0;
-  if (len == 0)
-    return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0, "the output directory name is empty");
-  if (len + FPM_RESULTS_ROOM >= PATH_MAX)
-    return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
-                         "the output directory '%.60s...' is %zu bytes long; flexpm needs it "
-                         "below %d bytes (PATH_MAX %d less room for the files it writes)",
-                         dir, len, PATH_MAX - FPM_RESULTS_ROOM, PATH_MAX);
-  for (const char *s = dir;; s++) {
-    if (*s == '/' || *s == '\0') {
-      if (part > NAME_MAX)
-        return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
-                             "the output directory '%.60s...' has a component of %zu bytes; at "
-                             "most %d bytes each", dir, part, NAME_MAX);
-      part = 0;
-      if (!*s) break;
-    } else {
-      part++;
-    }
-  }
-  return FPM_OK;
-}
-
-fpm_status fpm_results_mkdir(const char *dir, fpm_error *err)
-{
-  fpm_status st = fpm_results_check_path(dir, err);
-  if (st != FPM_OK) return st;
-  size_t len = strlen(dir);
-  char *buf = malloc(len + 1);
-  if (!buf) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-  memcpy(buf, dir, len + 1);
-  for (size_t k = 1; st == FPM_OK && k <= len; k++) {
-    if (buf[k] != '/' && buf[k] != '\0') continue;
-    char c = buf[k];
-    buf[k] = '\0';
-    if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-      st = fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot create directory '%s': %s", buf,
-                         strerror(errno));
-    buf[k] = c;
-  }
-  free(buf);
-  struct stat sb;
-  if (st == FPM_OK && (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode)))
-    st = fpm_error_set(err, FPM_ERR_IO, -1, 0, "'%s' is not a directory", dir);
-  return st;
-}
-
-/* NAME ends in ".tmp.XXXXXX" or ".old.XXXXXX" (what this file makes):
- * returns the length of the target's name, or 0. */
-static size_t stale_target(const char *name)
-{
-  size_t n = strlen(name);
-  if (n < 12) return 0;
-  const char *s = name + n - 11;
-  if (strncmp(s, ".tmp.", 5) != 0 && strncmp(s, ".old.", 5) != 0) return 0;
-  for (int k = 5; k < 11; k++)
-    if (!((s[k] >= 'A' && s[k] <= 'Z') || (s[k] >= 'a' && s[k] <= 'z') ||
-          (s[k] >= '0' && s[k] <= '9')))
-      return 0;
-  return n - 11;
-}
-
-void fpm_results_clean_stale(const char *dir)
-{
-  DIR *d = opendir(dir);
-  struct dirent *e;
-  while (d && (e = readdir(d))) {
-    size_t n = stale_target(e->d_name);
-    char *path = n ? fpm_path_printf("%s/%s", dir, e->d_name) : NULL;
-    char *target = n ? fpm_path_printf("%s/%.*s", dir, (int)n, e->d_name) : NULL;
-    struct stat sb;
-    if (path && target && lstat(path, &sb) == 0 && S_ISREG(sb.st_mode)) {
-      /* An old file whose new one never arrived goes back. */
-      if (e->d_name[n + 1] == 'o' && lstat(target, &sb) != 0) rename(path, target);
-      else unlink(path);
-    }
-    free(path);
-    free(target);
-  }
-  if (d) closedir(d);
 }
 
 /* ---- one file, one group ------------------------------------------------------- */

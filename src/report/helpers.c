@@ -34,15 +34,22 @@ fpm_status fpm_rp_read_json(const char *dir, const char *name, cJSON **out, fpm_
   *out = NULL;
   int e = path ? fpm_file_read(path, &text, &len, NULL) : ENOMEM;
   if (e) {
-    st = fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot read '%s/%s': %s", dir, name, fpm_file_strerror(e));
+    st = fpm_error_set(err, FPM_ERR_CONFIG, -1, 0, "cannot read '%s/%s': %s", dir, name, fpm_file_strerror(e));
   } else if (!(*out = cJSON_Parse(text)) || !cJSON_IsObject(*out)) {
     cJSON_Delete(*out);
     *out = NULL;
-    st = fpm_error_set(err, FPM_ERR_IO, -1, 0, "'%s' is not a flexpm JSON result", path);
+    st = fpm_error_set(err, FPM_ERR_CONFIG, -1, 0, "'%s' is not a flexpm JSON result", path);
   }
   free(text);
   free(path);
   return st;
+}
+
+fpm_status fpm_rp_input(fpm_status st, fpm_error *err)
+{
+  if (st != FPM_ERR_IO) return st;
+  if (err) err->status = FPM_ERR_CONFIG;
+  return FPM_ERR_CONFIG;
 }
 
 double fpm_rp_num(const cJSON *o, const char *key)

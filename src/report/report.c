@@ -29,10 +29,10 @@ fpm_status fpm_report_write(const char *dir, const char *html_path, fpm_error *e
   fpm_status st = fpm_clock_epoch(&when, err);
   if (st != FPM_OK) return st;
   if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
-    return fpm_error_set(err, FPM_ERR_IO, -1, 0, "report: '%s' is not a directory", dir);
+    return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0, "report: '%s' is not a directory", dir);
   for (size_t k = 0; k < sizeof kinds / sizeof kinds[0]; k++)
     if (fpm_rp_exists(dir, kinds[k].file)) return kinds[k].write(dir, html_path, err);
-  return fpm_error_set(err, FPM_ERR_IO, -1, 0,
+  return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
                        "report: '%s' holds no flexpm results (expected optimum.json, sweep.json "
                        "or summary.json)", dir);
 }

@@ -14,6 +14,10 @@
 
 /* DIR/NAME parsed as JSON (the file is named in the error). */
 fpm_status fpm_rp_read_json(const char *dir, const char *name, cJSON **out, fpm_error *err);
+/* A result file that cannot be read or parsed is bad input to a report
+ * (exit 2), not a failed run: FPM_ERR_IO from a reader becomes
+ * FPM_ERR_CONFIG; writing the report keeps FPM_ERR_IO (exit 1). */
+fpm_status fpm_rp_input(fpm_status st, fpm_error *err);
 /* 1 if DIR/NAME exists. */
 int fpm_rp_exists(const char *dir, const char *name);
 /* A number (NaN if missing or null) or a string ("" if missing) of o. */

@@ -124,7 +124,7 @@ static fpm_status history(fpm_doc *d, const char *dir, double ctol, fpm_error *e
     return FPM_OK;
   }
   char *path = fpm_path_printf("%s/study.db", dir);
-  fpm_status st = path ? fpm_recorder_read_history(path, &h, err)
+  fpm_status st = path ? fpm_rp_input(fpm_recorder_read_history(path, &h, err), err)
                        : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
   free(path);
   if (st) return st;

@@ -41,7 +41,7 @@ fpm_status fpm_report_simulation(const char *dir, const char *html, fpm_error *e
   char title[512], *path = fpm_path_printf("%s/trajectory.csv", dir);
   fpm_status st = path ? fpm_rp_read_json(dir, "summary.json", &s, err)
                        : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
-  if (st == FPM_OK) st = fpm_trace_read_csv(path, &t, err);
+  if (st == FPM_OK) st = fpm_rp_input(fpm_trace_read_csv(path, &t, err), err);
   free(path);
   snprintf(title, sizeof title, "flexpm simulation: %s", fpm_rp_str(s, "config_name"));
   if (st == FPM_OK) st = fpm_doc_create(title, &d, err);

@@ -26,14 +26,14 @@ static fpm_status csv_read(const char *dir, const cJSON *sj, csv *t, fpm_error *
 {
   char *path = fpm_path_printf("%s/sweep.csv", dir);
   if (!path) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
-  fpm_status st = fpm_csv_read(path, t, err);
+  fpm_status st = fpm_rp_input(fpm_csv_read(path, t, err), err);
   const cJSON *ax;
   int c = 1, ok = st == FPM_OK && !strcmp(fpm_csv_cell(t, 0, 0), "point");
   cJSON_ArrayForEach(ax, cJSON_GetObjectItem(sj, "axes"))
     ok = ok && !strcmp(fpm_csv_cell(t, 0, c++), fpm_rp_str(ax, "name"));
   ok = ok && !strcmp(fpm_csv_cell(t, 0, c), "status");
   if (st == FPM_OK && !ok)
-    st = fpm_error_set(err, FPM_ERR_IO, -1, 0,
+    st = fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
                        "%s: the header does not match sweep.json (expected point, the %d axes "
                        "of sweep.json by name, status, then the metrics)", path, c - 1);
   if (st) fpm_csv_free(t);
@@ -218,7 +218,7 @@ static fpm_status simulate_point(const char *dir, const cJSON *sj, const cJSON *
   memset(t, 0, sizeof *t);
   if (pdir[0]) { /* re-optimized: the point's optimum, in points/NNNN */
     if (strncmp(pdir, "points/", 7) != 0 || strchr(pdir + 7, '/') || strstr(pdir, ".."))
-      return fpm_error_set(err, FPM_ERR_IO, -1, 0,
+      return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
                            "%s/sweep.json: point %g: \"dir\" is not a folder points/NNNN of "
                            "the sweep: the file is damaged", dir, fpm_rp_num(p, "point"));
     char *path = fpm_path_printf("%s/%s/design.yaml", dir, pdir);
@@ -234,7 +234,7 @@ static fpm_status simulate_point(const char *dir, const cJSON *sj, const cJSON *
   n = 0;
   cJSON_ArrayForEach(s, sets) {
     if (st == FPM_OK && !(sv[n++] = cJSON_GetStringValue(s)))
-      st = fpm_error_set(err, FPM_ERR_IO, -1, 0,
+      st = fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
                          "%s/sweep.json: point %g: \"sets\" item %d is not a string (a --set "
                          "option): the file is damaged", dir, fpm_rp_num(p, "point"), n);
   }

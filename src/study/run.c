@@ -13,6 +13,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include <time.h>
 
 #include "flexpm/json.h"
@@ -160,14 +161,17 @@ static fpm_status record_meta(fpm_recorder *rec, const fpm_study *st,
   fpm_clock_utc(time(NULL), FPM_CLOCK_ISO, when, sizeof when);
   fpm_status s = opt && sets_text ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   if (s == FPM_OK && !o->resume) {
+    char *cwd = getcwd(NULL, 0);
     const char *kv[][2] = {{"study_path", o->study_path ? o->study_path : ""},
                            {"sets", sets_text},
+                           {"cwd", cwd ? cwd : ""},
                            {"study_source", fpm_study_source_text(st)},
                            {"flexpm_version", FPM_VERSION},
                            {"optimizer", opt},
                            {"start_time", when}};
     for (size_t k = 0; s == FPM_OK && k < sizeof kv / sizeof kv[0]; k++)
       s = fpm_recorder_set_meta(rec, kv[k][0], kv[k][1], err);
+    free(cwd);
   } else if (s == FPM_OK) {
     /* The same study must continue: its files may not have changed. */
     char *was = fpm_recorder_get_meta(rec, "study_source");
@@ -489,6 +493,12 @@ fpm_status fpm_study_resume_args_read(const char *outdir, fpm_study_resume_args 
   fpm_status s = fpm_recorder_read_meta(dbpath, "study_path", &a->study_path, err);
   if (s == FPM_OK)
     s = fpm_recorder_read_meta(dbpath, "sets", &sets, err);
+  if (s == FPM_OK)
+    s = fpm_recorder_read_meta(dbpath, "cwd", &a->cwd, err);
+  if (s == FPM_OK && a->cwd && !a->cwd[0]) {
+    free(a->cwd);
+    a->cwd = NULL;
+  }
   if (s != FPM_OK) {
     free(sets);
     free(dbpath);
@@ -531,5 +541,6 @@ void fpm_study_resume_args_free(fpm_study_resume_args *a)
     free(a->sets[k]);
   free(a->sets);
   free(a->study_path);
+  free(a->cwd);
   memset(a, 0, sizeof *a);
 }

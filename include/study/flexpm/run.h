@@ -46,11 +46,15 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
                          fpm_study_outcome *out, fpm_error *err);
 
 /* The study path and --set list recorded in DIR/study.db, for --resume
- * (caller frees the strings with fpm_study_resume_args_free). */
+ * (caller frees the strings with fpm_study_resume_args_free), and the
+ * working directory the study was started from (NULL if not recorded),
+ * against which a relative study path and the paths inside the study
+ * were given. */
 typedef struct {
   char *study_path;
   char **sets;
   int nsets;
+  char *cwd;
 } fpm_study_resume_args;
 
 fpm_status fpm_study_resume_args_read(const char *outdir, fpm_study_resume_args *a,
