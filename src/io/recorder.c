@@ -62,7 +62,8 @@
 
 _Static_assert(sizeof(double) == sizeof(uint64_t), "double must be 64-bit IEEE-754");
 
-#define FPM_REC_SCHEMA_VERSION 1
+/* 2: every row carries a checksum of what it records. */
+#define FPM_REC_SCHEMA_VERSION 2
 /* How long a store waits for another process holding the database. */
 #define FPM_REC_BUSY_MS 5000
 /* Largest BLOB we write: below SQLite's default SQLITE_MAX_LENGTH (1e9). */
@@ -83,13 +84,14 @@ struct fpm_recorder {
   unsigned char *xb, *cb, *gb, *jb;
   char *json;
   size_t json_len;
+  long last_id;   /* row of the last case found */
 };
 
 static const char *schema_sql =
     "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);"
     "CREATE TABLE cases(id INTEGER PRIMARY KEY, iteration INTEGER, x BLOB, x_text TEXT,"
     " f REAL, c BLOB, c_text TEXT, grad BLOB, cjac BLOB, grad_norm REAL,"
-    " max_violation REAL, wall_s REAL, status INTEGER, note TEXT);"
+    " max_violation REAL, wall_s REAL, status INTEGER, note TEXT, checksum INTEGER);"
     "CREATE INDEX cases_x ON cases(x);";
 
 /* ---- errors ------------------------------------------------------------ */
@@ -163,6 +165,56 @@ static void encode(unsigned char *out, const double *v, size_t count)
     put_f64(out + 8 * k, v[k]);
 }
 
+/* ---- the row checksum -------------------------------------------------- *
+ * FNV-1a (64 bit) over what a row records and a resume replays: the
+ * iteration, the bytes of x, f, c, grad and cjac (each preceded by its
+ * length, so that a missing gradient differs from an empty one) and the
+ * status.  SQLite's own checks do not see a changed value in a page, or a
+ * row edited by hand; this does. */
+typedef struct {
+  uint64_t h;
+} fnv;
+
+static void fnv_bytes(fnv *s, const void *p, size_t n)
+{
+  const unsigned char *b = p;
+  for (size_t k = 0; k < n; k++) {
+    s->h ^= b[k];
+    s->h *= 1099511628211ULL;
+  }
+}
+
+static void fnv_u64(fnv *s, uint64_t v)
+{
+  unsigned char b[8];
+  for (int k = 0; k < 8; k++) b[k] = (unsigned char)(v >> (8 * k));
+  fnv_bytes(s, b, 8);
+}
+
+static void fnv_blob(fnv *s, const unsigned char *p, size_t bytes, int present)
+{
+  fnv_u64(s, present ? (uint64_t)bytes : UINT64_MAX);
+  if (present) fnv_bytes(s, p, bytes);
+}
+
+/* The checksum of a row from its encoded parts (blobs little-endian). */
+static int64_t row_checksum(int64_t iteration, const unsigned char *x, size_t xn, double f,
+                            const unsigned char *c, size_t cn, const unsigned char *g, size_t gn,
+                            const unsigned char *j, size_t jn, int64_t status)
+{
+  fnv s = {14695981039346656037ULL};
+  unsigned char fb[8];
+  put_f64(fb, isnan(f) ? NAN : f);   /* SQLite keeps any NaN as NULL */
+  fnv_u64(&s, (uint64_t)iteration);
+  fnv_blob(&s, x, xn, 1);
+  fnv_bytes(&s, fb, 8);
+  fnv_blob(&s, c, cn, 1);
+  fnv_blob(&s, g, gn, g != NULL);
+  fnv_blob(&s, j, jn, j != NULL);
+  fnv_u64(&s, (uint64_t)status);
+  return (int64_t)(s.h >> 1);   /* SQLite INTEGER: keep it non-negative */
+}
+
 /* 1.0 must be the binary64 pattern 0x3FF0000000000000: otherwise the
  * bit-pattern encoding above would write a file other hosts misread. */
 static int host_double_ok(void)
@@ -209,11 +261,12 @@ static fpm_status prepare_all(fpm_recorder *r, fpm_error *err)
       (s = prepare(r, "ROLLBACK", &r->rollback, err)) ||
       (s = prepare(r,
                    "INSERT INTO cases(iteration, x, x_text, f, c, c_text, grad, cjac,"
-                   " grad_norm, max_violation, wall_s, status, note)"
-                   " VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)",
+                   " grad_norm, max_violation, wall_s, status, note, checksum)"
+                   " VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)",
                    &r->insert, err)) ||
       (s = prepare(r,
-                   "SELECT f, c, grad, cjac, status, id FROM cases WHERE x = ?1"
+                   "SELECT f, c, grad, cjac, status, id, iteration, checksum FROM cases"
+                   " WHERE x = ?1"
                    " AND (?2 = 0 OR (grad IS NOT NULL AND (?3 = 0 OR cjac IS NOT NULL)))"
                    " ORDER BY id DESC LIMIT 1",
                    &r->lookup, err)) ||
@@ -596,6 +649,10 @@ static int bind_case(fpm_recorder *r, const fpm_case *c)
   if (!rc) rc = sqlite3_bind_int(st, 12, c->status);
   if (!rc) rc = c->note ? sqlite3_bind_text(st, 13, c->note, -1, SQLITE_STATIC)
                         : sqlite3_bind_null(st, 13);
+  if (!rc)
+    rc = sqlite3_bind_int64(st, 14, row_checksum(c->iteration, r->xb, 8 * n, c->f, r->cb, 8 * m,
+                                                 c->grad ? r->gb : NULL, 8 * n,
+                                                 c->cjac ? r->jb : NULL, 8 * m * n, c->status));
   return rc;
 }
 
@@ -653,12 +710,50 @@ static fpm_status read_vec(fpm_recorder *r, int col, double *out, size_t count,
   return FPM_OK;
 }
 
+/* "row N (evaluation K)" of the found row, for messages. */
+static fpm_status damaged(fpm_recorder *r, const char *why, fpm_error *err)
+{
+  sqlite3_stmt *st = r->lookup;
+  return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
+                       "case database '%s': row %lld (evaluation %lld) %s: the database is "
+                       "damaged or was edited; it cannot be replayed (start the study afresh "
+                       "in another directory)",
+                       r->path, (long long)sqlite3_column_int64(st, 5),
+                       (long long)sqlite3_column_int64(st, 6), why);
+}
+
+/* The found row is what was stored: its status is one the recorder
+ * writes, and its checksum matches its values (the x of the lookup
+ * included, still encoded in r->xb). */
+static fpm_status check_row(fpm_recorder *r, fpm_error *err)
+{
+  sqlite3_stmt *st = r->lookup;
+  size_t n = (size_t)r->n, m = (size_t)r->m;
+  int status = sqlite3_column_int(st, 4);
+  if (sqlite3_column_type(st, 4) != SQLITE_INTEGER || (status != FPM_CASE_OK && status != FPM_CASE_FAILED))
+    return damaged(r, "has an unknown status", err);
+  if (sqlite3_column_type(st, 7) != SQLITE_INTEGER) return damaged(r, "has no checksum", err);
+  const unsigned char *g = sqlite3_column_blob(st, 2), *j = sqlite3_column_blob(st, 3);
+  size_t gb = (size_t)sqlite3_column_bytes(st, 2), jb = (size_t)sqlite3_column_bytes(st, 3);
+  if ((g && gb != 8 * n) || (j && jb != 8 * m * n) ||
+      (size_t)sqlite3_column_bytes(st, 1) != 8 * m)
+    return damaged(r, "has vectors of the wrong size", err);
+  if (!g && sqlite3_column_type(st, 2) != SQLITE_NULL) g = (const unsigned char *)"";
+  if (!j && sqlite3_column_type(st, 3) != SQLITE_NULL) j = (const unsigned char *)"";
+  double f = sqlite3_column_type(st, 0) == SQLITE_NULL ? NAN : sqlite3_column_double(st, 0);
+  int64_t sum = row_checksum(sqlite3_column_int64(st, 6), r->xb, 8 * n, f,
+                             sqlite3_column_blob(st, 1), 8 * m, g, gb, j, jb, status);
+  if (sum != sqlite3_column_int64(st, 7)) return damaged(r, "does not match its checksum", err);
+  return FPM_OK;
+}
+
 static fpm_status read_row(fpm_recorder *r, int need_grad, double *f, double *c, double *grad,
                            double *cjac, int *status, fpm_error *err)
 {
   sqlite3_stmt *st = r->lookup;
   size_t n = (size_t)r->n, m = (size_t)r->m;
-  fpm_status s = read_vec(r, 1, c, m, "c", err);
+  fpm_status s = check_row(r, err);
+  if (!s) s = read_vec(r, 1, c, m, "c", err);
   if (!s && need_grad)
     s = read_vec(r, 2, grad, n, "grad", err);
   if (!s && need_grad && m > 0)
@@ -692,6 +787,7 @@ fpm_status fpm_recorder_lookup(fpm_recorder *r, const double *x, int need_grad, 
   if (rc == SQLITE_ROW) {
     s = read_row(r, need_grad, f, c, grad, cjac, status, err);
     *found = s == FPM_OK;
+    r->last_id = *found ? (long)sqlite3_column_int64(st, 5) : 0;
   } else if (rc != SQLITE_DONE) {
     s = rec_fail(r, rc, "look up a case", err);
   }
@@ -760,13 +856,33 @@ fpm_status fpm_recorder_read_meta(const char *path, const char *key, char **valu
 
 /* ---- history ------------------------------------------------------------- */
 
+/* A row of the history query (f, c, status, _, x, grad, cjac, iteration,
+ * checksum) is what was stored. */
+static int history_row_ok(sqlite3_stmt *st)
+{
+  int status = sqlite3_column_int(st, 2);
+  if (sqlite3_column_type(st, 2) != SQLITE_INTEGER || (status != FPM_CASE_OK && status != FPM_CASE_FAILED) ||
+      sqlite3_column_type(st, 8) != SQLITE_INTEGER)
+    return 0;
+  const unsigned char *g = sqlite3_column_blob(st, 5), *j = sqlite3_column_blob(st, 6);
+  if (!g && sqlite3_column_type(st, 5) != SQLITE_NULL) g = (const unsigned char *)"";
+  if (!j && sqlite3_column_type(st, 6) != SQLITE_NULL) j = (const unsigned char *)"";
+  double f = sqlite3_column_type(st, 0) == SQLITE_NULL ? NAN : sqlite3_column_double(st, 0);
+  int64_t sum = row_checksum(sqlite3_column_int64(st, 7), sqlite3_column_blob(st, 4),
+                             (size_t)sqlite3_column_bytes(st, 4), f, sqlite3_column_blob(st, 1),
+                             (size_t)sqlite3_column_bytes(st, 1), g,
+                             (size_t)sqlite3_column_bytes(st, 5), j,
+                             (size_t)sqlite3_column_bytes(st, 6), status);
+  return sum == sqlite3_column_int64(st, 8);
+}
+
 static fpm_status history_rows(sqlite3 *db, const char *path, fpm_recorder_history *h,
                                fpm_error *err)
 {
   sqlite3_stmt *st = NULL;
   long cap = 0;
-  int rc = sqlite3_prepare_v2(db, "SELECT f, c, status, max_violation FROM cases ORDER BY iteration, id",
-                              -1, &st, NULL);
+  int rc = sqlite3_prepare_v2(db, "SELECT f, c, status, max_violation, x, grad, cjac, iteration,"
+                              " checksum, id FROM cases ORDER BY iteration, id", -1, &st, NULL);
   while (rc == SQLITE_OK || rc == SQLITE_ROW) {
     if ((rc = sqlite3_step(st)) != SQLITE_ROW) break;
     const unsigned char *p = sqlite3_column_blob(st, 1);
@@ -774,8 +890,15 @@ static fpm_status history_rows(sqlite3 *db, const char *path, fpm_recorder_histo
     if (h->n == 0) h->m = bytes / 8;
     if (bytes != 8 * h->m || (h->m > 0 && !p)) {
       sqlite3_finalize(st);
-      return fpm_error_set(err, FPM_ERR_IO, -1, 0, "case database '%s': case %ld has %d bytes of "
+      return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0, "case database '%s': case %ld has %d bytes of "
                            "constraints, expected %d", path, h->n + 1, bytes, 8 * h->m);
+    }
+    if (!history_row_ok(st)) {
+      long long id = sqlite3_column_int64(st, 9);
+      sqlite3_finalize(st);
+      return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
+                           "case database '%s': row %lld does not match its checksum or has an "
+                           "unknown status: the database is damaged or was edited", path, id);
     }
     if (h->n == cap) {
       cap = cap ? 2 * cap : 256;
@@ -827,3 +950,5 @@ void fpm_recorder_history_free(fpm_recorder_history *h)
   free(h->status);
   memset(h, 0, sizeof *h);
 }
+
+long fpm_recorder_last_row(const fpm_recorder *r) { return r ? r->last_id : 0; }

@@ -116,7 +116,23 @@ static fpm_status simulate_pair(const char *dir, const cJSON *o, fpm_trace *tb, 
   return st;
 }
 
-static fpm_status history(fpm_doc *d, const char *dir, double ctol, fpm_error *err)
+/* The largest scaled violation of every recorded evaluation, by the
+ * optimizer's own rule (fpm_opt_violation) with the constraint scales of
+ * optimum.json O: the quantity ctol bounds.  NaN for a failed point. */
+static void scaled_violations(const cJSON *o, const fpm_recorder_history *h, double *v)
+{
+  fpm_opt_problem p = {.m = h->m};
+  const cJSON *c;
+  int j = 0;
+  cJSON_ArrayForEach(c, cJSON_GetObjectItem(o, "constraints"))
+    if (j < FPM_OPT_MAX_CONS) p.c_scale[j++] = fpm_rp_num(c, "scale");
+  int ok = j == h->m && h->m <= FPM_OPT_MAX_CONS;
+  for (j = 0; ok && j < h->m; j++) ok = p.c_scale[j] > 0.0;
+  for (long i = 0; i < h->n; i++)
+    v[i] = ok && h->status[i] == FPM_EVAL_OK ? fpm_opt_violation(&p, h->c + (size_t)i * h->m) : NAN;
+}
+
+static fpm_status history(fpm_doc *d, const char *dir, const cJSON *o, double ctol, fpm_error *err)
 {
   fpm_recorder_history h;
   if (!fpm_rp_exists(dir, "study.db")) {
@@ -129,10 +145,13 @@ static fpm_status history(fpm_doc *d, const char *dir, double ctol, fpm_error *e
   free(path);
   if (st) return st;
   double *f = malloc((size_t)(h.n ? h.n : 1) * sizeof *f);
-  if (!f) st = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
+  double *v = malloc((size_t)(h.n ? h.n : 1) * sizeof *v);
+  if (!f || !v) st = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
   for (long i = 0; f && i < h.n; i++) f[i] = h.status[i] == FPM_EVAL_OK ? h.f[i] : NAN;
-  if (st == FPM_OK) st = fpm_plot_history(d, f, h.viol, (int)h.n, ctol, err);
+  if (v) scaled_violations(o, &h, v);
+  if (st == FPM_OK) st = fpm_plot_history(d, f, v, (int)h.n, ctol, err);
   free(f);
+  free(v);
   fpm_recorder_history_free(&h);
   return st;
 }
@@ -157,7 +176,7 @@ static fpm_status figures(fpm_doc *d, const char *dir, const cJSON *o, fpm_param
   if (st == FPM_OK) st = fpm_plot_inputs(d, runs + first, 2 - first, err);
   if (st == FPM_OK) st = fpm_plot_eq34(d, &po, err);
   double ctol = fpm_rp_num(cJSON_GetObjectItem(o, "optimizer"), "ctol");
-  if (st == FPM_OK) st = history(d, dir, isfinite(ctol) ? ctol : 1e-6, err);
+  if (st == FPM_OK) st = history(d, dir, o, isfinite(ctol) ? ctol : 1e-6, err);
   *po_out = po;
   fpm_trace_free(&tb);
   fpm_trace_free(&to);

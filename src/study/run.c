@@ -80,6 +80,34 @@ static double norm2(const double *v, int n)
   return sqrt(s);
 }
 
+_Static_assert((int)FPM_CASE_OK == (int)FPM_EVAL_OK && (int)FPM_CASE_FAILED == (int)FPM_EVAL_FAILED,
+               "study.db stores the optimizer's evaluation statuses");
+
+/* 1 if all of v (n) are finite. */
+static int all_finite(const double *v, int n)
+{
+  for (int k = 0; v && k < n; k++)
+    if (!isfinite(v[k])) return 0;
+  return 1;
+}
+
+/* A recorded evaluation replayed must be one this study could have made:
+ * a valid one has finite numbers (the recorder has checked its checksum). */
+static int replay_ok(runner *R, int status, const double *f, const double *grad, const double *c,
+                     const double *cjac)
+{
+  const int n = R->prob.n, m = R->prob.m;
+  if (status != FPM_EVAL_OK ||
+      (isfinite(*f) && all_finite(c, m) && all_finite(grad, n) && all_finite(cjac, m * n)))
+    return 1;
+  fpm_error_set(&R->rec_err, FPM_ERR_CONFIG, -1, 0,
+                "%s/study.db: row %ld is a valid evaluation with a non-finite objective, "
+                "constraint or gradient: the database is damaged or was edited; it cannot be "
+                "replayed (start the study afresh in another directory)",
+                R->o->outdir, fpm_recorder_last_row(R->rec));
+  return 0;
+}
+
 /* The optimizer's evaluation: from study.db when recorded, else computed
  * and recorded (one transaction) before the optimizer sees it. */
 static int run_eval(const double *x, double *f, double *grad, double *c, double *cjac, void *ud)
@@ -93,8 +121,9 @@ static int run_eval(const double *x, double *f, double *grad, double *c, double 
 #endif
   R->evals++;
   int found = 0, status = FPM_EVAL_OK;
-  if (R->rec && fpm_recorder_lookup(R->rec, x, grad != NULL, &found, f, c, grad, cjac, &status,
-                                    &R->rec_err) != FPM_OK) {
+  if (R->rec && (fpm_recorder_lookup(R->rec, x, grad != NULL, &found, f, c, grad, cjac, &status,
+                                     &R->rec_err) != FPM_OK ||
+                 (found && !replay_ok(R, status, f, grad, c, cjac)))) {
     R->rec_failed = 1;
     return FPM_EVAL_STOP;
   }
@@ -461,7 +490,9 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
     if (o->progress && o->progress_tty)
       fputc('\n', o->progress);
   }
-  if (s == FPM_OK && R.rec_failed)
+  /* A failure of study.db ends the optimizer with a stop; its cause is
+   * what the user must see, not the optimizer's "no valid evaluation". */
+  if (R.rec_failed)
     s = fpm_error_set(err, R.rec_err.status, -1, 0, "%s", R.rec_err.msg);
   if (s == FPM_OK)
     s = write_results(&R, st, &res, out, err);

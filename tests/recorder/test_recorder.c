@@ -214,6 +214,55 @@ static hit look(fpm_recorder *r, const double *x, int need_grad)
   return h;
 }
 
+/* Run SQL on a raw connection, as a user with the sqlite3 tool would. */
+static void sql_exec(const char *path, const char *sql)
+{
+  sqlite3 *db = NULL;
+  assert_int_equal(sqlite3_open(path, &db), SQLITE_OK);
+  char *msg = NULL;
+  if (sqlite3_exec(db, sql, NULL, NULL, &msg) != SQLITE_OK) fail_msg("%s: %s", sql, msg);
+  sqlite3_close(db);
+}
+
+/* A row changed after it was stored is refused, naming the row, whatever
+ * was changed: f, a byte of c, the status, the iteration, a gradient
+ * taken away.  A row left alone still reads. */
+static void test_damaged_rows(void **state)
+{
+  static const char *const edits[] = {
+      "UPDATE cases SET f = NULL WHERE id = 1",
+      "UPDATE cases SET f = f * (1 + 1e-15) WHERE id = 1",
+      "UPDATE cases SET status = 99 WHERE id = 1",
+      "UPDATE cases SET status = 1 WHERE id = 1",
+      "UPDATE cases SET iteration = 7 WHERE id = 1",
+      "UPDATE cases SET c = zeroblob(16) WHERE id = 1",
+      "UPDATE cases SET c = x'00000000000000800000000000000000' WHERE id = 1",
+      "UPDATE cases SET grad = zeroblob(24) WHERE id = 1",
+      "UPDATE cases SET checksum = NULL WHERE id = 1",
+      "UPDATE cases SET c = substr(c, 1, 8) WHERE id = 1",
+  };
+  const char *path = path_in(state, "study.db");
+  for (size_t k = 0; k < sizeof edits / sizeof edits[0]; k++) {
+    unlink(path);
+    fpm_recorder *r = open_ok(path, 0, N, M);
+    store_study(r);
+    fpm_recorder_close(r);
+    sql_exec(path, edits[k]);
+    r = open_ok(path, 1, N, M);
+    hit h;
+    fpm_error e;
+    fpm_status s = fpm_recorder_lookup(r, xa, 1, &h.found, &h.f, h.c, h.g, h.j, &h.status, &e);
+    if (s != FPM_ERR_CONFIG || !h.found == 0 || !strstr(e.msg, "row 1 (evaluation "))
+      fail_msg("%s: lookup gave %d (found %d): %s", edits[k], s, h.found, e.msg);
+    h = look(r, xb, 0);   /* row 5 (the latest at xb) was not touched */
+    assert_true(h.found && h.status == 1);
+    fpm_recorder_close(r);
+    fpm_recorder_history hist;
+    assert_int_equal(fpm_recorder_read_history(path, &hist, &e), FPM_ERR_CONFIG);
+    assert_non_null(strstr(e.msg, "row 1 "));
+  }
+}
+
 static void test_round_trip(void **state)
 {
   const char *path = path_in(state, "study.db");
@@ -322,7 +371,7 @@ static void test_meta(void **state)
   free(v);
   assert_string_equal(v = fpm_recorder_get_meta(r, "m"), "2");
   free(v);
-  assert_string_equal(v = fpm_recorder_get_meta(r, "schema_version"), "1");
+  assert_string_equal(v = fpm_recorder_get_meta(r, "schema_version"), "2");
   free(v);
   assert_null(fpm_recorder_get_meta(r, "no such key"));
   assert_int_equal(fpm_recorder_set_meta(r, NULL, "x", &e), FPM_ERR_ARG);
@@ -636,6 +685,7 @@ int main(void)
 {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_round_trip),  cmocka_unit_test(test_lookup_exact),
+      cmocka_unit_test(test_damaged_rows),
       cmocka_unit_test(test_schema_sql),  cmocka_unit_test(test_meta),
       cmocka_unit_test(test_unconstrained), cmocka_unit_test(test_bad_case),
       cmocka_unit_test(test_open_errors), cmocka_unit_test(test_busy_error),

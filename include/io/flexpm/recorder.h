@@ -19,6 +19,10 @@ extern "C" {
 
 typedef struct fpm_recorder fpm_recorder;
 
+/* The statuses a case is stored with (the optimizer's FPM_EVAL_OK and
+ * FPM_EVAL_FAILED have these values). */
+enum { FPM_CASE_OK = 0, FPM_CASE_FAILED = 1 };
+
 /* One evaluation. */
 typedef struct {
   long iteration;        /* 1-based evaluation counter of the study */
@@ -30,7 +34,7 @@ typedef struct {
   const double *cjac;    /* m × n, or NULL */
   double grad_norm;
   double wall_s;
-  int status;            /* FPM_EVAL_OK / FPM_EVAL_FAILED */
+  int status;            /* FPM_CASE_OK / FPM_CASE_FAILED */
   const char *note;      /* may be NULL */
 } fpm_case;
 
@@ -53,10 +57,16 @@ fpm_status fpm_recorder_store(fpm_recorder *r, const fpm_case *c, fpm_error *err
 
 /* The recorded evaluation at exactly x (bit for bit) that has gradients if
  * need_grad: *found = 1 and f, c, grad, cjac, status copied out (buffers of
- * n, m, n, m × n).  *found = 0 if there is none. */
+ * n, m, n, m × n).  *found = 0 if there is none.  A row that is not what
+ * was stored (unknown status, wrong sizes, a checksum that does not match
+ * its values) is FPM_ERR_CONFIG naming the row: a damaged database is
+ * refused, never replayed. */
 fpm_status fpm_recorder_lookup(fpm_recorder *r, const double *x, int need_grad, int *found,
                                double *f, double *c, double *grad, double *cjac, int *status,
                                fpm_error *err);
+
+/* The row id of the case the last successful lookup found (for messages). */
+long fpm_recorder_last_row(const fpm_recorder *r);
 
 /* Wait at most ms milliseconds for a database another process holds
  * (default 5000). */
@@ -69,8 +79,10 @@ fpm_status fpm_recorder_read_meta(const char *path, const char *key, char **valu
 
 /* Every evaluation recorded in PATH (read-only), in order: the objective
  * (NaN for a failed point), the m constraints of each (row-major), the
- * largest scaled violation and the status.  For reports of the
- * optimizer's convergence. */
+ * column max_violation (max_j max(c_j, 0), unscaled: the recorder knows no
+ * scales; the optimizer's scaled rule is fpm_opt_violation) and the
+ * status; each row checked against its checksum (FPM_ERR_CONFIG naming a
+ * damaged row).  For reports of the optimizer's convergence. */
 typedef struct {
   long n;
   int m;
