@@ -30,7 +30,7 @@ int fpm_file_open_read(const char *path, FILE **f)
 int fpm_file_check_regular(const char *path)
 {
   struct stat sb;
-  if (stat(path, &sb) != 0) return errno == ENOENT ? 0 : errno;
+  if (stat(path, &sb) != 0) return errno == ENOENT || errno == ENOTDIR ? 0 : errno;
   return S_ISREG(sb.st_mode) ? 0 : S_ISDIR(sb.st_mode) ? EISDIR : FPM_ENOTREG;
 }
 
@@ -40,6 +40,11 @@ const char *fpm_file_strerror(int e)
 }
 
 int fpm_file_read(const char *path, char **text, size_t *len, fpm_file_id *id)
+{
+  return fpm_file_read_max(path, (size_t)FPM_MAX_FILE_BYTES, text, len, id);
+}
+
+int fpm_file_read_max(const char *path, size_t max, char **text, size_t *len, fpm_file_id *id)
 {
   FILE *f;
   char *buf = NULL, *t;
@@ -64,7 +69,7 @@ int fpm_file_read(const char *path, char **text, size_t *len, fpm_file_id *id)
     }
     got = fread(buf + n, 1, 4096, f);
     n += got;
-    if (n > (size_t)FPM_MAX_FILE_BYTES) e = EFBIG;
+    if (n > max) e = EFBIG;
     else if (got < 4096 && ferror(f)) e = errno ? errno : EIO;
   } while (!e && got == 4096);
   fclose(f);

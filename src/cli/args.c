@@ -7,10 +7,22 @@
 #include "flexpm/files.h"
 #include "flexpm/results.h"
 
+const char *fpm_cli_cut(const char *s, char buf[FPM_CLI_CUT])
+{
+  enum { KEEP = 64 };
+  size_t n = strlen(s), k;
+  for (k = 0; k < n && k < (n > 96 ? KEEP : n); k++)
+    buf[k] = (unsigned char)s[k] < 0x20 || s[k] == 0x7f ? '?' : s[k];
+  buf[k] = '\0';
+  if (k < n) snprintf(buf + k, FPM_CLI_CUT - k, "... (%zu bytes)", n);
+  return buf;
+}
+
 static int usage_error(const char *cmd, const char *usage, const char *fmt, const char *arg)
 {
+  char cut[FPM_CLI_CUT];
   fprintf(stderr, "flexpm %s: ", cmd);
-  fprintf(stderr, fmt, arg);
+  fprintf(stderr, fmt, fpm_cli_cut(arg, cut));
   fprintf(stderr, "\nusage: %s\n", usage);
   return 2;
 }
@@ -154,9 +166,9 @@ int fpm_cli_parse_list(const char *cmd, const char *list, int (*find)(const char
   while (*s) {
     const char *e = strchr(s, ',');
     size_t len = e ? (size_t)(e - s) : strlen(s);
-    char name[96];
+    char name[96], cut[FPM_CLI_CUT];
     if (len == 0 || len >= sizeof name || n == max) {
-      fprintf(stderr, "flexpm %s: bad %s list '%s'\n", cmd, what, list);
+      fprintf(stderr, "flexpm %s: bad %s list '%s'\n", cmd, what, fpm_cli_cut(list, cut));
       return -1;
     }
     memcpy(name, s, len);
@@ -175,7 +187,8 @@ int fpm_cli_parse_list(const char *cmd, const char *list, int (*find)(const char
     out[n++] = id;
     s += len + (e ? 1 : 0);
     if (e && !*s) {
-      fprintf(stderr, "flexpm %s: bad %s list '%s' (ends with a comma)\n", cmd, what, list);
+      fprintf(stderr, "flexpm %s: bad %s list '%s' (ends with a comma)\n", cmd, what,
+              fpm_cli_cut(list, cut));
       return -1;
     }
   }

@@ -68,6 +68,11 @@ char *fpm_cli_outdir(const char *cmd, const char *given, const char *name);
  * 0 with *c set, or the exit code after printing why not. */
 int fpm_cli_claim(const char *cmd, const char *dir, fpm_results_kind kind, fpm_claim **c);
 
+/* S as an error message echoes it: whole if short, else its first bytes,
+ * "..." and its length; control characters as '?'.  Returns buf. */
+#define FPM_CLI_CUT 112
+const char *fpm_cli_cut(const char *s, char buf[FPM_CLI_CUT]);
+
 /* Print "flexpm CMD: error: MSG" to stderr and return the exit code of st. */
 int fpm_cli_fail(const char *cmd, fpm_status st, const fpm_error *err);
 

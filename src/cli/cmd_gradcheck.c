@@ -45,8 +45,9 @@ static int number_arg(const char *opt, const char *v, double lo, double hi, doub
   errno = 0;
   double x = v ? strtod(v, &end) : 0.0;
   if (!v || end == v || *end || errno || !isfinite(x) || !(x > lo) || !(x <= hi)) {
+    char cut[FPM_CLI_CUT];
     fprintf(stderr, "flexpm gradcheck: %s expects a number > %g and <= %g, got '%s'\n", opt, lo,
-            hi, v ? v : "");
+            hi, fpm_cli_cut(v ? v : "", cut));
     return -1;
   }
   *out = x;
@@ -82,7 +83,9 @@ static int take_options(int *argc, char **argv, gc_opts *g)
       return -1;
     if (r && nums[k].out == &x) {
       if (x != 2 && x != 4 && x != 6) {
-        fprintf(stderr, "flexpm gradcheck: --order expects 2, 4 or 6, got '%s'\n", v);
+        char cut[FPM_CLI_CUT];
+        fprintf(stderr, "flexpm gradcheck: --order expects 2, 4 or 6, got '%s'\n",
+                fpm_cli_cut(v, cut));
         return -1;
       }
       g->o.order = (int)x;

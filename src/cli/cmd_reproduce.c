@@ -30,9 +30,10 @@ int fpm_cmd_reproduce(int argc, char **argv)
   int quiet = fpm_cli_take("reproduce", &argc, argv, "--quiet", 0, NULL);
   if (o < 0 || quiet < 0) return 2;
   if (argc > 2 || (argc == 2 && argv[1][0] == '-')) {
+    char cut[FPM_CLI_CUT];
     fprintf(stderr, "flexpm reproduce: %s '%s'\nusage: %s\n",
             argv[argc - 1][0] == '-' ? "unknown option" : "one config directory only, not",
-            argv[argc - 1], usage);
+            fpm_cli_cut(argv[argc - 1], cut), usage);
     return 2;
   }
   const char *cfgdir = argc == 2 ? argv[1] : "configs";

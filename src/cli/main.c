@@ -69,6 +69,7 @@ int main(int argc, char **argv)
   for (size_t k = 0; k < NCOMMANDS; k++)
     if (!strcmp(argv[1], commands[k].name))
       return commands[k].run(argc - 1, argv + 1);
-  fprintf(stderr, "flexpm: unknown command '%s' (try flexpm --help)\n", argv[1]);
+  char cut[FPM_CLI_CUT];
+  fprintf(stderr, "flexpm: unknown command '%s' (try flexpm --help)\n", fpm_cli_cut(argv[1], cut));
   return 2;
 }

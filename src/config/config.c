@@ -576,7 +576,7 @@ static fpm_status check_samples(loader *ld, const fpm_params *p)
   char ta[FPM_YESC_LEN], tb[FPM_YESC_LEN];
   if (n <= FPM_MAX_SAMPLES) return FPM_OK;
   return node_error(ld, ld->val[ld->order[a] >= ld->order[b] ? a : b],
-                    "simulation.output_dt (%s) gives %.3g samples over simulation.horizon "
+                    "simulation.output_dt (%s) gives %.0f samples over simulation.horizon "
                     "(%s); at most %d are allowed", written(ld, a, p->output_dt, ta, sizeof ta),
                     n, written(ld, b, p->horizon, tb, sizeof tb), FPM_MAX_SAMPLES);
 }

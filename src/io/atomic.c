@@ -20,6 +20,7 @@
  * *.old.* files; fpm_results_clean_stale (claim.c) removes them when the
  * next run claims the directory. */
 #include <errno.h>
+#include <limits.h>
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
@@ -109,10 +110,15 @@ static void atomic_release(fpm_atomic_file *af)
   free(af);
 }
 
-/* BASE.SUFFIX.XXXXXX made (empty) with mkstemp, its name in *out. */
-static int make_unique(const char *base, const char *suffix, char **out, int *fd)
+/* PATH.SUFFIX.XXXXXX made (empty) with mkstemp, its name in *out; for a
+ * target name too long for that (NAME_MAX), DIR/FPM_ATOMIC_LONG.SUFFIX.XXXXXX. */
+static int make_unique(const char *path, const char *suffix, char **out, int *fd)
 {
-  *out = fpm_path_printf("%s.%s.XXXXXX", base, suffix);
+  const char *slash = strrchr(path, '/'), *base = slash ? slash + 1 : path;
+  if (strlen(base) + 12 <= NAME_MAX)
+    *out = fpm_path_printf("%s.%s.XXXXXX", path, suffix);
+  else
+    *out = fpm_path_printf("%.*s%s.%s.XXXXXX", (int)(base - path), path, FPM_ATOMIC_LONG, suffix);
   if (!*out) return ENOMEM;
   *fd = mkstemp(*out);
   if (*fd >= 0) return 0;

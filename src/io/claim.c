@@ -98,8 +98,11 @@ void fpm_results_clean_stale(const char *dir)
     char *target = n ? fpm_path_printf("%s/%.*s", dir, (int)n, e->d_name) : NULL;
     struct stat sb;
     if (path && target && lstat(path, &sb) == 0 && S_ISREG(sb.st_mode)) {
-      /* An old file whose new one never arrived goes back. */
-      if (e->d_name[n + 1] == 'o' && lstat(target, &sb) != 0) rename(path, target);
+      /* An old file whose new one never arrived goes back (if its name
+       * says where). */
+      if (e->d_name[n + 1] == 'o' && strncmp(e->d_name, FPM_ATOMIC_LONG, n) != 0 &&
+          lstat(target, &sb) != 0)
+        rename(path, target);
       else unlink(path);
     }
     free(path);

@@ -44,3 +44,10 @@ char *fpm_json_print(cJSON *root, int formatted)
     return NULL;
   return formatted ? cJSON_Print(root) : cJSON_PrintUnformatted(root);
 }
+
+cJSON *fpm_json_add_int(cJSON *obj, const char *name, long long v)
+{
+  char text[24];
+  snprintf(text, sizeof text, "%lld", v);
+  return cJSON_AddRawToObject(obj, name, text);
+}

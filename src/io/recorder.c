@@ -349,6 +349,12 @@ void fpm_recorder_close(fpm_recorder *r)
  * the same directory cannot both believe they created it. */
 static fpm_status create_file(const char *path, fpm_error *err)
 {
+  /* An empty file is a reservation whose run stopped before it could write
+   * the tables (a kill between the two): nothing is recorded in it, so it
+   * is taken over rather than left as a dead end.  (The caller holds the
+   * directory: no other run is about to fill it.) */
+  struct stat sb;
+  if (lstat(path, &sb) == 0 && S_ISREG(sb.st_mode) && sb.st_size == 0) unlink(path);
   int fd = open(path, O_WRONLY | O_CREAT | O_EXCL, 0666);
   if (fd >= 0) {
     close(fd);
@@ -527,6 +533,17 @@ static void remove_created(const char *path)
   }
 }
 
+/* SQLite would open a FIFO or device and block on it: only a regular
+ * file (or none yet) is a database. */
+static fpm_status check_regular(const char *path, fpm_error *err)
+{
+  int e = fpm_file_check_regular(path);
+  if (e)
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0, "case database '%s': %s", path,
+                         fpm_file_strerror(e));
+  return FPM_OK;
+}
+
 fpm_status fpm_recorder_open(const char *path, int resume, int n, int m, fpm_recorder **out,
                              fpm_error *err)
 {
@@ -536,11 +553,17 @@ fpm_status fpm_recorder_open(const char *path, int resume, int n, int m, fpm_rec
   if (s)
     return s;
   *out = NULL;
+  if ((s = check_regular(path, err)))
+    return s;
   if (resume && stat(path, &sb) != 0)
     return fpm_error_set(err, FPM_ERR_IO, -1, 0,
                          "cannot resume: case database '%s' %s (%s)", path,
                          errno == ENOENT || errno == ENOTDIR ? "does not exist" : "is unreadable",
                          strerror(errno));
+  if (resume && sb.st_size == 0)
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0,
+                         "cannot resume: case database '%s' is empty (the run stopped before "
+                         "its first record): start the study again into that directory", path);
   if (!resume && (s = create_file(path, err)))
     return s;
   if (!(s = rec_new(path, n, m, &r, err)) && !(s = db_connect(r, err)))
@@ -833,6 +856,11 @@ fpm_status fpm_recorder_read_meta(const char *path, const char *key, char **valu
     return fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot resume: '%s' %s (%s)", path,
                          errno == ENOENT || errno == ENOTDIR ? "does not exist" : "is unreadable",
                          strerror(errno));
+  if (check_regular(path, err) != FPM_OK) return FPM_ERR_IO;
+  if (sb.st_size == 0)
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0,
+                         "cannot resume: '%s' is empty (the run stopped before its first "
+                         "record): start the study again into that directory", path);
   int rc = open_reader(path, &db);
   if (rc == SQLITE_OK)
     rc = sqlite3_prepare_v2(db, "SELECT value FROM meta WHERE key = ?1", -1, &st, NULL);
@@ -933,6 +961,7 @@ fpm_status fpm_recorder_read_history(const char *path, fpm_recorder_history *h, 
 {
   sqlite3 *db = NULL;
   memset(h, 0, sizeof *h);
+  if (check_regular(path, err) != FPM_OK) return FPM_ERR_IO;
   int rc = open_reader(path, &db);
   fpm_status s = rc == SQLITE_OK ? history_rows(db, path, h, err)
                                  : fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot open '%s': %s", path,

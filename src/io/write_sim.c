@@ -45,7 +45,7 @@ static cJSON *solver_json(const fpm_params *p, const fpm_sim_stats *st)
   cJSON_AddNumberToObject(s, "rtol", p->rtol);
   cJSON_AddNumberToObject(s, "atol", p->atol);
   cJSON_AddNumberToObject(s, "output_dt_s", p->output_dt);
-  cJSON_AddNumberToObject(s, "max_steps", (double)p->max_steps);
+  fpm_json_add_int(s, "max_steps", p->max_steps);
   if (p->formulation == FPM_FORM_MULTIPLIERS)
     cJSON_AddNumberToObject(s, "baumgarte_per_s", p->baumgarte);
   cJSON *t = cJSON_AddObjectToObject(s, "stats");

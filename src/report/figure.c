@@ -3,11 +3,14 @@
  * writes and closes at plend1, so no temporary file is involved. */
 #include "figure.h"
 
+#include "flexpm/files.h"
+
 #include <math.h>
 #include <plplot.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 enum kind { K_LINE, K_BAND, K_HLINE, K_BARS };
 
@@ -387,6 +390,24 @@ static void draw_legend(const fpm_figure *f)
            scol, ssca, snum, sym);
 }
 
+/* PLplot exits the process (plexit) when PLPLOT_DRV_DIR names a folder
+ * without drivers, already in plgDevs: such a folder is refused before
+ * PLplot is called. */
+static fpm_status check_driver_dir(fpm_error *err)
+{
+  const char *dir = getenv("PLPLOT_DRV_DIR");
+  if (!dir) return FPM_OK;
+  char *info = fpm_path_printf("%s/svg.driver_info", dir);
+  struct stat sb;
+  int ok = info && stat(info, &sb) == 0 && S_ISREG(sb.st_mode);
+  free(info);
+  if (ok) return FPM_OK;
+  return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
+                       "figure: PLPLOT_DRV_DIR = '%.200s' holds no PLplot svg driver "
+                       "(svg.driver_info): unset it, or point it at PLplot's drivers (%s)",
+                       dir, FPM_PLPLOT_DRVDIR);
+}
+
 static int svg_driver_present(void)
 {
   const char *menu_v[128], *devs_v[128], **menu = menu_v, **devs = devs_v;
@@ -431,6 +452,8 @@ fpm_status fpm_figure_svg(const fpm_figure *f, int w, int h, char **svg, fpm_err
   *svg = NULL;
   if (w < 100 || h < 100 || w > 10000 || h > 10000)
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "figure: size %d x %d out of range", w, h);
+  fpm_status st = check_driver_dir(err);
+  if (st != FPM_OK) return st;
   /* Without the driver plinit would prompt on stdin for another device. */
   if (!svg_driver_present())
     return fpm_error_set(err, FPM_ERR_IO, -1, 0, "figure: PLplot has no svg driver");

@@ -32,7 +32,7 @@ fpm_status fpm_rp_read_json(const char *dir, const char *name, cJSON **out, fpm_
   size_t len;
   fpm_status st = FPM_OK;
   *out = NULL;
-  int e = path ? fpm_file_read(path, &text, &len, NULL) : ENOMEM;
+  int e = path ? fpm_file_read_max(path, (size_t)FPM_MAX_RESULT_BYTES, &text, &len, NULL) : ENOMEM;
   if (e) {
     st = fpm_error_set(err, FPM_ERR_CONFIG, -1, 0, "cannot read '%s/%s': %s", dir, name, fpm_file_strerror(e));
   } else if (!(*out = cJSON_Parse(text)) || !cJSON_IsObject(*out)) {

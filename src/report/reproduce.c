@@ -29,6 +29,7 @@ static const struct {
 
 typedef struct {
   int ok;           /* the simulation reached the horizon */
+  fpm_status why;   /* and if not, its status and message */
   char msg[FPM_ERRMSG_LEN];
   fpm_params p;
   fpm_trace t;      /* samples (up to a failure) */
@@ -61,6 +62,7 @@ static fpm_status run_case(const char *cfgdir, const char *outdir, int k, run *r
   }
   if (sr == FPM_OK) sr = fpm_sim_run(s, &e);
   r->ok = sr == FPM_OK;
+  r->why = sr;
   if (!r->ok) snprintf(r->msg, sizeof r->msg, "%s", e.msg);
   if (s) st = fpm_trace_from_sim(s, &r->t, err);
   if (st == FPM_OK && r->ok) {
@@ -196,8 +198,20 @@ static void statements(fpm_doc *d, const run *r)
     : ratio_t >= 5 && ratio_t <= 20 ? "differs at the paper's patch; agrees with the patch at the tip"
                                     : "differs",
     !(zp < 0) ? "agrees" : "differs"};
+  /* A statement rests on the cases it compares; a failed one gives no
+   * numbers, hence no verdict. */
+  const run *needs[5][2] = {{rg, rg}, {al, al}, {pz, tp}, {pz, tp}, {pz, pz}};
+  char failed[5][96];
+  for (int i = 0; i < 5; i++)
+    for (int k = 1; k >= 0; k--)
+      if (!needs[i][k]->ok) {
+        int c = (int)(needs[i][k] - r);
+        snprintf(failed[i], sizeof failed[i], "cannot tell: the run of %s failed", cases[c].file);
+        snprintf(ours[i], 512, "the run of %s failed: %.400s", cases[c].file, needs[i][k]->msg);
+        verdict[i] = failed[i];
+      }
   int agree[5];
-  for (int i = 0; i < 5; i++) agree[i] = strcmp(verdict[i], "agrees") == 0;
+  for (int i = 0; i < 5; i++) agree[i] = strcmp(verdict[i], "agrees") == 0 || !strncmp(verdict[i], "cannot", 6);
   static const char *const paper[] = {
     "the rigid-body model enters steady state after 30 ms (Fig. 4)",
     "the flexible aluminium links show persistent oscillation of the platform (Figs. 4-7)",
@@ -317,6 +331,12 @@ fpm_status fpm_report_reproduce_paper(const char *config_dir, const char *outdir
     }
   }
   if (st == FPM_OK) st = write_report(config_dir, outdir, r, err);
+  /* The report shows a failed case as failed; the command fails with it. */
+  for (int k = 0; st == FPM_OK && k < NCASES; k++)
+    if (!r[k].ok)
+      st = fpm_error_set(err, r[k].why == FPM_OK ? FPM_ERR_INTEGRATOR : r[k].why, -1, 0,
+                         "reproduce: the case %s failed (%.400s); the report in %s shows it "
+                         "and gives no verdict that rests on it", cases[k].file, r[k].msg, outdir);
   for (int k = 0; k < NCASES; k++) fpm_trace_free(&r[k].t);
   return st;
 }

@@ -366,18 +366,24 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
 
 /* ---- the run ------------------------------------------------------------ */
 
-/* FLEXPM_FAULT="N:KILL" or "N:INT" makes the process receive SIGKILL or
- * SIGINT right after its N-th computed (and recorded) evaluation: the
+/* FLEXPM_FAULT="N:KILL", "N:INT" or "N:TERM" makes the process receive
+ * that signal right after its N-th computed (and recorded) evaluation: the
  * tests of resume and of a clean interrupt use it (docs/reliability.md). */
-static void fault_injection(runner *R)
+static fpm_status fault_injection(runner *R, fpm_error *err)
 {
   const char *f = getenv("FLEXPM_FAULT");
-  char kind[8] = "";
+  char kind[8] = "", tail;
   long n = 0;
-  if (f && sscanf(f, "%ld:%7s", &n, kind) == 2 && n > 0) {
-    R->fault_after = n;
-    R->fault_sig = !strcmp(kind, "KILL") ? SIGKILL : SIGINT;
-  }
+  if (!f) return FPM_OK;
+  if (sscanf(f, "%ld:%7[A-Z]%c", &n, kind, &tail) != 2 || n < 1 ||
+      (strcmp(kind, "KILL") != 0 && strcmp(kind, "INT") != 0 && strcmp(kind, "TERM") != 0))
+    return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
+                         "FLEXPM_FAULT = '%.40s': expected N:KILL, N:INT or N:TERM with N >= 1 "
+                         "(a fault for the tests: the signal after the N-th new evaluation); "
+                         "unset it for a normal run", f);
+  R->fault_after = n;
+  R->fault_sig = !strcmp(kind, "KILL") ? SIGKILL : !strcmp(kind, "TERM") ? SIGTERM : SIGINT;
+  return FPM_OK;
 }
 
 #if FPM_HAVE_MPI
@@ -465,7 +471,8 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
   R.name = fpm_study_name(st);
   R.t0 = fpm_clock_monotonic();
   R.ctol = fpm_study_optimizer(st)->ctol;
-  fault_injection(&R);
+  fpm_status fs = fault_injection(&R, err);
+  if (fs != FPM_OK) return fs;
   if (is_worker(o))
     return run_worker(&R, st, out, err);
   fpm_status s = fpm_results_mkdir(o->outdir, err);

@@ -37,6 +37,7 @@ typedef struct {
   double t0;
   fpm_status st;
   fpm_error *err;
+  fpm_sweep_ckpt ck;
 } master;
 
 static int stopping(const master *M) { return M->o->interrupt && *M->o->interrupt; }
@@ -58,6 +59,7 @@ static void take_row(master *M, const fpm_sweep_row *row)
   M->out->points++;
   M->out->failed += row->failed;
   if (M->st == FPM_OK) M->st = fpm_sweep_record(M->rec, M->sw, M->c, row, M->err);
+  if (M->st == FPM_OK) fpm_sweep_checkpoint(M->sw, M->o->outdir, M->c, M->rows, M->out, &M->ck);
   fpm_sweep_progress(M->o, M->sw, M->out->points, M->out->failed, M->t0);
 }
 
@@ -167,7 +169,8 @@ fpm_status fpm_sweep_run_mpi(const fpm_sweep *sw, const fpm_sweep_run_opts *o,
     out->points = run_worker(sw, o->outdir, &c);
     return FPM_OK;
   }
-  master M = {sw, o, &c, rec, out, NULL, fpm_sweep_nunits(sw), 0, nranks, NULL, NULL, t0, FPM_OK, err};
+  master M = {sw, o, &c, rec, out, NULL, fpm_sweep_nunits(sw), 0, nranks, NULL, NULL, t0, FPM_OK, err,
+              {t0, 0.0}};
   M.rows = calloc((size_t)sw->npoints, sizeof *M.rows);
   M.left_in_unit = calloc((size_t)M.nunits, sizeof *M.left_in_unit);
   M.stopped = calloc((size_t)nranks, sizeof *M.stopped);

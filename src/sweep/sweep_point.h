@@ -73,6 +73,18 @@ fpm_status fpm_sweep_finish(const fpm_sweep *sw, const char *outdir, const fpm_s
                             fpm_recorder *rec, fpm_sweep_row *rows, const fpm_sweep_outcome *out,
                             fpm_error *err);
 
+/* Checkpoints: sweep.csv and sweep.json of the rows done so far, written
+ * (atomically) as points finish, so that a sweep that is killed (mpirun
+ * sends SIGKILL a second after SIGTERM), or stops in any other way, keeps
+ * them.  A checkpoint is taken when at least max(0.5 s, 10 × the cost of
+ * the last one) have passed, which bounds their cost to a tenth of the
+ * run; its sweep.json says "interrupted" until the final write. */
+typedef struct {
+  double last, cost;
+} fpm_sweep_ckpt;
+void fpm_sweep_checkpoint(const fpm_sweep *sw, const char *outdir, const fpm_sweep_columns_t *c,
+                          fpm_sweep_row *rows, const fpm_sweep_outcome *out, fpm_sweep_ckpt *ck);
+
 /* The progress line: points done of all, failures, time, time left. */
 void fpm_sweep_progress(const fpm_sweep_run_opts *o, const fpm_sweep *sw, int done, int failed,
                         double t0);

@@ -13,6 +13,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 
 #include "flexpm/clock.h"
@@ -392,6 +393,12 @@ fpm_status fpm_sweep_open(const fpm_sweep *sw, const char *outdir, fpm_sweep_col
   if (s == FPM_OK) s = fpm_results_mkdir(outdir, err);
   if (s == FPM_OK && !(dbpath = fpm_path_printf("%s/sweep.db", outdir)))
     s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  struct stat sb;
+  if (s == FPM_OK && stat(dbpath, &sb) == 0 && sb.st_size > 0)
+    s = fpm_error_set(err, FPM_ERR_IO, -1, 0,
+                      "'%s' holds a sweep already (its sweep.db exists): a sweep is not "
+                      "continued; run it into another -o, or remove that directory to run it "
+                      "again", outdir);
   if (s == FPM_OK) s = fpm_recorder_open(dbpath, 0, sw->naxes, c->n, rec, err);
   if (s == FPM_OK) s = record_meta(*rec, sw, c, err);
   free(dbpath);
@@ -407,6 +414,19 @@ fpm_status fpm_sweep_finish(const fpm_sweep *sw, const char *outdir, const fpm_s
   fpm_clock_utc(time(NULL), FPM_CLOCK_ISO, when, sizeof when);
   fpm_recorder_set_meta(rec, out->interrupted ? "interrupt_time" : "end_time", when, &e2);
   return write_outputs(sw, outdir, c, rows, sw->npoints, out, err);
+}
+
+void fpm_sweep_checkpoint(const fpm_sweep *sw, const char *outdir, const fpm_sweep_columns_t *c,
+                          fpm_sweep_row *rows, const fpm_sweep_outcome *out, fpm_sweep_ckpt *ck)
+{
+  double now = fpm_clock_monotonic();
+  if (out->points >= sw->npoints || now - ck->last < fmax(0.5, 10.0 * ck->cost)) return;
+  fpm_sweep_outcome part = *out;
+  fpm_error e;   /* best effort: the final write reports what fails */
+  part.interrupted = 1;
+  write_outputs(sw, outdir, c, rows, sw->npoints, &part, &e);
+  ck->last = fpm_clock_monotonic();
+  ck->cost = ck->last - now;
 }
 
 int fpm_sweep_nunits(const fpm_sweep *sw)
@@ -447,6 +467,8 @@ typedef struct {
   double t0;
   fpm_status st;
   fpm_error *err;
+  fpm_sweep_row *rows;
+  fpm_sweep_ckpt ck;
 } serial_run;
 
 static void after_point(fpm_sweep_row *row, void *ud)
@@ -455,6 +477,7 @@ static void after_point(fpm_sweep_row *row, void *ud)
   R->out->points++;
   R->out->failed += row->failed;
   if (R->st == FPM_OK) R->st = fpm_sweep_record(R->rec, R->sw, R->c, row, R->err);
+  if (R->st == FPM_OK) fpm_sweep_checkpoint(R->sw, R->o->outdir, R->c, R->rows, R->out, &R->ck);
   fpm_sweep_progress(R->o, R->sw, R->out->points, R->out->failed, R->t0);
 }
 
@@ -467,11 +490,13 @@ fpm_status fpm_sweep_run(const fpm_sweep *sw, const fpm_sweep_run_opts *o, fpm_s
   if (o->ranks > 1)
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "flexpm was built without MPI (meson -Dmpi)");
   fpm_sweep_columns_t c;
-  serial_run R = {sw, o, &c, NULL, out, fpm_clock_monotonic(), FPM_OK, err};
+  serial_run R = {sw, o, &c, NULL, out, fpm_clock_monotonic(), FPM_OK, err, NULL, {0, 0}};
+  R.ck.last = R.t0;
   memset(out, 0, sizeof *out);
   fpm_status s = fpm_sweep_open(sw, o->outdir, &c, &R.rec, err);
   fpm_sweep_row *rows = s == FPM_OK ? calloc((size_t)sw->npoints, sizeof *rows) : NULL;
   if (s == FPM_OK && !rows) s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  R.rows = rows;
   for (int u = 0; s == FPM_OK && R.st == FPM_OK && u < fpm_sweep_nunits(sw); u++)
     fpm_sweep_eval_unit(sw, u, o->outdir, &c, rows, after_point, &R, o->interrupt);
   if (s == FPM_OK) s = R.st;

@@ -635,7 +635,16 @@ static void test_err_zero_mass(void **state)
 static void test_err_other_bounds(void **state)
 {
   expect_body_error(state, "simulation:\n  rtol: 0.2\n",
-                    "t.yaml:3:9: simulation.rtol: expected a number > 0 and <= 0.1, got '0.2'");
+                    "t.yaml:3:9: simulation.rtol: expected a number >= 1e-15 and <= 0.1, got '0.2'");
+  /* Subnormal and absurd tolerances and times are refused with their range. */
+  expect_body_error(state, "simulation:\n  atol: 1e-320\n",
+                    "t.yaml:3:9: simulation.atol: expected a number >= 1e-30 and <= 1, got '1e-320'");
+  expect_body_error(state, "trajectory:\n  duration: 1e-320\n",
+                    "t.yaml:3:13: trajectory.duration: expected a number >= 1e-06 and <= 1000 [s], "
+                    "got '1e-320'");
+  expect_body_error(state, "simulation:\n  horizon: 1e5\n",
+                    "t.yaml:3:12: simulation.horizon: expected a number >= 1e-06 and <= 10000 [s], "
+                    "got '1e5'");
   expect_body_error(state, "manipulator:\n  platform_inertia: 0\n",
                     "t.yaml:3:21: manipulator.platform_inertia: expected a number > 0 "
                     "[kg m^2] or auto, got '0'");

@@ -241,7 +241,8 @@ static void test_damaged_rows(void **state)
       "UPDATE cases SET checksum = NULL WHERE id = 1",
       "UPDATE cases SET c = substr(c, 1, 8) WHERE id = 1",
   };
-  const char *path = path_in(state, "study.db");
+  char path[sizeof ((fixture *)0)->path];
+  snprintf(path, sizeof path, "%s", path_in(state, "damaged.db"));
   for (size_t k = 0; k < sizeof edits / sizeof edits[0]; k++) {
     unlink(path);
     fpm_recorder *r = open_ok(path, 0, N, M);

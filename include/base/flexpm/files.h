@@ -8,8 +8,11 @@
 #include <stdio.h>
 #include <sys/types.h>
 
-/* Larger input files are refused (EFBIG): a config is a few kB. */
+/* Larger input files are refused (EFBIG): a config is a few kB.  Result
+ * files read back (summary.json, optimum.json, sweep.json of up to the
+ * 100 000 points a sweep may have) may be larger. */
 #define FPM_MAX_FILE_BYTES (4L << 20)
+#define FPM_MAX_RESULT_BYTES (1L << 30)
 
 /* A file's identity: two names of one file (a/../b.yaml, links) are the
  * same file, so cycles of bases are found by device and inode, not name. */
@@ -41,6 +44,8 @@ const char *fpm_file_strerror(int e);
  * FPM_ENOTREG (fpm_file_open_read) or an errno value (EFBIG beyond
  * FPM_MAX_FILE_BYTES, ENOMEM). */
 int fpm_file_read(const char *path, char **text, size_t *len, fpm_file_id *id);
+/* The same with a limit of MAX bytes. */
+int fpm_file_read_max(const char *path, size_t max, char **text, size_t *len, fpm_file_id *id);
 
 /* PATH's directory with a trailing '/', or "" (the current directory);
  * NULL when out of memory.  Caller frees. */

@@ -12,4 +12,9 @@
  * (cJSON_free) and ROOT as before. */
 char *fpm_json_print(cJSON *root, int formatted);
 
+/* Add integer V to OBJ as NAME, written as the integer it is (a double
+ * would turn 2^63 - 1 into 9.223372036854776e+18).  NULL when out of
+ * memory. */
+cJSON *fpm_json_add_int(cJSON *obj, const char *name, long long v);
+
 #endif

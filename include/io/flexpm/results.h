@@ -25,6 +25,10 @@ fpm_status fpm_results_check_path(const char *dir, fpm_error *err);
  * fpm_results_check_path. */
 fpm_status fpm_results_mkdir(const char *dir, fpm_error *err);
 
+/* The name an atomic file's temporaries take in place of their target's
+ * when that is too long to carry a suffix (a 255-byte name). */
+#define FPM_ATOMIC_LONG ".flexpm-long-name"
+
 /* Remove what an earlier run killed outright left in DIR: temporaries
  * (*.tmp.XXXXXX), and moved-aside old files (*.old.XXXXXX), which go back
  * where their target is missing.  For a directory this process holds. */
