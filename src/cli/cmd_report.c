@@ -2,6 +2,8 @@
  * results directory (simulate, optimize or sweep), and the report step at
  * the end of `optimize` and `sweep`. */
 #include <stdio.h>
+#include <stdlib.h>
+#include <signal.h>
 #include <string.h>
 #include <sys/stat.h>
 
@@ -31,6 +33,11 @@ int fpm_cli_write_report(const char *cmd, const char *dir, int quiet)
     fprintf(stderr, "%s\n", later);
     return 1;
   }
+  /* FLEXPM_FAULT=report:INT (or TERM): the signal as the report starts, for
+   * the tests of a stop at that moment. */
+  const char *fault = getenv("FLEXPM_FAULT");
+  if (fault && !strcmp(fault, "report:INT")) raise(SIGINT);
+  if (fault && !strcmp(fault, "report:TERM")) raise(SIGTERM);
   fpm_status s = fpm_report_write(dir, NULL, &err);
   if (s != FPM_OK) {
     fprintf(stderr, "flexpm %s: the results are complete, but the report failed: %s\n", cmd, err.msg);

@@ -374,13 +374,14 @@ static fpm_status fault_injection(runner *R, fpm_error *err)
   const char *f = getenv("FLEXPM_FAULT");
   char kind[8] = "", tail;
   long n = 0;
-  if (!f) return FPM_OK;
+  if (!f || !strncmp(f, "report:", 7)) return FPM_OK;   /* the CLI's (cmd_report.c) */
   if (sscanf(f, "%ld:%7[A-Z]%c", &n, kind, &tail) != 2 || n < 1 ||
       (strcmp(kind, "KILL") != 0 && strcmp(kind, "INT") != 0 && strcmp(kind, "TERM") != 0))
     return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
                          "FLEXPM_FAULT = '%.40s': expected N:KILL, N:INT or N:TERM with N >= 1 "
-                         "(a fault for the tests: the signal after the N-th new evaluation); "
-                         "unset it for a normal run", f);
+                         "(the signal after the N-th new evaluation), or report:INT or "
+                         "report:TERM (as the report starts): faults for the tests; unset it "
+                         "for a normal run", f);
   R->fault_after = n;
   R->fault_sig = !strcmp(kind, "KILL") ? SIGKILL : !strcmp(kind, "TERM") ? SIGTERM : SIGINT;
   return FPM_OK;
