@@ -3,6 +3,9 @@
 #   fuzz_config  YAML text -> fpm_config_load_string -> config or error
 #   fuzz_set     --set overrides on top of configs/paper.yaml
 #   fuzz_study   study (+ problem) files -> fpm_study_load
+#   fuzz_results the readers of results directories: a CSV file, a
+#                simulation's summary.json + trajectory.csv -> report, and
+#                byte patches of a study.db -> history and --resume lookups
 #
 #   bash tests/fuzz/run.sh [SECONDS_PER_TARGET [TARGET...]]      (default 60, all)
 #
@@ -32,7 +35,7 @@ HERE=$SRC/tests/fuzz
 SECONDS_PER_TARGET=${1:-60}
 shift || true
 TARGETS=("$@")
-[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(config set study)
+[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(config set study results)
 # Absolute, so that every path handed to libFuzzer and meson is.
 B=$(realpath -m "${FUZZ_BUILD:-$SRC/build-fuzz}")
 W=$(realpath -m "${FUZZ_WORK:-$B/fuzz-work}")
@@ -99,7 +102,7 @@ mkdir -p "$W/artifacts"
 seed_dirs() {
   case $1 in
     config) echo "$SRC/configs $SRC/problems $SRC/tests/bad_inputs" ;;
-    set|study) echo "$W/seeds/$1" ;;
+    set|study|results) echo "$W/seeds/$1" ;;
   esac
 }
 # --set seeds: every shipped config flattened to `section.key=value` lines
@@ -138,8 +141,20 @@ for f in "$SRC"/configs/*.yaml; do
   } >"$W/seeds/study/$n+sets"
 done
 
+# Results seeds: a short simulation's trajectory.csv and summary.json (made
+# by the flexpm just built), a patch for the template study.db, and CSV
+# files with quoting.
+mkdir -p "$W/seeds/results"
+if "$B/flexpm" simulate "$SRC/configs/rigid.yaml" --set simulation.horizon=0.02 \
+     --set simulation.output_dt=0.002 -o "$W/seedsim" --quiet >/dev/null 2>&1; then
+  { cat "$W/seedsim/trajectory.csv"; printf '\0'; cat "$W/seedsim/summary.json"; printf '\0\x10\x41'; } \
+    >"$W/seeds/results/simulation"
+fi
+printf 'point,"a ""b"", c",status\r\n1,2,ok\r\n2,"x\ny",failed' >"$W/seeds/results/quoted"
+printf 'a,b\n1,2\n\0{}\0\x05\x00\x30\xff' >"$W/seeds/results/tiny"
+
 # The dictionary should know every key of the config schema.
-missing=$(grep -oE '^ *(NUM|ANGLE3?|INTEGER|BOOL|ENUM)\("[a-z]+", "[a-z_0-9]+"' "$SRC/src/study/schema.c" |
+missing=$(grep -oE '^ *(NUM|ANGLE3?|INTEGER|BOOL|ENUM)\("[a-z]+", "[a-z_0-9]+"' "$SRC/src/config/schema.c" |
           sed -E 's/.*"([a-z]+)", "([a-z_0-9]+)"/\1.\2=/' | while read -r k; do
             grep -qF "\"$k\"" "$HERE/config.dict" || printf '%s ' "$k"; done)
 [ -z "$missing" ] || log "warning: config.dict lacks $missing(add them)"
