@@ -415,3 +415,81 @@ void fpm_yarena_free(fpm_yarena *a)
   a->doc = NULL;
   a->n = a->cap = 0;
 }
+
+/* ---- grafting a --set value ------------------------------------------------ */
+
+static fpm_ynode *plain_scalar(const fpm_ydoc *doc, const char *text, size_t len)
+{
+  fpm_ynode *n = calloc(1, sizeof *n);
+  if (!n || !(n->text = malloc(len + 1))) {
+    free(n);
+    return NULL;
+  }
+  memcpy(n->text, text, len);
+  n->text[len] = '\0';
+  n->len = len;
+  n->kind = FPM_YSCALAR;
+  n->doc = doc;
+  n->line = n->col = 1;
+  return n;
+}
+
+fpm_status fpm_ygraft(fpm_ynode *map, const char *key, size_t len, fpm_ydoc *src,
+                      fpm_error *err)
+{
+  fpm_ynode *empty = plain_scalar(src, "", 0), **slot = NULL, *k = NULL;
+  if (!empty) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  if (!key) {
+    slot = len < map->n ? &map->item[len] : NULL;
+  } else {
+    for (size_t i = 0; i + 1 < map->n && !slot; i += 2)
+      if (map->item[i]->kind == FPM_YSCALAR && map->item[i]->len == len &&
+          memcmp(map->item[i]->text, key, len) == 0)
+        slot = &map->item[i + 1];
+  }
+  if (!slot && key) {
+    if (!(k = plain_scalar(src, key, len)) || node_append(map, k) != 0 ||
+        node_append(map, empty) != 0) {
+      if (k && map->n && map->item[map->n - 1] == k) map->n--;
+      node_free(k);
+      node_free(empty);
+      return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+    }
+    slot = &map->item[map->n - 1];
+    empty = plain_scalar(src, "", 0);   /* the one just placed is replaced below */
+    if (!empty) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  }
+  if (!slot) {
+    node_free(empty);
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "fpm_ygraft: no item %zu", len);
+  }
+  node_free(*slot);
+  *slot = src->root;
+  src->root = empty;
+  return FPM_OK;
+}
+
+fpm_ynode *fpm_ymap_ensure(fpm_ynode *map, const char *key, const fpm_ydoc *doc)
+{
+  size_t len = strlen(key);
+  for (size_t i = 0; i + 1 < map->n; i += 2)
+    if (map->item[i]->kind == FPM_YSCALAR && map->item[i]->len == len &&
+        memcmp(map->item[i]->text, key, len) == 0)
+      return map->item[i + 1];
+  fpm_ynode *k = plain_scalar(doc, key, len), *v = calloc(1, sizeof *v);
+  if (!k || !v || node_append(map, k) != 0) {
+    node_free(k);
+    free(v);
+    return NULL;
+  }
+  v->kind = FPM_YMAP;
+  v->doc = doc;
+  v->line = v->col = 1;
+  if (node_append(map, v) != 0) {
+    map->n--;
+    node_free(k);
+    free(v);
+    return NULL;
+  }
+  return v;
+}

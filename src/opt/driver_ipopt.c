@@ -250,6 +250,12 @@ static fpm_status ip_run(fpm_opt_scaled *s, const fpm_opt_settings *st, unsigned
     memcpy(u, s->u0, (size_t)s->n * sizeof *u);
     rc = IpoptSolve(nlp, u, g, &obj, mult_g, mult_l, mult_u, &d);
     status = ip_finish(rc, &d, out, err);
+    /* Its multipliers, at its final point (mult_g for g ≤ 0, z_L, z_U). */
+    out->have_mult = status == FPM_OK && (rc == Solve_Succeeded || rc == Solved_To_Acceptable_Level);
+    memcpy(out->u_final, u, (size_t)s->n * sizeof *u);
+    memcpy(out->mult_c, mult_g, (size_t)s->m * sizeof *mult_g);
+    memcpy(out->mult_lb, mult_l, (size_t)s->n * sizeof *mult_l);
+    memcpy(out->mult_ub, mult_u, (size_t)s->n * sizeof *mult_u);
   }
   FreeIpoptProblem(nlp);
   return status;

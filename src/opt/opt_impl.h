@@ -48,6 +48,11 @@ typedef struct {
 typedef struct {
   char status[96]; /* the optimizer's own status, e.g. "NLopt LD_SLSQP: XTOL_REACHED" */
   int interrupted; /* ended by FPM_EVAL_STOP */
+  /* The optimizer's own multipliers at its final point (scaled problem):
+   * have_mult = 0 when it has none (NLopt). */
+  int have_mult;
+  double u_final[FPM_OPT_MAX_VARS];
+  double mult_c[FPM_OPT_MAX_CONS], mult_lb[FPM_OPT_MAX_VARS], mult_ub[FPM_OPT_MAX_VARS];
 } fpm_opt_run;
 
 /* Evaluate at the scaled point u (n), with gradients when need_grad or

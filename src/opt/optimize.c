@@ -305,6 +305,19 @@ static void take_start(fpm_opt_result *r, const fpm_opt_scaled *s, const fpm_opt
   r->feasible = s->best_viol <= s->ctol;
   r->best_start = k;
   memcpy(r->solver_status, run->status, sizeof r->solver_status);
+  /* The optimizer's multipliers belong to its final point: kept only when
+   * that is the best point (unscaled: λ = μ f_s / c_s, ν = z f_s / x_s). */
+  r->have_mult = run->have_mult;
+  for (int i = 0; r->have_mult && i < s->n; i++)
+    r->have_mult = run->u_final[i] * s->p->x_scale[i] == s->best_x[i] ||
+                   fabs(run->u_final[i] * s->p->x_scale[i] - s->best_x[i]) <=
+                       1e-12 * fmax(fabs(s->best_x[i]), s->p->x_scale[i]);
+  for (int j = 0; r->have_mult && j < s->m; j++)
+    r->mult_c[j] = run->mult_c[j] * s->p->f_scale / s->p->c_scale[j];
+  for (int i = 0; r->have_mult && i < s->n; i++) {
+    r->mult_lb[i] = run->mult_lb[i] * s->p->f_scale / s->p->x_scale[i];
+    r->mult_ub[i] = run->mult_ub[i] * s->p->f_scale / s->p->x_scale[i];
+  }
 }
 
 /* A local method may stop on a small step while still infeasible (SLSQP

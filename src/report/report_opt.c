@@ -72,6 +72,51 @@ static void variables_table(fpm_doc *d, const cJSON *o)
   fpm_doc_table_end(d);
 }
 
+/* One row of the prices table: the limit named KEY at VALUE, its price. */
+static void price_row(fpm_doc *d, const char *key, double value, double mult, const cJSON *price)
+{
+  char c[5][48];
+  num(c[0], 48, value);
+  num(c[1], 48, mult);
+  const cJSON *ts = cJSON_GetObjectItem(price, "settling_time");
+  const cJSON *rr = cJSON_GetObjectItem(price, "residual_rms");
+  if (cJSON_IsNumber(ts)) snprintf(c[2], 48, "%.3g µs", 1e6 * ts->valuedouble);
+  else snprintf(c[2], 48, "—");
+  if (cJSON_IsNumber(rr)) snprintf(c[3], 48, "%.3g nm", 1e9 * rr->valuedouble);
+  else snprintf(c[3], 48, "—");
+  snprintf(c[4], 48, "%s", !price ? "—" : cJSON_IsTrue(cJSON_GetObjectItem(price, "exact"))
+                                             ? "exact (a vertex)" : "first-order estimate");
+  fpm_doc_row(d, (const char *const[]){key, c[0], c[1], c[2], c[3], c[4]});
+}
+
+/* "What each active limit costs": the multipliers of optimum.json. */
+static void prices_table(fpm_doc *d, const cJSON *o)
+{
+  static const char *const head[] = {"limit (problem key)", "value", "∂f*/∂limit",
+                                     "settling time per unit", "residual per unit", "physical price"};
+  const cJSON *st = cJSON_GetObjectItem(o, "status"), *v;
+  if (!cJSON_GetObjectItem(st, "kkt_residual")) return;   /* results of an older flexpm */
+  fpm_doc_subsection(d, "What each active limit costs");
+  fpm_doc_para(d, "The change of the optimal objective per unit of each active limit (the Lagrange "
+               "multiplier; negative: relaxing the limit lowers the objective), and what the "
+               "settling time and the residual would do. Multipliers from %s; KKT residual %.2g.",
+               fpm_rp_str(st, "multipliers"), fpm_rp_num(st, "kkt_residual"));
+  if (fpm_rp_str(st, "warning")[0]) fpm_doc_note(d, "%s", fpm_rp_str(st, "warning"));
+  fpm_doc_table(d, 6, head);
+  cJSON_ArrayForEach(v, cJSON_GetObjectItem(o, "constraints"))
+    if (cJSON_IsTrue(cJSON_GetObjectItem(v, "active")) && fpm_rp_str(v, "key")[0])
+      price_row(d, fpm_rp_str(v, "key"), fpm_rp_num(v, "key_value"), fpm_rp_num(v, "multiplier"),
+                cJSON_GetObjectItem(v, "price"));
+  cJSON_ArrayForEach(v, cJSON_GetObjectItem(o, "variables")) {
+    const char *at = fpm_rp_str(v, "at_bound");
+    if (strcmp(at, "lower") && strcmp(at, "upper")) continue;
+    char key[160];
+    snprintf(key, sizeof key, "variables.%s.%s", fpm_rp_str(v, "name"), at);
+    price_row(d, key, fpm_rp_num(v, at), fpm_rp_num(v, "multiplier"), cJSON_GetObjectItem(v, "price"));
+  }
+  fpm_doc_table_end(d);
+}
+
 static void constraints_table(fpm_doc *d, const cJSON *o)
 {
   static const char *const head[] = {"constraint", "limit", "margin at the optimum",
@@ -235,6 +280,7 @@ fpm_status fpm_report_optimization(const char *dir, const char *html, fpm_error 
     fpm_doc_section(d, "design", "Design");
     variables_table(d, o);
     constraints_table(d, o);
+    prices_table(d, o);
     st = figures(d, dir, o, &po, err);
   }
   if (st == FPM_OK) {

@@ -42,7 +42,22 @@ struct fpm_design_eval {
   con_def con[FPM_OPT_MAX_CONS];
   double eig_ref[FPM_OPT_MAX_CONS];  /* |λ_k| at the start */
   fpm_metric metrics[FPM_NMETRICS];
+  double dkey[FPM_OPT_MAX_CONS];     /* ∂c_j/∂(its problem key) at the last evaluation */
   fpm_error err;
+};
+
+/* The problem-file key that sets each kind's limit (problem_set.c reaches
+ * it with --set problem.KEY): what a price is the price of. */
+static const char *const con_keys[] = {
+  [C_EQ34] = NULL,   /* a fixed condition, no limit to move */
+  [C_PATCH_MIN] = "constraints.patch_length.min",
+  [C_PATCH_MAX] = "constraints.patch_length.max",
+  [C_VOLTAGE] = "constraints.voltage_max",
+  [C_FORCE] = "constraints.force_max",
+  [C_STRESS] = "constraints.stress.yield",
+  [C_BUCKLING] = "constraints.buckling_safety_factor",
+  [C_MASS] = "constraints.moving_mass_max",
+  [C_STABILITY] = "constraints.stability_margin",
 };
 
 static void add_con(fpm_design_eval *ev, int kind, int index, const char *name, double limit,
@@ -227,7 +242,7 @@ static void metric_con(const fpm_design_eval *ev, const fpm_metric *M, double li
       row[k] = M->grad[k];
 }
 
-static void constraints(const fpm_design_eval *ev, const fpm_model *m, const double *x,
+static void constraints(fpm_design_eval *ev, const fpm_model *m, const double *x,
                         const fpm_stability *st, double *c, double *cjac)
 {
   const fpm_params *p = fpm_model_params(m);
@@ -237,9 +252,11 @@ static void constraints(const fpm_design_eval *ev, const fpm_model *m, const dou
     double *row = cjac ? cjac + j * n : NULL;
     if (row)
       memset(row, 0, sizeof(double) * (size_t)n);
+    ev->dkey[j] = -1.0;   /* value − limit, unless the case says otherwise */
     switch (cd->kind) {
     case C_EQ34: {
       const fpm_metric *g = &ev->metrics[FPM_M_EQ34_MARGIN + cd->index - 1];
+      ev->dkey[j] = 0.0;
       c[j] = -g->value;
       for (int k = 0; row && k < n; k++)
         row[k] = -g->grad[k];
@@ -249,18 +266,23 @@ static void constraints(const fpm_design_eval *ev, const fpm_model *m, const dou
     case C_PATCH_MAX: {
       double sgn = cd->kind == C_PATCH_MIN ? -1.0 : 1.0, len = p->a2 - p->a1;
       c[j] = sgn * (len - cd->limit);
+      ev->dkey[j] = -sgn;
       for (int k = 0; row && k < n; k++)
         row[k] = ev->ids[k] == FPM_DP_A2 ? sgn : ev->ids[k] == FPM_DP_A1 ? -sgn : 0.0;
       break;
     }
     case C_VOLTAGE: metric_con(ev, &ev->metrics[FPM_M_PEAK_VOLTAGE], cd->limit, &c[j], row); break;
     case C_FORCE: metric_con(ev, &ev->metrics[FPM_M_PEAK_FORCE], cd->limit, &c[j], row); break;
-    case C_STRESS: metric_con(ev, &ev->metrics[FPM_M_PEAK_STRESS], cd->limit, &c[j], row); break;
+    case C_STRESS:   /* limit = yield / safety factor; the key is the yield */
+      metric_con(ev, &ev->metrics[FPM_M_PEAK_STRESS], cd->limit, &c[j], row);
+      ev->dkey[j] = -1.0 / ev->pb.stress_safety;
+      break;
     case C_MASS: metric_con(ev, &ev->metrics[FPM_M_MOVING_MASS], cd->limit, &c[j], row); break;
     case C_BUCKLING: {
       /* limit holds the safety factor; P_cr moves with EI. */
       double pcr = euler_load(p) / cd->limit;
       metric_con(ev, &ev->metrics[FPM_M_PEAK_COMPRESSION], pcr, &c[j], row);
+      ev->dkey[j] = pcr / cd->limit;   /* ∂(−P_cr/SF)/∂SF */
       for (int k = 0; row && k < n; k++) {
         fpm_model_dot md;
         fpm_design_model_dot(m, (fpm_design_id)ev->ids[k], &md);
@@ -273,6 +295,7 @@ static void constraints(const fpm_design_eval *ev, const fpm_model *m, const dou
       double re = st->eig_re[e], im = st->eig_im[e], mag = hypot(re, im);
       double ref = ev->eig_ref[e], zmin = cd->limit;
       c[j] = (re + zmin * mag) / ref;
+      ev->dkey[j] = mag / ref;
       for (int k = 0; row && k < n; k++) {
         double dre = st->deig_re[e][k], dim = st->deig_im[e][k];
         double dmag = mag > 0.0 ? (re * dre + im * dim) / mag : 0.0;
@@ -318,4 +341,21 @@ int fpm_design_evaluate(const double *x, double *f, double *grad, double *c, dou
   fpm_model_free(m);
   free(st);
   return rc == FPM_OK ? FPM_EVAL_OK : FPM_EVAL_FAILED;
+}
+
+const char *fpm_design_eval_con_key(const fpm_design_eval *ev, int j)
+{
+  return con_keys[ev->con[j].kind];
+}
+
+double fpm_design_eval_con_dkey(const fpm_design_eval *ev, int j) { return ev->dkey[j]; }
+
+double fpm_design_eval_con_key_value(const fpm_design_eval *ev, int j)
+{
+  const fpm_problem_def *pb = &ev->pb;
+  switch (ev->con[j].kind) {
+  case C_STRESS: return pb->yield_strength;
+  case C_BUCKLING: return pb->buckling_safety;
+  default: return ev->con[j].limit;   /* the limit is the key's value */
+  }
 }

@@ -24,6 +24,7 @@
 #include "flexpm/results.h"
 #include "flexpm/run.h"
 #include "fpm_version.h"
+#include "prices.h"
 #include "run_mpi.h"
 #if FPM_HAVE_MPI
 #include <mpi.h>
@@ -283,6 +284,24 @@ static cJSON *constraints_json(const runner *R, const double *c, const double *c
   return a;
 }
 
+/* The prices of the active limits (prices.c), from the optimum evaluated
+ * once more with gradients (after the values above: a sensitivity run
+ * takes other steps, and the reported metrics stay the plain run's). */
+static fpm_status add_prices(runner *R, const fpm_opt_result *res, cJSON *j, fpm_error *err)
+{
+  const int n = R->prob.n, m = R->prob.m;
+  double f, g[FPM_OPT_MAX_VARS], *c = calloc((size_t)m + 1, sizeof *c);
+  double *J = calloc((size_t)m * (size_t)n + 1, sizeof *J);
+  fpm_status st = c && J ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  if (st == FPM_OK && fpm_design_evaluate(res->x, &f, g, c, J, R->ev) != FPM_EVAL_OK)
+    st = fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "the optimum's gradients: %s",
+                       fpm_design_eval_error(R->ev)->msg);
+  if (st == FPM_OK) st = fpm_study_prices(R->ev, &R->prob, res, g, J, j, err);
+  free(c);
+  free(J);
+  return st;
+}
+
 static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_result *res,
                                 fpm_study_outcome *out, fpm_error *err)
 {
@@ -325,6 +344,9 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
   }
   cJSON_AddItemToObject(j, "variables", variables_json(R, pb, xb, res->x));
   cJSON_AddItemToObject(j, "constraints", constraints_json(R, c1, c0));
+  fpm_error pe;   /* prices that cannot be had are said so; the optimum stands */
+  if (ok1 && add_prices(R, res, j, &pe) != FPM_OK)
+    cJSON_AddStringToObject(cJSON_GetObjectItem(j, "status"), "prices", pe.msg);
   cJSON *mt = cJSON_AddObjectToObject(j, "metrics");
   cJSON_AddItemToObject(mt, "baseline", m0);
   cJSON_AddItemToObject(mt, "optimum", m1);

@@ -59,6 +59,8 @@ typedef struct {
   const fpm_ynode *val[K_N];  /* winning node per key, NULL = unset */
   const char **sys_sets;      /* the --set overrides of the system */
   int nsys;
+  const char **prob_sets;     /* and of the problem (problem.*) */
+  int nprob;
   const char *const *sets;    /* all of them, for the source text */
   int nsets;
   char *sys_path, *prob_path, *prob_text;
@@ -76,6 +78,7 @@ static void loader_free(sloader *L)
   free(L->dir);
   free(L->text);
   free(L->sys_sets);
+  free(L->prob_sets);
   free(L->sys_path);
   free(L->prob_path);
   free(L->prob_text);
@@ -207,22 +210,24 @@ static fpm_status route_set(sloader *L, const char *set)
   snprintf(sec, sizeof sec, "%.*s", (int)(ns < 63 ? ns : 63), set);
   if (ns < 63 && (strcmp(sec, "study") == 0 || strcmp(sec, "optimizer") == 0))
     return study_set(L, label, sec[0] == 'o', dot + 1, (size_t)(eq - dot - 1), eq + 1);
-  if (ns < 63 && strcmp(sec, "problem") == 0)
-    return set_error(L, label, "problem keys cannot be set from the command line (edit "
-                     "the problem file, or name another one with study.problem=FILE)");
+  if (ns < 63 && strcmp(sec, "problem") == 0) {
+    L->prob_sets[L->nprob++] = set;
+    return FPM_OK;
+  }
   if (ns < 63 && fpm_section_find(sec) >= 0) {
     L->sys_sets[L->nsys++] = set;
     return FPM_OK;
   }
   fpm_section_names(known, sizeof known);
-  return set_error(L, label, "unknown section '%s' (known: study, optimizer, %s)",
+  return set_error(L, label, "unknown section '%s' (known: study, optimizer, problem, %s)",
                    fpm_yescape(sec, strlen(sec), FPM_YVALUE_MAX, e, sizeof e), known);
 }
 
 static fpm_status route_sets(sloader *L)
 {
   int i;
-  if (L->nsets && !(L->sys_sets = malloc((size_t)L->nsets * sizeof *L->sys_sets)))
+  if (L->nsets && (!(L->sys_sets = malloc((size_t)L->nsets * sizeof *L->sys_sets)) ||
+                   !(L->prob_sets = malloc((size_t)L->nsets * sizeof *L->prob_sets))))
     return nomem(L);
   for (i = 0; i < L->nsets; i++) {
     fpm_status st = route_set(L, L->sets[i]);
@@ -344,6 +349,12 @@ static fpm_status load_problem(sloader *L, fpm_study *s)
   if (st || (st = parse_doc(L, L->prob_text, L->prob_len, L->prob_path, 1, &doc))) return st;
   pc.err = L->c.err;
   pc.file = L->prob_path;
+  for (int i = 0; i < L->nprob; i++) {
+    char label[FPM_YESC_LEN], e[FPM_YESC_LEN];
+    snprintf(label, sizeof label, "--set '%s'",
+             fpm_yescape(L->prob_sets[i], strlen(L->prob_sets[i]), 120, e, sizeof e));
+    if ((st = fpm_problem_set(&pc, &L->docs, doc->root, L->prob_sets[i], label))) return st;
+  }
   return fpm_problem_parse(&pc, doc->root, fpm_config_params(s->system), L->sys_path,
                            &s->problem);
 }
@@ -384,7 +395,8 @@ static fpm_status make_source(const sloader *L, fpm_study *s)
     const char *dot = strchr(L->sets[i], '.');
     size_t ns = dot ? (size_t)(dot - L->sets[i]) : 0;
     if ((ns == 5 && strncmp(L->sets[i], "study", 5) == 0) ||
-        (ns == 9 && strncmp(L->sets[i], "optimizer", 9) == 0)) {
+        (ns == 9 && strncmp(L->sets[i], "optimizer", 9) == 0) ||
+        (ns == 7 && strncmp(L->sets[i], "problem", 7) == 0)) {
       fputs("# --set ", f);
       put_escaped(f, L->sets[i]);
       fputc('\n', f);

@@ -81,12 +81,21 @@ static fpm_status sweep_root(wloader *L, const fpm_ynode *root)
   return fpm_sc_fields(&L->c, v[0], "sweep", "sweep", sweep_keys, NULL, L->val);
 }
 
-/* "sweep.KEY=VALUE" overrides the sweep's key; any other section goes to
+/* 1 if SET (or a key) belongs to the re-optimized study, not to the
+ * system config: study.*, optimizer.*, problem.*. */
+static int study_key(const char *set)
+{
+  return !strncmp(set, "study.", 6) || !strncmp(set, "optimizer.", 10) ||
+         !strncmp(set, "problem.", 8);
+}
+
+/* "sweep.KEY=VALUE" overrides the sweep's key; study, optimizer and
+ * problem keys go to the re-optimized study; any other section goes to
  * the system config of every point. */
 static fpm_status route_set(wloader *L, const char *set)
 {
   fpm_sweep *sw = L->sw;
-  if (!strncmp(set, "study.", 6) || !strncmp(set, "optimizer.", 10)) {
+  if (study_key(set)) {
     sw->study_sets[sw->nstudy_sets++] = set;
     return FPM_OK;
   }
@@ -201,7 +210,7 @@ static fpm_status sweep_keys_values(wloader *L)
     return fpm_sc_error(&L->c, L->val[K_SAMPLES], "sweep.samples: only for design: latin_hypercube");
   if (sw->nstudy_sets && !sw->study_path)
     return fpm_error_set(L->c.err, FPM_ERR_CONFIG, -1, 0,
-                         "--set '%s': study and optimizer keys need sweep.reoptimize",
+                         "--set '%s': study, optimizer and problem keys need sweep.reoptimize",
                          sw->study_sets[0]);
   if (L->val[K_WARM] && !sw->study_path)
     return fpm_sc_error(&L->c, L->val[K_WARM], "sweep.warm_start: only with sweep.reoptimize");
@@ -337,6 +346,10 @@ static fpm_status one_axis(wloader *L, int a, const fpm_ynode *map)
     if (!dot || v[A_KEY]->len >= sizeof ax->key || strchr(v[A_KEY]->text, '='))
       return fpm_sc_expected(&L->c, v[A_KEY], fpm_sc_path(p, path, "key"), "a config key section.key");
     snprintf(ax->key, sizeof ax->key, "%s", v[A_KEY]->text);
+    if (study_key(ax->key) && !L->sw->study_path)
+      return fpm_sc_error(&L->c, v[A_KEY], "%s: a study, optimizer or problem key (%s) needs "
+                          "sweep.reoptimize: it changes the study, not the system", p, ax->key);
+    L->sw->study_axes += study_key(ax->key);
   } else if (v[A_MATERIALS]) {
     snprintf(ax->key, sizeof ax->key, "link.material");
   } else if (kinds) {
@@ -467,6 +480,25 @@ static fpm_status lhs_points(wloader *L)
 
 /* Load every point's config once: a bad value is bad input now, named with
  * the point, not a failed point later. */
+/* The error E (status ST) of point K, with the axis whose value it is
+ * about, if one is. */
+static fpm_status point_error(const wloader *L, int k, fpm_status st, const fpm_error *e)
+{
+  const fpm_sweep *sw = L->sw;
+  int bad = -1;
+  for (int a = 0; a < sw->naxes; a++)
+    if (strstr(e->msg, sw->pt[k].set[a])) bad = a;
+  char where[512] = "";
+  for (int a = 0; a < sw->naxes; a++)
+    snprintf(where + strlen(where), sizeof where - strlen(where), "%s%s = %s", a ? ", " : "",
+             sw->ax[a].name, sw->pt[k].label[a]);
+  if (bad < 0)
+    return fpm_error_set(L->c.err, st, -1, 0, "%s: point %d (%s): %s", L->path, k + 1, where,
+                         e->msg);
+  return fpm_error_set(L->c.err, st, -1, 0, "%s:%d:%d: axes[%d]: point %d (%s): %s", L->path,
+                       sw->ax[bad].line, sw->ax[bad].col, bad + 1, k + 1, where, e->msg);
+}
+
 static fpm_status check_points(wloader *L)
 {
   fpm_sweep *sw = L->sw;
@@ -474,24 +506,14 @@ static fpm_status check_points(wloader *L)
     fpm_config *cfg;
     fpm_error e;
     fpm_status st = fpm_sweep_point_config(sw, k, &cfg, &e);
-    if (st) {
-      /* Name the axis whose value the message is about, if one is. */
-      int bad = -1;
-      for (int a = 0; a < sw->naxes; a++)
-        if (strstr(e.msg, sw->pt[k].set[a])) bad = a;
-      char where[512] = "";
-      for (int a = 0; a < sw->naxes; a++)
-        snprintf(where + strlen(where), sizeof where - strlen(where), "%s%s = %s", a ? ", " : "",
-                 sw->ax[a].name, sw->pt[k].label[a]);
-      if (bad < 0)
-        return fpm_error_set(L->c.err, st, -1, 0, "%s: point %d (%s): %s", L->path, k + 1, where,
-                             e.msg);
-      return fpm_error_set(L->c.err, st, -1, 0, "%s:%d:%d: axes[%d]: point %d (%s): %s", L->path,
-                           sw->ax[bad].line, sw->ax[bad].col, bad + 1, k + 1, where, e.msg);
-    }
+    if (st) return point_error(L, k, st, &e);
     int r = fpm_config_params(cfg)->modes;
     if (r > sw->max_modes) sw->max_modes = r;
     fpm_config_free(cfg);
+    fpm_study *study = NULL;   /* an axis of the study's keys: its values checked too */
+    if (sw->study_axes && (st = fpm_sweep_point_study(sw, k, &study, &e)) != FPM_OK)
+      return point_error(L, k, st, &e);
+    fpm_study_free(study);
   }
   return FPM_OK;
 }
@@ -605,7 +627,45 @@ int fpm_sweep_point_sets(const fpm_sweep *sw, int k, const char *const **sets)
 
 fpm_status fpm_sweep_point_config(const fpm_sweep *sw, int k, fpm_config **out, fpm_error *err)
 {
-  const char *const *sets;
-  int n = fpm_sweep_point_sets(sw, k, &sets);
-  return fpm_config_load(sw->system_path, sets, n, out, err);
+  const char *const *all;
+  int n = fpm_sweep_point_sets(sw, k, &all), m = 0;
+  const char **sets = malloc(((size_t)n + 1) * sizeof *sets);
+  if (!sets) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  for (int i = 0; i < n; i++)
+    if (!study_key(all[i])) sets[m++] = all[i];   /* the study's keys are not the system's */
+  fpm_status st = fpm_config_load(sw->system_path, sets, m, out, err);
+  free(sets);
+  return st;
+}
+
+const char **fpm_sweep_study_sets(const fpm_sweep *sw, int k, int *n, char **sysset)
+{
+  const char *const *psets;
+  int np = fpm_sweep_point_sets(sw, k, &psets);
+  const char **sets = malloc((size_t)(1 + sw->nstudy_sets + np) * sizeof *sets);
+  *sysset = fpm_path_printf("study.system=%s", sw->system_path);
+  if (!sets || !*sysset) {
+    free(sets);
+    free(*sysset);
+    *sysset = NULL;
+    return NULL;
+  }
+  /* The sweep's system, its study and optimizer --set, then the point's. */
+  sets[0] = *sysset;
+  memcpy(sets + 1, sw->study_sets, (size_t)sw->nstudy_sets * sizeof *sets);
+  memcpy(sets + 1 + sw->nstudy_sets, psets, (size_t)np * sizeof *sets);
+  *n = 1 + sw->nstudy_sets + np;
+  return sets;
+}
+
+fpm_status fpm_sweep_point_study(const fpm_sweep *sw, int k, fpm_study **out, fpm_error *err)
+{
+  char *sysset;
+  int n;
+  const char **sets = fpm_sweep_study_sets(sw, k, &n, &sysset);
+  fpm_status st = sets ? fpm_study_load(sw->study_path, sets, n, out, err)
+                       : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  free(sets);
+  free(sysset);
+  return st;
 }

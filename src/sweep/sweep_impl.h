@@ -36,8 +36,9 @@ struct fpm_sweep {
   unsigned long seed;
   const char **cfg_sets;  /* --set of the system config */
   int ncfg_sets;
-  const char **study_sets; /* --set study.* and optimizer.*: for the re-optimized study */
+  const char **study_sets; /* --set study.*, optimizer.*, problem.*: for the re-optimized study */
   int nstudy_sets;
+  int study_axes;          /* axes over study, optimizer or problem keys */
   int naxes;
   fpm_sweep_axis ax[FPM_SWEEP_MAX_AXES];
   int npoints;
@@ -48,5 +49,10 @@ struct fpm_sweep {
 
 /* The range value at u in [0, 1] (linear or logarithmic spacing). */
 double fpm_sweep_range_value(const fpm_sweep_axis *ax, double u);
+
+/* The --set list of point K's re-optimized study (study.system first,
+ * then the sweep's study --set, then the point's), N of them; the caller
+ * frees the list and *SYSSET.  NULL when out of memory. */
+const char **fpm_sweep_study_sets(const fpm_sweep *sw, int k, int *n, char **sysset);
 
 #endif

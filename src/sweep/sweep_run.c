@@ -114,11 +114,9 @@ static char *system_set(const fpm_sweep *sw) { return fpm_path_printf("study.sys
 static fpm_status reoptimize(const fpm_sweep *sw, int k, const char *outdir, const double *x0,
                              const fpm_sweep_columns_t *c, fpm_sweep_row *row, fpm_error *err)
 {
-  const char *const *psets;
-  int np = fpm_sweep_point_sets(sw, k, &psets);
-  int ns = 1 + sw->nstudy_sets + np;
-  const char **sets = malloc((size_t)ns * sizeof *sets);
-  char pdir[32], *sysset = system_set(sw), *dir = NULL, *design = NULL;
+  int ns = 0;
+  char pdir[32], *sysset = NULL, *dir = NULL, *design = NULL;
+  const char **sets = fpm_sweep_study_sets(sw, k, &ns, &sysset);
   point_dir(k, pdir);
   if (sets && sysset) dir = fpm_path_printf("%s/%s", outdir, pdir);
   if (dir) design = fpm_path_printf("%s/design.yaml", dir);
@@ -128,10 +126,6 @@ static fpm_status reoptimize(const fpm_sweep *sw, int k, const char *outdir, con
     free(dir);
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   }
-  /* The sweep's system, its study and optimizer --set, then the point's. */
-  sets[0] = sysset;
-  memcpy(sets + 1, sw->study_sets, (size_t)sw->nstudy_sets * sizeof *sets);
-  memcpy(sets + 1 + sw->nstudy_sets, psets, (size_t)np * sizeof *sets);
   fpm_study *st = NULL;
   fpm_study_outcome out;
   fpm_status s = fpm_study_load(sw->study_path, sets, ns, &st, err);

@@ -910,6 +910,71 @@ typedef struct {
   CMUnitTestFunction fn;
 } per_case;
 
+/* ---- post-optimality (kkt.c) ------------------------------------------- */
+
+/* min (x−2)² + (y−1)²  s.t.  x + y ≤ b,  y ≥ 0,  b = 1: the optimum is
+ * x = 1, y = 0 with ∇f = (−2, −2), so λ = 2 for the constraint and ν⁻ = 0
+ * for the bound (y = 0 only touches it).  f*(b) = (b − 2)² + 1 near b = 1
+ * (y stays at its bound), so ∂f_opt/∂b = 2 (b − 2) = −2 = −λ.  With
+ * scales the multipliers in the user's units must not change. */
+static void test_kkt(void **state)
+{
+  (void)state;
+  fpm_opt_problem p;
+  memset(&p, 0, sizeof p);
+  p.n = 2;
+  p.m = 1;
+  p.lb[0] = -10;
+  p.ub[0] = 10;
+  p.lb[1] = 0;
+  p.ub[1] = 10;
+  const double xs[2][2] = {{1, 1}, {0.3, 7}}, fs[2] = {1, 5}, cs[2] = {1, 0.01};
+  for (int sc = 0; sc < 2; sc++) {
+    p.x_scale[0] = xs[sc][0];
+    p.x_scale[1] = xs[sc][1];
+    p.f_scale = fs[sc];
+    p.c_scale[0] = cs[sc];
+    fpm_opt_result r;
+    memset(&r, 0, sizeof r);
+    r.x[0] = 1;
+    r.x[1] = 0;
+    r.c[0] = 0;
+    const double grad[2] = {-2, -2}, cjac[2] = {1, 1};
+    fpm_opt_kkt k;
+    fpm_error e;
+    assert_int_equal(fpm_opt_kkt_solve(&p, &r, grad, cjac, 1e-3, &k, &e), FPM_OK);
+    assert_true(k.active_c[0] && k.active_lb[1] && !k.active_lb[0] && !k.active_ub[0]);
+    assert_true(fabs(k.mult_c[0] - 2.0) < 1e-12);
+    assert_true(fabs(k.mult_lb[1]) < 1e-12);
+    assert_true(k.residual < 1e-12);
+    /* Relaxing b by δ keeps y at its bound and moves x by δ: exact. */
+    double dc[1] = {-1.0}, zero[2] = {0, 0}, dx[2];
+    assert_int_equal(fpm_opt_kkt_step(&p, &k, cjac, dc, zero, zero, dx), 1);
+    assert_true(fabs(dx[0] - 1.0) < 1e-12 && fabs(dx[1]) < 1e-12);
+    /* Ipopt's own multipliers are taken as they come. */
+    r.have_mult = 1;
+    r.mult_c[0] = 2.5;
+    assert_int_equal(fpm_opt_kkt_solve(&p, &r, grad, cjac, 1e-3, &k, &e), FPM_OK);
+    assert_true(k.from_solver && fabs(k.mult_c[0] - 2.5) < 1e-12 && k.residual > 0.1);
+  }
+  /* An upper bound: min (x − 2)², x ≤ 1: ν⁺ = 2, ∂f_opt/∂ub = −2. */
+  fpm_opt_problem q;
+  memset(&q, 0, sizeof q);
+  q.n = 1;
+  q.lb[0] = -5;
+  q.ub[0] = 1;
+  q.x_scale[0] = 0.5;
+  q.f_scale = 3;
+  fpm_opt_result r1;
+  memset(&r1, 0, sizeof r1);
+  r1.x[0] = 1;
+  const double g1[1] = {-2};
+  fpm_opt_kkt k1;
+  fpm_error e1;
+  assert_int_equal(fpm_opt_kkt_solve(&q, &r1, g1, NULL, 1e-3, &k1, &e1), FPM_OK);
+  assert_true(k1.active_ub[0] && fabs(k1.mult_ub[0] - 2.0) < 1e-12 && k1.residual < 1e-12);
+}
+
 int main(void)
 {
   static const per_case per[] = {
@@ -921,6 +986,7 @@ int main(void)
   };
   static const struct CMUnitTest single[] = {
     cmocka_unit_test(test_fixed_variable),
+    cmocka_unit_test(test_kkt),
     cmocka_unit_test(test_unbounded),
     cmocka_unit_test(test_budget),
     cmocka_unit_test(test_scaling),

@@ -13,3 +13,10 @@ test('optimize_mpi', find_program('bash'),
   depends: flexpm_exe,
   suite: 'optimize',
   timeout: 600)
+# The prices of the active limits (optimum.json) against re-optimization
+# with each limit relaxed by a small step.
+test('prices',
+  executable('test_prices', 'test_prices.c', dependencies: [flexpm_dep, dependency('cmocka')]),
+  args: [meson.project_source_root()],
+  suite: 'optimize',
+  timeout: 900)

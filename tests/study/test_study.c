@@ -344,6 +344,31 @@ static void test_sets(void **state)
   fpm_study_free(s);
 }
 
+/* problem.* --set reach the problem file's keys: a limit (also one the
+ * file does not have), a variable's bound, a term's weight; each is in the
+ * source text, so that a resume sees it. */
+static void test_problem_sets(void **state)
+{
+  const char *sets[] = {"problem.constraints.voltage_max=300", "problem.constraints.force_max=150",
+                        "problem.variables.control.kd.upper=3000",
+                        "problem.objective.residual_rms.weight=2.5",
+                        "problem.name=front"};
+  fpm_study *s = load_shipped(fx_of(state), "study_gains.yaml", sets, 5);
+  const fpm_problem_def *p = fpm_study_problem(s);
+  assert_true(p->has_voltage && p->voltage_max == 300);
+  assert_true(p->has_force && p->force_max == 150);
+  int kd = -1, rms = -1;
+  for (int i = 0; i < p->nvars; i++)
+    if (p->var[i].design == FPM_DP_KD) kd = i;
+  for (int i = 0; i < p->nterms; i++)
+    if (p->term[i].metric == FPM_M_RESIDUAL_RMS) rms = i;
+  assert_true(kd >= 0 && p->var[kd].upper == 3000);
+  assert_true(rms >= 0 && p->term[rms].weight == 2.5);
+  assert_string_equal(p->name, "front");
+  assert_non_null(strstr(fpm_study_source_text(s), "\n# --set problem.constraints.voltage_max=300\n"));
+  fpm_study_free(s);
+}
+
 /* The study, problem and system texts, in this order, each under its
  * "# ---- FILE ----" line. */
 static void test_source_text(void **state)
@@ -795,11 +820,17 @@ static void test_err_bad_set(void **state)
             "--set 'optimizer.max_evals=0': optimizer.max_evals: expected an integer >= 1, "
             "got '0'");
   set_error(state, "problem.stability_margin=0.01",
-            "--set 'problem.stability_margin=0.01': problem keys cannot be set from the "
-            "command line (edit the problem file, or name another one with "
-            "study.problem=FILE)");
+            "--set 'problem.stability_margin=0.01': problem.stability_margin: expected name, "
+            "description, constraints.KEY[.FIELD], variables.NAME.FIELD or "
+            "objective.METRIC.FIELD");
+  set_error(state, "problem.variables.control.kx.upper=1",
+            "--set 'problem.variables.control.kx.upper=1': problem.variables.control.kx.upper: "
+            "the problem has no variable 'control.kx' (its variables: control.kp)");
+  set_error(state, "problem.constraints.voltage_max=lots",
+            "--set 'problem.constraints.voltage_max=lots': constraints.voltage_max: expected a "
+            "number > 0 [V], got 'lots'");
   set_error(state, "contrl.kp=1",
-            "--set 'contrl.kp=1': unknown section 'contrl' (known: study, optimizer, "
+            "--set 'contrl.kp=1': unknown section 'contrl' (known: study, optimizer, problem, "
             "manipulator, link, model, control, pzt, trajectory, simulation, metrics)");
   set_error(state, "kp=1", "--set 'kp=1': expected section.key=value");
   set_error(state, "study.problem=nope.yaml",
@@ -834,6 +865,7 @@ int main(int argc, char **argv)
       cmocka_unit_test_prestate(test_gains, &fx),
       cmocka_unit_test_prestate(test_cross_section, &fx),
       cmocka_unit_test_prestate(test_sets, &fx),
+      cmocka_unit_test_prestate(test_problem_sets, &fx),
       cmocka_unit_test_prestate(test_source_text, &fx),
       cmocka_unit_test_prestate(test_defaults, &fx),
       cmocka_unit_test_prestate(test_stress_default_yield, &fx),

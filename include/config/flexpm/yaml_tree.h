@@ -53,6 +53,21 @@ fpm_status fpm_ydoc_parse(const char *text, size_t len, const char *name,
 
 void fpm_ydoc_free(fpm_ydoc *doc);
 
+/* Graft the root of SRC (a parsed --set value) into the tree of another
+ * document: it becomes the value of KEY (LEN bytes) in mapping MAP,
+ * replacing the value there, or a new last pair when MAP has no such key;
+ * or, with MAP a sequence and KEY NULL, item LEN.  The node moves: MAP's
+ * tree owns it from then on (SRC keeps an empty scalar), and it keeps SRC
+ * as its document, so that messages about it name the --set.  FPM_ERR_NOMEM
+ * is the only failure. */
+fpm_status fpm_ygraft(fpm_ynode *map, const char *key, size_t len, fpm_ydoc *src,
+                      fpm_error *err);
+
+/* The value of KEY in mapping MAP; when MAP has no such key, a new empty
+ * mapping, added as its last pair (its nodes name DOC in messages).  NULL
+ * only when out of memory. */
+fpm_ynode *fpm_ymap_ensure(fpm_ynode *map, const char *key, const fpm_ydoc *doc);
+
 /* The documents a loader keeps until it is done (a file, its bases, the
  * --set values, the material library): the nodes it holds point into
  * them.  Zero-initialized is empty; one free releases them all. */

@@ -66,6 +66,11 @@ typedef struct {
   int best_start;         /* 0-based start that gave x */
   int interrupted;        /* stopped by FPM_EVAL_STOP */
   char solver_status[96]; /* the optimizer's own status of the best start */
+  /* The optimizer's own Lagrange multipliers at x, when it has them
+   * (Ipopt) and x is its final point; unscaled, ≥ 0, with
+   * ∇f + Σ_j mult_c_j ∇c_j + mult_ub − mult_lb = 0 at the optimum. */
+  int have_mult;
+  double mult_c[FPM_OPT_MAX_CONS], mult_lb[FPM_OPT_MAX_VARS], mult_ub[FPM_OPT_MAX_VARS];
 } fpm_opt_result;
 
 /* Run the optimizer named in s on p.  FPM_ERR_ARG for an unknown algorithm
@@ -110,6 +115,35 @@ fpm_status fpm_optimize_scheduled(const fpm_opt_problem *p, const fpm_opt_settin
  * f; of two infeasible points the smaller violation (then the lower f). */
 double fpm_opt_violation(const fpm_opt_problem *p, const double *c);
 int fpm_opt_better(double viol_a, double f_a, double viol_b, double f_b, double ctol);
+
+/* ---- post-optimality: what each active limit costs (kkt.c) ------------- */
+
+/* The multipliers of an optimum r of p: the optimizer's own when r has
+ * them, else the non-negative least-squares solution of the KKT
+ * conditions with the exact gradients GRAD (n) and CJAC (m × n) at r->x.
+ * A constraint is active when |c_j| / c_scale_j ≤ TOL, a bound when x is
+ * within 1e-6 of its range from it.  residual = ‖∇F + Σ μ ∇C + ν‖ / ‖∇F‖
+ * in scaled units: small when the conditions hold (a KKT point), not small
+ * when the optimizer stopped short of one. */
+typedef struct {
+  int nactive;
+  int active_c[FPM_OPT_MAX_CONS], active_lb[FPM_OPT_MAX_VARS], active_ub[FPM_OPT_MAX_VARS];
+  double mult_c[FPM_OPT_MAX_CONS], mult_lb[FPM_OPT_MAX_VARS], mult_ub[FPM_OPT_MAX_VARS];
+  double residual;
+  int from_solver;   /* the optimizer's own multipliers (Ipopt) */
+} fpm_opt_kkt;
+
+fpm_status fpm_opt_kkt_solve(const fpm_opt_problem *p, const fpm_opt_result *r, const double *grad,
+                             const double *cjac, double tol, fpm_opt_kkt *k, fpm_error *err);
+
+/* The first-order move dx (n) of the optimum when its limits move: the
+ * active constraints stay active (∇c_j · dx = −dc_j, dc_j the change of
+ * c_j at fixed x) and the active bounds move by dub_i / dlb_i.  Returns 1
+ * when that fixes dx (as many independent active limits as variables),
+ * 0 when it leaves directions free and dx is the least-norm (in scaled
+ * variables) estimate that ignores the curvature. */
+int fpm_opt_kkt_step(const fpm_opt_problem *p, const fpm_opt_kkt *k, const double *cjac,
+                     const double *dc, const double *dub, const double *dlb, double *dx);
 
 /* 1 if name is an algorithm fpm_optimize accepts. */
 int fpm_opt_algorithm_known(const char *name);

@@ -32,6 +32,16 @@ const char *fpm_design_eval_con_name(const fpm_design_eval *ev, int j);
 /* The limit constraint j compares against and the unit, for reports
  * (c_j = value − limit, or limit − value, as the name says). */
 double fpm_design_eval_con_limit(const fpm_design_eval *ev, int j);
+/* The problem-file key that sets constraint j's limit
+ * ("constraints.voltage_max"; with --set problem.KEY), or NULL for a fixed
+ * condition (the Eq. 34 margins), and ∂c_j/∂(the key's value) at the last
+ * evaluation: with the constraint's multiplier λ_j, the price
+ * ∂f_opt/∂key = λ_j ∂c_j/∂key. */
+const char *fpm_design_eval_con_key(const fpm_design_eval *ev, int j);
+/* The value of that key in the problem (the limit itself, or the yield
+ * strength and the safety factor that make the stress and buckling limits). */
+double fpm_design_eval_con_key_value(const fpm_design_eval *ev, int j);
+double fpm_design_eval_con_dkey(const fpm_design_eval *ev, int j);
 
 /* One evaluation (the fpm_opt_eval_fn of the problem): FPM_EVAL_OK, or
  * FPM_EVAL_FAILED with the reason in fpm_design_eval_error(ev). */

@@ -14,6 +14,7 @@
 #include <stdio.h>
 
 #include "flexpm/config.h"
+#include "flexpm/study.h"
 #include "flexpm/status.h"
 
 #ifdef __cplusplus
@@ -42,8 +43,12 @@ const char *fpm_sweep_point_label(const fpm_sweep *sw, int k, int a);
 double fpm_sweep_point_value(const fpm_sweep *sw, int k, int a);
 /* The --set list of point k (the sweep's own config --set first). */
 int fpm_sweep_point_sets(const fpm_sweep *sw, int k, const char *const **sets);
-/* The system config of point k, loaded afresh (caller frees). */
+/* The system config of point k, loaded afresh (caller frees): the point's
+ * --set list without the study's keys (study.*, optimizer.*, problem.*). */
 fpm_status fpm_sweep_point_config(const fpm_sweep *sw, int k, fpm_config **out, fpm_error *err);
+/* The re-optimized study of point k (sweep.reoptimize), loaded afresh: the
+ * sweep's system under it, the sweep's study --set, then the point's. */
+fpm_status fpm_sweep_point_study(const fpm_sweep *sw, int k, fpm_study **out, fpm_error *err);
 /* Every text that made the sweep (sweep file, system config, --set). */
 const char *fpm_sweep_source_text(const fpm_sweep *sw);
 
