@@ -7,6 +7,7 @@
 #include <cjson/cJSON.h>
 
 #include "flexpm/config.h"
+#include "flexpm/csv.h"
 #include "flexpm/status.h"
 #include "doc.h"
 #include "plots.h"
@@ -55,6 +56,11 @@ fpm_status fpm_rp_simulate_file(const char *path, const char *const *sets, int n
                                 fpm_trace *t, fpm_params *p, fpm_error *err);
 fpm_status fpm_rp_simulate_text(const char *text, const char *name, fpm_trace *t, fpm_params *p,
                                 fpm_error *err);
+
+/* The Pareto front of a sweep of one problem key re-optimized at every
+ * point (report_front.c); nothing for other sweeps.  T is sweep.csv. */
+fpm_status fpm_report_front(fpm_doc *d, const char *dir, const cJSON *sj, const fpm_csv *t,
+                            fpm_error *err);
 
 /* The report of each kind of results directory. */
 fpm_status fpm_report_simulation(const char *dir, const char *html, fpm_error *err);

@@ -305,6 +305,7 @@ static fpm_status figures(fpm_doc *d, const char *dir, const cJSON *sj, const cs
     st = axis_figure(d, t, a, name, key, "settling_time", na, err);
     if (st == FPM_OK) st = axis_figure(d, t, a, name, key, "residual_rms", na, err);
   }
+  if (st == FPM_OK) st = fpm_report_front(d, dir, sj, t, err);
   if (st == FPM_OK) st = fig4(d, dir, sj, err);
   return st;
 }
