@@ -89,7 +89,9 @@ void fpm_peaks_add(fpm_peaks *pk, const fpm_model *m, const double *q, const fpm
     ks_add_abs(&pk->ks[FPM_PEAK_V], u->V_cmd[i], dx, np);
     for (int p = 0; p < np; p++)
       dx[p] = d->dF[p][i];
-    ks_add_abs(&pk->ks[FPM_PEAK_F], u->F[i], dx, np);
+    /* The force command after the delay, before the drive's clamp (= F in
+     * the ideal PD): smooth also where the drive limits the force. */
+    ks_add_abs(&pk->ks[FPM_PEAK_F], u->F_cmd[i], dx, np);
     double w = 0.0;
     for (int p = 0; p < np; p++)
       dx[p] = 0.0;

@@ -31,6 +31,11 @@ static const struct {
                             offsetof(fpm_params, platform_mass)},
   [FPM_DP_SLIDER_MASS] = {{"manipulator.slider_mass", "kg", "slider mass"},
                           offsetof(fpm_params, slider_mass)},
+  [FPM_DP_KI] = {{"control.ki", "N/(m s)", "servo integral gain"}, offsetof(fpm_params, ki)},
+  [FPM_DP_TAU_F] = {{"control.derivative_filter_tau", "s", "servo derivative filter"},
+                    offsetof(fpm_params, tau_f)},
+  [FPM_DP_TAU_V] = {{"pzt.amplifier_tau", "s", "PZT amplifier lag"},
+                    offsetof(fpm_params, tau_v)},
 };
 
 const fpm_design_info *fpm_design_info_of(fpm_design_id id) { return &table[id].info; }
@@ -51,6 +56,20 @@ double fpm_design_get(const fpm_params *p, fpm_design_id id)
 void fpm_design_set(fpm_params *p, fpm_design_id id, double v)
 {
   *(double *)((char *)p + table[id].offset) = v;
+}
+
+int fpm_design_active(const fpm_params *p, fpm_design_id id)
+{
+  /* docs/servo.md: the integral, the derivative filter and the amplifier
+   * lag are states only for positive values (and only in the continuous
+   * controller); at 0 the derivative would be one-sided. */
+  int continuous = !(p->sample_rate > 0.0);
+  switch (id) {
+  case FPM_DP_KI: return continuous && p->ki > 0.0;
+  case FPM_DP_TAU_F: return continuous && p->tau_f > 0.0;
+  case FPM_DP_TAU_V: return p->pzt_enabled && p->tau_v > 0.0;
+  default: return 1;
+  }
 }
 
 /* δ of ψ_j(ξ) and ψ'_j(x) at a patch end moved by one metre: ψ' and ψ''/l. */
@@ -102,6 +121,9 @@ void fpm_design_model_dot(const fpm_model *m, fpm_design_id id, fpm_model_dot *d
       d->Ip = p->platform_side * p->platform_side / 12.0;
     break;
   case FPM_DP_SLIDER_MASS: d->ms = 1.0; break;
+  case FPM_DP_KI: d->ki = fpm_design_active(p, id); break;
+  case FPM_DP_TAU_F: d->tau_f = fpm_design_active(p, id); break;
+  case FPM_DP_TAU_V: d->tau_v = fpm_design_active(p, id); break;
   case FPM_NDESIGN: break;
   }
 }

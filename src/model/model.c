@@ -11,6 +11,32 @@
 
 #include "flexpm/kernel.h"
 
+/* The servo as built (docs/servo.md §6): the same rules as the config keys,
+ * for models made from C. */
+static fpm_status check_servo(const fpm_params *p, fpm_error *err)
+{
+  const double nonneg[] = {p->ki, p->tau_f, p->loop_delay, p->tau_a, p->sample_rate,
+                           p->friction_coulomb, p->friction_viscous, p->tau_v};
+  for (size_t k = 0; k < sizeof nonneg / sizeof nonneg[0]; k++)
+    if (!(nonneg[k] >= 0.0) || !isfinite(nonneg[k]))
+      return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
+                           "a servo gain, time constant, rate or friction coefficient is "
+                           "negative (docs/servo.md §6)");
+  if (p->pade_order < 1 || p->pade_order > 3)
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
+                         "control.delay_pade_order = %d is outside 1 … 3", p->pade_order);
+  if (!p->force_unlimited && !(p->force_max > 0.0))
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "control.force_max must be positive");
+  if (!(p->friction_velocity > 0.0))
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
+                         "manipulator.rail_friction_velocity must be positive");
+  if (p->sample_rate > 0.0 && p->sample_rate * p->duration < 10.0)
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
+                         "control.sample_rate = %g Hz gives fewer than 10 samples in the "
+                         "%g s move", p->sample_rate, p->duration);
+  return FPM_OK;
+}
+
 static fpm_status check_params(const fpm_params *p, fpm_error *err)
 {
   if (p->modes < 0 || p->modes > FPM_MAX_MODES)
@@ -29,7 +55,7 @@ static fpm_status check_params(const fpm_params *p, fpm_error *err)
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
                          "PZT patch [%g, %g] m must satisfy 0 <= a1 < a2 <= l = %g m",
                          p->a1, p->a2, p->link_length);
-  return FPM_OK;
+  return check_servo(p, err);
 }
 
 static void derive_pzt(fpm_model *m)
@@ -100,6 +126,7 @@ fpm_status fpm_model_create(const fpm_params *p, fpm_model **out, fpm_error *err
     for (int k = 0; k < m->r; k++)
       m->K[j][k] = kscale * m->mi.Khat[j][k];
   derive_pzt(m);
+  fpm_servo_layout_init(m);
   st = check_path(m, err);
   if (st != FPM_OK) {
     free(m);
@@ -389,6 +416,9 @@ void fpm_inputs_eval(const fpm_model *m, const double rho_d[3], const double rho
       u->saturated[i] = 1;
     }
     u->V[i] = V;
+    u->F_cmd[i] = u->F_bar[i] = u->F[i];
+    u->force_saturated[i] = 0;
+    u->F_rail[i] = 0.0;
   }
 }
 

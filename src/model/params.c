@@ -1,4 +1,4 @@
-/* params.c — the defaults of MODEL.md and quantities derived from params. */
+/* params.c — the defaults of docs/model.md and docs/servo.md §6 and quantities derived from params. */
 #include <math.h>
 #include <string.h>
 
@@ -38,6 +38,10 @@ void fpm_params_default(fpm_params *p)
   /* Table III */
   p->kp = 10000.0;
   p->kd = 500.0;
+  /* docs/servo.md §6: the ideal PD, no friction */
+  p->force_unlimited = 1;
+  p->pade_order = 2;
+  p->friction_velocity = 1e-3;
   p->pzt_enabled = 1;
   p->kf = 1500.0;
   p->a1 = 0.056;

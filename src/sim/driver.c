@@ -11,6 +11,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include "flexpm/metrics.h"
+#include "sampled.h"
 #include "sensitivity.h"
 #include "sim_struct.h"
 
@@ -20,7 +21,8 @@ fpm_status fpm_rhs_ctx_init(fpm_rhs_ctx *ctx, const fpm_model *m, const fpm_form
   memset(ctx, 0, sizeof *ctx);
   ctx->m = m;
   ctx->ops = ops;
-  ctx->ny = ops->nstate(m);
+  ctx->nmech = ops->nstate(m);
+  ctx->ny = ctx->nmech + 3 * fpm_model_servo_states(m);
   ctx->work = ops->work_size ? calloc(1, ops->work_size) : NULL;
   ctx->work_y = calloc((size_t)ctx->ny, sizeof(double));
   if ((ops->work_size && !ctx->work) || !ctx->work_y) {
@@ -97,7 +99,10 @@ static const char *const tail_cols[] = {"energy", "work", "res_pos", "res_vel", 
 static fpm_status make_columns(fpm_sim *s, fpm_error *err)
 {
   const int r = s->m->r;
-  s->ncols = NFIXED + 3 * r + NTAIL;
+  /* The servo as built adds the command the current loop tracks (clamped,
+   * or held by the sampled controller) and the work of the rail forces. */
+  const int extended = fpm_model_servo_extended(s->m), rail = fpm_model_has_rail_forces(s->m);
+  s->ncols = NFIXED + 3 * r + NTAIL + 3 * extended + rail;
   s->colnames = calloc((size_t)s->ncols, sizeof(char *));
   if (!s->colnames)
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
@@ -112,6 +117,13 @@ static fpm_status make_columns(fpm_sim *s, fpm_error *err)
     }
   for (int k = 0; k < NTAIL; k++)
     s->colnames[c++] = strdup(tail_cols[k]);
+  for (int i = 0; i < 3 * extended; i++) {
+    char buf[16];
+    snprintf(buf, sizeof buf, "Fcmd%d", i + 1);
+    s->colnames[c++] = strdup(buf);
+  }
+  if (rail)
+    s->colnames[c++] = strdup("rail_work");
   for (int k = 0; k < s->ncols; k++)
     if (!s->colnames[k])
       return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
@@ -151,7 +163,7 @@ static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error
   fpm_inputs u;
   fpm_status st = s->ops->full_state(m, y, q, qd, err);
   if (st == FPM_OK)
-    st = fpm_model_inputs(m, t, q, qd, &u, err);
+    st = fpm_model_servo_inputs(m, t, q, qd, y + s->ctx.nmech, s->ctx.hold, &u, err);
   if (st != FPM_OK) {
     err->t = t;
     return st;
@@ -187,11 +199,13 @@ static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error
     gmax = fmax(gmax, fabs(g[k]));
     gvmax = fmax(gvmax, fabs(gv[k]));
   }
-  double work = 0.0;
+  double work = 0.0, rail_work = 0.0;
   if (t > 0.0) {   /* before the first step CVODES has no quadrature to give */
     sunrealtype tq;
     CVodeGetQuad(s->cv, &tq, s->yq);
     work = NV_Ith_S(s->yq, FPM_QUAD_WORK);
+    if (s->nquad > FPM_QUAD_RAIL)
+      rail_work = NV_Ith_S(s->yq, FPM_QUAD_RAIL);
   }
   row[c++] = energy;
   row[c++] = work;
@@ -209,12 +223,18 @@ static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error
     row[c++] = N;
     P[i] = -N;
   }
+  if (fpm_model_servo_extended(m))
+    for (int i = 0; i < 3; i++)
+      row[c++] = u.F_bar[i];
+  if (s->nquad > FPM_QUAD_RAIL)
+    row[c++] = rail_work;
 
   /* Running summary over the samples. */
   fpm_summary *S = &s->sum;
   if (s->nrows == 1)
     S->energy_initial = energy;
-  S->max_energy_balance = fmax(S->max_energy_balance, fabs(energy - S->energy_initial - work));
+  S->max_energy_balance =
+      fmax(S->max_energy_balance, fabs(energy - S->energy_initial - work - rail_work));
   S->max_constraint_pos = fmax(S->max_constraint_pos, gmax);
   S->max_constraint_vel = fmax(S->max_constraint_vel, gvmax);
   for (int i = 0; i < 3; i++) {
@@ -222,6 +242,7 @@ static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error
     S->max_abs_F = fmax(S->max_abs_F, fabs(u.F[i]));
     S->max_abs_V = fmax(S->max_abs_V, fabs(u.V[i]));
     S->voltage_saturated |= u.saturated[i];
+    S->force_saturated |= u.force_saturated[i];
     if (!(q[FPM_Q_RHO(i)] >= 0.0 && q[FPM_Q_RHO(i)] <= m->p.rail_stroke))
       return fpm_error_set(err, FPM_ERR_STROKE, t, i + 1,
                            "chain %d: slider left its rail at t = %.9g s "
@@ -252,11 +273,14 @@ static int quad_rhs(sunrealtype t, N_Vector yv, N_Vector qdot, void *ud)
   double q[FPM_NQ_MAX], qd[FPM_NQ_MAX], e[3];
   fpm_inputs u;
   fpm_error err;
-  if (ctx->ops->full_state(m, N_VGetArrayPointer(yv), q, qd, &err) != FPM_OK ||
-      fpm_model_inputs(m, t, q, qd, &u, &err) != FPM_OK)
+  const double *y = N_VGetArrayPointer(yv);
+  if (ctx->ops->full_state(m, y, q, qd, &err) != FPM_OK ||
+      fpm_model_servo_inputs(m, t, q, qd, y + ctx->nmech, ctx->hold, &u, &err) != FPM_OK)
     return fpm_rhs_fail(ctx, t, &err);
   fpm_tracking_error(m, t, q + 6, NULL, e, NULL);
   NV_Ith_S(qdot, FPM_QUAD_WORK) = fpm_model_input_power(m, &u, qd);
+  if (m->sv.friction)
+    NV_Ith_S(qdot, FPM_QUAD_RAIL) = fpm_model_rail_power(m, &u, qd);
   double e2 = e[0] * e[0] + e[1] * e[1] + m->R * m->R * e[2] * e[2];
   NV_Ith_S(qdot, FPM_QUAD_ERR2) = e2;
   NV_Ith_S(qdot, FPM_QUAD_ITSE) = t * e2 / (m->p.settle_band * m->p.settle_band);
@@ -273,7 +297,7 @@ static int band_roots(sunrealtype t, N_Vector yv, sunrealtype *g, void *ud)
   const double *y = N_VGetArrayPointer(yv);
   int off = ctx->ops->plat_offset;
   double e[3], ed[3], b2 = m->p.settle_band * m->p.settle_band;
-  fpm_tracking_error(m, t, y + off, y + ctx->ny / 2 + off, e, ed);
+  fpm_tracking_error(m, t, y + off, y + fpm_plat_rate_offset(ctx), e, ed);
   g[0] = b2 - e[0] * e[0];
   g[1] = b2 - e[1] * e[1];
   g[2] = b2 - m->R * m->R * e[2] * e[2];
@@ -324,7 +348,7 @@ static fpm_status setup_cvodes(fpm_sim *s, fpm_error *err)
   if (SUNContext_Create(NULL, &s->sunctx) != 0)
     return fpm_error_set(err, FPM_ERR_INTEGRATOR, -1, 0, "SUNContext_Create failed");
   s->y = N_VNew_Serial(s->ny, s->sunctx);
-  s->yq = N_VNew_Serial(FPM_NQUAD, s->sunctx);
+  s->yq = N_VNew_Serial(s->nquad, s->sunctx);
   s->cv = CVodeCreate(CV_BDF, s->sunctx);
   if (!s->y || !s->yq || !s->cv)
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory creating CVODES");
@@ -365,14 +389,17 @@ fpm_status fpm_sim_create(const fpm_model *m, fpm_sim **out, fpm_error *err)
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   s->m = m;
   s->ops = m->p.formulation == FPM_FORM_MULTIPLIERS ? &fpm_multipliers_ops : &fpm_embedded_ops;
-  s->ny = s->ops->nstate(m);
+  s->nquad = FPM_NQUAD + fpm_model_has_rail_forces(m);
   fpm_status st = fpm_rhs_ctx_init(&s->ctx, m, s->ops, err);
+  s->ny = s->ctx.ny;
   s->ctx.sim = s;
   if (st == FPM_OK &&
       (!(m->p.output_dt > 0.0) || m->p.horizon / m->p.output_dt > FPM_MAX_SAMPLES))
     st = fpm_error_set(err, FPM_ERR_ARG, -1, 0,
                        "output_dt = %g s over a horizon of %g s gives more than %d samples",
                        m->p.output_dt, m->p.horizon, FPM_MAX_SAMPLES);
+  if (st == FPM_OK && m->sv.sampled && (st = fpm_sampler_create(m, &s->smp, err)) == FPM_OK)
+    s->ctx.hold = fpm_sampler_hold(s->smp);
   if (st == FPM_OK)
     st = make_columns(s, err);
   if (st == FPM_OK)
@@ -406,6 +433,7 @@ void fpm_sim_free(fpm_sim *s)
   free(s->colnames);
   free(s->rows);
   fpm_sens_free(s);
+  fpm_sampler_free(s->smp);
   fpm_rhs_ctx_free(&s->ctx);
   free(s);
 }
@@ -448,7 +476,7 @@ static fpm_status integrator_failure(fpm_sim *s, int flag, double t, fpm_error *
 
 static void collect_stats(fpm_sim *s)
 {
-  fpm_sim_stats *st = &s->stats;
+  fpm_sim_stats *st = &s->stats, *b = &s->stats_base;
   CVodeGetNumSteps(s->cv, &st->steps);
   CVodeGetNumRhsEvals(s->cv, &st->rhs_evals);
   CVodeGetNumJacEvals(s->cv, &st->jac_evals);
@@ -459,10 +487,18 @@ static void collect_stats(fpm_sim *s)
   CVodeGetLastStep(s->cv, &st->last_step);
   if (s->ops->project)
     CVodeGetNumProjEvals(s->cv, &st->proj_evals);
+  /* the counts of the runs before the sampled controller's restarts */
+  st->steps += b->steps;
+  st->rhs_evals += b->rhs_evals;
+  st->jac_evals += b->jac_evals;
+  st->lin_setups += b->lin_setups;
+  st->err_test_fails += b->err_test_fails;
+  st->nonlin_conv_fails += b->nonlin_conv_fails;
+  st->proj_evals += b->proj_evals;
 }
 
 /* Advance to tout, handling band-crossing roots on the way. */
-static fpm_status advance(fpm_sim *s, double tout, fpm_error *err)
+static fpm_status advance_to(fpm_sim *s, double tout, fpm_error *err)
 {
   /* CVode may return early: at a band crossing (a root), or at the stop
    * time t_f when that was reached by a CV_NORMAL return one call before
@@ -492,6 +528,49 @@ static fpm_status advance(fpm_sim *s, double tout, fpm_error *err)
   }
 }
 
+/* The sampled controller's events at t; where the hold changes the
+ * right-hand side jumps, so CVODES restarts there from the current state
+ * and quadratures (docs/servo.md §4). */
+static fpm_status sampled_events(fpm_sim *s, double t, fpm_error *err)
+{
+  int changed = 0;
+  fpm_status st = fpm_sampler_events(s->smp, s->m, s->ops, t, N_VGetArrayPointer(s->y),
+                                     &changed, err);
+  if (st != FPM_OK || !changed)
+    return st;
+  s->ctx.work_valid = 0;
+  if (t > 0.0) {
+    sunrealtype tq;
+    CVodeGetQuad(s->cv, &tq, s->yq);
+    long roots = s->stats.root_events;
+    collect_stats(s);   /* CVodeReInit zeroes CVODES's counters */
+    s->stats_base = s->stats;
+    s->stats.root_events = roots;
+  }
+  if ((st = fpm_cv_check(CVodeReInit(s->cv, t, s->y), "CVodeReInit", err)) ||
+      (st = fpm_cv_check(CVodeQuadReInit(s->cv, s->yq), "CVodeQuadReInit", err)))
+    return st;
+  return FPM_OK;
+}
+
+/* Advance to tout; with the sampled controller, event by event, never
+ * stepping across one. */
+static fpm_status advance(fpm_sim *s, double tout, fpm_error *err)
+{
+  if (!s->smp)
+    return advance_to(s, tout, err);
+  for (;;) {
+    double te = fpm_sampler_next(s->smp), stop = fmin(te, tout);
+    fpm_status st = fpm_cv_check(CVodeSetStopTime(s->cv, stop), "stop time", err);
+    if (st == FPM_OK)
+      st = advance_to(s, stop, err);
+    if (st != FPM_OK || te > tout)
+      return st;
+    if ((st = sampled_events(s, te, err)) != FPM_OK || te >= tout)
+      return st;
+  }
+}
+
 /* Back to the initial state, so that a sim can be run repeatedly. */
 static fpm_status restart(fpm_sim *s, fpm_error *err)
 {
@@ -508,10 +587,17 @@ static fpm_status restart(fpm_sim *s, fpm_error *err)
   s->nrows = 0;
   memset(&s->sum, 0, sizeof s->sum);
   memset(&s->stats, 0, sizeof s->stats);
+  memset(&s->stats_base, 0, sizeof s->stats_base);
   s->sum.band = s->m->p.settle_band;
   fpm_settling_init(&s->settle, s->m->p.settle_band);
   fpm_peaks_init(&s->peaks, s->m, s->sens ? s->ctx.ns : 0);
   memset(s->metrics, 0, sizeof s->metrics);
+  if (s->smp) {
+    fpm_sampler_reset(s->smp);
+    s->ctx.work_valid = 0;
+    if ((st = sampled_events(s, 0.0, err)) != FPM_OK)   /* the sample at t = 0 */
+      return st;
+  }
   return s->sens ? fpm_sens_restart(s, err) : FPM_OK;
 }
 

@@ -17,6 +17,7 @@
 #define NZ_MAX FPM_NZ_MAX
 #define NL_MAX FPM_NL_MAX
 
+/* The mechanical states (z, ż); the controller states follow them. */
 static int embedded_nstate(const fpm_model *m) { return 2 * (3 + 3 * m->r); }
 
 /* Velocity transformation of chain i: T (nc × nl, local columns X_p, η_i)
@@ -123,7 +124,10 @@ fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y,
     st = fpm_model_desired_sliders(m, t, w->rho_d, w->rhod_d, e);
   if (st != FPM_OK)
     return st;
-  fpm_inputs_eval(m, w->rho_d, w->rhod_d, w->q, w->qd, &w->u);
+  const int nxs = 3 * m->sv.nx;
+  memcpy(w->x, y + 2 * nz, sizeof(double) * (size_t)nxs);
+  fpm_servo_eval(m, w->rho_d, w->rhod_d, w->q, w->qd, nxs ? w->x : NULL, w->hold, &w->u,
+                 w->xdot);
 
   double *Mr = w->L, *fr = w->zdd;
   memset(Mr, 0, sizeof(double) * nz * nz);
@@ -132,7 +136,8 @@ fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y,
   Mr[2 * nz + 2] = m->Ip;
   for (int i = 0; i < 3; i++) {
     fpm_chain_gather(m, i, w->q, w->qd, &w->s[i]);
-    fpm_chain_eval(m, i, &w->s[i], w->q + 6, w->qd + 6, w->u.F[i], w->u.V[i], &w->ct[i]);
+    fpm_chain_eval(m, i, &w->s[i], w->q + 6, w->qd + 6, fpm_inputs_rail_total(m, &w->u, i),
+                   w->u.V[i], &w->ct[i]);
     chain_transform(m, i, &w->ct[i], w->T[i], w->zeta[i]);
     chain_reduce(m, i, &w->ct[i], w->T[i], w->zeta[i], w->g[i], Mr, fr);
   }
@@ -153,11 +158,13 @@ static int embedded_rhs(sunrealtype t, N_Vector yv, N_Vector ydv, void *ud)
   double *yd = N_VGetArrayPointer(ydv);
   fpm_embedded_work *w = ctx->work;
   fpm_error e;
+  w->hold = ctx->hold;
   if (fpm_embedded_primal(ctx->m, t, y, w, &e) != FPM_OK)
     return fpm_rhs_fail(ctx, t, &e);
   fpm_rhs_cache_set(ctx, t, y);
   memcpy(yd, y + nz, sizeof(double) * nz);
   memcpy(yd + nz, w->zdd, sizeof(double) * nz);
+  memcpy(yd + 2 * nz, w->xdot, sizeof(double) * (size_t)(3 * ctx->m->sv.nx));
   return 0;
 }
 
@@ -170,7 +177,7 @@ static fpm_status embedded_initial(const fpm_model *m, double *y, fpm_error *err
     return st;
   memcpy(y, q + 6, sizeof(double) * nz);
   memcpy(y + nz, qd + 6, sizeof(double) * nz);
-  return FPM_OK;
+  return fpm_model_servo_initial(m, q, y + 2 * nz, err);
 }
 
 static fpm_status embedded_full_state(const fpm_model *m, const double *y, double *q,
@@ -184,6 +191,7 @@ static fpm_status embedded_forces(fpm_rhs_ctx *ctx, double t, const double *y, d
 {
   fpm_embedded_work *w = ctx->work;
   if (!fpm_rhs_cache_hit(ctx, t, y)) {
+    w->hold = ctx->hold;
     fpm_status st = fpm_embedded_primal(ctx->m, t, y, w, e);
     if (st != FPM_OK)
       return st;

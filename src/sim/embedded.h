@@ -23,9 +23,13 @@ typedef struct {
   double zdd[FPM_NZ_MAX];               /* z̈ */
   double udd[3][FPM_NC_MAX];            /* ü of each chain */
   double lambda[6];                     /* constraint forces on the link tips, Eq. (18) */
+  /* the controller (docs/servo.md) */
+  const double *hold;                   /* sampled commands, NULL: continuous */
+  double x[FPM_NXS_MAX], xdot[FPM_NXS_MAX]; /* controller states and their rates */
 } fpm_embedded_work;
 
-/* Evaluate the right-hand side at (t, y) and keep every intermediate. */
+/* Evaluate the right-hand side at (t, y) and keep every intermediate
+ * (the held commands of a sampled controller come from w->hold). */
 fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y,
                                fpm_embedded_work *w, fpm_error *e);
 

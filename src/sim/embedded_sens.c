@@ -145,11 +145,13 @@ void fpm_embedded_tangent(const fpm_model *m, const fpm_embedded_work *w, const 
 {
   const int r = m->r, nz = 3 + 3 * r;
   const double *dz = s, *dzd = s + nz;
-  double dMr[FPM_NZ_MAX * FPM_NZ_MAX], dfr[FPM_NZ_MAX], dF[3], dV[3];
+  double dMr[FPM_NZ_MAX * FPM_NZ_MAX], dfr[FPM_NZ_MAX];
   fpm_chain_dterms dts[3];
   double dTs[3][FPM_NC_MAX * FPM_NL_MAX], dzetas[3][2];
+  fpm_inputs_dot du;
   fpm_embedded_state_tangent(m, w, dz, dzd, dq, dqd);
-  fpm_inputs_tangent(m, w->rho_d, w->rhod_d, &w->u, w->q, w->qd, dq, dqd, md, dF, dV);
+  fpm_servo_tangent(m, w->rho_d, w->rhod_d, &w->u, w->q, w->qd, w->x, dq, dqd, s + 2 * nz, md,
+                    &du, sdot + 2 * nz);
 
   memset(dMr, 0, sizeof(double) * nz * nz);
   memset(dfr, 0, sizeof(double) * nz);
@@ -158,8 +160,9 @@ void fpm_embedded_tangent(const fpm_model *m, const fpm_embedded_work *w, const 
   for (int i = 0; i < 3; i++) {
     fpm_chain_state ds;
     fpm_chain_gather(m, i, dq, dqd, &ds);
-    fpm_chain_tangent(m, i, &w->s[i], &w->ct[i], &ds, dz, w->qd + 6, dzd, w->u.V[i], dF[i],
-                      dV[i], md, &dts[i]);
+    double dF = m->sv.friction ? du.F[i] + du.F_rail[i] : du.F[i];
+    fpm_chain_tangent(m, i, &w->s[i], &w->ct[i], &ds, dz, w->qd + 6, dzd, w->u.V[i], dF,
+                      du.V[i], md, &dts[i]);
     transform_tangent(m, i, w, &dts[i], dTs[i], dzetas[i]);
     reduce_tangent(m, i, w, &dts[i], dTs[i], dzetas[i], dMr, dfr);
   }
@@ -191,6 +194,7 @@ int fpm_embedded_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Ve
   (void)tmp2;
   if (!fpm_rhs_cache_hit(ctx, t, yv)) {
     fpm_error e;
+    w->hold = ctx->hold;
     if (fpm_embedded_primal(m, t, yv, w, &e) != FPM_OK)
       return fpm_rhs_fail(ctx, t, &e);
     fpm_rhs_cache_set(ctx, t, yv);
@@ -221,7 +225,7 @@ void fpm_embedded_sens_sample(const fpm_model *m, const double *y, const void *w
                               const double *sk, const fpm_model_dot *md, double *dq, double *dqd,
                               double *dlambda)
 {
-  double sdot[2 * FPM_NQ_MAX];
+  double sdot[FPM_NY_MAX];
   (void)y;
   fpm_embedded_tangent(m, work, sk, md, sdot, dq, dqd, dlambda);
 }

@@ -16,6 +16,7 @@
 #include "dense.h"
 #include "multipliers.h"
 
+/* The mechanical states (q, q̇); the controller states follow them. */
 static int mult_nstate(const fpm_model *m) { return 2 * m->n; }
 
 static fpm_status singular_report(const fpm_model *m, const fpm_schur *w, double t,
@@ -121,10 +122,12 @@ fpm_status fpm_multipliers_primal(const fpm_model *m, double t, const double *y,
   fpm_status st = fpm_model_desired_sliders(m, t, mw->rho_d, mw->rhod_d, e);
   if (st != FPM_OK)
     return st;
-  fpm_inputs_eval(m, mw->rho_d, mw->rhod_d, q, qd, &mw->u);
+  fpm_servo_eval(m, mw->rho_d, mw->rhod_d, q, qd, m->sv.nx ? y + 2 * n : NULL, mw->hold,
+                 &mw->u, mw->xdot);
   for (int i = 0; i < 3; i++) {
     fpm_chain_gather(m, i, q, qd, &w->s[i]);
-    fpm_chain_eval(m, i, &w->s[i], q + 6, qd + 6, mw->u.F[i], mw->u.V[i], &w->ct[i]);
+    fpm_chain_eval(m, i, &w->s[i], q + 6, qd + 6, fpm_inputs_rail_total(m, &mw->u, i),
+                   mw->u.V[i], &w->ct[i]);
   }
   if (fpm_schur_factor(m, w) != 0)
     return singular_report(m, w, t, e);
@@ -163,11 +166,13 @@ static int mult_rhs(sunrealtype t, N_Vector yv, N_Vector ydv, void *ud)
   double *yd = N_VGetArrayPointer(ydv);
   fpm_mult_work *mw = ctx->work;
   fpm_error e;
+  mw->hold = ctx->hold;
   if (fpm_multipliers_primal(ctx->m, t, y, mw, &e) != FPM_OK)
     return fpm_rhs_fail(ctx, t, &e);
   fpm_rhs_cache_set(ctx, t, y);
   memcpy(yd, y + n, sizeof(double) * n);
   memcpy(yd + n, mw->acc, sizeof(double) * n);
+  memcpy(yd + 2 * n, mw->xdot, sizeof(double) * (size_t)(3 * ctx->m->sv.nx));
   return 0;
 }
 
@@ -219,6 +224,8 @@ static int mult_project(sunrealtype t, N_Vector ycur, N_Vector corr, sunrealtype
     dc[k] = qn[k] - y[k];
     dc[n + k] = vn[k] - y[n + k];
   }
+  for (int k = 2 * n; k < ctx->ny; k++)
+    dc[k] = 0.0;   /* the controller states are not constrained */
   if (errv) {
     double *ev = N_VGetArrayPointer(errv);
     fpm_schur_apply_G(m, &w, ev, g);
@@ -234,6 +241,7 @@ static fpm_status mult_forces(fpm_rhs_ctx *ctx, double t, const double *y, doubl
 {
   fpm_mult_work *mw = ctx->work;
   if (!fpm_rhs_cache_hit(ctx, t, y)) {
+    mw->hold = ctx->hold;
     fpm_status st = fpm_multipliers_primal(ctx->m, t, y, mw, e);
     if (st != FPM_OK)
       return st;
@@ -250,7 +258,8 @@ static void mult_init_work(const fpm_model *m, void *work)
 
 static fpm_status mult_initial(const fpm_model *m, double *y, fpm_error *err)
 {
-  return fpm_initial_coordinates(m, y, y + m->n, err);
+  fpm_status st = fpm_initial_coordinates(m, y, y + m->n, err);
+  return st == FPM_OK ? fpm_model_servo_initial(m, y, y + 2 * m->n, err) : st;
 }
 
 static fpm_status mult_full_state(const fpm_model *m, const double *y, double *q,

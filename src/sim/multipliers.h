@@ -23,6 +23,9 @@ typedef struct {
   fpm_schur sc;
   double lambda[6];          /* multipliers of Eq. (18) */
   double acc[FPM_NQ_MAX];    /* q̈ */
+  /* the controller (docs/servo.md) */
+  const double *hold;        /* sampled commands, NULL: continuous */
+  double xdot[FPM_NXS_MAX];  /* rates of the controller states (y + 2n) */
 } fpm_mult_work;
 
 /* Factor the chain mass blocks and S from w->ct (M, Gu, GX filled). */

@@ -24,8 +24,10 @@ void fpm_multipliers_tangent(const fpm_model *m, const double *y, const fpm_mult
   const double *q = y, *qd = y + n, *dq = s, *dqd = s + n, *acc = mw->acc;
   const double alpha = mw->alpha;
   const fpm_schur *w = &mw->sc;
-  double rho[FPM_NQ_MAX], c[6], dF[3], dV[3];
-  fpm_inputs_tangent(m, mw->rho_d, mw->rhod_d, &mw->u, q, qd, dq, dqd, md, dF, dV);
+  double rho[FPM_NQ_MAX], c[6];
+  fpm_inputs_dot du;
+  fpm_servo_tangent(m, mw->rho_d, mw->rhod_d, &mw->u, q, qd, y + 2 * n, dq, dqd, s + 2 * n, md,
+                    &du, sdot + 2 * n);
 
   /* Platform rows: δf = 0, δM = diag(δm_p, δm_p, δI_p). */
   rho[6] = -md->mp * acc[6];
@@ -37,8 +39,9 @@ void fpm_multipliers_tangent(const fpm_model *m, const double *y, const fpm_mult
     const fpm_chain_terms *ct = &w->ct[i];
     const double *lam = mw->lambda + 2 * i;
     fpm_chain_gather(m, i, dq, dqd, &ds);
-    fpm_chain_tangent(m, i, &w->s[i], ct, &ds, dq + 6, qd + 6, dqd + 6, mw->u.V[i], dF[i],
-                      dV[i], md, &dt);
+    double dF = m->sv.friction ? du.F[i] + du.F_rail[i] : du.F[i];
+    fpm_chain_tangent(m, i, &w->s[i], ct, &ds, dq + 6, qd + 6, dqd + 6, mw->u.V[i], dF,
+                      du.V[i], md, &dt);
     for (int a = 0; a < nc; a++) {
       double sum = dt.df[a] + dt.dGu[a] * lam[0] + dt.dGu[nc + a] * lam[1];
       for (int b = 0; b < nc; b++)
@@ -102,6 +105,7 @@ int fpm_multipliers_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N
   (void)tmp2;
   if (!fpm_rhs_cache_hit(ctx, t, yv)) {
     fpm_error e;
+    mw->hold = ctx->hold;
     if (fpm_multipliers_primal(m, t, yv, mw, &e) != FPM_OK)
       return fpm_rhs_fail(ctx, t, &e);
     fpm_rhs_cache_set(ctx, t, yv);
@@ -140,7 +144,7 @@ void fpm_multipliers_sens_sample(const fpm_model *m, const double *y, const void
                                  const double *sk, const fpm_model_dot *md, double *dq,
                                  double *dqd, double *dlambda)
 {
-  double sdot[2 * FPM_NQ_MAX];
+  double sdot[FPM_NY_MAX];
   memcpy(dq, sk, sizeof(double) * m->n);
   memcpy(dqd, sk + m->n, sizeof(double) * m->n);
   fpm_multipliers_tangent(m, y, work, sk, md, sdot, dlambda);

@@ -58,7 +58,7 @@ struct fpm_sens_state {
    * the last state it holds */
   void *kin;
   int kin_valid;
-  double kin_y[2 * FPM_NQ_MAX];
+  double kin_y[FPM_NY_MAX];
 };
 
 /* ---- per-parameter state tangents ---------------------------------------- */
@@ -78,6 +78,16 @@ static fpm_status state_tangent(fpm_sim *s, double t, const double *y, const dou
   if (st == FPM_OK && fresh)
     memcpy(ss->kin_y, y, sizeof(double) * (size_t)s->ny);
   return st;
+}
+
+/* δ of the rail power Σ F_rail,i ρ̇_i. */
+static double rail_power_tangent(const fpm_inputs *u, const double *qd, const double *dqd,
+                                 const fpm_inputs_dot *du)
+{
+  double dP = 0.0;
+  for (int i = 0; i < 3; i++)
+    dP += du->F_rail[i] * qd[FPM_Q_RHO(i)] + u->F_rail[i] * dqd[FPM_Q_RHO(i)];
+  return dP;
 }
 
 /* δ of the input power Qᵀq̇. */
@@ -110,8 +120,10 @@ static int quad_sens_rhs(int Ns, sunrealtype t, N_Vector yv, N_Vector *yS, N_Vec
   const double *y = N_VGetArrayPointer(yv), R2 = m->R * m->R;
   const double b2 = m->p.settle_band * m->p.settle_band;
   double q[FPM_NQ_MAX], qd[FPM_NQ_MAX], dq[FPM_NQ_MAX], dqd[FPM_NQ_MAX], e[3];
-  double rd[3], rdd[3], dF[3], dV[3];
+  double rd[3], rdd[3];
+  const double *x = y + s->ctx.nmech;
   fpm_inputs u;
+  fpm_inputs_dot du;
   fpm_error err;
   (void)yQdot;
   (void)tmp;
@@ -119,19 +131,22 @@ static int quad_sens_rhs(int Ns, sunrealtype t, N_Vector yv, N_Vector *yS, N_Vec
   if (s->ops->full_state(m, y, q, qd, &err) != FPM_OK ||
       fpm_model_desired_sliders(m, t, rd, rdd, &err) != FPM_OK)
     return fpm_rhs_fail(&s->ctx, t, &err);
-  fpm_inputs_eval(m, rd, rdd, q, qd, &u);
+  fpm_servo_eval(m, rd, rdd, q, qd, x, NULL, &u, NULL);
   fpm_tracking_error(m, t, q + 6, NULL, e, NULL);
   for (int k = 0; k < Ns; k++) {
     const double *sk = N_VGetArrayPointer(yS[k]);
     double *out = N_VGetArrayPointer(yQSdot[k]);
     if (state_tangent(s, t, y, sk, dq, dqd, &err) != FPM_OK)
       return fpm_rhs_fail(&s->ctx, t, &err);
-    fpm_inputs_tangent(m, rd, rdd, &u, q, qd, dq, dqd, &s->ctx.md[k], dF, dV);
+    fpm_servo_tangent(m, rd, rdd, &u, q, qd, x, dq, dqd, sk + s->ctx.nmech, &s->ctx.md[k], &du,
+                      NULL);
     /* e = X_d − X: δe = −δX */
     double de2 = -2.0 * (e[0] * sk[off] + e[1] * sk[off + 1] + R2 * e[2] * sk[off + 2]);
-    out[FPM_QUAD_WORK] = power_tangent(m, &u, qd, dqd, dF, dV, &s->ctx.md[k]);
+    out[FPM_QUAD_WORK] = power_tangent(m, &u, qd, dqd, du.F, du.V, &s->ctx.md[k]);
     out[FPM_QUAD_ERR2] = de2;
     out[FPM_QUAD_ITSE] = t * de2 / b2;
+    if (s->nquad > FPM_QUAD_RAIL)
+      out[FPM_QUAD_RAIL] = rail_power_tangent(&u, qd, dqd, &du);
   }
   return 0;
 }
@@ -154,6 +169,27 @@ static fpm_status check_ids(const int *ids, int n, fpm_error *err)
   return FPM_OK;
 }
 
+/* The parameters must have a state to differentiate, and the controller
+ * must be continuous (docs/servo.md §4). */
+static fpm_status check_servo(const fpm_params *p, const int *ids, int n, fpm_error *err)
+{
+  if (p->sample_rate > 0.0)
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
+                         "sensitivities need the continuous controller: with "
+                         "control.sample_rate = %g Hz the command jumps at every sample, and "
+                         "forward sensitivities do not follow such jumps; use sample_rate 0 "
+                         "(its continuous model) for gradients and check the design with a "
+                         "sampled run", p->sample_rate);
+  for (int k = 0; k < n; k++)
+    if (!fpm_design_active(p, (fpm_design_id)ids[k]))
+      return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
+                           "%s = 0: that term of the servo is off, so the model has no state "
+                           "to differentiate (the derivative at 0 is one-sided); give it a "
+                           "positive value (docs/servo.md)",
+                           fpm_design_info_of(ids[k])->name);
+  return FPM_OK;
+}
+
 static fpm_status check_stability(fpm_sim *s, fpm_error *err)
 {
   fpm_modes lk, cl;
@@ -171,6 +207,8 @@ fpm_status fpm_sim_set_sensitivities(fpm_sim *s, const int *ids, int n, fpm_erro
 {
   const fpm_params *p = &s->m->p;
   fpm_status st = check_ids(ids, n, err);
+  if (st == FPM_OK)
+    st = check_servo(p, ids, n, err);
   if (st != FPM_OK)
     return st;
   if (s->sens)
@@ -290,7 +328,7 @@ void fpm_sens_on_root(fpm_sim *s, double t, const int *dir)
   const double *y = N_VGetArrayPointer(s->y);
   const int off = s->ops->plat_offset;
   double e[3], ed[3];
-  fpm_tracking_error(m, t, y + off, y + s->ny / 2 + off, e, ed);
+  fpm_tracking_error(m, t, y + off, y + fpm_plat_rate_offset(&s->ctx), e, ed);
   e[2] *= m->R;
   ed[2] *= m->R;
   for (int k = 0; k < 3; k++)
@@ -356,10 +394,14 @@ fpm_status fpm_sens_on_sample(fpm_sim *s, double t, const double *y, const doubl
   }
   for (int k = 0; k < ss->ns; k++) {
     double dlam[6];
-    s->ops->sample_tangent(m, y, s->ctx.work, N_VGetArrayPointer(ss->yS[k]), &s->ctx.md[k],
-                           dq[k], dqd, dlam);
-    fpm_inputs_tangent(m, rd, rdd, u, q, qd, dq[k], dqd, &s->ctx.md[k], dF[k], dV[k]);
-    fpm_voltage_command_tangent(m, qd, dqd, &s->ctx.md[k], dV[k]);
+    const double *sk = N_VGetArrayPointer(ss->yS[k]);
+    fpm_inputs_dot du;
+    s->ops->sample_tangent(m, y, s->ctx.work, sk, &s->ctx.md[k], dq[k], dqd, dlam);
+    fpm_servo_tangent(m, rd, rdd, u, q, qd, y + s->ctx.nmech, dq[k], dqd, sk + s->ctx.nmech,
+                      &s->ctx.md[k], &du, NULL);
+    /* The peaks aggregate the commands, before their clamps. */
+    memcpy(dF[k], du.F_cmd, sizeof du.F_cmd);
+    memcpy(dV[k], du.V_cmd, sizeof du.V_cmd);
     for (int i = 0; i < 3; i++) {
       /* P = −λ·b, δP = −(δλ·b + λ·δb), δb = (−sin β, cos β) δβ */
       double b = q[FPM_Q_BETA(i)], db = dq[k][FPM_Q_BETA(i)];

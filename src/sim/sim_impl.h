@@ -25,6 +25,10 @@
 #include "flexpm/kernel.h"
 
 #define FPM_NQ_MAX (9 + 3 * FPM_MAX_MODES)
+/* A state: the formulation's mechanical part, then the controller states
+ * of the three chains (docs/servo.md), 3 · nx of them. */
+#define FPM_NXS_MAX (3 * FPM_NX_MAX)
+#define FPM_NY_MAX (2 * FPM_NQ_MAX + FPM_NXS_MAX)
 
 /* User data of every CVODES callback.  The first model failure inside a
  * callback is kept in err so the driver can report what stopped the run. */
@@ -43,6 +47,10 @@ typedef struct {
   double work_t;
   double *work_y;
   int ny;
+  int nmech;             /* the mechanical part of y (ops->nstate) */
+  /* The sampled controller's held commands (docs/servo.md §4), NULL when
+   * the controller is continuous. */
+  const double *hold;
   /* Sensitivities: the design-parameter directions. */
   int ns;
   fpm_model_dot md[FPM_NDESIGN];
@@ -61,7 +69,7 @@ int fpm_rhs_cache_hit(const fpm_rhs_ctx *ctx, double t, const double *y);
 
 struct fpm_formulation_ops {
   const char *name;
-  int (*nstate)(const fpm_model *m);
+  int (*nstate)(const fpm_model *m);   /* the mechanical states; y adds 3 · nx */
   int plat_offset;   /* index of x_p in y */
   fpm_status (*initial)(const fpm_model *m, double *y, fpm_error *err);
   CVRhsFn rhs;
@@ -95,6 +103,12 @@ struct fpm_formulation_ops {
 
 extern const fpm_formulation_ops fpm_embedded_ops;
 extern const fpm_formulation_ops fpm_multipliers_ops;
+
+/* Index of ẋ_p in y (the rates start half-way through the mechanical part). */
+static inline int fpm_plat_rate_offset(const fpm_rhs_ctx *ctx)
+{
+  return ctx->nmech / 2 + ctx->ops->plat_offset;
+}
 
 /* Record a failure in a callback; returns the CVODES code (1 recoverable). */
 int fpm_rhs_fail(fpm_rhs_ctx *ctx, double t, const fpm_error *e);

@@ -13,6 +13,8 @@
 /* Quadratures: input work ∫P dt, ∫ |e|² dt (e = (e_x, e_y, R e_φ)) and
  * ∫ t |e|²/band² dt. */
 enum { FPM_QUAD_WORK, FPM_QUAD_ERR2, FPM_QUAD_ITSE, FPM_NQUAD };
+/* With rail friction or drag (docs/servo.md §2), a fourth: their work. */
+enum { FPM_QUAD_RAIL = FPM_NQUAD };
 
 typedef struct fpm_sens_state fpm_sens_state;
 
@@ -26,6 +28,7 @@ struct fpm_sim {
   SUNMatrix A;
   SUNLinearSolver LS;
   int ny;
+  int nquad;             /* FPM_NQUAD, + 1 with rail forces */
   int nroots;            /* 3 band crossings, + 3 error extrema with sensitivities */
   /* output table */
   int ncols;
@@ -34,11 +37,13 @@ struct fpm_sim {
   int nrows, cap;
   fpm_summary sum;
   fpm_sim_stats stats;
+  fpm_sim_stats stats_base; /* counts before the last CVodeReInit (sampled controller) */
   fpm_settling settle;
   fpm_peaks peaks;
-  double quad_at_tf[FPM_NQUAD];
+  double quad_at_tf[FPM_NQUAD + 1];
   fpm_metric metrics[FPM_NMETRICS];
   fpm_sens_state *sens;  /* NULL without sensitivities */
+  struct fpm_sampler *smp; /* the sampled controller (docs/servo.md §4), or NULL */
   char cv_msg[256];      /* CVODES's own last error message */
 };
 

@@ -599,13 +599,28 @@ static fpm_status check_samples(loader *ld, const fpm_params *p)
                     n, written(ld, b, p->horizon, tb, sizeof tb), FPM_MAX_SAMPLES);
 }
 
+/* The sampled controller needs at least 10 samples in the move
+ * (docs/servo.md 4); 0 is the continuous controller. */
+static fpm_status check_sample_rate(loader *ld, const fpm_params *p)
+{
+  int a = fpm_key_find("control", "sample_rate"), b = fpm_key_find("trajectory", "duration");
+  char ta[FPM_YESC_LEN], tb[FPM_YESC_LEN];
+  if (p->sample_rate == 0.0 || p->sample_rate * p->duration >= 10.0) return FPM_OK;
+  return node_error(ld, ld->val[a], "control.sample_rate: expected 0 (continuous) or a number "
+                    ">= 10/trajectory.duration = %.6g [Hz], got %s (trajectory.duration %s)",
+                    10.0 / p->duration, written(ld, a, p->sample_rate, ta, sizeof ta),
+                    written(ld, b, p->duration, tb, sizeof tb));
+}
+
 static fpm_status check_all(loader *ld, const fpm_params *p)
 {
   size_t i;
+  fpm_status st;
   for (i = 0; i < sizeof cross_checks / sizeof cross_checks[0]; i++) {
-    fpm_status st = check_pair(ld, &cross_checks[i], p);
+    st = check_pair(ld, &cross_checks[i], p);
     if (st) return st;
   }
+  if ((st = check_sample_rate(ld, p))) return st;
   return check_samples(ld, p);
 }
 
@@ -729,6 +744,9 @@ const char *fpm_config_source_text(const fpm_config *c) { return c->source; }
 
 static int write_key(const fpm_key *k, const fpm_params *p, FILE *f)
 {
+  fpm_params def;
+  fpm_params_default(&def);
+  if (k->optional && fpm_key_same(k, p, &def)) return 0;   /* at its default */
   if (fprintf(f, "  %s: ", k->name) < 0 || fpm_key_print(k, p, f) < 0)
     return -1;
   if (k->unit[0] && fprintf(f, "  # [%s] %s\n", k->unit, k->help) < 0) return -1;

@@ -77,6 +77,11 @@ static void form_set(fpm_params *p, int c)
 #define BOOL(sec, nm, fld, df, hp)                                           \
   {.section = sec, .name = nm, .type = FPM_KT_BOOL, .offset = F(fld),        \
    .scale = 1.0, .unit = "", .def = df, .help = hp}
+/* A key of the servo as built (docs/servo.md §6): written only when set. */
+#define SERVO(sec, nm, fld, lo_, hi_, un, df, hp)                            \
+  {.section = sec, .name = nm, .type = FPM_KT_NUMBER, .offset = F(fld),      \
+   .lo = lo_, .hi = hi_, .scale = 1.0, .unit = un, .def = df, .help = hp,    \
+   .optional = 1}
 #define ENUM(sec, nm, ch, get, set, hp)                                      \
   {.section = sec, .name = nm, .type = FPM_KT_ENUM, .scale = 1.0,            \
    .unit = "", .choices = ch, .get_enum = get, .set_enum = set, .help = hp}
@@ -107,6 +112,16 @@ const fpm_key fpm_keys[] = {
    .flag_offset = F(platform_inertia_auto), .lo = GT(0), .hi = NONE,
    .scale = 1.0, .unit = "kg m^2", .def = "auto",
    .help = "platform inertia I_p; auto = m_p s^2/12, thin plate (MODEL.md 2)"},
+  SERVO("manipulator", "rail_friction_coulomb", friction_coulomb, GE(0), NONE, "N", "0",
+        "Coulomb rail friction F_c, smoothed by tanh (docs/servo.md 2)"),
+  SERVO("manipulator", "rail_friction_viscous", friction_viscous, GE(0), NONE, "N s/m", "0",
+        "viscous rail friction c_v (docs/servo.md 2)"),
+  SERVO("manipulator", "rail_friction_velocity", friction_velocity, GT(0), NONE, "m/s",
+        "1e-3", "smoothing velocity v_s of the Coulomb term (docs/servo.md 2)"),
+  {.section = "manipulator", .name = "slider_disturbance", .type = FPM_KT_NUMBER_OR3,
+   .offset = F(slider_disturbance), .lo = NONE, .hi = NONE, .scale = 1.0, .unit = "N",
+   .def = "0", .optional = 1,
+   .help = "constant force F_d along each rail, one number or 3 (docs/servo.md 2)"},
 
   {.section = "link", .name = "material", .type = FPM_KT_LABEL,
    .offset = F(material), .size = sizeof(((fpm_params *)0)->material),
@@ -138,6 +153,23 @@ const fpm_key fpm_keys[] = {
       "PD gain k_p, Eq. (31) (Table III)"),
   NUM("control", "kd", kd, GE(0), NONE, "N s/m", NULL,
       "PD gain k_d, Eq. (31) (Table III)"),
+  SERVO("control", "ki", ki, GE(0), NONE, "N/(m s)", "0",
+        "integral gain k_i (docs/servo.md 1)"),
+  SERVO("control", "derivative_filter_tau", tau_f, GE(0), NONE, "s", "0",
+        "time constant tau_f of the derivative filter, 0 = ideal (docs/servo.md 1)"),
+  {.section = "control", .name = "force_max", .type = FPM_KT_AUTO_NUMBER,
+   .offset = F(force_max), .flag_offset = F(force_unlimited), .word = "none",
+   .lo = GT(0), .hi = NONE, .scale = 1.0, .unit = "N", .def = "none", .optional = 1,
+   .help = "drive force limit F_max after the loop delay, none = no limit (docs/servo.md 1)"},
+  SERVO("control", "loop_delay", loop_delay, GE(0), NONE, "s", "0",
+        "loop delay T, a Pade approximant (docs/servo.md 1)"),
+  {.section = "control", .name = "delay_pade_order", .type = FPM_KT_INT,
+   .offset = F(pade_order), .lo = GE(1), .hi = LE(3), .scale = 1.0, .unit = "",
+   .def = "2", .optional = 1, .help = "order N of the Pade approximant of the delay"},
+  SERVO("control", "actuator_tau", tau_a, GE(0), NONE, "s", "0",
+        "current-loop lag tau_a, 0 = instantaneous (docs/servo.md 1)"),
+  SERVO("control", "sample_rate", sample_rate, GE(0), NONE, "Hz", "0",
+        "rate f_s of the sampled controller, 0 = continuous (docs/servo.md 4)"),
 
   BOOL("pzt", "enabled", pzt_enabled, NULL,
        "L-type PZT feedback on each link, Eq. (32) (MODEL.md 3)"),
@@ -161,6 +193,8 @@ const fpm_key fpm_keys[] = {
       "patch thickness t_p (Table II)"),
   NUM("pzt", "density", pzt_density, GT(0), NONE, "kg/m^3", "7800",
       "patch density, counted in the moving mass only (PZT ceramic)"),
+  SERVO("pzt", "amplifier_tau", tau_v, GE(0), NONE, "s", "0",
+        "lag tau_v of the PZT amplifier, 0 = ideal (docs/servo.md 3)"),
 
   NUM("trajectory", "home_x", home_x, NONE, NONE, "m", NULL,
       "home position x_p (MODEL.md 1)"),
@@ -305,7 +339,11 @@ void fpm_key_describe(const fpm_key *k, char *buf, size_t size)
     break;
   case FPM_KT_AUTO_NUMBER:
     number_phrase(k, 0, num, sizeof num);
-    snprintf(buf, size, "a %s or auto", num);
+    snprintf(buf, size, "a %s or %s", num, k->word ? k->word : "auto");
+    break;
+  case FPM_KT_NUMBER_OR3:
+    number_phrase(k, 0, num, sizeof num);
+    snprintf(buf, size, "a %s or a sequence of 3", num);
     break;
   case FPM_KT_INT:
   case FPM_KT_LONG:
@@ -502,8 +540,13 @@ fpm_status fpm_key_store(const fpm_key *k, const fpm_ynode *v, fpm_params *p,
     return FPM_OK;
   case FPM_KT_NUMBER3:
     return store_number3(k, v, (double *)(base + k->offset), err);
+  case FPM_KT_NUMBER_OR3:
+    if (v->kind == FPM_YSEQ) return store_number3(k, v, (double *)(base + k->offset), err);
+    if (!scalar_number(v, &x) || !in_bounds(k, x)) return bad_value(k, v, 0, err);
+    for (int i = 0; i < 3; i++) ((double *)(base + k->offset))[i] = x * k->scale;
+    return FPM_OK;
   case FPM_KT_AUTO_NUMBER:
-    if (is_word(v, "auto")) {
+    if (is_word(v, k->word ? k->word : "auto")) {
       *(double *)(base + k->offset) = 0.0; /* unused when auto */
       *(int *)(base + k->flag_offset) = 1;
       return FPM_OK;
@@ -599,8 +642,16 @@ int fpm_key_print(const fpm_key *k, const fpm_params *p, FILE *f)
       return -1;
     return fputc(']', f) == EOF ? -1 : 0;
   case FPM_KT_AUTO_NUMBER:
-    if (*(const int *)(base + k->flag_offset)) return fputs("auto", f);
+    if (*(const int *)(base + k->flag_offset)) return fputs(k->word ? k->word : "auto", f);
     return print_double(f, unscale(*d, k->scale));
+  case FPM_KT_NUMBER_OR3:
+    if (same_double(d[0], d[1]) && same_double(d[0], d[2]))
+      return print_double(f, unscale(d[0], k->scale));
+    if (fputc('[', f) == EOF || print_double(f, unscale(d[0], k->scale)) < 0 ||
+        fputs(", ", f) == EOF || print_double(f, unscale(d[1], k->scale)) < 0 ||
+        fputs(", ", f) == EOF || print_double(f, unscale(d[2], k->scale)) < 0)
+      return -1;
+    return fputc(']', f) == EOF ? -1 : 0;
   case FPM_KT_INT:
     return fprintf(f, "%d", *(const int *)(base + k->offset));
   case FPM_KT_LONG:
@@ -614,6 +665,24 @@ int fpm_key_print(const fpm_key *k, const fpm_params *p, FILE *f)
     return print_label(f, base + k->offset);
   }
   return -1;
+}
+
+int fpm_key_same(const fpm_key *k, const fpm_params *p, const fpm_params *q)
+{
+  char *a = NULL, *b = NULL;
+  size_t na = 0, nb = 0;
+  FILE *fa = open_memstream(&a, &na), *fb = open_memstream(&b, &nb);
+  int same = 0;
+  if (fa && fb && fpm_key_print(k, p, fa) >= 0 && fpm_key_print(k, q, fb) >= 0) {
+    fflush(fa);
+    fflush(fb);
+    same = na == nb && memcmp(a, b, na) == 0;
+  }
+  if (fa) fclose(fa);
+  if (fb) fclose(fb);
+  free(a);
+  free(b);
+  return same;
 }
 
 /* The table is sized by its initializers, so a key added without bumping

@@ -23,7 +23,8 @@ typedef enum {
   FPM_KT_BOOL,      /* int 0/1 from exactly true/false */
   FPM_KT_ENUM,      /* one of choices[], stored by set_enum */
   FPM_KT_LABEL,     /* char[size], any string without control characters */
-  FPM_KT_AUTO_NUMBER /* double, or the word auto (sets the int at flag_offset) */
+  FPM_KT_AUTO_NUMBER, /* double, or the word (auto, or .word) that sets the int at flag_offset */
+  FPM_KT_NUMBER_OR3  /* double[3] from one number (all three) or a sequence of 3 */
 } fpm_key_type;
 
 typedef enum { FPM_BD_NONE, FPM_BD_INCL, FPM_BD_EXCL } fpm_bound_kind;
@@ -48,10 +49,14 @@ typedef struct {
   void (*set_enum)(fpm_params *p, int choice);
   const char *def;        /* YAML text of the default; NULL = required */
   const char *help;       /* one line, with its source (Table / MODEL.md §) */
+  const char *word;       /* AUTO_NUMBER: the word instead of a number (NULL: auto) */
+  int optional;           /* 1: written by fpm_config_write_yaml only when not at its
+                             default (the servo keys of docs/servo.md §6, so that the
+                             paper's results stay byte-identical) */
 } fpm_key;
 
 /* Number of keys in the table (checked against the table at compile time). */
-enum { FPM_NKEYS = 49 };
+enum { FPM_NKEYS = 61 };
 
 /* The sections, in file order, NULL-terminated. */
 enum { FPM_NSECTIONS = 8 };
@@ -92,5 +97,8 @@ fpm_status fpm_key_store(const fpm_key *k, const fpm_ynode *value,
  * reads back the identical field.  Returns a negative number on a write
  * error. */
 int fpm_key_print(const fpm_key *k, const fpm_params *p, FILE *f);
+
+/* 1 if key K has the same value in P and Q (as printed). */
+int fpm_key_same(const fpm_key *k, const fpm_params *p, const fpm_params *q);
 
 #endif

@@ -92,6 +92,10 @@ static void assert_params_equal(const fpm_params *a, const fpm_params *b)
   SAME(home_x); SAME(home_y); SAME(home_phi); SAME(stroke); SAME(duration);
   SAME(direction); SAME(horizon); SAME(rtol); SAME(atol); SAME(output_dt);
   SAME(max_steps); SAME(settle_band); SAME(eta0);
+  /* docs/servo.md §6 */
+  SAME(ki); SAME(tau_f); SAME(force_max); SAME(force_unlimited); SAME(loop_delay);
+  SAME(pade_order); SAME(tau_a); SAME(sample_rate); SAME(friction_coulomb);
+  SAME(friction_viscous); SAME(friction_velocity); SAME(slider_disturbance); SAME(tau_v);
 }
 #undef SAME
 
@@ -238,6 +242,10 @@ static void paper_expected(fpm_params *p)
   p->output_dt = 1e-4;
   p->max_steps = 100000;
   p->settle_band = 20e-6;
+  /* docs/servo.md §6: the servo keys at their defaults (the ideal PD) */
+  p->force_unlimited = 1;
+  p->pade_order = 2;
+  p->friction_velocity = 1e-3;
 }
 
 static void test_paper_defaults(void **state)
@@ -413,8 +421,9 @@ static void test_set_bad_syntax(void **state)
 
 static void test_set_unknown_key(void **state)
 {
-  expect_set_error(state, "control.ki=1",
-                   "--set 'control.ki=1': control.ki: unknown key (the keys of control are: kp, kd)");
+  expect_set_error(state, "control.kz=1",
+                   "--set 'control.kz=1': control.kz: unknown key (the keys of control are: "
+                   "kp, kd, ki, derivative_filter_tau, force_max, loop_delay, delay_pade_order, actuator_tau, sample_rate)");
   expect_set_error(state, "contrl.kp=1",
                    "--set 'contrl.kp=1': unknown section 'contrl' (known: manipulator, link, "
                    "model, control, pzt, trajectory, simulation, metrics)");
@@ -483,6 +492,79 @@ static void test_round_trip_odd(void **state)
   fpm_config_free(c);
 }
 
+/* The servo keys (docs/servo.md §6): every one set away from its default
+ * reads back bit for bit; at their defaults they are not written, so that
+ * the resolved config of the paper's cases is what it was before them. */
+static void test_servo_keys_round_trip(void **state)
+{
+  const char *sets[] = {
+    "control.ki=2.5e5", "control.derivative_filter_tau=3e-5", "control.force_max=120",
+    "control.loop_delay=1.5e-4", "control.delay_pade_order=3", "control.actuator_tau=1e-4",
+    "control.sample_rate=10000", "manipulator.rail_friction_coulomb=2",
+    "manipulator.rail_friction_viscous=3.5", "manipulator.rail_friction_velocity=1e-2",
+    "manipulator.slider_disturbance=[1, -0.5, 0]", "pzt.amplifier_tau=2e-5",
+  };
+  fpm_config *c = load_file(dir_of(state), "paper.yaml", sets,
+                            (int)(sizeof sets / sizeof sets[0]));
+  const fpm_params *p = fpm_config_params(c);
+  char *text;
+  assert_true(p->ki == 2.5e5 && p->tau_f == 3e-5 && p->force_max == 120 &&
+              !p->force_unlimited && p->loop_delay == 1.5e-4 && p->pade_order == 3 &&
+              p->tau_a == 1e-4 && p->sample_rate == 10000 && p->friction_coulomb == 2 &&
+              p->friction_viscous == 3.5 && p->friction_velocity == 1e-2 &&
+              p->slider_disturbance[0] == 1 && p->slider_disturbance[1] == -0.5 &&
+              p->slider_disturbance[2] == 0 && p->tau_v == 2e-5);
+  text = round_trip(p);
+  assert_non_null(strstr(text, "  slider_disturbance: [1, -0.5, 0] "));
+  assert_non_null(strstr(text, "  force_max: 120 "));
+  free(text);
+  fpm_config_free(c);
+  /* one number is the force on every slider */
+  sets[0] = "manipulator.slider_disturbance=0.75";
+  c = load_file(dir_of(state), "paper.yaml", sets, 1);
+  p = fpm_config_params(c);
+  assert_true(p->slider_disturbance[0] == 0.75 && p->slider_disturbance[1] == 0.75 &&
+              p->slider_disturbance[2] == 0.75);
+  text = round_trip(p);
+  assert_non_null(strstr(text, "  slider_disturbance: 0.75 "));
+  free(text);
+  fpm_config_free(c);
+  c = load_file(dir_of(state), "paper.yaml", NULL, 0);
+  text = round_trip(fpm_config_params(c));
+  assert_null(strstr(text, "loop_delay"));
+  assert_null(strstr(text, "force_max"));
+  assert_null(strstr(text, "slider_disturbance"));
+  assert_null(strstr(text, "amplifier_tau"));
+  free(text);
+  fpm_config_free(c);
+}
+
+/* Each servo key is checked like every other: file, line, column, key,
+ * value and what was expected. */
+static void test_servo_key_errors(void **state)
+{
+  expect_body_error(state, "control:\n  actuator_tau: -1e-4\n",
+                    "t.yaml:3:17: control.actuator_tau: expected a number >= 0 [s], got '-1e-4'");
+  expect_body_error(state, "control:\n  delay_pade_order: 4\n",
+                    "t.yaml:3:21: control.delay_pade_order: expected an integer from 1 to 3, "
+                    "got '4'");
+  expect_body_error(state, "control:\n  force_max: 0\n",
+                    "t.yaml:3:14: control.force_max: expected a number > 0 [N] or none, "
+                    "got '0'");
+  expect_body_error(state, "control:\n  sample_rate: 500\n",
+                    "t.yaml:3:16: control.sample_rate: expected 0 (continuous) or a number "
+                    ">= 10/trajectory.duration = 1000 [Hz], got 500 (trajectory.duration "
+                    "0.010)");
+  expect_body_error(state, "pzt:\n  amplifier_tau: -2e-5\n",
+                    "t.yaml:3:18: pzt.amplifier_tau: expected a number >= 0 [s], got '-2e-5'");
+  expect_body_error(state, "manipulator:\n  slider_disturbance: [1, 2]\n",
+                    "t.yaml:3:23: manipulator.slider_disturbance: expected a finite number [N] "
+                    "or a sequence of 3, got a sequence of 2 items");
+  expect_body_error(state, "manipulator:\n  rail_friction_velocity: 0\n",
+                    "t.yaml:3:27: manipulator.rail_friction_velocity: expected a number > 0 "
+                    "[m/s], got '0'");
+}
+
 /* A material label set from C is printed escaped; a name the library does
  * not have is refused when read back, quoting the escaped value. */
 static void test_write_odd_label(void **state)
@@ -543,8 +625,9 @@ static void test_round_trip_degrees(void **state)
 
 static void test_err_unknown_key(void **state)
 {
-  expect_body_error(state, "control:\n  kp: 1\n  ki: 3\n",
-                    "t.yaml:4:3: control.ki: unknown key (the keys of control are: kp, kd)");
+  expect_body_error(state, "control:\n  kp: 1\n  kz: 3\n",
+                    "t.yaml:4:3: control.kz: unknown key (the keys of control are: "
+                    "kp, kd, ki, derivative_filter_tau, force_max, loop_delay, delay_pade_order, actuator_tau, sample_rate)");
 }
 
 static void test_err_unknown_section(void **state)
@@ -569,7 +652,7 @@ static void test_err_wrong_type(void **state)
   expect_body_error(state, "control:\n  kp: {a: 1}\n",
                     "t.yaml:3:7: control.kp: expected a number >= 0 [N/m], got a mapping");
   expect_body_error(state, "control: 3\n",
-                    "t.yaml:2:10: control: expected a mapping of keys (kp, kd), got '3'");
+                    "t.yaml:2:10: control: expected a mapping of keys (kp, kd, ki, derivative_filter_tau, force_max, loop_delay, delay_pade_order, actuator_tau, sample_rate), got '3'");
   expect_body_error(state, "link:\n  material: [a]\n",
                     "t.yaml:3:13: link.material: expected a label of 1 to 63 bytes "
                     "without control characters, got a sequence of 1 item");
@@ -1241,6 +1324,8 @@ int main(int argc, char **argv)
       cmocka_unit_test_prestate(test_round_trip_paper, dir),
       cmocka_unit_test_prestate(test_round_trip_odd, dir),
       cmocka_unit_test_prestate(test_write_odd_label, dir),
+      cmocka_unit_test_prestate(test_servo_keys_round_trip, dir),
+      cmocka_unit_test_prestate(test_servo_key_errors, dir),
       cmocka_unit_test_prestate(test_round_trip_degrees, dir),
       cmocka_unit_test_prestate(test_err_unknown_key, dir),
       cmocka_unit_test_prestate(test_err_unknown_section, dir),

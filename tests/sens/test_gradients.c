@@ -24,11 +24,17 @@
 #include "flexpm/gradcheck.h"
 #include "flexpm/sim.h"
 
-static int all_params(int *ids)
+/* Every design parameter whose term is in the model at p: the servo's
+ * k_i, τ_f and τ_v (docs/servo.md) have no state at 0, where their
+ * derivative is one-sided (tests/sens/test_servo_gradients.c checks them
+ * where they are on). */
+static int all_params(const fpm_params *p, int *ids)
 {
+  int n = 0;
   for (int k = 0; k < FPM_NDESIGN; k++)
-    ids[k] = k;
-  return FPM_NDESIGN;
+    if (fpm_design_active(p, (fpm_design_id)k))
+      ids[n++] = k;
+  return n;
 }
 
 /* Every metric but the Eq. (34) margins of modes above r. */
@@ -54,7 +60,7 @@ static void stable_design(fpm_params *p, fpm_formulation form)
 static fpm_gradcheck_result *check(const fpm_params *p, const fpm_gradcheck_opts *o)
 {
   int params[FPM_NDESIGN], metrics[FPM_NMETRICS];
-  int np = all_params(params), nm = smooth_metrics(p->modes, metrics);
+  int np = all_params(p, params), nm = smooth_metrics(p->modes, metrics);
   fpm_gradcheck_result *r = malloc(sizeof *r);
   fpm_error e;
   assert_non_null(r);
@@ -102,7 +108,7 @@ static void multipliers_unsaturated(void **st) { (void)st; unsaturated(FPM_FORM_
 /* Gradients of one sensitivity run at the given tolerance. */
 static void analytic_at(fpm_params p, double rtol, fpm_metric *out)
 {
-  int ids[FPM_NDESIGN], n = all_params(ids);
+  int ids[FPM_NDESIGN], n = all_params(&p, ids);
   fpm_model *m;
   fpm_sim *s;
   fpm_error e;
@@ -203,9 +209,10 @@ static void formulations_agree(void **st)
       assert_int_equal(emb[id].differentiable, mul[id].differentiable);
       if (!emb[id].differentiable)
         continue;
-      for (int k = 0; k < FPM_NDESIGN; k++) {
+      int ids[FPM_NDESIGN], n = all_params(&p, ids);
+      for (int k = 0; k < n; k++) {
         double scale = fmax(fabs(emb[id].grad[k]), 1e-8 * fabs(emb[id].value) /
-                                                        fabs(fpm_design_get(&p, k)));
+                                                        fabs(fpm_design_get(&p, ids[k])));
         worst = fmax(worst, fabs(emb[id].grad[k] - mul[id].grad[k]) / scale);
       }
     }

@@ -119,6 +119,8 @@ static void embedded_case(int r, fpm_kinetic_energy ke, double v_max, double *wo
     /* Each design parameter, s = 0. */
     memset(s, 0, sizeof s);
     for (int id = 0; id < FPM_NDESIGN; id++) {
+      if (!fpm_design_active(&p, (fpm_design_id)id))
+        continue;   /* a servo term that is off: no state, nothing to compare (h = 0) */
       double v = fpm_design_get(&p, (fpm_design_id)id), hp = 1e-6 * fabs(v);
       fpm_params pp = p, pm = p;
       fpm_design_set(&pp, (fpm_design_id)id, v + hp);
@@ -228,6 +230,8 @@ static void mult_case(int r, fpm_kinetic_energy ke, double alpha, double *worst_
                           fabs((ap[n + k] - am[n + k]) / (2 * h) - dlam[k]) / lmax);
     memset(s, 0, sizeof s);
     for (int id = 0; id < FPM_NDESIGN; id++) {
+      if (!fpm_design_active(&p, (fpm_design_id)id))
+        continue;   /* a servo term that is off: no state, nothing to compare (h = 0) */
       double v = fpm_design_get(&p, (fpm_design_id)id), hp = 1e-6 * fabs(v);
       fpm_params pp = p, pm = p;
       fpm_design_set(&pp, (fpm_design_id)id, v + hp);

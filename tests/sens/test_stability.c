@@ -56,6 +56,8 @@ static void check_design(int modes, int pzt, fpm_kinetic_energy ke)
   double worst = 0.0;
   int checked = 0, tiny = 0;
   for (int id = 0; id < FPM_NDESIGN; id++) {
+    if (!fpm_design_active(&p, (fpm_design_id)id))
+      continue;   /* a servo term that is off: no state, nothing to compare (h = 0) */
     double v = fpm_design_get(&p, id), h = 1e-4 * fabs(v);
     fpm_params pp = p, pm = p;
     fpm_design_set(&pp, id, v + h);

@@ -167,6 +167,8 @@ static void chain_parameter_direction(void **st)
       fpm_params p;
       fpm_params_default(&p);
       p.kinetic_energy = (fpm_kinetic_energy)ke;
+      if (!fpm_design_active(&p, (fpm_design_id)id))
+        continue;   /* a servo term that is off: no state, nothing to compare (h = 0) */
       fpm_model *m = make(3, (fpm_kinetic_energy)ke, &p);
       double v = fpm_design_get(&p, (fpm_design_id)id), h = 1e-6 * fabs(v);
       fpm_params pp = p, pm = p;
@@ -294,6 +296,8 @@ static void input_tangents(void **st)
     fpm_params p;
     fpm_params_default(&p);
     p.v_max = 1e9;   /* unsaturated here; saturation is checked below */
+    if (!fpm_design_active(&p, (fpm_design_id)id))
+      continue;   /* a servo term that is off: no state, nothing to compare (h = 0) */
     fpm_model *m = make(3, FPM_KE_PAPER, &p);
     double v = fpm_design_get(&p, (fpm_design_id)id), h = 1e-6 * fabs(v);
     fpm_params pp = p, pm = p;

@@ -13,6 +13,22 @@
 #include "flexpm/model.h"
 
 #define FPM_NC_MAX (2 + FPM_MAX_MODES) /* chain coordinates */
+#define FPM_NX_MAX 7                    /* controller states per chain */
+#define FPM_PADE_MAX 3
+
+/* The controller states of one chain (docs/servo.md §1–4): offsets in the
+ * chain's block of nx states, −1 where the term is off.  Computed once from
+ * the params (servo.c); all zero (nx = 0, ideal = 1) for the ideal PD. */
+typedef struct {
+  int nx;
+  int xf, integ, pade, F, V; /* filter, integral, first Padé state, current loop, amplifier */
+  int npade;
+  /* [N/N] Padé of e^(−σ), σ = sT: den σ^N + Σ a_k σ^k, output Σ c_k z_k + d u */
+  double pade_a[FPM_PADE_MAX], pade_c[FPM_PADE_MAX], pade_d;
+  int friction;            /* c_v, F_c or F_d non-zero */
+  int sampled;             /* f_s > 0: the loop is computed at the samples (§4) */
+  int ideal;               /* nothing of docs/servo.md is on */
+} fpm_servo_layout;
 
 struct fpm_model {
   fpm_params p;
@@ -30,6 +46,8 @@ struct fpm_model {
   /* PZT: c, ψ_j(ξ2) − ψ_j(ξ1) and ψ'_j(a2) − ψ'_j(a1) (per metre) */
   double c_pzt;
   double dpsi[FPM_MAX_MODES], ddpsi[FPM_MAX_MODES];
+  /* the servo as built */
+  fpm_servo_layout sv;
 };
 
 /* State of one chain: coordinates, rates and the platform pose. */
@@ -73,6 +91,7 @@ typedef struct {
   double dpsi[FPM_MAX_MODES];     /* δ(ψ_j(ξ2) − ψ_j(ξ1)) */
   double ddpsi[FPM_MAX_MODES];    /* δ(ψ'_j(a2) − ψ'_j(a1)) */
   double kp, kd, kf;
+  double ki, tau_f, tau_v;        /* servo gains and lags (zero where the term is off) */
   double Eh2;                     /* δ(E h/2), the stress per unit curvature */
 } fpm_model_dot;
 
@@ -123,6 +142,56 @@ void fpm_inputs_tangent(const fpm_model *m, const double rho_d[3], const double 
 /* Tangent of the commanded (unclamped) voltages u.V_cmd. */
 void fpm_voltage_command_tangent(const fpm_model *m, const double *qd, const double *dqd,
                                  const fpm_model_dot *md, double dVc[3]);
+
+/* ---- the servo as built (servo.c, docs/servo.md) ---- */
+
+/* Fill m->sv from m->p. */
+void fpm_servo_layout_init(fpm_model *m);
+
+/* Inputs with the controller: x the 3 · nx controller states (NULL when
+ * nx = 0), hold the sampled commands (NULL: continuous); writes u and, when
+ * xdot != NULL, the rates of x.  With the ideal layout and no hold this is
+ * fpm_inputs_eval, bit for bit. */
+void fpm_servo_eval(const fpm_model *m, const double rho_d[3], const double rhod_d[3],
+                    const double *q, const double *qd, const double *x, const double *hold,
+                    fpm_inputs *u, double *xdot);
+
+/* First-order changes of the inputs (continuous controller). */
+typedef struct {
+  double F[3];       /* applied force */
+  double V[3];       /* applied voltage */
+  double F_cmd[3];   /* force command before the clamp */
+  double V_cmd[3];   /* voltage command before the clamp */
+  double F_rail[3];  /* rail friction */
+} fpm_inputs_dot;
+
+/* Tangent of fpm_servo_eval at (q, q̇, x) with primal u along (δq, δq̇, δx)
+ * and constants md: δ of the inputs and, when dxdot != NULL, of ẋ. */
+void fpm_servo_tangent(const fpm_model *m, const double rho_d[3], const double rhod_d[3],
+                       const fpm_inputs *u, const double *q, const double *qd, const double *x,
+                       const double *dq, const double *dqd, const double *dx,
+                       const fpm_model_dot *md, fpm_inputs_dot *du, double *dxdot);
+
+/* The force on slider i's coordinate: actuator and rail forces. */
+static inline double fpm_inputs_rail_total(const fpm_model *m, const fpm_inputs *u, int i)
+{
+  return m->sv.friction ? u->F[i] + u->F_rail[i] : u->F[i];
+}
+
+/* The controller of one chain linearized at rest (docs/servo.md §5; the
+ * tanh friction left out, the clamps inactive):
+ *   ẋ = A x + B (e, ė, s),   (F, V) = C x + D (e, ė, s),
+ * e = −δρ_i, s = Σ_j Δψ_j δη̇_ij (the patch's slope-rate difference, V_cmd =
+ * −k_f s).  Row-major; A is nx × nx, B nx × 3, C 2 × nx, D 2 × 3. */
+typedef struct {
+  int nx;
+  double A[FPM_NX_MAX * FPM_NX_MAX], B[FPM_NX_MAX * 3];
+  double C[2 * FPM_NX_MAX], D[2 * 3];
+} fpm_servo_linear;
+
+void fpm_servo_linearize(const fpm_model *m, fpm_servo_linear *L);
+/* Its derivative along the design direction md. */
+void fpm_servo_linearize_dot(const fpm_model *m, const fpm_model_dot *md, fpm_servo_linear *dL);
 
 /* Tip deflection and its rate from a chain state. */
 void fpm_chain_tip(const fpm_model *m, const fpm_chain_state *s, double *w, double *wd);

@@ -17,6 +17,8 @@
 #ifndef FLEXPM_MODEL_H
 #define FLEXPM_MODEL_H
 
+#include <stddef.h>
+
 #include "flexpm/params.h"
 #include "flexpm/status.h"
 
@@ -116,11 +118,43 @@ typedef struct {
   double V[3];       /* PZT voltages [V] (after saturation) */
   double V_cmd[3];   /* voltages the feedback commands, before the ±v_max clamp [V] */
   int saturated[3];  /* 1 where |V| was clamped to v_max */
+  /* The servo as built (docs/servo.md); in the ideal PD, F_cmd = F_bar = F
+   * and F_rail = 0. */
+  double F_cmd[3];   /* force command after the loop delay, before the clamp [N] */
+  double F_bar[3];   /* the command the current loop tracks (clamped, or held) [N] */
+  int force_saturated[3]; /* 1 where |F_cmd| was clamped to force_max */
+  double F_rail[3];  /* rail friction and disturbance on slider i [N] */
 } fpm_inputs;
 
 /* PD forces (Eq. 31, corrected sign) and L-type PZT voltages (Eq. 32). */
 fpm_status fpm_model_inputs(const fpm_model *m, double t, const double *q,
                             const double *qdot, fpm_inputs *u, fpm_error *err);
+
+/* ---- the servo as built (docs/servo.md) --------------------------------- */
+
+/* Controller states per chain (derivative filter, integral, Padé delay,
+ * current loop, amplifier); 0 for the ideal PD.  A simulation state holds
+ * the mechanical coordinates, then 3 blocks of this many states. */
+int fpm_model_servo_states(const fpm_model *m);
+/* Name of controller state k of chain i's block ("xf1", "I2", "pade3_1",
+ * "Fa1", "Va2", ...) into buf. */
+void fpm_model_servo_state_name(const fpm_model *m, int i, int k, char *buf, size_t size);
+/* 1 if the model has rail friction or disturbance forces. */
+int fpm_model_has_rail_forces(const fpm_model *m);
+/* 1 if any term of docs/servo.md is away from the ideal PD of docs/model.md §3. */
+int fpm_model_servo_extended(const fpm_model *m);
+
+/* Inputs at t with the controller states x (3 · fpm_model_servo_states,
+ * NULL when there are none) and, for the sampled controller, the held
+ * commands hold[3] (NULL: continuous). */
+fpm_status fpm_model_servo_inputs(const fpm_model *m, double t, const double *q,
+                                  const double *qdot, const double *x, const double *hold,
+                                  fpm_inputs *u, fpm_error *err);
+/* Initial controller states (x_f(0) = e(0), all others 0). */
+fpm_status fpm_model_servo_initial(const fpm_model *m, const double *q, double *x,
+                                   fpm_error *err);
+/* Power of the rail forces Σ F_rail,i ρ̇_i [W]. */
+double fpm_model_rail_power(const fpm_model *m, const fpm_inputs *u, const double *qdot);
 /* Generalized forces Q of the inputs: F_i on ρ_i (25) and c V_i Δψ'_j on η_ij (33). */
 void fpm_model_generalized_forces(const fpm_model *m, const fpm_inputs *u, double *Q);
 /* Power of the inputs, Qᵀ q̇ [W]. */

@@ -4,7 +4,7 @@
  * The config layer (flexpm/config.h) fills this struct from YAML; the model
  * and simulation stages take it as their only input, so they can be driven
  * from C without any file (see tests/).  Defaults are those of
- * shared/spec/MODEL.md (the paper's manipulator, Tables I–III).
+ * docs/model.md (the paper's manipulator, Tables I–III).
  */
 #ifndef FLEXPM_PARAMS_H
 #define FLEXPM_PARAMS_H
@@ -54,6 +54,23 @@ typedef struct {
   double kp;                         /* [N/m] */
   double kd;                         /* [N s/m] */
 
+  /* the servo as built (docs/servo.md §1, §4); every default gives back
+   * the ideal PD above (docs/model.md §3) */
+  double ki;                         /* integral gain k_i [N/(m s)] */
+  double tau_f;                      /* derivative filter τ_f [s], 0 = ideal derivative */
+  double force_max;                  /* drive force limit F_max [N], unless force_unlimited */
+  int force_unlimited;               /* 1: no force limit (the default) */
+  double loop_delay;                 /* T [s], Padé approximant of order pade_order */
+  int pade_order;                    /* N, 1 … 3 */
+  double tau_a;                      /* current-loop lag τ_a [s] */
+  double sample_rate;                /* f_s [Hz] of the sampled controller, 0 = continuous */
+
+  /* rail friction and disturbance on each slider (docs/servo.md §2) */
+  double friction_coulomb;           /* F_c [N] */
+  double friction_viscous;           /* c_v [N s/m] */
+  double friction_velocity;          /* v_s [m/s], smoothing of the Coulomb term */
+  double slider_disturbance[FPM_NCHAINS]; /* F_d,i [N] along the rail */
+
   /* PZT patch and L-type feedback, Eqs. (32)–(33) */
   int pzt_enabled;
   double kf;                         /* [V s/m] */
@@ -65,6 +82,7 @@ typedef struct {
   double pzt_width;                  /* b_p [m] */
   double pzt_thickness;              /* t_p [m] */
   double pzt_density;                /* [kg/m³], moving mass only */
+  double tau_v;                      /* amplifier lag τ_v [s] (docs/servo.md §3) */
 
   /* desired move, Eq. (35) */
   double home_x, home_y;             /* [m] */
@@ -120,6 +138,9 @@ typedef enum {
   FPM_DP_DENSITY,          /* link.density [kg/m³] */
   FPM_DP_PLATFORM_MASS,    /* manipulator.platform_mass [kg] */
   FPM_DP_SLIDER_MASS,      /* manipulator.slider_mass [kg] */
+  FPM_DP_KI,               /* control.ki [N/(m s)] */
+  FPM_DP_TAU_F,            /* control.derivative_filter_tau [s] */
+  FPM_DP_TAU_V,            /* pzt.amplifier_tau [s] */
   FPM_NDESIGN
 } fpm_design_id;
 
@@ -133,6 +154,11 @@ const fpm_design_info *fpm_design_info_of(fpm_design_id id);
 /* Id of a design parameter by its config key, or −1. */
 int fpm_design_find(const char *name);
 double fpm_design_get(const fpm_params *p, fpm_design_id id);
+/* 0 if the term of parameter ID is off at p, so that the model has no
+ * state to differentiate (control.ki, control.derivative_filter_tau and
+ * pzt.amplifier_tau at 0: their states exist only for positive values);
+ * 1 otherwise. */
+int fpm_design_active(const fpm_params *p, fpm_design_id id);
 void fpm_design_set(fpm_params *p, fpm_design_id id, double v);
 
 #ifdef __cplusplus

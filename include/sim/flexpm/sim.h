@@ -41,6 +41,7 @@ typedef struct {
   double max_abs_V;         /* PZT voltage [V] */
   double max_abs_F;         /* actuator force [N] */
   int voltage_saturated;    /* 1 if any output sample had |V| = v_max */
+  int force_saturated;      /* 1 if any output sample had the force command clamped */
   double max_constraint_pos;  /* max |Γ| over the samples [m] */
   double max_constraint_vel;  /* max |G q̇| over the samples [m/s] */
   double energy_initial;      /* T + V at t = 0 [J] */
