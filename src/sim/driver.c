@@ -559,14 +559,21 @@ static fpm_status advance(fpm_sim *s, double tout, fpm_error *err)
 {
   if (!s->smp)
     return advance_to(s, tout, err);
+  /* An event within a few ulps of tout is at tout: CVODES cannot step
+   * across such a gap. */
+  const double eps = fpm_sampler_same_instant(s->smp);
+  sunrealtype tcur = 0.0;
+  CVodeGetCurrentTime(s->cv, &tcur);
+  if (tout <= tcur + eps)
+    return FPM_OK;   /* already there (an event a few ulps past tout) */
   for (;;) {
-    double te = fpm_sampler_next(s->smp), stop = fmin(te, tout);
+    double te = fpm_sampler_next(s->smp), stop = te < tout - eps ? te : tout;
     fpm_status st = fpm_cv_check(CVodeSetStopTime(s->cv, stop), "stop time", err);
     if (st == FPM_OK)
       st = advance_to(s, stop, err);
-    if (st != FPM_OK || te > tout)
+    if (st != FPM_OK || te > tout + eps)
       return st;
-    if ((st = sampled_events(s, te, err)) != FPM_OK || te >= tout)
+    if ((st = sampled_events(s, stop, err)) != FPM_OK || stop == tout)
       return st;
   }
 }

@@ -82,7 +82,7 @@ double fpm_sampler_next(const fpm_sampler *sp)
 
 /* Events closer than this are one event (t_k + T may fall a few ulps off a
  * later t_j when T is a multiple of the period). */
-static double same_instant(const fpm_sampler *sp) { return 1e-9 / sp->fs; }
+double fpm_sampler_same_instant(const fpm_sampler *sp) { return 1e-9 / sp->fs; }
 
 static fpm_status take_sample(fpm_sampler *sp, const fpm_model *m,
                               const fpm_formulation_ops *ops, double t, const double *y,
@@ -111,7 +111,7 @@ fpm_status fpm_sampler_events(fpm_sampler *sp, const fpm_model *m,
                               const fpm_formulation_ops *ops, double t, const double *y,
                               int *changed, fpm_error *err)
 {
-  const double eps = same_instant(sp);
+  const double eps = fpm_sampler_same_instant(sp);
   *changed = 0;
   if (sample_time(sp, sp->k) <= t + eps) {
     if (sp->n == sp->cap)

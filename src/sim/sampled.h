@@ -25,6 +25,10 @@ fpm_status fpm_sampler_events(fpm_sampler *sp, const fpm_model *m,
                               const fpm_formulation_ops *ops, double t, const double *y,
                               int *changed, fpm_error *err);
 
+/* Events closer than this [s] are one event (t_k + T may fall a few ulps
+ * off a later t_j when T is a multiple of the period). */
+double fpm_sampler_same_instant(const fpm_sampler *sp);
+
 /* The held commands (3), before the force clamp. */
 const double *fpm_sampler_hold(const fpm_sampler *sp);
 

@@ -19,16 +19,18 @@
 #include "flexpm/kernel.h"
 
 #define KMAX (3 + 3 * FPM_MAX_MODES)
+#define DMAX FPM_LIN_MAX
 
-/* dM, dC, dK (full n × n) of the closed loop at the home pose for md. */
+/* dM (full n × n) and, in d, dC, dK and the controller blocks of the
+ * closed loop at the home pose for md. */
 static void matrix_derivatives(const fpm_model *m, const double *q, const fpm_model_dot *md,
-                               double *dM, double *dC, double *dK)
+                               double *dM, fpm_linsys *d)
 {
   const int n = m->n, r = m->r, nc = 2 + r;
   static const double zero3[3] = {0, 0, 0};
   memset(dM, 0, sizeof(double) * n * n);
-  memset(dC, 0, sizeof(double) * n * n);
-  memset(dK, 0, sizeof(double) * n * n);
+  fpm_lin_inputs_dot(m, md, d);   /* servo and PZT loops, docs/servo.md §5 */
+  double *dK = d->K;
   for (int i = 0; i < 3; i++) {
     fpm_chain_state s, ds;
     fpm_chain_terms ct;
@@ -40,39 +42,44 @@ static void matrix_derivatives(const fpm_model *m, const double *q, const fpm_mo
     for (int a = 0; a < nc; a++)
       for (int b = 0; b < nc; b++)
         dM[fpm_chain_col(m, i, a) * n + fpm_chain_col(m, i, b)] = dt.dM[a * nc + b];
-    dK[FPM_Q_RHO(i) * n + FPM_Q_RHO(i)] = md->kp;
-    dC[FPM_Q_RHO(i) * n + FPM_Q_RHO(i)] = md->kd;
     for (int j = 0; j < r; j++)
       for (int l = 0; l < r; l++) {
         int a = FPM_Q_ETA(r, i, j), b = FPM_Q_ETA(r, i, l);
         dK[a * n + b] = md->EI_rel * m->K[j][l];
-        /* δ(c k_f Δψ'_j Δψ_l) */
-        dC[a * n + b] = md->c_pzt * m->p.kf * m->ddpsi[j] * m->dpsi[l] +
-                        m->c_pzt * md->kf * m->ddpsi[j] * m->dpsi[l] +
-                        m->c_pzt * m->p.kf * (md->ddpsi[j] * m->dpsi[l] + m->ddpsi[j] * md->dpsi[l]);
       }
   }
   dM[6 * n + 6] = dM[7 * n + 7] = md->mp;
   dM[8 * n + 8] = md->Ip;
 }
 
-/* X = Mr⁻¹ B for k × k matrices (LU of a copy of Mr). */
-static int solve_mass(int k, const double *Mr, const double *B, double *X)
+/* X = Mr⁻¹ B for a k × cols right-hand side (LU of a copy of Mr). */
+static int solve_mass_n(int k, const double *Mr, const double *B, int cols, double *X)
 {
   double LU[KMAX * KMAX];
   lapack_int ipiv[KMAX];
+  if (cols == 0)
+    return 0;
   memcpy(LU, Mr, sizeof(double) * k * k);
-  memcpy(X, B, sizeof(double) * k * k);
-  return LAPACKE_dgesv(LAPACK_ROW_MAJOR, k, k, LU, k, ipiv, X, k) == 0 ? 0 : -1;
+  memcpy(X, B, sizeof(double) * k * cols);
+  return LAPACKE_dgesv(LAPACK_ROW_MAJOR, k, cols, LU, k, ipiv, X, cols) == 0 ? 0 : -1;
 }
 
-/* The lower-left and lower-right blocks of A (or dA): −Mr⁻¹ K', −Mr⁻¹ C'. */
+/* X = Mr⁻¹ B for k × k matrices. */
+static int solve_mass(int k, const double *Mr, const double *B, double *X)
+{
+  return solve_mass_n(k, Mr, B, k, X);
+}
+
+/* The rows of dA that are not zero: the mechanical ones, −Mr⁻¹ K',
+ * −Mr⁻¹ C', (Mr⁻¹NᵀE)', and those of the controller states (docs/servo.md
+ * §5), (Gx N)', (Hx N)', Ax'. */
 typedef struct {
-  double KK[KMAX * KMAX], CC[KMAX * KMAX];
+  double KK[KMAX * KMAX], CC[KMAX * KMAX], EE[KMAX * FPM_NXS_MAX];
+  double GN[FPM_NXS_MAX * KMAX], HN[FPM_NXS_MAX * KMAX], AX[FPM_NXS_MAX * FPM_NXS_MAX];
 } lower_blocks;
 
-/* uᴴ [[0,0],[L1, L2]] v = Σ conj(u_lower) (L1 v_upper + L2 v_lower). */
-static double complex quad_form(int k, const lower_blocks *d, const double complex *u,
+/* uᴴ dA v over those rows. */
+static double complex quad_form(int k, int nxs, const lower_blocks *d, const double complex *u,
                                 const double complex *v)
 {
   double complex s = 0.0;
@@ -81,6 +88,22 @@ static double complex quad_form(int k, const lower_blocks *d, const double compl
     for (int j = 0; j < k; j++)
       w += d->KK[i * k + j] * v[j] + d->CC[i * k + j] * v[k + j];
     s += conj(u[k + i]) * w;
+  }
+  if (nxs == 0)
+    return s;
+  for (int i = 0; i < k; i++) {
+    double complex w = 0.0;
+    for (int c = 0; c < nxs; c++)
+      w += d->EE[i * nxs + c] * v[2 * k + c];
+    s += conj(u[k + i]) * w;
+  }
+  for (int a = 0; a < nxs; a++) {
+    double complex w = 0.0;
+    for (int j = 0; j < k; j++)
+      w += d->GN[a * k + j] * v[j] + d->HN[a * k + j] * v[k + j];
+    for (int b = 0; b < nxs; b++)
+      w += d->AX[a * nxs + b] * v[2 * k + b];
+    s += conj(u[2 * k + a]) * w;
   }
   return s;
 }
@@ -99,58 +122,82 @@ static void eigvec(int k2, const double *V, const double *wi, int j, double comp
 }
 
 typedef struct {
-  int k;
+  int k, nxs, dim;                      /* dim = 2k + nxs */
   double Mr[KMAX * KMAX], Kr[KMAX * KMAX], Cr[KMAX * KMAX];
-  double A[4 * KMAX * KMAX];
-  double wr[2 * KMAX], wi[2 * KMAX], VL[4 * KMAX * KMAX], VR[4 * KMAX * KMAX];
+  double ME[KMAX * FPM_NXS_MAX];        /* Mr⁻¹ NᵀE */
+  double A[DMAX * DMAX];
+  double wr[DMAX], wi[DMAX], VL[DMAX * DMAX], VR[DMAX * DMAX];
 } eig_work;
 
 static fpm_status closed_loop(const fpm_model *m, fpm_linsys *ls, double *q, eig_work *w,
                               fpm_error *err)
 {
-  double G[6 * FPM_NQ_MAX], MK[KMAX * KMAX], MC[KMAX * KMAX];
+  double G[6 * FPM_NQ_MAX], MK[KMAX * KMAX], MC[KMAX * KMAX], Er[KMAX * FPM_NXS_MAX];
   fpm_status st = fpm_lin_assemble(m, 1, q, ls, err);
   if (st != FPM_OK)
     return st;
   fpm_model_constraint_jacobian(m, q, G);
   if ((st = fpm_lin_null_space(6, m->n, G, ls, err)) != FPM_OK)
     return st;
-  const int k = w->k = ls->k, k2 = 2 * k;
+  const int k = w->k = ls->k, nxs = w->nxs = ls->nxs, k2 = w->dim = 2 * k + nxs;
   fpm_lin_reduce(ls, ls->M, w->Mr);
   fpm_lin_reduce(ls, ls->K, w->Kr);
   fpm_lin_reduce(ls, ls->C, w->Cr);
-  if (solve_mass(k, w->Mr, w->Kr, MK) || solve_mass(k, w->Mr, w->Cr, MC))
+  fpm_lin_reduce_left(ls, ls->E, nxs, Er);
+  if (solve_mass(k, w->Mr, w->Kr, MK) || solve_mass(k, w->Mr, w->Cr, MC) ||
+      solve_mass_n(k, w->Mr, Er, nxs, w->ME))
     return fpm_error_set(err, FPM_ERR_SINGULAR, -1, 0, "reduced mass matrix is singular");
-  memset(w->A, 0, sizeof(double) * k2 * k2);
-  for (int i = 0; i < k; i++) {
-    w->A[i * k2 + k + i] = 1.0;
-    for (int j = 0; j < k; j++) {
-      w->A[(k + i) * k2 + j] = -MK[i * k + j];
-      w->A[(k + i) * k2 + k + j] = -MC[i * k + j];
-    }
-  }
-  double Ac[4 * KMAX * KMAX];
+  fpm_lin_state_matrix(ls, MK, k, MC, k, w->ME, nxs, w->A);
+  double Ac[DMAX * DMAX];
   memcpy(Ac, w->A, sizeof(double) * k2 * k2);
   if (LAPACKE_dgeev(LAPACK_ROW_MAJOR, 'V', 'V', k2, Ac, k2, w->wr, w->wi, w->VL, k2, w->VR, k2))
     return fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "LAPACK dgeev failed");
   return FPM_OK;
 }
 
-/* dA's lower blocks for design direction md. */
+/* The controller rows of dA and (Mr⁻¹NᵀE)' = Mr⁻¹ (Nᵀ dE − dMr Mr⁻¹NᵀE). */
+static int servo_rows(const fpm_linsys *ls, const fpm_linsys *dl, const eig_work *w,
+                      const double *dMr, lower_blocks *d)
+{
+  const int k = w->k, nxs = w->nxs;
+  double T[KMAX * FPM_NXS_MAX];
+  fpm_lin_reduce_left(ls, dl->E, nxs, T);
+  for (int i = 0; i < k; i++)
+    for (int c = 0; c < nxs; c++) {
+      double a = 0.0;
+      for (int l = 0; l < k; l++)
+        a += dMr[i * k + l] * w->ME[l * nxs + c];
+      T[i * nxs + c] -= a;
+    }
+  if (solve_mass_n(k, w->Mr, T, nxs, d->EE))
+    return -1;
+  fpm_lin_reduce_right(ls, dl->Gx, nxs, d->GN);
+  fpm_lin_reduce_right(ls, dl->Hx, nxs, d->HN);
+  memcpy(d->AX, dl->Ax, sizeof(double) * nxs * nxs);
+  return 0;
+}
+
+/* dA's non-zero rows for design direction md. */
 static int dA_blocks(const fpm_model *m, const fpm_linsys *ls, const double *q,
                      const eig_work *w, const fpm_model_dot *md, lower_blocks *d)
 {
   const int n = m->n, k = w->k;
-  double *dM = malloc(sizeof(double) * 3 * n * n), dMr[KMAX * KMAX], dCr[KMAX * KMAX];
+  double *dM = malloc(sizeof(double) * n * n), dMr[KMAX * KMAX], dCr[KMAX * KMAX];
   double dKr[KMAX * KMAX], MK[KMAX * KMAX], MC[KMAX * KMAX], T1[KMAX * KMAX], T2[KMAX * KMAX];
-  if (!dM)
+  fpm_linsys *dl = malloc(sizeof *dl);
+  if (!dM || !dl) {
+    free(dM);
+    free(dl);
     return -1;
-  matrix_derivatives(m, q, md, dM, dM + n * n, dM + 2 * n * n);
+  }
+  matrix_derivatives(m, q, md, dM, dl);
   fpm_lin_reduce(ls, dM, dMr);
-  fpm_lin_reduce(ls, dM + n * n, dCr);
-  fpm_lin_reduce(ls, dM + 2 * n * n, dKr);
+  fpm_lin_reduce(ls, dl->C, dCr);
+  fpm_lin_reduce(ls, dl->K, dKr);
   free(dM);
-  if (solve_mass(k, w->Mr, w->Kr, MK) || solve_mass(k, w->Mr, w->Cr, MC))
+  int bad = w->nxs > 0 && servo_rows(ls, dl, w, dMr, d) != 0;
+  free(dl);
+  if (bad || solve_mass(k, w->Mr, w->Kr, MK) || solve_mass(k, w->Mr, w->Cr, MC))
     return -1;
   /* dK − dM M⁻¹K and dC − dM M⁻¹C, then −M⁻¹(…) */
   for (int i = 0; i < k; i++)
@@ -220,16 +267,20 @@ static void sort_stability(fpm_stability *s, int np)
     }
 }
 
-fpm_status fpm_stability_margins(const fpm_model *m, const int *ids, int np, fpm_stability *out,
-                                 fpm_error *err)
+fpm_status fpm_stability_margins(const fpm_model *m_in, const int *ids, int np,
+                                 fpm_stability *out, fpm_error *err)
 {
+  fpm_model *own = NULL;
+  const fpm_model *m = m_in;
   fpm_linsys *ls = malloc(sizeof *ls);
   eig_work *w = malloc(sizeof *w);
   lower_blocks *d = malloc(sizeof *d * (size_t)(np > 0 ? np : 1));
   double q[FPM_NQ_MAX];
   memset(out, 0, sizeof *out);
-  fpm_status st = ls && w && d ? closed_loop(m, ls, q, w, err)
+  fpm_status st = ls && w && d ? fpm_lin_model(m_in, &own, &m, err)
                                : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  if (st == FPM_OK)
+    st = closed_loop(m, ls, q, w, err);
   for (int p = 0; st == FPM_OK && p < np; p++) {
     fpm_model_dot md;
     fpm_design_model_dot(m, (fpm_design_id)ids[p], &md);
@@ -237,13 +288,13 @@ fpm_status fpm_stability_margins(const fpm_model *m, const int *ids, int np, fpm
       st = fpm_error_set(err, FPM_ERR_SINGULAR, -1, 0, "reduced mass matrix is singular");
   }
   if (st == FPM_OK) {
-    const int k2 = 2 * w->k;
+    const int k2 = w->dim;
     double scale = 0.0;
     out->stable = 1;
     for (int j = 0; j < k2; j++)
       scale = fmax(scale, hypot(w->wr[j], w->wi[j]));
     for (int j = 0; j < k2; j++) {
-      double complex lam = w->wr[j] + I * w->wi[j], u[2 * KMAX], v[2 * KMAX];
+      double complex lam = w->wr[j] + I * w->wi[j], u[DMAX], v[DMAX];
       int oscill = fabs(w->wi[j]) > 1e-9 * scale;
       eigvec(k2, w->VR, w->wi, j, v);
       eigvec(k2, w->VL, w->wi, j, u);
@@ -254,7 +305,7 @@ fpm_status fpm_stability_margins(const fpm_model *m, const int *ids, int np, fpm
       out->eig_re[e] = creal(lam);
       out->eig_im[e] = cimag(lam);
       for (int p = 0; p < np; p++) {
-        double complex dl = quad_form(w->k, &d[p], u, v) / uv;
+        double complex dl = quad_form(w->k, w->nxs, &d[p], u, v) / uv;
         out->deig_re[e][p] = creal(dl);
         out->deig_im[e][p] = cimag(dl);
       }
@@ -266,7 +317,7 @@ fpm_status fpm_stability_margins(const fpm_model *m, const int *ids, int np, fpm
         out->freq_hz[c] = mag / (2.0 * FPM_PI);
         out->zeta[c] = -creal(lam) / mag;
         for (int p = 0; p < np; p++) {
-          double complex dl = quad_form(w->k, &d[p], u, v) / uv;
+          double complex dl = quad_form(w->k, w->nxs, &d[p], u, v) / uv;
           double dmag = (creal(lam) * creal(dl) + cimag(lam) * cimag(dl)) / mag;
           out->dzeta[c][p] = -(creal(dl) * mag - creal(lam) * dmag) / (mag * mag);
         }
@@ -275,7 +326,7 @@ fpm_status fpm_stability_margins(const fpm_model *m, const int *ids, int np, fpm
         int c = out->nreal++;
         out->real_pole[c] = creal(lam);
         for (int p = 0; p < np; p++)
-          out->dreal[c][p] = creal(quad_form(w->k, &d[p], u, v) / uv);
+          out->dreal[c][p] = creal(quad_form(w->k, w->nxs, &d[p], u, v) / uv);
         out->stable &= creal(lam) < 0.0;
       }
     }
@@ -285,5 +336,6 @@ fpm_status fpm_stability_margins(const fpm_model *m, const int *ids, int np, fpm
   free(ls);
   free(w);
   free(d);
+  fpm_model_free(own);
   return st;
 }

@@ -1,7 +1,7 @@
 # Physics checks of MODEL.md §6 (energy, constraints, formulations,
 # frequencies, limits), run on the library from C.
 cmocka_dep = dependency('cmocka')
-foreach t : ['energy', 'formulations', 'modes', 'limits']
+foreach t : ['energy', 'formulations', 'modes', 'limits', 'servo']
   test('physics_' + t,
     executable('test_' + t, 'test_' + t + '.c', dependencies: [flexpm_dep, cmocka_dep],
       include_directories: include_directories('../../src/sim')),

@@ -13,7 +13,7 @@
 #include "flexpm/model.h"
 
 #define FPM_NC_MAX (2 + FPM_MAX_MODES) /* chain coordinates */
-#define FPM_NX_MAX 7                    /* controller states per chain */
+#define FPM_NX_MAX FPM_SERVO_STATES_MAX  /* controller states per chain */
 #define FPM_PADE_MAX 3
 
 /* The controller states of one chain (docs/servo.md §1–4): offsets in the

@@ -132,6 +132,8 @@ fpm_status fpm_model_inputs(const fpm_model *m, double t, const double *q,
 
 /* ---- the servo as built (docs/servo.md) --------------------------------- */
 
+#define FPM_SERVO_STATES_MAX 7   /* controller states per chain, at most */
+
 /* Controller states per chain (derivative filter, integral, Padé delay,
  * current loop, amplifier); 0 for the ideal PD.  A simulation state holds
  * the mechanical coordinates, then 3 blocks of this many states. */

@@ -94,19 +94,25 @@ int fpm_sim_sens_stable(const fpm_sim *s, double *zeta_min);
 
 /* ---- linearization about the home pose (flexpm modes) ------------------ */
 
+/* Eigenvalues of the closed loop at most: two per independent coordinate
+ * and the controller states (docs/servo.md §5). */
+#define FPM_LIN_EIG_MAX (2 * (3 + 3 * FPM_MAX_MODES) + 3 * FPM_SERVO_STATES_MAX)
+
 typedef struct {
   int nmodes;                       /* oscillatory pole pairs */
-  double freq_hz[2 * (3 + 3 * FPM_MAX_MODES)];       /* natural frequency |λ|/2π */
-  double damping_ratio[2 * (3 + 3 * FPM_MAX_MODES)]; /* −Re λ/|λ| */
+  double freq_hz[FPM_LIN_EIG_MAX];       /* natural frequency |λ|/2π */
+  double damping_ratio[FPM_LIN_EIG_MAX]; /* −Re λ/|λ| */
   int nreal;                        /* real poles */
-  double real_poles[2 * (3 + 3 * FPM_MAX_MODES)];    /* [1/s] */
+  double real_poles[FPM_LIN_EIG_MAX];    /* [1/s] */
   int stable;                       /* 1 if no pole has a positive real part */
 } fpm_modes;
 
 /* Eigenvalues of the linearization at the home pose, with the sliders locked
  * and inputs off (locked), and with the configured PD and PZT feedback
- * (closed_loop); see flexpm/sim.h's implementation linearize.c for the
- * reduction to the independent coordinates. */
+ * (closed_loop), its controller states included (docs/servo.md §5: the
+ * tanh friction left out; a sampled controller by its continuous model
+ * with the delay T + 1/(2 f_s)); see linearize.c for the reduction to the
+ * independent coordinates. */
 fpm_status fpm_linearize_modes(const fpm_model *m, fpm_modes *locked,
                                fpm_modes *closed_loop, fpm_error *err);
 
@@ -115,20 +121,20 @@ fpm_status fpm_linearize_modes(const fpm_model *m, fpm_modes *locked,
  * perturbation); oscillatory modes sorted by frequency, real poles by value. */
 typedef struct {
   int nmodes;
-  double freq_hz[2 * (3 + 3 * FPM_MAX_MODES)];
-  double zeta[2 * (3 + 3 * FPM_MAX_MODES)];
-  double dzeta[2 * (3 + 3 * FPM_MAX_MODES)][FPM_NDESIGN];
+  double freq_hz[FPM_LIN_EIG_MAX];
+  double zeta[FPM_LIN_EIG_MAX];
+  double dzeta[FPM_LIN_EIG_MAX][FPM_NDESIGN];
   int nreal;
-  double real_pole[2 * (3 + 3 * FPM_MAX_MODES)];            /* [1/s] */
-  double dreal[2 * (3 + 3 * FPM_MAX_MODES)][FPM_NDESIGN];
+  double real_pole[FPM_LIN_EIG_MAX];            /* [1/s] */
+  double dreal[FPM_LIN_EIG_MAX][FPM_NDESIGN];
   int stable;
   /* Every eigenvalue (conjugates included), sorted by |λ| then Im λ, with
    * its derivatives: a fixed-size list for constraints such as
    * Re λ + ζ_min |λ| ≤ 0, which stay smooth where a pair turns real. */
   int neig;
-  double eig_re[2 * (3 + 3 * FPM_MAX_MODES)], eig_im[2 * (3 + 3 * FPM_MAX_MODES)];
-  double deig_re[2 * (3 + 3 * FPM_MAX_MODES)][FPM_NDESIGN];
-  double deig_im[2 * (3 + 3 * FPM_MAX_MODES)][FPM_NDESIGN];
+  double eig_re[FPM_LIN_EIG_MAX], eig_im[FPM_LIN_EIG_MAX];
+  double deig_re[FPM_LIN_EIG_MAX][FPM_NDESIGN];
+  double deig_im[FPM_LIN_EIG_MAX][FPM_NDESIGN];
 } fpm_stability;
 
 fpm_status fpm_stability_margins(const fpm_model *m, const int *ids, int np, fpm_stability *out,
