@@ -341,6 +341,38 @@ static void cv_error_handler(int code, const char *module, const char *function,
   snprintf(s->cv_msg, sizeof s->cv_msg, "%s", msg);
 }
 
+/* simulation.atol is in the units of the mechanical states (m, rad, m/s,
+ * rad/s).  The controller states (docs/servo.md) get it in theirs: x_f [m]
+ * as is; I [m s] times t_f; the Padé and current-loop states [N] times
+ * max(k_p, 1 N/m), the force of that position error; V [V] times
+ * max(k_f, 1 V s/m)/t_f, the voltage of that slope rate. */
+static fpm_status tolerances(fpm_sim *s, fpm_error *err)
+{
+  const fpm_params *p = &s->m->p;
+  const fpm_servo_layout *L = &s->m->sv;
+  if (L->nx == 0)
+    return fpm_cv_check(CVodeSStolerances(s->cv, p->rtol, p->atol), "tolerances", err);
+  s->atol = N_VNew_Serial(s->ny, s->sunctx);
+  if (!s->atol)
+    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  double *a = N_VGetArrayPointer(s->atol);
+  const int nm = s->ctx.nmech;
+  for (int k = 0; k < nm; k++)
+    a[k] = p->atol;
+  for (int i = 0; i < 3; i++)
+    for (int k = 0; k < L->nx; k++) {
+      double f = fmax(p->kp, 1.0);
+      if (k == L->xf)
+        f = 1.0;
+      else if (k == L->integ)
+        f = p->duration;
+      else if (k == L->V)
+        f = fmax(p->kf, 1.0) / p->duration;
+      a[nm + i * L->nx + k] = p->atol * f;
+    }
+  return fpm_cv_check(CVodeSVtolerances(s->cv, p->rtol, s->atol), "tolerances", err);
+}
+
 static fpm_status setup_cvodes(fpm_sim *s, fpm_error *err)
 {
   const fpm_params *p = &s->m->p;
@@ -362,7 +394,7 @@ static fpm_status setup_cvodes(fpm_sim *s, fpm_error *err)
     return st;
   N_VConst(0.0, s->yq);
   if ((st = fpm_cv_check(CVodeInit(s->cv, s->ops->rhs, 0.0, s->y), "CVodeInit", err)) ||
-      (st = fpm_cv_check(CVodeSStolerances(s->cv, p->rtol, p->atol), "tolerances", err)) ||
+      (st = tolerances(s, err)) ||
       (st = fpm_cv_check(CVodeSetUserData(s->cv, &s->ctx), "user data", err)) ||
       (st = fpm_cv_check(CVodeSetMaxNumSteps(s->cv, p->max_steps), "max steps", err)))
     return st;
@@ -424,6 +456,8 @@ void fpm_sim_free(fpm_sim *s)
     SUNMatDestroy(s->A);
   if (s->y)
     N_VDestroy(s->y);
+  if (s->atol)
+    N_VDestroy(s->atol);
   if (s->yq)
     N_VDestroy(s->yq);
   if (s->sunctx)

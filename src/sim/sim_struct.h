@@ -25,6 +25,7 @@ struct fpm_sim {
   SUNContext sunctx;
   void *cv;
   N_Vector y, yq;
+  N_Vector atol;         /* per-state absolute tolerances, with controller states */
   SUNMatrix A;
   SUNLinearSolver LS;
   int ny;

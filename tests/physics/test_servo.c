@@ -339,11 +339,8 @@ static void formulations_agree(void **st)
   p.friction_velocity = 1e-2;
   p.slider_disturbance[1] = 0.5;
   p.tau_v = 3e-5;
-  /* The filtered derivative passes the rounding noise of ρ (~1e-17 m)
-   * amplified by k_d/τ_f into the force: below rtol ~1e-9 the error
-   * control chases that noise (docs/servo.md §7). */
-  p.rtol = 1e-8;
-  p.atol = 1e-12;
+  p.rtol = 1e-11;
+  p.atol = 1e-15;
   fpm_params q = p;
   q.formulation = FPM_FORM_MULTIPLIERS;
   simrun a = sim_run(&p), b = sim_run(&q);
@@ -351,7 +348,7 @@ static void formulations_agree(void **st)
   print_message("every servo term on: embedded vs multipliers %.3e m, F1 %.3e N; force "
                 "clamped: %d\n", d, dF, fpm_sim_get_summary(a.s)->force_saturated);
   assert_true(fpm_sim_get_summary(a.s)->force_saturated);
-  assert_true(d < 1e-9);   /* measured 8e-12 */
+  assert_true(d < 1e-11);   /* measured 1.1e-14 */
   sim_done(&a);
   sim_done(&b);
 }
