@@ -9,7 +9,7 @@ cc = meson.get_compiler('c')
 add_project_arguments('-D_POSIX_C_SOURCE=200809L', language: 'c')
 
 m_dep = cc.find_library('m')
-# SUNDIALS ships no pkg-config file on Debian (TOOLCHAIN.md §1).
+# SUNDIALS ships no pkg-config file on Debian: its libraries are found by name.
 sundials_deps = [m_dep]
 foreach n : ['sundials_cvodes', 'sundials_nvecserial', 'sundials_sunmatrixdense',
              'sundials_sunlinsoldense']
@@ -18,29 +18,28 @@ endforeach
 yaml_dep = dependency('yaml-0.1')
 cjson_dep = dependency('libcjson')
 lapack_dep = [dependency('lapacke'), dependency('lapack')]
-opt_deps = [dependency('nlopt'), dependency('ipopt'), dependency('sqlite3')]
+nlopt_dep = dependency('nlopt')
+ipopt_dep = dependency('ipopt')
+sqlite_dep = dependency('sqlite3')
 # MPI first in every link: Ipopt's MUMPS brings MPI stubs that must not win
-# (TOOLCHAIN.md §3).
+# (libdmumps_seq exports stub MPI_Init and friends; linked after MPI, they lose).
 mpi_dep = dependency('mpi', language: 'c', required: get_option('mpi'))
 plplot_dep = dependency('plplot')   # figures of the reports (SVG driver)
 
-inc = include_directories('include', 'src')
 conf = configuration_data()
 conf.set_quoted('FPM_VERSION', meson.project_version())
 conf.set10('FPM_HAVE_MPI', mpi_dep.found())
 configure_file(output: 'fpm_version.h', configuration: conf)
 version_inc = include_directories('.')
 
-flexpm_sources = []
 subdir('tools')
+# The layers, lowest first (docs/architecture.md): each folder of src/ is a
+# static library that links only the layers below it, and sees only their
+# interfaces (include/<layer>/flexpm/*.h), so an upward include fails here.
 subdir('src')
 
-libflexpm = static_library('flexpm', flexpm_sources,
-  include_directories: [inc, version_inc],
-  dependencies: [sim_dep, mpi_dep, sundials_deps, yaml_dep, cjson_dep, lapack_dep, opt_deps, plplot_dep])
-flexpm_dep = declare_dependency(link_with: libflexpm,
-  include_directories: [inc, version_inc],
-  dependencies: [sim_dep, mpi_dep, sundials_deps, yaml_dep, cjson_dep, lapack_dep, opt_deps, plplot_dep])
+# Everything: the command and the tests.  MPI first (see above).
+flexpm_dep = declare_dependency(dependencies: [mpi_dep, report_dep, sweep_dep])
 
 flexpm_exe = executable('flexpm', cli_sources, dependencies: flexpm_dep, install: true)
 

@@ -81,13 +81,14 @@ int fpm_cmd_simulate(int argc, char **argv)
     return rc;
 
   const fpm_params *p = fpm_config_params(cfg);
-  char dir[4096];
-  if (a.outdir)
-    snprintf(dir, sizeof dir, "%s", a.outdir);
-  else
-    snprintf(dir, sizeof dir, "results/%s", fpm_config_name(cfg));
-  for (size_t len = strlen(dir); len > 1 && dir[len - 1] == '/'; len--)
-    dir[len - 1] = '\0';   /* "dir/" prints as "dir", not "dir//" */
+  char *dir = fpm_cli_outdir("simulate", a.outdir, fpm_config_name(cfg));
+  fpm_claim *held = NULL;
+  rc = dir ? fpm_cli_claim("simulate", dir, FPM_RESULTS_SIMULATION, &held) : 2;
+  if (rc) {
+    fpm_config_free(cfg);
+    free(dir);
+    return rc;
+  }
 
   fpm_error err;
   fpm_error_clear(&err);
@@ -116,7 +117,9 @@ int fpm_cmd_simulate(int argc, char **argv)
   } else {
     rc = fpm_cli_fail("simulate", st, &err);
   }
+  fpm_results_release(held, rc == 0);
   free(resolved);
+  free(dir);
   fpm_sim_free(sim);
   fpm_model_free(m);
   fpm_config_free(cfg);

@@ -2,6 +2,7 @@
  * re-optimize a study at each point), recording every point.  Ctrl-C stops
  * after the point in progress and writes the points done so far. */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -47,13 +48,17 @@ static int run(const fpm_cli_args *a, int report, int rank, int ranks)
     if (rank == 0) fprintf(stderr, "flexpm sweep: error: %s\n", err.msg);
     return fpm_status_exit_code(s == FPM_ERR_IO ? FPM_ERR_CONFIG : s);
   }
-  char dir[4096];
-  snprintf(dir, sizeof dir, a->outdir ? "%s" : "results/%s", a->outdir ? a->outdir : fpm_sweep_name(sw));
-  for (size_t len = strlen(dir); len > 1 && dir[len - 1] == '/'; len--) dir[len - 1] = '\0';
+  char *dir = fpm_cli_outdir("sweep", a->outdir, fpm_sweep_name(sw));
+  fpm_claim *held = NULL;   /* rank 0 writes the outputs: it holds the directory */
+  int rc = !dir ? 2 : rank == 0 ? fpm_cli_claim("sweep", dir, FPM_RESULTS_SWEEP, &held) : 0;
+  if (rc) {
+    fpm_sweep_free(sw);
+    free(dir);
+    return rc;
+  }
   fpm_sweep_run_opts o = {dir, quiet ? NULL : stderr, isatty(2), fpm_cli_catch_interrupts(), ranks};
   fpm_sweep_outcome out;
   s = fpm_sweep_run(sw, &o, &out, &err);
-  int rc = 0;
   if (s != FPM_OK) {
     rc = rank == 0 ? fpm_cli_fail("sweep", s, &err) : fpm_status_exit_code(s);
   } else if (rank != 0) {
@@ -69,7 +74,9 @@ static int run(const fpm_cli_args *a, int report, int rank, int ranks)
              dir);
     rc = report ? fpm_cli_write_report("sweep", dir, quiet) : 0;
   }
+  fpm_results_release(held, rc == 0);
   fpm_sweep_free(sw);
+  free(dir);
   return rc;
 }
 

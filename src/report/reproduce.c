@@ -8,11 +8,12 @@
 #include <string.h>
 
 #include "flexpm/clock.h"
+#include "flexpm/files.h"
 #include "flexpm/model.h"
 #include "flexpm/report.h"
 #include "flexpm/results.h"
 #include "flexpm/sim.h"
-#include "report/report_impl.h"
+#include "report_impl.h"
 
 enum { C_RIGID, C_ALU, C_STIFF, C_PAPER, C_TIP, NCASES };
 
@@ -38,14 +39,19 @@ typedef struct {
 /* Simulate one case, keep its samples and modes, write OUTDIR/<case>/. */
 static fpm_status run_case(const char *cfgdir, const char *outdir, int k, run *r, fpm_error *err)
 {
-  char path[4200], dir[4200];
   fpm_config *cfg = NULL;
   fpm_model *m = NULL;
   fpm_sim *s = NULL;
   fpm_error e;
-  snprintf(path, sizeof path, "%s/%s", cfgdir, cases[k].file);
-  fpm_status st = fpm_config_load(path, NULL, 0, &cfg, err);
-  if (st) return st; /* a missing or bad config is the user's to fix */
+  char *path = fpm_path_printf("%s/%s", cfgdir, cases[k].file);
+  char *dir = fpm_path_printf("%s/%.*s", outdir, (int)(strlen(cases[k].file) - 5), cases[k].file);
+  fpm_status st = path && dir ? fpm_config_load(path, NULL, 0, &cfg, err)
+                              : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  if (st) { /* a missing or bad config is the user's to fix */
+    free(path);
+    free(dir);
+    return st;
+  }
   r->p = *fpm_config_params(cfg);
   fpm_status sr = fpm_model_create(&r->p, &m, &e);
   if (sr == FPM_OK) {
@@ -60,7 +66,6 @@ static fpm_status run_case(const char *cfgdir, const char *outdir, int k, run *r
   if (st == FPM_OK && r->ok) {
     char *resolved = fpm_config_yaml_text(&r->p);
     fpm_provenance pv = {fpm_config_name(cfg), path, fpm_config_source_text(cfg), resolved};
-    snprintf(dir, sizeof dir, "%s/%.*s", outdir, (int)(strlen(cases[k].file) - 5), cases[k].file);
     st = resolved ? fpm_results_write_simulation(dir, s, m, &pv, err)
                   : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
     free(resolved);
@@ -68,6 +73,8 @@ static fpm_status run_case(const char *cfgdir, const char *outdir, int k, run *r
   fpm_sim_free(s);
   fpm_model_free(m);
   fpm_config_free(cfg);
+  free(path);
+  free(dir);
   return st;
 }
 
@@ -82,7 +89,7 @@ static double column_max_after(const fpm_trace *t, const char *name, double t0, 
   return m;
 }
 
-/* The smallest band the error (|e_x|, |e_y|, R|e_φ|, MODEL.md §4) stays in
+/* The smallest band the error (|e_x|, |e_y|, R|e_φ|, docs/model.md §4) stays in
  * from t0 on: the band for which the run would settle at t0. */
 static double band_after(const run *r, double t0)
 {
@@ -203,7 +210,7 @@ static void statements(fpm_doc *d, const run *r)
 
   if (!agree[0])
     fpm_doc_note(d, "Rigid model, %s against about 30 ms: the paper gives no settling criterion. "
-                 "Ours is MODEL.md §4 (|e_x|, |e_y|, R|e_φ| within %.3g µm until the horizon). The "
+                 "Ours is docs/model.md §4 (|e_x|, |e_y|, R|e_φ| within %.3g µm until the horizon). The "
                  "error after 30 ms stays within %.3g µm, so a band of that size would give the "
                  "paper's 30 ms; the rigid PD response itself is the same underdamped decay as the "
                  "paper's Fig. 4.", ts[0], band, 1e6 * b30);
@@ -211,7 +218,7 @@ static void statements(fpm_doc *d, const run *r)
     fpm_doc_note(d, "Aluminium links: the oscillation is not persistent in the verified model. The PD "
                  "servo damps the chain modes through the sliders, weakly (ζ = %.2g), so the platform "
                  "settles at %s, later than the rigid model (%s). Energy balance and formulation "
-                 "checks (README, Verification) rule out numerical damping; the paper's 1 ms RK4 "
+                 "checks (docs/verification.md) rule out numerical damping; the paper's 1 ms RK4 "
                  "step cannot resolve the closed-loop modes up to %.0f Hz, which may explain what "
                  "it shows.", za, ts[1], ts[0], highest_mode(al));
   if (!agree[2] || !agree[4])
@@ -266,7 +273,7 @@ static fpm_status write_report(const char *cfgdir, const char *outdir, run *r, f
   if (st) return st;
   fpm_doc_section(d, "summary", "Summary");
   fpm_doc_para(d, "The simulations of the paper's Section 5 (the 2 mm / 10 ms move, 100 ms), run "
-               "by flexpm with the conventions of MODEL.md from the configs in %s. Each case's "
+               "by flexpm with the conventions of docs/model.md from the configs in %s. Each case's "
                "trajectory.csv and summary.json are in the folder of its config's name.", cfgdir);
   for (int k = 0; k < NCASES; k++)
     if (!r[k].ok) fpm_doc_note(d, "Case %s stopped early: %s", cases[k].file, r[k].msg);

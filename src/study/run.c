@@ -13,16 +13,18 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include <time.h>
 
-#include "report/json.h"
+#include "flexpm/json.h"
 #include "flexpm/clock.h"
 #include "flexpm/design.h"
+#include "flexpm/files.h"
 #include "flexpm/recorder.h"
 #include "flexpm/results.h"
 #include "flexpm/run.h"
 #include "fpm_version.h"
-#include "study/run_mpi.h"
+#include "run_mpi.h"
 #if FPM_HAVE_MPI
 #include <mpi.h>
 #endif
@@ -48,22 +50,12 @@ typedef struct {
 #endif
 } runner;
 
-static double max_violation(const runner *R, const double *c)
-{
-  double v = 0.0;
-  for (int j = 0; j < R->prob.m; j++)
-    v = fmax(v, c[j] / R->prob.c_scale[j]);
-  return v;
-}
-
 static void progress(runner *R, double f, const double *c, int status)
 {
   if (status == FPM_EVAL_OK) {
-    double v = max_violation(R, c);
-    /* Best: feasible first (scaled violation ≤ 1e-6), then the lowest f. */
-    int feas = v <= 1e-6, best_feas = R->have_best && R->best_viol <= 1e-6;
-    if (!R->have_best || (feas && !best_feas) || (feas == best_feas && (feas ? f < R->best_f
-                                                                               : v < R->best_viol))) {
+    /* Best so far by the optimizer's own rule, with the study's ctol. */
+    double v = fpm_opt_violation(&R->prob, c);
+    if (!R->have_best || fpm_opt_better(v, f, R->best_viol, R->best_f, R->ctol)) {
       R->have_best = 1;
       R->best_f = f;
       R->best_viol = v;
@@ -88,6 +80,34 @@ static double norm2(const double *v, int n)
   return sqrt(s);
 }
 
+_Static_assert((int)FPM_CASE_OK == (int)FPM_EVAL_OK && (int)FPM_CASE_FAILED == (int)FPM_EVAL_FAILED,
+               "study.db stores the optimizer's evaluation statuses");
+
+/* 1 if all of v (n) are finite. */
+static int all_finite(const double *v, int n)
+{
+  for (int k = 0; v && k < n; k++)
+    if (!isfinite(v[k])) return 0;
+  return 1;
+}
+
+/* A recorded evaluation replayed must be one this study could have made:
+ * a valid one has finite numbers (the recorder has checked its checksum). */
+static int replay_ok(runner *R, int status, const double *f, const double *grad, const double *c,
+                     const double *cjac)
+{
+  const int n = R->prob.n, m = R->prob.m;
+  if (status != FPM_EVAL_OK ||
+      (isfinite(*f) && all_finite(c, m) && all_finite(grad, n) && all_finite(cjac, m * n)))
+    return 1;
+  fpm_error_set(&R->rec_err, FPM_ERR_CONFIG, -1, 0,
+                "%s/study.db: row %ld is a valid evaluation with a non-finite objective, "
+                "constraint or gradient: the database is damaged or was edited; it cannot be "
+                "replayed (start the study afresh in another directory)",
+                R->o->outdir, fpm_recorder_last_row(R->rec));
+  return 0;
+}
+
 /* The optimizer's evaluation: from study.db when recorded, else computed
  * and recorded (one transaction) before the optimizer sees it. */
 static int run_eval(const double *x, double *f, double *grad, double *c, double *cjac, void *ud)
@@ -101,8 +121,9 @@ static int run_eval(const double *x, double *f, double *grad, double *c, double 
 #endif
   R->evals++;
   int found = 0, status = FPM_EVAL_OK;
-  if (R->rec && fpm_recorder_lookup(R->rec, x, grad != NULL, &found, f, c, grad, cjac, &status,
-                                    &R->rec_err) != FPM_OK) {
+  if (R->rec && (fpm_recorder_lookup(R->rec, x, grad != NULL, &found, f, c, grad, cjac, &status,
+                                     &R->rec_err) != FPM_OK ||
+                 (found && !replay_ok(R, status, f, grad, c, cjac)))) {
     R->rec_failed = 1;
     return FPM_EVAL_STOP;
   }
@@ -169,14 +190,17 @@ static fpm_status record_meta(fpm_recorder *rec, const fpm_study *st,
   fpm_clock_utc(time(NULL), FPM_CLOCK_ISO, when, sizeof when);
   fpm_status s = opt && sets_text ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   if (s == FPM_OK && !o->resume) {
+    char *cwd = getcwd(NULL, 0);
     const char *kv[][2] = {{"study_path", o->study_path ? o->study_path : ""},
                            {"sets", sets_text},
+                           {"cwd", cwd ? cwd : ""},
                            {"study_source", fpm_study_source_text(st)},
                            {"flexpm_version", FPM_VERSION},
                            {"optimizer", opt},
                            {"start_time", when}};
     for (size_t k = 0; s == FPM_OK && k < sizeof kv / sizeof kv[0]; k++)
       s = fpm_recorder_set_meta(rec, kv[k][0], kv[k][1], err);
+    free(cwd);
   } else if (s == FPM_OK) {
     /* The same study must continue: its files may not have changed. */
     char *was = fpm_recorder_get_meta(rec, "study_source");
@@ -313,20 +337,18 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
   free(c0);
   free(c1);
 
-  char path_json[4200], path_yaml[4200];
-  snprintf(path_json, sizeof path_json, "%s/optimum.json", R->o->outdir);
-  snprintf(path_yaml, sizeof path_yaml, "%s/design.yaml", R->o->outdir);
   fpm_atomic_file *files[2] = {NULL, NULL};
   FILE *fy, *fj;
   fpm_status st2 = text ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-  if (st2 == FPM_OK && (st2 = fpm_atomic_open(path_yaml, &files[0], &fy, err)) == FPM_OK &&
-      (st2 = fpm_atomic_open(path_json, &files[1], &fj, err)) == FPM_OK) {
+  if (st2 == FPM_OK &&
+      (st2 = fpm_atomic_open_in(R->o->outdir, "design.yaml", &files[0], &fy, err)) == FPM_OK &&
+      (st2 = fpm_atomic_open_in(R->o->outdir, "optimum.json", &files[1], &fj, err)) == FPM_OK) {
     fpm_params p;
     fpm_design_params(R->ev, res->x, &p);
     fprintf(fy, "# design.yaml — the optimum of study %s (flexpm %s): a complete config;\n"
                 "# re-simulate it with: flexpm simulate design.yaml\n", R->name, FPM_VERSION);
     if (fpm_config_write_yaml(&p, fy) != 0)
-      st2 = fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot write %s", path_yaml);
+      st2 = fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot write %s/design.yaml", R->o->outdir);
     fputs(text, fj);
     fputc('\n', fj);
   }
@@ -346,7 +368,7 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
 
 /* FLEXPM_FAULT="N:KILL" or "N:INT" makes the process receive SIGKILL or
  * SIGINT right after its N-th computed (and recorded) evaluation: the
- * tests of resume and of a clean interrupt use it (README, Reliability). */
+ * tests of resume and of a clean interrupt use it (docs/reliability.md). */
 static void fault_injection(runner *R)
 {
   const char *f = getenv("FLEXPM_FAULT");
@@ -435,7 +457,7 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
                          fpm_study_outcome *out, fpm_error *err)
 {
   runner R;
-  char dbpath[4200], when[32];
+  char when[32], *dbpath = NULL;
   fpm_opt_result res;
   memset(&R, 0, sizeof R);
   memset(out, 0, sizeof *out);
@@ -446,8 +468,9 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
   fault_injection(&R);
   if (is_worker(o))
     return run_worker(&R, st, out, err);
-  snprintf(dbpath, sizeof dbpath, "%s/study.db", o->outdir);
   fpm_status s = fpm_results_mkdir(o->outdir, err);
+  if (s == FPM_OK && !(dbpath = fpm_path_printf("%s/study.db", o->outdir)))
+    s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   if (s == FPM_OK)
     s = fpm_design_eval_create(fpm_config_params(fpm_study_system(st)), fpm_study_problem(st),
                                &R.ev, err);
@@ -467,7 +490,9 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
     if (o->progress && o->progress_tty)
       fputc('\n', o->progress);
   }
-  if (s == FPM_OK && R.rec_failed)
+  /* A failure of study.db ends the optimizer with a stop; its cause is
+   * what the user must see, not the optimizer's "no valid evaluation". */
+  if (R.rec_failed)
     s = fpm_error_set(err, R.rec_err.status, -1, 0, "%s", R.rec_err.msg);
   if (s == FPM_OK)
     s = write_results(&R, st, &res, out, err);
@@ -486,20 +511,28 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
   }
   fpm_recorder_close(R.rec);
   fpm_design_eval_free(R.ev);
+  free(dbpath);
   return s;
 }
 
 fpm_status fpm_study_resume_args_read(const char *outdir, fpm_study_resume_args *a,
                                       fpm_error *err)
 {
-  char dbpath[4200], *sets = NULL;
+  char *sets = NULL, *dbpath = fpm_path_printf("%s/study.db", outdir);
   memset(a, 0, sizeof *a);
-  snprintf(dbpath, sizeof dbpath, "%s/study.db", outdir);
+  if (!dbpath) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   fpm_status s = fpm_recorder_read_meta(dbpath, "study_path", &a->study_path, err);
   if (s == FPM_OK)
     s = fpm_recorder_read_meta(dbpath, "sets", &sets, err);
+  if (s == FPM_OK)
+    s = fpm_recorder_read_meta(dbpath, "cwd", &a->cwd, err);
+  if (s == FPM_OK && a->cwd && !a->cwd[0]) {
+    free(a->cwd);
+    a->cwd = NULL;
+  }
   if (s != FPM_OK) {
     free(sets);
+    free(dbpath);
     fpm_study_resume_args_free(a);
     return s;
   }
@@ -508,14 +541,29 @@ fpm_status fpm_study_resume_args_read(const char *outdir, fpm_study_resume_args 
   if (!a->study_path || !a->study_path[0] || !cJSON_IsArray(j)) {
     cJSON_Delete(j);
     fpm_study_resume_args_free(a);
-    return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0, "%s holds no study to resume", dbpath);
+    s = fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
+                      "%s holds no study to resume (its meta rows study_path and sets are "
+                      "missing or damaged)", dbpath);
+    free(dbpath);
+    return s;
   }
+  /* Every value read back is checked as a config is: a list of strings. */
   a->nsets = cJSON_GetArraySize(j);
   a->sets = calloc((size_t)a->nsets + 1, sizeof(char *));
-  for (int k = 0; a->sets && k < a->nsets; k++)
-    a->sets[k] = strdup(cJSON_GetStringValue(cJSON_GetArrayItem(j, k)));
+  if (!a->sets) s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  for (int k = 0; s == FPM_OK && k < a->nsets; k++) {
+    const char *v = cJSON_GetStringValue(cJSON_GetArrayItem(j, k));
+    if (!v)
+      s = fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
+                        "%s: meta row 'sets', item %d: expected a string (a --set option), "
+                        "got another JSON value: the database is damaged", dbpath, k + 1);
+    else if (!(a->sets[k] = strdup(v)))
+      s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  }
   cJSON_Delete(j);
-  return FPM_OK;
+  free(dbpath);
+  if (s != FPM_OK) fpm_study_resume_args_free(a);
+  return s;
 }
 
 void fpm_study_resume_args_free(fpm_study_resume_args *a)
@@ -524,5 +572,6 @@ void fpm_study_resume_args_free(fpm_study_resume_args *a)
     free(a->sets[k]);
   free(a->sets);
   free(a->study_path);
+  free(a->cwd);
   memset(a, 0, sizeof *a);
 }
