@@ -28,7 +28,9 @@ static const char help[] =
   "                            parameters (config keys, see flexpm gradcheck --help);\n"
   "                            summary.json gains \"gradients\" (metric -> parameter ->\n"
   "                            value, null where not differentiable, with the reason\n"
-  "                            in \"gradient_notes\")\n"
+  "                            in \"gradient_notes\"); not with the sampled\n"
+  "                            controller (control.sample_rate > 0), whose command\n"
+  "                            jumps at every sample\n"
   "  --sens-trajectory         also write sensitivity.csv: d(xp, yp, phi)/dp per sample\n";
 
 static void print_summary(const char *name, const fpm_params *p, const fpm_sim *sim,
@@ -50,6 +52,12 @@ static void print_summary(const char *name, const fpm_params *p, const fpm_sim *
   printf("  peak force          %.4g N\n", S->max_abs_F);
   printf("  peak PZT voltage    %.4g V%s\n", S->max_abs_V,
          S->voltage_saturated ? " (saturated)" : "");
+  if (p->sample_rate > 0.0)
+    printf("  controller          sampled at %g Hz, loop delay %g us (docs/servo.md §4)\n",
+           p->sample_rate, 1e6 * p->loop_delay);
+  else if (p->loop_delay > 0.0 || p->tau_f > 0.0 || p->tau_a > 0.0 || p->ki > 0.0)
+    printf("  controller          continuous, loop delay %g us (Pade %d)%s\n",
+           1e6 * p->loop_delay, p->pade_order, S->force_saturated ? ", force clamped" : "");
   printf("  results in          %s/\n", dir);
 }
 

@@ -95,6 +95,38 @@ static void metrics_json(cJSON *j, const fpm_sim *sim)
   }
 }
 
+/* Which controller ran (docs/servo.md): written only when the servo as
+ * built is configured; without it the run is the ideal continuous PD of
+ * docs/model.md §3 and summary.json is what it always was. */
+static void controller_json(cJSON *j, const fpm_sim *sim, const fpm_model *m)
+{
+  const fpm_params *p = fpm_model_params(m);
+  const fpm_summary *S = fpm_sim_get_summary(sim);
+  if (!fpm_model_servo_extended(m))
+    return;
+  cJSON *c = cJSON_AddObjectToObject(j, "controller");
+  int sampled = p->sample_rate > 0.0;
+  cJSON_AddStringToObject(c, "kind", sampled ? "sampled" : "continuous");
+  if (sampled)
+    cJSON_AddNumberToObject(c, "sample_rate_hz", p->sample_rate);
+  cJSON_AddNumberToObject(c, "loop_delay_s", p->loop_delay);
+  if (!sampled && p->loop_delay > 0.0)
+    cJSON_AddNumberToObject(c, "delay_pade_order", p->pade_order);
+  cJSON_AddNumberToObject(c, "ki", p->ki);
+  cJSON_AddNumberToObject(c, "derivative_filter_tau_s", p->tau_f);
+  cJSON_AddNumberToObject(c, "actuator_tau_s", p->tau_a);
+  cJSON_AddNumberToObject(c, "amplifier_tau_s", p->tau_v);
+  if (p->force_unlimited)
+    cJSON_AddNullToObject(c, "force_max_N");
+  else
+    cJSON_AddNumberToObject(c, "force_max_N", p->force_max);
+  cJSON_AddBoolToObject(c, "force_saturated", S->force_saturated);
+  cJSON_AddNumberToObject(c, "states_per_chain", fpm_model_servo_states(m));
+  int rw = fpm_sim_col(sim, "rail_work"), n = fpm_sim_nrows(sim);
+  if (rw >= 0 && n > 0)
+    cJSON_AddNumberToObject(c, "rail_work_J", fpm_sim_row(sim, n - 1)[rw]);
+}
+
 static cJSON *summary_json(const fpm_sim *sim, const fpm_model *m, const fpm_provenance *pv)
 {
   const fpm_summary *S = fpm_sim_get_summary(sim);
@@ -125,6 +157,7 @@ static cJSON *summary_json(const fpm_sim *sim, const fpm_model *m, const fpm_pro
   cJSON_AddNumberToObject(mo, "link_mass_kg", fpm_model_link_mass(m));
   cJSON_AddNumberToObject(mo, "link_EI_Nm2", fpm_model_link_EI(m));
   cJSON_AddNumberToObject(mo, "pzt_moment_per_volt_NmV", fpm_params_moment_per_volt(p));
+  controller_json(j, sim, m);
   metrics_json(j, sim);
   cJSON_AddItemToObject(j, "solver", solver_json(p, fpm_sim_get_stats(sim)));
   cJSON_AddStringToObject(j, "config_resolved", pv->config_resolved ? pv->config_resolved : "");

@@ -127,6 +127,12 @@ static fpm_status var_bounds(const pctx *p, fpm_study_var *var,
     return fpm_sc_error(p->c, v[2], "%s (%s) must be less than %s (%s)", kl,
                         fpm_sc_written(v[1], a, sizeof a), ku,
                         fpm_sc_written(v[2], b, sizeof b));
+  if ((var->design == FPM_DP_KI || var->design == FPM_DP_TAU_F ||
+       var->design == FPM_DP_TAU_V) && !(var->lower > 0.0))
+    return fpm_sc_error(p->c, v[1], "%s (%s) must be > 0: %s is a state of the model only "
+                        "for positive values, and its derivative at 0 is one-sided "
+                        "(docs/servo.md §6)", kl, fpm_sc_written(v[1], a, sizeof a),
+                        fpm_design_info_of((fpm_design_id)var->design)->name);
   if (var->design == FPM_DP_A2 && var->upper > p->sys->link_length)
     return fpm_sc_error(p->c, v[2], "%s (%s) must not exceed manipulator.link_length (%s) "
                         "of the system config '%s': patch outside the link", ku,

@@ -332,7 +332,18 @@ static fpm_status load_system(sloader *L, fpm_study *s)
   fpm_status st = read_named(L, L->val[K_SYSTEM], "system", &L->sys_path, &text, &len);
   if (st) return st;
   free(text); /* read to report a missing file at its reference */
-  return fpm_config_load(L->sys_path, L->sys_sets, L->nsys, &s->system, L->c.err);
+  st = fpm_config_load(L->sys_path, L->sys_sets, L->nsys, &s->system, L->c.err);
+  if (st == FPM_OK && fpm_config_params(s->system)->sample_rate > 0.0)
+    /* docs/servo.md §4: the sampled controller is for checking a design */
+    return fpm_sc_error(&L->c, L->val[K_SYSTEM],
+                        "study.system: control.sample_rate = %g Hz: a study needs the "
+                        "continuous controller, because its gradients come from forward "
+                        "sensitivities, which cannot follow the jump of the held command at "
+                        "every sample; optimize with sample_rate 0 (the continuous model; "
+                        "add 1/(2 f_s) to control.loop_delay) and check the optimum with "
+                        "`flexpm simulate DIR/design.yaml --set control.sample_rate=...`",
+                        fpm_config_params(s->system)->sample_rate);
+  return st;
 }
 
 static fpm_status load_problem(sloader *L, fpm_study *s)
