@@ -17,6 +17,7 @@
  */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "flexpm/kernel.h"
@@ -70,6 +71,18 @@ void fpm_servo_layout_init(fpm_model *m)
 int fpm_model_servo_states(const fpm_model *m) { return m->sv.nx; }
 int fpm_model_has_rail_forces(const fpm_model *m) { return m->sv.friction; }
 int fpm_model_servo_extended(const fpm_model *m) { return !m->sv.ideal; }
+
+int fpm_params_servo_extended(const fpm_params *p)
+{
+  fpm_model *m = calloc(1, sizeof *m);
+  if (!m)
+    return 1;
+  m->p = *p;
+  fpm_servo_layout_init(m);
+  int ext = !m->sv.ideal;
+  free(m);
+  return ext;
+}
 
 void fpm_model_servo_state_name(const fpm_model *m, int i, int k, char *buf, size_t size)
 {

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "flexpm/model.h"
+#include "flexpm/sim.h"
 
 static fpm_status nomem(fpm_error *err)
 {
@@ -227,5 +228,128 @@ fpm_status fpm_plot_history(fpm_doc *d, const double *f, const double *viol, int
   free(k);
   free(best);
   free(v);
+  return st;
+}
+
+/* ---- the servo as built (docs/servo.md) ------------------------------------- */
+
+/* Column c of t as steps held from one output sample to the next, over
+ * t ≤ tmax [ms on x]. */
+static int staircase(const fpm_trace *t, int ct, int c, double tmax, double *x, double *y)
+{
+  int n = 0;
+  for (int r = 0; r < t->nrows; r++) {
+    double tr = t->v[(size_t)r * t->ncols + ct], v = t->v[(size_t)r * t->ncols + c];
+    if (tr > tmax) break;
+    if (n > 0) {
+      x[n] = 1e3 * tr;
+      y[n] = y[n - 1];
+      n++;
+    }
+    x[n] = 1e3 * tr;
+    y[n] = v;
+    n++;
+  }
+  return n;
+}
+
+fpm_status fpm_plot_held_force(fpm_doc *d, const fpm_run_ref *run, double sample_rate,
+                               double tmax, fpm_error *err)
+{
+  const fpm_trace *t = run->t;
+  int ct = fpm_trace_col(t, "t"), cc = fpm_trace_col(t, "Fcmd1"), cf = fpm_trace_col(t, "F1");
+  if (ct < 0 || cc < 0 || cf < 0) return FPM_OK;
+  double *x = malloc(2 * (size_t)t->nrows * sizeof *x), *y = malloc(2 * (size_t)t->nrows * sizeof *y);
+  fpm_figure *f = NULL;
+  fpm_status st = x && y ? fpm_figure_create(sample_rate > 0 ? "Held force command, chain 1"
+                                                             : "Force command, chain 1",
+                                             "t [ms]", "force [N]", &f, err)
+                         : nomem(err);
+  int n = st == FPM_OK ? staircase(t, ct, cc, tmax, x, y) : 0;
+  if (st == FPM_OK)
+    st = fpm_figure_add_line(f, sample_rate > 0 ? "held command" : "command", x, y, n,
+                             FPM_FIG_SOLID, err);
+  for (int r = 0, k = 0; st == FPM_OK && r < t->nrows; r++) {
+    double tr = t->v[(size_t)r * t->ncols + ct];
+    if (tr > tmax) break;
+    x[k] = 1e3 * tr;
+    y[k] = t->v[(size_t)r * t->ncols + cf];
+    n = ++k;
+  }
+  if (st == FPM_OK)
+    st = fpm_figure_add_line(f, "applied force (current loop)", x, y, n, FPM_FIG_DASHED, err);
+  if (st == FPM_OK) {
+    char caption[512];
+    if (sample_rate > 0)
+      snprintf(caption, sizeof caption,
+               "The force command of chain 1 as the %g Hz controller holds it (zero-order hold, "
+               "drawn as held between output samples: it changes every %g µs), and the force the "
+               "current loop applies (docs/servo.md §4). Output every simulation.output_dt.",
+               sample_rate, 1e6 / sample_rate);
+    else
+      snprintf(caption, sizeof caption,
+               "The force command of chain 1 after the loop delay and the drive's clamp, and the "
+               "force the current loop applies (docs/servo.md §1).");
+    st = fpm_doc_figure(d, "held_force", f, caption, err);
+  }
+  fpm_figure_free(f);
+  free(x);
+  free(y);
+  return st;
+}
+
+fpm_status fpm_plot_loop(fpm_doc *d, const fpm_params *p, fpm_error *err)
+{
+  enum { NF = 600 };
+  double f[NF], mag[NF], ph[NF];
+  fpm_loop_margins mg;
+  fpm_model *m = NULL;
+  fpm_figure *fm = NULL, *fp = NULL;
+  for (int k = 0; k < NF; k++)
+    f[k] = pow(10.0, -1.0 + 5.3 * k / (NF - 1));   /* 0.1 Hz … 20 kHz */
+  fpm_status st = fpm_model_create(p, &m, err);
+  if (st == FPM_OK) st = fpm_loop_response(m, 0, NF, f, mag, ph, &mg, err);
+  if (st == FPM_OK)
+    st = fpm_figure_create("Open position loop of chain 1 (links locked): gain", "f [Hz]",
+                           "|L| [dB]", &fm, err);
+  if (st == FPM_OK) fpm_figure_set_log(fm, 1, 0);
+  if (st == FPM_OK) st = fpm_figure_add_line(fm, "|L(j2πf)|", f, mag, NF, FPM_FIG_SOLID, err);
+  if (st == FPM_OK) st = fpm_figure_add_hline(fm, 0.0, "0 dB", err);
+  if (st == FPM_OK)
+    st = fpm_figure_create("Open position loop of chain 1 (links locked): phase", "f [Hz]",
+                           "∠L [deg]", &fp, err);
+  if (st == FPM_OK) fpm_figure_set_log(fp, 1, 0);
+  if (st == FPM_OK) st = fpm_figure_add_line(fp, "∠L(j2πf)", f, ph, NF, FPM_FIG_SOLID, err);
+  if (st == FPM_OK) st = fpm_figure_add_hline(fp, -180.0, "−180°", err);
+  char caption[768];
+  snprintf(caption, sizeof caption,
+           "Frequency response of the open position loop of chain 1 at the design: the links "
+           "locked, chains 2 and 3 closed by their servos, chain 1 broken where its force acts on "
+           "its slider (from the linearization at the home pose of docs/servo.md §5). Gain "
+           "crossover %.4g Hz, phase margin %.3g°; phase crossover %.4g Hz, gain margin %.3g dB "
+           "(and %.3g dB at %.4g Hz below the crossover).",
+           mg.gain_crossover_hz, mg.phase_margin_deg, mg.phase_crossover_hz, mg.gain_margin_db,
+           mg.lower_gain_margin_db, mg.lower_phase_crossover_hz);
+  if (st == FPM_OK) st = fpm_doc_figure(d, "loop_gain", fm, caption, err);
+  if (st == FPM_OK) st = fpm_doc_figure(d, "loop_phase", fp, caption, err);
+  if (st == FPM_OK) {
+    static const char *const head[] = {"margin", "value", "at"};
+    char v[3][32], at[3][32];
+    snprintf(v[0], 32, "%.3g°", mg.phase_margin_deg);
+    snprintf(at[0], 32, "%.4g Hz", mg.gain_crossover_hz);
+    snprintf(v[1], 32, "%.3g dB", mg.gain_margin_db);
+    snprintf(at[1], 32, "%.4g Hz", mg.phase_crossover_hz);
+    snprintf(v[2], 32, "%.3g dB", mg.lower_gain_margin_db);
+    snprintf(at[2], 32, "%.4g Hz", mg.lower_phase_crossover_hz);
+    static const char *const what[] = {"phase margin (gain crossover)",
+                                       "gain margin (phase crossover above it)",
+                                       "gain reduction margin (phase crossover below it)"};
+    fpm_doc_table(d, 3, head);
+    for (int i = 0; i < 3; i++) fpm_doc_row(d, (const char *const[]){what[i], v[i], at[i]});
+    fpm_doc_table_end(d);
+  }
+  fpm_figure_free(fm);
+  fpm_figure_free(fp);
+  fpm_model_free(m);
   return st;
 }

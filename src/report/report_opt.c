@@ -72,6 +72,33 @@ static void variables_table(fpm_doc *d, const cJSON *o)
   fpm_doc_table_end(d);
 }
 
+/* optimum.json's "limits" (studies of the servo as built): what holds
+ * each variable where it is. */
+static void limits_table(fpm_doc *d, const cJSON *o)
+{
+  static const char *const head[] = {"variable", "optimum", "limited by", "shares of the balance"};
+  const cJSON *lim = cJSON_GetObjectItem(o, "limits"), *v, *sh;
+  if (!cJSON_IsObject(lim)) return;
+  fpm_doc_subsection(d, "What limits each variable at the optimum");
+  fpm_doc_para(d, "%s.", fpm_rp_str(lim, "method"));
+  fpm_doc_table(d, 4, head);
+  cJSON_ArrayForEach(v, cJSON_GetObjectItem(lim, "variables")) {
+    char x[32], by[160], shares[512] = "";
+    size_t n = 0;
+    num(x, sizeof x, fpm_rp_num(v, "optimum"));
+    if (cJSON_GetObjectItem(v, "mode_freq_hz"))
+      snprintf(by, sizeof by, "%s (the %.4g Hz mode, ζ = %.3g)", fpm_rp_str(v, "limited_by"),
+               fpm_rp_num(v, "mode_freq_hz"), fpm_rp_num(v, "mode_damping_ratio"));
+    else
+      snprintf(by, sizeof by, "%s", fpm_rp_str(v, "limited_by"));
+    cJSON_ArrayForEach(sh, cJSON_GetObjectItem(v, "shares"))
+      n += (size_t)snprintf(shares + n, n < sizeof shares ? sizeof shares - n : 0, "%s%s %.0f %%",
+                            n ? ", " : "", sh->string, 100.0 * sh->valuedouble);
+    fpm_doc_row(d, (const char *const[]){fpm_rp_str(v, "variable"), x, by, shares});
+  }
+  fpm_doc_table_end(d);
+}
+
 static void constraints_table(fpm_doc *d, const cJSON *o)
 {
   static const char *const head[] = {"constraint", "limit", "margin at the optimum",
@@ -174,6 +201,7 @@ static fpm_status figures(fpm_doc *d, const char *dir, const cJSON *o, fpm_param
   if (st == FPM_OK) st = fpm_plot_tip(d, runs + first, 2 - first, err);
   if (st == FPM_OK) st = fpm_plot_modal(d, &runs[1], err);
   if (st == FPM_OK) st = fpm_plot_inputs(d, runs + first, 2 - first, err);
+  if (st == FPM_OK && fpm_params_servo_extended(&po)) st = fpm_plot_loop(d, &po, err);
   if (st == FPM_OK) st = fpm_plot_eq34(d, &po, err);
   double ctol = fpm_rp_num(cJSON_GetObjectItem(o, "optimizer"), "ctol");
   if (st == FPM_OK) st = history(d, dir, o, isfinite(ctol) ? ctol : 1e-6, err);
@@ -235,6 +263,7 @@ fpm_status fpm_report_optimization(const char *dir, const char *html, fpm_error 
     fpm_doc_section(d, "design", "Design");
     variables_table(d, o);
     constraints_table(d, o);
+    limits_table(d, o);
     st = figures(d, dir, o, &po, err);
   }
   if (st == FPM_OK) {

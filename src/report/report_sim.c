@@ -33,6 +33,28 @@ static void summary_table(fpm_doc *d, const cJSON *s)
   fpm_doc_table_end(d);
 }
 
+/* The servo as built (summary.json's "controller", docs/servo.md): which
+ * controller ran and the force command it held. */
+static fpm_status controller_figure(fpm_doc *d, const cJSON *s, const fpm_run_ref *run,
+                                    fpm_error *err)
+{
+  const cJSON *c = cJSON_GetObjectItem(s, "controller");
+  if (!c) return FPM_OK;   /* the ideal PD of docs/model.md §3 */
+  double fs = fpm_rp_num(c, "sample_rate_hz");
+  int sampled = !strcmp(fpm_rp_str(c, "kind"), "sampled");
+  if (sampled)
+    fpm_doc_para(d, "The controller ran sampled at %g Hz with a loop delay of %g µs: the command "
+                 "is computed at the samples and held (docs/servo.md §4).", fs,
+                 1e6 * fpm_rp_num(c, "loop_delay_s"));
+  else
+    fpm_doc_para(d, "The controller ran continuously, its loop delay of %g µs as a Padé "
+                 "approximant (docs/servo.md §1)%s.", 1e6 * fpm_rp_num(c, "loop_delay_s"),
+                 cJSON_IsTrue(cJSON_GetObjectItem(c, "force_saturated"))
+                     ? "; the drive's force limit clamped the command" : "");
+  /* the move and a little after it, where the steps are visible */
+  return fpm_plot_held_force(d, run, sampled ? fs : 0.0, 15e-3, err);
+}
+
 fpm_status fpm_report_simulation(const char *dir, const char *html, fpm_error *err)
 {
   cJSON *s = NULL;
@@ -56,6 +78,7 @@ fpm_status fpm_report_simulation(const char *dir, const char *html, fpm_error *e
     if (st == FPM_OK) st = fpm_plot_tip(d, &run, 1, err);
     if (st == FPM_OK) st = fpm_plot_modal(d, &run, err);
     if (st == FPM_OK) st = fpm_plot_inputs(d, &run, 1, err);
+    if (st == FPM_OK) st = controller_figure(d, s, &run, err);
   }
   /* The resolved config gives the Eq. (34) map and the solver settings. */
   fpm_config *cfg = NULL;

@@ -26,7 +26,7 @@
 /* Orthonormal basis of the null space of the rows × n matrix A. */
 fpm_status fpm_lin_null_space(int rows, int n, const double *A, fpm_linsys *ls, fpm_error *err)
 {
-  double a[(6 + 3) * FPM_NQ_MAX], s[FPM_NQ_MAX], u[1], vt[FPM_NQ_MAX * FPM_NQ_MAX], superb[FPM_NQ_MAX];
+  double a[FPM_NQ_MAX * FPM_NQ_MAX], s[FPM_NQ_MAX], u[1], vt[FPM_NQ_MAX * FPM_NQ_MAX], superb[FPM_NQ_MAX];
   memcpy(a, A, sizeof(double) * rows * n);
   lapack_int info = LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'N', 'A', rows, n, a, n, s, u, 1, vt, n,
                                    superb);

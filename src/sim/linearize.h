@@ -50,7 +50,8 @@ void fpm_lin_state_matrix(const fpm_linsys *ls, const double *MK, int ldk, const
  * made into *own (free it after use). */
 fpm_status fpm_lin_model(const fpm_model *m, fpm_model **own, const fpm_model **use,
                          fpm_error *err);
-/* Orthonormal basis of the null space of the rows × n matrix A into ls. */
+/* Orthonormal basis of the null space of the rows × n matrix A (rows ≤ n)
+ * into ls. */
 fpm_status fpm_lin_null_space(int rows, int n, const double *A, fpm_linsys *ls, fpm_error *err);
 /* R = Nᵀ A N (k × k) for a full n × n matrix A. */
 void fpm_lin_reduce(const fpm_linsys *ls, const double *A, double *R);

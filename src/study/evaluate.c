@@ -42,6 +42,7 @@ struct fpm_design_eval {
   con_def con[FPM_OPT_MAX_CONS];
   double eig_ref[FPM_OPT_MAX_CONS];  /* |λ_k| at the start */
   fpm_metric metrics[FPM_NMETRICS];
+  double eig_re[FPM_LIN_EIG_MAX], eig_im[FPM_LIN_EIG_MAX]; /* of the last evaluation */
   fpm_error err;
 };
 
@@ -165,6 +166,17 @@ int fpm_design_eval_ncons(const fpm_design_eval *ev) { return ev->m; }
 const char *fpm_design_eval_con_name(const fpm_design_eval *ev, int j) { return ev->con[j].name; }
 double fpm_design_eval_con_limit(const fpm_design_eval *ev, int j) { return ev->con[j].limit; }
 const fpm_error *fpm_design_eval_error(const fpm_design_eval *ev) { return &ev->err; }
+
+int fpm_design_eval_var(const fpm_design_eval *ev, int k) { return ev->ids[k]; }
+
+int fpm_design_eval_con_eigenvalue(const fpm_design_eval *ev, int j, double *re, double *im)
+{
+  if (ev->con[j].kind != C_STABILITY)
+    return 0;
+  *re = ev->eig_re[ev->con[j].index];
+  *im = ev->eig_im[ev->con[j].index];
+  return 1;
+}
 
 const fpm_metric *fpm_design_eval_metric(const fpm_design_eval *ev, fpm_metric_id id)
 {
@@ -308,6 +320,10 @@ int fpm_design_evaluate(const double *x, double *f, double *grad, double *c, dou
     rc = fpm_sim_run(s, &ev->err);
   if (rc == FPM_OK && ev->pb.has_stability)
     rc = fpm_stability_margins(m, ev->ids, np, st, &ev->err);
+  if (rc == FPM_OK && ev->pb.has_stability) {
+    memcpy(ev->eig_re, st->eig_re, sizeof ev->eig_re);
+    memcpy(ev->eig_im, st->eig_im, sizeof ev->eig_im);
+  }
   if (rc == FPM_OK) {
     for (int id = 0; id < FPM_NMETRICS; id++)
       ev->metrics[id] = *fpm_sim_get_metric(s, id);

@@ -24,6 +24,7 @@
 #include "flexpm/results.h"
 #include "flexpm/run.h"
 #include "fpm_version.h"
+#include "gain_limits.h"
 #include "run_mpi.h"
 #if FPM_HAVE_MPI
 #include <mpi.h>
@@ -325,6 +326,9 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
   }
   cJSON_AddItemToObject(j, "variables", variables_json(R, pb, xb, res->x));
   cJSON_AddItemToObject(j, "constraints", constraints_json(R, c1, c0));
+  /* On the servo as built (docs/servo.md §7): what holds each variable. */
+  if (ok1 && fpm_params_servo_extended(fpm_config_params(fpm_study_system(st))))
+    cJSON_AddItemToObject(j, "limits", fpm_limits_json(R->ev, &R->prob, res->x));
   cJSON *mt = cJSON_AddObjectToObject(j, "metrics");
   cJSON_AddItemToObject(mt, "baseline", m0);
   cJSON_AddItemToObject(mt, "optimum", m1);

@@ -145,6 +145,7 @@ void fpm_model_servo_state_name(const fpm_model *m, int i, int k, char *buf, siz
 int fpm_model_has_rail_forces(const fpm_model *m);
 /* 1 if any term of docs/servo.md is away from the ideal PD of docs/model.md §3. */
 int fpm_model_servo_extended(const fpm_model *m);
+int fpm_params_servo_extended(const fpm_params *p);
 
 /* Inputs at t with the controller states x (3 · fpm_model_servo_states,
  * NULL when there are none) and, for the sampled controller, the held

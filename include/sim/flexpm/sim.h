@@ -140,6 +140,26 @@ typedef struct {
 fpm_status fpm_stability_margins(const fpm_model *m, const int *ids, int np, fpm_stability *out,
                                  fpm_error *err);
 
+/* The open position loop of one chain (docs/servo.md §5): the links
+ * locked, the other two chains closed, chain `chain`'s loop broken where
+ * its force acts on its slider; L(jω) from the same linearization at the
+ * home pose.  The margins: the phase margin at the (last) gain crossover
+ * |L| = 1, the gain margin at the phase crossover ∠L = −180° above it (by
+ * how much the gain may rise) and the one below it (by how much it may
+ * fall: a PID on a free slider starts below −180°); INFINITY/NAN where
+ * there is none. */
+typedef struct {
+  double gain_crossover_hz, phase_margin_deg;
+  double phase_crossover_hz, gain_margin_db;
+  double lower_phase_crossover_hz, lower_gain_margin_db;
+} fpm_loop_margins;
+
+/* |L| [dB] and ∠L [deg] (unwrapped) at the nf frequencies freq_hz
+ * (increasing), and the margins. */
+fpm_status fpm_loop_response(const fpm_model *m, int chain, int nf, const double *freq_hz,
+                             double *mag_db, double *phase_deg, fpm_loop_margins *mg,
+                             fpm_error *err);
+
 #ifdef __cplusplus
 }
 #endif

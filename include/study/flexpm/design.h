@@ -39,6 +39,13 @@ int fpm_design_evaluate(const double *x, double *f, double *grad, double *c, dou
                         void *ev);
 const fpm_error *fpm_design_eval_error(const fpm_design_eval *ev);
 
+/* The design parameter (fpm_design_id) of variable k. */
+int fpm_design_eval_var(const fpm_design_eval *ev, int k);
+
+/* 1 and the eigenvalue λ = re + i·im it bounds (at the last evaluation)
+ * if constraint j is a stability constraint; 0 otherwise. */
+int fpm_design_eval_con_eigenvalue(const fpm_design_eval *ev, int j, double *re, double *im);
+
 /* The parameters of design x (base with the variables set). */
 void fpm_design_params(const fpm_design_eval *ev, const double *x, fpm_params *p);
 
