@@ -14,7 +14,9 @@ study:
   problem: ../problems/codesign_servo.yaml     # variables, objective, constraints
 
 optimizer:
-  algorithm: LD_SLSQP                    # gradient-based SQP (NLopt)
+  algorithm: IPOPT                       # interior point (converges here in ~110 evaluations;
+                                         # SLSQP from this start spends 120 and stops 0.1 V
+                                         # over the voltage limit, docs/servo.md §7)
   xtol_rel: 1e-4                         # relative step on the scaled variables
   ftol_rel: 1e-8                         # relative change of the objective
-  max_evals: 120                         # simulations (with sensitivities) per start
+  max_evals: 160                         # simulations (with sensitivities) per start

@@ -24,11 +24,17 @@
 #   k_i > 0, so the lower bound is not 0 (docs/servo.md §6).
 # - derivative_filter_tau [10, 200] us: from a tenth of a sample to two
 #   samples of the 10 kHz axis.
-# - stability_margin 0.05: every closed-loop eigenvalue with damping ratio
-#   >= 5 %, the floor a servo engineer accepts (the ideal co-design used
-#   0.2 %), now on the controller's modes too.
-# - Start: configs/servo.yaml's values (kp, kd of Table III, ki 2e5,
-#   tau_f 30 us) with the patch near the tip, a1 = 145 mm, a2 = 195 mm.
+# - stability_margin 0.1: every closed-loop eigenvalue, the controller's
+#   modes included, with a damping ratio >= 10 % (the ideal co-design used
+#   0.2 %).  5 % is the floor a servo engineer accepts; at 5 % the optimum
+#   sits where half a sample more delay (the sampled check with the 150 us
+#   kept as computation delay) makes the 700 Hz servo mode unstable, and 10 %
+#   keeps it stable there (docs/servo.md §7).
+# - Start: a 1e6 N/m, 1000 N s/m position loop (about 300 Hz on the 0.3 kg
+#   of a slider and its share of link and platform), ki 2e7 (corner
+#   20 1/s), tau_f 20 us, kf 2000 V s/m, 3 mm links, the patch near the tip
+#   (a1 = 145 mm, a2 = 195 mm).  The baseline of optimum.json is
+#   configs/servo.yaml as it is (the paper's gains).
 name: codesign_servo
 description: >
   Co-design of the PZT patch (a1, a2), the PID gains (kp, kd, ki), the
@@ -41,13 +47,13 @@ description: >
 variables:
   - {name: pzt.a1, lower: 0.005, upper: 0.17, scale: 0.05, initial: 0.145}  # [m]
   - {name: pzt.a2, lower: 0.02, upper: 0.195, scale: 0.05, initial: 0.195}  # [m]
-  - {name: control.kp, lower: 2000, upper: 2e7, scale: 1e6}             # [N/m]
-  - {name: control.kd, lower: 50, upper: 3e4, scale: 1000}              # [N s/m]
-  - {name: pzt.kf, lower: 0, upper: 6000, scale: 1500}                  # [V s/m]
-  - {name: link.width, lower: 0.025, upper: 0.05, scale: 0.025}         # [m] not below the 25 mm patch width
-  - {name: link.thickness, lower: 0.0008, upper: 0.006, scale: 0.0015}  # [m]
-  - {name: control.ki, lower: 1e3, upper: 1e9, scale: 1e6}              # [N/(m s)]
-  - {name: control.derivative_filter_tau, lower: 1e-5, upper: 2e-4, scale: 3e-5}  # [s]
+  - {name: control.kp, lower: 2000, upper: 2e7, scale: 1e6, initial: 1e6}       # [N/m]
+  - {name: control.kd, lower: 50, upper: 3e4, scale: 1000, initial: 1000}       # [N s/m]
+  - {name: pzt.kf, lower: 0, upper: 6000, scale: 1500, initial: 2000}           # [V s/m]
+  - {name: link.width, lower: 0.025, upper: 0.05, scale: 0.025}                 # [m] not below the 25 mm patch width
+  - {name: link.thickness, lower: 0.0008, upper: 0.006, scale: 0.0015, initial: 0.003}  # [m]
+  - {name: control.ki, lower: 1e3, upper: 1e9, scale: 1e7, initial: 2e7}        # [N/(m s)]
+  - {name: control.derivative_filter_tau, lower: 1e-5, upper: 2e-4, scale: 3e-5, initial: 2e-5}  # [s]
 
 objective:
   - {metric: settling_surrogate, weight: 1, scale: 0.01}   # [s]
@@ -61,4 +67,4 @@ constraints:
   stress: {yield: 276e6, safety_factor: 2}   # [Pa] aluminium 6061-T6
   buckling_safety_factor: 3               # on the Euler load of a link
   moving_mass_max: 1.6                    # [kg]
-  stability_margin: 0.05                  # smallest damping ratio of every eigenvalue
+  stability_margin: 0.1                   # smallest damping ratio of every eigenvalue

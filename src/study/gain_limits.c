@@ -26,6 +26,9 @@
 
 /* Share of a term below which it does not count as what holds a variable. */
 #define LIMIT_SHARE 0.25
+/* A variable whose balance is below this fraction of the largest one is
+ * flat there: nothing holds it. */
+#define FLAT 1e-3
 
 /* Nonnegative least squares min ‖g + Jᵀμ‖, μ ≥ 0, for the na active rows
  * of J (na × nf, row-major), by projected coordinate descent (na is a few,
@@ -84,9 +87,19 @@ static void build(const fpm_opt_problem *p, const double *x, const double *c, co
   nnls(K->na, K->nf, K->J, K->g, K->mu);
 }
 
-/* The entry of variable k (its index a among the free ones, or −1). */
+/* |∂f/∂x| + Σ|t_jk| of free variable a: how strongly it is held. */
+static double balance(const kkt *K, int a)
+{
+  double total = fabs(K->g[a]);
+  for (int b = 0; b < K->na; b++)
+    total += fabs(K->mu[b] * K->J[b * K->nf + a]);
+  return total;
+}
+
+/* The entry of variable k (its index a among the free ones, or −1);
+ * biggest is the largest balance of any free variable. */
 static cJSON *variable_entry(const fpm_design_eval *ev, const fpm_opt_problem *p,
-                             const double *x, const kkt *K, int k, int a)
+                             const double *x, const kkt *K, int k, int a, double biggest)
 {
   cJSON *v = cJSON_CreateObject();
   cJSON_AddStringToObject(v, "variable", fpm_design_info_of(
@@ -97,11 +110,10 @@ static cJSON *variable_entry(const fpm_design_eval *ev, const fpm_opt_problem *p
     cJSON_AddStringToObject(v, "limited_by", up ? "upper bound" : "lower bound");
     return v;
   }
-  double total = fabs(K->g[a]), best = 0.0;
+  double total = balance(K, a), best = 0.0;
   int jbest = -1;
   for (int b = 0; b < K->na; b++) {
     double t = fabs(K->mu[b] * K->J[b * K->nf + a]);
-    total += t;
     if (t > best) {
       best = t;
       jbest = b;
@@ -114,7 +126,10 @@ static cJSON *variable_entry(const fpm_design_eval *ev, const fpm_opt_problem *p
       cJSON_AddNumberToObject(sh, fpm_design_eval_con_name(ev, K->act[b]), t / total);
   }
   cJSON_AddNumberToObject(v, "objective_slope_scaled", K->g[a]);
-  if (jbest >= 0 && total > 0.0 && best >= LIMIT_SHARE * total) {
+  if (total < FLAT * biggest) {
+    /* neither the objective nor a constraint moves with it here */
+    cJSON_AddStringToObject(v, "limited_by", "nothing (flat: the objective hardly depends on it)");
+  } else if (jbest >= 0 && total > 0.0 && best >= LIMIT_SHARE * total) {
     int j = K->act[jbest];
     double re, im;
     cJSON_AddStringToObject(v, "limited_by", fpm_design_eval_con_name(ev, j));
@@ -144,14 +159,18 @@ cJSON *fpm_limits_json(fpm_design_eval *ev, const fpm_opt_problem *p, const doub
                             "constraints fitted to the objective's gradient over the variables "
                             "off their bounds, in the optimizer's scales; a variable is limited "
                             "by the constraint that carries >= 25 % of its balance, by the "
-                            "objective when none does, or by its bound");
+                            "objective when none does, by nothing when its balance is below "
+                            "1e-3 of the largest (flat), or by its bound");
     cJSON *mu = cJSON_AddObjectToObject(out, "multipliers");
     for (int b = 0; b < K->na; b++)
       cJSON_AddNumberToObject(mu, fpm_design_eval_con_name(ev, K->act[b]), K->mu[b]);
     cJSON *arr = cJSON_AddArrayToObject(out, "variables");
+    double biggest = 0.0;
+    for (int a = 0; a < K->nf; a++)
+      biggest = fmax(biggest, balance(K, a));
     for (int k = 0, a = 0; k < p->n; k++) {
       int idx = a < K->nf && K->free_var[a] == k ? a++ : -1;
-      cJSON_AddItemToArray(arr, variable_entry(ev, p, x, K, k, idx));
+      cJSON_AddItemToArray(arr, variable_entry(ev, p, x, K, k, idx, biggest));
     }
   }
   free(grad);

@@ -13,3 +13,12 @@ test('optimize_mpi', find_program('bash'),
   depends: flexpm_exe,
   suite: 'optimize',
   timeout: 600)
+# The co-design of the servo as built from a start near its optimum:
+# SLSQP and Ipopt agree, the gains are off their bounds, and the sampled
+# 10 kHz run of design.yaml settles (docs/servo.md §7).
+test_optimize_servo_exe = executable('test_optimize_servo', 'test_optimize_servo.c',
+  dependencies: [flexpm_dep, dependency('cmocka')])
+test('optimize_servo', test_optimize_servo_exe,
+  args: [meson.project_source_root()],
+  suite: 'optimize',
+  timeout: 600)

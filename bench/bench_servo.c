@@ -1,0 +1,118 @@
+/* bench_servo.c — what the servo as built (docs/servo.md) costs: one
+ * simulation and one sensitivity run (the 9 variables of
+ * problems/codesign_servo.yaml) of configs/servo.yaml, as multiples of the
+ * ideal configs/paper.yaml measured in the same run; the sampled 10 kHz
+ * controller; and the Coulomb friction F_c = 2 N at smoothing velocities
+ * v_s = 1e-2, 1e-3, 1e-4 m/s (its tanh is a damper F_c/v_s near rest that
+ * the integrator must resolve).  Medians of repeated runs (rtol 1e-8).
+ *
+ * usage: bench_servo [SOURCE_ROOT (default .)] [min_seconds_per_case (default 2)]
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+
+#include "flexpm/config.h"
+#include "flexpm/sim.h"
+
+static double now(void)
+{
+  struct timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+static int cmp(const void *a, const void *b)
+{
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+typedef struct {
+  const char *name, *config;
+  const char *sets[4];
+  int sens;
+} bench_case;
+
+/* The 9 design variables of problems/codesign_servo.yaml. */
+static const char *const servo_vars[] = {
+  "pzt.a1", "pzt.a2", "control.kp", "control.kd", "pzt.kf", "link.width", "link.thickness",
+  "control.ki", "control.derivative_filter_tau"};
+
+static double run_case(const char *root, const bench_case *c, double min_s, double base)
+{
+  char path[1200];
+  int nsets = 0, ids[9], nids = 0;
+  while (nsets < 4 && c->sets[nsets]) nsets++;
+  snprintf(path, sizeof path, "%s/configs/%s", root, c->config);
+  fpm_config *cfg;
+  fpm_model *m;
+  fpm_sim *s;
+  fpm_error e;
+  if (fpm_config_load(path, c->sets, nsets, &cfg, &e) ||
+      fpm_model_create(fpm_config_params(cfg), &m, &e) || fpm_sim_create(m, &s, &e)) {
+    fprintf(stderr, "bench_servo: %s: %s\n", c->name, e.msg);
+    exit(1);
+  }
+  for (int k = 0; c->sens && k < 9; k++) {
+    int id = fpm_design_find(servo_vars[k]);
+    if (id >= 0 && fpm_design_active(fpm_config_params(cfg), (fpm_design_id)id)) ids[nids++] = id;
+  }
+  if (nids && fpm_sim_set_sensitivities(s, ids, nids, &e)) {
+    fprintf(stderr, "bench_servo: %s: %s\n", c->name, e.msg);
+    exit(1);
+  }
+  double t[200], t_start = now();
+  int n = 0;
+  while (n < 200 && (n < 3 || now() - t_start < min_s)) {
+    double t0 = now();
+    if (fpm_sim_run(s, &e) != FPM_OK) {
+      fprintf(stderr, "bench_servo: %s: %s\n", c->name, e.msg);
+      exit(1);
+    }
+    t[n++] = now() - t0;
+  }
+  qsort(t, (size_t)n, sizeof t[0], cmp);
+  double med = t[n / 2];
+  const fpm_sim_stats *st = fpm_sim_get_stats(s);
+  printf("%-44s %9.2f %8.2f %4d %8ld %8ld\n", c->name, 1e3 * med, base > 0 ? med / base : 1.0, n,
+         st->steps, st->rhs_evals);
+  fpm_sim_free(s);
+  fpm_model_free(m);
+  fpm_config_free(cfg);
+  return med;
+}
+
+int main(int argc, char **argv)
+{
+  const char *root = argc > 1 ? argv[1] : ".";
+  double min_s = argc > 2 ? atof(argv[2]) : 2.0;
+  static const bench_case plain = {"paper.yaml, simulation (baseline)", "paper.yaml",
+                                   {"simulation.rtol=1e-8"}, 0};
+  static const bench_case sens = {"paper.yaml, sensitivities (7 of the 9)", "paper.yaml",
+                                  {"simulation.rtol=1e-8"}, 1};
+  static const bench_case cases[] = {
+    {"servo.yaml, simulation", "servo.yaml", {"simulation.rtol=1e-8"}, 0},
+    {"servo.yaml, sampled at 10 kHz (T = 100 us)", "servo.yaml",
+     {"simulation.rtol=1e-8", "control.sample_rate=10000", "control.loop_delay=1e-4"}, 0},
+    {"servo.yaml, F_c = 2 N, v_s = 1e-2 m/s", "servo.yaml",
+     {"simulation.rtol=1e-8", "manipulator.rail_friction_coulomb=2",
+      "manipulator.rail_friction_velocity=1e-2"}, 0},
+    {"servo.yaml, F_c = 2 N, v_s = 1e-3 m/s", "servo.yaml",
+     {"simulation.rtol=1e-8", "manipulator.rail_friction_coulomb=2",
+      "manipulator.rail_friction_velocity=1e-3"}, 0},
+    {"servo.yaml, F_c = 2 N, v_s = 1e-4 m/s", "servo.yaml",
+     {"simulation.rtol=1e-8", "manipulator.rail_friction_coulomb=2",
+      "manipulator.rail_friction_velocity=1e-4"}, 0},
+  };
+  static const bench_case sens_servo = {"servo.yaml, sensitivities (9)", "servo.yaml",
+                                        {"simulation.rtol=1e-8"}, 1};
+  printf("%-44s %9s %8s %4s %8s %8s\n", "case", "ms", "x paper", "runs", "steps", "rhs");
+  double base = run_case(root, &plain, min_s, 0.0);
+  for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++)
+    run_case(root, &cases[k], min_s, base);
+  double sbase = run_case(root, &sens, min_s, base);
+  double ss = run_case(root, &sens_servo, min_s, base);
+  printf("sensitivity run of servo.yaml: %.2f x that of paper.yaml\n", ss / sbase);
+  return 0;
+}
