@@ -13,7 +13,9 @@ static const char help[] =
   "Linearize the model about the home pose and print, as JSON on stdout, the\n"
   "natural frequencies [Hz] and damping ratios of\n"
   "  locked       the sliders locked, inputs off (the chains' own modes)\n"
-  "  closed_loop  with the configured PD servo and PZT feedback\n"
+  "  closed_loop  with the configured PD servo and PZT feedback (and the\n"
+  "               controller states of the servo as built, docs/servo.md §5; a\n"
+  "               sampled controller as its continuous model, delay T + 1/(2 f_s))\n"
   "sorted by frequency; overdamped (real) poles go to real_poles_per_s.\n"
   "A closed loop with a negative damping ratio is unstable: it is flagged in\n"
   "the JSON (\"closed_loop_stable\": false) and with a warning on stderr.\n";
