@@ -611,6 +611,29 @@ static void test_err_system(void **state)
                "--set 'control.kp=-1': control.kp: expected a number >= 0 [N/m], got '-1'");
 }
 
+/* docs/servo.md §4: a study needs the continuous controller. */
+static void test_err_sampled_system(void **state)
+{
+  const char *sets[] = {"control.sample_rate=10000"};
+  expect_error(state, STUDY, PROBLEM, sets, 1,
+               "{S}:2:11: study.system: control.sample_rate = 10000 Hz: a study needs the "
+               "continuous controller, because its gradients come from forward sensitivities, "
+               "which cannot follow the jump of the held command at every sample; optimize with "
+               "sample_rate 0 (the continuous model; add 1/(2 f_s) to control.loop_delay) and "
+               "check the optimum with `flexpm simulate DIR/design.yaml --set "
+               "control.sample_rate=...`");
+}
+
+/* docs/servo.md §6: k_i, tau_f and tau_v are states only for positive values. */
+static void test_err_servo_lower_bound(void **state)
+{
+  problem_error(state, PROBLEM_HEAD "  - {name: control.ki, lower: 0, upper: 2e6, initial: 1e5}\n"
+                OBJECTIVE,
+                "{P}:3:31: variables[1].lower (0) must be > 0: control.ki is a state of the "
+                "model only for positive values, and its derivative at 0 is one-sided "
+                "(docs/servo.md §6)");
+}
+
 /* ---- bad problem files ------------------------------------------------- */
 
 static void test_err_problem_unknown_keys(void **state)
@@ -639,11 +662,12 @@ static void test_err_problem_unknown_keys(void **state)
 
 static void test_err_unknown_design(void **state)
 {
-  problem_error(state, PROBLEM_HEAD "  - {name: control.ki, lower: 1, upper: 2}\n" OBJECTIVE,
+  problem_error(state, PROBLEM_HEAD "  - {name: control.kz, lower: 1, upper: 2}\n" OBJECTIVE,
                 "{P}:3:12: variables[1].name: expected one of the design parameters "
                 "(pzt.a1, pzt.a2, control.kp, control.kd, pzt.kf, link.width, "
                 "link.thickness, link.youngs_modulus, link.density, "
-                "manipulator.platform_mass, manipulator.slider_mass), got 'control.ki'");
+                "manipulator.platform_mass, manipulator.slider_mass, control.ki, "
+                "control.derivative_filter_tau, pzt.amplifier_tau), got 'control.kz'");
 }
 
 static void test_err_unknown_metric(void **state)
@@ -848,6 +872,8 @@ int main(int argc, char **argv)
       cmocka_unit_test_prestate(test_err_system, &fx),
       cmocka_unit_test_prestate(test_err_problem_unknown_keys, &fx),
       cmocka_unit_test_prestate(test_err_unknown_design, &fx),
+      cmocka_unit_test_prestate(test_err_sampled_system, &fx),
+      cmocka_unit_test_prestate(test_err_servo_lower_bound, &fx),
       cmocka_unit_test_prestate(test_err_unknown_metric, &fx),
       cmocka_unit_test_prestate(test_err_unknown_algorithm, &fx),
       cmocka_unit_test_prestate(test_err_bounds, &fx),
