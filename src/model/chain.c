@@ -48,17 +48,26 @@ void fpm_chain_tip(const fpm_model *m, const fpm_chain_state *s, double *w, doub
   *wd = b;
 }
 
-void fpm_chain_geometry(const fpm_model *m, int i, const fpm_chain_state *s, const double X[3],
-                        fpm_chain_geom *g)
+void fpm_chain_trig_of(const fpm_model *m, int i, double beta, double phi, fpm_chain_trig *tr)
+{
+  double th = m->p.vertex_angle[i] + phi;
+  tr->sb = sin(beta);
+  tr->cb = cos(beta);
+  tr->sth = sin(th);
+  tr->cth = cos(th);
+}
+
+void fpm_chain_geometry_trig(const fpm_model *m, int i, const fpm_chain_state *s,
+                             const fpm_chain_trig *tr, fpm_chain_geom *g)
 {
   const double *eta = s->u + 2, *etad = s->ud + 2;
-  double ab = m->p.rail_angle[i] - s->u[1], th = m->p.vertex_angle[i] + X[2];
-  g->sn = sin(ab);
-  g->cs = cos(ab);
-  g->sb = sin(s->u[1]);
-  g->cb = cos(s->u[1]);
-  g->sth = sin(th);
-  g->cth = cos(th);
+  const double ca = m->a[i][0], sa = m->a[i][1];
+  g->sb = tr->sb;
+  g->cb = tr->cb;
+  g->sth = tr->sth;
+  g->cth = tr->cth;
+  g->sn = sa * tr->cb - ca * tr->sb;   /* sin(α − β) */
+  g->cs = ca * tr->cb + sa * tr->sb;   /* cos(α − β) */
   fpm_chain_tip(m, s, &g->w, &g->wd);
   g->W1 = g->W2 = g->E1d = g->W2d = 0.0;
   for (int j = 0; j < m->r; j++) {
@@ -74,6 +83,14 @@ void fpm_chain_geometry(const fpm_model *m, int i, const fpm_chain_state *s, con
     g->E1d += m->mi.e[j] * etad[j];
     g->W2d += mj * etad[j];
   }
+}
+
+void fpm_chain_geometry(const fpm_model *m, int i, const fpm_chain_state *s, const double X[3],
+                        fpm_chain_geom *g)
+{
+  fpm_chain_trig tr;
+  fpm_chain_trig_of(m, i, s->u[1], X[2], &tr);
+  fpm_chain_geometry_trig(m, i, s, &tr, g);
 }
 
 static void chain_mass_g(const fpm_model *m, const fpm_chain_geom *g, double *M)
@@ -185,12 +202,11 @@ double fpm_chain_pzt_voltage_raw(const fpm_model *m, const fpm_chain_state *s)
   return -m->p.kf * v;
 }
 
-void fpm_chain_eval(const fpm_model *m, int i, const fpm_chain_state *s,
-                    const double X[3], const double Xd[3], double F, double V,
-                    fpm_chain_terms *ct)
+/* The terms of chain i from its geometry ct->g. */
+static void chain_terms(const fpm_model *m, int i, const fpm_chain_state *s, const double X[3],
+                        const double Xd[3], double F, double V, fpm_chain_terms *ct)
 {
   const int r = m->r;
-  fpm_chain_geometry(m, i, s, X, &ct->g);
   chain_mass_g(m, &ct->g, ct->M);
   chain_velocity_terms_g(m, s, &ct->g, ct->h);
   chain_constraint_g(m, i, s, X, Xd, ct);
@@ -204,6 +220,22 @@ void fpm_chain_eval(const fpm_model *m, int i, const fpm_chain_state *s,
     /* Eq. (33): generalized force of the patch on η_j. */
     ct->f[2 + j] = m->c_pzt * V * m->ddpsi[j] - ct->h[2 + j] - kj;
   }
+}
+
+void fpm_chain_eval(const fpm_model *m, int i, const fpm_chain_state *s,
+                    const double X[3], const double Xd[3], double F, double V,
+                    fpm_chain_terms *ct)
+{
+  fpm_chain_geometry(m, i, s, X, &ct->g);
+  chain_terms(m, i, s, X, Xd, F, V, ct);
+}
+
+void fpm_chain_eval_trig(const fpm_model *m, int i, const fpm_chain_state *s,
+                         const fpm_chain_trig *tr, const double X[3], const double Xd[3],
+                         double F, double V, fpm_chain_terms *ct)
+{
+  fpm_chain_geometry_trig(m, i, s, tr, &ct->g);
+  chain_terms(m, i, s, X, Xd, F, V, ct);
 }
 
 double fpm_chain_solve_dependent(const fpm_model *m, int i, double beta, double w,

@@ -148,6 +148,8 @@ fpm_status fpm_model_create(const fpm_params *p, fpm_model **out, fpm_error *err
     m->a[i][1] = sin(p->rail_angle[i]);
     m->A[i][0] = -p->rail_offset * m->a[i][0];
     m->A[i][1] = -p->rail_offset * m->a[i][1];
+    m->vertex[i][0] = cos(p->vertex_angle[i]);
+    m->vertex[i][1] = sin(p->vertex_angle[i]);
   }
   fpm_mode_integrals_compute(p->gamma, m->r, &m->mi);
   double kscale = m->EI / (m->l * m->l * m->l);
@@ -181,33 +183,54 @@ double fpm_model_link_EI(const fpm_model *m) { return m->EI; }
  * merge: the link is perpendicular to its rail and ∂Γ/∂(ρ, β) is singular. */
 #define SINGULAR_DET 1e-6
 
+/* Eq. (7) for chain i at pose X (cos, sin of φ in cph, sph) with tip
+ * deflection w: ρ, β and the trigonometry of the chain's pose. */
+static fpm_status chain_ik(const fpm_model *m, int i, const double X[3], double cph, double sph,
+                           double w, double *rho, double *beta, fpm_chain_trig *tr,
+                           fpm_error *err)
+{
+  const double *v = m->vertex[i];
+  double cth = v[0] * cph - v[1] * sph, sth = v[1] * cph + v[0] * sph;   /* θ = φ_i + φ */
+  double dx = X[0] + m->R * cth - m->A[i][0];
+  double dy = X[1] + m->R * sth - m->A[i][1];
+  double ca = m->a[i][0], sa = m->a[i][1];
+  double M = dx * ca + dy * sa, S = dx * sa - dy * ca;   /* Eq. (7) */
+  double disc = m->l * m->l + w * w - S * S;
+  if (!(disc >= 0.0))
+    return fpm_error_set(err, FPM_ERR_NO_IK_ROOT, -1, i + 1,
+                         "chain %d: Eq. (7) has no real root at pose (x, y, phi) = "
+                         "(%.6g m, %.6g m, %.6g deg), tip deflection %.3g m "
+                         "(l^2 + w^2 - S^2 = %.3g m^2)",
+                         i + 1, X[0], X[1], X[2] * 180.0 / FPM_PI, w, disc);
+  double sq = sqrt(disc);
+  if (sq < SINGULAR_DET * m->l)
+    return fpm_error_set(err, FPM_ERR_SINGULAR, -1, i + 1,
+                         "chain %d: link %d is perpendicular to its rail at pose "
+                         "(%.6g m, %.6g m, %.6g deg): the constraint Jacobian is singular",
+                         i + 1, i + 1, X[0], X[1], X[2] * 180.0 / FPM_PI);
+  *rho = M - sq;
+  /* l b + w n = d − ρ a is (l, w) rotated by β: b = R(−γ) (qx, qy)/|q|,
+   * tan γ = w/l. */
+  double qx = dx - *rho * ca, qy = dy - *rho * sa;
+  *beta = atan2(qy, qx) - atan2(w, m->l);
+  double bx = m->l * qx + w * qy, by = m->l * qy - w * qx, nb = 1.0 / sqrt(bx * bx + by * by);
+  tr->cb = bx * nb;
+  tr->sb = by * nb;
+  tr->cth = cth;
+  tr->sth = sth;
+  return FPM_OK;
+}
+
 fpm_status fpm_model_inverse_kinematics(const fpm_model *m, const double X[3],
                                         const double w[3], double rho[3],
                                         double beta[3], fpm_error *err)
 {
+  double cph = cos(X[2]), sph = sin(X[2]);
+  fpm_chain_trig tr;
   for (int i = 0; i < 3; i++) {
-    double th = m->p.vertex_angle[i] + X[2];
-    double dx = X[0] + m->R * cos(th) - m->A[i][0];
-    double dy = X[1] + m->R * sin(th) - m->A[i][1];
-    double ca = m->a[i][0], sa = m->a[i][1];
-    double M = dx * ca + dy * sa, S = dx * sa - dy * ca;   /* Eq. (7) */
-    double disc = m->l * m->l + w[i] * w[i] - S * S;
-    if (!(disc >= 0.0))
-      return fpm_error_set(err, FPM_ERR_NO_IK_ROOT, -1, i + 1,
-                           "chain %d: Eq. (7) has no real root at pose (x, y, phi) = "
-                           "(%.6g m, %.6g m, %.6g deg), tip deflection %.3g m "
-                           "(l^2 + w^2 - S^2 = %.3g m^2)",
-                           i + 1, X[0], X[1], X[2] * 180.0 / FPM_PI, w[i], disc);
-    double sq = sqrt(disc);
-    if (sq < SINGULAR_DET * m->l)
-      return fpm_error_set(err, FPM_ERR_SINGULAR, -1, i + 1,
-                           "chain %d: link %d is perpendicular to its rail at pose "
-                           "(%.6g m, %.6g m, %.6g deg): the constraint Jacobian is singular",
-                           i + 1, i + 1, X[0], X[1], X[2] * 180.0 / FPM_PI);
-    rho[i] = M - sq;
-    /* l b + w n = d − ρ a is (l, w) rotated by β. */
-    double qx = dx - rho[i] * ca, qy = dy - rho[i] * sa;
-    beta[i] = atan2(qy, qx) - atan2(w[i], m->l);
+    fpm_status st = chain_ik(m, i, X, cph, sph, w[i], &rho[i], &beta[i], &tr, err);
+    if (st != FPM_OK)
+      return st;
   }
   return FPM_OK;
 }
@@ -221,45 +244,54 @@ void fpm_chain_platform_velocity(const fpm_model *m, int i, const double X[3],
   v[1] = Xd[1] + Xd[2] * m->R * cos(th);
 }
 
-fpm_status fpm_model_complete_state(const fpm_model *m, const double *z,
-                                    const double *zdot, double *q, double *qdot,
-                                    fpm_error *err)
+fpm_status fpm_model_complete_state_trig(const fpm_model *m, const double *z, const double *zdot,
+                                         double *q, double *qdot, fpm_chain_trig tr[3],
+                                         fpm_error *err)
 {
-  const int r = m->r;
-  double w[3] = {0, 0, 0}, wd[3] = {0, 0, 0}, rho[3], beta[3];
-  for (int i = 0; i < 3; i++)
-    for (int j = 0; j < r; j++) {
-      w[i] += z[3 + i * r + j];
-      wd[i] += zdot ? zdot[3 + i * r + j] : 0.0;
-    }
-  fpm_status st = fpm_model_inverse_kinematics(m, z, w, rho, beta, err);
-  if (st != FPM_OK)
-    return st;
-  for (int i = 0; i < 3; i++) {
-    q[FPM_Q_RHO(i)] = rho[i];
-    q[FPM_Q_BETA(i)] = beta[i];
+  static const double rest[3] = {0, 0, 0};
+  const int r = m->r, nz = 3 + 3 * r;
+  const double cph = cos(z[2]), sph = sin(z[2]);
+  fpm_chain_trig own[3];
+  if (!tr)
+    tr = own;
+  memcpy(q + 6, z, sizeof(double) * nz);
+  if (qdot) {
+    if (zdot)
+      memcpy(qdot + 6, zdot, sizeof(double) * nz);
+    else
+      memset(qdot + 6, 0, sizeof(double) * nz);
   }
-  memcpy(q + 6, z, sizeof(double) * (3 + 3 * r));
-  if (!qdot)
-    return FPM_OK;
-  if (zdot)
-    memcpy(qdot + 6, zdot, sizeof(double) * (3 + 3 * r));
-  else
-    memset(qdot + 6, 0, sizeof(double) * (3 + 3 * r));
   for (int i = 0; i < 3; i++) {
-    /* Velocity constraint: a ρ̇ + k×(l b + w n) β̇ = v_C − ẇ n. */
-    double v[2], out[2];
-    static const double rest[3] = {0, 0, 0};
-    fpm_chain_platform_velocity(m, i, z, zdot ? zdot : rest, v);
-    v[0] += wd[i] * sin(beta[i]);
-    v[1] -= wd[i] * cos(beta[i]);
-    fpm_chain_solve_dependent(m, i, beta[i], w[i], v, out);
-    qdot[FPM_Q_RHO(i)] = out[0];
-    qdot[FPM_Q_BETA(i)] = out[1];
+    double w = 0.0, wd = 0.0;
+    for (int j = 0; j < r; j++) {
+      w += z[3 + i * r + j];
+      wd += zdot ? zdot[3 + i * r + j] : 0.0;
+    }
+    fpm_status st = chain_ik(m, i, z, cph, sph, w, &q[FPM_Q_RHO(i)], &q[FPM_Q_BETA(i)], &tr[i],
+                             err);
+    if (st != FPM_OK)
+      return st;
+    if (!qdot)
+      continue;
+    /* Velocity constraint: a ρ̇ + k×(l b + w n) β̇ = v_C − ẇ n, solved with
+     * the columns a_i and k×(l b + w n). */
+    const double sb = tr[i].sb, cb = tr[i].cb, *zd = zdot ? zdot : rest;
+    double v0 = zd[0] - zd[2] * m->R * tr[i].sth + wd * sb;
+    double v1 = zd[1] + zd[2] * m->R * tr[i].cth - wd * cb;
+    double a0 = m->a[i][0], a1 = m->a[i][1];
+    double g0 = -m->l * sb - w * cb, g1 = m->l * cb - w * sb, det = a0 * g1 - a1 * g0;
+    qdot[FPM_Q_RHO(i)] = (g1 * v0 - g0 * v1) / det;
+    qdot[FPM_Q_BETA(i)] = (-a1 * v0 + a0 * v1) / det;
   }
   return FPM_OK;
 }
 
+fpm_status fpm_model_complete_state(const fpm_model *m, const double *z,
+                                    const double *zdot, double *q, double *qdot,
+                                    fpm_error *err)
+{
+  return fpm_model_complete_state_trig(m, z, zdot, q, qdot, NULL, err);
+}
 
 static void chain_terms_at(const fpm_model *m, int i, const double *q, const double *qd,
                            fpm_chain_state *s, fpm_chain_terms *ct)
@@ -408,10 +440,12 @@ fpm_status fpm_model_desired_sliders(const fpm_model *m, double t, double rho[3]
                                      double rhodot[3], fpm_error *err)
 {
   /* Rigid inverse kinematics (w = 0) of the desired pose (Eqs. 7 and 9). */
-  double X[3], Xd[3], beta[3];
-  const double w0[3] = {0, 0, 0};
+  double X[3], Xd[3], z[3 + 3 * FPM_MAX_MODES] = {0}, zd[3 + 3 * FPM_MAX_MODES] = {0};
+  double q[9 + 3 * FPM_MAX_MODES], qd[9 + 3 * FPM_MAX_MODES];
   fpm_model_desired_pose(m, t, X, Xd);
-  fpm_status st = fpm_model_inverse_kinematics(m, X, w0, rho, beta, err);
+  memcpy(z, X, sizeof X);
+  memcpy(zd, Xd, sizeof Xd);
+  fpm_status st = fpm_model_complete_state(m, z, zd, q, qd, err);
   if (st != FPM_OK) {
     if (err) {
       err->t = t;
@@ -421,10 +455,8 @@ fpm_status fpm_model_desired_sliders(const fpm_model *m, double t, double rho[3]
     return st;
   }
   for (int i = 0; i < 3; i++) {
-    double v[2], out[2];
-    fpm_chain_platform_velocity(m, i, X, Xd, v);
-    fpm_chain_solve_dependent(m, i, beta[i], 0.0, v, out);
-    rhodot[i] = out[0];
+    rho[i] = q[FPM_Q_RHO(i)];
+    rhodot[i] = qd[FPM_Q_RHO(i)];
   }
   return FPM_OK;
 }

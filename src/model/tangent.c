@@ -166,19 +166,19 @@ void fpm_chain_tangent(const fpm_model *m, int i, const fpm_chain_state *s,
   }
 }
 
-void fpm_chain_ik_tangent(const fpm_model *m, int i, const double X[3], double w, double beta,
-                          const double dX[3], double dw, double *drho, double *dbeta)
+void fpm_chain_ik_tangent(const fpm_model *m, int i, const fpm_chain_geom *g, const double dX[3],
+                          double dw, double *drho, double *dbeta)
 {
-  /* Differentiates fpm_model_inverse_kinematics (Eq. 7) for one chain. */
-  double th = m->p.vertex_angle[i] + X[2], ca = m->a[i][0], sa = m->a[i][1];
-  double dx = X[0] + m->R * cos(th) - m->A[i][0];
-  double dy = X[1] + m->R * sin(th) - m->A[i][1];
-  double S = dx * sa - dy * ca, sq = sqrt(m->l * m->l + w * w - S * S);
-  double ddx = dX[0] - m->R * sin(th) * dX[2], ddy = dX[1] + m->R * cos(th) * dX[2];
+  /* Differentiates fpm_model_inverse_kinematics (Eq. 7) for one chain, with
+   * (qx, qy) = l b + w n = d − ρ a, so S = qᵀ(sa, −ca) and √(l² + w² − S²)
+   * is the determinant of D = [a, k × q]. */
+  double ca = m->a[i][0], sa = m->a[i][1], w = g->w;
+  double qx = m->l * g->cb - w * g->sb, qy = m->l * g->sb + w * g->cb;
+  double S = qx * sa - qy * ca, sq = ca * qx + sa * qy;
+  double ddx = dX[0] - m->R * g->sth * dX[2], ddy = dX[1] + m->R * g->cth * dX[2];
   double dM = ddx * ca + ddy * sa, dS = ddx * sa - ddy * ca;
   double dsq = (w * dw - S * dS) / sq;
   *drho = dM - dsq;
-  double qx = m->l * cos(beta) - w * sin(beta), qy = m->l * sin(beta) + w * cos(beta);
   double dqx = ddx - *drho * ca, dqy = ddy - *drho * sa;
   *dbeta = (qx * dqy - qy * dqx) / (qx * qx + qy * qy) - m->l * dw / (m->l * m->l + w * w);
 }

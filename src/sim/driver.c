@@ -7,10 +7,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include "flexpm/metrics.h"
+#include "newton.h"
 #include "sampled.h"
 #include "sensitivity.h"
 #include "sim_struct.h"
@@ -53,6 +53,27 @@ int fpm_rhs_cache_hit(const fpm_rhs_ctx *ctx, double t, const double *y)
 {
   return ctx->work_valid && ctx->work_t == t &&
          memcmp(ctx->work_y, y, sizeof(double) * (size_t)ctx->ny) == 0;
+}
+
+fpm_status fpm_reference_at(const fpm_model *m, double t, fpm_reference *r, fpm_error *e)
+{
+  if (r->valid && r->t == t)
+    return FPM_OK;
+  fpm_status st = fpm_model_desired_sliders(m, t, r->rho, r->rhod, e);
+  r->valid = st == FPM_OK;
+  r->t = t;
+  return st;
+}
+
+fpm_status fpm_reference_copy(const fpm_model *m, double t, fpm_reference *r, double rho[3],
+                              double rhod[3], fpm_error *e)
+{
+  fpm_status st = fpm_reference_at(m, t, r, e);
+  if (st == FPM_OK) {
+    memcpy(rho, r->rho, sizeof r->rho);
+    memcpy(rhod, r->rhod, sizeof r->rhod);
+  }
+  return st;
 }
 
 int fpm_rhs_fail(fpm_rhs_ctx *ctx, double t, const fpm_error *e)
@@ -163,7 +184,10 @@ static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error
   fpm_inputs u;
   fpm_status st = s->ops->full_state(m, y, q, qd, err);
   if (st == FPM_OK)
-    st = fpm_model_servo_inputs(m, t, q, qd, y + s->ctx.nmech, s->ctx.hold, &u, err);
+    st = fpm_reference_at(m, t, &s->ctx.ref, err);
+  if (st == FPM_OK)
+    fpm_servo_eval(m, s->ctx.ref.rho, s->ctx.ref.rhod, q, qd, y + s->ctx.nmech, s->ctx.hold, &u,
+                   NULL);
   if (st != FPM_OK) {
     err->t = t;
     return st;
@@ -275,8 +299,9 @@ static int quad_rhs(sunrealtype t, N_Vector yv, N_Vector qdot, void *ud)
   fpm_error err;
   const double *y = N_VGetArrayPointer(yv);
   if (ctx->ops->full_state(m, y, q, qd, &err) != FPM_OK ||
-      fpm_model_servo_inputs(m, t, q, qd, y + ctx->nmech, ctx->hold, &u, &err) != FPM_OK)
+      fpm_reference_at(m, t, &ctx->ref, &err) != FPM_OK)
     return fpm_rhs_fail(ctx, t, &err);
+  fpm_servo_eval(m, ctx->ref.rho, ctx->ref.rhod, q, qd, y + ctx->nmech, ctx->hold, &u, NULL);
   fpm_tracking_error(m, t, q + 6, NULL, e, NULL);
   NV_Ith_S(qdot, FPM_QUAD_WORK) = fpm_model_input_power(m, &u, qd);
   if (m->sv.friction)
@@ -398,11 +423,14 @@ static fpm_status setup_cvodes(fpm_sim *s, fpm_error *err)
       (st = fpm_cv_check(CVodeSetUserData(s->cv, &s->ctx), "user data", err)) ||
       (st = fpm_cv_check(CVodeSetMaxNumSteps(s->cv, p->max_steps), "max steps", err)))
     return st;
+  /* The analytic Jacobian, and the Newton systems solved with its
+   * kinematic rows eliminated (newton.c). */
   s->A = SUNDenseMatrix(s->ny, s->ny, s->sunctx);
-  s->LS = s->A ? SUNLinSol_Dense(s->y, s->A, s->sunctx) : NULL;
+  s->LS = s->A ? fpm_newton_solver(s->y, s->ctx.nmech / 2, s->sunctx) : NULL;
   if (!s->LS)
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory creating the linear solver");
   if ((st = fpm_cv_check(CVodeSetLinearSolver(s->cv, s->LS, s->A), "linear solver", err)) ||
+      (st = fpm_cv_check(CVodeSetJacFn(s->cv, s->ops->jac), "Jacobian", err)) ||
       (st = fpm_cv_check(CVodeQuadInit(s->cv, quad_rhs, s->yq), "quadrature", err)) ||
       (st = fpm_cv_check(CVodeQuadSStolerances(s->cv, p->rtol, p->atol), "quad tolerances", err)) ||
       (st = fpm_cv_check(CVodeSetQuadErrCon(s->cv, SUNTRUE), "quad error control", err)))

@@ -50,32 +50,34 @@ static void chain_transform(const fpm_model *m, int i, const fpm_chain_terms *ct
   fpm_chain_solve_dependent_g(m, i, &ct->g, v, zeta);
 }
 
-/* Add chain i's Tᵀ M T and Tᵀ g, g = f − M ζ, to the reduced system. */
+/* Add chain i's Tᵀ M T and Tᵀ g, g = f − M ζ, to the reduced system.  T is
+ * [U; 0 I]: its ρ and β rows U (2 × nl) and the identity on η_i, so
+ * P = M T = M_{:,ρβ} U + [0, M_{:,η}] and Tᵀ P = Uᵀ P_{ρβ,:} + [0; P_{η,:}];
+ * only the lower triangle of the symmetric Tᵀ M T is formed (the Cholesky
+ * factorization reads no more). */
 static void chain_reduce(const fpm_model *m, int i, const fpm_chain_terms *ct,
                          const double *T, const double zeta[2], double *g, double *Mr,
                          double *fr)
 {
   const int r = m->r, nc = 2 + r, nl = 3 + r, nz = 3 + 3 * r;
+  const double *U0 = T, *U1 = T + nl, *M = ct->M;
   double P[FPM_NC_MAX * NL_MAX];
   for (int a = 0; a < nc; a++) {
-    g[a] = ct->f[a] - ct->M[a * nc] * zeta[0] - ct->M[a * nc + 1] * zeta[1];
-    for (int c = 0; c < nl; c++) {
-      double sum = 0.0;
-      for (int b = 0; b < nc; b++)
-        sum += ct->M[a * nc + b] * T[b * nl + c];
-      P[a * nl + c] = sum;
-    }
+    const double *Ma = M + a * nc;
+    double *Pa = P + a * nl;
+    g[a] = ct->f[a] - Ma[0] * zeta[0] - Ma[1] * zeta[1];
+    for (int c = 0; c < nl; c++)
+      Pa[c] = Ma[0] * U0[c] + Ma[1] * U1[c];
+    for (int j = 0; j < r; j++)
+      Pa[3 + j] += Ma[2 + j];
   }
   for (int c = 0; c < nl; c++) {
-    double fs = 0.0;
-    for (int a = 0; a < nc; a++)
-      fs += T[a * nl + c] * g[a];
-    fr[fpm_embedded_index(r, i, c)] += fs;
-    for (int d = 0; d < nl; d++) {
-      double sum = 0.0;
-      for (int a = 0; a < nc; a++)
-        sum += T[a * nl + c] * P[a * nl + d];
-      Mr[fpm_embedded_index(r, i, c) * nz + fpm_embedded_index(r, i, d)] += sum;
+    const int ic = fpm_embedded_index(r, i, c);
+    const double *Pe = c < 3 ? NULL : P + (c - 1) * nl;   /* row η_{c−3} of P */
+    fr[ic] += U0[c] * g[0] + U1[c] * g[1] + (Pe ? g[c - 1] : 0.0);
+    for (int d = 0; d <= c; d++) {
+      double s = U0[c] * P[d] + U1[c] * P[nl + d] + (Pe ? Pe[d] : 0.0);
+      Mr[ic * nz + fpm_embedded_index(r, i, d)] += s;
     }
   }
 }
@@ -86,7 +88,7 @@ static void chain_multipliers(const fpm_model *m, int i, fpm_embedded_work *w)
 {
   const int r = m->r, nc = 2 + r, nl = 3 + r;
   const fpm_chain_terms *ct = &w->ct[i];
-  double *udd = w->udd[i], rr[2];
+  double *udd = w->udd[i], *rr = w->res[i];
   for (int a = 0; a < 2; a++) {
     double s = w->zeta[i][a];
     for (int c = 0; c < nl; c++)
@@ -107,10 +109,10 @@ static void chain_multipliers(const fpm_model *m, int i, fpm_embedded_work *w)
 fpm_status fpm_embedded_kinematics(const fpm_model *m, const double *y, fpm_embedded_work *w,
                                    fpm_error *e)
 {
-  fpm_status st = fpm_model_complete_state(m, y, y + 3 + 3 * m->r, w->q, w->qd, e);
+  fpm_status st = fpm_model_complete_state_trig(m, y, y + 3 + 3 * m->r, w->q, w->qd, w->tr, e);
   for (int i = 0; st == FPM_OK && i < 3; i++) {
     fpm_chain_gather(m, i, w->q, w->qd, &w->s[i]);
-    fpm_chain_geometry(m, i, &w->s[i], w->q + 6, &w->ct[i].g);
+    fpm_chain_geometry_trig(m, i, &w->s[i], &w->tr[i], &w->ct[i].g);
   }
   return st;
 }
@@ -119,9 +121,9 @@ fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y,
                                fpm_embedded_work *w, fpm_error *e)
 {
   const int nz = 3 + 3 * m->r;
-  fpm_status st = fpm_model_complete_state(m, y, y + nz, w->q, w->qd, e);
+  fpm_status st = fpm_model_complete_state_trig(m, y, y + nz, w->q, w->qd, w->tr, e);
   if (st == FPM_OK)
-    st = fpm_model_desired_sliders(m, t, w->rho_d, w->rhod_d, e);
+    st = fpm_reference_copy(m, t, w->ref ? w->ref : &w->own, w->rho_d, w->rhod_d, e);
   if (st != FPM_OK)
     return st;
   const int nxs = 3 * m->sv.nx;
@@ -136,8 +138,8 @@ fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y,
   Mr[2 * nz + 2] = m->Ip;
   for (int i = 0; i < 3; i++) {
     fpm_chain_gather(m, i, w->q, w->qd, &w->s[i]);
-    fpm_chain_eval(m, i, &w->s[i], w->q + 6, w->qd + 6, fpm_inputs_rail_total(m, &w->u, i),
-                   w->u.V[i], &w->ct[i]);
+    fpm_chain_eval_trig(m, i, &w->s[i], &w->tr[i], w->q + 6, w->qd + 6,
+                        fpm_inputs_rail_total(m, &w->u, i), w->u.V[i], &w->ct[i]);
     chain_transform(m, i, &w->ct[i], w->T[i], w->zeta[i]);
     chain_reduce(m, i, &w->ct[i], w->T[i], w->zeta[i], w->g[i], Mr, fr);
   }
@@ -150,6 +152,19 @@ fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y,
   return FPM_OK;
 }
 
+fpm_status fpm_embedded_at(fpm_rhs_ctx *ctx, double t, const double *y, fpm_error *e)
+{
+  fpm_embedded_work *w = ctx->work;
+  if (fpm_rhs_cache_hit(ctx, t, y))
+    return FPM_OK;
+  w->hold = ctx->hold;
+  w->ref = &ctx->ref;
+  fpm_status st = fpm_embedded_primal(ctx->m, t, y, w, e);
+  if (st == FPM_OK)
+    fpm_rhs_cache_set(ctx, t, y);
+  return st;
+}
+
 static int embedded_rhs(sunrealtype t, N_Vector yv, N_Vector ydv, void *ud)
 {
   fpm_rhs_ctx *ctx = ud;
@@ -158,10 +173,8 @@ static int embedded_rhs(sunrealtype t, N_Vector yv, N_Vector ydv, void *ud)
   double *yd = N_VGetArrayPointer(ydv);
   fpm_embedded_work *w = ctx->work;
   fpm_error e;
-  w->hold = ctx->hold;
-  if (fpm_embedded_primal(ctx->m, t, y, w, &e) != FPM_OK)
+  if (fpm_embedded_at(ctx, t, y, &e) != FPM_OK)
     return fpm_rhs_fail(ctx, t, &e);
-  fpm_rhs_cache_set(ctx, t, y);
   memcpy(yd, y + nz, sizeof(double) * nz);
   memcpy(yd + nz, w->zdd, sizeof(double) * nz);
   memcpy(yd + 2 * nz, w->xdot, sizeof(double) * (size_t)(3 * ctx->m->sv.nx));
@@ -189,16 +202,10 @@ static fpm_status embedded_full_state(const fpm_model *m, const double *y, doubl
 static fpm_status embedded_forces(fpm_rhs_ctx *ctx, double t, const double *y, double *lambda,
                                   fpm_error *e)
 {
-  fpm_embedded_work *w = ctx->work;
-  if (!fpm_rhs_cache_hit(ctx, t, y)) {
-    w->hold = ctx->hold;
-    fpm_status st = fpm_embedded_primal(ctx->m, t, y, w, e);
-    if (st != FPM_OK)
-      return st;
-    fpm_rhs_cache_set(ctx, t, y);
-  }
-  memcpy(lambda, w->lambda, sizeof w->lambda);
-  return FPM_OK;
+  fpm_status st = fpm_embedded_at(ctx, t, y, e);
+  if (st == FPM_OK)
+    memcpy(lambda, ((fpm_embedded_work *)ctx->work)->lambda, 6 * sizeof(double));
+  return st;
 }
 
 const fpm_formulation_ops fpm_embedded_ops = {
@@ -211,6 +218,7 @@ const fpm_formulation_ops fpm_embedded_ops = {
   .project = NULL,
   .constraint_forces = embedded_forces,
   .work_size = sizeof(fpm_embedded_work),
+  .jac = fpm_embedded_jac,
   .sens_rhs = fpm_embedded_sens_rhs,
   .kin_size = sizeof(fpm_embedded_work),
   .state_tangent = fpm_embedded_sens_state,

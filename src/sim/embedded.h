@@ -12,7 +12,10 @@
 
 typedef struct {
   double q[FPM_NQ_MAX], qd[FPM_NQ_MAX];  /* full coordinates and rates */
+  fpm_chain_trig tr[3];                 /* trigonometry of each chain's pose */
   double rho_d[3], rhod_d[3];           /* slider references */
+  fpm_reference *ref;                   /* their cache: the run's, or NULL: own */
+  fpm_reference own;
   fpm_inputs u;
   fpm_chain_state s[3];
   fpm_chain_terms ct[3];
@@ -22,6 +25,7 @@ typedef struct {
   double L[FPM_NZ_MAX * FPM_NZ_MAX];    /* Cholesky factor of Tᵀ M T */
   double zdd[FPM_NZ_MAX];               /* z̈ */
   double udd[3][FPM_NC_MAX];            /* ü of each chain */
+  double res[3][2];                     /* (M ü − f)_{ρ,β} = Dᵀλ of each chain */
   double lambda[6];                     /* constraint forces on the link tips, Eq. (18) */
   /* the controller (docs/servo.md) */
   const double *hold;                   /* sampled commands, NULL: continuous */
@@ -33,6 +37,10 @@ typedef struct {
 fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y,
                                fpm_embedded_work *w, fpm_error *e);
 
+/* The primal at (t, y) in ctx->work: kept from the last evaluation at the
+ * same (t, y), or evaluated (fpm_rhs_ctx cache). */
+fpm_status fpm_embedded_at(fpm_rhs_ctx *ctx, double t, const double *y, fpm_error *e);
+
 /* Only the full coordinates and the chain geometry (w->q, w->qd, w->s,
  * w->ct[i].g): what the state tangent needs. */
 fpm_status fpm_embedded_kinematics(const fpm_model *m, const double *y, fpm_embedded_work *w,
@@ -42,7 +50,9 @@ fpm_status fpm_embedded_kinematics(const fpm_model *m, const double *y, fpm_embe
 
 /* Tangent of the embedded right-hand side at the primal w along the state
  * direction s and constants md: writes ṡ, the full δq, δq̇ and, when
- * dlambda != NULL, the change of the constraint forces δλ (6). */
+ * dlambda != NULL, the change of the constraint forces δλ (6).  With
+ * md == NULL the design constants are fixed (the Jacobian's columns), and
+ * without dlambda the chains that do not move are then skipped. */
 void fpm_embedded_tangent(const fpm_model *m, const fpm_embedded_work *w, const double *s,
                           const fpm_model_dot *md, double *sdot, double *dq, double *dqd,
                           double *dlambda);
@@ -51,6 +61,11 @@ void fpm_embedded_tangent(const fpm_model *m, const fpm_embedded_work *w, const 
  * (δz, δż), from the primal w (Eq. 7 and the velocity constraint). */
 void fpm_embedded_state_tangent(const fpm_model *m, const fpm_embedded_work *w, const double *dz,
                                 const double *dzd, double *dq, double *dqd);
+
+/* CVLsJacFn: the analytic Jacobian ∂f/∂y, column by column from the
+ * tangent; its first rows are [0 I 0] exactly (newton.h). */
+int fpm_embedded_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud,
+                     N_Vector tmp1, N_Vector tmp2, N_Vector tmp3);
 
 int fpm_embedded_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Vector *yS,
                           N_Vector *ySdot, void *ud, N_Vector tmp1, N_Vector tmp2);

@@ -1,18 +1,25 @@
-/* embedded_sens.c — forward sensitivities of the embedded formulation.
+/* embedded_sens.c — forward sensitivities and the analytic Jacobian of the
+ * embedded formulation.
  *
  * CVODES integrates ṡ_k = ∂f/∂y s_k + ∂f/∂p_k for each design parameter
  * p_k.  Here that right-hand side is the exact tangent of
  * fpm_embedded_primal along (s_k, p_k): the kinematic tangents give
- * (δρ, δβ, δρ̇, δβ̇), the chain tangents δM, δf, δG, δĠq̇, and then
+ * (δρ, δβ, δρ̇, δβ̇), the chain tangents δM, δf, δG, δĠq̇, and then, with
+ * T = [U; 0 I] per chain (embedded.c),
  *
- *   δT = D⁻¹ ([−δG_X | −δn] − δD T),  δζ = D⁻¹ (−δĠq̇ − δD ζ),
- *   δM_r = Σ δTᵀ M T + Tᵀ δM T + Tᵀ M δT,  δf_r = Σ δTᵀ g + Tᵀ (δf − δM ζ − M δζ),
- *   δz̈ = M_r⁻¹ (δf_r − δM_r z̈).
+ *   δU = D⁻¹ ([−δG_X | −δn] − δD U),  δζ = D⁻¹ (−δĠq̇ − δD ζ),
+ *   M_r δz̈ = Σ_i δUᵀ (f − M ü)_{ρβ} + Tᵀ [δf − δM ü − M_{:,ρβ} (δζ + δU z̈)],
  *
- * The primal intermediates come from the right-hand side just evaluated
- * at the same (t, y) (fpm_rhs_ctx cache), or are recomputed.
+ * the differential of M_r z̈ = f_r chain by chain, without forming δM_r.
+ * The Jacobian ∂f/∂y is the same tangent along each unit vector with the
+ * design constants fixed (CVodeSetJacFn; chains that do not move along a
+ * column are skipped).  The primal intermediates come from the right-hand
+ * side just evaluated at the same (t, y) (fpm_rhs_ctx cache), or are
+ * recomputed.
  */
 #include <string.h>
+
+#include <sunmatrix/sunmatrix_dense.h>
 
 #include "dense.h"
 #include "embedded.h"
@@ -29,8 +36,7 @@ void fpm_embedded_state_tangent(const fpm_model *m, const fpm_embedded_work *w,
       dw += dz[3 + i * r + j];
       dwd += dzd[3 + i * r + j];
     }
-    fpm_chain_ik_tangent(m, i, w->q + 6, w->ct[i].g.w, w->q[FPM_Q_BETA(i)], dz, dw, &drho,
-                         &dbeta);
+    fpm_chain_ik_tangent(m, i, &w->ct[i].g, dz, dw, &drho, &dbeta);
     fpm_chain_rates_tangent(m, i, &w->ct[i].g, w->qd[FPM_Q_BETA(i)], w->qd + 6, dz, dzd, dbeta,
                             dw, dwd, drates);
     dq[FPM_Q_RHO(i)] = drho;
@@ -40,18 +46,18 @@ void fpm_embedded_state_tangent(const fpm_model *m, const fpm_embedded_work *w,
   }
 }
 
-/* δT and δζ of chain i (dependent rows only; the η rows of T are fixed). */
+/* δU and δζ of chain i: the ρ, β rows of δT (its η rows are fixed) and δζ,
+ * from D δ(U, ζ) = −[δG_X, δn] − δD (U, ζ), δD = [0, δg].  The η columns of
+ * T are equal (∂Γ/∂η_j = n for every j), and so are theirs. */
 static void transform_tangent(const fpm_model *m, int i, const fpm_embedded_work *w,
-                              const fpm_chain_dterms *dt, double *dT, double dzeta[2])
+                              const fpm_chain_dterms *dt, double *dU, double dzeta[2])
 {
   const int r = m->r, nc = 2 + r, nl = 3 + r;
-  const double *T = w->T[i];
+  const double *U1 = w->T[i] + nl;
   const fpm_chain_geom *g = &w->ct[i].g;
   double dg0 = dt->dGu[1], dg1 = dt->dGu[nc + 1];   /* δ of D's second column */
   double v[2], out[2];
-  memset(dT, 0, sizeof(double) * nc * nl);
-  for (int c = 0; c < nl; c++) {
-    double tb = T[nl + c];
+  for (int c = 0; c < nl && c < 4; c++) {
     if (c < 3) {
       v[0] = -dt->dGX[c];
       v[1] = -dt->dGX[3 + c];
@@ -59,148 +65,170 @@ static void transform_tangent(const fpm_model *m, int i, const fpm_embedded_work
       v[0] = -dt->dGu[2];   /* δn = δ(∂Γ/∂η_j) */
       v[1] = -dt->dGu[nc + 2];
     }
-    v[0] -= dg0 * tb;
-    v[1] -= dg1 * tb;
+    v[0] -= dg0 * U1[c];
+    v[1] -= dg1 * U1[c];
     fpm_chain_solve_dependent_g(m, i, g, v, out);
-    dT[c] = out[0];
-    dT[nl + c] = out[1];
+    dU[c] = out[0];
+    dU[nl + c] = out[1];
+  }
+  for (int c = 4; c < nl; c++) {
+    dU[c] = dU[3];
+    dU[nl + c] = dU[nl + 3];
   }
   v[0] = -dt->dbias[0] - dg0 * w->zeta[i][1];
   v[1] = -dt->dbias[1] - dg1 * w->zeta[i][1];
   fpm_chain_solve_dependent_g(m, i, g, v, dzeta);
 }
 
-/* Add chain i's δ(Tᵀ M T) and δ(Tᵀ g) to dMr, dfr. */
+/* Add chain i's part of δf_r − δM_r z̈, the right-hand side of M_r δz̈.
+ * With M_r z̈ = f_r per chain, Tᵀ (M ü − f) = 0, that part is
+ *   δUᵀ (f − M ü)_{ρβ} + Tᵀ [δf − δM ü − M_{:,ρβ} a],   a = δζ + δU z̈_i,
+ * a being the part of δü_{ρβ} = a + U δz̈_i that does not wait for δz̈. */
 static void reduce_tangent(const fpm_model *m, int i, const fpm_embedded_work *w,
-                           const fpm_chain_dterms *dt, const double *dT, const double dzeta[2],
-                           double *dMr, double *dfr)
+                           const fpm_chain_dterms *dt, const double *dU, const double dzeta[2],
+                           double a[2], double *rhs)
 {
-  const int r = m->r, nc = 2 + r, nl = 3 + r, nz = 3 + 3 * r;
-  const double *T = w->T[i], *M = w->ct[i].M, *zeta = w->zeta[i];
-  double MT[FPM_NC_MAX * FPM_NL_MAX], MdT[FPM_NC_MAX * FPM_NL_MAX], dMT[FPM_NC_MAX * FPM_NL_MAX];
-  double dg[FPM_NC_MAX];
-  for (int a = 0; a < nc; a++) {
-    /* δg = δf − δM ζ − M δζ  (ζ has ρ, β rows only) */
-    dg[a] = dt->df[a] - dt->dM[a * nc] * zeta[0] - dt->dM[a * nc + 1] * zeta[1] -
-            M[a * nc] * dzeta[0] - M[a * nc + 1] * dzeta[1];
-    for (int c = 0; c < nl; c++) {
-      double s1 = 0.0, s2 = 0.0, s3 = 0.0;
-      for (int b = 0; b < nc; b++) {
-        s1 += M[a * nc + b] * T[b * nl + c];
-        s2 += M[a * nc + b] * dT[b * nl + c];
-        s3 += dt->dM[a * nc + b] * T[b * nl + c];
-      }
-      MT[a * nl + c] = s1;
-      MdT[a * nl + c] = s2;
-      dMT[a * nl + c] = s3;
-    }
-  }
+  const int r = m->r, nc = 2 + r, nl = 3 + r;
+  const double *U0 = w->T[i], *U1 = U0 + nl, *M = w->ct[i].M, *udd = w->udd[i];
+  const double *res = w->res[i];
+  double y[FPM_NC_MAX];
+  a[0] = dzeta[0];
+  a[1] = dzeta[1];
   for (int c = 0; c < nl; c++) {
-    int ic = fpm_embedded_index(r, i, c);
-    double fs = 0.0;
-    for (int a = 0; a < nc; a++)
-      fs += dT[a * nl + c] * w->g[i][a] + T[a * nl + c] * dg[a];
-    dfr[ic] += fs;
-    for (int d = 0; d < nl; d++) {
-      double sum = 0.0;
-      for (int a = 0; a < nc; a++)
-        sum += dT[a * nl + c] * MT[a * nl + d] + T[a * nl + c] * (dMT[a * nl + d] + MdT[a * nl + d]);
-      dMr[ic * nz + fpm_embedded_index(r, i, d)] += sum;
-    }
+    double zc = w->zdd[fpm_embedded_index(r, i, c)];
+    a[0] += dU[c] * zc;
+    a[1] += dU[nl + c] * zc;
   }
+  for (int b = 0; b < nc; b++) {
+    double s = dt->df[b] - M[b * nc] * a[0] - M[b * nc + 1] * a[1];
+    for (int e = 0; e < nc; e++)
+      s -= dt->dM[b * nc + e] * udd[e];
+    y[b] = s;
+  }
+  for (int c = 0; c < nl; c++)
+    rhs[fpm_embedded_index(r, i, c)] += U0[c] * y[0] + U1[c] * y[1] + (c < 3 ? 0.0 : y[c - 1]) -
+                                        dU[c] * res[0] - dU[nl + c] * res[1];
 }
 
-/* δλ of chain i: with δü = δT z̈ + T δz̈ + δζ and Dᵀλ = (M ü − f)_{ρ,β},
+/* δλ of chain i: with δü = (a + U δz̈_i, δz̈_η) and Dᵀλ = (M ü − f)_{ρ,β},
  * Dᵀ δλ = (δM ü + M δü − δf)_{ρ,β} − δDᵀ λ, δD = [0, δg]. */
 static void multiplier_tangent(const fpm_model *m, int i, const fpm_embedded_work *w,
-                               const fpm_chain_dterms *dt, const double *dT,
-                               const double dzeta[2], const double *dzdd, double dlam[2])
+                               const fpm_chain_dterms *dt, const double a[2],
+                               const double *dzdd, double dlam[2])
 {
   const int r = m->r, nc = 2 + r, nl = 3 + r;
   const double *T = w->T[i], *M = w->ct[i].M, *udd = w->udd[i], *lam = w->lambda + 2 * i;
   double dudd[FPM_NC_MAX], rr[2];
-  for (int a = 0; a < 2; a++) {
-    double s = dzeta[a];
-    for (int c = 0; c < nl; c++) {
-      int ic = fpm_embedded_index(r, i, c);
-      s += dT[a * nl + c] * w->zdd[ic] + T[a * nl + c] * dzdd[ic];
-    }
-    dudd[a] = s;
+  for (int k = 0; k < 2; k++) {
+    double s = a[k];
+    for (int c = 0; c < nl; c++)
+      s += T[k * nl + c] * dzdd[fpm_embedded_index(r, i, c)];
+    dudd[k] = s;
   }
   for (int j = 0; j < r; j++)
     dudd[2 + j] = dzdd[3 + i * r + j];
-  for (int a = 0; a < 2; a++) {
-    double s = -dt->df[a];
+  for (int k = 0; k < 2; k++) {
+    double s = -dt->df[k];
     for (int b = 0; b < nc; b++)
-      s += dt->dM[a * nc + b] * udd[b] + M[a * nc + b] * dudd[b];
-    rr[a] = s;
+      s += dt->dM[k * nc + b] * udd[b] + M[k * nc + b] * dudd[b];
+    rr[k] = s;
   }
   rr[1] -= dt->dGu[1] * lam[0] + dt->dGu[nc + 1] * lam[1];
   fpm_chain_solve_dependent_transposed(m, i, &w->ct[i].g, rr, dlam);
+}
+
+/* 1 if nothing of chain i moves along the direction: its coordinates and
+ * rates, the platform's, and its inputs (the design constants fixed). */
+static int chain_still(const fpm_model *m, const fpm_chain_state *ds, const double *dz,
+                       const double *dzd, double dF, double dV)
+{
+  const int nc = 2 + m->r;
+  if (dF != 0.0 || dV != 0.0)
+    return 0;
+  for (int k = 0; k < 3; k++)
+    if (dz[k] != 0.0 || dzd[k] != 0.0)
+      return 0;
+  for (int k = 0; k < nc; k++)
+    if (ds->u[k] != 0.0 || ds->ud[k] != 0.0)
+      return 0;
+  return 1;
 }
 
 void fpm_embedded_tangent(const fpm_model *m, const fpm_embedded_work *w, const double *s,
                           const fpm_model_dot *md, double *sdot, double *dq, double *dqd,
                           double *dlambda)
 {
+  static const fpm_model_dot fixed;
   const int r = m->r, nz = 3 + 3 * r;
   const double *dz = s, *dzd = s + nz;
-  double dMr[FPM_NZ_MAX * FPM_NZ_MAX], dfr[FPM_NZ_MAX];
+  const fpm_model_dot *mdv = md ? md : &fixed;
+  double rhs[FPM_NZ_MAX], a[3][2];
   fpm_chain_dterms dts[3];
-  double dTs[3][FPM_NC_MAX * FPM_NL_MAX], dzetas[3][2];
   fpm_inputs_dot du;
   fpm_embedded_state_tangent(m, w, dz, dzd, dq, dqd);
-  fpm_servo_tangent(m, w->rho_d, w->rhod_d, &w->u, w->q, w->qd, w->x, dq, dqd, s + 2 * nz, md,
+  fpm_servo_tangent(m, w->rho_d, w->rhod_d, &w->u, w->q, w->qd, w->x, dq, dqd, s + 2 * nz, mdv,
                     &du, sdot + 2 * nz);
 
-  memset(dMr, 0, sizeof(double) * nz * nz);
-  memset(dfr, 0, sizeof(double) * nz);
-  dMr[0] = dMr[nz + 1] = md->mp;
-  dMr[2 * nz + 2] = md->Ip;
+  /* δM_r z̈ of the platform block, diag(δm_p, δm_p, δI_p) */
+  memset(rhs, 0, sizeof(double) * nz);
+  rhs[0] = -mdv->mp * w->zdd[0];
+  rhs[1] = -mdv->mp * w->zdd[1];
+  rhs[2] = -mdv->Ip * w->zdd[2];
   for (int i = 0; i < 3; i++) {
     fpm_chain_state ds;
+    double dU[2 * FPM_NL_MAX], dzeta[2];
     fpm_chain_gather(m, i, dq, dqd, &ds);
     double dF = m->sv.friction ? du.F[i] + du.F_rail[i] : du.F[i];
+    if (!md && !dlambda && chain_still(m, &ds, dz, dzd, dF, du.V[i]))
+      continue;
     fpm_chain_tangent(m, i, &w->s[i], &w->ct[i], &ds, dz, w->qd + 6, dzd, w->u.V[i], dF,
-                      du.V[i], md, &dts[i]);
-    transform_tangent(m, i, w, &dts[i], dTs[i], dzetas[i]);
-    reduce_tangent(m, i, w, &dts[i], dTs[i], dzetas[i], dMr, dfr);
+                      du.V[i], mdv, &dts[i]);
+    transform_tangent(m, i, w, &dts[i], dU, dzeta);
+    reduce_tangent(m, i, w, &dts[i], dU, dzeta, a[i], rhs);
   }
-  /* δz̈ = M_r⁻¹ (δf_r − δM_r z̈) */
-  for (int a = 0; a < nz; a++) {
-    double sum = 0.0;
-    for (int b = 0; b < nz; b++)
-      sum += dMr[a * nz + b] * w->zdd[b];
-    dfr[a] -= sum;
-  }
-  fpm_chol_solve(nz, w->L, dfr);
+  fpm_chol_solve(nz, w->L, rhs);   /* δz̈ */
   memcpy(sdot, dzd, sizeof(double) * nz);
-  memcpy(sdot + nz, dfr, sizeof(double) * nz);
+  memcpy(sdot + nz, rhs, sizeof(double) * nz);
   if (dlambda)
     for (int i = 0; i < 3; i++)
-      multiplier_tangent(m, i, w, &dts[i], dTs[i], dzetas[i], dfr, dlambda + 2 * i);
+      multiplier_tangent(m, i, w, &dts[i], a[i], rhs, dlambda + 2 * i);
+}
+
+int fpm_embedded_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud,
+                     N_Vector tmp1, N_Vector tmp2, N_Vector tmp3)
+{
+  fpm_rhs_ctx *ctx = ud;
+  const double *yv = N_VGetArrayPointer(y);
+  double s[FPM_NY_MAX] = {0}, dq[FPM_NQ_MAX], dqd[FPM_NQ_MAX];
+  fpm_error e;
+  (void)fy;
+  (void)tmp1;
+  (void)tmp2;
+  (void)tmp3;
+  if (fpm_embedded_at(ctx, t, yv, &e) != FPM_OK)
+    return fpm_rhs_fail(ctx, t, &e);
+  for (int j = 0; j < ctx->ny; j++) {
+    s[j] = 1.0;
+    fpm_embedded_tangent(ctx->m, ctx->work, s, NULL, SUNDenseMatrix_Column(J, j), dq, dqd, NULL);
+    s[j] = 0.0;
+  }
+  return 0;
 }
 
 int fpm_embedded_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Vector *yS,
                           N_Vector *ySdot, void *ud, N_Vector tmp1, N_Vector tmp2)
 {
   fpm_rhs_ctx *ctx = ud;
-  const fpm_model *m = ctx->m;
-  fpm_embedded_work *w = ctx->work;
   const double *yv = N_VGetArrayPointer(y);
   double dq[FPM_NQ_MAX], dqd[FPM_NQ_MAX];
+  fpm_error e;
   (void)ydot;
   (void)tmp1;
   (void)tmp2;
-  if (!fpm_rhs_cache_hit(ctx, t, yv)) {
-    fpm_error e;
-    w->hold = ctx->hold;
-    if (fpm_embedded_primal(m, t, yv, w, &e) != FPM_OK)
-      return fpm_rhs_fail(ctx, t, &e);
-    fpm_rhs_cache_set(ctx, t, yv);
-  }
+  if (fpm_embedded_at(ctx, t, yv, &e) != FPM_OK)
+    return fpm_rhs_fail(ctx, t, &e);
   for (int k = 0; k < Ns; k++)
-    fpm_embedded_tangent(m, w, N_VGetArrayPointer(yS[k]), &ctx->md[k],
+    fpm_embedded_tangent(ctx->m, ctx->work, N_VGetArrayPointer(yS[k]), &ctx->md[k],
                          N_VGetArrayPointer(ySdot[k]), dq, dqd, NULL);
   return 0;
 }

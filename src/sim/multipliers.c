@@ -119,7 +119,8 @@ fpm_status fpm_multipliers_primal(const fpm_model *m, double t, const double *y,
   const double alpha = mw->alpha;
   fpm_schur *w = &mw->sc;
   double *acc = mw->acc;
-  fpm_status st = fpm_model_desired_sliders(m, t, mw->rho_d, mw->rhod_d, e);
+  fpm_status st =
+      fpm_reference_copy(m, t, mw->ref ? mw->ref : &mw->own, mw->rho_d, mw->rhod_d, e);
   if (st != FPM_OK)
     return st;
   fpm_servo_eval(m, mw->rho_d, mw->rhod_d, q, qd, m->sv.nx ? y + 2 * n : NULL, mw->hold,
@@ -158,6 +159,19 @@ fpm_status fpm_multipliers_primal(const fpm_model *m, double t, const double *y,
   return FPM_OK;
 }
 
+fpm_status fpm_multipliers_at(fpm_rhs_ctx *ctx, double t, const double *y, fpm_error *e)
+{
+  fpm_mult_work *mw = ctx->work;
+  if (fpm_rhs_cache_hit(ctx, t, y))
+    return FPM_OK;
+  mw->hold = ctx->hold;
+  mw->ref = &ctx->ref;
+  fpm_status st = fpm_multipliers_primal(ctx->m, t, y, mw, e);
+  if (st == FPM_OK)
+    fpm_rhs_cache_set(ctx, t, y);
+  return st;
+}
+
 static int mult_rhs(sunrealtype t, N_Vector yv, N_Vector ydv, void *ud)
 {
   fpm_rhs_ctx *ctx = ud;
@@ -166,10 +180,8 @@ static int mult_rhs(sunrealtype t, N_Vector yv, N_Vector ydv, void *ud)
   double *yd = N_VGetArrayPointer(ydv);
   fpm_mult_work *mw = ctx->work;
   fpm_error e;
-  mw->hold = ctx->hold;
-  if (fpm_multipliers_primal(ctx->m, t, y, mw, &e) != FPM_OK)
+  if (fpm_multipliers_at(ctx, t, y, &e) != FPM_OK)
     return fpm_rhs_fail(ctx, t, &e);
-  fpm_rhs_cache_set(ctx, t, y);
   memcpy(yd, y + n, sizeof(double) * n);
   memcpy(yd + n, mw->acc, sizeof(double) * n);
   memcpy(yd + 2 * n, mw->xdot, sizeof(double) * (size_t)(3 * ctx->m->sv.nx));
@@ -239,16 +251,10 @@ static int mult_project(sunrealtype t, N_Vector ycur, N_Vector corr, sunrealtype
 static fpm_status mult_forces(fpm_rhs_ctx *ctx, double t, const double *y, double *lambda,
                               fpm_error *e)
 {
-  fpm_mult_work *mw = ctx->work;
-  if (!fpm_rhs_cache_hit(ctx, t, y)) {
-    mw->hold = ctx->hold;
-    fpm_status st = fpm_multipliers_primal(ctx->m, t, y, mw, e);
-    if (st != FPM_OK)
-      return st;
-    fpm_rhs_cache_set(ctx, t, y);
-  }
-  memcpy(lambda, mw->lambda, sizeof mw->lambda);
-  return FPM_OK;
+  fpm_status st = fpm_multipliers_at(ctx, t, y, e);
+  if (st == FPM_OK)
+    memcpy(lambda, ((fpm_mult_work *)ctx->work)->lambda, 6 * sizeof(double));
+  return st;
 }
 
 static void mult_init_work(const fpm_model *m, void *work)
@@ -282,6 +288,7 @@ const fpm_formulation_ops fpm_multipliers_ops = {
   .constraint_forces = mult_forces,
   .work_size = sizeof(fpm_mult_work),
   .init_work = mult_init_work,
+  .jac = fpm_multipliers_jac,
   .sens_rhs = fpm_multipliers_sens_rhs,
   .sens_prepare = fpm_multipliers_sens_prepare,
   .state_tangent = fpm_multipliers_sens_state,

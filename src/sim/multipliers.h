@@ -18,7 +18,9 @@ typedef struct {
 
 typedef struct {
   double alpha;              /* Baumgarte rate in use [1/s] */
-  double rho_d[3], rhod_d[3];
+  double rho_d[3], rhod_d[3];  /* slider references */
+  fpm_reference *ref;        /* their cache: the run's, or NULL: own */
+  fpm_reference own;
   fpm_inputs u;
   fpm_schur sc;
   double lambda[6];          /* multipliers of Eq. (18) */
@@ -39,12 +41,23 @@ void fpm_schur_apply_G(const fpm_model *m, const fpm_schur *w, const double *v, 
 fpm_status fpm_multipliers_primal(const fpm_model *m, double t, const double *y,
                                   fpm_mult_work *mw, fpm_error *e);
 
+/* The primal at (t, y) in ctx->work: kept from the last evaluation at the
+ * same (t, y), or evaluated (fpm_rhs_ctx cache). */
+fpm_status fpm_multipliers_at(fpm_rhs_ctx *ctx, double t, const double *y, fpm_error *e);
+
 /* ---- tangents (multipliers_sens.c) ---- */
 
-/* Tangent of the multiplier right-hand side at (y, primal mw) along s, md. */
+/* Tangent of the multiplier right-hand side at (y, primal mw) along s, md;
+ * with md == NULL the design constants are fixed (the Jacobian's columns)
+ * and the chains that do not move are skipped. */
 void fpm_multipliers_tangent(const fpm_model *m, const double *y, const fpm_mult_work *mw,
                              const double *s, const fpm_model_dot *md, double *sdot,
                              double *dlambda);
+
+/* CVLsJacFn: the analytic Jacobian ∂f/∂y, column by column from the
+ * tangent; its first rows are [0 I 0] exactly (newton.h). */
+int fpm_multipliers_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud,
+                        N_Vector tmp1, N_Vector tmp2, N_Vector tmp3);
 
 int fpm_multipliers_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Vector *yS,
                              N_Vector *ySdot, void *ud, N_Vector tmp1, N_Vector tmp2);

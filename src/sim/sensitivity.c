@@ -120,7 +120,6 @@ static int quad_sens_rhs(int Ns, sunrealtype t, N_Vector yv, N_Vector *yS, N_Vec
   const double *y = N_VGetArrayPointer(yv), R2 = m->R * m->R;
   const double b2 = m->p.settle_band * m->p.settle_band;
   double q[FPM_NQ_MAX], qd[FPM_NQ_MAX], dq[FPM_NQ_MAX], dqd[FPM_NQ_MAX], e[3];
-  double rd[3], rdd[3];
   const double *x = y + s->ctx.nmech;
   fpm_inputs u;
   fpm_inputs_dot du;
@@ -129,8 +128,9 @@ static int quad_sens_rhs(int Ns, sunrealtype t, N_Vector yv, N_Vector *yS, N_Vec
   (void)tmp;
   (void)tmpQ;
   if (s->ops->full_state(m, y, q, qd, &err) != FPM_OK ||
-      fpm_model_desired_sliders(m, t, rd, rdd, &err) != FPM_OK)
+      fpm_reference_at(m, t, &s->ctx.ref, &err) != FPM_OK)
     return fpm_rhs_fail(&s->ctx, t, &err);
+  const double *rd = s->ctx.ref.rho, *rdd = s->ctx.ref.rhod;
   fpm_servo_eval(m, rd, rdd, q, qd, x, NULL, &u, NULL);
   fpm_tracking_error(m, t, q + 6, NULL, e, NULL);
   for (int k = 0; k < Ns; k++) {
@@ -380,14 +380,15 @@ fpm_status fpm_sens_on_sample(fpm_sim *s, double t, const double *y, const doubl
   fpm_sens_state *ss = s->sens;
   const fpm_model *m = s->m;
   double dq[FPM_NDESIGN][9 + 3 * FPM_MAX_MODES], dqd[9 + 3 * FPM_MAX_MODES];
-  double dF[FPM_NDESIGN][3], dV[FPM_NDESIGN][3], dP[FPM_NDESIGN][3], P[3], rd[3], rdd[3];
+  double dF[FPM_NDESIGN][3], dV[FPM_NDESIGN][3], dP[FPM_NDESIGN][3], P[3];
   if (t > 0.0) {
     sunrealtype ts;
     CVodeGetSens(s->cv, &ts, ss->yS);
   }
-  fpm_status st = fpm_model_desired_sliders(m, t, rd, rdd, err);
+  fpm_status st = fpm_reference_at(m, t, &s->ctx.ref, err);
   if (st != FPM_OK)
     return st;
+  const double *rd = s->ctx.ref.rho, *rdd = s->ctx.ref.rhod;
   for (int i = 0; i < 3; i++) {
     double b = q[FPM_Q_BETA(i)];
     P[i] = -(lambda[2 * i] * cos(b) + lambda[2 * i + 1] * sin(b));

@@ -30,6 +30,21 @@
 #define FPM_NXS_MAX (3 * FPM_NX_MAX)
 #define FPM_NY_MAX (2 * FPM_NQ_MAX + FPM_NXS_MAX)
 
+/* The slider references ρ_d, ρ̇_d at one t (docs/model.md §3): they depend on
+ * t alone, and the Newton iterations, Jacobian columns and quadratures of
+ * a step share its t. */
+typedef struct {
+  int valid;
+  double t, rho[3], rhod[3];
+} fpm_reference;
+
+/* The references at t in r: kept if r holds t already, else computed
+ * (fpm_model_desired_sliders).  An r belongs to one model. */
+fpm_status fpm_reference_at(const fpm_model *m, double t, fpm_reference *r, fpm_error *e);
+/* The same, copied out into rho, rhod. */
+fpm_status fpm_reference_copy(const fpm_model *m, double t, fpm_reference *r, double rho[3],
+                              double rhod[3], fpm_error *e);
+
 /* User data of every CVODES callback.  The first model failure inside a
  * callback is kept in err so the driver can report what stopped the run. */
 typedef struct fpm_formulation_ops fpm_formulation_ops;
@@ -51,6 +66,9 @@ typedef struct {
   /* The sampled controller's held commands (docs/servo.md §4), NULL when
    * the controller is continuous. */
   const double *hold;
+  /* The references at the t of the last evaluation, shared by the
+   * formulation's primal, the quadratures and the samples. */
+  fpm_reference ref;
   /* Sensitivities: the design-parameter directions. */
   int ns;
   fpm_model_dot md[FPM_NDESIGN];
@@ -76,6 +94,10 @@ struct fpm_formulation_ops {
   fpm_status (*full_state)(const fpm_model *m, const double *y, double *q, double *qd,
                            fpm_error *err);
   CVProjFn project;  /* NULL if the formulation needs none */
+  /* The analytic Jacobian ∂f/∂y from the tangents (md fixed); its first
+   * nstate/2 rows are [0 I 0] exactly, as the Newton solver of newton.h
+   * requires. */
+  CVLsJacFn jac;
   /* The constraint forces λ (6) at (t, y), through the primal workspace. */
   fpm_status (*constraint_forces)(fpm_rhs_ctx *ctx, double t, const double *y, double *lambda,
                                   fpm_error *e);

@@ -264,11 +264,11 @@ static void kinematics_tangents(void **st)
           dwd += dzd[3 + i * r + j];
         }
         double drho, dbeta, drates[2];
-        fpm_chain_ik_tangent(m, i, z, w, q[FPM_Q_BETA(i)], dz, dw, &drho, &dbeta);
         fpm_chain_state s;
         fpm_chain_geom gm;
         fpm_chain_gather(m, i, q, qd, &s);
         fpm_chain_geometry(m, i, &s, z, &gm);
+        fpm_chain_ik_tangent(m, i, &gm, dz, dw, &drho, &dbeta);
         fpm_chain_rates_tangent(m, i, &gm, qd[FPM_Q_BETA(i)], zd, dz, dzd, dbeta, dw, dwd, drates);
         double fd[4] = {(qp[FPM_Q_RHO(i)] - qm[FPM_Q_RHO(i)]) / (2 * h),
                         (qp[FPM_Q_BETA(i)] - qm[FPM_Q_BETA(i)]) / (2 * h),

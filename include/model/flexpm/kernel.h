@@ -43,6 +43,8 @@ struct fpm_model {
   double ms;
   /* rails: unit vector a_i and start point A_i = −D a_i */
   double a[3][2], A[3][2];
+  /* platform vertices: cos, sin of the vertex angles φ_i */
+  double vertex[3][2];
   /* PZT: c, ψ_j(ξ2) − ψ_j(ξ1) and ψ'_j(a2) − ψ'_j(a1) (per metre) */
   double c_pzt;
   double dpsi[FPM_MAX_MODES], ddpsi[FPM_MAX_MODES];
@@ -55,6 +57,23 @@ typedef struct {
   double u[FPM_NC_MAX];   /* ρ, β, η_1 … η_r */
   double ud[FPM_NC_MAX];  /* rates */
 } fpm_chain_state;
+
+/* sin and cos of β_i and of θ_i = φ_i + φ: the trigonometry of one chain's
+ * pose, made once by the kinematics (or from the angles) and shared by
+ * every term; the angles α_i − β_i and θ_i follow from the sums. */
+typedef struct {
+  double sb, cb;                  /* sin, cos β */
+  double sth, cth;                /* sin, cos θ */
+} fpm_chain_trig;
+
+/* The trigonometry of chain i from β and the platform angle φ. */
+void fpm_chain_trig_of(const fpm_model *m, int i, double beta, double phi, fpm_chain_trig *tr);
+
+/* fpm_model_complete_state that also keeps each chain's trigonometry
+ * (tr may be NULL). */
+fpm_status fpm_model_complete_state_trig(const fpm_model *m, const double *z, const double *zdot,
+                                         double *q, double *qdot, fpm_chain_trig tr[3],
+                                         fpm_error *err);
 
 /* Trigonometry and modal sums of one chain state, computed once and shared
  * by the mass, velocity, constraint and tangent terms. */
@@ -119,9 +138,10 @@ void fpm_chain_tangent(const fpm_model *m, int i, const fpm_chain_state *s,
                        const double dX[3], const double Xd[3], const double dXd[3], double V,
                        double dF, double dV, const fpm_model_dot *md, fpm_chain_dterms *dt);
 
-/* Tangent of Eq. (7) for chain i: δρ, δβ from δX and δw. */
-void fpm_chain_ik_tangent(const fpm_model *m, int i, const double X[3], double w, double beta,
-                          const double dX[3], double dw, double *drho, double *dbeta);
+/* Tangent of Eq. (7) for chain i at the pose of geometry g: δρ, δβ from δX
+ * and δw. */
+void fpm_chain_ik_tangent(const fpm_model *m, int i, const fpm_chain_geom *g, const double dX[3],
+                          double dw, double *drho, double *dbeta);
 
 /* Tangent of the dependent rates (ρ̇, β̇) of the velocity constraint; g is
  * the primal geometry, bd the primal β̇. */
@@ -199,6 +219,9 @@ void fpm_chain_tip(const fpm_model *m, const fpm_chain_state *s, double *w, doub
 /* Trigonometry and modal sums of chain i at state s and platform angle X[2]. */
 void fpm_chain_geometry(const fpm_model *m, int i, const fpm_chain_state *s, const double X[3],
                         fpm_chain_geom *g);
+/* The same from the pose's trigonometry tr (no trigonometric function). */
+void fpm_chain_geometry_trig(const fpm_model *m, int i, const fpm_chain_state *s,
+                             const fpm_chain_trig *tr, fpm_chain_geom *g);
 
 /* Mass block (Eq. 16, paper or full), velocity terms h, constraint blocks
  * and bias for chain i at state s and platform pose X, Xd. */
@@ -211,6 +234,10 @@ void fpm_chain_constraint(const fpm_model *m, int i, const fpm_chain_state *s,
 void fpm_chain_eval(const fpm_model *m, int i, const fpm_chain_state *s,
                     const double X[3], const double Xd[3], double F, double V,
                     fpm_chain_terms *ct);
+/* The same from the pose's trigonometry tr. */
+void fpm_chain_eval_trig(const fpm_model *m, int i, const fpm_chain_state *s,
+                         const fpm_chain_trig *tr, const double X[3], const double Xd[3],
+                         double F, double V, fpm_chain_terms *ct);
 
 /* Solve [a_i, k × (l b + w n)] (ρ̇, β̇)ᵀ = v for chain i at angle beta and
  * tip deflection w; returns the determinant (= √(l² + w² − S²) on the

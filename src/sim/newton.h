@@ -1,0 +1,17 @@
+/* newton.h — internal: the linear solver of CVODES's Newton systems with
+ * the kinematic rows eliminated (newton.c). */
+#ifndef FPM_SIM_NEWTON_H
+#define FPM_SIM_NEWTON_H
+
+#include <sundials/sundials_linearsolver.h>
+#include <sundials/sundials_nvector.h>
+
+/* A matrix-based direct SUNLinearSolver for M = I − γJ, y = (p, v, x) of
+ * sizes (nk, nk, ny − 2 nk), when the first nk rows of J are exactly
+ * [0 I 0] (ṗ = v: the analytic Jacobians of both formulations).  It
+ * factors the (ny − nk)-square Schur complement with SUNDIALS's dense LU
+ * instead of M.  y is a template vector of length ny; NULL if out of
+ * memory. */
+SUNLinearSolver fpm_newton_solver(N_Vector y, int nk, SUNContext ctx);
+
+#endif
