@@ -40,7 +40,8 @@ static cJSON *solver_json(const fpm_params *p, const fpm_sim_stats *st)
 {
   cJSON *s = cJSON_CreateObject();
   cJSON_AddStringToObject(s, "integrator", "SUNDIALS CVODES " "BDF");
-  cJSON_AddStringToObject(s, "linear_solver", "dense direct, difference-quotient Jacobian");
+  cJSON_AddStringToObject(s, "linear_solver",
+                          "dense direct on the kinematic rows' Schur complement, analytic Jacobian");
   cJSON_AddStringToObject(s, "formulation", formulation_name(p->formulation));
   cJSON_AddNumberToObject(s, "rtol", p->rtol);
   cJSON_AddNumberToObject(s, "atol", p->atol);
@@ -56,6 +57,7 @@ static cJSON *solver_json(const fpm_params *p, const fpm_sim_stats *st)
   cJSON_AddNumberToObject(t, "nonlin_conv_fails", (double)st->nonlin_conv_fails);
   cJSON_AddNumberToObject(t, "projections", (double)st->proj_evals);
   cJSON_AddNumberToObject(t, "band_crossings", (double)st->root_events);
+  cJSON_AddNumberToObject(t, "clamp_switches", (double)st->clamp_switches);
   return s;
 }
 

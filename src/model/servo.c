@@ -135,23 +135,31 @@ static double pade_output(const fpm_model *m, double u, const double *z, double 
   return out;
 }
 
-/* Force command, clamp and current loop of chain i (§1, §4). */
+/* Force command, clamp and current loop of chain i (§1, §4); lock: the
+ * side of the clamp (−1, 0, +1), or NULL for the command's value. */
 static void chain_force(const fpm_model *m, int i, double e, double ed, const double *x,
-                        const double *hold, fpm_inputs *u, double *xd)
+                        const double *hold, const int *lock, fpm_inputs *u, double *xd)
 {
   const fpm_servo_layout *L = &m->sv;
   const fpm_params *p = &m->p;
   double c;
   if (hold) {
     c = hold[i];
+    lock = NULL;   /* constant between samples: clamped by its value */
   } else {
     c = pid_command(m, e, ed, x, xd);
     if (L->pade >= 0)
       c = pade_output(m, c, x + L->pade, xd + L->pade);
   }
   u->F_cmd[i] = c;
-  u->force_saturated[i] = !p->force_unlimited && fabs(c) > p->force_max;
-  u->F_bar[i] = u->force_saturated[i] ? copysign(p->force_max, c) : c;
+  if (p->force_unlimited)
+    u->force_saturated[i] = 0;
+  else
+    u->force_saturated[i] = lock ? *lock != 0 : fabs(c) > p->force_max;
+  if (u->force_saturated[i])
+    u->F_bar[i] = lock ? *lock * p->force_max : copysign(p->force_max, c);
+  else
+    u->F_bar[i] = c;
   if (L->F >= 0) {
     u->F[i] = x[L->F];
     xd[L->F] = (u->F_bar[i] - u->F[i]) / p->tau_a;
@@ -167,21 +175,33 @@ static double rail_force(const fpm_params *p, int i, double rhod)
          p->friction_coulomb * tanh(rhod / p->friction_velocity) + p->slider_disturbance[i];
 }
 
-void fpm_servo_eval(const fpm_model *m, const double rho_d[3], const double rhod_d[3],
-                    const double *q, const double *qd, const double *x, const double *hold,
-                    fpm_inputs *u, double *xdot)
+/* The voltage clamp of chain i as the lock has it. */
+static void lock_voltage(const fpm_model *m, int i, int side, fpm_inputs *u)
+{
+  if (!m->p.pzt_enabled || !m->p.saturate)
+    return;
+  u->saturated[i] = side != 0;
+  u->V[i] = side ? side * m->p.v_max : u->V_cmd[i];
+}
+
+void fpm_servo_eval_clamped(const fpm_model *m, const double rho_d[3], const double rhod_d[3],
+                            const double *q, const double *qd, const double *x,
+                            const double *hold, const fpm_clamps *lock, fpm_inputs *u,
+                            double *xdot)
 {
   const fpm_servo_layout *L = &m->sv;
   /* V_cmd, its clamp and the ideal force first; the terms of the servo as
    * built then replace what they change. */
   fpm_inputs_eval(m, rho_d, rhod_d, q, qd, u);
+  for (int i = 0; lock && i < 3; i++)
+    lock_voltage(m, i, lock->V[i], u);
   if (L->ideal && !hold)
     return;
   for (int i = 0; i < 3; i++) {
     double xd[FPM_NX_MAX] = {0};
     const double *xi = x ? x + i * L->nx : NULL;
     double e = rho_d[i] - q[FPM_Q_RHO(i)], ed = rhod_d[i] - qd[FPM_Q_RHO(i)];
-    chain_force(m, i, e, ed, xi, hold, u, xd);
+    chain_force(m, i, e, ed, xi, hold, lock ? &lock->F[i] : NULL, u, xd);
     if (L->V >= 0) {
       double Vc = u->V[i];   /* the clamped command */
       u->V[i] = xi[L->V];
@@ -190,6 +210,21 @@ void fpm_servo_eval(const fpm_model *m, const double rho_d[3], const double rhod
     u->F_rail[i] = L->friction ? rail_force(&m->p, i, qd[FPM_Q_RHO(i)]) : 0.0;
     if (xdot)
       memcpy(xdot + i * L->nx, xd, sizeof(double) * (size_t)L->nx);
+  }
+}
+
+void fpm_servo_eval(const fpm_model *m, const double rho_d[3], const double rhod_d[3],
+                    const double *q, const double *qd, const double *x, const double *hold,
+                    fpm_inputs *u, double *xdot)
+{
+  fpm_servo_eval_clamped(m, rho_d, rhod_d, q, qd, x, hold, NULL, u, xdot);
+}
+
+void fpm_clamps_of(const fpm_model *m, const fpm_inputs *u, fpm_clamps *c)
+{
+  for (int i = 0; i < 3; i++) {
+    c->V[i] = u->saturated[i] ? (u->V_cmd[i] > 0.0 ? 1 : -1) : 0;
+    c->F[i] = u->force_saturated[i] && !m->sv.sampled ? (u->F_cmd[i] > 0.0 ? 1 : -1) : 0;
   }
 }
 

@@ -1,4 +1,4 @@
-/* dense.c — row-major Cholesky factorization and solve (see dense.h). */
+/* dense.c — row-major Cholesky and LU factorizations and solves (see dense.h). */
 #include <math.h>
 
 #include "dense.h"
@@ -40,5 +40,54 @@ void fpm_chol_solve(int n, const double *L, double *b)
     for (int k = i + 1; k < n; k++)
       s -= L[k * n + i] * b[k];
     b[i] = s / L[i * n + i];
+  }
+}
+
+int fpm_lu_factor(int n, double *A, int *piv)
+{
+  for (int k = 0; k < n; k++) {
+    int p = k;
+    for (int i = k + 1; i < n; i++)
+      if (fabs(A[i * n + k]) > fabs(A[p * n + k]))
+        p = i;
+    piv[k] = p;
+    if (A[p * n + k] == 0.0)
+      return k + 1;
+    if (p != k)
+      for (int j = 0; j < n; j++) {
+        double t = A[k * n + j];
+        A[k * n + j] = A[p * n + j];
+        A[p * n + j] = t;
+      }
+    const double inv = 1.0 / A[k * n + k];
+    for (int i = k + 1; i < n; i++) {
+      double l = A[i * n + k] * inv;
+      A[i * n + k] = l;
+      for (int j = k + 1; j < n; j++)
+        A[i * n + j] -= l * A[k * n + j];
+    }
+  }
+  return 0;
+}
+
+void fpm_lu_solve(int n, const double *LU, const int *piv, double *b)
+{
+  for (int k = 0; k < n; k++)
+    if (piv[k] != k) {
+      double t = b[k];
+      b[k] = b[piv[k]];
+      b[piv[k]] = t;
+    }
+  for (int i = 1; i < n; i++) {
+    double s = b[i];
+    for (int k = 0; k < i; k++)
+      s -= LU[i * n + k] * b[k];
+    b[i] = s;
+  }
+  for (int i = n - 1; i >= 0; i--) {
+    double s = b[i];
+    for (int k = i + 1; k < n; k++)
+      s -= LU[i * n + k] * b[k];
+    b[i] = s / LU[i * n + i];
   }
 }

@@ -12,6 +12,7 @@
 #include "flexpm/metrics.h"
 #include "newton.h"
 #include "sampled.h"
+#include "vector.h"
 #include "sensitivity.h"
 #include "sim_struct.h"
 
@@ -186,8 +187,8 @@ static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error
   if (st == FPM_OK)
     st = fpm_reference_at(m, t, &s->ctx.ref, err);
   if (st == FPM_OK)
-    fpm_servo_eval(m, s->ctx.ref.rho, s->ctx.ref.rhod, q, qd, y + s->ctx.nmech, s->ctx.hold, &u,
-                   NULL);
+    fpm_servo_eval_clamped(m, s->ctx.ref.rho, s->ctx.ref.rhod, q, qd, y + s->ctx.nmech, s->ctx.hold,
+                           s->ctx.lock, &u, NULL);
   if (st != FPM_OK) {
     err->t = t;
     return st;
@@ -301,7 +302,8 @@ static int quad_rhs(sunrealtype t, N_Vector yv, N_Vector qdot, void *ud)
   if (ctx->ops->full_state(m, y, q, qd, &err) != FPM_OK ||
       fpm_reference_at(m, t, &ctx->ref, &err) != FPM_OK)
     return fpm_rhs_fail(ctx, t, &err);
-  fpm_servo_eval(m, ctx->ref.rho, ctx->ref.rhod, q, qd, y + ctx->nmech, ctx->hold, &u, NULL);
+  fpm_servo_eval_clamped(m, ctx->ref.rho, ctx->ref.rhod, q, qd, y + ctx->nmech, ctx->hold,
+                         ctx->lock, &u, NULL);
   fpm_tracking_error(m, t, q + 6, NULL, e, NULL);
   NV_Ith_S(qdot, FPM_QUAD_WORK) = fpm_model_input_power(m, &u, qd);
   if (m->sv.friction)
@@ -312,10 +314,51 @@ static int quad_rhs(sunrealtype t, N_Vector yv, N_Vector qdot, void *ud)
   return 0;
 }
 
+/* The inputs at (t, y) with the clamps' pattern lock (NULL: from the
+ * values). */
+static fpm_status inputs_at(fpm_sim *s, double t, const double *y, const fpm_clamps *lock,
+                            fpm_inputs *u, fpm_error *err)
+{
+  const fpm_model *m = s->m;
+  fpm_rhs_ctx *ctx = &s->ctx;
+  double q[FPM_NQ_MAX], qd[FPM_NQ_MAX];
+  fpm_status st = ctx->ops->full_state(m, y, q, qd, err);
+  if (st == FPM_OK)
+    st = fpm_reference_at(m, t, &ctx->ref, err);
+  if (st == FPM_OK)
+    fpm_servo_eval_clamped(m, ctx->ref.rho, ctx->ref.rhod, q, qd, y + ctx->nmech, ctx->hold,
+                           lock, u, NULL);
+  return st;
+}
+
+/* command ∓ limit of the clamps that can switch, two per chain from g[0]:
+ * the PZT voltage's and, for the continuous controller, the drive force's
+ * (their commands are smooth; the clamped values are not).  One root per
+ * limit, so that a command that crosses from one limit to the other within
+ * a step shows both crossings. */
+static int clamp_roots(fpm_sim *s, double t, const double *y, double *g)
+{
+  const fpm_model *m = s->m;
+  fpm_inputs u;
+  fpm_error err;
+  if (inputs_at(s, t, y, &s->lock, &u, &err) != FPM_OK)
+    return fpm_rhs_fail(&s->ctx, t, &err);
+  int k = 0;
+  for (int i = 0; s->clamp_v && i < 3; i++) {
+    g[k++] = u.V_cmd[i] - m->p.v_max;
+    g[k++] = u.V_cmd[i] + m->p.v_max;
+  }
+  for (int i = 0; s->clamp_f && i < 3; i++) {
+    g[k++] = u.F_cmd[i] - m->p.force_max;
+    g[k++] = u.F_cmd[i] + m->p.force_max;
+  }
+  return 0;
+}
+
 /* Roots of band² − e_k², k = x, y, R·φ: the settling-band crossings; with
  * sensitivities also ė_k, the extrema of the errors (to tell whether the
- * settling time is differentiable). */
-static int band_roots(sunrealtype t, N_Vector yv, sunrealtype *g, void *ud)
+ * settling time is differentiable); then the clamp switches. */
+static int run_roots(sunrealtype t, N_Vector yv, sunrealtype *g, void *ud)
 {
   fpm_rhs_ctx *ctx = ud;
   const fpm_model *m = ctx->m;
@@ -331,7 +374,8 @@ static int band_roots(sunrealtype t, N_Vector yv, sunrealtype *g, void *ud)
     g[4] = ed[1];
     g[5] = m->R * ed[2];
   }
-  return 0;
+  fpm_sim *s = ctx->sim;
+  return s->root_clamp < s->nroots ? clamp_roots(s, t, y, g + s->root_clamp) : 0;
 }
 
 /* ---- set-up ------------------------------------------------------------ */
@@ -409,10 +453,11 @@ static fpm_status setup_cvodes(fpm_sim *s, fpm_error *err)
   s->cv = CVodeCreate(CV_BDF, s->sunctx);
   if (!s->y || !s->yq || !s->cv)
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory creating CVODES");
-  /* Fused vector operations: CVODES then updates all sensitivity vectors
-   * in one call per operation instead of one call per vector. */
-  N_VEnableFusedOps_Serial(s->y, SUNTRUE);
-  N_VEnableFusedOps_Serial(s->yq, SUNTRUE);
+  /* Fused vector operations (CVODES then updates all sensitivity vectors
+   * in one call per operation instead of one call per vector), compiled
+   * here (vector.c). */
+  fpm_vector_fast(s->y);
+  fpm_vector_fast(s->yq);
   CVodeSetErrHandlerFn(s->cv, cv_error_handler, s);
   st = s->ops->initial(s->m, N_VGetArrayPointer(s->y), err);
   if (st != FPM_OK)
@@ -426,11 +471,12 @@ static fpm_status setup_cvodes(fpm_sim *s, fpm_error *err)
   /* The analytic Jacobian, and the Newton systems solved with its
    * kinematic rows eliminated (newton.c). */
   s->A = SUNDenseMatrix(s->ny, s->ny, s->sunctx);
+  s->ctx.jac_saved = SUNDenseMatrix(s->ny, s->ny, s->sunctx);
   s->LS = s->A ? fpm_newton_solver(s->y, s->ctx.nmech / 2, s->sunctx) : NULL;
-  if (!s->LS)
+  if (!s->LS || !s->ctx.jac_saved)
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory creating the linear solver");
   if ((st = fpm_cv_check(CVodeSetLinearSolver(s->cv, s->LS, s->A), "linear solver", err)) ||
-      (st = fpm_cv_check(CVodeSetJacFn(s->cv, s->ops->jac), "Jacobian", err)) ||
+      (st = fpm_cv_check(CVodeSetLinSysFn(s->cv, fpm_newton_linsys), "linear system", err)) ||
       (st = fpm_cv_check(CVodeQuadInit(s->cv, quad_rhs, s->yq), "quadrature", err)) ||
       (st = fpm_cv_check(CVodeQuadSStolerances(s->cv, p->rtol, p->atol), "quad tolerances", err)) ||
       (st = fpm_cv_check(CVodeSetQuadErrCon(s->cv, SUNTRUE), "quad error control", err)))
@@ -453,6 +499,9 @@ fpm_status fpm_sim_create(const fpm_model *m, fpm_sim **out, fpm_error *err)
   fpm_status st = fpm_rhs_ctx_init(&s->ctx, m, s->ops, err);
   s->ny = s->ctx.ny;
   s->ctx.sim = s;
+  s->ctx.lock = &s->lock;
+  s->clamp_v = m->p.pzt_enabled && m->p.saturate;
+  s->clamp_f = !m->p.force_unlimited && !m->sv.sampled;
   if (st == FPM_OK &&
       (!(m->p.output_dt > 0.0) || m->p.horizon / m->p.output_dt > FPM_MAX_SAMPLES))
     st = fpm_error_set(err, FPM_ERR_ARG, -1, 0,
@@ -482,6 +531,8 @@ void fpm_sim_free(fpm_sim *s)
     SUNLinSolFree(s->LS);
   if (s->A)
     SUNMatDestroy(s->A);
+  if (s->ctx.jac_saved)
+    SUNMatDestroy(s->ctx.jac_saved);
   if (s->y)
     N_VDestroy(s->y);
   if (s->atol)
@@ -559,7 +610,60 @@ static void collect_stats(fpm_sim *s)
   st->proj_evals += b->proj_evals;
 }
 
-/* Advance to tout, handling band-crossing roots on the way. */
+/* Restart CVODES at t from the current state, quadratures and
+ * sensitivities: the right-hand side changes there (a sampled command, a
+ * clamp that engages or lets go), and no step's history may span that. */
+static fpm_status reinit_here(fpm_sim *s, double t, fpm_error *err)
+{
+  fpm_status st;
+  s->ctx.work_valid = 0;
+  if (t > 0.0) {
+    sunrealtype tq;
+    CVodeGetQuad(s->cv, &tq, s->yq);
+    long roots = s->stats.root_events, switches = s->stats.clamp_switches;
+    collect_stats(s);   /* CVodeReInit zeroes CVODES's counters */
+    s->stats_base = s->stats;
+    s->stats.root_events = roots;
+    s->stats.clamp_switches = switches;
+    if (s->sens)
+      fpm_sens_save(s);
+  }
+  if ((st = fpm_cv_check(CVodeReInit(s->cv, t, s->y), "CVodeReInit", err)) ||
+      (st = fpm_cv_check(CVodeQuadReInit(s->cv, s->yq), "CVodeQuadReInit", err)))
+    return st;
+  return s->sens && t > 0.0 ? fpm_sens_reinit(s, err) : FPM_OK;
+}
+
+/* The side of a clamp after its roots (command − limit, command + limit)
+ * crossed in the directions up, lo (CVODES's root directions, 0: none):
+ * up through +limit engages at +1, down through −limit at −1, and back
+ * the other way lets go. */
+static int clamp_side(int side, int up, int lo)
+{
+  if (up)
+    side = up > 0 ? 1 : 0;
+  if (lo)
+    side = lo < 0 ? -1 : side < 0 ? 0 : side;
+  return side;
+}
+
+/* A clamp engaged or let go at t (dir: CVODES's root directions of the
+ * clamp roots, in the order of clamp_roots): the new pattern, and a
+ * restart.  The run is continuous there (the clamped value equals the
+ * command), so the sensitivities carry over unchanged. */
+static fpm_status clamp_switch(fpm_sim *s, double t, const int *dir, fpm_error *err)
+{
+  int k = 0;
+  for (int i = 0; s->clamp_v && i < 3; i++, k += 2)
+    s->lock.V[i] = clamp_side(s->lock.V[i], dir[k], dir[k + 1]);
+  for (int i = 0; s->clamp_f && i < 3; i++, k += 2)
+    s->lock.F[i] = clamp_side(s->lock.F[i], dir[k], dir[k + 1]);
+  s->stats.clamp_switches++;
+  return reinit_here(s, t, err);
+}
+
+/* Advance to tout, handling roots on the way: band crossings, error
+ * extrema and clamp switches. */
 static fpm_status advance_to(fpm_sim *s, double tout, fpm_error *err)
 {
   /* CVode may return early: at a band crossing (a root), or at the stop
@@ -571,12 +675,19 @@ static fpm_status advance_to(fpm_sim *s, double tout, fpm_error *err)
     if (flag < 0)
       return integrator_failure(s, flag, t, err);
     if (flag == CV_ROOT_RETURN) {
-      int dir[6] = {0, 0, 0, 0, 0, 0};
+      int dir[FPM_MAX_ROOTS] = {0}, band = 0, clamp = 0;
       CVodeGetRootInfo(s->cv, dir);
-      fpm_settling_event(&s->settle, t, dir);
-      if (s->sens)
-        fpm_sens_on_root(s, t, dir);
-      s->stats.root_events++;
+      for (int k = 0; k < s->nroots; k++)
+        *(k < s->root_clamp ? &band : &clamp) |= dir[k] != 0;
+      if (band) {
+        fpm_settling_event(&s->settle, t, dir);
+        if (s->sens)
+          fpm_sens_on_root(s, t, dir);
+        s->stats.root_events++;
+      }
+      fpm_status st = clamp ? clamp_switch(s, t, dir + s->root_clamp, err) : FPM_OK;
+      if (st != FPM_OK)
+        return st;
     }
     if (t >= tout - 1e-12 * fabs(tout))
       return FPM_OK;
@@ -598,21 +709,7 @@ static fpm_status sampled_events(fpm_sim *s, double t, fpm_error *err)
   int changed = 0;
   fpm_status st = fpm_sampler_events(s->smp, s->m, s->ops, t, N_VGetArrayPointer(s->y),
                                      &changed, err);
-  if (st != FPM_OK || !changed)
-    return st;
-  s->ctx.work_valid = 0;
-  if (t > 0.0) {
-    sunrealtype tq;
-    CVodeGetQuad(s->cv, &tq, s->yq);
-    long roots = s->stats.root_events;
-    collect_stats(s);   /* CVodeReInit zeroes CVODES's counters */
-    s->stats_base = s->stats;
-    s->stats.root_events = roots;
-  }
-  if ((st = fpm_cv_check(CVodeReInit(s->cv, t, s->y), "CVodeReInit", err)) ||
-      (st = fpm_cv_check(CVodeQuadReInit(s->cv, s->yq), "CVodeQuadReInit", err)))
-    return st;
-  return FPM_OK;
+  return st != FPM_OK || !changed ? st : reinit_here(s, t, err);
 }
 
 /* Advance to tout; with the sampled controller, event by event, never
@@ -647,10 +744,15 @@ static fpm_status restart(fpm_sim *s, fpm_error *err)
   if (st != FPM_OK)
     return st;
   N_VConst(0.0, s->yq);
-  s->nroots = s->sens ? 6 : 3;
+  fpm_inputs u;
+  if ((st = inputs_at(s, 0.0, N_VGetArrayPointer(s->y), NULL, &u, err)) != FPM_OK)
+    return st;
+  fpm_clamps_of(s->m, &u, &s->lock);
+  s->root_clamp = s->sens ? 6 : 3;
+  s->nroots = s->root_clamp + 6 * (s->clamp_v + s->clamp_f);
   if ((st = fpm_cv_check(CVodeReInit(s->cv, 0.0, s->y), "CVodeReInit", err)) ||
       (st = fpm_cv_check(CVodeQuadReInit(s->cv, s->yq), "CVodeQuadReInit", err)) ||
-      (st = fpm_cv_check(CVodeRootInit(s->cv, s->nroots, band_roots), "root finding", err)))
+      (st = fpm_cv_check(CVodeRootInit(s->cv, s->nroots, run_roots), "root finding", err)))
     return st;
   s->ctx.failed = 0;
   s->nrows = 0;

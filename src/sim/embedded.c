@@ -128,8 +128,8 @@ fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y,
     return st;
   const int nxs = 3 * m->sv.nx;
   memcpy(w->x, y + 2 * nz, sizeof(double) * (size_t)nxs);
-  fpm_servo_eval(m, w->rho_d, w->rhod_d, w->q, w->qd, nxs ? w->x : NULL, w->hold, &w->u,
-                 w->xdot);
+  fpm_servo_eval_clamped(m, w->rho_d, w->rhod_d, w->q, w->qd, nxs ? w->x : NULL, w->hold, w->lock,
+                         &w->u, w->xdot);
 
   double *Mr = w->L, *fr = w->zdd;
   memset(Mr, 0, sizeof(double) * nz * nz);
@@ -158,6 +158,7 @@ fpm_status fpm_embedded_at(fpm_rhs_ctx *ctx, double t, const double *y, fpm_erro
   if (fpm_rhs_cache_hit(ctx, t, y))
     return FPM_OK;
   w->hold = ctx->hold;
+  w->lock = ctx->lock;
   w->ref = &ctx->ref;
   fpm_status st = fpm_embedded_primal(ctx->m, t, y, w, e);
   if (st == FPM_OK)

@@ -29,6 +29,7 @@ typedef struct {
   double lambda[6];                     /* constraint forces on the link tips, Eq. (18) */
   /* the controller (docs/servo.md) */
   const double *hold;                   /* sampled commands, NULL: continuous */
+  const fpm_clamps *lock;               /* the clamps' pattern, NULL: from the values */
   double x[FPM_NXS_MAX], xdot[FPM_NXS_MAX]; /* controller states and their rates */
 } fpm_embedded_work;
 

@@ -123,8 +123,8 @@ fpm_status fpm_multipliers_primal(const fpm_model *m, double t, const double *y,
       fpm_reference_copy(m, t, mw->ref ? mw->ref : &mw->own, mw->rho_d, mw->rhod_d, e);
   if (st != FPM_OK)
     return st;
-  fpm_servo_eval(m, mw->rho_d, mw->rhod_d, q, qd, m->sv.nx ? y + 2 * n : NULL, mw->hold,
-                 &mw->u, mw->xdot);
+  fpm_servo_eval_clamped(m, mw->rho_d, mw->rhod_d, q, qd, m->sv.nx ? y + 2 * n : NULL, mw->hold,
+                         mw->lock, &mw->u, mw->xdot);
   for (int i = 0; i < 3; i++) {
     fpm_chain_gather(m, i, q, qd, &w->s[i]);
     fpm_chain_eval(m, i, &w->s[i], q + 6, qd + 6, fpm_inputs_rail_total(m, &mw->u, i),
@@ -165,6 +165,7 @@ fpm_status fpm_multipliers_at(fpm_rhs_ctx *ctx, double t, const double *y, fpm_e
   if (fpm_rhs_cache_hit(ctx, t, y))
     return FPM_OK;
   mw->hold = ctx->hold;
+  mw->lock = ctx->lock;
   mw->ref = &ctx->ref;
   fpm_status st = fpm_multipliers_primal(ctx->m, t, y, mw, e);
   if (st == FPM_OK)

@@ -27,6 +27,7 @@ typedef struct {
   double acc[FPM_NQ_MAX];    /* q̈ */
   /* the controller (docs/servo.md) */
   const double *hold;        /* sampled commands, NULL: continuous */
+  const fpm_clamps *lock;    /* the clamps' pattern, NULL: from the values */
   double xdot[FPM_NXS_MAX];  /* rates of the controller states (y + 2n) */
 } fpm_mult_work;
 

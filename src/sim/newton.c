@@ -10,26 +10,27 @@
  *       [ M_xp     M_xv      M_xx ]       [ M_xv + γ M_xp   M_xx ] [δx] = [b_x − M_xp b_p].
  *
  * The reduced matrix K has ny − nk rows instead of ny: with r = 3 modes
- * its LU costs an eighth of M's and each solve a quarter.  K is factored
- * and solved by SUNDIALS's own dense solver (SUNLinSol_Dense); this file
- * only forms K and the two block substitutions.  γ is read from M itself
- * (M_pv = −γ I), so CVODES's Jacobian reuse and its γ updates apply
- * unchanged.
+ * its LU costs an eighth of M's and each solve a quarter.  γ is read from
+ * M itself (M_pv = −γ I), so CVODES's Jacobian reuse and its γ updates
+ * apply unchanged.  K is factored by the LU of dense.h (SUNDIALS's dense
+ * solver is that algorithm, but Debian builds it without optimization).
+ * M itself is formed by fpm_newton_linsys from the saved analytic
+ * Jacobian, in one pass.
  */
 #include <stdlib.h>
 
-#include <nvector/nvector_serial.h>
-#include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include "dense.h"
 #include "newton.h"
+#include "sim_impl.h"
 
 typedef struct {
   int nk, ny;
   double gamma;            /* γ of the matrix last set up */
-  SUNMatrix K;             /* the reduced matrix, factored in place by inner */
-  SUNLinearSolver inner;   /* SUNLinSol_Dense on K */
-  N_Vector xk, bk;         /* reduced unknown and right-hand side */
+  double *K;               /* the reduced matrix, row-major, LU-factored */
+  int *piv;
+  double *bk;              /* reduced right-hand side and unknown */
   sunindextype last_flag;
 } newton_content;
 
@@ -51,34 +52,26 @@ static int newton_setup(SUNLinearSolver S, SUNMatrix A)
 {
   newton_content *c = CONTENT(S);
   const int nk = c->nk, nr = c->ny - nk;
-  double **M = SM_COLS_D(A), **K = SM_COLS_D(c->K);
+  double **M = SM_COLS_D(A);
   const double g = -M[nk][0];   /* M_pv = −γ I */
   c->gamma = g;
   for (int j = 0; j < nr; j++) {
-    const double *Mj = M[nk + j] + nk;
-    double *Kj = K[j];
-    if (j < nk) {
-      const double *Mp = M[j] + nk;   /* column j of M_vp, M_xp */
-      for (int i = 0; i < nr; i++)
-        Kj[i] = Mj[i] + g * Mp[i];
-    } else {
-      for (int i = 0; i < nr; i++)
-        Kj[i] = Mj[i];
-    }
+    const double *Mj = M[nk + j] + nk, *Mp = j < nk ? M[j] + nk : NULL;
+    for (int i = 0; i < nr; i++)
+      c->K[i * nr + j] = Mp ? Mj[i] + g * Mp[i] : Mj[i];   /* + γ M_{·p} in the v columns */
   }
-  int flag = SUNLinSolSetup(c->inner, c->K);
-  c->last_flag = SUNLinSolLastFlag(c->inner);
-  return flag;
+  c->last_flag = fpm_lu_factor(nr, c->K, c->piv);
+  return c->last_flag ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;
 }
 
 static int newton_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, sunrealtype tol)
 {
   newton_content *c = CONTENT(S);
   const int nk = c->nk, nr = c->ny - nk;
-  double **M = SM_COLS_D(A);
+  double **M = SM_COLS_D(A), *bk = c->bk;
   const double *bv = N_VGetArrayPointer(b);
-  double *xv = N_VGetArrayPointer(x), *bk = N_VGetArrayPointer(c->bk);
-  double *xk = N_VGetArrayPointer(c->xk);
+  double *xv = N_VGetArrayPointer(x);
+  (void)tol;
   for (int i = 0; i < nr; i++)
     bk[i] = bv[nk + i];
   for (int j = 0; j < nk; j++) {
@@ -86,15 +79,12 @@ static int newton_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, 
     for (int i = 0; i < nr; i++)
       bk[i] -= Mp[i] * bp;
   }
-  int flag = SUNLinSolSolve(c->inner, c->K, c->xk, c->bk, tol);
-  c->last_flag = SUNLinSolLastFlag(c->inner);
-  if (flag != SUNLS_SUCCESS)
-    return flag;
+  fpm_lu_solve(nr, c->K, c->piv, bk);
   /* x may alias b: the p rows of b are read before they are written */
   for (int j = 0; j < nk; j++)
-    xv[j] = bv[j] + c->gamma * xk[j];
+    xv[j] = bv[j] + c->gamma * bk[j];
   for (int i = 0; i < nr; i++)
-    xv[nk + i] = xk[i];
+    xv[nk + i] = bk[i];
   return SUNLS_SUCCESS;
 }
 
@@ -106,19 +96,35 @@ static int newton_free(SUNLinearSolver S)
     return SUNLS_SUCCESS;
   newton_content *c = S->content;
   if (c) {
-    if (c->inner)
-      SUNLinSolFree(c->inner);
-    if (c->K)
-      SUNMatDestroy(c->K);
-    if (c->xk)
-      N_VDestroy(c->xk);
-    if (c->bk)
-      N_VDestroy(c->bk);
+    free(c->K);
+    free(c->piv);
+    free(c->bk);
     free(c);
   }
   S->content = NULL;
   SUNLinSolFreeEmpty(S);
   return SUNLS_SUCCESS;
+}
+
+int fpm_newton_linsys(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix A, sunbooleantype jok,
+                      sunbooleantype *jcur, sunrealtype gamma, void *ud, N_Vector tmp1,
+                      N_Vector tmp2, N_Vector tmp3)
+{
+  fpm_rhs_ctx *ctx = ud;
+  const int ny = ctx->ny;
+  *jcur = !jok;
+  if (!jok) {
+    int flag = ctx->ops->jac(t, y, fy, ctx->jac_saved, ud, tmp1, tmp2, tmp3);
+    if (flag != 0)
+      return flag;
+  }
+  double **J = SM_COLS_D(ctx->jac_saved), **M = SM_COLS_D(A);
+  for (int j = 0; j < ny; j++) {
+    for (int i = 0; i < ny; i++)
+      M[j][i] = -gamma * J[j][i];
+    M[j][j] += 1.0;
+  }
+  return 0;
 }
 
 SUNLinearSolver fpm_newton_solver(N_Vector y, int nk, SUNContext ctx)
@@ -141,11 +147,10 @@ SUNLinearSolver fpm_newton_solver(N_Vector y, int nk, SUNContext ctx)
   S->ops->free = newton_free;
   c->nk = nk;
   c->ny = ny;
-  c->K = SUNDenseMatrix(nr, nr, ctx);
-  c->xk = N_VNew_Serial(nr, ctx);
-  c->bk = N_VNew_Serial(nr, ctx);
-  c->inner = c->K && c->xk ? SUNLinSol_Dense(c->xk, c->K, ctx) : NULL;
-  if (!c->inner || !c->bk) {
+  c->K = malloc(sizeof(double) * (size_t)(nr * nr));
+  c->piv = malloc(sizeof(int) * (size_t)nr);
+  c->bk = malloc(sizeof(double) * (size_t)nr);
+  if (!c->K || !c->piv || !c->bk) {
     newton_free(S);
     return NULL;
   }

@@ -9,9 +9,16 @@
 /* A matrix-based direct SUNLinearSolver for M = I − γJ, y = (p, v, x) of
  * sizes (nk, nk, ny − 2 nk), when the first nk rows of J are exactly
  * [0 I 0] (ṗ = v: the analytic Jacobians of both formulations).  It
- * factors the (ny − nk)-square Schur complement with SUNDIALS's dense LU
- * instead of M.  y is a template vector of length ny; NULL if out of
- * memory. */
+ * factors the (ny − nk)-square Schur complement instead of M.  y is a
+ * template vector of length ny; NULL if out of memory. */
 SUNLinearSolver fpm_newton_solver(N_Vector y, int nk, SUNContext ctx);
+
+/* CVLsLinSysFn (user data: the fpm_rhs_ctx): A = I − γJ, with J from the
+ * formulation's analytic Jacobian into ctx->jac_saved when CVODES asks for
+ * a new one (!jok), else the saved one.  It replaces CVODES's own copy and
+ * scale-and-add of the whole matrix by one pass. */
+int fpm_newton_linsys(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix A, sunbooleantype jok,
+                      sunbooleantype *jcur, sunrealtype gamma, void *ud, N_Vector tmp1,
+                      N_Vector tmp2, N_Vector tmp3);
 
 #endif

@@ -131,7 +131,7 @@ static int quad_sens_rhs(int Ns, sunrealtype t, N_Vector yv, N_Vector *yS, N_Vec
       fpm_reference_at(m, t, &s->ctx.ref, &err) != FPM_OK)
     return fpm_rhs_fail(&s->ctx, t, &err);
   const double *rd = s->ctx.ref.rho, *rdd = s->ctx.ref.rhod;
-  fpm_servo_eval(m, rd, rdd, q, qd, x, NULL, &u, NULL);
+  fpm_servo_eval_clamped(m, rd, rdd, q, qd, x, NULL, s->ctx.lock, &u, NULL);
   fpm_tracking_error(m, t, q + 6, NULL, e, NULL);
   for (int k = 0; k < Ns; k++) {
     const double *sk = N_VGetArrayPointer(yS[k]);
@@ -304,6 +304,25 @@ fpm_status fpm_sens_restart(fpm_sim *s, fpm_error *err)
   ss->kin_valid = 0;
   ss->next = 0;
   ss->nrows = 0;
+  return FPM_OK;
+}
+
+void fpm_sens_save(fpm_sim *s)
+{
+  fpm_sens_state *ss = s->sens;
+  sunrealtype t;
+  CVodeGetSens(s->cv, &t, ss->yS);
+  CVodeGetQuadSens(s->cv, &t, ss->yQS);
+}
+
+fpm_status fpm_sens_reinit(fpm_sim *s, fpm_error *err)
+{
+  fpm_sens_state *ss = s->sens;
+  fpm_status st;
+  if ((st = fpm_cv_check(CVodeSensReInit(s->cv, CV_STAGGERED, ss->yS), "SensReInit", err)) ||
+      (st = fpm_cv_check(CVodeQuadSensReInit(s->cv, ss->yQS), "QuadSensReInit", err)))
+    return st;
+  ss->kin_valid = 0;
   return FPM_OK;
 }
 

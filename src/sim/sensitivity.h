@@ -11,6 +11,11 @@ struct fpm_sim;
 
 /* Back to zero sensitivities at t = 0. */
 fpm_status fpm_sens_restart(struct fpm_sim *s, fpm_error *err);
+/* CVODES restarts at the current time (reinit_here in driver.c): the
+ * sensitivities and their quadratures carry over.  save takes them at the
+ * current time, before CVodeReInit; reinit restarts them after it. */
+void fpm_sens_save(struct fpm_sim *s);
+fpm_status fpm_sens_reinit(struct fpm_sim *s, fpm_error *err);
 /* A root (band crossing or error extremum) at t. */
 void fpm_sens_on_root(struct fpm_sim *s, double t, const int *dir);
 /* An output sample: peak aggregates with their gradients, and the

@@ -18,6 +18,7 @@
 
 #include <cvodes/cvodes.h>
 #include <cvodes/cvodes_proj.h>
+#include <sunmatrix/sunmatrix_dense.h>
 #include <nvector/nvector_serial.h>
 
 #include "flexpm/metrics.h"
@@ -66,6 +67,11 @@ typedef struct {
   /* The sampled controller's held commands (docs/servo.md §4), NULL when
    * the controller is continuous. */
   const double *hold;
+  /* The clamps' pattern between the switches the run locates (driver.c),
+   * NULL: from the values. */
+  const fpm_clamps *lock;
+  /* The last analytic Jacobian (newton.c's linear system function). */
+  SUNMatrix jac_saved;
   /* The references at the t of the last evaluation, shared by the
    * formulation's primal, the quadratures and the samples. */
   fpm_reference ref;

@@ -18,6 +18,8 @@ enum { FPM_QUAD_RAIL = FPM_NQUAD };
 
 typedef struct fpm_sens_state fpm_sens_state;
 
+#define FPM_MAX_ROOTS 18   /* the most root functions of a run (nroots) */
+
 struct fpm_sim {
   const fpm_model *m;
   const fpm_formulation_ops *ops;
@@ -30,7 +32,11 @@ struct fpm_sim {
   SUNLinearSolver LS;
   int ny;
   int nquad;             /* FPM_NQUAD, + 1 with rail forces */
-  int nroots;            /* 3 band crossings, + 3 error extrema with sensitivities */
+  int nroots;            /* 3 band crossings, + 3 error extrema with sensitivities,
+                          * + 6 voltage and 6 force clamp switches where they can
+                          * occur (clamp_v, clamp_f), from root_clamp on */
+  int clamp_v, clamp_f, root_clamp;
+  fpm_clamps lock;       /* the clamps' pattern since the last switch */
   /* output table */
   int ncols;
   char **colnames;

@@ -176,6 +176,28 @@ void fpm_servo_eval(const fpm_model *m, const double rho_d[3], const double rhod
                     const double *q, const double *qd, const double *x, const double *hold,
                     fpm_inputs *u, double *xdot);
 
+/* Which side of its clamps each chain is on: the PZT voltage (±v_max,
+ * docs/model.md §3) and the drive's force after the delay (±F_max,
+ * docs/servo.md §1), −1 or +1 at the limit of that sign, 0 free.  The
+ * integrator holds a pattern fixed between the switches it locates
+ * (src/sim/driver.c), so that each piece of the run is smooth. */
+typedef struct {
+  int V[3], F[3];
+} fpm_clamps;
+
+/* fpm_servo_eval with the clamps as lock has them, whatever the commands'
+ * values (a command past its limit while free, or back inside while
+ * clamped, is the pattern's smooth continuation up to the switch);
+ * lock == NULL decides from the values, as fpm_servo_eval.  A held
+ * (sampled) force command is clamped by its value. */
+void fpm_servo_eval_clamped(const fpm_model *m, const double rho_d[3], const double rhod_d[3],
+                            const double *q, const double *qd, const double *x,
+                            const double *hold, const fpm_clamps *lock, fpm_inputs *u,
+                            double *xdot);
+
+/* The pattern the values of u give (u from fpm_servo_eval). */
+void fpm_clamps_of(const fpm_model *m, const fpm_inputs *u, fpm_clamps *c);
+
 /* First-order changes of the inputs (continuous controller). */
 typedef struct {
   double F[3];       /* applied force */

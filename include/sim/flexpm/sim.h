@@ -28,6 +28,7 @@ typedef struct fpm_sim fpm_sim;
 typedef struct {
   long steps, rhs_evals, jac_evals, lin_setups;
   long err_test_fails, nonlin_conv_fails, proj_evals, root_events;
+  long clamp_switches;     /* restarts where a clamp engaged or let go */
   int last_order;
   double last_step;
 } fpm_sim_stats;
