@@ -106,17 +106,6 @@ static void chain_multipliers(const fpm_model *m, int i, fpm_embedded_work *w)
   fpm_chain_solve_dependent_transposed(m, i, &ct->g, rr, w->lambda + 2 * i);
 }
 
-fpm_status fpm_embedded_kinematics(const fpm_model *m, const double *y, fpm_embedded_work *w,
-                                   fpm_error *e)
-{
-  fpm_status st = fpm_model_complete_state_trig(m, y, y + 3 + 3 * m->r, w->q, w->qd, w->tr, e);
-  for (int i = 0; st == FPM_OK && i < 3; i++) {
-    fpm_chain_gather(m, i, w->q, w->qd, &w->s[i]);
-    fpm_chain_geometry_trig(m, i, &w->s[i], &w->tr[i], &w->ct[i].g);
-  }
-  return st;
-}
-
 fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y,
                                fpm_embedded_work *w, fpm_error *e)
 {
@@ -221,7 +210,5 @@ const fpm_formulation_ops fpm_embedded_ops = {
   .work_size = sizeof(fpm_embedded_work),
   .jac = fpm_embedded_jac,
   .sens_rhs = fpm_embedded_sens_rhs,
-  .kin_size = sizeof(fpm_embedded_work),
-  .state_tangent = fpm_embedded_sens_state,
   .sample_tangent = fpm_embedded_sens_sample,
 };

@@ -42,11 +42,6 @@ fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y,
  * same (t, y), or evaluated (fpm_rhs_ctx cache). */
 fpm_status fpm_embedded_at(fpm_rhs_ctx *ctx, double t, const double *y, fpm_error *e);
 
-/* Only the full coordinates and the chain geometry (w->q, w->qd, w->s,
- * w->ct[i].g): what the state tangent needs. */
-fpm_status fpm_embedded_kinematics(const fpm_model *m, const double *y, fpm_embedded_work *w,
-                                   fpm_error *e);
-
 /* ---- tangents (embedded_sens.c) ---- */
 
 /* Tangent of the embedded right-hand side at the primal w along the state
@@ -72,8 +67,6 @@ int fpm_embedded_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Ve
                           N_Vector *ySdot, void *ud, N_Vector tmp1, N_Vector tmp2);
 
 /* The ops table's sensitivity entries (sim_impl.h). */
-fpm_status fpm_embedded_sens_state(const fpm_model *m, const double *y, void *kin, int kin_fresh,
-                                   const double *sk, double *dq, double *dqd, fpm_error *e);
 void fpm_embedded_sens_sample(const fpm_model *m, const double *y, const void *work,
                               const double *sk, const fpm_model_dot *md, double *dq, double *dqd,
                               double *dlambda);

@@ -235,20 +235,6 @@ int fpm_embedded_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Ve
 
 /* ---- the ops table's entries ---------------------------------------------- */
 
-fpm_status fpm_embedded_sens_state(const fpm_model *m, const double *y, void *kin, int kin_fresh,
-                                   const double *sk, double *dq, double *dqd, fpm_error *e)
-{
-  fpm_embedded_work *w = kin;
-  if (kin_fresh) {
-    /* The kinematics alone (Eq. 7, the velocity constraint). */
-    fpm_status st = fpm_embedded_kinematics(m, y, w, e);
-    if (st != FPM_OK)
-      return st;
-  }
-  fpm_embedded_state_tangent(m, w, sk, sk + 3 + 3 * m->r, dq, dqd);
-  return FPM_OK;
-}
-
 void fpm_embedded_sens_sample(const fpm_model *m, const double *y, const void *work,
                               const double *sk, const fpm_model_dot *md, double *dq, double *dqd,
                               double *dlambda)

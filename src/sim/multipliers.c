@@ -292,6 +292,5 @@ const fpm_formulation_ops fpm_multipliers_ops = {
   .jac = fpm_multipliers_jac,
   .sens_rhs = fpm_multipliers_sens_rhs,
   .sens_prepare = fpm_multipliers_sens_prepare,
-  .state_tangent = fpm_multipliers_sens_state,
   .sample_tangent = fpm_multipliers_sens_sample,
 };

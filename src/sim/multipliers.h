@@ -65,9 +65,6 @@ int fpm_multipliers_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N
 
 /* The ops table's sensitivity entries (sim_impl.h). */
 void fpm_multipliers_sens_prepare(fpm_rhs_ctx *ctx, void *cvode_mem);
-fpm_status fpm_multipliers_sens_state(const fpm_model *m, const double *y, void *kin,
-                                      int kin_fresh, const double *sk, double *dq, double *dqd,
-                                      fpm_error *e);
 void fpm_multipliers_sens_sample(const fpm_model *m, const double *y, const void *work,
                                  const double *sk, const fpm_model_dot *md, double *dq,
                                  double *dqd, double *dlambda);

@@ -182,20 +182,6 @@ void fpm_multipliers_sens_prepare(fpm_rhs_ctx *ctx, void *cvode_mem)
   ((fpm_mult_work *)ctx->work)->alpha = fmax(ctx->m->p.baumgarte, FPM_SENS_BAUMGARTE);
 }
 
-/* The state is (q, q̇) itself. */
-fpm_status fpm_multipliers_sens_state(const fpm_model *m, const double *y, void *kin,
-                                      int kin_fresh, const double *sk, double *dq, double *dqd,
-                                      fpm_error *e)
-{
-  (void)y;
-  (void)kin;
-  (void)kin_fresh;
-  (void)e;
-  memcpy(dq, sk, sizeof(double) * m->n);
-  memcpy(dqd, sk + m->n, sizeof(double) * m->n);
-  return FPM_OK;
-}
-
 void fpm_multipliers_sens_sample(const fpm_model *m, const double *y, const void *work,
                                  const double *sk, const fpm_model_dot *md, double *dq,
                                  double *dqd, double *dlambda)

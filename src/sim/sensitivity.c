@@ -2,11 +2,10 @@
  * of the metrics (the fpm_sim_set_sensitivities part of flexpm/sim.h, and
  * the hooks of sensitivity.h that the driver calls during a run).
  *
- * CVODES integrates the state sensitivities s_k = ∂y/∂p_k (staggered
+ * CVODES integrates the state sensitivities s_k = ∂y/∂p_k (simultaneous
  * corrector, analytic right-hand side of the formulation: its ops table's
- * sens_rhs, state_tangent and sample_tangent, in embedded_sens.c or
- * multipliers_sens.c) and the sensitivities of the quadratures (analytic
- * fQS below).  From them:
+ * sens_rhs and sample_tangent, in embedded_sens.c or multipliers_sens.c)
+ * and the sensitivities of the quadratures (analytic fQS below).  From them:
  *   - residual RMS and the settling surrogate: quadrature sensitivities;
  *   - peak aggregates: sample by sample (metrics/peaks.c);
  *   - settling time T_s: at the last entry into the band of component k,
@@ -28,6 +27,14 @@
 #include "flexpm/metrics.h"
 #include "sensitivity.h"
 #include "sim_struct.h"
+
+/* The sensitivity corrector: with the state's in one Newton iteration, with
+ * the same Newton matrix.  CVODES's staggered corrector instead converges
+ * the state first, then evaluates the right-hand side once more at it and
+ * iterates the sensitivities: measured, 8 % slower on aluminium (r = 3,
+ * rtol 1e-8) and no faster on the paper's design at r = 2, with the same
+ * gradients to 2e-8 (docs/performance.md). */
+#define FPM_SENS_CORRECTOR CV_SIMULTANEOUS
 
 /* Relative distance to the band below which a peak makes T_s jump. */
 #define FPM_SETTLE_MARGIN 1e-3
@@ -54,63 +61,14 @@ struct fpm_sens_state {
   int nrows, caprows;
   int stable;
   double zeta_min;
-  /* the formulation's state-tangent workspace (ops->kin_size bytes), and
-   * the last state it holds */
-  void *kin;
-  int kin_valid;
-  double kin_y[FPM_NY_MAX];
 };
 
-/* ---- per-parameter state tangents ---------------------------------------- */
+/* ---- quadrature sensitivities ------------------------------------------ */
 
-/* δq, δq̇ of the full coordinates for sensitivity k at (t, y). */
-static fpm_status state_tangent(fpm_sim *s, double t, const double *y, const double *sk,
-                                double *dq, double *dqd, fpm_error *e)
-{
-  /* Only what the state tangent needs (for the embedded formulation, the
-   * kinematics of Eq. 7): the sensitivity right-hand side's cache of the
-   * full primal is left alone. */
-  fpm_sens_state *ss = s->sens;
-  (void)t;
-  int fresh = !ss->kin_valid || memcmp(ss->kin_y, y, sizeof(double) * (size_t)s->ny) != 0;
-  fpm_status st = s->ops->state_tangent(s->m, y, ss->kin, fresh, sk, dq, dqd, e);
-  ss->kin_valid = st == FPM_OK;
-  if (st == FPM_OK && fresh)
-    memcpy(ss->kin_y, y, sizeof(double) * (size_t)s->ny);
-  return st;
-}
-
-/* δ of the rail power Σ F_rail,i ρ̇_i. */
-static double rail_power_tangent(const fpm_inputs *u, const double *qd, const double *dqd,
-                                 const fpm_inputs_dot *du)
-{
-  double dP = 0.0;
-  for (int i = 0; i < 3; i++)
-    dP += du->F_rail[i] * qd[FPM_Q_RHO(i)] + u->F_rail[i] * dqd[FPM_Q_RHO(i)];
-  return dP;
-}
-
-/* δ of the input power Qᵀq̇. */
-static double power_tangent(const fpm_model *m, const fpm_inputs *u, const double *qd,
-                            const double *dqd, const double dF[3], const double dV[3],
-                            const fpm_model_dot *md)
-{
-  const int r = m->r;
-  double dP = 0.0;
-  for (int i = 0; i < 3; i++) {
-    dP += dF[i] * qd[FPM_Q_RHO(i)] + u->F[i] * dqd[FPM_Q_RHO(i)];
-    for (int j = 0; j < r; j++) {
-      int c = FPM_Q_ETA(r, i, j);
-      double Q = m->c_pzt * u->V[i] * m->ddpsi[j];
-      double dQ = (md->c_pzt * u->V[i] + m->c_pzt * dV[i]) * m->ddpsi[j] +
-                  m->c_pzt * u->V[i] * md->ddpsi[j];
-      dP += dQ * qd[c] + Q * dqd[c];
-    }
-  }
-  return dP;
-}
-
-/* CVQuadSensRhsFn: sensitivities of the three quadrature integrands. */
+/* CVQuadSensRhsFn: sensitivities of the quadrature integrands of the error,
+ * ∫ |e|² dt and ∫ t |e|²/band² dt (e = X_d − X: δe = −δX, the platform's
+ * rows of s_k).  No metric has a gradient in the input or rail work, so
+ * their sensitivities stay at zero. */
 static int quad_sens_rhs(int Ns, sunrealtype t, N_Vector yv, N_Vector *yS, N_Vector yQdot,
                          N_Vector *yQSdot, void *ud, N_Vector tmp, N_Vector tmpQ)
 {
@@ -119,34 +77,19 @@ static int quad_sens_rhs(int Ns, sunrealtype t, N_Vector yv, N_Vector *yS, N_Vec
   const int off = s->ops->plat_offset;
   const double *y = N_VGetArrayPointer(yv), R2 = m->R * m->R;
   const double b2 = m->p.settle_band * m->p.settle_band;
-  double q[FPM_NQ_MAX], qd[FPM_NQ_MAX], dq[FPM_NQ_MAX], dqd[FPM_NQ_MAX], e[3];
-  const double *x = y + s->ctx.nmech;
-  fpm_inputs u;
-  fpm_inputs_dot du;
-  fpm_error err;
+  double e[3];
   (void)yQdot;
   (void)tmp;
   (void)tmpQ;
-  if (s->ops->full_state(m, y, q, qd, &err) != FPM_OK ||
-      fpm_reference_at(m, t, &s->ctx.ref, &err) != FPM_OK)
-    return fpm_rhs_fail(&s->ctx, t, &err);
-  const double *rd = s->ctx.ref.rho, *rdd = s->ctx.ref.rhod;
-  fpm_servo_eval_clamped(m, rd, rdd, q, qd, x, NULL, s->ctx.lock, &u, NULL);
-  fpm_tracking_error(m, t, q + 6, NULL, e, NULL);
+  fpm_tracking_error(m, t, y + off, NULL, e, NULL);
   for (int k = 0; k < Ns; k++) {
     const double *sk = N_VGetArrayPointer(yS[k]);
     double *out = N_VGetArrayPointer(yQSdot[k]);
-    if (state_tangent(s, t, y, sk, dq, dqd, &err) != FPM_OK)
-      return fpm_rhs_fail(&s->ctx, t, &err);
-    fpm_servo_tangent(m, rd, rdd, &u, q, qd, x, dq, dqd, sk + s->ctx.nmech, &s->ctx.md[k], &du,
-                      NULL);
-    /* e = X_d − X: δe = −δX */
     double de2 = -2.0 * (e[0] * sk[off] + e[1] * sk[off + 1] + R2 * e[2] * sk[off + 2]);
-    out[FPM_QUAD_WORK] = power_tangent(m, &u, qd, dqd, du.F, du.V, &s->ctx.md[k]);
+    for (int q = 0; q < s->nquad; q++)
+      out[q] = 0.0;
     out[FPM_QUAD_ERR2] = de2;
     out[FPM_QUAD_ITSE] = t * de2 / b2;
-    if (s->nquad > FPM_QUAD_RAIL)
-      out[FPM_QUAD_RAIL] = rail_power_tangent(&u, qd, dqd, &du);
   }
   return 0;
 }
@@ -227,14 +170,13 @@ fpm_status fpm_sim_set_sensitivities(fpm_sim *s, const int *ids, int n, fpm_erro
   }
   ss->yS = N_VCloneVectorArray(n, s->y);
   ss->yQS = N_VCloneVectorArray(n, s->yq);
-  ss->kin = s->ops->kin_size ? calloc(1, s->ops->kin_size) : NULL;
-  if (!ss->yS || !ss->yQS || (s->ops->kin_size && !ss->kin))
+  if (!ss->yS || !ss->yQS)
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   for (int k = 0; k < n; k++) {
     N_VConst(0.0, ss->yS[k]);
     N_VConst(0.0, ss->yQS[k]);
   }
-  if ((st = fpm_cv_check(CVodeSensInit(s->cv, n, CV_STAGGERED, ss->rhs, ss->yS), "SensInit", err)) ||
+  if ((st = fpm_cv_check(CVodeSensInit(s->cv, n, FPM_SENS_CORRECTOR, ss->rhs, ss->yS), "SensInit", err)) ||
       (st = fpm_cv_check(CVodeSetSensParams(s->cv, NULL, ss->pbar, NULL), "SensParams", err)) ||
       (st = fpm_cv_check(CVodeSensEEtolerances(s->cv), "sensitivity tolerances", err)) ||
       (st = fpm_cv_check(CVodeSetSensErrCon(s->cv, SUNTRUE), "sensitivity error control", err)) ||
@@ -282,7 +224,6 @@ void fpm_sens_free(fpm_sim *s)
     N_VDestroyVectorArray(ss->yQS, ss->ns);
   free(ss->ext);
   free(ss->rows);
-  free(ss->kin);
   free(ss);
   s->sens = NULL;
 }
@@ -297,11 +238,10 @@ fpm_status fpm_sens_restart(fpm_sim *s, fpm_error *err)
     N_VConst(0.0, ss->yS[k]);   /* the initial state does not depend on p */
     N_VConst(0.0, ss->yQS[k]);
   }
-  if ((st = fpm_cv_check(CVodeSensReInit(s->cv, CV_STAGGERED, ss->yS), "SensReInit", err)) ||
+  if ((st = fpm_cv_check(CVodeSensReInit(s->cv, FPM_SENS_CORRECTOR, ss->yS), "SensReInit", err)) ||
       (st = fpm_cv_check(CVodeQuadSensReInit(s->cv, ss->yQS), "QuadSensReInit", err)))
     return st;
   ss->entry_valid = 0;
-  ss->kin_valid = 0;
   ss->next = 0;
   ss->nrows = 0;
   return FPM_OK;
@@ -319,10 +259,9 @@ fpm_status fpm_sens_reinit(fpm_sim *s, fpm_error *err)
 {
   fpm_sens_state *ss = s->sens;
   fpm_status st;
-  if ((st = fpm_cv_check(CVodeSensReInit(s->cv, CV_STAGGERED, ss->yS), "SensReInit", err)) ||
+  if ((st = fpm_cv_check(CVodeSensReInit(s->cv, FPM_SENS_CORRECTOR, ss->yS), "SensReInit", err)) ||
       (st = fpm_cv_check(CVodeQuadSensReInit(s->cv, ss->yQS), "QuadSensReInit", err)))
     return st;
-  ss->kin_valid = 0;
   return FPM_OK;
 }
 

@@ -115,13 +115,6 @@ struct fpm_formulation_ops {
   /* Called once when sensitivities are switched on, before the first run
    * (the multipliers trade the step projection for Baumgarte terms). */
   void (*sens_prepare)(fpm_rhs_ctx *ctx, void *cvode_mem);
-  /* δ(q, q̇) of the full coordinates along the state sensitivity sk at y.
-   * kin is a workspace of kin_size bytes that holds what the formulation
-   * needs at y; kin_fresh = 0 says it already holds it (same y as the last
-   * call), so only the linear part is evaluated. */
-  size_t kin_size;
-  fpm_status (*state_tangent)(const fpm_model *m, const double *y, void *kin, int kin_fresh,
-                              const double *sk, double *dq, double *dqd, fpm_error *e);
   /* At an output sample, with the primal at (t, y) in work (the driver has
    * just asked for the constraint forces): δq, δq̇ and δλ along sk, md. */
   void (*sample_tangent)(const fpm_model *m, const double *y, const void *work,
