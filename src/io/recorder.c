@@ -23,6 +23,11 @@
  *         status INTEGER,          -- FPM_EVAL_OK / FPM_EVAL_FAILED
  *         note TEXT)
  *   INDEX cases_x ON cases(x)      -- fpm_recorder_lookup
+ *   scenarios(case_id INTEGER PRIMARY KEY,  -- cases.id
+ *             cases TEXT)          -- a robust study's evaluation case by case:
+ *                                  -- JSON [{name, objective, status, metrics}]
+ *     (added in flexpm 0.9 without a new schema version: an older database
+ *     gets the table when it is resumed)
  *
  * The BLOBs are IEEE-754 binary64 in little-endian byte order, assembled
  * byte by byte from the bit pattern, so a file is the same on every host;
@@ -78,7 +83,7 @@ struct fpm_recorder {
   int busy_ms;
   /* Prepared once, reset after every use. */
   sqlite3_stmt *begin, *commit, *rollback;
-  sqlite3_stmt *insert, *lookup, *count, *set_meta, *get_meta;
+  sqlite3_stmt *insert, *lookup, *count, *set_meta, *get_meta, *insert_sc;
   /* Encoding buffers of the current store / lookup (SQLITE_STATIC binds):
    * x (n), c (m), grad (n), cjac (m n) doubles, and JSON text. */
   unsigned char *xb, *cb, *gb, *jb;
@@ -92,7 +97,8 @@ static const char *schema_sql =
     "CREATE TABLE cases(id INTEGER PRIMARY KEY, iteration INTEGER, x BLOB, x_text TEXT,"
     " f REAL, c BLOB, c_text TEXT, grad BLOB, cjac BLOB, grad_norm REAL,"
     " max_violation REAL, wall_s REAL, status INTEGER, note TEXT, checksum INTEGER);"
-    "CREATE INDEX cases_x ON cases(x);";
+    "CREATE INDEX cases_x ON cases(x);"
+    "CREATE TABLE scenarios(case_id INTEGER PRIMARY KEY, cases TEXT);";
 
 /* ---- errors ------------------------------------------------------------ */
 
@@ -273,7 +279,9 @@ static fpm_status prepare_all(fpm_recorder *r, fpm_error *err)
       (s = prepare(r, "SELECT count(*) FROM cases", &r->count, err)) ||
       (s = prepare(r, "INSERT OR REPLACE INTO meta(key, value) VALUES(?1, ?2)", &r->set_meta,
                    err)) ||
-      (s = prepare(r, "SELECT value FROM meta WHERE key = ?1", &r->get_meta, err)))
+      (s = prepare(r, "SELECT value FROM meta WHERE key = ?1", &r->get_meta, err)) ||
+      (s = prepare(r, "INSERT INTO scenarios(case_id, cases) VALUES(last_insert_rowid(), ?1)",
+                   &r->insert_sc, err)))
     return s;
   return FPM_OK;
 }
@@ -327,8 +335,8 @@ void fpm_recorder_close(fpm_recorder *r)
 {
   if (!r)
     return;
-  sqlite3_stmt *st[] = {r->begin,  r->commit, r->rollback, r->insert,
-                        r->lookup, r->count,  r->set_meta, r->get_meta};
+  sqlite3_stmt *st[] = {r->begin, r->commit,   r->rollback, r->insert,   r->lookup,
+                        r->count, r->set_meta, r->get_meta, r->insert_sc};
   for (size_t k = 0; k < sizeof st / sizeof st[0]; k++)
     sqlite3_finalize(st[k]);
   /* All statements are finalized, so close cannot be refused as busy; it
@@ -474,6 +482,11 @@ static fpm_status check_study(fpm_recorder *r, fpm_error *err)
     return fpm_error_set(err, FPM_ERR_IO, -1, 0,
                          "'%s' is not a flexpm case database (no '%s' table)", r->path,
                          has_meta ? "cases" : "meta");
+  /* The scenarios table came later (see the header). */
+  rc = sqlite3_exec(r->db, "CREATE TABLE IF NOT EXISTS scenarios(case_id INTEGER PRIMARY KEY,"
+                    " cases TEXT)", NULL, NULL, NULL);
+  if (rc != SQLITE_OK)
+    return rec_fail(r, rc, "add the scenarios table", err);
   fpm_status s = prepare_all(r, err);
   if (s)
     return s;
@@ -702,11 +715,15 @@ fpm_status fpm_recorder_store(fpm_recorder *r, const fpm_case *c, fpm_error *err
   rc = bind_case(r, c);
   if (rc == SQLITE_OK)
     rc = step_done(r->insert);
+  if (rc == SQLITE_OK && c->scenarios &&
+      (rc = sqlite3_bind_text(r->insert_sc, 1, c->scenarios, -1, SQLITE_STATIC)) == SQLITE_OK)
+    rc = step_done(r->insert_sc);
   if (rc != SQLITE_OK)
     s = rec_fail(r, rc, "store a case", err);
   else if ((rc = step_done(r->commit)) != SQLITE_OK)
     s = rec_fail(r, rc, "commit a case", err);
   sqlite3_clear_bindings(r->insert);
+  sqlite3_clear_bindings(r->insert_sc);
   /* The message is formatted before the rollback overwrites errmsg. */
   if (s && sqlite3_get_autocommit(r->db) == 0)
     step_done(r->rollback);

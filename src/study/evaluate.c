@@ -39,6 +39,7 @@ struct fpm_design_eval {
   int n, m;
   int ids[FPM_OPT_MAX_VARS];
   double x0[FPM_OPT_MAX_VARS];
+  double factor[FPM_OPT_MAX_VARS];   /* a scatter of the variables: p_k = factor_k x_k */
   con_def con[FPM_OPT_MAX_CONS];
   double eig_ref[FPM_OPT_MAX_CONS];  /* |λ_k| at the start */
   fpm_metric metrics[FPM_NMETRICS];
@@ -162,6 +163,7 @@ fpm_status fpm_design_eval_create(const fpm_params *base, const fpm_problem_def 
   ev->pb = *pb;
   ev->n = pb->nvars;
   for (int k = 0; k < ev->n; k++) {
+    ev->factor[k] = 1.0;
     ev->ids[k] = pb->var[k].design;
     ev->x0[k] = pb->var[k].has_initial ? pb->var[k].initial
                                        : fpm_design_get(base, (fpm_design_id)ev->ids[k]);
@@ -202,7 +204,34 @@ void fpm_design_params(const fpm_design_eval *ev, const double *x, fpm_params *p
 {
   *p = ev->base;
   for (int k = 0; k < ev->n; k++)
-    fpm_design_set(p, (fpm_design_id)ev->ids[k], x[k]);
+    fpm_design_set(p, (fpm_design_id)ev->ids[k], ev->factor[k] * x[k]);
+}
+
+void fpm_design_eval_set_factors(fpm_design_eval *ev, const double *factor)
+{
+  for (int k = 0; k < ev->n; k++)
+    ev->factor[k] = factor ? factor[k] : 1.0;
+}
+
+int fpm_design_eval_con_static(const fpm_design_eval *ev, int j)
+{
+  switch (ev->con[j].kind) {
+  case C_EQ34: case C_PATCH_MIN: case C_PATCH_MAX: case C_MASS: case C_STABILITY: return 1;
+  default: return 0;
+  }
+}
+
+/* The gradients so far are with respect to the parameters p_k = factor_k x_k:
+ * with respect to x_k they carry factor_k (the chain rule, column by column). */
+static void scale_columns(fpm_design_eval *ev, double *grad, double *cjac)
+{
+  for (int k = 0; k < ev->n; k++) {
+    double s = ev->factor[k];
+    if (s == 1.0) continue;
+    if (grad) grad[k] *= s;
+    for (int j = 0; cjac && j < ev->m; j++) cjac[j * ev->n + k] *= s;
+    for (int id = 0; id < FPM_NMETRICS; id++) ev->metrics[id].grad[k] *= s;
+  }
 }
 
 void fpm_design_eval_problem(fpm_design_eval *ev, fpm_opt_problem *p)
@@ -352,6 +381,7 @@ int fpm_design_evaluate(const double *x, double *f, double *grad, double *c, dou
       ev->metrics[id] = *fpm_sim_get_metric(s, id);
     objective(ev, &p, f, grad);
     constraints(ev, m, x, st, c, cjac);
+    if (np) scale_columns(ev, grad, cjac);
   }
   fpm_sim_free(s);
   fpm_model_free(m);

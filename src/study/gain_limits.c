@@ -21,7 +21,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "flexpm/design.h"
+#include "flexpm/study_eval.h"
 #include "gain_limits.h"
 
 /* Share of a term below which it does not count as what holds a variable. */
@@ -98,12 +98,12 @@ static double balance(const kkt *K, int a)
 
 /* The entry of variable k (its index a among the free ones, or −1);
  * biggest is the largest balance of any free variable. */
-static cJSON *variable_entry(const fpm_design_eval *ev, const fpm_opt_problem *p,
+static cJSON *variable_entry(const fpm_study_eval *ev, const fpm_opt_problem *p,
                              const double *x, const kkt *K, int k, int a, double biggest)
 {
   cJSON *v = cJSON_CreateObject();
   cJSON_AddStringToObject(v, "variable", fpm_design_info_of(
-                                             (fpm_design_id)fpm_design_eval_var(ev, k))->name);
+                                             (fpm_design_id)fpm_study_eval_var(ev, k))->name);
   cJSON_AddNumberToObject(v, "optimum", x[k]);
   if (a < 0) {
     int up = x[k] >= p->ub[k] - 1e-6 * (p->ub[k] - p->lb[k]);
@@ -123,7 +123,7 @@ static cJSON *variable_entry(const fpm_design_eval *ev, const fpm_opt_problem *p
   for (int b = 0; b < K->na; b++) {
     double t = fabs(K->mu[b] * K->J[b * K->nf + a]);
     if (total > 0.0 && t > 1e-3 * total)
-      cJSON_AddNumberToObject(sh, fpm_design_eval_con_name(ev, K->act[b]), t / total);
+      cJSON_AddNumberToObject(sh, fpm_study_eval_con_name(ev, K->act[b]), t / total);
   }
   cJSON_AddNumberToObject(v, "objective_slope_scaled", K->g[a]);
   if (total < FLAT * biggest) {
@@ -132,8 +132,8 @@ static cJSON *variable_entry(const fpm_design_eval *ev, const fpm_opt_problem *p
   } else if (jbest >= 0 && total > 0.0 && best >= LIMIT_SHARE * total) {
     int j = K->act[jbest];
     double re, im;
-    cJSON_AddStringToObject(v, "limited_by", fpm_design_eval_con_name(ev, j));
-    if (fpm_design_eval_con_eigenvalue(ev, j, &re, &im)) {
+    cJSON_AddStringToObject(v, "limited_by", fpm_study_eval_con_name(ev, j));
+    if (fpm_study_eval_con_eigenvalue(ev, j, &re, &im)) {
       /* the mode the stability margin holds */
       cJSON_AddNumberToObject(v, "mode_freq_hz", hypot(re, im) / (2.0 * FPM_PI));
       cJSON_AddNumberToObject(v, "mode_damping_ratio", -re / hypot(re, im));
@@ -144,14 +144,14 @@ static cJSON *variable_entry(const fpm_design_eval *ev, const fpm_opt_problem *p
   return v;
 }
 
-cJSON *fpm_limits_json(fpm_design_eval *ev, const fpm_opt_problem *p, const double *x)
+cJSON *fpm_limits_json(fpm_study_eval *ev, const fpm_opt_problem *p, const double *x)
 {
   double f, *grad = calloc((size_t)p->n, sizeof *grad), *c = calloc((size_t)p->m + 1, sizeof *c);
   double *cjac = calloc((size_t)(p->m * p->n) + 1, sizeof *cjac);
   kkt *K = malloc(sizeof *K);
   cJSON *out = NULL;
   if (grad && c && cjac && K &&
-      fpm_design_evaluate(x, &f, grad, c, cjac, ev) == FPM_EVAL_OK) {
+      fpm_study_evaluate(x, &f, grad, c, cjac, ev) == FPM_EVAL_OK) {
     build(p, x, c, grad, cjac, K);
     out = cJSON_CreateObject();
     cJSON_AddStringToObject(out, "method",
@@ -163,7 +163,7 @@ cJSON *fpm_limits_json(fpm_design_eval *ev, const fpm_opt_problem *p, const doub
                             "1e-3 of the largest (flat), or by its bound");
     cJSON *mu = cJSON_AddObjectToObject(out, "multipliers");
     for (int b = 0; b < K->na; b++)
-      cJSON_AddNumberToObject(mu, fpm_design_eval_con_name(ev, K->act[b]), K->mu[b]);
+      cJSON_AddNumberToObject(mu, fpm_study_eval_con_name(ev, K->act[b]), K->mu[b]);
     cJSON *arr = cJSON_AddArrayToObject(out, "variables");
     double biggest = 0.0;
     for (int a = 0; a < K->nf; a++)

@@ -5,11 +5,11 @@
 
 #include <cjson/cJSON.h>
 
-#include "flexpm/design.h"
+#include "flexpm/study_eval.h"
 
 /* One evaluation with gradients at x, and the KKT balance of every
  * variable: {"method", "multipliers", "variables": [{variable, optimum,
  * limited_by, shares, ...}]}, or JSON null if x cannot be evaluated. */
-cJSON *fpm_limits_json(fpm_design_eval *ev, const fpm_opt_problem *p, const double *x);
+cJSON *fpm_limits_json(fpm_study_eval *ev, const fpm_opt_problem *p, const double *x);
 
 #endif

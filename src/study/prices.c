@@ -5,7 +5,7 @@
  * multipliers λ_j (Ipopt's own, or the KKT least squares of
  * fpm_opt_kkt_solve) give the first-order change of the optimal objective
  * when a limit moves: a limit set by problem key b enters c_j with
- * ∂c_j/∂b (fpm_design_eval_con_dkey), so
+ * ∂c_j/∂b (fpm_study_eval_con_dkey), so
  *
  *   ∂f_opt/∂b = λ_j ∂c_j/∂b,   ∂f_opt/∂ub_i = −ν⁺_i,   ∂f_opt/∂lb_i = ν⁻_i.
  *
@@ -32,7 +32,7 @@
 
 /* Settling time and residual per unit of a limit whose move changes c by
  * DC (m) and the bounds by DUB, DLB (n). */
-static void physical(const fpm_design_eval *ev, const fpm_opt_problem *p, const fpm_opt_kkt *k,
+static void physical(const fpm_study_eval *ev, const fpm_opt_problem *p, const fpm_opt_kkt *k,
                      const double *cjac, const double *dc, const double *dub, const double *dlb,
                      cJSON *price)
 {
@@ -40,7 +40,7 @@ static void physical(const fpm_design_eval *ev, const fpm_opt_problem *p, const 
   int exact = fpm_opt_kkt_step(p, k, cjac, dc, dub, dlb, dx);
   static const int ids[] = {FPM_M_SETTLING_TIME, FPM_M_RESIDUAL_RMS};
   for (int q = 0; q < 2; q++) {
-    const fpm_metric *M = fpm_design_eval_metric(ev, ids[q]);
+    const fpm_metric *M = fpm_study_eval_metric(ev, ids[q]);
     double d = 0.0;
     for (int i = 0; i < p->n; i++) d += M->grad[i] * dx[i];
     if (M->defined && M->differentiable)
@@ -51,14 +51,14 @@ static void physical(const fpm_design_eval *ev, const fpm_opt_problem *p, const 
   cJSON_AddBoolToObject(price, "exact", exact);
 }
 
-static void constraint_prices(const fpm_design_eval *ev, const fpm_opt_problem *p,
+static void constraint_prices(const fpm_study_eval *ev, const fpm_opt_problem *p,
                               const fpm_opt_kkt *k, const double *cjac, cJSON *cons)
 {
   double dc[FPM_OPT_MAX_CONS] = {0}, zero[FPM_OPT_MAX_VARS] = {0};
   for (int j = 0; j < p->m; j++) {
     cJSON *v = cJSON_GetArrayItem(cons, j);
-    const char *key = fpm_design_eval_con_key(ev, j);
-    double dkey = fpm_design_eval_con_dkey(ev, j);
+    const char *key = fpm_study_eval_con_key(ev, j);
+    double dkey = fpm_study_eval_con_dkey(ev, j);
     cJSON_AddNumberToObject(v, "lagrange_multiplier", k->mult_c[j]);
     if (!key) {
       cJSON_AddNullToObject(v, "key");
@@ -66,7 +66,7 @@ static void constraint_prices(const fpm_design_eval *ev, const fpm_opt_problem *
       continue;
     }
     cJSON_AddStringToObject(v, "key", key);
-    cJSON_AddNumberToObject(v, "key_value", fpm_design_eval_con_key_value(ev, j));
+    cJSON_AddNumberToObject(v, "key_value", fpm_study_eval_con_key_value(ev, j));
     cJSON_AddNumberToObject(v, "multiplier", k->mult_c[j] * dkey);
     if (!k->active_c[j]) continue;
     dc[j] = dkey;
@@ -75,7 +75,7 @@ static void constraint_prices(const fpm_design_eval *ev, const fpm_opt_problem *
   }
 }
 
-static void bound_prices(const fpm_design_eval *ev, const fpm_opt_problem *p, const fpm_opt_kkt *k,
+static void bound_prices(const fpm_study_eval *ev, const fpm_opt_problem *p, const fpm_opt_kkt *k,
                          const double *cjac, cJSON *vars)
 {
   double zero_c[FPM_OPT_MAX_CONS] = {0}, dub[FPM_OPT_MAX_VARS] = {0}, dlb[FPM_OPT_MAX_VARS] = {0};
@@ -90,7 +90,7 @@ static void bound_prices(const fpm_design_eval *ev, const fpm_opt_problem *p, co
   }
 }
 
-fpm_status fpm_study_prices(const fpm_design_eval *ev, const fpm_opt_problem *p,
+fpm_status fpm_study_prices(const fpm_study_eval *ev, const fpm_opt_problem *p,
                             const fpm_opt_result *r, const double *grad, const double *cjac,
                             cJSON *j, fpm_error *err)
 {

@@ -5,7 +5,7 @@
 
 #include <cjson/cJSON.h>
 
-#include "flexpm/design.h"
+#include "flexpm/study_eval.h"
 
 /* The KKT multipliers of the optimum r of p (ev evaluated at r->x with
  * gradients GRAD, CJAC just before), and from them, added to optimum.json
@@ -14,7 +14,7 @@
  * problem key that sets the limit or bound) and "price" (the settling
  * time and residual per unit, from the optimum's own gradients), and in
  * "status" the KKT residual and where the multipliers come from. */
-fpm_status fpm_study_prices(const fpm_design_eval *ev, const fpm_opt_problem *p,
+fpm_status fpm_study_prices(const fpm_study_eval *ev, const fpm_opt_problem *p,
                             const fpm_opt_result *r, const double *grad, const double *cjac,
                             cJSON *j, fpm_error *err);
 

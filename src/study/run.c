@@ -18,12 +18,13 @@
 
 #include "flexpm/json.h"
 #include "flexpm/clock.h"
-#include "flexpm/design.h"
+#include "flexpm/study_eval.h"
 #include "flexpm/files.h"
 #include "flexpm/recorder.h"
 #include "flexpm/results.h"
 #include "flexpm/run.h"
 #include "fpm_version.h"
+#include "cases_json.h"
 #include "gain_limits.h"
 #include "prices.h"
 #include "run_mpi.h"
@@ -32,7 +33,7 @@
 #endif
 
 typedef struct {
-  fpm_design_eval *ev;
+  fpm_study_eval *ev;
   fpm_recorder *rec;
   const fpm_study_run_opts *o;
   const char *name;
@@ -131,9 +132,16 @@ static int run_eval(const double *x, double *f, double *grad, double *c, double 
   }
   if (!found) {
     double t = fpm_clock_monotonic();
-    status = fpm_design_evaluate(x, f, grad, c, cjac, R->ev);
+    status = fpm_study_evaluate(x, f, grad, c, cjac, R->ev);
     fpm_case cs = {R->evals, n, m, x, *f, c, grad, cjac, grad ? norm2(grad, n) : 0.0,
-                   fpm_clock_monotonic() - t, status, NULL};
+                   fpm_clock_monotonic() - t, status, NULL, NULL};
+    char *cases = NULL;   /* a robust study: every case of this evaluation */
+    if (fpm_study_eval_robust(R->ev)) {
+      cJSON *snap = fpm_cases_snapshot(R->ev);
+      cases = fpm_json_print(snap, 0);
+      cJSON_Delete(snap);
+      cs.scenarios = cases;
+    }
     if (status != FPM_EVAL_OK) {
       /* Nothing of a failed point is valid: record why, pass no numbers on. */
       *f = NAN;
@@ -142,9 +150,11 @@ static int run_eval(const double *x, double *f, double *grad, double *c, double 
       cs.f = NAN;
       cs.grad = cs.cjac = NULL;
       cs.grad_norm = 0.0;
-      cs.note = fpm_design_eval_error(R->ev)->msg;
+      cs.note = fpm_study_eval_error(R->ev)->msg;
     }
-    if (R->rec && fpm_recorder_store(R->rec, &cs, &R->rec_err) != FPM_OK) {
+    fpm_status stored = R->rec ? fpm_recorder_store(R->rec, &cs, &R->rec_err) : FPM_OK;
+    free(cases);
+    if (stored != FPM_OK) {
       R->rec_failed = 1;
       return FPM_EVAL_STOP;
     }
@@ -221,25 +231,29 @@ static fpm_status record_meta(fpm_recorder *rec, const fpm_study *st,
 
 /* ---- results ----------------------------------------------------------- */
 
-static cJSON *metrics_json(const fpm_design_eval *ev)
+/* The metrics of the last evaluation: a nominal study's; the worst case's
+ * of a robust study that minimizes the worst, the mean over the cases of
+ * one that minimizes the mean. */
+static cJSON *metrics_json(const fpm_study_eval *ev, const fpm_study *st)
 {
-  cJSON *j = cJSON_CreateObject();
-  for (int id = 0; id < FPM_NMETRICS; id++) {
-    const fpm_metric *M = fpm_design_eval_metric(ev, id);
-    if (M->defined)
-      cJSON_AddNumberToObject(j, fpm_metric_name(id), M->value);
-    else
-      cJSON_AddNullToObject(j, fpm_metric_name(id));
-  }
-  return j;
+  const fpm_metric *m[FPM_NMETRICS];
+  int worst = 0;
+  fpm_study_eval_worst(ev, &worst);
+  int by_case = fpm_study_eval_robust(ev) && fpm_study_aggregate(st) == FPM_AGG_WORST;
+  for (int id = 0; id < FPM_NMETRICS; id++)
+    m[id] = by_case ? fpm_study_eval_case_metric(ev, worst, id) : fpm_study_eval_metric(ev, id);
+  return fpm_metric_set_json(m);
 }
 
-/* Evaluate x for the report (values only, not recorded). */
-static int report_eval(runner *R, const double *x, double *f, double *c, cJSON **metrics)
+/* Evaluate x for the report (values only, not recorded); a robust study's
+ * cases into *cases (when not NULL). */
+static int report_eval(runner *R, const fpm_study *st, const double *x, double *f, double *c,
+                       cJSON **metrics, cJSON **cases)
 {
-  int st = fpm_design_evaluate(x, f, NULL, c, NULL, R->ev);
-  *metrics = st == FPM_EVAL_OK ? metrics_json(R->ev) : cJSON_CreateNull();
-  return st;
+  int rc = fpm_study_evaluate(x, f, NULL, c, NULL, R->ev);
+  *metrics = rc == FPM_EVAL_OK ? metrics_json(R->ev, st) : cJSON_CreateNull();
+  if (cases) *cases = fpm_study_eval_robust(R->ev) ? fpm_cases_snapshot(R->ev) : NULL;
+  return rc;
 }
 
 static cJSON *variables_json(const runner *R, const fpm_problem_def *pb, const double *xb,
@@ -270,8 +284,11 @@ static cJSON *constraints_json(const runner *R, const double *c, const double *c
   cJSON *a = cJSON_CreateArray();
   for (int j = 0; j < R->prob.m; j++) {
     cJSON *v = cJSON_CreateObject();
-    cJSON_AddStringToObject(v, "name", fpm_design_eval_con_name(R->ev, j));
-    cJSON_AddNumberToObject(v, "limit", fpm_design_eval_con_limit(R->ev, j));
+    cJSON_AddStringToObject(v, "name", fpm_study_eval_con_name(R->ev, j));
+    if (fpm_study_eval_robust(R->ev))
+      cJSON_AddStringToObject(v, "scenario",
+                              fpm_study_eval_case_name(R->ev, fpm_study_eval_con_case(R->ev, j)));
+    cJSON_AddNumberToObject(v, "limit", fpm_study_eval_con_limit(R->ev, j));
     cJSON_AddNumberToObject(v, "g", c[j]); /* g ≤ 0 is satisfied (evaluate.c) */
     cJSON_AddNumberToObject(v, "margin", -c[j]);
     cJSON_AddNumberToObject(v, "scaled_margin", -c[j] / R->prob.c_scale[j]);
@@ -294,9 +311,9 @@ static fpm_status add_prices(runner *R, const fpm_opt_result *res, cJSON *j, fpm
   double f, g[FPM_OPT_MAX_VARS], *c = calloc((size_t)m + 1, sizeof *c);
   double *J = calloc((size_t)m * (size_t)n + 1, sizeof *J);
   fpm_status st = c && J ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-  if (st == FPM_OK && fpm_design_evaluate(res->x, &f, g, c, J, R->ev) != FPM_EVAL_OK)
+  if (st == FPM_OK && fpm_study_evaluate(res->x, &f, g, c, J, R->ev) != FPM_EVAL_OK)
     st = fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "the optimum's gradients: %s",
-                       fpm_design_eval_error(R->ev)->msg);
+                       fpm_study_eval_error(R->ev)->msg);
   if (st == FPM_OK) st = fpm_study_prices(R->ev, &R->prob, res, g, J, j, err);
   free(c);
   free(J);
@@ -316,8 +333,15 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
   for (int k = 0; k < R->prob.n; k++)
     xb[k] = fpm_design_get(fpm_config_params(fpm_study_system(st)),
                            (fpm_design_id)pb->var[k].design);
-  report_eval(R, xb, &f0, c0, &m0);
-  int ok1 = report_eval(R, res->x, &f1, c1, &m1) == FPM_EVAL_OK;
+  cJSON *cases0 = NULL, *cases_start = NULL, *cases1 = NULL, *ms = NULL;
+  int robust = fpm_study_eval_robust(R->ev);
+  report_eval(R, st, xb, &f0, c0, &m0, &cases0);
+  if (robust) {   /* the start (a nominal optimum, say) over the cases */
+    double fs;
+    report_eval(R, st, R->prob.x0, &fs, c1, &ms, &cases_start);
+    cJSON_Delete(ms);
+  }
+  int ok1 = report_eval(R, st, res->x, &f1, c1, &m1, &cases1) == FPM_EVAL_OK;
   out->f_baseline = f0;
   out->f_best = f1;
   cJSON *j = cJSON_CreateObject();
@@ -345,6 +369,10 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
   }
   cJSON_AddItemToObject(j, "variables", variables_json(R, pb, xb, res->x));
   cJSON_AddItemToObject(j, "constraints", constraints_json(R, c1, c0));
+  if (robust) fpm_cases_json(st, R->ev, res->x, cases0, cases_start, cases1, j);
+  cJSON_Delete(cases0);
+  cJSON_Delete(cases_start);
+  cJSON_Delete(cases1);
   /* On the servo as built (docs/servo.md §7): what holds each variable. */
   if (ok1 && fpm_params_servo_extended(fpm_config_params(fpm_study_system(st))))
     cJSON_AddItemToObject(j, "limits", fpm_limits_json(R->ev, &R->prob, res->x));
@@ -370,7 +398,7 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
       (st2 = fpm_atomic_open_in(R->o->outdir, "design.yaml", &files[0], &fy, err)) == FPM_OK &&
       (st2 = fpm_atomic_open_in(R->o->outdir, "optimum.json", &files[1], &fj, err)) == FPM_OK) {
     fpm_params p;
-    fpm_design_params(R->ev, res->x, &p);
+    fpm_study_eval_params(R->ev, res->x, &p);
     fprintf(fy, "# design.yaml — the optimum of study %s (flexpm %s): a complete config;\n"
                 "# re-simulate it with: flexpm simulate design.yaml\n", R->name, FPM_VERSION);
     if (fpm_config_write_yaml(&p, fy) != 0)
@@ -386,7 +414,7 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
   free(text);
   if (st2 == FPM_OK && !ok1)
     st2 = fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "the optimum could not be re-evaluated: %s",
-                        fpm_design_eval_error(R->ev)->msg);
+                        fpm_study_eval_error(R->ev)->msg);
   return st2;
 }
 
@@ -454,10 +482,9 @@ static fpm_status run_worker(runner *R, const fpm_study *st, fpm_study_outcome *
                              fpm_error *err)
 {
   fpm_opt_result res;
-  fpm_status s = fpm_design_eval_create(fpm_config_params(fpm_study_system(st)),
-                                        fpm_study_problem(st), &R->ev, err);
+  fpm_status s = fpm_study_eval_create(st, &R->ev, err);
   if (s == FPM_OK) {
-    fpm_design_eval_problem(R->ev, &R->prob);
+    fpm_study_eval_problem(R->ev, &R->prob);
     for (int k = 0; R->o->x0 && k < R->prob.n; k++)
       R->prob.x0[k] = fmin(fmax(R->o->x0[k], R->prob.lb[k]), R->prob.ub[k]);
     fpm_opt_problem p = R->prob;
@@ -470,7 +497,7 @@ static fpm_status run_worker(runner *R, const fpm_study *st, fpm_study_outcome *
   }
   out->evaluations = (int)R->evals;
   out->new_evaluations = (int)R->fresh;
-  fpm_design_eval_free(R->ev);
+  fpm_study_eval_free(R->ev);
   return s;
 }
 
@@ -506,10 +533,9 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
   if (s == FPM_OK && !(dbpath = fpm_path_printf("%s/study.db", o->outdir)))
     s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   if (s == FPM_OK)
-    s = fpm_design_eval_create(fpm_config_params(fpm_study_system(st)), fpm_study_problem(st),
-                               &R.ev, err);
+    s = fpm_study_eval_create(st, &R.ev, err);
   if (s == FPM_OK) {
-    fpm_design_eval_problem(R.ev, &R.prob);
+    fpm_study_eval_problem(R.ev, &R.prob);
     for (int k = 0; o->x0 && k < R.prob.n; k++)
       R.prob.x0[k] = fmin(fmax(o->x0[k], R.prob.lb[k]), R.prob.ub[k]);
     s = fpm_recorder_open(dbpath, o->resume, R.prob.n, R.prob.m, &R.rec, err);
@@ -544,7 +570,7 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
     snprintf(out->solver_status, sizeof out->solver_status, "%s", res.solver_status);
   }
   fpm_recorder_close(R.rec);
-  fpm_design_eval_free(R.ev);
+  fpm_study_eval_free(R.ev);
   free(dbpath);
   return s;
 }

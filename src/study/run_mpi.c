@@ -102,7 +102,7 @@ static void unpack_and_record(fpm_study_mpi *M)
   const double *x = (const double *)p, *c = x + n, *g = c + m, *J = g + n;
   const char *note = (const char *)(J + m * n);
   fpm_case cs = {h.iteration, n, m, x, h.f, c, h.has_grad ? g : NULL, h.has_grad ? J : NULL,
-                 h.grad_norm, h.wall_s, h.status, note[0] ? note : NULL};
+                 h.grad_norm, h.wall_s, h.status, note[0] ? note : NULL, NULL};
   M->record(&cs, M->ud);
 }
 

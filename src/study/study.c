@@ -20,6 +20,7 @@
 
 #include "flexpm/files.h"
 #include "flexpm/schema.h"
+#include "study_cases.h"
 #include "study_schema.h"
 #include "flexpm/yaml_tree.h"
 
@@ -29,15 +30,24 @@ struct fpm_study {
   fpm_problem_def problem;
   fpm_opt_settings opt;
   char *source;
+  fpm_study_case *cases;      /* robust studies (cases.c); NULL: nominal */
+  int ncases;
+  fpm_aggregate aggregate;
+  double ks_rho;
 };
+
+/* The default sharpness of the worst-case aggregate: with the objective's
+ * terms of order 0.1–1, within ln(24)/2000 = 0.0016 of the worst of 24. */
+#define FPM_KS_RHO_DEFAULT 2000.0
 
 /* ---- the keys of a study file ------------------------------------------ */
 
-enum { K_NAME, K_SYSTEM, K_PROBLEM, K_NSTUDY = 3 };
+enum { K_NAME, K_SYSTEM, K_PROBLEM, K_AGGREGATE, K_KS_RHO, K_START, K_NSTUDY = 6 };
 enum { K_ALGORITHM = K_NSTUDY, K_LOCAL, K_XTOL, K_FTOL, K_CTOL, K_EVALS, K_STARTS,
        K_SEED, K_N };
 
-static const char *const study_keys[] = {"name", "system", "problem", NULL};
+static const char *const study_keys[] = {"name", "system", "problem", "aggregate", "ks_rho",
+                                         "start", NULL};
 static const char *const opt_keys[] = {"algorithm", "local_algorithm", "xtol_rel",
                                        "ftol_rel", "ctol", "max_evals", "multistart",
                                        "seed", NULL};
@@ -57,6 +67,7 @@ typedef struct {
   size_t len;
   fpm_yarena docs;            /* the study file and the --set values */
   const fpm_ynode *val[K_N];  /* winning node per key, NULL = unset */
+  const fpm_ynode *scenarios, *scatter;   /* the sections of a robust study */
   const char **sys_sets;      /* the --set overrides of the system */
   int nsys;
   const char **prob_sets;     /* and of the problem (problem.*) */
@@ -133,14 +144,16 @@ static fpm_status study_section(sloader *L, const fpm_ynode *k, const fpm_ynode 
   return fpm_sc_fields(&L->c, v, k->text, k->text, opt ? opt_keys : study_keys, NULL, val);
 }
 
+static const char *const sections[] = {"study", "optimizer", "scenarios", "scatter", NULL};
+
 static fpm_status study_root(sloader *L, const fpm_ynode *root)
 {
-  const fpm_ynode *seen[2] = {NULL, NULL};
+  const fpm_ynode *seen[4] = {NULL, NULL, NULL, NULL};
   char got[FPM_YESC_LEN], name[FPM_YESC_LEN];
   size_t i;
   if (root->kind != FPM_YMAP)
-    return fpm_sc_error(&L->c, root, "expected a mapping of sections (study, optimizer), got %s",
-                        fpm_ydescribe(root, got, sizeof got));
+    return fpm_sc_error(&L->c, root, "expected a mapping of sections (study, optimizer, "
+                        "scenarios, scatter), got %s", fpm_ydescribe(root, got, sizeof got));
   for (i = 0; i + 1 < root->n; i += 2) {
     const fpm_ynode *k = root->item[i];
     int s;
@@ -148,15 +161,17 @@ static fpm_status study_root(sloader *L, const fpm_ynode *root)
     if (k->kind != FPM_YSCALAR || k->len != strlen(k->text))
       return fpm_sc_error(&L->c, k, "expected a key name, got %s",
                           fpm_ydescribe(k, got, sizeof got));
-    s = strcmp(k->text, "study") == 0 ? 0 : strcmp(k->text, "optimizer") == 0 ? 1 : -1;
-    if (s < 0)
-      return fpm_sc_error(&L->c, k, "unknown section '%s' (known: study, optimizer)",
-                          fpm_yescape(k->text, k->len, FPM_YVALUE_MAX, name, sizeof name));
+    for (s = 0; sections[s] && strcmp(k->text, sections[s]) != 0; s++) {}
+    if (!sections[s])
+      return fpm_sc_error(&L->c, k, "unknown section '%s' (known: study, optimizer, scenarios, "
+                          "scatter)", fpm_yescape(k->text, k->len, FPM_YVALUE_MAX, name, sizeof name));
     if (seen[s])
       return fpm_sc_error(&L->c, k, "%s: duplicate section (first at line %d, column %d)",
                           k->text, seen[s]->line, seen[s]->col);
     seen[s] = k;
-    if ((st = study_section(L, k, root->item[i + 1]))) return st;
+    if (s == 2) L->scenarios = root->item[i + 1];
+    else if (s == 3) L->scatter = root->item[i + 1];
+    else if ((st = study_section(L, k, root->item[i + 1]))) return st;
   }
   return FPM_OK;
 }
@@ -370,6 +385,63 @@ static fpm_status load_problem(sloader *L, fpm_study *s)
                            &s->problem);
 }
 
+/* ---- robust studies ---------------------------------------------------- */
+
+static fpm_status get_robust(const sloader *L, fpm_study *s)
+{
+  fpm_bound gt0 = {FPM_BD_EXCL, 0.0}, none = {FPM_BD_NONE, 0.0};
+  fpm_status st;
+  s->aggregate = FPM_AGG_WORST;
+  s->ks_rho = FPM_KS_RHO_DEFAULT;
+  for (int id = K_AGGREGATE; id <= K_KS_RHO; id++)
+    if (L->val[id] && !s->ncases)
+      return fpm_sc_error(&L->c, L->val[id], "study.%s: the study has no scenarios: and no "
+                          "scatter: to aggregate over", study_keys[id]);
+  const fpm_ynode *a = L->val[K_AGGREGATE];
+  if (a && (a->kind != FPM_YSCALAR || fpm_aggregate_parse(a->text, &s->aggregate) != FPM_OK))
+    return fpm_sc_expected(&L->c, a, "study.aggregate",
+                           "worst (the worst case, a KS aggregate) or mean");
+  if (L->val[K_KS_RHO] &&
+      (st = fpm_sc_number(&L->c, L->val[K_KS_RHO], "study.ks_rho", gt0, none, "", &s->ks_rho)))
+    return st;
+  return FPM_OK;
+}
+
+static fpm_status load_cases(sloader *L, fpm_study *s)
+{
+  return fpm_cases_load(&L->c, L->scenarios, L->scatter, L->sys_path, L->sys_sets, L->nsys,
+                        &s->problem, &s->cases, &s->ncases);
+}
+
+/* study.start: the design variables start from the values of a config. */
+static fpm_status load_start(sloader *L, fpm_study *s)
+{
+  const fpm_ynode *v = L->val[K_START];
+  char *path, *text, e[FPM_YESC_LEN];
+  size_t len;
+  fpm_config *cfg = NULL;
+  fpm_error ce;
+  if (!v) return FPM_OK;
+  if (!fpm_sc_is_word(v)) return fpm_sc_expected(&L->c, v, "study.start", "a config file name");
+  fpm_status st = read_named(L, v, "start", &path, &text, &len);
+  free(text);
+  if (st == FPM_OK && (st = fpm_config_load(path, NULL, 0, &cfg, &ce)) != FPM_OK)
+    st = fpm_sc_error(&L->c, v, "study.start: %s", ce.msg);
+  for (int k = 0; st == FPM_OK && k < s->problem.nvars; k++) {
+    fpm_study_var *x = &s->problem.var[k];
+    double val = fpm_design_get(fpm_config_params(cfg), (fpm_design_id)x->design);
+    if (val < x->lower || val > x->upper)
+      st = fpm_sc_error(&L->c, v, "study.start: '%s' has %s = %g, outside the variable's bounds "
+                        "[%g, %g]", fpm_yescape(path, strlen(path), FPM_YNAME_MAX, e, sizeof e),
+                        fpm_design_info_of((fpm_design_id)x->design)->name, val, x->lower, x->upper);
+    x->has_initial = 1;
+    x->initial = val;
+  }
+  fpm_config_free(cfg);
+  free(path);
+  return st;
+}
+
 /* ---- the source text --------------------------------------------------- */
 
 /* S with control characters as \xNN, so that a name cannot end its line. */
@@ -456,7 +528,8 @@ static fpm_status build(sloader *L, fpm_study *s)
   if ((st = read_study(L)) || (st = route_sets(L)) || (st = get_name(L, s)) ||
       (st = get_file(L, K_SYSTEM)) || (st = get_file(L, K_PROBLEM)) ||
       (st = get_optimizer(L, &s->opt)) || (st = load_system(L, s)) ||
-      (st = load_problem(L, s)))
+      (st = load_problem(L, s)) || (st = load_start(L, s)) || (st = load_cases(L, s)) ||
+      (st = get_robust(L, s)))
     return st;
   return make_source(L, s);
 }
@@ -491,6 +564,7 @@ void fpm_study_free(fpm_study *s)
   if (!s) return;
   free(s->name);
   fpm_config_free(s->system);
+  fpm_cases_free(s->cases, s->ncases);
   free(s->source);
   free(s);
 }
@@ -504,3 +578,25 @@ const fpm_problem_def *fpm_study_problem(const fpm_study *s) { return &s->proble
 const fpm_opt_settings *fpm_study_optimizer(const fpm_study *s) { return &s->opt; }
 
 const char *fpm_study_source_text(const fpm_study *s) { return s->source; }
+
+int fpm_study_ncases(const fpm_study *s) { return s->ncases; }
+
+const fpm_study_case *fpm_study_case_at(const fpm_study *s, int k) { return &s->cases[k]; }
+
+fpm_aggregate fpm_study_aggregate(const fpm_study *s) { return s->aggregate; }
+
+double fpm_study_ks_rho(const fpm_study *s) { return s->ks_rho; }
+
+static const char *const aggregate_names[] = {[FPM_AGG_WORST] = "worst", [FPM_AGG_MEAN] = "mean"};
+
+const char *fpm_aggregate_name(fpm_aggregate a) { return aggregate_names[a]; }
+
+fpm_status fpm_aggregate_parse(const char *text, fpm_aggregate *a)
+{
+  for (int k = 0; k < 2; k++)
+    if (!strcmp(text, aggregate_names[k])) {
+      *a = (fpm_aggregate)k;
+      return FPM_OK;
+    }
+  return FPM_ERR_CONFIG;
+}

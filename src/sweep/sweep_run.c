@@ -316,7 +316,7 @@ fpm_status fpm_sweep_record(fpm_recorder *rec, const fpm_sweep *sw, const fpm_sw
   /* f: the objective of a re-optimized point, else the settling time. */
   double f = c->nplain < c->n ? row->v[c->nplain] : row->v[FPM_M_SETTLING_TIME];
   fpm_case cs = {row->k + 1, sw->naxes, c->n, x, f, row->v, NULL, NULL, 0.0, row->wall_s,
-                 row->failed ? FPM_EVAL_FAILED : FPM_EVAL_OK, row->failed ? row->msg : NULL};
+                 row->failed ? FPM_EVAL_FAILED : FPM_EVAL_OK, row->failed ? row->msg : NULL, NULL};
   return fpm_recorder_store(rec, &cs, err);
 }
 

@@ -180,7 +180,7 @@ static const double jb[M * N] = {6, 5, 4, 3, 2, 1};
 static fpm_case mk(long it, const double *x, double f, const double *c, const double *g,
                    const double *j, int status, const char *note)
 {
-  fpm_case k = {it, N, M, x, f, c, g, j, 1.25, 0.01 * (double)it, status, note};
+  fpm_case k = {it, N, M, x, f, c, g, j, 1.25, 0.01 * (double)it, status, note, NULL};
   return k;
 }
 
@@ -385,8 +385,8 @@ static void test_unconstrained(void **state)
   const char *path = path_in(state, "uncon.db");
   const double x[2] = {1, 2}, g[2] = {3, 4};
   fpm_recorder *r = open_ok(path, 0, 2, 0);
-  fpm_case k1 = {1, 2, 0, x, 7.0, NULL, g, NULL, 5.0, 0.0, 0, NULL};
-  fpm_case k2 = {2, 2, 0, x, 7.0, NULL, NULL, NULL, 0.0, 0.0, 0, NULL};
+  fpm_case k1 = {1, 2, 0, x, 7.0, NULL, g, NULL, 5.0, 0.0, 0, NULL, NULL};
+  fpm_case k2 = {2, 2, 0, x, 7.0, NULL, NULL, NULL, 0.0, 0.0, 0, NULL, NULL};
   store_ok(r, &k1);
   store_ok(r, &k2);
   fpm_recorder_close(r);
@@ -622,7 +622,7 @@ static void full_child(const char *path, int fd)
   for (fpm_status s = FPM_OK; s == FPM_OK && stored < 1000;) {
     for (int k = 0; k < NBIG; k++)
       x[k] = g[k] = (double)stored + 1.0 / (k + 1.0);
-    fpm_case k = {stored + 1, NBIG, 0, x, 1.0, NULL, g, NULL, 0.0, 0.0, 0, NULL};
+    fpm_case k = {stored + 1, NBIG, 0, x, 1.0, NULL, g, NULL, 0.0, 0.0, 0, NULL, NULL};
     if ((s = fpm_recorder_store(r, &k, &e)) == FPM_OK)
       stored++;
     else if (s != FPM_ERR_IO)

@@ -478,7 +478,7 @@ static void test_err_study_unknown_key(void **state)
 {
   expect_error(state, "study:\n  sytem: x\n", PROBLEM, NULL, 0,
                "{S}:2:3: study.sytem: unknown key (the keys of study are: name, "
-               "system, problem)");
+               "system, problem, aggregate, ks_rho, start)");
 }
 
 static void test_err_optimizer_unknown_key(void **state)
@@ -492,16 +492,16 @@ static void test_err_optimizer_unknown_key(void **state)
 static void test_err_unknown_section(void **state)
 {
   study_error(state, "control:\n  kp: 1\n",
-              "{S}:4:1: unknown section 'control' (known: study, optimizer)");
+              "{S}:4:1: unknown section 'control' (known: study, optimizer, scenarios, scatter)");
 }
 
 static void test_err_study_shape(void **state)
 {
   expect_error(state, "- study\n", PROBLEM, NULL, 0,
-               "{S}:1:1: expected a mapping of sections (study, optimizer), got a "
+               "{S}:1:1: expected a mapping of sections (study, optimizer, scenarios, scatter), got a "
                "sequence of 1 item");
   expect_error(state, "study: paper.yaml\n", PROBLEM, NULL, 0,
-               "{S}:1:8: study: expected a mapping of keys (name, system, problem), "
+               "{S}:1:8: study: expected a mapping of keys (name, system, problem, aggregate, ks_rho, start), "
                "got 'paper.yaml'");
   study_error(state, "study:\n  name: x\n",
               "{S}:4:1: study: duplicate section (first at line 1, column 1)");
@@ -839,7 +839,7 @@ static void test_err_bad_set(void **state)
 {
   set_error(state, "study.foo=1",
             "--set 'study.foo=1': study.foo: unknown key (the keys of study are: name, "
-            "system, problem)");
+            "system, problem, aggregate, ks_rho, start)");
   set_error(state, "optimizer.max_evals=0",
             "--set 'optimizer.max_evals=0': optimizer.max_evals: expected an integer >= 1, "
             "got '0'");

@@ -5,7 +5,8 @@
  * Tables: `cases` (one row per evaluation: iteration, design vector,
  * objective, constraints, gradients, gradient norm, wall time, status) and
  * `meta` (key/value run metadata: config text, version, optimizer settings,
- * start and end time).  WAL mode, one transaction per evaluation: a study
+ * start and end time), and for a robust study `scenarios` (each evaluation
+ * case by case).  WAL mode, one transaction per evaluation: a study
  * killed at any point loses no recorded evaluation.
  */
 #ifndef FLEXPM_RECORDER_H
@@ -36,6 +37,8 @@ typedef struct {
   double wall_s;
   int status;            /* FPM_CASE_OK / FPM_CASE_FAILED */
   const char *note;      /* may be NULL */
+  const char *scenarios; /* a robust study: JSON of its cases' objectives and
+                            metrics (table scenarios), or NULL */
 } fpm_case;
 
 /* Open (create) PATH.  With resume = 0 an existing database is an error

@@ -15,7 +15,7 @@ extern "C" {
 #endif
 
 #define FPM_OPT_MAX_VARS 32
-#define FPM_OPT_MAX_CONS 128
+#define FPM_OPT_MAX_CONS 1024   /* a robust study: every constraint in every case */
 
 /* Result of one evaluation. */
 enum {

@@ -56,7 +56,18 @@ int fpm_design_eval_var(const fpm_design_eval *ev, int k);
  * if constraint j is a stability constraint; 0 otherwise. */
 int fpm_design_eval_con_eigenvalue(const fpm_design_eval *ev, int j, double *re, double *im);
 
-/* The parameters of design x (base with the variables set). */
+/* A scatter of the variables themselves (a tolerance of manufacture): the
+ * case evaluated has p_k = factor_k x_k, and the gradients stay with
+ * respect to x (NULL: every factor 1, the default). */
+void fpm_design_eval_set_factors(fpm_design_eval *ev, const double *factor);
+
+/* 1 if constraint j depends only on the design and the home pose (the
+ * Eq. 34 margins, the patch length, the moving mass, the stability
+ * margins), not on the move: cases that differ only in their move share it. */
+int fpm_design_eval_con_static(const fpm_design_eval *ev, int j);
+
+/* The parameters of design x (base with the variables set, times their
+ * factors). */
 void fpm_design_params(const fpm_design_eval *ev, const double *x, fpm_params *p);
 
 /* The metrics of the last successful evaluation (values, gradients). */

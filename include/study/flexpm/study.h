@@ -59,6 +59,40 @@ typedef struct {
   double damping_min;
 } fpm_problem_def;
 
+/* ---- cases: scenarios and a scatter (robust studies) --------------------
+ *
+ * A study may list `scenarios:` (named sets of --set overrides of the
+ * system: a move direction, a start point, a payload) and a `scatter:` of
+ * design parameters (uniform or truncated normal, on a Latin hypercube of
+ * `samples` points from `seed`).  Its cases are every scenario (or the
+ * system alone) with every sample (or none); the objective aggregates over
+ * them (study.aggregate: worst or mean) and every constraint holds in every
+ * case (docs/studies.md, "Robust studies").  A study with neither has one
+ * case, the system, and is the nominal study it always was. */
+
+#define FPM_MAX_CASES 64
+#define FPM_MAX_SCATTER 8
+
+typedef enum { FPM_AGG_WORST, FPM_AGG_MEAN } fpm_aggregate;
+
+typedef struct {
+  char name[64];          /* "x_plus", "x_plus/3" (sample 3), "sample_3" */
+  int nsets;              /* the scenario's --set overrides of the system */
+  char **sets;
+  fpm_params params;      /* the system with them and the scatter of the
+                             parameters that are not design variables */
+  /* The scatter of this case: parameter, sampled value (a factor of the
+   * nominal value where relative), relative or not. */
+  int nscatter;
+  int scatter_design[FPM_MAX_SCATTER];
+  double scatter_value[FPM_MAX_SCATTER];
+  int scatter_relative[FPM_MAX_SCATTER];
+  double factor[FPM_OPT_MAX_VARS];  /* per design variable: p_k = factor_k x_k */
+  char *group;            /* cases with the same group differ only in their
+                             move and share the constraints that do not
+                             depend on it (fpm_design_eval_con_static) */
+} fpm_study_case;
+
 typedef struct fpm_study fpm_study;
 
 /* Load a study file; sets ("section.key=value") whose section is "study",
@@ -72,6 +106,17 @@ const char *fpm_study_name(const fpm_study *s);          /* study.name, or the f
 const fpm_config *fpm_study_system(const fpm_study *s);  /* the system config, with its --set */
 const fpm_problem_def *fpm_study_problem(const fpm_study *s);
 const fpm_opt_settings *fpm_study_optimizer(const fpm_study *s);
+/* The cases (FPM_MAX_CASES at most); 0 for a nominal study, whose one
+ * case is the system. */
+int fpm_study_ncases(const fpm_study *s);
+const fpm_study_case *fpm_study_case_at(const fpm_study *s, int k);
+fpm_aggregate fpm_study_aggregate(const fpm_study *s);
+const char *fpm_aggregate_name(fpm_aggregate a);   /* "worst", "mean" */
+/* The aggregate named TEXT: FPM_OK, or FPM_ERR_CONFIG for another name. */
+fpm_status fpm_aggregate_parse(const char *text, fpm_aggregate *a);
+/* The sharpness ρ of the worst-case aggregate, in 1/(objective units):
+ * f = max_s f_s + ln Σ_s exp(ρ (f_s − max)) / ρ, within ln(S)/ρ of the worst. */
+double fpm_study_ks_rho(const fpm_study *s);
 /* Every text that made the study (study, problem and system files, --set). */
 const char *fpm_study_source_text(const fpm_study *s);
 
