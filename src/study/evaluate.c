@@ -405,3 +405,47 @@ double fpm_design_eval_con_key_value(const fpm_design_eval *ev, int j)
   default: return ev->con[j].limit;   /* the limit is the key's value */
   }
 }
+
+/* ---- the state of the last evaluation, moved between processes ---------- */
+
+size_t fpm_design_eval_state_size(const fpm_design_eval *ev)
+{
+  return (size_t)ev->m + 2 * FPM_LIN_EIG_MAX + (size_t)FPM_NMETRICS * (4 + (size_t)ev->n);
+}
+
+void fpm_design_eval_state_pack(const fpm_design_eval *ev, double *b)
+{
+  memcpy(b, ev->dkey, (size_t)ev->m * sizeof *b);
+  b += ev->m;
+  memcpy(b, ev->eig_re, sizeof ev->eig_re);
+  memcpy(b += FPM_LIN_EIG_MAX, ev->eig_im, sizeof ev->eig_im);
+  b += FPM_LIN_EIG_MAX;
+  for (int id = 0; id < FPM_NMETRICS; id++) {
+    const fpm_metric *M = &ev->metrics[id];
+    *b++ = M->defined;
+    *b++ = M->differentiable;
+    *b++ = M->value;
+    *b++ = M->exact_max;
+    memcpy(b, M->grad, (size_t)ev->n * sizeof *b);
+    b += ev->n;
+  }
+}
+
+void fpm_design_eval_state_unpack(fpm_design_eval *ev, const double *b)
+{
+  memcpy(ev->dkey, b, (size_t)ev->m * sizeof *b);
+  b += ev->m;
+  memcpy(ev->eig_re, b, sizeof ev->eig_re);
+  memcpy(ev->eig_im, b += FPM_LIN_EIG_MAX, sizeof ev->eig_im);
+  b += FPM_LIN_EIG_MAX;
+  for (int id = 0; id < FPM_NMETRICS; id++) {
+    fpm_metric *M = &ev->metrics[id];
+    memset(M, 0, sizeof *M);
+    M->defined = (int)*b++;
+    M->differentiable = (int)*b++;
+    M->value = *b++;
+    M->exact_max = *b++;
+    memcpy(M->grad, b, (size_t)ev->n * sizeof *b);
+    b += ev->n;
+  }
+}

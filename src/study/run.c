@@ -25,6 +25,7 @@
 #include "flexpm/run.h"
 #include "fpm_version.h"
 #include "cases_json.h"
+#include "cases_mpi.h"
 #include "gain_limits.h"
 #include "prices.h"
 #include "run_mpi.h"
@@ -48,6 +49,7 @@ typedef struct {
    * many computed evaluations, raise signal fault_sig (0: never). */
   long fault_after;
   int fault_sig;
+  int cases_mpi;        /* the cases of each evaluation are shared over the ranks */
 #if FPM_HAVE_MPI
   fpm_study_mpi *mpi;   /* a multistart study shared over MPI ranks, or NULL */
 #endif
@@ -458,7 +460,7 @@ static void record_forwarded(const fpm_case *c, void *ud)
 static fpm_status optimize(runner *R, const fpm_opt_problem *p, const fpm_opt_settings *s,
                            fpm_opt_result *res, fpm_error *err)
 {
-  if (R->o->ranks <= 1) return fpm_optimize(p, s, res, err);
+  if (R->o->ranks <= 1 || R->cases_mpi) return fpm_optimize(p, s, res, err);
   R->mpi = fpm_study_mpi_create(p->n, p->m, s->multistart, record_forwarded, R);
   if (!R->mpi) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   fpm_opt_scheduler sch = fpm_study_mpi_scheduler(R->mpi);
@@ -501,6 +503,31 @@ static fpm_status run_worker(runner *R, const fpm_study *st, fpm_study_outcome *
   return s;
 }
 
+#if FPM_HAVE_MPI
+/* A rank other than 0 of a robust study whose cases are shared: it
+ * evaluates its cases of every evaluation rank 0 makes. */
+static fpm_status serve_cases(runner *R, const fpm_study *st, fpm_error *err)
+{
+  fpm_status s = fpm_study_eval_create(st, &R->ev, err);
+  if (!fpm_cases_mpi_all_ok(s == FPM_OK))
+    s = s != FPM_OK ? s : fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "rank 0 could not set up the study");
+  else
+    s = fpm_cases_mpi_serve(R->ev, err);
+  fpm_study_eval_free(R->ev);
+  return s;
+}
+
+/* rank 0 of such a run: the other ranks set up the same cases. */
+static fpm_status share_cases(runner *R, fpm_status s, fpm_error *err)
+{
+  if (!fpm_cases_mpi_all_ok(s == FPM_OK))
+    return s != FPM_OK ? s : fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0,
+                                           "another MPI rank could not set up the study's cases");
+  fpm_cases_mpi_attach(R->ev, R->o->ranks);
+  return FPM_OK;
+}
+#endif
+
 static int is_worker(const fpm_study_run_opts *o)
 {
 #if FPM_HAVE_MPI
@@ -527,13 +554,21 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
   R.ctol = fpm_study_optimizer(st)->ctol;
   fpm_status fs = fault_injection(&R, err);
   if (fs != FPM_OK) return fs;
+  int cases_mpi = 0;   /* a robust study's cases shared over the ranks */
+#if FPM_HAVE_MPI
+  cases_mpi = fpm_cases_mpi_wanted(st, o->ranks);
+  if (cases_mpi && is_worker(o)) return serve_cases(&R, st, err);
+#endif
   if (is_worker(o))
     return run_worker(&R, st, out, err);
-  fpm_status s = fpm_results_mkdir(o->outdir, err);
+  fpm_status s = fpm_study_eval_create(st, &R.ev, err);
+#if FPM_HAVE_MPI
+  if (cases_mpi && (s = share_cases(&R, s, err)) != FPM_OK) cases_mpi = 0;
+#endif
+  R.cases_mpi = cases_mpi;
+  if (s == FPM_OK) s = fpm_results_mkdir(o->outdir, err);
   if (s == FPM_OK && !(dbpath = fpm_path_printf("%s/study.db", o->outdir)))
     s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-  if (s == FPM_OK)
-    s = fpm_study_eval_create(st, &R.ev, err);
   if (s == FPM_OK) {
     fpm_study_eval_problem(R.ev, &R.prob);
     for (int k = 0; o->x0 && k < R.prob.n; k++)
@@ -570,6 +605,9 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
     snprintf(out->solver_status, sizeof out->solver_status, "%s", res.solver_status);
   }
   fpm_recorder_close(R.rec);
+#if FPM_HAVE_MPI
+  if (cases_mpi) fpm_cases_mpi_release(R.ev);
+#endif
   fpm_study_eval_free(R.ev);
   free(dbpath);
   return s;

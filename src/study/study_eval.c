@@ -280,6 +280,7 @@ int fpm_study_eval_con_eigenvalue(const fpm_study_eval *ev, int j, double *re, d
   return fpm_design_eval_con_eigenvalue(ROW(ev, j), re, im);
 }
 
+int fpm_study_eval_nvars(const fpm_study_eval *ev) { return ev->n; }
 int fpm_study_eval_var(const fpm_study_eval *ev, int k) { return fpm_design_eval_var(ev->cs[0].ev, k); }
 
 void fpm_study_eval_params(const fpm_study_eval *ev, const double *x, fpm_params *p)
@@ -329,12 +330,12 @@ void fpm_study_eval_set_runner(fpm_study_eval *ev, fpm_study_cases_fn fn, void *
   ev->runner_ud = ud;
 }
 
-/* f, status, grad (n), c (m), cjac (m n), then per metric: defined,
- * differentiable, value, exact_max, grad (n). */
+/* f, status, grad (n), c (m), cjac (m n), then the case evaluator's state
+ * (fpm_design_eval_state_pack). */
 size_t fpm_study_eval_case_size(const fpm_study_eval *ev, int s)
 {
   size_t n = (size_t)ev->n, m = (size_t)ev->cs[s].m;
-  return 2 + n + m + m * n + (size_t)FPM_NMETRICS * (4 + n);
+  return 2 + n + m + m * n + fpm_design_eval_state_size(ev->cs[s].ev);
 }
 
 void fpm_study_eval_case_pack(const fpm_study_eval *ev, int s, double *b, char *msg, size_t msglen)
@@ -346,16 +347,7 @@ void fpm_study_eval_case_pack(const fpm_study_eval *ev, int s, double *b, char *
   memcpy(b, c->grad, n * sizeof *b);
   memcpy(b += n, c->c, m * sizeof *b);
   memcpy(b += m, c->cjac, m * n * sizeof *b);
-  b += m * n;
-  for (int id = 0; id < FPM_NMETRICS; id++) {
-    const fpm_metric *M = &c->metrics[id];
-    *b++ = M->defined;
-    *b++ = M->differentiable;
-    *b++ = M->value;
-    *b++ = M->exact_max;
-    memcpy(b, M->grad, n * sizeof *b);
-    b += n;
-  }
+  fpm_design_eval_state_pack(c->ev, b + m * n);
   snprintf(msg, msglen, "%s", c->msg);
 }
 
@@ -368,16 +360,7 @@ void fpm_study_eval_case_unpack(fpm_study_eval *ev, int s, const double *b, cons
   memcpy(c->grad, b, n * sizeof *b);
   memcpy(c->c, b += n, m * sizeof *b);
   memcpy(c->cjac, b += m, m * n * sizeof *b);
-  b += m * n;
-  for (int id = 0; id < FPM_NMETRICS; id++) {
-    fpm_metric *M = &c->metrics[id];
-    memset(M, 0, sizeof *M);
-    M->defined = (int)*b++;
-    M->differentiable = (int)*b++;
-    M->value = *b++;
-    M->exact_max = *b++;
-    memcpy(M->grad, b, n * sizeof *b);
-    b += n;
-  }
+  fpm_design_eval_state_unpack(c->ev, b + m * n);
+  for (int id = 0; id < FPM_NMETRICS; id++) c->metrics[id] = *fpm_design_eval_metric(c->ev, id);
   snprintf(c->msg, sizeof c->msg, "%s", msg);
 }

@@ -73,6 +73,14 @@ void fpm_design_params(const fpm_design_eval *ev, const double *x, fpm_params *p
 /* The metrics of the last successful evaluation (values, gradients). */
 const fpm_metric *fpm_design_eval_metric(const fpm_design_eval *ev, fpm_metric_id id);
 
+/* The evaluator's state after an evaluation (the metrics with their
+ * gradients but not their notes, ∂c/∂key, the eigenvalues) as doubles, to
+ * move an evaluation made in one process into another's evaluator of the
+ * same case: the size, pack and unpack. */
+size_t fpm_design_eval_state_size(const fpm_design_eval *ev);
+void fpm_design_eval_state_pack(const fpm_design_eval *ev, double *buf);
+void fpm_design_eval_state_unpack(fpm_design_eval *ev, const double *buf);
+
 #ifdef __cplusplus
 }
 #endif

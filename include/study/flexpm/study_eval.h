@@ -45,6 +45,7 @@ double fpm_study_eval_con_dkey(const fpm_study_eval *ev, int j);
 int fpm_study_eval_con_eigenvalue(const fpm_study_eval *ev, int j, double *re, double *im);
 int fpm_study_eval_con_case(const fpm_study_eval *ev, int j);   /* the case of row j */
 
+int fpm_study_eval_nvars(const fpm_study_eval *ev);
 int fpm_study_eval_var(const fpm_study_eval *ev, int k);
 /* The study's system with design x: the optimum's design.yaml. */
 void fpm_study_eval_params(const fpm_study_eval *ev, const double *x, fpm_params *p);
