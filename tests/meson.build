@@ -1,3 +1,4 @@
+subdir('base')
 subdir('config')
 subdir('physics')
 subdir('model')

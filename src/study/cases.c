@@ -341,7 +341,9 @@ static fpm_status make_case(cloader *L, int s, int i, fpm_study_case *c)
   for (int k = 0; k < FPM_OPT_MAX_VARS; k++) c->factor[k] = 1.0;
   if ((st = scenario_sets(L, s, c))) return st;
   const fpm_ynode *at = s >= 0 ? L->scen_at[s] : L->key[0].at;
-  if ((st = load_case(L, c, NULL, 0, at, s >= 0 ? "scenarios" : "scatter"))) return st;
+  char what[FPM_SPATH_LEN];
+  snprintf(what, sizeof what, s >= 0 ? "scenarios[%d]" : "scatter", s + 1);
+  if ((st = load_case(L, c, NULL, 0, at, what))) return st;
   for (int a = 0; i >= 0 && a < L->nkeys && st == FPM_OK; a++) {
     const scatter_key *K = &L->key[a];
     double v = L->sample[i * L->nkeys + a];
@@ -359,7 +361,6 @@ static fpm_status make_case(cloader *L, int s, int i, fpm_study_case *c)
     else sprintf(extra[nextra++], "%s=%s", name, fpm_num_text(x, num, sizeof num));
   }
   if (st == FPM_OK && nextra) {
-    char what[FPM_SPATH_LEN];
     snprintf(what, sizeof what, "scatter, sample %d", i + 1);
     st = load_case(L, c, extra, nextra, L->key[0].at, what);
   }

@@ -216,7 +216,8 @@ void fpm_design_eval_set_factors(fpm_design_eval *ev, const double *factor)
 int fpm_design_eval_con_static(const fpm_design_eval *ev, int j)
 {
   switch (ev->con[j].kind) {
-  case C_EQ34: case C_PATCH_MIN: case C_PATCH_MAX: case C_MASS: case C_STABILITY: return 1;
+  case C_EQ34: case C_PATCH_MIN: case C_PATCH_MAX: return 2;
+  case C_MASS: case C_STABILITY: return 1;
   default: return 0;
   }
 }

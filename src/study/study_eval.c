@@ -9,8 +9,9 @@
  * and ∇f = Σ_s w_s ∇f_s, exact.  The KS aggregate lies in
  * [f_max, f_max + ln(S)/ρ] and is smooth where the worst case changes,
  * where the plain maximum has a kink.  The constraints are every case's,
- * stacked case after case; a static one (fpm_design_eval_con_static) is
- * kept for the first case of its group only.
+ * stacked case after case; one that does not depend on the move
+ * (fpm_design_eval_con_static) is kept for the first of the cases that
+ * agree in what it depends on.
  */
 #include "flexpm/study_eval.h"
 
@@ -74,12 +75,23 @@ static fpm_status add_case(fpm_study_eval *ev, int s, const fpm_params *base, co
   return c->grad && c->c && c->cjac ? FPM_OK : nomem(err);
 }
 
-/* 1 if an earlier case of case s's group has kept its static constraints. */
-static int shared(const fpm_study_eval *ev, int s)
+/* 1 if cases s and t have the same link modes and design factors (the
+ * rows of fpm_design_eval_con_static 2). */
+static int same_design(const fpm_study_case *a, const fpm_study_case *b, int n)
 {
-  const char *g = fpm_study_case_at(ev->st, s)->group;
-  for (int t = 0; t < s; t++)
-    if (!strcmp(fpm_study_case_at(ev->st, t)->group, g)) return 1;
+  const fpm_params *p = &a->params, *q = &b->params;
+  return p->link_length == q->link_length && p->modes == q->modes && p->gamma == q->gamma &&
+         !memcmp(a->factor, b->factor, (size_t)n * sizeof *a->factor);
+}
+
+/* 1 if an earlier case has kept row j of case s (static level LEVEL). */
+static int shared(const fpm_study_eval *ev, int s, int level)
+{
+  const fpm_study_case *c = fpm_study_case_at(ev->st, s);
+  for (int t = 0; t < s; t++) {
+    const fpm_study_case *d = fpm_study_case_at(ev->st, t);
+    if (level == 1 ? !strcmp(d->group, c->group) : same_design(c, d, ev->n)) return 1;
+  }
   return 0;
 }
 
@@ -89,9 +101,9 @@ static fpm_status layout_rows(fpm_study_eval *ev, fpm_error *err)
   for (int s = 0; s < ev->ncases; s++) total += ev->cs[s].m;
   if (!(ev->row = calloc((size_t)total + 1, sizeof *ev->row))) return nomem(err);
   for (int s = 0; s < ev->ncases; s++) {
-    int skip_static = ev->robust && shared(ev, s);
+    int skip[3] = {0, ev->robust && shared(ev, s, 1), ev->robust && shared(ev, s, 2)};
     for (int j = 0; j < ev->cs[s].m; j++) {
-      if (skip_static && fpm_design_eval_con_static(ev->cs[s].ev, j)) continue;
+      if (skip[fpm_design_eval_con_static(ev->cs[s].ev, j)]) continue;
       row_def *r = &ev->row[ev->m++];
       r->s = s;
       r->j = j;

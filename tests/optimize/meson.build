@@ -29,3 +29,18 @@ test('optimize_servo', test_optimize_servo_exe,
   args: [meson.project_source_root()],
   suite: 'optimize',
   timeout: 600)
+# Robust studies: cases against nominal studies, the worst-case aggregate's
+# gradient at a switch, a scatter, the robust optimum in every scenario.
+test('robust',
+  executable('test_robust', 'test_robust.c', dependencies: [flexpm_dep, dependency('cmocka')]),
+  args: [meson.project_source_root()],
+  suite: 'optimize',
+  timeout: 600)
+# A robust study serially and under mpirun -n 2, its cases shared over the
+# ranks (skipped without MPI).
+test('robust_mpi', find_program('bash'),
+  args: [files('test_robust_mpi.sh'), flexpm_exe, meson.project_source_root(),
+         mpi_dep.found() ? 'true' : 'false'],
+  depends: flexpm_exe,
+  suite: 'optimize',
+  timeout: 600)

@@ -472,6 +472,81 @@ static void test_stress_default_yield(void **state)
   fpm_study_free(s);
 }
 
+
+/* ---- robust studies: scenarios, scatter, aggregate, start --------------- */
+
+#define SC1 "scenarios:\n  - {name: a, set: [trajectory.direction_deg=1]}\n"
+
+static void test_err_scenarios(void **state)
+{
+  study_error(state, "scenarios: 3\n",
+              "{S}:4:12: scenarios: expected a list of 1 to 64 scenarios ({name, set}), got '3'");
+  study_error(state, "scenarios:\n  - {name: a}\n",
+              "{S}:5:5: scenarios[1].set: missing required value (a list of section.key=value "
+              "overrides)");
+  study_error(state, "scenarios:\n  - {name: a, set: [foo]}\n",
+              "{S}:5:21: scenarios[1].set: expected a section.key=value override of the system, "
+              "as for --set, got 'foo'");
+  study_error(state, "scenarios:\n  - {name: a, set: [trajectory.direction_deg=abc]}\n",
+              "{S}:5:5: scenarios[1] (case 'a'): --set 'trajectory.direction_deg=abc': "
+              "trajectory.direction_deg: expected a finite number [deg], got 'abc'");
+  study_error(state, SC1 "  - {name: a, set: [trajectory.direction_deg=2]}\n",
+              "{S}:6:12: scenarios[2].name: 'a' names scenario 1 too: names must differ");
+  study_error(state, "scenarios:\n  - {nam: a, set: [trajectory.direction_deg=1]}\n",
+              "{S}:5:6: scenarios[1].nam: unknown key (the keys of a scenario are: name, set)");
+}
+
+static void test_err_aggregate_and_start(void **state)
+{
+  study_error(state, "  aggregate: worst\n",
+              "{S}:4:14: study.aggregate: the study has no scenarios: and no scatter: to "
+              "aggregate over");
+  study_error(state, "  aggregate: max\n" SC1,
+              "{S}:4:14: study.aggregate: expected worst (the worst case, a KS aggregate) or "
+              "mean, got 'max'");
+  study_error(state, "  ks_rho: 0\n" SC1,
+              "{S}:4:11: study.ks_rho: expected a number > 0, got '0'");
+  study_error(state, "  start: nothere.yaml\n",
+              "{S}:4:10: study.start: cannot read '{T}/nothere.yaml': No such file or directory");
+  study_error(state, "  start: {C}/servo_optimum.yaml\n",
+              "{S}:4:10: study.start: '{C}/servo_optimum.yaml' has control.kp = 2.077e+06, outside the "
+              "variable's bounds [2000, 40000]");
+}
+
+#define SCATTER "scatter:\n  samples: 4\n  keys:\n"
+
+static void test_err_scatter(void **state)
+{
+  study_error(state, SCATTER "    link.foo: {distribution: uniform, min: 1, max: 2}\n",
+              "{S}:7:5: scatter.keys.link.foo: not a design parameter (a scatter draws the "
+              "design parameters of `flexpm gradcheck --params`: pzt.a1, link.thickness, "
+              "link.youngs_modulus, manipulator.platform_mass, …)");
+  study_error(state, SCATTER "    control.kp: {distribution: uniform, min: 1000, max: 2000}\n",
+              "{S}:7:5: scatter.keys.control.kp: a design variable of the problem scatters "
+              "about the value the optimizer chooses: give its scatter as factors, with "
+              "relative: true");
+  study_error(state, SCATTER "    link.thickness: {distribution: normal, min: 0.001, max: 0.002, "
+                             "mean: 0.0015}\n",
+              "{S}:7:36: scatter.keys.link.thickness.sd: missing required value (a number)");
+  study_error(state, "scatter:\n  samples: 1\n  keys:\n    link.thickness: {distribution: "
+                     "uniform, min: 0.001, max: 0.002}\n",
+              "{S}:5:12: scatter.samples: expected an integer from 2 to 64, got '1'");
+  study_error(state, SCATTER "    link.thickness: {distribution: uniform, min: 0.002, max: 0.001}\n",
+              "{S}:7:62: scatter.keys.link.thickness: min must be below max");
+  study_error(state, SCATTER "    link.thickness: {distribution: lognormal, min: 1, max: 2}\n",
+              "{S}:7:36: scatter.keys.link.thickness.distribution: expected uniform or normal, "
+              "got 'lognormal'");
+  study_error(state, "scatter:\n  samples: 40\n  keys:\n    link.thickness: {distribution: "
+                     "uniform, min: 0.001, max: 0.002}\n" SC1
+                     "  - {name: b, set: [trajectory.direction_deg=2]}\n",
+              "{S}:7:5: 2 scenarios × 40 samples = 80 cases: at most 64");
+  /* a drawn value the config refuses names its sample and key */
+  study_error(state, SCATTER "    link.thickness: {distribution: uniform, min: -0.002, max: 0.001}\n",
+              "{S}:7:5: scatter, sample 1 (case 'sample_1'): --set "
+              "'link.thickness=-0.0001667305872081711': link.thickness: expected a number > 0 "
+              "[m], got '-0.0001667305872081711'");
+}
+
 /* ---- bad study files --------------------------------------------------- */
 
 static void test_err_study_unknown_key(void **state)
@@ -894,6 +969,9 @@ int main(int argc, char **argv)
       cmocka_unit_test_prestate(test_defaults, &fx),
       cmocka_unit_test_prestate(test_stress_default_yield, &fx),
       cmocka_unit_test_prestate(test_err_study_unknown_key, &fx),
+      cmocka_unit_test_prestate(test_err_scenarios, &fx),
+      cmocka_unit_test_prestate(test_err_aggregate_and_start, &fx),
+      cmocka_unit_test_prestate(test_err_scatter, &fx),
       cmocka_unit_test_prestate(test_err_optimizer_unknown_key, &fx),
       cmocka_unit_test_prestate(test_err_unknown_section, &fx),
       cmocka_unit_test_prestate(test_err_study_shape, &fx),

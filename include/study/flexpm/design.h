@@ -61,9 +61,10 @@ int fpm_design_eval_con_eigenvalue(const fpm_design_eval *ev, int j, double *re,
  * respect to x (NULL: every factor 1, the default). */
 void fpm_design_eval_set_factors(fpm_design_eval *ev, const double *factor);
 
-/* 1 if constraint j depends only on the design and the home pose (the
- * Eq. 34 margins, the patch length, the moving mass, the stability
- * margins), not on the move: cases that differ only in their move share it. */
+/* How constraint j depends on the case: 0 on the move (the peaks), 1 only
+ * on the machine at its home pose (the moving mass, the stability
+ * margins), 2 only on the design and the link's modes (the Eq. 34 margins,
+ * the patch length).  Cases that agree in what it depends on share it. */
 int fpm_design_eval_con_static(const fpm_design_eval *ev, int j);
 
 /* The parameters of design x (base with the variables set, times their

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# test_robust_mpi.sh — a robust study (robust_gains.yaml: three cases, one
+# start) run serially and with `mpirun -n 2`, where the cases of every
+# evaluation are shared over the ranks: the same optimum.json and
+# design.yaml byte for byte, and the same case-by-case record in study.db.
+#
+#   bash tests/optimize/test_robust_mpi.sh BUILD/flexpm SOURCE_ROOT HAVE_MPI
+#
+# Exit 77 (skipped) when flexpm was built without MPI or mpirun is absent.
+set -u
+FLEXPM=$1 SRC=$2 HAVE_MPI=${3:-false}
+. "$(dirname "$0")/../mpi_common.sh"
+STUDY=$SRC/tests/optimize/robust_gains.yaml
+fail=0
+"$FLEXPM" optimize "$STUDY" -o "$TMP/serial" --no-report >"$TMP/serial.out" 2>/dev/null ||
+  { echo "not ok: serial run"; exit 1; }
+mpi2 "$FLEXPM" optimize "$STUDY" -o "$TMP/mpi" --no-report >"$TMP/mpi.out" 2>/dev/null ||
+  { echo "not ok: mpirun run"; exit 1; }
+for f in optimum.json design.yaml; do
+  if cmp -s "$TMP/serial/$f" "$TMP/mpi/$f"; then echo "ok: $f identical"
+  else echo "not ok: $f differs"; diff "$TMP/serial/$f" "$TMP/mpi/$f" | head -5; fail=1; fi
+done
+q="select cases from scenarios order by case_id"
+if command -v sqlite3 >/dev/null; then
+  if [ "$(sqlite3 "$TMP/serial/study.db" "$q")" = "$(sqlite3 "$TMP/mpi/study.db" "$q")" ] &&
+     [ -n "$(sqlite3 "$TMP/serial/study.db" "$q")" ]; then echo "ok: study.db scenarios identical"
+  else echo "not ok: study.db scenarios differ"; fail=1; fi
+fi
+exit $fail
