@@ -63,6 +63,10 @@ fpm_status fpm_report_front(fpm_doc *d, const char *dir, const cJSON *sj, const 
                             fpm_error *err);
 
 /* The report of each kind of results directory. */
+/* The robustness section of a robust study (optimum.json O with
+ * `robust`); nothing for a nominal study. */
+fpm_status fpm_report_robust(fpm_doc *d, const cJSON *o, fpm_error *err);
+
 fpm_status fpm_report_simulation(const char *dir, const char *html, fpm_error *err);
 fpm_status fpm_report_optimization(const char *dir, const char *html, fpm_error *err);
 fpm_status fpm_report_sweep(const char *dir, const char *html, fpm_error *err);

@@ -310,7 +310,8 @@ fpm_status fpm_report_optimization(const char *dir, const char *html, fpm_error 
     constraints_table(d, o);
     prices_table(d, o);
     limits_table(d, o);
-    st = figures(d, dir, o, &po, err);
+    st = fpm_report_robust(d, o, err);
+    if (st == FPM_OK) st = figures(d, dir, o, &po, err);
   }
   if (st == FPM_OK) {
     provenance(d, dir, o, &po);
