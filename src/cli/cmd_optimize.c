@@ -27,11 +27,16 @@ static const char help[] =
   "  optimum.json  variables, objective, constraints with margins, baseline and optimum\n"
   "                metrics, optimizer status and counts\n"
   "  report.html   the report (flexpm report DIR), with report.md and figures/\n"
+  "A study that lists scenarios: or a scatter: (configs/codesign_robust.yaml) is\n"
+  "robust: every evaluation runs every case, the objective is the worst (or mean)\n"
+  "case and every constraint holds in every case; optimum.json adds robust and\n"
+  "scenarios, study.db a table scenarios (docs/robust.md).\n"
   "A progress line goes to stderr (--quiet: none).  Ctrl-C stops cleanly and keeps\n"
   "the best design so far; --resume DIR continues the study recorded in DIR, answering\n"
   "the evaluations already made from study.db so that the optimizer takes the same path.\n"
   "\n"
-  "  --set section.key=value   study.*, optimizer.* keys, or any system config key\n"
+  "  --set section.key=value   study.*, optimizer.*, problem.* keys, or any system\n"
+  "                            config key\n"
   "  -o DIR                    output directory (must not hold a study already)\n"
   "  --resume DIR              continue the study in DIR\n"
   "  --quiet                   no progress line\n"
@@ -40,7 +45,10 @@ static const char help[] =
   "Under mpirun (flexpm built with MPI) the starts of a multistart study\n"
   "(optimizer.multistart > 1) are shared over the ranks; rank 0 records every\n"
   "evaluation and writes the results, which are the serial run's:\n"
-  "  mpirun -n 4 flexpm optimize STUDY --set optimizer.multistart=8\n";
+  "  mpirun -n 4 flexpm optimize STUDY --set optimizer.multistart=8\n"
+  "A robust study of one start shares the cases of every evaluation instead, with\n"
+  "the serial run's results too:\n"
+  "  mpirun -n 2 flexpm optimize configs/codesign_robust.yaml\n";
 
 /* This process's place among the MPI ranks (rank 0 of 1 without mpirun). */
 typedef struct {
