@@ -95,6 +95,13 @@ static const metric_unit *unit_of(const char *metric)
   return NULL;
 }
 
+double fpm_rp_metric_scale(const char *metric, const char **unit)
+{
+  const metric_unit *u = unit_of(metric);
+  if (unit) *unit = u ? u->unit : "";
+  return u ? u->scale : 1.0;
+}
+
 const char *fpm_rp_metric_label(const char *metric)
 {
   const metric_unit *u = unit_of(metric);

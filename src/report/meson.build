@@ -5,7 +5,7 @@ report_inc = include_directories('../../include/report')
 # Where PLplot's drivers are, for the message about a bad PLPLOT_DRV_DIR.
 plplot_drvdir = plplot_dep.get_variable(pkgconfig: 'drvdir', default_value: 'its drivers folder')
 report_lib = static_library('fpm_report',
-  files('report.c', 'helpers.c', 'figure.c', 'doc.c', 'trace.c', 'plots.c', 'report_front.c',
+  files('report.c', 'helpers.c', 'figure.c', 'doc.c', 'trace.c', 'plots.c', 'report_front.c', 'report_yield.c',
         'report_sim.c', 'report_opt.c', 'report_sweep.c', 'reproduce.c'),
   include_directories: report_inc,
   c_args: ['-DFPM_PLPLOT_DRVDIR="' + plplot_drvdir + '"'],

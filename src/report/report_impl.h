@@ -31,6 +31,10 @@ void fpm_rp_metric_text(const char *metric, double v, char *buf, size_t size);
 /* The metrics of a design that a summary table shows, in order. */
 extern const char *const fpm_rp_summary_metrics[];
 extern const int fpm_rp_nsummary_metrics;
+/* The factor from a metric's SI value to its reader's unit (1e3 for
+ * settling_time in ms), and that unit ("" for none) into *unit if not
+ * NULL. */
+double fpm_rp_metric_scale(const char *metric, const char **unit);
 /* "Settling time [ms]" for a metric name. */
 const char *fpm_rp_metric_label(const char *metric);
 
@@ -61,6 +65,12 @@ fpm_status fpm_rp_simulate_text(const char *text, const char *name, fpm_trace *t
  * point (report_front.c); nothing for other sweeps.  T is sweep.csv. */
 fpm_status fpm_report_front(fpm_doc *d, const char *dir, const cJSON *sj, const fpm_csv *t,
                             fpm_error *err);
+
+/* The yield of a Monte Carlo sweep against the spec its sweep file states
+ * (report_yield.c), with the distribution of each spec'd metric, the
+ * settling time and the residual; nothing for a sweep without a spec.
+ * T is sweep.csv. */
+fpm_status fpm_report_yield(fpm_doc *d, const cJSON *sj, const fpm_csv *t, fpm_error *err);
 
 /* The report of each kind of results directory. */
 fpm_status fpm_report_simulation(const char *dir, const char *html, fpm_error *err);

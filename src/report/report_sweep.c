@@ -331,7 +331,8 @@ fpm_status fpm_report_sweep(const char *dir, const char *html, fpm_error *err)
     if (cJSON_IsTrue(cJSON_GetObjectItem(s, "interrupted")))
       fpm_doc_note(d, "The sweep was interrupted: only the evaluated points are shown.");
     points_table(d, &t, cJSON_GetObjectItem(sj, "axes"));
-    st = figures(d, dir, sj, &t, err);
+    st = fpm_report_yield(d, sj, &t, err);
+    if (st == FPM_OK) st = figures(d, dir, sj, &t, err);
   }
   if (st == FPM_OK) {
     const char *rows[4 + 2 * FPM_RP_SOLVER_ROWS] = {"sweep design", fpm_rp_str(sj, "design"),

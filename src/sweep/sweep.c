@@ -9,7 +9,8 @@
  * (names for link.material) and, with `rigid: true`, the rigid model
  * (model.modes = 0) as a first case.  Points are the full-factorial product
  * (the first axis varies slowest) or a Latin hypercube of `samples` points
- * over range axes.
+ * over range axes.  A Latin-hypercube sweep may state a `spec:` whose
+ * yield sweep.json reports (sweep_spec.c).
  */
 /* realpath() is XSI, beyond the project's _POSIX_C_SOURCE. */
 #define _XOPEN_SOURCE 700
@@ -47,6 +48,7 @@ typedef struct {
   fpm_yarena docs;
   const fpm_ynode *val[K_N];
   const fpm_ynode *axes;
+  const fpm_ynode *spec;   /* the spec: section, or NULL */
 } wloader;
 
 static fpm_status nomem(const wloader *L)
@@ -71,13 +73,14 @@ static fpm_status parse_doc(wloader *L, const char *text, size_t len, const char
 
 static fpm_status sweep_root(wloader *L, const fpm_ynode *root)
 {
-  static const char *const sections[] = {"sweep", "axes", NULL};
-  const fpm_ynode *v[2];
+  static const char *const sections[] = {"sweep", "axes", "spec", NULL};
+  const fpm_ynode *v[3];
   fpm_status st = fpm_sc_fields(&L->c, root, "", "a sweep file", sections, NULL, v);
   if (st) return st;
   if (!v[0]) return fpm_sc_missing(&L->c, NULL, "sweep", "the sweep section");
   if (!v[1]) return fpm_sc_missing(&L->c, NULL, "axes", "a sequence of axes");
   L->axes = v[1];
+  L->spec = v[2];
   return fpm_sc_fields(&L->c, v[0], "sweep", "sweep", sweep_keys, NULL, L->val);
 }
 
@@ -563,6 +566,10 @@ fpm_status fpm_sweep_load(const char *path, const char *const *sets, int nsets, 
   if (!st) st = L.sw->lhs ? lhs_points(&L) : factorial_points(&L);
   if (!st) fill_sets(L.sw);
   if (!st) st = check_points(&L);
+  /* After the points: the Eq. (34) margins of the largest r are metrics. */
+  if (!st && L.spec)
+    st = fpm_sweep_spec_parse(&L.c, L.spec, L.sw->lhs, FPM_M_EQ34_MARGIN + L.sw->max_modes,
+                              &L.sw->spec);
   if (!st) st = make_source(&L);
   fpm_yarena_free(&L.docs);
   free(L.dir);

@@ -4,6 +4,7 @@
 #define FPM_STUDY_SWEEP_IMPL_H
 
 #include "flexpm/sweep.h"
+#include "sweep_spec.h"
 
 #define FPM_SWEEP_MAX_AXES 8
 #define FPM_SWEEP_MAX_CASES 1000
@@ -44,6 +45,7 @@ struct fpm_sweep {
   int npoints;
   fpm_sweep_point *pt;
   int max_modes;       /* the largest model.modes of any point */
+  fpm_sweep_spec spec; /* `spec:` of a Monte Carlo sweep (sweep_spec.c); n = 0: none */
   char *source;
 };
 

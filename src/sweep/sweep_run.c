@@ -291,6 +291,7 @@ static fpm_status write_outputs(const fpm_sweep *sw, const char *dir, const fpm_
   }
   write_csv(f[0], sw, c, rows, n);
   cJSON *j = sweep_json(sw, c, out);
+  fpm_sweep_spec_json(&sw->spec, c, rows, n, j);
   char *text = fpm_json_print(j, 1);
   cJSON_Delete(j);
   if (text) {
