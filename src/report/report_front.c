@@ -104,81 +104,119 @@ static double half_step(const double *x, int n)
   return n > 1 && hi > lo ? 0.3 * (hi - lo) / (n - 1) : 0.0;
 }
 
-static fpm_status constraint_front(fpm_doc *d, const char *dir, const cJSON *sj, const fpm_csv *t,
-                                   const char *key, fpm_error *err)
+/* The point of sweep.csv row R (its "point" column, 1-based) as an index. */
+static int row_point(const fpm_csv *t, int r) { return (int)strtol(fpm_csv_cell(t, r + 1, 0), NULL, 10) - 1; }
+
+static double cell_num(const fpm_csv *t, int r, int col)
 {
-  int n = t->nrows, cf = fpm_csv_col(t, "objective");
-  double *x = calloc((size_t)n + 1, sizeof *x), *y = calloc((size_t)n + 1, sizeof *y);
-  double *s = calloc((size_t)n + 1, sizeof *s);
-  fpm_figure *f = NULL;
-  fpm_status st = x && y && s ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
-  for (int r = 0; st == FPM_OK && r < n; r++) {
-    x[r] = strtod(fpm_csv_cell(t, r + 1, 1), NULL);
-    const char *fv = fpm_csv_cell(t, r + 1, cf);
-    y[r] = fv[0] ? strtod(fv, NULL) : NAN;
-    cJSON *o = point_optimum(dir, sj, (int)strtol(fpm_csv_cell(t, r + 1, 0), NULL, 10) - 1);
-    s[r] = o ? key_price(o, key + strlen("problem.")) : NAN;
+  const char *v = fpm_csv_cell(t, r + 1, col);
+  return v[0] ? strtod(v, NULL) : NAN;
+}
+
+/* Epsilon-constraint: x the limit, y f*, slope the price of KEY. */
+static void constraint_data(const char *dir, const cJSON *sj, const fpm_csv *t, const char *key,
+                            fpm_front *fr)
+{
+  int cf = fpm_csv_col(t, "objective");
+  for (int r = 0; r < fr->n; r++) {
+    fr->x[r] = strtod(fpm_csv_cell(t, r + 1, 1), NULL);
+    fr->y[r] = cell_num(t, r, cf);
+    cJSON *o = point_optimum(dir, sj, row_point(t, r));
+    fr->slope[r] = o ? key_price(o, key) : NAN;
     cJSON_Delete(o);
   }
+}
+
+/* Weighted sum: x the residual [µm], y the settling surrogate [ms], slope
+ * dS/dR = −(w_R/s_R)/(w_S/s_S) [s/m], in ms per µm. */
+static void weight_data(const char *dir, const cJSON *sj, const fpm_csv *t, fpm_front *fr)
+{
+  int cs = fpm_csv_col(t, "opt.settling_surrogate"), cr = fpm_csv_col(t, "opt.residual_rms");
+  for (int r = 0; r < fr->n; r++) {
+    fr->x[r] = 1e6 * cell_num(t, r, cr);
+    fr->y[r] = 1e3 * cell_num(t, r, cs);
+    cJSON *o = point_optimum(dir, sj, row_point(t, r));
+    fr->slope[r] = o ? -1e-3 * term_weight(o, "residual_rms") / term_weight(o, "settling_surrogate") : NAN;
+    cJSON_Delete(o);
+  }
+}
+
+void fpm_front_free(fpm_front *fr)
+{
+  free(fr->x);
+  free(fr->y);
+  free(fr->slope);
+  memset(fr, 0, sizeof *fr);
+}
+
+fpm_status fpm_front_data(const char *dir, const cJSON *sj, const fpm_csv *t, fpm_front *fr,
+                          fpm_error *err)
+{
+  const cJSON *axes = cJSON_GetObjectItem(sj, "axes");
+  const char *key = fpm_rp_str(cJSON_GetArrayItem(axes, 0), "key");
+  size_t len = strlen(key);
+  memset(fr, 0, sizeof *fr);
+  if (cJSON_GetArraySize(axes) != 1 || !fpm_rp_str(sj, "reoptimize")[0]) return FPM_OK;
+  if (!strncmp(key, "problem.constraints.", 20)) fr->kind = FPM_FRONT_CONSTRAINT;
+  else if (!strncmp(key, "problem.objective.", 18) && len > 7 && !strcmp(key + len - 7, ".weight"))
+    fr->kind = FPM_FRONT_WEIGHTS;
+  else return FPM_OK;
+  fr->key = key + strlen("problem.");
+  fr->n = t->nrows;
+  fr->x = calloc((size_t)fr->n + 1, sizeof *fr->x);
+  fr->y = calloc((size_t)fr->n + 1, sizeof *fr->y);
+  fr->slope = calloc((size_t)fr->n + 1, sizeof *fr->slope);
+  if (!fr->x || !fr->y || !fr->slope) {
+    fpm_front_free(fr);
+    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
+  }
+  if (fr->kind == FPM_FRONT_CONSTRAINT) constraint_data(dir, sj, t, fr->key, fr);
+  else weight_data(dir, sj, t, fr);
+  return FPM_OK;
+}
+
+static fpm_status constraint_front(fpm_doc *d, const fpm_front *fr, fpm_error *err)
+{
+  fpm_figure *f = NULL;
   char title[256], caption[640];
-  snprintf(title, sizeof title, "Front: the optimal objective against %s", key + strlen("problem."));
-  if (st == FPM_OK) st = fpm_figure_create(title, key + strlen("problem."), "optimal objective f*", &f, err);
-  if (st == FPM_OK) st = draw(f, x, y, s, n, half_step(x, n), "price (slope of the front)", err);
+  snprintf(title, sizeof title, "Front: the optimal objective against %s", fr->key);
+  fpm_status st = fpm_figure_create(title, fr->key, "optimal objective f*", &f, err);
+  if (st == FPM_OK)
+    st = draw(f, fr->x, fr->y, fr->slope, fr->n, half_step(fr->x, fr->n),
+              "price (slope of the front)", err);
   snprintf(caption, sizeof caption,
            "An epsilon-constraint front: the study re-optimized at every value of %s. The dashed "
            "tangent at each optimum has the slope of its price, the Lagrange multiplier of the "
            "limit (optimum.json): d(f*)/d(limit). Where the limit is not active the price is 0.",
-           key + strlen("problem."));
+           fr->key);
   if (st == FPM_OK) st = fpm_doc_figure(d, "front", f, caption, err);
   fpm_figure_free(f);
-  free(x);
-  free(y);
-  free(s);
   return st;
 }
 
-static fpm_status weight_front(fpm_doc *d, const char *dir, const cJSON *sj, const fpm_csv *t,
-                               fpm_error *err)
+static fpm_status weight_front(fpm_doc *d, const fpm_front *fr, fpm_error *err)
 {
-  int n = t->nrows, cs = fpm_csv_col(t, "opt.settling_surrogate"), cr = fpm_csv_col(t, "opt.residual_rms");
-  double *x = calloc((size_t)n + 1, sizeof *x), *y = calloc((size_t)n + 1, sizeof *y);
-  double *s = calloc((size_t)n + 1, sizeof *s);
   fpm_figure *f = NULL;
-  fpm_status st = x && y && s ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
-  for (int r = 0; st == FPM_OK && r < n; r++) {
-    const char *xv = fpm_csv_cell(t, r + 1, cr), *yv = fpm_csv_cell(t, r + 1, cs);
-    x[r] = xv[0] ? 1e6 * strtod(xv, NULL) : NAN;   /* µm */
-    y[r] = yv[0] ? 1e3 * strtod(yv, NULL) : NAN;   /* ms */
-    cJSON *o = point_optimum(dir, sj, (int)strtol(fpm_csv_cell(t, r + 1, 0), NULL, 10) - 1);
-    /* dS/dR = −(w_R/s_R)/(w_S/s_S) [s/m], in ms per µm */
-    s[r] = o ? -1e-3 * term_weight(o, "residual_rms") / term_weight(o, "settling_surrogate") : NAN;
-    cJSON_Delete(o);
-  }
+  fpm_status st = fpm_figure_create("Front: settling against residual vibration", "residual RMS [µm]",
+                                    "settling surrogate [ms]", &f, err);
   if (st == FPM_OK)
-    st = fpm_figure_create("Front: settling against residual vibration", "residual RMS [µm]",
-                           "settling surrogate [ms]", &f, err);
-  if (st == FPM_OK) st = draw(f, x, y, s, n, half_step(x, n), "slope the weights give", err);
+    st = draw(f, fr->x, fr->y, fr->slope, fr->n, half_step(fr->x, fr->n), "slope the weights give", err);
   if (st == FPM_OK)
     st = fpm_doc_figure(d, "front", f,
                         "A weighted-sum front: the study re-optimized for every weight of the "
                         "residual term. Each optimum trades settling against residual at the slope "
                         "the weights give (dashed); the non-dominated points are marked.", err);
   fpm_figure_free(f);
-  free(x);
-  free(y);
-  free(s);
   return st;
 }
 
 fpm_status fpm_report_front(fpm_doc *d, const char *dir, const cJSON *sj, const fpm_csv *t,
                             fpm_error *err)
 {
-  const cJSON *axes = cJSON_GetObjectItem(sj, "axes");
-  const char *key = fpm_rp_str(cJSON_GetArrayItem(axes, 0), "key");
-  size_t n = strlen(key);
-  if (cJSON_GetArraySize(axes) != 1 || !fpm_rp_str(sj, "reoptimize")[0]) return FPM_OK;
-  if (!strncmp(key, "problem.constraints.", 20)) return constraint_front(d, dir, sj, t, key, err);
-  if (!strncmp(key, "problem.objective.", 18) && n > 7 && !strcmp(key + n - 7, ".weight"))
-    return weight_front(d, dir, sj, t, err);
-  return FPM_OK;
+  fpm_front fr;
+  fpm_status st = fpm_front_data(dir, sj, t, &fr, err);
+  if (st == FPM_OK && fr.kind == FPM_FRONT_CONSTRAINT) st = constraint_front(d, &fr, err);
+  if (st == FPM_OK && fr.kind == FPM_FRONT_WEIGHTS) st = weight_front(d, &fr, err);
+  fpm_front_free(&fr);
+  return st;
 }

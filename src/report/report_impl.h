@@ -61,6 +61,25 @@ fpm_status fpm_rp_simulate_file(const char *path, const char *const *sets, int n
 fpm_status fpm_rp_simulate_text(const char *text, const char *name, fpm_trace *t, fpm_params *p,
                                 fpm_error *err);
 
+/* The front of a sweep of one problem key re-optimized at every point
+ * (report_front.c), as its figure draws it, row by row of sweep.csv:
+ *   FPM_FRONT_CONSTRAINT (axis problem.constraints.KEY): x the limit, y the
+ *     optimal objective f*, slope the price d(f*)/d(limit) of optimum.json;
+ *   FPM_FRONT_WEIGHTS (axis problem.objective.METRIC.weight): x the
+ *     residual [µm], y the settling surrogate [ms], slope the
+ *     −(w_R/s_R)/(w_S/s_S) of the point's weights [ms/µm].
+ * NaN where a point has no value. */
+typedef enum { FPM_FRONT_NONE, FPM_FRONT_CONSTRAINT, FPM_FRONT_WEIGHTS } fpm_front_kind;
+typedef struct {
+  fpm_front_kind kind;   /* NONE: the sweep is no front */
+  const char *key;       /* the problem key ("constraints.voltage_max"), in SJ */
+  int n;
+  double *x, *y, *slope;
+} fpm_front;
+fpm_status fpm_front_data(const char *dir, const cJSON *sj, const fpm_csv *t, fpm_front *fr,
+                          fpm_error *err);
+void fpm_front_free(fpm_front *fr);
+
 /* The Pareto front of a sweep of one problem key re-optimized at every
  * point (report_front.c); nothing for other sweeps.  T is sweep.csv. */
 fpm_status fpm_report_front(fpm_doc *d, const char *dir, const cJSON *sj, const fpm_csv *t,

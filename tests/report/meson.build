@@ -9,3 +9,9 @@ test('report', find_program('bash'),
   depends: flexpm_exe,
   suite: 'report',
   timeout: 600)
+# The tangents of the two kinds of front against the fronts' own slopes
+# (two small sweeps of the gains study at tight optimizer tolerances).
+test_front_exe = executable('test_front', 'test_front.c',
+  include_directories: include_directories('../../src/report'),
+  dependencies: [flexpm_dep, dependency('cmocka')])
+test('front', test_front_exe, args: [meson.project_source_root()], suite: 'report', timeout: 300)
