@@ -117,7 +117,10 @@ fpm_status fpm_sweep_spec_parse(const fpm_sctx *c, const fpm_ynode *map, int lhs
   fpm_bound none = {FPM_BD_NONE, 0};
   const fpm_ynode *seen[FPM_SPEC_MAX] = {0};
   memset(s, 0, sizeof *s);
-  if (map->kind != FPM_YMAP || map->n == 0)
+  if (map->kind == FPM_YMAP && map->n == 0)
+    return fpm_sc_error(c, map, "spec: empty: give at least one METRIC_max or METRIC_min, e.g. "
+                        "{settling_time_max: 0.012}");
+  if (map->kind != FPM_YMAP)
     return fpm_sc_expected(c, map, "spec", "a mapping of METRIC_max or METRIC_min to a number, "
                            "e.g. {settling_time_max: 0.012}");
   if (!lhs)

@@ -1341,6 +1341,25 @@ case_sweep_failed_point() {
   sed -n 2p f/sweep.csv | grep -q 'max_steps' || fail "the failed row does not say why"
 }
 
+# A Monte Carlo sweep's spec: a bad one is bad input naming file:line:column
+# and the key, with nothing written; a good one gives the yield in
+# sweep.json.
+case_sweep_spec() {
+  printf 'sweep:\n  system: %s\n  design: latin_hypercube\n  samples: 4\naxes:\n  - key: control.kp\n    range: {from: 5000, to: 20000, count: 2}\nspec:\n  settling_time_max: fast\n' \
+    "$CONFIGS/rigid.yaml" >bad.yaml
+  fx sweep bad.yaml -o o; LAST_ARGS="sweep bad.yaml (spec value)"
+  expect_rc 2 && err_has "bad.yaml:9:22" "spec.settling_time_max" "expected a finite number [s]" "fast" &&
+    no_output o || return 1
+  sed 's/settling_time_max: fast/settling_time_maximum: 0.04/' bad.yaml >key.yaml
+  fx sweep key.yaml -o o; LAST_ARGS="sweep key.yaml (spec key)"
+  expect_rc 2 && err_has "key.yaml:9:3" "spec.settling_time_maximum: unknown key" && no_output o || return 1
+  sed 's/settling_time_max: fast/settling_time_max: 0.04/' bad.yaml >good.yaml
+  fx sweep good.yaml -o g --quiet --no-report; LAST_ARGS="sweep good.yaml"
+  expect_rc 0 || return 1
+  grep -q '"meeting_spec":' g/sweep.json && grep -q '"meets_spec":' g/sweep.json ||
+    fail "sweep.json has no yield or meets_spec" || return 1
+}
+
 # ---- run ----------------------------------------------------------------------
 
 echo "# flexpm: $FLEXPM"
@@ -1440,6 +1459,7 @@ t "sweep --help describes SWEEP, the outputs and mpirun" case_sweep_help
 t "sweep bad arguments, axis values, keys and materials -> 2, nothing written" case_sweep_bad_args
 t "sweep stiffness: 10 rows, rigid row = rigid.yaml, deterministic, no overwrite" case_sweep_end_to_end
 t "sweep with a failing point: recorded with its error, the sweep goes on" case_sweep_failed_point
+t "sweep spec: bad value or key -> 2 naming file:line:column; the yield in sweep.json" case_sweep_spec
 
 echo "1..$N"
 [ "$TODO_OPEN" = 0 ] || echo "# $TODO_OPEN known bug(s) marked TODO still fail (FLEXPM_TEST_STRICT=1 counts them)"

@@ -111,6 +111,25 @@ $check html mat/report.html --figures materials_settling_time,materials_residual
 $check html reopt/report.html --figures settling_time_vs_axis1,error_x --text "re-optimized"
 grep -q "could not be simulated" reopt/report.html && fail "a re-optimized point was not simulated again"
 
+# A Monte Carlo sweep with a spec: the yield section and the distributions.
+cat > mc.yaml <<EOF
+sweep:
+  name: mc
+  system: $root/configs/rigid.yaml
+  design: latin_hypercube
+  samples: 6
+  seed: 3
+axes:
+  - key: control.kp
+    range: {from: 5000, to: 20000, count: 2}
+spec: {settling_time_max: 0.04, residual_rms_max: 1.8e-5, peak_force_max: 400}
+EOF
+"$flexpm" sweep mc.yaml -o mc --quiet
+$check html mc/report.html --sections summary,yield,figures,provenance \
+  --figures cdf_settling_time,cdf_residual_rms,cdf_peak_force,settling_time_vs_axis1 \
+  --text "2 of 6 points meet every spec" --text "Wilson score, 95 % interval 9.7 % to 70.0 %" \
+  --text "residual_rms_max (4 points)"
+
 echo "== the paper reproduced"
 "$flexpm" reproduce -o repro --quiet "$root/configs"
 $check html repro/report.html --sections summary,statements,fig4,fig5-10,eq34,provenance \

@@ -12,3 +12,7 @@ test('sweep_mpi', find_program('bash'),
   depends: flexpm_exe,
   suite: 'sweep',
   timeout: 600)
+# The spec of a Monte Carlo sweep: bad specs, the yield of a small Latin
+# hypercube (exact counts, the Wilson interval), same seed -> same bytes.
+test_spec_exe = executable('test_spec', 'test_spec.c', dependencies: [flexpm_dep, dependency('cmocka')])
+test('spec', test_spec_exe, args: [meson.project_source_root()], suite: 'sweep', timeout: 120)
