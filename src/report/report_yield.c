@@ -134,7 +134,7 @@ static fpm_status cdf_figure(fpm_doc *d, const fpm_csv *t, const cJSON *spec, co
   if (st == FPM_OK) st = spec_lines(f, spec, metric, scale, err);
   snprintf(name, sizeof name, "cdf_%s", metric);
   snprintf(caption, sizeof caption,
-           "Empirical distribution of the %s (%s) over the %d points: the fraction of points at "
+           "%s (%s), its empirical distribution over the %d points: the fraction of points at "
            "or below each value (%d with a value%s). Dashed: the spec.",
            fpm_rp_metric_label(metric), metric, n, m,
            m < n ? "; the others never settled or failed, so the curve ends below 1" : "");
