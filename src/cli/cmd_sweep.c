@@ -28,6 +28,7 @@ static const char help[] =
   "and the sweep goes on.  A progress line goes to stderr (--quiet: none).\n"
   "\n"
   "  --set sweep.key=value     a key of the sweep: section\n"
+  "  --set spec.key=value      a key of the spec: section (a Latin hypercube's yield)\n"
   "  --set section.key=value   any system config key, for every point\n"
   "  -o DIR                    output directory (must not hold a sweep already)\n"
   "  --quiet                   no progress line, no summary\n"

@@ -48,7 +48,8 @@ typedef struct {
   fpm_yarena docs;
   const fpm_ynode *val[K_N];
   const fpm_ynode *axes;
-  const fpm_ynode *spec;   /* the spec: section, or NULL */
+  fpm_ynode *root;         /* the sweep file's tree */
+  fpm_ynode *spec;         /* its spec: section (grafted by --set spec.KEY), or NULL */
 } wloader;
 
 static fpm_status nomem(const wloader *L)
@@ -80,7 +81,7 @@ static fpm_status sweep_root(wloader *L, const fpm_ynode *root)
   if (!v[0]) return fpm_sc_missing(&L->c, NULL, "sweep", "the sweep section");
   if (!v[1]) return fpm_sc_missing(&L->c, NULL, "axes", "a sequence of axes");
   L->axes = v[1];
-  L->spec = v[2];
+  L->spec = (fpm_ynode *)v[2];   /* the tree is the loader's: --set spec.KEY grafts into it */
   return fpm_sc_fields(&L->c, v[0], "sweep", "sweep", sweep_keys, NULL, L->val);
 }
 
@@ -92,12 +93,33 @@ static int study_key(const char *set)
          !strncmp(set, "problem.", 8);
 }
 
-/* "sweep.KEY=VALUE" overrides the sweep's key; study, optimizer and
- * problem keys go to the re-optimized study; any other section goes to
- * the system config of every point. */
+/* "spec.KEY=VALUE": the value grafted into the spec: section (made if the
+ * file has none), so that it meets the file's checks, the --set named as
+ * its place. */
+static fpm_status set_spec(wloader *L, const char *set)
+{
+  const char *eq = strchr(set, '=');
+  char label[FPM_YESC_LEN];
+  fpm_ydoc *doc;
+  if (!eq || eq == set + 5)
+    return fpm_error_set(L->c.err, FPM_ERR_CONFIG, -1, 0, "--set '%s': expected spec.KEY=VALUE "
+                         "with KEY METRIC_max or METRIC_min", set);
+  snprintf(label, sizeof label, "--set '%s'", set);
+  fpm_status st = parse_doc(L, eq + 1, strlen(eq + 1), label, 0, &doc);
+  if (st) return st;
+  if (!L->spec && !(L->spec = fpm_ymap_ensure(L->root, "spec", doc))) return nomem(L);
+  /* A spec: that is no mapping is reported as such when it is read. */
+  return L->spec->kind == FPM_YMAP ? fpm_ygraft(L->spec, set + 5, (size_t)(eq - set - 5), doc, L->c.err)
+                                   : FPM_OK;
+}
+
+/* "sweep.KEY=VALUE" overrides the sweep's key, "spec.KEY=VALUE" a key of
+ * the spec; study, optimizer and problem keys go to the re-optimized
+ * study; any other section goes to the system config of every point. */
 static fpm_status route_set(wloader *L, const char *set)
 {
   fpm_sweep *sw = L->sw;
+  if (!strncmp(set, "spec.", 5)) return set_spec(L, set);
   if (study_key(set)) {
     sw->study_sets[sw->nstudy_sets++] = set;
     return FPM_OK;
@@ -135,6 +157,7 @@ static fpm_status read_sweep(wloader *L, const char *const *sets, int nsets)
                          fpm_file_strerror(e));
   if (!(L->dir = fpm_path_dir(L->path))) return nomem(L);
   fpm_status st = parse_doc(L, L->text, L->len, L->path, 1, &doc);
+  if (st == FPM_OK) L->root = doc->root;
   if (st || (st = sweep_root(L, doc->root))) return st;
   L->sw->cfg_sets = calloc((size_t)nsets + 1, sizeof *L->sw->cfg_sets);
   L->sw->study_sets = calloc((size_t)nsets + 1, sizeof *L->sw->study_sets);

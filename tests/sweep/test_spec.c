@@ -8,6 +8,7 @@
  *    point's meets_spec and out_of_spec against its row of sweep.csv, the
  *    counts (exact, known in advance), the key failing most, and the
  *    Wilson interval against its closed form and a published value;
+ *  - --set spec.KEY=VALUE changes or adds a key, checked like the file's;
  *  - the same seed gives the same bytes; another seed other points.
  * argv[1]: the source root.
  */
@@ -30,6 +31,9 @@
 
 static const char *root;
 static char tmpdir[256];
+
+static cJSON *read_json(const char *path);
+static double num(const cJSON *o, const char *k);
 
 /* A sweep file over control.kp of configs/rigid.yaml (6 samples, SEED)
  * followed by the text SPEC (a "spec:" section or nothing), written to
@@ -99,6 +103,43 @@ static void test_spec_errors(void **state)
              (const char *const[]){"empty.yaml:10:7", "spec: empty", NULL});
   expect_bad("section.yaml", "latin_hypercube", "specs: {settling_time_max: 0.01}\n",
              (const char *const[]){"section.yaml:10:1", "specs", "unknown key", "sweep, axes, spec", NULL});
+}
+
+/* --set spec.KEY=VALUE: a key of the file changed, a key added to a file
+ * without a spec, and a bad key named with its --set. */
+static void test_spec_set(void **state)
+{
+  (void)state;
+  fpm_sweep *sw;
+  fpm_error e;
+  const char *with = sweep_file("set.yaml", "latin_hypercube", 3, "spec: {settling_time_max: 0.01}\n");
+  const char *without = sweep_file("set0.yaml", "latin_hypercube", 3, "");
+  const char *change[] = {"spec.settling_time_max=0.05", "spec.residual_rms_max=2e-5"};
+  if (fpm_sweep_load(with, change, 2, &sw, &e) != FPM_OK) fail_msg("%s", e.msg);
+  fpm_sweep_free(sw);
+  if (fpm_sweep_load(without, change + 1, 1, &sw, &e) != FPM_OK) fail_msg("%s", e.msg);
+  fpm_sweep_free(sw);
+  const char *bad[] = {"spec.residual_rms_mx=2e-5"};
+  assert_int_equal(fpm_sweep_load(with, bad, 1, &sw, &e), FPM_ERR_CONFIG);
+  assert_non_null(strstr(e.msg, "--set 'spec.residual_rms_mx=2e-5': spec.residual_rms_mx: unknown key"));
+  const char *value[] = {"spec.settling_time_max=soon"};
+  assert_int_equal(fpm_sweep_load(without, value, 1, &sw, &e), FPM_ERR_CONFIG);
+  assert_non_null(strstr(e.msg, "spec.settling_time_max: expected a finite number [s], got 'soon'"));
+  /* The limits the run uses are the --set ones. */
+  char dir[512], jp[600];
+  snprintf(dir, sizeof dir, "%s/set", tmpdir);
+  if (fpm_sweep_load(with, change, 2, &sw, &e) != FPM_OK) fail_msg("%s", e.msg);
+  fpm_sweep_run_opts o = {dir, NULL, 0, NULL, 1};
+  fpm_sweep_outcome out;
+  if (fpm_sweep_run(sw, &o, &out, &e) != FPM_OK) fail_msg("%s", e.msg);
+  fpm_sweep_free(sw);
+  snprintf(jp, sizeof jp, "%s/sweep.json", dir);
+  cJSON *j = read_json(jp);
+  const cJSON *spec = cJSON_GetObjectItem(j, "spec");
+  assert_int_equal(cJSON_GetArraySize(spec), 2);
+  assert_true(num(cJSON_GetArrayItem(spec, 0), "limit") == 0.05);
+  assert_true(num(cJSON_GetArrayItem(spec, 1), "limit") == 2e-5);
+  cJSON_Delete(j);
 }
 
 /* ---- the yield -------------------------------------------------------------- */
@@ -250,6 +291,7 @@ int main(int argc, char **argv)
   if (!mkdtemp(tmpdir)) return 1;
   const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_spec_errors),
+    cmocka_unit_test(test_spec_set),
     cmocka_unit_test(test_yield),
     cmocka_unit_test(test_yield_all_pass),
     cmocka_unit_test(test_determinism),
