@@ -15,6 +15,7 @@
 /* realpath() is XSI, beyond the project's _POSIX_C_SOURCE. */
 #define _XOPEN_SOURCE 700
 
+#include "flexpm/random.h"
 #include "flexpm/sweep.h"
 
 #include <errno.h>
@@ -462,18 +463,6 @@ static fpm_status factorial_points(wloader *L)
   return FPM_OK;
 }
 
-/* splitmix64: a small seeded generator, so that a Latin hypercube is the
- * same on every machine and libc. */
-static uint64_t next_random(uint64_t *s)
-{
-  uint64_t z = (*s += 0x9E3779B97F4A7C15ULL);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-
-static double uniform01(uint64_t *s) { return (double)(next_random(s) >> 11) * 0x1.0p-53; }
-
 static fpm_status lhs_points(wloader *L)
 {
   fpm_sweep *sw = L->sw;
@@ -483,15 +472,10 @@ static fpm_status lhs_points(wloader *L)
   fpm_status st = perm ? alloc_points(L, n) : nomem(L);
   for (int a = 0; st == FPM_OK && a < sw->naxes; a++) {
     fpm_sweep_axis *ax = &sw->ax[a];
-    for (int i = 0; i < n; i++) perm[i] = i;
-    for (int i = n - 1; i > 0; i--) { /* Fisher–Yates */
-      int j = (int)(next_random(&s) % (uint64_t)(i + 1)), t = perm[i];
-      perm[i] = perm[j];
-      perm[j] = t;
-    }
+    fpm_random_permutation(&s, perm, n);   /* the same stream on every machine */
     for (int k = 0; k < n && st == FPM_OK; k++) {
       char num[40], set[160];
-      double x = fpm_sweep_range_value(ax, (perm[k] + uniform01(&s)) / n);
+      double x = fpm_sweep_range_value(ax, (perm[k] + fpm_random_uniform(&s)) / n);
       fpm_num_text(x, num, sizeof num);
       snprintf(set, sizeof set, "%s=%s", ax->key, num);
       sw->pt[k].label[a] = dup_str(num);
