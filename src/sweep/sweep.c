@@ -15,7 +15,6 @@
 /* realpath() is XSI, beyond the project's _POSIX_C_SOURCE. */
 #define _XOPEN_SOURCE 700
 
-#include "flexpm/random.h"
 #include "flexpm/sweep.h"
 
 #include <errno.h>
@@ -27,6 +26,7 @@
 #include <string.h>
 
 #include "flexpm/files.h"
+#include "flexpm/random.h"
 #include "flexpm/yaml_read.h"
 #include "sweep_impl.h"
 #include "flexpm/yaml_tree.h"
