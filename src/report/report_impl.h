@@ -31,6 +31,10 @@ void fpm_rp_metric_text(const char *metric, double v, char *buf, size_t size);
 /* The metrics of a design that a summary table shows, in order. */
 extern const char *const fpm_rp_summary_metrics[];
 extern const int fpm_rp_nsummary_metrics;
+/* The factor from a metric's SI value to its reader's unit (1e3 for
+ * settling_time in ms), and that unit ("" for none) into *unit if not
+ * NULL. */
+double fpm_rp_metric_scale(const char *metric, const char **unit);
 /* "Settling time [ms]" for a metric name. */
 const char *fpm_rp_metric_label(const char *metric);
 
@@ -57,12 +61,41 @@ fpm_status fpm_rp_simulate_file(const char *path, const char *const *sets, int n
 fpm_status fpm_rp_simulate_text(const char *text, const char *name, fpm_trace *t, fpm_params *p,
                                 fpm_error *err);
 
+/* The front of a sweep of one problem key re-optimized at every point
+ * (report_front.c), as its figure draws it, row by row of sweep.csv:
+ *   FPM_FRONT_CONSTRAINT (axis problem.constraints.KEY): x the limit, y the
+ *     optimal objective f*, slope the price d(f*)/d(limit) of optimum.json;
+ *   FPM_FRONT_WEIGHTS (axis problem.objective.METRIC.weight): x the
+ *     residual [µm], y the settling surrogate [ms], slope the
+ *     −(w_R/s_R)/(w_S/s_S) of the point's weights [ms/µm].
+ * NaN where a point has no value. */
+typedef enum { FPM_FRONT_NONE, FPM_FRONT_CONSTRAINT, FPM_FRONT_WEIGHTS } fpm_front_kind;
+typedef struct {
+  fpm_front_kind kind;   /* NONE: the sweep is no front */
+  const char *key;       /* the problem key ("constraints.voltage_max"), in SJ */
+  int n;
+  double *x, *y, *slope;
+} fpm_front;
+fpm_status fpm_front_data(const char *dir, const cJSON *sj, const fpm_csv *t, fpm_front *fr,
+                          fpm_error *err);
+void fpm_front_free(fpm_front *fr);
+
 /* The Pareto front of a sweep of one problem key re-optimized at every
  * point (report_front.c); nothing for other sweeps.  T is sweep.csv. */
 fpm_status fpm_report_front(fpm_doc *d, const char *dir, const cJSON *sj, const fpm_csv *t,
                             fpm_error *err);
 
+/* The yield of a Monte Carlo sweep against the spec its sweep file states
+ * (report_yield.c), with the distribution of each spec'd metric, the
+ * settling time and the residual; nothing for a sweep without a spec.
+ * T is sweep.csv. */
+fpm_status fpm_report_yield(fpm_doc *d, const cJSON *sj, const fpm_csv *t, fpm_error *err);
+
 /* The report of each kind of results directory. */
+/* The robustness section of a robust study (optimum.json O with
+ * `robust`); nothing for a nominal study. */
+fpm_status fpm_report_robust(fpm_doc *d, const cJSON *o, fpm_error *err);
+
 fpm_status fpm_report_simulation(const char *dir, const char *html, fpm_error *err);
 fpm_status fpm_report_optimization(const char *dir, const char *html, fpm_error *err);
 fpm_status fpm_report_sweep(const char *dir, const char *html, fpm_error *err);

@@ -291,6 +291,7 @@ static fpm_status write_outputs(const fpm_sweep *sw, const char *dir, const fpm_
   }
   write_csv(f[0], sw, c, rows, n);
   cJSON *j = sweep_json(sw, c, out);
+  fpm_sweep_spec_json(&sw->spec, c, rows, n, j);
   char *text = fpm_json_print(j, 1);
   cJSON_Delete(j);
   if (text) {
@@ -316,7 +317,7 @@ fpm_status fpm_sweep_record(fpm_recorder *rec, const fpm_sweep *sw, const fpm_sw
   /* f: the objective of a re-optimized point, else the settling time. */
   double f = c->nplain < c->n ? row->v[c->nplain] : row->v[FPM_M_SETTLING_TIME];
   fpm_case cs = {row->k + 1, sw->naxes, c->n, x, f, row->v, NULL, NULL, 0.0, row->wall_s,
-                 row->failed ? FPM_EVAL_FAILED : FPM_EVAL_OK, row->failed ? row->msg : NULL};
+                 row->failed ? FPM_EVAL_FAILED : FPM_EVAL_OK, row->failed ? row->msg : NULL, NULL};
   return fpm_recorder_store(rec, &cs, err);
 }
 
