@@ -171,7 +171,7 @@ static int default_metrics(int r, int *out)
 
 int fpm_cmd_gradcheck(int argc, char **argv)
 {
-  gc_opts g = {NULL, NULL, 1e-12, 1e-16, {0, 0, 0}};
+  gc_opts g = {.params = NULL, .metrics = NULL, .rtol = 1e-12, .atol = 1e-16};
   fpm_gradcheck_opts_default(&g.o);
   if (fpm_cli_has_help(argc, argv)) {
     printf("usage: %s\n\n%s", usage, help);

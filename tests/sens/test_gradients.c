@@ -5,10 +5,33 @@
  * settling-time jump detection on a constructed example; and the withheld
  * gradients of an unstable loop.
  *
- * The reference: the sixth-order central stencil with h = 1e-3 |p| at
- * rtol 1e-12.  Its truncation error (∝ h⁶) and its noise (integration
- * error ~1e-10 of the metric, divided by h) both stay below ~1e-6 of the
- * derivative, so 1e-5 is a tolerance the analytic gradient must meet.
+ * The reference (unsaturated): the analytic side runs at rtol 1e-12, the
+ * finite differences at rtol 1e-13 (atol 1e-17), where every run's metric
+ * carries integration noise of σ ≈ 1e-11 of itself, uncorrelated from one
+ * p to the next (measured on the residual RMS: the scatter about a smooth
+ * fit of 32 runs over p ± 8e-3 |p| is 9.5e-12 embedded, 2.9e-11 with the
+ * multipliers; at rtol 1e-12 it is larger, and the multipliers keep
+ * 2.3e-11 even at rtol 1e-14: their floor).  A stencil's error in
+ * dm/dp, relative, is then ~σ / (h · ε) with ε = (p/m) dm/dp the metric's
+ * elasticity, plus its truncation:
+ *  - every parameter but the link thickness: the sixth-order central
+ *    stencil with h = 1e-3 |p|.  Its worst entry is peak_voltage / pzt.a2
+ *    at 6.2e-6, the same at rtol 1e-12, 1e-13 and 1e-14, i.e. truncation
+ *    (at h = 3e-3 |p| it is 1.2e-3, so h cannot grow);
+ *  - the link thickness: residual_rms has ε = 3e-3 in it, so the stencil's
+ *    noise is 1.08 σ / (h ε) = 1e-5 (one sd) with the multipliers at
+ *    h = 1e-3 |p| — the old failures, 1.2e-5 and 1.9e-5 — while its
+ *    truncation forbids a larger h (sixth order: 1e-4 at h = 3e-3 |p|).
+ *    Its reference is instead the slope of a least-squares odd polynomial
+ *    of degree 9 through the half differences at p ± k · 5e-4 |p|,
+ *    k = 1 … 16: 32 runs average the noise, and the degree holds the
+ *    truncation over the ±8e-3 span (degree 5 leaves 1e-4, degree 7 and 9
+ *    agree to 1e-6).  Measured against the converged analytic gradient
+ *    (rtol 1e-13 and 1e-14 agree to 5e-9) on four independent sets of
+ *    runs (both formulations, rtol 1e-13 and 1e-14): 1.8e-7 to 5.7e-7.
+ * With both, the worst entry stays below 1e-5 by ~1.6x (the truncation of
+ * peak_voltage / pzt.a2) and every residual_rms entry by > 3x, so 1e-5 is
+ * a tolerance the analytic gradient must meet.
  */
 #include <math.h>
 #include <setjmp.h>
@@ -57,16 +80,28 @@ static void stable_design(fpm_params *p, fpm_formulation form)
   p->atol = 1e-16;
 }
 
-static fpm_gradcheck_result *check(const fpm_params *p, const fpm_gradcheck_opts *o)
+/* The gradcheck of every smooth metric in the parameters of p that are in
+ * the model, but skip (or, with only = 1, in skip alone; skip < 0: none). */
+static fpm_gradcheck_result *check_some(const fpm_params *p, const fpm_gradcheck_opts *o,
+                                        int skip, int only)
 {
-  int params[FPM_NDESIGN], metrics[FPM_NMETRICS];
-  int np = all_params(p, params), nm = smooth_metrics(p->modes, metrics);
+  int all[FPM_NDESIGN], params[FPM_NDESIGN], metrics[FPM_NMETRICS], np = 0;
+  int na = all_params(p, all), nm = smooth_metrics(p->modes, metrics);
+  for (int k = 0; k < na; k++)
+    if (only ? all[k] == skip : all[k] != skip)
+      params[np++] = all[k];
+  assert_true(np > 0);
   fpm_gradcheck_result *r = malloc(sizeof *r);
   fpm_error e;
   assert_non_null(r);
   if (fpm_gradcheck(p, params, np, metrics, nm, o, r, &e) != FPM_OK)
     fail_msg("gradcheck: %s", e.msg);
   return r;
+}
+
+static fpm_gradcheck_result *check(const fpm_params *p, const fpm_gradcheck_opts *o)
+{
+  return check_some(p, o, -1, 0);
 }
 
 static void report(const fpm_gradcheck_result *r, const char *what, double tol)
@@ -88,18 +123,30 @@ static void report(const fpm_gradcheck_result *r, const char *what, double tol)
 static void unsaturated(fpm_formulation form)
 {
   fpm_params p;
-  fpm_gradcheck_opts o;
+  fpm_gradcheck_opts o, ot;
   stable_design(&p, form);
   fpm_gradcheck_opts_default(&o);   /* order 6, h = 1e-3 |p| */
   o.tol = 1e-5;
-  fpm_gradcheck_result *r = check(&p, &o);
-  report(r, form == FPM_FORM_EMBEDDED ? "embedded" : "multipliers", o.tol);
-  /* Everything here is smooth: all 11 × 10 entries are checked. */
-  for (int j = 0; j < r->nm; j++)
-    for (int k = 0; k < r->np; k++)
-      assert_true(r->e[j][k].checked);
-  assert_int_equal(r->failures, 0);
-  free(r);
+  o.fd_rtol = 1e-13;                /* atol 1e-17 (scaled with rtol) */
+  ot = o;                           /* the thickness: see the top of the file */
+  ot.points = 16;
+  ot.degree = 9;
+  ot.step = 5e-4;
+  const char *name = form == FPM_FORM_EMBEDDED ? "embedded" : "multipliers";
+  char tname[64];
+  snprintf(tname, sizeof tname, "%s, link.thickness (fit)", name);
+  fpm_gradcheck_result *r[2] = {check_some(&p, &o, FPM_DP_THICKNESS, 0),
+                                check_some(&p, &ot, FPM_DP_THICKNESS, 1)};
+  report(r[0], name, o.tol);
+  report(r[1], tname, ot.tol);
+  /* Everything here is smooth: all 11 × 11 entries are checked. */
+  for (int q = 0; q < 2; q++) {
+    for (int j = 0; j < r[q]->nm; j++)
+      for (int k = 0; k < r[q]->np; k++)
+        assert_true(r[q]->e[j][k].checked);
+    assert_int_equal(r[q]->failures, 0);
+    free(r[q]);
+  }
 }
 
 static void embedded_unsaturated(void **st) { (void)st; unsaturated(FPM_FORM_EMBEDDED); }
