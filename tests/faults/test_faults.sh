@@ -65,7 +65,15 @@ for spec in "LN_COBYLA 1 1" "LD_SLSQP 4 3" "LD_MMA 4 3" "IPOPT 4 3"; do
 import sqlite3, sys
 c = sqlite3.connect(sys.argv[1])
 bad = c.execute("select f, note from cases where status != 0").fetchall()
-assert bad and all(f is None and ("rail" in n or "no real root" in n) for f, n in bad), bad
+# The unstable mode grows until the mechanism leaves its workspace: a slider
+# off its rail, or a pose with no inverse kinematics (Eq. 7) or a singular
+# one (a link perpendicular to its rail, a singular reduced mass matrix).
+# Which check trips first is an accident of the kernel: with the analytic
+# Jacobians (issue 14) the runs fail at the same t and pose as before
+# (0.0586703 s; 0.0251808 s at phi = -663 deg), but on a singular matrix
+# where the old kernel's Eq. (7) found no root.
+assert bad and all(f is None and any(w in n for w in ("rail", "no real root", "singular"))
+                   for f, n in bad), bad
 EOF
   "$flexpm" simulate "u_$1/design.yaml" -o "u_$1/sim" --quiet || fail "$1: its optimum does not run"
 done

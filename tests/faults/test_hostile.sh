@@ -135,7 +135,10 @@ printf 'junk' >old/trajectory.csv.tmp.AbC123
 printf 'junk' >old/summary.json.old.XyZ789
 fx simulate "$configs/rigid.yaml" -o old --quiet
 ls old | grep -q '\.tmp\.\|\.old\.' && fail "stale temporaries are still there: $(ls old)"
-timeout 30 "$flexpm" simulate "$configs/paper.yaml" -o sig --quiet 2>err &
+# A 1 s horizon keeps the run going well past the signal (about 2 s here;
+# the 100 ms move alone now ends in 0.2 s, before the signal at 0.3 s).
+timeout 30 "$flexpm" simulate "$configs/paper.yaml" -o sig --quiet \
+  --set simulation.horizon=1.0 2>err &
 pid=$!
 sleep 0.3
 kill -TERM $pid
