@@ -184,9 +184,17 @@ static cJSON *solved(const char *study, const char *alg, const char *dir)
 {
   char set[64];
   snprintf(set, sizeof set, "optimizer.algorithm=%s", alg);
-  const char *sets[] = {set};
+  /* Ipopt's path (limited-memory Hessian) is the most sensitive to the
+   * last digits of the evaluations: on the co-design study it took 67
+   * evaluations with the difference-quotient Jacobian kernel and takes 124
+   * with the analytic one (values ~1e-8 apart; its iterates part after 24
+   * iterations), to the same optimum (0.4466339 against SLSQP's
+   * 0.4466337).  The study's 80 stopped it on the way.  A budget, not a
+   * tolerance: the agreement below is unchanged. */
+  const char *sets[] = {set, "optimizer.max_evals=200"};
+  int nsets = strcmp(alg, "IPOPT") == 0 ? 2 : 1;
   fpm_study_outcome out;
-  assert_int_equal(run_study(study, sets, 1, dir, 0, &out), FPM_OK);
+  assert_int_equal(run_study(study, sets, nsets, dir, 0, &out), FPM_OK);
   assert_true(out.feasible);
   assert_false(out.interrupted);
   cJSON *j = load_json(dir);
