@@ -177,7 +177,9 @@ expect "SIGINT as the report starts" 1 "flexpm report rep" || true
 ls rep | grep -q '\.tmp\.' && fail "the interrupted report left temporaries"
 
 echo "== 11: one writer per results directory, and one kind of results"
-timeout 60 "$flexpm" optimize "$configs/study_cross_section.yaml" --set optimizer.max_evals=6 \
+# The co-design study, 8 evaluations, about 1.5 s: the cross-section study
+# (6 evaluations) now ends in 0.3 s, before the two commands below ran.
+timeout 60 "$flexpm" optimize "$configs/codesign.yaml" --set optimizer.max_evals=8 \
   -o busy --quiet --no-report >/dev/null 2>&1 &
 pid=$!
 for _ in $(seq 50); do [ -s busy/study.db ] && break; sleep 0.1; done
