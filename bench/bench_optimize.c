@@ -82,7 +82,7 @@ int main(int argc, char **argv)
     fpm_error e;
     if (fpm_study_load(study, sets, 2, &st, &e) != FPM_OK)
       die(study, &e);
-    fpm_study_run_opts o = {dir, 0, NULL, 0, NULL, study, sets, 2, NULL, 1};
+    fpm_study_run_opts o = {dir, 0, NULL, 0, NULL, study, sets, 2, NULL, 1, NULL, NULL, 0};
     double t0 = now();
     if (fpm_study_run(st, &o, &out[a], &e) != FPM_OK)
       die(algs[a], &e);

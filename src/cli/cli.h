@@ -88,10 +88,18 @@ volatile sig_atomic_t *fpm_cli_catch_interrupts(void);
 int fpm_cli_hard_stop(const char *message);
 
 /* MPI, when mpirun started this process (flexpm built with MPI): this
- * rank and the number of ranks; 0 and 1 otherwise.  stop finalizes MPI if
- * it was started and returns rc. */
-void fpm_cli_mpi_start(int *rank, int *ranks);
+ * rank, the number of ranks and the start-up they cost (mpi.c); 0, 1 and
+ * 0 otherwise.  stop finalizes MPI if it was started and returns rc. */
+typedef struct {
+  int rank, ranks;
+  double startup_s;   /* from mpirun's start to the end of MPI_Init here */
+  double init_s;      /* of which MPI_Init */
+} fpm_cli_mpi;
+void fpm_cli_mpi_start(fpm_cli_mpi *w);
 int fpm_cli_mpi_stop(int rc);
+/* " (2 ranks, parallel efficiency 0.93, MPI start-up 0.31 s)" for a
+ * summary line; "" for one rank.  A static buffer. */
+const char *fpm_cli_ranks_note(int ranks, double efficiency, double startup_s);
 
 int fpm_cmd_simulate(int argc, char **argv);
 int fpm_cmd_modes(int argc, char **argv);

@@ -43,9 +43,7 @@ static const char help[] =
   "  mpirun -n 4 flexpm optimize STUDY --set optimizer.multistart=8\n";
 
 /* This process's place among the MPI ranks (rank 0 of 1 without mpirun). */
-typedef struct {
-  int rank, ranks;
-} place;
+typedef fpm_cli_mpi place;
 
 /* Rank 0 claims the results directory for the run (one writer, one kind
  * of results); the other ranks write nothing there. */
@@ -75,8 +73,10 @@ static int run(const char *study_path, const char *const *sets, int nsets, const
     free(dir);
     return rc;
   }
-  fpm_study_run_opts o = {dir, resume, quiet ? NULL : stderr, isatty(2),
-                          fpm_cli_catch_interrupts(), study_path, sets, nsets, NULL, w.ranks};
+  fpm_study_run_opts o = {.outdir = dir, .resume = resume, .progress = quiet ? NULL : stderr,
+                          .progress_tty = isatty(2), .interrupt = fpm_cli_catch_interrupts(),
+                          .study_path = study_path, .sets = sets, .nsets = nsets,
+                          .ranks = w.ranks, .startup_s = w.startup_s};
   fpm_study_outcome out;
   s = fpm_study_run(st, &o, &out, &err);
   if (s != FPM_OK) {
@@ -91,10 +91,11 @@ static int run(const char *study_path, const char *const *sets, int nsets, const
   } else {
     if (!quiet)
       printf("flexpm optimize %s: %s; objective %.6g (baseline %.6g), %s; %d evaluations "
-             "(%d computed, %d failed); results in %s/\n",
+             "(%d computed, %d failed) in %.1f s on %d rank%s%s; results in %s/\n",
              fpm_study_name(st), out.solver_status, out.f_best, out.f_baseline,
              out.feasible ? "feasible" : "NOT feasible", out.evaluations, out.new_evaluations,
-             out.failed, dir);
+             out.failed, out.wall_s, w.ranks, w.ranks > 1 ? "s" : "",
+             fpm_cli_ranks_note(w.ranks, out.efficiency, w.startup_s), dir);
     rc = report ? fpm_cli_write_report("optimize", dir, quiet) : 0;
   }
   fpm_results_release(held, rc == 0);
@@ -169,6 +170,6 @@ int fpm_cmd_optimize(int argc, char **argv)
     return 0;
   }
   place w;
-  fpm_cli_mpi_start(&w.rank, &w.ranks);
+  fpm_cli_mpi_start(&w);
   return fpm_cli_mpi_stop(optimize_main(argc, argv, w));
 }

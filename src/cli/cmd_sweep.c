@@ -90,7 +90,7 @@ int fpm_cmd_sweep(int argc, char **argv)
     if (rc == 0) printf("usage: %s\n\n%s", usage, help);
     return rc;
   }
-  int rank, ranks;
-  fpm_cli_mpi_start(&rank, &ranks);
-  return fpm_cli_mpi_stop(run(&a, !no_report, rank, ranks));
+  fpm_cli_mpi w;
+  fpm_cli_mpi_start(&w);
+  return fpm_cli_mpi_stop(run(&a, !no_report, w.rank, w.ranks));
 }

@@ -1,9 +1,27 @@
 /* mpi.c — MPI for the commands that can share their work over ranks
  * (sweep, optimize): initialized only when mpirun started the process, so
- * that a plain run needs no MPI runtime. */
+ * that a plain run needs no MPI runtime; with MPI_THREAD_MULTIPLE when the
+ * library has it (rank 0's dispatcher thread, flexpm/mpi_work.h); and the
+ * start-up measured, for sweep.db and study.db and the progress line.
+ *
+ * Start-up is what a rank pays before it can work: mpirun's own start and
+ * the launch of the ranks (from mpirun's start to this process's, read
+ * from /proc at a resolution of 10 ms) and MPI_Init.  Open MPI's MPI_Init
+ * probes every transport it was built with (UCX, PSM2, OFI): on a machine
+ * without such a fabric that took 0.35 of its 0.45 s here, to end on ob1
+ * anyway.  flexpm sends a few kB per point or evaluation, for which the
+ * fabric does not matter, so under Open MPI it asks for ob1 (shared memory
+ * and TCP) unless OMPI_MCA_pml says otherwise (docs/sweeps.md#mpi).
+ */
+#include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
 
 #include "cli.h"
+#include "flexpm/clock.h"
 #include "fpm_version.h"
 #if FPM_HAVE_MPI
 #include <mpi.h>
@@ -14,17 +32,71 @@ static int launched_by_mpirun(void)
   return getenv("OMPI_COMM_WORLD_SIZE") || getenv("PMIX_RANK") || getenv("PMI_RANK");
 }
 
-void fpm_cli_mpi_start(int *rank, int *ranks)
+/* When process pid started, in seconds since boot (/proc/PID/stat field
+ * 22), or NaN. */
+static double proc_start_s(long pid)
 {
-  *rank = 0;
-  *ranks = 1;
-#if FPM_HAVE_MPI
-  if (launched_by_mpirun()) {
-    MPI_Init(NULL, NULL);
-    MPI_Comm_rank(MPI_COMM_WORLD, rank);
-    MPI_Comm_size(MPI_COMM_WORLD, ranks);
-  }
+  char path[64], buf[1024];
+  snprintf(path, sizeof path, "/proc/%ld/stat", pid);
+  FILE *f = fopen(path, "r");
+  size_t n = f ? fread(buf, 1, sizeof buf - 1, f) : 0;
+  if (f) fclose(f);
+  buf[n] = 0;
+  const char *p = strrchr(buf, ')');   /* the command name may hold spaces */
+  unsigned long long ticks;
+  long hz = sysconf(_SC_CLK_TCK);
+  for (int field = 2; p && field < 22; field++) p = strchr(p + 1, ' ');
+  if (!p || hz <= 0 || sscanf(p + 1, "%llu", &ticks) != 1) return NAN;
+  return (double)ticks / (double)hz;
+}
+
+/* Seconds since boot, on the clock of /proc's start times. */
+static double boot_now(void)
+{
+#ifdef CLOCK_BOOTTIME
+  struct timespec t;
+  if (clock_gettime(CLOCK_BOOTTIME, &t) == 0) return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 #endif
+  return NAN;
+}
+
+/* From the launcher's start (the parent: mpirun, or its daemon on other
+ * nodes) to now; this process's own age alone when the parent is older
+ * than a launch takes (a resident daemon) or /proc is not there. */
+static double since_launch(void)
+{
+  double now = boot_now(), self = proc_start_s((long)getpid()), parent = proc_start_s((long)getppid());
+  if (!isfinite(now) || !isfinite(self)) return NAN;
+  if (isfinite(parent) && self - parent >= 0 && self - parent < 5.0) return now - parent;
+  return now - self;
+}
+
+void fpm_cli_mpi_start(fpm_cli_mpi *w)
+{
+  memset(w, 0, sizeof *w);
+  w->ranks = 1;
+#if FPM_HAVE_MPI
+  if (!launched_by_mpirun()) return;
+  if (getenv("OMPI_COMM_WORLD_SIZE")) setenv("OMPI_MCA_pml", "ob1", 0);
+  int provided;
+  double t0 = fpm_clock_monotonic();
+  MPI_Init_thread(NULL, NULL, MPI_THREAD_MULTIPLE, &provided);
+  w->init_s = fpm_clock_monotonic() - t0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &w->rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &w->ranks);
+  double s = since_launch();
+  w->startup_s = isfinite(s) && s >= w->init_s ? s : w->init_s;
+#endif
+}
+
+const char *fpm_cli_ranks_note(int ranks, double efficiency, double startup_s)
+{
+  static char buf[128];
+  buf[0] = 0;
+  if (ranks > 1)
+    snprintf(buf, sizeof buf, " (parallel efficiency %.2f, MPI start-up %.2f s)", efficiency,
+             startup_s);
+  return buf;
 }
 
 int fpm_cli_mpi_stop(int rc)

@@ -4,8 +4,8 @@
 # multistart (run_mpi.c).
 study_inc = include_directories('../../include/study')
 study_lib = static_library('fpm_study',
-  files('study.c', 'problem.c', 'evaluate.c', 'run.c', 'run_mpi.c'),
+  files('study.c', 'problem.c', 'evaluate.c', 'run.c', 'run_mpi.c', 'mpi_work.c'),
   include_directories: study_inc,
-  dependencies: [mpi_dep, config_dep, io_dep, opt_dep])
+  dependencies: [mpi_dep, threads_dep, config_dep, io_dep, opt_dep])
 study_dep = declare_dependency(link_with: study_lib, include_directories: study_inc,
-  dependencies: [mpi_dep, config_dep, io_dep, opt_dep])
+  dependencies: [mpi_dep, threads_dep, config_dep, io_dep, opt_dep])

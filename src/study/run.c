@@ -17,6 +17,7 @@
 #include <time.h>
 
 #include "flexpm/json.h"
+#include "flexpm/numbers.h"
 #include "flexpm/clock.h"
 #include "flexpm/design.h"
 #include "flexpm/files.h"
@@ -34,6 +35,7 @@ typedef struct {
   fpm_recorder *rec;
   const fpm_study_run_opts *o;
   const char *name;
+  const fpm_study *study;
   fpm_opt_problem prob;
   long evals, fresh, failed;
   int have_best;
@@ -41,6 +43,10 @@ typedef struct {
   fpm_error rec_err;    /* a recording failure stops the study */
   int rec_failed;
   double ctol;
+  double forwarded_s;   /* the time of the evaluations other ranks made */
+  int have_base;        /* the baseline evaluated for the results (write_results) */
+  double f0, *c0;
+  cJSON *m0;
   /* Fault injection for the tests of interruption and resume: after this
    * many computed evaluations, raise signal fault_sig (0: never). */
   long fault_after;
@@ -119,6 +125,7 @@ static int run_eval(const double *x, double *f, double *grad, double *c, double 
 #if FPM_HAVE_MPI
   if (R->mpi && R->rec) fpm_study_mpi_service(R->mpi); /* rank 0: the others' news */
 #endif
+  if (R->o->tick) R->o->tick(R->o->tick_ud);
   R->evals++;
   int found = 0, status = FPM_EVAL_OK;
   if (R->rec && (fpm_recorder_lookup(R->rec, x, grad != NULL, &found, f, c, grad, cjac, &status,
@@ -240,6 +247,21 @@ static int report_eval(runner *R, const double *x, double *f, double *c, cJSON *
   return st;
 }
 
+/* The baseline of the results: the system config's design (the paper's,
+ * for the shipped studies), which need not be where the optimizer
+ * started.  Evaluated once, by write_results or, under MPI, by rank 0
+ * while it waits for the other ranks' last starts. */
+static void baseline(runner *R, const fpm_study *st, double *xb)
+{
+  const fpm_problem_def *pb = fpm_study_problem(st);
+  for (int k = 0; k < R->prob.n; k++)
+    xb[k] = fpm_design_get(fpm_config_params(fpm_study_system(st)),
+                           (fpm_design_id)pb->var[k].design);
+  if (R->have_base || !(R->c0 = calloc((size_t)R->prob.m + 1, sizeof(double)))) return;
+  report_eval(R, xb, &R->f0, R->c0, &R->m0);
+  R->have_base = 1;
+}
+
 static cJSON *variables_json(const runner *R, const fpm_problem_def *pb, const double *xb,
                              const double *x)
 {
@@ -288,15 +310,17 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
 {
   const fpm_problem_def *pb = fpm_study_problem(st);
   const int m = R->prob.m;
-  double f0, f1, *c0 = calloc((size_t)m + 1, sizeof(double)), *c1 = calloc((size_t)m + 1, sizeof(double));
+  double f1, *c1 = calloc((size_t)m + 1, sizeof(double));
   double xb[FPM_OPT_MAX_VARS];
-  cJSON *m0, *m1;
-  /* The baseline is the system config's design (the paper's, for the
-   * shipped studies), which need not be where the optimizer started. */
-  for (int k = 0; k < R->prob.n; k++)
-    xb[k] = fpm_design_get(fpm_config_params(fpm_study_system(st)),
-                           (fpm_design_id)pb->var[k].design);
-  report_eval(R, xb, &f0, c0, &m0);
+  cJSON *m1;
+  baseline(R, st, xb);
+  if (!R->have_base || !c1) {
+    free(c1);
+    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  }
+  double f0 = R->f0, *c0 = R->c0;
+  cJSON *m0 = R->m0;
+  R->m0 = NULL;   /* given to the document below */
   int ok1 = report_eval(R, res->x, &f1, c1, &m1) == FPM_EVAL_OK;
   out->f_baseline = f0;
   out->f_best = f1;
@@ -334,7 +358,6 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
   cJSON_AddStringToObject(j, "config_source", fpm_study_source_text(st));
   char *text = fpm_json_print(j, 1);
   cJSON_Delete(j);
-  free(c0);
   free(c1);
 
   fpm_atomic_file *files[2] = {NULL, NULL};
@@ -366,6 +389,33 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
 
 /* ---- the run ------------------------------------------------------------ */
 
+/* The parallel efficiency: the time on one rank estimated as the run's
+ * wall time with rank 0's own evaluations replaced by every rank's
+ * (flexpm/sweep.h uses the same rule), over ranks × wall time; 1 for a
+ * serial run. */
+static double efficiency(const runner *R, double wall_s)
+{
+  int ranks = R->o->ranks > 1 ? R->o->ranks : 1;
+  if (!(wall_s > 0)) return NAN;
+  return (wall_s + R->forwarded_s) / (ranks * wall_s);
+}
+
+static void set_num(fpm_recorder *rec, const char *key, double v, fpm_error *err)
+{
+  char b[40];
+  if (isfinite(v)) fpm_recorder_set_meta(rec, key, fpm_num_text(v, b, sizeof b), err);
+}
+
+/* The run's times into study.db (best effort: the results are written). */
+static void record_times(const runner *R, const fpm_study_outcome *out, fpm_error *err)
+{
+  set_num(R->rec, "ranks", R->o->ranks > 1 ? R->o->ranks : 1, err);
+  set_num(R->rec, "wall_s", out->wall_s, err);
+  set_num(R->rec, "serial_estimate_s", out->wall_s + R->forwarded_s, err);
+  set_num(R->rec, "parallel_efficiency", out->efficiency, err);
+  if (R->o->startup_s > 0) set_num(R->rec, "mpi_startup_s", R->o->startup_s, err);
+}
+
 /* FLEXPM_FAULT="N:KILL", "N:INT" or "N:TERM" makes the process receive
  * that signal right after its N-th computed (and recorded) evaluation: the
  * tests of resume and of a clean interrupt use it (docs/reliability.md). */
@@ -395,9 +445,18 @@ static void record_forwarded(const fpm_case *c, void *ud)
   fpm_case cs = *c;
   cs.iteration = ++R->evals;
   R->fresh++;
+  R->forwarded_s += c->wall_s;
   if (!R->rec_failed && fpm_recorder_store(R->rec, &cs, &R->rec_err) != FPM_OK) R->rec_failed = 1;
   if (c->status != FPM_EVAL_OK) R->failed++;
   progress(R, c->f, c->c, c->status);
+}
+
+/* rank 0, waiting for the other ranks' last starts. */
+static void idle_baseline(void *ud)
+{
+  runner *R = ud;
+  double xb[FPM_OPT_MAX_VARS];
+  baseline(R, R->study, xb);
 }
 
 /* The optimizer, with the starts shared over the ranks when asked. */
@@ -405,7 +464,8 @@ static fpm_status optimize(runner *R, const fpm_opt_problem *p, const fpm_opt_se
                            fpm_opt_result *res, fpm_error *err)
 {
   if (R->o->ranks <= 1) return fpm_optimize(p, s, res, err);
-  R->mpi = fpm_study_mpi_create(p->n, p->m, s->multistart, record_forwarded, R);
+  R->mpi = fpm_study_mpi_create(p->n, p->m, s->multistart, record_forwarded,
+                                R->rec ? idle_baseline : NULL, R);
   if (!R->mpi) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   fpm_opt_scheduler sch = fpm_study_mpi_scheduler(R->mpi);
   fpm_status st = fpm_optimize_scheduled(p, s, &sch, res, err);
@@ -469,6 +529,7 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
   memset(&R, 0, sizeof R);
   memset(out, 0, sizeof *out);
   R.o = o;
+  R.study = st;
   R.name = fpm_study_name(st);
   R.t0 = fpm_clock_monotonic();
   R.ctol = fpm_study_optimizer(st)->ctol;
@@ -504,10 +565,13 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
     s = fpm_error_set(err, R.rec_err.status, -1, 0, "%s", R.rec_err.msg);
   if (s == FPM_OK)
     s = write_results(&R, st, &res, out, err);
+  out->wall_s = fpm_clock_monotonic() - R.t0;
+  out->efficiency = efficiency(&R, out->wall_s);
   if (R.rec) {
     fpm_clock_utc(time(NULL), FPM_CLOCK_ISO, when, sizeof when);
     fpm_error e2;
     fpm_recorder_set_meta(R.rec, res.interrupted ? "interrupt_time" : "end_time", when, &e2);
+    record_times(&R, out, &e2);
   }
   out->evaluations = (int)R.evals;
   out->new_evaluations = (int)R.fresh;
@@ -519,6 +583,8 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
   }
   fpm_recorder_close(R.rec);
   fpm_design_eval_free(R.ev);
+  free(R.c0);
+  cJSON_Delete(R.m0);
   free(dbpath);
   return s;
 }

@@ -4,7 +4,8 @@
  * fpm_optimize_scheduled), so the best start picked from all of them in
  * the order of k is the serial result, and optimum.json and design.yaml are
  * the serial run's.  study.db holds the same evaluations, in the order
- * they arrived.
+ * they arrived.  Rank 0 answers requests for starts from a dispatcher
+ * (flexpm/mpi_work.h) at once, even in the middle of an evaluation.
  */
 #include "run_mpi.h"
 
@@ -13,16 +14,19 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "flexpm/mpi_work.h"
 #include "flexpm/status.h"
 
 enum { TAG_REQUEST = 11, TAG_START = 12, TAG_CASE = 13, TAG_DONE = 14 };
 
 struct fpm_study_mpi {
   int rank, nranks, n, m, nstarts;
-  int next;                     /* rank 0: the next start to hand out */
+  int next;                     /* rank 0: the next start to hand out (under d's lock) */
   int done_ranks;               /* rank 0: ranks whose starts are all in */
   void (*record)(const fpm_case *c, void *ud);
+  void (*idle)(void *ud);       /* rank 0: work for the wait in combine, or NULL */
   void *ud;
+  fpm_mpi_dispatch *d;          /* rank 0: answers the requests for starts */
   char *buf;                    /* one packed evaluation */
   size_t size;
 };
@@ -39,8 +43,16 @@ static size_t case_size(int n, int m)
   return sizeof(case_head) + (size_t)(n + m + n + m * n) * sizeof(double) + FPM_ERRMSG_LEN;
 }
 
+/* The dispatcher's answer (under its lock). */
+static int take_start(void *ud)
+{
+  fpm_study_mpi *M = ud;
+  return M->next < M->nstarts ? M->next++ : -1;
+}
+
 fpm_study_mpi *fpm_study_mpi_create(int n, int m, int nstarts,
-                                    void (*record)(const fpm_case *c, void *ud), void *ud)
+                                    void (*record)(const fpm_case *c, void *ud),
+                                    void (*idle)(void *ud), void *ud)
 {
   fpm_study_mpi *M = calloc(1, sizeof *M);
   if (!M) return NULL;
@@ -50,10 +62,13 @@ fpm_study_mpi *fpm_study_mpi_create(int n, int m, int nstarts,
   M->m = m;
   M->nstarts = nstarts;
   M->record = record;
+  M->idle = idle;
   M->ud = ud;
   M->size = case_size(n, m);
   M->buf = malloc(M->size);
-  if (!M->buf) {
+  if (M->buf && M->rank == 0) M->d = fpm_mpi_dispatch_start(TAG_REQUEST, TAG_START, take_start, M);
+  if (!M->buf || (M->rank == 0 && !M->d)) {
+    free(M->buf);
     free(M);
     return NULL;
   }
@@ -63,6 +78,7 @@ fpm_study_mpi *fpm_study_mpi_create(int n, int m, int nstarts,
 void fpm_study_mpi_free(fpm_study_mpi *M)
 {
   if (!M) return;
+  fpm_mpi_dispatch_finish(M->d);
   free(M->buf);
   free(M);
 }
@@ -92,11 +108,12 @@ void fpm_study_mpi_forward(fpm_study_mpi *M, const fpm_case *c)
   MPI_Send(M->buf, (int)M->size, MPI_BYTE, 0, TAG_CASE, MPI_COMM_WORLD);
 }
 
-static void unpack_and_record(fpm_study_mpi *M)
+static void receive_case(fpm_study_mpi *M, int source)
 {
   case_head h;
   const char *p = M->buf;
   int n = M->n, m = M->m;
+  MPI_Recv(M->buf, (int)M->size, MPI_BYTE, source, TAG_CASE, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
   memcpy(&h, p, sizeof h);
   p += sizeof h;
   const double *x = (const double *)p, *c = x + n, *g = c + m, *J = g + n;
@@ -108,48 +125,33 @@ static void unpack_and_record(fpm_study_mpi *M)
 
 /* ---- rank 0 ---------------------------------------------------------------- */
 
-static int take_start(fpm_study_mpi *M) { return M->next < M->nstarts ? M->next++ : -1; }
-
-/* Handle one message from any rank (blocking when wait). */
-static int handle(fpm_study_mpi *M, int wait, fpm_opt_start *all)
+/* The forwarded evaluations that have arrived (and, without a dispatcher
+ * thread, the requests for starts); 1 if there were any. */
+static int receive_cases(fpm_study_mpi *M)
 {
   MPI_Status s;
-  int flag = 1;
-  if (wait) {
-    MPI_Probe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &s);
-  } else {
-    /* Between evaluations: evaluations and requests only (a rank's DONE
-     * waits for combine). */
-    MPI_Iprobe(MPI_ANY_SOURCE, TAG_CASE, MPI_COMM_WORLD, &flag, &s);
-    if (!flag) MPI_Iprobe(MPI_ANY_SOURCE, TAG_REQUEST, MPI_COMM_WORLD, &flag, &s);
-  }
-  if (!flag) return 0;
-  if (s.MPI_TAG == TAG_CASE) {
-    MPI_Recv(M->buf, (int)M->size, MPI_BYTE, s.MPI_SOURCE, TAG_CASE, MPI_COMM_WORLD, &s);
-    unpack_and_record(M);
-  } else if (s.MPI_TAG == TAG_REQUEST) {
-    int dummy, k;
-    MPI_Recv(&dummy, 1, MPI_INT, s.MPI_SOURCE, TAG_REQUEST, MPI_COMM_WORLD, &s);
-    k = take_start(M);
-    MPI_Send(&k, 1, MPI_INT, s.MPI_SOURCE, TAG_START, MPI_COMM_WORLD);
-  } else if (s.MPI_TAG == TAG_DONE) {
-    fpm_opt_start *theirs = malloc((size_t)M->nstarts * sizeof *theirs);
-    if (!theirs) MPI_Abort(MPI_COMM_WORLD, 1);
-    MPI_Recv(theirs, (int)((size_t)M->nstarts * sizeof *theirs), MPI_BYTE, s.MPI_SOURCE, TAG_DONE,
-             MPI_COMM_WORLD, &s);
-    for (int k = 0; k < M->nstarts; k++)
-      if (theirs[k].ran) all[k] = theirs[k];
-    free(theirs);
-    M->done_ranks++;
-  }
-  return 1;
+  int n = fpm_mpi_dispatch_service(M->d);
+  for (; fpm_mpi_poll(MPI_ANY_SOURCE, TAG_CASE, &s); n++) receive_case(M, s.MPI_SOURCE);
+  return n > 0;
 }
 
-void fpm_study_mpi_service(fpm_study_mpi *M)
+/* A rank's starts, all run: its evaluations before them (sent first), then
+ * its slots. */
+static void receive_done(fpm_study_mpi *M, int source, fpm_opt_start *all)
 {
-  while (handle(M, 0, NULL)) {
-  }
+  MPI_Status s;
+  while (fpm_mpi_poll(source, TAG_CASE, &s)) receive_case(M, source);
+  fpm_opt_start *theirs = malloc((size_t)M->nstarts * sizeof *theirs);
+  if (!theirs) MPI_Abort(MPI_COMM_WORLD, 1);
+  MPI_Recv(theirs, (int)((size_t)M->nstarts * sizeof *theirs), MPI_BYTE, source, TAG_DONE,
+           MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  for (int k = 0; k < M->nstarts; k++)
+    if (theirs[k].ran) all[k] = theirs[k];
+  free(theirs);
+  M->done_ranks++;
 }
+
+void fpm_study_mpi_service(fpm_study_mpi *M) { receive_cases(M); }
 
 /* ---- the scheduler ------------------------------------------------------------ */
 
@@ -157,11 +159,16 @@ static int next_start(void *ud)
 {
   fpm_study_mpi *M = ud;
   if (M->rank == 0) {
-    fpm_study_mpi_service(M);
-    return take_start(M);
+    receive_cases(M);
+    fpm_mpi_lock(M->d);
+    int k = take_start(M);
+    fpm_mpi_unlock(M->d);
+    return k;
   }
   int dummy = 0, k;
+  MPI_Status s;
   MPI_Send(&dummy, 1, MPI_INT, 0, TAG_REQUEST, MPI_COMM_WORLD);
+  fpm_mpi_wait(0, TAG_START, &s);
   MPI_Recv(&k, 1, MPI_INT, 0, TAG_START, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
   return k;
 }
@@ -173,7 +180,15 @@ static void combine(fpm_opt_start *all, int nstarts, void *ud)
     MPI_Send(all, (int)((size_t)nstarts * sizeof *all), MPI_BYTE, 0, TAG_DONE, MPI_COMM_WORLD);
     return;
   }
-  while (M->done_ranks < M->nranks - 1) handle(M, 1, all);
+  /* Rank 0 has run its last start; while the others finish theirs, it
+   * does what the end of the run needs anyway. */
+  receive_cases(M);
+  if (M->idle && M->done_ranks < M->nranks - 1) M->idle(M->ud);
+  MPI_Status s;
+  for (long ns = 0; M->done_ranks < M->nranks - 1;)
+    if (fpm_mpi_poll(MPI_ANY_SOURCE, TAG_DONE, &s)) receive_done(M, s.MPI_SOURCE, all), ns = 0;
+    else if (receive_cases(M)) ns = 0;
+    else fpm_mpi_nap(&ns);
 }
 
 fpm_opt_scheduler fpm_study_mpi_scheduler(fpm_study_mpi *M)

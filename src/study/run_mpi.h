@@ -13,9 +13,12 @@
 #if FPM_HAVE_MPI
 typedef struct fpm_study_mpi fpm_study_mpi;
 
-/* rank 0 passes every forwarded evaluation to record(c, ud). */
+/* rank 0 passes every forwarded evaluation to record(c, ud), and calls
+ * idle(ud) (if not NULL) once when its own starts are done and it waits
+ * for the others'. */
 fpm_study_mpi *fpm_study_mpi_create(int n, int m, int nstarts,
-                                    void (*record)(const fpm_case *c, void *ud), void *ud);
+                                    void (*record)(const fpm_case *c, void *ud),
+                                    void (*idle)(void *ud), void *ud);
 void fpm_study_mpi_free(fpm_study_mpi *M);
 int fpm_study_mpi_is_worker(const fpm_study_mpi *M);
 

@@ -136,7 +136,7 @@ static fpm_status reoptimize(const fpm_sweep *sw, int k, const char *outdir, con
   fpm_study_outcome out;
   fpm_status s = fpm_study_load(sw->study_path, sets, ns, &st, err);
   if (s == FPM_OK) {
-    fpm_study_run_opts o = {dir, 0, NULL, 0, NULL, sw->study_path, sets, ns, x0, 1};
+    fpm_study_run_opts o = {dir, 0, NULL, 0, NULL, sw->study_path, sets, ns, x0, 1, NULL, NULL, 0};
     s = fpm_study_run(st, &o, &out, err);
   }
   double *v = row->v + c->nplain;

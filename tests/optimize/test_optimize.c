@@ -71,7 +71,8 @@ static fpm_status run_study(const char *study, const char *const *sets, int nset
   fpm_status s = fpm_study_load(study, sets, nsets, &st, &e);
   if (s != FPM_OK)
     fail_msg("load %s: %s", study, e.msg);
-  fpm_study_run_opts o = {outdir, resume, NULL, 0, &stop_flag, study, sets, nsets, NULL, 1};
+  fpm_study_run_opts o = {outdir, resume, NULL, 0, &stop_flag, study, sets, nsets, NULL, 1,
+                          NULL, NULL, 0};
   s = fpm_study_run(st, &o, out, &e);
   if (s != FPM_OK)
     print_message("run: %s\n", e.msg);
@@ -366,7 +367,7 @@ static void existing_study_not_overwritten(void **st)
   fpm_study_outcome out;
   assert_int_equal(fpm_study_load(path_of("configs/study_pzt_placement.yaml"), NULL, 0, &s, &e),
                    FPM_OK);
-  fpm_study_run_opts o = {out_of("ref"), 0, NULL, 0, NULL, "x", NULL, 0, NULL, 1};
+  fpm_study_run_opts o = {out_of("ref"), 0, NULL, 0, NULL, "x", NULL, 0, NULL, 1, NULL, NULL, 0};
   assert_int_not_equal(fpm_study_run(s, &o, &out, &e), FPM_OK);
   print_message("%s\n", e.msg);
   assert_non_null(strstr(e.msg, "resume"));

@@ -30,6 +30,11 @@ typedef struct {
   int ranks;                        /* > 1: MPI_COMM_WORLD shares the starts of a
                                        multistart study (MPI initialized by the caller);
                                        only rank 0 records and writes */
+  void (*tick)(void *ud);           /* called between evaluations (a sweep's rank 0
+                                       answers its other ranks there), or NULL */
+  void *tick_ud;
+  double startup_s;                 /* measured MPI start-up of this process (launch and
+                                       MPI_Init; 0: serial), recorded in study.db */
 } fpm_study_run_opts;
 
 typedef struct {
@@ -40,6 +45,8 @@ typedef struct {
   int feasible;
   double f_best, f_baseline;
   char solver_status[96];
+  double wall_s;         /* the run, loading and MPI start-up excluded */
+  double efficiency;     /* parallel efficiency (1 serially), in study.db's meta */
 } fpm_study_outcome;
 
 fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
