@@ -1,6 +1,7 @@
 /* cmd_sweep.c — `flexpm sweep`: simulate a sweep of config values (and
- * re-optimize a study at each point), recording every point.  Ctrl-C stops
- * after the point in progress and writes the points done so far. */
+ * re-optimize a study at each point), recording every point, serially or
+ * over MPI ranks.  Ctrl-C stops after the point in progress and writes the
+ * points done so far. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -34,11 +35,30 @@ static const char help[] =
   "  --no-report               do not write the report at the end\n"
   "\n"
   "Under mpirun (flexpm built with MPI) the points are shared over the ranks,\n"
-  "rank 0 writes the outputs, and they are the serial run's, byte for byte:\n"
-  "  mpirun -n 4 flexpm sweep SWEEP -o DIR\n";
+  "the largest units of work first, rank 0 writes the outputs, and they are the\n"
+  "serial run's, byte for byte:\n"
+  "  mpirun -n 4 flexpm sweep SWEEP -o DIR\n"
+  "A re-optimized sweep warm-started along a numeric last axis is cut into\n"
+  "sweep.segments runs, by default enough to keep every rank busy; the summary\n"
+  "line then gives the --set sweep.segments=K with which a serial run writes the\n"
+  "same bytes.  Materials and names are not chained: each point starts from the\n"
+  "study's own start.\n";
 
-static int run(const fpm_cli_args *a, int report, int rank, int ranks)
+/* The summary's account of the segments: how to reproduce them serially. */
+static const char *segments_note(const fpm_sweep_outcome *out, char *buf, size_t size)
 {
+  buf[0] = 0;
+  if (out->segments > 0 && !out->segments_given)
+    snprintf(buf, size, "; %d segment%s, the default for this rank count (a serial run gives "
+             "the same results with --set sweep.segments=%d)", out->segments,
+             out->segments > 1 ? "s" : "", out->segments);
+  return buf;
+}
+
+static int run(const fpm_cli_args *a, int report, const fpm_cli_mpi *w)
+{
+  int rank = w->rank, ranks = w->ranks;
+  char seg[200];
   fpm_error err;
   fpm_sweep *sw = NULL;
   int quiet = a->quiet || rank != 0;
@@ -56,7 +76,8 @@ static int run(const fpm_cli_args *a, int report, int rank, int ranks)
     free(dir);
     return rc;
   }
-  fpm_sweep_run_opts o = {dir, quiet ? NULL : stderr, isatty(2), fpm_cli_catch_interrupts(), ranks};
+  fpm_sweep_run_opts o = {dir, quiet ? NULL : stderr, isatty(2), fpm_cli_catch_interrupts(), ranks,
+                          w->startup_s};
   fpm_sweep_outcome out;
   s = fpm_sweep_run(sw, &o, &out, &err);
   if (s != FPM_OK) {
@@ -69,9 +90,14 @@ static int run(const fpm_cli_args *a, int report, int rank, int ranks)
     rc = 1;
   } else {
     if (!quiet)
-      printf("flexpm sweep %s: %d points (%d failed) in %.1f s on %d rank%s; results in %s/\n",
+      printf("flexpm sweep %s: %d points (%d failed) in %.1f s on %d rank%s%s%s; results in %s/\n",
              fpm_sweep_name(sw), out.points, out.failed, out.wall_s, ranks, ranks > 1 ? "s" : "",
+             fpm_cli_ranks_note(ranks, out.efficiency, w->startup_s), segments_note(&out, seg, sizeof seg),
              dir);
+    if (!quiet && out.too_small)
+      printf("flexpm sweep %s: too small to gain from %d ranks: %.1f s of work against %.2f s "
+             "of MPI start-up per rank; run it without mpirun\n", fpm_sweep_name(sw), ranks,
+             out.serial_s, w->startup_s);
     rc = report ? fpm_cli_write_report("sweep", dir, quiet) : 0;
   }
   fpm_results_release(held, rc == 0);
@@ -92,5 +118,5 @@ int fpm_cmd_sweep(int argc, char **argv)
   }
   fpm_cli_mpi w;
   fpm_cli_mpi_start(&w);
-  return fpm_cli_mpi_stop(run(&a, !no_report, w.rank, w.ranks));
+  return fpm_cli_mpi_stop(run(&a, !no_report, &w));
 }

@@ -1,5 +1,6 @@
 /* sweep.c — load a sweep (flexpm/sweep.h): the sweep file (sweep: name,
- * system, design, samples, seed, reoptimize, warm_start; axes: a list),
+ * system, design, samples, seed, reoptimize, warm_start, segments; axes: a
+ * list),
  * its --set overrides, and the points, each a list of --set strings on the
  * system config.  Every point's config is loaded once here, so that a bad
  * axis value is bad input before anything runs.
@@ -10,6 +11,10 @@
  * (model.modes = 0) as a first case.  Points are the full-factorial product
  * (the first axis varies slowest) or a Latin hypercube of `samples` points
  * over range axes.
+ *
+ * Which points are chained by warm starts (sweep_units.c) is decided here
+ * as data: an axis is numeric (a range, or values that are all numbers)
+ * or categorical (materials, names); the rigid case is categorical.
  */
 /* realpath() is XSI, beyond the project's _POSIX_C_SOURCE. */
 #define _XOPEN_SOURCE 700
@@ -31,9 +36,9 @@
 
 /* ---- the keys of a sweep file ------------------------------------------- */
 
-enum { K_NAME, K_SYSTEM, K_DESIGN, K_SAMPLES, K_SEED, K_REOPT, K_WARM, K_N };
+enum { K_NAME, K_SYSTEM, K_DESIGN, K_SAMPLES, K_SEED, K_REOPT, K_WARM, K_SEGMENTS, K_N };
 static const char *const sweep_keys[] = {"name", "system", "design", "samples", "seed",
-                                         "reoptimize", "warm_start", NULL};
+                                         "reoptimize", "warm_start", "segments", NULL};
 enum { A_KEY, A_VALUES, A_RANGE, A_MATERIALS, A_RIGID, A_N };
 static const char *const axis_keys[] = {"key", "values", "range", "materials", "rigid", NULL};
 static const char *const range_keys[] = {"from", "to", "count", "spacing", NULL};
@@ -179,7 +184,7 @@ static fpm_status sweep_keys_values(wloader *L)
 {
   fpm_sweep *sw = L->sw;
   char name[64] = "";
-  long seed = 1;
+  long seed = 1, segments = 0;
   fpm_status st;
   sw->samples = 0;
   if (!L->val[K_SYSTEM])
@@ -199,6 +204,9 @@ static fpm_status sweep_keys_values(wloader *L)
     return fpm_sc_missing(&L->c, NULL, "sweep.samples", "the number of points of the Latin hypercube");
   if (!sw->lhs && L->val[K_SAMPLES])
     return fpm_sc_error(&L->c, L->val[K_SAMPLES], "sweep.samples: only for design: latin_hypercube");
+  if (L->val[K_SEGMENTS] && (st = get_long(L, K_SEGMENTS, 1, FPM_SWEEP_MAX_CASES, &segments)))
+    return st;
+  sw->segments = (int)segments;
   if (sw->nstudy_sets && !sw->study_path)
     return fpm_error_set(L->c.err, FPM_ERR_CONFIG, -1, 0,
                          "--set '%s': study and optimizer keys need sweep.reoptimize",
@@ -257,6 +265,8 @@ static fpm_status axis_values(const wloader *L, fpm_sweep_axis *ax, const fpm_yn
     snprintf(set, sizeof set, v->style == FPM_YQUOTED ? "%s='%s'" : "%s=%s", ax->key, v->text);
     double x = strtod(v->text, &end);
     if (materials || *end || end == v->text) x = materials ? (double)ax->ncases : NAN;
+    /* A name, a material or a quoted value makes the axis categorical. */
+    if (materials || !isfinite(x) || v->style == FPM_YQUOTED) ax->numeric = 0;
     fpm_status st = add_case(L, ax, v->text, set, x);
     if (st) return st;
   }
@@ -287,6 +297,7 @@ static fpm_status axis_range(const wloader *L, fpm_sweep_axis *ax, const fpm_yno
   if (log_spacing && !(ax->from > 0 && ax->to > 0))
     return fpm_sc_error(&L->c, map, "%s: log spacing needs from > 0 and to > 0", path);
   ax->is_range = 1;
+  ax->numeric = 1;
   ax->log_spacing = log_spacing;
   ax->count = (int)count;
   for (long i = 0; i < count; i++)
@@ -345,6 +356,8 @@ static fpm_status one_axis(wloader *L, int a, const fpm_ynode *map)
     snprintf(ax->key, sizeof ax->key, "model.modes");
   }
   if (v[A_RIGID] && (st = axis_rigid(L, ax, v[A_RIGID], fpm_sc_path(p, path, "rigid")))) return st;
+  ax->rigid = ax->ncases;   /* the rigid case, if any, is the first */
+  ax->numeric = v[A_VALUES] != NULL;
   if (v[A_VALUES]) st = axis_values(L, ax, v[A_VALUES], fpm_sc_path(p, path, "values"), 0);
   if (v[A_MATERIALS]) st = axis_values(L, ax, v[A_MATERIALS], fpm_sc_path(p, path, "materials"), 1);
   if (v[A_RANGE]) st = axis_range(L, ax, v[A_RANGE], fpm_sc_path(p, path, "range"));
@@ -369,6 +382,30 @@ static fpm_status parse_axes(wloader *L)
     fpm_status st = one_axis(L, a, seq->item[a]);
     if (st) return st;
   }
+  return FPM_OK;
+}
+
+/* sweep.segments cuts the chained last axis: it needs one, with at least
+ * as many numeric cases as segments. */
+static fpm_status check_segments(const wloader *L)
+{
+  const fpm_sweep *sw = L->sw;
+  const fpm_ynode *v = L->val[K_SEGMENTS];
+  if (!v) return FPM_OK;
+  if (!sw->study_path || !sw->warm_start)
+    return fpm_sc_error(&L->c, v, "sweep.segments: only for a sweep with reoptimize and "
+                        "warm_start: neighbour (it cuts the chain of warm starts)");
+  if (sw->lhs)
+    return fpm_sc_error(&L->c, v, "sweep.segments: a Latin hypercube is not chained (its "
+                        "samples are not neighbours): nothing to cut");
+  const fpm_sweep_axis *ax = &sw->ax[sw->naxes - 1];
+  if (!ax->numeric)
+    return fpm_sc_error(&L->c, v, "sweep.segments: the last axis (%s) is categorical (materials "
+                        "or names), so it is not chained: nothing to cut", ax->name);
+  int n = ax->ncases - ax->rigid;
+  if (sw->segments > n)
+    return fpm_sc_error(&L->c, v, "sweep.segments: %d segments of the last axis (%s), which has "
+                        "%d numeric cases: give 1 to %d", sw->segments, ax->name, n, n);
   return FPM_OK;
 }
 
@@ -491,6 +528,7 @@ static fpm_status check_points(wloader *L)
     }
     int r = fpm_config_params(cfg)->modes;
     if (r > sw->max_modes) sw->max_modes = r;
+    sw->pt[k].rigid = r == 0;
     fpm_config_free(cfg);
   }
   return FPM_OK;
@@ -540,6 +578,7 @@ fpm_status fpm_sweep_load(const char *path, const char *const *sets, int nsets, 
   if (!st) st = parse_axes(&L);
   if (!st) st = L.sw->lhs ? lhs_points(&L) : factorial_points(&L);
   if (!st) fill_sets(L.sw);
+  if (!st) st = check_segments(&L);
   if (!st) st = check_points(&L);
   if (!st) st = make_source(&L);
   fpm_yarena_free(&L.docs);

@@ -17,6 +17,8 @@ typedef struct {
   char *label[FPM_SWEEP_MAX_CASES], *set[FPM_SWEEP_MAX_CASES];
   double value[FPM_SWEEP_MAX_CASES];
   int is_range, log_spacing, count;
+  int numeric;       /* every case but the rigid one is a number: warm starts chain along it */
+  int rigid;         /* 1: case 0 is the rigid model (model.modes = 0) */
   double from, to;
 } fpm_sweep_axis;
 
@@ -24,13 +26,17 @@ typedef struct {
   char *label[FPM_SWEEP_MAX_AXES], *set[FPM_SWEEP_MAX_AXES];
   double value[FPM_SWEEP_MAX_AXES];
   const char **all;  /* the sweep's --set, then set[] */
+  int rigid;         /* its model is rigid (model.modes = 0): cheaper to simulate */
 } fpm_sweep_point;
 
 struct fpm_sweep {
   char *name;
   char *system_path;   /* absolute */
   char *study_path;    /* sweep.reoptimize, absolute, or NULL */
-  int warm_start;      /* re-optimization starts from the previous point's optimum */
+  int warm_start;      /* re-optimization starts from the previous point's optimum
+                          along a numeric last axis (sweep_units.c) */
+  int segments;        /* sweep.segments: runs the chained axis is cut into (0: the
+                          default for the number of ranks) */
   int lhs;             /* 0: full factorial, 1: Latin hypercube */
   long samples;
   unsigned long seed;

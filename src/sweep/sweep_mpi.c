@@ -1,12 +1,17 @@
 /* sweep_mpi.c — a sweep shared over the ranks of MPI_COMM_WORLD, with
- * dynamic load balancing: rank 0 hands out units of work (sweep_point.h)
- * on request, evaluates units itself in between, records every row that
- * arrives and writes the outputs.  Each worker holds up to two units, so it
- * keeps computing while rank 0 is busy with a point of its own.
+ * dynamic load balancing by measured cost: each rank asks rank 0 for a
+ * unit of work (sweep_point.h) whenever it has none, and rank 0 hands out
+ * the unit with the largest estimated cost (sweep_units.c: re-optimized
+ * points cost 10 to 100 plain ones, a cold start about twice a warm one,
+ * the estimates follow the points' measured times).  Rank 0 answers from
+ * a dispatcher (flexpm/mpi_work.h) at once, evaluates units itself, records
+ * every row that arrives (between its own points and between the
+ * evaluations of its re-optimizations) and writes the outputs.
  *
  * Rows are plain data and travel as bytes (a homogeneous cluster); they
  * are placed by point index, and a unit is evaluated in one process in
- * order, so the outputs are those of the serial run, byte for byte.
+ * order, so the outputs are those of the serial run with the same
+ * segments, byte for byte.
  */
 #include "fpm_version.h"
 
@@ -16,105 +21,107 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "flexpm/mpi_work.h"
 #include "sweep_impl.h"
 #include "sweep_point.h"
 
-enum { TAG_UNIT = 1, TAG_ROW = 2, TAG_GO = 3 };
-#define FPM_SWEEP_PREFETCH 2
+enum { TAG_REQUEST = 1, TAG_UNIT = 2, TAG_ROW = 3, TAG_DONE = 4 };
 
 /* ---- rank 0 --------------------------------------------------------------- */
 
 typedef struct {
-  const fpm_sweep *sw;
-  const fpm_sweep_run_opts *o;
-  const fpm_sweep_columns_t *c;
-  fpm_recorder *rec;
-  fpm_sweep_outcome *out;
-  fpm_sweep_row *rows;
-  int nunits, next_unit, nranks;
-  int *left_in_unit;   /* rows still to come per unit */
-  int *stopped;        /* per rank: the end marker was sent */
-  double t0;
-  fpm_status st;
-  fpm_error *err;
-  fpm_sweep_ckpt ck;
+  fpm_sweep_ctx *x;
+  fpm_mpi_dispatch *d;
+  int *left;            /* per unit: rows still to come from another rank */
+  int open;             /* units handed to other ranks and not yet done */
 } master;
 
-static int stopping(const master *M) { return M->o->interrupt && *M->o->interrupt; }
+static int stopping(const master *M) { return M->x->o->interrupt && *M->x->o->interrupt; }
 
-/* The next unit for rank r, or the end marker once there is none. */
-static void hand_out(master *M, int r)
+/* The dispatcher's answer (under its lock): the largest unit left. */
+static int next_unit(void *ud)
 {
-  int u = -1;
-  if (!stopping(M) && M->next_unit < M->nunits) u = M->next_unit++;
-  if (u < 0) {
-    if (M->stopped[r]) return;
-    M->stopped[r] = 1;
+  master *M = ud;
+  int u = stopping(M) ? -1 : fpm_sweep_plan_next(&M->x->plan, &M->x->costs);
+  if (u >= 0) {
+    M->left[u] = M->x->plan.unit[u].count;
+    M->open++;
   }
-  MPI_Send(&u, 1, MPI_INT, r, TAG_UNIT, MPI_COMM_WORLD);
+  return u;
 }
 
-static void take_row(master *M, const fpm_sweep_row *row)
+/* Rows and ends of units from the other ranks (and requests, without a
+ * dispatcher thread). */
+static void handle(master *M, const MPI_Status *s)
 {
-  M->out->points++;
-  M->out->failed += row->failed;
-  if (M->st == FPM_OK) M->st = fpm_sweep_record(M->rec, M->sw, M->c, row, M->err);
-  if (M->st == FPM_OK) fpm_sweep_checkpoint(M->sw, M->o->outdir, M->c, M->rows, M->out, &M->ck);
-  fpm_sweep_progress(M->o, M->sw, M->out->points, M->out->failed, M->t0);
+  if (s->MPI_TAG == TAG_ROW) {
+    fpm_sweep_row row;
+    MPI_Recv(&row, (int)sizeof row, MPI_BYTE, s->MPI_SOURCE, TAG_ROW, MPI_COMM_WORLD,
+             MPI_STATUS_IGNORE);
+    fpm_mpi_lock(M->d);
+    fpm_sweep_take_row(M->x, &row, 0);
+    if (--M->left[M->x->plan.unit_of[row.k]] == 0) M->open--;
+    fpm_mpi_unlock(M->d);
+  } else {
+    /* The end of a unit: [u, points evaluated]; an interrupted one leaves
+     * the rest undone. */
+    int v[2];
+    MPI_Recv(v, 2, MPI_INT, s->MPI_SOURCE, TAG_DONE, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    fpm_mpi_lock(M->d);
+    int undone = M->x->plan.unit[v[0]].count - v[1];
+    if (undone > 0 && (M->left[v[0]] -= undone) == 0) M->open--;
+    fpm_mpi_unlock(M->d);
+  }
 }
 
-/* Receive one row (blocking when wait); the worker gets a new unit when it
- * has finished one. */
-static int receive(master *M, int wait)
+/* Handle what has arrived; 1 if anything had. */
+static int service_some(master *M)
 {
   MPI_Status s;
-  int flag = 1;
-  if (!wait) MPI_Iprobe(MPI_ANY_SOURCE, TAG_ROW, MPI_COMM_WORLD, &flag, &s);
-  if (!flag) return 0;
-  fpm_sweep_row row;
-  MPI_Recv(&row, (int)sizeof row, MPI_BYTE, MPI_ANY_SOURCE, TAG_ROW, MPI_COMM_WORLD, &s);
-  M->rows[row.k] = row;
-  take_row(M, &row);
-  int first, count, u = row.k / (M->sw->npoints / M->nunits);
-  fpm_sweep_unit(M->sw, u, &first, &count);
-  if (--M->left_in_unit[u] == 0) hand_out(M, s.MPI_SOURCE);
-  return 1;
+  int n = fpm_mpi_dispatch_service(M->d);
+  for (; fpm_mpi_poll(MPI_ANY_SOURCE, TAG_ROW, &s) || fpm_mpi_poll(MPI_ANY_SOURCE, TAG_DONE, &s); n++)
+    handle(M, &s);
+  return n > 0;
+}
+
+static void service(void *ud) { service_some(ud); }
+
+/* Units out on other ranks, or ranks not yet told to stop. */
+static int pending(master *M)
+{
+  fpm_mpi_lock(M->d);
+  int open = M->open;
+  fpm_mpi_unlock(M->d);
+  return open > 0 || fpm_mpi_dispatch_ended(M->d) < M->x->o->ranks - 1;
 }
 
 static void after_own_point(fpm_sweep_row *row, void *ud)
 {
   master *M = ud;
-  take_row(M, row);
-  while (receive(M, 0)) {
-  }
-}
-
-static int outstanding(const master *M)
-{
-  int n = 0;
-  for (int u = 0; u < M->next_unit; u++) n += M->left_in_unit[u];
-  return n;
+  fpm_mpi_lock(M->d);
+  fpm_sweep_take_row(M->x, row, 1);
+  fpm_mpi_unlock(M->d);
+  service(M);
 }
 
 static void run_master(master *M)
 {
-  int first, count;
-  for (int u = 0; u < M->nunits; u++) {
-    fpm_sweep_unit(M->sw, u, &first, &count);
-    M->left_in_unit[u] = count;
+  fpm_sweep_ctx *x = M->x;
+  fpm_sweep_hooks h = {NULL, after_own_point, service, M};
+  for (;;) {
+    service(M);
+    fpm_mpi_lock(M->d);
+    int u = stopping(M) ? -1 : fpm_sweep_plan_next(&x->plan, &x->costs);
+    fpm_mpi_unlock(M->d);
+    if (u < 0) break;
+    fpm_sweep_eval_unit(x->sw, &x->plan, u, x->o->outdir, &x->c, x->rows, &h, x->o->interrupt);
   }
-  for (int r = 1; r < M->nranks; r++)
-    for (int i = 0; i < FPM_SWEEP_PREFETCH; i++) hand_out(M, r);
-  while (!stopping(M) && M->next_unit < M->nunits) {
-    int u = M->next_unit++;
-    fpm_sweep_eval_unit(M->sw, u, M->o->outdir, M->c, M->rows, after_own_point, M,
-                        M->o->interrupt);
-    /* An interrupt inside the unit leaves its other points undone. */
-    fpm_sweep_unit(M->sw, u, &first, &count);
-    M->left_in_unit[u] = 0;
-  }
-  for (int r = 1; r < M->nranks; r++) hand_out(M, r);
-  while (outstanding(M) > 0) receive(M, 1);
+  /* Then the rows still on their way, until every rank was told to stop. */
+  for (long ns = 0; pending(M);)
+    if (service_some(M)) ns = 0;
+    else fpm_mpi_nap(&ns);
+  fpm_mpi_dispatch_finish(M->d);
+  M->d = NULL;
 }
 
 /* ---- the other ranks ---------------------------------------------------------- */
@@ -125,20 +132,26 @@ static void send_row(fpm_sweep_row *row, void *ud)
   MPI_Send(row, (int)sizeof *row, MPI_BYTE, 0, TAG_ROW, MPI_COMM_WORLD);
 }
 
-static int run_worker(const fpm_sweep *sw, const char *outdir, const fpm_sweep_columns_t *c)
+static int ask(void)
 {
-  fpm_sweep_row *rows = calloc((size_t)sw->npoints, sizeof *rows);
-  int computed = 0, u;
-  if (!rows) MPI_Abort(MPI_COMM_WORLD, 1);
-  for (;;) {
-    MPI_Recv(&u, 1, MPI_INT, 0, TAG_UNIT, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-    if (u < 0) break;
-    int first, count;
-    fpm_sweep_unit(sw, u, &first, &count);
-    fpm_sweep_eval_unit(sw, u, outdir, c, rows, send_row, NULL, NULL);
-    computed += count;
+  int dummy = 0, u;
+  MPI_Status s;
+  MPI_Send(&dummy, 1, MPI_INT, 0, TAG_REQUEST, MPI_COMM_WORLD);
+  fpm_mpi_wait(0, TAG_UNIT, &s);
+  MPI_Recv(&u, 1, MPI_INT, 0, TAG_UNIT, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  return u;
+}
+
+static int run_worker(fpm_sweep_ctx *x)
+{
+  fpm_sweep_hooks h = {NULL, send_row, NULL, NULL};
+  int computed = 0;
+  for (int u; (u = ask()) >= 0;) {
+    int v[2] = {u, fpm_sweep_eval_unit(x->sw, &x->plan, u, x->o->outdir, &x->c, x->rows, &h,
+                                       x->o->interrupt)};
+    MPI_Send(v, 2, MPI_INT, 0, TAG_DONE, MPI_COMM_WORLD);
+    computed += v[1];
   }
-  free(rows);
   return computed;
 }
 
@@ -147,44 +160,31 @@ static int run_worker(const fpm_sweep *sw, const char *outdir, const fpm_sweep_c
 fpm_status fpm_sweep_run_mpi(const fpm_sweep *sw, const fpm_sweep_run_opts *o,
                              fpm_sweep_outcome *out, fpm_error *err)
 {
-  int rank, nranks;
+  int rank;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  MPI_Comm_size(MPI_COMM_WORLD, &nranks);
-  memset(out, 0, sizeof *out);
-  fpm_sweep_columns_t c;
-  fpm_recorder *rec = NULL;
-  double t0 = fpm_clock_monotonic();
+  fpm_sweep_ctx x;
   /* Rank 0 creates the outputs; the others learn whether it could. */
-  int go = 1;
-  fpm_status s = rank == 0 ? fpm_sweep_open(sw, o->outdir, &c, &rec, err)
-                           : fpm_sweep_layout(sw, &c, err);
-  go = s == FPM_OK;
+  fpm_status s = fpm_sweep_ctx_open(&x, sw, o, out, rank == 0, err);
+  int go = s == FPM_OK;
   MPI_Allreduce(MPI_IN_PLACE, &go, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
   if (!go) {
-    fpm_recorder_close(rec);
+    fpm_sweep_ctx_close(&x);
     if (s == FPM_OK) s = fpm_error_set(err, FPM_ERR_IO, -1, 0, "another rank could not start");
     return s;
   }
   if (rank != 0) {
-    out->points = run_worker(sw, o->outdir, &c);
+    out->points = run_worker(&x);
+    fpm_sweep_ctx_close(&x);
     return FPM_OK;
   }
-  master M = {sw, o, &c, rec, out, NULL, fpm_sweep_nunits(sw), 0, nranks, NULL, NULL, t0, FPM_OK, err,
-              {t0, 0.0}};
-  M.rows = calloc((size_t)sw->npoints, sizeof *M.rows);
-  M.left_in_unit = calloc((size_t)M.nunits, sizeof *M.left_in_unit);
-  M.stopped = calloc((size_t)nranks, sizeof *M.stopped);
-  if (!M.rows || !M.left_in_unit || !M.stopped) MPI_Abort(MPI_COMM_WORLD, 1);
+  master M = {&x, NULL, calloc((size_t)x.plan.nunits, sizeof(int)), 0};
+  if (M.left) M.d = fpm_mpi_dispatch_start(TAG_REQUEST, TAG_UNIT, next_unit, &M);
+  if (!M.left || !M.d) MPI_Abort(MPI_COMM_WORLD, 1);
   run_master(&M);
-  if (o->progress && o->progress_tty) fputc('\n', o->progress);
-  out->interrupted = out->points < sw->npoints;
-  out->wall_s = fpm_clock_monotonic() - t0;
-  s = M.st;
-  if (s == FPM_OK) s = fpm_sweep_finish(sw, o->outdir, &c, rec, M.rows, out, err);
-  fpm_recorder_close(rec);
-  free(M.rows);
-  free(M.left_in_unit);
-  free(M.stopped);
+  s = x.st;
+  if (s == FPM_OK) s = fpm_sweep_finish(&x);
+  fpm_sweep_ctx_close(&x);
+  free(M.left);
   return s;
 }
 #endif

@@ -37,41 +37,92 @@ typedef struct {
 
 void fpm_sweep_columns(const fpm_sweep *sw, const fpm_problem_def *pb, fpm_sweep_columns_t *c);
 
+/* ---- units of work (sweep_units.c) ------------------------------------------- */
+
+/* A point's kind for the cost model: rigid or flexible model × plain, a
+ * cold start (the first point of a re-optimized unit) or a warm start. */
+#define FPM_SWEEP_KINDS 6
+
+/* Consecutive points that one process evaluates in order, each
+ * re-optimization warm-started from the previous point of its unit. */
+typedef struct {
+  int first, count;
+  int kinds[FPM_SWEEP_KINDS];  /* its points of each kind */
+  int cls;                     /* its class: the units with the same kinds */
+} fpm_sweep_unit;
+
+typedef struct {
+  int first_unit;   /* a unit of the class */
+  int start, count; /* its units: order[start … start + count − 1], in point order */
+  int taken;        /* of these, handed out */
+} fpm_sweep_class;
+
+typedef struct {
+  int chained;          /* warm starts chain along the last axis */
+  int segments;         /* K: the runs each chain is cut into (0: not chained) */
+  int segments_given;   /* 1: sweep.segments; 0: the default for the ranks */
+  int nunits;
+  fpm_sweep_unit *unit;
+  int *unit_of;         /* the unit of each point */
+  int nclasses;
+  fpm_sweep_class *cls;
+  int *order;
+} fpm_sweep_plan;
+
+/* The numeric cases of the chained last axis (0: the sweep is not chained). */
+int fpm_sweep_chain_length(const fpm_sweep *sw);
+/* The default sweep.segments for a run on `ranks` ranks (1: one rank). */
+int fpm_sweep_default_segments(const fpm_sweep *sw, int ranks);
+/* The units of a run on `ranks` ranks (the segments of the sweep, or
+ * their default for the ranks); caller frees with fpm_sweep_plan_free. */
+fpm_status fpm_sweep_plan_make(const fpm_sweep *sw, int ranks, fpm_sweep_plan *p, fpm_error *err);
+void fpm_sweep_plan_free(fpm_sweep_plan *p);
+
+/* Measured cost per kind of point: the mean wall time, with a prior that
+ * counts as one observation. */
+typedef struct {
+  double sum[FPM_SWEEP_KINDS], n[FPM_SWEEP_KINDS];
+} fpm_sweep_costs;
+void fpm_sweep_costs_init(fpm_sweep_costs *c);
+void fpm_sweep_costs_add(fpm_sweep_costs *c, const fpm_sweep *sw, const fpm_sweep_plan *p,
+                         const fpm_sweep_row *row);
+/* The estimated cost of unit u. */
+double fpm_sweep_unit_cost(const fpm_sweep_plan *p, int u, const fpm_sweep_costs *c);
+/* The unit not yet handed out with the largest estimated cost (the first
+ * in point order among equals), or −1 when all are out. */
+int fpm_sweep_plan_next(fpm_sweep_plan *p, const fpm_sweep_costs *c);
+
+/* ---- evaluating ------------------------------------------------------------------ */
+
+/* What a runner does around the points of a unit (any may be NULL):
+ * before(k, last) before point k (last: the unit's last point), after(row)
+ * once the row is filled, tick() between the evaluations of a
+ * re-optimization (a parallel rank 0 answers the other ranks there). */
+typedef struct {
+  void (*before)(int k, int last, void *ud);
+  void (*after)(fpm_sweep_row *row, void *ud);
+  void (*tick)(void *ud);
+  void *ud;
+} fpm_sweep_hooks;
+
 /* Evaluate point k (re-optimizing into OUTDIR/points/NNNN, starting from
- * x0 when not NULL); a failure is recorded in the row, not returned. */
+ * x0 when not NULL) into row, which is written only at the end; a failure
+ * is recorded in the row, not returned. */
 void fpm_sweep_eval_point(const fpm_sweep *sw, int k, const char *outdir, const double *x0,
-                          const fpm_sweep_columns_t *c, fpm_sweep_row *row);
+                          const fpm_sweep_columns_t *c, const fpm_sweep_hooks *h,
+                          fpm_sweep_row *row);
 
-/* Units of work: consecutive points that one process evaluates in order,
- * because each re-optimization warm-starts from the previous point of its
- * unit (points along the last axis); without warm starts a unit is one
- * point.  Serial and parallel runs use the same units, hence the same
- * numbers. */
-int fpm_sweep_nunits(const fpm_sweep *sw);
-void fpm_sweep_unit(const fpm_sweep *sw, int u, int *first, int *count);
-
-/* Evaluate unit u into rows[first … first + count − 1], calling after(row,
- * ud) after each point (NULL: none); stops before a point when *stop. */
-void fpm_sweep_eval_unit(const fpm_sweep *sw, int u, const char *outdir,
-                         const fpm_sweep_columns_t *c, fpm_sweep_row *rows,
-                         void (*after)(fpm_sweep_row *row, void *ud), void *ud,
-                         volatile sig_atomic_t *stop);
+/* Evaluate unit u into rows[first … first + count − 1], in order; stops
+ * before a point when *stop.  Returns the points evaluated. */
+int fpm_sweep_eval_unit(const fpm_sweep *sw, const fpm_sweep_plan *p, int u, const char *outdir,
+                        const fpm_sweep_columns_t *c, fpm_sweep_row *rows,
+                        const fpm_sweep_hooks *h, volatile sig_atomic_t *stop);
 
 /* The columns of the sweep (loading its study, if any, for the names of the
  * variables). */
 fpm_status fpm_sweep_layout(const fpm_sweep *sw, fpm_sweep_columns_t *c, fpm_error *err);
 
-/* Create OUTDIR and OUTDIR/sweep.db (refusing an existing one), with the
- * columns and the metadata. */
-fpm_status fpm_sweep_open(const fpm_sweep *sw, const char *outdir, fpm_sweep_columns_t *c,
-                          fpm_recorder **rec, fpm_error *err);
-fpm_status fpm_sweep_record(fpm_recorder *rec, const fpm_sweep *sw, const fpm_sweep_columns_t *c,
-                            const fpm_sweep_row *row, fpm_error *err);
-/* The end time into sweep.db, and sweep.csv and sweep.json from the rows
- * that are done, in point order. */
-fpm_status fpm_sweep_finish(const fpm_sweep *sw, const char *outdir, const fpm_sweep_columns_t *c,
-                            fpm_recorder *rec, fpm_sweep_row *rows, const fpm_sweep_outcome *out,
-                            fpm_error *err);
+/* ---- a run ---------------------------------------------------------------------- */
 
 /* Checkpoints: sweep.csv and sweep.json of the rows done so far, written
  * (atomically) as points finish, so that a sweep that is killed (mpirun
@@ -82,12 +133,44 @@ fpm_status fpm_sweep_finish(const fpm_sweep *sw, const char *outdir, const fpm_s
 typedef struct {
   double last, cost;
 } fpm_sweep_ckpt;
-void fpm_sweep_checkpoint(const fpm_sweep *sw, const char *outdir, const fpm_sweep_columns_t *c,
-                          fpm_sweep_row *rows, const fpm_sweep_outcome *out, fpm_sweep_ckpt *ck);
 
-/* The progress line: points done of all, failures, time, time left. */
-void fpm_sweep_progress(const fpm_sweep_run_opts *o, const fpm_sweep *sw, int done, int failed,
-                        double t0);
+/* One run, serial or on rank 0 of a parallel one (which also evaluates),
+ * and what the other ranks need of it (sw, o, plan, c, rows). */
+typedef struct {
+  const fpm_sweep *sw;
+  const fpm_sweep_run_opts *o;
+  fpm_sweep_outcome *out;
+  fpm_sweep_plan plan;
+  fpm_sweep_columns_t c;
+  fpm_sweep_row *rows;
+  fpm_recorder *rec;      /* rank 0: sweep.db */
+  fpm_sweep_costs costs;  /* measured per kind of point */
+  fpm_sweep_ckpt ck;
+  double t0;
+  double own_s;           /* the points' own times: evaluated here */
+  double all_s;           /*   … and on every rank */
+  fpm_status st;          /* the first recording failure */
+  fpm_error *err;
+} fpm_sweep_ctx;
+
+/* Rank 0 or serial: the plan, the columns, the rows, OUTDIR and sweep.db
+ * (refusing an existing one) with the metadata.  The other ranks of a
+ * parallel run: the plan, the columns and the rows only (rank0 = 0). */
+fpm_status fpm_sweep_ctx_open(fpm_sweep_ctx *x, const fpm_sweep *sw, const fpm_sweep_run_opts *o,
+                              fpm_sweep_outcome *out, int rank0, fpm_error *err);
+void fpm_sweep_ctx_close(fpm_sweep_ctx *x);
+/* A finished row (own: evaluated by this process): into rows[], sweep.db,
+ * the costs, a checkpoint and the progress line. */
+void fpm_sweep_take_row(fpm_sweep_ctx *x, const fpm_sweep_row *row, int own);
+/* The end: the run's times and parallel efficiency into sweep.db, and
+ * sweep.csv and sweep.json from the rows that are done, in point order. */
+fpm_status fpm_sweep_finish(fpm_sweep_ctx *x);
+
+/* The parallel efficiency of a run on `ranks` ranks that took wall_s:
+ * the time on one rank estimated as wall_s with the points' time on this
+ * rank (own_s) replaced by their time on all ranks (all_s), over
+ * ranks × wall_s.  A serial run gives exactly 1. */
+double fpm_sweep_efficiency(double wall_s, double own_s, double all_s, int ranks);
 
 #if FPM_HAVE_MPI
 /* The parallel run (sweep_mpi.c): MPI_COMM_WORLD shares the units; rank 0

@@ -112,7 +112,8 @@ static char *system_set(const fpm_sweep *sw) { return fpm_path_printf("study.sys
 /* Re-optimize the sweep's study at point K into DIR/points/NNNN and fill
  * the optimization columns from the optimum simulated again. */
 static fpm_status reoptimize(const fpm_sweep *sw, int k, const char *outdir, const double *x0,
-                             const fpm_sweep_columns_t *c, fpm_sweep_row *row, fpm_error *err)
+                             const fpm_sweep_columns_t *c, const fpm_sweep_hooks *h,
+                             fpm_sweep_row *row, fpm_error *err)
 {
   const char *const *psets;
   int np = fpm_sweep_point_sets(sw, k, &psets);
@@ -136,7 +137,9 @@ static fpm_status reoptimize(const fpm_sweep *sw, int k, const char *outdir, con
   fpm_study_outcome out;
   fpm_status s = fpm_study_load(sw->study_path, sets, ns, &st, err);
   if (s == FPM_OK) {
-    fpm_study_run_opts o = {dir, 0, NULL, 0, NULL, sw->study_path, sets, ns, x0, 1, NULL, NULL, 0};
+    fpm_study_run_opts o = {.outdir = dir, .study_path = sw->study_path, .sets = sets,
+                            .nsets = ns, .x0 = x0, .ranks = 1,
+                            .tick = h ? h->tick : NULL, .tick_ud = h ? h->ud : NULL};
     s = fpm_study_run(st, &o, &out, err);
   }
   double *v = row->v + c->nplain;
@@ -164,22 +167,27 @@ static fpm_status reoptimize(const fpm_sweep *sw, int k, const char *outdir, con
 }
 
 void fpm_sweep_eval_point(const fpm_sweep *sw, int k, const char *outdir, const double *x0,
-                          const fpm_sweep_columns_t *c, fpm_sweep_row *row)
+                          const fpm_sweep_columns_t *c, const fpm_sweep_hooks *h,
+                          fpm_sweep_row *out)
 {
+  /* Filled here and copied at the end: a checkpoint taken from a tick
+   * meanwhile sees the row as not done. */
+  fpm_sweep_row row;
   fpm_config *cfg = NULL;
   fpm_error e;
   double t0 = fpm_clock_monotonic();
-  memset(row, 0, sizeof *row);
-  row->k = k;
-  row->done = 1;
-  for (int i = 0; i < c->n; i++) row->v[i] = NAN;
+  memset(&row, 0, sizeof row);
+  row.k = k;
+  for (int i = 0; i < c->n; i++) row.v[i] = NAN;
   fpm_status s = fpm_sweep_point_config(sw, k, &cfg, &e);
-  if (s == FPM_OK) s = simulate_into(sw, cfg, row->v, &e);
+  if (s == FPM_OK) s = simulate_into(sw, cfg, row.v, &e);
   fpm_config_free(cfg);
-  if (s == FPM_OK && sw->study_path) s = reoptimize(sw, k, outdir, x0, c, row, &e);
-  row->failed = s != FPM_OK;
-  if (row->failed) snprintf(row->msg, sizeof row->msg, "%s", e.msg);
-  row->wall_s = fpm_clock_monotonic() - t0;
+  if (s == FPM_OK && sw->study_path) s = reoptimize(sw, k, outdir, x0, c, h, &row, &e);
+  row.failed = s != FPM_OK;
+  if (row.failed) snprintf(row.msg, sizeof row.msg, "%s", e.msg);
+  row.wall_s = fpm_clock_monotonic() - t0;
+  row.done = 1;
+  *out = row;
 }
 
 /* ---- the outputs ----------------------------------------------------------------- */
@@ -249,8 +257,29 @@ static cJSON *points_json(const fpm_sweep *sw)
   return pts;
 }
 
-static cJSON *sweep_json(const fpm_sweep *sw, const fpm_sweep_columns_t *c, const fpm_sweep_outcome *out)
+/* How the re-optimizations start (sweep_units.c), in words, for sweep.json. */
+static void start_text(const fpm_sweep *sw, const fpm_sweep_plan *p, char *buf, size_t size)
 {
+  const fpm_sweep_axis *ax = &sw->ax[sw->naxes - 1];
+  if (!sw->warm_start)
+    snprintf(buf, size, "every point from the study's own start (warm_start: none)");
+  else if (sw->lhs)
+    snprintf(buf, size, "every point from the study's own start (the samples of a Latin "
+                        "hypercube are not neighbours)");
+  else if (!p->chained)
+    snprintf(buf, size, "every point from the study's own start (the last axis, %s, is "
+                        "categorical)", ax->name);
+  else
+    snprintf(buf, size, "along %s, cut into %d segment%s: the first point of each from the "
+                        "study's own start, every other from the previous point's optimum%s",
+             ax->name, p->segments, p->segments > 1 ? "s" : "",
+             ax->rigid ? "; the rigid case from the study's own start" : "");
+}
+
+static cJSON *sweep_json(const fpm_sweep_ctx *x, const fpm_sweep_outcome *out)
+{
+  const fpm_sweep *sw = x->sw;
+  const fpm_sweep_columns_t *c = &x->c;
   cJSON *j = cJSON_CreateObject();
   cJSON_AddStringToObject(j, "flexpm_version", FPM_VERSION);
   cJSON_AddStringToObject(j, "sweep", sw->name);
@@ -261,15 +290,24 @@ static cJSON *sweep_json(const fpm_sweep *sw, const fpm_sweep_columns_t *c, cons
     cJSON_AddNumberToObject(j, "seed", (double)sw->seed);
   }
   if (sw->study_path) {
+    char start[512];
+    start_text(sw, &x->plan, start, sizeof start);
     cJSON_AddStringToObject(j, "reoptimize", sw->study_path);
     cJSON_AddBoolToObject(j, "warm_start", sw->warm_start);
+    if (x->plan.chained) {
+      cJSON_AddStringToObject(j, "chained_axis", sw->ax[sw->naxes - 1].name);
+      cJSON_AddNumberToObject(j, "segments", x->plan.segments);
+    } else {
+      cJSON_AddNullToObject(j, "chained_axis");
+    }
+    cJSON_AddStringToObject(j, "start", start);
   }
   cJSON *axes = cJSON_AddArrayToObject(j, "axes");
   for (int a = 0; a < sw->naxes; a++) {
-    cJSON *x = cJSON_CreateObject();
-    cJSON_AddStringToObject(x, "name", sw->ax[a].name);
-    cJSON_AddStringToObject(x, "key", sw->ax[a].key);
-    cJSON_AddItemToArray(axes, x);
+    cJSON *ax = cJSON_CreateObject();
+    cJSON_AddStringToObject(ax, "name", sw->ax[a].name);
+    cJSON_AddStringToObject(ax, "key", sw->ax[a].key);
+    cJSON_AddItemToArray(axes, ax);
   }
   cJSON *st = cJSON_AddObjectToObject(j, "status");
   cJSON_AddNumberToObject(st, "points", sw->npoints);
@@ -283,10 +321,10 @@ static cJSON *sweep_json(const fpm_sweep *sw, const fpm_sweep_columns_t *c, cons
   return j;
 }
 
-static fpm_status write_outputs(const fpm_sweep *sw, const char *dir, const fpm_sweep_columns_t *c,
-                                fpm_sweep_row *rows, int n, const fpm_sweep_outcome *out,
+static fpm_status write_outputs(const fpm_sweep_ctx *x, const fpm_sweep_outcome *out,
                                 fpm_error *err)
 {
+  const char *dir = x->o->outdir;
   fpm_atomic_file *af[2] = {NULL, NULL};
   FILE *f[2];
   fpm_status s = fpm_atomic_open_in(dir, "sweep.csv", &af[0], &f[0], err);
@@ -295,8 +333,8 @@ static fpm_status write_outputs(const fpm_sweep *sw, const char *dir, const fpm_
     if (af[0]) fpm_atomic_abort(af[0]);
     return s;
   }
-  write_csv(f[0], sw, c, rows, n);
-  cJSON *j = sweep_json(sw, c, out);
+  write_csv(f[0], x->sw, &x->c, x->rows, x->sw->npoints);
+  cJSON *j = sweep_json(x, out);
   char *text = fpm_json_print(j, 1);
   cJSON_Delete(j);
   if (text) {
@@ -314,46 +352,84 @@ static fpm_status write_outputs(const fpm_sweep *sw, const char *dir, const fpm_
 
 /* ---- recording -------------------------------------------------------------------- */
 
-fpm_status fpm_sweep_record(fpm_recorder *rec, const fpm_sweep *sw, const fpm_sweep_columns_t *c,
-                            const fpm_sweep_row *row, fpm_error *err)
+static fpm_status record_row(const fpm_sweep_ctx *x, const fpm_sweep_row *row, fpm_error *err)
 {
-  double x[FPM_SWEEP_MAX_AXES];
-  for (int a = 0; a < sw->naxes; a++) x[a] = sw->pt[row->k].value[a];
+  const fpm_sweep *sw = x->sw;
+  const fpm_sweep_columns_t *c = &x->c;
+  double v[FPM_SWEEP_MAX_AXES];
+  for (int a = 0; a < sw->naxes; a++) v[a] = sw->pt[row->k].value[a];
   /* f: the objective of a re-optimized point, else the settling time. */
   double f = c->nplain < c->n ? row->v[c->nplain] : row->v[FPM_M_SETTLING_TIME];
-  fpm_case cs = {row->k + 1, sw->naxes, c->n, x, f, row->v, NULL, NULL, 0.0, row->wall_s,
+  fpm_case cs = {row->k + 1, sw->naxes, c->n, v, f, row->v, NULL, NULL, 0.0, row->wall_s,
                  row->failed ? FPM_EVAL_FAILED : FPM_EVAL_OK, row->failed ? row->msg : NULL};
-  return fpm_recorder_store(rec, &cs, err);
+  return fpm_recorder_store(x->rec, &cs, err);
 }
 
-static fpm_status record_meta(fpm_recorder *rec, const fpm_sweep *sw, const fpm_sweep_columns_t *c,
-                              fpm_error *err)
+static fpm_status set_meta_num(fpm_recorder *rec, const char *key, double v, fpm_error *err)
 {
+  char b[40];
+  return fpm_recorder_set_meta(rec, key, fpm_num_text(v, b, sizeof b), err);
+}
+
+static fpm_status record_meta(const fpm_sweep_ctx *x, fpm_error *err)
+{
+  const fpm_sweep *sw = x->sw;
   char when[32];
   fpm_clock_utc(time(NULL), FPM_CLOCK_ISO, when, sizeof when);
   cJSON *cols = cJSON_CreateArray();
-  for (int i = 0; i < c->n; i++) cJSON_AddItemToArray(cols, cJSON_CreateString(c->name[i]));
+  for (int i = 0; i < x->c.n; i++) cJSON_AddItemToArray(cols, cJSON_CreateString(x->c.name[i]));
   char *ctext = cJSON_PrintUnformatted(cols);
   cJSON_Delete(cols);
+  fpm_recorder *rec = x->rec;
   fpm_status s = fpm_recorder_set_meta(rec, "flexpm_version", FPM_VERSION, err);
   if (s == FPM_OK) s = fpm_recorder_set_meta(rec, "kind", "sweep", err);
   if (s == FPM_OK) s = fpm_recorder_set_meta(rec, "sweep", sw->name, err);
   if (s == FPM_OK) s = fpm_recorder_set_meta(rec, "source", sw->source, err);
   if (s == FPM_OK) s = fpm_recorder_set_meta(rec, "columns", ctext ? ctext : "[]", err);
   if (s == FPM_OK) s = fpm_recorder_set_meta(rec, "start_time", when, err);
+  if (s == FPM_OK) s = set_meta_num(rec, "ranks", x->o->ranks, err);
+  if (s == FPM_OK) s = set_meta_num(rec, "units", x->plan.nunits, err);
+  /* The segments a serial re-run needs (--set sweep.segments=K) to give
+   * these bytes again. */
+  if (s == FPM_OK && x->plan.chained) s = set_meta_num(rec, "segments", x->plan.segments, err);
+  if (s == FPM_OK && x->o->startup_s > 0) s = set_meta_num(rec, "mpi_startup_s", x->o->startup_s, err);
   free(ctext);
   return s;
 }
 
 /* ---- the run ------------------------------------------------------------------------ */
 
-void fpm_sweep_progress(const fpm_sweep_run_opts *o, const fpm_sweep *sw, int done, int failed,
-                     double t0)
+double fpm_sweep_efficiency(double wall_s, double own_s, double all_s, int ranks)
 {
+  if (!(wall_s > 0) || ranks < 1) return NAN;
+  return (wall_s - own_s + all_s) / (ranks * wall_s);
+}
+
+/* The work so far projected to the whole sweep, against what more ranks
+ * save: a sweep whose work W gains less than the start-up S from R ranks
+ * (W (1 − 1/R) < S) is too small for them. */
+static void small_note(const fpm_sweep_ctx *x, char *buf, size_t size)
+{
+  const fpm_sweep_run_opts *o = x->o;
+  int done = x->out->points;
+  buf[0] = 0;
+  if (o->ranks <= 1 || done == 0) return;
+  double work = x->all_s / done * x->sw->npoints;
+  if (work * (1.0 - 1.0 / o->ranks) < o->startup_s)
+    snprintf(buf, size, " | too small to gain from %d ranks: about %.1f s of work, %.2f s of "
+             "MPI start-up", o->ranks, work, o->startup_s);
+}
+
+static void progress(const fpm_sweep_ctx *x)
+{
+  const fpm_sweep_run_opts *o = x->o;
   if (!o->progress) return;
-  double el = fpm_clock_monotonic() - t0, left = done ? el / done * (sw->npoints - done) : NAN;
-  fprintf(o->progress, "%sflexpm sweep %s: point %d/%d (%d failed) | %.1f s | about %.0f s left%s",
-          o->progress_tty ? "\r" : "", sw->name, done, sw->npoints, failed, el, left,
+  int done = x->out->points, n = x->sw->npoints;
+  char note[160];
+  double el = fpm_clock_monotonic() - x->t0, left = done ? el / done * (n - done) : NAN;
+  small_note(x, note, sizeof note);
+  fprintf(o->progress, "%sflexpm sweep %s: point %d/%d (%d failed) | %.1f s | about %.0f s left%s%s",
+          o->progress_tty ? "\r" : "", x->sw->name, done, n, x->out->failed, el, left, note,
           o->progress_tty ? "   " : "\n");
   fflush(o->progress);
 }
@@ -384,13 +460,11 @@ fpm_status fpm_sweep_layout(const fpm_sweep *sw, fpm_sweep_columns_t *c, fpm_err
   return FPM_OK;
 }
 
-fpm_status fpm_sweep_open(const fpm_sweep *sw, const char *outdir, fpm_sweep_columns_t *c,
-                          fpm_recorder **rec, fpm_error *err)
+static fpm_status open_db(fpm_sweep_ctx *x, fpm_error *err)
 {
+  const char *outdir = x->o->outdir;
   char *dbpath = NULL;
-  *rec = NULL;
-  fpm_status s = fpm_sweep_layout(sw, c, err);
-  if (s == FPM_OK) s = fpm_results_mkdir(outdir, err);
+  fpm_status s = fpm_results_mkdir(outdir, err);
   if (s == FPM_OK && !(dbpath = fpm_path_printf("%s/sweep.db", outdir)))
     s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   struct stat sb;
@@ -399,87 +473,107 @@ fpm_status fpm_sweep_open(const fpm_sweep *sw, const char *outdir, fpm_sweep_col
                       "'%s' holds a sweep already (its sweep.db exists): a sweep is not "
                       "continued; run it into another -o, or remove that directory to run it "
                       "again", outdir);
-  if (s == FPM_OK) s = fpm_recorder_open(dbpath, 0, sw->naxes, c->n, rec, err);
-  if (s == FPM_OK) s = record_meta(*rec, sw, c, err);
+  if (s == FPM_OK) s = fpm_recorder_open(dbpath, 0, x->sw->naxes, x->c.n, &x->rec, err);
+  if (s == FPM_OK) s = record_meta(x, err);
   free(dbpath);
   return s;
 }
 
-fpm_status fpm_sweep_finish(const fpm_sweep *sw, const char *outdir, const fpm_sweep_columns_t *c,
-                            fpm_recorder *rec, fpm_sweep_row *rows, const fpm_sweep_outcome *out,
-                            fpm_error *err)
+fpm_status fpm_sweep_ctx_open(fpm_sweep_ctx *x, const fpm_sweep *sw, const fpm_sweep_run_opts *o,
+                              fpm_sweep_outcome *out, int rank0, fpm_error *err)
 {
-  char when[32];
-  fpm_error e2;
-  fpm_clock_utc(time(NULL), FPM_CLOCK_ISO, when, sizeof when);
-  fpm_recorder_set_meta(rec, out->interrupted ? "interrupt_time" : "end_time", when, &e2);
-  return write_outputs(sw, outdir, c, rows, sw->npoints, out, err);
+  memset(x, 0, sizeof *x);
+  memset(out, 0, sizeof *out);
+  x->sw = sw;
+  x->o = o;
+  x->out = out;
+  x->err = err;
+  x->t0 = fpm_clock_monotonic();
+  x->ck.last = x->t0;
+  fpm_sweep_costs_init(&x->costs);
+  fpm_status s = fpm_sweep_plan_make(sw, o->ranks, &x->plan, err);
+  if (s == FPM_OK) s = fpm_sweep_layout(sw, &x->c, err);
+  if (s == FPM_OK && !(x->rows = calloc((size_t)sw->npoints, sizeof *x->rows)))
+    s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  if (s == FPM_OK && rank0) s = open_db(x, err);
+  out->units = x->plan.nunits;
+  out->segments = x->plan.segments;
+  out->segments_given = x->plan.segments_given;
+  return s;
 }
 
-void fpm_sweep_checkpoint(const fpm_sweep *sw, const char *outdir, const fpm_sweep_columns_t *c,
-                          fpm_sweep_row *rows, const fpm_sweep_outcome *out, fpm_sweep_ckpt *ck)
+void fpm_sweep_ctx_close(fpm_sweep_ctx *x)
+{
+  fpm_recorder_close(x->rec);
+  free(x->rows);
+  fpm_sweep_plan_free(&x->plan);
+  x->rec = NULL;
+  x->rows = NULL;
+}
+
+static void checkpoint(fpm_sweep_ctx *x)
 {
   double now = fpm_clock_monotonic();
-  if (out->points >= sw->npoints || now - ck->last < fmax(0.5, 10.0 * ck->cost)) return;
-  fpm_sweep_outcome part = *out;
+  if (x->out->points >= x->sw->npoints || now - x->ck.last < fmax(0.5, 10.0 * x->ck.cost)) return;
+  fpm_sweep_outcome part = *x->out;
   fpm_error e;   /* best effort: the final write reports what fails */
   part.interrupted = 1;
-  write_outputs(sw, outdir, c, rows, sw->npoints, &part, &e);
-  ck->last = fpm_clock_monotonic();
-  ck->cost = ck->last - now;
+  write_outputs(x, &part, &e);
+  x->ck.last = fpm_clock_monotonic();
+  x->ck.cost = x->ck.last - now;
 }
 
-int fpm_sweep_nunits(const fpm_sweep *sw)
+void fpm_sweep_take_row(fpm_sweep_ctx *x, const fpm_sweep_row *row, int own)
 {
-  if (!sw->study_path || !sw->warm_start) return sw->npoints;
-  if (sw->lhs) return 1;
-  return sw->npoints / sw->ax[sw->naxes - 1].ncases;
+  x->rows[row->k] = *row;
+  x->out->points++;
+  x->out->failed += row->failed;
+  x->all_s += row->wall_s;
+  if (own) x->own_s += row->wall_s;
+  fpm_sweep_costs_add(&x->costs, x->sw, &x->plan, row);
+  if (x->st == FPM_OK) x->st = record_row(x, row, x->err);
+  if (x->st == FPM_OK) checkpoint(x);
+  progress(x);
 }
 
-void fpm_sweep_unit(const fpm_sweep *sw, int u, int *first, int *count)
+fpm_status fpm_sweep_finish(fpm_sweep_ctx *x)
 {
-  *count = sw->npoints / fpm_sweep_nunits(sw);
-  *first = u * *count;
+  const fpm_sweep_run_opts *o = x->o;
+  fpm_sweep_outcome *out = x->out;
+  char when[32], note[160];
+  fpm_error e2;   /* best effort: sweep.csv and sweep.json are what counts */
+  if (o->progress && o->progress_tty) fputc('\n', o->progress);
+  out->interrupted = out->points < x->sw->npoints;
+  out->wall_s = fpm_clock_monotonic() - x->t0;
+  out->serial_s = out->wall_s - x->own_s + x->all_s;
+  out->efficiency = fpm_sweep_efficiency(out->wall_s, x->own_s, x->all_s, o->ranks);
+  small_note(x, note, sizeof note);
+  out->too_small = note[0] != 0;
+  fpm_clock_utc(time(NULL), FPM_CLOCK_ISO, when, sizeof when);
+  fpm_recorder_set_meta(x->rec, out->interrupted ? "interrupt_time" : "end_time", when, &e2);
+  set_meta_num(x->rec, "wall_s", out->wall_s, &e2);
+  set_meta_num(x->rec, "serial_estimate_s", out->serial_s, &e2);
+  if (isfinite(out->efficiency)) set_meta_num(x->rec, "parallel_efficiency", out->efficiency, &e2);
+  return write_outputs(x, out, x->err);
 }
 
-void fpm_sweep_eval_unit(const fpm_sweep *sw, int u, const char *outdir,
-                         const fpm_sweep_columns_t *c, fpm_sweep_row *rows,
-                         void (*after)(fpm_sweep_row *row, void *ud), void *ud,
-                         volatile sig_atomic_t *stop)
+int fpm_sweep_eval_unit(const fpm_sweep *sw, const fpm_sweep_plan *p, int u, const char *outdir,
+                        const fpm_sweep_columns_t *c, fpm_sweep_row *rows,
+                        const fpm_sweep_hooks *h, volatile sig_atomic_t *stop)
 {
-  int first, count;
-  fpm_sweep_unit(sw, u, &first, &count);
-  for (int k = first; k < first + count; k++) {
-    if (stop && *stop) return;
+  int first = p->unit[u].first, count = p->unit[u].count, n = 0;
+  for (int k = first; k < first + count; k++, n++) {
+    if (stop && *stop) break;
+    if (h && h->before) h->before(k, k == first + count - 1, h->ud);
     /* Warm start: the previous point's optimum, when it has one. */
     const double *x0 = k > first && !rows[k - 1].failed ? rows[k - 1].x : NULL;
-    fpm_sweep_eval_point(sw, k, outdir, x0, c, &rows[k]);
-    if (after) after(&rows[k], ud);
+    fpm_sweep_eval_point(sw, k, outdir, x0, c, h, &rows[k]);
+    if (h && h->after) h->after(&rows[k], h->ud);
   }
+  return n;
 }
 
-typedef struct {
-  const fpm_sweep *sw;
-  const fpm_sweep_run_opts *o;
-  const fpm_sweep_columns_t *c;
-  fpm_recorder *rec;
-  fpm_sweep_outcome *out;
-  double t0;
-  fpm_status st;
-  fpm_error *err;
-  fpm_sweep_row *rows;
-  fpm_sweep_ckpt ck;
-} serial_run;
-
-static void after_point(fpm_sweep_row *row, void *ud)
-{
-  serial_run *R = ud;
-  R->out->points++;
-  R->out->failed += row->failed;
-  if (R->st == FPM_OK) R->st = fpm_sweep_record(R->rec, R->sw, R->c, row, R->err);
-  if (R->st == FPM_OK) fpm_sweep_checkpoint(R->sw, R->o->outdir, R->c, R->rows, R->out, &R->ck);
-  fpm_sweep_progress(R->o, R->sw, R->out->points, R->out->failed, R->t0);
-}
+static void after_point(fpm_sweep_row *row, void *ud) { fpm_sweep_take_row(ud, row, 1); }
 
 fpm_status fpm_sweep_run(const fpm_sweep *sw, const fpm_sweep_run_opts *o, fpm_sweep_outcome *out,
                          fpm_error *err)
@@ -489,22 +583,13 @@ fpm_status fpm_sweep_run(const fpm_sweep *sw, const fpm_sweep_run_opts *o, fpm_s
 #endif
   if (o->ranks > 1)
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "flexpm was built without MPI (meson -Dmpi)");
-  fpm_sweep_columns_t c;
-  serial_run R = {sw, o, &c, NULL, out, fpm_clock_monotonic(), FPM_OK, err, NULL, {0, 0}};
-  R.ck.last = R.t0;
-  memset(out, 0, sizeof *out);
-  fpm_status s = fpm_sweep_open(sw, o->outdir, &c, &R.rec, err);
-  fpm_sweep_row *rows = s == FPM_OK ? calloc((size_t)sw->npoints, sizeof *rows) : NULL;
-  if (s == FPM_OK && !rows) s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-  R.rows = rows;
-  for (int u = 0; s == FPM_OK && R.st == FPM_OK && u < fpm_sweep_nunits(sw); u++)
-    fpm_sweep_eval_unit(sw, u, o->outdir, &c, rows, after_point, &R, o->interrupt);
-  if (s == FPM_OK) s = R.st;
-  out->interrupted = out->points < sw->npoints;
-  if (o->progress && o->progress_tty) fputc('\n', o->progress);
-  out->wall_s = fpm_clock_monotonic() - R.t0;
-  if (s == FPM_OK) s = fpm_sweep_finish(sw, o->outdir, &c, R.rec, rows, out, err);
-  fpm_recorder_close(R.rec);
-  free(rows);
+  fpm_sweep_ctx x;
+  fpm_status s = fpm_sweep_ctx_open(&x, sw, o, out, 1, err);
+  fpm_sweep_hooks h = {NULL, after_point, NULL, &x};
+  for (int u = 0; s == FPM_OK && x.st == FPM_OK && u < x.plan.nunits; u++)
+    fpm_sweep_eval_unit(sw, &x.plan, u, o->outdir, &x.c, x.rows, &h, o->interrupt);
+  if (s == FPM_OK) s = x.st;
+  if (s == FPM_OK) s = fpm_sweep_finish(&x);
+  fpm_sweep_ctx_close(&x);
   return s;
 }

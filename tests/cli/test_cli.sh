@@ -1298,7 +1298,9 @@ case_sweep_bad_args() {
   expect_rc 2 && err_has "two.yaml:4" "one of values, range and materials" && no_output o || return 1
   printf 'sweep:\n  system: %s\naxes:\n  - {materials: [aluminium, unobtainium]}\n' "$CONFIGS/rigid.yaml" >m.yaml
   fx sweep m.yaml -o o; LAST_ARGS="sweep m.yaml (unknown material)"
-  expect_rc 2 && err_has "m.yaml:4:5: axes[1]: point 2" "unobtainium" "aluminium_730" && no_output o
+  expect_rc 2 && err_has "m.yaml:4:5: axes[1]: point 2" "unobtainium" "aluminium_730" && no_output o || return 1
+  fx sweep "$CONFIGS/sweep_materials.yaml" --set sweep.segments=2 -o o; LAST_ARGS="--set sweep.segments=2 (materials)"
+  expect_rc 2 && err_has "sweep.segments" "categorical" && no_output o
 }
 
 # The stiffness sweep end to end: 10 rows, the rigid row as configs/rigid.yaml

@@ -9,7 +9,12 @@
  *    sweep goes on; a bad axis value is bad input naming the point;
  *  - a re-optimized sweep: each point's optimum re-simulates to its opt.*
  *    columns, and the second point starts from the first one's optimum;
- *  - an existing sweep.db is not overwritten.
+ *  - an existing sweep.db is not overwritten;
+ *  - units of work (sweep_units.c, white box): categorical axes and Latin
+ *    hypercubes are not chained, the rigid case is its own unit,
+ *    sweep.segments cuts a chain into runs (and is refused where there is
+ *    nothing to cut, naming file, line and column), the default segments
+ *    keep R ranks busy, and the largest unit by measured cost goes first.
  * argv[1]: the source root.
  */
 #include <math.h>
@@ -26,6 +31,8 @@
 
 #include "flexpm/sim.h"
 #include "flexpm/sweep.h"
+#include "sweep_impl.h"
+#include "sweep_point.h"
 
 static const char *root;
 static char tmpdir[256];
@@ -59,7 +66,7 @@ static fpm_sweep *load(const char *rel)
 
 static fpm_sweep_outcome run(const fpm_sweep *sw, const char *dir)
 {
-  fpm_sweep_run_opts o = {dir, NULL, 0, NULL, 1};
+  fpm_sweep_run_opts o = {dir, NULL, 0, NULL, 1, 0};
   fpm_sweep_outcome out;
   fpm_error e;
   if (fpm_sweep_run(sw, &o, &out, &e) != FPM_OK)
@@ -259,7 +266,7 @@ static void stiffness_rows(void **st)
   fpm_config_free(cfg);
   free_csv(&t);
   /* The same sweep into an existing directory is refused. */
-  fpm_sweep_run_opts o = {dir, NULL, 0, NULL, 1};
+  fpm_sweep_run_opts o = {dir, NULL, 0, NULL, 1, 0};
   assert_int_not_equal(fpm_sweep_run(sw, &o, &out, &e), FPM_OK);
   assert_non_null(strstr(e.msg, "exists"));
   fpm_sweep_free(sw);
@@ -364,6 +371,129 @@ static void reoptimized(void **st)
   fpm_sweep_free(sw);
 }
 
+/* ---- units of work ------------------------------------------------------------ */
+
+/* A sweep file written into the test's folder (paths in it absolute). */
+static const char *sweep_file(const char *name, const char *text)
+{
+  const char *p = out_of(name);
+  FILE *f = fopen(p, "w");
+  assert_non_null(f);
+  fprintf(f, "sweep:\n  system: %s\n  reoptimize: %s\n%s", path_of("configs/tip_patch.yaml"),
+          path_of("configs/study_gains.yaml"), text);
+  fclose(f);
+  return p;
+}
+
+static fpm_sweep *load_sets(const char *path, const char *set)
+{
+  fpm_sweep *sw;
+  fpm_error e;
+  if (fpm_sweep_load(path, set ? &set : NULL, set ? 1 : 0, &sw, &e) != FPM_OK)
+    fail_msg("load %s: %s", path, e.msg);
+  return sw;
+}
+
+/* The units of a plan as "first+count" text, e.g. "0+1 1+2 3+3". */
+static const char *units_text(const fpm_sweep *sw, int ranks)
+{
+  static char buf[512];
+  fpm_sweep_plan p;
+  fpm_error e;
+  assert_int_equal(fpm_sweep_plan_make(sw, ranks, &p, &e), FPM_OK);
+  buf[0] = 0;
+  for (int u = 0; u < p.nunits; u++)
+    snprintf(buf + strlen(buf), sizeof buf - strlen(buf), "%s%d+%d", u ? " " : "",
+             p.unit[u].first, p.unit[u].count);
+  fpm_sweep_plan_free(&p);
+  return buf;
+}
+
+static void units_and_segments(void **st)
+{
+  (void)st;
+  /* Materials are categorical: nine units on any number of ranks. */
+  fpm_sweep *sw = load("configs/sweep_materials.yaml");
+  assert_int_equal(fpm_sweep_chain_length(sw), 0);
+  assert_string_equal(units_text(sw, 2), "0+1 1+1 2+1 3+1 4+1 5+1 6+1 7+1 8+1");
+  fpm_sweep_free(sw);
+  /* Two chains of two: whole on 1 or 2 ranks, cut for 3. */
+  sw = load("tests/sweep/reopt_units.yaml");
+  assert_string_equal(units_text(sw, 1), "0+2 2+2");
+  assert_string_equal(units_text(sw, 2), "0+2 2+2");
+  assert_int_equal(fpm_sweep_default_segments(sw, 3), 2);
+  fpm_sweep_free(sw);
+  sw = load_sets(path_of("tests/sweep/reopt_units.yaml"), "sweep.segments=2");
+  assert_string_equal(units_text(sw, 1), "0+1 1+1 2+1 3+1");
+  fpm_sweep_free(sw);
+  /* One numeric chain with the rigid case: the rigid case alone, then
+   * one run per rank (sizes differing by one at most). */
+  const char *f = sweep_file("chain.yaml", "axes:\n  - key: link.youngs_modulus\n    rigid: true\n"
+                                           "    range: {from: 73e9, to: 730e9, count: 5}\n");
+  sw = load_sets(f, NULL);
+  assert_int_equal(fpm_sweep_chain_length(sw), 5);
+  assert_string_equal(units_text(sw, 1), "0+1 1+5");
+  assert_string_equal(units_text(sw, 2), "0+1 1+2 3+3");
+  assert_string_equal(units_text(sw, 4), "0+1 1+1 2+1 3+1 4+2");
+  assert_int_equal(fpm_sweep_default_segments(sw, 8), 5);
+  /* The largest first: 3 points, then 2, then the rigid case; until the
+   * rigid case is measured to cost more. */
+  fpm_sweep_plan p;
+  fpm_sweep_costs c;
+  fpm_error e;
+  assert_int_equal(fpm_sweep_plan_make(sw, 2, &p, &e), FPM_OK);
+  fpm_sweep_costs_init(&c);
+  assert_true(fpm_sweep_unit_cost(&p, 2, &c) > fpm_sweep_unit_cost(&p, 1, &c));
+  assert_int_equal(fpm_sweep_plan_next(&p, &c), 2);
+  fpm_sweep_row rigid = {.k = 0, .done = 1, .wall_s = 100.0};
+  fpm_sweep_costs_add(&c, sw, &p, &rigid);
+  assert_int_equal(fpm_sweep_plan_next(&p, &c), 0);
+  assert_int_equal(fpm_sweep_plan_next(&p, &c), 1);
+  assert_int_equal(fpm_sweep_plan_next(&p, &c), -1);
+  fpm_sweep_plan_free(&p);
+  fpm_sweep_free(sw);
+  /* warm_start none and Latin hypercubes: one point per unit. */
+  sw = load_sets(f, "sweep.warm_start=none");
+  assert_string_equal(units_text(sw, 1), "0+1 1+1 2+1 3+1 4+1 5+1");
+  fpm_sweep_free(sw);
+}
+
+/* sweep.segments where it cannot apply: bad input at its line and column. */
+static void segments_refused(void **st)
+{
+  (void)st;
+  static const struct {
+    const char *text, *want;
+  } cases[] = {
+    {"  segments: 2\naxes:\n  - {materials: [aluminium, steel]}\n", "categorical"},
+    {"  segments: 4\naxes:\n  - {key: link.density, values: [2700, 2800, 2900]}\n", "give 1 to 3"},
+    {"  segments: 2\n  warm_start: none\naxes:\n  - {key: link.density, values: [2700, 2800]}\n",
+     "warm_start: neighbour"},
+    {"  segments: 0\naxes:\n  - {key: link.density, values: [2700, 2800]}\n", "sweep.segments"},
+    {"  segments: 2\n  design: latin_hypercube\n  samples: 4\naxes:\n"
+     "  - {key: link.density, range: {from: 2700, to: 2900, count: 2}}\n", "Latin hypercube"},
+  };
+  for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    char name[32], where[64];
+    snprintf(name, sizeof name, "seg%zu.yaml", i);
+    const char *f = sweep_file(name, cases[i].text);
+    fpm_sweep *sw = NULL;
+    fpm_error e;
+    assert_int_equal(fpm_sweep_load(f, NULL, 0, &sw, &e), FPM_ERR_CONFIG);
+    print_message("%s\n", e.msg);
+    snprintf(where, sizeof where, "%s:4:13: ", name);
+    assert_non_null(strstr(e.msg, where));
+    assert_non_null(strstr(e.msg, cases[i].want));
+  }
+  /* Without a reoptimize: no such use either (from --set: no position). */
+  fpm_sweep *sw = NULL;
+  fpm_error e;
+  const char *set = "sweep.segments=2";
+  assert_int_equal(fpm_sweep_load(path_of("configs/sweep_stiffness.yaml"), &set, 1, &sw, &e),
+                   FPM_ERR_CONFIG);
+  assert_non_null(strstr(e.msg, "reoptimize"));
+}
+
 int main(int argc, char **argv)
 {
   root = argc > 1 ? argv[1] : ".";
@@ -373,7 +503,8 @@ int main(int argc, char **argv)
     cmocka_unit_test(stiffness_cases),      cmocka_unit_test(factorial_order),
     cmocka_unit_test(latin_hypercube),      cmocka_unit_test(stiffness_rows),
     cmocka_unit_test(failed_point_recorded), cmocka_unit_test(bad_value_names_point),
-    cmocka_unit_test(reoptimized),
+    cmocka_unit_test(reoptimized),          cmocka_unit_test(units_and_segments),
+    cmocka_unit_test(segments_refused),
   };
   int rc = cmocka_run_group_tests(tests, NULL, NULL);
   char cmd[300];

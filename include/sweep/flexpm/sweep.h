@@ -53,6 +53,8 @@ typedef struct {
   int progress_tty;                 /* 1: redraw in place */
   volatile sig_atomic_t *interrupt; /* set asynchronously to stop after the point */
   int ranks;                        /* MPI ranks sharing the points (1: serial) */
+  double startup_s;                 /* measured MPI start-up of this process (launch and
+                                       MPI_Init; 0: serial), recorded in sweep.db */
 } fpm_sweep_run_opts;
 
 typedef struct {
@@ -60,6 +62,12 @@ typedef struct {
   int failed;       /* of these, points whose simulation (or study) failed */
   int interrupted;
   double wall_s;
+  int units;        /* units of work (docs/sweeps.md#warm-starts-and-segments) */
+  int segments;     /* the runs the chained last axis was cut into (0: not chained) */
+  int segments_given; /* 1: sweep.segments; 0: the default for the ranks */
+  double serial_s;  /* the time on one rank, estimated from the points' own times */
+  double efficiency; /* serial_s / (ranks × wall_s) */
+  int too_small;    /* the work gains less than the MPI start-up from the ranks */
 } fpm_sweep_outcome;
 
 /* Evaluate every point and write DIR/sweep.csv, DIR/sweep.db and
