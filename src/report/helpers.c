@@ -12,6 +12,7 @@
 
 #include "flexpm/clock.h"
 #include "flexpm/files.h"
+#include "flexpm/recorder.h"
 #include "fpm_version.h"
 #include "report_impl.h"
 
@@ -178,6 +179,38 @@ int fpm_rp_solver_rows(const fpm_params *p, char cells[][2][128])
   snprintf(cells[3][0], 128, "samples");
   snprintf(cells[3][1], 128, "horizon %g s, output every %g s", p->horizon, p->output_dt);
   return FPM_RP_SOLVER_ROWS;
+}
+
+static double meta_num(const char *path, const char *key)
+{
+  char *v = NULL;
+  fpm_error e;
+  double x = fpm_recorder_read_meta(path, key, &v, &e) == FPM_OK && v ? strtod(v, NULL) : NAN;
+  free(v);
+  return x;
+}
+
+int fpm_rp_parallel_row(const char *dir, const char *db, char cells[2][256])
+{
+  char *path = fpm_rp_exists(dir, db) ? fpm_path_printf("%s/%s", dir, db) : NULL;
+  double ranks = path ? meta_num(path, "ranks") : NAN, wall = NAN, serial = NAN, eff = NAN, up = NAN;
+  if (path && isfinite(ranks)) {
+    wall = meta_num(path, "wall_s");
+    serial = meta_num(path, "serial_estimate_s");
+    eff = meta_num(path, "parallel_efficiency");
+    up = meta_num(path, "mpi_startup_s");
+  }
+  free(path);
+  if (!isfinite(ranks) || !isfinite(wall)) return 0;
+  snprintf(cells[0], 256, "run");
+  if (ranks <= 1) {
+    snprintf(cells[1], 256, "1 rank, %.1f s", wall);
+    return 1;
+  }
+  snprintf(cells[1], 256, "%.0f ranks, %.1f s; parallel efficiency %.2f = %.1f s on one rank "
+           "(estimated from the work measured on every rank) / (%.0f × %.1f s); MPI start-up %.2f s",
+           ranks, wall, eff, serial, ranks, wall, up);
+  return 1;
 }
 
 /* ---- simulating again ------------------------------------------------------------ */

@@ -284,6 +284,11 @@ static void provenance(fpm_doc *d, const char *dir, const cJSON *o, const fpm_pa
       rows[2 * n++ + 1] = meta_val[i];
     }
   }
+  if (fpm_rp_parallel_row(dir, "study.db", cells[n])) {
+    rows[2 * n] = cells[n][0];
+    rows[2 * n + 1] = cells[n][1];
+    n++;
+  }
   for (int i = 0, ns = fpm_rp_solver_rows(p, solver); i < ns; i++, n++)
     rows[2 * n] = solver[i][0], rows[2 * n + 1] = solver[i][1];
   const char *titles[] = {"Study, problem and system configs (source)"};

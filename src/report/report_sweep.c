@@ -334,10 +334,18 @@ fpm_status fpm_report_sweep(const char *dir, const char *html, fpm_error *err)
     st = figures(d, dir, sj, &t, err);
   }
   if (st == FPM_OK) {
-    const char *rows[4 + 2 * FPM_RP_SOLVER_ROWS] = {"sweep design", fpm_rp_str(sj, "design"),
+    const char *rows[8 + 2 * FPM_RP_SOLVER_ROWS] = {"sweep design", fpm_rp_str(sj, "design"),
                                                     "system config", fpm_rp_str(sj, "system")};
-    char solver[FPM_RP_SOLVER_ROWS][2][128];
+    char solver[FPM_RP_SOLVER_ROWS][2][128], par[2][256];
     int n = 2;
+    if (fpm_rp_str(sj, "start")[0]) {   /* how the re-optimizations started */
+      rows[2 * n] = "re-optimization starts";
+      rows[2 * n++ + 1] = fpm_rp_str(sj, "start");
+    }
+    if (fpm_rp_parallel_row(dir, "sweep.db", par)) {
+      rows[2 * n] = par[0];
+      rows[2 * n++ + 1] = par[1];
+    }
     fpm_config *sys = NULL;
     fpm_error e;
     /* The system's solver settings, which the points share unless an axis

@@ -3,7 +3,8 @@
 # serially and with `mpirun -n 2` writes the same optimum.json and
 # design.yaml, byte for byte, and the same evaluation count; rank 0 records
 # the other rank's evaluations too, so a serial --resume of the MPI run
-# answers every evaluation from study.db and computes none.
+# answers every evaluation from study.db and computes none; study.db and
+# the report record the ranks and the parallel efficiency.
 #
 #   bash tests/optimize/test_optimize_mpi.sh BUILD/flexpm SOURCE_ROOT HAVE_MPI
 #
@@ -26,6 +27,15 @@ n=$(sed -n 's/.*; \([0-9]*\) evaluations (\([0-9]*\) computed.*/\1 \2/p' "$TMP/s
 m=$(sed -n 's/.*; \([0-9]*\) evaluations (\([0-9]*\) computed.*/\1 \2/p' "$TMP/mpi.out")
 [ -n "$n" ] && [ "$n" = "$m" ] && echo "ok: evaluations (all, computed) $n on both" ||
   { echo "not ok: evaluations '$n' serial, '$m' mpirun"; fail=1; }
+# The run's sharing: study.db's meta and the report's provenance.
+meta() { python3 -c 'import sqlite3,sys; r=sqlite3.connect(sys.argv[1]).execute("select value from meta where key=?", (sys.argv[2],)).fetchone(); print(r[0] if r else "")' "$1/study.db" "$2"; }
+e=$(meta "$TMP/mpi" parallel_efficiency)
+[ "$(meta "$TMP/mpi" ranks)" = 2 ] && [ "$(meta "$TMP/serial" ranks)" = 1 ] &&
+  [ "$(meta "$TMP/serial" parallel_efficiency)" = 1 ] && awk -v e="$e" 'BEGIN { exit !(e > 0 && e <= 1.5) }' &&
+  [ -n "$(meta "$TMP/mpi" mpi_startup_s)" ] && echo "ok: study.db meta: ranks 2, efficiency $e, start-up" ||
+  { echo "not ok: study.db meta (efficiency '$e')"; fail=1; }
+grep -q "| run | 2 ranks, .*parallel efficiency" "$TMP/mpi/report.md" && echo "ok: the report's provenance gives the run" ||
+  { echo "not ok: no run row in report.md"; fail=1; }
 "$FLEXPM" optimize --resume "$TMP/mpi" >"$TMP/resume.out" 2>/dev/null || { echo "not ok: resume"; fail=1; }
 grep -q "${n%% *} evaluations (0 computed" "$TMP/resume.out" &&
   echo "ok: resume of the MPI run computes nothing" ||
