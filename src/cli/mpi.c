@@ -27,6 +27,7 @@
 #include <mpi.h>
 #endif
 
+#if FPM_HAVE_MPI
 static int launched_by_mpirun(void)
 {
   return getenv("OMPI_COMM_WORLD_SIZE") || getenv("PMIX_RANK") || getenv("PMI_RANK");
@@ -70,6 +71,7 @@ static double since_launch(void)
   if (isfinite(parent) && self - parent >= 0 && self - parent < 5.0) return now - parent;
   return now - self;
 }
+#endif
 
 void fpm_cli_mpi_start(fpm_cli_mpi *w)
 {
