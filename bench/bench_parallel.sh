@@ -46,10 +46,10 @@ quiet() {
   done
 }
 
-OTHER=0
-# run RANKS CMD...: "COMMAND_S RUN_S" of the best of REPEAT runs; the last
-# run's output directory is $TMP/out, its summary $TMP/log; OTHER: the
-# largest CPU (cores) others used during one of them.
+echo 0 >"$TMP/other"
+# run RANKS CMD...: "COMMAND_S RUN_S" of the best of REPEAT runs, whose
+# output directory is $TMP/best and summary $TMP/log; $TMP/other: the
+# largest CPU (cores) others used during one of the runs of the row.
 run() {
   local ranks=$1 best= bestrun= t0 t1 dt i b0 b1 ours other
   shift
@@ -67,10 +67,12 @@ run() {
     dt=$(sub "$t0" "$t1")
     ours=$(awk '{ print $1 + $2 }' "$TMP/cpu")
     other=$(awk -v b="$((b1 - b0))" -v hz="$HZ" -v o="$ours" -v t="$dt" 'BEGIN { x = (b / hz - o) / t; printf "%.2f", x < 0 ? 0 : x }')
-    OTHER=$(awk -v a="$OTHER" -v b="$other" 'BEGIN { print (b > a ? b : a) }')
+    awk -v a="$(cat "$TMP/other")" -v b="$other" 'BEGIN { print (b > a ? b : a) }' >"$TMP/other.new"
+    mv "$TMP/other.new" "$TMP/other"
     if [ -z "$best" ] || awk -v d="$dt" -v b="$best" 'BEGIN { exit !(d < b) }'; then
       best=$dt
       bestrun=$(sed -n 's/.* in \([0-9.]*\) s on .*/\1/p' "$TMP/log" | head -1)
+      rm -rf "$TMP/best"; mv "$TMP/out" "$TMP/best"; cp "$TMP/log" "$TMP/best.log"
     fi
   done
   echo "$best ${bestrun:-nan}"
@@ -79,13 +81,13 @@ run() {
 meta() {
   python3 -c 'import sqlite3,sys; r=sqlite3.connect(sys.argv[1]).execute("select value from meta where key=?", (sys.argv[2],)).fetchone(); print(r[0] if r else "nan")' "$1" "$2"
 }
-db() { if [ -f "$TMP/out/sweep.db" ]; then echo "$TMP/out/sweep.db"; else echo "$TMP/out/study.db"; fi; }
+db() { if [ -f "$TMP/best/sweep.db" ]; then echo "$TMP/best/sweep.db"; else echo "$TMP/best/study.db"; fi; }
 
 row() {   # LABEL "CMD1 RUN1" "CMDR RUNR" EFF
   set -- "$1" $2 $3 "$4"
-  awk -v l="$1" -v a="$2" -v ar="$3" -v b="$4" -v br="$5" -v e="$6" -v o="$OTHER" 'BEGIN {
+  awk -v l="$1" -v a="$2" -v ar="$3" -v b="$4" -v br="$5" -v e="$6" -v o="$(cat "$TMP/other")" 'BEGIN {
     printf "%-32s %6.2f %6.2f %6.2f %6.2f %5.2f %5.2f %5.2f %5.2f\n", l, a, ar, b, br, a / b, ar / br, e, o }'
-  OTHER=0
+  echo 0 >"$TMP/other"
 }
 
 echo "== start-up (R = $R ranks)"
@@ -98,7 +100,7 @@ a=$(run 1 "${tiny[@]}") || exit 1
 b=$(run "$R" "${tiny[@]}") || exit 1
 s1=$(meta "$(db)" mpi_startup_s)
 c=$(OMPI_MCA_pml=^v run "$R" "${tiny[@]}") || exit 1
-s2=$(meta "$(db)" mpi_startup_s)
+s2=$(meta "$(db)" mpi_startup_s)   # of the best run of each
 awk -v a="${a% *}" -v b="${b% *}" -v c="${c% *}" -v s1="$s1" -v s2="$s2" -v r="$R" 'BEGIN {
   printf "a 1-point sweep: %.2f s on one process, %.2f s on %d ranks (ob1, flexpm'"'"'s default): %.2f s more;\n", a, b, r, b - a
   printf "  measured in the ranks, mpirun'"'"'s start to the end of MPI_Init: %.2f s with ob1, %.2f s with Open MPI'"'"'s own choice (%.2f s command)\n", s1, s2, c }'
@@ -120,6 +122,7 @@ echo
 echo "== speed-ups: command and run times [s], one process against $R ranks"
 printf "%-32s %6s %6s %6s %6s %5s %5s %5s %5s\n" "" "1:cmd" "1:run" "R:cmd" "R:run" "cmd×" "run×" "eff" "other"
 a=$(run 1 sweep "$SRC/configs/sweep_materials.yaml") || exit 1
+cp "$(db)" "$TMP/materials1.db"
 b=$(run "$R" sweep "$SRC/configs/sweep_materials.yaml") || exit 1
 row "materials (9 re-optimized)" "$a" "$b" "$(meta "$(db)" parallel_efficiency)"
 
@@ -140,4 +143,21 @@ row "multistart, 4 starts (gains)" "$a" "$b" "$(meta "$(db)" parallel_efficiency
 a=$(run 1 sweep "$SRC/configs/sweep_stiffness.yaml") || exit 1
 b=$(run "$R" sweep "$SRC/configs/sweep_stiffness.yaml") || exit 1
 row "stiffness, 10 plain points" "$a" "$b" "$(meta "$(db)" parallel_efficiency)"
-grep -h "too small" "$TMP/log" || true
+grep -h "too small" "$TMP/best.log" || true
+
+# What each rank count buys the material sweep: its nine units as measured
+# on one process, handed out as rank 0 does (equal estimates: in order, to
+# the first rank free), without start-up or the sharing of a machine.
+echo
+python3 - "$TMP/materials1.db" <<'PY'
+import heapq, sqlite3, sys
+t = [r[0] for r in sqlite3.connect(sys.argv[1]).execute("select wall_s from cases order by iteration")]
+cells = []
+for r in range(1, 10):
+    h = [0.0] * r
+    for x in t:
+        heapq.heappush(h, heapq.heappop(h) + x)
+    cells.append("%d: %.1f×" % (r, sum(t) / max(h)))
+print("materials, the most each rank count can buy (largest unit %.1f of %.1f s): %s"
+      % (max(t), sum(t), ", ".join(cells)))
+PY

@@ -3,9 +3,8 @@
 # two (mpirun -n 2), and the parallel efficiency, for the 24-point
 # stiffness sweep of bench/sweep_bench.yaml; then the same for the
 # re-optimized material comparison (configs/sweep_materials.yaml, nine
-# materials, one optimization each, one unit of work because of the warm
-# starts, so two ranks cannot help: measured with warm_start none, and
-# warm-started on one rank).
+# materials, one optimization each from the study's own start: nine units
+# of work).  bench/bench_parallel.sh gives the speed-ups of whole commands.
 # Two times, best of REPEAT runs: the sweep's own wall time (the "in X s"
 # of its summary line: loading, MPI_Init and process start excluded) gives
 # the points per second; the whole command's wall time is shown beside it,
@@ -56,9 +55,6 @@ printf "%-30s %6s %7s %7s %7s %7s %7s %7s %7s\n" sweep points 1r_s pts/s 1r_cmd 
 t1=$(best_time 1 "$SRC/bench/sweep_bench.yaml") && t2=$(best_time 2 "$SRC/bench/sweep_bench.yaml") &&
   report "stiffness (24 points)" 24 "$t1" "$t2"
 REPEAT=1
-t1=$(best_time 1 "$SRC/configs/sweep_materials.yaml" --set sweep.warm_start=none) &&
-  t2=$(best_time 2 "$SRC/configs/sweep_materials.yaml" --set sweep.warm_start=none) &&
-  report "materials, re-optimized (9)" 9 "$t1" "$t2"
 t1=$(best_time 1 "$SRC/configs/sweep_materials.yaml") &&
-  awk -v a="${t1% *}" 'BEGIN { printf "materials, warm-started: %.1f s on one rank (%.2f points/s; one unit of work)\n", a, 9 / a }'
-echo "(the re-optimized rows use --set sweep.warm_start=none: nine independent units)"
+  t2=$(best_time 2 "$SRC/configs/sweep_materials.yaml") &&
+  report "materials, re-optimized (9)" 9 "$t1" "$t2"

@@ -97,6 +97,13 @@ typedef struct {
 } fpm_cli_mpi;
 void fpm_cli_mpi_start(fpm_cli_mpi *w);
 int fpm_cli_mpi_stop(int rc);
+/* Every rank's exit code so far, the largest of them: where only rank 0
+ * can fail (claiming the results directory), so that the others do not
+ * wait for it in vain.  rc itself on one rank. */
+int fpm_cli_mpi_agree(const fpm_cli_mpi *w, int rc);
+/* Rank 0's bytes (*buf, *len) to every rank: the others get a copy in
+ * *buf (malloc).  0, or −1 when out of memory.  A no-op on one rank. */
+int fpm_cli_mpi_share(const fpm_cli_mpi *w, char **buf, size_t *len);
 /* " (2 ranks, parallel efficiency 0.93, MPI start-up 0.31 s)" for a
  * summary line; "" for one rank.  A static buffer. */
 const char *fpm_cli_ranks_note(int ranks, double efficiency, double startup_s);

@@ -68,6 +68,7 @@ static int run(const char *study_path, const char *const *sets, int nsets, const
   char *dir = fpm_cli_outdir("optimize", outdir, fpm_study_name(st));
   fpm_claim *held = NULL;
   int rc = !dir ? 2 : resume ? 0 : claim(dir, w, &held);   /* --resume claimed it already */
+  if (!resume) rc = fpm_cli_mpi_agree(&w, rc);
   if (rc) {
     fpm_study_free(st);
     free(dir);
@@ -104,11 +105,45 @@ static int run(const char *study_path, const char *const *sets, int nsets, const
   return rc;
 }
 
+/* The resume arguments read by rank 0 (the directory is claimed, so the
+ * others may not read it) to every rank: study path, cwd ("" for none)
+ * and the --set list, each ended by a NUL.  0, or 2 when out of memory. */
+static int share_resume_args(place w, fpm_study_resume_args *ra)
+{
+  char *buf = NULL;
+  size_t len = 0;
+  if (w.ranks <= 1) return 0;
+  if (w.rank == 0) {
+    FILE *f = open_memstream(&buf, &len);
+    if (!f) return 2;
+    fprintf(f, "%s%c%s%c", ra->study_path, 0, ra->cwd ? ra->cwd : "", 0);
+    for (int k = 0; k < ra->nsets; k++) fprintf(f, "%s%c", ra->sets[k], 0);
+    if (fclose(f) != 0) buf = NULL;
+  }
+  int rc = fpm_cli_mpi_share(&w, &buf, &len) ? 2 : 0;
+  if (rc == 0 && w.rank != 0) {
+    const char *p = buf, *end = buf + len;
+    int n = 0;
+    for (const char *q = p; q < end; q += strlen(q) + 1) n++;
+    ra->nsets = n - 2;
+    ra->study_path = strdup(p);
+    p += strlen(p) + 1;
+    ra->cwd = p[0] ? strdup(p) : NULL;
+    p += strlen(p) + 1;
+    ra->sets = calloc((size_t)ra->nsets + 1, sizeof *ra->sets);
+    for (int k = 0; ra->sets && k < ra->nsets; k++, p += strlen(p) + 1) ra->sets[k] = strdup(p);
+    if (!ra->study_path || !ra->sets) rc = 2;
+  }
+  free(buf);
+  return rc;
+}
+
 /* --resume DIR: claimed first, so that a second --resume (or the run
  * itself, still going) is refused before study.db is read; then the
  * study recorded there is loaded from the directory it was started in,
  * so that a relative study path (and the paths inside it) mean what they
- * meant. */
+ * meant.  Under mpirun, rank 0 claims and reads, and the others get what
+ * it read. */
 static int resume(const char *resume_dir, int quiet, int report, place w)
 {
   fpm_error err;
@@ -121,18 +156,20 @@ static int resume(const char *resume_dir, int quiet, int report, place w)
     return 2;
   }
   int rc = claim(dir, w, &held);
-  fpm_status s = rc ? FPM_OK : fpm_study_resume_args_read(dir, &ra, &err);
+  fpm_status s = rc || w.rank != 0 ? FPM_OK : fpm_study_resume_args_read(dir, &ra, &err);
   if (!rc && s != FPM_OK) {
-    if (w.rank == 0) fprintf(stderr, "flexpm optimize: error: %s\n", err.msg);
+    fprintf(stderr, "flexpm optimize: error: %s\n", err.msg);
     rc = 2;
   }
+  rc = fpm_cli_mpi_agree(&w, rc);
+  if (!rc) rc = share_resume_args(w, &ra);
   if (!rc && ra.study_path[0] != '/' && ra.cwd && chdir(ra.cwd) != 0) {
-    if (w.rank == 0)
-      fprintf(stderr, "flexpm optimize: error: the study %s was given relative to %s, where it "
-                      "was started, and that directory cannot be entered: %s\n",
-              ra.study_path, ra.cwd, strerror(errno));
+    fprintf(stderr, "flexpm optimize: error: the study %s was given relative to %s, where it "
+                    "was started, and that directory cannot be entered: %s\n",
+            ra.study_path, ra.cwd, strerror(errno));
     rc = 2;
   }
+  rc = fpm_cli_mpi_agree(&w, rc);
   if (!rc) rc = run(ra.study_path, (const char *const *)ra.sets, ra.nsets, dir, 1, quiet, report, w);
   fpm_results_release(held, 1);
   fpm_study_resume_args_free(&ra);

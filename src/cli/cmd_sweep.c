@@ -71,6 +71,7 @@ static int run(const fpm_cli_args *a, int report, const fpm_cli_mpi *w)
   char *dir = fpm_cli_outdir("sweep", a->outdir, fpm_sweep_name(sw));
   fpm_claim *held = NULL;   /* rank 0 writes the outputs: it holds the directory */
   int rc = !dir ? 2 : rank == 0 ? fpm_cli_claim("sweep", dir, FPM_RESULTS_SWEEP, &held) : 0;
+  rc = fpm_cli_mpi_agree(w, rc);
   if (rc) {
     fpm_sweep_free(sw);
     free(dir);

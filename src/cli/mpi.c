@@ -91,6 +91,38 @@ void fpm_cli_mpi_start(fpm_cli_mpi *w)
 #endif
 }
 
+int fpm_cli_mpi_agree(const fpm_cli_mpi *w, int rc)
+{
+#if FPM_HAVE_MPI
+  if (w->ranks > 1) MPI_Allreduce(MPI_IN_PLACE, &rc, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+#else
+  (void)w;
+#endif
+  return rc;
+}
+
+int fpm_cli_mpi_share(const fpm_cli_mpi *w, char **buf, size_t *len)
+{
+#if FPM_HAVE_MPI
+  if (w->ranks <= 1) return 0;
+  unsigned long n = w->rank == 0 ? (unsigned long)*len : 0;
+  MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG, 0, MPI_COMM_WORLD);
+  if (w->rank != 0) {
+    *len = (size_t)n;
+    *buf = malloc(n + 1);
+  }
+  int ok = *buf != NULL;
+  MPI_Allreduce(MPI_IN_PLACE, &ok, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  if (!ok) return -1;
+  MPI_Bcast(*buf, (int)n, MPI_BYTE, 0, MPI_COMM_WORLD);
+#else
+  (void)w;
+  (void)buf;
+  (void)len;
+#endif
+  return 0;
+}
+
 const char *fpm_cli_ranks_note(int ranks, double efficiency, double startup_s)
 {
   static char buf[128];

@@ -201,12 +201,10 @@ int fpm_rp_parallel_row(const char *dir, const char *db, char cells[2][256])
     up = meta_num(path, "mpi_startup_s");
   }
   free(path);
-  if (!isfinite(ranks) || !isfinite(wall)) return 0;
+  /* A serial run has no row: its report holds no time, so a study resumed
+   * after a kill reports like an uninterrupted one (tests/faults). */
+  if (!isfinite(ranks) || ranks <= 1 || !isfinite(wall)) return 0;
   snprintf(cells[0], 256, "run");
-  if (ranks <= 1) {
-    snprintf(cells[1], 256, "1 rank, %.1f s", wall);
-    return 1;
-  }
   snprintf(cells[1], 256, "%.0f ranks, %.1f s; parallel efficiency %.2f = %.1f s on one rank "
            "(estimated from the work measured on every rank) / (%.0f × %.1f s); MPI start-up %.2f s",
            ranks, wall, eff, serial, ranks, wall, up);

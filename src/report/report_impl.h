@@ -50,10 +50,11 @@ void fpm_rp_provenance(fpm_doc *d, const char *const *settings, int nsettings,
 enum { FPM_RP_SOLVER_ROWS = 4 };
 int fpm_rp_solver_rows(const fpm_params *p, char cells[][2][128]);
 
-/* How the run was shared, as a provenance row (setting, value), from the
- * meta table of DIR/DB (study.db or sweep.db): ranks, wall time, parallel
- * efficiency and the one-rank estimate it rests on, MPI start-up.  0 when
- * the database has no such record (a run of an older flexpm), else 1. */
+/* How a run on several MPI ranks was shared, as a provenance row
+ * (setting, value), from the meta table of DIR/DB (study.db or sweep.db):
+ * ranks, wall time, parallel efficiency and the one-rank estimate it rests
+ * on, MPI start-up.  0 for a serial run or a database without the record
+ * (a run of an older flexpm), else 1. */
 int fpm_rp_parallel_row(const char *dir, const char *db, char cells[2][256]);
 
 /* Simulate a config (a file with sets, or YAML text) and keep the trace

@@ -509,6 +509,19 @@ static fpm_status optimize(runner *R, const fpm_opt_problem *p, const fpm_opt_se
 }
 #endif
 
+/* Under MPI: whether every rank could start (rank 0 made the results
+ * directory and study.db, every rank its evaluator), before any waits for
+ * another; the largest status of all. */
+static fpm_status all_started(const fpm_study_run_opts *o, fpm_status s)
+{
+#if FPM_HAVE_MPI
+  if (o->ranks > 1) return fpm_study_mpi_agree(s);
+#else
+  (void)o;
+#endif
+  return s;
+}
+
 /* A rank other than 0: its share of the starts, nothing written. */
 static fpm_status run_worker(runner *R, const fpm_study *st, fpm_study_outcome *out,
                              fpm_error *err)
@@ -516,6 +529,8 @@ static fpm_status run_worker(runner *R, const fpm_study *st, fpm_study_outcome *
   fpm_opt_result res;
   fpm_status s = fpm_design_eval_create(fpm_config_params(fpm_study_system(st)),
                                         fpm_study_problem(st), &R->ev, err);
+  fpm_status all = all_started(R->o, s);
+  if (s == FPM_OK && all != FPM_OK) s = all;   /* rank 0 says why */
   if (s == FPM_OK) {
     fpm_design_eval_problem(R->ev, &R->prob);
     for (int k = 0; R->o->x0 && k < R->prob.n; k++)
@@ -577,6 +592,9 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
   }
   if (s == FPM_OK)
     s = record_meta(R.rec, st, o, err);
+  fpm_status all = all_started(o, s);
+  if (s == FPM_OK && all != FPM_OK)
+    s = fpm_error_set(err, all, -1, 0, "another rank could not start the study");
   if (s == FPM_OK) {
     fpm_opt_problem p = R.prob;
     p.eval = run_eval;

@@ -191,6 +191,13 @@ static void combine(fpm_opt_start *all, int nstarts, void *ud)
     else fpm_mpi_nap(&ns);
 }
 
+fpm_status fpm_study_mpi_agree(fpm_status s)
+{
+  int v = (int)s;
+  MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  return (fpm_status)v;
+}
+
 fpm_opt_scheduler fpm_study_mpi_scheduler(fpm_study_mpi *M)
 {
   fpm_opt_scheduler s = {next_start, combine, M};

@@ -29,6 +29,10 @@ void fpm_study_mpi_service(fpm_study_mpi *M);
 void fpm_study_mpi_forward(fpm_study_mpi *M, const fpm_case *c);
 
 fpm_opt_scheduler fpm_study_mpi_scheduler(fpm_study_mpi *M);
+
+/* Every rank's status before the starts are shared (the largest), so
+ * that no rank waits for one that could not start. */
+fpm_status fpm_study_mpi_agree(fpm_status s);
 #endif
 
 #endif

@@ -4,7 +4,8 @@
 # design.yaml, byte for byte, and the same evaluation count; rank 0 records
 # the other rank's evaluations too, so a serial --resume of the MPI run
 # answers every evaluation from study.db and computes none; study.db and
-# the report record the ranks and the parallel efficiency.
+# the report record the ranks and the parallel efficiency; --resume under
+# mpirun works, and a directory rank 0 refuses ends all ranks.
 #
 #   bash tests/optimize/test_optimize_mpi.sh BUILD/flexpm SOURCE_ROOT HAVE_MPI
 #
@@ -40,4 +41,17 @@ grep -q "| run | 2 ranks, .*parallel efficiency" "$TMP/mpi/report.md" && echo "o
 grep -q "${n%% *} evaluations (0 computed" "$TMP/resume.out" &&
   echo "ok: resume of the MPI run computes nothing" ||
   { echo "not ok: resume: $(cat "$TMP/resume.out")"; fail=1; }
+# Under mpirun too: --resume (rank 0 reads the claimed directory and tells
+# the others) gives the same optimum; a directory rank 0 refuses ends every
+# rank, with rank 0's exit code, instead of leaving the others waiting.
+cp -r "$TMP/mpi" "$TMP/mpi_resumed"
+timeout 120 "$MPIRUN" --allow-run-as-root --oversubscribe -n 2 "$FLEXPM" optimize --resume "$TMP/mpi_resumed" \
+  --no-report >/dev/null 2>&1 && cmp -s "$TMP/serial/optimum.json" "$TMP/mpi_resumed/optimum.json" &&
+  echo "ok: --resume under mpirun gives the same optimum.json" || { echo "not ok: --resume under mpirun"; fail=1; }
+"$FLEXPM" sweep "$SRC/configs/sweep_stiffness.yaml" -o "$TMP/sw" --quiet --no-report
+timeout 60 "$MPIRUN" --allow-run-as-root --oversubscribe -n 2 "$FLEXPM" optimize "$STUDY" -o "$TMP/sw" --quiet \
+  >/dev/null 2>"$TMP/clash.err"
+rc=$?
+[ "$rc" = 2 ] && grep -q "flexpm sweep" "$TMP/clash.err" && echo "ok: a refused directory ends both ranks (exit 2)" ||
+  { echo "not ok: refused directory: exit $rc (124: a rank hung)"; fail=1; }
 exit $fail
