@@ -127,9 +127,11 @@ const char *fpm_cli_ranks_note(int ranks, double efficiency, double startup_s)
 {
   static char buf[128];
   buf[0] = 0;
-  if (ranks > 1)
+  if (ranks > 1 && isfinite(efficiency))
     snprintf(buf, sizeof buf, " (parallel efficiency %.2f, MPI start-up %.2f s)", efficiency,
              startup_s);
+  else if (ranks > 1)
+    snprintf(buf, sizeof buf, " (MPI start-up %.2f s)", startup_s);
   return buf;
 }
 

@@ -19,12 +19,14 @@
 #include "flexpm/json.h"
 #include "flexpm/numbers.h"
 #include "flexpm/clock.h"
-#include "flexpm/design.h"
+#include "flexpm/study_eval.h"
 #include "flexpm/files.h"
 #include "flexpm/recorder.h"
 #include "flexpm/results.h"
 #include "flexpm/run.h"
 #include "fpm_version.h"
+#include "cases_json.h"
+#include "cases_mpi.h"
 #include "gain_limits.h"
 #include "prices.h"
 #include "run_mpi.h"
@@ -33,7 +35,7 @@
 #endif
 
 typedef struct {
-  fpm_design_eval *ev;
+  fpm_study_eval *ev;
   fpm_recorder *rec;
   const fpm_study_run_opts *o;
   const char *name;
@@ -48,11 +50,12 @@ typedef struct {
   double forwarded_s;   /* the time of the evaluations other ranks made */
   int have_base;        /* the baseline evaluated for the results (write_results) */
   double f0, *c0;
-  cJSON *m0;
+  cJSON *m0, *cases0;
   /* Fault injection for the tests of interruption and resume: after this
    * many computed evaluations, raise signal fault_sig (0: never). */
   long fault_after;
   int fault_sig;
+  int cases_mpi;        /* the cases of each evaluation are shared over the ranks */
 #if FPM_HAVE_MPI
   fpm_study_mpi *mpi;   /* a multistart study shared over MPI ranks, or NULL */
 #endif
@@ -138,9 +141,16 @@ static int run_eval(const double *x, double *f, double *grad, double *c, double 
   }
   if (!found) {
     double t = fpm_clock_monotonic();
-    status = fpm_design_evaluate(x, f, grad, c, cjac, R->ev);
+    status = fpm_study_evaluate(x, f, grad, c, cjac, R->ev);
     fpm_case cs = {R->evals, n, m, x, *f, c, grad, cjac, grad ? norm2(grad, n) : 0.0,
-                   fpm_clock_monotonic() - t, status, NULL};
+                   fpm_clock_monotonic() - t, status, NULL, NULL};
+    char *cases = NULL;   /* a robust study: every case of this evaluation */
+    if (fpm_study_eval_robust(R->ev)) {
+      cJSON *snap = fpm_cases_snapshot(R->ev);
+      cases = fpm_json_print(snap, 0);
+      cJSON_Delete(snap);
+      cs.scenarios = cases;
+    }
     if (status != FPM_EVAL_OK) {
       /* Nothing of a failed point is valid: record why, pass no numbers on. */
       *f = NAN;
@@ -149,9 +159,11 @@ static int run_eval(const double *x, double *f, double *grad, double *c, double 
       cs.f = NAN;
       cs.grad = cs.cjac = NULL;
       cs.grad_norm = 0.0;
-      cs.note = fpm_design_eval_error(R->ev)->msg;
+      cs.note = fpm_study_eval_error(R->ev)->msg;
     }
-    if (R->rec && fpm_recorder_store(R->rec, &cs, &R->rec_err) != FPM_OK) {
+    fpm_status stored = R->rec ? fpm_recorder_store(R->rec, &cs, &R->rec_err) : FPM_OK;
+    free(cases);
+    if (stored != FPM_OK) {
       R->rec_failed = 1;
       return FPM_EVAL_STOP;
     }
@@ -228,25 +240,29 @@ static fpm_status record_meta(fpm_recorder *rec, const fpm_study *st,
 
 /* ---- results ----------------------------------------------------------- */
 
-static cJSON *metrics_json(const fpm_design_eval *ev)
+/* The metrics of the last evaluation: a nominal study's; the worst case's
+ * of a robust study that minimizes the worst, the mean over the cases of
+ * one that minimizes the mean. */
+static cJSON *metrics_json(const fpm_study_eval *ev, const fpm_study *st)
 {
-  cJSON *j = cJSON_CreateObject();
-  for (int id = 0; id < FPM_NMETRICS; id++) {
-    const fpm_metric *M = fpm_design_eval_metric(ev, id);
-    if (M->defined)
-      cJSON_AddNumberToObject(j, fpm_metric_name(id), M->value);
-    else
-      cJSON_AddNullToObject(j, fpm_metric_name(id));
-  }
-  return j;
+  const fpm_metric *m[FPM_NMETRICS];
+  int worst = 0;
+  fpm_study_eval_worst(ev, &worst);
+  int by_case = fpm_study_eval_robust(ev) && fpm_study_aggregate(st) == FPM_AGG_WORST;
+  for (int id = 0; id < FPM_NMETRICS; id++)
+    m[id] = by_case ? fpm_study_eval_case_metric(ev, worst, id) : fpm_study_eval_metric(ev, id);
+  return fpm_metric_set_json(m);
 }
 
-/* Evaluate x for the report (values only, not recorded). */
-static int report_eval(runner *R, const double *x, double *f, double *c, cJSON **metrics)
+/* Evaluate x for the report (values only, not recorded); a robust study's
+ * cases into *cases (when not NULL). */
+static int report_eval(runner *R, const fpm_study *st, const double *x, double *f, double *c,
+                       cJSON **metrics, cJSON **cases)
 {
-  int st = fpm_design_evaluate(x, f, NULL, c, NULL, R->ev);
-  *metrics = st == FPM_EVAL_OK ? metrics_json(R->ev) : cJSON_CreateNull();
-  return st;
+  int rc = fpm_study_evaluate(x, f, NULL, c, NULL, R->ev);
+  *metrics = rc == FPM_EVAL_OK ? metrics_json(R->ev, st) : cJSON_CreateNull();
+  if (cases) *cases = fpm_study_eval_robust(R->ev) ? fpm_cases_snapshot(R->ev) : NULL;
+  return rc;
 }
 
 /* The baseline of the results: the system config's design (the paper's,
@@ -260,7 +276,7 @@ static void baseline(runner *R, const fpm_study *st, double *xb)
     xb[k] = fpm_design_get(fpm_config_params(fpm_study_system(st)),
                            (fpm_design_id)pb->var[k].design);
   if (R->have_base || !(R->c0 = calloc((size_t)R->prob.m + 1, sizeof(double)))) return;
-  report_eval(R, xb, &R->f0, R->c0, &R->m0);
+  report_eval(R, st, xb, &R->f0, R->c0, &R->m0, &R->cases0);
   R->have_base = 1;
 }
 
@@ -292,8 +308,11 @@ static cJSON *constraints_json(const runner *R, const double *c, const double *c
   cJSON *a = cJSON_CreateArray();
   for (int j = 0; j < R->prob.m; j++) {
     cJSON *v = cJSON_CreateObject();
-    cJSON_AddStringToObject(v, "name", fpm_design_eval_con_name(R->ev, j));
-    cJSON_AddNumberToObject(v, "limit", fpm_design_eval_con_limit(R->ev, j));
+    cJSON_AddStringToObject(v, "name", fpm_study_eval_con_name(R->ev, j));
+    if (fpm_study_eval_robust(R->ev))
+      cJSON_AddStringToObject(v, "scenario",
+                              fpm_study_eval_case_name(R->ev, fpm_study_eval_con_case(R->ev, j)));
+    cJSON_AddNumberToObject(v, "limit", fpm_study_eval_con_limit(R->ev, j));
     cJSON_AddNumberToObject(v, "g", c[j]); /* g ≤ 0 is satisfied (evaluate.c) */
     cJSON_AddNumberToObject(v, "margin", -c[j]);
     cJSON_AddNumberToObject(v, "scaled_margin", -c[j] / R->prob.c_scale[j]);
@@ -316,9 +335,9 @@ static fpm_status add_prices(runner *R, const fpm_opt_result *res, cJSON *j, fpm
   double f, g[FPM_OPT_MAX_VARS], *c = calloc((size_t)m + 1, sizeof *c);
   double *J = calloc((size_t)m * (size_t)n + 1, sizeof *J);
   fpm_status st = c && J ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-  if (st == FPM_OK && fpm_design_evaluate(res->x, &f, g, c, J, R->ev) != FPM_EVAL_OK)
+  if (st == FPM_OK && fpm_study_evaluate(res->x, &f, g, c, J, R->ev) != FPM_EVAL_OK)
     st = fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "the optimum's gradients: %s",
-                       fpm_design_eval_error(R->ev)->msg);
+                       fpm_study_eval_error(R->ev)->msg);
   if (st == FPM_OK) st = fpm_study_prices(R->ev, &R->prob, res, g, J, j, err);
   free(c);
   free(J);
@@ -339,9 +358,16 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   }
   double f0 = R->f0, *c0 = R->c0;
-  cJSON *m0 = R->m0;
-  R->m0 = NULL;   /* given to the document below */
-  int ok1 = report_eval(R, res->x, &f1, c1, &m1) == FPM_EVAL_OK;
+  cJSON *m0 = R->m0, *cases0 = R->cases0;   /* given to the document below */
+  R->m0 = R->cases0 = NULL;
+  cJSON *cases_start = NULL, *cases1 = NULL, *ms = NULL;
+  int robust = fpm_study_eval_robust(R->ev);
+  if (robust) {   /* the start (a nominal optimum, say) over the cases */
+    double fs;
+    report_eval(R, st, R->prob.x0, &fs, c1, &ms, &cases_start);
+    cJSON_Delete(ms);
+  }
+  int ok1 = report_eval(R, st, res->x, &f1, c1, &m1, &cases1) == FPM_EVAL_OK;
   out->f_baseline = f0;
   out->f_best = f1;
   cJSON *j = cJSON_CreateObject();
@@ -369,6 +395,10 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
   }
   cJSON_AddItemToObject(j, "variables", variables_json(R, pb, xb, res->x));
   cJSON_AddItemToObject(j, "constraints", constraints_json(R, c1, c0));
+  if (robust) fpm_cases_json(st, R->ev, res->x, cases0, cases_start, cases1, j);
+  cJSON_Delete(cases0);
+  cJSON_Delete(cases_start);
+  cJSON_Delete(cases1);
   /* On the servo as built (docs/servo.md §7): what holds each variable. */
   if (ok1 && fpm_params_servo_extended(fpm_config_params(fpm_study_system(st))))
     cJSON_AddItemToObject(j, "limits", fpm_limits_json(R->ev, &R->prob, res->x));
@@ -393,7 +423,7 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
       (st2 = fpm_atomic_open_in(R->o->outdir, "design.yaml", &files[0], &fy, err)) == FPM_OK &&
       (st2 = fpm_atomic_open_in(R->o->outdir, "optimum.json", &files[1], &fj, err)) == FPM_OK) {
     fpm_params p;
-    fpm_design_params(R->ev, res->x, &p);
+    fpm_study_eval_params(R->ev, res->x, &p);
     fprintf(fy, "# design.yaml — the optimum of study %s (flexpm %s): a complete config;\n"
                 "# re-simulate it with: flexpm simulate design.yaml\n", R->name, FPM_VERSION);
     if (fpm_config_write_yaml(&p, fy) != 0)
@@ -409,7 +439,7 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
   free(text);
   if (st2 == FPM_OK && !ok1)
     st2 = fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "the optimum could not be re-evaluated: %s",
-                        fpm_design_eval_error(R->ev)->msg);
+                        fpm_study_eval_error(R->ev)->msg);
   return st2;
 }
 
@@ -417,12 +447,14 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
 
 /* The parallel efficiency: the time on one rank estimated as the run's
  * wall time with rank 0's own evaluations replaced by every rank's
- * (flexpm/sweep.h uses the same rule), over ranks × wall time; 1 for a
- * serial run. */
+ * (sweeps use the same rule, sweep_point.h), over ranks × wall time; 1
+ * for a serial run.  Unknown (NaN, not recorded) when the cases of a
+ * robust study are shared over the ranks: their times stay on the ranks
+ * (cases_mpi.c). */
 static double efficiency(const runner *R, double wall_s)
 {
   int ranks = R->o->ranks > 1 ? R->o->ranks : 1;
-  if (!(wall_s > 0)) return NAN;
+  if (!(wall_s > 0) || R->cases_mpi) return NAN;
   return (wall_s + R->forwarded_s) / (ranks * wall_s);
 }
 
@@ -437,7 +469,7 @@ static void record_times(const runner *R, const fpm_study_outcome *out, fpm_erro
 {
   set_num(R->rec, "ranks", R->o->ranks > 1 ? R->o->ranks : 1, err);
   set_num(R->rec, "wall_s", out->wall_s, err);
-  set_num(R->rec, "serial_estimate_s", out->wall_s + R->forwarded_s, err);
+  if (isfinite(out->efficiency)) set_num(R->rec, "serial_estimate_s", out->wall_s + R->forwarded_s, err);
   set_num(R->rec, "parallel_efficiency", out->efficiency, err);
   if (R->o->startup_s > 0) set_num(R->rec, "mpi_startup_s", R->o->startup_s, err);
 }
@@ -489,7 +521,7 @@ static void idle_baseline(void *ud)
 static fpm_status optimize(runner *R, const fpm_opt_problem *p, const fpm_opt_settings *s,
                            fpm_opt_result *res, fpm_error *err)
 {
-  if (R->o->ranks <= 1) return fpm_optimize(p, s, res, err);
+  if (R->o->ranks <= 1 || R->cases_mpi) return fpm_optimize(p, s, res, err);
   R->mpi = fpm_study_mpi_create(p->n, p->m, s->multistart, record_forwarded,
                                 R->rec ? idle_baseline : NULL, R);
   if (!R->mpi) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
@@ -527,12 +559,11 @@ static fpm_status run_worker(runner *R, const fpm_study *st, fpm_study_outcome *
                              fpm_error *err)
 {
   fpm_opt_result res;
-  fpm_status s = fpm_design_eval_create(fpm_config_params(fpm_study_system(st)),
-                                        fpm_study_problem(st), &R->ev, err);
+  fpm_status s = fpm_study_eval_create(st, &R->ev, err);
   fpm_status all = all_started(R->o, s);
   if (s == FPM_OK && all != FPM_OK) s = all;   /* rank 0 says why */
   if (s == FPM_OK) {
-    fpm_design_eval_problem(R->ev, &R->prob);
+    fpm_study_eval_problem(R->ev, &R->prob);
     for (int k = 0; R->o->x0 && k < R->prob.n; k++)
       R->prob.x0[k] = fmin(fmax(R->o->x0[k], R->prob.lb[k]), R->prob.ub[k]);
     fpm_opt_problem p = R->prob;
@@ -545,9 +576,34 @@ static fpm_status run_worker(runner *R, const fpm_study *st, fpm_study_outcome *
   }
   out->evaluations = (int)R->evals;
   out->new_evaluations = (int)R->fresh;
-  fpm_design_eval_free(R->ev);
+  fpm_study_eval_free(R->ev);
   return s;
 }
+
+#if FPM_HAVE_MPI
+/* A rank other than 0 of a robust study whose cases are shared: it
+ * evaluates its cases of every evaluation rank 0 makes. */
+static fpm_status serve_cases(runner *R, const fpm_study *st, fpm_error *err)
+{
+  fpm_status s = fpm_study_eval_create(st, &R->ev, err);
+  if (!fpm_cases_mpi_all_ok(s == FPM_OK))
+    s = s != FPM_OK ? s : fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "rank 0 could not set up the study");
+  else
+    s = fpm_cases_mpi_serve(R->ev, err);
+  fpm_study_eval_free(R->ev);
+  return s;
+}
+
+/* rank 0 of such a run: the other ranks set up the same cases. */
+static fpm_status share_cases(runner *R, fpm_status s, fpm_error *err)
+{
+  if (!fpm_cases_mpi_all_ok(s == FPM_OK))
+    return s != FPM_OK ? s : fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0,
+                                           "another MPI rank could not set up the study's cases");
+  fpm_cases_mpi_attach(R->ev, R->o->ranks);
+  return FPM_OK;
+}
+#endif
 
 static int is_worker(const fpm_study_run_opts *o)
 {
@@ -576,25 +632,34 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
   R.ctol = fpm_study_optimizer(st)->ctol;
   fpm_status fs = fault_injection(&R, err);
   if (fs != FPM_OK) return fs;
+  int cases_mpi = 0;   /* a robust study's cases shared over the ranks */
+#if FPM_HAVE_MPI
+  cases_mpi = fpm_cases_mpi_wanted(st, o->ranks);
+  if (cases_mpi && is_worker(o)) return serve_cases(&R, st, err);
+#endif
   if (is_worker(o))
     return run_worker(&R, st, out, err);
-  fpm_status s = fpm_results_mkdir(o->outdir, err);
+  fpm_status s = fpm_study_eval_create(st, &R.ev, err);
+#if FPM_HAVE_MPI
+  if (cases_mpi && (s = share_cases(&R, s, err)) != FPM_OK) cases_mpi = 0;
+#endif
+  R.cases_mpi = cases_mpi;
+  if (s == FPM_OK) s = fpm_results_mkdir(o->outdir, err);
   if (s == FPM_OK && !(dbpath = fpm_path_printf("%s/study.db", o->outdir)))
     s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-  if (s == FPM_OK)
-    s = fpm_design_eval_create(fpm_config_params(fpm_study_system(st)), fpm_study_problem(st),
-                               &R.ev, err);
   if (s == FPM_OK) {
-    fpm_design_eval_problem(R.ev, &R.prob);
+    fpm_study_eval_problem(R.ev, &R.prob);
     for (int k = 0; o->x0 && k < R.prob.n; k++)
       R.prob.x0[k] = fmin(fmax(o->x0[k], R.prob.lb[k]), R.prob.ub[k]);
     s = fpm_recorder_open(dbpath, o->resume, R.prob.n, R.prob.m, &R.rec, err);
   }
   if (s == FPM_OK)
     s = record_meta(R.rec, st, o, err);
-  fpm_status all = all_started(o, s);
-  if (s == FPM_OK && all != FPM_OK)
-    s = fpm_error_set(err, all, -1, 0, "another rank could not start the study");
+  if (!cases_mpi) {   /* (the cases' own protocol ends its ranks: cases_mpi.c) */
+    fpm_status all = all_started(o, s);
+    if (s == FPM_OK && all != FPM_OK)
+      s = fpm_error_set(err, all, -1, 0, "another rank could not start the study");
+  }
   if (s == FPM_OK) {
     fpm_opt_problem p = R.prob;
     p.eval = run_eval;
@@ -626,9 +691,13 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
     snprintf(out->solver_status, sizeof out->solver_status, "%s", res.solver_status);
   }
   fpm_recorder_close(R.rec);
-  fpm_design_eval_free(R.ev);
+#if FPM_HAVE_MPI
+  if (cases_mpi) fpm_cases_mpi_release(R.ev);
+#endif
+  fpm_study_eval_free(R.ev);
   free(R.c0);
   cJSON_Delete(R.m0);
+  cJSON_Delete(R.cases0);
   free(dbpath);
   return s;
 }

@@ -10,7 +10,8 @@
  * (names for link.material) and, with `rigid: true`, the rigid model
  * (model.modes = 0) as a first case.  Points are the full-factorial product
  * (the first axis varies slowest) or a Latin hypercube of `samples` points
- * over range axes.
+ * over range axes.  A Latin-hypercube sweep may state a `spec:` whose
+ * yield sweep.json reports (sweep_spec.c).
  *
  * Which points are chained by warm starts (sweep_units.c) is decided here
  * as data: an axis is numeric (a range, or values that are all numbers)
@@ -30,6 +31,7 @@
 #include <string.h>
 
 #include "flexpm/files.h"
+#include "flexpm/random.h"
 #include "flexpm/yaml_read.h"
 #include "sweep_impl.h"
 #include "flexpm/yaml_tree.h"
@@ -52,6 +54,8 @@ typedef struct {
   fpm_yarena docs;
   const fpm_ynode *val[K_N];
   const fpm_ynode *axes;
+  fpm_ynode *root;         /* the sweep file's tree */
+  fpm_ynode *spec;         /* its spec: section (grafted by --set spec.KEY), or NULL */
 } wloader;
 
 static fpm_status nomem(const wloader *L)
@@ -76,13 +80,14 @@ static fpm_status parse_doc(wloader *L, const char *text, size_t len, const char
 
 static fpm_status sweep_root(wloader *L, const fpm_ynode *root)
 {
-  static const char *const sections[] = {"sweep", "axes", NULL};
-  const fpm_ynode *v[2];
+  static const char *const sections[] = {"sweep", "axes", "spec", NULL};
+  const fpm_ynode *v[3];
   fpm_status st = fpm_sc_fields(&L->c, root, "", "a sweep file", sections, NULL, v);
   if (st) return st;
   if (!v[0]) return fpm_sc_missing(&L->c, NULL, "sweep", "the sweep section");
   if (!v[1]) return fpm_sc_missing(&L->c, NULL, "axes", "a sequence of axes");
   L->axes = v[1];
+  L->spec = (fpm_ynode *)v[2];   /* the tree is the loader's: --set spec.KEY grafts into it */
   return fpm_sc_fields(&L->c, v[0], "sweep", "sweep", sweep_keys, NULL, L->val);
 }
 
@@ -94,12 +99,33 @@ static int study_key(const char *set)
          !strncmp(set, "problem.", 8);
 }
 
-/* "sweep.KEY=VALUE" overrides the sweep's key; study, optimizer and
- * problem keys go to the re-optimized study; any other section goes to
- * the system config of every point. */
+/* "spec.KEY=VALUE": the value grafted into the spec: section (made if the
+ * file has none), so that it meets the file's checks, the --set named as
+ * its place. */
+static fpm_status set_spec(wloader *L, const char *set)
+{
+  const char *eq = strchr(set, '=');
+  char label[FPM_YESC_LEN];
+  fpm_ydoc *doc;
+  if (!eq || eq == set + 5)
+    return fpm_error_set(L->c.err, FPM_ERR_CONFIG, -1, 0, "--set '%s': expected spec.KEY=VALUE "
+                         "with KEY METRIC_max or METRIC_min", set);
+  snprintf(label, sizeof label, "--set '%s'", set);
+  fpm_status st = parse_doc(L, eq + 1, strlen(eq + 1), label, 0, &doc);
+  if (st) return st;
+  if (!L->spec && !(L->spec = fpm_ymap_ensure(L->root, "spec", doc))) return nomem(L);
+  /* A spec: that is no mapping is reported as such when it is read. */
+  return L->spec->kind == FPM_YMAP ? fpm_ygraft(L->spec, set + 5, (size_t)(eq - set - 5), doc, L->c.err)
+                                   : FPM_OK;
+}
+
+/* "sweep.KEY=VALUE" overrides the sweep's key, "spec.KEY=VALUE" a key of
+ * the spec; study, optimizer and problem keys go to the re-optimized
+ * study; any other section goes to the system config of every point. */
 static fpm_status route_set(wloader *L, const char *set)
 {
   fpm_sweep *sw = L->sw;
+  if (!strncmp(set, "spec.", 5)) return set_spec(L, set);
   if (study_key(set)) {
     sw->study_sets[sw->nstudy_sets++] = set;
     return FPM_OK;
@@ -137,6 +163,7 @@ static fpm_status read_sweep(wloader *L, const char *const *sets, int nsets)
                          fpm_file_strerror(e));
   if (!(L->dir = fpm_path_dir(L->path))) return nomem(L);
   fpm_status st = parse_doc(L, L->text, L->len, L->path, 1, &doc);
+  if (st == FPM_OK) L->root = doc->root;
   if (st || (st = sweep_root(L, doc->root))) return st;
   L->sw->cfg_sets = calloc((size_t)nsets + 1, sizeof *L->sw->cfg_sets);
   L->sw->study_sets = calloc((size_t)nsets + 1, sizeof *L->sw->study_sets);
@@ -473,18 +500,6 @@ static fpm_status factorial_points(wloader *L)
   return FPM_OK;
 }
 
-/* splitmix64: a small seeded generator, so that a Latin hypercube is the
- * same on every machine and libc. */
-static uint64_t next_random(uint64_t *s)
-{
-  uint64_t z = (*s += 0x9E3779B97F4A7C15ULL);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-
-static double uniform01(uint64_t *s) { return (double)(next_random(s) >> 11) * 0x1.0p-53; }
-
 static fpm_status lhs_points(wloader *L)
 {
   fpm_sweep *sw = L->sw;
@@ -494,15 +509,10 @@ static fpm_status lhs_points(wloader *L)
   fpm_status st = perm ? alloc_points(L, n) : nomem(L);
   for (int a = 0; st == FPM_OK && a < sw->naxes; a++) {
     fpm_sweep_axis *ax = &sw->ax[a];
-    for (int i = 0; i < n; i++) perm[i] = i;
-    for (int i = n - 1; i > 0; i--) { /* Fisher–Yates */
-      int j = (int)(next_random(&s) % (uint64_t)(i + 1)), t = perm[i];
-      perm[i] = perm[j];
-      perm[j] = t;
-    }
+    fpm_random_permutation(&s, perm, n);   /* the same stream on every machine */
     for (int k = 0; k < n && st == FPM_OK; k++) {
       char num[40], set[160];
-      double x = fpm_sweep_range_value(ax, (perm[k] + uniform01(&s)) / n);
+      double x = fpm_sweep_range_value(ax, (perm[k] + fpm_random_uniform(&s)) / n);
       fpm_num_text(x, num, sizeof num);
       snprintf(set, sizeof set, "%s=%s", ax->key, num);
       sw->pt[k].label[a] = dup_str(num);
@@ -602,6 +612,10 @@ fpm_status fpm_sweep_load(const char *path, const char *const *sets, int nsets, 
   if (!st) fill_sets(L.sw);
   if (!st) st = check_segments(&L);
   if (!st) st = check_points(&L);
+  /* After the points: the Eq. (34) margins of the largest r are metrics. */
+  if (!st && L.spec)
+    st = fpm_sweep_spec_parse(&L.c, L.spec, L.sw->lhs, FPM_M_EQ34_MARGIN + L.sw->max_modes,
+                              &L.sw->spec);
   if (!st) st = make_source(&L);
   fpm_yarena_free(&L.docs);
   free(L.dir);

@@ -329,6 +329,7 @@ static fpm_status write_outputs(const fpm_sweep_ctx *x, const fpm_sweep_outcome 
   }
   write_csv(f[0], x->sw, &x->c, x->rows, x->sw->npoints);
   cJSON *j = sweep_json(x, out);
+  fpm_sweep_spec_json(&x->sw->spec, &x->c, x->rows, x->sw->npoints, j);
   char *text = fpm_json_print(j, 1);
   cJSON_Delete(j);
   if (text) {
@@ -355,7 +356,7 @@ static fpm_status record_row(const fpm_sweep_ctx *x, const fpm_sweep_row *row, f
   /* f: the objective of a re-optimized point, else the settling time. */
   double f = c->nplain < c->n ? row->v[c->nplain] : row->v[FPM_M_SETTLING_TIME];
   fpm_case cs = {row->k + 1, sw->naxes, c->n, v, f, row->v, NULL, NULL, 0.0, row->wall_s,
-                 row->failed ? FPM_EVAL_FAILED : FPM_EVAL_OK, row->failed ? row->msg : NULL};
+                 row->failed ? FPM_EVAL_FAILED : FPM_EVAL_OK, row->failed ? row->msg : NULL, NULL};
   return fpm_recorder_store(x->rec, &cs, err);
 }
 

@@ -56,11 +56,31 @@ int fpm_design_eval_var(const fpm_design_eval *ev, int k);
  * if constraint j is a stability constraint; 0 otherwise. */
 int fpm_design_eval_con_eigenvalue(const fpm_design_eval *ev, int j, double *re, double *im);
 
-/* The parameters of design x (base with the variables set). */
+/* A scatter of the variables themselves (a tolerance of manufacture): the
+ * case evaluated has p_k = factor_k x_k, and the gradients stay with
+ * respect to x (NULL: every factor 1, the default). */
+void fpm_design_eval_set_factors(fpm_design_eval *ev, const double *factor);
+
+/* How constraint j depends on the case: 0 on the move (the peaks), 1 only
+ * on the machine at its home pose (the moving mass, the stability
+ * margins), 2 only on the design and the link's modes (the Eq. 34 margins,
+ * the patch length).  Cases that agree in what it depends on share it. */
+int fpm_design_eval_con_static(const fpm_design_eval *ev, int j);
+
+/* The parameters of design x (base with the variables set, times their
+ * factors). */
 void fpm_design_params(const fpm_design_eval *ev, const double *x, fpm_params *p);
 
 /* The metrics of the last successful evaluation (values, gradients). */
 const fpm_metric *fpm_design_eval_metric(const fpm_design_eval *ev, fpm_metric_id id);
+
+/* The evaluator's state after an evaluation (the metrics with their
+ * gradients but not their notes, ∂c/∂key, the eigenvalues) as doubles, to
+ * move an evaluation made in one process into another's evaluator of the
+ * same case: the size, pack and unpack. */
+size_t fpm_design_eval_state_size(const fpm_design_eval *ev);
+void fpm_design_eval_state_pack(const fpm_design_eval *ev, double *buf);
+void fpm_design_eval_state_unpack(fpm_design_eval *ev, const double *buf);
 
 #ifdef __cplusplus
 }
