@@ -306,7 +306,7 @@ static fpm_status load_case(cloader *L, fpm_study_case *c, char **extra, int nex
   fpm_config *cfg = NULL;
   fpm_error e;
   if (!sets) return nomem(L);
-  memcpy(sets, L->sys_sets, (size_t)L->nsys * sizeof *sets);
+  for (int i = 0; i < L->nsys; i++) sets[i] = L->sys_sets[i];
   for (int i = 0; i < c->nsets; i++) sets[L->nsys + i] = c->sets[i];
   for (int i = 0; i < nextra; i++) sets[L->nsys + c->nsets + i] = extra[i];
   fpm_status st = fpm_config_load(L->sys_path, sets, n, &cfg, &e);

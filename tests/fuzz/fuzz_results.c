@@ -44,7 +44,7 @@ static void make_template(void)
     double c[NCON] = {k - 1.5, 0.25 * k}, g[NVAR] = {1, 2, 3}, j[NCON * NVAR] = {1, 2, 3, 4, 5, 6};
     fpm_case cs = {k + 1, NVAR, NCON, xs[k], k == 2 ? NAN : 10.0 - k, c, k & 1 ? g : NULL,
                    k & 1 ? j : NULL, 0.0, 0.0, k == 2 ? FPM_CASE_FAILED : FPM_CASE_OK,
-                   k == 2 ? "failed" : NULL};
+                   k == 2 ? "failed" : NULL, NULL};
     FPM_FUZZ_CHECK(fpm_recorder_store(r, &cs, &e) == FPM_OK, "%s", e.msg);
   }
   fpm_recorder_close(r);   /* checkpoints the WAL into the file */
