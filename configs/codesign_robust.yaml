@@ -25,11 +25,15 @@ study:
   start: servo_optimum.yaml
   aggregate: worst
 
+# SLSQP: Ipopt's line search wandered on this worst-case objective (f up
+# to 4.6 from a start at 0.19 in its first 30 evaluations); SLSQP stays
+# feasible from its first step.  41 evaluations, 10 min of CPU (measured;
+# docs/robust.md section 5).
 optimizer:
-  algorithm: IPOPT
+  algorithm: LD_SLSQP
   xtol_rel: 1e-4
   ftol_rel: 1e-8
-  max_evals: 80
+  max_evals: 60
 
 scenarios:
   - {name: d000_home, set: [trajectory.direction_deg=0]}
