@@ -3,7 +3,9 @@
 # serially and with `mpirun -n 2` writes the same optimum.json and
 # design.yaml, byte for byte, and the same evaluation count; rank 0 records
 # the other rank's evaluations too, so a serial --resume of the MPI run
-# answers every evaluation from study.db and computes none.
+# answers every evaluation from study.db and computes none; study.db and
+# the report record the ranks and the parallel efficiency; --resume under
+# mpirun works, and a directory rank 0 refuses ends all ranks.
 #
 #   bash tests/optimize/test_optimize_mpi.sh BUILD/flexpm SOURCE_ROOT HAVE_MPI
 #
@@ -26,8 +28,30 @@ n=$(sed -n 's/.*; \([0-9]*\) evaluations (\([0-9]*\) computed.*/\1 \2/p' "$TMP/s
 m=$(sed -n 's/.*; \([0-9]*\) evaluations (\([0-9]*\) computed.*/\1 \2/p' "$TMP/mpi.out")
 [ -n "$n" ] && [ "$n" = "$m" ] && echo "ok: evaluations (all, computed) $n on both" ||
   { echo "not ok: evaluations '$n' serial, '$m' mpirun"; fail=1; }
+# The run's sharing: study.db's meta and the report's provenance.
+meta() { python3 -c 'import sqlite3,sys; r=sqlite3.connect(sys.argv[1]).execute("select value from meta where key=?", (sys.argv[2],)).fetchone(); print(r[0] if r else "")' "$1/study.db" "$2"; }
+e=$(meta "$TMP/mpi" parallel_efficiency)
+[ "$(meta "$TMP/mpi" ranks)" = 2 ] && [ "$(meta "$TMP/serial" ranks)" = 1 ] &&
+  [ "$(meta "$TMP/serial" parallel_efficiency)" = 1 ] && awk -v e="$e" 'BEGIN { exit !(e > 0 && e <= 1.5) }' &&
+  [ -n "$(meta "$TMP/mpi" mpi_startup_s)" ] && echo "ok: study.db meta: ranks 2, efficiency $e, start-up" ||
+  { echo "not ok: study.db meta (efficiency '$e')"; fail=1; }
+grep -q "| run | 2 ranks, .*parallel efficiency" "$TMP/mpi/report.md" && echo "ok: the report's provenance gives the run" ||
+  { echo "not ok: no run row in report.md"; fail=1; }
 "$FLEXPM" optimize --resume "$TMP/mpi" >"$TMP/resume.out" 2>/dev/null || { echo "not ok: resume"; fail=1; }
 grep -q "${n%% *} evaluations (0 computed" "$TMP/resume.out" &&
   echo "ok: resume of the MPI run computes nothing" ||
   { echo "not ok: resume: $(cat "$TMP/resume.out")"; fail=1; }
+# Under mpirun too: --resume (rank 0 reads the claimed directory and tells
+# the others) gives the same optimum; a directory rank 0 refuses ends every
+# rank, with rank 0's exit code, instead of leaving the others waiting.
+cp -r "$TMP/mpi" "$TMP/mpi_resumed"
+timeout 120 "$MPIRUN" --allow-run-as-root --oversubscribe -n 2 "$FLEXPM" optimize --resume "$TMP/mpi_resumed" \
+  --no-report >/dev/null 2>&1 && cmp -s "$TMP/serial/optimum.json" "$TMP/mpi_resumed/optimum.json" &&
+  echo "ok: --resume under mpirun gives the same optimum.json" || { echo "not ok: --resume under mpirun"; fail=1; }
+"$FLEXPM" sweep "$SRC/configs/sweep_stiffness.yaml" -o "$TMP/sw" --quiet --no-report
+timeout 60 "$MPIRUN" --allow-run-as-root --oversubscribe -n 2 "$FLEXPM" optimize "$STUDY" -o "$TMP/sw" --quiet \
+  >/dev/null 2>"$TMP/clash.err"
+rc=$?
+[ "$rc" = 2 ] && grep -q "flexpm sweep" "$TMP/clash.err" && echo "ok: a refused directory ends both ranks (exit 2)" ||
+  { echo "not ok: refused directory: exit $rc (124: a rank hung)"; fail=1; }
 exit $fail

@@ -306,7 +306,7 @@ static void test_optimum_holds_in_every_scenario(void **state)
   fpm_study *st;
   fpm_error e;
   assert_int_equal(fpm_study_load(path, NULL, 0, &st, &e), FPM_OK);
-  fpm_study_run_opts o = {dir, 0, NULL, 0, NULL, path, NULL, 0, NULL, 1};
+  fpm_study_run_opts o = {dir, 0, NULL, 0, NULL, path, NULL, 0, NULL, 1, NULL, NULL, 0};
   fpm_study_outcome out;
   if (fpm_study_run(st, &o, &out, &e) != FPM_OK) fail_msg("run: %s", e.msg);
   assert_true(out.feasible);

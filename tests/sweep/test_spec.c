@@ -129,7 +129,7 @@ static void test_spec_set(void **state)
   char dir[512], jp[600];
   snprintf(dir, sizeof dir, "%s/set", tmpdir);
   if (fpm_sweep_load(with, change, 2, &sw, &e) != FPM_OK) fail_msg("%s", e.msg);
-  fpm_sweep_run_opts o = {dir, NULL, 0, NULL, 1};
+  fpm_sweep_run_opts o = {dir, NULL, 0, NULL, 1, 0};
   fpm_sweep_outcome out;
   if (fpm_sweep_run(sw, &o, &out, &e) != FPM_OK) fail_msg("%s", e.msg);
   fpm_sweep_free(sw);
@@ -149,7 +149,7 @@ static void run_into(const char *path, const char *dir)
   fpm_sweep *sw;
   fpm_error e;
   if (fpm_sweep_load(path, NULL, 0, &sw, &e) != FPM_OK) fail_msg("load: %s", e.msg);
-  fpm_sweep_run_opts o = {dir, NULL, 0, NULL, 1};
+  fpm_sweep_run_opts o = {dir, NULL, 0, NULL, 1, 0};
   fpm_sweep_outcome out;
   if (fpm_sweep_run(sw, &o, &out, &e) != FPM_OK) fail_msg("run: %s", e.msg);
   fpm_sweep_free(sw);
