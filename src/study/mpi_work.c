@@ -27,6 +27,16 @@ void fpm_mpi_wait(int source, int tag, MPI_Status *st)
   for (long ns = 0; !fpm_mpi_poll(source, tag, st);) fpm_mpi_nap(&ns);
 }
 
+int fpm_mpi_ask(int request, int reply)
+{
+  int dummy = 0, answer;
+  MPI_Status s;
+  MPI_Send(&dummy, 1, MPI_INT, 0, request, MPI_COMM_WORLD);
+  fpm_mpi_wait(0, reply, &s);
+  MPI_Recv(&answer, 1, MPI_INT, 0, reply, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  return answer;
+}
+
 /* ---- the dispatcher ------------------------------------------------------------- */
 
 struct fpm_mpi_dispatch {

@@ -165,12 +165,7 @@ static int next_start(void *ud)
     fpm_mpi_unlock(M->d);
     return k;
   }
-  int dummy = 0, k;
-  MPI_Status s;
-  MPI_Send(&dummy, 1, MPI_INT, 0, TAG_REQUEST, MPI_COMM_WORLD);
-  fpm_mpi_wait(0, TAG_START, &s);
-  MPI_Recv(&k, 1, MPI_INT, 0, TAG_START, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-  return k;
+  return fpm_mpi_ask(TAG_REQUEST, TAG_START);
 }
 
 static void combine(fpm_opt_start *all, int nstarts, void *ud)

@@ -134,12 +134,7 @@ static void send_row(fpm_sweep_row *row, void *ud)
 
 static int ask(void)
 {
-  int dummy = 0, u;
-  MPI_Status s;
-  MPI_Send(&dummy, 1, MPI_INT, 0, TAG_REQUEST, MPI_COMM_WORLD);
-  fpm_mpi_wait(0, TAG_UNIT, &s);
-  MPI_Recv(&u, 1, MPI_INT, 0, TAG_UNIT, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-  return u;
+  return fpm_mpi_ask(TAG_REQUEST, TAG_UNIT);
 }
 
 static int run_worker(fpm_sweep_ctx *x)

@@ -28,6 +28,9 @@ int fpm_mpi_poll(int source, int tag, MPI_Status *st);
 void fpm_mpi_wait(int source, int tag, MPI_Status *st);
 /* Sleep between polls: *ns (0 at first: 50 µs), doubled up to 1 ms. */
 void fpm_mpi_nap(long *ns);
+/* A rank other than 0: ask rank 0 for work (an int with tag `request`)
+ * and wait for its answer (an int with tag `reply`, fpm_mpi_dispatch). */
+int fpm_mpi_ask(int request, int reply);
 
 typedef struct fpm_mpi_dispatch fpm_mpi_dispatch;
 
