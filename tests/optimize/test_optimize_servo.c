@@ -70,7 +70,7 @@ static cJSON *solve(const char *alg, const char *dir)
   fpm_error e;
   if (fpm_study_load(study, sets, 3, &st, &e) != FPM_OK)
     fail_msg("load: %s", e.msg);
-  fpm_study_run_opts o = {dir, 0, NULL, 0, &stop_flag, study, sets, 3, NULL, 1};
+  fpm_study_run_opts o = {dir, 0, NULL, 0, &stop_flag, study, sets, 3, NULL, 1, NULL, NULL, 0};
   if (fpm_study_run(st, &o, &out, &e) != FPM_OK)
     fail_msg("run: %s", e.msg);
   print_message("%s: %d evaluations, f %.8g, feasible %d\n", alg, out.evaluations, out.f_best,

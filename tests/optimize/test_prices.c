@@ -63,7 +63,7 @@ static cJSON *optimize(const char *study, const char *const *extra, int nextra, 
   fpm_study *st;
   fpm_error e;
   if (fpm_study_load(path, sets, n, &st, &e) != FPM_OK) fail_msg("load %s: %s", study, e.msg);
-  fpm_study_run_opts o = {dir, 0, NULL, 0, NULL, path, sets, n, x0, 1};
+  fpm_study_run_opts o = {dir, 0, NULL, 0, NULL, path, sets, n, x0, 1, NULL, NULL, 0};
   fpm_study_outcome out;
   if (fpm_study_run(st, &o, &out, &e) != FPM_OK) fail_msg("run %s: %s", study, e.msg);
   assert_true(out.feasible);

@@ -61,7 +61,7 @@ static void run_front(const char *rel, const char *name, int free_kp, fpm_front 
   snprintf(path, sizeof path, "%s/%s", root, rel);
   snprintf(dir, sizeof dir, "%s/%s", tmpdir, name);
   if (fpm_sweep_load(path, tight, free_kp ? 3 : 2, &sw, &e) != FPM_OK) fail_msg("load %s: %s", rel, e.msg);
-  fpm_sweep_run_opts o = {dir, NULL, 0, NULL, 1};
+  fpm_sweep_run_opts o = {dir, NULL, 0, NULL, 1, 0};
   fpm_sweep_outcome out;
   if (fpm_sweep_run(sw, &o, &out, &e) != FPM_OK) fail_msg("run %s: %s", rel, e.msg);
   assert_int_equal(out.failed, 0);
