@@ -18,6 +18,7 @@
 
 #include <cvodes/cvodes.h>
 #include <cvodes/cvodes_proj.h>
+#include <sunmatrix/sunmatrix_dense.h>
 #include <nvector/nvector_serial.h>
 
 #include "flexpm/metrics.h"
@@ -29,6 +30,21 @@
  * of the three chains (docs/servo.md), 3 · nx of them. */
 #define FPM_NXS_MAX (3 * FPM_NX_MAX)
 #define FPM_NY_MAX (2 * FPM_NQ_MAX + FPM_NXS_MAX)
+
+/* The slider references ρ_d, ρ̇_d at one t (docs/model.md §3): they depend on
+ * t alone, and the Newton iterations, Jacobian columns and quadratures of
+ * a step share its t. */
+typedef struct {
+  int valid;
+  double t, rho[3], rhod[3];
+} fpm_reference;
+
+/* The references at t in r: kept if r holds t already, else computed
+ * (fpm_model_desired_sliders).  An r belongs to one model. */
+fpm_status fpm_reference_at(const fpm_model *m, double t, fpm_reference *r, fpm_error *e);
+/* The same, copied out into rho, rhod. */
+fpm_status fpm_reference_copy(const fpm_model *m, double t, fpm_reference *r, double rho[3],
+                              double rhod[3], fpm_error *e);
 
 /* User data of every CVODES callback.  The first model failure inside a
  * callback is kept in err so the driver can report what stopped the run. */
@@ -51,6 +67,14 @@ typedef struct {
   /* The sampled controller's held commands (docs/servo.md §4), NULL when
    * the controller is continuous. */
   const double *hold;
+  /* The clamps' pattern between the switches the run locates (driver.c),
+   * NULL: from the values. */
+  const fpm_clamps *lock;
+  /* The last analytic Jacobian (newton.c's linear system function). */
+  SUNMatrix jac_saved;
+  /* The references at the t of the last evaluation, shared by the
+   * formulation's primal, the quadratures and the samples. */
+  fpm_reference ref;
   /* Sensitivities: the design-parameter directions. */
   int ns;
   fpm_model_dot md[FPM_NDESIGN];
@@ -76,6 +100,10 @@ struct fpm_formulation_ops {
   fpm_status (*full_state)(const fpm_model *m, const double *y, double *q, double *qd,
                            fpm_error *err);
   CVProjFn project;  /* NULL if the formulation needs none */
+  /* The analytic Jacobian ∂f/∂y from the tangents (md fixed); its first
+   * nstate/2 rows are [0 I 0] exactly, as the Newton solver of newton.h
+   * requires. */
+  CVLsJacFn jac;
   /* The constraint forces λ (6) at (t, y), through the primal workspace. */
   fpm_status (*constraint_forces)(fpm_rhs_ctx *ctx, double t, const double *y, double *lambda,
                                   fpm_error *e);
@@ -87,13 +115,6 @@ struct fpm_formulation_ops {
   /* Called once when sensitivities are switched on, before the first run
    * (the multipliers trade the step projection for Baumgarte terms). */
   void (*sens_prepare)(fpm_rhs_ctx *ctx, void *cvode_mem);
-  /* δ(q, q̇) of the full coordinates along the state sensitivity sk at y.
-   * kin is a workspace of kin_size bytes that holds what the formulation
-   * needs at y; kin_fresh = 0 says it already holds it (same y as the last
-   * call), so only the linear part is evaluated. */
-  size_t kin_size;
-  fpm_status (*state_tangent)(const fpm_model *m, const double *y, void *kin, int kin_fresh,
-                              const double *sk, double *dq, double *dqd, fpm_error *e);
   /* At an output sample, with the primal at (t, y) in work (the driver has
    * just asked for the constraint forces): δq, δq̇ and δλ along sk, md. */
   void (*sample_tangent)(const fpm_model *m, const double *y, const void *work,

@@ -135,7 +135,10 @@ printf 'junk' >old/trajectory.csv.tmp.AbC123
 printf 'junk' >old/summary.json.old.XyZ789
 fx simulate "$configs/rigid.yaml" -o old --quiet
 ls old | grep -q '\.tmp\.\|\.old\.' && fail "stale temporaries are still there: $(ls old)"
-timeout 30 "$flexpm" simulate "$configs/paper.yaml" -o sig --quiet 2>err &
+# A 1 s horizon keeps the run going well past the signal (about 2 s here;
+# the 100 ms move alone now ends in 0.2 s, before the signal at 0.3 s).
+timeout 30 "$flexpm" simulate "$configs/paper.yaml" -o sig --quiet \
+  --set simulation.horizon=1.0 2>err &
 pid=$!
 sleep 0.3
 kill -TERM $pid
@@ -174,7 +177,9 @@ expect "SIGINT as the report starts" 1 "flexpm report rep" || true
 ls rep | grep -q '\.tmp\.' && fail "the interrupted report left temporaries"
 
 echo "== 11: one writer per results directory, and one kind of results"
-timeout 60 "$flexpm" optimize "$configs/study_cross_section.yaml" --set optimizer.max_evals=6 \
+# The co-design study, 8 evaluations, about 1.5 s: the cross-section study
+# (6 evaluations) now ends in 0.3 s, before the two commands below ran.
+timeout 60 "$flexpm" optimize "$configs/codesign.yaml" --set optimizer.max_evals=8 \
   -o busy --quiet --no-report >/dev/null 2>&1 &
 pid=$!
 for _ in $(seq 50); do [ -s busy/study.db ] && break; sleep 0.1; done
