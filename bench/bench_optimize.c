@@ -46,8 +46,7 @@ static double plain_run_time(const char *dir)
   double t[5];
   for (int k = 0; k < 5; k++) {
     double t0 = now();
-    if (fpm_sim_run(s, &e) != FPM_OK)
-      die("baseline", &e);
+    if (fpm_sim_run(s, &e) != FPM_OK) die("baseline", &e);
     t[k] = now() - t0;
   }
   fpm_sim_free(s);
@@ -68,8 +67,7 @@ int main(int argc, char **argv)
   static const char *algs[] = {"LD_SLSQP", "LN_COBYLA"};
   char study[1024], tmp[] = "/tmp/flexpm_bench_optXXXXXX";
   snprintf(study, sizeof study, "%s/configs/codesign.yaml", root);
-  if (!mkdtemp(tmp))
-    return 1;
+  if (!mkdtemp(tmp)) return 1;
   double wall[2], plain = 0.0;
   fpm_study_outcome out[2];
   for (int a = 0; a < 2; a++) {
@@ -80,16 +78,13 @@ int main(int argc, char **argv)
     snprintf(dir, sizeof dir, "%s/%s", tmp, algs[a]);
     fpm_study *st;
     fpm_error e;
-    if (fpm_study_load(study, sets, 2, &st, &e) != FPM_OK)
-      die(study, &e);
+    if (fpm_study_load(study, sets, 2, &st, &e) != FPM_OK) die(study, &e);
     fpm_study_run_opts o = {dir, 0, NULL, 0, NULL, study, sets, 2, NULL, 1, NULL, NULL, 0};
     double t0 = now();
-    if (fpm_study_run(st, &o, &out[a], &e) != FPM_OK)
-      die(algs[a], &e);
+    if (fpm_study_run(st, &o, &out[a], &e) != FPM_OK) die(algs[a], &e);
     wall[a] = now() - t0;
     fpm_study_free(st);
-    if (a == 0)
-      plain = plain_run_time(dir);
+    if (a == 0) plain = plain_run_time(dir);
   }
   printf("%-10s %8s %10s %12s %12s %10s\n", "algorithm", "evals", "wall_s", "x_plain_run",
          "objective", "status");

@@ -58,14 +58,14 @@ static double median_run(const fpm_params *p, int ns, const int *ids, double min
 int main(int argc, char **argv)
 {
   double min_s = argc > 1 ? atof(argv[1]) : 2.0;
-  const int ids[7] = {FPM_DP_A1, FPM_DP_A2, FPM_DP_KP, FPM_DP_KD, FPM_DP_KF, FPM_DP_WIDTH,
-                      FPM_DP_THICKNESS};
+  const int ids[7] = {FPM_DP_A1, FPM_DP_A2,    FPM_DP_KP,       FPM_DP_KD,
+                      FPM_DP_KF, FPM_DP_WIDTH, FPM_DP_THICKNESS};
   struct {
     const char *name;
     int modes, pzt;
   } cases[] = {{"paper, PZT on, r = 2", 2, 1}, {"aluminium, no PZT, r = 3", 3, 0}};
-  printf("%-26s %10s %8s %12s %8s %9s %12s\n", "design", "plain_ms", "steps", "sens7_ms",
-         "steps", "x_plain", "fd_x_plain");
+  printf("%-26s %10s %8s %12s %8s %9s %12s\n", "design", "plain_ms", "steps", "sens7_ms", "steps",
+         "x_plain", "fd_x_plain");
   for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
     fpm_params p;
     fpm_params_default(&p);
@@ -87,7 +87,7 @@ int main(int argc, char **argv)
         fpm_design_set(&q, (fpm_design_id)ids[k], v * (1.0 + sg * 1e-6));
         median_run(&q, 0, NULL, 0.0, &dummy);
       }
-    double fd = (now() - t0) / 5.0 / plain;   /* median_run does at least 5 runs */
+    double fd = (now() - t0) / 5.0 / plain; /* median_run does at least 5 runs */
     printf("%-26s %10.2f %8ld %12.2f %8ld %9.2f %12.1f\n", cases[c].name, 1e3 * plain, st0,
            1e3 * sens, st1, sens / plain, fd);
   }

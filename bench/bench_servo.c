@@ -41,14 +41,16 @@ typedef struct {
 
 /* The 9 design variables of problems/codesign_servo.yaml. */
 static const char *const servo_vars[] = {
-  "pzt.a1", "pzt.a2", "control.kp", "control.kd", "pzt.kf", "link.width", "link.thickness",
-  "control.ki", "control.derivative_filter_tau"};
+  "pzt.a1",         "pzt.a2",     "control.kp",
+  "control.kd",     "pzt.kf",     "link.width",
+  "link.thickness", "control.ki", "control.derivative_filter_tau"};
 
 static double run_case(const char *root, const bench_case *c, double min_s, double base)
 {
   char path[1200];
   int nsets = 0, ids[9], nids = 0;
-  while (nsets < 12 && c->sets[nsets]) nsets++;
+  while (nsets < 12 && c->sets[nsets])
+    nsets++;
   snprintf(path, sizeof path, "%s/configs/%s", root, c->config);
   fpm_config *cfg;
   fpm_model *m;
@@ -86,8 +88,8 @@ static double run_case(const char *root, const bench_case *c, double min_s, doub
     snprintf(ts, sizeof ts, "%.2f ms", 1e3 * S->settling_time);
   else
     snprintf(ts, sizeof ts, "never");
-  printf("%-48s %9.2f %8.2f %4d %8ld %8ld %10s\n", c->name, 1e3 * med,
-         base > 0 ? med / base : 1.0, n, st->steps, st->rhs_evals, ts);
+  printf("%-48s %9.2f %8.2f %4d %8ld %8ld %10s\n", c->name, 1e3 * med, base > 0 ? med / base : 1.0,
+         n, st->steps, st->rhs_evals, ts);
   fpm_sim_free(s);
   fpm_model_free(m);
   fpm_config_free(cfg);
@@ -98,45 +100,60 @@ int main(int argc, char **argv)
 {
   const char *root = argc > 1 ? argv[1] : ".";
   double min_s = argc > 2 ? atof(argv[2]) : 2.0;
-  static const bench_case plain = {"paper.yaml, simulation (baseline)", "paper.yaml",
-                                   {"simulation.rtol=1e-8"}, 0};
-  static const bench_case sens = {"paper.yaml, sensitivities (7 of the 9)", "paper.yaml",
-                                  {"simulation.rtol=1e-8"}, 1};
+  static const bench_case plain = {
+    "paper.yaml, simulation (baseline)", "paper.yaml", {"simulation.rtol=1e-8"}, 0};
+  static const bench_case sens = {
+    "paper.yaml, sensitivities (7 of the 9)", "paper.yaml", {"simulation.rtol=1e-8"}, 1};
   static const bench_case cases[] = {
     {"servo.yaml, simulation", "servo.yaml", {"simulation.rtol=1e-8"}, 0},
-    {"servo.yaml, sampled at 10 kHz (T = 100 us)", "servo.yaml",
-     {"simulation.rtol=1e-8", "control.sample_rate=10000", "control.loop_delay=1e-4"}, 0},
-#define OPTIMUM "control.kp=2.077e6", "control.kd=1201", "control.ki=7.43e7", \
+    {"servo.yaml, sampled at 10 kHz (T = 100 us)",
+     "servo.yaml",
+     {"simulation.rtol=1e-8", "control.sample_rate=10000", "control.loop_delay=1e-4"},
+     0},
+#define OPTIMUM                                                                                    \
+  "control.kp=2.077e6", "control.kd=1201", "control.ki=7.43e7",                                    \
     "control.derivative_filter_tau=1e-5", "pzt.kf=4860", "pzt.a1=0.137", "link.thickness=3.68e-3"
     {"servo optimum (docs/servo.md 7)", "servo.yaml", {"simulation.rtol=1e-8", OPTIMUM}, 0},
-    {"servo optimum, F_c = 2 N, v_s = 1e-2 m/s", "servo.yaml",
+    {"servo optimum, F_c = 2 N, v_s = 1e-2 m/s",
+     "servo.yaml",
      {"simulation.rtol=1e-8", OPTIMUM, "manipulator.rail_friction_coulomb=2",
-      "manipulator.rail_friction_velocity=1e-2"}, 0},
-    {"servo optimum, F_c = 2 N, v_s = 1e-3 m/s", "servo.yaml",
+      "manipulator.rail_friction_velocity=1e-2"},
+     0},
+    {"servo optimum, F_c = 2 N, v_s = 1e-3 m/s",
+     "servo.yaml",
      {"simulation.rtol=1e-8", OPTIMUM, "manipulator.rail_friction_coulomb=2",
-      "manipulator.rail_friction_velocity=1e-3"}, 0},
-    {"servo optimum, F_c = 2 N, v_s = 1e-4 m/s", "servo.yaml",
+      "manipulator.rail_friction_velocity=1e-3"},
+     0},
+    {"servo optimum, F_c = 2 N, v_s = 1e-4 m/s",
+     "servo.yaml",
      {"simulation.rtol=1e-8", OPTIMUM, "manipulator.rail_friction_coulomb=2",
-      "manipulator.rail_friction_velocity=1e-4"}, 0},
-    {"servo.yaml, F_c = 2 N, v_s = 1e-2 m/s", "servo.yaml",
+      "manipulator.rail_friction_velocity=1e-4"},
+     0},
+    {"servo.yaml, F_c = 2 N, v_s = 1e-2 m/s",
+     "servo.yaml",
      {"simulation.rtol=1e-8", "manipulator.rail_friction_coulomb=2",
       "manipulator.rail_friction_velocity=1e-2", "manipulator.slider_disturbance=0",
-      "control.ki=0"}, 0},
-    {"servo.yaml, F_c = 2 N, v_s = 1e-3 m/s", "servo.yaml",
+      "control.ki=0"},
+     0},
+    {"servo.yaml, F_c = 2 N, v_s = 1e-3 m/s",
+     "servo.yaml",
      {"simulation.rtol=1e-8", "manipulator.rail_friction_coulomb=2",
       "manipulator.rail_friction_velocity=1e-3", "manipulator.slider_disturbance=0",
-      "control.ki=0"}, 0},
-    {"servo.yaml, F_c = 2 N, v_s = 1e-4 m/s", "servo.yaml",
+      "control.ki=0"},
+     0},
+    {"servo.yaml, F_c = 2 N, v_s = 1e-4 m/s",
+     "servo.yaml",
      {"simulation.rtol=1e-8", "manipulator.rail_friction_coulomb=2",
       "manipulator.rail_friction_velocity=1e-4", "manipulator.slider_disturbance=0",
-      "control.ki=0"}, 0},
+      "control.ki=0"},
+     0},
   };
-  static const bench_case sens_servo = {"servo.yaml, sensitivities (9)", "servo.yaml",
-                                        {"simulation.rtol=1e-8"}, 1};
-  static const bench_case tip = {"tip_patch.yaml, simulation", "tip_patch.yaml",
-                                  {"simulation.rtol=1e-8"}, 0};
-  static const bench_case tip_sens = {"tip_patch.yaml, sensitivities (7 of the 9)",
-                                      "tip_patch.yaml", {"simulation.rtol=1e-8"}, 1};
+  static const bench_case sens_servo = {
+    "servo.yaml, sensitivities (9)", "servo.yaml", {"simulation.rtol=1e-8"}, 1};
+  static const bench_case tip = {
+    "tip_patch.yaml, simulation", "tip_patch.yaml", {"simulation.rtol=1e-8"}, 0};
+  static const bench_case tip_sens = {
+    "tip_patch.yaml, sensitivities (7 of the 9)", "tip_patch.yaml", {"simulation.rtol=1e-8"}, 1};
   printf("%-48s %9s %8s %4s %8s %8s %10s\n", "case", "ms", "x paper", "runs", "steps", "rhs",
          "settling");
   double base = run_case(root, &plain, min_s, 0.0);
@@ -150,7 +167,7 @@ int main(int argc, char **argv)
   double tsens = run_case(root, &tip_sens, min_s, base);
   double ss = run_case(root, &sens_servo, min_s, base);
   printf("servo.yaml: simulation %.2f x paper.yaml, %.2f x tip_patch.yaml; sensitivity run "
-         "%.2f x paper.yaml's, %.2f x tip_patch.yaml's\n", first / base, first / tbase,
-         ss / sbase, ss / tsens);
+         "%.2f x paper.yaml's, %.2f x tip_patch.yaml's\n",
+         first / base, first / tbase, ss / sbase, ss / tsens);
   return 0;
 }

@@ -78,8 +78,8 @@ int main(int argc, char **argv)
     {"paper, PZT on (r=3)", 3, 1, FPM_FORM_EMBEDDED},
     {"paper, PZT on (r=3)", 3, 1, FPM_FORM_MULTIPLIERS},
   };
-  printf("%-28s %-12s %9s %8s %4s %8s %8s %6s\n", "case", "formulation", "median_ms",
-         "x_rigid", "runs", "steps", "rhs", "jacs");
+  printf("%-28s %-12s %9s %8s %4s %8s %8s %6s\n", "case", "formulation", "median_ms", "x_rigid",
+         "runs", "steps", "rhs", "jacs");
   double b = run_case(&base, min_s, 0.0);
   for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++)
     run_case(&cases[k], min_s, b);

@@ -15,8 +15,10 @@
 static int embed(const char *name, const char *in_path, FILE *in, FILE *out)
 {
   int c, n = 0;
-  if (fprintf(out, "/* Generated from %s by tools/embed_text.c; do not edit. */\n"
-                   "static const unsigned char %s[] = {", in_path, name) < 0)
+  if (fprintf(out,
+              "/* Generated from %s by tools/embed_text.c; do not edit. */\n"
+              "static const unsigned char %s[] = {",
+              in_path, name) < 0)
     return -1;
   while ((c = fgetc(in)) != EOF)
     if (fprintf(out, "%s0x%02x,", n++ % 12 ? " " : "\n  ", (unsigned)c) < 0) return -1;

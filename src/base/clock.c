@@ -39,6 +39,5 @@ fpm_status fpm_clock_epoch(time_t *t, fpm_error *err)
 void fpm_clock_utc(time_t t, const char *fmt, char *buf, size_t size)
 {
   struct tm tm;
-  if (!gmtime_r(&t, &tm) || strftime(buf, size, fmt, &tm) == 0)
-    snprintf(buf, size, "unknown time");
+  if (!gmtime_r(&t, &tm) || strftime(buf, size, fmt, &tm) == 0) snprintf(buf, size, "unknown time");
 }

@@ -17,10 +17,10 @@ int fpm_file_open_read(const char *path, FILE **f)
   int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) return errno;
   struct stat sb;
-  int e = fstat(fd, &sb) != 0    ? errno
-          : S_ISDIR(sb.st_mode)  ? EISDIR
-          : !S_ISREG(sb.st_mode) ? FPM_ENOTREG
-                                 : 0;
+  int e = fstat(fd, &sb) != 0 ? errno
+    : S_ISDIR(sb.st_mode)     ? EISDIR
+    : !S_ISREG(sb.st_mode)    ? FPM_ENOTREG
+                              : 0;
   if (!e && fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK) != 0) e = errno;
   if (!e && !(*f = fdopen(fd, "rb"))) e = errno;
   if (e) close(fd);
@@ -69,8 +69,10 @@ int fpm_file_read_max(const char *path, size_t max, char **text, size_t *len, fp
     }
     got = fread(buf + n, 1, 4096, f);
     n += got;
-    if (n > max) e = EFBIG;
-    else if (got < 4096 && ferror(f)) e = errno ? errno : EIO;
+    if (n > max)
+      e = EFBIG;
+    else if (got < 4096 && ferror(f))
+      e = errno ? errno : EIO;
   } while (!e && got == 4096);
   fclose(f);
   if (e) {

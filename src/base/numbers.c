@@ -9,11 +9,10 @@ int fpm_num_digits(double x)
 {
   char buf[FPM_NUM_LEN];
   int prec;
-  if (!isfinite(x))
-    return 17;
+  if (!isfinite(x)) return 17;
   for (prec = 15; prec < 17; prec++) {
     snprintf(buf, sizeof buf, "%.*g", prec, x);
-    if (strtod(buf, NULL) == x)   /* ±0 print their sign: == suffices */
+    if (strtod(buf, NULL) == x) /* ±0 print their sign: == suffices */
       break;
   }
   return prec;

@@ -31,8 +31,7 @@ int fpm_status_exit_code(fpm_status s)
   }
 }
 
-fpm_status fpm_error_set(fpm_error *err, fpm_status s, double t, int chain,
-                         const char *fmt, ...)
+fpm_status fpm_error_set(fpm_error *err, fpm_status s, double t, int chain, const char *fmt, ...)
 {
   if (err) {
     va_list ap;

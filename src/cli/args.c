@@ -49,18 +49,15 @@ int fpm_cli_parse(int argc, char **argv, const char *cmd, const char *usage, int
   memset(a, 0, sizeof *a);
   for (int k = 1; k < argc; k++) {
     const char *s = argv[k];
-    if (!strcmp(s, "--help") || !strcmp(s, "-h"))
-      return 0;
+    if (!strcmp(s, "--help") || !strcmp(s, "-h")) return 0;
     if (!strcmp(s, "--set") || !strncmp(s, "--set=", 6)) {
       const char *v = s[5] == '=' ? s + 6 : (k + 1 < argc ? argv[++k] : NULL);
-      if (!v)
-        return usage_error(cmd, usage, "%s needs a section.key=value argument", "--set");
+      if (!v) return usage_error(cmd, usage, "%s needs a section.key=value argument", "--set");
       if (a->nsets == FPM_CLI_MAX_SETS)
         return usage_error(cmd, usage, "too many --set options (at most %s)", "256");
       a->sets[a->nsets++] = v;
     } else if ((opts & FPM_OPT_OUTDIR) && !strcmp(s, "-o")) {
-      if (k + 1 >= argc)
-        return usage_error(cmd, usage, "%s needs a directory", "-o");
+      if (k + 1 >= argc) return usage_error(cmd, usage, "%s needs a directory", "-o");
       a->outdir = argv[++k];
       if (!a->outdir[0])
         return usage_error(cmd, usage, "%s needs a non-empty output directory name", "-o");
@@ -100,8 +97,7 @@ int fpm_cli_load_config(const fpm_cli_args *a, fpm_config **cfg)
 
 int fpm_cli_fail(const char *cmd, fpm_status st, const fpm_error *err)
 {
-  fprintf(stderr, "flexpm %s: error: %s\n", cmd,
-          err && err->msg[0] ? err->msg : fpm_strerror(st));
+  fprintf(stderr, "flexpm %s: error: %s\n", cmd, err && err->msg[0] ? err->msg : fpm_strerror(st));
   return fpm_status_exit_code(st);
 }
 
@@ -113,8 +109,7 @@ int fpm_cli_begin(const fpm_cli_command *c, int argc, char **argv, fpm_cli_args 
     printf("usage: %s\n\n%s", c->usage, c->help);
     return 0;
   }
-  if (rc > 0)
-    return rc;
+  if (rc > 0) return rc;
   rc = fpm_cli_load_config(a, cfg);
   return rc ? rc : -1;
 }
@@ -122,8 +117,7 @@ int fpm_cli_begin(const fpm_cli_command *c, int argc, char **argv, fpm_cli_args 
 int fpm_cli_has_help(int argc, char **argv)
 {
   for (int k = 1; k < argc; k++)
-    if (!strcmp(argv[k], "--help") || !strcmp(argv[k], "-h"))
-      return 1;
+    if (!strcmp(argv[k], "--help") || !strcmp(argv[k], "-h")) return 1;
   return 0;
 }
 
@@ -175,8 +169,7 @@ int fpm_cli_parse_list(const char *cmd, const char *list, int (*find)(const char
     name[len] = '\0';
     int id = find(name);
     if (id < 0) {
-      fprintf(stderr, "flexpm %s: unknown %s '%s' (see flexpm %s --help)\n", cmd, what, name,
-              cmd);
+      fprintf(stderr, "flexpm %s: unknown %s '%s' (see flexpm %s --help)\n", cmd, what, name, cmd);
       return -1;
     }
     for (int j = 0; j < n; j++)
@@ -192,8 +185,7 @@ int fpm_cli_parse_list(const char *cmd, const char *list, int (*find)(const char
       return -1;
     }
   }
-  if (n == 0)
-    fprintf(stderr, "flexpm %s: empty %s list\n", cmd, what);
+  if (n == 0) fprintf(stderr, "flexpm %s: empty %s list\n", cmd, what);
   return n ? n : -1;
 }
 
@@ -206,7 +198,7 @@ char *fpm_cli_outdir(const char *cmd, const char *given, const char *name)
     return NULL;
   }
   for (size_t len = strlen(dir); len > 1 && dir[len - 1] == '/'; len--)
-    dir[len - 1] = '\0';   /* "dir/" prints as "dir", not "dir//" */
+    dir[len - 1] = '\0'; /* "dir/" prints as "dir", not "dir//" */
   if (fpm_results_check_path(dir, &err) != FPM_OK) {
     fprintf(stderr, "flexpm %s: error: -o: %s\n", cmd, err.msg);
     free(dir);

@@ -15,9 +15,9 @@ typedef struct {
   const char *config_path;
   const char *sets[FPM_CLI_MAX_SETS];
   int nsets;
-  const char *outdir;   /* -o DIR, or NULL */
-  int json;             /* --json */
-  int quiet;            /* --quiet */
+  const char *outdir; /* -o DIR, or NULL */
+  int json;           /* --json */
+  int quiet;          /* --quiet */
 } fpm_cli_args;
 
 /* Options a command accepts, besides --set and --help. */
@@ -33,10 +33,10 @@ int fpm_cli_parse(int argc, char **argv, const char *cmd, const char *usage, int
 int fpm_cli_load_config(const fpm_cli_args *a, fpm_config **cfg);
 
 typedef struct {
-  const char *name;   /* command name */
-  const char *usage;  /* one-line usage */
-  const char *help;   /* text after the usage for --help */
-  int opts;           /* FPM_OPT_* accepted */
+  const char *name;  /* command name */
+  const char *usage; /* one-line usage */
+  const char *help;  /* text after the usage for --help */
+  int opts;          /* FPM_OPT_* accepted */
 } fpm_cli_command;
 
 /* Parse the options and load the config: returns -1 with *cfg set to go
@@ -92,8 +92,8 @@ int fpm_cli_hard_stop(const char *message);
  * 0 otherwise.  stop finalizes MPI if it was started and returns rc. */
 typedef struct {
   int rank, ranks;
-  double startup_s;   /* from mpirun's start to the end of MPI_Init here */
-  double init_s;      /* of which MPI_Init */
+  double startup_s; /* from mpirun's start to the end of MPI_Init here */
+  double init_s;    /* of which MPI_Init */
 } fpm_cli_mpi;
 void fpm_cli_mpi_start(fpm_cli_mpi *w);
 int fpm_cli_mpi_stop(int rc);

@@ -18,11 +18,9 @@ int fpm_cmd_config(int argc, char **argv)
   fpm_config *cfg = NULL;
   const fpm_cli_command c = {"config", usage, help, 0};
   int rc = fpm_cli_begin(&c, argc, argv, &a, &cfg);
-  if (rc >= 0)
-    return rc;
+  if (rc >= 0) return rc;
   rc = fpm_config_write_yaml(fpm_config_params(cfg), stdout) == 0 && fflush(stdout) == 0 ? 0 : 1;
-  if (rc)
-    fprintf(stderr, "flexpm config: error: cannot write to stdout\n");
+  if (rc) fprintf(stderr, "flexpm config: error: cannot write to stdout\n");
   fpm_config_free(cfg);
   return rc;
 }

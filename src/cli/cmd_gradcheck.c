@@ -47,8 +47,8 @@ static int number_arg(const char *opt, const char *v, double lo, double hi, doub
   double x = v ? strtod(v, &end) : 0.0;
   if (!v || end == v || *end || errno || !isfinite(x) || !(x > lo) || !(x <= hi)) {
     char cut[FPM_CLI_CUT];
-    fprintf(stderr, "flexpm gradcheck: %s expects a number > %g and <= %g, got '%s'\n", opt, lo,
-            hi, fpm_cli_cut(v ? v : "", cut));
+    fprintf(stderr, "flexpm gradcheck: %s expects a number > %g and <= %g, got '%s'\n", opt, lo, hi,
+            fpm_cli_cut(v ? v : "", cut));
     return -1;
   }
   *out = x;
@@ -74,14 +74,14 @@ static int take_options(int *argc, char **argv, gc_opts *g)
     const char *name;
     double lo, hi;
     double *out;
-  } nums[] = {{"--tol", 0.0, 1.0, &g->o.tol},     {"--step", 0.0, 0.1, &g->o.step},
-              {"--rtol", 0.0, 0.1, &g->rtol},     {"--atol", 0.0, 1.0, &g->atol},
+  } nums[] = {{"--tol", 0.0, 1.0, &g->o.tol},
+              {"--step", 0.0, 0.1, &g->o.step},
+              {"--rtol", 0.0, 0.1, &g->rtol},
+              {"--atol", 0.0, 1.0, &g->atol},
               {"--order", 0.0, 6.0, &x}};
   for (size_t k = 0; k < sizeof nums / sizeof nums[0]; k++) {
-    if ((r = fpm_cli_take("gradcheck", argc, argv, nums[k].name, 1, &v)) < 0)
-      return -1;
-    if (r && number_arg(nums[k].name, v, nums[k].lo, nums[k].hi, nums[k].out) != 0)
-      return -1;
+    if ((r = fpm_cli_take("gradcheck", argc, argv, nums[k].name, 1, &v)) < 0) return -1;
+    if (r && number_arg(nums[k].name, v, nums[k].lo, nums[k].hi, nums[k].out) != 0) return -1;
     if (r && nums[k].out == &x) {
       if (x != 2 && x != 4 && x != 6) {
         char cut[FPM_CLI_CUT];
@@ -103,9 +103,11 @@ static void print_table(const fpm_gradcheck_result *r, const fpm_gradcheck_opts 
     for (int k = 0; k < r->np; k++) {
       const fpm_gradcheck_entry *e = &r->e[j][k];
       printf("%-20s %-26s %+14.7e %+14.7e %9.2e %9.2e %9.2e  %s%s%s\n",
-             fpm_metric_name(r->metrics[j]), fpm_design_info_of(r->params[k])->name,
-             e->analytic, e->fd, e->step, e->abs_err, e->rel_err,
-             !e->checked ? "not checked" : e->pass ? "ok" : "FAIL",
+             fpm_metric_name(r->metrics[j]), fpm_design_info_of(r->params[k])->name, e->analytic,
+             e->fd, e->step, e->abs_err, e->rel_err,
+             !e->checked ? "not checked"
+               : e->pass ? "ok"
+                         : "FAIL",
              e->note[0] ? ": " : "", e->note);
     }
   int checked = 0;
@@ -113,11 +115,12 @@ static void print_table(const fpm_gradcheck_result *r, const fpm_gradcheck_opts 
     for (int k = 0; k < r->np; k++)
       checked += r->e[j][k].checked;
   printf("%d of %d checked entries exceed the tolerance %g (%d not checked); worst relative "
-         "error %.3g\n", r->failures, checked, o->tol, r->nm * r->np - checked, r->worst_rel);
+         "error %.3g\n",
+         r->failures, checked, o->tol, r->nm * r->np - checked, r->worst_rel);
 }
 
-static void print_json(const fpm_gradcheck_result *r, const fpm_gradcheck_opts *o,
-                       const char *name, double rtol, double atol)
+static void print_json(const fpm_gradcheck_result *r, const fpm_gradcheck_opts *o, const char *name,
+                       double rtol, double atol)
 {
   cJSON *j = cJSON_CreateObject(), *list;
   cJSON_AddStringToObject(j, "config_name", name);
@@ -153,8 +156,7 @@ static void print_json(const fpm_gradcheck_result *r, const fpm_gradcheck_opts *
   cJSON_AddNumberToObject(j, "failures", r->failures);
   cJSON_AddNumberToObject(j, "worst_rel_error", r->worst_rel);
   char *text = fpm_json_print(j, 1);
-  if (text)
-    puts(text);
+  if (text) puts(text);
   free(text);
   cJSON_Delete(j);
 }
@@ -177,14 +179,12 @@ int fpm_cmd_gradcheck(int argc, char **argv)
     printf("usage: %s\n\n%s", usage, help);
     return 0;
   }
-  if (take_options(&argc, argv, &g) != 0)
-    return 2;
+  if (take_options(&argc, argv, &g) != 0) return 2;
   fpm_cli_args a;
   fpm_config *cfg = NULL;
   const fpm_cli_command c = {"gradcheck", usage, help, FPM_OPT_JSON};
   int rc = fpm_cli_begin(&c, argc, argv, &a, &cfg);
-  if (rc >= 0)
-    return rc;
+  if (rc >= 0) return rc;
   fpm_params p = *fpm_config_params(cfg);
   p.rtol = g.rtol;
   p.atol = g.atol;
@@ -194,11 +194,10 @@ int fpm_cmd_gradcheck(int argc, char **argv)
     fpm_config_free(cfg);
     return 2;
   }
-  np = fpm_cli_parse_list("gradcheck", g.params, fpm_design_find, params, FPM_NDESIGN,
-                          "parameter");
-  nm = g.metrics ? fpm_cli_parse_list("gradcheck", g.metrics, fpm_metric_find, metrics,
-                                      FPM_NMETRICS, "metric")
-                 : default_metrics(p.modes, metrics);
+  np = fpm_cli_parse_list("gradcheck", g.params, fpm_design_find, params, FPM_NDESIGN, "parameter");
+  nm = g.metrics
+    ? fpm_cli_parse_list("gradcheck", g.metrics, fpm_metric_find, metrics, FPM_NMETRICS, "metric")
+    : default_metrics(p.modes, metrics);
   if (np < 0 || nm < 0) {
     fpm_config_free(cfg);
     return 2;

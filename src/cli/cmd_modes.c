@@ -44,8 +44,7 @@ static void warn_unstable(const fpm_modes *md)
               md->freq_hz[k], md->damping_ratio[k],
               -md->damping_ratio[k] * 2.0 * 3.141592653589793 * md->freq_hz[k]);
   for (int k = 0; k < md->nreal; k++)
-    if (md->real_poles[k] > 0.0)
-      fprintf(stderr, "  real pole at +%.6g 1/s\n", md->real_poles[k]);
+    if (md->real_poles[k] > 0.0) fprintf(stderr, "  real pole at +%.6g 1/s\n", md->real_poles[k]);
 }
 
 int fpm_cmd_modes(int argc, char **argv)
@@ -54,15 +53,13 @@ int fpm_cmd_modes(int argc, char **argv)
   fpm_config *cfg = NULL;
   const fpm_cli_command c = {"modes", usage, help, 0};
   int rc = fpm_cli_begin(&c, argc, argv, &a, &cfg);
-  if (rc >= 0)
-    return rc;
+  if (rc >= 0) return rc;
   fpm_error err;
   fpm_error_clear(&err);
   fpm_model *m = NULL;
   fpm_modes locked, closed;
   fpm_status st = fpm_model_create(fpm_config_params(cfg), &m, &err);
-  if (st == FPM_OK)
-    st = fpm_linearize_modes(m, &locked, &closed, &err);
+  if (st == FPM_OK) st = fpm_linearize_modes(m, &locked, &closed, &err);
   if (st == FPM_OK) {
     cJSON *j = cJSON_CreateObject();
     cJSON *l = modes_json(&locked), *c = modes_json(&closed);
@@ -81,8 +78,7 @@ int fpm_cmd_modes(int argc, char **argv)
       puts(text);
       free(text);
     }
-    if (!closed.stable)
-      warn_unstable(&closed);
+    if (!closed.stable) warn_unstable(&closed);
     rc = text ? 0 : 1;
   } else {
     rc = fpm_cli_fail("modes", st, &err);

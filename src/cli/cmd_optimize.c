@@ -75,17 +75,23 @@ static int run(const char *study_path, const char *const *sets, int nsets, const
   quiet = quiet || w.rank != 0;
   char *dir = fpm_cli_outdir("optimize", outdir, fpm_study_name(st));
   fpm_claim *held = NULL;
-  int rc = !dir ? 2 : resume ? 0 : claim(dir, w, &held);   /* --resume claimed it already */
+  int rc = !dir ? 2 : resume ? 0 : claim(dir, w, &held); /* --resume claimed it already */
   if (!resume) rc = fpm_cli_mpi_agree(&w, rc);
   if (rc) {
     fpm_study_free(st);
     free(dir);
     return rc;
   }
-  fpm_study_run_opts o = {.outdir = dir, .resume = resume, .progress = quiet ? NULL : stderr,
-                          .progress_tty = isatty(2), .interrupt = fpm_cli_catch_interrupts(),
-                          .study_path = study_path, .sets = sets, .nsets = nsets,
-                          .ranks = w.ranks, .startup_s = w.startup_s};
+  fpm_study_run_opts o = {.outdir = dir,
+                          .resume = resume,
+                          .progress = quiet ? NULL : stderr,
+                          .progress_tty = isatty(2),
+                          .interrupt = fpm_cli_catch_interrupts(),
+                          .study_path = study_path,
+                          .sets = sets,
+                          .nsets = nsets,
+                          .ranks = w.ranks,
+                          .startup_s = w.startup_s};
   fpm_study_outcome out;
   s = fpm_study_run(st, &o, &out, &err);
   if (s != FPM_OK) {
@@ -93,8 +99,9 @@ static int run(const char *study_path, const char *const *sets, int nsets, const
   } else if (w.rank != 0) {
     rc = 0;
   } else if (out.interrupted) {
-    fprintf(stderr, "flexpm optimize: interrupted after %d evaluations; the best design so far "
-                    "is in %s/; continue with: flexpm optimize --resume %s\n",
+    fprintf(stderr,
+            "flexpm optimize: interrupted after %d evaluations; the best design so far "
+            "is in %s/; continue with: flexpm optimize --resume %s\n",
             out.evaluations, dir, dir);
     rc = 1;
   } else {
@@ -125,21 +132,24 @@ static int share_resume_args(place w, fpm_study_resume_args *ra)
     FILE *f = open_memstream(&buf, &len);
     if (!f) return 2;
     fprintf(f, "%s%c%s%c", ra->study_path, 0, ra->cwd ? ra->cwd : "", 0);
-    for (int k = 0; k < ra->nsets; k++) fprintf(f, "%s%c", ra->sets[k], 0);
+    for (int k = 0; k < ra->nsets; k++)
+      fprintf(f, "%s%c", ra->sets[k], 0);
     if (fclose(f) != 0) buf = NULL;
   }
   int rc = fpm_cli_mpi_share(&w, &buf, &len) ? 2 : 0;
   if (rc == 0 && w.rank != 0) {
     const char *p = buf, *end = buf + len;
     int n = 0;
-    for (const char *q = p; q < end; q += strlen(q) + 1) n++;
+    for (const char *q = p; q < end; q += strlen(q) + 1)
+      n++;
     ra->nsets = n - 2;
     ra->study_path = strdup(p);
     p += strlen(p) + 1;
     ra->cwd = p[0] ? strdup(p) : NULL;
     p += strlen(p) + 1;
     ra->sets = calloc((size_t)ra->nsets + 1, sizeof *ra->sets);
-    for (int k = 0; ra->sets && k < ra->nsets; k++, p += strlen(p) + 1) ra->sets[k] = strdup(p);
+    for (int k = 0; ra->sets && k < ra->nsets; k++, p += strlen(p) + 1)
+      ra->sets[k] = strdup(p);
     if (!ra->study_path || !ra->sets) rc = 2;
   }
   free(buf);
@@ -172,13 +182,15 @@ static int resume(const char *resume_dir, int quiet, int report, place w)
   rc = fpm_cli_mpi_agree(&w, rc);
   if (!rc) rc = share_resume_args(w, &ra);
   if (!rc && ra.study_path[0] != '/' && ra.cwd && chdir(ra.cwd) != 0) {
-    fprintf(stderr, "flexpm optimize: error: the study %s was given relative to %s, where it "
-                    "was started, and that directory cannot be entered: %s\n",
+    fprintf(stderr,
+            "flexpm optimize: error: the study %s was given relative to %s, where it "
+            "was started, and that directory cannot be entered: %s\n",
             ra.study_path, ra.cwd, strerror(errno));
     rc = 2;
   }
   rc = fpm_cli_mpi_agree(&w, rc);
-  if (!rc) rc = run(ra.study_path, (const char *const *)ra.sets, ra.nsets, dir, 1, quiet, report, w);
+  if (!rc)
+    rc = run(ra.study_path, (const char *const *)ra.sets, ra.nsets, dir, 1, quiet, report, w);
   fpm_results_release(held, 1);
   fpm_study_resume_args_free(&ra);
   free(dir);
@@ -191,20 +203,20 @@ static int optimize_main(int argc, char **argv, place w)
   int want_resume = fpm_cli_take("optimize", &argc, argv, "--resume", 1, &resume_dir);
   int quiet = fpm_cli_take("optimize", &argc, argv, "--quiet", 0, NULL);
   int no_report = fpm_cli_take("optimize", &argc, argv, "--no-report", 0, NULL);
-  if (want_resume < 0 || quiet < 0 || no_report < 0)
-    return 2;
+  if (want_resume < 0 || quiet < 0 || no_report < 0) return 2;
   if (want_resume) {
     if (argc > 1) {
-      fprintf(stderr, "flexpm optimize: --resume DIR takes no other arguments (the study and "
-                      "its --set options are those recorded in DIR)\nusage: %s\n", usage);
+      fprintf(stderr,
+              "flexpm optimize: --resume DIR takes no other arguments (the study and "
+              "its --set options are those recorded in DIR)\nusage: %s\n",
+              usage);
       return 2;
     }
     return resume(resume_dir, quiet, !no_report, w);
   }
   fpm_cli_args a;
   int rc = fpm_cli_parse(argc, argv, "optimize", usage, FPM_OPT_OUTDIR, &a);
-  if (rc >= 0)
-    return rc;
+  if (rc >= 0) return rc;
   return run(a.config_path, a.sets, a.nsets, a.outdir, 0, quiet, !no_report, w);
 }
 

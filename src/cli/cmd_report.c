@@ -27,8 +27,10 @@ int fpm_cli_write_report(const char *cmd, const char *dir, int quiet)
   fpm_error_clear(&err);
   /* A stop asked for now, or while the report is made, ends the command
    * at once (exit 1): the results are complete, the report can wait. */
-  snprintf(later, sizeof later, "flexpm %s: interrupted: the results in %.200s/ are complete; "
-           "the report was not written (make it with: flexpm report %.200s)", cmd, dir, dir);
+  snprintf(later, sizeof later,
+           "flexpm %s: interrupted: the results in %.200s/ are complete; "
+           "the report was not written (make it with: flexpm report %.200s)",
+           cmd, dir, dir);
   if (fpm_cli_hard_stop(later)) {
     fprintf(stderr, "%s\n", later);
     return 1;
@@ -40,7 +42,8 @@ int fpm_cli_write_report(const char *cmd, const char *dir, int quiet)
   if (fault && !strcmp(fault, "report:TERM")) raise(SIGTERM);
   fpm_status s = fpm_report_write(dir, NULL, &err);
   if (s != FPM_OK) {
-    fprintf(stderr, "flexpm %s: the results are complete, but the report failed: %s\n", cmd, err.msg);
+    fprintf(stderr, "flexpm %s: the results are complete, but the report failed: %s\n", cmd,
+            err.msg);
     return fpm_status_exit_code(s);
   }
   if (!quiet) printf("flexpm %s: report in %s/report.html\n", cmd, dir);
@@ -57,8 +60,9 @@ int fpm_cmd_report(int argc, char **argv)
   if (fpm_cli_take("report", &argc, argv, "-o", 1, &html) < 0) return 2;
   if (argc != 2 || argv[1][0] == '-') {
     fprintf(stderr, "flexpm report: %s\nusage: %s\n",
-            argc < 2 ? "missing the results directory" : argc > 2 ? "one results directory only"
-                                                               : "unknown option",
+            argc < 2     ? "missing the results directory"
+              : argc > 2 ? "one results directory only"
+                         : "unknown option",
             usage);
     return 2;
   }
@@ -69,7 +73,7 @@ int fpm_cmd_report(int argc, char **argv)
     fprintf(stderr, "flexpm report: error: report: '%s' is not a directory\n", argv[1]);
     return 2;
   }
-  fpm_claim *held = NULL;   /* not while a run still writes there */
+  fpm_claim *held = NULL; /* not while a run still writes there */
   int rc = fpm_cli_claim("report", argv[1], FPM_RESULTS_ANY, &held);
   if (rc) return rc;
   fpm_status s = fpm_report_write(argv[1], html, &err);
@@ -80,7 +84,9 @@ int fpm_cmd_report(int argc, char **argv)
     fprintf(stderr, "flexpm report: error: %s\n", err.msg);
     return fpm_status_exit_code(s);
   }
-  if (html) printf("flexpm report: %s\n", html);
-  else printf("flexpm report: %s/report.html\n", argv[1]);
+  if (html)
+    printf("flexpm report: %s\n", html);
+  else
+    printf("flexpm report: %s/report.html\n", argv[1]);
   return 0;
 }

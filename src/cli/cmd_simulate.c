@@ -44,8 +44,8 @@ static void print_summary(const char *name, const fpm_params *p, const fpm_sim *
   if (S->settled)
     printf("  settling time       %.6g ms (band %g um)\n", 1e3 * S->settling_time, 1e6 * S->band);
   else
-    printf("  settling time       not settled within %g um by the horizon (%g ms)\n",
-           1e6 * S->band, 1e3 * p->horizon);
+    printf("  settling time       not settled within %g um by the horizon (%g ms)\n", 1e6 * S->band,
+           1e3 * p->horizon);
   printf("  residual vibration  %.4g um RMS over [%g, %g] ms\n", 1e6 * S->residual_rms,
          1e3 * p->duration, 1e3 * p->horizon);
   printf("  peak tip deflection %.4g um\n", 1e6 * S->max_abs_w);
@@ -56,8 +56,8 @@ static void print_summary(const char *name, const fpm_params *p, const fpm_sim *
     printf("  controller          sampled at %g Hz, loop delay %g us (docs/servo.md §4)\n",
            p->sample_rate, 1e6 * p->loop_delay);
   else if (p->loop_delay > 0.0 || p->tau_f > 0.0 || p->tau_a > 0.0 || p->ki > 0.0)
-    printf("  controller          continuous, loop delay %g us (Pade %d)%s\n",
-           1e6 * p->loop_delay, p->pade_order, S->force_saturated ? ", force clamped" : "");
+    printf("  controller          continuous, loop delay %g us (Pade %d)%s\n", 1e6 * p->loop_delay,
+           p->pade_order, S->force_saturated ? ", force clamped" : "");
   printf("  results in          %s/\n", dir);
 }
 
@@ -71,8 +71,7 @@ int fpm_cmd_simulate(int argc, char **argv)
   }
   int want_sens = fpm_cli_take("simulate", &argc, argv, "--sens", 1, &sens_list);
   int want_traj = fpm_cli_take("simulate", &argc, argv, "--sens-trajectory", 0, NULL);
-  if (want_sens < 0 || want_traj < 0)
-    return 2;
+  if (want_sens < 0 || want_traj < 0) return 2;
   if (want_traj && !want_sens) {
     fprintf(stderr, "flexpm simulate: --sens-trajectory needs --sens p1,p2,...\n");
     return 2;
@@ -85,8 +84,7 @@ int fpm_cmd_simulate(int argc, char **argv)
   fpm_config *cfg = NULL;
   const fpm_cli_command c = {"simulate", usage, help, FPM_OPT_OUTDIR | FPM_OPT_QUIET};
   int rc = fpm_cli_begin(&c, argc, argv, &a, &cfg);
-  if (rc >= 0)
-    return rc;
+  if (rc >= 0) return rc;
 
   const fpm_params *p = fpm_config_params(cfg);
   char *dir = fpm_cli_outdir("simulate", a.outdir, fpm_config_name(cfg));
@@ -104,14 +102,12 @@ int fpm_cmd_simulate(int argc, char **argv)
   fpm_sim *sim = NULL;
   char *resolved = NULL;
   fpm_status st = fpm_model_create(p, &m, &err);
-  if (st == FPM_OK)
-    st = fpm_sim_create(m, &sim, &err);
+  if (st == FPM_OK) st = fpm_sim_create(m, &sim, &err);
   if (st == FPM_OK && nsens) {
     st = fpm_sim_set_sensitivities(sim, ids, nsens, &err);
     fpm_sim_record_sensitivities(sim, want_traj);
   }
-  if (st == FPM_OK)
-    st = fpm_sim_run(sim, &err);
+  if (st == FPM_OK) st = fpm_sim_run(sim, &err);
   if (st == FPM_OK) {
     resolved = fpm_config_yaml_text(p);
     fpm_provenance pv = {fpm_config_name(cfg), a.config_path, fpm_config_source_text(cfg),
@@ -119,8 +115,7 @@ int fpm_cmd_simulate(int argc, char **argv)
     st = fpm_results_write_simulation(dir, sim, m, &pv, &err);
   }
   if (st == FPM_OK) {
-    if (!a.quiet)
-      print_summary(fpm_config_name(cfg), p, sim, dir);
+    if (!a.quiet) print_summary(fpm_config_name(cfg), p, sim, dir);
     rc = 0;
   } else {
     rc = fpm_cli_fail("simulate", st, &err);

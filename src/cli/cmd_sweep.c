@@ -50,9 +50,10 @@ static const char *segments_note(const fpm_sweep_outcome *out, char *buf, size_t
 {
   buf[0] = 0;
   if (out->segments > 0 && !out->segments_given)
-    snprintf(buf, size, "; %d segment%s, the default for this rank count (a serial run gives "
-             "the same results with --set sweep.segments=%d)", out->segments,
-             out->segments > 1 ? "s" : "", out->segments);
+    snprintf(buf, size,
+             "; %d segment%s, the default for this rank count (a serial run gives "
+             "the same results with --set sweep.segments=%d)",
+             out->segments, out->segments > 1 ? "s" : "", out->segments);
   return buf;
 }
 
@@ -70,7 +71,7 @@ static int run(const fpm_cli_args *a, int report, const fpm_cli_mpi *w)
     return fpm_status_exit_code(s == FPM_ERR_IO ? FPM_ERR_CONFIG : s);
   }
   char *dir = fpm_cli_outdir("sweep", a->outdir, fpm_sweep_name(sw));
-  fpm_claim *held = NULL;   /* rank 0 writes the outputs: it holds the directory */
+  fpm_claim *held = NULL; /* rank 0 writes the outputs: it holds the directory */
   int rc = !dir ? 2 : rank == 0 ? fpm_cli_claim("sweep", dir, FPM_RESULTS_SWEEP, &held) : 0;
   rc = fpm_cli_mpi_agree(w, rc);
   if (rc) {
@@ -78,8 +79,8 @@ static int run(const fpm_cli_args *a, int report, const fpm_cli_mpi *w)
     free(dir);
     return rc;
   }
-  fpm_sweep_run_opts o = {dir, quiet ? NULL : stderr, isatty(2), fpm_cli_catch_interrupts(), ranks,
-                          w->startup_s};
+  fpm_sweep_run_opts o = {dir,   quiet ? NULL : stderr, isatty(2), fpm_cli_catch_interrupts(),
+                          ranks, w->startup_s};
   fpm_sweep_outcome out;
   s = fpm_sweep_run(sw, &o, &out, &err);
   if (s != FPM_OK) {
@@ -94,12 +95,12 @@ static int run(const fpm_cli_args *a, int report, const fpm_cli_mpi *w)
     if (!quiet)
       printf("flexpm sweep %s: %d points (%d failed) in %.1f s on %d rank%s%s%s; results in %s/\n",
              fpm_sweep_name(sw), out.points, out.failed, out.wall_s, ranks, ranks > 1 ? "s" : "",
-             fpm_cli_ranks_note(ranks, out.efficiency, w->startup_s), segments_note(&out, seg, sizeof seg),
-             dir);
+             fpm_cli_ranks_note(ranks, out.efficiency, w->startup_s),
+             segments_note(&out, seg, sizeof seg), dir);
     if (!quiet && out.too_small)
       printf("flexpm sweep %s: too small to gain from %d ranks: %.1f s of work against %.2f s "
-             "of MPI start-up per rank; run it without mpirun\n", fpm_sweep_name(sw), ranks,
-             out.serial_s, w->startup_s);
+             "of MPI start-up per rank; run it without mpirun\n",
+             fpm_sweep_name(sw), ranks, out.serial_s, w->startup_s);
     rc = report ? fpm_cli_write_report("sweep", dir, quiet) : 0;
   }
   fpm_results_release(held, rc == 0);
@@ -111,7 +112,8 @@ static int run(const fpm_cli_args *a, int report, const fpm_cli_mpi *w)
 int fpm_cmd_sweep(int argc, char **argv)
 {
   fpm_cli_args a;
-  int no_report = fpm_cli_has_help(argc, argv) ? 0 : fpm_cli_take("sweep", &argc, argv, "--no-report", 0, NULL);
+  int no_report =
+    fpm_cli_has_help(argc, argv) ? 0 : fpm_cli_take("sweep", &argc, argv, "--no-report", 0, NULL);
   if (no_report < 0) return 2;
   int rc = fpm_cli_parse(argc, argv, "sweep", usage, FPM_OPT_OUTDIR | FPM_OPT_QUIET, &a);
   if (rc >= 0) {

@@ -9,7 +9,7 @@
 static const struct {
   const char *name;
   int (*run)(int argc, char **argv);
-  const char *help;   /* its lines of the top-level help */
+  const char *help; /* its lines of the top-level help */
 } commands[] = {
   {"simulate", fpm_cmd_simulate,
    "  simulate CONFIG [--set k=v ...] [-o DIR]   simulate the move; write\n"
@@ -44,14 +44,16 @@ static void print_help(FILE *f)
         "\n"
         "usage: flexpm COMMAND [options]\n"
         "\n"
-        "commands:\n", f);
+        "commands:\n",
+        f);
   for (size_t k = 0; k < NCOMMANDS; k++)
     fputs(commands[k].help, f);
   fputs("\n"
         "  flexpm COMMAND --help    help on one command\n"
         "  flexpm --version         print the version\n"
         "\n"
-        "exit status: 0 ok, 1 run failed, 2 bad input\n", f);
+        "exit status: 0 ok, 1 run failed, 2 bad input\n",
+        f);
 }
 
 int main(int argc, char **argv)
@@ -67,8 +69,7 @@ int main(int argc, char **argv)
     return 0;
   }
   for (size_t k = 0; k < NCOMMANDS; k++)
-    if (!strcmp(argv[1], commands[k].name))
-      return commands[k].run(argc - 1, argv + 1);
+    if (!strcmp(argv[1], commands[k].name)) return commands[k].run(argc - 1, argv + 1);
   char cut[FPM_CLI_CUT];
   fprintf(stderr, "flexpm: unknown command '%s' (try flexpm --help)\n", fpm_cli_cut(argv[1], cut));
   return 2;

@@ -43,10 +43,11 @@ static double proc_start_s(long pid)
   size_t n = f ? fread(buf, 1, sizeof buf - 1, f) : 0;
   if (f) fclose(f);
   buf[n] = 0;
-  const char *p = strrchr(buf, ')');   /* the command name may hold spaces */
+  const char *p = strrchr(buf, ')'); /* the command name may hold spaces */
   unsigned long long ticks;
   long hz = sysconf(_SC_CLK_TCK);
-  for (int field = 2; p && field < 22; field++) p = strchr(p + 1, ' ');
+  for (int field = 2; p && field < 22; field++)
+    p = strchr(p + 1, ' ');
   if (!p || hz <= 0 || sscanf(p + 1, "%llu", &ticks) != 1) return NAN;
   return (double)ticks / (double)hz;
 }
@@ -66,7 +67,8 @@ static double boot_now(void)
  * than a launch takes (a resident daemon) or /proc is not there. */
 static double since_launch(void)
 {
-  double now = boot_now(), self = proc_start_s((long)getpid()), parent = proc_start_s((long)getppid());
+  double now = boot_now(), self = proc_start_s((long)getpid()),
+         parent = proc_start_s((long)getppid());
   if (!isfinite(now) || !isfinite(self)) return NAN;
   if (isfinite(parent) && self - parent >= 0 && self - parent < 5.0) return now - parent;
   return now - self;

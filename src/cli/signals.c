@@ -58,7 +58,7 @@ int fpm_cli_hard_stop(const char *message)
   sigemptyset(&hold);
   sigaddset(&hold, SIGINT);
   sigaddset(&hold, SIGTERM);
-  sigprocmask(SIG_BLOCK, &hold, &was);   /* the message is not read half-copied */
+  sigprocmask(SIG_BLOCK, &hold, &was); /* the message is not read half-copied */
   if (message) snprintf(stop_message, sizeof stop_message, "%s\n", message);
   clean_mode = 0;
   sigprocmask(SIG_SETMASK, &was, NULL);

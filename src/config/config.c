@@ -53,7 +53,8 @@ static void sb_add(strbuf *b, const char *s, size_t n)
   if (b->len + n + 1 > b->cap) {
     size_t cap = b->cap ? b->cap : 1024;
     char *t;
-    while (cap < b->len + n + 1) cap *= 2;
+    while (cap < b->len + n + 1)
+      cap *= 2;
     if (!(t = realloc(b->s, cap))) {
       b->failed = 1;
       return;
@@ -66,7 +67,10 @@ static void sb_add(strbuf *b, const char *s, size_t n)
   b->s[b->len] = '\0';
 }
 
-static void sb_puts(strbuf *b, const char *s) { sb_add(b, s, strlen(s)); }
+static void sb_puts(strbuf *b, const char *s)
+{
+  sb_add(b, s, strlen(s));
+}
 
 /* Append S with control characters as \xNN, so that a --set value or a file
  * name cannot end the comment line it is put on. */
@@ -89,15 +93,15 @@ static void sb_escaped(strbuf *b, const char *s)
 typedef fpm_file_id file_id;
 
 typedef struct {
-  fpm_yarena docs; /* every document read; val[] points into them */
+  fpm_yarena docs;                 /* every document read; val[] points into them */
   const fpm_ynode *val[FPM_NKEYS]; /* winning node per key, NULL = unset */
   long order[FPM_NKEYS];           /* when val[i] was set (1, 2, ...) */
   long nset;
-  const char *top;                 /* name of the top config, for messages */
+  const char *top;                           /* name of the top config, for messages */
   const char *chain[FPM_MAX_BASE_DEPTH + 1]; /* files being loaded */
   file_id id[FPM_MAX_BASE_DEPTH + 1];        /* and their identities */
   strbuf src;
-  fpm_ydoc *lib;                   /* the material library, once named */
+  fpm_ydoc *lib; /* the material library, once named */
   fpm_error *err;
 } loader;
 
@@ -113,8 +117,8 @@ static fpm_status nomem(loader *ld)
 }
 
 /* Parse TEXT as a document the loader keeps until the end. */
-static fpm_status parse_doc(loader *ld, const char *text, size_t len,
-                            const char *name, int has_pos, fpm_ydoc **out)
+static fpm_status parse_doc(loader *ld, const char *text, size_t len, const char *name, int has_pos,
+                            fpm_ydoc **out)
 {
   return fpm_yarena_parse(&ld->docs, text, len, name, has_pos, out, ld->err);
 }
@@ -124,8 +128,8 @@ __attribute__((format(printf, 3, 4)))
 #endif
 /* "LOC: message" for node N of the input, or "TOP: message" when N is NULL
  * (a value that no file set, like a missing key). */
-static fpm_status node_error(loader *ld, const fpm_ynode *n, const char *fmt,
-                             ...)
+static fpm_status
+node_error(loader *ld, const fpm_ynode *n, const char *fmt, ...)
 {
   char loc[FPM_YESC_LEN], msg[FPM_ERRMSG_LEN];
   va_list ap;
@@ -143,7 +147,8 @@ static fpm_status node_error(loader *ld, const fpm_ynode *n, const char *fmt,
 __attribute__((format(printf, 3, 4)))
 #endif
 /* "--set '...': message". */
-static fpm_status set_error(loader *ld, const char *label, const char *fmt, ...)
+static fpm_status
+set_error(loader *ld, const char *label, const char *fmt, ...)
 {
   char msg[FPM_ERRMSG_LEN];
   va_list ap;
@@ -191,9 +196,10 @@ static fpm_status unknown_material(loader *ld, const fpm_ynode *v)
 {
   char names[FPM_ERRMSG_LEN / 2], got[FPM_YESC_LEN];
   fpm_matlib_names(ld->lib, names, sizeof names);
-  return node_error(ld, v, "link.material: expected one of the materials in %s (%s) "
-                    "or custom, got %s", FPM_MATLIB_NAME, names,
-                    fpm_ydescribe(v, got, sizeof got));
+  return node_error(ld, v,
+                    "link.material: expected one of the materials in %s (%s) "
+                    "or custom, got %s",
+                    FPM_MATLIB_NAME, names, fpm_ydescribe(v, got, sizeof got));
 }
 
 /* Value V of link.material (key KEY) in the layer being applied: store the
@@ -223,14 +229,12 @@ static fpm_status check_key_node(loader *ld, const fpm_ynode *k)
 {
   char got[FPM_YESC_LEN];
   if (k->kind == FPM_YSCALAR && k->len == strlen(k->text)) return FPM_OK;
-  return node_error(ld, k, "expected a key name, got %s",
-                    fpm_ydescribe(k, got, sizeof got));
+  return node_error(ld, k, "expected a key name, got %s", fpm_ydescribe(k, got, sizeof got));
 }
 
 /* Check the keys of section SEC, then store its values: the material's
  * first (apply_material), so that the section's own keys override them. */
-static fpm_status apply_section(loader *ld, const char *sec,
-                                const fpm_ynode *map)
+static fpm_status apply_section(loader *ld, const char *sec, const fpm_ynode *map)
 {
   const fpm_ynode *seen[FPM_NKEYS] = {0}, *val[FPM_NKEYS];
   char known[FPM_ERRMSG_LEN], name[FPM_YESC_LEN];
@@ -244,13 +248,13 @@ static fpm_status apply_section(loader *ld, const char *sec,
     key = fpm_key_find(sec, k->text);
     if (key < 0) {
       fpm_section_keys(sec, known, sizeof known);
-      return node_error(ld, k, "%s.%s: unknown key (the keys of %s are: %s)",
-                        sec, esc(k->text, name, sizeof name), sec, known);
+      return node_error(ld, k, "%s.%s: unknown key (the keys of %s are: %s)", sec,
+                        esc(k->text, name, sizeof name), sec, known);
     }
     /* Unknown keys fail first, so this loop sees at most FPM_NKEYS keys. */
     if (seen[key])
-      return node_error(ld, k, "%s.%s: duplicate key (first at line %d, column %d)",
-                        sec, k->text, seen[key]->line, seen[key]->col);
+      return node_error(ld, k, "%s.%s: duplicate key (first at line %d, column %d)", sec, k->text,
+                        seen[key]->line, seen[key]->col);
     seen[key] = k;
     keys[n] = key;
     val[n++] = map->item[i + 1];
@@ -260,7 +264,8 @@ static fpm_status apply_section(loader *ld, const char *sec,
       fpm_status st = apply_material(ld, material, val[j]);
       if (st) return st;
     }
-  for (j = 0; j < n; j++) set_value(ld, keys[j], val[j]);
+  for (j = 0; j < n; j++)
+    set_value(ld, keys[j], val[j]);
   return FPM_OK;
 }
 
@@ -280,13 +285,13 @@ static fpm_status apply_sections(loader *ld, const fpm_ynode *root)
                         esc(k->text, name, sizeof name), known);
     }
     if (seen[s])
-      return node_error(ld, k, "%s: duplicate section (first at line %d, column %d)",
-                        k->text, seen[s]->line, seen[s]->col);
+      return node_error(ld, k, "%s: duplicate section (first at line %d, column %d)", k->text,
+                        seen[s]->line, seen[s]->col);
     seen[s] = k;
     if (v->kind != FPM_YMAP) {
       fpm_section_keys(k->text, known, sizeof known);
-      return node_error(ld, v, "%s: expected a mapping of keys (%s), got %s",
-                        k->text, known, fpm_ydescribe(v, got, sizeof got));
+      return node_error(ld, v, "%s: expected a mapping of keys (%s), got %s", k->text, known,
+                        fpm_ydescribe(v, got, sizeof got));
     }
     if ((st = apply_section(ld, k->text, v))) return st;
   }
@@ -300,8 +305,8 @@ static fpm_status check_root(loader *ld, const fpm_ynode *root)
   size_t i;
   if (root->kind != FPM_YMAP) {
     fpm_section_names(known, sizeof known);
-    return node_error(ld, root, "expected a mapping of sections (base, %s), got %s",
-                      known, fpm_ydescribe(root, got, sizeof got));
+    return node_error(ld, root, "expected a mapping of sections (base, %s), got %s", known,
+                      fpm_ydescribe(root, got, sizeof got));
   }
   for (i = 0; i + 1 < root->n; i += 2) {
     fpm_status st = check_key_node(ld, root->item[i]);
@@ -312,13 +317,11 @@ static fpm_status check_root(loader *ld, const fpm_ynode *root)
 
 static int is_empty_doc(const fpm_ynode *root)
 {
-  return root->kind == FPM_YSCALAR && root->style == FPM_YPLAIN &&
-         root->len == 0;
+  return root->kind == FPM_YSCALAR && root->style == FPM_YPLAIN && root->len == 0;
 }
 
 /* The value node of `base:`, or NULL; a second `base:` is an error. */
-static fpm_status find_base(loader *ld, const fpm_ynode *root,
-                            const fpm_ynode **base)
+static fpm_status find_base(loader *ld, const fpm_ynode *root, const fpm_ynode **base)
 {
   const fpm_ynode *key = NULL;
   char got[FPM_YESC_LEN];
@@ -328,13 +331,14 @@ static fpm_status find_base(loader *ld, const fpm_ynode *root,
     const fpm_ynode *k = root->item[i];
     if (strcmp(k->text, "base") != 0) continue;
     if (key)
-      return node_error(ld, k, "base: duplicate key (first at line %d, column %d)",
-                        key->line, key->col);
+      return node_error(ld, k, "base: duplicate key (first at line %d, column %d)", key->line,
+                        key->col);
     key = k;
     *base = root->item[i + 1];
   }
-  if (*base && ((*base)->kind != FPM_YSCALAR || (*base)->style == FPM_YBLOCK ||
-                (*base)->len == 0 || (*base)->len != strlen((*base)->text)))
+  if (*base &&
+      ((*base)->kind != FPM_YSCALAR || (*base)->style == FPM_YBLOCK || (*base)->len == 0 ||
+       (*base)->len != strlen((*base)->text)))
     return node_error(ld, *base, "base: expected a file name, got %s",
                       fpm_ydescribe(*base, got, sizeof got));
   return FPM_OK;
@@ -342,24 +346,21 @@ static fpm_status find_base(loader *ld, const fpm_ynode *root,
 
 /* ---- files and bases --------------------------------------------------- */
 
-static fpm_status load_text(loader *ld, const char *text, size_t len,
-                            const char *name, const char *dir, int depth);
+static fpm_status load_text(loader *ld, const char *text, size_t len, const char *name,
+                            const char *dir, int depth);
 
 /* A base that is already being loaded closes a cycle. */
-static fpm_status check_cycle(loader *ld, const fpm_ynode *from,
-                              const char *path, file_id id, int depth)
+static fpm_status check_cycle(loader *ld, const fpm_ynode *from, const char *path, file_id id,
+                              int depth)
 {
   char chain[FPM_ERRMSG_LEN] = "", n[FPM_YESC_LEN];
   int i, hit = -1;
   for (i = 0; i < depth; i++)
-    if (id.known && ld->id[i].known && id.dev == ld->id[i].dev &&
-        id.ino == ld->id[i].ino)
-      hit = i;
+    if (id.known && ld->id[i].known && id.dev == ld->id[i].dev && id.ino == ld->id[i].ino) hit = i;
   if (hit < 0) return FPM_OK;
   for (i = hit; i < depth; i++) {
     size_t used = strlen(chain);
-    snprintf(chain + used, sizeof chain - used, "%s -> ",
-             esc_name(ld->chain[i], n, sizeof n));
+    snprintf(chain + used, sizeof chain - used, "%s -> ", esc_name(ld->chain[i], n, sizeof n));
   }
   {
     size_t used = strlen(chain);
@@ -369,8 +370,7 @@ static fpm_status check_cycle(loader *ld, const fpm_ynode *from,
 }
 
 /* Load the base file PATH named by node FROM at nesting DEPTH (>= 1). */
-static fpm_status load_base(loader *ld, const char *path,
-                            const fpm_ynode *from, int depth)
+static fpm_status load_base(loader *ld, const char *path, const fpm_ynode *from, int depth)
 {
   char *text, *dir, n[FPM_YESC_LEN];
   size_t len;
@@ -379,8 +379,8 @@ static fpm_status load_base(loader *ld, const char *path,
   int e = fpm_file_read(path, &text, &len, &id);
   if (e == ENOMEM) return nomem(ld);
   if (e)
-    return node_error(ld, from, "base: cannot read '%s': %s",
-                      esc_name(path, n, sizeof n), fpm_file_strerror(e));
+    return node_error(ld, from, "base: cannot read '%s': %s", esc_name(path, n, sizeof n),
+                      fpm_file_strerror(e));
   dir = fpm_path_dir(path);
   st = dir ? check_cycle(ld, from, path, id, depth) : nomem(ld);
   if (st == FPM_OK) {
@@ -393,22 +393,19 @@ static fpm_status load_base(loader *ld, const char *path,
 }
 
 /* Resolve and load the base named by node BASE of a file at DEPTH. */
-static fpm_status load_named_base(loader *ld, const fpm_ynode *base,
-                                  const char *dir, int depth)
+static fpm_status load_named_base(loader *ld, const fpm_ynode *base, const char *dir, int depth)
 {
   char *path;
   fpm_status st;
   if (depth >= FPM_MAX_BASE_DEPTH)
-    return node_error(ld, base, "base: more than %d levels of base files",
-                      FPM_MAX_BASE_DEPTH);
+    return node_error(ld, base, "base: more than %d levels of base files", FPM_MAX_BASE_DEPTH);
   if (!(path = fpm_path_join(dir, base->text))) return nomem(ld);
   st = load_base(ld, path, base, depth + 1);
   free(path);
   return st;
 }
 
-static void add_source(loader *ld, const char *text, size_t len,
-                       const char *name)
+static void add_source(loader *ld, const char *text, size_t len, const char *name)
 {
   sb_puts(&ld->src, "# ---- ");
   sb_escaped(&ld->src, name);
@@ -418,8 +415,8 @@ static void add_source(loader *ld, const char *text, size_t len,
 }
 
 /* Load one config text NAME (its base first), relative paths from DIR. */
-static fpm_status load_text(loader *ld, const char *text, size_t len,
-                            const char *name, const char *dir, int depth)
+static fpm_status load_text(loader *ld, const char *text, size_t len, const char *name,
+                            const char *dir, int depth)
 {
   fpm_ydoc *doc;
   const fpm_ynode *base;
@@ -440,27 +437,24 @@ static fpm_status load_text(loader *ld, const char *text, size_t len,
 /* ---- --set ------------------------------------------------------------- */
 
 /* Find section.key of a --set; LHS is the text before '=' (N bytes). */
-static fpm_status set_target(loader *ld, const char *label, const char *lhs,
-                             size_t n, int *key)
+static fpm_status set_target(loader *ld, const char *label, const char *lhs, size_t n, int *key)
 {
   char sec[64], name[64], known[FPM_ERRMSG_LEN], e[FPM_YESC_LEN];
   const char *dot = memchr(lhs, '.', n);
   size_t ns = dot ? (size_t)(dot - lhs) : 0, nk = dot ? n - ns - 1 : 0;
   *key = -1;
-  if (!dot)
-    return set_error(ld, label, "expected section.key=value");
+  if (!dot) return set_error(ld, label, "expected section.key=value");
   snprintf(sec, sizeof sec, "%.*s", (int)(ns < 63 ? ns : 63), lhs);
   snprintf(name, sizeof name, "%.*s", (int)(nk < 63 ? nk : 63), dot + 1);
   if (ns > 63 || fpm_section_find(sec) < 0) {
     fpm_section_names(known, sizeof known);
-    return set_error(ld, label, "unknown section '%s' (known: %s)",
-                     esc(sec, e, sizeof e), known);
+    return set_error(ld, label, "unknown section '%s' (known: %s)", esc(sec, e, sizeof e), known);
   }
   *key = nk > 63 ? -1 : fpm_key_find(sec, name);
   if (*key < 0) {
     fpm_section_keys(sec, known, sizeof known);
-    return set_error(ld, label, "%s.%s: unknown key (the keys of %s are: %s)",
-                     sec, esc(name, e, sizeof e), sec, known);
+    return set_error(ld, label, "%s.%s: unknown key (the keys of %s are: %s)", sec,
+                     esc(name, e, sizeof e), sec, known);
   }
   return FPM_OK;
 }
@@ -472,8 +466,7 @@ static fpm_status apply_set(loader *ld, const char *set)
   fpm_ydoc *doc;
   fpm_status st;
   int key;
-  snprintf(label, sizeof label, "--set '%s'",
-           fpm_yescape(set, strlen(set), 120, e, sizeof e));
+  snprintf(label, sizeof label, "--set '%s'", fpm_yescape(set, strlen(set), 120, e, sizeof e));
   if (!eq) return set_error(ld, label, "expected section.key=value");
   if ((st = set_target(ld, label, set, (size_t)(eq - set), &key))) return st;
   st = parse_doc(ld, eq + 1, strlen(eq + 1), label, 0, &doc);
@@ -516,8 +509,7 @@ static fpm_status store_all(loader *ld, fpm_params *p)
       st = store_default(ld, i, p);
     else {
       fpm_key_describe(k, what, sizeof what);
-      st = node_error(ld, NULL, "%s.%s: missing required value (%s)",
-                      k->section, k->name, what);
+      st = node_error(ld, NULL, "%s.%s: missing required value (%s)", k->section, k->name, what);
     }
     if (st) return st;
   }
@@ -545,13 +537,11 @@ static const cross_check cross_checks[] = {
 static char *written(loader *ld, int key, double v, char *buf, size_t size)
 {
   const fpm_ynode *n = ld->val[key];
-  if (n && n->kind == FPM_YSCALAR)
-    return fpm_yescape(n->text, n->len, FPM_YVALUE_MAX, buf, size);
+  if (n && n->kind == FPM_YSCALAR) return fpm_yescape(n->text, n->len, FPM_YVALUE_MAX, buf, size);
   return fpm_num_text(v, buf, size);
 }
 
-static fpm_status check_pair(loader *ld, const cross_check *c,
-                             const fpm_params *p)
+static fpm_status check_pair(loader *ld, const cross_check *c, const fpm_params *p)
 {
   int a = fpm_key_find(c->sec_a, c->key_a), b = fpm_key_find(c->sec_b, c->key_b);
   double va = *(const double *)((const char *)p + fpm_keys[a].offset);
@@ -562,10 +552,9 @@ static fpm_status check_pair(loader *ld, const cross_check *c,
    * that broke the relation. */
   return node_error(ld, ld->val[ld->order[a] >= ld->order[b] ? a : b],
                     "%s.%s (%s) must %s %s.%s (%s)%s%s", c->sec_a, c->key_a,
-                    written(ld, a, va, ta, sizeof ta),
-                    c->strict ? "be less than" : "not exceed", c->sec_b,
-                    c->key_b, written(ld, b, vb, tb, sizeof tb),
-                    c->why ? ": " : "", c->why ? c->why : "");
+                    written(ld, a, va, ta, sizeof ta), c->strict ? "be less than" : "not exceed",
+                    c->sec_b, c->key_b, written(ld, b, vb, tb, sizeof tb), c->why ? ": " : "",
+                    c->why ? c->why : "");
 }
 
 /* The trajectory table is held in memory: bound its size. */
@@ -577,8 +566,9 @@ static fpm_status check_samples(loader *ld, const fpm_params *p)
   if (n <= FPM_MAX_SAMPLES) return FPM_OK;
   return node_error(ld, ld->val[ld->order[a] >= ld->order[b] ? a : b],
                     "simulation.output_dt (%s) gives %.0f samples over simulation.horizon "
-                    "(%s); at most %d are allowed", written(ld, a, p->output_dt, ta, sizeof ta),
-                    n, written(ld, b, p->horizon, tb, sizeof tb), FPM_MAX_SAMPLES);
+                    "(%s); at most %d are allowed",
+                    written(ld, a, p->output_dt, ta, sizeof ta), n,
+                    written(ld, b, p->horizon, tb, sizeof tb), FPM_MAX_SAMPLES);
 }
 
 /* The sampled controller needs at least 10 samples in the move
@@ -588,7 +578,8 @@ static fpm_status check_sample_rate(loader *ld, const fpm_params *p)
   int a = fpm_key_find("control", "sample_rate"), b = fpm_key_find("trajectory", "duration");
   char ta[FPM_YESC_LEN], tb[FPM_YESC_LEN];
   if (p->sample_rate == 0.0 || p->sample_rate * p->duration >= 10.0) return FPM_OK;
-  return node_error(ld, ld->val[a], "control.sample_rate: expected 0 (continuous) or a number "
+  return node_error(ld, ld->val[a],
+                    "control.sample_rate: expected 0 (continuous) or a number "
                     ">= 10/trajectory.duration = %.6g [Hz], got %s (trajectory.duration %s)",
                     10.0 / p->duration, written(ld, a, p->sample_rate, ta, sizeof ta),
                     written(ld, b, p->duration, tb, sizeof tb));
@@ -626,8 +617,7 @@ static char *config_name(const char *name)
 }
 
 /* After the top text is loaded: --set, validation, the config object. */
-static fpm_status finish(loader *ld, const char *const *sets, int nsets,
-                         fpm_config **out)
+static fpm_status finish(loader *ld, const char *const *sets, int nsets, fpm_config **out)
 {
   fpm_config *c;
   fpm_status st;
@@ -650,8 +640,7 @@ static fpm_status finish(loader *ld, const char *const *sets, int nsets,
   return FPM_OK;
 }
 
-static fpm_status check_args(const char *const *sets, int nsets,
-                             fpm_config **out, fpm_error *err)
+static fpm_status check_args(const char *const *sets, int nsets, fpm_config **out, fpm_error *err)
 {
   int i;
   if (out) *out = NULL;
@@ -663,8 +652,8 @@ static fpm_status check_args(const char *const *sets, int nsets,
   return FPM_OK;
 }
 
-fpm_status fpm_config_load(const char *path, const char *const *sets,
-                           int nsets, fpm_config **out, fpm_error *err)
+fpm_status fpm_config_load(const char *path, const char *const *sets, int nsets, fpm_config **out,
+                           fpm_error *err)
 {
   loader ld;
   char *text = NULL, *dir = NULL, n[FPM_YESC_LEN];
@@ -690,9 +679,8 @@ fpm_status fpm_config_load(const char *path, const char *const *sets,
   return st;
 }
 
-fpm_status fpm_config_load_string(const char *text, const char *name,
-                                  const char *const *sets, int nsets,
-                                  fpm_config **out, fpm_error *err)
+fpm_status fpm_config_load_string(const char *text, const char *name, const char *const *sets,
+                                  int nsets, fpm_config **out, fpm_error *err)
 {
   loader ld;
   fpm_status st = check_args(sets, nsets, out, err);
@@ -702,8 +690,7 @@ fpm_status fpm_config_load_string(const char *text, const char *name,
   ld.err = err;
   ld.top = name ? name : "<string>";
   /* A base named in a string is relative to the current directory. */
-  if (!(st = load_text(&ld, text, strlen(text), ld.top, "", 0)))
-    st = finish(&ld, sets, nsets, out);
+  if (!(st = load_text(&ld, text, strlen(text), ld.top, "", 0))) st = finish(&ld, sets, nsets, out);
   loader_free(&ld);
   return st;
 }
@@ -716,11 +703,20 @@ void fpm_config_free(fpm_config *c)
   free(c);
 }
 
-const fpm_params *fpm_config_params(const fpm_config *c) { return &c->params; }
+const fpm_params *fpm_config_params(const fpm_config *c)
+{
+  return &c->params;
+}
 
-const char *fpm_config_name(const fpm_config *c) { return c->name; }
+const char *fpm_config_name(const fpm_config *c)
+{
+  return c->name;
+}
 
-const char *fpm_config_source_text(const fpm_config *c) { return c->source; }
+const char *fpm_config_source_text(const fpm_config *c)
+{
+  return c->source;
+}
 
 /* ---- writing ----------------------------------------------------------- */
 
@@ -728,9 +724,8 @@ static int write_key(const fpm_key *k, const fpm_params *p, FILE *f)
 {
   fpm_params def;
   fpm_params_default(&def);
-  if (k->optional && fpm_key_same(k, p, &def)) return 0;   /* at its default */
-  if (fprintf(f, "  %s: ", k->name) < 0 || fpm_key_print(k, p, f) < 0)
-    return -1;
+  if (k->optional && fpm_key_same(k, p, &def)) return 0; /* at its default */
+  if (fprintf(f, "  %s: ", k->name) < 0 || fpm_key_print(k, p, f) < 0) return -1;
   if (k->unit[0] && fprintf(f, "  # [%s] %s\n", k->unit, k->help) < 0) return -1;
   if (!k->unit[0] && fprintf(f, "  # %s\n", k->help) < 0) return -1;
   return 0;
@@ -740,13 +735,11 @@ int fpm_config_write_yaml(const fpm_params *p, FILE *f)
 {
   int s, i;
   if (!p || !f) return -1;
-  if (fputs("# flexpm config: every key, resolved (fpm_config_write_yaml).\n", f) == EOF)
-    return -1;
+  if (fputs("# flexpm config: every key, resolved (fpm_config_write_yaml).\n", f) == EOF) return -1;
   for (s = 0; fpm_sections[s]; s++) {
     if (fprintf(f, "\n%s:\n", fpm_sections[s]) < 0) return -1;
     for (i = 0; i < FPM_NKEYS; i++)
-      if (strcmp(fpm_keys[i].section, fpm_sections[s]) == 0 &&
-          write_key(&fpm_keys[i], p, f))
+      if (strcmp(fpm_keys[i].section, fpm_sections[s]) == 0 && write_key(&fpm_keys[i], p, f))
         return -1;
   }
   return fflush(f) == EOF || ferror(f) ? -1 : 0;

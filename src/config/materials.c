@@ -20,8 +20,8 @@
 
 const char *const fpm_matlib_keys[] = {"density", "youngs_modulus", "yield_strength", NULL};
 
-static const char *const entry_keys[] = {"density", "youngs_modulus", "yield_strength",
-                                         "source", NULL};
+static const char *const entry_keys[] = {"density", "youngs_modulus", "yield_strength", "source",
+                                         NULL};
 
 #define SOURCE_SIZE sizeof(((fpm_material *)0)->source)
 
@@ -34,8 +34,7 @@ const char *fpm_matlib_text(size_t *len)
 /* ---- checks ------------------------------------------------------------ */
 
 /* Appended to every message about the library itself. */
-#define LIB_NOTE " (in the material library built into flexpm: fix " FPM_MATLIB_NAME \
-                 " and rebuild)"
+#define LIB_NOTE " (in the material library built into flexpm: fix " FPM_MATLIB_NAME " and rebuild)"
 
 static fpm_status in_library(fpm_status st, fpm_error *err)
 {
@@ -81,7 +80,8 @@ static fpm_status check_entry(const fpm_sctx *c, const fpm_ynode *k, const fpm_y
   int i;
   if ((st = fpm_sc_name(c, k, "material name", name))) return st;
   if (strcmp(name, "custom") == 0)
-    return fpm_sc_error(c, k, "custom: not a material name (link.material: custom means "
+    return fpm_sc_error(c, k,
+                        "custom: not a material name (link.material: custom means "
                         "no library values)");
   if ((st = fpm_sc_fields(c, v, name, "a material", entry_keys, NULL, val))) return st;
   for (i = 0; fpm_matlib_keys[i]; i++) {
@@ -105,8 +105,8 @@ static fpm_status check_unique(const fpm_sctx *c, const fpm_ynode *root, size_t 
   for (j = 0; j < i; j += 2) {
     const fpm_ynode *e = root->item[j];
     if (e->len == k->len && memcmp(e->text, k->text, k->len) == 0)
-      return fpm_sc_error(c, k, "%s: duplicate material (first at line %d, column %d)",
-                          k->text, e->line, e->col);
+      return fpm_sc_error(c, k, "%s: duplicate material (first at line %d, column %d)", k->text,
+                          e->line, e->col);
   }
   return FPM_OK;
 }
@@ -115,8 +115,7 @@ static fpm_status check_library(const fpm_sctx *c, const fpm_ynode *root)
 {
   size_t i;
   if (root->kind != FPM_YMAP || root->n == 0)
-    return fpm_sc_expected(c, root, "material library",
-                           "a mapping of material names to entries");
+    return fpm_sc_expected(c, root, "material library", "a mapping of material names to entries");
   for (i = 0; i + 1 < root->n; i += 2) {
     fpm_status st = check_entry(c, root->item[i], root->item[i + 1]);
     if (st || (st = check_unique(c, root, i))) return st;
@@ -124,8 +123,7 @@ static fpm_status check_library(const fpm_sctx *c, const fpm_ynode *root)
   return FPM_OK;
 }
 
-fpm_status fpm_matlib_parse(const char *text, size_t len, fpm_ydoc **out,
-                            fpm_error *err)
+fpm_status fpm_matlib_parse(const char *text, size_t len, fpm_ydoc **out, fpm_error *err)
 {
   fpm_sctx c;
   fpm_status st = fpm_ydoc_parse(text, len, FPM_MATLIB_NAME, 1, out, err);
@@ -166,8 +164,7 @@ void fpm_matlib_names(const fpm_ydoc *lib, char *buf, size_t size)
   size_t i, used = 0;
   buf[0] = '\0';
   for (i = 0; i + 1 < root->n && used < size; i += 2)
-    used += (size_t)snprintf(buf + used, size - used, "%s%s", i ? ", " : "",
-                             root->item[i]->text);
+    used += (size_t)snprintf(buf + used, size - used, "%s%s", i ? ", " : "", root->item[i]->text);
 }
 
 /* ---- the public list --------------------------------------------------- */

@@ -27,13 +27,11 @@ const char *fpm_matlib_text(size_t *len);
 /* Parse and check library TEXT (LEN bytes) into *out (fpm_ydoc_free it).
  * A fault is FPM_ERR_CONFIG with "configs/materials.yaml:LINE:COL: ..."
  * and a note that the error is in the material library. */
-fpm_status fpm_matlib_parse(const char *text, size_t len, fpm_ydoc **out,
-                            fpm_error *err);
+fpm_status fpm_matlib_parse(const char *text, size_t len, fpm_ydoc **out, fpm_error *err);
 
 /* The entry (a mapping) of material NAME (LEN bytes) in a checked library,
  * or NULL. */
-const fpm_ynode *fpm_matlib_find(const fpm_ydoc *lib, const char *name,
-                                 size_t len);
+const fpm_ynode *fpm_matlib_find(const fpm_ydoc *lib, const char *name, size_t len);
 
 /* The value node of KEY in a checked entry (never NULL for the keys of
  * fpm_matlib_keys and "source"). */

@@ -29,8 +29,7 @@ static const char *const form_choices[] = {"embedded", "multipliers", NULL};
 
 static int ke_get(const fpm_params *p)
 {
-  return p->kinetic_energy == FPM_KE_PAPER ? 0
-         : p->kinetic_energy == FPM_KE_FULL ? 1 : -1;
+  return p->kinetic_energy == FPM_KE_PAPER ? 0 : p->kinetic_energy == FPM_KE_FULL ? 1 : -1;
 }
 static void ke_set(fpm_params *p, int c)
 {
@@ -46,8 +45,7 @@ static void gamma_set(fpm_params *p, int c)
 }
 static int form_get(const fpm_params *p)
 {
-  return p->formulation == FPM_FORM_EMBEDDED ? 0
-         : p->formulation == FPM_FORM_MULTIPLIERS ? 1 : -1;
+  return p->formulation == FPM_FORM_EMBEDDED ? 0 : p->formulation == FPM_FORM_MULTIPLIERS ? 1 : -1;
 }
 static void form_set(fpm_params *p, int c)
 {
@@ -56,6 +54,8 @@ static void form_set(fpm_params *p, int c)
 
 /* ---- the table --------------------------------------------------------- */
 
+/* The macros and rows of the table are aligned by hand. */
+/* clang-format off */
 #define F(field) offsetof(fpm_params, field)
 #define NONE {FPM_BD_NONE, 0.0}
 #define GT(x) {FPM_BD_EXCL, x}
@@ -231,6 +231,7 @@ const fpm_key fpm_keys[] = {
   NUM("metrics", "deflection_ref", deflection_ref, GT(0), NONE, "m", "1e-3",
       "deflection scale of the KS peak-deflection aggregate"),
 };
+/* clang-format on */
 
 /* ---- lookup ------------------------------------------------------------ */
 
@@ -246,9 +247,7 @@ int fpm_key_find(const char *section, const char *name)
 {
   int i;
   for (i = 0; i < FPM_NKEYS; i++)
-    if (strcmp(fpm_keys[i].section, section) == 0 &&
-        strcmp(fpm_keys[i].name, name) == 0)
-      return i;
+    if (strcmp(fpm_keys[i].section, section) == 0 && strcmp(fpm_keys[i].name, name) == 0) return i;
   return -1;
 }
 
@@ -295,12 +294,10 @@ static void cat_bound(char *buf, size_t size, const char *op, double v)
 static void number_phrase(const fpm_key *k, int plural, char *buf, size_t size)
 {
   int bounded = k->lo.kind != FPM_BD_NONE || k->hi.kind != FPM_BD_NONE;
-  snprintf(buf, size, "%s%s", bounded ? "" : "finite ",
-           plural ? "numbers" : "number");
+  snprintf(buf, size, "%s%s", bounded ? "" : "finite ", plural ? "numbers" : "number");
   if (k->lo.kind != FPM_BD_NONE)
     cat_bound(buf, size, k->lo.kind == FPM_BD_EXCL ? ">" : ">=", k->lo.value);
-  if (k->lo.kind != FPM_BD_NONE && k->hi.kind != FPM_BD_NONE)
-    cat(buf, size, " and");
+  if (k->lo.kind != FPM_BD_NONE && k->hi.kind != FPM_BD_NONE) cat(buf, size, " and");
   if (k->hi.kind != FPM_BD_NONE)
     cat_bound(buf, size, k->hi.kind == FPM_BD_EXCL ? "<" : "<=", k->hi.value);
   if (k->unit[0]) {
@@ -313,8 +310,7 @@ static void number_phrase(const fpm_key *k, int plural, char *buf, size_t size)
 static void integer_phrase(const fpm_key *k, char *buf, size_t size)
 {
   if (k->lo.kind == FPM_BD_INCL && k->hi.kind == FPM_BD_INCL) {
-    snprintf(buf, size, "an integer from %.15g to %.15g", k->lo.value,
-             k->hi.value);
+    snprintf(buf, size, "an integer from %.15g to %.15g", k->lo.value, k->hi.value);
     return;
   }
   snprintf(buf, size, "an integer");
@@ -346,12 +342,8 @@ void fpm_key_describe(const fpm_key *k, char *buf, size_t size)
     snprintf(buf, size, "a %s or a sequence of 3", num);
     break;
   case FPM_KT_INT:
-  case FPM_KT_LONG:
-    integer_phrase(k, buf, size);
-    break;
-  case FPM_KT_BOOL:
-    snprintf(buf, size, "true or false");
-    break;
+  case FPM_KT_LONG: integer_phrase(k, buf, size); break;
+  case FPM_KT_BOOL: snprintf(buf, size, "true or false"); break;
   case FPM_KT_ENUM:
     snprintf(buf, size, "one of: ");
     for (i = 0; k->choices[i]; i++) {
@@ -360,15 +352,17 @@ void fpm_key_describe(const fpm_key *k, char *buf, size_t size)
     }
     break;
   case FPM_KT_LABEL:
-    snprintf(buf, size, "a label of 1 to %zu bytes without control characters",
-             k->size - 1);
+    snprintf(buf, size, "a label of 1 to %zu bytes without control characters", k->size - 1);
     break;
   }
 }
 
 /* ---- strict scalars ---------------------------------------------------- */
 
-static int is_digit(char c) { return c >= '0' && c <= '9'; }
+static int is_digit(char c)
+{
+  return c >= '0' && c <= '9';
+}
 
 /* [+-]? (0 | [1-9][0-9]*)? (. [0-9]*)? ([eE] [+-]? [0-9]+)?, at least one
  * mantissa digit, and nothing else (LEN also catches inner NULs). */
@@ -378,15 +372,18 @@ static int number_syntax(const char *s, size_t len)
   int digits = 0;
   if (*p == '+' || *p == '-') p++;
   if (p[0] == '0' && is_digit(p[1])) return 0;
-  for (; is_digit(*p); p++) digits++;
+  for (; is_digit(*p); p++)
+    digits++;
   if (*p == '.')
-    for (p++; is_digit(*p); p++) digits++;
+    for (p++; is_digit(*p); p++)
+      digits++;
   if (!digits) return 0;
   if (*p == 'e' || *p == 'E') {
     p++;
     if (*p == '+' || *p == '-') p++;
     if (!is_digit(*p)) return 0;
-    while (is_digit(*p)) p++;
+    while (is_digit(*p))
+      p++;
   }
   return *p == '\0' && (size_t)(p - s) == len;
 }
@@ -398,7 +395,8 @@ static int integer_syntax(const char *s, size_t len)
   if (*p == '+' || *p == '-') p++;
   if (!is_digit(*p)) return 0;
   if (p[0] == '0' && p[1] != '\0') return 0;
-  while (is_digit(*p)) p++;
+  while (is_digit(*p))
+    p++;
   return *p == '\0' && (size_t)(p - s) == len;
 }
 
@@ -439,7 +437,10 @@ int fpm_scalar_number(const fpm_ynode *v, double *x)
   return scalar_number(v, x);
 }
 
-int fpm_scalar_long(const fpm_ynode *v, long *x) { return scalar_long(v, x); }
+int fpm_scalar_long(const fpm_ynode *v, long *x)
+{
+  return scalar_long(v, x);
+}
 
 static int in_bounds(const fpm_key *k, double x)
 {
@@ -454,8 +455,7 @@ static int in_bounds(const fpm_key *k, double x)
 
 /* "LOC: section.key: expected WHAT, got VALUE"; ITEM > 0 names a sequence
  * item (1-based, as a reader counts). */
-static fpm_status bad_value(const fpm_key *k, const fpm_ynode *v, int item,
-                            fpm_error *err)
+static fpm_status bad_value(const fpm_key *k, const fpm_ynode *v, int item, fpm_error *err)
 {
   char loc[FPM_YESC_LEN], what[256], got[FPM_YESC_LEN], num[128];
   fpm_yloc(v, loc, sizeof loc);
@@ -463,18 +463,15 @@ static fpm_status bad_value(const fpm_key *k, const fpm_ynode *v, int item,
   if (item) {
     number_phrase(k, 0, num, sizeof num);
     snprintf(what, sizeof what, "a %s", num);
-    return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
-                         "%s: %s.%s (item %d): expected %s, got %s", loc,
-                         k->section, k->name, item, what, got);
+    return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0, "%s: %s.%s (item %d): expected %s, got %s",
+                         loc, k->section, k->name, item, what, got);
   }
   fpm_key_describe(k, what, sizeof what);
-  return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
-                       "%s: %s.%s: expected %s, got %s", loc, k->section,
-                       k->name, what, got);
+  return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0, "%s: %s.%s: expected %s, got %s", loc,
+                       k->section, k->name, what, got);
 }
 
-static fpm_status store_number3(const fpm_key *k, const fpm_ynode *v,
-                                double *dst, fpm_error *err)
+static fpm_status store_number3(const fpm_key *k, const fpm_ynode *v, double *dst, fpm_error *err)
 {
   double x[3];
   int i;
@@ -482,16 +479,15 @@ static fpm_status store_number3(const fpm_key *k, const fpm_ynode *v,
   for (i = 0; i < 3; i++)
     if (!scalar_number(v->item[i], &x[i]) || !in_bounds(k, x[i]))
       return bad_value(k, v->item[i], i + 1, err);
-  for (i = 0; i < 3; i++) dst[i] = x[i] * k->scale;
+  for (i = 0; i < 3; i++)
+    dst[i] = x[i] * k->scale;
   return FPM_OK;
 }
 
-static fpm_status store_label(const fpm_key *k, const fpm_ynode *v, char *dst,
-                              fpm_error *err)
+static fpm_status store_label(const fpm_key *k, const fpm_ynode *v, char *dst, fpm_error *err)
 {
   size_t i;
-  if (v->kind != FPM_YSCALAR || v->len == 0 || v->len >= k->size)
-    return bad_value(k, v, 0, err);
+  if (v->kind != FPM_YSCALAR || v->len == 0 || v->len >= k->size) return bad_value(k, v, 0, err);
   for (i = 0; i < v->len; i++) {
     unsigned char c = (unsigned char)v->text[i];
     if (c < 0x20 || c == 0x7f) return bad_value(k, v, 0, err);
@@ -500,22 +496,19 @@ static fpm_status store_label(const fpm_key *k, const fpm_ynode *v, char *dst,
   return FPM_OK;
 }
 
-static fpm_status store_enum(const fpm_key *k, const fpm_ynode *v,
-                             fpm_params *p, fpm_error *err)
+static fpm_status store_enum(const fpm_key *k, const fpm_ynode *v, fpm_params *p, fpm_error *err)
 {
   int i;
   if (v->kind == FPM_YSCALAR && v->style != FPM_YBLOCK)
     for (i = 0; k->choices[i]; i++)
-      if (strcmp(v->text, k->choices[i]) == 0 &&
-          strlen(k->choices[i]) == v->len) {
+      if (strcmp(v->text, k->choices[i]) == 0 && strlen(k->choices[i]) == v->len) {
         k->set_enum(p, i);
         return FPM_OK;
       }
   return bad_value(k, v, 0, err);
 }
 
-static fpm_status store_integer(const fpm_key *k, const fpm_ynode *v,
-                                void *dst, fpm_error *err)
+static fpm_status store_integer(const fpm_key *k, const fpm_ynode *v, void *dst, fpm_error *err)
 {
   long x;
   if (!scalar_long(v, &x) || !in_bounds(k, (double)x) ||
@@ -528,8 +521,7 @@ static fpm_status store_integer(const fpm_key *k, const fpm_ynode *v,
   return FPM_OK;
 }
 
-fpm_status fpm_key_store(const fpm_key *k, const fpm_ynode *v, fpm_params *p,
-                         fpm_error *err)
+fpm_status fpm_key_store(const fpm_key *k, const fpm_ynode *v, fpm_params *p, fpm_error *err)
 {
   char *base = (char *)p;
   double x;
@@ -538,12 +530,12 @@ fpm_status fpm_key_store(const fpm_key *k, const fpm_ynode *v, fpm_params *p,
     if (!scalar_number(v, &x) || !in_bounds(k, x)) return bad_value(k, v, 0, err);
     *(double *)(base + k->offset) = x * k->scale;
     return FPM_OK;
-  case FPM_KT_NUMBER3:
-    return store_number3(k, v, (double *)(base + k->offset), err);
+  case FPM_KT_NUMBER3: return store_number3(k, v, (double *)(base + k->offset), err);
   case FPM_KT_NUMBER_OR3:
     if (v->kind == FPM_YSEQ) return store_number3(k, v, (double *)(base + k->offset), err);
     if (!scalar_number(v, &x) || !in_bounds(k, x)) return bad_value(k, v, 0, err);
-    for (int i = 0; i < 3; i++) ((double *)(base + k->offset))[i] = x * k->scale;
+    for (int i = 0; i < 3; i++)
+      ((double *)(base + k->offset))[i] = x * k->scale;
     return FPM_OK;
   case FPM_KT_AUTO_NUMBER:
     if (is_word(v, k->word ? k->word : "auto")) {
@@ -556,18 +548,15 @@ fpm_status fpm_key_store(const fpm_key *k, const fpm_ynode *v, fpm_params *p,
     *(int *)(base + k->flag_offset) = 0;
     return FPM_OK;
   case FPM_KT_INT:
-  case FPM_KT_LONG:
-    return store_integer(k, v, base + k->offset, err);
+  case FPM_KT_LONG: return store_integer(k, v, base + k->offset, err);
   case FPM_KT_BOOL:
     if (is_word(v, "true") || is_word(v, "false")) {
       *(int *)(base + k->offset) = is_word(v, "true");
       return FPM_OK;
     }
     return bad_value(k, v, 0, err);
-  case FPM_KT_ENUM:
-    return store_enum(k, v, p, err);
-  case FPM_KT_LABEL:
-    return store_label(k, v, base + k->offset, err);
+  case FPM_KT_ENUM: return store_enum(k, v, p, err);
+  case FPM_KT_LABEL: return store_label(k, v, base + k->offset, err);
   }
   return bad_value(k, v, 0, err);
 }
@@ -620,8 +609,8 @@ static int print_label(FILE *f, const char *s)
   for (; *s; s++) {
     unsigned char c = (unsigned char)*s;
     int r = (c == '"' || c == '\\') ? fprintf(f, "\\%c", c)
-            : (c < 0x20 || c == 0x7f) ? fprintf(f, "\\x%02X", c)
-                                      : fputc(c, f);
+      : (c < 0x20 || c == 0x7f)     ? fprintf(f, "\\x%02X", c)
+                                    : fputc(c, f);
     if (r < 0) return -1;
   }
   return fputc('"', f) == EOF ? -1 : 0;
@@ -633,8 +622,7 @@ int fpm_key_print(const fpm_key *k, const fpm_params *p, FILE *f)
   const double *d = (const double *)(base + k->offset);
   int c;
   switch (k->type) {
-  case FPM_KT_NUMBER:
-    return print_double(f, unscale(*d, k->scale));
+  case FPM_KT_NUMBER: return print_double(f, unscale(*d, k->scale));
   case FPM_KT_NUMBER3:
     if (fputc('[', f) == EOF || print_double(f, unscale(d[0], k->scale)) < 0 ||
         fputs(", ", f) == EOF || print_double(f, unscale(d[1], k->scale)) < 0 ||
@@ -652,17 +640,11 @@ int fpm_key_print(const fpm_key *k, const fpm_params *p, FILE *f)
         fputs(", ", f) == EOF || print_double(f, unscale(d[2], k->scale)) < 0)
       return -1;
     return fputc(']', f) == EOF ? -1 : 0;
-  case FPM_KT_INT:
-    return fprintf(f, "%d", *(const int *)(base + k->offset));
-  case FPM_KT_LONG:
-    return fprintf(f, "%ld", *(const long *)(base + k->offset));
-  case FPM_KT_BOOL:
-    return fputs(*(const int *)(base + k->offset) ? "true" : "false", f);
-  case FPM_KT_ENUM:
-    c = k->get_enum(p);
-    return c < 0 ? -1 : fputs(k->choices[c], f);
-  case FPM_KT_LABEL:
-    return print_label(f, base + k->offset);
+  case FPM_KT_INT: return fprintf(f, "%d", *(const int *)(base + k->offset));
+  case FPM_KT_LONG: return fprintf(f, "%ld", *(const long *)(base + k->offset));
+  case FPM_KT_BOOL: return fputs(*(const int *)(base + k->offset) ? "true" : "false", f);
+  case FPM_KT_ENUM: c = k->get_enum(p); return c < 0 ? -1 : fputs(k->choices[c], f);
+  case FPM_KT_LABEL: return print_label(f, base + k->offset);
   }
   return -1;
 }

@@ -13,11 +13,9 @@
 /* No mapping of these files has more keys than this. */
 #define FPM_SC_MAXKEYS 16
 
-
 /* ---- messages ---------------------------------------------------------- */
 
-fpm_status fpm_sc_error(const fpm_sctx *c, const fpm_ynode *at,
-                        const char *fmt, ...)
+fpm_status fpm_sc_error(const fpm_sctx *c, const fpm_ynode *at, const char *fmt, ...)
 {
   char loc[FPM_YESC_LEN], msg[FPM_ERRMSG_LEN];
   va_list ap;
@@ -31,16 +29,16 @@ fpm_status fpm_sc_error(const fpm_sctx *c, const fpm_ynode *at,
   return fpm_error_set(c->err, FPM_ERR_CONFIG, -1, 0, "%s: %s", loc, msg);
 }
 
-fpm_status fpm_sc_expected(const fpm_sctx *c, const fpm_ynode *v,
-                           const char *path, const char *what)
+fpm_status fpm_sc_expected(const fpm_sctx *c, const fpm_ynode *v, const char *path,
+                           const char *what)
 {
   char got[FPM_YESC_LEN];
   return fpm_sc_error(c, v, "%s: expected %s, got %s", path, what,
                       fpm_ydescribe(v, got, sizeof got));
 }
 
-fpm_status fpm_sc_missing(const fpm_sctx *c, const fpm_ynode *at,
-                          const char *path, const char *what)
+fpm_status fpm_sc_missing(const fpm_sctx *c, const fpm_ynode *at, const char *path,
+                          const char *what)
 {
   return fpm_sc_error(c, at, "%s: missing required value (%s)", path, what);
 }
@@ -48,16 +46,14 @@ fpm_status fpm_sc_missing(const fpm_sctx *c, const fpm_ynode *at,
 char *fpm_sc_path(char *buf, const char *prefix, const char *key)
 {
   /* Paths are short names; a longer one is cut, which only a message sees. */
-  if (snprintf(buf, FPM_SPATH_LEN, "%s%s%s", prefix, prefix[0] ? "." : "", key) >=
-      FPM_SPATH_LEN)
+  if (snprintf(buf, FPM_SPATH_LEN, "%s%s%s", prefix, prefix[0] ? "." : "", key) >= FPM_SPATH_LEN)
     buf[FPM_SPATH_LEN - 1] = '\0';
   return buf;
 }
 
 char *fpm_sc_written(const fpm_ynode *v, char *buf, size_t size)
 {
-  if (v->kind == FPM_YSCALAR)
-    return fpm_yescape(v->text, v->len, FPM_YVALUE_MAX, buf, size);
+  if (v->kind == FPM_YSCALAR) return fpm_yescape(v->text, v->len, FPM_YVALUE_MAX, buf, size);
   return fpm_ydescribe(v, buf, size);
 }
 
@@ -69,8 +65,7 @@ void fpm_sc_join(const char *const *names, char *buf, size_t size)
   int i;
   buf[0] = '\0';
   for (i = 0; names[i] && used < size; i++)
-    used += (size_t)snprintf(buf + used, size - used, "%s%s", i ? ", " : "",
-                             names[i]);
+    used += (size_t)snprintf(buf + used, size - used, "%s%s", i ? ", " : "", names[i]);
 }
 
 static int find_name(const char *const *names, const fpm_ynode *k)
@@ -81,46 +76,42 @@ static int find_name(const char *const *names, const fpm_ynode *k)
   return -1;
 }
 
-static fpm_status one_field(const fpm_sctx *c, const fpm_ynode *k,
-                            const char *path, const char *owner,
-                            const char *const *keys, const fpm_ynode **seen)
+static fpm_status one_field(const fpm_sctx *c, const fpm_ynode *k, const char *path,
+                            const char *owner, const char *const *keys, const fpm_ynode **seen)
 {
   char known[FPM_ERRMSG_LEN], got[FPM_YESC_LEN], name[FPM_YESC_LEN];
   int j;
   if (k->kind != FPM_YSCALAR || k->len != strlen(k->text))
-    return fpm_sc_error(c, k, "expected a key name, got %s",
-                        fpm_ydescribe(k, got, sizeof got));
+    return fpm_sc_error(c, k, "expected a key name, got %s", fpm_ydescribe(k, got, sizeof got));
   if ((j = find_name(keys, k)) < 0) {
     fpm_sc_join(keys, known, sizeof known);
     fpm_yescape(k->text, k->len, FPM_YVALUE_MAX, name, sizeof name);
-    return fpm_sc_error(c, k, "%s%s%s: unknown key (the keys of %s are: %s)",
-                        path, path[0] ? "." : "", name, owner, known);
+    return fpm_sc_error(c, k, "%s%s%s: unknown key (the keys of %s are: %s)", path,
+                        path[0] ? "." : "", name, owner, known);
   }
   if (seen[j])
-    return fpm_sc_error(c, k, "%s%s%s: duplicate key (first at line %d, column %d)",
-                        path, path[0] ? "." : "", k->text, seen[j]->line,
-                        seen[j]->col);
+    return fpm_sc_error(c, k, "%s%s%s: duplicate key (first at line %d, column %d)", path,
+                        path[0] ? "." : "", k->text, seen[j]->line, seen[j]->col);
   seen[j] = k;
   return FPM_OK;
 }
 
-fpm_status fpm_sc_fields(const fpm_sctx *c, const fpm_ynode *map,
-                         const char *path, const char *owner,
-                         const char *const *keys, const fpm_ynode **key,
+fpm_status fpm_sc_fields(const fpm_sctx *c, const fpm_ynode *map, const char *path,
+                         const char *owner, const char *const *keys, const fpm_ynode **key,
                          const fpm_ynode **val)
 {
   const fpm_ynode *seen[FPM_SC_MAXKEYS] = {0};
   char known[FPM_ERRMSG_LEN], got[FPM_YESC_LEN];
   size_t i;
   int n;
-  for (n = 0; keys[n] && n < FPM_SC_MAXKEYS; n++) val[n] = NULL;
+  for (n = 0; keys[n] && n < FPM_SC_MAXKEYS; n++)
+    val[n] = NULL;
   if (map->kind != FPM_YMAP) {
     fpm_sc_join(keys, known, sizeof known);
     fpm_ydescribe(map, got, sizeof got);
     if (!path[0])
       return fpm_sc_error(c, map, "expected a mapping of keys (%s), got %s", known, got);
-    return fpm_sc_error(c, map, "%s: expected a mapping of keys (%s), got %s", path,
-                        known, got);
+    return fpm_sc_error(c, map, "%s: expected a mapping of keys (%s), got %s", path, known, got);
   }
   for (i = 0; i + 1 < map->n; i += 2) {
     fpm_status st = one_field(c, map->item[i], path, owner, keys, seen);
@@ -128,7 +119,8 @@ fpm_status fpm_sc_fields(const fpm_sctx *c, const fpm_ynode *map,
     val[find_name(keys, map->item[i])] = map->item[i + 1];
   }
   if (key)
-    for (n = 0; keys[n] && n < FPM_SC_MAXKEYS; n++) key[n] = seen[n];
+    for (n = 0; keys[n] && n < FPM_SC_MAXKEYS; n++)
+      key[n] = seen[n];
   return FPM_OK;
 }
 
@@ -156,9 +148,8 @@ void fpm_sc_describe(fpm_key_type t, fpm_bound lo, fpm_bound hi, const char *uni
   fpm_key_describe(&k, buf, size);
 }
 
-fpm_status fpm_sc_number(const fpm_sctx *c, const fpm_ynode *v,
-                         const char *path, fpm_bound lo, fpm_bound hi,
-                         const char *unit, double *x)
+fpm_status fpm_sc_number(const fpm_sctx *c, const fpm_ynode *v, const char *path, fpm_bound lo,
+                         fpm_bound hi, const char *unit, double *x)
 {
   char what[256];
   double y;
@@ -170,8 +161,8 @@ fpm_status fpm_sc_number(const fpm_sctx *c, const fpm_ynode *v,
   return fpm_sc_expected(c, v, path, what);
 }
 
-fpm_status fpm_sc_long(const fpm_sctx *c, const fpm_ynode *v,
-                       const char *path, fpm_bound lo, fpm_bound hi, long *x)
+fpm_status fpm_sc_long(const fpm_sctx *c, const fpm_ynode *v, const char *path, fpm_bound lo,
+                       fpm_bound hi, long *x)
 {
   char what[256];
   long y;
@@ -185,17 +176,17 @@ fpm_status fpm_sc_long(const fpm_sctx *c, const fpm_ynode *v,
 
 static int name_char(char ch)
 {
-  return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') ||
-         (ch >= '0' && ch <= '9') || ch == '_' || ch == '-' || ch == '.';
+  return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
+    ch == '_' || ch == '-' || ch == '.';
 }
 
-fpm_status fpm_sc_name(const fpm_sctx *c, const fpm_ynode *v,
-                       const char *path, char *dst)
+fpm_status fpm_sc_name(const fpm_sctx *c, const fpm_ynode *v, const char *path, char *dst)
 {
   size_t i;
-  int ok = v->kind == FPM_YSCALAR && v->style != FPM_YBLOCK && v->len > 0 &&
-           v->len < 64 && v->text[0] != '.';
-  for (i = 0; ok && i < v->len; i++) ok = name_char(v->text[i]);
+  int ok = v->kind == FPM_YSCALAR && v->style != FPM_YBLOCK && v->len > 0 && v->len < 64 &&
+    v->text[0] != '.';
+  for (i = 0; ok && i < v->len; i++)
+    ok = name_char(v->text[i]);
   if (!ok) return fpm_sc_expected(c, v, path, FPM_SNAME_WHAT);
   memcpy(dst, v->text, v->len + 1);
   return FPM_OK;
@@ -204,6 +195,5 @@ fpm_status fpm_sc_name(const fpm_sctx *c, const fpm_ynode *v,
 int fpm_sc_is_word(const fpm_ynode *v)
 {
   return v->kind == FPM_YSCALAR && v->style != FPM_YBLOCK && v->len > 0 &&
-         v->len == strlen(v->text);
+    v->len == strlen(v->text);
 }
-

@@ -27,8 +27,7 @@ typedef struct {
 
 /* ---- messages ---------------------------------------------------------- */
 
-char *fpm_yescape(const char *s, size_t len, size_t limit, char *buf,
-                  size_t size)
+char *fpm_yescape(const char *s, size_t len, size_t limit, char *buf, size_t size)
 {
   size_t i, o = 0;
   if (size == 0) return buf;
@@ -73,12 +72,9 @@ char *fpm_ydescribe(const fpm_ynode *node, char *buf, size_t size)
   char v[FPM_YESC_LEN];
   switch (node->kind) {
   case FPM_YSEQ:
-    snprintf(buf, size, "a sequence of %zu item%s", node->n,
-             node->n == 1 ? "" : "s");
+    snprintf(buf, size, "a sequence of %zu item%s", node->n, node->n == 1 ? "" : "s");
     break;
-  case FPM_YMAP:
-    snprintf(buf, size, "a mapping");
-    break;
+  case FPM_YMAP: snprintf(buf, size, "a mapping"); break;
   case FPM_YSCALAR:
     fpm_yescape(node->text, node->len, FPM_YVALUE_MAX, v, sizeof v);
     if (node->style == FPM_YPLAIN && node->len == 0)
@@ -98,11 +94,10 @@ char *fpm_ydescribe(const fpm_ynode *node, char *buf, size_t size)
 static fpm_status mark_error(builder *b, const yaml_mark_t *m, const char *what)
 {
   char name[FPM_YESC_LEN];
-  fpm_yescape(b->doc->name, strlen(b->doc->name), FPM_YNAME_MAX, name,
-              sizeof name);
+  fpm_yescape(b->doc->name, strlen(b->doc->name), FPM_YNAME_MAX, name, sizeof name);
   if (b->doc->has_pos)
-    return fpm_error_set(b->err, FPM_ERR_CONFIG, -1, 0, "%s:%d:%d: %s", name,
-                         (int)m->line + 1, (int)m->column + 1, what);
+    return fpm_error_set(b->err, FPM_ERR_CONFIG, -1, 0, "%s:%d:%d: %s", name, (int)m->line + 1,
+                         (int)m->column + 1, what);
   return fpm_error_set(b->err, FPM_ERR_CONFIG, -1, 0, "%s: %s", name, what);
 }
 
@@ -130,22 +125,20 @@ static fpm_status syntax_error(builder *b)
   char what[FPM_ERRMSG_LEN];
   yaml_mark_t m;
   if (p->error == YAML_MEMORY_ERROR)
-    return fpm_error_set(b->err, FPM_ERR_NOMEM, -1, 0, "%s: out of memory",
-                         b->doc->name);
-  m = p->error == YAML_READER_ERROR ? offset_mark(b, p->problem_offset)
-                                    : p->problem_mark;
+    return fpm_error_set(b->err, FPM_ERR_NOMEM, -1, 0, "%s: out of memory", b->doc->name);
+  m = p->error == YAML_READER_ERROR ? offset_mark(b, p->problem_offset) : p->problem_mark;
   if (p->context && p->error != YAML_READER_ERROR && b->doc->has_pos)
     snprintf(what, sizeof what, "YAML syntax error: %s (%s at line %d, column %d)",
-             p->problem ? p->problem : "unknown problem", p->context,
-             (int)p->context_mark.line + 1, (int)p->context_mark.column + 1);
+             p->problem ? p->problem : "unknown problem", p->context, (int)p->context_mark.line + 1,
+             (int)p->context_mark.column + 1);
   else if (p->context && p->error != YAML_READER_ERROR)
     snprintf(what, sizeof what, "YAML syntax error: %s (%s)",
              p->problem ? p->problem : "unknown problem", p->context);
   else
     snprintf(what, sizeof what, "YAML syntax error: %s",
              p->problem ? p->problem : "unknown problem");
-  if (p->problem && strstr(p->problem, "cannot start any token") &&
-      m.index < b->len && b->text[m.index] == '\t') {
+  if (p->problem && strstr(p->problem, "cannot start any token") && m.index < b->len &&
+      b->text[m.index] == '\t') {
     size_t len = strlen(what);
     snprintf(what + len, sizeof what - len, " (a tab: YAML indents with spaces only)");
   }
@@ -163,7 +156,8 @@ static void node_free(fpm_ynode *n)
 {
   size_t i;
   if (!n) return;
-  for (i = 0; i < n->n; i++) node_free(n->item[i]);
+  for (i = 0; i < n->n; i++)
+    node_free(n->item[i]);
   free(n->item);
   free(n->text);
   free(n);
@@ -193,8 +187,8 @@ static int node_append(fpm_ynode *parent, fpm_ynode *child)
   return 0;
 }
 
-static fpm_ynode *scalar_new(builder *b, const yaml_mark_t *m,
-                             const char *text, size_t len, fpm_ystyle style)
+static fpm_ynode *scalar_new(builder *b, const yaml_mark_t *m, const char *text, size_t len,
+                             fpm_ystyle style)
 {
   fpm_ynode *n = node_new(b, FPM_YSCALAR, m);
   if (!n) return NULL;
@@ -210,29 +204,25 @@ static fpm_ynode *scalar_new(builder *b, const yaml_mark_t *m,
   return n;
 }
 
-static fpm_status make_scalar(builder *b, const yaml_event_t *ev,
-                              fpm_ynode **out)
+static fpm_status make_scalar(builder *b, const yaml_event_t *ev, fpm_ynode **out)
 {
   fpm_ystyle style;
-  if (ev->data.scalar.tag)
-    return mark_error(b, &ev->start_mark, "YAML tags are not supported");
+  if (ev->data.scalar.tag) return mark_error(b, &ev->start_mark, "YAML tags are not supported");
   switch (ev->data.scalar.style) {
   case YAML_PLAIN_SCALAR_STYLE: style = FPM_YPLAIN; break;
   case YAML_LITERAL_SCALAR_STYLE:
   case YAML_FOLDED_SCALAR_STYLE: style = FPM_YBLOCK; break;
   default: style = FPM_YQUOTED; break;
   }
-  *out = scalar_new(b, &ev->start_mark, (const char *)ev->data.scalar.value,
-                    ev->data.scalar.length, style);
+  *out = scalar_new(b, &ev->start_mark, (const char *)ev->data.scalar.value, ev->data.scalar.length,
+                    style);
   return *out ? FPM_OK : nomem(b);
 }
 
-static fpm_status build_node(builder *b, yaml_event_t *ev, int depth,
-                             fpm_ynode **out);
+static fpm_status build_node(builder *b, yaml_event_t *ev, int depth, fpm_ynode **out);
 
 /* Children of a sequence or mapping, up to its end event. */
-static fpm_status build_children(builder *b, fpm_ynode *n,
-                                 yaml_event_type_t end, int depth)
+static fpm_status build_children(builder *b, fpm_ynode *n, yaml_event_type_t end, int depth)
 {
   for (;;) {
     yaml_event_t ev;
@@ -252,21 +242,17 @@ static fpm_status build_children(builder *b, fpm_ynode *n,
   }
 }
 
-static fpm_status build_collection(builder *b, const yaml_event_t *ev,
-                                   int depth, fpm_ynode **out)
+static fpm_status build_collection(builder *b, const yaml_event_t *ev, int depth, fpm_ynode **out)
 {
   int is_map = ev->type == YAML_MAPPING_START_EVENT;
-  const yaml_char_t *tag = is_map ? ev->data.mapping_start.tag
-                                  : ev->data.sequence_start.tag;
+  const yaml_char_t *tag = is_map ? ev->data.mapping_start.tag : ev->data.sequence_start.tag;
   fpm_ynode *n;
   fpm_status st;
   if (tag) return mark_error(b, &ev->start_mark, "YAML tags are not supported");
-  if (depth > FPM_YMAX_DEPTH)
-    return mark_error(b, &ev->start_mark, "nesting too deep");
+  if (depth > FPM_YMAX_DEPTH) return mark_error(b, &ev->start_mark, "nesting too deep");
   n = node_new(b, is_map ? FPM_YMAP : FPM_YSEQ, &ev->start_mark);
   if (!n) return nomem(b);
-  st = build_children(b, n, is_map ? YAML_MAPPING_END_EVENT
-                                   : YAML_SEQUENCE_END_EVENT, depth);
+  st = build_children(b, n, is_map ? YAML_MAPPING_END_EVENT : YAML_SEQUENCE_END_EVENT, depth);
   if (st) {
     node_free(n);
     return st;
@@ -276,25 +262,18 @@ static fpm_status build_collection(builder *b, const yaml_event_t *ev,
 }
 
 /* Build the node that starts with event EV; consumes (deletes) EV. */
-static fpm_status build_node(builder *b, yaml_event_t *ev, int depth,
-                             fpm_ynode **out)
+static fpm_status build_node(builder *b, yaml_event_t *ev, int depth, fpm_ynode **out)
 {
   fpm_status st;
   *out = NULL;
   switch (ev->type) {
-  case YAML_SCALAR_EVENT:
-    st = make_scalar(b, ev, out);
-    break;
+  case YAML_SCALAR_EVENT: st = make_scalar(b, ev, out); break;
   case YAML_SEQUENCE_START_EVENT:
-  case YAML_MAPPING_START_EVENT:
-    st = build_collection(b, ev, depth, out);
-    break;
+  case YAML_MAPPING_START_EVENT: st = build_collection(b, ev, depth, out); break;
   case YAML_ALIAS_EVENT:
     st = mark_error(b, &ev->start_mark, "YAML aliases are not supported");
     break;
-  default:
-    st = mark_error(b, &ev->start_mark, "unexpected YAML event");
-    break;
+  default: st = mark_error(b, &ev->start_mark, "unexpected YAML event"); break;
   }
   yaml_event_delete(ev);
   return st;
@@ -333,8 +312,7 @@ static fpm_status build_stream(builder *b)
   yaml_event_delete(&ev);
   if (!yaml_parser_parse(&b->parser, &ev)) return syntax_error(b);
   if (ev.type != YAML_STREAM_END_EVENT) {
-    st = mark_error(b, &ev.start_mark,
-                    "a second YAML document starts here (one is allowed)");
+    st = mark_error(b, &ev.start_mark, "a second YAML document starts here (one is allowed)");
     yaml_event_delete(&ev);
     return st;
   }
@@ -342,8 +320,8 @@ static fpm_status build_stream(builder *b)
   return FPM_OK;
 }
 
-fpm_status fpm_ydoc_parse(const char *text, size_t len, const char *name,
-                          int has_pos, fpm_ydoc **out, fpm_error *err)
+fpm_status fpm_ydoc_parse(const char *text, size_t len, const char *name, int has_pos,
+                          fpm_ydoc **out, fpm_error *err)
 {
   builder b;
   fpm_status st;
@@ -410,7 +388,8 @@ fpm_status fpm_yarena_parse(fpm_yarena *a, const char *text, size_t len, const c
 
 void fpm_yarena_free(fpm_yarena *a)
 {
-  for (size_t i = 0; i < a->n; i++) fpm_ydoc_free(a->doc[i]);
+  for (size_t i = 0; i < a->n; i++)
+    fpm_ydoc_free(a->doc[i]);
   free(a->doc);
   a->doc = NULL;
   a->n = a->cap = 0;
@@ -434,8 +413,7 @@ static fpm_ynode *plain_scalar(const fpm_ydoc *doc, const char *text, size_t len
   return n;
 }
 
-fpm_status fpm_ygraft(fpm_ynode *map, const char *key, size_t len, fpm_ydoc *src,
-                      fpm_error *err)
+fpm_status fpm_ygraft(fpm_ynode *map, const char *key, size_t len, fpm_ydoc *src, fpm_error *err)
 {
   fpm_ynode *empty = plain_scalar(src, "", 0), **slot = NULL, *k = NULL;
   if (!empty) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
@@ -456,7 +434,7 @@ fpm_status fpm_ygraft(fpm_ynode *map, const char *key, size_t len, fpm_ydoc *src
       return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
     }
     slot = &map->item[map->n - 1];
-    empty = plain_scalar(src, "", 0);   /* the one just placed is replaced below */
+    empty = plain_scalar(src, "", 0); /* the one just placed is replaced below */
     if (!empty) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   }
   if (!slot) {

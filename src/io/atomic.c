@@ -31,13 +31,13 @@
 #include "flexpm/results.h"
 
 struct fpm_atomic_file {
-  FILE *fp;    /* memory stream the caller writes */
-  char *buf;   /* its buffer */
+  FILE *fp;  /* memory stream the caller writes */
+  char *buf; /* its buffer */
   size_t len;
   char *path;
-  char *tmp;   /* the temporary file, once made */
-  char *old;   /* where the previous target went, while it is aside */
-  int placed;  /* the new file is at path */
+  char *tmp;  /* the temporary file, once made */
+  char *old;  /* where the previous target went, while it is aside */
+  int placed; /* the new file is at path */
 };
 
 /* ---- temporaries a signal handler removes ---------------------------------- */
@@ -70,8 +70,7 @@ void fpm_atomic_unlink_pending(void)
 
 /* ---- one file, one group ------------------------------------------------------- */
 
-fpm_status fpm_atomic_open(const char *path, fpm_atomic_file **out, FILE **fp,
-                           fpm_error *err)
+fpm_status fpm_atomic_open(const char *path, fpm_atomic_file **out, FILE **fp, fpm_error *err)
 {
   *out = NULL;
   *fp = NULL;
@@ -86,8 +85,8 @@ fpm_status fpm_atomic_open(const char *path, fpm_atomic_file **out, FILE **fp,
   return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
 }
 
-fpm_status fpm_atomic_open_in(const char *dir, const char *name, fpm_atomic_file **out,
-                              FILE **fp, fpm_error *err)
+fpm_status fpm_atomic_open_in(const char *dir, const char *name, fpm_atomic_file **out, FILE **fp,
+                              fpm_error *err)
 {
   char *path = fpm_path_printf("%s/%s", dir, name);
   fpm_status st = path ? fpm_atomic_open(path, out, fp, err)
@@ -101,7 +100,7 @@ static void atomic_release(fpm_atomic_file *af)
   if (af->fp) fclose(af->fp);
   if (af->tmp) {
     live_drop(af->tmp);
-    unlink(af->tmp);   /* a no-op once renamed into place */
+    unlink(af->tmp); /* a no-op once renamed into place */
   }
   free(af->buf);
   free(af->path);
@@ -143,8 +142,10 @@ static int write_temporary(fpm_atomic_file *af)
   if (!e && fchmod(fd, 0644) != 0) e = errno;
   for (size_t done = 0; !e && done < af->len;) {
     ssize_t w = write(fd, af->buf + done, af->len - done);
-    if (w < 0 && errno != EINTR) e = errno;
-    else if (w > 0) done += (size_t)w;
+    if (w < 0 && errno != EINTR)
+      e = errno;
+    else if (w > 0)
+      done += (size_t)w;
   }
   if (!e && fsync(fd) != 0) e = errno;
   if (fd >= 0 && close(fd) != 0 && !e) e = errno;
@@ -202,7 +203,8 @@ fpm_status fpm_atomic_commit_all(fpm_atomic_file **af, int n, fpm_error *err)
     for (int k = 0; k < n && !e; k++)
       if ((e = place(af[k]))) bad = k;
     for (int k = 0; k < n; k++) {
-      if (e) unplace(af[k]);
+      if (e)
+        unplace(af[k]);
       else if (af[k]->old && unlink(af[k]->old) == 0) {
         free(af[k]->old);
         af[k]->old = NULL;
@@ -213,7 +215,8 @@ fpm_status fpm_atomic_commit_all(fpm_atomic_file **af, int n, fpm_error *err)
   if (e)
     fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot write '%s': %s%s", af[bad]->path, strerror(e),
                   n > 1 ? " (the files of the set are left as they were)" : "");
-  for (int k = 0; k < n; k++) atomic_release(af[k]);
+  for (int k = 0; k < n; k++)
+    atomic_release(af[k]);
   return e ? FPM_ERR_IO : FPM_OK;
 }
 

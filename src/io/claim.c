@@ -39,7 +39,8 @@ fpm_status fpm_results_check_path(const char *dir, fpm_error *err)
       if (part > NAME_MAX)
         return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
                              "the output directory '%.60s...' has a component of %zu bytes; at "
-                             "most %d bytes each", dir, part, NAME_MAX);
+                             "most %d bytes each",
+                             dir, part, NAME_MAX);
       part = 0;
       if (!*s) break;
     } else {
@@ -103,7 +104,8 @@ void fpm_results_clean_stale(const char *dir)
       if (e->d_name[n + 1] == 'o' && strncmp(e->d_name, FPM_ATOMIC_LONG, n) != 0 &&
           lstat(target, &sb) != 0)
         rename(path, target);
-      else unlink(path);
+      else
+        unlink(path);
     }
     free(path);
     free(target);
@@ -114,22 +116,22 @@ void fpm_results_clean_stale(const char *dir)
 /* ---- the claim ----------------------------------------------------------------- */
 
 struct fpm_claim {
-  int fd;       /* the directory, flock'ed */
+  int fd; /* the directory, flock'ed */
   char *dir;
-  int created;  /* made by this claim: removed again if left empty */
+  int created; /* made by this claim: removed again if left empty */
 };
 
 static const struct {
   const char *file;
   fpm_results_kind kind;
 } marks[] = {
-  {"study.db", FPM_RESULTS_STUDY},     {"optimum.json", FPM_RESULTS_STUDY},
-  {"sweep.db", FPM_RESULTS_SWEEP},     {"sweep.json", FPM_RESULTS_SWEEP},
+  {"study.db", FPM_RESULTS_STUDY},          {"optimum.json", FPM_RESULTS_STUDY},
+  {"sweep.db", FPM_RESULTS_SWEEP},          {"sweep.json", FPM_RESULTS_SWEEP},
   {"summary.json", FPM_RESULTS_SIMULATION},
 };
 
-static const char *const kind_cmd[] = {"", "flexpm simulate", "flexpm optimize",
-                                       "flexpm sweep", "flexpm reproduce"};
+static const char *const kind_cmd[] = {"", "flexpm simulate", "flexpm optimize", "flexpm sweep",
+                                       "flexpm reproduce"};
 
 fpm_results_kind fpm_results_kind_of(const char *dir, const char **mark)
 {
@@ -166,18 +168,20 @@ fpm_status fpm_results_claim(const char *dir, fpm_results_kind kind, fpm_claim *
                        strerror(errno));
   } else if (flock(c->fd, LOCK_EX | LOCK_NB) != 0) {
     st = errno == EWOULDBLOCK
-             ? fpm_error_set(err, FPM_ERR_IO, -1, 0,
-                             "'%s' is in use by another flexpm run (it holds the directory's "
-                             "lock); wait for it to end, or choose another -o", dir)
-             : fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot lock the directory '%s': %s", dir,
-                             strerror(errno));
+      ? fpm_error_set(err, FPM_ERR_IO, -1, 0,
+                      "'%s' is in use by another flexpm run (it holds the directory's "
+                      "lock); wait for it to end, or choose another -o",
+                      dir)
+      : fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot lock the directory '%s': %s", dir,
+                      strerror(errno));
   } else {
     const char *mark = NULL;
     fpm_results_kind has = fpm_results_kind_of(dir, &mark);
     if (kind != FPM_RESULTS_ANY && has != FPM_RESULTS_ANY && has != kind)
       st = fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
                          "'%s' holds the results of %s (%s); %s would mix its results with "
-                         "them: choose another -o", dir, kind_cmd[has], mark, kind_cmd[kind]);
+                         "them: choose another -o",
+                         dir, kind_cmd[has], mark, kind_cmd[kind]);
   }
   if (st != FPM_OK) {
     fpm_results_release(c, 0);
@@ -191,8 +195,8 @@ fpm_status fpm_results_claim(const char *dir, fpm_results_kind kind, fpm_claim *
 void fpm_results_release(fpm_claim *c, int ok)
 {
   if (!c) return;
-  if (c->fd >= 0) close(c->fd);   /* releases the flock */
-  if (!ok && c->created) rmdir(c->dir);   /* only if still empty */
+  if (c->fd >= 0) close(c->fd);         /* releases the flock */
+  if (!ok && c->created) rmdir(c->dir); /* only if still empty */
   free(c->dir);
   free(c);
 }

@@ -29,7 +29,7 @@ void fpm_csv_put_field(FILE *f, const char *s)
 typedef struct {
   const char *path;
   fpm_error *err;
-  char *buf;               /* the record's fields, NUL-separated */
+  char *buf; /* the record's fields, NUL-separated */
   size_t len, cap;
   size_t start[FPM_CSV_MAX_FIELDS];
   int nfield, ncols, row;
@@ -72,10 +72,11 @@ static fpm_status end_record(parser *P, fpm_csv_row_fn fn, void *ud)
   if (P->nfield != P->ncols) {
     char why[96];
     snprintf(why, sizeof why, "%d fields, the header has %d", P->nfield, P->ncols);
-    P->nfield--;   /* name the last column of the record */
+    P->nfield--; /* name the last column of the record */
     return fault(P, why);
   }
-  for (int k = 0; k < P->nfield; k++) P->field[k] = P->buf + P->start[k];
+  for (int k = 0; k < P->nfield; k++)
+    P->field[k] = P->buf + P->start[k];
   st = fn(P->row, P->nfield, P->field, ud, P->err);
   P->row++;
   P->len = 0;
@@ -97,8 +98,10 @@ static fpm_status step(parser *P, int *s, int c, fpm_csv_row_fn fn, void *ud)
     return end_record(P, fn, ud);
   case QUOTED:
     if (c == EOF) return fault(P, "the file ends inside a quoted field (unclosed quote)");
-    if (c == '"') *s = QUOTE_IN_QUOTED;
-    else return put(P, (char)c);
+    if (c == '"')
+      *s = QUOTE_IN_QUOTED;
+    else
+      return put(P, (char)c);
     return FPM_OK;
   case QUOTE_IN_QUOTED:
     if (c == '"') {
@@ -107,7 +110,7 @@ static fpm_status step(parser *P, int *s, int c, fpm_csv_row_fn fn, void *ud)
     }
     if (c != ',' && c != '\n' && c != '\r' && c != EOF)
       return fault(P, "a character after the closing quote of a field");
-    break;   /* the field ended: handle C as after a plain field */
+    break; /* the field ended: handle C as after a plain field */
   case FIELD_START:
     if (c == '"') {
       *s = QUOTED;
@@ -138,7 +141,9 @@ fpm_status fpm_csv_parse(const char *path, fpm_csv_row_fn fn, void *ud, fpm_erro
 {
   FILE *f = NULL;
   int e = fpm_file_open_read(path, &f);
-  if (e) return fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot read '%s': %s", path, fpm_file_strerror(e));
+  if (e)
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot read '%s': %s", path,
+                         fpm_file_strerror(e));
   parser P = {.path = path, .err = err, .row = 1};
   fpm_status st = FPM_OK;
   int s = FIELD_START, c = 0, any = 0;
@@ -151,7 +156,7 @@ fpm_status fpm_csv_parse(const char *path, fpm_csv_row_fn fn, void *ud, fpm_erro
   else if (st == FPM_OK && !any)
     st = fpm_error_set(err, FPM_ERR_IO, -1, 0, "%s: empty file", path);
   else if (st == FPM_OK && (s != FIELD_START || P.len > 0 || P.nfield > 0))
-    st = step(&P, &s, EOF, fn, ud);   /* a last record without a line break */
+    st = step(&P, &s, EOF, fn, ud); /* a last record without a line break */
   fclose(f);
   free(P.buf);
   return st;
@@ -170,8 +175,9 @@ static fpm_status keep_row(int row, int n, char *const *field, void *ud, fpm_err
   for (int k = 0; k < n; k++) {
     size_t len = strlen(field[k]) + 1;
     if (!(cell[at + (size_t)k] = malloc(len))) {
-      t->nrows = row - 2;   /* free what is complete */
-      for (int j = 0; j < k; j++) free(cell[at + (size_t)j]);
+      t->nrows = row - 2; /* free what is complete */
+      for (int j = 0; j < k; j++)
+        free(cell[at + (size_t)j]);
       return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory reading a CSV file");
     }
     memcpy(cell[at + (size_t)k], field[k], len);
@@ -191,7 +197,8 @@ fpm_status fpm_csv_read(const char *path, fpm_csv *t, fpm_error *err)
 
 void fpm_csv_free(fpm_csv *t)
 {
-  for (long i = 0; t->cell && i < (long)(t->nrows + 1) * t->ncols; i++) free(t->cell[i]);
+  for (long i = 0; t->cell && i < (long)(t->nrows + 1) * t->ncols; i++)
+    free(t->cell[i]);
   free(t->cell);
   memset(t, 0, sizeof *t);
 }

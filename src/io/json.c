@@ -26,8 +26,7 @@ static int make_exact(cJSON *item)
       char buf[FPM_NUM_LEN];
       exact_text(item->valuedouble, buf, sizeof buf);
       char *text = cJSON_malloc(strlen(buf) + 1);
-      if (!text)
-        return 0;
+      if (!text) return 0;
       strcpy(text, buf);
       item->type = cJSON_Raw;
       item->valuestring = text;
@@ -40,8 +39,7 @@ static int make_exact(cJSON *item)
 
 char *fpm_json_print(cJSON *root, int formatted)
 {
-  if (!root || !make_exact(root->child))
-    return NULL;
+  if (!root || !make_exact(root->child)) return NULL;
   return formatted ? cJSON_Print(root) : cJSON_PrintUnformatted(root);
 }
 

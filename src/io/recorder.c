@@ -89,16 +89,16 @@ struct fpm_recorder {
   unsigned char *xb, *cb, *gb, *jb;
   char *json;
   size_t json_len;
-  long last_id;   /* row of the last case found */
+  long last_id; /* row of the last case found */
 };
 
 static const char *schema_sql =
-    "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);"
-    "CREATE TABLE cases(id INTEGER PRIMARY KEY, iteration INTEGER, x BLOB, x_text TEXT,"
-    " f REAL, c BLOB, c_text TEXT, grad BLOB, cjac BLOB, grad_norm REAL,"
-    " max_violation REAL, wall_s REAL, status INTEGER, note TEXT, checksum INTEGER);"
-    "CREATE INDEX cases_x ON cases(x);"
-    "CREATE TABLE scenarios(case_id INTEGER PRIMARY KEY, cases TEXT);";
+  "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);"
+  "CREATE TABLE cases(id INTEGER PRIMARY KEY, iteration INTEGER, x BLOB, x_text TEXT,"
+  " f REAL, c BLOB, c_text TEXT, grad BLOB, cjac BLOB, grad_norm REAL,"
+  " max_violation REAL, wall_s REAL, status INTEGER, note TEXT, checksum INTEGER);"
+  "CREATE INDEX cases_x ON cases(x);"
+  "CREATE TABLE scenarios(case_id INTEGER PRIMARY KEY, cases TEXT);";
 
 /* ---- errors ------------------------------------------------------------ */
 
@@ -121,18 +121,17 @@ static const char *db_hint(int rc)
 /* FPM_ERR_IO naming the file, what we were doing and SQLite's message;
  * for an I/O failure also the system's reason when SQLite kept it, since
  * its own text ("disk I/O error") does not say which. */
-static fpm_status db_fail(sqlite3 *db, const char *path, int rc, const char *what,
-                          fpm_error *err)
+static fpm_status db_fail(sqlite3 *db, const char *path, int rc, const char *what, fpm_error *err)
 {
   const char *msg = db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
   int os = db ? sqlite3_system_errno(db) : 0;
-  int io = (rc & 0xff) == SQLITE_IOERR || (rc & 0xff) == SQLITE_FULL ||
-           (rc & 0xff) == SQLITE_CANTOPEN;
+  int io =
+    (rc & 0xff) == SQLITE_IOERR || (rc & 0xff) == SQLITE_FULL || (rc & 0xff) == SQLITE_CANTOPEN;
   if (io && os != 0)
-    return fpm_error_set(err, FPM_ERR_IO, -1, 0, "case database '%s': cannot %s: %s (%s)%s",
-                         path, what, msg, strerror(os), db_hint(rc));
-  return fpm_error_set(err, FPM_ERR_IO, -1, 0, "case database '%s': cannot %s: %s%s", path,
-                       what, msg, db_hint(rc));
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0, "case database '%s': cannot %s: %s (%s)%s", path,
+                         what, msg, strerror(os), db_hint(rc));
+  return fpm_error_set(err, FPM_ERR_IO, -1, 0, "case database '%s': cannot %s: %s%s", path, what,
+                       msg, db_hint(rc));
 }
 
 static fpm_status rec_fail(const fpm_recorder *r, int rc, const char *what, fpm_error *err)
@@ -193,7 +192,8 @@ static void fnv_bytes(fnv *s, const void *p, size_t n)
 static void fnv_u64(fnv *s, uint64_t v)
 {
   unsigned char b[8];
-  for (int k = 0; k < 8; k++) b[k] = (unsigned char)(v >> (8 * k));
+  for (int k = 0; k < 8; k++)
+    b[k] = (unsigned char)(v >> (8 * k));
   fnv_bytes(s, b, 8);
 }
 
@@ -210,7 +210,7 @@ static int64_t row_checksum(int64_t iteration, const unsigned char *x, size_t xn
 {
   fnv s = {14695981039346656037ULL};
   unsigned char fb[8];
-  put_f64(fb, isnan(f) ? NAN : f);   /* SQLite keeps any NaN as NULL */
+  put_f64(fb, isnan(f) ? NAN : f); /* SQLite keeps any NaN as NULL */
   fnv_u64(&s, (uint64_t)iteration);
   fnv_blob(&s, x, xn, 1);
   fnv_bytes(&s, fb, 8);
@@ -218,7 +218,7 @@ static int64_t row_checksum(int64_t iteration, const unsigned char *x, size_t xn
   fnv_blob(&s, g, gn, g != NULL);
   fnv_blob(&s, j, jn, j != NULL);
   fnv_u64(&s, (uint64_t)status);
-  return (int64_t)(s.h >> 1);   /* SQLite INTEGER: keep it non-negative */
+  return (int64_t)(s.h >> 1); /* SQLite INTEGER: keep it non-negative */
 }
 
 /* 1.0 must be the binary64 pattern 0x3FF0000000000000: otherwise the
@@ -241,8 +241,7 @@ static const char *to_json(fpm_recorder *r, const double *v, size_t count)
     char num[FPM_NUM_LEN];
     int w = snprintf(r->json + pos, r->json_len - pos, "%s%s", sep,
                      isfinite(v[k]) ? fpm_num_text(v[k], num, sizeof num) : "null");
-    if (w > 0)
-      pos += (size_t)w;
+    if (w > 0) pos += (size_t)w;
   }
   r->json[pos++] = ']';
   r->json[pos] = '\0';
@@ -254,8 +253,7 @@ static const char *to_json(fpm_recorder *r, const double *v, size_t count)
 static fpm_status prepare(fpm_recorder *r, const char *sql, sqlite3_stmt **st, fpm_error *err)
 {
   int rc = sqlite3_prepare_v3(r->db, sql, -1, SQLITE_PREPARE_PERSISTENT, st, NULL);
-  if (rc != SQLITE_OK)
-    return rec_fail(r, rc, "prepare a statement", err);
+  if (rc != SQLITE_OK) return rec_fail(r, rc, "prepare a statement", err);
   return FPM_OK;
 }
 
@@ -277,8 +275,8 @@ static fpm_status prepare_all(fpm_recorder *r, fpm_error *err)
                    " ORDER BY id DESC LIMIT 1",
                    &r->lookup, err)) ||
       (s = prepare(r, "SELECT count(*) FROM cases", &r->count, err)) ||
-      (s = prepare(r, "INSERT OR REPLACE INTO meta(key, value) VALUES(?1, ?2)", &r->set_meta,
-                   err)) ||
+      (s =
+         prepare(r, "INSERT OR REPLACE INTO meta(key, value) VALUES(?1, ?2)", &r->set_meta, err)) ||
       (s = prepare(r, "SELECT value FROM meta WHERE key = ?1", &r->get_meta, err)) ||
       (s = prepare(r, "INSERT INTO scenarios(case_id, cases) VALUES(last_insert_rowid(), ?1)",
                    &r->insert_sc, err)))
@@ -302,7 +300,8 @@ static fpm_status alloc_buffers(fpm_recorder *r, fpm_error *err)
   if (m != 0 && n > FPM_REC_MAX_BYTES / 8 / m)
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
                          "case database '%s': %d variables × %d constraints is too large "
-                         "to record", r->path, r->n, r->m);
+                         "to record",
+                         r->path, r->n, r->m);
   r->xb = malloc(8 * n);
   r->cb = malloc(8 * m + 1); /* +1: a valid pointer binds a zero-length BLOB */
   r->gb = malloc(8 * n);
@@ -310,8 +309,7 @@ static fpm_status alloc_buffers(fpm_recorder *r, fpm_error *err)
   r->json_len = FPM_REC_JSON_ELEM * (n > m ? n : m) + 3;
   r->json = malloc(r->json_len);
   if (!r->xb || !r->cb || !r->gb || !r->jb || !r->json)
-    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "case database '%s': out of memory",
-                         r->path);
+    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "case database '%s': out of memory", r->path);
   return FPM_OK;
 }
 
@@ -333,8 +331,7 @@ static fpm_status rec_new(const char *path, int n, int m, fpm_recorder **out, fp
 
 void fpm_recorder_close(fpm_recorder *r)
 {
-  if (!r)
-    return;
+  if (!r) return;
   sqlite3_stmt *st[] = {r->begin, r->commit,   r->rollback, r->insert,   r->lookup,
                         r->count, r->set_meta, r->get_meta, r->insert_sc};
   for (size_t k = 0; k < sizeof st / sizeof st[0]; k++)
@@ -371,7 +368,8 @@ static fpm_status create_file(const char *path, fpm_error *err)
   if (errno == EEXIST)
     return fpm_error_set(err, FPM_ERR_IO, -1, 0,
                          "case database '%s' exists: use --resume to continue that study, "
-                         "or another output directory", path);
+                         "or another output directory",
+                         path);
   return fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot create case database '%s': %s", path,
                        strerror(errno));
 }
@@ -381,18 +379,15 @@ static fpm_status configure(fpm_recorder *r, fpm_error *err)
 {
   sqlite3_stmt *st = NULL;
   int rc = sqlite3_busy_timeout(r->db, r->busy_ms);
-  if (rc != SQLITE_OK)
-    return rec_fail(r, rc, "set the busy timeout", err);
+  if (rc != SQLITE_OK) return rec_fail(r, rc, "set the busy timeout", err);
   rc = sqlite3_prepare_v2(r->db, "PRAGMA journal_mode=WAL", -1, &st, NULL);
-  if (rc == SQLITE_OK)
-    rc = sqlite3_step(st);
+  if (rc == SQLITE_OK) rc = sqlite3_step(st);
   if (rc != SQLITE_ROW) {
     /* The first read of the file: where a non-database shows itself. */
     fpm_status s = (rc & 0xff) == SQLITE_NOTADB
-                       ? fpm_error_set(err, FPM_ERR_IO, -1, 0,
-                                       "'%s' is not a flexpm case database (SQLite: %s)",
-                                       r->path, sqlite3_errmsg(r->db))
-                       : rec_fail(r, rc, "read it", err);
+      ? fpm_error_set(err, FPM_ERR_IO, -1, 0, "'%s' is not a flexpm case database (SQLite: %s)",
+                      r->path, sqlite3_errmsg(r->db))
+      : rec_fail(r, rc, "read it", err);
     sqlite3_finalize(st);
     return s;
   }
@@ -404,10 +399,10 @@ static fpm_status configure(fpm_recorder *r, fpm_error *err)
   if (!wal)
     return fpm_error_set(err, FPM_ERR_IO, -1, 0,
                          "case database '%s': cannot switch to WAL journal mode "
-                         "(network file system?)", r->path);
+                         "(network file system?)",
+                         r->path);
   rc = sqlite3_exec(r->db, "PRAGMA synchronous=NORMAL", NULL, NULL, NULL);
-  if (rc != SQLITE_OK)
-    return rec_fail(r, rc, "set synchronous=NORMAL", err);
+  if (rc != SQLITE_OK) return rec_fail(r, rc, "set synchronous=NORMAL", err);
   return FPM_OK;
 }
 
@@ -423,21 +418,17 @@ static fpm_status meta_put(fpm_recorder *r, const char *key, long value, fpm_err
 static fpm_status create_schema(fpm_recorder *r, fpm_error *err)
 {
   int rc = sqlite3_exec(r->db, "BEGIN IMMEDIATE", NULL, NULL, NULL);
-  if (rc != SQLITE_OK)
-    return rec_fail(r, rc, "begin creating the tables", err);
+  if (rc != SQLITE_OK) return rec_fail(r, rc, "begin creating the tables", err);
   fpm_status s = FPM_OK;
   rc = sqlite3_exec(r->db, schema_sql, NULL, NULL, NULL);
-  if (rc != SQLITE_OK)
-    s = rec_fail(r, rc, "create the tables", err);
-  if (!s)
-    s = prepare_all(r, err);
+  if (rc != SQLITE_OK) s = rec_fail(r, rc, "create the tables", err);
+  if (!s) s = prepare_all(r, err);
   if (!s && !(s = meta_put(r, "schema_version", FPM_REC_SCHEMA_VERSION, err)) &&
       !(s = meta_put(r, "n", r->n, err)) && !(s = meta_put(r, "m", r->m, err)))
     s = fpm_recorder_set_meta(r, "blob_format", "float64-le", err);
   if (!s && (rc = sqlite3_exec(r->db, "COMMIT", NULL, NULL, NULL)) != SQLITE_OK)
     s = rec_fail(r, rc, "commit the new tables", err);
-  if (s)
-    sqlite3_exec(r->db, "ROLLBACK", NULL, NULL, NULL);
+  if (s) sqlite3_exec(r->db, "ROLLBACK", NULL, NULL, NULL);
   return s;
 }
 
@@ -449,8 +440,7 @@ static long meta_long(fpm_recorder *r, const char *key)
   if (v) {
     errno = 0;
     long x = strtol(v, &end, 10);
-    if (errno == 0 && end != v && *end == '\0' && x >= 0)
-      out = x;
+    if (errno == 0 && end != v && *end == '\0' && x >= 0) out = x;
   }
   free(v);
   return out;
@@ -461,11 +451,9 @@ static int table_exists(fpm_recorder *r, const char *name, int *rc_out)
 {
   sqlite3_stmt *st = NULL;
   int rc = sqlite3_prepare_v2(
-      r->db, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?1", -1, &st, NULL);
-  if (rc == SQLITE_OK)
-    rc = sqlite3_bind_text(st, 1, name, -1, SQLITE_STATIC);
-  if (rc == SQLITE_OK)
-    rc = sqlite3_step(st);
+    r->db, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?1", -1, &st, NULL);
+  if (rc == SQLITE_OK) rc = sqlite3_bind_text(st, 1, name, -1, SQLITE_STATIC);
+  if (rc == SQLITE_OK) rc = sqlite3_step(st);
   *rc_out = rc;
   sqlite3_finalize(st);
   return rc == SQLITE_ROW ? 1 : rc == SQLITE_DONE ? 0 : -1;
@@ -476,25 +464,25 @@ static fpm_status check_study(fpm_recorder *r, fpm_error *err)
 {
   int rc = SQLITE_OK, has_meta = table_exists(r, "meta", &rc);
   int has_cases = has_meta == 1 ? table_exists(r, "cases", &rc) : 0;
-  if (has_meta < 0 || has_cases < 0)
-    return rec_fail(r, rc, "read it", err);
+  if (has_meta < 0 || has_cases < 0) return rec_fail(r, rc, "read it", err);
   if (!has_meta || !has_cases)
     return fpm_error_set(err, FPM_ERR_IO, -1, 0,
                          "'%s' is not a flexpm case database (no '%s' table)", r->path,
                          has_meta ? "cases" : "meta");
   /* The scenarios table came later (see the header). */
-  rc = sqlite3_exec(r->db, "CREATE TABLE IF NOT EXISTS scenarios(case_id INTEGER PRIMARY KEY,"
-                    " cases TEXT)", NULL, NULL, NULL);
-  if (rc != SQLITE_OK)
-    return rec_fail(r, rc, "add the scenarios table", err);
+  rc = sqlite3_exec(r->db,
+                    "CREATE TABLE IF NOT EXISTS scenarios(case_id INTEGER PRIMARY KEY,"
+                    " cases TEXT)",
+                    NULL, NULL, NULL);
+  if (rc != SQLITE_OK) return rec_fail(r, rc, "add the scenarios table", err);
   fpm_status s = prepare_all(r, err);
-  if (s)
-    return s;
+  if (s) return s;
   long ver = meta_long(r, "schema_version"), n = meta_long(r, "n"), m = meta_long(r, "m");
   if (ver != FPM_REC_SCHEMA_VERSION)
     return fpm_error_set(err, FPM_ERR_IO, -1, 0,
                          "case database '%s' has schema version %ld, this flexpm reads "
-                         "version %d", r->path, ver, FPM_REC_SCHEMA_VERSION);
+                         "version %d",
+                         r->path, ver, FPM_REC_SCHEMA_VERSION);
   if (n != r->n || m != r->m)
     return fpm_error_set(err, FPM_ERR_IO, -1, 0,
                          "case database '%s' holds a study with n = %ld design variables and "
@@ -508,8 +496,7 @@ static fpm_status check_study(fpm_recorder *r, fpm_error *err)
 static fpm_status db_connect(fpm_recorder *r, fpm_error *err)
 {
   int rc = sqlite3_open_v2(r->path, &r->db, SQLITE_OPEN_READWRITE, NULL);
-  if (rc != SQLITE_OK)
-    return rec_fail(r, rc, "open it", err);
+  if (rc != SQLITE_OK) return rec_fail(r, rc, "open it", err);
   sqlite3_extended_result_codes(r->db, 1);
   /* READWRITE silently falls back to read-only on a write-protected file;
    * better to say so now than at the first store. */
@@ -519,18 +506,19 @@ static fpm_status db_connect(fpm_recorder *r, fpm_error *err)
   return configure(r, err);
 }
 
-static fpm_status check_args(const char *path, int n, int m, fpm_recorder **out,
-                             fpm_error *err)
+static fpm_status check_args(const char *path, int n, int m, fpm_recorder **out, fpm_error *err)
 {
   if (!out || !path || !*path || n < 1 || m < 0)
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
                          "fpm_recorder_open: need a path, n >= 1 and m >= 0 (got n = %d, "
-                         "m = %d)", n, m);
+                         "m = %d)",
+                         n, m);
   if (!host_double_ok())
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
                          "case database '%s': this host's double is not IEEE-754 binary64 "
                          "in the byte order of uint64_t; the recorder cannot write portable "
-                         "files", path);
+                         "files",
+                         path);
   return FPM_OK;
 }
 
@@ -563,28 +551,24 @@ fpm_status fpm_recorder_open(const char *path, int resume, int n, int m, fpm_rec
   fpm_recorder *r = NULL;
   struct stat sb;
   fpm_status s = check_args(path, n, m, out, err);
-  if (s)
-    return s;
+  if (s) return s;
   *out = NULL;
-  if ((s = check_regular(path, err)))
-    return s;
+  if ((s = check_regular(path, err))) return s;
   if (resume && stat(path, &sb) != 0)
-    return fpm_error_set(err, FPM_ERR_IO, -1, 0,
-                         "cannot resume: case database '%s' %s (%s)", path,
+    return fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot resume: case database '%s' %s (%s)", path,
                          errno == ENOENT || errno == ENOTDIR ? "does not exist" : "is unreadable",
                          strerror(errno));
   if (resume && sb.st_size == 0)
     return fpm_error_set(err, FPM_ERR_IO, -1, 0,
                          "cannot resume: case database '%s' is empty (the run stopped before "
-                         "its first record): start the study again into that directory", path);
-  if (!resume && (s = create_file(path, err)))
-    return s;
+                         "its first record): start the study again into that directory",
+                         path);
+  if (!resume && (s = create_file(path, err))) return s;
   if (!(s = rec_new(path, n, m, &r, err)) && !(s = db_connect(r, err)))
     s = resume ? check_study(r, err) : create_schema(r, err);
   if (s) {
     fpm_recorder_close(r);
-    if (!resume)
-      remove_created(path);
+    if (!resume) remove_created(path);
     return s;
   }
   *out = r;
@@ -597,8 +581,7 @@ fpm_status fpm_recorder_set_busy_timeout(fpm_recorder *r, int ms, fpm_error *err
   if (!r || ms < 0)
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "fpm_recorder_set_busy_timeout: bad argument");
   int rc = sqlite3_busy_timeout(r->db, ms);
-  if (rc != SQLITE_OK)
-    return rec_fail(r, rc, "set the busy timeout", err);
+  if (rc != SQLITE_OK) return rec_fail(r, rc, "set the busy timeout", err);
   r->busy_ms = ms;
   return FPM_OK;
 }
@@ -608,14 +591,12 @@ fpm_status fpm_recorder_set_busy_timeout(fpm_recorder *r, int ms, fpm_error *err
 fpm_status fpm_recorder_set_meta(fpm_recorder *r, const char *key, const char *value,
                                  fpm_error *err)
 {
-  if (!r || !key)
-    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "fpm_recorder_set_meta: no key");
+  if (!r || !key) return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "fpm_recorder_set_meta: no key");
   int rc = sqlite3_bind_text(r->set_meta, 1, key, -1, SQLITE_STATIC);
   if (rc == SQLITE_OK)
     rc = value ? sqlite3_bind_text(r->set_meta, 2, value, -1, SQLITE_STATIC)
                : sqlite3_bind_null(r->set_meta, 2);
-  if (rc == SQLITE_OK)
-    rc = step_done(r->set_meta);
+  if (rc == SQLITE_OK) rc = step_done(r->set_meta);
   sqlite3_clear_bindings(r->set_meta);
   if (rc != SQLITE_OK)
     return fpm_error_set(err, FPM_ERR_IO, -1, 0,
@@ -632,8 +613,7 @@ char *fpm_recorder_get_meta(fpm_recorder *r, const char *key)
   if (sqlite3_step(r->get_meta) == SQLITE_ROW) {
     const unsigned char *v = sqlite3_column_text(r->get_meta, 0);
     size_t len = (size_t)sqlite3_column_bytes(r->get_meta, 0);
-    if (v && (out = malloc(len + 1)))
-      memcpy(out, v, len + 1);
+    if (v && (out = malloc(len + 1))) memcpy(out, v, len + 1);
   }
   sqlite3_reset(r->get_meta);
   sqlite3_clear_bindings(r->get_meta);
@@ -647,19 +627,15 @@ static double max_violation(const double *c, int m)
 {
   double v = 0.0;
   for (int j = 0; j < m; j++) {
-    if (isnan(c[j]))
-      return NAN;
-    if (c[j] > v)
-      v = c[j];
+    if (isnan(c[j])) return NAN;
+    if (c[j] > v) v = c[j];
   }
   return v;
 }
 
-static int bind_vec(sqlite3_stmt *st, int col, unsigned char *buf, const double *v,
-                    size_t count)
+static int bind_vec(sqlite3_stmt *st, int col, unsigned char *buf, const double *v, size_t count)
 {
-  if (!v)
-    return sqlite3_bind_null(st, col);
+  if (!v) return sqlite3_bind_null(st, col);
   encode(buf, v, count);
   return sqlite3_bind_blob(st, col, buf, (int)(8 * count), SQLITE_STATIC);
 }
@@ -683,12 +659,14 @@ static int bind_case(fpm_recorder *r, const fpm_case *c)
   if (!rc) rc = sqlite3_bind_double(st, 10, max_violation(cv, r->m));
   if (!rc) rc = sqlite3_bind_double(st, 11, c->wall_s);
   if (!rc) rc = sqlite3_bind_int(st, 12, c->status);
-  if (!rc) rc = c->note ? sqlite3_bind_text(st, 13, c->note, -1, SQLITE_STATIC)
-                        : sqlite3_bind_null(st, 13);
   if (!rc)
-    rc = sqlite3_bind_int64(st, 14, row_checksum(c->iteration, r->xb, 8 * n, c->f, r->cb, 8 * m,
-                                                 c->grad ? r->gb : NULL, 8 * n,
-                                                 c->cjac ? r->jb : NULL, 8 * m * n, c->status));
+    rc =
+      c->note ? sqlite3_bind_text(st, 13, c->note, -1, SQLITE_STATIC) : sqlite3_bind_null(st, 13);
+  if (!rc)
+    rc = sqlite3_bind_int64(st, 14,
+                            row_checksum(c->iteration, r->xb, 8 * n, c->f, r->cb, 8 * m,
+                                         c->grad ? r->gb : NULL, 8 * n, c->cjac ? r->jb : NULL,
+                                         8 * m * n, c->status));
   return rc;
 }
 
@@ -697,24 +675,20 @@ static fpm_status check_case(const fpm_recorder *r, const fpm_case *c, fpm_error
   if (!c || !c->x || c->n != r->n || c->m != r->m || (r->m > 0 && !c->c))
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
                          "case database '%s': case with n = %d, m = %d (or without x / c) "
-                         "in a study of n = %d, m = %d", r->path, c ? c->n : -1,
-                         c ? c->m : -1, r->n, r->m);
+                         "in a study of n = %d, m = %d",
+                         r->path, c ? c->n : -1, c ? c->m : -1, r->n, r->m);
   return FPM_OK;
 }
 
 fpm_status fpm_recorder_store(fpm_recorder *r, const fpm_case *c, fpm_error *err)
 {
-  if (!r)
-    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "fpm_recorder_store: no recorder");
+  if (!r) return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "fpm_recorder_store: no recorder");
   fpm_status s = check_case(r, c, err);
-  if (s)
-    return s;
+  if (s) return s;
   int rc = step_done(r->begin);
-  if (rc != SQLITE_OK)
-    return rec_fail(r, rc, "begin storing a case", err);
+  if (rc != SQLITE_OK) return rec_fail(r, rc, "begin storing a case", err);
   rc = bind_case(r, c);
-  if (rc == SQLITE_OK)
-    rc = step_done(r->insert);
+  if (rc == SQLITE_OK) rc = step_done(r->insert);
   if (rc == SQLITE_OK && c->scenarios &&
       (rc = sqlite3_bind_text(r->insert_sc, 1, c->scenarios, -1, SQLITE_STATIC)) == SQLITE_OK)
     rc = step_done(r->insert_sc);
@@ -725,8 +699,7 @@ fpm_status fpm_recorder_store(fpm_recorder *r, const fpm_case *c, fpm_error *err
   sqlite3_clear_bindings(r->insert);
   sqlite3_clear_bindings(r->insert_sc);
   /* The message is formatted before the rollback overwrites errmsg. */
-  if (s && sqlite3_get_autocommit(r->db) == 0)
-    step_done(r->rollback);
+  if (s && sqlite3_get_autocommit(r->db) == 0) step_done(r->rollback);
   return s;
 }
 
@@ -734,8 +707,8 @@ fpm_status fpm_recorder_store(fpm_recorder *r, const fpm_case *c, fpm_error *err
 
 /* Copy a BLOB column of COUNT doubles into out (if non-NULL), checking its
  * size: a wrong size means a damaged or foreign file, not a miss. */
-static fpm_status read_vec(fpm_recorder *r, int col, double *out, size_t count,
-                           const char *name, fpm_error *err)
+static fpm_status read_vec(fpm_recorder *r, int col, double *out, size_t count, const char *name,
+                           fpm_error *err)
 {
   sqlite3_stmt *st = r->lookup;
   const unsigned char *p = sqlite3_column_blob(st, col);
@@ -743,8 +716,7 @@ static fpm_status read_vec(fpm_recorder *r, int col, double *out, size_t count,
   if (bytes != 8 * count || (count > 0 && !p))
     return fpm_error_set(err, FPM_ERR_IO, -1, 0,
                          "case database '%s': case %lld has a '%s' of %zu bytes, expected %zu",
-                         r->path, (long long)sqlite3_column_int64(st, 5), name, bytes,
-                         8 * count);
+                         r->path, (long long)sqlite3_column_int64(st, 5), name, bytes, 8 * count);
   for (size_t k = 0; out && k < count; k++)
     out[k] = get_f64(p + 8 * k);
   return FPM_OK;
@@ -770,13 +742,13 @@ static fpm_status check_row(fpm_recorder *r, fpm_error *err)
   sqlite3_stmt *st = r->lookup;
   size_t n = (size_t)r->n, m = (size_t)r->m;
   int status = sqlite3_column_int(st, 4);
-  if (sqlite3_column_type(st, 4) != SQLITE_INTEGER || (status != FPM_CASE_OK && status != FPM_CASE_FAILED))
+  if (sqlite3_column_type(st, 4) != SQLITE_INTEGER ||
+      (status != FPM_CASE_OK && status != FPM_CASE_FAILED))
     return damaged(r, "has an unknown status", err);
   if (sqlite3_column_type(st, 7) != SQLITE_INTEGER) return damaged(r, "has no checksum", err);
   const unsigned char *g = sqlite3_column_blob(st, 2), *j = sqlite3_column_blob(st, 3);
   size_t gb = (size_t)sqlite3_column_bytes(st, 2), jb = (size_t)sqlite3_column_bytes(st, 3);
-  if ((g && gb != 8 * n) || (j && jb != 8 * m * n) ||
-      (size_t)sqlite3_column_bytes(st, 1) != 8 * m)
+  if ((g && gb != 8 * n) || (j && jb != 8 * m * n) || (size_t)sqlite3_column_bytes(st, 1) != 8 * m)
     return damaged(r, "has vectors of the wrong size", err);
   if (!g && sqlite3_column_type(st, 2) != SQLITE_NULL) g = (const unsigned char *)"";
   if (!j && sqlite3_column_type(st, 3) != SQLITE_NULL) j = (const unsigned char *)"";
@@ -794,17 +766,12 @@ static fpm_status read_row(fpm_recorder *r, int need_grad, double *f, double *c,
   size_t n = (size_t)r->n, m = (size_t)r->m;
   fpm_status s = check_row(r, err);
   if (!s) s = read_vec(r, 1, c, m, "c", err);
-  if (!s && need_grad)
-    s = read_vec(r, 2, grad, n, "grad", err);
-  if (!s && need_grad && m > 0)
-    s = read_vec(r, 3, cjac, m * n, "cjac", err);
-  if (s)
-    return s;
+  if (!s && need_grad) s = read_vec(r, 2, grad, n, "grad", err);
+  if (!s && need_grad && m > 0) s = read_vec(r, 3, cjac, m * n, "cjac", err);
+  if (s) return s;
   /* SQLite keeps a NaN objective as NULL. */
-  if (f)
-    *f = sqlite3_column_type(st, 0) == SQLITE_NULL ? NAN : sqlite3_column_double(st, 0);
-  if (status)
-    *status = sqlite3_column_int(st, 4);
+  if (f) *f = sqlite3_column_type(st, 0) == SQLITE_NULL ? NAN : sqlite3_column_double(st, 0);
+  if (status) *status = sqlite3_column_int(st, 4);
   return FPM_OK;
 }
 
@@ -818,12 +785,9 @@ fpm_status fpm_recorder_lookup(fpm_recorder *r, const double *x, int need_grad, 
   fpm_status s = FPM_OK;
   *found = 0;
   int rc = bind_vec(st, 1, r->xb, x, (size_t)r->n);
-  if (rc == SQLITE_OK)
-    rc = sqlite3_bind_int(st, 2, need_grad != 0);
-  if (rc == SQLITE_OK)
-    rc = sqlite3_bind_int(st, 3, r->m);
-  if (rc == SQLITE_OK)
-    rc = sqlite3_step(st);
+  if (rc == SQLITE_OK) rc = sqlite3_bind_int(st, 2, need_grad != 0);
+  if (rc == SQLITE_OK) rc = sqlite3_bind_int(st, 3, r->m);
+  if (rc == SQLITE_OK) rc = sqlite3_step(st);
   if (rc == SQLITE_ROW) {
     s = read_row(r, need_grad, f, c, grad, cjac, status, err);
     *found = s == FPM_OK;
@@ -839,10 +803,8 @@ fpm_status fpm_recorder_lookup(fpm_recorder *r, const double *x, int need_grad, 
 long fpm_recorder_count(fpm_recorder *r)
 {
   long out = -1;
-  if (r && sqlite3_step(r->count) == SQLITE_ROW)
-    out = (long)sqlite3_column_int64(r->count, 0);
-  if (r)
-    sqlite3_reset(r->count);
+  if (r && sqlite3_step(r->count) == SQLITE_ROW) out = (long)sqlite3_column_int64(r->count, 0);
+  if (r) sqlite3_reset(r->count);
   return out;
 }
 
@@ -862,8 +824,7 @@ static int open_reader(const char *path, sqlite3 **db)
   return rc;
 }
 
-fpm_status fpm_recorder_read_meta(const char *path, const char *key, char **value,
-                                  fpm_error *err)
+fpm_status fpm_recorder_read_meta(const char *path, const char *key, char **value, fpm_error *err)
 {
   sqlite3 *db = NULL;
   sqlite3_stmt *st = NULL;
@@ -877,12 +838,12 @@ fpm_status fpm_recorder_read_meta(const char *path, const char *key, char **valu
   if (sb.st_size == 0)
     return fpm_error_set(err, FPM_ERR_IO, -1, 0,
                          "cannot resume: '%s' is empty (the run stopped before its first "
-                         "record): start the study again into that directory", path);
+                         "record): start the study again into that directory",
+                         path);
   int rc = open_reader(path, &db);
   if (rc == SQLITE_OK)
     rc = sqlite3_prepare_v2(db, "SELECT value FROM meta WHERE key = ?1", -1, &st, NULL);
-  if (rc == SQLITE_OK)
-    rc = sqlite3_bind_text(st, 1, key, -1, SQLITE_STATIC);
+  if (rc == SQLITE_OK) rc = sqlite3_bind_text(st, 1, key, -1, SQLITE_STATIC);
   if (rc == SQLITE_OK && (rc = sqlite3_step(st)) == SQLITE_ROW) {
     const unsigned char *v = sqlite3_column_text(st, 0);
     *value = v ? strdup((const char *)v) : NULL;
@@ -906,18 +867,18 @@ fpm_status fpm_recorder_read_meta(const char *path, const char *key, char **valu
 static int history_row_ok(sqlite3_stmt *st)
 {
   int status = sqlite3_column_int(st, 2);
-  if (sqlite3_column_type(st, 2) != SQLITE_INTEGER || (status != FPM_CASE_OK && status != FPM_CASE_FAILED) ||
+  if (sqlite3_column_type(st, 2) != SQLITE_INTEGER ||
+      (status != FPM_CASE_OK && status != FPM_CASE_FAILED) ||
       sqlite3_column_type(st, 8) != SQLITE_INTEGER)
     return 0;
   const unsigned char *g = sqlite3_column_blob(st, 5), *j = sqlite3_column_blob(st, 6);
   if (!g && sqlite3_column_type(st, 5) != SQLITE_NULL) g = (const unsigned char *)"";
   if (!j && sqlite3_column_type(st, 6) != SQLITE_NULL) j = (const unsigned char *)"";
   double f = sqlite3_column_type(st, 0) == SQLITE_NULL ? NAN : sqlite3_column_double(st, 0);
-  int64_t sum = row_checksum(sqlite3_column_int64(st, 7), sqlite3_column_blob(st, 4),
-                             (size_t)sqlite3_column_bytes(st, 4), f, sqlite3_column_blob(st, 1),
-                             (size_t)sqlite3_column_bytes(st, 1), g,
-                             (size_t)sqlite3_column_bytes(st, 5), j,
-                             (size_t)sqlite3_column_bytes(st, 6), status);
+  int64_t sum = row_checksum(
+    sqlite3_column_int64(st, 7), sqlite3_column_blob(st, 4), (size_t)sqlite3_column_bytes(st, 4), f,
+    sqlite3_column_blob(st, 1), (size_t)sqlite3_column_bytes(st, 1), g,
+    (size_t)sqlite3_column_bytes(st, 5), j, (size_t)sqlite3_column_bytes(st, 6), status);
   return sum == sqlite3_column_int64(st, 8);
 }
 
@@ -926,8 +887,10 @@ static fpm_status history_rows(sqlite3 *db, const char *path, fpm_recorder_histo
 {
   sqlite3_stmt *st = NULL;
   long cap = 0;
-  int rc = sqlite3_prepare_v2(db, "SELECT f, c, status, max_violation, x, grad, cjac, iteration,"
-                              " checksum, id FROM cases ORDER BY iteration, id", -1, &st, NULL);
+  int rc = sqlite3_prepare_v2(db,
+                              "SELECT f, c, status, max_violation, x, grad, cjac, iteration,"
+                              " checksum, id FROM cases ORDER BY iteration, id",
+                              -1, &st, NULL);
   while (rc == SQLITE_OK || rc == SQLITE_ROW) {
     if ((rc = sqlite3_step(st)) != SQLITE_ROW) break;
     const unsigned char *p = sqlite3_column_blob(st, 1);
@@ -935,15 +898,18 @@ static fpm_status history_rows(sqlite3 *db, const char *path, fpm_recorder_histo
     if (h->n == 0) h->m = bytes / 8;
     if (bytes != 8 * h->m || (h->m > 0 && !p)) {
       sqlite3_finalize(st);
-      return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0, "case database '%s': case %ld has %d bytes of "
-                           "constraints, expected %d", path, h->n + 1, bytes, 8 * h->m);
+      return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
+                           "case database '%s': case %ld has %d bytes of "
+                           "constraints, expected %d",
+                           path, h->n + 1, bytes, 8 * h->m);
     }
     if (!history_row_ok(st)) {
       long long id = sqlite3_column_int64(st, 9);
       sqlite3_finalize(st);
       return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
                            "case database '%s': row %lld does not match its checksum or has an "
-                           "unknown status: the database is damaged or was edited", path, id);
+                           "unknown status: the database is damaged or was edited",
+                           path, id);
     }
     if (h->n == cap) {
       cap = cap ? 2 * cap : 256;
@@ -962,7 +928,8 @@ static fpm_status history_rows(sqlite3 *db, const char *path, fpm_recorder_histo
     }
     /* A NULL f (a failed point) reads back as NaN. */
     h->f[h->n] = sqlite3_column_type(st, 0) == SQLITE_NULL ? NAN : sqlite3_column_double(st, 0);
-    for (int j = 0; j < h->m; j++) h->c[(size_t)h->n * h->m + j] = get_f64(p + 8 * j);
+    for (int j = 0; j < h->m; j++)
+      h->c[(size_t)h->n * h->m + j] = get_f64(p + 8 * j);
     h->status[h->n] = sqlite3_column_int(st, 2);
     h->viol[h->n] = sqlite3_column_type(st, 3) == SQLITE_NULL ? NAN : sqlite3_column_double(st, 3);
     h->n++;
@@ -981,8 +948,8 @@ fpm_status fpm_recorder_read_history(const char *path, fpm_recorder_history *h, 
   if (check_regular(path, err) != FPM_OK) return FPM_ERR_IO;
   int rc = open_reader(path, &db);
   fpm_status s = rc == SQLITE_OK ? history_rows(db, path, h, err)
-                                 : fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot open '%s': %s", path,
-                                                 db ? sqlite3_errmsg(db) : "out of memory");
+                                 : fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot open '%s': %s",
+                                                 path, db ? sqlite3_errmsg(db) : "out of memory");
   sqlite3_close(db);
   if (s) fpm_recorder_history_free(h);
   return s;
@@ -997,4 +964,7 @@ void fpm_recorder_history_free(fpm_recorder_history *h)
   memset(h, 0, sizeof *h);
 }
 
-long fpm_recorder_last_row(const fpm_recorder *r) { return r ? r->last_id : 0; }
+long fpm_recorder_last_row(const fpm_recorder *r)
+{
+  return r ? r->last_id : 0;
+}

@@ -39,9 +39,11 @@ static const char *formulation_name(fpm_formulation f)
 static cJSON *solver_json(const fpm_params *p, const fpm_sim_stats *st)
 {
   cJSON *s = cJSON_CreateObject();
-  cJSON_AddStringToObject(s, "integrator", "SUNDIALS CVODES " "BDF");
-  cJSON_AddStringToObject(s, "linear_solver",
-                          "dense direct on the kinematic rows' Schur complement, analytic Jacobian");
+  cJSON_AddStringToObject(s, "integrator",
+                          "SUNDIALS CVODES "
+                          "BDF");
+  cJSON_AddStringToObject(
+    s, "linear_solver", "dense direct on the kinematic rows' Schur complement, analytic Jacobian");
   cJSON_AddStringToObject(s, "formulation", formulation_name(p->formulation));
   cJSON_AddNumberToObject(s, "rtol", p->rtol);
   cJSON_AddNumberToObject(s, "atol", p->atol);
@@ -80,10 +82,8 @@ static void metrics_json(cJSON *j, const fpm_sim *sim)
     cJSON_AddStringToObject(e, "unit", fpm_metric_unit(id));
     if (id >= FPM_M_FIRST_PEAK && id <= FPM_M_LAST_PEAK)
       cJSON_AddNumberToObject(e, "exact_max", M->exact_max);
-    if (M->note[0])
-      cJSON_AddStringToObject(e, "note", M->note);
-    if (!np)
-      continue;
+    if (M->note[0]) cJSON_AddStringToObject(e, "note", M->note);
+    if (!np) continue;
     cJSON *g = cJSON_AddObjectToObject(gj, fpm_metric_name(id));
     for (int k = 0; k < np; k++) {
       const char *pn = fpm_design_info_of(ids[k])->name;
@@ -92,8 +92,7 @@ static void metrics_json(cJSON *j, const fpm_sim *sim)
       else
         cJSON_AddNullToObject(g, pn);
     }
-    if (M->note[0])
-      cJSON_AddStringToObject(nj, fpm_metric_name(id), M->note);
+    if (M->note[0]) cJSON_AddStringToObject(nj, fpm_metric_name(id), M->note);
   }
 }
 
@@ -104,13 +103,11 @@ static void controller_json(cJSON *j, const fpm_sim *sim, const fpm_model *m)
 {
   const fpm_params *p = fpm_model_params(m);
   const fpm_summary *S = fpm_sim_get_summary(sim);
-  if (!fpm_model_servo_extended(m))
-    return;
+  if (!fpm_model_servo_extended(m)) return;
   cJSON *c = cJSON_AddObjectToObject(j, "controller");
   int sampled = p->sample_rate > 0.0;
   cJSON_AddStringToObject(c, "kind", sampled ? "sampled" : "continuous");
-  if (sampled)
-    cJSON_AddNumberToObject(c, "sample_rate_hz", p->sample_rate);
+  if (sampled) cJSON_AddNumberToObject(c, "sample_rate_hz", p->sample_rate);
   cJSON_AddNumberToObject(c, "loop_delay_s", p->loop_delay);
   if (!sampled && p->loop_delay > 0.0)
     cJSON_AddNumberToObject(c, "delay_pade_order", p->pade_order);
@@ -125,8 +122,7 @@ static void controller_json(cJSON *j, const fpm_sim *sim, const fpm_model *m)
   cJSON_AddBoolToObject(c, "force_saturated", S->force_saturated);
   cJSON_AddNumberToObject(c, "states_per_chain", fpm_model_servo_states(m));
   int rw = fpm_sim_col(sim, "rail_work"), n = fpm_sim_nrows(sim);
-  if (rw >= 0 && n > 0)
-    cJSON_AddNumberToObject(c, "rail_work_J", fpm_sim_row(sim, n - 1)[rw]);
+  if (rw >= 0 && n > 0) cJSON_AddNumberToObject(c, "rail_work_J", fpm_sim_row(sim, n - 1)[rw]);
 }
 
 static cJSON *summary_json(const fpm_sim *sim, const fpm_model *m, const fpm_provenance *pv)
@@ -154,7 +150,8 @@ static cJSON *summary_json(const fpm_sim *sim, const fpm_model *m, const fpm_pro
   cJSON_AddNumberToObject(j, "max_energy_balance_error_J", S->max_energy_balance);
   cJSON *mo = cJSON_AddObjectToObject(j, "model");
   cJSON_AddNumberToObject(mo, "modes", p->modes);
-  cJSON_AddStringToObject(mo, "kinetic_energy", p->kinetic_energy == FPM_KE_FULL ? "full" : "paper");
+  cJSON_AddStringToObject(mo, "kinetic_energy",
+                          p->kinetic_energy == FPM_KE_FULL ? "full" : "paper");
   cJSON_AddStringToObject(mo, "gamma", p->gamma == FPM_GAMMA_EXACT ? "exact" : "paper");
   cJSON_AddNumberToObject(mo, "link_mass_kg", fpm_model_link_mass(m));
   cJSON_AddNumberToObject(mo, "link_EI_Nm2", fpm_model_link_EI(m));
@@ -173,8 +170,7 @@ static fpm_status write_json(FILE *f, const fpm_sim *sim, const fpm_model *m,
   cJSON *j = summary_json(sim, m, pv);
   char *text = j ? fpm_json_print(j, 1) : NULL;
   cJSON_Delete(j);
-  if (!text)
-    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory writing summary.json");
+  if (!text) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory writing summary.json");
   fputs(text, f);
   fputc('\n', f);
   free(text);
@@ -198,17 +194,14 @@ static void write_sens_csv(FILE *f, const fpm_sim *sim)
   }
 }
 
-fpm_status fpm_results_write_simulation(const char *dir, const fpm_sim *sim,
-                                        const fpm_model *m, const fpm_provenance *pv,
-                                        fpm_error *err)
+fpm_status fpm_results_write_simulation(const char *dir, const fpm_sim *sim, const fpm_model *m,
+                                        const fpm_provenance *pv, fpm_error *err)
 {
   fpm_status st = fpm_results_mkdir(dir, err);
-  if (st != FPM_OK)
-    return st;
+  if (st != FPM_OK) return st;
   fpm_atomic_file *a = NULL, *b = NULL;
   FILE *fa, *fb;
-  if ((st = fpm_atomic_open_in(dir, "trajectory.csv", &a, &fa, err)) != FPM_OK)
-    return st;
+  if ((st = fpm_atomic_open_in(dir, "trajectory.csv", &a, &fa, err)) != FPM_OK) return st;
   if ((st = fpm_atomic_open_in(dir, "summary.json", &b, &fb, err)) != FPM_OK) {
     fpm_atomic_abort(a);
     return st;

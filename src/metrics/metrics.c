@@ -29,14 +29,19 @@ static const struct {
   [FPM_M_EQ34_MARGIN + 7] = {"eq34_margin_8", "1/m"},
 };
 
-const char *fpm_metric_name(fpm_metric_id id) { return info[id].name; }
-const char *fpm_metric_unit(fpm_metric_id id) { return info[id].unit; }
+const char *fpm_metric_name(fpm_metric_id id)
+{
+  return info[id].name;
+}
+const char *fpm_metric_unit(fpm_metric_id id)
+{
+  return info[id].unit;
+}
 
 int fpm_metric_find(const char *name)
 {
   for (int k = 0; k < FPM_NMETRICS; k++)
-    if (strcmp(info[k].name, name) == 0)
-      return k;
+    if (strcmp(info[k].name, name) == 0) return k;
   return -1;
 }
 

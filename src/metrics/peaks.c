@@ -4,10 +4,11 @@
 
 #include "flexpm/peaks.h"
 
-const int fpm_peak_metric[FPM_NPEAKS] = {
-  [FPM_PEAK_V] = FPM_M_PEAK_VOLTAGE, [FPM_PEAK_F] = FPM_M_PEAK_FORCE,
-  [FPM_PEAK_STRESS] = FPM_M_PEAK_STRESS, [FPM_PEAK_W] = FPM_M_PEAK_DEFLECTION,
-  [FPM_PEAK_COMP] = FPM_M_PEAK_COMPRESSION};
+const int fpm_peak_metric[FPM_NPEAKS] = {[FPM_PEAK_V] = FPM_M_PEAK_VOLTAGE,
+                                         [FPM_PEAK_F] = FPM_M_PEAK_FORCE,
+                                         [FPM_PEAK_STRESS] = FPM_M_PEAK_STRESS,
+                                         [FPM_PEAK_W] = FPM_M_PEAK_DEFLECTION,
+                                         [FPM_PEAK_COMP] = FPM_M_PEAK_COMPRESSION};
 
 static void ks_init(fpm_ks *k, double rho)
 {
@@ -36,7 +37,10 @@ static void ks_add(fpm_ks *k, double x, const double *dx, int np)
   k->n++;
 }
 
-double fpm_ks_value(const fpm_ks *k) { return k->n ? k->shift + log(k->sum) / k->rho : 0.0; }
+double fpm_ks_value(const fpm_ks *k)
+{
+  return k->n ? k->shift + log(k->sum) / k->rho : 0.0;
+}
 
 void fpm_ks_gradient(const fpm_ks *k, int np, double *g)
 {
@@ -101,8 +105,7 @@ void fpm_peaks_add(fpm_peaks *pk, const fpm_model *m, const double *q, const fpm
         dx[p] += d->dq[p][FPM_Q_ETA(r, i, j)];
     }
     ks_add_abs(&pk->ks[FPM_PEAK_W], w, dx, np);
-    if (r == 0)
-      continue;
+    if (r == 0) continue;
     for (int k = 0; k < FPM_STRESS_POINTS; k++) {
       double curv = 0.0;
       for (int p = 0; p < np; p++)

@@ -25,8 +25,7 @@ void fpm_settling_event(fpm_settling *s, double t, const int dir[3])
     else if (dir[k] < 0)
       s->outside[k] = 1;
   }
-  if (was_outside && !any_outside(s))
-    s->t_entry = t;
+  if (was_outside && !any_outside(s)) s->t_entry = t;
 }
 
 void fpm_settling_check(fpm_settling *s, double t, double ex, double ey, double ephi_r)
@@ -44,15 +43,13 @@ void fpm_settling_check(fpm_settling *s, double t, double ex, double ey, double 
   }
   if (changed) {
     s->resyncs++;
-    if (was_outside && !any_outside(s))
-      s->t_entry = t;
+    if (was_outside && !any_outside(s)) s->t_entry = t;
   }
 }
 
 int fpm_settling_result(const fpm_settling *s, double *ts)
 {
-  if (any_outside(s))
-    return 0;
+  if (any_outside(s)) return 0;
   *ts = s->t_entry;
   return 1;
 }

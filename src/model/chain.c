@@ -66,8 +66,8 @@ void fpm_chain_geometry_trig(const fpm_model *m, int i, const fpm_chain_state *s
   g->cb = tr->cb;
   g->sth = tr->sth;
   g->cth = tr->cth;
-  g->sn = sa * tr->cb - ca * tr->sb;   /* sin(α − β) */
-  g->cs = ca * tr->cb + sa * tr->sb;   /* cos(α − β) */
+  g->sn = sa * tr->cb - ca * tr->sb; /* sin(α − β) */
+  g->cs = ca * tr->cb + sa * tr->sb; /* cos(α − β) */
   fpm_chain_tip(m, s, &g->w, &g->wd);
   g->W1 = g->W2 = g->E1d = g->W2d = 0.0;
   for (int j = 0; j < m->r; j++) {
@@ -154,15 +154,19 @@ static void chain_constraint_g(const fpm_model *m, int i, const fpm_chain_state 
   double *G0 = ct->Gu, *G1 = ct->Gu + nc;
   G0[0] = m->a[i][0];
   G1[0] = m->a[i][1];
-  G0[1] = -l * sb - w * cb;   /* Eq. (26) */
+  G0[1] = -l * sb - w * cb; /* Eq. (26) */
   G1[1] = l * cb - w * sb;
   for (int j = 0; j < m->r; j++) { /* Eqs. (28)–(30) */
     G0[2 + j] = -sb;
     G1[2 + j] = cb;
   }
   /* Eq. (27) with the sign fix of docs/model.md §5.4. */
-  ct->GX[0] = -1.0; ct->GX[1] = 0.0;  ct->GX[2] = R * g->sth;
-  ct->GX[3] = 0.0;  ct->GX[4] = -1.0; ct->GX[5] = -R * g->cth;
+  ct->GX[0] = -1.0;
+  ct->GX[1] = 0.0;
+  ct->GX[2] = R * g->sth;
+  ct->GX[3] = 0.0;
+  ct->GX[4] = -1.0;
+  ct->GX[5] = -R * g->cth;
 
   /* Ġq̇ = −β̇²(l b + w n) − 2 β̇ ẇ b + φ̇² R (cos θ, sin θ). */
   double pd2 = Xd[2] * Xd[2];
@@ -172,7 +176,7 @@ static void chain_constraint_g(const fpm_model *m, int i, const fpm_chain_state 
 
 void fpm_chain_mass(const fpm_model *m, int i, const fpm_chain_state *s, double *M)
 {
-  static const double X0[3] = {0, 0, 0};   /* the mass does not depend on the pose */
+  static const double X0[3] = {0, 0, 0}; /* the mass does not depend on the pose */
   fpm_chain_geom g;
   fpm_chain_geometry(m, i, s, X0, &g);
   chain_mass_g(m, &g, M);
@@ -186,8 +190,8 @@ void fpm_chain_velocity_terms(const fpm_model *m, int i, const fpm_chain_state *
   chain_velocity_terms_g(m, s, &g, h);
 }
 
-void fpm_chain_constraint(const fpm_model *m, int i, const fpm_chain_state *s,
-                          const double X[3], const double Xd[3], fpm_chain_terms *ct)
+void fpm_chain_constraint(const fpm_model *m, int i, const fpm_chain_state *s, const double X[3],
+                          const double Xd[3], fpm_chain_terms *ct)
 {
   fpm_chain_geometry(m, i, s, X, &ct->g);
   chain_constraint_g(m, i, s, X, Xd, ct);
@@ -211,7 +215,7 @@ static void chain_terms(const fpm_model *m, int i, const fpm_chain_state *s, con
   chain_velocity_terms_g(m, s, &ct->g, ct->h);
   chain_constraint_g(m, i, s, X, Xd, ct);
 
-  ct->f[0] = F - ct->h[0];              /* Eq. (25) */
+  ct->f[0] = F - ct->h[0]; /* Eq. (25) */
   ct->f[1] = -ct->h[1];
   for (int j = 0; j < r; j++) {
     double kj = 0.0;
@@ -222,17 +226,16 @@ static void chain_terms(const fpm_model *m, int i, const fpm_chain_state *s, con
   }
 }
 
-void fpm_chain_eval(const fpm_model *m, int i, const fpm_chain_state *s,
-                    const double X[3], const double Xd[3], double F, double V,
-                    fpm_chain_terms *ct)
+void fpm_chain_eval(const fpm_model *m, int i, const fpm_chain_state *s, const double X[3],
+                    const double Xd[3], double F, double V, fpm_chain_terms *ct)
 {
   fpm_chain_geometry(m, i, s, X, &ct->g);
   chain_terms(m, i, s, X, Xd, F, V, ct);
 }
 
 void fpm_chain_eval_trig(const fpm_model *m, int i, const fpm_chain_state *s,
-                         const fpm_chain_trig *tr, const double X[3], const double Xd[3],
-                         double F, double V, fpm_chain_terms *ct)
+                         const fpm_chain_trig *tr, const double X[3], const double Xd[3], double F,
+                         double V, fpm_chain_terms *ct)
 {
   fpm_chain_geometry_trig(m, i, s, tr, &ct->g);
   chain_terms(m, i, s, X, Xd, F, V, ct);

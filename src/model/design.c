@@ -34,17 +34,18 @@ static const struct {
   [FPM_DP_KI] = {{"control.ki", "N/(m s)", "servo integral gain"}, offsetof(fpm_params, ki)},
   [FPM_DP_TAU_F] = {{"control.derivative_filter_tau", "s", "servo derivative filter"},
                     offsetof(fpm_params, tau_f)},
-  [FPM_DP_TAU_V] = {{"pzt.amplifier_tau", "s", "PZT amplifier lag"},
-                    offsetof(fpm_params, tau_v)},
+  [FPM_DP_TAU_V] = {{"pzt.amplifier_tau", "s", "PZT amplifier lag"}, offsetof(fpm_params, tau_v)},
 };
 
-const fpm_design_info *fpm_design_info_of(fpm_design_id id) { return &table[id].info; }
+const fpm_design_info *fpm_design_info_of(fpm_design_id id)
+{
+  return &table[id].info;
+}
 
 int fpm_design_find(const char *name)
 {
   for (int k = 0; k < FPM_NDESIGN; k++)
-    if (strcmp(table[k].info.name, name) == 0)
-      return k;
+    if (strcmp(table[k].info.name, name) == 0) return k;
   return -1;
 }
 
@@ -89,26 +90,23 @@ void fpm_design_model_dot(const fpm_model *m, fpm_design_id id, fpm_model_dot *d
   memset(d, 0, sizeof *d);
   switch (id) {
   case FPM_DP_A1:
-    if (p->pzt_enabled)
-      patch_end_dot(m, p->a1, -1.0, d);
+    if (p->pzt_enabled) patch_end_dot(m, p->a1, -1.0, d);
     break;
   case FPM_DP_A2:
-    if (p->pzt_enabled)
-      patch_end_dot(m, p->a2, 1.0, d);
+    if (p->pzt_enabled) patch_end_dot(m, p->a2, 1.0, d);
     break;
   case FPM_DP_KP: d->kp = 1.0; break;
   case FPM_DP_KD: d->kd = 1.0; break;
   case FPM_DP_KF: d->kf = p->pzt_enabled ? 1.0 : 0.0; break;
-  case FPM_DP_WIDTH:             /* ρ_A ∝ b, EI ∝ b */
+  case FPM_DP_WIDTH: /* ρ_A ∝ b, EI ∝ b */
     d->m = m->m / p->width;
     d->EI_rel = 1.0 / p->width;
     break;
-  case FPM_DP_THICKNESS:         /* ρ_A ∝ h, EI ∝ h³, c = E_p d31 b_p (h + t_p)/2 */
+  case FPM_DP_THICKNESS: /* ρ_A ∝ h, EI ∝ h³, c = E_p d31 b_p (h + t_p)/2 */
     d->m = m->m / p->thickness;
     d->EI_rel = 3.0 / p->thickness;
     d->Eh2 = p->youngs_modulus / 2.0;
-    if (p->pzt_enabled)
-      d->c_pzt = p->pzt_youngs_modulus * p->d31 * p->pzt_width / 2.0;
+    if (p->pzt_enabled) d->c_pzt = p->pzt_youngs_modulus * p->d31 * p->pzt_width / 2.0;
     break;
   case FPM_DP_YOUNGS_MODULUS:
     d->EI_rel = 1.0 / p->youngs_modulus;
@@ -117,8 +115,7 @@ void fpm_design_model_dot(const fpm_model *m, fpm_design_id id, fpm_model_dot *d
   case FPM_DP_DENSITY: d->m = m->m / p->density; break;
   case FPM_DP_PLATFORM_MASS:
     d->mp = 1.0;
-    if (p->platform_inertia_auto)
-      d->Ip = p->platform_side * p->platform_side / 12.0;
+    if (p->platform_inertia_auto) d->Ip = p->platform_side * p->platform_side / 12.0;
     break;
   case FPM_DP_SLIDER_MASS: d->ms = 1.0; break;
   case FPM_DP_KI: d->ki = fpm_design_active(p, id); break;

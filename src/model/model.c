@@ -15,16 +15,22 @@
  * for models made from C. */
 static fpm_status check_servo(const fpm_params *p, fpm_error *err)
 {
-  const double nonneg[] = {p->ki, p->tau_f, p->loop_delay, p->tau_a, p->sample_rate,
-                           p->friction_coulomb, p->friction_viscous, p->tau_v};
+  const double nonneg[] = {p->ki,
+                           p->tau_f,
+                           p->loop_delay,
+                           p->tau_a,
+                           p->sample_rate,
+                           p->friction_coulomb,
+                           p->friction_viscous,
+                           p->tau_v};
   for (size_t k = 0; k < sizeof nonneg / sizeof nonneg[0]; k++)
     if (!(nonneg[k] >= 0.0) || !isfinite(nonneg[k]))
       return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
                            "a servo gain, time constant, rate or friction coefficient is "
                            "negative (docs/servo.md §6)");
   if (p->pade_order < 1 || p->pade_order > 3)
-    return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
-                         "control.delay_pade_order = %d is outside 1 … 3", p->pade_order);
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "control.delay_pade_order = %d is outside 1 … 3",
+                         p->pade_order);
   if (!p->force_unlimited && !(p->force_max > 0.0))
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "control.force_max must be positive");
   if (!(p->friction_velocity > 0.0))
@@ -33,18 +39,19 @@ static fpm_status check_servo(const fpm_params *p, fpm_error *err)
   if (p->sample_rate > 0.0 && p->sample_rate * p->duration < 10.0)
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
                          "control.sample_rate = %g Hz gives fewer than 10 samples in the "
-                         "%g s move", p->sample_rate, p->duration);
+                         "%g s move",
+                         p->sample_rate, p->duration);
   return FPM_OK;
 }
 
 static fpm_status check_params(const fpm_params *p, fpm_error *err)
 {
   if (p->modes < 0 || p->modes > FPM_MAX_MODES)
-    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "model.modes = %d is outside 0 … %d",
-                         p->modes, FPM_MAX_MODES);
-  const double pos[] = {p->link_length, p->platform_side, p->slider_mass, p->platform_mass,
-                        p->density, p->youngs_modulus, p->width, p->thickness,
-                        p->rail_stroke, p->duration, p->horizon};
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "model.modes = %d is outside 0 … %d", p->modes,
+                         FPM_MAX_MODES);
+  const double pos[] = {p->link_length, p->platform_side,  p->slider_mass, p->platform_mass,
+                        p->density,     p->youngs_modulus, p->width,       p->thickness,
+                        p->rail_stroke, p->duration,       p->horizon};
   for (size_t k = 0; k < sizeof pos / sizeof pos[0]; k++)
     if (!(pos[k] > 0.0) || !isfinite(pos[k]))
       return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
@@ -53,8 +60,8 @@ static fpm_status check_params(const fpm_params *p, fpm_error *err)
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "platform inertia must be positive");
   if (p->pzt_enabled && !(p->a1 >= 0.0 && p->a1 < p->a2 && p->a2 <= p->link_length))
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
-                         "PZT patch [%g, %g] m must satisfy 0 <= a1 < a2 <= l = %g m",
-                         p->a1, p->a2, p->link_length);
+                         "PZT patch [%g, %g] m must satisfy 0 <= a1 < a2 <= l = %g m", p->a1, p->a2,
+                         p->link_length);
   return check_servo(p, err);
 }
 
@@ -127,11 +134,9 @@ fpm_status fpm_model_create(const fpm_params *p, fpm_model **out, fpm_error *err
 {
   *out = NULL;
   fpm_status st = check_params(p, err);
-  if (st != FPM_OK)
-    return st;
+  if (st != FPM_OK) return st;
   fpm_model *m = calloc(1, sizeof *m);
-  if (!m)
-    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory creating the model");
+  if (!m) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory creating the model");
   m->p = *p;
   m->r = p->modes;
   m->n = 9 + 3 * m->r;
@@ -167,15 +172,39 @@ fpm_status fpm_model_create(const fpm_params *p, fpm_model **out, fpm_error *err
   return FPM_OK;
 }
 
-void fpm_model_free(fpm_model *m) { free(m); }
+void fpm_model_free(fpm_model *m)
+{
+  free(m);
+}
 
-const fpm_params *fpm_model_params(const fpm_model *m) { return &m->p; }
-int fpm_model_modes(const fpm_model *m) { return m->r; }
-int fpm_model_ncoords(const fpm_model *m) { return m->n; }
-double fpm_model_circumradius(const fpm_model *m) { return m->R; }
-const fpm_mode_integrals *fpm_model_mode_integrals(const fpm_model *m) { return &m->mi; }
-double fpm_model_link_mass(const fpm_model *m) { return m->m; }
-double fpm_model_link_EI(const fpm_model *m) { return m->EI; }
+const fpm_params *fpm_model_params(const fpm_model *m)
+{
+  return &m->p;
+}
+int fpm_model_modes(const fpm_model *m)
+{
+  return m->r;
+}
+int fpm_model_ncoords(const fpm_model *m)
+{
+  return m->n;
+}
+double fpm_model_circumradius(const fpm_model *m)
+{
+  return m->R;
+}
+const fpm_mode_integrals *fpm_model_mode_integrals(const fpm_model *m)
+{
+  return &m->mi;
+}
+double fpm_model_link_mass(const fpm_model *m)
+{
+  return m->m;
+}
+double fpm_model_link_EI(const fpm_model *m)
+{
+  return m->EI;
+}
 
 /* ---- kinematics -------------------------------------------------------- */
 
@@ -186,15 +215,14 @@ double fpm_model_link_EI(const fpm_model *m) { return m->EI; }
 /* Eq. (7) for chain i at pose X (cos, sin of φ in cph, sph) with tip
  * deflection w: ρ, β and the trigonometry of the chain's pose. */
 static fpm_status chain_ik(const fpm_model *m, int i, const double X[3], double cph, double sph,
-                           double w, double *rho, double *beta, fpm_chain_trig *tr,
-                           fpm_error *err)
+                           double w, double *rho, double *beta, fpm_chain_trig *tr, fpm_error *err)
 {
   const double *v = m->vertex[i];
-  double cth = v[0] * cph - v[1] * sph, sth = v[1] * cph + v[0] * sph;   /* θ = φ_i + φ */
+  double cth = v[0] * cph - v[1] * sph, sth = v[1] * cph + v[0] * sph; /* θ = φ_i + φ */
   double dx = X[0] + m->R * cth - m->A[i][0];
   double dy = X[1] + m->R * sth - m->A[i][1];
   double ca = m->a[i][0], sa = m->a[i][1];
-  double M = dx * ca + dy * sa, S = dx * sa - dy * ca;   /* Eq. (7) */
+  double M = dx * ca + dy * sa, S = dx * sa - dy * ca; /* Eq. (7) */
   double disc = m->l * m->l + w * w - S * S;
   if (!(disc >= 0.0))
     return fpm_error_set(err, FPM_ERR_NO_IK_ROOT, -1, i + 1,
@@ -221,22 +249,20 @@ static fpm_status chain_ik(const fpm_model *m, int i, const double X[3], double 
   return FPM_OK;
 }
 
-fpm_status fpm_model_inverse_kinematics(const fpm_model *m, const double X[3],
-                                        const double w[3], double rho[3],
-                                        double beta[3], fpm_error *err)
+fpm_status fpm_model_inverse_kinematics(const fpm_model *m, const double X[3], const double w[3],
+                                        double rho[3], double beta[3], fpm_error *err)
 {
   double cph = cos(X[2]), sph = sin(X[2]);
   fpm_chain_trig tr;
   for (int i = 0; i < 3; i++) {
     fpm_status st = chain_ik(m, i, X, cph, sph, w[i], &rho[i], &beta[i], &tr, err);
-    if (st != FPM_OK)
-      return st;
+    if (st != FPM_OK) return st;
   }
   return FPM_OK;
 }
 
-void fpm_chain_platform_velocity(const fpm_model *m, int i, const double X[3],
-                                 const double Xd[3], double v[2])
+void fpm_chain_platform_velocity(const fpm_model *m, int i, const double X[3], const double Xd[3],
+                                 double v[2])
 {
   /* Velocity of vertex C_i of the platform, Eqs. (5)–(6) differentiated. */
   double th = m->p.vertex_angle[i] + X[2];
@@ -252,8 +278,7 @@ fpm_status fpm_model_complete_state_trig(const fpm_model *m, const double *z, co
   const int r = m->r, nz = 3 + 3 * r;
   const double cph = cos(z[2]), sph = sin(z[2]);
   fpm_chain_trig own[3];
-  if (!tr)
-    tr = own;
+  if (!tr) tr = own;
   memcpy(q + 6, z, sizeof(double) * nz);
   if (qdot) {
     if (zdot)
@@ -267,12 +292,10 @@ fpm_status fpm_model_complete_state_trig(const fpm_model *m, const double *z, co
       w += z[3 + i * r + j];
       wd += zdot ? zdot[3 + i * r + j] : 0.0;
     }
-    fpm_status st = chain_ik(m, i, z, cph, sph, w, &q[FPM_Q_RHO(i)], &q[FPM_Q_BETA(i)], &tr[i],
-                             err);
-    if (st != FPM_OK)
-      return st;
-    if (!qdot)
-      continue;
+    fpm_status st =
+      chain_ik(m, i, z, cph, sph, w, &q[FPM_Q_RHO(i)], &q[FPM_Q_BETA(i)], &tr[i], err);
+    if (st != FPM_OK) return st;
+    if (!qdot) continue;
     /* Velocity constraint: a ρ̇ + k×(l b + w n) β̇ = v_C − ẇ n, solved with
      * the columns a_i and k×(l b + w n). */
     const double sb = tr[i].sb, cb = tr[i].cb, *zd = zdot ? zdot : rest;
@@ -286,9 +309,8 @@ fpm_status fpm_model_complete_state_trig(const fpm_model *m, const double *z, co
   return FPM_OK;
 }
 
-fpm_status fpm_model_complete_state(const fpm_model *m, const double *z,
-                                    const double *zdot, double *q, double *qdot,
-                                    fpm_error *err)
+fpm_status fpm_model_complete_state(const fpm_model *m, const double *z, const double *zdot,
+                                    double *q, double *qdot, fpm_error *err)
 {
   return fpm_model_complete_state_trig(m, z, zdot, q, qdot, NULL, err);
 }
@@ -330,8 +352,7 @@ void fpm_model_constraint_jacobian(const fpm_model *m, const double *q, double *
   }
 }
 
-void fpm_model_constraint_bias(const fpm_model *m, const double *q, const double *qdot,
-                               double b[6])
+void fpm_model_constraint_bias(const fpm_model *m, const double *q, const double *qdot, double b[6])
 {
   for (int i = 0; i < 3; i++) {
     fpm_chain_state s;
@@ -358,13 +379,12 @@ void fpm_model_mass_matrix(const fpm_model *m, const double *q, double *M)
       for (int b = 0; b < nc; b++)
         M[fpm_chain_col(m, i, a) * n + fpm_chain_col(m, i, b)] = Mc[a * nc + b];
   }
-  M[6 * n + 6] = m->mp;   /* Eq. (21) */
+  M[6 * n + 6] = m->mp; /* Eq. (21) */
   M[7 * n + 7] = m->mp;
   M[8 * n + 8] = m->Ip;
 }
 
-void fpm_model_velocity_terms(const fpm_model *m, const double *q, const double *qdot,
-                              double *h)
+void fpm_model_velocity_terms(const fpm_model *m, const double *q, const double *qdot, double *h)
 {
   memset(h, 0, sizeof(double) * m->n);
   for (int i = 0; i < 3; i++) {
@@ -436,8 +456,8 @@ void fpm_model_desired_pose(const fpm_model *m, double t, double X[3], double Xd
   Xdot[2] = 0.0;
 }
 
-fpm_status fpm_model_desired_sliders(const fpm_model *m, double t, double rho[3],
-                                     double rhodot[3], fpm_error *err)
+fpm_status fpm_model_desired_sliders(const fpm_model *m, double t, double rho[3], double rhodot[3],
+                                     fpm_error *err)
 {
   /* Rigid inverse kinematics (w = 0) of the desired pose (Eqs. 7 and 9). */
   double X[3], Xd[3], z[3 + 3 * FPM_MAX_MODES] = {0}, zd[3 + 3 * FPM_MAX_MODES] = {0};
@@ -483,13 +503,12 @@ void fpm_inputs_eval(const fpm_model *m, const double rho_d[3], const double rho
   }
 }
 
-fpm_status fpm_model_inputs(const fpm_model *m, double t, const double *q,
-                            const double *qdot, fpm_inputs *u, fpm_error *err)
+fpm_status fpm_model_inputs(const fpm_model *m, double t, const double *q, const double *qdot,
+                            fpm_inputs *u, fpm_error *err)
 {
   double rd[3], rdd[3];
   fpm_status st = fpm_model_desired_sliders(m, t, rd, rdd, err);
-  if (st == FPM_OK)
-    fpm_inputs_eval(m, rd, rdd, q, qdot, u);
+  if (st == FPM_OK) fpm_inputs_eval(m, rd, rdd, q, qdot, u);
   return st;
 }
 
@@ -497,8 +516,8 @@ void fpm_model_generalized_forces(const fpm_model *m, const fpm_inputs *u, doubl
 {
   memset(Q, 0, sizeof(double) * m->n);
   for (int i = 0; i < 3; i++) {
-    Q[FPM_Q_RHO(i)] = u->F[i];                       /* Eq. (25) */
-    for (int j = 0; j < m->r; j++)                    /* Eq. (33) */
+    Q[FPM_Q_RHO(i)] = u->F[i];     /* Eq. (25) */
+    for (int j = 0; j < m->r; j++) /* Eq. (33) */
       Q[FPM_Q_ETA(m->r, i, j)] = m->c_pzt * u->V[i] * m->ddpsi[j];
   }
 }

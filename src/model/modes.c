@@ -14,8 +14,7 @@
 double fpm_gamma(fpm_gamma_kind kind, int j)
 {
   double g = (j + 0.25) * FPM_PI;
-  if (kind == FPM_GAMMA_PAPER)
-    return g;
+  if (kind == FPM_GAMMA_PAPER) return g;
   /* Newton on f(γ) = sin γ − cos γ tanh γ, whose roots are tan γ = tanh γ;
    * (j + ¼)π is within 1e-3 of the root for every j ≥ 1. */
   for (int it = 0; it < 50; it++) {
@@ -24,8 +23,7 @@ double fpm_gamma(fpm_gamma_kind kind, int j)
     double df = cos(g) + sin(g) * th - cos(g) * sech2;
     double step = f / df;
     g -= step;
-    if (fabs(step) < 1e-15 * g)
-      break;
+    if (fabs(step) < 1e-15 * g) break;
   }
   return g;
 }
@@ -62,8 +60,7 @@ static void gauss_legendre(int n, double *x, double *w)
       dp = n * (z * p0 - p1) / (z * z - 1.0);
       double dz = p0 / dp;
       z -= dz;
-      if (fabs(dz) < 1e-16)
-        break;
+      if (fabs(dz) < 1e-16) break;
     }
     x[i] = -z;
     x[n - 1 - i] = z;

@@ -5,7 +5,10 @@
 
 #include "flexpm/params.h"
 
-static double deg(double d) { return d * FPM_PI / 180.0; }
+static double deg(double d)
+{
+  return d * FPM_PI / 180.0;
+}
 
 void fpm_params_default(fpm_params *p)
 {

@@ -47,10 +47,8 @@ void fpm_servo_layout_init(fpm_model *m)
   L->xf = L->integ = L->pade = L->F = L->V = -1;
   L->sampled = p->sample_rate > 0.0;
   if (!L->sampled) {
-    if (p->tau_f > 0.0)
-      L->xf = L->nx++;
-    if (p->ki > 0.0)
-      L->integ = L->nx++;
+    if (p->tau_f > 0.0) L->xf = L->nx++;
+    if (p->ki > 0.0) L->integ = L->nx++;
     if (p->loop_delay > 0.0) {
       L->pade = L->nx;
       L->npade = p->pade_order;
@@ -58,25 +56,31 @@ void fpm_servo_layout_init(fpm_model *m)
       pade_coefficients(L->npade, L);
     }
   }
-  if (p->tau_a > 0.0)
-    L->F = L->nx++;
-  if (p->pzt_enabled && p->tau_v > 0.0)
-    L->V = L->nx++;
+  if (p->tau_a > 0.0) L->F = L->nx++;
+  if (p->pzt_enabled && p->tau_v > 0.0) L->V = L->nx++;
   L->friction = p->friction_viscous != 0.0 || p->friction_coulomb != 0.0 ||
-                p->slider_disturbance[0] != 0.0 || p->slider_disturbance[1] != 0.0 ||
-                p->slider_disturbance[2] != 0.0;
+    p->slider_disturbance[0] != 0.0 || p->slider_disturbance[1] != 0.0 ||
+    p->slider_disturbance[2] != 0.0;
   L->ideal = L->nx == 0 && !L->friction && !L->sampled && p->force_unlimited;
 }
 
-int fpm_model_servo_states(const fpm_model *m) { return m->sv.nx; }
-int fpm_model_has_rail_forces(const fpm_model *m) { return m->sv.friction; }
-int fpm_model_servo_extended(const fpm_model *m) { return !m->sv.ideal; }
+int fpm_model_servo_states(const fpm_model *m)
+{
+  return m->sv.nx;
+}
+int fpm_model_has_rail_forces(const fpm_model *m)
+{
+  return m->sv.friction;
+}
+int fpm_model_servo_extended(const fpm_model *m)
+{
+  return !m->sv.ideal;
+}
 
 int fpm_params_servo_extended(const fpm_params *p)
 {
   fpm_model *m = calloc(1, sizeof *m);
-  if (!m)
-    return 1;
+  if (!m) return 1;
   m->p = *p;
   fpm_servo_layout_init(m);
   int ext = !m->sv.ideal;
@@ -145,11 +149,10 @@ static void chain_force(const fpm_model *m, int i, double e, double ed, const do
   double c;
   if (hold) {
     c = hold[i];
-    lock = NULL;   /* constant between samples: clamped by its value */
+    lock = NULL; /* constant between samples: clamped by its value */
   } else {
     c = pid_command(m, e, ed, x, xd);
-    if (L->pade >= 0)
-      c = pade_output(m, c, x + L->pade, xd + L->pade);
+    if (L->pade >= 0) c = pade_output(m, c, x + L->pade, xd + L->pade);
   }
   u->F_cmd[i] = c;
   if (p->force_unlimited)
@@ -171,23 +174,21 @@ static void chain_force(const fpm_model *m, int i, double e, double ed, const do
 /* Rail friction and drag on slider i (§2). */
 static double rail_force(const fpm_params *p, int i, double rhod)
 {
-  return -p->friction_viscous * rhod -
-         p->friction_coulomb * tanh(rhod / p->friction_velocity) + p->slider_disturbance[i];
+  return -p->friction_viscous * rhod - p->friction_coulomb * tanh(rhod / p->friction_velocity) +
+    p->slider_disturbance[i];
 }
 
 /* The voltage clamp of chain i as the lock has it. */
 static void lock_voltage(const fpm_model *m, int i, int side, fpm_inputs *u)
 {
-  if (!m->p.pzt_enabled || !m->p.saturate)
-    return;
+  if (!m->p.pzt_enabled || !m->p.saturate) return;
   u->saturated[i] = side != 0;
   u->V[i] = side ? side * m->p.v_max : u->V_cmd[i];
 }
 
 void fpm_servo_eval_clamped(const fpm_model *m, const double rho_d[3], const double rhod_d[3],
-                            const double *q, const double *qd, const double *x,
-                            const double *hold, const fpm_clamps *lock, fpm_inputs *u,
-                            double *xdot)
+                            const double *q, const double *qd, const double *x, const double *hold,
+                            const fpm_clamps *lock, fpm_inputs *u, double *xdot)
 {
   const fpm_servo_layout *L = &m->sv;
   /* V_cmd, its clamp and the ideal force first; the terms of the servo as
@@ -195,21 +196,19 @@ void fpm_servo_eval_clamped(const fpm_model *m, const double rho_d[3], const dou
   fpm_inputs_eval(m, rho_d, rhod_d, q, qd, u);
   for (int i = 0; lock && i < 3; i++)
     lock_voltage(m, i, lock->V[i], u);
-  if (L->ideal && !hold)
-    return;
+  if (L->ideal && !hold) return;
   for (int i = 0; i < 3; i++) {
     double xd[FPM_NX_MAX] = {0};
     const double *xi = x ? x + i * L->nx : NULL;
     double e = rho_d[i] - q[FPM_Q_RHO(i)], ed = rhod_d[i] - qd[FPM_Q_RHO(i)];
     chain_force(m, i, e, ed, xi, hold, lock ? &lock->F[i] : NULL, u, xd);
     if (L->V >= 0) {
-      double Vc = u->V[i];   /* the clamped command */
+      double Vc = u->V[i]; /* the clamped command */
       u->V[i] = xi[L->V];
       xd[L->V] = (Vc - u->V[i]) / m->p.tau_v;
     }
     u->F_rail[i] = L->friction ? rail_force(&m->p, i, qd[FPM_Q_RHO(i)]) : 0.0;
-    if (xdot)
-      memcpy(xdot + i * L->nx, xd, sizeof(double) * (size_t)L->nx);
+    if (xdot) memcpy(xdot + i * L->nx, xd, sizeof(double) * (size_t)L->nx);
   }
 }
 
@@ -230,9 +229,8 @@ void fpm_clamps_of(const fpm_model *m, const fpm_inputs *u, fpm_clamps *c)
 
 /* ---- tangent ------------------------------------------------------------- */
 
-static double pid_tangent(const fpm_model *m, double e, double ed, const double *x,
-                          double de, double ded, const double *dx, const fpm_model_dot *md,
-                          double *dxd)
+static double pid_tangent(const fpm_model *m, double e, double ed, const double *x, double de,
+                          double ded, const double *dx, const fpm_model_dot *md, double *dxd)
 {
   const fpm_servo_layout *L = &m->sv;
   const fpm_params *p = &m->p;
@@ -300,10 +298,9 @@ void fpm_servo_tangent(const fpm_model *m, const double rho_d[3], const double r
     const double *xi = x ? x + i * L->nx : NULL, *dxi = dx ? dx + i * L->nx : NULL;
     double e = rho_d[i] - q[FPM_Q_RHO(i)], ed = rhod_d[i] - qd[FPM_Q_RHO(i)];
     double c = pid_tangent(m, e, ed, xi, -dq[FPM_Q_RHO(i)], -dqd[FPM_Q_RHO(i)], dxi, md, dxd);
-    if (L->pade >= 0)
-      c = pade_tangent(m, c, dxi + L->pade, dxd + L->pade);
+    if (L->pade >= 0) c = pade_tangent(m, c, dxi + L->pade, dxd + L->pade);
     du->F_cmd[i] = c;
-    double dbar = u->force_saturated[i] ? 0.0 : c;   /* a clamped force does not move */
+    double dbar = u->force_saturated[i] ? 0.0 : c; /* a clamped force does not move */
     if (L->F >= 0) {
       du->F[i] = dxi[L->F];
       dxd[L->F] = (dbar - dxi[L->F]) / p->tau_a;
@@ -314,39 +311,35 @@ void fpm_servo_tangent(const fpm_model *m, const double rho_d[3], const double r
     du->F_rail[i] = 0.0;
     if (L->friction) {
       double rd = qd[FPM_Q_RHO(i)], th = tanh(rd / p->friction_velocity);
-      du->F_rail[i] = -(p->friction_viscous +
-                        p->friction_coulomb * (1.0 - th * th) / p->friction_velocity) *
-                      dqd[FPM_Q_RHO(i)];
+      du->F_rail[i] =
+        -(p->friction_viscous + p->friction_coulomb * (1.0 - th * th) / p->friction_velocity) *
+        dqd[FPM_Q_RHO(i)];
     }
-    if (dxdot)
-      memcpy(dxdot + i * L->nx, dxd, sizeof(double) * (size_t)L->nx);
+    if (dxdot) memcpy(dxdot + i * L->nx, dxd, sizeof(double) * (size_t)L->nx);
   }
 }
 
 /* ---- public entries ----------------------------------------------------- */
 
-fpm_status fpm_model_servo_inputs(const fpm_model *m, double t, const double *q,
-                                  const double *qdot, const double *x, const double *hold,
-                                  fpm_inputs *u, fpm_error *err)
+fpm_status fpm_model_servo_inputs(const fpm_model *m, double t, const double *q, const double *qdot,
+                                  const double *x, const double *hold, fpm_inputs *u,
+                                  fpm_error *err)
 {
   double rd[3], rdd[3];
   fpm_status st = fpm_model_desired_sliders(m, t, rd, rdd, err);
-  if (st == FPM_OK)
-    fpm_servo_eval(m, rd, rdd, q, qdot, x, hold, u, NULL);
+  if (st == FPM_OK) fpm_servo_eval(m, rd, rdd, q, qdot, x, hold, u, NULL);
   return st;
 }
 
-fpm_status fpm_model_servo_initial(const fpm_model *m, const double *q, double *x,
-                                   fpm_error *err)
+fpm_status fpm_model_servo_initial(const fpm_model *m, const double *q, double *x, fpm_error *err)
 {
   const fpm_servo_layout *L = &m->sv;
   double rd[3], rdd[3];
   memset(x, 0, sizeof(double) * (size_t)(3 * L->nx));
-  if (L->xf < 0)
-    return FPM_OK;
+  if (L->xf < 0) return FPM_OK;
   fpm_status st = fpm_model_desired_sliders(m, 0.0, rd, rdd, err);
   for (int i = 0; st == FPM_OK && i < 3; i++)
-    x[i * L->nx + L->xf] = rd[i] - q[FPM_Q_RHO(i)];   /* x_f(0) = e(0) */
+    x[i * L->nx + L->xf] = rd[i] - q[FPM_Q_RHO(i)]; /* x_f(0) = e(0) */
   return st;
 }
 
@@ -368,10 +361,22 @@ typedef struct {
   double v, d;
 } dual;
 
-static dual dmul(dual a, dual b) { return (dual){a.v * b.v, a.d * b.v + a.v * b.d}; }
-static dual ddiv(dual a, dual b) { return (dual){a.v / b.v, (a.d - a.v / b.v * b.d) / b.v}; }
-static dual dadd(dual a, dual b) { return (dual){a.v + b.v, a.d + b.d}; }
-static dual dconst(double v) { return (dual){v, 0.0}; }
+static dual dmul(dual a, dual b)
+{
+  return (dual){a.v * b.v, a.d * b.v + a.v * b.d};
+}
+static dual ddiv(dual a, dual b)
+{
+  return (dual){a.v / b.v, (a.d - a.v / b.v * b.d) / b.v};
+}
+static dual dadd(dual a, dual b)
+{
+  return (dual){a.v + b.v, a.d + b.d};
+}
+static dual dconst(double v)
+{
+  return (dual){v, 0.0};
+}
 
 typedef struct {
   int nx;
@@ -430,8 +435,7 @@ static void build_linear(const fpm_model *m, const dual *g, dual_lin *S)
   memset(Cu, 0, sizeof Cu);
   S->nx = L->nx;
   pid_linear(m, g, S, Cu, Du);
-  if (L->pade >= 0)
-    pade_linear(m, S, Cu, Du);
+  if (L->pade >= 0) pade_linear(m, S, Cu, Du);
   if (L->F >= 0) {
     for (int c = 0; c < L->nx; c++)
       S->A[L->F][c] = dmul(Cu[c], dconst(1.0 / p->tau_a));
@@ -443,7 +447,7 @@ static void build_linear(const fpm_model *m, const dual *g, dual_lin *S)
     memcpy(S->C[0], Cu, sizeof(dual) * (size_t)L->nx);
     memcpy(S->D[0], Du, sizeof Du);
   }
-  dual nkf = {-g[G_KF].v, -g[G_KF].d};   /* V_cmd = −k_f s */
+  dual nkf = {-g[G_KF].v, -g[G_KF].d}; /* V_cmd = −k_f s */
   if (L->V >= 0) {
     dual it = ddiv(dconst(1.0), g[G_TV]);
     S->A[L->V][L->V] = (dual){-it.v, -it.d};

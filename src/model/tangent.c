@@ -20,7 +20,7 @@ static void geom_tangent(const fpm_model *m, const fpm_chain_state *s, const fpm
 {
   const int r = m->r;
   double db = ds->u[1];
-  dg->sn = -g->cs * db;   /* sn = sin(α − β) */
+  dg->sn = -g->cs * db; /* sn = sin(α − β) */
   dg->cs = g->sn * db;
   dg->sb = g->cb * db;
   dg->cb = -g->sb * db;
@@ -69,8 +69,7 @@ static void mass_tangent(const fpm_model *m, const fpm_chain_geom *g, const fpm_
 
 static void velocity_terms_tangent(const fpm_model *m, const fpm_chain_state *s,
                                    const fpm_chain_geom *g, const fpm_chain_state *ds,
-                                   const fpm_chain_geom *dg, const fpm_model_dot *md,
-                                   double *dh)
+                                   const fpm_chain_geom *dg, const fpm_model_dot *md, double *dh)
 {
   const int r = m->r;
   double l = m->l, mm = m->m, dm = md->m, ml = mm * l, dml = dm * l;
@@ -83,35 +82,33 @@ static void velocity_terms_tangent(const fpm_model *m, const fpm_chain_state *s,
   dh[0] = -(dcs * bd * A + cs * dbd * A + cs * bd * dA);
   /* h1 = cs m ρ̇ E1d */
   dh[1] = dcs * mm * rd * g->E1d + cs * dm * rd * g->E1d + cs * mm * drd * g->E1d +
-          cs * mm * rd * dg->E1d;
+    cs * mm * rd * dg->E1d;
   /* h_j = −cs m e_j ρ̇ β̇ */
   double dP = dcs * mm * rd * bd + cs * dm * rd * bd + cs * mm * drd * bd + cs * mm * rd * dbd;
   for (int j = 0; j < r; j++)
     dh[2 + j] = -m->mi.e[j] * dP;
 
-  if (m->p.kinetic_energy != FPM_KE_FULL)
-    return;
+  if (m->p.kinetic_energy != FPM_KE_FULL) return;
   /* h0 += −sn m W1 β̇² − cs m E1d β̇ */
   dh[0] -= dsn * mm * g->W1 * bd * bd + sn * dm * g->W1 * bd * bd + sn * mm * dg->W1 * bd * bd +
-           2.0 * sn * mm * g->W1 * bd * dbd;
+    2.0 * sn * mm * g->W1 * bd * dbd;
   dh[0] -= dcs * mm * g->E1d * bd + cs * dm * g->E1d * bd + cs * mm * dg->E1d * bd +
-           cs * mm * g->E1d * dbd;
+    cs * mm * g->E1d * dbd;
   /* h1 += 2 m W2d β̇ − cs m E1d ρ̇ */
   dh[1] += 2.0 * (dm * g->W2d * bd + mm * dg->W2d * bd + mm * g->W2d * dbd);
   dh[1] -= dcs * mm * g->E1d * rd + cs * dm * g->E1d * rd + cs * mm * dg->E1d * rd +
-           cs * mm * g->E1d * drd;
+    cs * mm * g->E1d * drd;
   /* h_j += −m (M̂η)_j β̇² + cs m e_j ρ̇ β̇ */
   for (int j = 0; j < r; j++)
-    dh[2 + j] += -(dm * g->Meta[j] * bd * bd + mm * dg->Meta[j] * bd * bd +
-                   2.0 * mm * g->Meta[j] * bd * dbd) +
-                 m->mi.e[j] * dP;
+    dh[2 + j] +=
+      -(dm * g->Meta[j] * bd * bd + mm * dg->Meta[j] * bd * bd + 2.0 * mm * g->Meta[j] * bd * dbd) +
+      m->mi.e[j] * dP;
 }
 
 static void constraint_tangent(const fpm_model *m, int i, const fpm_chain_state *s,
                                const double Xd[3], const fpm_chain_geom *g,
-                               const fpm_chain_state *ds, const double dX[3],
-                               const double dXd[3], const fpm_chain_geom *dg,
-                               fpm_chain_dterms *dt)
+                               const fpm_chain_state *ds, const double dX[3], const double dXd[3],
+                               const fpm_chain_geom *dg, fpm_chain_dterms *dt)
 {
   const int nc = 2 + m->r;
   double l = m->l, R = m->R, w = g->w, wd = g->wd, sb = g->sb, cb = g->cb;
@@ -136,17 +133,17 @@ static void constraint_tangent(const fpm_model *m, int i, const fpm_chain_state 
   double bx = l * cb - w * sb, by = l * sb + w * cb;
   double dbx = l * dcb - dw * sb - w * dsb, dby = l * dsb + dw * cb + w * dcb;
   dt->dbias[0] = -2.0 * bd * dbd * bx - bd * bd * dbx -
-                 2.0 * (dbd * wd * cb + bd * dwd * cb + bd * wd * dcb) +
-                 2.0 * pd * dpd * R * g->cth + pd * pd * R * dg->cth;
+    2.0 * (dbd * wd * cb + bd * dwd * cb + bd * wd * dcb) + 2.0 * pd * dpd * R * g->cth +
+    pd * pd * R * dg->cth;
   dt->dbias[1] = -2.0 * bd * dbd * by - bd * bd * dby -
-                 2.0 * (dbd * wd * sb + bd * dwd * sb + bd * wd * dsb) +
-                 2.0 * pd * dpd * R * g->sth + pd * pd * R * dg->sth;
+    2.0 * (dbd * wd * sb + bd * dwd * sb + bd * wd * dsb) + 2.0 * pd * dpd * R * g->sth +
+    pd * pd * R * dg->sth;
 }
 
 void fpm_chain_tangent(const fpm_model *m, int i, const fpm_chain_state *s,
-                       const fpm_chain_terms *ct, const fpm_chain_state *ds,
-                       const double dX[3], const double Xd[3], const double dXd[3], double V,
-                       double dF, double dV, const fpm_model_dot *md, fpm_chain_dterms *dt)
+                       const fpm_chain_terms *ct, const fpm_chain_state *ds, const double dX[3],
+                       const double Xd[3], const double dXd[3], double V, double dF, double dV,
+                       const fpm_model_dot *md, fpm_chain_dterms *dt)
 {
   const int r = m->r;
   double dh[FPM_NC_MAX];
@@ -162,7 +159,7 @@ void fpm_chain_tangent(const fpm_model *m, int i, const fpm_chain_state *s,
     for (int k = 0; k < r; k++)
       dk += m->K[j][k] * (md->EI_rel * s->u[2 + k] + ds->u[2 + k]);
     dt->df[2 + j] = md->c_pzt * V * m->ddpsi[j] + m->c_pzt * dV * m->ddpsi[j] +
-                    m->c_pzt * V * md->ddpsi[j] - dh[2 + j] - dk;
+      m->c_pzt * V * md->ddpsi[j] - dh[2 + j] - dk;
   }
 }
 
@@ -194,23 +191,20 @@ void fpm_chain_rates_tangent(const fpm_model *m, int i, const fpm_chain_geom *g,
   double dn0 = -cb * dbeta, dn1 = -sb * dbeta;
   double dg0 = -m->l * cb * dbeta - dw * cb + w * sb * dbeta;
   double dg1 = -m->l * sb * dbeta - dw * sb - w * cb * dbeta;
-  double v[2] = {dvc0 - dwd * (-sb) - wd * dn0 - dg0 * bd,
-                 dvc1 - dwd * cb - wd * dn1 - dg1 * bd};
+  double v[2] = {dvc0 - dwd * (-sb) - wd * dn0 - dg0 * bd, dvc1 - dwd * cb - wd * dn1 - dg1 * bd};
   fpm_chain_solve_dependent_g(m, i, g, v, out);
 }
 
 void fpm_inputs_tangent(const fpm_model *m, const double rho_d[3], const double rhod_d[3],
-                        const fpm_inputs *u, const double *q, const double *qd,
-                        const double *dq, const double *dqd, const fpm_model_dot *md,
-                        double dF[3], double dV[3])
+                        const fpm_inputs *u, const double *q, const double *qd, const double *dq,
+                        const double *dqd, const fpm_model_dot *md, double dF[3], double dV[3])
 {
   const int r = m->r;
   for (int i = 0; i < 3; i++) {
     double e = rho_d[i] - q[FPM_Q_RHO(i)], ed = rhod_d[i] - qd[FPM_Q_RHO(i)];
     dF[i] = md->kp * e - m->p.kp * dq[FPM_Q_RHO(i)] + md->kd * ed - m->p.kd * dqd[FPM_Q_RHO(i)];
     dV[i] = 0.0;
-    if (!m->p.pzt_enabled || u->saturated[i])
-      continue;   /* a clamped voltage does not move */
+    if (!m->p.pzt_enabled || u->saturated[i]) continue; /* a clamped voltage does not move */
     double v = 0.0, dv = 0.0;
     for (int j = 0; j < r; j++) {
       v += m->dpsi[j] * qd[FPM_Q_ETA(r, i, j)];

@@ -149,19 +149,17 @@ static fpm_status ip_options(IpoptProblem nlp, const fpm_opt_settings *st, fpm_e
   /* Ipopt needs constr_viol_tol > 0. */
   double ctol = fmax(st->ctol, 1e-14);
   int ok = ip_str(nlp, "sb", "yes") /* no banner */
-           && ip_int(nlp, "print_level", 0)
-           && ip_str(nlp, "hessian_approximation", "limited-memory")
-           && ip_num(nlp, "tol", ip_tol(st))
-           && ip_num(nlp, "constr_viol_tol", ctol)
-           /* "acceptable" must not mean more infeasible than ctol */
-           && ip_num(nlp, "acceptable_constr_viol_tol", ctol)
-           /* every iteration costs at least one evaluation */
-           && ip_int(nlp, "max_iter", st->max_evals)
-           /* evaluate inside the user's bounds only, as NLopt does: the
+    && ip_int(nlp, "print_level", 0) && ip_str(nlp, "hessian_approximation", "limited-memory") &&
+    ip_num(nlp, "tol", ip_tol(st)) &&
+    ip_num(nlp, "constr_viol_tol", ctol)
+    /* "acceptable" must not mean more infeasible than ctol */
+    && ip_num(nlp, "acceptable_constr_viol_tol", ctol)
+    /* every iteration costs at least one evaluation */
+    && ip_int(nlp, "max_iter", st->max_evals)
+    /* evaluate inside the user's bounds only, as NLopt does: the
             * model may be undefined outside them */
-           && ip_num(nlp, "bound_relax_factor", 0.0);
-  if (!ok)
-    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "optimizer: Ipopt rejected an option");
+    && ip_num(nlp, "bound_relax_factor", 0.0);
+  if (!ok) return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "optimizer: Ipopt rejected an option");
   return FPM_OK;
 }
 
@@ -230,7 +228,7 @@ static fpm_status ip_finish(enum ApplicationReturnStatus rc, const ip_data *d, f
 static fpm_status ip_run(fpm_opt_scaled *s, const fpm_opt_settings *st, unsigned long seed,
                          fpm_opt_run *out, fpm_error *err)
 {
-  (void)seed;   /* deterministic */
+  (void)seed; /* deterministic */
   Number xl[FPM_OPT_MAX_VARS], xu[FPM_OPT_MAX_VARS], gl[FPM_OPT_MAX_CONS], gu[FPM_OPT_MAX_CONS];
   Number u[FPM_OPT_MAX_VARS], g[FPM_OPT_MAX_CONS], mult_g[FPM_OPT_MAX_CONS];
   Number mult_l[FPM_OPT_MAX_VARS], mult_u[FPM_OPT_MAX_VARS];
@@ -251,7 +249,8 @@ static fpm_status ip_run(fpm_opt_scaled *s, const fpm_opt_settings *st, unsigned
     rc = IpoptSolve(nlp, u, g, &obj, mult_g, mult_l, mult_u, &d);
     status = ip_finish(rc, &d, out, err);
     /* Its multipliers, at its final point (mult_g for g ≤ 0, z_L, z_U). */
-    out->have_mult = status == FPM_OK && (rc == Solve_Succeeded || rc == Solved_To_Acceptable_Level);
+    out->have_mult =
+      status == FPM_OK && (rc == Solve_Succeeded || rc == Solved_To_Acceptable_Level);
     memcpy(out->u_final, u, (size_t)s->n * sizeof *u);
     memcpy(out->mult_c, mult_g, (size_t)s->m * sizeof *mult_g);
     memcpy(out->mult_lb, mult_l, (size_t)s->n * sizeof *mult_l);
@@ -263,7 +262,10 @@ static fpm_status ip_run(fpm_opt_scaled *s, const fpm_opt_settings *st, unsigned
 
 /* ---- the driver ----------------------------------------------------------- */
 
-static int ip_knows(const char *algorithm) { return strcmp(algorithm, "IPOPT") == 0; }
+static int ip_knows(const char *algorithm)
+{
+  return strcmp(algorithm, "IPOPT") == 0;
+}
 
 static fpm_status ip_check(const fpm_opt_problem *p, const fpm_opt_settings *st, int *want_grad,
                            fpm_error *err)
@@ -271,14 +273,14 @@ static fpm_status ip_check(const fpm_opt_problem *p, const fpm_opt_settings *st,
   (void)p;
   (void)st;
   (void)err;
-  *want_grad = 1;   /* first derivatives; the Hessian is approximated (L-BFGS) */
+  *want_grad = 1; /* first derivatives; the Hessian is approximated (L-BFGS) */
   return FPM_OK;
 }
 
 static int ip_restartable(const char *algorithm)
 {
   (void)algorithm;
-  return 0;   /* its restoration phase handles infeasible stops itself */
+  return 0; /* its restoration phase handles infeasible stops itself */
 }
 
 const fpm_opt_driver fpm_opt_ipopt_driver = {"Ipopt", ip_knows, ip_check, ip_restartable, ip_run};

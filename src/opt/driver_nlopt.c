@@ -55,13 +55,21 @@ static int nl_knows(const char *name)
 static int nl_inequalities_ok(nlopt_algorithm a)
 {
   switch (a) {
-  case NLOPT_LD_MMA: case NLOPT_LD_CCSAQ: case NLOPT_LD_SLSQP: case NLOPT_LN_COBYLA:
-  case NLOPT_GN_ISRES: case NLOPT_GN_ORIG_DIRECT: case NLOPT_GN_ORIG_DIRECT_L:
-  case NLOPT_GN_AGS: case NLOPT_AUGLAG: case NLOPT_AUGLAG_EQ: case NLOPT_LN_AUGLAG:
-  case NLOPT_LD_AUGLAG: case NLOPT_LN_AUGLAG_EQ: case NLOPT_LD_AUGLAG_EQ:
-    return 1;
-  default:
-    return 0;
+  case NLOPT_LD_MMA:
+  case NLOPT_LD_CCSAQ:
+  case NLOPT_LD_SLSQP:
+  case NLOPT_LN_COBYLA:
+  case NLOPT_GN_ISRES:
+  case NLOPT_GN_ORIG_DIRECT:
+  case NLOPT_GN_ORIG_DIRECT_L:
+  case NLOPT_GN_AGS:
+  case NLOPT_AUGLAG:
+  case NLOPT_AUGLAG_EQ:
+  case NLOPT_LN_AUGLAG:
+  case NLOPT_LD_AUGLAG:
+  case NLOPT_LN_AUGLAG_EQ:
+  case NLOPT_LD_AUGLAG_EQ: return 1;
+  default: return 0;
   }
 }
 
@@ -72,8 +80,14 @@ static int nl_needs_local(nlopt_algorithm a)
 }
 
 /* NLopt's naming: G… global (finite box), .D… uses gradients. */
-static int nl_global(nlopt_algorithm a) { return nlopt_algorithm_to_string(a)[0] == 'G'; }
-static int nl_uses_grad(nlopt_algorithm a) { return nlopt_algorithm_to_string(a)[1] == 'D'; }
+static int nl_global(nlopt_algorithm a)
+{
+  return nlopt_algorithm_to_string(a)[0] == 'G';
+}
+static int nl_uses_grad(nlopt_algorithm a)
+{
+  return nlopt_algorithm_to_string(a)[1] == 'D';
+}
 
 static fpm_status nl_check_local(const fpm_opt_settings *st, int *want_grad, fpm_error *err)
 {
@@ -93,7 +107,8 @@ static fpm_status nl_check_box(const fpm_opt_problem *p, const char *name, fpm_e
     if (!isfinite(p->lb[i]) || !isfinite(p->ub[i]))
       return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
                            "optimizer: the global algorithm %s needs finite bounds on every "
-                           "variable; variable %d has [%g, %g]", name, i, p->lb[i], p->ub[i]);
+                           "variable; variable %d has [%g, %g]",
+                           name, i, p->lb[i], p->ub[i]);
   return FPM_OK;
 }
 
@@ -109,7 +124,8 @@ static fpm_status nl_check(const fpm_opt_problem *p, const fpm_opt_settings *st,
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
                          "optimizer: %s handles bound constraints only, but the problem has %d "
                          "inequality constraint%s; use LD_SLSQP, LD_MMA, LD_CCSAQ, LN_COBYLA, "
-                         "GN_ISRES or IPOPT", st->algorithm, p->m, p->m == 1 ? "" : "s");
+                         "GN_ISRES or IPOPT",
+                         st->algorithm, p->m, p->m == 1 ? "" : "s");
   if (nl_global(a) && (status = nl_check_box(p, st->algorithm, err))) return status;
   if (nl_needs_local(a)) return nl_check_local(st, want_grad, err);
   *want_grad = nl_uses_grad(a);
@@ -118,7 +134,10 @@ static fpm_status nl_check(const fpm_opt_problem *p, const fpm_opt_settings *st,
 
 /* ---- callbacks ------------------------------------------------------------ */
 
-static double nl_penalty(const fpm_opt_scaled *s) { return fmax(NL_PENALTY_FLOOR, 10 * s->big); }
+static double nl_penalty(const fpm_opt_scaled *s)
+{
+  return fmax(NL_PENALTY_FLOOR, 10 * s->big);
+}
 
 /* Evaluate at u; after a stop request, NLopt is told to stop and gets the
  * penalty until it does. */

@@ -28,8 +28,8 @@ enum { MAXC = FPM_OPT_MAX_CONS + 2 * FPM_OPT_MAX_VARS };
  * upper bound, −e_i for a lower one; col[k] says which. */
 typedef struct {
   int n, na;
-  int kind[MAXC], index[MAXC];   /* 0 constraint j, 1 upper bound i, 2 lower bound i */
-  double a[FPM_OPT_MAX_VARS * MAXC];   /* n × na, column-major */
+  int kind[MAXC], index[MAXC];       /* 0 constraint j, 1 upper bound i, 2 lower bound i */
+  double a[FPM_OPT_MAX_VARS * MAXC]; /* n × na, column-major */
 } active_set;
 
 static void add_column(active_set *A, int kind, int index, const double *col)
@@ -40,8 +40,8 @@ static void add_column(active_set *A, int kind, int index, const double *col)
   memcpy(A->a + (size_t)k * A->n, col, (size_t)A->n * sizeof *col);
 }
 
-static void build(const fpm_opt_problem *p, const fpm_opt_result *r, const double *cjac,
-                  double tol, fpm_opt_kkt *k, active_set *A)
+static void build(const fpm_opt_problem *p, const fpm_opt_result *r, const double *cjac, double tol,
+                  fpm_opt_kkt *k, active_set *A)
 {
   double col[FPM_OPT_MAX_VARS];
   A->n = p->n;
@@ -49,7 +49,8 @@ static void build(const fpm_opt_problem *p, const fpm_opt_result *r, const doubl
   for (int j = 0; j < p->m; j++) {
     k->active_c[j] = fabs(r->c[j] / p->c_scale[j]) <= tol;
     if (!k->active_c[j]) continue;
-    for (int i = 0; i < p->n; i++) col[i] = cjac[j * p->n + i] * p->x_scale[i] / p->c_scale[j];
+    for (int i = 0; i < p->n; i++)
+      col[i] = cjac[j * p->n + i] * p->x_scale[i] / p->c_scale[j];
     add_column(A, 0, j, col);
   }
   for (int i = 0; i < p->n; i++) {
@@ -70,9 +71,11 @@ static int solve_passive(const active_set *A, const int *P, int np, const double
   double B[FPM_OPT_MAX_VARS * MAXC], b[MAXC > FPM_OPT_MAX_VARS ? MAXC : FPM_OPT_MAX_VARS];
   double sv[MAXC];
   lapack_int rank, n = A->n, ldb = n > np ? n : np;
-  for (int c = 0; c < np; c++) memcpy(B + (size_t)c * n, A->a + (size_t)P[c] * n, (size_t)n * sizeof *B);
+  for (int c = 0; c < np; c++)
+    memcpy(B + (size_t)c * n, A->a + (size_t)P[c] * n, (size_t)n * sizeof *B);
   memcpy(b, rhs, (size_t)n * sizeof *b);
-  for (int i = n; i < ldb; i++) b[i] = 0.0;
+  for (int i = n; i < ldb; i++)
+    b[i] = 0.0;
   if (LAPACKE_dgelsd(LAPACK_COL_MAJOR, n, np, 1, B, n, b, ldb, sv, 1e-12, &rank) != 0) return -1;
   memcpy(y, b, (size_t)np * sizeof *y);
   return 0;
@@ -88,19 +91,22 @@ static int nnls(const active_set *A, const double *rhs, double *y)
     /* The gradient of ½‖rhs − a y‖²: w = aᵀ (rhs − a y). */
     for (int i = 0; i < A->n; i++) {
       r[i] = rhs[i];
-      for (int c = 0; c < A->na; c++) r[i] -= A->a[(size_t)c * A->n + i] * y[c];
+      for (int c = 0; c < A->na; c++)
+        r[i] -= A->a[(size_t)c * A->n + i] * y[c];
     }
     int best = -1;
     for (int c = 0; c < A->na; c++) {
       w[c] = 0.0;
-      for (int i = 0; i < A->n; i++) w[c] += A->a[(size_t)c * A->n + i] * r[i];
+      for (int i = 0; i < A->n; i++)
+        w[c] += A->a[(size_t)c * A->n + i] * r[i];
       if (!in[c] && w[c] > 1e-14 && (best < 0 || w[c] > w[best])) best = c;
     }
-    if (best < 0) return 0;   /* optimal */
+    if (best < 0) return 0; /* optimal */
     in[best] = 1;
     for (;;) {
       np = 0;
-      for (int c = 0; c < A->na; c++) if (in[c]) P[np++] = c;
+      for (int c = 0; c < A->na; c++)
+        if (in[c]) P[np++] = c;
       if (solve_passive(A, P, np, rhs, z) != 0) return -1;
       double alpha = 1.0;
       int neg = 0;
@@ -111,7 +117,8 @@ static int nnls(const active_set *A, const double *rhs, double *y)
           if (a < alpha) alpha = a;
         }
       if (!neg) {
-        for (int q = 0; q < np; q++) y[P[q]] = z[q];
+        for (int q = 0; q < np; q++)
+          y[P[q]] = z[q];
         break;
       }
       for (int q = 0; q < np; q++) {
@@ -132,7 +139,8 @@ static double residual(const active_set *A, const double *gF, const double *y)
   double rr = 0.0, gg = 0.0;
   for (int i = 0; i < A->n; i++) {
     double v = gF[i];
-    for (int c = 0; c < A->na; c++) v += A->a[(size_t)c * A->n + i] * y[c];
+    for (int c = 0; c < A->na; c++)
+      v += A->a[(size_t)c * A->n + i] * y[c];
     rr += v * v;
     gg += gF[i] * gF[i];
   }
@@ -155,18 +163,21 @@ fpm_status fpm_opt_kkt_solve(const fpm_opt_problem *p, const fpm_opt_result *r, 
     /* The optimizer's own (Ipopt's), taken as they come. */
     for (int c = 0; c < A.na; c++) {
       int i = A.index[c];
-      y[c] = A.kind[c] == 0   ? r->mult_c[i] * p->c_scale[i] / p->f_scale
-             : A.kind[c] == 1 ? r->mult_ub[i] * p->x_scale[i] / p->f_scale
-                              : r->mult_lb[i] * p->x_scale[i] / p->f_scale;
+      y[c] = A.kind[c] == 0 ? r->mult_c[i] * p->c_scale[i] / p->f_scale
+        : A.kind[c] == 1    ? r->mult_ub[i] * p->x_scale[i] / p->f_scale
+                            : r->mult_lb[i] * p->x_scale[i] / p->f_scale;
     }
   } else if (A.na > 0 && nnls(&A, rhs, y) != 0) {
     return fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "optimizer: the KKT least squares failed");
   }
   for (int c = 0; c < A.na; c++) {
     int i = A.index[c];
-    if (A.kind[c] == 0) k->mult_c[i] = y[c] * p->f_scale / p->c_scale[i];
-    else if (A.kind[c] == 1) k->mult_ub[i] = y[c] * p->f_scale / p->x_scale[i];
-    else k->mult_lb[i] = y[c] * p->f_scale / p->x_scale[i];
+    if (A.kind[c] == 0)
+      k->mult_c[i] = y[c] * p->f_scale / p->c_scale[i];
+    else if (A.kind[c] == 1)
+      k->mult_ub[i] = y[c] * p->f_scale / p->x_scale[i];
+    else
+      k->mult_lb[i] = y[c] * p->f_scale / p->x_scale[i];
   }
   k->nactive = A.na;
   k->residual = residual(&A, gF, y);
@@ -184,20 +195,24 @@ int fpm_opt_kkt_step(const fpm_opt_problem *p, const fpm_opt_kkt *k, const doubl
   lapack_int rows = 0, n = p->n, rank;
   for (int j = 0; j < p->m; j++) {
     if (!k->active_c[j]) continue;
-    for (int i = 0; i < n; i++) J[rows + (size_t)i * MAXC] = cjac[j * n + i] * p->x_scale[i];
+    for (int i = 0; i < n; i++)
+      J[rows + (size_t)i * MAXC] = cjac[j * n + i] * p->x_scale[i];
     b[rows++] = -dc[j];
   }
   for (int i = 0; i < n; i++) {
     if (!k->active_ub[i] && !k->active_lb[i]) continue;
-    for (int q = 0; q < n; q++) J[rows + (size_t)q * MAXC] = q == i ? p->x_scale[i] : 0.0;
+    for (int q = 0; q < n; q++)
+      J[rows + (size_t)q * MAXC] = q == i ? p->x_scale[i] : 0.0;
     b[rows++] = k->active_ub[i] ? dub[i] : dlb[i];
   }
   memset(dx, 0, (size_t)n * sizeof *dx);
   if (rows == 0) return 0;
-  for (lapack_int r = rows; r < n; r++) b[r] = 0.0;
+  for (lapack_int r = rows; r < n; r++)
+    b[r] = 0.0;
   if (LAPACKE_dgelsd(LAPACK_COL_MAJOR, rows, n, 1, J, MAXC, b, rows > n ? rows : n, sv, 1e-12,
                      &rank) != 0)
     return 0;
-  for (int i = 0; i < n; i++) dx[i] = b[i] * p->x_scale[i];
+  for (int i = 0; i < n; i++)
+    dx[i] = b[i] * p->x_scale[i];
   return rows == n && rank == n;
 }

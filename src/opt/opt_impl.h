@@ -16,12 +16,12 @@
 typedef struct {
   const fpm_opt_problem *p; /* the user's (unscaled) problem */
   int n, m;
-  int want_grad;  /* the algorithm uses derivatives: every evaluation asks for
+  int want_grad; /* the algorithm uses derivatives: every evaluation asks for
                      them, so that f, ∇f, c and ∂c at one point cost one call */
-  int max_evals;  /* budget of this start */
-  double ctol;    /* accepted violation, scaled units */
+  int max_evals; /* budget of this start */
+  double ctol;   /* accepted violation, scaled units */
   double lb[FPM_OPT_MAX_VARS], ub[FPM_OPT_MAX_VARS]; /* scaled bounds (may be ±inf) */
-  double u0[FPM_OPT_MAX_VARS];                      /* scaled start */
+  double u0[FPM_OPT_MAX_VARS];                       /* scaled start */
 
   /* The last evaluation, scaled (valid when last_rc == FPM_EVAL_OK): drivers
    * read f, grad, c and cjac (m × n row-major, as NLopt wants it) here. */
@@ -33,13 +33,13 @@ typedef struct {
   double cjac[FPM_OPT_MAX_CONS * FPM_OPT_MAX_VARS];
 
   /* This start so far. */
-  int nevals;      /* calls of the user's eval */
-  int nfailed;     /* of which FPM_EVAL_FAILED (or non-finite output) */
-  int stopped;     /* FPM_EVAL_STOP seen: no further call of the user's eval */
-  double big;      /* largest |f|, |c_j| seen (scaled): base of NLopt's penalty */
-  int have_best;   /* best valid point: feasible first, then lowest f */
+  int nevals;    /* calls of the user's eval */
+  int nfailed;   /* of which FPM_EVAL_FAILED (or non-finite output) */
+  int stopped;   /* FPM_EVAL_STOP seen: no further call of the user's eval */
+  double big;    /* largest |f|, |c_j| seen (scaled): base of NLopt's penalty */
+  int have_best; /* best valid point: feasible first, then lowest f */
   double best_x[FPM_OPT_MAX_VARS], best_f, best_c[FPM_OPT_MAX_CONS]; /* unscaled */
-  double best_viol;  /* max_j max(c_j / c_scale_j, 0) */
+  double best_viol; /* max_j max(c_j / c_scale_j, 0) */
 
   double x[FPM_OPT_MAX_VARS]; /* scratch: the unscaled point */
 } fpm_opt_scaled;
@@ -68,7 +68,7 @@ int fpm_opt_scaled_eval(fpm_opt_scaled *s, const double *u, int need_grad);
  * its table and never tests names itself, so a third optimizer is one new
  * file (driver_X.c with its fpm_opt_X_driver) and one row of that table. */
 typedef struct {
-  const char *name;                     /* "NLopt", "Ipopt" */
+  const char *name; /* "NLopt", "Ipopt" */
   /* 1 if ALGORITHM is one of this driver's names. */
   int (*knows)(const char *algorithm);
   /* Can the algorithm of st (and its local optimizer) run p?  Sets
@@ -85,7 +85,7 @@ typedef struct {
                     fpm_opt_run *out, fpm_error *err);
 } fpm_opt_driver;
 
-extern const fpm_opt_driver fpm_opt_nlopt_driver;   /* driver_nlopt.c */
-extern const fpm_opt_driver fpm_opt_ipopt_driver;   /* driver_ipopt.c */
+extern const fpm_opt_driver fpm_opt_nlopt_driver; /* driver_nlopt.c */
+extern const fpm_opt_driver fpm_opt_ipopt_driver; /* driver_ipopt.c */
 
 #endif

@@ -42,7 +42,10 @@ static const fpm_opt_driver *driver_of(const char *algorithm)
   return NULL;
 }
 
-int fpm_opt_algorithm_known(const char *name) { return driver_of(name) != NULL; }
+int fpm_opt_algorithm_known(const char *name)
+{
+  return driver_of(name) != NULL;
+}
 
 /* ---- starts --------------------------------------------------------------- */
 
@@ -71,7 +74,10 @@ void fpm_opt_start_point(const fpm_opt_problem *p, unsigned seed, int k, double 
 
 /* ---- validation ----------------------------------------------------------- */
 
-static int positive(double v) { return isfinite(v) && v > 0; }
+static int positive(double v)
+{
+  return isfinite(v) && v > 0;
+}
 
 static fpm_status check_bounds(const fpm_opt_problem *p, fpm_error *err)
 {
@@ -80,15 +86,15 @@ static fpm_status check_bounds(const fpm_opt_problem *p, fpm_error *err)
     if (isnan(lb) || isnan(ub) || lb == HUGE_VAL || ub == -HUGE_VAL || lb > ub)
       return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
                            "optimizer: variable %d has bounds [%g, %g] (need lb <= ub, "
-                           "no NaN, lb < inf, ub > -inf)", i, lb, ub);
+                           "no NaN, lb < inf, ub > -inf)",
+                           i, lb, ub);
     if (!isfinite(x) || x < lb || x > ub)
       return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
-                           "optimizer: start x0[%d] = %g is outside its bounds [%g, %g]",
-                           i, x, lb, ub);
+                           "optimizer: start x0[%d] = %g is outside its bounds [%g, %g]", i, x, lb,
+                           ub);
     if (!positive(p->x_scale[i]))
       return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
-                           "optimizer: x_scale[%d] = %g must be finite and > 0",
-                           i, p->x_scale[i]);
+                           "optimizer: x_scale[%d] = %g must be finite and > 0", i, p->x_scale[i]);
   }
   return FPM_OK;
 }
@@ -96,16 +102,17 @@ static fpm_status check_bounds(const fpm_opt_problem *p, fpm_error *err)
 static fpm_status check_problem(const fpm_opt_problem *p, fpm_error *err)
 {
   if (p->n < 1 || p->n > FPM_OPT_MAX_VARS)
-    return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
-                         "optimizer: n = %d variables (need 1 to %d)", p->n, FPM_OPT_MAX_VARS);
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "optimizer: n = %d variables (need 1 to %d)",
+                         p->n, FPM_OPT_MAX_VARS);
   if (p->m < 0 || p->m > FPM_OPT_MAX_CONS)
-    return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
-                         "optimizer: m = %d constraints (need 0 to %d)", p->m, FPM_OPT_MAX_CONS);
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "optimizer: m = %d constraints (need 0 to %d)",
+                         p->m, FPM_OPT_MAX_CONS);
   if (!p->eval)
-    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "optimizer: no evaluation function (eval is NULL)");
-  if (!positive(p->f_scale))
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
-                         "optimizer: f_scale = %g must be finite and > 0", p->f_scale);
+                         "optimizer: no evaluation function (eval is NULL)");
+  if (!positive(p->f_scale))
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "optimizer: f_scale = %g must be finite and > 0",
+                         p->f_scale);
   for (int j = 0; j < p->m; j++)
     if (!positive(p->c_scale[j]))
       return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
@@ -113,7 +120,10 @@ static fpm_status check_problem(const fpm_opt_problem *p, fpm_error *err)
   return check_bounds(p, err);
 }
 
-static int terminated(const char *s, size_t size) { return memchr(s, '\0', size) != NULL; }
+static int terminated(const char *s, size_t size)
+{
+  return memchr(s, '\0', size) != NULL;
+}
 
 static fpm_status check_numbers(const fpm_opt_settings *s, fpm_error *err)
 {
@@ -122,14 +132,14 @@ static fpm_status check_numbers(const fpm_opt_settings *s, fpm_error *err)
                          "optimizer: xtol_rel = %g and ftol_rel = %g must be finite and >= 0",
                          s->xtol_rel, s->ftol_rel);
   if (!(s->ctol >= 0 && isfinite(s->ctol)))
-    return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
-                         "optimizer: ctol = %g must be finite and >= 0", s->ctol);
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "optimizer: ctol = %g must be finite and >= 0",
+                         s->ctol);
   if (s->max_evals < 1)
-    return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
-                         "optimizer: max_evals = %d must be >= 1", s->max_evals);
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "optimizer: max_evals = %d must be >= 1",
+                         s->max_evals);
   if (s->multistart < 1)
-    return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
-                         "optimizer: multistart = %d must be >= 1", s->multistart);
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "optimizer: multistart = %d must be >= 1",
+                         s->multistart);
   return FPM_OK;
 }
 
@@ -159,15 +169,16 @@ static fpm_status check_settings(const fpm_opt_problem *p, const fpm_opt_setting
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
                          "optimizer: unknown algorithm \"%s\" (use an NLopt name such as "
                          "LD_SLSQP, LD_MMA, LD_CCSAQ, LN_COBYLA, LN_BOBYQA, GN_ISRES, "
-                         "G_MLSL_LDS, or IPOPT)", s->algorithm);
+                         "G_MLSL_LDS, or IPOPT)",
+                         s->algorithm);
   if ((st = check_numbers(s, err)) || (st = check_multistart(p, s, err))) return st;
   return driver_of(s->algorithm)->check(p, s, want_grad, err);
 }
 
 /* ---- the scaled problem --------------------------------------------------- */
 
-static void scaled_init(fpm_opt_scaled *s, const fpm_opt_problem *p,
-                        const fpm_opt_settings *st, int want_grad)
+static void scaled_init(fpm_opt_scaled *s, const fpm_opt_problem *p, const fpm_opt_settings *st,
+                        int want_grad)
 {
   memset(s, 0, sizeof *s);
   s->p = p;
@@ -226,7 +237,10 @@ double fpm_opt_violation(const fpm_opt_problem *p, const double *c)
   return v;
 }
 
-static double scaled_violation(const fpm_opt_scaled *s) { return fpm_opt_violation(s->p, s->c); }
+static double scaled_violation(const fpm_opt_scaled *s)
+{
+  return fpm_opt_violation(s->p, s->c);
+}
 
 /* Called with the unscaled f, c of a valid evaluation at s->x. */
 static void track_best(fpm_opt_scaled *s)
@@ -260,7 +274,7 @@ static void scale_in_place(fpm_opt_scaled *s, int with_grad)
 static int valid_output(const fpm_opt_scaled *s, int with_grad)
 {
   return isfinite(s->f) && all_finite(s->c, s->m) &&
-         (!with_grad || (all_finite(s->grad, s->n) && all_finite(s->cjac, s->m * s->n)));
+    (!with_grad || (all_finite(s->grad, s->n) && all_finite(s->cjac, s->m * s->n)));
 }
 
 int fpm_opt_scaled_eval(fpm_opt_scaled *s, const double *u, int need_grad)
@@ -310,8 +324,8 @@ static void take_start(fpm_opt_result *r, const fpm_opt_scaled *s, const fpm_opt
   r->have_mult = run->have_mult;
   for (int i = 0; r->have_mult && i < s->n; i++)
     r->have_mult = run->u_final[i] * s->p->x_scale[i] == s->best_x[i] ||
-                   fabs(run->u_final[i] * s->p->x_scale[i] - s->best_x[i]) <=
-                       1e-12 * fmax(fabs(s->best_x[i]), s->p->x_scale[i]);
+      fabs(run->u_final[i] * s->p->x_scale[i] - s->best_x[i]) <=
+        1e-12 * fmax(fabs(s->best_x[i]), s->p->x_scale[i]);
   for (int j = 0; r->have_mult && j < s->m; j++)
     r->mult_c[j] = run->mult_c[j] * s->p->f_scale / s->p->c_scale[j];
   for (int i = 0; r->have_mult && i < s->n; i++) {
@@ -326,8 +340,8 @@ static void take_start(fpm_opt_result *r, const fpm_opt_scaled *s, const fpm_opt
  * this many times. */
 #define FPM_OPT_FEASIBILITY_RESTARTS 2
 
-static fpm_status run_start(fpm_opt_scaled *s, const fpm_opt_settings *st, int k,
-                            fpm_opt_run *run, fpm_error *err)
+static fpm_status run_start(fpm_opt_scaled *s, const fpm_opt_settings *st, int k, fpm_opt_run *run,
+                            fpm_error *err)
 {
   double x[FPM_OPT_MAX_VARS];
   memset(run, 0, sizeof *run);
@@ -343,7 +357,8 @@ static fpm_status run_start(fpm_opt_scaled *s, const fpm_opt_settings *st, int k
          s->best_viol > s->ctol && s->nevals < st->max_evals &&
          restarts < FPM_OPT_FEASIBILITY_RESTARTS) {
     again.max_evals = st->max_evals - s->nevals;
-    for (int i = 0; i < s->n; i++) s->u0[i] = s->best_x[i] / s->p->x_scale[i];
+    for (int i = 0; i < s->n; i++)
+      s->u0[i] = s->best_x[i] / s->p->x_scale[i];
     status = d->run(s, &again, seed, run, err);
     restarts++;
   }
@@ -375,8 +390,8 @@ static fpm_status one_start(fpm_opt_scaled *s, const fpm_opt_settings *st, int k
 }
 
 /* The best start in the order of k: feasible first, then the lowest f. */
-static fpm_status select_best(const fpm_opt_start *all, int nstarts, double ctol,
-                              fpm_opt_result *r, fpm_error *err)
+static fpm_status select_best(const fpm_opt_start *all, int nstarts, double ctol, fpm_opt_result *r,
+                              fpm_error *err)
 {
   int have = 0;
   double best_viol = 0;
@@ -422,8 +437,7 @@ static fpm_status run_starts(fpm_opt_scaled *s, const fpm_opt_settings *st,
 }
 
 fpm_status fpm_optimize_scheduled(const fpm_opt_problem *p, const fpm_opt_settings *s,
-                                  const fpm_opt_scheduler *sch, fpm_opt_result *r,
-                                  fpm_error *err)
+                                  const fpm_opt_scheduler *sch, fpm_opt_result *r, fpm_error *err)
 {
   fpm_opt_scaled *sc;
   fpm_status st;
@@ -443,8 +457,8 @@ fpm_status fpm_optimize_scheduled(const fpm_opt_problem *p, const fpm_opt_settin
   return st;
 }
 
-fpm_status fpm_optimize(const fpm_opt_problem *p, const fpm_opt_settings *s,
-                        fpm_opt_result *r, fpm_error *err)
+fpm_status fpm_optimize(const fpm_opt_problem *p, const fpm_opt_settings *s, fpm_opt_result *r,
+                        fpm_error *err)
 {
   return fpm_optimize_scheduled(p, s, NULL, r, err);
 }

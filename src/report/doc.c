@@ -50,7 +50,14 @@ static void md_text(FILE *f, const char *s, int in_table)
     case '>': fputs("&gt;", f); break;
     case '&': fputs("&amp;", f); break;
     case '\n': fputs(in_table ? " " : "\n", f); break;
-    case '|': case '\\': case '*': case '_': case '`': case '[': case ']': case '#':
+    case '|':
+    case '\\':
+    case '*':
+    case '_':
+    case '`':
+    case '[':
+    case ']':
+    case '#':
       fputc('\\', f);
       fputc(*s, f);
       break;
@@ -182,7 +189,8 @@ void fpm_doc_table(fpm_doc *d, int ncols, const char *const *header)
   }
   fputs("</tr>\n", d->html);
   fputs("\n|", d->md);
-  for (int c = 0; c < d->ncols; c++) fputs("---|", d->md);
+  for (int c = 0; c < d->ncols; c++)
+    fputs("---|", d->md);
   fputc('\n', d->md);
 }
 
@@ -220,10 +228,11 @@ static char *own_ids(const char *svg, const char *name)
   char id[160];
   size_t n = 0, klen = sizeof key - 1;
   int idlen = snprintf(id, sizeof id, "fig-%s-clip", name);
-  for (const char *p = strstr(svg, key); p; p = strstr(p + klen, key)) n++;
+  for (const char *p = strstr(svg, key); p; p = strstr(p + klen, key))
+    n++;
   char *out = malloc(strlen(svg) + n * (size_t)idlen + 1), *q = out;
   if (!out) return NULL;
-  for (const char *p = svg, *hit; ; p = hit + klen) {
+  for (const char *p = svg, *hit;; p = hit + klen) {
     hit = strstr(p, key);
     size_t len = hit ? (size_t)(hit - p) : strlen(p);
     memcpy(q, p, len);
@@ -248,7 +257,8 @@ fpm_status fpm_doc_figure(fpm_doc *d, const char *name, const fpm_figure *f, con
 {
   char *raw = NULL, *svg;
   if (d->nfig >= FPM_DOC_MAX_FIGURES)
-    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "report: more than %d figures", FPM_DOC_MAX_FIGURES);
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "report: more than %d figures",
+                         FPM_DOC_MAX_FIGURES);
   fpm_status st = fpm_figure_svg(f, 800, 450, &raw, err);
   if (st) return st;
   /* The same plot twice in one report (two comparisons) gets name_2, … */
@@ -290,7 +300,8 @@ void fpm_doc_details(fpm_doc *d, const char *summary, const char *text)
   fputs("</summary>\n\n```text\n", d->md);
   /* A fence longer than any run of backticks would be needed for any
    * text; configs hold none, and a stray one is neutralized. */
-  for (const char *s = text; *s; s++) fputc(*s == '`' ? '\'' : *s, d->md);
+  for (const char *s = text; *s; s++)
+    fputc(*s == '`' ? '\'' : *s, d->md);
   fputs("\n```\n\n</details>\n\n", d->md);
 }
 
@@ -302,9 +313,11 @@ static fpm_status write_all(fpm_doc *d, const char *dir, const char *html_path, 
   FILE *fp;
   int n = 0, made_figdir = 0;
   char *figdir = fpm_path_printf("%s/figures", dir);
-  fpm_status st = figdir ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
+  fpm_status st =
+    figdir ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
   if (st == FPM_OK && d->nfig) {
-    if (mkdir(figdir, 0777) == 0) made_figdir = 1;
+    if (mkdir(figdir, 0777) == 0)
+      made_figdir = 1;
     else if (errno != EEXIST)
       st = fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot create '%s': %s", figdir, strerror(errno));
   }
@@ -331,9 +344,10 @@ static fpm_status write_all(fpm_doc *d, const char *dir, const char *html_path, 
   if (st == FPM_OK) {
     st = fpm_atomic_commit_all(af, n, err);
   } else {
-    for (int k = 0; k < n; k++) fpm_atomic_abort(af[k]);
+    for (int k = 0; k < n; k++)
+      fpm_atomic_abort(af[k]);
   }
-  if (st != FPM_OK && made_figdir) rmdir(figdir);   /* nothing of this report stays */
+  if (st != FPM_OK && made_figdir) rmdir(figdir); /* nothing of this report stays */
   free(figdir);
   return st;
 }

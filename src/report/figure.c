@@ -36,8 +36,9 @@ struct fpm_figure {
 /* cmap0 indices: data colours 1..8, then the band, the grid and the ink. */
 enum { C_BG = 0, C_NDATA = 8, C_BAND = 13, C_GRID = 14, C_INK = 15 };
 static const unsigned char palette[16][3] = {
-  {255, 255, 255}, {31, 119, 180}, {214, 39, 40},  {44, 160, 44},  {255, 127, 14}, {148, 103, 189},
-  {140, 86, 75},   {227, 119, 194}, {23, 190, 207}, {127, 127, 127}, {188, 189, 34}, {0, 0, 0},
+  {255, 255, 255}, {31, 119, 180},  {214, 39, 40},   {44, 160, 44},
+  {255, 127, 14},  {148, 103, 189}, {140, 86, 75},   {227, 119, 194},
+  {23, 190, 207},  {127, 127, 127}, {188, 189, 34},  {0, 0, 0},
   {0, 0, 0},       {253, 233, 169}, {225, 225, 225}, {0, 0, 0}};
 
 static fpm_status nomem(fpm_error *err)
@@ -49,7 +50,8 @@ static fpm_status nomem(fpm_error *err)
 static char *plain_text(const char *s)
 {
   size_t n = 0;
-  for (const char *p = s ? s : ""; *p; p++) n += *p == '#' ? 2 : 1;
+  for (const char *p = s ? s : ""; *p; p++)
+    n += *p == '#' ? 2 : 1;
   char *o = malloc(n + 1), *q = o;
   if (!o) return NULL;
   for (const char *p = s ? s : ""; *p; p++) {
@@ -85,7 +87,8 @@ void fpm_figure_free(fpm_figure *f)
     free(s->label);
     free(s->x);
     free(s->y);
-    for (int k = 0; s->cats && k < s->n; k++) free(s->cats[k]);
+    for (int k = 0; s->cats && k < s->n; k++)
+      free(s->cats[k]);
     free(s->cats);
   }
   free(f->s);
@@ -231,7 +234,8 @@ static box data_box(const fpm_figure *f)
       b.x0 = 0.0;
       b.x1 = s->n > 0 ? s->n : 1;
       grow(&b.y0, &b.y1, 0.0);
-      for (int k = 0; k < s->n; k++) grow(&b.y0, &b.y1, s->y[k]);
+      for (int k = 0; k < s->n; k++)
+        grow(&b.y0, &b.y1, s->y[k]);
     }
   }
   /* Markers at the ends of the x range would be cut in half. */
@@ -295,7 +299,8 @@ static void draw_bars(const series *s, const box *b, int idx, int nbars)
 static int count_kind(const fpm_figure *f, enum kind kind)
 {
   int n = 0;
-  for (int i = 0; i < f->ns; i++) n += f->s[i].kind == kind;
+  for (int i = 0; i < f->ns; i++)
+    n += f->s[i].kind == kind;
   return n;
 }
 
@@ -360,16 +365,15 @@ static void draw_legend(const fpm_figure *f)
   const char *text[32], *sym[32];
   for (int i = 0; i < f->ns && n < 32; i++) {
     const series *s = &f->s[i];
-    int c = s->kind == K_LINE   ? 1 + colour++ % C_NDATA
-            : s->kind == K_BARS ? 1 + bars++ % C_NDATA
-            : s->kind == K_BAND ? C_BAND
-                                : 9;
+    int c = s->kind == K_LINE ? 1 + colour++ % C_NDATA
+      : s->kind == K_BARS     ? 1 + bars++ % C_NDATA
+      : s->kind == K_BAND     ? C_BAND
+                              : 9;
     if (!s->label[0]) continue;
-    opt[n] = s->kind == K_BAND || s->kind == K_BARS                ? PL_LEGEND_COLOR_BOX
-             : s->kind == K_LINE && s->style == FPM_FIG_POINTS ? PL_LEGEND_SYMBOL
-             : s->kind == K_LINE && s->style == FPM_FIG_LINE_POINTS
-               ? PL_LEGEND_LINE | PL_LEGEND_SYMBOL
-               : PL_LEGEND_LINE;
+    opt[n] = s->kind == K_BAND || s->kind == K_BARS          ? PL_LEGEND_COLOR_BOX
+      : s->kind == K_LINE && s->style == FPM_FIG_POINTS      ? PL_LEGEND_SYMBOL
+      : s->kind == K_LINE && s->style == FPM_FIG_LINE_POINTS ? PL_LEGEND_LINE | PL_LEGEND_SYMBOL
+                                                             : PL_LEGEND_LINE;
     lcol[n] = scol[n] = bcol[n] = c;
     lsty[n] = s->kind == K_HLINE ? 2 : line_style(s->style);
     lwid[n] = s->kind == K_HLINE ? 1.0 : 2.0;
@@ -386,8 +390,8 @@ static void draw_legend(const fpm_figure *f)
   plcol0(C_INK);
   pllegend(&w, &h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
            PL_POSITION_TOP | PL_POSITION_RIGHT | PL_POSITION_INSIDE, 0.01, 0.01, 0.06, C_BG, C_INK,
-           1, 0, 0, n, opt, 1.0, 0.8, 1.8, 0.0, tcol, text, bcol, bpat, bsca, bwid, lcol, lsty, lwid,
-           scol, ssca, snum, sym);
+           1, 0, 0, n, opt, 1.0, 0.8, 1.8, 0.0, tcol, text, bcol, bpat, bsca, bwid, lcol, lsty,
+           lwid, scol, ssca, snum, sym);
 }
 
 /* PLplot exits the process (plexit) when PLPLOT_DRV_DIR names a folder
@@ -413,7 +417,8 @@ static int svg_driver_present(void)
   const char *menu_v[128], *devs_v[128], **menu = menu_v, **devs = devs_v;
   int n = 128, found = 0;
   plgDevs(&menu, &devs, &n);
-  for (int i = 0; i < n; i++) found |= strcmp(devs[i], "svg") == 0;
+  for (int i = 0; i < n; i++)
+    found |= strcmp(devs[i], "svg") == 0;
   return found;
 }
 
@@ -424,7 +429,8 @@ static void draw(const fpm_figure *f, int w, int h, FILE *out, PLFLT *x, PLFLT *
   plsdev("svg");
   plsfile(out); /* closed by plend1 */
   plscmap0n(16);
-  for (int i = 0; i < 16; i++) plscol0(i, palette[i][0], palette[i][1], palette[i][2]);
+  for (int i = 0; i < 16; i++)
+    plscol0(i, palette[i][0], palette[i][1], palette[i][2]);
   plspage(0, 0, w, h, 0, 0);
   plinit();
   pladv(0);
@@ -458,7 +464,8 @@ fpm_status fpm_figure_svg(const fpm_figure *f, int w, int h, char **svg, fpm_err
   if (!svg_driver_present())
     return fpm_error_set(err, FPM_ERR_IO, -1, 0, "figure: PLplot has no svg driver");
   int nmax = 2;
-  for (int i = 0; i < f->ns; i++) nmax = f->s[i].n > nmax ? f->s[i].n : nmax;
+  for (int i = 0; i < f->ns; i++)
+    nmax = f->s[i].n > nmax ? f->s[i].n : nmax;
   PLFLT *x = malloc((size_t)nmax * sizeof *x), *y = malloc((size_t)nmax * sizeof *y);
   char *buf = NULL;
   size_t len = 0;

@@ -35,7 +35,8 @@ fpm_status fpm_rp_read_json(const char *dir, const char *name, cJSON **out, fpm_
   *out = NULL;
   int e = path ? fpm_file_read_max(path, (size_t)FPM_MAX_RESULT_BYTES, &text, &len, NULL) : ENOMEM;
   if (e) {
-    st = fpm_error_set(err, FPM_ERR_CONFIG, -1, 0, "cannot read '%s/%s': %s", dir, name, fpm_file_strerror(e));
+    st = fpm_error_set(err, FPM_ERR_CONFIG, -1, 0, "cannot read '%s/%s': %s", dir, name,
+                       fpm_file_strerror(e));
   } else if (!(*out = cJSON_Parse(text)) || !cJSON_IsObject(*out)) {
     cJSON_Delete(*out);
     *out = NULL;
@@ -113,10 +114,14 @@ void fpm_rp_metric_text(const char *metric, double v, char *buf, size_t size)
 {
   const metric_unit *u = unit_of(metric);
   /* A move that never settles has no settling time (null in the JSON). */
-  if (strcmp(metric, "settling_time") == 0 && !isfinite(v)) snprintf(buf, size, "never");
-  else if (!isfinite(v)) snprintf(buf, size, "—");
-  else if (u && u->unit[0]) snprintf(buf, size, "%.4g %s", v * u->scale, u->unit);
-  else snprintf(buf, size, "%.4g", u ? v * u->scale : v);
+  if (strcmp(metric, "settling_time") == 0 && !isfinite(v))
+    snprintf(buf, size, "never");
+  else if (!isfinite(v))
+    snprintf(buf, size, "—");
+  else if (u && u->unit[0])
+    snprintf(buf, size, "%.4g %s", v * u->scale, u->unit);
+  else
+    snprintf(buf, size, "%.4g", u ? v * u->scale : v);
 }
 
 void fpm_rp_metric_table(fpm_doc *d, const char *const *metrics, int nm, const char *const *design,
@@ -126,7 +131,8 @@ void fpm_rp_metric_table(fpm_doc *d, const char *const *metrics, int nm, const c
   char cell[8][64];
   const char *row[8];
   if (nd > 6) nd = 6;
-  for (int k = 0; k < nd; k++) head[1 + k] = design[k];
+  for (int k = 0; k < nd; k++)
+    head[1 + k] = design[k];
   head[1 + nd] = "change";
   fpm_doc_table(d, nd + 2, head);
   for (int i = 0; i < nm; i++) {
@@ -136,8 +142,10 @@ void fpm_rp_metric_table(fpm_doc *d, const char *const *metrics, int nm, const c
       row[1 + k] = cell[k];
     }
     double a = values[0][i], b = values[nd - 1][i];
-    if (isfinite(a) && isfinite(b) && a != 0.0) snprintf(cell[nd], sizeof cell[nd], "%+.1f %%", 100 * (b - a) / fabs(a));
-    else snprintf(cell[nd], sizeof cell[nd], "—");
+    if (isfinite(a) && isfinite(b) && a != 0.0)
+      snprintf(cell[nd], sizeof cell[nd], "%+.1f %%", 100 * (b - a) / fabs(a));
+    else
+      snprintf(cell[nd], sizeof cell[nd], "—");
     row[1 + nd] = cell[nd];
     fpm_doc_row(d, row);
   }
@@ -165,7 +173,8 @@ void fpm_rp_provenance(fpm_doc *d, const char *const *settings, int nsettings,
   fpm_doc_table(d, 2, head);
   fpm_doc_row(d, (const char *const[]){"flexpm version", FPM_VERSION});
   fpm_doc_row(d, (const char *const[]){"report written", date});
-  for (int i = 0; i < nsettings; i++) fpm_doc_row(d, settings + 2 * i);
+  for (int i = 0; i < nsettings; i++)
+    fpm_doc_row(d, settings + 2 * i);
   fpm_doc_table_end(d);
   for (int i = 0; i < ntexts; i++)
     if (texts[i] && texts[i][0]) fpm_doc_details(d, text_titles[i], texts[i]);
@@ -200,7 +209,8 @@ static double meta_num(const char *path, const char *key)
 int fpm_rp_parallel_row(const char *dir, const char *db, char cells[2][256])
 {
   char *path = fpm_rp_exists(dir, db) ? fpm_path_printf("%s/%s", dir, db) : NULL;
-  double ranks = path ? meta_num(path, "ranks") : NAN, wall = NAN, serial = NAN, eff = NAN, up = NAN;
+  double ranks = path ? meta_num(path, "ranks") : NAN, wall = NAN, serial = NAN, eff = NAN,
+         up = NAN;
   if (path && isfinite(ranks)) {
     wall = meta_num(path, "wall_s");
     serial = meta_num(path, "serial_estimate_s");
@@ -212,9 +222,11 @@ int fpm_rp_parallel_row(const char *dir, const char *db, char cells[2][256])
    * after a kill reports like an uninterrupted one (tests/faults). */
   if (!isfinite(ranks) || ranks <= 1 || !isfinite(wall)) return 0;
   snprintf(cells[0], 256, "run");
-  snprintf(cells[1], 256, "%.0f ranks, %.1f s; parallel efficiency %.2f = %.1f s on one rank "
-           "(estimated from the work measured on every rank) / (%.0f × %.1f s); MPI start-up %.2f s",
-           ranks, wall, eff, serial, ranks, wall, up);
+  snprintf(
+    cells[1], 256,
+    "%.0f ranks, %.1f s; parallel efficiency %.2f = %.1f s on one rank "
+    "(estimated from the work measured on every rank) / (%.0f × %.1f s); MPI start-up %.2f s",
+    ranks, wall, eff, serial, ranks, wall, up);
   return 1;
 }
 
@@ -228,8 +240,8 @@ static fpm_status simulate_config(fpm_config *c, fpm_trace *t, fpm_params *p, fp
   return st;
 }
 
-fpm_status fpm_rp_simulate_file(const char *path, const char *const *sets, int nsets,
-                                fpm_trace *t, fpm_params *p, fpm_error *err)
+fpm_status fpm_rp_simulate_file(const char *path, const char *const *sets, int nsets, fpm_trace *t,
+                                fpm_params *p, fpm_error *err)
 {
   fpm_config *c;
   memset(t, 0, sizeof *t);

@@ -66,12 +66,15 @@ static fpm_status column_figure(fpm_doc *d, const char *fig, const char *title, 
 
 fpm_status fpm_plot_errors(fpm_doc *d, const fpm_run_ref *runs, int n, double band, fpm_error *err)
 {
-  fpm_status st = column_figure(d, "error_x", "Platform error in x", "e_x [µm]", runs, n, "ex", 1e6,
-                                1e6 * band, "Platform position error e_x = x_desired − x (Figs. 4, 5), "
-                                "with the settling band.", err);
+  fpm_status st =
+    column_figure(d, "error_x", "Platform error in x", "e_x [µm]", runs, n, "ex", 1e6, 1e6 * band,
+                  "Platform position error e_x = x_desired − x (Figs. 4, 5), "
+                  "with the settling band.",
+                  err);
   if (st == FPM_OK)
-    st = column_figure(d, "error_y", "Platform error in y", "e_y [µm]", runs, n, "ey", 1e6, 1e6 * band,
-                       "Platform position error e_y (Fig. 6), with the settling band.", err);
+    st =
+      column_figure(d, "error_y", "Platform error in y", "e_y [µm]", runs, n, "ey", 1e6, 1e6 * band,
+                    "Platform position error e_y (Fig. 6), with the settling band.", err);
   if (st == FPM_OK)
     st = column_figure(d, "error_phi", "Platform orientation error", "e_φ [mrad]", runs, n, "ephi",
                        1e3, 0, "Platform orientation error e_φ (Fig. 7).", err);
@@ -110,8 +113,8 @@ fpm_status fpm_plot_modal(fpm_doc *d, const fpm_run_ref *run, fpm_error *err)
 
 fpm_status fpm_plot_inputs(fpm_doc *d, const fpm_run_ref *runs, int n, fpm_error *err)
 {
-  fpm_status st = column_figure(d, "force", "Actuator force, chain 1", "F_1 [N]", runs, n, "F1", 1.0,
-                                0, "Force of the linear actuator of chain 1 (Fig. 10).", err);
+  fpm_status st = column_figure(d, "force", "Actuator force, chain 1", "F_1 [N]", runs, n, "F1",
+                                1.0, 0, "Force of the linear actuator of chain 1 (Fig. 10).", err);
   int has_v = 0;
   for (int k = 0; k < n; k++) {
     int c = fpm_trace_col(runs[k].t, "V1");
@@ -128,7 +131,8 @@ fpm_status fpm_plot_inputs(fpm_doc *d, const fpm_run_ref *runs, int n, fpm_error
 
 /* g_j of a patch of the chosen length centred at x, normalized by its
  * largest magnitude along the link. */
-static void eq34_curve(const fpm_model *m, int j, double len, double l, double *xc, double *g, int n)
+static void eq34_curve(const fpm_model *m, int j, double len, double l, double *xc, double *g,
+                       int n)
 {
   double gmax = 0.0;
   for (int i = 0; i < n; i++) {
@@ -157,8 +161,11 @@ fpm_status fpm_plot_eq34(fpm_doc *d, const fpm_params *p, fpm_error *err)
     char label[32];
     eq34_curve(m, j, len, p->link_length, xc, g, N);
     snprintf(label, sizeof label, "mode %d", j);
-    st = fpm_figure_add_line(f, label, xc, g, N, j == 1 ? FPM_FIG_SOLID : j == 2 ? FPM_FIG_DASHED
-                                                                               : FPM_FIG_DOTTED, err);
+    st = fpm_figure_add_line(f, label, xc, g, N,
+                             j == 1     ? FPM_FIG_SOLID
+                               : j == 2 ? FPM_FIG_DASHED
+                                        : FPM_FIG_DOTTED,
+                             err);
   }
   if (st == FPM_OK) st = fpm_figure_add_hline(f, 0.0, "", err);
   if (st == FPM_OK) st = fpm_figure_add_band(f, 1e3 * p->a1, 1e3 * p->a2, "the patch", err);
@@ -168,7 +175,8 @@ fpm_status fpm_plot_eq34(fpm_doc *d, const fpm_params *p, fpm_error *err)
              "Eq. (34) margin (ψ_j(a2) − ψ_j(a1))(ψ'_j(a2) − ψ'_j(a1)) of a %.0f mm patch as a "
              "function of where its centre is, normalized per mode; the band is the patch at "
              "%.1f … %.1f mm. The L-type feedback damps mode j (in the pinned-free shapes) where "
-             "the curve is positive.", 1e3 * len, 1e3 * p->a1, 1e3 * p->a2);
+             "the curve is positive.",
+             1e3 * len, 1e3 * p->a1, 1e3 * p->a2);
     st = fpm_doc_figure(d, "eq34", f, caption, err);
   }
   fpm_figure_free(f);
@@ -197,7 +205,8 @@ fpm_status fpm_plot_history(fpm_doc *d, const double *f, const double *viol, int
     best[i] = b;
     v[i] = isfinite(viol[i]) ? fmax(viol[i], 1e-9) : NAN;
   }
-  if (st == FPM_OK) st = fpm_figure_create("Objective per evaluation", "evaluation", "objective", &fo, err);
+  if (st == FPM_OK)
+    st = fpm_figure_create("Objective per evaluation", "evaluation", "objective", &fo, err);
   if (st == FPM_OK) st = fpm_figure_add_line(fo, "objective", k, f, n, FPM_FIG_POINTS, err);
   int any_feasible = 0;
   double lo = INFINITY, hi = 0.0;
@@ -212,17 +221,20 @@ fpm_status fpm_plot_history(fpm_doc *d, const double *f, const double *viol, int
   if (st == FPM_OK)
     st = fpm_doc_figure(d, "history_objective", fo,
                         "The optimizer's convergence: the objective of every evaluation (study.db) "
-                        "and the best feasible one so far.", err);
+                        "and the best feasible one so far.",
+                        err);
   if (st == FPM_OK)
     st = fpm_figure_create("Constraint violation per evaluation", "evaluation",
                            "largest scaled violation", &fv, err);
   if (st == FPM_OK) fpm_figure_set_log(fv, 0, 1);
   if (st == FPM_OK) st = fpm_figure_add_line(fv, "max violation", k, v, n, FPM_FIG_POINTS, err);
   if (st == FPM_OK)
-    st = fpm_doc_figure(d, "history_violation", fv,
-                        "The largest constraint violation of every evaluation, scaled as the "
-                        "optimizer sees it (violations of 1e-9 and below, feasible points among them, are "
-                        "drawn at 1e-9).", err);
+    st = fpm_doc_figure(
+      d, "history_violation", fv,
+      "The largest constraint violation of every evaluation, scaled as the "
+      "optimizer sees it (violations of 1e-9 and below, feasible points among them, are "
+      "drawn at 1e-9).",
+      err);
   fpm_figure_free(fo);
   fpm_figure_free(fv);
   free(k);
@@ -253,18 +265,19 @@ static int staircase(const fpm_trace *t, int ct, int c, double tmax, double *x, 
   return n;
 }
 
-fpm_status fpm_plot_held_force(fpm_doc *d, const fpm_run_ref *run, double sample_rate,
-                               double tmax, fpm_error *err)
+fpm_status fpm_plot_held_force(fpm_doc *d, const fpm_run_ref *run, double sample_rate, double tmax,
+                               fpm_error *err)
 {
   const fpm_trace *t = run->t;
   int ct = fpm_trace_col(t, "t"), cc = fpm_trace_col(t, "Fcmd1"), cf = fpm_trace_col(t, "F1");
   if (ct < 0 || cc < 0 || cf < 0) return FPM_OK;
-  double *x = malloc(2 * (size_t)t->nrows * sizeof *x), *y = malloc(2 * (size_t)t->nrows * sizeof *y);
+  double *x = malloc(2 * (size_t)t->nrows * sizeof *x),
+         *y = malloc(2 * (size_t)t->nrows * sizeof *y);
   fpm_figure *f = NULL;
-  fpm_status st = x && y ? fpm_figure_create(sample_rate > 0 ? "Held force command, chain 1"
-                                                             : "Force command, chain 1",
-                                             "t [ms]", "force [N]", &f, err)
-                         : nomem(err);
+  fpm_status st = x && y
+    ? fpm_figure_create(sample_rate > 0 ? "Held force command, chain 1" : "Force command, chain 1",
+                        "t [ms]", "force [N]", &f, err)
+    : nomem(err);
   int n = st == FPM_OK ? staircase(t, ct, cc, tmax, x, y) : 0;
   if (st == FPM_OK)
     st = fpm_figure_add_line(f, sample_rate > 0 ? "held command" : "command", x, y, n,
@@ -306,7 +319,7 @@ fpm_status fpm_plot_loop(fpm_doc *d, const fpm_params *p, fpm_error *err)
   fpm_model *m = NULL;
   fpm_figure *fm = NULL, *fp = NULL;
   for (int k = 0; k < NF; k++)
-    f[k] = pow(10.0, -1.0 + 5.3 * k / (NF - 1));   /* 0.1 Hz … 20 kHz */
+    f[k] = pow(10.0, -1.0 + 5.3 * k / (NF - 1)); /* 0.1 Hz … 20 kHz */
   fpm_status st = fpm_model_create(p, &m, err);
   if (st == FPM_OK) st = fpm_loop_response(m, 0, NF, f, mag, ph, &mg, err);
   if (st == FPM_OK)
@@ -345,7 +358,8 @@ fpm_status fpm_plot_loop(fpm_doc *d, const fpm_params *p, fpm_error *err)
                                        "gain margin (phase crossover above it)",
                                        "gain reduction margin (phase crossover below it)"};
     fpm_doc_table(d, 3, head);
-    for (int i = 0; i < 3; i++) fpm_doc_row(d, (const char *const[]){what[i], v[i], at[i]});
+    for (int i = 0; i < 3; i++)
+      fpm_doc_row(d, (const char *const[]){what[i], v[i], at[i]});
     fpm_doc_table_end(d);
   }
   fpm_figure_free(fm);

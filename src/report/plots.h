@@ -29,8 +29,8 @@ fpm_status fpm_plot_eq34(fpm_doc *d, const fpm_params *p, fpm_error *err);
 /* The command the current loop of chain 1 tracks (held by a sampled
  * controller: sample_rate > 0) and the force it applies, over t ≤ tmax
  * (docs/servo.md §1, §4); nothing if the run has no Fcmd1 column. */
-fpm_status fpm_plot_held_force(fpm_doc *d, const fpm_run_ref *run, double sample_rate,
-                               double tmax, fpm_error *err);
+fpm_status fpm_plot_held_force(fpm_doc *d, const fpm_run_ref *run, double sample_rate, double tmax,
+                               fpm_error *err);
 /* Bode plot of the open position loop of chain 1 with the links locked,
  * and its margins (fpm_loop_response, docs/servo.md §5). */
 fpm_status fpm_plot_loop(fpm_doc *d, const fpm_params *p, fpm_error *err);

@@ -25,7 +25,7 @@ static const struct {
 fpm_status fpm_report_write(const char *dir, const char *html_path, fpm_error *err)
 {
   struct stat sb;
-  time_t when;   /* a bad SOURCE_DATE_EPOCH fails before any work */
+  time_t when; /* a bad SOURCE_DATE_EPOCH fails before any work */
   fpm_status st = fpm_clock_epoch(&when, err);
   if (st != FPM_OK) return st;
   if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
@@ -34,5 +34,6 @@ fpm_status fpm_report_write(const char *dir, const char *html_path, fpm_error *e
     if (fpm_rp_exists(dir, kinds[k].file)) return kinds[k].write(dir, html_path, err);
   return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
                        "report: '%s' holds no flexpm results (expected optimum.json, sweep.json "
-                       "or summary.json)", dir);
+                       "or summary.json)",
+                       dir);
 }

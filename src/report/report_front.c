@@ -40,7 +40,7 @@ static double key_price(const cJSON *o, const char *key)
   const cJSON *c;
   double p = 0.0;
   int any = 0;
-  cJSON_ArrayForEach(c, cJSON_GetObjectItem(o, "constraints"))
+  cJSON_ArrayForEach (c, cJSON_GetObjectItem(o, "constraints"))
     if (!strcmp(fpm_rp_str(c, "key"), key) && isfinite(fpm_rp_num(c, "multiplier"))) {
       p += fpm_rp_num(c, "multiplier");
       any = 1;
@@ -52,8 +52,9 @@ static double key_price(const cJSON *o, const char *key)
 static double term_weight(const cJSON *o, const char *metric)
 {
   const cJSON *t;
-  cJSON_ArrayForEach(t, cJSON_GetObjectItem(cJSON_GetObjectItem(o, "objective"), "terms"))
-    if (!strcmp(fpm_rp_str(t, "metric"), metric)) return fpm_rp_num(t, "weight") / fpm_rp_num(t, "scale");
+  cJSON_ArrayForEach (t, cJSON_GetObjectItem(cJSON_GetObjectItem(o, "objective"), "terms"))
+    if (!strcmp(fpm_rp_str(t, "metric"), metric))
+      return fpm_rp_num(t, "weight") / fpm_rp_num(t, "scale");
   return NAN;
 }
 
@@ -73,8 +74,10 @@ static fpm_status draw(fpm_figure *f, const double *x, const double *y, const do
                        double h, const char *tangents, fpm_error *err)
 {
   int *nd = malloc((size_t)(n ? n : 1) * sizeof *nd);
-  double *xn = malloc((size_t)(n ? n : 1) * sizeof *xn), *yn = malloc((size_t)(n ? n : 1) * sizeof *yn);
-  fpm_status st = nd && xn && yn ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
+  double *xn = malloc((size_t)(n ? n : 1) * sizeof *xn),
+         *yn = malloc((size_t)(n ? n : 1) * sizeof *yn);
+  fpm_status st =
+    nd && xn && yn ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
   int m = 0, first = 1;
   if (st == FPM_OK) {
     non_dominated(x, y, n, nd);
@@ -82,7 +85,8 @@ static fpm_status draw(fpm_figure *f, const double *x, const double *y, const do
       if (nd[i]) xn[m] = x[i], yn[m++] = y[i];
     st = fpm_figure_add_line(f, "optima", x, y, n, FPM_FIG_LINE_POINTS, err);
   }
-  if (st == FPM_OK && m) st = fpm_figure_add_line(f, "non-dominated", xn, yn, m, FPM_FIG_POINTS, err);
+  if (st == FPM_OK && m)
+    st = fpm_figure_add_line(f, "non-dominated", xn, yn, m, FPM_FIG_POINTS, err);
   for (int i = 0; st == FPM_OK && i < n; i++) {
     if (!isfinite(s[i]) || !isfinite(x[i]) || !isfinite(y[i])) continue;
     double tx[2] = {x[i] - h, x[i] + h}, ty[2] = {y[i] - s[i] * h, y[i] + s[i] * h};
@@ -105,7 +109,10 @@ static double half_step(const double *x, int n)
 }
 
 /* The point of sweep.csv row R (its "point" column, 1-based) as an index. */
-static int row_point(const fpm_csv *t, int r) { return (int)strtol(fpm_csv_cell(t, r + 1, 0), NULL, 10) - 1; }
+static int row_point(const fpm_csv *t, int r)
+{
+  return (int)strtol(fpm_csv_cell(t, r + 1, 0), NULL, 10) - 1;
+}
 
 static double cell_num(const fpm_csv *t, int r, int col)
 {
@@ -136,7 +143,8 @@ static void weight_data(const char *dir, const cJSON *sj, const fpm_csv *t, fpm_
     fr->x[r] = 1e6 * cell_num(t, r, cr);
     fr->y[r] = 1e3 * cell_num(t, r, cs);
     cJSON *o = point_optimum(dir, sj, row_point(t, r));
-    fr->slope[r] = o ? -1e-3 * term_weight(o, "residual_rms") / term_weight(o, "settling_surrogate") : NAN;
+    fr->slope[r] =
+      o ? -1e-3 * term_weight(o, "residual_rms") / term_weight(o, "settling_surrogate") : NAN;
     cJSON_Delete(o);
   }
 }
@@ -157,10 +165,12 @@ fpm_status fpm_front_data(const char *dir, const cJSON *sj, const fpm_csv *t, fp
   size_t len = strlen(key);
   memset(fr, 0, sizeof *fr);
   if (cJSON_GetArraySize(axes) != 1 || !fpm_rp_str(sj, "reoptimize")[0]) return FPM_OK;
-  if (!strncmp(key, "problem.constraints.", 20)) fr->kind = FPM_FRONT_CONSTRAINT;
+  if (!strncmp(key, "problem.constraints.", 20))
+    fr->kind = FPM_FRONT_CONSTRAINT;
   else if (!strncmp(key, "problem.objective.", 18) && len > 7 && !strcmp(key + len - 7, ".weight"))
     fr->kind = FPM_FRONT_WEIGHTS;
-  else return FPM_OK;
+  else
+    return FPM_OK;
   fr->key = key + strlen("problem.");
   fr->n = t->nrows;
   fr->x = calloc((size_t)fr->n + 1, sizeof *fr->x);
@@ -170,8 +180,10 @@ fpm_status fpm_front_data(const char *dir, const cJSON *sj, const fpm_csv *t, fp
     fpm_front_free(fr);
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
   }
-  if (fr->kind == FPM_FRONT_CONSTRAINT) constraint_data(dir, sj, t, fr->key, fr);
-  else weight_data(dir, sj, t, fr);
+  if (fr->kind == FPM_FRONT_CONSTRAINT)
+    constraint_data(dir, sj, t, fr->key, fr);
+  else
+    weight_data(dir, sj, t, fr);
   return FPM_OK;
 }
 
@@ -197,15 +209,17 @@ static fpm_status constraint_front(fpm_doc *d, const fpm_front *fr, fpm_error *e
 static fpm_status weight_front(fpm_doc *d, const fpm_front *fr, fpm_error *err)
 {
   fpm_figure *f = NULL;
-  fpm_status st = fpm_figure_create("Front: settling against residual vibration", "residual RMS [µm]",
-                                    "settling surrogate [ms]", &f, err);
+  fpm_status st = fpm_figure_create("Front: settling against residual vibration",
+                                    "residual RMS [µm]", "settling surrogate [ms]", &f, err);
   if (st == FPM_OK)
-    st = draw(f, fr->x, fr->y, fr->slope, fr->n, half_step(fr->x, fr->n), "slope the weights give", err);
+    st = draw(f, fr->x, fr->y, fr->slope, fr->n, half_step(fr->x, fr->n), "slope the weights give",
+              err);
   if (st == FPM_OK)
     st = fpm_doc_figure(d, "front", f,
                         "A weighted-sum front: the study re-optimized for every weight of the "
                         "residual term. Each optimum trades settling against residual at the slope "
-                        "the weights give (dashed); the non-dominated points are marked.", err);
+                        "the weights give (dashed); the non-dominated points are marked.",
+                        err);
   fpm_figure_free(f);
   return st;
 }

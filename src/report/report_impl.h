@@ -63,8 +63,8 @@ int fpm_rp_parallel_row(const char *dir, const char *db, char cells[2][256]);
 
 /* Simulate a config (a file with sets, or YAML text) and keep the trace
  * (and the params, if p is not NULL). */
-fpm_status fpm_rp_simulate_file(const char *path, const char *const *sets, int nsets,
-                                fpm_trace *t, fpm_params *p, fpm_error *err);
+fpm_status fpm_rp_simulate_file(const char *path, const char *const *sets, int nsets, fpm_trace *t,
+                                fpm_params *p, fpm_error *err);
 fpm_status fpm_rp_simulate_text(const char *text, const char *name, fpm_trace *t, fpm_params *p,
                                 fpm_error *err);
 
@@ -78,8 +78,8 @@ fpm_status fpm_rp_simulate_text(const char *text, const char *name, fpm_trace *t
  * NaN where a point has no value. */
 typedef enum { FPM_FRONT_NONE, FPM_FRONT_CONSTRAINT, FPM_FRONT_WEIGHTS } fpm_front_kind;
 typedef struct {
-  fpm_front_kind kind;   /* NONE: the sweep is no front */
-  const char *key;       /* the problem key ("constraints.voltage_max"), in SJ */
+  fpm_front_kind kind; /* NONE: the sweep is no front */
+  const char *key;     /* the problem key ("constraints.voltage_max"), in SJ */
   int n;
   double *x, *y, *slope;
 } fpm_front;

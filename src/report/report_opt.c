@@ -19,21 +19,25 @@ static void summary(fpm_doc *d, const cJSON *o)
   const cJSON *terms = cJSON_GetObjectItem(obj, "terms"), *t;
   char expr[1024] = "";
   size_t n = 0;
-  cJSON_ArrayForEach(t, terms)
+  cJSON_ArrayForEach (t, terms)
     n += (size_t)snprintf(expr + n, n < sizeof expr ? sizeof expr - n : 0, "%s%g·%s/%g",
                           n ? " + " : "", fpm_rp_num(t, "weight"), fpm_rp_str(t, "metric"),
                           fpm_rp_num(t, "scale"));
   fpm_doc_section(d, "summary", "Summary");
-  fpm_doc_para(d, "Study %s, problem %s: minimize %s over the design variables below, subject to "
-               "the constraints below.", fpm_rp_str(o, "study"), fpm_rp_str(o, "problem"), expr);
-  fpm_doc_para(d, "Result: %s after %g evaluations (%g failed); %s; largest scaled constraint "
-               "violation %.3g. Objective %.6g at the baseline, %.6g at the optimum.",
-               fpm_rp_str(st, "solver"), fpm_rp_num(st, "evaluations"),
-               fpm_rp_num(st, "failed_evaluations"),
-               cJSON_IsTrue(cJSON_GetObjectItem(st, "feasible")) ? "feasible" : "NOT feasible",
-               fpm_rp_num(st, "max_violation"), fpm_rp_num(obj, "baseline"), fpm_rp_num(obj, "optimum"));
+  fpm_doc_para(d,
+               "Study %s, problem %s: minimize %s over the design variables below, subject to "
+               "the constraints below.",
+               fpm_rp_str(o, "study"), fpm_rp_str(o, "problem"), expr);
+  fpm_doc_para(
+    d,
+    "Result: %s after %g evaluations (%g failed); %s; largest scaled constraint "
+    "violation %.3g. Objective %.6g at the baseline, %.6g at the optimum.",
+    fpm_rp_str(st, "solver"), fpm_rp_num(st, "evaluations"), fpm_rp_num(st, "failed_evaluations"),
+    cJSON_IsTrue(cJSON_GetObjectItem(st, "feasible")) ? "feasible" : "NOT feasible",
+    fpm_rp_num(st, "max_violation"), fpm_rp_num(obj, "baseline"), fpm_rp_num(obj, "optimum"));
   if (cJSON_IsTrue(cJSON_GetObjectItem(st, "interrupted")))
-    fpm_doc_note(d, "The study was interrupted: this is the best design found so far, not an "
+    fpm_doc_note(d,
+                 "The study was interrupted: this is the best design found so far, not an "
                  "optimum. Resume it with flexpm optimize --resume.");
   const cJSON *m = cJSON_GetObjectItem(o, "metrics");
   const cJSON *mb = cJSON_GetObjectItem(m, "baseline"), *mo = cJSON_GetObjectItem(m, "optimum");
@@ -50,24 +54,28 @@ static void summary(fpm_doc *d, const cJSON *o)
 
 static void num(char *buf, size_t size, double v)
 {
-  if (isfinite(v)) snprintf(buf, size, "%.6g", v);
-  else snprintf(buf, size, "—");
+  if (isfinite(v))
+    snprintf(buf, size, "%.6g", v);
+  else
+    snprintf(buf, size, "—");
 }
 
 static void variables_table(fpm_doc *d, const cJSON *o)
 {
-  static const char *const head[] = {"variable", "unit", "lower", "upper", "baseline", "optimum", "at bound"};
+  static const char *const head[] = {"variable", "unit",    "lower",   "upper",
+                                     "baseline", "optimum", "at bound"};
   const cJSON *v;
   char c[4][32];
   fpm_doc_subsection(d, "Design variables");
   fpm_doc_table(d, 7, head);
-  cJSON_ArrayForEach(v, cJSON_GetObjectItem(o, "variables")) {
+  cJSON_ArrayForEach (v, cJSON_GetObjectItem(o, "variables")) {
     num(c[0], 32, fpm_rp_num(v, "lower"));
     num(c[1], 32, fpm_rp_num(v, "upper"));
     num(c[2], 32, fpm_rp_num(v, "baseline"));
     num(c[3], 32, fpm_rp_num(v, "optimum"));
-    fpm_doc_row(d, (const char *const[]){fpm_rp_str(v, "name"), fpm_rp_str(v, "unit"), c[0], c[1],
-                                         c[2], c[3], fpm_rp_str(v, "at_bound")});
+    fpm_doc_row(d,
+                (const char *const[]){fpm_rp_str(v, "name"), fpm_rp_str(v, "unit"), c[0], c[1],
+                                      c[2], c[3], fpm_rp_str(v, "at_bound")});
   }
   fpm_doc_table_end(d);
 }
@@ -80,39 +88,48 @@ static void price_row(fpm_doc *d, const char *key, double value, double mult, co
   num(c[1], 48, mult);
   const cJSON *ts = cJSON_GetObjectItem(price, "settling_time");
   const cJSON *rr = cJSON_GetObjectItem(price, "residual_rms");
-  if (cJSON_IsNumber(ts)) snprintf(c[2], 48, "%.3g µs", 1e6 * ts->valuedouble);
-  else snprintf(c[2], 48, "—");
-  if (cJSON_IsNumber(rr)) snprintf(c[3], 48, "%.3g nm", 1e9 * rr->valuedouble);
-  else snprintf(c[3], 48, "—");
-  snprintf(c[4], 48, "%s", !price ? "—" : cJSON_IsTrue(cJSON_GetObjectItem(price, "exact"))
-                                             ? "exact (a vertex)" : "first-order estimate");
+  if (cJSON_IsNumber(ts))
+    snprintf(c[2], 48, "%.3g µs", 1e6 * ts->valuedouble);
+  else
+    snprintf(c[2], 48, "—");
+  if (cJSON_IsNumber(rr))
+    snprintf(c[3], 48, "%.3g nm", 1e9 * rr->valuedouble);
+  else
+    snprintf(c[3], 48, "—");
+  snprintf(c[4], 48, "%s",
+           !price                                                ? "—"
+             : cJSON_IsTrue(cJSON_GetObjectItem(price, "exact")) ? "exact (a vertex)"
+                                                                 : "first-order estimate");
   fpm_doc_row(d, (const char *const[]){key, c[0], c[1], c[2], c[3], c[4]});
 }
 
 /* "What each active limit costs": the multipliers of optimum.json. */
 static void prices_table(fpm_doc *d, const cJSON *o)
 {
-  static const char *const head[] = {"limit (problem key)", "value", "∂f*/∂limit",
-                                     "settling time per unit", "residual per unit", "physical price"};
+  static const char *const head[] = {"limit (problem key)", "value",
+                                     "∂f*/∂limit",          "settling time per unit",
+                                     "residual per unit",   "physical price"};
   const cJSON *st = cJSON_GetObjectItem(o, "status"), *v;
-  if (!cJSON_GetObjectItem(st, "kkt_residual")) return;   /* results of an older flexpm */
+  if (!cJSON_GetObjectItem(st, "kkt_residual")) return; /* results of an older flexpm */
   fpm_doc_subsection(d, "What each active limit costs");
-  fpm_doc_para(d, "The change of the optimal objective per unit of each active limit (the Lagrange "
+  fpm_doc_para(d,
+               "The change of the optimal objective per unit of each active limit (the Lagrange "
                "multiplier; negative: relaxing the limit lowers the objective), and what the "
                "settling time and the residual would do. Multipliers from %s; KKT residual %.2g.",
                fpm_rp_str(st, "multipliers"), fpm_rp_num(st, "kkt_residual"));
   if (fpm_rp_str(st, "warning")[0]) fpm_doc_note(d, "%s", fpm_rp_str(st, "warning"));
   fpm_doc_table(d, 6, head);
-  cJSON_ArrayForEach(v, cJSON_GetObjectItem(o, "constraints"))
+  cJSON_ArrayForEach (v, cJSON_GetObjectItem(o, "constraints"))
     if (cJSON_IsTrue(cJSON_GetObjectItem(v, "active")) && fpm_rp_str(v, "key")[0])
       price_row(d, fpm_rp_str(v, "key"), fpm_rp_num(v, "key_value"), fpm_rp_num(v, "multiplier"),
                 cJSON_GetObjectItem(v, "price"));
-  cJSON_ArrayForEach(v, cJSON_GetObjectItem(o, "variables")) {
+  cJSON_ArrayForEach (v, cJSON_GetObjectItem(o, "variables")) {
     const char *at = fpm_rp_str(v, "at_bound");
     if (strcmp(at, "lower") && strcmp(at, "upper")) continue;
     char key[160];
     snprintf(key, sizeof key, "variables.%s.%s", fpm_rp_str(v, "name"), at);
-    price_row(d, key, fpm_rp_num(v, at), fpm_rp_num(v, "multiplier"), cJSON_GetObjectItem(v, "price"));
+    price_row(d, key, fpm_rp_num(v, at), fpm_rp_num(v, "multiplier"),
+              cJSON_GetObjectItem(v, "price"));
   }
   fpm_doc_table_end(d);
 }
@@ -127,7 +144,7 @@ static void limits_table(fpm_doc *d, const cJSON *o)
   fpm_doc_subsection(d, "What limits each variable at the optimum");
   fpm_doc_para(d, "%s.", fpm_rp_str(lim, "method"));
   fpm_doc_table(d, 4, head);
-  cJSON_ArrayForEach(v, cJSON_GetObjectItem(lim, "variables")) {
+  cJSON_ArrayForEach (v, cJSON_GetObjectItem(lim, "variables")) {
     char x[32], by[160], shares[512] = "";
     size_t n = 0;
     num(x, sizeof x, fpm_rp_num(v, "optimum"));
@@ -136,7 +153,7 @@ static void limits_table(fpm_doc *d, const cJSON *o)
                fpm_rp_num(v, "mode_freq_hz"), fpm_rp_num(v, "mode_damping_ratio"));
     else
       snprintf(by, sizeof by, "%s", fpm_rp_str(v, "limited_by"));
-    cJSON_ArrayForEach(sh, cJSON_GetObjectItem(v, "shares"))
+    cJSON_ArrayForEach (sh, cJSON_GetObjectItem(v, "shares"))
       n += (size_t)snprintf(shares + n, n < sizeof shares ? sizeof shares - n : 0, "%s%s %.0f %%",
                             n ? ", " : "", sh->string, 100.0 * sh->valuedouble);
     fpm_doc_row(d, (const char *const[]){fpm_rp_str(v, "variable"), x, by, shares});
@@ -146,21 +163,23 @@ static void limits_table(fpm_doc *d, const cJSON *o)
 
 static void constraints_table(fpm_doc *d, const cJSON *o)
 {
-  static const char *const head[] = {"constraint", "limit", "margin at the optimum",
-                                     "scaled margin", "active", "satisfied", "baseline satisfies"};
+  static const char *const head[] = {"constraint",        "limit",  "margin at the optimum",
+                                     "scaled margin",     "active", "satisfied",
+                                     "baseline satisfies"};
   const cJSON *v;
   char c[3][32];
   fpm_doc_subsection(d, "Constraints (g ≤ 0; margin = −g, in the constraint's unit)");
   fpm_doc_table(d, 7, head);
-  cJSON_ArrayForEach(v, cJSON_GetObjectItem(o, "constraints")) {
+  cJSON_ArrayForEach (v, cJSON_GetObjectItem(o, "constraints")) {
     num(c[0], 32, fpm_rp_num(v, "limit"));
     num(c[1], 32, fpm_rp_num(v, "margin"));
     num(c[2], 32, fpm_rp_num(v, "scaled_margin"));
     int active = cJSON_IsTrue(cJSON_GetObjectItem(v, "active"));
     int sat = cJSON_IsTrue(cJSON_GetObjectItem(v, "satisfied"));
-    fpm_doc_row(d, (const char *const[]){fpm_rp_str(v, "name"), c[0], c[1], c[2], active ? "yes" : "no",
-                                         sat ? "yes" : "NO",
-                                         fpm_rp_num(v, "baseline_g") <= 0 ? "yes" : "no"});
+    fpm_doc_row(d,
+                (const char *const[]){fpm_rp_str(v, "name"), c[0], c[1], c[2],
+                                      active ? "yes" : "no", sat ? "yes" : "NO",
+                                      fpm_rp_num(v, "baseline_g") <= 0 ? "yes" : "no"});
   }
   fpm_doc_table_end(d);
 }
@@ -171,18 +190,23 @@ static fpm_status simulate_pair(const char *dir, const cJSON *o, fpm_trace *tb, 
 {
   const cJSON *vars = cJSON_GetObjectItem(o, "variables"), *v;
   int nv = cJSON_GetArraySize(vars), n = 0;
-  char **sets = calloc((size_t)nv + 1, sizeof *sets), *design = fpm_path_printf("%s/design.yaml", dir);
-  fpm_status st = sets && design ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
-  cJSON_ArrayForEach(v, vars) {
+  char **sets = calloc((size_t)nv + 1, sizeof *sets),
+       *design = fpm_path_printf("%s/design.yaml", dir);
+  fpm_status st =
+    sets && design ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
+  cJSON_ArrayForEach (v, vars) {
     char num[FPM_NUM_LEN];
-    if (st == FPM_OK && !(sets[n++] = fpm_path_printf("%s=%s", fpm_rp_str(v, "name"),
-                                                      fpm_num_text(fpm_rp_num(v, "baseline"), num, sizeof num))))
+    if (st == FPM_OK &&
+        !(sets[n++] = fpm_path_printf("%s=%s", fpm_rp_str(v, "name"),
+                                      fpm_num_text(fpm_rp_num(v, "baseline"), num, sizeof num))))
       st = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
   }
   if (st == FPM_OK) st = fpm_rp_simulate_file(design, NULL, 0, to, po, err);
-  if (st == FPM_OK && fpm_rp_simulate_file(design, (const char *const *)sets, n, tb, NULL, eb) != FPM_OK)
+  if (st == FPM_OK &&
+      fpm_rp_simulate_file(design, (const char *const *)sets, n, tb, NULL, eb) != FPM_OK)
     fpm_trace_free(tb); /* reported in the figures section; the optimum still plots */
-  for (int k = 0; sets && k < n; k++) free(sets[k]);
+  for (int k = 0; sets && k < n; k++)
+    free(sets[k]);
   free(sets);
   free(design);
   return st;
@@ -196,10 +220,11 @@ static void scaled_violations(const cJSON *o, const fpm_recorder_history *h, dou
   fpm_opt_problem p = {.m = h->m};
   const cJSON *c;
   int j = 0;
-  cJSON_ArrayForEach(c, cJSON_GetObjectItem(o, "constraints"))
+  cJSON_ArrayForEach (c, cJSON_GetObjectItem(o, "constraints"))
     if (j < FPM_OPT_MAX_CONS) p.c_scale[j++] = fpm_rp_num(c, "scale");
   int ok = j == h->m && h->m <= FPM_OPT_MAX_CONS;
-  for (j = 0; ok && j < h->m; j++) ok = p.c_scale[j] > 0.0;
+  for (j = 0; ok && j < h->m; j++)
+    ok = p.c_scale[j] > 0.0;
   for (long i = 0; i < h->n; i++)
     v[i] = ok && h->status[i] == FPM_EVAL_OK ? fpm_opt_violation(&p, h->c + (size_t)i * h->m) : NAN;
 }
@@ -219,7 +244,8 @@ static fpm_status history(fpm_doc *d, const char *dir, const cJSON *o, double ct
   double *f = malloc((size_t)(h.n ? h.n : 1) * sizeof *f);
   double *v = malloc((size_t)(h.n ? h.n : 1) * sizeof *v);
   if (!f || !v) st = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
-  for (long i = 0; f && i < h.n; i++) f[i] = h.status[i] == FPM_EVAL_OK ? h.f[i] : NAN;
+  for (long i = 0; f && i < h.n; i++)
+    f[i] = h.status[i] == FPM_EVAL_OK ? h.f[i] : NAN;
   if (v) scaled_violations(o, &h, v);
   if (st == FPM_OK) st = fpm_plot_history(d, f, v, (int)h.n, ctol, err);
   free(f);
@@ -265,19 +291,25 @@ static void provenance(fpm_doc *d, const char *dir, const cJSON *o, const fpm_pa
   const char *rows[88];
   int n = 0;
   const cJSON *v;
-  cJSON_ArrayForEach(v, cJSON_GetObjectItem(o, "optimizer")) {
+  cJSON_ArrayForEach (v, cJSON_GetObjectItem(o, "optimizer")) {
     if (n == 36) break;
     snprintf(cells[n][0], 256, "optimizer.%s", v->string);
-    if (cJSON_IsNumber(v)) snprintf(cells[n][1], 256, "%.10g", v->valuedouble);
-    else snprintf(cells[n][1], 256, "%s", cJSON_IsString(v) ? v->valuestring : cJSON_IsTrue(v) ? "true" : "false");
+    if (cJSON_IsNumber(v))
+      snprintf(cells[n][1], 256, "%.10g", v->valuedouble);
+    else
+      snprintf(cells[n][1], 256, "%s",
+               cJSON_IsString(v)   ? v->valuestring
+                 : cJSON_IsTrue(v) ? "true"
+                                   : "false");
     n++;
   }
   /* Not the start and end times (study.db's meta has them): a report of
    * the same study is then the same file. */
   static const char *const meta[] = {"study_path", "sets"};
-  for (int i = 0; i < n; i++) rows[2 * i] = cells[i][0], rows[2 * i + 1] = cells[i][1];
+  for (int i = 0; i < n; i++)
+    rows[2 * i] = cells[i][0], rows[2 * i + 1] = cells[i][1];
   for (int i = 0; i < 2 && path && fpm_rp_exists(dir, "study.db"); i++) {
-    fpm_error e;   /* a value of any length: no cell cuts it */
+    fpm_error e; /* a value of any length: no cell cuts it */
     if (fpm_recorder_read_meta(path, meta[i], &meta_val[i], &e) == FPM_OK && meta_val[i]) {
       snprintf(cells[n][0], 256, "study %s", meta[i]);
       rows[2 * n] = cells[n][0];

@@ -24,12 +24,17 @@ static void summary_table(fpm_doc *d, const cJSON *s)
   snprintf(v[5], sizeof v[5], "%.4g N", fpm_rp_num(s, "max_abs_F_N"));
   snprintf(v[6], sizeof v[6], "%.3g m", fpm_rp_num(s, "max_constraint_residual_m"));
   snprintf(v[7], sizeof v[7], "%.3g J", fpm_rp_num(s, "max_energy_balance_error_J"));
-  static const char *const what[] = {
-    "Settling time", "Settling band", "Residual vibration (RMS after the move)",
-    "Largest tip deflection", "Largest PZT voltage", "Largest actuator force",
-    "Largest closed-chain constraint residual |Γ|", "Largest energy-balance error"};
+  static const char *const what[] = {"Settling time",
+                                     "Settling band",
+                                     "Residual vibration (RMS after the move)",
+                                     "Largest tip deflection",
+                                     "Largest PZT voltage",
+                                     "Largest actuator force",
+                                     "Largest closed-chain constraint residual |Γ|",
+                                     "Largest energy-balance error"};
   fpm_doc_table(d, 2, head);
-  for (int i = 0; i < 8; i++) fpm_doc_row(d, (const char *const[]){what[i], v[i]});
+  for (int i = 0; i < 8; i++)
+    fpm_doc_row(d, (const char *const[]){what[i], v[i]});
   fpm_doc_table_end(d);
 }
 
@@ -39,18 +44,22 @@ static fpm_status controller_figure(fpm_doc *d, const cJSON *s, const fpm_run_re
                                     fpm_error *err)
 {
   const cJSON *c = cJSON_GetObjectItem(s, "controller");
-  if (!c) return FPM_OK;   /* the ideal PD of docs/model.md §3 */
+  if (!c) return FPM_OK; /* the ideal PD of docs/model.md §3 */
   double fs = fpm_rp_num(c, "sample_rate_hz");
   int sampled = !strcmp(fpm_rp_str(c, "kind"), "sampled");
   if (sampled)
-    fpm_doc_para(d, "The controller ran sampled at %g Hz with a loop delay of %g µs: the command "
-                 "is computed at the samples and held (docs/servo.md §4).", fs,
-                 1e6 * fpm_rp_num(c, "loop_delay_s"));
+    fpm_doc_para(d,
+                 "The controller ran sampled at %g Hz with a loop delay of %g µs: the command "
+                 "is computed at the samples and held (docs/servo.md §4).",
+                 fs, 1e6 * fpm_rp_num(c, "loop_delay_s"));
   else
-    fpm_doc_para(d, "The controller ran continuously, its loop delay of %g µs as a Padé "
-                 "approximant (docs/servo.md §1)%s.", 1e6 * fpm_rp_num(c, "loop_delay_s"),
+    fpm_doc_para(d,
+                 "The controller ran continuously, its loop delay of %g µs as a Padé "
+                 "approximant (docs/servo.md §1)%s.",
+                 1e6 * fpm_rp_num(c, "loop_delay_s"),
                  cJSON_IsTrue(cJSON_GetObjectItem(c, "force_saturated"))
-                     ? "; the drive's force limit clamped the command" : "");
+                   ? "; the drive's force limit clamped the command"
+                   : "");
   /* the move and a little after it, where the steps are visible */
   return fpm_plot_held_force(d, run, sampled ? fs : 0.0, 15e-3, err);
 }
@@ -83,13 +92,15 @@ fpm_status fpm_report_simulation(const char *dir, const char *html, fpm_error *e
   /* The resolved config gives the Eq. (34) map and the solver settings. */
   fpm_config *cfg = NULL;
   if (st == FPM_OK &&
-      fpm_config_load_string(fpm_rp_str(s, "config_resolved"), "summary.json", NULL, 0, &cfg, err) == FPM_OK)
+      fpm_config_load_string(fpm_rp_str(s, "config_resolved"), "summary.json", NULL, 0, &cfg,
+                             err) == FPM_OK)
     st = fpm_plot_eq34(d, fpm_config_params(cfg), err);
   if (st == FPM_OK) {
     char cells[FPM_RP_SOLVER_ROWS][2][128];
     const char *rows[2 * FPM_RP_SOLVER_ROWS];
     int n = cfg ? fpm_rp_solver_rows(fpm_config_params(cfg), cells) : 0;
-    for (int i = 0; i < n; i++) rows[2 * i] = cells[i][0], rows[2 * i + 1] = cells[i][1];
+    for (int i = 0; i < n; i++)
+      rows[2 * i] = cells[i][0], rows[2 * i + 1] = cells[i][1];
     const char *titles[] = {"Config source", "Resolved config (every key)"};
     const char *texts[] = {fpm_rp_str(s, "config_source"), fpm_rp_str(s, "config_resolved")};
     fpm_rp_provenance(d, rows, n, titles, texts, 2);

@@ -17,8 +17,14 @@
  * point; csv_get(t, r, c) is point r's (0-based) column c, "" outside. */
 typedef fpm_csv csv;
 
-static const char *csv_get(const csv *t, int row, int col) { return fpm_csv_cell(t, row + 1, col); }
-static int csv_col(const csv *t, const char *name) { return fpm_csv_col(t, name); }
+static const char *csv_get(const csv *t, int row, int col)
+{
+  return fpm_csv_cell(t, row + 1, col);
+}
+static int csv_col(const csv *t, const char *name)
+{
+  return fpm_csv_col(t, name);
+}
 
 /* DIR/sweep.csv, checked against sweep.json SJ: the columns point, each
  * axis by name, status. */
@@ -29,13 +35,14 @@ static fpm_status csv_read(const char *dir, const cJSON *sj, csv *t, fpm_error *
   fpm_status st = fpm_rp_input(fpm_csv_read(path, t, err), err);
   const cJSON *ax;
   int c = 1, ok = st == FPM_OK && !strcmp(fpm_csv_cell(t, 0, 0), "point");
-  cJSON_ArrayForEach(ax, cJSON_GetObjectItem(sj, "axes"))
+  cJSON_ArrayForEach (ax, cJSON_GetObjectItem(sj, "axes"))
     ok = ok && !strcmp(fpm_csv_cell(t, 0, c++), fpm_rp_str(ax, "name"));
   ok = ok && !strcmp(fpm_csv_cell(t, 0, c), "status");
   if (st == FPM_OK && !ok)
     st = fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
                        "%s: the header does not match sweep.json (expected point, the %d axes "
-                       "of sweep.json by name, status, then the metrics)", path, c - 1);
+                       "of sweep.json by name, status, then the metrics)",
+                       path, c - 1);
   if (st) fpm_csv_free(t);
   free(path);
   return st;
@@ -64,31 +71,37 @@ static int metric_col(const csv *t, const char *metric)
 static void points_table(fpm_doc *d, const csv *t, const cJSON *axes)
 {
   enum { MAXROWS = 200 };
-  static const char *const metrics[] = {"settling_time", "residual_rms", "peak_force", "peak_voltage"};
+  static const char *const metrics[] = {"settling_time", "residual_rms", "peak_force",
+                                        "peak_voltage"};
   const char *head[12];
   char cell[12][64];
   const char *row[12];
   int na = cJSON_GetArraySize(axes), nc = 0;
   if (na > 4) na = 4;
   head[nc++] = "point";
-  for (int a = 0; a < na; a++) head[nc++] = fpm_rp_str(cJSON_GetArrayItem(axes, a), "name");
+  for (int a = 0; a < na; a++)
+    head[nc++] = fpm_rp_str(cJSON_GetArrayItem(axes, a), "name");
   head[nc++] = "status";
-  for (int i = 0; i < 4; i++) head[nc++] = fpm_rp_metric_label(metrics[i]);
+  for (int i = 0; i < 4; i++)
+    head[nc++] = fpm_rp_metric_label(metrics[i]);
   fpm_doc_table(d, nc, head);
   for (int r = 0; r < t->nrows && r < MAXROWS; r++) {
     int k = 0;
     row[k++] = csv_get(t, r, 0);
-    for (int a = 0; a < na; a++) row[k++] = csv_get(t, r, 1 + a);
+    for (int a = 0; a < na; a++)
+      row[k++] = csv_get(t, r, 1 + a);
     row[k++] = csv_get(t, r, csv_col(t, "status"));
     for (int i = 0; i < 4; i++) {
-      fpm_rp_metric_text(metrics[i], csv_num(t, r, metric_col(t, metrics[i])), cell[i], sizeof cell[i]);
+      fpm_rp_metric_text(metrics[i], csv_num(t, r, metric_col(t, metrics[i])), cell[i],
+                         sizeof cell[i]);
       row[k++] = cell[i];
     }
     fpm_doc_row(d, row);
   }
   fpm_doc_table_end(d);
   if (t->nrows > MAXROWS)
-    fpm_doc_para(d, "The first %d of %d points are shown; sweep.csv holds all of them.", MAXROWS, t->nrows);
+    fpm_doc_para(d, "The first %d of %d points are shown; sweep.csv holds all of them.", MAXROWS,
+                 t->nrows);
 }
 
 /* "link.youngs_modulus [Pa]": the axis with its config key's unit. */
@@ -101,8 +114,10 @@ static void axis_label(const char *key, const char *axis, char *buf, size_t size
     snprintf(section, sizeof section, "%.*s", (int)(dot - key), key);
     k = fpm_key_find(section, dot + 1);
   }
-  if (k >= 0 && fpm_keys[k].unit[0]) snprintf(buf, size, "%s [%s]", axis, fpm_keys[k].unit);
-  else snprintf(buf, size, "%s", axis);
+  if (k >= 0 && fpm_keys[k].unit[0])
+    snprintf(buf, size, "%s [%s]", axis, fpm_keys[k].unit);
+  else
+    snprintf(buf, size, "%s", axis);
 }
 
 /* Metric against numeric axis A: points not on the axis (the rigid case)
@@ -115,7 +130,8 @@ static fpm_status axis_figure(fpm_doc *d, const csv *t, int a, const char *axis,
   double rigid = NAN, lo = INFINITY, hi = 0.0;
   int n = 0, mc = metric_col(t, metric);
   fpm_figure *f = NULL;
-  fpm_status st = x && y ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
+  fpm_status st =
+    x && y ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
   for (int r = 0; st == FPM_OK && r < t->nrows; r++) {
     double xv = csv_num(t, r, 1 + a), yv = scale * csv_num(t, r, mc);
     if (strcmp(csv_get(t, r, 1 + a), "rigid") == 0) rigid = yv;
@@ -128,18 +144,22 @@ static fpm_status axis_figure(fpm_doc *d, const csv *t, int a, const char *axis,
   char title[256], ylabel[64], name[64], caption[512], xlabel[160];
   snprintf(title, sizeof title, "%s against %s", fpm_rp_metric_label(metric), axis);
   axis_label(key, axis, xlabel, sizeof xlabel);
-  snprintf(ylabel, sizeof ylabel, "%s [%s]", strcmp(metric, "settling_time") == 0 ? "settling time" : "residual RMS",
+  snprintf(ylabel, sizeof ylabel, "%s [%s]",
+           strcmp(metric, "settling_time") == 0 ? "settling time" : "residual RMS",
            scale == 1e3 ? "ms" : "µm");
   if (st == FPM_OK) st = fpm_figure_create(title, xlabel, ylabel, &f, err);
   if (st == FPM_OK) {
     /* Log only where it is needed: PLplot labels a log axis by decades. */
     fpm_figure_set_log(f, lo > 0 && hi / lo > 30, 0);
-    st = fpm_figure_add_line(f, "points", x, y, n, naxes > 1 ? FPM_FIG_POINTS : FPM_FIG_LINE_POINTS, err);
+    st = fpm_figure_add_line(f, "points", x, y, n, naxes > 1 ? FPM_FIG_POINTS : FPM_FIG_LINE_POINTS,
+                             err);
   }
   if (st == FPM_OK && isfinite(rigid)) st = fpm_figure_add_hline(f, rigid, "rigid model", err);
   snprintf(name, sizeof name, "%s_vs_axis%d", metric, a + 1);
-  snprintf(caption, sizeof caption, "%s of every point against %s%s (a missing point did not settle "
-           "or failed).", fpm_rp_metric_label(metric), axis,
+  snprintf(caption, sizeof caption,
+           "%s of every point against %s%s (a missing point did not settle "
+           "or failed).",
+           fpm_rp_metric_label(metric), axis,
            isfinite(rigid) ? ", with the rigid model as a dashed line" : "");
   if (st == FPM_OK) st = fpm_doc_figure(d, name, f, caption, err);
   fpm_figure_free(f);
@@ -157,7 +177,8 @@ static fpm_status material_figure(fpm_doc *d, const csv *t, const char *metric, 
   int plain = csv_col(t, metric), opt = metric_col(t, metric);
   fpm_figure *f = NULL;
   char title[128], name[64], caption[512];
-  fpm_status st = cat && v && w ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
+  fpm_status st =
+    cat && v && w ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
   for (int r = 0; st == FPM_OK && r < t->nrows; r++) {
     cat[r] = csv_get(t, r, 1);
     v[r] = scale * csv_num(t, r, plain);
@@ -165,9 +186,12 @@ static fpm_status material_figure(fpm_doc *d, const csv *t, const char *metric, 
   }
   snprintf(title, sizeof title, "%s per material", fpm_rp_metric_label(metric));
   if (st == FPM_OK)
-    st = fpm_figure_create(title, "", scale == 1e3 ? "settling time [ms]" : "residual RMS [µm]", &f, err);
-  if (st == FPM_OK) st = fpm_figure_add_bars(f, opt != plain ? "as given" : "", cat, v, t->nrows, err);
-  if (st == FPM_OK && opt != plain) st = fpm_figure_add_bars(f, "re-optimized", cat, w, t->nrows, err);
+    st = fpm_figure_create(title, "", scale == 1e3 ? "settling time [ms]" : "residual RMS [µm]", &f,
+                           err);
+  if (st == FPM_OK)
+    st = fpm_figure_add_bars(f, opt != plain ? "as given" : "", cat, v, t->nrows, err);
+  if (st == FPM_OK && opt != plain)
+    st = fpm_figure_add_bars(f, "re-optimized", cat, w, t->nrows, err);
   snprintf(name, sizeof name, "materials_%s", metric);
   snprintf(caption, sizeof caption, "%s for each material%s; n/a: did not settle or failed.",
            fpm_rp_metric_label(metric),
@@ -194,7 +218,8 @@ static int pick_points(const cJSON *points, int *pick)
 {
   int n = cJSON_GetArraySize(points), m = 0, rigid = -1, first = -1, last = -1;
   if (n <= 4) {
-    for (int k = 0; k < n; k++) pick[m++] = k;
+    for (int k = 0; k < n; k++)
+      pick[m++] = k;
     return m;
   }
   for (int k = 0; k < n; k++) {
@@ -220,7 +245,8 @@ static fpm_status simulate_point(const char *dir, const cJSON *sj, const cJSON *
     if (strncmp(pdir, "points/", 7) != 0 || strchr(pdir + 7, '/') || strstr(pdir, ".."))
       return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
                            "%s/sweep.json: point %g: \"dir\" is not a folder points/NNNN of "
-                           "the sweep: the file is damaged", dir, fpm_rp_num(p, "point"));
+                           "the sweep: the file is damaged",
+                           dir, fpm_rp_num(p, "point"));
     char *path = fpm_path_printf("%s/%s/design.yaml", dir, pdir);
     fpm_status st = path ? fpm_rp_simulate_file(path, NULL, 0, t, par, err)
                          : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
@@ -232,11 +258,12 @@ static fpm_status simulate_point(const char *dir, const cJSON *sj, const cJSON *
   const char **sv = malloc(((size_t)n + 1) * sizeof *sv);
   fpm_status st = sv ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
   n = 0;
-  cJSON_ArrayForEach(s, sets) {
+  cJSON_ArrayForEach (s, sets) {
     if (st == FPM_OK && !(sv[n++] = cJSON_GetStringValue(s)))
       st = fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
                          "%s/sweep.json: point %g: \"sets\" item %d is not a string (a --set "
-                         "option): the file is damaged", dir, fpm_rp_num(p, "point"), n);
+                         "option): the file is damaged",
+                         dir, fpm_rp_num(p, "point"), n);
   }
   if (st == FPM_OK) st = fpm_rp_simulate_file(fpm_rp_str(sj, "system"), sv, n, t, par, err);
   free(sv);
@@ -263,7 +290,7 @@ static fpm_status fig4(fpm_doc *d, const char *dir, const cJSON *sj, fpm_error *
     const cJSON *labels = cJSON_GetObjectItem(p, "labels"), *l;
     size_t k = 0;
     label[m][0] = '\0';
-    cJSON_ArrayForEach(l, labels) {
+    cJSON_ArrayForEach (l, labels) {
       const char *ls = str_or_empty(l);
       char *end;
       double v = strtod(ls, &end);
@@ -278,17 +305,21 @@ static fpm_status fig4(fpm_doc *d, const char *dir, const cJSON *sj, fpm_error *
     m++;
   }
   if (m > 0) {
-    fpm_doc_para(d, "Error profiles of %d of the points, simulated again from sweep.json (as the "
-                 "paper's Fig. 4 compares the rigid model, 73 GPa and 730 GPa links).", m);
+    fpm_doc_para(d,
+                 "Error profiles of %d of the points, simulated again from sweep.json (as the "
+                 "paper's Fig. 4 compares the rigid model, 73 GPa and 730 GPa links).",
+                 m);
     st = fpm_plot_errors(d, runs, m, par.settle_band, err);
   }
-  for (int i = 0; i < m; i++) fpm_trace_free(&t[i]);
+  for (int i = 0; i < m; i++)
+    fpm_trace_free(&t[i]);
   return st;
 }
 
 /* ---- the report -------------------------------------------------------------------- */
 
-static fpm_status figures(fpm_doc *d, const char *dir, const cJSON *sj, const csv *t, fpm_error *err)
+static fpm_status figures(fpm_doc *d, const char *dir, const cJSON *sj, const csv *t,
+                          fpm_error *err)
 {
   const cJSON *axes = cJSON_GetObjectItem(sj, "axes");
   int na = cJSON_GetArraySize(axes);
@@ -326,7 +357,8 @@ fpm_status fpm_report_sweep(const char *dir, const char *html, fpm_error *err)
     fpm_doc_para(d, "Sweep %s of system %s: %g points (%s), %g evaluated, %g failed%s%s.",
                  fpm_rp_str(sj, "sweep"), fpm_rp_str(sj, "system"), fpm_rp_num(s, "points"),
                  fpm_rp_str(sj, "design"), fpm_rp_num(s, "evaluated"), fpm_rp_num(s, "failed"),
-                 fpm_rp_str(sj, "reoptimize")[0] ? "; the design re-optimized at every point by " : "",
+                 fpm_rp_str(sj, "reoptimize")[0] ? "; the design re-optimized at every point by "
+                                                 : "",
                  fpm_rp_str(sj, "reoptimize"));
     if (cJSON_IsTrue(cJSON_GetObjectItem(s, "interrupted")))
       fpm_doc_note(d, "The sweep was interrupted: only the evaluated points are shown.");
@@ -339,7 +371,7 @@ fpm_status fpm_report_sweep(const char *dir, const char *html, fpm_error *err)
                                                     "system config", fpm_rp_str(sj, "system")};
     char solver[FPM_RP_SOLVER_ROWS][2][128], par[2][256];
     int n = 2;
-    if (fpm_rp_str(sj, "start")[0]) {   /* how the re-optimizations started */
+    if (fpm_rp_str(sj, "start")[0]) { /* how the re-optimizations started */
       rows[2 * n] = "re-optimization starts";
       rows[2 * n++ + 1] = fpm_rp_str(sj, "start");
     }

@@ -53,11 +53,12 @@ static void yield_text(fpm_doc *d, const cJSON *y)
     fpm_doc_para(d, "No point was evaluated, so there is no yield.");
     return;
   }
-  fpm_doc_para(d, "Yield: %g of %g points meet every spec, %.1f %% (%s interval %.1f %% to "
+  fpm_doc_para(d,
+               "Yield: %g of %g points meet every spec, %.1f %% (%s interval %.1f %% to "
                "%.1f %%); the metrics are those of %s. A point that failed, or a settling time "
-               "that never came, meets no spec.", k, n, 100 * fpm_rp_num(y, "yield"),
-               fpm_rp_str(y, "interval"), 100 * fpm_rp_num(y, "low"), 100 * fpm_rp_num(y, "high"),
-               fpm_rp_str(y, "of"));
+               "that never came, meets no spec.",
+               k, n, 100 * fpm_rp_num(y, "yield"), fpm_rp_str(y, "interval"),
+               100 * fpm_rp_num(y, "low"), 100 * fpm_rp_num(y, "high"), fpm_rp_str(y, "of"));
 }
 
 static void spec_table(fpm_doc *d, const cJSON *spec, const cJSON *y)
@@ -65,13 +66,14 @@ static void spec_table(fpm_doc *d, const cJSON *spec, const cJSON *y)
   static const char *const head[] = {"spec key", "metric", "limit", "points out of spec"};
   const cJSON *it, *by = cJSON_GetObjectItem(y, "out_of_spec");
   fpm_doc_table(d, 4, head);
-  cJSON_ArrayForEach(it, spec) {
+  cJSON_ArrayForEach (it, spec) {
     char lim[96], cnt[32];
     limit_text(it, lim, sizeof lim);
     snprintf(cnt, sizeof cnt, "%g of %g", fpm_rp_num(by, fpm_rp_str(it, "key")),
              fpm_rp_num(y, "points"));
-    fpm_doc_row(d, (const char *const[]){fpm_rp_str(it, "key"),
-                                         fpm_rp_metric_label(fpm_rp_str(it, "metric")), lim, cnt});
+    fpm_doc_row(d,
+                (const char *const[]){fpm_rp_str(it, "key"),
+                                      fpm_rp_metric_label(fpm_rp_str(it, "metric")), lim, cnt});
   }
   fpm_doc_table_end(d);
   const char *most = fpm_rp_str(y, "most_failed");
@@ -98,7 +100,7 @@ static fpm_status spec_lines(fpm_figure *f, const cJSON *spec, const char *metri
 {
   const cJSON *it;
   fpm_status st = FPM_OK;
-  cJSON_ArrayForEach(it, spec) {
+  cJSON_ArrayForEach (it, spec) {
     if (st != FPM_OK || strcmp(fpm_rp_str(it, "metric"), metric)) continue;
     char label[128], lim[96];
     double x[2], y[2] = {0.0, 1.0};
@@ -119,7 +121,8 @@ static fpm_status cdf_figure(fpm_doc *d, const fpm_csv *t, const cJSON *spec, co
   double *v = malloc((size_t)(n + 1) * sizeof *v), *x = malloc((size_t)(2 * n + 1) * sizeof *x);
   double *y = malloc((size_t)(2 * n + 1) * sizeof *y);
   fpm_figure *f = NULL;
-  fpm_status st = v && x && y ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
+  fpm_status st =
+    v && x && y ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "report: out of memory");
   for (int r = 0; st == FPM_OK && col >= 0 && r < n; r++) {
     double val = cell_num(t, r, col);
     if (isfinite(val)) v[m++] = scale * val;
@@ -129,7 +132,8 @@ static fpm_status cdf_figure(fpm_doc *d, const fpm_csv *t, const cJSON *spec, co
   char title[160], xlabel[160], name[96], caption[512];
   snprintf(title, sizeof title, "%s: distribution over the points", fpm_rp_metric_label(metric));
   snprintf(xlabel, sizeof xlabel, unit[0] ? "%s [%s]" : "%s", fpm_rp_metric_label(metric), unit);
-  if (st == FPM_OK) st = fpm_figure_create(title, xlabel, "fraction of points at or below", &f, err);
+  if (st == FPM_OK)
+    st = fpm_figure_create(title, xlabel, "fraction of points at or below", &f, err);
   if (st == FPM_OK) st = fpm_figure_add_line(f, "points", x, y, 2 * m, FPM_FIG_SOLID, err);
   if (st == FPM_OK) st = spec_lines(f, spec, metric, scale, err);
   snprintf(name, sizeof name, "cdf_%s", metric);

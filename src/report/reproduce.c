@@ -28,12 +28,12 @@ static const struct {
 };
 
 typedef struct {
-  int ok;           /* the simulation reached the horizon */
-  fpm_status why;   /* and if not, its status and message */
+  int ok;         /* the simulation reached the horizon */
+  fpm_status why; /* and if not, its status and message */
   char msg[FPM_ERRMSG_LEN];
   fpm_params p;
-  fpm_trace t;      /* samples (up to a failure) */
-  fpm_modes modes;  /* closed loop at the home pose */
+  fpm_trace t;     /* samples (up to a failure) */
+  fpm_modes modes; /* closed loop at the home pose */
   int have_modes;
 } run;
 
@@ -87,7 +87,8 @@ static double column_max_after(const fpm_trace *t, const char *name, double t0, 
   int ct = fpm_trace_col(t, "t"), c = fpm_trace_col(t, name);
   double m = 0.0;
   for (int i = 0; ct >= 0 && c >= 0 && i < t->nrows; i++)
-    if (t->v[(size_t)i * t->ncols + ct] >= t0) m = fmax(m, fabs(scale * t->v[(size_t)i * t->ncols + c]));
+    if (t->v[(size_t)i * t->ncols + ct] >= t0)
+      m = fmax(m, fabs(scale * t->v[(size_t)i * t->ncols + c]));
   return m;
 }
 
@@ -112,7 +113,8 @@ static int weakest_mode(const run *r)
 static double highest_mode(const run *r)
 {
   double f = 0.0;
-  for (int i = 0; r->have_modes && i < r->modes.nmodes; i++) f = fmax(f, r->modes.freq_hz[i]);
+  for (int i = 0; r->have_modes && i < r->modes.nmodes; i++)
+    f = fmax(f, r->modes.freq_hz[i]);
   return f;
 }
 
@@ -130,16 +132,24 @@ static double mode1_ratio(const run *r)
 
 static void settling_text(const run *r, char *buf, size_t size)
 {
-  if (!r->ok) snprintf(buf, size, "run failed");
-  else fpm_rp_metric_text("settling_time", r->t.summary.settled ? r->t.summary.settling_time : NAN, buf, size);
+  if (!r->ok)
+    snprintf(buf, size, "run failed");
+  else
+    fpm_rp_metric_text("settling_time", r->t.summary.settled ? r->t.summary.settling_time : NAN,
+                       buf, size);
 }
 
 /* ---- the sections ------------------------------------------------------------------ */
 
 static void cases_table(fpm_doc *d, const run *r)
 {
-  static const char *const head[] = {"case", "config", "settling time", "residual RMS",
-                                     "largest tip deflection", "largest |V|", "weakest closed-loop mode"};
+  static const char *const head[] = {"case",
+                                     "config",
+                                     "settling time",
+                                     "residual RMS",
+                                     "largest tip deflection",
+                                     "largest |V|",
+                                     "weakest closed-loop mode"};
   char c[5][96];
   fpm_doc_table(d, 7, head);
   for (int k = 0; k < NCASES; k++) {
@@ -151,10 +161,12 @@ static void cases_table(fpm_doc *d, const run *r)
              s->voltage_saturated ? " (saturated)" : "");
     int w = weakest_mode(&r[k]);
     if (w >= 0)
-      snprintf(c[4], sizeof c[4], "ζ = %.3g at %.0f Hz", r[k].modes.damping_ratio[w], r[k].modes.freq_hz[w]);
+      snprintf(c[4], sizeof c[4], "ζ = %.3g at %.0f Hz", r[k].modes.damping_ratio[w],
+               r[k].modes.freq_hz[w]);
     else
       snprintf(c[4], sizeof c[4], "—");
-    fpm_doc_row(d, (const char *const[]){cases[k].what, cases[k].file, c[0], c[1], c[2], c[3], c[4]});
+    fpm_doc_row(d,
+                (const char *const[]){cases[k].what, cases[k].file, c[0], c[1], c[2], c[3], c[4]});
   }
   fpm_doc_table_end(d);
 }
@@ -170,33 +182,44 @@ static void statements(fpm_doc *d, const run *r)
   settling_text(tp, ts[3], sizeof ts[3]);
   double b30 = band_after(rg, 0.030), b40 = band_after(pz, 0.040);
   int wa = weakest_mode(al), wp = weakest_mode(pz);
-  double za = wa >= 0 ? al->modes.damping_ratio[wa] : NAN, zp = wp >= 0 ? pz->modes.damping_ratio[wp] : NAN;
+  double za = wa >= 0 ? al->modes.damping_ratio[wa] : NAN,
+         zp = wp >= 0 ? pz->modes.damping_ratio[wp] : NAN;
   double ratio_p = mode1_ratio(pz), ratio_t = mode1_ratio(tp);
   double band = 1e6 * rg->p.settle_band;
 
-  snprintf(ours[0], 512, "settles at %s in the %.3g µm band; after 30 ms its error stays within %.3g µm",
-           ts[0], band, 1e6 * b30);
-  snprintf(ours[1], 512, "settles at %s; the weakest closed-loop mode has ζ = %.2g (%.0f Hz): the "
-           "vibration is lightly damped, and it decays", ts[1], za, wa >= 0 ? al->modes.freq_hz[wa] : NAN);
-  snprintf(ours[2], 512, "with the paper's patch: %s (ζ = %.2g at %.0f Hz%s); with the patch at the "
-           "tip: %s", ts[2], zp, wp >= 0 ? pz->modes.freq_hz[wp] : NAN,
+  snprintf(ours[0], 512,
+           "settles at %s in the %.3g µm band; after 30 ms its error stays within %.3g µm", ts[0],
+           band, 1e6 * b30);
+  snprintf(ours[1], 512,
+           "settles at %s; the weakest closed-loop mode has ζ = %.2g (%.0f Hz): the "
+           "vibration is lightly damped, and it decays",
+           ts[1], za, wa >= 0 ? al->modes.freq_hz[wa] : NAN);
+  snprintf(ours[2], 512,
+           "with the paper's patch: %s (ζ = %.2g at %.0f Hz%s); with the patch at the "
+           "tip: %s",
+           ts[2], zp, wp >= 0 ? pz->modes.freq_hz[wp] : NAN,
            pz->t.summary.voltage_saturated ? ", the voltage saturates" : "", ts[3]);
-  snprintf(ours[3], 512, "max|η_11| / max|η_1j>1| = %.2g with the paper's patch, %.2g with the patch "
-           "at the tip", ratio_p, ratio_t);
-  snprintf(ours[4], 512, "mode 3 violates Eq. (34) at the paper's patch and the L-type feedback "
-           "destabilizes it: ζ = %.2g; after 40 ms the error still reaches %.3g µm", zp, 1e6 * b40);
+  snprintf(ours[3], 512,
+           "max|η_11| / max|η_1j>1| = %.2g with the paper's patch, %.2g with the patch "
+           "at the tip",
+           ratio_p, ratio_t);
+  snprintf(ours[4], 512,
+           "mode 3 violates Eq. (34) at the paper's patch and the L-type feedback "
+           "destabilizes it: ζ = %.2g; after 40 ms the error still reaches %.3g µm",
+           zp, 1e6 * b40);
   int tip_settles = tp->t.summary.settled && tp->t.summary.settling_time <= 0.045;
   const char *verdict[5] = {
     fabs(1e3 * rg->t.summary.settling_time - 30.0) <= 3.0 && rg->t.summary.settled ? "agrees"
-    : b30 <= 1.5 * rg->p.settle_band ? "nearly: it depends on the band"
-                                     : "differs",
+      : b30 <= 1.5 * rg->p.settle_band ? "nearly: it depends on the band"
+                                       : "differs",
     !al->t.summary.settled ? "agrees" : "differs",
     pz->t.summary.settled && pz->t.summary.settling_time <= 0.045 ? "agrees"
-    : tip_settles ? "differs at the paper's patch; agrees with the patch at the tip"
-                  : "differs",
+      : tip_settles ? "differs at the paper's patch; agrees with the patch at the tip"
+                    : "differs",
     ratio_p >= 5 && ratio_p <= 20 ? "agrees"
-    : ratio_t >= 5 && ratio_t <= 20 ? "differs at the paper's patch; agrees with the patch at the tip"
-                                    : "differs",
+      : ratio_t >= 5 && ratio_t <= 20
+      ? "differs at the paper's patch; agrees with the patch at the tip"
+      : "differs",
     !(zp < 0) ? "agrees" : "differs"};
   /* A statement rests on the cases it compares; a failed one gives no
    * numbers, hence no verdict. */
@@ -211,53 +234,68 @@ static void statements(fpm_doc *d, const run *r)
         verdict[i] = failed[i];
       }
   int agree[5];
-  for (int i = 0; i < 5; i++) agree[i] = strcmp(verdict[i], "agrees") == 0 || !strncmp(verdict[i], "cannot", 6);
+  for (int i = 0; i < 5; i++)
+    agree[i] = strcmp(verdict[i], "agrees") == 0 || !strncmp(verdict[i], "cannot", 6);
   static const char *const paper[] = {
     "the rigid-body model enters steady state after 30 ms (Fig. 4)",
     "the flexible aluminium links show persistent oscillation of the platform (Figs. 4-7)",
-    "with the PZT feedback, the vibrations of the linkages are completely damped after 40 ms (Fig. 8)",
+    "with the PZT feedback, the vibrations of the linkages are completely damped after 40 ms (Fig. "
+    "8)",
     "the first mode has ten times the amplitude of the other modes (Fig. 9)",
     "the third mode does not satisfy Eq. (34), with little or no effect on the damping (Fig. 9)"};
   fpm_doc_table(d, 3, head);
-  for (int i = 0; i < 5; i++) fpm_doc_row(d, (const char *const[]){paper[i], ours[i], verdict[i]});
+  for (int i = 0; i < 5; i++)
+    fpm_doc_row(d, (const char *const[]){paper[i], ours[i], verdict[i]});
   fpm_doc_table_end(d);
 
   if (!agree[0])
-    fpm_doc_note(d, "Rigid model, %s against about 30 ms: the paper gives no settling criterion. "
-                 "Ours is docs/model.md §4 (|e_x|, |e_y|, R|e_φ| within %.3g µm until the horizon). The "
-                 "error after 30 ms stays within %.3g µm, so a band of that size would give the "
-                 "paper's 30 ms; the rigid PD response itself is the same underdamped decay as the "
-                 "paper's Fig. 4.", ts[0], band, 1e6 * b30);
+    fpm_doc_note(
+      d,
+      "Rigid model, %s against about 30 ms: the paper gives no settling criterion. "
+      "Ours is docs/model.md §4 (|e_x|, |e_y|, R|e_φ| within %.3g µm until the horizon). The "
+      "error after 30 ms stays within %.3g µm, so a band of that size would give the "
+      "paper's 30 ms; the rigid PD response itself is the same underdamped decay as the "
+      "paper's Fig. 4.",
+      ts[0], band, 1e6 * b30);
   if (!agree[1])
-    fpm_doc_note(d, "Aluminium links: the oscillation is not persistent in the verified model. The PD "
-                 "servo damps the chain modes through the sliders, weakly (ζ = %.2g), so the platform "
-                 "settles at %s, later than the rigid model (%s). Energy balance and formulation "
-                 "checks (docs/verification.md) rule out numerical damping; the paper's 1 ms RK4 "
-                 "step cannot resolve the closed-loop modes up to %.0f Hz, which may explain what "
-                 "it shows.", za, ts[1], ts[0], highest_mode(al));
+    fpm_doc_note(
+      d,
+      "Aluminium links: the oscillation is not persistent in the verified model. The PD "
+      "servo damps the chain modes through the sliders, weakly (ζ = %.2g), so the platform "
+      "settles at %s, later than the rigid model (%s). Energy balance and formulation "
+      "checks (docs/verification.md) rule out numerical damping; the paper's 1 ms RK4 "
+      "step cannot resolve the closed-loop modes up to %.0f Hz, which may explain what "
+      "it shows.",
+      za, ts[1], ts[0], highest_mode(al));
   if (!agree[2] || !agree[4])
-    fpm_doc_note(d, "PZT at the paper's patch: in the verified model the L-type feedback (k_f = %.4g) "
-                 "pumps energy into mode 3, which violates the sign condition of Eq. (34) there: ζ = %.2g "
-                 "at %.0f Hz, and the run %s. The paper's claim that mode 3 does not matter rests on "
-                 "its integration, whose 1 ms step cannot see an %.0f Hz mode. Moving the patch near "
-                 "the tip (tip_patch.yaml, %.0f-%.0f mm), where Eq. (34) holds for all three modes, "
-                 "gives the damping the paper describes: the move settles at %s.",
-                 pz->p.kf, zp, wp >= 0 ? pz->modes.freq_hz[wp] : NAN,
-                 pz->ok ? (pz->t.summary.voltage_saturated ? "ends in a voltage-saturated limit cycle"
-                                                           : "does not settle")
-                        : "fails",
-                 wp >= 0 ? pz->modes.freq_hz[wp] : NAN, 1e3 * tp->p.a1, 1e3 * tp->p.a2, ts[3]);
+    fpm_doc_note(
+      d,
+      "PZT at the paper's patch: in the verified model the L-type feedback (k_f = %.4g) "
+      "pumps energy into mode 3, which violates the sign condition of Eq. (34) there: ζ = %.2g "
+      "at %.0f Hz, and the run %s. The paper's claim that mode 3 does not matter rests on "
+      "its integration, whose 1 ms step cannot see an %.0f Hz mode. Moving the patch near "
+      "the tip (tip_patch.yaml, %.0f-%.0f mm), where Eq. (34) holds for all three modes, "
+      "gives the damping the paper describes: the move settles at %s.",
+      pz->p.kf, zp, wp >= 0 ? pz->modes.freq_hz[wp] : NAN,
+      pz->ok ? (pz->t.summary.voltage_saturated ? "ends in a voltage-saturated limit cycle"
+                                                : "does not settle")
+             : "fails",
+      wp >= 0 ? pz->modes.freq_hz[wp] : NAN, 1e3 * tp->p.a1, 1e3 * tp->p.a2, ts[3]);
   if (!agree[3])
-    fpm_doc_note(d, "Mode amplitudes: with the paper's patch %s, so mode 1 does not dominate "
+    fpm_doc_note(d,
+                 "Mode amplitudes: with the paper's patch %s, so mode 1 does not dominate "
                  "(ratio %.2g). With the patch at the tip, mode 1 is %.2g times the others.",
                  zp < 0 ? "the unstable mode 3 grows until the voltage saturates"
-                        : "the higher modes are excited as strongly", ratio_p, ratio_t);
+                        : "the higher modes are excited as strongly",
+                 ratio_p, ratio_t);
 }
 
 static fpm_status figures(fpm_doc *d, run *r, fpm_error *err)
 {
-  fpm_run_ref fig4[3] = {{&r[C_RIGID].t, "rigid"}, {&r[C_ALU].t, "73 GPa"}, {&r[C_STIFF].t, "730 GPa"}};
-  fpm_run_ref pzt[3] = {{&r[C_ALU].t, "no PZT"}, {&r[C_PAPER].t, "PZT, paper's patch"},
+  fpm_run_ref fig4[3] = {
+    {&r[C_RIGID].t, "rigid"}, {&r[C_ALU].t, "73 GPa"}, {&r[C_STIFF].t, "730 GPa"}};
+  fpm_run_ref pzt[3] = {{&r[C_ALU].t, "no PZT"},
+                        {&r[C_PAPER].t, "PZT, paper's patch"},
                         {&r[C_TIP].t, "PZT, patch at the tip"}};
   double band = r[C_RIGID].p.settle_band;
   fpm_doc_section(d, "fig4", "Fig. 4: stiffness of the links");
@@ -273,7 +311,8 @@ static fpm_status figures(fpm_doc *d, run *r, fpm_error *err)
   if (st == FPM_OK) {
     fpm_doc_section(d, "eq34", "Eq. (34): where the patch damps each mode");
     fpm_doc_para(d, "The paper's patch (%.0f-%.0f mm) and the patch near the tip (%.0f-%.0f mm).",
-                 1e3 * r[C_PAPER].p.a1, 1e3 * r[C_PAPER].p.a2, 1e3 * r[C_TIP].p.a1, 1e3 * r[C_TIP].p.a2);
+                 1e3 * r[C_PAPER].p.a1, 1e3 * r[C_PAPER].p.a2, 1e3 * r[C_TIP].p.a1,
+                 1e3 * r[C_TIP].p.a2);
     st = fpm_plot_eq34(d, &r[C_PAPER].p, err);
   }
   if (st == FPM_OK) st = fpm_plot_eq34(d, &r[C_TIP].p, err);
@@ -283,12 +322,16 @@ static fpm_status figures(fpm_doc *d, run *r, fpm_error *err)
 static fpm_status write_report(const char *cfgdir, const char *outdir, run *r, fpm_error *err)
 {
   fpm_doc *d;
-  fpm_status st = fpm_doc_create("The paper reproduced: Kang & Mills, flexible 3-PRR manipulator", &d, err);
+  fpm_status st =
+    fpm_doc_create("The paper reproduced: Kang & Mills, flexible 3-PRR manipulator", &d, err);
   if (st) return st;
   fpm_doc_section(d, "summary", "Summary");
-  fpm_doc_para(d, "The simulations of the paper's Section 5 (the 2 mm / 10 ms move, 100 ms), run "
-               "by flexpm with the conventions of docs/model.md from the configs in %s. Each case's "
-               "trajectory.csv and summary.json are in the folder of its config's name.", cfgdir);
+  fpm_doc_para(
+    d,
+    "The simulations of the paper's Section 5 (the 2 mm / 10 ms move, 100 ms), run "
+    "by flexpm with the conventions of docs/model.md from the configs in %s. Each case's "
+    "trajectory.csv and summary.json are in the folder of its config's name.",
+    cfgdir);
   for (int k = 0; k < NCASES; k++)
     if (!r[k].ok) fpm_doc_note(d, "Case %s stopped early: %s", cases[k].file, r[k].msg);
   cases_table(d, r);
@@ -304,10 +347,13 @@ static fpm_status write_report(const char *cfgdir, const char *outdir, run *r, f
       texts[k] = NULL;
     }
     char *res[NCASES] = {NULL};
-    for (int k = 0; k < NCASES; k++) texts[k] = res[k] = fpm_config_yaml_text(&r[k].p);
-    const char *rows[] = {"configs", cfgdir, "integrator", "SUNDIALS CVODES BDF, dense direct solver"};
+    for (int k = 0; k < NCASES; k++)
+      texts[k] = res[k] = fpm_config_yaml_text(&r[k].p);
+    const char *rows[] = {"configs", cfgdir, "integrator",
+                          "SUNDIALS CVODES BDF, dense direct solver"};
     fpm_rp_provenance(d, rows, 2, titles, texts, NCASES);
-    for (int k = 0; k < NCASES; k++) free(res[k]);
+    for (int k = 0; k < NCASES; k++)
+      free(res[k]);
     st = fpm_doc_write(d, outdir, NULL, err);
   }
   fpm_doc_free(d);
@@ -318,7 +364,7 @@ fpm_status fpm_report_reproduce_paper(const char *config_dir, const char *outdir
                                       fpm_error *err)
 {
   run r[NCASES];
-  time_t when;   /* a bad SOURCE_DATE_EPOCH fails before any work */
+  time_t when; /* a bad SOURCE_DATE_EPOCH fails before any work */
   memset(r, 0, sizeof r);
   fpm_status st = fpm_clock_epoch(&when, err);
   if (st == FPM_OK) st = fpm_results_mkdir(outdir, err);
@@ -336,7 +382,9 @@ fpm_status fpm_report_reproduce_paper(const char *config_dir, const char *outdir
     if (!r[k].ok)
       st = fpm_error_set(err, r[k].why == FPM_OK ? FPM_ERR_INTEGRATOR : r[k].why, -1, 0,
                          "reproduce: the case %s failed (%.400s); the report in %s shows it "
-                         "and gives no verdict that rests on it", cases[k].file, r[k].msg, outdir);
-  for (int k = 0; k < NCASES; k++) fpm_trace_free(&r[k].t);
+                         "and gives no verdict that rests on it",
+                         cases[k].file, r[k].msg, outdir);
+  for (int k = 0; k < NCASES; k++)
+    fpm_trace_free(&r[k].t);
   return st;
 }

@@ -50,8 +50,9 @@ static fpm_status trace_row(int row, int n, char *const *field, void *ud, fpm_er
     errno = 0;
     double x = strtod(field[c], &end);
     if (end == field[c] || *end != '\0' || errno == ERANGE)
-      return fpm_error_set(err, FPM_ERR_IO, -1, 0, "%s: row %d, column %d ('%s'): expected a number",
-                           R->path, row, c + 1, t->name[c]);
+      return fpm_error_set(err, FPM_ERR_IO, -1, 0,
+                           "%s: row %d, column %d ('%s'): expected a number", R->path, row, c + 1,
+                           t->name[c]);
     t->v[(size_t)t->nrows * t->ncols + c] = x;
   }
   t->nrows++;
@@ -75,7 +76,8 @@ fpm_status fpm_trace_from_sim(const fpm_sim *s, fpm_trace *t, fpm_error *err)
   int nc = fpm_sim_ncols(s), nr = fpm_sim_nrows(s);
   const char **names = malloc((size_t)nc * sizeof *names);
   fpm_status st = names ? FPM_OK : nomem(err);
-  for (int c = 0; names && c < nc; c++) names[c] = fpm_sim_colname(s, c);
+  for (int c = 0; names && c < nc; c++)
+    names[c] = fpm_sim_colname(s, c);
   if (st == FPM_OK) st = set_names(t, nc, names, err);
   free(names);
   if (st == FPM_OK && !(t->v = malloc((size_t)nr * (size_t)nc * sizeof *t->v))) st = nomem(err);
@@ -83,7 +85,8 @@ fpm_status fpm_trace_from_sim(const fpm_sim *s, fpm_trace *t, fpm_error *err)
     fpm_trace_free(t);
     return st;
   }
-  for (int k = 0; k < nr; k++) memcpy(t->v + (size_t)k * nc, fpm_sim_row(s, k), (size_t)nc * sizeof(double));
+  for (int k = 0; k < nr; k++)
+    memcpy(t->v + (size_t)k * nc, fpm_sim_row(s, k), (size_t)nc * sizeof(double));
   t->summary = *fpm_sim_get_summary(s);
   t->has_summary = 1;
   t->nrows = nr;
@@ -106,7 +109,8 @@ fpm_status fpm_trace_simulate(const fpm_params *p, fpm_trace *t, fpm_error *err)
 
 void fpm_trace_free(fpm_trace *t)
 {
-  for (int c = 0; t->name && c < t->ncols; c++) free(t->name[c]);
+  for (int c = 0; t->name && c < t->ncols; c++)
+    free(t->name[c]);
   free(t->name);
   free(t->v);
   memset(t, 0, sizeof *t);
@@ -121,5 +125,6 @@ int fpm_trace_col(const fpm_trace *t, const char *name)
 
 void fpm_trace_column(const fpm_trace *t, int c, double scale, double *out)
 {
-  for (int k = 0; k < t->nrows; k++) out[k] = scale * t->v[(size_t)k * t->ncols + c];
+  for (int k = 0; k < t->nrows; k++)
+    out[k] = scale * t->v[(size_t)k * t->ncols + c];
 }

@@ -9,8 +9,8 @@
 
 typedef struct {
   int ncols, nrows;
-  char **name;   /* ncols */
-  double *v;     /* nrows × ncols, row-major */
+  char **name; /* ncols */
+  double *v;   /* nrows × ncols, row-major */
   int has_summary;
   fpm_summary summary; /* of a run simulated here (not of a CSV file) */
 } fpm_trace;

@@ -7,14 +7,12 @@ int fpm_chol_factor(int n, double *A, double rel_tol)
 {
   double dmax = 0.0;
   for (int i = 0; i < n; i++)
-    if (A[i * n + i] > dmax)
-      dmax = A[i * n + i];
+    if (A[i * n + i] > dmax) dmax = A[i * n + i];
   for (int j = 0; j < n; j++) {
     double d = A[j * n + j];
     for (int k = 0; k < j; k++)
       d -= A[j * n + k] * A[j * n + k];
-    if (!(d > rel_tol * dmax))
-      return j + 1;
+    if (!(d > rel_tol * dmax)) return j + 1;
     d = sqrt(d);
     A[j * n + j] = d;
     for (int i = j + 1; i < n; i++) {
@@ -48,11 +46,9 @@ int fpm_lu_factor(int n, double *A, int *piv)
   for (int k = 0; k < n; k++) {
     int p = k;
     for (int i = k + 1; i < n; i++)
-      if (fabs(A[i * n + k]) > fabs(A[p * n + k]))
-        p = i;
+      if (fabs(A[i * n + k]) > fabs(A[p * n + k])) p = i;
     piv[k] = p;
-    if (A[p * n + k] == 0.0)
-      return k + 1;
+    if (A[p * n + k] == 0.0) return k + 1;
     if (p != k)
       for (int j = 0; j < n; j++) {
         double t = A[k * n + j];

@@ -30,8 +30,7 @@ fpm_status fpm_rhs_ctx_init(fpm_rhs_ctx *ctx, const fpm_model *m, const fpm_form
     fpm_rhs_ctx_free(ctx);
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   }
-  if (ops->init_work)
-    ops->init_work(m, ctx->work);
+  if (ops->init_work) ops->init_work(m, ctx->work);
   return FPM_OK;
 }
 
@@ -53,13 +52,12 @@ void fpm_rhs_cache_set(fpm_rhs_ctx *ctx, double t, const double *y)
 int fpm_rhs_cache_hit(const fpm_rhs_ctx *ctx, double t, const double *y)
 {
   return ctx->work_valid && ctx->work_t == t &&
-         memcmp(ctx->work_y, y, sizeof(double) * (size_t)ctx->ny) == 0;
+    memcmp(ctx->work_y, y, sizeof(double) * (size_t)ctx->ny) == 0;
 }
 
 fpm_status fpm_reference_at(const fpm_model *m, double t, fpm_reference *r, fpm_error *e)
 {
-  if (r->valid && r->t == t)
-    return FPM_OK;
+  if (r->valid && r->t == t) return FPM_OK;
   fpm_status st = fpm_model_desired_sliders(m, t, r->rho, r->rhod, e);
   r->valid = st == FPM_OK;
   r->t = t;
@@ -85,11 +83,10 @@ int fpm_rhs_fail(fpm_rhs_ctx *ctx, double t, const fpm_error *e)
     ctx->err.t = t;
     ctx->failed = 1;
   }
-  return 1;   /* recoverable: CVODES may retry with a smaller step */
+  return 1; /* recoverable: CVODES may retry with a smaller step */
 }
 
-fpm_status fpm_initial_coordinates(const fpm_model *m, double *q, double *qd,
-                                   fpm_error *err)
+fpm_status fpm_initial_coordinates(const fpm_model *m, double *q, double *qd, fpm_error *err)
 {
   const int r = m->r, nz = 3 + 3 * r;
   double z[3 + 3 * FPM_MAX_MODES], zd[3 + 3 * FPM_MAX_MODES] = {0};
@@ -101,17 +98,15 @@ fpm_status fpm_initial_coordinates(const fpm_model *m, double *q, double *qd,
       z[3 + i * r + j] = m->p.eta0[i][j];
   (void)nz;
   fpm_status st = fpm_model_complete_state(m, z, zd, q, qd, err);
-  if (st != FPM_OK && err)
-    err->t = 0.0;
+  if (st != FPM_OK && err) err->t = 0.0;
   return st;
 }
 
 /* ---- output table ------------------------------------------------------ */
 
 static const char *const fixed_cols[] = {
-  "t", "xp", "yp", "phi", "ex", "ey", "ephi",
-  "rho1", "rho2", "rho3", "beta1", "beta2", "beta3",
-  "w1", "w2", "w3", "F1", "F2", "F3", "V1", "V2", "V3"};
+  "t",     "xp",    "yp", "phi", "ex", "ey", "ephi", "rho1", "rho2", "rho3", "beta1",
+  "beta2", "beta3", "w1", "w2",  "w3", "F1", "F2",   "F3",   "V1",   "V2",   "V3"};
 #define NFIXED ((int)(sizeof fixed_cols / sizeof fixed_cols[0]))
 /* After the η columns: energy T + V, input work, constraint residuals, and
  * the axial force of each link at C_i (tension positive). */
@@ -126,8 +121,7 @@ static fpm_status make_columns(fpm_sim *s, fpm_error *err)
   const int extended = fpm_model_servo_extended(s->m), rail = fpm_model_has_rail_forces(s->m);
   s->ncols = NFIXED + 3 * r + NTAIL + 3 * extended + rail;
   s->colnames = calloc((size_t)s->ncols, sizeof(char *));
-  if (!s->colnames)
-    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  if (!s->colnames) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   int c = 0;
   for (int k = 0; k < NFIXED; k++)
     s->colnames[c++] = strdup(fixed_cols[k]);
@@ -144,11 +138,9 @@ static fpm_status make_columns(fpm_sim *s, fpm_error *err)
     snprintf(buf, sizeof buf, "Fcmd%d", i + 1);
     s->colnames[c++] = strdup(buf);
   }
-  if (rail)
-    s->colnames[c++] = strdup("rail_work");
+  if (rail) s->colnames[c++] = strdup("rail_work");
   for (int k = 0; k < s->ncols; k++)
-    if (!s->colnames[k])
-      return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+    if (!s->colnames[k]) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   return FPM_OK;
 }
 
@@ -157,8 +149,7 @@ static double *new_row(fpm_sim *s)
   if (s->nrows == s->cap) {
     int cap = s->cap ? 2 * s->cap : 1024;
     double *p = realloc(s->rows, sizeof(double) * (size_t)cap * (size_t)s->ncols);
-    if (!p)
-      return NULL;
+    if (!p) return NULL;
     s->rows = p;
     s->cap = cap;
   }
@@ -172,8 +163,7 @@ void fpm_tracking_error(const fpm_model *m, double t, const double *Xp, const do
   fpm_model_desired_pose(m, t, Xd, Xdd);
   for (int k = 0; k < 3; k++) {
     e[k] = Xd[k] - Xp[k];
-    if (edot)
-      edot[k] = Xdd[k] - Xpd[k];
+    if (edot) edot[k] = Xdd[k] - Xpd[k];
   }
 }
 
@@ -184,8 +174,7 @@ static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error
   double q[FPM_NQ_MAX], qd[FPM_NQ_MAX], e[3], g[6], gv[6], G[6 * FPM_NQ_MAX];
   fpm_inputs u;
   fpm_status st = s->ops->full_state(m, y, q, qd, err);
-  if (st == FPM_OK)
-    st = fpm_reference_at(m, t, &s->ctx.ref, err);
+  if (st == FPM_OK) st = fpm_reference_at(m, t, &s->ctx.ref, err);
   if (st == FPM_OK)
     fpm_servo_eval_clamped(m, s->ctx.ref.rho, s->ctx.ref.rhod, q, qd, y + s->ctx.nmech, s->ctx.hold,
                            s->ctx.lock, &u, NULL);
@@ -194,8 +183,7 @@ static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error
     return st;
   }
   double *row = new_row(s);
-  if (!row)
-    return fpm_error_set(err, FPM_ERR_NOMEM, t, 0, "out of memory storing the trajectory");
+  if (!row) return fpm_error_set(err, FPM_ERR_NOMEM, t, 0, "out of memory storing the trajectory");
   fpm_tracking_error(m, t, q + 6, NULL, e, NULL);
   fpm_model_constraints(m, q, g);
   fpm_model_constraint_jacobian(m, q, G);
@@ -206,18 +194,26 @@ static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error
   }
   int c = 0;
   row[c++] = t;
-  for (int k = 0; k < 3; k++) row[c++] = q[6 + k];
-  for (int k = 0; k < 3; k++) row[c++] = e[k];
-  for (int i = 0; i < 3; i++) row[c++] = q[FPM_Q_RHO(i)];
-  for (int i = 0; i < 3; i++) row[c++] = q[FPM_Q_BETA(i)];
+  for (int k = 0; k < 3; k++)
+    row[c++] = q[6 + k];
+  for (int k = 0; k < 3; k++)
+    row[c++] = e[k];
+  for (int i = 0; i < 3; i++)
+    row[c++] = q[FPM_Q_RHO(i)];
+  for (int i = 0; i < 3; i++)
+    row[c++] = q[FPM_Q_BETA(i)];
   double w[3] = {0, 0, 0};
   for (int i = 0; i < 3; i++)
     for (int j = 0; j < r; j++)
       w[i] += q[FPM_Q_ETA(r, i, j)];
-  for (int i = 0; i < 3; i++) row[c++] = w[i];
-  for (int i = 0; i < 3; i++) row[c++] = u.F[i];
-  for (int i = 0; i < 3; i++) row[c++] = u.V[i];
-  for (int k = 9; k < n; k++) row[c++] = q[k];
+  for (int i = 0; i < 3; i++)
+    row[c++] = w[i];
+  for (int i = 0; i < 3; i++)
+    row[c++] = u.F[i];
+  for (int i = 0; i < 3; i++)
+    row[c++] = u.V[i];
+  for (int k = 9; k < n; k++)
+    row[c++] = q[k];
   double energy = fpm_model_kinetic_energy(m, q, qd) + fpm_model_strain_energy(m, q);
   double gmax = 0.0, gvmax = 0.0;
   for (int k = 0; k < 6; k++) {
@@ -225,12 +221,11 @@ static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error
     gvmax = fmax(gvmax, fabs(gv[k]));
   }
   double work = 0.0, rail_work = 0.0;
-  if (t > 0.0) {   /* before the first step CVODES has no quadrature to give */
+  if (t > 0.0) { /* before the first step CVODES has no quadrature to give */
     sunrealtype tq;
     CVodeGetQuad(s->cv, &tq, s->yq);
     work = NV_Ith_S(s->yq, FPM_QUAD_WORK);
-    if (s->nquad > FPM_QUAD_RAIL)
-      rail_work = NV_Ith_S(s->yq, FPM_QUAD_RAIL);
+    if (s->nquad > FPM_QUAD_RAIL) rail_work = NV_Ith_S(s->yq, FPM_QUAD_RAIL);
   }
   row[c++] = energy;
   row[c++] = work;
@@ -251,15 +246,13 @@ static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error
   if (fpm_model_servo_extended(m))
     for (int i = 0; i < 3; i++)
       row[c++] = u.F_bar[i];
-  if (s->nquad > FPM_QUAD_RAIL)
-    row[c++] = rail_work;
+  if (s->nquad > FPM_QUAD_RAIL) row[c++] = rail_work;
 
   /* Running summary over the samples. */
   fpm_summary *S = &s->sum;
-  if (s->nrows == 1)
-    S->energy_initial = energy;
+  if (s->nrows == 1) S->energy_initial = energy;
   S->max_energy_balance =
-      fmax(S->max_energy_balance, fabs(energy - S->energy_initial - work - rail_work));
+    fmax(S->max_energy_balance, fabs(energy - S->energy_initial - work - rail_work));
   S->max_constraint_pos = fmax(S->max_constraint_pos, gmax);
   S->max_constraint_vel = fmax(S->max_constraint_vel, gvmax);
   for (int i = 0; i < 3; i++) {
@@ -278,8 +271,7 @@ static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error
   for (int k = 0; k < c; k++)
     if (!isfinite(row[k]))
       return fpm_error_set(err, FPM_ERR_NUMERIC, t, 0,
-                           "non-finite value in column %s at t = %.9g s",
-                           s->colnames[k], t);
+                           "non-finite value in column %s at t = %.9g s", s->colnames[k], t);
   fpm_settling_check(&s->settle, t, e[0], e[1], m->R * e[2]);
   if (!s->sens) {
     fpm_peaks_add(&s->peaks, m, q, &u, NULL);
@@ -306,8 +298,7 @@ static int quad_rhs(sunrealtype t, N_Vector yv, N_Vector qdot, void *ud)
                          ctx->lock, &u, NULL);
   fpm_tracking_error(m, t, q + 6, NULL, e, NULL);
   NV_Ith_S(qdot, FPM_QUAD_WORK) = fpm_model_input_power(m, &u, qd);
-  if (m->sv.friction)
-    NV_Ith_S(qdot, FPM_QUAD_RAIL) = fpm_model_rail_power(m, &u, qd);
+  if (m->sv.friction) NV_Ith_S(qdot, FPM_QUAD_RAIL) = fpm_model_rail_power(m, &u, qd);
   double e2 = e[0] * e[0] + e[1] * e[1] + m->R * m->R * e[2] * e[2];
   NV_Ith_S(qdot, FPM_QUAD_ERR2) = e2;
   NV_Ith_S(qdot, FPM_QUAD_ITSE) = t * e2 / (m->p.settle_band * m->p.settle_band);
@@ -323,11 +314,10 @@ static fpm_status inputs_at(fpm_sim *s, double t, const double *y, const fpm_cla
   fpm_rhs_ctx *ctx = &s->ctx;
   double q[FPM_NQ_MAX], qd[FPM_NQ_MAX];
   fpm_status st = ctx->ops->full_state(m, y, q, qd, err);
+  if (st == FPM_OK) st = fpm_reference_at(m, t, &ctx->ref, err);
   if (st == FPM_OK)
-    st = fpm_reference_at(m, t, &ctx->ref, err);
-  if (st == FPM_OK)
-    fpm_servo_eval_clamped(m, ctx->ref.rho, ctx->ref.rhod, q, qd, y + ctx->nmech, ctx->hold,
-                           lock, u, NULL);
+    fpm_servo_eval_clamped(m, ctx->ref.rho, ctx->ref.rhod, q, qd, y + ctx->nmech, ctx->hold, lock,
+                           u, NULL);
   return st;
 }
 
@@ -341,8 +331,7 @@ static int clamp_roots(fpm_sim *s, double t, const double *y, double *g)
   const fpm_model *m = s->m;
   fpm_inputs u;
   fpm_error err;
-  if (inputs_at(s, t, y, &s->lock, &u, &err) != FPM_OK)
-    return fpm_rhs_fail(&s->ctx, t, &err);
+  if (inputs_at(s, t, y, &s->lock, &u, &err) != FPM_OK) return fpm_rhs_fail(&s->ctx, t, &err);
   int k = 0;
   for (int i = 0; s->clamp_v && i < 3; i++) {
     g[k++] = u.V_cmd[i] - m->p.v_max;
@@ -393,8 +382,7 @@ static const char *flag_name(int flag, char buf[64])
 fpm_status fpm_cv_check(int flag, const char *what, fpm_error *err)
 {
   char name[64];
-  if (flag >= 0)
-    return FPM_OK;
+  if (flag >= 0) return FPM_OK;
   return fpm_error_set(err, FPM_ERR_INTEGRATOR, -1, 0, "CVODES %s failed: %s", what,
                        flag_name(flag, name));
 }
@@ -422,8 +410,7 @@ static fpm_status tolerances(fpm_sim *s, fpm_error *err)
   if (L->nx == 0)
     return fpm_cv_check(CVodeSStolerances(s->cv, p->rtol, p->atol), "tolerances", err);
   s->atol = N_VNew_Serial(s->ny, s->sunctx);
-  if (!s->atol)
-    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  if (!s->atol) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   double *a = N_VGetArrayPointer(s->atol);
   const int nm = s->ctx.nmech;
   for (int k = 0; k < nm; k++)
@@ -460,8 +447,7 @@ static fpm_status setup_cvodes(fpm_sim *s, fpm_error *err)
   fpm_vector_fast(s->yq);
   CVodeSetErrHandlerFn(s->cv, cv_error_handler, s);
   st = s->ops->initial(s->m, N_VGetArrayPointer(s->y), err);
-  if (st != FPM_OK)
-    return st;
+  if (st != FPM_OK) return st;
   N_VConst(0.0, s->yq);
   if ((st = fpm_cv_check(CVodeInit(s->cv, s->ops->rhs, 0.0, s->y), "CVodeInit", err)) ||
       (st = tolerances(s, err)) ||
@@ -491,8 +477,7 @@ fpm_status fpm_sim_create(const fpm_model *m, fpm_sim **out, fpm_error *err)
 {
   *out = NULL;
   fpm_sim *s = calloc(1, sizeof *s);
-  if (!s)
-    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  if (!s) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   s->m = m;
   s->ops = m->p.formulation == FPM_FORM_MULTIPLIERS ? &fpm_multipliers_ops : &fpm_embedded_ops;
   s->nquad = FPM_NQUAD + fpm_model_has_rail_forces(m);
@@ -502,17 +487,14 @@ fpm_status fpm_sim_create(const fpm_model *m, fpm_sim **out, fpm_error *err)
   s->ctx.lock = &s->lock;
   s->clamp_v = m->p.pzt_enabled && m->p.saturate;
   s->clamp_f = !m->p.force_unlimited && !m->sv.sampled;
-  if (st == FPM_OK &&
-      (!(m->p.output_dt > 0.0) || m->p.horizon / m->p.output_dt > FPM_MAX_SAMPLES))
+  if (st == FPM_OK && (!(m->p.output_dt > 0.0) || m->p.horizon / m->p.output_dt > FPM_MAX_SAMPLES))
     st = fpm_error_set(err, FPM_ERR_ARG, -1, 0,
                        "output_dt = %g s over a horizon of %g s gives more than %d samples",
                        m->p.output_dt, m->p.horizon, FPM_MAX_SAMPLES);
   if (st == FPM_OK && m->sv.sampled && (st = fpm_sampler_create(m, &s->smp, err)) == FPM_OK)
     s->ctx.hold = fpm_sampler_hold(s->smp);
-  if (st == FPM_OK)
-    st = make_columns(s, err);
-  if (st == FPM_OK)
-    st = setup_cvodes(s, err);
+  if (st == FPM_OK) st = make_columns(s, err);
+  if (st == FPM_OK) st = setup_cvodes(s, err);
   if (st != FPM_OK) {
     fpm_sim_free(s);
     return st;
@@ -523,24 +505,15 @@ fpm_status fpm_sim_create(const fpm_model *m, fpm_sim **out, fpm_error *err)
 
 void fpm_sim_free(fpm_sim *s)
 {
-  if (!s)
-    return;
-  if (s->cv)
-    CVodeFree(&s->cv);
-  if (s->LS)
-    SUNLinSolFree(s->LS);
-  if (s->A)
-    SUNMatDestroy(s->A);
-  if (s->ctx.jac_saved)
-    SUNMatDestroy(s->ctx.jac_saved);
-  if (s->y)
-    N_VDestroy(s->y);
-  if (s->atol)
-    N_VDestroy(s->atol);
-  if (s->yq)
-    N_VDestroy(s->yq);
-  if (s->sunctx)
-    SUNContext_Free(&s->sunctx);
+  if (!s) return;
+  if (s->cv) CVodeFree(&s->cv);
+  if (s->LS) SUNLinSolFree(s->LS);
+  if (s->A) SUNMatDestroy(s->A);
+  if (s->ctx.jac_saved) SUNMatDestroy(s->ctx.jac_saved);
+  if (s->y) N_VDestroy(s->y);
+  if (s->atol) N_VDestroy(s->atol);
+  if (s->yq) N_VDestroy(s->yq);
+  if (s->sunctx) SUNContext_Free(&s->sunctx);
   for (int k = 0; s->colnames && k < s->ncols; k++)
     free(s->colnames[k]);
   free(s->colnames);
@@ -560,14 +533,12 @@ static const char *failure_hint(int flag)
   case CV_TOO_MUCH_WORK:
     return "more than simulation.max_steps steps between two output samples; "
            "raise simulation.max_steps or loosen simulation.rtol/atol";
-  case CV_TOO_MUCH_ACC:
-    return "simulation.rtol/atol are below what double precision can deliver";
+  case CV_TOO_MUCH_ACC: return "simulation.rtol/atol are below what double precision can deliver";
   case CV_ERR_FAILURE:
   case CV_CONV_FAILURE:
     return "the step size fell to its minimum: the motion may be growing without bound "
            "(check the closed loop with `flexpm modes`) or the tolerances are too tight";
-  default:
-    return "see the CVODES message";
+  default: return "see the CVODES message";
   }
 }
 
@@ -598,8 +569,7 @@ static void collect_stats(fpm_sim *s)
   CVodeGetNumNonlinSolvConvFails(s->cv, &st->nonlin_conv_fails);
   CVodeGetLastOrder(s->cv, &st->last_order);
   CVodeGetLastStep(s->cv, &st->last_step);
-  if (s->ops->project)
-    CVodeGetNumProjEvals(s->cv, &st->proj_evals);
+  if (s->ops->project) CVodeGetNumProjEvals(s->cv, &st->proj_evals);
   /* the counts of the runs before the sampled controller's restarts */
   st->steps += b->steps;
   st->rhs_evals += b->rhs_evals;
@@ -621,12 +591,11 @@ static fpm_status reinit_here(fpm_sim *s, double t, fpm_error *err)
     sunrealtype tq;
     CVodeGetQuad(s->cv, &tq, s->yq);
     long roots = s->stats.root_events, switches = s->stats.clamp_switches;
-    collect_stats(s);   /* CVodeReInit zeroes CVODES's counters */
+    collect_stats(s); /* CVodeReInit zeroes CVODES's counters */
     s->stats_base = s->stats;
     s->stats.root_events = roots;
     s->stats.clamp_switches = switches;
-    if (s->sens)
-      fpm_sens_save(s);
+    if (s->sens) fpm_sens_save(s);
   }
   if ((st = fpm_cv_check(CVodeReInit(s->cv, t, s->y), "CVodeReInit", err)) ||
       (st = fpm_cv_check(CVodeQuadReInit(s->cv, s->yq), "CVodeQuadReInit", err)))
@@ -640,10 +609,8 @@ static fpm_status reinit_here(fpm_sim *s, double t, fpm_error *err)
  * the other way lets go. */
 static int clamp_side(int side, int up, int lo)
 {
-  if (up)
-    side = up > 0 ? 1 : 0;
-  if (lo)
-    side = lo < 0 ? -1 : side < 0 ? 0 : side;
+  if (up) side = up > 0 ? 1 : 0;
+  if (lo) side = lo < 0 ? -1 : side < 0 ? 0 : side;
   return side;
 }
 
@@ -672,8 +639,7 @@ static fpm_status advance_to(fpm_sim *s, double tout, fpm_error *err)
   sunrealtype t = -1.0, tprev = -2.0;
   for (int stalls = 0;;) {
     int flag = CVode(s->cv, tout, s->y, &t, CV_NORMAL);
-    if (flag < 0)
-      return integrator_failure(s, flag, t, err);
+    if (flag < 0) return integrator_failure(s, flag, t, err);
     if (flag == CV_ROOT_RETURN) {
       int dir[FPM_MAX_ROOTS] = {0}, band = 0, clamp = 0;
       CVodeGetRootInfo(s->cv, dir);
@@ -681,16 +647,13 @@ static fpm_status advance_to(fpm_sim *s, double tout, fpm_error *err)
         *(k < s->root_clamp ? &band : &clamp) |= dir[k] != 0;
       if (band) {
         fpm_settling_event(&s->settle, t, dir);
-        if (s->sens)
-          fpm_sens_on_root(s, t, dir);
+        if (s->sens) fpm_sens_on_root(s, t, dir);
         s->stats.root_events++;
       }
       fpm_status st = clamp ? clamp_switch(s, t, dir + s->root_clamp, err) : FPM_OK;
-      if (st != FPM_OK)
-        return st;
+      if (st != FPM_OK) return st;
     }
-    if (t >= tout - 1e-12 * fabs(tout))
-      return FPM_OK;
+    if (t >= tout - 1e-12 * fabs(tout)) return FPM_OK;
     if (t <= tprev && ++stalls > 3) {
       char name[64];
       return fpm_error_set(err, FPM_ERR_INTEGRATOR, t, 0,
@@ -707,8 +670,8 @@ static fpm_status advance_to(fpm_sim *s, double tout, fpm_error *err)
 static fpm_status sampled_events(fpm_sim *s, double t, fpm_error *err)
 {
   int changed = 0;
-  fpm_status st = fpm_sampler_events(s->smp, s->m, s->ops, t, N_VGetArrayPointer(s->y),
-                                     &changed, err);
+  fpm_status st =
+    fpm_sampler_events(s->smp, s->m, s->ops, t, N_VGetArrayPointer(s->y), &changed, err);
   return st != FPM_OK || !changed ? st : reinit_here(s, t, err);
 }
 
@@ -716,24 +679,19 @@ static fpm_status sampled_events(fpm_sim *s, double t, fpm_error *err)
  * stepping across one. */
 static fpm_status advance(fpm_sim *s, double tout, fpm_error *err)
 {
-  if (!s->smp)
-    return advance_to(s, tout, err);
+  if (!s->smp) return advance_to(s, tout, err);
   /* An event within a few ulps of tout is at tout: CVODES cannot step
    * across such a gap. */
   const double eps = fpm_sampler_same_instant(s->smp);
   sunrealtype tcur = 0.0;
   CVodeGetCurrentTime(s->cv, &tcur);
-  if (tout <= tcur + eps)
-    return FPM_OK;   /* already there (an event a few ulps past tout) */
+  if (tout <= tcur + eps) return FPM_OK; /* already there (an event a few ulps past tout) */
   for (;;) {
     double te = fpm_sampler_next(s->smp), stop = te < tout - eps ? te : tout;
     fpm_status st = fpm_cv_check(CVodeSetStopTime(s->cv, stop), "stop time", err);
-    if (st == FPM_OK)
-      st = advance_to(s, stop, err);
-    if (st != FPM_OK || te > tout + eps)
-      return st;
-    if ((st = sampled_events(s, stop, err)) != FPM_OK || stop == tout)
-      return st;
+    if (st == FPM_OK) st = advance_to(s, stop, err);
+    if (st != FPM_OK || te > tout + eps) return st;
+    if ((st = sampled_events(s, stop, err)) != FPM_OK || stop == tout) return st;
   }
 }
 
@@ -741,12 +699,10 @@ static fpm_status advance(fpm_sim *s, double tout, fpm_error *err)
 static fpm_status restart(fpm_sim *s, fpm_error *err)
 {
   fpm_status st = s->ops->initial(s->m, N_VGetArrayPointer(s->y), err);
-  if (st != FPM_OK)
-    return st;
+  if (st != FPM_OK) return st;
   N_VConst(0.0, s->yq);
   fpm_inputs u;
-  if ((st = inputs_at(s, 0.0, N_VGetArrayPointer(s->y), NULL, &u, err)) != FPM_OK)
-    return st;
+  if ((st = inputs_at(s, 0.0, N_VGetArrayPointer(s->y), NULL, &u, err)) != FPM_OK) return st;
   fpm_clamps_of(s->m, &u, &s->lock);
   s->root_clamp = s->sens ? 6 : 3;
   s->nroots = s->root_clamp + 6 * (s->clamp_v + s->clamp_f);
@@ -766,7 +722,7 @@ static fpm_status restart(fpm_sim *s, fpm_error *err)
   if (s->smp) {
     fpm_sampler_reset(s->smp);
     s->ctx.work_valid = 0;
-    if ((st = sampled_events(s, 0.0, err)) != FPM_OK)   /* the sample at t = 0 */
+    if ((st = sampled_events(s, 0.0, err)) != FPM_OK) /* the sample at t = 0 */
       return st;
   }
   return s->sens ? fpm_sens_restart(s, err) : FPM_OK;
@@ -801,8 +757,7 @@ static void metric_values(fpm_sim *s)
     M[id].exact_max = k->max;
   }
   /* Quantities that are zero by construction: no aggregate overestimate. */
-  if (!p->pzt_enabled)
-    exactly_zero(&M[FPM_M_PEAK_VOLTAGE], "PZT feedback off");
+  if (!p->pzt_enabled) exactly_zero(&M[FPM_M_PEAK_VOLTAGE], "PZT feedback off");
   if (p->modes == 0) {
     exactly_zero(&M[FPM_M_PEAK_STRESS], "rigid links (r = 0)");
     exactly_zero(&M[FPM_M_PEAK_DEFLECTION], "rigid links (r = 0)");
@@ -816,66 +771,78 @@ fpm_status fpm_sim_run(fpm_sim *s, fpm_error *err)
 {
   const fpm_params *p = &s->m->p;
   fpm_error local;
-  if (!err)
-    err = &local;
+  if (!err) err = &local;
   fpm_error_clear(err);
   fpm_status st = restart(s, err);
-  if (st == FPM_OK)
-    st = record_sample(s, 0.0, N_VGetArrayPointer(s->y), err);
+  if (st == FPM_OK) st = record_sample(s, 0.0, N_VGetArrayPointer(s->y), err);
   int tf_done = 0;
   for (long k = 1; st == FPM_OK; k++) {
     double tout = k * p->output_dt;
-    if (tout > p->horizon - 1e-6 * p->output_dt)
-      tout = p->horizon;
+    if (tout > p->horizon - 1e-6 * p->output_dt) tout = p->horizon;
     if (!tf_done && tout >= p->duration) {
       /* Stop exactly at the end of the move: the reference jerk jumps
        * there, and the residual-vibration integral starts there. */
       CVodeSetStopTime(s->cv, p->duration);
       st = advance(s, p->duration, err);
-      if (st != FPM_OK)
-        break;
+      if (st != FPM_OK) break;
       sunrealtype tq;
       CVodeGetQuad(s->cv, &tq, s->yq);
       for (int q = 0; q < FPM_NQUAD; q++)
         s->quad_at_tf[q] = NV_Ith_S(s->yq, q);
-      if (s->sens)
-        fpm_sens_at_tf(s);
+      if (s->sens) fpm_sens_at_tf(s);
       tf_done = 1;
     }
     st = advance(s, tout, err);
-    if (st == FPM_OK)
-      st = record_sample(s, tout, N_VGetArrayPointer(s->y), err);
-    if (tout >= p->horizon)
-      break;
+    if (st == FPM_OK) st = record_sample(s, tout, N_VGetArrayPointer(s->y), err);
+    if (tout >= p->horizon) break;
   }
   collect_stats(s);
-  if (st != FPM_OK)
-    return st;
+  if (st != FPM_OK) return st;
 
   sunrealtype tq;
   CVodeGetQuad(s->cv, &tq, s->yq);
   double span = p->horizon - p->duration;
   s->sum.residual_rms = span > 0.0
-      ? sqrt(fmax(0.0, NV_Ith_S(s->yq, FPM_QUAD_ERR2) - s->quad_at_tf[FPM_QUAD_ERR2]) / span)
-      : 0.0;
+    ? sqrt(fmax(0.0, NV_Ith_S(s->yq, FPM_QUAD_ERR2) - s->quad_at_tf[FPM_QUAD_ERR2]) / span)
+    : 0.0;
   s->sum.settled = fpm_settling_result(&s->settle, &s->sum.settling_time);
   metric_values(s);
   return s->sens ? fpm_sens_finish(s, err) : FPM_OK;
 }
 
-const fpm_metric *fpm_sim_get_metric(const fpm_sim *s, fpm_metric_id id) { return &s->metrics[id]; }
+const fpm_metric *fpm_sim_get_metric(const fpm_sim *s, fpm_metric_id id)
+{
+  return &s->metrics[id];
+}
 
-int fpm_sim_ncols(const fpm_sim *s) { return s->ncols; }
-const char *fpm_sim_colname(const fpm_sim *s, int c) { return s->colnames[c]; }
-int fpm_sim_nrows(const fpm_sim *s) { return s->nrows; }
-const double *fpm_sim_row(const fpm_sim *s, int k) { return s->rows + (size_t)k * s->ncols; }
-const fpm_summary *fpm_sim_get_summary(const fpm_sim *s) { return &s->sum; }
-const fpm_sim_stats *fpm_sim_get_stats(const fpm_sim *s) { return &s->stats; }
+int fpm_sim_ncols(const fpm_sim *s)
+{
+  return s->ncols;
+}
+const char *fpm_sim_colname(const fpm_sim *s, int c)
+{
+  return s->colnames[c];
+}
+int fpm_sim_nrows(const fpm_sim *s)
+{
+  return s->nrows;
+}
+const double *fpm_sim_row(const fpm_sim *s, int k)
+{
+  return s->rows + (size_t)k * s->ncols;
+}
+const fpm_summary *fpm_sim_get_summary(const fpm_sim *s)
+{
+  return &s->sum;
+}
+const fpm_sim_stats *fpm_sim_get_stats(const fpm_sim *s)
+{
+  return &s->stats;
+}
 
 int fpm_sim_col(const fpm_sim *s, const char *name)
 {
   for (int c = 0; c < s->ncols; c++)
-    if (strcmp(s->colnames[c], name) == 0)
-      return c;
+    if (strcmp(s->colnames[c], name) == 0) return c;
   return -1;
 }

@@ -18,7 +18,10 @@
 #define NL_MAX FPM_NL_MAX
 
 /* The mechanical states (z, ż); the controller states follow them. */
-static int embedded_nstate(const fpm_model *m) { return 2 * (3 + 3 * m->r); }
+static int embedded_nstate(const fpm_model *m)
+{
+  return 2 * (3 + 3 * m->r);
+}
 
 /* Velocity transformation of chain i: T (nc × nl, local columns X_p, η_i)
  * and the acceleration offset ζ (rows ρ, β only). */
@@ -36,7 +39,7 @@ static void chain_transform(const fpm_model *m, int i, const fpm_chain_terms *ct
     T[nl + k] = out[1];
   }
   if (r > 0) {
-    v[0] = -ct->Gu[2];       /* ∂Γ/∂η_j = n for every j */
+    v[0] = -ct->Gu[2]; /* ∂Γ/∂η_j = n for every j */
     v[1] = -ct->Gu[nc + 2];
     fpm_chain_solve_dependent_g(m, i, &ct->g, v, out);
     for (int j = 0; j < r; j++) {
@@ -55,9 +58,8 @@ static void chain_transform(const fpm_model *m, int i, const fpm_chain_terms *ct
  * P = M T = M_{:,ρβ} U + [0, M_{:,η}] and Tᵀ P = Uᵀ P_{ρβ,:} + [0; P_{η,:}];
  * only the lower triangle of the symmetric Tᵀ M T is formed (the Cholesky
  * factorization reads no more). */
-static void chain_reduce(const fpm_model *m, int i, const fpm_chain_terms *ct,
-                         const double *T, const double zeta[2], double *g, double *Mr,
-                         double *fr)
+static void chain_reduce(const fpm_model *m, int i, const fpm_chain_terms *ct, const double *T,
+                         const double zeta[2], double *g, double *Mr, double *fr)
 {
   const int r = m->r, nc = 2 + r, nl = 3 + r, nz = 3 + 3 * r;
   const double *U0 = T, *U1 = T + nl, *M = ct->M;
@@ -73,7 +75,7 @@ static void chain_reduce(const fpm_model *m, int i, const fpm_chain_terms *ct,
   }
   for (int c = 0; c < nl; c++) {
     const int ic = fpm_embedded_index(r, i, c);
-    const double *Pe = c < 3 ? NULL : P + (c - 1) * nl;   /* row η_{c−3} of P */
+    const double *Pe = c < 3 ? NULL : P + (c - 1) * nl; /* row η_{c−3} of P */
     fr[ic] += U0[c] * g[0] + U1[c] * g[1] + (Pe ? g[c - 1] : 0.0);
     for (int d = 0; d <= c; d++) {
       double s = U0[c] * P[d] + U1[c] * P[nl + d] + (Pe ? Pe[d] : 0.0);
@@ -106,15 +108,14 @@ static void chain_multipliers(const fpm_model *m, int i, fpm_embedded_work *w)
   fpm_chain_solve_dependent_transposed(m, i, &ct->g, rr, w->lambda + 2 * i);
 }
 
-fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y,
-                               fpm_embedded_work *w, fpm_error *e)
+fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y, fpm_embedded_work *w,
+                               fpm_error *e)
 {
   const int nz = 3 + 3 * m->r;
   fpm_status st = fpm_model_complete_state_trig(m, y, y + nz, w->q, w->qd, w->tr, e);
   if (st == FPM_OK)
     st = fpm_reference_copy(m, t, w->ref ? w->ref : &w->own, w->rho_d, w->rhod_d, e);
-  if (st != FPM_OK)
-    return st;
+  if (st != FPM_OK) return st;
   const int nxs = 3 * m->sv.nx;
   memcpy(w->x, y + 2 * nz, sizeof(double) * (size_t)nxs);
   fpm_servo_eval_clamped(m, w->rho_d, w->rhod_d, w->q, w->qd, nxs ? w->x : NULL, w->hold, w->lock,
@@ -123,7 +124,7 @@ fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y,
   double *Mr = w->L, *fr = w->zdd;
   memset(Mr, 0, sizeof(double) * nz * nz);
   memset(fr, 0, sizeof(double) * nz);
-  Mr[0] = Mr[nz + 1] = m->mp;   /* Eq. (21) */
+  Mr[0] = Mr[nz + 1] = m->mp; /* Eq. (21) */
   Mr[2 * nz + 2] = m->Ip;
   for (int i = 0; i < 3; i++) {
     fpm_chain_gather(m, i, w->q, w->qd, &w->s[i]);
@@ -144,14 +145,12 @@ fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y,
 fpm_status fpm_embedded_at(fpm_rhs_ctx *ctx, double t, const double *y, fpm_error *e)
 {
   fpm_embedded_work *w = ctx->work;
-  if (fpm_rhs_cache_hit(ctx, t, y))
-    return FPM_OK;
+  if (fpm_rhs_cache_hit(ctx, t, y)) return FPM_OK;
   w->hold = ctx->hold;
   w->lock = ctx->lock;
   w->ref = &ctx->ref;
   fpm_status st = fpm_embedded_primal(ctx->m, t, y, w, e);
-  if (st == FPM_OK)
-    fpm_rhs_cache_set(ctx, t, y);
+  if (st == FPM_OK) fpm_rhs_cache_set(ctx, t, y);
   return st;
 }
 
@@ -163,8 +162,7 @@ static int embedded_rhs(sunrealtype t, N_Vector yv, N_Vector ydv, void *ud)
   double *yd = N_VGetArrayPointer(ydv);
   fpm_embedded_work *w = ctx->work;
   fpm_error e;
-  if (fpm_embedded_at(ctx, t, y, &e) != FPM_OK)
-    return fpm_rhs_fail(ctx, t, &e);
+  if (fpm_embedded_at(ctx, t, y, &e) != FPM_OK) return fpm_rhs_fail(ctx, t, &e);
   memcpy(yd, y + nz, sizeof(double) * nz);
   memcpy(yd + nz, w->zdd, sizeof(double) * nz);
   memcpy(yd + 2 * nz, w->xdot, sizeof(double) * (size_t)(3 * ctx->m->sv.nx));
@@ -176,15 +174,14 @@ static fpm_status embedded_initial(const fpm_model *m, double *y, fpm_error *err
   double q[FPM_NQ_MAX], qd[FPM_NQ_MAX];
   const int nz = 3 + 3 * m->r;
   fpm_status st = fpm_initial_coordinates(m, q, qd, err);
-  if (st != FPM_OK)
-    return st;
+  if (st != FPM_OK) return st;
   memcpy(y, q + 6, sizeof(double) * nz);
   memcpy(y + nz, qd + 6, sizeof(double) * nz);
   return fpm_model_servo_initial(m, q, y + 2 * nz, err);
 }
 
-static fpm_status embedded_full_state(const fpm_model *m, const double *y, double *q,
-                                      double *qd, fpm_error *err)
+static fpm_status embedded_full_state(const fpm_model *m, const double *y, double *q, double *qd,
+                                      fpm_error *err)
 {
   return fpm_model_complete_state(m, y, y + 3 + 3 * m->r, q, qd, err);
 }
@@ -193,8 +190,7 @@ static fpm_status embedded_forces(fpm_rhs_ctx *ctx, double t, const double *y, d
                                   fpm_error *e)
 {
   fpm_status st = fpm_embedded_at(ctx, t, y, e);
-  if (st == FPM_OK)
-    memcpy(lambda, ((fpm_embedded_work *)ctx->work)->lambda, 6 * sizeof(double));
+  if (st == FPM_OK) memcpy(lambda, ((fpm_embedded_work *)ctx->work)->lambda, 6 * sizeof(double));
   return st;
 }
 

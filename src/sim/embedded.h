@@ -8,10 +8,10 @@
 #include "sim_impl.h"
 
 #define FPM_NZ_MAX (3 + 3 * FPM_MAX_MODES)
-#define FPM_NL_MAX (3 + FPM_MAX_MODES)   /* chain-local independent coordinates */
+#define FPM_NL_MAX (3 + FPM_MAX_MODES) /* chain-local independent coordinates */
 
 typedef struct {
-  double q[FPM_NQ_MAX], qd[FPM_NQ_MAX];  /* full coordinates and rates */
+  double q[FPM_NQ_MAX], qd[FPM_NQ_MAX]; /* full coordinates and rates */
   fpm_chain_trig tr[3];                 /* trigonometry of each chain's pose */
   double rho_d[3], rhod_d[3];           /* slider references */
   fpm_reference *ref;                   /* their cache: the run's, or NULL: own */
@@ -19,7 +19,7 @@ typedef struct {
   fpm_inputs u;
   fpm_chain_state s[3];
   fpm_chain_terms ct[3];
-  double T[3][FPM_NC_MAX * FPM_NL_MAX];  /* velocity transformation per chain */
+  double T[3][FPM_NC_MAX * FPM_NL_MAX]; /* velocity transformation per chain */
   double zeta[3][2];                    /* acceleration offset (ρ̈, β̈ rows) */
   double g[3][FPM_NC_MAX];              /* f − M ζ */
   double L[FPM_NZ_MAX * FPM_NZ_MAX];    /* Cholesky factor of Tᵀ M T */
@@ -28,15 +28,15 @@ typedef struct {
   double res[3][2];                     /* (M ü − f)_{ρ,β} = Dᵀλ of each chain */
   double lambda[6];                     /* constraint forces on the link tips, Eq. (18) */
   /* the controller (docs/servo.md) */
-  const double *hold;                   /* sampled commands, NULL: continuous */
-  const fpm_clamps *lock;               /* the clamps' pattern, NULL: from the values */
+  const double *hold;                       /* sampled commands, NULL: continuous */
+  const fpm_clamps *lock;                   /* the clamps' pattern, NULL: from the values */
   double x[FPM_NXS_MAX], xdot[FPM_NXS_MAX]; /* controller states and their rates */
 } fpm_embedded_work;
 
 /* Evaluate the right-hand side at (t, y) and keep every intermediate
  * (the held commands of a sampled controller come from w->hold). */
-fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y,
-                               fpm_embedded_work *w, fpm_error *e);
+fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y, fpm_embedded_work *w,
+                               fpm_error *e);
 
 /* The primal at (t, y) in ctx->work: kept from the last evaluation at the
  * same (t, y), or evaluated (fpm_rhs_ctx cache). */
@@ -60,8 +60,8 @@ void fpm_embedded_state_tangent(const fpm_model *m, const fpm_embedded_work *w, 
 
 /* CVLsJacFn: the analytic Jacobian ∂f/∂y, column by column from the
  * tangent; its first rows are [0 I 0] exactly (newton.h). */
-int fpm_embedded_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud,
-                     N_Vector tmp1, N_Vector tmp2, N_Vector tmp3);
+int fpm_embedded_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud, N_Vector tmp1,
+                     N_Vector tmp2, N_Vector tmp3);
 
 int fpm_embedded_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Vector *yS,
                           N_Vector *ySdot, void *ud, N_Vector tmp1, N_Vector tmp2);
@@ -72,6 +72,9 @@ void fpm_embedded_sens_sample(const fpm_model *m, const double *y, const void *w
                               double *dlambda);
 
 /* Scatter index of chain-local independent coordinate c (X_p, then η_i). */
-static inline int fpm_embedded_index(int r, int i, int c) { return c < 3 ? c : 3 + i * r + (c - 3); }
+static inline int fpm_embedded_index(int r, int i, int c)
+{
+  return c < 3 ? c : 3 + i * r + (c - 3);
+}
 
 #endif

@@ -24,8 +24,8 @@
 #include "dense.h"
 #include "embedded.h"
 
-void fpm_embedded_state_tangent(const fpm_model *m, const fpm_embedded_work *w,
-                               const double *dz, const double *dzd, double *dq, double *dqd)
+void fpm_embedded_state_tangent(const fpm_model *m, const fpm_embedded_work *w, const double *dz,
+                                const double *dzd, double *dq, double *dqd)
 {
   const int r = m->r, nz = 3 + 3 * r;
   memcpy(dq + 6, dz, sizeof(double) * nz);
@@ -37,8 +37,8 @@ void fpm_embedded_state_tangent(const fpm_model *m, const fpm_embedded_work *w,
       dwd += dzd[3 + i * r + j];
     }
     fpm_chain_ik_tangent(m, i, &w->ct[i].g, dz, dw, &drho, &dbeta);
-    fpm_chain_rates_tangent(m, i, &w->ct[i].g, w->qd[FPM_Q_BETA(i)], w->qd + 6, dz, dzd, dbeta,
-                            dw, dwd, drates);
+    fpm_chain_rates_tangent(m, i, &w->ct[i].g, w->qd[FPM_Q_BETA(i)], w->qd + 6, dz, dzd, dbeta, dw,
+                            dwd, drates);
     dq[FPM_Q_RHO(i)] = drho;
     dq[FPM_Q_BETA(i)] = dbeta;
     dqd[FPM_Q_RHO(i)] = drates[0];
@@ -55,14 +55,14 @@ static void transform_tangent(const fpm_model *m, int i, const fpm_embedded_work
   const int r = m->r, nc = 2 + r, nl = 3 + r;
   const double *U1 = w->T[i] + nl;
   const fpm_chain_geom *g = &w->ct[i].g;
-  double dg0 = dt->dGu[1], dg1 = dt->dGu[nc + 1];   /* δ of D's second column */
+  double dg0 = dt->dGu[1], dg1 = dt->dGu[nc + 1]; /* δ of D's second column */
   double v[2], out[2];
   for (int c = 0; c < nl && c < 4; c++) {
     if (c < 3) {
       v[0] = -dt->dGX[c];
       v[1] = -dt->dGX[3 + c];
     } else {
-      v[0] = -dt->dGu[2];   /* δn = δ(∂Γ/∂η_j) */
+      v[0] = -dt->dGu[2]; /* δn = δ(∂Γ/∂η_j) */
       v[1] = -dt->dGu[nc + 2];
     }
     v[0] -= dg0 * U1[c];
@@ -106,15 +106,15 @@ static void reduce_tangent(const fpm_model *m, int i, const fpm_embedded_work *w
     y[b] = s;
   }
   for (int c = 0; c < nl; c++)
-    rhs[fpm_embedded_index(r, i, c)] += U0[c] * y[0] + U1[c] * y[1] + (c < 3 ? 0.0 : y[c - 1]) -
-                                        dU[c] * res[0] - dU[nl + c] * res[1];
+    rhs[fpm_embedded_index(r, i, c)] +=
+      U0[c] * y[0] + U1[c] * y[1] + (c < 3 ? 0.0 : y[c - 1]) - dU[c] * res[0] - dU[nl + c] * res[1];
 }
 
 /* δλ of chain i: with δü = (a + U δz̈_i, δz̈_η) and Dᵀλ = (M ü − f)_{ρ,β},
  * Dᵀ δλ = (δM ü + M δü − δf)_{ρ,β} − δDᵀ λ, δD = [0, δg]. */
 static void multiplier_tangent(const fpm_model *m, int i, const fpm_embedded_work *w,
-                               const fpm_chain_dterms *dt, const double a[2],
-                               const double *dzdd, double dlam[2])
+                               const fpm_chain_dterms *dt, const double a[2], const double *dzdd,
+                               double dlam[2])
 {
   const int r = m->r, nc = 2 + r, nl = 3 + r;
   const double *T = w->T[i], *M = w->ct[i].M, *udd = w->udd[i], *lam = w->lambda + 2 * i;
@@ -143,14 +143,11 @@ static int chain_still(const fpm_model *m, const fpm_chain_state *ds, const doub
                        const double *dzd, double dF, double dV)
 {
   const int nc = 2 + m->r;
-  if (dF != 0.0 || dV != 0.0)
-    return 0;
+  if (dF != 0.0 || dV != 0.0) return 0;
   for (int k = 0; k < 3; k++)
-    if (dz[k] != 0.0 || dzd[k] != 0.0)
-      return 0;
+    if (dz[k] != 0.0 || dzd[k] != 0.0) return 0;
   for (int k = 0; k < nc; k++)
-    if (ds->u[k] != 0.0 || ds->ud[k] != 0.0)
-      return 0;
+    if (ds->u[k] != 0.0 || ds->ud[k] != 0.0) return 0;
   return 1;
 }
 
@@ -166,8 +163,8 @@ void fpm_embedded_tangent(const fpm_model *m, const fpm_embedded_work *w, const 
   fpm_chain_dterms dts[3];
   fpm_inputs_dot du;
   fpm_embedded_state_tangent(m, w, dz, dzd, dq, dqd);
-  fpm_servo_tangent(m, w->rho_d, w->rhod_d, &w->u, w->q, w->qd, w->x, dq, dqd, s + 2 * nz, mdv,
-                    &du, sdot + 2 * nz);
+  fpm_servo_tangent(m, w->rho_d, w->rhod_d, &w->u, w->q, w->qd, w->x, dq, dqd, s + 2 * nz, mdv, &du,
+                    sdot + 2 * nz);
 
   /* δM_r z̈ of the platform block, diag(δm_p, δm_p, δI_p) */
   memset(rhs, 0, sizeof(double) * nz);
@@ -179,14 +176,13 @@ void fpm_embedded_tangent(const fpm_model *m, const fpm_embedded_work *w, const 
     double dU[2 * FPM_NL_MAX], dzeta[2];
     fpm_chain_gather(m, i, dq, dqd, &ds);
     double dF = m->sv.friction ? du.F[i] + du.F_rail[i] : du.F[i];
-    if (!md && !dlambda && chain_still(m, &ds, dz, dzd, dF, du.V[i]))
-      continue;
-    fpm_chain_tangent(m, i, &w->s[i], &w->ct[i], &ds, dz, w->qd + 6, dzd, w->u.V[i], dF,
-                      du.V[i], mdv, &dts[i]);
+    if (!md && !dlambda && chain_still(m, &ds, dz, dzd, dF, du.V[i])) continue;
+    fpm_chain_tangent(m, i, &w->s[i], &w->ct[i], &ds, dz, w->qd + 6, dzd, w->u.V[i], dF, du.V[i],
+                      mdv, &dts[i]);
     transform_tangent(m, i, w, &dts[i], dU, dzeta);
     reduce_tangent(m, i, w, &dts[i], dU, dzeta, a[i], rhs);
   }
-  fpm_chol_solve(nz, w->L, rhs);   /* δz̈ */
+  fpm_chol_solve(nz, w->L, rhs); /* δz̈ */
   memcpy(sdot, dzd, sizeof(double) * nz);
   memcpy(sdot + nz, rhs, sizeof(double) * nz);
   if (dlambda)
@@ -194,8 +190,8 @@ void fpm_embedded_tangent(const fpm_model *m, const fpm_embedded_work *w, const 
       multiplier_tangent(m, i, w, &dts[i], a[i], rhs, dlambda + 2 * i);
 }
 
-int fpm_embedded_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud,
-                     N_Vector tmp1, N_Vector tmp2, N_Vector tmp3)
+int fpm_embedded_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud, N_Vector tmp1,
+                     N_Vector tmp2, N_Vector tmp3)
 {
   fpm_rhs_ctx *ctx = ud;
   const double *yv = N_VGetArrayPointer(y);
@@ -205,8 +201,7 @@ int fpm_embedded_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *
   (void)tmp1;
   (void)tmp2;
   (void)tmp3;
-  if (fpm_embedded_at(ctx, t, yv, &e) != FPM_OK)
-    return fpm_rhs_fail(ctx, t, &e);
+  if (fpm_embedded_at(ctx, t, yv, &e) != FPM_OK) return fpm_rhs_fail(ctx, t, &e);
   for (int j = 0; j < ctx->ny; j++) {
     s[j] = 1.0;
     fpm_embedded_tangent(ctx->m, ctx->work, s, NULL, SUNDenseMatrix_Column(J, j), dq, dqd, NULL);
@@ -225,8 +220,7 @@ int fpm_embedded_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Ve
   (void)ydot;
   (void)tmp1;
   (void)tmp2;
-  if (fpm_embedded_at(ctx, t, yv, &e) != FPM_OK)
-    return fpm_rhs_fail(ctx, t, &e);
+  if (fpm_embedded_at(ctx, t, yv, &e) != FPM_OK) return fpm_rhs_fail(ctx, t, &e);
   for (int k = 0; k < Ns; k++)
     fpm_embedded_tangent(ctx->m, ctx->work, N_VGetArrayPointer(yS[k]), &ctx->md[k],
                          N_VGetArrayPointer(ySdot[k]), dq, dqd, NULL);

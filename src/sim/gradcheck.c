@@ -42,8 +42,7 @@ static double fit_slope(const double *d, int n, int nt, double h)
   for (int i = 0; i < nt; i++) {
     int piv = i;
     for (int r = i + 1; r < nt; r++)
-      if (fabs(A[r][i]) > fabs(A[piv][i]))
-        piv = r;
+      if (fabs(A[r][i]) > fabs(A[piv][i])) piv = r;
     for (int c = 0; c <= nt; c++) {
       double t = A[i][c];
       A[i][c] = A[piv][c];
@@ -73,19 +72,14 @@ static fpm_status run_once(const fpm_params *p, const int *params, int np, const
   fpm_model *m = NULL;
   fpm_sim *s = NULL;
   fpm_status st = fpm_model_create(p, &m, err);
-  if (st == FPM_OK)
-    st = fpm_sim_create(m, &s, err);
-  if (st == FPM_OK && full)
-    st = fpm_sim_set_sensitivities(s, params, np, err);
-  if (st == FPM_OK)
-    st = fpm_sim_run(s, err);
+  if (st == FPM_OK) st = fpm_sim_create(m, &s, err);
+  if (st == FPM_OK && full) st = fpm_sim_set_sensitivities(s, params, np, err);
+  if (st == FPM_OK) st = fpm_sim_run(s, err);
   for (int k = 0; st == FPM_OK && k < nm; k++) {
     const fpm_metric *M = fpm_sim_get_metric(s, metrics[k]);
     vals[k] = M->value;
-    if (defined)
-      defined[k] = M->defined;
-    if (full)
-      full[k] = *M;
+    if (defined) defined[k] = M->defined;
+    if (full) full[k] = *M;
   }
   fpm_sim_free(s);
   fpm_model_free(m);
@@ -94,16 +88,16 @@ static fpm_status run_once(const fpm_params *p, const int *params, int np, const
 
 /* Central difference of every metric in parameter id. */
 static fpm_status difference(const fpm_params *p, int id, const int *metrics, int nm,
-                             const fpm_gradcheck_opts *o, double *fd, double *h_out,
-                             fpm_error *err)
+                             const fpm_gradcheck_opts *o, double *fd, double *h_out, fpm_error *err)
 {
   double v = fpm_design_get(p, id), h = o->step * (fabs(v) > 0.0 ? fabs(v) : 1.0);
   /* the offsets h, −h, 2h, −2h, … */
   double off[2 * FIT_MAX_POINTS];
   double f[2 * FIT_MAX_POINTS][FPM_NMETRICS];
   int fit = o->points > 0, nrun = fit ? 2 * o->points : o->order;
-  if (fit && (o->points > FIT_MAX_POINTS || o->degree < 1 || o->degree % 2 == 0 ||
-              (o->degree + 1) / 2 > o->points || (o->degree + 1) / 2 > FIT_MAX_TERMS))
+  if (fit &&
+      (o->points > FIT_MAX_POINTS || o->degree < 1 || o->degree % 2 == 0 ||
+       (o->degree + 1) / 2 > o->points || (o->degree + 1) / 2 > FIT_MAX_TERMS))
     return fpm_error_set(err, FPM_ERR_ARG, 0.0, 0,
                          "gradcheck: a fit needs 1..%d points and an odd degree below "
                          "2 points (at most %d), got %d points, degree %d",
@@ -145,8 +139,8 @@ static fpm_status difference(const fpm_params *p, int id, const int *metrics, in
   return FPM_OK;
 }
 
-static void compare(fpm_gradcheck_entry *e, const fpm_metric *M, int k, double pval,
-                    double fval, const fpm_gradcheck_opts *o)
+static void compare(fpm_gradcheck_entry *e, const fpm_metric *M, int k, double pval, double fval,
+                    const fpm_gradcheck_opts *o)
 {
   e->analytic = M->grad[k];
   e->abs_err = fabs(e->analytic - e->fd);
@@ -160,9 +154,8 @@ static void compare(fpm_gradcheck_entry *e, const fpm_metric *M, int k, double p
   e->pass = !e->checked || e->rel_err <= o->tol;
 }
 
-fpm_status fpm_gradcheck(const fpm_params *p, const int *params, int np, const int *metrics,
-                         int nm, const fpm_gradcheck_opts *o, fpm_gradcheck_result *res,
-                         fpm_error *err)
+fpm_status fpm_gradcheck(const fpm_params *p, const int *params, int np, const int *metrics, int nm,
+                         const fpm_gradcheck_opts *o, fpm_gradcheck_result *res, fpm_error *err)
 {
   fpm_metric full[FPM_NMETRICS];
   double fd[FPM_NMETRICS];

@@ -26,17 +26,16 @@
 /* Orthonormal basis of the null space of the rows × n matrix A. */
 fpm_status fpm_lin_null_space(int rows, int n, const double *A, fpm_linsys *ls, fpm_error *err)
 {
-  double a[FPM_NQ_MAX * FPM_NQ_MAX], s[FPM_NQ_MAX], u[1], vt[FPM_NQ_MAX * FPM_NQ_MAX], superb[FPM_NQ_MAX];
+  double a[FPM_NQ_MAX * FPM_NQ_MAX], s[FPM_NQ_MAX], u[1], vt[FPM_NQ_MAX * FPM_NQ_MAX],
+    superb[FPM_NQ_MAX];
   memcpy(a, A, sizeof(double) * rows * n);
-  lapack_int info = LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'N', 'A', rows, n, a, n, s, u, 1, vt, n,
-                                   superb);
+  lapack_int info =
+    LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'N', 'A', rows, n, a, n, s, u, 1, vt, n, superb);
   if (info != 0)
-    return fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "LAPACK dgesvd failed (info %d)",
-                         (int)info);
+    return fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "LAPACK dgesvd failed (info %d)", (int)info);
   int rank = 0;
   for (int i = 0; i < rows && i < n; i++)
-    if (s[i] > 1e-10 * s[0])
-      rank++;
+    if (s[i] > 1e-10 * s[0]) rank++;
   if (rank < rows)
     return fpm_error_set(err, FPM_ERR_SINGULAR, -1, 0,
                          "the constraint Jacobian at the home pose has rank %d < %d", rank, rows);
@@ -97,8 +96,7 @@ fpm_status fpm_lin_assemble(const fpm_model *m, int with_inputs, double *q, fpm_
   double qd[FPM_NQ_MAX];
   fpm_servo_linear L;
   fpm_status st = fpm_initial_coordinates(m, q, qd, err);
-  if (st != FPM_OK)
-    return st;
+  if (st != FPM_OK) return st;
   ls->n = n;
   ls->nxs = 0;
   fpm_model_mass_matrix(m, q, ls->M);
@@ -108,8 +106,7 @@ fpm_status fpm_lin_assemble(const fpm_model *m, int with_inputs, double *q, fpm_
     for (int j = 0; j < r; j++)
       for (int l = 0; l < r; l++)
         ls->K[FPM_Q_ETA(r, i, j) * n + FPM_Q_ETA(r, i, l)] = m->K[j][l];
-  if (!with_inputs)
-    return FPM_OK;
+  if (!with_inputs) return FPM_OK;
   /* Ideal PD: D = (k_p, k_d, 0 | 0, 0, −k_f), no states. */
   fpm_servo_linearize(m, &L);
   ls->nxs = 3 * L.nx;
@@ -118,15 +115,15 @@ fpm_status fpm_lin_assemble(const fpm_model *m, int with_inputs, double *q, fpm_
   memset(ls->Hx, 0, sizeof ls->Hx);
   memset(ls->Ax, 0, sizeof ls->Ax);
   for (int i = 0; i < 3; i++) {
-    ls->K[FPM_Q_RHO(i) * n + FPM_Q_RHO(i)] += L.D[0];   /* Eq. (31) */
+    ls->K[FPM_Q_RHO(i) * n + FPM_Q_RHO(i)] += L.D[0]; /* Eq. (31) */
     ls->C[FPM_Q_RHO(i) * n + FPM_Q_RHO(i)] += L.D[1];
-    if (m->p.friction_viscous != 0.0)                    /* docs/servo.md §2 */
+    if (m->p.friction_viscous != 0.0) /* docs/servo.md §2 */
       ls->C[FPM_Q_RHO(i) * n + FPM_Q_RHO(i)] += m->p.friction_viscous;
     double kf = -L.D[5];
-    for (int j = 0; j < r; j++)                          /* Eqs. (32)–(33) */
+    for (int j = 0; j < r; j++) /* Eqs. (32)–(33) */
       for (int l = 0; l < r; l++)
         ls->C[FPM_Q_ETA(r, i, j) * n + FPM_Q_ETA(r, i, l)] +=
-            m->c_pzt * kf * m->ddpsi[j] * m->dpsi[l];
+          m->c_pzt * kf * m->ddpsi[j] * m->dpsi[l];
     servo_blocks(m, i, &L, ls);
   }
   return FPM_OK;
@@ -156,21 +153,20 @@ void fpm_lin_inputs_dot(const fpm_model *m, const fpm_model_dot *md, fpm_linsys 
       for (int l = 0; l < r; l++)
         /* δ(c k_f Δψ'_j Δψ_l) */
         d->C[FPM_Q_ETA(r, i, j) * n + FPM_Q_ETA(r, i, l)] =
-            md->c_pzt * kf * m->ddpsi[j] * m->dpsi[l] +
-            m->c_pzt * dkf * m->ddpsi[j] * m->dpsi[l] +
-            m->c_pzt * kf * (md->ddpsi[j] * m->dpsi[l] + m->ddpsi[j] * md->dpsi[l]);
+          md->c_pzt * kf * m->ddpsi[j] * m->dpsi[l] + m->c_pzt * dkf * m->ddpsi[j] * m->dpsi[l] +
+          m->c_pzt * kf * (md->ddpsi[j] * m->dpsi[l] + m->ddpsi[j] * md->dpsi[l]);
     for (int a = 0; a < nx; a++) {
       int row = i * nx + a;
       d->E[rho * nxs + row] = dL.C[a];
       for (int j = 0; j < r; j++)
         d->E[FPM_Q_ETA(r, i, j) * nxs + row] =
-            (md->c_pzt * m->ddpsi[j] + m->c_pzt * md->ddpsi[j]) * L.C[nx + a] +
-            m->c_pzt * m->ddpsi[j] * dL.C[nx + a];
+          (md->c_pzt * m->ddpsi[j] + m->c_pzt * md->ddpsi[j]) * L.C[nx + a] +
+          m->c_pzt * m->ddpsi[j] * dL.C[nx + a];
       d->Gx[row * n + rho] = -dL.B[a * 3];
       d->Hx[row * n + rho] = -dL.B[a * 3 + 1];
       for (int l = 0; l < r; l++)
         d->Hx[row * n + FPM_Q_ETA(r, i, l)] =
-            dL.B[a * 3 + 2] * m->dpsi[l] + L.B[a * 3 + 2] * md->dpsi[l];
+          dL.B[a * 3 + 2] * m->dpsi[l] + L.B[a * 3 + 2] * md->dpsi[l];
       for (int b = 0; b < nx; b++)
         d->Ax[row * nxs + i * nx + b] = dL.A[a * nx + b];
     }
@@ -215,8 +211,7 @@ void fpm_lin_state_matrix(const fpm_linsys *ls, const double *MK, int ldk, const
     for (int c = 0; c < nxs; c++)
       A[(k + i) * dim + 2 * k + c] = ME[i * lde + c];
   }
-  if (nxs == 0)
-    return;
+  if (nxs == 0) return;
   double GN[FPM_NXS_MAX * FPM_NQ_MAX], HN[FPM_NXS_MAX * FPM_NQ_MAX];
   fpm_lin_reduce_right(ls, ls->Gx, nxs, GN);
   fpm_lin_reduce_right(ls, ls->Hx, nxs, HN);
@@ -230,19 +225,16 @@ void fpm_lin_state_matrix(const fpm_linsys *ls, const double *MK, int ldk, const
   }
 }
 
-fpm_status fpm_lin_model(const fpm_model *m, fpm_model **own, const fpm_model **use,
-                         fpm_error *err)
+fpm_status fpm_lin_model(const fpm_model *m, fpm_model **own, const fpm_model **use, fpm_error *err)
 {
   *own = NULL;
   *use = m;
-  if (!m->sv.sampled)
-    return FPM_OK;
+  if (!m->sv.sampled) return FPM_OK;
   fpm_params p = m->p;
   p.loop_delay += 0.5 / p.sample_rate;
   p.sample_rate = 0.0;
   fpm_status st = fpm_model_create(&p, own, err);
-  if (st == FPM_OK)
-    *use = *own;
+  if (st == FPM_OK) *use = *own;
   return st;
 }
 
@@ -275,18 +267,16 @@ static fpm_status undamped_modes(const fpm_linsys *ls, fpm_modes *md, fpm_error 
   fpm_lin_reduce(ls, ls->K, Kr);
   memset(md, 0, sizeof *md);
   md->stable = 1;
-  if (k == 0)
-    return FPM_OK;
+  if (k == 0) return FPM_OK;
   lapack_int info = LAPACKE_dsygv(LAPACK_ROW_MAJOR, 1, 'N', 'U', k, Kr, k, Mr, k, w);
   if (info != 0)
-    return fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "LAPACK dsygv failed (info %d)",
-                         (int)info);
+    return fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "LAPACK dsygv failed (info %d)", (int)info);
   for (int i = 0; i < k; i++) {
     if (w[i] > 0.0) {
       md->freq_hz[md->nmodes] = sqrt(w[i]) / (2.0 * FPM_PI);
       md->damping_ratio[md->nmodes++] = 0.0;
     } else {
-      md->real_poles[md->nreal++] = 0.0;   /* a mechanism (zero-stiffness) mode */
+      md->real_poles[md->nreal++] = 0.0; /* a mechanism (zero-stiffness) mode */
     }
   }
   sort_modes(md);
@@ -307,8 +297,7 @@ static fpm_status damped_modes(const fpm_linsys *ls, fpm_modes *md, fpm_error *e
   fpm_lin_reduce_left(ls, ls->E, nxs, Er);
   memset(md, 0, sizeof *md);
   md->stable = 1;
-  if (k == 0)
-    return FPM_OK;
+  if (k == 0) return FPM_OK;
   /* Mr⁻¹ [Kr Cr NᵀE] in one solve with k × (2k + nxs) right-hand side. */
   double B[FPM_NQ_MAX * FPM_LIN_MAX];
   for (int i = 0; i < k; i++) {
@@ -325,37 +314,33 @@ static fpm_status damped_modes(const fpm_linsys *ls, fpm_modes *md, fpm_error *e
   fpm_lin_state_matrix(ls, B, nb, B + k, nb, B + 2 * k, nb, A);
   info = LAPACKE_dgeev(LAPACK_ROW_MAJOR, 'N', 'N', k2, A, k2, wr, wi, vdum, 1, vdum, 1);
   if (info != 0)
-    return fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "LAPACK dgeev failed (info %d)",
-                         (int)info);
+    return fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "LAPACK dgeev failed (info %d)", (int)info);
   double scale = 0.0;
   for (int i = 0; i < k2; i++)
     scale = fmax(scale, hypot(wr[i], wi[i]));
   for (int i = 0; i < k2; i++) {
     double mag = hypot(wr[i], wi[i]);
     if (fabs(wi[i]) > 1e-9 * scale) {
-      if (wi[i] < 0.0)
-        continue;   /* one of each conjugate pair */
+      if (wi[i] < 0.0) continue; /* one of each conjugate pair */
       md->freq_hz[md->nmodes] = mag / (2.0 * FPM_PI);
       md->damping_ratio[md->nmodes++] = -wr[i] / mag;
     } else {
       md->real_poles[md->nreal++] = wr[i];
     }
-    if (wr[i] > 1e-12 * scale)
-      md->stable = 0;
+    if (wr[i] > 1e-12 * scale) md->stable = 0;
   }
   sort_modes(md);
   return FPM_OK;
 }
 
-fpm_status fpm_linearize_modes(const fpm_model *m_in, fpm_modes *locked,
-                               fpm_modes *closed_loop, fpm_error *err)
+fpm_status fpm_linearize_modes(const fpm_model *m_in, fpm_modes *locked, fpm_modes *closed_loop,
+                               fpm_error *err)
 {
   double q[FPM_NQ_MAX], G[(6 + 3) * FPM_NQ_MAX];
   fpm_model *own;
   const fpm_model *m;
   fpm_status st = fpm_lin_model(m_in, &own, &m, err);
-  if (st != FPM_OK)
-    return st;
+  if (st != FPM_OK) return st;
   const int n = m->n;
   fpm_linsys *ls = malloc(sizeof *ls);
   if (!ls) {
@@ -371,16 +356,13 @@ fpm_status fpm_linearize_modes(const fpm_model *m_in, fpm_modes *locked,
       G[(6 + i) * n + FPM_Q_RHO(i)] = 1.0;
     st = fpm_lin_null_space(9, n, G, ls, err);
   }
-  if (st == FPM_OK)
-    st = undamped_modes(ls, locked, err);
-  if (st == FPM_OK)
-    st = fpm_lin_assemble(m, 1, q, ls, err);
+  if (st == FPM_OK) st = undamped_modes(ls, locked, err);
+  if (st == FPM_OK) st = fpm_lin_assemble(m, 1, q, ls, err);
   if (st == FPM_OK) {
     fpm_model_constraint_jacobian(m, q, G);
     st = fpm_lin_null_space(6, n, G, ls, err);
   }
-  if (st == FPM_OK)
-    st = damped_modes(ls, closed_loop, err);
+  if (st == FPM_OK) st = damped_modes(ls, closed_loop, err);
   free(ls);
   fpm_model_free(own);
   return st;

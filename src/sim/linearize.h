@@ -11,15 +11,15 @@
 #define FPM_LIN_MAX (2 * FPM_NQ_MAX + FPM_NXS_MAX)
 
 typedef struct {
-  int n, k;                             /* coordinates, independent coordinates */
-  double N[FPM_NQ_MAX * FPM_NQ_MAX];    /* n × k basis, row-major */
+  int n, k;                          /* coordinates, independent coordinates */
+  double N[FPM_NQ_MAX * FPM_NQ_MAX]; /* n × k basis, row-major */
   double M[FPM_NQ_MAX * FPM_NQ_MAX], C[FPM_NQ_MAX * FPM_NQ_MAX], K[FPM_NQ_MAX * FPM_NQ_MAX];
   /* The controller states x (docs/servo.md §5), nxs = 3 nx of them:
    *   M δq̈ + C δq̇ + K δq = Gᵀδλ + E x,   ẋ = Gx δq + Hx δq̇ + Ax x;
    * the direct terms of the loops (k_p, k_d, k_f in the ideal PD) are in
    * K and C. */
   int nxs;
-  double E[FPM_NQ_MAX * FPM_NXS_MAX];                          /* n × nxs */
+  double E[FPM_NQ_MAX * FPM_NXS_MAX];                                /* n × nxs */
   double Gx[FPM_NXS_MAX * FPM_NQ_MAX], Hx[FPM_NXS_MAX * FPM_NQ_MAX]; /* nxs × n */
   double Ax[FPM_NXS_MAX * FPM_NXS_MAX];
 } fpm_linsys;

@@ -105,8 +105,7 @@ static fpm_status loop_gain(const loop_sys *s, double w, double complex *out, fp
   const int n = s->dim;
   lapack_complex_double *M = malloc(sizeof *M * (size_t)(n * n)), x[DIM];
   lapack_int ipiv[DIM];
-  if (!M)
-    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  if (!M) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   for (int a = 0; a < n; a++) {
     for (int b = 0; b < n; b++)
       M[a * n + b] = -s->A[a * n + b] + (a == b ? I * w : 0.0);
@@ -115,8 +114,8 @@ static fpm_status loop_gain(const loop_sys *s, double w, double complex *out, fp
   lapack_int info = LAPACKE_zgesv(LAPACK_ROW_MAJOR, n, 1, M, n, ipiv, x, 1);
   free(M);
   if (info != 0)
-    return fpm_error_set(err, FPM_ERR_SINGULAR, -1, 0,
-                         "the open loop has a pole at %.6g Hz", w / (2.0 * FPM_PI));
+    return fpm_error_set(err, FPM_ERR_SINGULAR, -1, 0, "the open loop has a pole at %.6g Hz",
+                         w / (2.0 * FPM_PI));
   double complex g = 0.0;
   for (int a = 0; a < n; a++)
     g += s->c[a] * x[a];
@@ -147,8 +146,8 @@ static fpm_status crossing_value(const loop_sys *s, double f, double ref, int wh
 
 /* The zero of g between the grid points f0 < f1 (log-bisection); *other
  * is the phase margin (which 0) or the gain margin (which 1) there. */
-static fpm_status bisect(const loop_sys *s, double f0, double f1, double ref, int which,
-                         double *f, double *other, fpm_error *err)
+static fpm_status bisect(const loop_sys *s, double f0, double f1, double ref, int which, double *f,
+                         double *other, fpm_error *err)
 {
   double complex L;
   double g0, g;
@@ -176,16 +175,14 @@ static fpm_status margins(const loop_sys *s, int nf, const double *f, const doub
   fpm_status st = FPM_OK;
   int kc = -1;
   for (int k = 1; k < nf; k++)
-    if ((mag[k - 1] > 0) != (mag[k] > 0))
-      kc = k;
-  if (kc < 0)
-    return FPM_OK;
-  st = bisect(s, f[kc - 1], f[kc], ph[kc - 1], 0, &mg->gain_crossover_hz, &mg->phase_margin_deg,
-              err);
+    if ((mag[k - 1] > 0) != (mag[k] > 0)) kc = k;
+  if (kc < 0) return FPM_OK;
+  st =
+    bisect(s, f[kc - 1], f[kc], ph[kc - 1], 0, &mg->gain_crossover_hz, &mg->phase_margin_deg, err);
   for (int k = kc; st == FPM_OK && k < nf; k++)
     if (k > 0 && (ph[k - 1] > -180.0) != (ph[k] > -180.0)) {
-      st = bisect(s, f[k - 1], f[k], ph[k - 1], 1, &mg->phase_crossover_hz,
-                  &mg->gain_margin_db, err);
+      st =
+        bisect(s, f[k - 1], f[k], ph[k - 1], 1, &mg->phase_crossover_hz, &mg->gain_margin_db, err);
       break;
     }
   for (int k = kc - 1; st == FPM_OK && k > 0; k--)
@@ -221,8 +218,7 @@ fpm_status fpm_loop_response(const fpm_model *m_in, int chain, int nf, const dou
     /* the first point on (−360°, 0°], the others continued from it */
     phase_deg[k] = unwrap(L, k ? phase_deg[k - 1] : -180.0);
   }
-  if (st == FPM_OK)
-    st = margins(s, nf, freq_hz, mag_db, phase_deg, mg, err);
+  if (st == FPM_OK) st = margins(s, nf, freq_hz, mag_db, phase_deg, mg, err);
   fpm_model_free(own);
   free(s);
   return st;

@@ -17,10 +17,12 @@
 #include "multipliers.h"
 
 /* The mechanical states (q, q̇); the controller states follow them. */
-static int mult_nstate(const fpm_model *m) { return 2 * m->n; }
+static int mult_nstate(const fpm_model *m)
+{
+  return 2 * m->n;
+}
 
-static fpm_status singular_report(const fpm_model *m, const fpm_schur *w, double t,
-                                  fpm_error *e)
+static fpm_status singular_report(const fpm_model *m, const fpm_schur *w, double t, fpm_error *e)
 {
   /* Name the chain whose [a_i, ∂Γ/∂β_i] is closest to singular. */
   int worst = 0;
@@ -49,8 +51,7 @@ int fpm_schur_factor(const fpm_model *m, fpm_schur *w)
   for (int i = 0; i < 3; i++) {
     const fpm_chain_terms *ct = &w->ct[i];
     memcpy(w->L[i], ct->M, sizeof(double) * nc * nc);
-    if (fpm_chol_factor(nc, w->L[i], 1e-14) != 0)
-      return -1;
+    if (fpm_chol_factor(nc, w->L[i], 1e-14) != 0) return -1;
     for (int a = 0; a < 2; a++) {
       double *y = w->Y[i] + a * nc;
       memcpy(y, ct->Gu + a * nc, sizeof(double) * nc);
@@ -88,8 +89,8 @@ void fpm_schur_correct(const fpm_model *m, const fpm_schur *w, const double c[6]
       v[fpm_chain_col(m, i, k)] -= w->Y[i][k] * lam[2 * i] + w->Y[i][nc + k] * lam[2 * i + 1];
     }
     for (int k = 0; k < 3; k++)
-      v[6 + k] -= w->mp_inv[k] *
-                  (w->ct[i].GX[k] * lam[2 * i] + w->ct[i].GX[3 + k] * lam[2 * i + 1]);
+      v[6 + k] -=
+        w->mp_inv[k] * (w->ct[i].GX[k] * lam[2 * i] + w->ct[i].GX[3 + k] * lam[2 * i + 1]);
   }
 }
 
@@ -111,27 +112,24 @@ void fpm_schur_apply_G(const fpm_model *m, const fpm_schur *w, const double *v, 
   }
 }
 
-fpm_status fpm_multipliers_primal(const fpm_model *m, double t, const double *y,
-                                  fpm_mult_work *mw, fpm_error *e)
+fpm_status fpm_multipliers_primal(const fpm_model *m, double t, const double *y, fpm_mult_work *mw,
+                                  fpm_error *e)
 {
   const int n = m->n, nc = 2 + m->r;
   const double *q = y, *qd = y + n;
   const double alpha = mw->alpha;
   fpm_schur *w = &mw->sc;
   double *acc = mw->acc;
-  fpm_status st =
-      fpm_reference_copy(m, t, mw->ref ? mw->ref : &mw->own, mw->rho_d, mw->rhod_d, e);
-  if (st != FPM_OK)
-    return st;
+  fpm_status st = fpm_reference_copy(m, t, mw->ref ? mw->ref : &mw->own, mw->rho_d, mw->rhod_d, e);
+  if (st != FPM_OK) return st;
   fpm_servo_eval_clamped(m, mw->rho_d, mw->rhod_d, q, qd, m->sv.nx ? y + 2 * n : NULL, mw->hold,
                          mw->lock, &mw->u, mw->xdot);
   for (int i = 0; i < 3; i++) {
     fpm_chain_gather(m, i, q, qd, &w->s[i]);
-    fpm_chain_eval(m, i, &w->s[i], q + 6, qd + 6, fpm_inputs_rail_total(m, &mw->u, i),
-                   mw->u.V[i], &w->ct[i]);
+    fpm_chain_eval(m, i, &w->s[i], q + 6, qd + 6, fpm_inputs_rail_total(m, &mw->u, i), mw->u.V[i],
+                   &w->ct[i]);
   }
-  if (fpm_schur_factor(m, w) != 0)
-    return singular_report(m, w, t, e);
+  if (fpm_schur_factor(m, w) != 0) return singular_report(m, w, t, e);
   /* Unconstrained accelerations M⁻¹ f (no external platform force). */
   memset(acc, 0, sizeof(double) * n);
   for (int i = 0; i < 3; i++) {
@@ -162,14 +160,12 @@ fpm_status fpm_multipliers_primal(const fpm_model *m, double t, const double *y,
 fpm_status fpm_multipliers_at(fpm_rhs_ctx *ctx, double t, const double *y, fpm_error *e)
 {
   fpm_mult_work *mw = ctx->work;
-  if (fpm_rhs_cache_hit(ctx, t, y))
-    return FPM_OK;
+  if (fpm_rhs_cache_hit(ctx, t, y)) return FPM_OK;
   mw->hold = ctx->hold;
   mw->lock = ctx->lock;
   mw->ref = &ctx->ref;
   fpm_status st = fpm_multipliers_primal(ctx->m, t, y, mw, e);
-  if (st == FPM_OK)
-    fpm_rhs_cache_set(ctx, t, y);
+  if (st == FPM_OK) fpm_rhs_cache_set(ctx, t, y);
   return st;
 }
 
@@ -181,8 +177,7 @@ static int mult_rhs(sunrealtype t, N_Vector yv, N_Vector ydv, void *ud)
   double *yd = N_VGetArrayPointer(ydv);
   fpm_mult_work *mw = ctx->work;
   fpm_error e;
-  if (fpm_multipliers_at(ctx, t, y, &e) != FPM_OK)
-    return fpm_rhs_fail(ctx, t, &e);
+  if (fpm_multipliers_at(ctx, t, y, &e) != FPM_OK) return fpm_rhs_fail(ctx, t, &e);
   memcpy(yd, y + n, sizeof(double) * n);
   memcpy(yd + n, mw->acc, sizeof(double) * n);
   memcpy(yd + 2 * n, mw->xdot, sizeof(double) * (size_t)(3 * ctx->m->sv.nx));
@@ -226,8 +221,7 @@ static int mult_project(sunrealtype t, N_Vector ycur, N_Vector corr, sunrealtype
     double gmax = 0.0;
     for (int k = 0; k < 6; k++)
       gmax = fmax(gmax, fabs(g[k]));
-    if (gmax < 1e-15 * m->l)
-      break;
+    if (gmax < 1e-15 * m->l) break;
     fpm_schur_correct(m, &w, g, qn);
   }
   memcpy(vn, y + n, sizeof(double) * n);
@@ -238,7 +232,7 @@ static int mult_project(sunrealtype t, N_Vector ycur, N_Vector corr, sunrealtype
     dc[n + k] = vn[k] - y[n + k];
   }
   for (int k = 2 * n; k < ctx->ny; k++)
-    dc[k] = 0.0;   /* the controller states are not constrained */
+    dc[k] = 0.0; /* the controller states are not constrained */
   if (errv) {
     double *ev = N_VGetArrayPointer(errv);
     fpm_schur_apply_G(m, &w, ev, g);
@@ -253,8 +247,7 @@ static fpm_status mult_forces(fpm_rhs_ctx *ctx, double t, const double *y, doubl
                               fpm_error *e)
 {
   fpm_status st = fpm_multipliers_at(ctx, t, y, e);
-  if (st == FPM_OK)
-    memcpy(lambda, ((fpm_mult_work *)ctx->work)->lambda, 6 * sizeof(double));
+  if (st == FPM_OK) memcpy(lambda, ((fpm_mult_work *)ctx->work)->lambda, 6 * sizeof(double));
   return st;
 }
 
@@ -269,8 +262,8 @@ static fpm_status mult_initial(const fpm_model *m, double *y, fpm_error *err)
   return st == FPM_OK ? fpm_model_servo_initial(m, y, y + 2 * m->n, err) : st;
 }
 
-static fpm_status mult_full_state(const fpm_model *m, const double *y, double *q,
-                                  double *qd, fpm_error *err)
+static fpm_status mult_full_state(const fpm_model *m, const double *y, double *q, double *qd,
+                                  fpm_error *err)
 {
   (void)err;
   memcpy(q, y, sizeof(double) * m->n);

@@ -13,22 +13,22 @@ typedef struct {
   double L[3][FPM_NC_MAX * FPM_NC_MAX]; /* Cholesky factors of the chain blocks */
   double Y[3][FPM_NC_MAX * 2];          /* M_i⁻¹ G_uᵀ, column-major (2 columns) */
   double mp_inv[3];
-  double S[36];                         /* Cholesky factor of G M⁻¹ Gᵀ */
+  double S[36]; /* Cholesky factor of G M⁻¹ Gᵀ */
 } fpm_schur;
 
 typedef struct {
-  double alpha;              /* Baumgarte rate in use [1/s] */
-  double rho_d[3], rhod_d[3];  /* slider references */
-  fpm_reference *ref;        /* their cache: the run's, or NULL: own */
+  double alpha;               /* Baumgarte rate in use [1/s] */
+  double rho_d[3], rhod_d[3]; /* slider references */
+  fpm_reference *ref;         /* their cache: the run's, or NULL: own */
   fpm_reference own;
   fpm_inputs u;
   fpm_schur sc;
-  double lambda[6];          /* multipliers of Eq. (18) */
-  double acc[FPM_NQ_MAX];    /* q̈ */
+  double lambda[6];       /* multipliers of Eq. (18) */
+  double acc[FPM_NQ_MAX]; /* q̈ */
   /* the controller (docs/servo.md) */
-  const double *hold;        /* sampled commands, NULL: continuous */
-  const fpm_clamps *lock;    /* the clamps' pattern, NULL: from the values */
-  double xdot[FPM_NXS_MAX];  /* rates of the controller states (y + 2n) */
+  const double *hold;       /* sampled commands, NULL: continuous */
+  const fpm_clamps *lock;   /* the clamps' pattern, NULL: from the values */
+  double xdot[FPM_NXS_MAX]; /* rates of the controller states (y + 2n) */
 } fpm_mult_work;
 
 /* Factor the chain mass blocks and S from w->ct (M, Gu, GX filled). */
@@ -39,8 +39,8 @@ void fpm_schur_correct(const fpm_model *m, const fpm_schur *w, const double c[6]
 void fpm_schur_apply_G(const fpm_model *m, const fpm_schur *w, const double *v, double c[6]);
 
 /* Right-hand side at (t, y), keeping every intermediate. */
-fpm_status fpm_multipliers_primal(const fpm_model *m, double t, const double *y,
-                                  fpm_mult_work *mw, fpm_error *e);
+fpm_status fpm_multipliers_primal(const fpm_model *m, double t, const double *y, fpm_mult_work *mw,
+                                  fpm_error *e);
 
 /* The primal at (t, y) in ctx->work: kept from the last evaluation at the
  * same (t, y), or evaluated (fpm_rhs_ctx cache). */
@@ -66,7 +66,7 @@ int fpm_multipliers_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N
 /* The ops table's sensitivity entries (sim_impl.h). */
 void fpm_multipliers_sens_prepare(fpm_rhs_ctx *ctx, void *cvode_mem);
 void fpm_multipliers_sens_sample(const fpm_model *m, const double *y, const void *work,
-                                 const double *sk, const fpm_model_dot *md, double *dq,
-                                 double *dqd, double *dlambda);
+                                 const double *sk, const fpm_model_dot *md, double *dq, double *dqd,
+                                 double *dlambda);
 
 #endif

@@ -28,14 +28,11 @@ static int chain_still(const fpm_model *m, const fpm_chain_state *ds, const doub
                        const double *dXd, double dF, double dV)
 {
   const int nc = 2 + m->r;
-  if (dF != 0.0 || dV != 0.0)
-    return 0;
+  if (dF != 0.0 || dV != 0.0) return 0;
   for (int k = 0; k < 3; k++)
-    if (dX[k] != 0.0 || dXd[k] != 0.0)
-      return 0;
+    if (dX[k] != 0.0 || dXd[k] != 0.0) return 0;
   for (int k = 0; k < nc; k++)
-    if (ds->u[k] != 0.0 || ds->ud[k] != 0.0)
-      return 0;
+    if (ds->u[k] != 0.0 || ds->ud[k] != 0.0) return 0;
   return 1;
 }
 
@@ -145,8 +142,7 @@ int fpm_multipliers_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, voi
   (void)tmp1;
   (void)tmp2;
   (void)tmp3;
-  if (fpm_multipliers_at(ctx, t, yv, &e) != FPM_OK)
-    return fpm_rhs_fail(ctx, t, &e);
+  if (fpm_multipliers_at(ctx, t, yv, &e) != FPM_OK) return fpm_rhs_fail(ctx, t, &e);
   for (int j = 0; j < ctx->ny; j++) {
     s[j] = 1.0;
     fpm_multipliers_tangent(ctx->m, yv, ctx->work, s, NULL, SUNDenseMatrix_Column(J, j), NULL);
@@ -164,8 +160,7 @@ int fpm_multipliers_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N
   (void)ydot;
   (void)tmp1;
   (void)tmp2;
-  if (fpm_multipliers_at(ctx, t, yv, &e) != FPM_OK)
-    return fpm_rhs_fail(ctx, t, &e);
+  if (fpm_multipliers_at(ctx, t, yv, &e) != FPM_OK) return fpm_rhs_fail(ctx, t, &e);
   for (int k = 0; k < Ns; k++)
     fpm_multipliers_tangent(ctx->m, yv, ctx->work, N_VGetArrayPointer(yS[k]), &ctx->md[k],
                             N_VGetArrayPointer(ySdot[k]), NULL);
@@ -183,8 +178,8 @@ void fpm_multipliers_sens_prepare(fpm_rhs_ctx *ctx, void *cvode_mem)
 }
 
 void fpm_multipliers_sens_sample(const fpm_model *m, const double *y, const void *work,
-                                 const double *sk, const fpm_model_dot *md, double *dq,
-                                 double *dqd, double *dlambda)
+                                 const double *sk, const fpm_model_dot *md, double *dq, double *dqd,
+                                 double *dlambda)
 {
   double sdot[FPM_NY_MAX];
   memcpy(dq, sk, sizeof(double) * m->n);

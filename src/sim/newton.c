@@ -27,10 +27,10 @@
 
 typedef struct {
   int nk, ny;
-  double gamma;            /* γ of the matrix last set up */
-  double *K;               /* the reduced matrix, row-major, LU-factored */
+  double gamma; /* γ of the matrix last set up */
+  double *K;    /* the reduced matrix, row-major, LU-factored */
   int *piv;
-  double *bk;              /* reduced right-hand side and unknown */
+  double *bk; /* reduced right-hand side and unknown */
   sunindextype last_flag;
 } newton_content;
 
@@ -53,12 +53,12 @@ static int newton_setup(SUNLinearSolver S, SUNMatrix A)
   newton_content *c = CONTENT(S);
   const int nk = c->nk, nr = c->ny - nk;
   double **M = SM_COLS_D(A);
-  const double g = -M[nk][0];   /* M_pv = −γ I */
+  const double g = -M[nk][0]; /* M_pv = −γ I */
   c->gamma = g;
   for (int j = 0; j < nr; j++) {
     const double *Mj = M[nk + j] + nk, *Mp = j < nk ? M[j] + nk : NULL;
     for (int i = 0; i < nr; i++)
-      c->K[i * nr + j] = Mp ? Mj[i] + g * Mp[i] : Mj[i];   /* + γ M_{·p} in the v columns */
+      c->K[i * nr + j] = Mp ? Mj[i] + g * Mp[i] : Mj[i]; /* + γ M_{·p} in the v columns */
   }
   c->last_flag = fpm_lu_factor(nr, c->K, c->piv);
   return c->last_flag ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;
@@ -88,12 +88,14 @@ static int newton_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, 
   return SUNLS_SUCCESS;
 }
 
-static sunindextype newton_last_flag(SUNLinearSolver S) { return CONTENT(S)->last_flag; }
+static sunindextype newton_last_flag(SUNLinearSolver S)
+{
+  return CONTENT(S)->last_flag;
+}
 
 static int newton_free(SUNLinearSolver S)
 {
-  if (!S)
-    return SUNLS_SUCCESS;
+  if (!S) return SUNLS_SUCCESS;
   newton_content *c = S->content;
   if (c) {
     free(c->K);
@@ -115,8 +117,7 @@ int fpm_newton_linsys(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix A, sunbo
   *jcur = !jok;
   if (!jok) {
     int flag = ctx->ops->jac(t, y, fy, ctx->jac_saved, ud, tmp1, tmp2, tmp3);
-    if (flag != 0)
-      return flag;
+    if (flag != 0) return flag;
   }
   double **J = SM_COLS_D(ctx->jac_saved), **M = SM_COLS_D(A);
   for (int j = 0; j < ny; j++) {
@@ -134,8 +135,7 @@ SUNLinearSolver fpm_newton_solver(N_Vector y, int nk, SUNContext ctx)
   newton_content *c = calloc(1, sizeof *c);
   if (!S || !c) {
     free(c);
-    if (S)
-      SUNLinSolFreeEmpty(S);
+    if (S) SUNLinSolFreeEmpty(S);
     return NULL;
   }
   S->content = c;

@@ -18,13 +18,13 @@
 #include "sampled.h"
 
 struct fpm_sampler {
-  double fs, delay, a;       /* f_s, T, filter pole (0: ideal derivative) */
+  double fs, delay, a; /* f_s, T, filter pole (0: ideal derivative) */
   double kp, kd, ki;
-  long k;                    /* index of the next sample */
+  long k; /* index of the next sample */
   double D[3], I[3];
   double hold[3];
-  int cap, head, n;          /* queue of commands on their way to the drive */
-  double *qt, *qu;           /* application times, commands (3 each) */
+  int cap, head, n; /* queue of commands on their way to the drive */
+  double *qt, *qu;  /* application times, commands (3 each) */
 };
 
 fpm_status fpm_sampler_create(const fpm_model *m, fpm_sampler **out, fpm_error *err)
@@ -32,8 +32,7 @@ fpm_status fpm_sampler_create(const fpm_model *m, fpm_sampler **out, fpm_error *
   const fpm_params *p = fpm_model_params(m);
   fpm_sampler *sp = calloc(1, sizeof *sp);
   *out = NULL;
-  if (!sp)
-    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  if (!sp) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   sp->fs = p->sample_rate;
   sp->delay = p->loop_delay;
   sp->a = p->tau_f > 0.0 ? exp(-1.0 / (p->sample_rate * p->tau_f)) : 0.0;
@@ -54,8 +53,7 @@ fpm_status fpm_sampler_create(const fpm_model *m, fpm_sampler **out, fpm_error *
 
 void fpm_sampler_free(fpm_sampler *sp)
 {
-  if (!sp)
-    return;
+  if (!sp) return;
   free(sp->qt);
   free(sp->qu);
   free(sp);
@@ -70,9 +68,15 @@ void fpm_sampler_reset(fpm_sampler *sp)
   memset(sp->hold, 0, sizeof sp->hold);
 }
 
-const double *fpm_sampler_hold(const fpm_sampler *sp) { return sp->hold; }
+const double *fpm_sampler_hold(const fpm_sampler *sp)
+{
+  return sp->hold;
+}
 
-static double sample_time(const fpm_sampler *sp, long k) { return (double)k / sp->fs; }
+static double sample_time(const fpm_sampler *sp, long k)
+{
+  return (double)k / sp->fs;
+}
 
 double fpm_sampler_next(const fpm_sampler *sp)
 {
@@ -82,24 +86,24 @@ double fpm_sampler_next(const fpm_sampler *sp)
 
 /* Events closer than this are one event (t_k + T may fall a few ulps off a
  * later t_j when T is a multiple of the period). */
-double fpm_sampler_same_instant(const fpm_sampler *sp) { return 1e-9 / sp->fs; }
+double fpm_sampler_same_instant(const fpm_sampler *sp)
+{
+  return 1e-9 / sp->fs;
+}
 
-static fpm_status take_sample(fpm_sampler *sp, const fpm_model *m,
-                              const fpm_formulation_ops *ops, double t, const double *y,
-                              fpm_error *err)
+static fpm_status take_sample(fpm_sampler *sp, const fpm_model *m, const fpm_formulation_ops *ops,
+                              double t, const double *y, fpm_error *err)
 {
   double q[FPM_NQ_MAX], qd[FPM_NQ_MAX], rd[3], rdd[3];
   fpm_status st = ops->full_state(m, y, q, qd, err);
-  if (st == FPM_OK)
-    st = fpm_model_desired_sliders(m, t, rd, rdd, err);
-  if (st != FPM_OK)
-    return st;
+  if (st == FPM_OK) st = fpm_model_desired_sliders(m, t, rd, rdd, err);
+  if (st != FPM_OK) return st;
   int slot = (sp->head + sp->n) % sp->cap;
   for (int i = 0; i < 3; i++) {
     double e = rd[i] - q[FPM_Q_RHO(i)], ed = rdd[i] - qd[FPM_Q_RHO(i)];
     sp->D[i] = sp->a > 0.0 ? sp->a * sp->D[i] + (1.0 - sp->a) * ed : ed;
     sp->qu[3 * slot + i] = sp->kp * e + sp->kd * sp->D[i] + sp->ki * sp->I[i];
-    sp->I[i] += e / sp->fs;   /* rectangle rule */
+    sp->I[i] += e / sp->fs; /* rectangle rule */
   }
   sp->qt[slot] = sample_time(sp, sp->k) + sp->delay;
   sp->n++;
@@ -107,9 +111,8 @@ static fpm_status take_sample(fpm_sampler *sp, const fpm_model *m,
   return FPM_OK;
 }
 
-fpm_status fpm_sampler_events(fpm_sampler *sp, const fpm_model *m,
-                              const fpm_formulation_ops *ops, double t, const double *y,
-                              int *changed, fpm_error *err)
+fpm_status fpm_sampler_events(fpm_sampler *sp, const fpm_model *m, const fpm_formulation_ops *ops,
+                              double t, const double *y, int *changed, fpm_error *err)
 {
   const double eps = fpm_sampler_same_instant(sp);
   *changed = 0;
@@ -117,8 +120,7 @@ fpm_status fpm_sampler_events(fpm_sampler *sp, const fpm_model *m,
     if (sp->n == sp->cap)
       return fpm_error_set(err, FPM_ERR_NUMERIC, t, 0, "sampled controller: queue overflow");
     fpm_status st = take_sample(sp, m, ops, t, y, err);
-    if (st != FPM_OK)
-      return st;
+    if (st != FPM_OK) return st;
   }
   while (sp->n > 0 && sp->qt[sp->head] <= t + eps) {
     memcpy(sp->hold, sp->qu + 3 * sp->head, sizeof sp->hold);

@@ -21,9 +21,8 @@ double fpm_sampler_next(const fpm_sampler *sp);
 /* Events at t with the state y: a sample computes the next command from
  * e(t_k), ė(t_k); an application moves a command into the hold.  *changed
  * is set when the held commands changed (the right-hand side jumps). */
-fpm_status fpm_sampler_events(fpm_sampler *sp, const fpm_model *m,
-                              const fpm_formulation_ops *ops, double t, const double *y,
-                              int *changed, fpm_error *err);
+fpm_status fpm_sampler_events(fpm_sampler *sp, const fpm_model *m, const fpm_formulation_ops *ops,
+                              double t, const double *y, int *changed, fpm_error *err);
 
 /* Events closer than this [s] are one event (t_k + T may fall a few ulps
  * off a later t_j when T is a multiple of the period). */

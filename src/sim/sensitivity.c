@@ -40,7 +40,7 @@
 #define FPM_SETTLE_MARGIN 1e-3
 
 typedef struct {
-  double t, a;   /* time, |e_k|/band */
+  double t, a; /* time, |e_k|/band */
   int k;
 } extremum;
 
@@ -122,7 +122,8 @@ static fpm_status check_servo(const fpm_params *p, const int *ids, int n, fpm_er
                          "control.sample_rate = %g Hz the command jumps at every sample, and "
                          "forward sensitivities do not follow such jumps; use sample_rate 0 "
                          "(its continuous model) for gradients and check the design with a "
-                         "sampled run", p->sample_rate);
+                         "sampled run",
+                         p->sample_rate);
   for (int k = 0; k < n; k++)
     if (!fpm_design_active(p, (fpm_design_id)ids[k]))
       return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
@@ -137,8 +138,7 @@ static fpm_status check_stability(fpm_sim *s, fpm_error *err)
 {
   fpm_modes lk, cl;
   fpm_status st = fpm_linearize_modes(s->m, &lk, &cl, err);
-  if (st != FPM_OK)
-    return st;
+  if (st != FPM_OK) return st;
   s->sens->stable = cl.stable;
   s->sens->zeta_min = INFINITY;
   for (int k = 0; k < cl.nmodes; k++)
@@ -150,15 +150,11 @@ fpm_status fpm_sim_set_sensitivities(fpm_sim *s, const int *ids, int n, fpm_erro
 {
   const fpm_params *p = &s->m->p;
   fpm_status st = check_ids(ids, n, err);
-  if (st == FPM_OK)
-    st = check_servo(p, ids, n, err);
-  if (st != FPM_OK)
-    return st;
-  if (s->sens)
-    return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "sensitivities are already set");
+  if (st == FPM_OK) st = check_servo(p, ids, n, err);
+  if (st != FPM_OK) return st;
+  if (s->sens) return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "sensitivities are already set");
   fpm_sens_state *ss = calloc(1, sizeof *ss);
-  if (!ss)
-    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  if (!ss) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   s->sens = ss;
   ss->ns = s->ctx.ns = n;
   ss->rhs = s->ops->sens_rhs;
@@ -166,17 +162,17 @@ fpm_status fpm_sim_set_sensitivities(fpm_sim *s, const int *ids, int n, fpm_erro
     ss->ids[k] = ids[k];
     fpm_design_model_dot(s->m, (fpm_design_id)ids[k], &s->ctx.md[k]);
     double v = fabs(fpm_design_get(p, (fpm_design_id)ids[k]));
-    ss->pbar[k] = v > 0.0 ? v : 1.0;   /* tolerance scaling of s_k */
+    ss->pbar[k] = v > 0.0 ? v : 1.0; /* tolerance scaling of s_k */
   }
   ss->yS = N_VCloneVectorArray(n, s->y);
   ss->yQS = N_VCloneVectorArray(n, s->yq);
-  if (!ss->yS || !ss->yQS)
-    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  if (!ss->yS || !ss->yQS) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   for (int k = 0; k < n; k++) {
     N_VConst(0.0, ss->yS[k]);
     N_VConst(0.0, ss->yQS[k]);
   }
-  if ((st = fpm_cv_check(CVodeSensInit(s->cv, n, FPM_SENS_CORRECTOR, ss->rhs, ss->yS), "SensInit", err)) ||
+  if ((st = fpm_cv_check(CVodeSensInit(s->cv, n, FPM_SENS_CORRECTOR, ss->rhs, ss->yS), "SensInit",
+                         err)) ||
       (st = fpm_cv_check(CVodeSetSensParams(s->cv, NULL, ss->pbar, NULL), "SensParams", err)) ||
       (st = fpm_cv_check(CVodeSensEEtolerances(s->cv), "sensitivity tolerances", err)) ||
       (st = fpm_cv_check(CVodeSetSensErrCon(s->cv, SUNTRUE), "sensitivity error control", err)) ||
@@ -184,20 +180,27 @@ fpm_status fpm_sim_set_sensitivities(fpm_sim *s, const int *ids, int n, fpm_erro
       (st = fpm_cv_check(CVodeQuadSensEEtolerances(s->cv), "quad sens tolerances", err)) ||
       (st = fpm_cv_check(CVodeSetQuadSensErrCon(s->cv, SUNTRUE), "quad sens error control", err)))
     return st;
-  if (s->ops->sens_prepare)
-    s->ops->sens_prepare(&s->ctx, s->cv);
+  if (s->ops->sens_prepare) s->ops->sens_prepare(&s->ctx, s->cv);
   return check_stability(s, err);
 }
 
 void fpm_sim_record_sensitivities(fpm_sim *s, int on)
 {
-  if (s->sens)
-    s->sens->record = on;
+  if (s->sens) s->sens->record = on;
 }
 
-int fpm_sim_sens_nrows(const fpm_sim *s) { return s->sens ? s->sens->nrows : 0; }
-int fpm_sim_sens_nparams(const fpm_sim *s) { return s->sens ? s->sens->ns : 0; }
-const int *fpm_sim_sens_params(const fpm_sim *s) { return s->sens ? s->sens->ids : NULL; }
+int fpm_sim_sens_nrows(const fpm_sim *s)
+{
+  return s->sens ? s->sens->nrows : 0;
+}
+int fpm_sim_sens_nparams(const fpm_sim *s)
+{
+  return s->sens ? s->sens->ns : 0;
+}
+const int *fpm_sim_sens_params(const fpm_sim *s)
+{
+  return s->sens ? s->sens->ids : NULL;
+}
 
 const double *fpm_sim_sens_row(const fpm_sim *s, int k)
 {
@@ -206,22 +209,17 @@ const double *fpm_sim_sens_row(const fpm_sim *s, int k)
 
 int fpm_sim_sens_stable(const fpm_sim *s, double *zeta_min)
 {
-  if (!s->sens)
-    return 1;
-  if (zeta_min)
-    *zeta_min = s->sens->zeta_min;
+  if (!s->sens) return 1;
+  if (zeta_min) *zeta_min = s->sens->zeta_min;
   return s->sens->stable;
 }
 
 void fpm_sens_free(fpm_sim *s)
 {
   fpm_sens_state *ss = s->sens;
-  if (!ss)
-    return;
-  if (ss->yS)
-    N_VDestroyVectorArray(ss->yS, ss->ns);
-  if (ss->yQS)
-    N_VDestroyVectorArray(ss->yQS, ss->ns);
+  if (!ss) return;
+  if (ss->yS) N_VDestroyVectorArray(ss->yS, ss->ns);
+  if (ss->yQS) N_VDestroyVectorArray(ss->yQS, ss->ns);
   free(ss->ext);
   free(ss->rows);
   free(ss);
@@ -235,7 +233,7 @@ fpm_status fpm_sens_restart(fpm_sim *s, fpm_error *err)
   fpm_sens_state *ss = s->sens;
   fpm_status st;
   for (int k = 0; k < ss->ns; k++) {
-    N_VConst(0.0, ss->yS[k]);   /* the initial state does not depend on p */
+    N_VConst(0.0, ss->yS[k]); /* the initial state does not depend on p */
     N_VConst(0.0, ss->yQS[k]);
   }
   if ((st = fpm_cv_check(CVodeSensReInit(s->cv, FPM_SENS_CORRECTOR, ss->yS), "SensReInit", err)) ||
@@ -270,8 +268,7 @@ static int push_extremum(fpm_sens_state *ss, double t, int k, double a)
   if (ss->next == ss->capext) {
     int cap = ss->capext ? 2 * ss->capext : 256;
     extremum *p = realloc(ss->ext, sizeof *p * (size_t)cap);
-    if (!p)
-      return -1;
+    if (!p) return -1;
     ss->ext = p;
     ss->capext = cap;
   }
@@ -291,14 +288,12 @@ void fpm_sens_on_root(fpm_sim *s, double t, const int *dir)
   ed[2] *= m->R;
   for (int k = 0; k < 3; k++)
     if (dir[3 + k] && push_extremum(ss, t, k, fabs(e[k]) / m->p.settle_band) != 0)
-      ss->entry_valid = 0;   /* out of memory: no settling gradient */
+      ss->entry_valid = 0; /* out of memory: no settling gradient */
   const int *out = s->settle.outside;
   int entered = -1;
   for (int k = 0; k < 3; k++)
-    if (dir[k] > 0)
-      entered = k;
-  if (entered < 0 || out[0] || out[1] || out[2])
-    return;
+    if (dir[k] > 0) entered = k;
+  if (entered < 0 || out[0] || out[1] || out[2]) return;
   /* A candidate T_s: e_k(T_s, p) = ±band ⇒ dT_s/dp = −(∂e_k/∂p)/ė_k, with
    * ∂e_k/∂p = −∂X_k/∂p (R ∂φ/∂p for the angle). */
   sunrealtype ts;
@@ -318,8 +313,7 @@ static int push_sens_row(fpm_sens_state *ss, double t, int off)
   if (ss->nrows == ss->caprows) {
     int cap = ss->caprows ? 2 * ss->caprows : 1024;
     double *p = realloc(ss->rows, sizeof(double) * (size_t)cap * (size_t)nc);
-    if (!p)
-      return -1;
+    if (!p) return -1;
     ss->rows = p;
     ss->caprows = cap;
   }
@@ -344,8 +338,7 @@ fpm_status fpm_sens_on_sample(fpm_sim *s, double t, const double *y, const doubl
     CVodeGetSens(s->cv, &ts, ss->yS);
   }
   fpm_status st = fpm_reference_at(m, t, &s->ctx.ref, err);
-  if (st != FPM_OK)
-    return st;
+  if (st != FPM_OK) return st;
   const double *rd = s->ctx.ref.rho, *rdd = s->ctx.ref.rhod;
   for (int i = 0; i < 3; i++) {
     double b = q[FPM_Q_BETA(i)];
@@ -368,7 +361,7 @@ fpm_status fpm_sens_on_sample(fpm_sim *s, double t, const double *y, const doubl
                    (-lambda[2 * i] * sin(b) + lambda[2 * i + 1] * cos(b)) * db);
     }
   }
-  fpm_peaks_dsample d = {(const double(*)[9 + 3 * FPM_MAX_MODES])dq, (const double(*)[3])dF,
+  fpm_peaks_dsample d = {(const double(*)[9 + 3 * FPM_MAX_MODES]) dq, (const double(*)[3])dF,
                          (const double(*)[3])dV, s->ctx.md};
   fpm_peaks_add(&s->peaks, m, q, u, &d);
   fpm_peaks_add_compression(&s->peaks, P, (const double(*)[3])dP);
@@ -393,8 +386,7 @@ static void settling_gradient(fpm_sim *s, fpm_metric *M)
 {
   fpm_sens_state *ss = s->sens;
   const double Ts = M->value, band = s->m->p.settle_band, h = s->m->p.horizon;
-  if (!M->defined)
-    return;   /* the note says why */
+  if (!M->defined) return; /* the note says why */
   if (Ts == 0.0) {
     /* Never left the band: T_s = 0 unless a peak reaches it. */
     memset(M->grad, 0, sizeof M->grad);
@@ -465,7 +457,7 @@ fpm_status fpm_sens_finish(fpm_sim *s, fpm_error *err)
   for (int pk = 0; pk < FPM_NPEAKS; pk++) {
     fpm_metric *M = &s->metrics[fpm_peak_metric[pk]];
     if (M->value == 0.0 && M->note[0])
-      memset(M->grad, 0, sizeof M->grad);   /* zero by construction (PZT off, r = 0) */
+      memset(M->grad, 0, sizeof M->grad); /* zero by construction (PZT off, r = 0) */
     else
       fpm_ks_gradient(&s->peaks.ks[pk], ss->ns, M->grad);
     M->differentiable = M->defined;

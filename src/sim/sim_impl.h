@@ -53,7 +53,7 @@ typedef struct fpm_formulation_ops fpm_formulation_ops;
 typedef struct {
   const fpm_model *m;
   const fpm_formulation_ops *ops;
-  struct fpm_sim *sim;   /* the owning run, NULL outside fpm_sim */
+  struct fpm_sim *sim; /* the owning run, NULL outside fpm_sim */
   fpm_error err;
   int failed;
   /* The formulation's primal intermediates of the last right-hand side,
@@ -63,7 +63,7 @@ typedef struct {
   double work_t;
   double *work_y;
   int ny;
-  int nmech;             /* the mechanical part of y (ops->nstate) */
+  int nmech; /* the mechanical part of y (ops->nstate) */
   /* The sampled controller's held commands (docs/servo.md §4), NULL when
    * the controller is continuous. */
   const double *hold;
@@ -93,13 +93,13 @@ int fpm_rhs_cache_hit(const fpm_rhs_ctx *ctx, double t, const double *y);
 
 struct fpm_formulation_ops {
   const char *name;
-  int (*nstate)(const fpm_model *m);   /* the mechanical states; y adds 3 · nx */
-  int plat_offset;   /* index of x_p in y */
+  int (*nstate)(const fpm_model *m); /* the mechanical states; y adds 3 · nx */
+  int plat_offset;                   /* index of x_p in y */
   fpm_status (*initial)(const fpm_model *m, double *y, fpm_error *err);
   CVRhsFn rhs;
   fpm_status (*full_state)(const fpm_model *m, const double *y, double *q, double *qd,
                            fpm_error *err);
-  CVProjFn project;  /* NULL if the formulation needs none */
+  CVProjFn project; /* NULL if the formulation needs none */
   /* The analytic Jacobian ∂f/∂y from the tangents (md fixed); its first
    * nstate/2 rows are [0 I 0] exactly, as the Newton solver of newton.h
    * requires. */
@@ -107,19 +107,18 @@ struct fpm_formulation_ops {
   /* The constraint forces λ (6) at (t, y), through the primal workspace. */
   fpm_status (*constraint_forces)(fpm_rhs_ctx *ctx, double t, const double *y, double *lambda,
                                   fpm_error *e);
-  size_t work_size;  /* bytes of the primal workspace kept in fpm_rhs_ctx */
-  void (*init_work)(const fpm_model *m, void *work);   /* NULL: zeroed is ready */
+  size_t work_size; /* bytes of the primal workspace kept in fpm_rhs_ctx */
+  void (*init_work)(const fpm_model *m, void *work); /* NULL: zeroed is ready */
 
   /* ---- forward sensitivities ---- */
-  CVSensRhsFn sens_rhs;   /* all parameters at once */
+  CVSensRhsFn sens_rhs; /* all parameters at once */
   /* Called once when sensitivities are switched on, before the first run
    * (the multipliers trade the step projection for Baumgarte terms). */
   void (*sens_prepare)(fpm_rhs_ctx *ctx, void *cvode_mem);
   /* At an output sample, with the primal at (t, y) in work (the driver has
    * just asked for the constraint forces): δq, δq̇ and δλ along sk, md. */
-  void (*sample_tangent)(const fpm_model *m, const double *y, const void *work,
-                         const double *sk, const fpm_model_dot *md, double *dq, double *dqd,
-                         double *dlambda);
+  void (*sample_tangent)(const fpm_model *m, const double *y, const void *work, const double *sk,
+                         const fpm_model_dot *md, double *dq, double *dqd, double *dlambda);
 };
 
 extern const fpm_formulation_ops fpm_embedded_ops;
@@ -135,7 +134,6 @@ static inline int fpm_plat_rate_offset(const fpm_rhs_ctx *ctx)
 int fpm_rhs_fail(fpm_rhs_ctx *ctx, double t, const fpm_error *e);
 
 /* Initial (q, q̇): home pose at rest, deflections params.eta0. */
-fpm_status fpm_initial_coordinates(const fpm_model *m, double *q, double *qd,
-                                   fpm_error *err);
+fpm_status fpm_initial_coordinates(const fpm_model *m, double *q, double *qd, fpm_error *err);
 
 #endif

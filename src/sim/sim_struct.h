@@ -18,7 +18,7 @@ enum { FPM_QUAD_RAIL = FPM_NQUAD };
 
 typedef struct fpm_sens_state fpm_sens_state;
 
-#define FPM_MAX_ROOTS 18   /* the most root functions of a run (nroots) */
+#define FPM_MAX_ROOTS 18 /* the most root functions of a run (nroots) */
 
 struct fpm_sim {
   const fpm_model *m;
@@ -27,16 +27,16 @@ struct fpm_sim {
   SUNContext sunctx;
   void *cv;
   N_Vector y, yq;
-  N_Vector atol;         /* per-state absolute tolerances, with controller states */
+  N_Vector atol; /* per-state absolute tolerances, with controller states */
   SUNMatrix A;
   SUNLinearSolver LS;
   int ny;
-  int nquad;             /* FPM_NQUAD, + 1 with rail forces */
-  int nroots;            /* 3 band crossings, + 3 error extrema with sensitivities,
+  int nquad;  /* FPM_NQUAD, + 1 with rail forces */
+  int nroots; /* 3 band crossings, + 3 error extrema with sensitivities,
                           * + 6 voltage and 6 force clamp switches where they can
                           * occur (clamp_v, clamp_f), from root_clamp on */
   int clamp_v, clamp_f, root_clamp;
-  fpm_clamps lock;       /* the clamps' pattern since the last switch */
+  fpm_clamps lock; /* the clamps' pattern since the last switch */
   /* output table */
   int ncols;
   char **colnames;
@@ -49,9 +49,9 @@ struct fpm_sim {
   fpm_peaks peaks;
   double quad_at_tf[FPM_NQUAD + 1];
   fpm_metric metrics[FPM_NMETRICS];
-  fpm_sens_state *sens;  /* NULL without sensitivities */
+  fpm_sens_state *sens;    /* NULL without sensitivities */
   struct fpm_sampler *smp; /* the sampled controller (docs/servo.md §4), or NULL */
-  char cv_msg[256];      /* CVODES's own last error message */
+  char cv_msg[256];        /* CVODES's own last error message */
 };
 
 /* Platform tracking error e = X_d − X_p (Eq. 35) and its rate. */

@@ -29,7 +29,7 @@ static void matrix_derivatives(const fpm_model *m, const double *q, const fpm_mo
   const int n = m->n, r = m->r, nc = 2 + r;
   static const double zero3[3] = {0, 0, 0};
   memset(dM, 0, sizeof(double) * n * n);
-  fpm_lin_inputs_dot(m, md, d);   /* servo and PZT loops, docs/servo.md §5 */
+  fpm_lin_inputs_dot(m, md, d); /* servo and PZT loops, docs/servo.md §5 */
   double *dK = d->K;
   for (int i = 0; i < 3; i++) {
     fpm_chain_state s, ds;
@@ -57,8 +57,7 @@ static int solve_mass_n(int k, const double *Mr, const double *B, int cols, doub
 {
   double LU[KMAX * KMAX];
   lapack_int ipiv[KMAX];
-  if (cols == 0)
-    return 0;
+  if (cols == 0) return 0;
   memcpy(LU, Mr, sizeof(double) * k * k);
   memcpy(X, B, sizeof(double) * k * cols);
   return LAPACKE_dgesv(LAPACK_ROW_MAJOR, k, cols, LU, k, ipiv, X, cols) == 0 ? 0 : -1;
@@ -89,8 +88,7 @@ static double complex quad_form(int k, int nxs, const lower_blocks *d, const dou
       w += d->KK[i * k + j] * v[j] + d->CC[i * k + j] * v[k + j];
     s += conj(u[k + i]) * w;
   }
-  if (nxs == 0)
-    return s;
+  if (nxs == 0) return s;
   for (int i = 0; i < k; i++) {
     double complex w = 0.0;
     for (int c = 0; c < nxs; c++)
@@ -122,9 +120,9 @@ static void eigvec(int k2, const double *V, const double *wi, int j, double comp
 }
 
 typedef struct {
-  int k, nxs, dim;                      /* dim = 2k + nxs */
+  int k, nxs, dim; /* dim = 2k + nxs */
   double Mr[KMAX * KMAX], Kr[KMAX * KMAX], Cr[KMAX * KMAX];
-  double ME[KMAX * FPM_NXS_MAX];        /* Mr⁻¹ NᵀE */
+  double ME[KMAX * FPM_NXS_MAX]; /* Mr⁻¹ NᵀE */
   double A[DMAX * DMAX];
   double wr[DMAX], wi[DMAX], VL[DMAX * DMAX], VR[DMAX * DMAX];
 } eig_work;
@@ -134,11 +132,9 @@ static fpm_status closed_loop(const fpm_model *m, fpm_linsys *ls, double *q, eig
 {
   double G[6 * FPM_NQ_MAX], MK[KMAX * KMAX], MC[KMAX * KMAX], Er[KMAX * FPM_NXS_MAX];
   fpm_status st = fpm_lin_assemble(m, 1, q, ls, err);
-  if (st != FPM_OK)
-    return st;
+  if (st != FPM_OK) return st;
   fpm_model_constraint_jacobian(m, q, G);
-  if ((st = fpm_lin_null_space(6, m->n, G, ls, err)) != FPM_OK)
-    return st;
+  if ((st = fpm_lin_null_space(6, m->n, G, ls, err)) != FPM_OK) return st;
   const int k = w->k = ls->k, nxs = w->nxs = ls->nxs, k2 = w->dim = 2 * k + nxs;
   fpm_lin_reduce(ls, ls->M, w->Mr);
   fpm_lin_reduce(ls, ls->K, w->Kr);
@@ -169,8 +165,7 @@ static int servo_rows(const fpm_linsys *ls, const fpm_linsys *dl, const eig_work
         a += dMr[i * k + l] * w->ME[l * nxs + c];
       T[i * nxs + c] -= a;
     }
-  if (solve_mass_n(k, w->Mr, T, nxs, d->EE))
-    return -1;
+  if (solve_mass_n(k, w->Mr, T, nxs, d->EE)) return -1;
   fpm_lin_reduce_right(ls, dl->Gx, nxs, d->GN);
   fpm_lin_reduce_right(ls, dl->Hx, nxs, d->HN);
   memcpy(d->AX, dl->Ax, sizeof(double) * nxs * nxs);
@@ -178,8 +173,8 @@ static int servo_rows(const fpm_linsys *ls, const fpm_linsys *dl, const eig_work
 }
 
 /* dA's non-zero rows for design direction md. */
-static int dA_blocks(const fpm_model *m, const fpm_linsys *ls, const double *q,
-                     const eig_work *w, const fpm_model_dot *md, lower_blocks *d)
+static int dA_blocks(const fpm_model *m, const fpm_linsys *ls, const double *q, const eig_work *w,
+                     const fpm_model_dot *md, lower_blocks *d)
 {
   const int n = m->n, k = w->k;
   double *dM = malloc(sizeof(double) * n * n), dMr[KMAX * KMAX], dCr[KMAX * KMAX];
@@ -197,8 +192,7 @@ static int dA_blocks(const fpm_model *m, const fpm_linsys *ls, const double *q,
   free(dM);
   int bad = w->nxs > 0 && servo_rows(ls, dl, w, dMr, d) != 0;
   free(dl);
-  if (bad || solve_mass(k, w->Mr, w->Kr, MK) || solve_mass(k, w->Mr, w->Cr, MC))
-    return -1;
+  if (bad || solve_mass(k, w->Mr, w->Kr, MK) || solve_mass(k, w->Mr, w->Cr, MC)) return -1;
   /* dK − dM M⁻¹K and dC − dM M⁻¹C, then −M⁻¹(…) */
   for (int i = 0; i < k; i++)
     for (int j = 0; j < k; j++) {
@@ -210,8 +204,7 @@ static int dA_blocks(const fpm_model *m, const fpm_linsys *ls, const double *q,
       T1[i * k + j] = dKr[i * k + j] - a;
       T2[i * k + j] = dCr[i * k + j] - b;
     }
-  if (solve_mass(k, w->Mr, T1, d->KK) || solve_mass(k, w->Mr, T2, d->CC))
-    return -1;
+  if (solve_mass(k, w->Mr, T1, d->KK) || solve_mass(k, w->Mr, T2, d->CC)) return -1;
   for (int i = 0; i < k * k; i++) {
     d->KK[i] = -d->KK[i];
     d->CC[i] = -d->CC[i];
@@ -222,8 +215,12 @@ static int dA_blocks(const fpm_model *m, const fpm_linsys *ls, const double *q,
 static void swap_eig(fpm_stability *s, int a, int b, int np)
 {
   double t, d[FPM_NDESIGN];
-  t = s->eig_re[a]; s->eig_re[a] = s->eig_re[b]; s->eig_re[b] = t;
-  t = s->eig_im[a]; s->eig_im[a] = s->eig_im[b]; s->eig_im[b] = t;
+  t = s->eig_re[a];
+  s->eig_re[a] = s->eig_re[b];
+  s->eig_re[b] = t;
+  t = s->eig_im[a];
+  s->eig_im[a] = s->eig_im[b];
+  s->eig_im[b] = t;
   memcpy(d, s->deig_re[a], sizeof(double) * (size_t)np);
   memcpy(s->deig_re[a], s->deig_re[b], sizeof(double) * (size_t)np);
   memcpy(s->deig_re[b], d, sizeof(double) * (size_t)np);
@@ -267,8 +264,8 @@ static void sort_stability(fpm_stability *s, int np)
     }
 }
 
-fpm_status fpm_stability_margins(const fpm_model *m_in, const int *ids, int np,
-                                 fpm_stability *out, fpm_error *err)
+fpm_status fpm_stability_margins(const fpm_model *m_in, const int *ids, int np, fpm_stability *out,
+                                 fpm_error *err)
 {
   fpm_model *own = NULL;
   const fpm_model *m = m_in;
@@ -279,8 +276,7 @@ fpm_status fpm_stability_margins(const fpm_model *m_in, const int *ids, int np,
   memset(out, 0, sizeof *out);
   fpm_status st = ls && w && d ? fpm_lin_model(m_in, &own, &m, err)
                                : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-  if (st == FPM_OK)
-    st = closed_loop(m, ls, q, w, err);
+  if (st == FPM_OK) st = closed_loop(m, ls, q, w, err);
   for (int p = 0; st == FPM_OK && p < np; p++) {
     fpm_model_dot md;
     fpm_design_model_dot(m, (fpm_design_id)ids[p], &md);
@@ -309,8 +305,7 @@ fpm_status fpm_stability_margins(const fpm_model *m_in, const int *ids, int np,
         out->deig_re[e][p] = creal(dl);
         out->deig_im[e][p] = cimag(dl);
       }
-      if (oscill && w->wi[j] < 0.0)
-        continue;   /* one of each conjugate pair in the mode lists */
+      if (oscill && w->wi[j] < 0.0) continue; /* one of each conjugate pair in the mode lists */
       double mag = cabs(lam);
       if (oscill) {
         int c = out->nmodes++;
@@ -331,8 +326,7 @@ fpm_status fpm_stability_margins(const fpm_model *m_in, const int *ids, int np,
       }
     }
   }
-  if (st == FPM_OK)
-    sort_stability(out, np);
+  if (st == FPM_OK) sort_stability(out, np);
   free(ls);
   free(w);
   free(d);

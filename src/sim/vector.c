@@ -24,25 +24,35 @@ static void linear_sum(double a, const double *x, double b, const double *y, dou
 {
   sunindextype i;
   if (a == 1.0 && b == 1.0) {
-    for (i = 0; i < n; i++) z[i] = x[i] + y[i];
+    for (i = 0; i < n; i++)
+      z[i] = x[i] + y[i];
   } else if (a == 1.0 && b == -1.0) {
-    for (i = 0; i < n; i++) z[i] = x[i] - y[i];
+    for (i = 0; i < n; i++)
+      z[i] = x[i] - y[i];
   } else if (a == -1.0 && b == 1.0) {
-    for (i = 0; i < n; i++) z[i] = y[i] - x[i];
+    for (i = 0; i < n; i++)
+      z[i] = y[i] - x[i];
   } else if (a == 1.0) {
-    for (i = 0; i < n; i++) z[i] = b * y[i] + x[i];
+    for (i = 0; i < n; i++)
+      z[i] = b * y[i] + x[i];
   } else if (b == 1.0) {
-    for (i = 0; i < n; i++) z[i] = a * x[i] + y[i];
+    for (i = 0; i < n; i++)
+      z[i] = a * x[i] + y[i];
   } else if (a == -1.0) {
-    for (i = 0; i < n; i++) z[i] = b * y[i] - x[i];
+    for (i = 0; i < n; i++)
+      z[i] = b * y[i] - x[i];
   } else if (b == -1.0) {
-    for (i = 0; i < n; i++) z[i] = a * x[i] - y[i];
+    for (i = 0; i < n; i++)
+      z[i] = a * x[i] - y[i];
   } else if (a == b) {
-    for (i = 0; i < n; i++) z[i] = a * (x[i] + y[i]);
+    for (i = 0; i < n; i++)
+      z[i] = a * (x[i] + y[i]);
   } else if (a == -b) {
-    for (i = 0; i < n; i++) z[i] = a * (x[i] - y[i]);
+    for (i = 0; i < n; i++)
+      z[i] = a * (x[i] - y[i]);
   } else {
-    for (i = 0; i < n; i++) z[i] = a * x[i] + b * y[i];
+    for (i = 0; i < n; i++)
+      z[i] = a * x[i] + b * y[i];
   }
 }
 
@@ -80,35 +90,40 @@ static void v_linear_sum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N
 static void v_const(sunrealtype c, N_Vector z)
 {
   double *zd = DATA(z);
-  for (sunindextype i = 0; i < LEN(z); i++) zd[i] = c;
+  for (sunindextype i = 0; i < LEN(z); i++)
+    zd[i] = c;
 }
 
 static void v_scale(sunrealtype c, N_Vector x, N_Vector z)
 {
   const double *xd = DATA(x);
   double *zd = DATA(z);
-  for (sunindextype i = 0; i < LEN(z); i++) zd[i] = c * xd[i];
+  for (sunindextype i = 0; i < LEN(z); i++)
+    zd[i] = c * xd[i];
 }
 
 static void v_abs(N_Vector x, N_Vector z)
 {
   const double *xd = DATA(x);
   double *zd = DATA(z);
-  for (sunindextype i = 0; i < LEN(z); i++) zd[i] = fabs(xd[i]);
+  for (sunindextype i = 0; i < LEN(z); i++)
+    zd[i] = fabs(xd[i]);
 }
 
 static void v_inv(N_Vector x, N_Vector z)
 {
   const double *xd = DATA(x);
   double *zd = DATA(z);
-  for (sunindextype i = 0; i < LEN(z); i++) zd[i] = 1.0 / xd[i];
+  for (sunindextype i = 0; i < LEN(z); i++)
+    zd[i] = 1.0 / xd[i];
 }
 
 static void v_add_const(N_Vector x, sunrealtype b, N_Vector z)
 {
   const double *xd = DATA(x);
   double *zd = DATA(z);
-  for (sunindextype i = 0; i < LEN(z); i++) zd[i] = xd[i] + b;
+  for (sunindextype i = 0; i < LEN(z); i++)
+    zd[i] = xd[i] + b;
 }
 
 static sunrealtype v_min(N_Vector x)
@@ -116,12 +131,14 @@ static sunrealtype v_min(N_Vector x)
   const double *xd = DATA(x);
   double m = xd[0];
   for (sunindextype i = 1; i < LEN(x); i++)
-    if (xd[i] < m)
-      m = xd[i];
+    if (xd[i] < m) m = xd[i];
   return m;
 }
 
-static sunrealtype v_wsqrsum(N_Vector x, N_Vector w) { return wsqrsum(DATA(x), DATA(w), LEN(x)); }
+static sunrealtype v_wsqrsum(N_Vector x, N_Vector w)
+{
+  return wsqrsum(DATA(x), DATA(w), LEN(x));
+}
 
 static sunrealtype v_wrms_norm(N_Vector x, N_Vector w)
 {

@@ -33,21 +33,24 @@
 
 static const char *const scenario_keys[] = {"name", "set", NULL};
 static const char *const scatter_keys[] = {"samples", "seed", "keys", NULL};
-static const char *const dist_keys[] = {"distribution", "min", "max", "mean", "sd", "relative",
-                                        NULL};
+static const char *const dist_keys[] = {"distribution", "min",      "max", "mean",
+                                        "sd",           "relative", NULL};
 enum { D_DIST, D_MIN, D_MAX, D_MEAN, D_SD, D_REL };
 
 /* Keys that change the move only, not the machine at its home pose: cases
  * that differ in these alone share the static constraints. */
-static const char *const move_prefixes[] = {"trajectory.stroke=", "trajectory.duration=",
-                                            "trajectory.direction_deg=", "simulation.",
-                                            "metrics.", NULL};
+static const char *const move_prefixes[] = {"trajectory.stroke=",
+                                            "trajectory.duration=",
+                                            "trajectory.direction_deg=",
+                                            "simulation.",
+                                            "metrics.",
+                                            NULL};
 
 typedef struct {
-  int design;              /* fpm_design_id */
+  int design; /* fpm_design_id */
   int normal, relative;
   double lo, hi, mean, sd;
-  int variable;            /* index among the problem's variables, or −1 */
+  int variable; /* index among the problem's variables, or −1 */
   const fpm_ynode *at;
 } scatter_key;
 
@@ -61,12 +64,12 @@ typedef struct {
   int nscen;
   char names[FPM_MAX_CASES][64];
   const fpm_ynode *scen_at[FPM_MAX_CASES];
-  const fpm_ynode *set_seq[FPM_MAX_CASES];   /* a sequence, or one scalar */
+  const fpm_ynode *set_seq[FPM_MAX_CASES]; /* a sequence, or one scalar */
   /* scatter */
   int nkeys, samples;
   unsigned long seed;
   scatter_key key[FPM_MAX_SCATTER];
-  double *sample;          /* samples × nkeys */
+  double *sample; /* samples × nkeys */
   fpm_study_case *out;
   int n;
 } cloader;
@@ -104,8 +107,9 @@ static fpm_status one_scenario(cloader *L, const fpm_ynode *item, int k)
   for (int i = 0; i < n; i++) {
     const fpm_ynode *v = s->kind == FPM_YSEQ ? s->item[i] : s;
     if (!is_text(v) || !strchr(v->text, '=') || !strchr(v->text, '.'))
-      return fpm_sc_expected(L->c, v, path, "a section.key=value override of the system, "
-                                            "as for --set");
+      return fpm_sc_expected(L->c, v, path,
+                             "a section.key=value override of the system, "
+                             "as for --set");
   }
   L->scen_at[k] = item;
   L->set_seq[k] = s;
@@ -116,8 +120,10 @@ static fpm_status parse_scenarios(cloader *L, const fpm_ynode *seq)
 {
   char got[FPM_YESC_LEN];
   if (seq->kind != FPM_YSEQ || seq->n < 1 || seq->n > FPM_MAX_CASES)
-    return fpm_sc_error(L->c, seq, "scenarios: expected a list of 1 to %d scenarios "
-                        "({name, set}), got %s", FPM_MAX_CASES, fpm_ydescribe(seq, got, sizeof got));
+    return fpm_sc_error(L->c, seq,
+                        "scenarios: expected a list of 1 to %d scenarios "
+                        "({name, set}), got %s",
+                        FPM_MAX_CASES, fpm_ydescribe(seq, got, sizeof got));
   L->nscen = (int)seq->n;
   for (int k = 0; k < L->nscen; k++) {
     fpm_status st = one_scenario(L, seq->item[k], k);
@@ -164,9 +170,11 @@ static fpm_status one_key(cloader *L, const fpm_ynode *k, const fpm_ynode *map, 
   snprintf(kpath, sizeof kpath, "scatter.keys.%s", fpm_yescape(k->text, k->len, 60, e, sizeof e));
   K->design = fpm_design_find(k->text);
   if (K->design < 0)
-    return fpm_sc_error(L->c, k, "%s: not a design parameter (a scatter draws the design "
+    return fpm_sc_error(L->c, k,
+                        "%s: not a design parameter (a scatter draws the design "
                         "parameters of `flexpm gradcheck --params`: pzt.a1, link.thickness, "
-                        "link.youngs_modulus, manipulator.platform_mass, …)", kpath);
+                        "link.youngs_modulus, manipulator.platform_mass, …)",
+                        kpath);
   fpm_status st = fpm_sc_fields(L->c, map, kpath, kpath, dist_keys, NULL, val);
   if (st) return st;
   char path[FPM_SPATH_LEN + 16];
@@ -195,7 +203,8 @@ static fpm_status one_key(cloader *L, const fpm_ynode *k, const fpm_ynode *map, 
   if ((st = get_relative(L, val[D_REL], path, &K->relative))) return st;
   K->variable = variable_of(L->pb, K->design);
   if (K->variable >= 0 && !K->relative)
-    return fpm_sc_error(L->c, k, "%s: a design variable of the problem scatters about the value "
+    return fpm_sc_error(L->c, k,
+                        "%s: a design variable of the problem scatters about the value "
                         "the optimizer chooses: give its scatter as factors, with relative: true",
                         kpath);
   if (K->relative && !(K->lo > 0.0))
@@ -207,9 +216,10 @@ static fpm_status parse_keys(cloader *L, const fpm_ynode *map)
 {
   char got[FPM_YESC_LEN];
   if (map->kind != FPM_YMAP || map->n < 2 || map->n / 2 > FPM_MAX_SCATTER)
-    return fpm_sc_error(L->c, map, "scatter.keys: expected a mapping of 1 to %d design "
-                        "parameters to their distributions, got %s", FPM_MAX_SCATTER,
-                        fpm_ydescribe(map, got, sizeof got));
+    return fpm_sc_error(L->c, map,
+                        "scatter.keys: expected a mapping of 1 to %d design "
+                        "parameters to their distributions, got %s",
+                        FPM_MAX_SCATTER, fpm_ydescribe(map, got, sizeof got));
   for (size_t i = 0; i + 1 < map->n; i += 2) {
     const fpm_ynode *k = map->item[i];
     if (!is_text(k)) return fpm_sc_expected(L->c, k, "scatter.keys", "a design parameter name");
@@ -248,7 +258,8 @@ static fpm_status parse_scatter(cloader *L, const fpm_ynode *map)
 static double draw(const scatter_key *K, double u)
 {
   if (!K->normal) return K->lo + u * (K->hi - K->lo);
-  double a = fpm_normal_cdf((K->lo - K->mean) / K->sd), b = fpm_normal_cdf((K->hi - K->mean) / K->sd);
+  double a = fpm_normal_cdf((K->lo - K->mean) / K->sd),
+         b = fpm_normal_cdf((K->hi - K->mean) / K->sd);
   double x = K->mean + K->sd * fpm_normal_quantile(a + u * (b - a));
   return fmin(fmax(x, K->lo), K->hi);
 }
@@ -289,7 +300,8 @@ static char *group_of(const fpm_study_case *c)
   if (!f) return NULL;
   for (int i = 0; i < c->nsets; i++)
     if (!is_move_set(c->sets[i])) fprintf(f, "%s\n", c->sets[i]);
-  for (int a = 0; a < c->nscatter; a++) fprintf(f, "%d=%.17g\n", c->scatter_design[a], c->scatter_value[a]);
+  for (int a = 0; a < c->nscatter; a++)
+    fprintf(f, "%d=%.17g\n", c->scatter_design[a], c->scatter_value[a]);
   if (fclose(f)) {
     free(g);
     return NULL;
@@ -306,9 +318,12 @@ static fpm_status load_case(cloader *L, fpm_study_case *c, char **extra, int nex
   fpm_config *cfg = NULL;
   fpm_error e;
   if (!sets) return nomem(L);
-  for (int i = 0; i < L->nsys; i++) sets[i] = L->sys_sets[i];
-  for (int i = 0; i < c->nsets; i++) sets[L->nsys + i] = c->sets[i];
-  for (int i = 0; i < nextra; i++) sets[L->nsys + c->nsets + i] = extra[i];
+  for (int i = 0; i < L->nsys; i++)
+    sets[i] = L->sys_sets[i];
+  for (int i = 0; i < c->nsets; i++)
+    sets[L->nsys + i] = c->sets[i];
+  for (int i = 0; i < nextra; i++)
+    sets[L->nsys + c->nsets + i] = extra[i];
   fpm_status st = fpm_config_load(L->sys_path, sets, n, &cfg, &e);
   free(sets);
   if (st == FPM_ERR_NOMEM) return nomem(L);
@@ -335,10 +350,14 @@ static fpm_status make_case(cloader *L, int s, int i, fpm_study_case *c)
   char *extra[FPM_MAX_SCATTER] = {0};
   int nextra = 0;
   fpm_status st;
-  if (s >= 0 && i >= 0) snprintf(c->name, sizeof c->name, "%.50s/%d", L->names[s], i + 1);
-  else if (s >= 0) snprintf(c->name, sizeof c->name, "%s", L->names[s]);
-  else snprintf(c->name, sizeof c->name, "sample_%d", i + 1);
-  for (int k = 0; k < FPM_OPT_MAX_VARS; k++) c->factor[k] = 1.0;
+  if (s >= 0 && i >= 0)
+    snprintf(c->name, sizeof c->name, "%.50s/%d", L->names[s], i + 1);
+  else if (s >= 0)
+    snprintf(c->name, sizeof c->name, "%s", L->names[s]);
+  else
+    snprintf(c->name, sizeof c->name, "sample_%d", i + 1);
+  for (int k = 0; k < FPM_OPT_MAX_VARS; k++)
+    c->factor[k] = 1.0;
   if ((st = scenario_sets(L, s, c))) return st;
   const fpm_ynode *at = s >= 0 ? L->scen_at[s] : L->key[0].at;
   char what[FPM_SPATH_LEN];
@@ -357,14 +376,17 @@ static fpm_status make_case(cloader *L, int s, int i, fpm_study_case *c)
     char num[FPM_NUM_LEN];
     double x = K->relative ? v * fpm_design_get(&c->params, (fpm_design_id)K->design) : v;
     const char *name = fpm_design_info_of((fpm_design_id)K->design)->name;
-    if (!(extra[nextra] = malloc(strlen(name) + sizeof num + 2))) st = nomem(L);
-    else sprintf(extra[nextra++], "%s=%s", name, fpm_num_text(x, num, sizeof num));
+    if (!(extra[nextra] = malloc(strlen(name) + sizeof num + 2)))
+      st = nomem(L);
+    else
+      sprintf(extra[nextra++], "%s=%s", name, fpm_num_text(x, num, sizeof num));
   }
   if (st == FPM_OK && nextra) {
     snprintf(what, sizeof what, "scatter, sample %d", i + 1);
     st = load_case(L, c, extra, nextra, L->key[0].at, what);
   }
-  for (int a = 0; a < nextra; a++) free(extra[a]);
+  for (int a = 0; a < nextra; a++)
+    free(extra[a]);
   if (st == FPM_OK && !(c->group = group_of(c))) st = nomem(L);
   return st;
 }
@@ -373,8 +395,8 @@ static fpm_status make_cases(cloader *L)
 {
   int ns = L->nscen ? L->nscen : 1, ni = L->samples ? L->samples : 1;
   if (ns * ni > FPM_MAX_CASES)
-    return fpm_sc_error(L->c, L->key[0].at, "%d scenarios × %d samples = %d cases: at most %d",
-                        ns, ni, ns * ni, FPM_MAX_CASES);
+    return fpm_sc_error(L->c, L->key[0].at, "%d scenarios × %d samples = %d cases: at most %d", ns,
+                        ni, ns * ni, FPM_MAX_CASES);
   if (!(L->out = calloc((size_t)(ns * ni), sizeof *L->out))) return nomem(L);
   for (int s = 0; s < ns; s++)
     for (int i = 0; i < ni; i++) {
@@ -415,7 +437,8 @@ fpm_status fpm_cases_load(const fpm_sctx *c, const fpm_ynode *scenarios, const f
 void fpm_cases_free(fpm_study_case *cs, int n)
 {
   for (int k = 0; cs && k < n; k++) {
-    for (int i = 0; i < cs[k].nsets; i++) free(cs[k].sets[i]);
+    for (int i = 0; i < cs[k].nsets; i++)
+      free(cs[k].sets[i]);
     free(cs[k].sets);
     free(cs[k].group);
   }

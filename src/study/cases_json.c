@@ -28,7 +28,8 @@ cJSON *fpm_metric_set_json(const fpm_metric *const *m)
 static cJSON *case_metrics(const fpm_study_eval *ev, int s)
 {
   const fpm_metric *m[FPM_NMETRICS];
-  for (int id = 0; id < FPM_NMETRICS; id++) m[id] = fpm_study_eval_case_metric(ev, s, id);
+  for (int id = 0; id < FPM_NMETRICS; id++)
+    m[id] = fpm_study_eval_case_metric(ev, s, id);
   return fpm_metric_set_json(m);
 }
 
@@ -55,7 +56,8 @@ static cJSON *case_sets(const fpm_study *st, const fpm_study_eval *ev, int s, co
 {
   const fpm_study_case *c = fpm_study_case_at(st, s);
   cJSON *a = cJSON_CreateArray();
-  for (int i = 0; i < c->nsets; i++) cJSON_AddItemToArray(a, cJSON_CreateString(c->sets[i]));
+  for (int i = 0; i < c->nsets; i++)
+    cJSON_AddItemToArray(a, cJSON_CreateString(c->sets[i]));
   for (int i = 0; i < c->nscatter; i++) {
     char num[FPM_NUM_LEN], set[160];
     int id = c->scatter_design[i];
@@ -90,7 +92,7 @@ static void summary(const cJSON *snap, cJSON *worst, cJSON *mean, const char *wh
   const cJSON *v, *w = NULL;
   double sum = 0.0;
   int n = 0, failed = 0;
-  cJSON_ArrayForEach(v, snap) {
+  cJSON_ArrayForEach (v, snap) {
     const cJSON *f = cJSON_GetObjectItem(v, "objective");
     if (!cJSON_IsNumber(f)) {
       failed = 1;

@@ -35,7 +35,8 @@ static int broadcast(int cmd, double *x, int n)
 /* This rank's cases at x; the other ranks' go to rank 0. */
 static int own_cases(fpm_study_eval *ev, const double *x, int want_grad, int rank, int ranks)
 {
-  for (int s = rank; s < fpm_study_eval_ncases(ev); s += ranks) fpm_study_eval_case(ev, s, x, want_grad);
+  for (int s = rank; s < fpm_study_eval_ncases(ev); s += ranks)
+    fpm_study_eval_case(ev, s, x, want_grad);
   if (rank == 0) return 0;
   for (int s = rank; s < fpm_study_eval_ncases(ev); s += ranks) {
     size_t size = fpm_study_eval_case_size(ev, s);

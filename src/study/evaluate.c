@@ -23,12 +23,19 @@
 #include "flexpm/kernel.h"
 
 enum {
-  C_EQ34, C_PATCH_MIN, C_PATCH_MAX, C_VOLTAGE, C_FORCE, C_STRESS, C_BUCKLING, C_MASS,
+  C_EQ34,
+  C_PATCH_MIN,
+  C_PATCH_MAX,
+  C_VOLTAGE,
+  C_FORCE,
+  C_STRESS,
+  C_BUCKLING,
+  C_MASS,
   C_STABILITY
 };
 
 typedef struct {
-  int kind, index;     /* index: the mode (eq34) or eigenvalue (stability) */
+  int kind, index; /* index: the mode (eq34) or eigenvalue (stability) */
   char name[40];
   double limit, scale;
 } con_def;
@@ -39,11 +46,11 @@ struct fpm_design_eval {
   int n, m;
   int ids[FPM_OPT_MAX_VARS];
   double x0[FPM_OPT_MAX_VARS];
-  double factor[FPM_OPT_MAX_VARS];   /* a scatter of the variables: p_k = factor_k x_k */
+  double factor[FPM_OPT_MAX_VARS]; /* a scatter of the variables: p_k = factor_k x_k */
   con_def con[FPM_OPT_MAX_CONS];
-  double eig_ref[FPM_OPT_MAX_CONS];  /* |λ_k| at the start */
+  double eig_ref[FPM_OPT_MAX_CONS]; /* |λ_k| at the start */
   fpm_metric metrics[FPM_NMETRICS];
-  double dkey[FPM_OPT_MAX_CONS];     /* ∂c_j/∂(its problem key) at the last evaluation */
+  double dkey[FPM_OPT_MAX_CONS]; /* ∂c_j/∂(its problem key) at the last evaluation */
   double eig_re[FPM_LIN_EIG_MAX], eig_im[FPM_LIN_EIG_MAX]; /* of the last evaluation */
   fpm_error err;
 };
@@ -51,7 +58,7 @@ struct fpm_design_eval {
 /* The problem-file key that sets each kind's limit (problem_set.c reaches
  * it with --set problem.KEY): what a price is the price of. */
 static const char *const con_keys[] = {
-  [C_EQ34] = NULL,   /* a fixed condition, no limit to move */
+  [C_EQ34] = NULL, /* a fixed condition, no limit to move */
   [C_PATCH_MIN] = "constraints.patch_length.min",
   [C_PATCH_MAX] = "constraints.patch_length.max",
   [C_VOLTAGE] = "constraints.voltage_max",
@@ -87,10 +94,9 @@ static fpm_status start_eigenvalues(fpm_design_eval *ev, int *neig, fpm_error *e
   fpm_model *m = NULL;
   fpm_stability *st = malloc(sizeof *st);
   fpm_design_params(ev, ev->x0, &p);
-  fpm_status s = st ? fpm_model_create(&p, &m, err)
-                    : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-  if (s == FPM_OK)
-    s = fpm_stability_margins(m, NULL, 0, st, err);
+  fpm_status s =
+    st ? fpm_model_create(&p, &m, err) : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  if (s == FPM_OK) s = fpm_stability_margins(m, NULL, 0, st, err);
   if (s == FPM_OK) {
     *neig = st->neig;
     for (int k = 0; k < st->neig; k++)
@@ -111,8 +117,7 @@ static fpm_status layout(fpm_design_eval *ev, fpm_error *err)
     fpm_model *m;
     fpm_metric g;
     fpm_status st = fpm_model_create(&p0, &m, err);
-    if (st != FPM_OK)
-      return st;
+    if (st != FPM_OK) return st;
     fpm_metric_eq34(m, pb->eq34_modes[k], NULL, 0, &g);
     fpm_model_free(m);
     snprintf(name, sizeof name, "eq34_mode_%d", pb->eq34_modes[k]);
@@ -122,23 +127,19 @@ static fpm_status layout(fpm_design_eval *ev, fpm_error *err)
     add_con(ev, C_PATCH_MIN, 0, "patch_length_min", pb->patch_min, 0.01);
     add_con(ev, C_PATCH_MAX, 0, "patch_length_max", pb->patch_max, 0.01);
   }
-  if (pb->has_voltage)
-    add_con(ev, C_VOLTAGE, 0, "voltage", pb->voltage_max, pb->voltage_max);
-  if (pb->has_force)
-    add_con(ev, C_FORCE, 0, "force", pb->force_max, pb->force_max);
+  if (pb->has_voltage) add_con(ev, C_VOLTAGE, 0, "voltage", pb->voltage_max, pb->voltage_max);
+  if (pb->has_force) add_con(ev, C_FORCE, 0, "force", pb->force_max, pb->force_max);
   if (pb->has_stress)
     add_con(ev, C_STRESS, 0, "stress", pb->yield_strength / pb->stress_safety,
             pb->yield_strength / pb->stress_safety);
   if (pb->has_buckling)
     add_con(ev, C_BUCKLING, 0, "buckling", pb->buckling_safety,
             euler_load(&p0) / pb->buckling_safety);
-  if (pb->has_mass)
-    add_con(ev, C_MASS, 0, "moving_mass", pb->mass_max, pb->mass_max);
+  if (pb->has_mass) add_con(ev, C_MASS, 0, "moving_mass", pb->mass_max, pb->mass_max);
   if (pb->has_stability) {
     int neig = 0;
     fpm_status st = start_eigenvalues(ev, &neig, err);
-    if (st != FPM_OK)
-      return st;
+    if (st != FPM_OK) return st;
     if (ev->m + neig > FPM_OPT_MAX_CONS)
       return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "too many constraints (%d)", ev->m + neig);
     for (int k = 0; k < neig; k++) {
@@ -157,16 +158,15 @@ fpm_status fpm_design_eval_create(const fpm_params *base, const fpm_problem_def 
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "a problem needs 1 to %d variables",
                          FPM_OPT_MAX_VARS);
   fpm_design_eval *ev = calloc(1, sizeof *ev);
-  if (!ev)
-    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  if (!ev) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   ev->base = *base;
   ev->pb = *pb;
   ev->n = pb->nvars;
   for (int k = 0; k < ev->n; k++) {
     ev->factor[k] = 1.0;
     ev->ids[k] = pb->var[k].design;
-    ev->x0[k] = pb->var[k].has_initial ? pb->var[k].initial
-                                       : fpm_design_get(base, (fpm_design_id)ev->ids[k]);
+    ev->x0[k] =
+      pb->var[k].has_initial ? pb->var[k].initial : fpm_design_get(base, (fpm_design_id)ev->ids[k]);
   }
   fpm_status st = layout(ev, err);
   if (st != FPM_OK) {
@@ -177,19 +177,36 @@ fpm_status fpm_design_eval_create(const fpm_params *base, const fpm_problem_def 
   return FPM_OK;
 }
 
-void fpm_design_eval_free(fpm_design_eval *ev) { free(ev); }
+void fpm_design_eval_free(fpm_design_eval *ev)
+{
+  free(ev);
+}
 
-int fpm_design_eval_ncons(const fpm_design_eval *ev) { return ev->m; }
-const char *fpm_design_eval_con_name(const fpm_design_eval *ev, int j) { return ev->con[j].name; }
-double fpm_design_eval_con_limit(const fpm_design_eval *ev, int j) { return ev->con[j].limit; }
-const fpm_error *fpm_design_eval_error(const fpm_design_eval *ev) { return &ev->err; }
+int fpm_design_eval_ncons(const fpm_design_eval *ev)
+{
+  return ev->m;
+}
+const char *fpm_design_eval_con_name(const fpm_design_eval *ev, int j)
+{
+  return ev->con[j].name;
+}
+double fpm_design_eval_con_limit(const fpm_design_eval *ev, int j)
+{
+  return ev->con[j].limit;
+}
+const fpm_error *fpm_design_eval_error(const fpm_design_eval *ev)
+{
+  return &ev->err;
+}
 
-int fpm_design_eval_var(const fpm_design_eval *ev, int k) { return ev->ids[k]; }
+int fpm_design_eval_var(const fpm_design_eval *ev, int k)
+{
+  return ev->ids[k];
+}
 
 int fpm_design_eval_con_eigenvalue(const fpm_design_eval *ev, int j, double *re, double *im)
 {
-  if (ev->con[j].kind != C_STABILITY)
-    return 0;
+  if (ev->con[j].kind != C_STABILITY) return 0;
   *re = ev->eig_re[ev->con[j].index];
   *im = ev->eig_im[ev->con[j].index];
   return 1;
@@ -216,8 +233,11 @@ void fpm_design_eval_set_factors(fpm_design_eval *ev, const double *factor)
 int fpm_design_eval_con_static(const fpm_design_eval *ev, int j)
 {
   switch (ev->con[j].kind) {
-  case C_EQ34: case C_PATCH_MIN: case C_PATCH_MAX: return 2;
-  case C_MASS: case C_STABILITY: return 1;
+  case C_EQ34:
+  case C_PATCH_MIN:
+  case C_PATCH_MAX: return 2;
+  case C_MASS:
+  case C_STABILITY: return 1;
   default: return 0;
   }
 }
@@ -230,8 +250,10 @@ static void scale_columns(fpm_design_eval *ev, double *grad, double *cjac)
     double s = ev->factor[k];
     if (s == 1.0) continue;
     if (grad) grad[k] *= s;
-    for (int j = 0; cjac && j < ev->m; j++) cjac[j * ev->n + k] *= s;
-    for (int id = 0; id < FPM_NMETRICS; id++) ev->metrics[id].grad[k] *= s;
+    for (int j = 0; cjac && j < ev->m; j++)
+      cjac[j * ev->n + k] *= s;
+    for (int id = 0; id < FPM_NMETRICS; id++)
+      ev->metrics[id].grad[k] *= s;
   }
 }
 
@@ -245,10 +267,9 @@ void fpm_design_eval_problem(fpm_design_eval *ev, fpm_opt_problem *p)
     p->lb[k] = v->lower;
     p->ub[k] = v->upper;
     p->x0[k] = ev->x0[k];
-    p->x_scale[k] = v->scale > 0.0 ? v->scale
-                                   : fmax(fabs(ev->x0[k]), 0.1 * (v->upper - v->lower));
+    p->x_scale[k] = v->scale > 0.0 ? v->scale : fmax(fabs(ev->x0[k]), 0.1 * (v->upper - v->lower));
   }
-  p->f_scale = 1.0;   /* every objective term is already divided by its scale */
+  p->f_scale = 1.0; /* every objective term is already divided by its scale */
   for (int j = 0; j < ev->m; j++)
     p->c_scale[j] = ev->con[j].scale;
   p->eval = fpm_design_evaluate;
@@ -260,8 +281,7 @@ void fpm_design_eval_problem(fpm_design_eval *ev, fpm_opt_problem *p)
 static void objective(const fpm_design_eval *ev, const fpm_params *p, double *f, double *grad)
 {
   *f = 0.0;
-  if (grad)
-    memset(grad, 0, sizeof(double) * (size_t)ev->n);
+  if (grad) memset(grad, 0, sizeof(double) * (size_t)ev->n);
   for (int t = 0; t < ev->pb.nterms; t++) {
     const fpm_objective_term *term = &ev->pb.term[t];
     const fpm_metric *M = &ev->metrics[term->metric];
@@ -292,9 +312,8 @@ static void constraints(fpm_design_eval *ev, const fpm_model *m, const double *x
   for (int j = 0; j < ev->m; j++) {
     const con_def *cd = &ev->con[j];
     double *row = cjac ? cjac + j * n : NULL;
-    if (row)
-      memset(row, 0, sizeof(double) * (size_t)n);
-    ev->dkey[j] = -1.0;   /* value − limit, unless the case says otherwise */
+    if (row) memset(row, 0, sizeof(double) * (size_t)n);
+    ev->dkey[j] = -1.0; /* value − limit, unless the case says otherwise */
     switch (cd->kind) {
     case C_EQ34: {
       const fpm_metric *g = &ev->metrics[FPM_M_EQ34_MARGIN + cd->index - 1];
@@ -315,7 +334,7 @@ static void constraints(fpm_design_eval *ev, const fpm_model *m, const double *x
     }
     case C_VOLTAGE: metric_con(ev, &ev->metrics[FPM_M_PEAK_VOLTAGE], cd->limit, &c[j], row); break;
     case C_FORCE: metric_con(ev, &ev->metrics[FPM_M_PEAK_FORCE], cd->limit, &c[j], row); break;
-    case C_STRESS:   /* limit = yield / safety factor; the key is the yield */
+    case C_STRESS: /* limit = yield / safety factor; the key is the yield */
       metric_con(ev, &ev->metrics[FPM_M_PEAK_STRESS], cd->limit, &c[j], row);
       ev->dkey[j] = -1.0 / ev->pb.stress_safety;
       break;
@@ -324,7 +343,7 @@ static void constraints(fpm_design_eval *ev, const fpm_model *m, const double *x
       /* limit holds the safety factor; P_cr moves with EI. */
       double pcr = euler_load(p) / cd->limit;
       metric_con(ev, &ev->metrics[FPM_M_PEAK_COMPRESSION], pcr, &c[j], row);
-      ev->dkey[j] = pcr / cd->limit;   /* ∂(−P_cr/SF)/∂SF */
+      ev->dkey[j] = pcr / cd->limit; /* ∂(−P_cr/SF)/∂SF */
       for (int k = 0; row && k < n; k++) {
         fpm_model_dot md;
         fpm_design_model_dot(m, (fpm_design_id)ev->ids[k], &md);
@@ -350,8 +369,7 @@ static void constraints(fpm_design_eval *ev, const fpm_model *m, const double *x
   (void)x;
 }
 
-int fpm_design_evaluate(const double *x, double *f, double *grad, double *c, double *cjac,
-                        void *ud)
+int fpm_design_evaluate(const double *x, double *f, double *grad, double *c, double *cjac, void *ud)
 {
   fpm_design_eval *ev = ud;
   fpm_params p;
@@ -362,15 +380,12 @@ int fpm_design_evaluate(const double *x, double *f, double *grad, double *c, dou
   fpm_design_params(ev, x, &p);
   fpm_status rc = st ? fpm_model_create(&p, &m, &ev->err)
                      : fpm_error_set(&ev->err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-  if (rc == FPM_OK)
-    rc = fpm_sim_create(m, &s, &ev->err);
+  if (rc == FPM_OK) rc = fpm_sim_create(m, &s, &ev->err);
   /* Sensitivities only when a gradient is asked for (derivative-free
    * optimizers and finite differences need the values alone). */
   int np = grad || cjac ? ev->n : 0;
-  if (rc == FPM_OK && np)
-    rc = fpm_sim_set_sensitivities(s, ev->ids, np, &ev->err);
-  if (rc == FPM_OK)
-    rc = fpm_sim_run(s, &ev->err);
+  if (rc == FPM_OK && np) rc = fpm_sim_set_sensitivities(s, ev->ids, np, &ev->err);
+  if (rc == FPM_OK) rc = fpm_sim_run(s, &ev->err);
   if (rc == FPM_OK && ev->pb.has_stability)
     rc = fpm_stability_margins(m, ev->ids, np, st, &ev->err);
   if (rc == FPM_OK && ev->pb.has_stability) {
@@ -395,7 +410,10 @@ const char *fpm_design_eval_con_key(const fpm_design_eval *ev, int j)
   return con_keys[ev->con[j].kind];
 }
 
-double fpm_design_eval_con_dkey(const fpm_design_eval *ev, int j) { return ev->dkey[j]; }
+double fpm_design_eval_con_dkey(const fpm_design_eval *ev, int j)
+{
+  return ev->dkey[j];
+}
 
 double fpm_design_eval_con_key_value(const fpm_design_eval *ev, int j)
 {
@@ -403,7 +421,7 @@ double fpm_design_eval_con_key_value(const fpm_design_eval *ev, int j)
   switch (ev->con[j].kind) {
   case C_STRESS: return pb->yield_strength;
   case C_BUCKLING: return pb->buckling_safety;
-  default: return ev->con[j].limit;   /* the limit is the key's value */
+  default: return ev->con[j].limit; /* the limit is the key's value */
   }
 }
 

@@ -45,8 +45,7 @@ static void nnls(int na, int nf, const double *J, const double *g, double *mu)
         jj += J[j * nf + k] * J[j * nf + k];
         jr += J[j * nf + k] * r[k];
       }
-      if (jj <= 0.0)
-        continue;
+      if (jj <= 0.0) continue;
       double nu = fmax(0.0, mu[j] - jr / jj), d = nu - mu[j];
       for (int k = 0; k < nf; k++)
         r[k] += d * J[j * nf + k];
@@ -57,8 +56,8 @@ static void nnls(int na, int nf, const double *J, const double *g, double *mu)
 typedef struct {
   int n, m, nf, na;
   int free_var[FPM_OPT_MAX_VARS], act[FPM_OPT_MAX_CONS];
-  double g[FPM_OPT_MAX_VARS];                        /* scaled ∂f/∂x, free variables */
-  double J[FPM_OPT_MAX_CONS * FPM_OPT_MAX_VARS];     /* scaled ∂c/∂x, active × free */
+  double g[FPM_OPT_MAX_VARS];                    /* scaled ∂f/∂x, free variables */
+  double J[FPM_OPT_MAX_CONS * FPM_OPT_MAX_VARS]; /* scaled ∂c/∂x, active × free */
   double mu[FPM_OPT_MAX_CONS];
 } kkt;
 
@@ -70,12 +69,10 @@ static void build(const fpm_opt_problem *p, const double *x, const double *c, co
   K->nf = K->na = 0;
   for (int k = 0; k < p->n; k++) {
     double tol = 1e-6 * (p->ub[k] - p->lb[k]);
-    if (x[k] > p->lb[k] + tol && x[k] < p->ub[k] - tol)
-      K->free_var[K->nf++] = k;
+    if (x[k] > p->lb[k] + tol && x[k] < p->ub[k] - tol) K->free_var[K->nf++] = k;
   }
   for (int j = 0; j < p->m; j++)
-    if (fabs(c[j] / p->c_scale[j]) < 1e-3)
-      K->act[K->na++] = j;
+    if (fabs(c[j] / p->c_scale[j]) < 1e-3) K->act[K->na++] = j;
   for (int a = 0; a < K->nf; a++) {
     int k = K->free_var[a];
     K->g[a] = grad[k] * p->x_scale[k];
@@ -98,12 +95,12 @@ static double balance(const kkt *K, int a)
 
 /* The entry of variable k (its index a among the free ones, or −1);
  * biggest is the largest balance of any free variable. */
-static cJSON *variable_entry(const fpm_study_eval *ev, const fpm_opt_problem *p,
-                             const double *x, const kkt *K, int k, int a, double biggest)
+static cJSON *variable_entry(const fpm_study_eval *ev, const fpm_opt_problem *p, const double *x,
+                             const kkt *K, int k, int a, double biggest)
 {
   cJSON *v = cJSON_CreateObject();
-  cJSON_AddStringToObject(v, "variable", fpm_design_info_of(
-                                             (fpm_design_id)fpm_study_eval_var(ev, k))->name);
+  cJSON_AddStringToObject(v, "variable",
+                          fpm_design_info_of((fpm_design_id)fpm_study_eval_var(ev, k))->name);
   cJSON_AddNumberToObject(v, "optimum", x[k]);
   if (a < 0) {
     int up = x[k] >= p->ub[k] - 1e-6 * (p->ub[k] - p->lb[k]);
@@ -150,8 +147,7 @@ cJSON *fpm_limits_json(fpm_study_eval *ev, const fpm_opt_problem *p, const doubl
   double *cjac = calloc((size_t)(p->m * p->n) + 1, sizeof *cjac);
   kkt *K = malloc(sizeof *K);
   cJSON *out = NULL;
-  if (grad && c && cjac && K &&
-      fpm_study_evaluate(x, &f, grad, c, cjac, ev) == FPM_EVAL_OK) {
+  if (grad && c && cjac && K && fpm_study_evaluate(x, &f, grad, c, cjac, ev) == FPM_EVAL_OK) {
     build(p, x, c, grad, cjac, K);
     out = cJSON_CreateObject();
     cJSON_AddStringToObject(out, "method",

@@ -24,7 +24,8 @@ void fpm_mpi_nap(long *ns)
 
 void fpm_mpi_wait(int source, int tag, MPI_Status *st)
 {
-  for (long ns = 0; !fpm_mpi_poll(source, tag, st);) fpm_mpi_nap(&ns);
+  for (long ns = 0; !fpm_mpi_poll(source, tag, st);)
+    fpm_mpi_nap(&ns);
 }
 
 int fpm_mpi_ask(int request, int reply)
@@ -43,8 +44,8 @@ struct fpm_mpi_dispatch {
   int request, reply, others;
   int (*answer)(void *ud);
   void *ud;
-  int ended;               /* ranks told: no more work (under the lock) */
-  int stop;                /* the owner has finished (under the lock) */
+  int ended; /* ranks told: no more work (under the lock) */
+  int stop;  /* the owner has finished (under the lock) */
   int threaded;
   pthread_t thread;
   pthread_mutex_t lock;
@@ -79,13 +80,14 @@ static void *dispatch_thread(void *arg)
 {
   fpm_mpi_dispatch *d = arg;
   for (long ns = 0; more_to_come(d);)
-    if (answer_one(d)) ns = 0;
-    else fpm_mpi_nap(&ns);
+    if (answer_one(d))
+      ns = 0;
+    else
+      fpm_mpi_nap(&ns);
   return NULL;
 }
 
-fpm_mpi_dispatch *fpm_mpi_dispatch_start(int request, int reply, int (*answer)(void *ud),
-                                         void *ud)
+fpm_mpi_dispatch *fpm_mpi_dispatch_start(int request, int reply, int (*answer)(void *ud), void *ud)
 {
   fpm_mpi_dispatch *d = calloc(1, sizeof *d);
   int level = MPI_THREAD_SINGLE, size;
@@ -99,17 +101,24 @@ fpm_mpi_dispatch *fpm_mpi_dispatch_start(int request, int reply, int (*answer)(v
   pthread_mutex_init(&d->lock, NULL);
   MPI_Query_thread(&level);
   d->threaded = level == MPI_THREAD_MULTIPLE && d->others > 0 &&
-                pthread_create(&d->thread, NULL, dispatch_thread, d) == 0;
+    pthread_create(&d->thread, NULL, dispatch_thread, d) == 0;
   return d;
 }
 
-void fpm_mpi_lock(fpm_mpi_dispatch *d) { pthread_mutex_lock(&d->lock); }
-void fpm_mpi_unlock(fpm_mpi_dispatch *d) { pthread_mutex_unlock(&d->lock); }
+void fpm_mpi_lock(fpm_mpi_dispatch *d)
+{
+  pthread_mutex_lock(&d->lock);
+}
+void fpm_mpi_unlock(fpm_mpi_dispatch *d)
+{
+  pthread_mutex_unlock(&d->lock);
+}
 
 int fpm_mpi_dispatch_service(fpm_mpi_dispatch *d)
 {
   int n = 0;
-  while (!d->threaded && answer_one(d)) n++;
+  while (!d->threaded && answer_one(d))
+    n++;
   return n;
 }
 

@@ -42,7 +42,8 @@ static void physical(const fpm_study_eval *ev, const fpm_opt_problem *p, const f
   for (int q = 0; q < 2; q++) {
     const fpm_metric *M = fpm_study_eval_metric(ev, ids[q]);
     double d = 0.0;
-    for (int i = 0; i < p->n; i++) d += M->grad[i] * dx[i];
+    for (int i = 0; i < p->n; i++)
+      d += M->grad[i] * dx[i];
     if (M->defined && M->differentiable)
       cJSON_AddNumberToObject(price, fpm_metric_name(ids[q]), d);
     else
@@ -62,7 +63,7 @@ static void constraint_prices(const fpm_study_eval *ev, const fpm_opt_problem *p
     cJSON_AddNumberToObject(v, "lagrange_multiplier", k->mult_c[j]);
     if (!key) {
       cJSON_AddNullToObject(v, "key");
-      cJSON_AddNullToObject(v, "multiplier");   /* a fixed condition: nothing to relax */
+      cJSON_AddNullToObject(v, "multiplier"); /* a fixed condition: nothing to relax */
       continue;
     }
     cJSON_AddStringToObject(v, "key", key);

@@ -18,8 +18,8 @@
 
 #include "study_schema.h"
 
-static fpm_status set_fail(const fpm_sctx *c, const char *label, const char *what,
-                           const char *path, size_t n)
+static fpm_status set_fail(const fpm_sctx *c, const char *label, const char *what, const char *path,
+                           size_t n)
 {
   char e[FPM_YESC_LEN];
   return fpm_error_set(c->err, FPM_ERR_CONFIG, -1, 0, "%s: problem.%s: %s", label,
@@ -67,15 +67,17 @@ static fpm_ynode *target(const fpm_sctx *c, const char *label, fpm_ynode *root, 
                          size_t n, const char **field, fpm_status *st)
 {
   const char *dot = memchr(path, '.', n), *last = path + n;
-  while (last > path && last[-1] != '.') last--;
+  while (last > path && last[-1] != '.')
+    last--;
   *field = last;
   *st = FPM_OK;
-  if (!dot && ((n == 4 && !strncmp(path, "name", 4)) || (n == 11 && !strncmp(path, "description", 11))))
+  if (!dot &&
+      ((n == 4 && !strncmp(path, "name", 4)) || (n == 11 && !strncmp(path, "description", 11))))
     return root;
   size_t ns = dot ? (size_t)(dot - path) : n;
   fpm_ynode *sec = map_get(root, path, ns);
   const char *rest = dot + 1;
-  size_t nrest = (size_t)(last - rest) - (last > rest ? 1 : 0);   /* without the field */
+  size_t nrest = (size_t)(last - rest) - (last > rest ? 1 : 0); /* without the field */
   char names[FPM_ERRMSG_LEN / 2];
   int isvar = ns == 9 && !strncmp(path, "variables", 9);
   int isobj = ns == 9 && !strncmp(path, "objective", 9);
@@ -86,7 +88,7 @@ static fpm_ynode *target(const fpm_sctx *c, const char *label, fpm_ynode *root, 
     else if (sec->kind != FPM_YMAP)
       *st = set_fail(c, label, "the problem file's constraints is not a mapping", path, n);
     else if (last == rest)
-      return sec;   /* constraints.KEY */
+      return sec; /* constraints.KEY */
     else if (!(sec = map_get(sec, rest, nrest)) || sec->kind != FPM_YMAP)
       *st = set_fail(c, label, "not a constraint with fields (patch_length, stress)", path, n);
     return *st ? NULL : sec;
@@ -104,18 +106,19 @@ static fpm_ynode *target(const fpm_sctx *c, const char *label, fpm_ynode *root, 
   }
   *st = set_fail(c, label,
                  "expected name, description, constraints.KEY[.FIELD], "
-                 "variables.NAME.FIELD or objective.METRIC.FIELD", path, n);
+                 "variables.NAME.FIELD or objective.METRIC.FIELD",
+                 path, n);
   return NULL;
 }
 
-fpm_status fpm_problem_set(const fpm_sctx *c, fpm_yarena *docs, fpm_ynode *root,
-                           const char *set, const char *label)
+fpm_status fpm_problem_set(const fpm_sctx *c, fpm_yarena *docs, fpm_ynode *root, const char *set,
+                           const char *label)
 {
   const char *eq = strchr(set, '='), *path = set + strlen("problem.");
   size_t n = eq ? (size_t)(eq - path) : 0;
   const char *field;
   fpm_status st;
-  if (root->kind != FPM_YMAP) return FPM_OK;   /* fpm_problem_parse says what is wrong */
+  if (root->kind != FPM_YMAP) return FPM_OK; /* fpm_problem_parse says what is wrong */
   if (!eq || n == 0 || path[n - 1] == '.')
     return fpm_error_set(c->err, FPM_ERR_CONFIG, -1, 0, "%s: expected problem.KEY=VALUE", label);
   fpm_ynode *map = target(c, label, root, path, n, &field, &st);

@@ -44,20 +44,20 @@ typedef struct {
   long evals, fresh, failed;
   int have_best;
   double best_f, best_viol, t0;
-  fpm_error rec_err;    /* a recording failure stops the study */
+  fpm_error rec_err; /* a recording failure stops the study */
   int rec_failed;
   double ctol;
-  double forwarded_s;   /* the time of the evaluations other ranks made */
-  int have_base;        /* the baseline evaluated for the results (write_results) */
+  double forwarded_s; /* the time of the evaluations other ranks made */
+  int have_base;      /* the baseline evaluated for the results (write_results) */
   double f0, *c0;
   cJSON *m0, *cases0;
   /* Fault injection for the tests of interruption and resume: after this
    * many computed evaluations, raise signal fault_sig (0: never). */
   long fault_after;
   int fault_sig;
-  int cases_mpi;        /* the cases of each evaluation are shared over the ranks */
+  int cases_mpi; /* the cases of each evaluation are shared over the ranks */
 #if FPM_HAVE_MPI
-  fpm_study_mpi *mpi;   /* a multistart study shared over MPI ranks, or NULL */
+  fpm_study_mpi *mpi; /* a multistart study shared over MPI ranks, or NULL */
 #endif
 } runner;
 
@@ -72,14 +72,13 @@ static void progress(runner *R, double f, const double *c, int status)
       R->best_viol = v;
     }
   }
-  if (!R->o->progress)
-    return;
+  if (!R->o->progress) return;
   fprintf(R->o->progress,
           "%sflexpm optimize %s: evaluation %ld (%ld new, %ld failed) | best f %.6g | "
           "max violation %.2e | %.1f s%s",
           R->o->progress_tty ? "\r" : "", R->name, R->evals, R->fresh, R->failed,
-          R->have_best ? R->best_f : NAN, R->have_best ? R->best_viol : NAN, fpm_clock_monotonic() - R->t0,
-          R->o->progress_tty ? "   " : "\n");
+          R->have_best ? R->best_f : NAN, R->have_best ? R->best_viol : NAN,
+          fpm_clock_monotonic() - R->t0, R->o->progress_tty ? "   " : "\n");
   fflush(R->o->progress);
 }
 
@@ -125,26 +124,37 @@ static int run_eval(const double *x, double *f, double *grad, double *c, double 
 {
   runner *R = ud;
   const int n = R->prob.n, m = R->prob.m;
-  if ((R->o->interrupt && *R->o->interrupt) || R->rec_failed)
-    return FPM_EVAL_STOP;
+  if ((R->o->interrupt && *R->o->interrupt) || R->rec_failed) return FPM_EVAL_STOP;
 #if FPM_HAVE_MPI
   if (R->mpi && R->rec) fpm_study_mpi_service(R->mpi); /* rank 0: the others' news */
 #endif
   if (R->o->tick) R->o->tick(R->o->tick_ud);
   R->evals++;
   int found = 0, status = FPM_EVAL_OK;
-  if (R->rec && (fpm_recorder_lookup(R->rec, x, grad != NULL, &found, f, c, grad, cjac, &status,
-                                     &R->rec_err) != FPM_OK ||
-                 (found && !replay_ok(R, status, f, grad, c, cjac)))) {
+  if (R->rec &&
+      (fpm_recorder_lookup(R->rec, x, grad != NULL, &found, f, c, grad, cjac, &status,
+                           &R->rec_err) != FPM_OK ||
+       (found && !replay_ok(R, status, f, grad, c, cjac)))) {
     R->rec_failed = 1;
     return FPM_EVAL_STOP;
   }
   if (!found) {
     double t = fpm_clock_monotonic();
     status = fpm_study_evaluate(x, f, grad, c, cjac, R->ev);
-    fpm_case cs = {R->evals, n, m, x, *f, c, grad, cjac, grad ? norm2(grad, n) : 0.0,
-                   fpm_clock_monotonic() - t, status, NULL, NULL};
-    char *cases = NULL;   /* a robust study: every case of this evaluation */
+    fpm_case cs = {R->evals,
+                   n,
+                   m,
+                   x,
+                   *f,
+                   c,
+                   grad,
+                   cjac,
+                   grad ? norm2(grad, n) : 0.0,
+                   fpm_clock_monotonic() - t,
+                   status,
+                   NULL,
+                   NULL};
+    char *cases = NULL; /* a robust study: every case of this evaluation */
     if (fpm_study_eval_robust(R->ev)) {
       cJSON *snap = fpm_cases_snapshot(R->ev);
       cases = fpm_json_print(snap, 0);
@@ -171,11 +181,9 @@ static int run_eval(const double *x, double *f, double *grad, double *c, double 
     if (!R->rec && R->mpi) fpm_study_mpi_forward(R->mpi, &cs); /* to rank 0 */
 #endif
     R->fresh++;
-    if (R->fault_after && R->fresh == R->fault_after)
-      raise(R->fault_sig);
+    if (R->fault_after && R->fresh == R->fault_after) raise(R->fault_sig);
   }
-  if (status != FPM_EVAL_OK)
-    R->failed++;
+  if (status != FPM_EVAL_OK) R->failed++;
   progress(R, *f, c, status);
   return status;
 }
@@ -198,9 +206,8 @@ static char *settings_json(const fpm_opt_settings *s)
   return text;
 }
 
-
-static fpm_status record_meta(fpm_recorder *rec, const fpm_study *st,
-                              const fpm_study_run_opts *o, fpm_error *err)
+static fpm_status record_meta(fpm_recorder *rec, const fpm_study *st, const fpm_study_run_opts *o,
+                              fpm_error *err)
 {
   char when[32], *opt = settings_json(fpm_study_optimizer(st));
   cJSON *sets = cJSON_CreateArray();
@@ -209,7 +216,8 @@ static fpm_status record_meta(fpm_recorder *rec, const fpm_study *st,
   char *sets_text = cJSON_PrintUnformatted(sets);
   cJSON_Delete(sets);
   fpm_clock_utc(time(NULL), FPM_CLOCK_ISO, when, sizeof when);
-  fpm_status s = opt && sets_text ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  fpm_status s =
+    opt && sets_text ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   if (s == FPM_OK && !o->resume) {
     char *cwd = getcwd(NULL, 0);
     const char *kv[][2] = {{"study_path", o->study_path ? o->study_path : ""},
@@ -228,10 +236,10 @@ static fpm_status record_meta(fpm_recorder *rec, const fpm_study *st,
     if (!was || strcmp(was, fpm_study_source_text(st)) != 0)
       s = fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
                         "cannot resume: the study's files or --set options differ from those "
-                        "recorded in %s/study.db", o->outdir);
+                        "recorded in %s/study.db",
+                        o->outdir);
     free(was);
-    if (s == FPM_OK)
-      s = fpm_recorder_set_meta(rec, "resume_time", when, err);
+    if (s == FPM_OK) s = fpm_recorder_set_meta(rec, "resume_time", when, err);
   }
   free(opt);
   free(sets_text);
@@ -273,8 +281,8 @@ static void baseline(runner *R, const fpm_study *st, double *xb)
 {
   const fpm_problem_def *pb = fpm_study_problem(st);
   for (int k = 0; k < R->prob.n; k++)
-    xb[k] = fpm_design_get(fpm_config_params(fpm_study_system(st)),
-                           (fpm_design_id)pb->var[k].design);
+    xb[k] =
+      fpm_design_get(fpm_config_params(fpm_study_system(st)), (fpm_design_id)pb->var[k].design);
   if (R->have_base || !(R->c0 = calloc((size_t)R->prob.m + 1, sizeof(double)))) return;
   report_eval(R, st, xb, &R->f0, R->c0, &R->m0, &R->cases0);
   R->have_base = 1;
@@ -295,9 +303,10 @@ static cJSON *variables_json(const runner *R, const fpm_problem_def *pb, const d
     cJSON_AddNumberToObject(v, "start", R->prob.x0[k]);
     cJSON_AddNumberToObject(v, "optimum", x[k]);
     double tol = 1e-6 * (R->prob.ub[k] - R->prob.lb[k]);
-    cJSON_AddStringToObject(v, "at_bound", x[k] <= R->prob.lb[k] + tol   ? "lower"
-                                           : x[k] >= R->prob.ub[k] - tol ? "upper"
-                                                                         : "none");
+    cJSON_AddStringToObject(v, "at_bound",
+                            x[k] <= R->prob.lb[k] + tol     ? "lower"
+                              : x[k] >= R->prob.ub[k] - tol ? "upper"
+                                                            : "none");
     cJSON_AddItemToArray(a, v);
   }
   return a;
@@ -358,11 +367,11 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   }
   double f0 = R->f0, *c0 = R->c0;
-  cJSON *m0 = R->m0, *cases0 = R->cases0;   /* given to the document below */
+  cJSON *m0 = R->m0, *cases0 = R->cases0; /* given to the document below */
   R->m0 = R->cases0 = NULL;
   cJSON *cases_start = NULL, *cases1 = NULL, *ms = NULL;
   int robust = fpm_study_eval_robust(R->ev);
-  if (robust) {   /* the start (a nominal optimum, say) over the cases */
+  if (robust) { /* the start (a nominal optimum, say) over the cases */
     double fs;
     report_eval(R, st, R->prob.x0, &fs, c1, &ms, &cases_start);
     cJSON_Delete(ms);
@@ -402,7 +411,7 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
   /* On the servo as built (docs/servo.md §7): what holds each variable. */
   if (ok1 && fpm_params_servo_extended(fpm_config_params(fpm_study_system(st))))
     cJSON_AddItemToObject(j, "limits", fpm_limits_json(R->ev, &R->prob, res->x));
-  fpm_error pe;   /* prices that cannot be had are said so; the optimum stands */
+  fpm_error pe; /* prices that cannot be had are said so; the optimum stands */
   if (ok1 && add_prices(R, res, j, &pe) != FPM_OK)
     cJSON_AddStringToObject(cJSON_GetObjectItem(j, "status"), "prices", pe.msg);
   cJSON *mt = cJSON_AddObjectToObject(j, "metrics");
@@ -424,8 +433,10 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
       (st2 = fpm_atomic_open_in(R->o->outdir, "optimum.json", &files[1], &fj, err)) == FPM_OK) {
     fpm_params p;
     fpm_study_eval_params(R->ev, res->x, &p);
-    fprintf(fy, "# design.yaml — the optimum of study %s (flexpm %s): a complete config;\n"
-                "# re-simulate it with: flexpm simulate design.yaml\n", R->name, FPM_VERSION);
+    fprintf(fy,
+            "# design.yaml — the optimum of study %s (flexpm %s): a complete config;\n"
+            "# re-simulate it with: flexpm simulate design.yaml\n",
+            R->name, FPM_VERSION);
     if (fpm_config_write_yaml(&p, fy) != 0)
       st2 = fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot write %s/design.yaml", R->o->outdir);
     fputs(text, fj);
@@ -469,7 +480,8 @@ static void record_times(const runner *R, const fpm_study_outcome *out, fpm_erro
 {
   set_num(R->rec, "ranks", R->o->ranks > 1 ? R->o->ranks : 1, err);
   set_num(R->rec, "wall_s", out->wall_s, err);
-  if (isfinite(out->efficiency)) set_num(R->rec, "serial_estimate_s", out->wall_s + R->forwarded_s, err);
+  if (isfinite(out->efficiency))
+    set_num(R->rec, "serial_estimate_s", out->wall_s + R->forwarded_s, err);
   set_num(R->rec, "parallel_efficiency", out->efficiency, err);
   if (R->o->startup_s > 0) set_num(R->rec, "mpi_startup_s", R->o->startup_s, err);
 }
@@ -482,14 +494,15 @@ static fpm_status fault_injection(runner *R, fpm_error *err)
   const char *f = getenv("FLEXPM_FAULT");
   char kind[8] = "", tail;
   long n = 0;
-  if (!f || !strncmp(f, "report:", 7)) return FPM_OK;   /* the CLI's (cmd_report.c) */
+  if (!f || !strncmp(f, "report:", 7)) return FPM_OK; /* the CLI's (cmd_report.c) */
   if (sscanf(f, "%ld:%7[A-Z]%c", &n, kind, &tail) != 2 || n < 1 ||
       (strcmp(kind, "KILL") != 0 && strcmp(kind, "INT") != 0 && strcmp(kind, "TERM") != 0))
     return fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
                          "FLEXPM_FAULT = '%.40s': expected N:KILL, N:INT or N:TERM with N >= 1 "
                          "(the signal after the N-th new evaluation), or report:INT or "
                          "report:TERM (as the report starts): faults for the tests; unset it "
-                         "for a normal run", f);
+                         "for a normal run",
+                         f);
   R->fault_after = n;
   R->fault_sig = !strcmp(kind, "KILL") ? SIGKILL : !strcmp(kind, "TERM") ? SIGTERM : SIGINT;
   return FPM_OK;
@@ -555,13 +568,12 @@ static fpm_status all_started(const fpm_study_run_opts *o, fpm_status s)
 }
 
 /* A rank other than 0: its share of the starts, nothing written. */
-static fpm_status run_worker(runner *R, const fpm_study *st, fpm_study_outcome *out,
-                             fpm_error *err)
+static fpm_status run_worker(runner *R, const fpm_study *st, fpm_study_outcome *out, fpm_error *err)
 {
   fpm_opt_result res;
   fpm_status s = fpm_study_eval_create(st, &R->ev, err);
   fpm_status all = all_started(R->o, s);
-  if (s == FPM_OK && all != FPM_OK) s = all;   /* rank 0 says why */
+  if (s == FPM_OK && all != FPM_OK) s = all; /* rank 0 says why */
   if (s == FPM_OK) {
     fpm_study_eval_problem(R->ev, &R->prob);
     for (int k = 0; R->o->x0 && k < R->prob.n; k++)
@@ -587,7 +599,9 @@ static fpm_status serve_cases(runner *R, const fpm_study *st, fpm_error *err)
 {
   fpm_status s = fpm_study_eval_create(st, &R->ev, err);
   if (!fpm_cases_mpi_all_ok(s == FPM_OK))
-    s = s != FPM_OK ? s : fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "rank 0 could not set up the study");
+    s = s != FPM_OK
+      ? s
+      : fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "rank 0 could not set up the study");
   else
     s = fpm_cases_mpi_serve(R->ev, err);
   fpm_study_eval_free(R->ev);
@@ -598,8 +612,9 @@ static fpm_status serve_cases(runner *R, const fpm_study *st, fpm_error *err)
 static fpm_status share_cases(runner *R, fpm_status s, fpm_error *err)
 {
   if (!fpm_cases_mpi_all_ok(s == FPM_OK))
-    return s != FPM_OK ? s : fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0,
-                                           "another MPI rank could not set up the study's cases");
+    return s != FPM_OK ? s
+                       : fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0,
+                                       "another MPI rank could not set up the study's cases");
   fpm_cases_mpi_attach(R->ev, R->o->ranks);
   return FPM_OK;
 }
@@ -617,8 +632,8 @@ static int is_worker(const fpm_study_run_opts *o)
 #endif
 }
 
-fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
-                         fpm_study_outcome *out, fpm_error *err)
+fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o, fpm_study_outcome *out,
+                         fpm_error *err)
 {
   runner R;
   char when[32], *dbpath = NULL;
@@ -632,13 +647,12 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
   R.ctol = fpm_study_optimizer(st)->ctol;
   fpm_status fs = fault_injection(&R, err);
   if (fs != FPM_OK) return fs;
-  int cases_mpi = 0;   /* a robust study's cases shared over the ranks */
+  int cases_mpi = 0; /* a robust study's cases shared over the ranks */
 #if FPM_HAVE_MPI
   cases_mpi = fpm_cases_mpi_wanted(st, o->ranks);
   if (cases_mpi && is_worker(o)) return serve_cases(&R, st, err);
 #endif
-  if (is_worker(o))
-    return run_worker(&R, st, out, err);
+  if (is_worker(o)) return run_worker(&R, st, out, err);
   fpm_status s = fpm_study_eval_create(st, &R.ev, err);
 #if FPM_HAVE_MPI
   if (cases_mpi && (s = share_cases(&R, s, err)) != FPM_OK) cases_mpi = 0;
@@ -653,9 +667,8 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
       R.prob.x0[k] = fmin(fmax(o->x0[k], R.prob.lb[k]), R.prob.ub[k]);
     s = fpm_recorder_open(dbpath, o->resume, R.prob.n, R.prob.m, &R.rec, err);
   }
-  if (s == FPM_OK)
-    s = record_meta(R.rec, st, o, err);
-  if (!cases_mpi) {   /* (the cases' own protocol ends its ranks: cases_mpi.c) */
+  if (s == FPM_OK) s = record_meta(R.rec, st, o, err);
+  if (!cases_mpi) { /* (the cases' own protocol ends its ranks: cases_mpi.c) */
     fpm_status all = all_started(o, s);
     if (s == FPM_OK && all != FPM_OK)
       s = fpm_error_set(err, all, -1, 0, "another rank could not start the study");
@@ -665,15 +678,12 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
     p.eval = run_eval;
     p.ud = &R;
     s = optimize(&R, &p, fpm_study_optimizer(st), &res, err);
-    if (o->progress && o->progress_tty)
-      fputc('\n', o->progress);
+    if (o->progress && o->progress_tty) fputc('\n', o->progress);
   }
   /* A failure of study.db ends the optimizer with a stop; its cause is
    * what the user must see, not the optimizer's "no valid evaluation". */
-  if (R.rec_failed)
-    s = fpm_error_set(err, R.rec_err.status, -1, 0, "%s", R.rec_err.msg);
-  if (s == FPM_OK)
-    s = write_results(&R, st, &res, out, err);
+  if (R.rec_failed) s = fpm_error_set(err, R.rec_err.status, -1, 0, "%s", R.rec_err.msg);
+  if (s == FPM_OK) s = write_results(&R, st, &res, out, err);
   out->wall_s = fpm_clock_monotonic() - R.t0;
   out->efficiency = efficiency(&R, out->wall_s);
   if (R.rec) {
@@ -702,17 +712,14 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
   return s;
 }
 
-fpm_status fpm_study_resume_args_read(const char *outdir, fpm_study_resume_args *a,
-                                      fpm_error *err)
+fpm_status fpm_study_resume_args_read(const char *outdir, fpm_study_resume_args *a, fpm_error *err)
 {
   char *sets = NULL, *dbpath = fpm_path_printf("%s/study.db", outdir);
   memset(a, 0, sizeof *a);
   if (!dbpath) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   fpm_status s = fpm_recorder_read_meta(dbpath, "study_path", &a->study_path, err);
-  if (s == FPM_OK)
-    s = fpm_recorder_read_meta(dbpath, "sets", &sets, err);
-  if (s == FPM_OK)
-    s = fpm_recorder_read_meta(dbpath, "cwd", &a->cwd, err);
+  if (s == FPM_OK) s = fpm_recorder_read_meta(dbpath, "sets", &sets, err);
+  if (s == FPM_OK) s = fpm_recorder_read_meta(dbpath, "cwd", &a->cwd, err);
   if (s == FPM_OK && a->cwd && !a->cwd[0]) {
     free(a->cwd);
     a->cwd = NULL;
@@ -730,7 +737,8 @@ fpm_status fpm_study_resume_args_read(const char *outdir, fpm_study_resume_args 
     fpm_study_resume_args_free(a);
     s = fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
                       "%s holds no study to resume (its meta rows study_path and sets are "
-                      "missing or damaged)", dbpath);
+                      "missing or damaged)",
+                      dbpath);
     free(dbpath);
     return s;
   }
@@ -743,7 +751,8 @@ fpm_status fpm_study_resume_args_read(const char *outdir, fpm_study_resume_args 
     if (!v)
       s = fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
                         "%s: meta row 'sets', item %d: expected a string (a --set option), "
-                        "got another JSON value: the database is damaged", dbpath, k + 1);
+                        "got another JSON value: the database is damaged",
+                        dbpath, k + 1);
     else if (!(a->sets[k] = strdup(v)))
       s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   }

@@ -21,13 +21,13 @@ enum { TAG_REQUEST = 11, TAG_START = 12, TAG_CASE = 13, TAG_DONE = 14 };
 
 struct fpm_study_mpi {
   int rank, nranks, n, m, nstarts;
-  int next;                     /* rank 0: the next start to hand out (under d's lock) */
-  int done_ranks;               /* rank 0: ranks whose starts are all in */
+  int next;       /* rank 0: the next start to hand out (under d's lock) */
+  int done_ranks; /* rank 0: ranks whose starts are all in */
   void (*record)(const fpm_case *c, void *ud);
-  void (*idle)(void *ud);       /* rank 0: work for the wait in combine, or NULL */
+  void (*idle)(void *ud); /* rank 0: work for the wait in combine, or NULL */
   void *ud;
-  fpm_mpi_dispatch *d;          /* rank 0: answers the requests for starts */
-  char *buf;                    /* one packed evaluation */
+  fpm_mpi_dispatch *d; /* rank 0: answers the requests for starts */
+  char *buf;           /* one packed evaluation */
   size_t size;
 };
 
@@ -83,7 +83,10 @@ void fpm_study_mpi_free(fpm_study_mpi *M)
   free(M);
 }
 
-int fpm_study_mpi_is_worker(const fpm_study_mpi *M) { return M->rank != 0; }
+int fpm_study_mpi_is_worker(const fpm_study_mpi *M)
+{
+  return M->rank != 0;
+}
 
 /* ---- evaluations ----------------------------------------------------------- */
 
@@ -118,8 +121,19 @@ static void receive_case(fpm_study_mpi *M, int source)
   p += sizeof h;
   const double *x = (const double *)p, *c = x + n, *g = c + m, *J = g + n;
   const char *note = (const char *)(J + m * n);
-  fpm_case cs = {h.iteration, n, m, x, h.f, c, h.has_grad ? g : NULL, h.has_grad ? J : NULL,
-                 h.grad_norm, h.wall_s, h.status, note[0] ? note : NULL, NULL};
+  fpm_case cs = {h.iteration,
+                 n,
+                 m,
+                 x,
+                 h.f,
+                 c,
+                 h.has_grad ? g : NULL,
+                 h.has_grad ? J : NULL,
+                 h.grad_norm,
+                 h.wall_s,
+                 h.status,
+                 note[0] ? note : NULL,
+                 NULL};
   M->record(&cs, M->ud);
 }
 
@@ -131,7 +145,8 @@ static int receive_cases(fpm_study_mpi *M)
 {
   MPI_Status s;
   int n = fpm_mpi_dispatch_service(M->d);
-  for (; fpm_mpi_poll(MPI_ANY_SOURCE, TAG_CASE, &s); n++) receive_case(M, s.MPI_SOURCE);
+  for (; fpm_mpi_poll(MPI_ANY_SOURCE, TAG_CASE, &s); n++)
+    receive_case(M, s.MPI_SOURCE);
   return n > 0;
 }
 
@@ -140,7 +155,8 @@ static int receive_cases(fpm_study_mpi *M)
 static void receive_done(fpm_study_mpi *M, int source, fpm_opt_start *all)
 {
   MPI_Status s;
-  while (fpm_mpi_poll(source, TAG_CASE, &s)) receive_case(M, source);
+  while (fpm_mpi_poll(source, TAG_CASE, &s))
+    receive_case(M, source);
   fpm_opt_start *theirs = malloc((size_t)M->nstarts * sizeof *theirs);
   if (!theirs) MPI_Abort(MPI_COMM_WORLD, 1);
   MPI_Recv(theirs, (int)((size_t)M->nstarts * sizeof *theirs), MPI_BYTE, source, TAG_DONE,
@@ -151,7 +167,10 @@ static void receive_done(fpm_study_mpi *M, int source, fpm_opt_start *all)
   M->done_ranks++;
 }
 
-void fpm_study_mpi_service(fpm_study_mpi *M) { receive_cases(M); }
+void fpm_study_mpi_service(fpm_study_mpi *M)
+{
+  receive_cases(M);
+}
 
 /* ---- the scheduler ------------------------------------------------------------ */
 
@@ -181,9 +200,12 @@ static void combine(fpm_opt_start *all, int nstarts, void *ud)
   if (M->idle && M->done_ranks < M->nranks - 1) M->idle(M->ud);
   MPI_Status s;
   for (long ns = 0; M->done_ranks < M->nranks - 1;)
-    if (fpm_mpi_poll(MPI_ANY_SOURCE, TAG_DONE, &s)) receive_done(M, s.MPI_SOURCE, all), ns = 0;
-    else if (receive_cases(M)) ns = 0;
-    else fpm_mpi_nap(&ns);
+    if (fpm_mpi_poll(MPI_ANY_SOURCE, TAG_DONE, &s))
+      receive_done(M, s.MPI_SOURCE, all), ns = 0;
+    else if (receive_cases(M))
+      ns = 0;
+    else
+      fpm_mpi_nap(&ns);
 }
 
 fpm_status fpm_study_mpi_agree(fpm_status s)

@@ -30,7 +30,7 @@ struct fpm_study {
   fpm_problem_def problem;
   fpm_opt_settings opt;
   char *source;
-  fpm_study_case *cases;      /* robust studies (cases.c); NULL: nominal */
+  fpm_study_case *cases; /* robust studies (cases.c); NULL: nominal */
   int ncases;
   fpm_aggregate aggregate;
   double ks_rho;
@@ -43,36 +43,35 @@ struct fpm_study {
 /* ---- the keys of a study file ------------------------------------------ */
 
 enum { K_NAME, K_SYSTEM, K_PROBLEM, K_AGGREGATE, K_KS_RHO, K_START, K_NSTUDY = 6 };
-enum { K_ALGORITHM = K_NSTUDY, K_LOCAL, K_XTOL, K_FTOL, K_CTOL, K_EVALS, K_STARTS,
-       K_SEED, K_N };
+enum { K_ALGORITHM = K_NSTUDY, K_LOCAL, K_XTOL, K_FTOL, K_CTOL, K_EVALS, K_STARTS, K_SEED, K_N };
 
-static const char *const study_keys[] = {"name", "system", "problem", "aggregate", "ks_rho",
-                                         "start", NULL};
-static const char *const opt_keys[] = {"algorithm", "local_algorithm", "xtol_rel",
-                                       "ftol_rel", "ctol", "max_evals", "multistart",
-                                       "seed", NULL};
+static const char *const study_keys[] = {"name",   "system", "problem", "aggregate",
+                                         "ks_rho", "start",  NULL};
+static const char *const opt_keys[] = {"algorithm", "local_algorithm", "xtol_rel",   "ftol_rel",
+                                       "ctol",      "max_evals",       "multistart", "seed",
+                                       NULL};
 
 /* For messages: fpm_opt_algorithm_known accepts any NLopt name. */
-#define FPM_ALGORITHM_WHAT                                                    \
-  "an algorithm of fpm_optimize (an NLopt name such as LD_SLSQP, LD_MMA, "    \
+#define FPM_ALGORITHM_WHAT                                                                         \
+  "an algorithm of fpm_optimize (an NLopt name such as LD_SLSQP, LD_MMA, "                         \
   "LD_CCSAQ, LN_COBYLA, LN_BOBYQA, GN_ISRES, G_MLSL_LDS, G_MLSL, or IPOPT)"
 
 /* ---- the loader -------------------------------------------------------- */
 
 typedef struct {
-  fpm_sctx c;                 /* messages about the study file */
+  fpm_sctx c; /* messages about the study file */
   const char *path;
-  char *dir;                  /* the study file's directory with '/', or "" */
-  char *text;                 /* the study file as read */
+  char *dir;  /* the study file's directory with '/', or "" */
+  char *text; /* the study file as read */
   size_t len;
-  fpm_yarena docs;            /* the study file and the --set values */
-  const fpm_ynode *val[K_N];  /* winning node per key, NULL = unset */
-  const fpm_ynode *scenarios, *scatter;   /* the sections of a robust study */
-  const char **sys_sets;      /* the --set overrides of the system */
+  fpm_yarena docs;                      /* the study file and the --set values */
+  const fpm_ynode *val[K_N];            /* winning node per key, NULL = unset */
+  const fpm_ynode *scenarios, *scatter; /* the sections of a robust study */
+  const char **sys_sets;                /* the --set overrides of the system */
   int nsys;
-  const char **prob_sets;     /* and of the problem (problem.*) */
+  const char **prob_sets; /* and of the problem (problem.*) */
   int nprob;
-  const char *const *sets;    /* all of them, for the source text */
+  const char *const *sets; /* all of them, for the source text */
   int nsets;
   char *sys_path, *prob_path, *prob_text;
   size_t prob_len;
@@ -96,8 +95,8 @@ static void loader_free(sloader *L)
 }
 
 /* Parse TEXT into a document the loader keeps until the end. */
-static fpm_status parse_doc(sloader *L, const char *text, size_t len,
-                            const char *name, int has_pos, fpm_ydoc **out)
+static fpm_status parse_doc(sloader *L, const char *text, size_t len, const char *name, int has_pos,
+                            fpm_ydoc **out)
 {
   return fpm_yarena_parse(&L->docs, text, len, name, has_pos, out, L->c.err);
 }
@@ -121,8 +120,8 @@ static char *base_name(const char *path)
 }
 
 /* Read the file named by key KEY (node V) relative to the study file. */
-static fpm_status read_named(sloader *L, const fpm_ynode *v, const char *key,
-                             char **path, char **text, size_t *len)
+static fpm_status read_named(sloader *L, const fpm_ynode *v, const char *key, char **path,
+                             char **text, size_t *len)
 {
   char n[FPM_YESC_LEN];
   int e;
@@ -152,8 +151,10 @@ static fpm_status study_root(sloader *L, const fpm_ynode *root)
   char got[FPM_YESC_LEN], name[FPM_YESC_LEN];
   size_t i;
   if (root->kind != FPM_YMAP)
-    return fpm_sc_error(&L->c, root, "expected a mapping of sections (study, optimizer, "
-                        "scenarios, scatter), got %s", fpm_ydescribe(root, got, sizeof got));
+    return fpm_sc_error(&L->c, root,
+                        "expected a mapping of sections (study, optimizer, "
+                        "scenarios, scatter), got %s",
+                        fpm_ydescribe(root, got, sizeof got));
   for (i = 0; i + 1 < root->n; i += 2) {
     const fpm_ynode *k = root->item[i];
     int s;
@@ -161,17 +162,23 @@ static fpm_status study_root(sloader *L, const fpm_ynode *root)
     if (k->kind != FPM_YSCALAR || k->len != strlen(k->text))
       return fpm_sc_error(&L->c, k, "expected a key name, got %s",
                           fpm_ydescribe(k, got, sizeof got));
-    for (s = 0; sections[s] && strcmp(k->text, sections[s]) != 0; s++) {}
+    for (s = 0; sections[s] && strcmp(k->text, sections[s]) != 0; s++) {
+    }
     if (!sections[s])
-      return fpm_sc_error(&L->c, k, "unknown section '%s' (known: study, optimizer, scenarios, "
-                          "scatter)", fpm_yescape(k->text, k->len, FPM_YVALUE_MAX, name, sizeof name));
+      return fpm_sc_error(&L->c, k,
+                          "unknown section '%s' (known: study, optimizer, scenarios, "
+                          "scatter)",
+                          fpm_yescape(k->text, k->len, FPM_YVALUE_MAX, name, sizeof name));
     if (seen[s])
-      return fpm_sc_error(&L->c, k, "%s: duplicate section (first at line %d, column %d)",
-                          k->text, seen[s]->line, seen[s]->col);
+      return fpm_sc_error(&L->c, k, "%s: duplicate section (first at line %d, column %d)", k->text,
+                          seen[s]->line, seen[s]->col);
     seen[s] = k;
-    if (s == 2) L->scenarios = root->item[i + 1];
-    else if (s == 3) L->scatter = root->item[i + 1];
-    else if ((st = study_section(L, k, root->item[i + 1]))) return st;
+    if (s == 2)
+      L->scenarios = root->item[i + 1];
+    else if (s == 3)
+      L->scatter = root->item[i + 1];
+    else if ((st = study_section(L, k, root->item[i + 1])))
+      return st;
   }
   return FPM_OK;
 }
@@ -181,7 +188,8 @@ static fpm_status study_root(sloader *L, const fpm_ynode *root)
 #if defined(__GNUC__)
 __attribute__((format(printf, 3, 4)))
 #endif
-static fpm_status set_error(const sloader *L, const char *label, const char *fmt, ...)
+static fpm_status
+set_error(const sloader *L, const char *label, const char *fmt, ...)
 {
   char msg[FPM_ERRMSG_LEN];
   va_list ap;
@@ -192,8 +200,8 @@ static fpm_status set_error(const sloader *L, const char *label, const char *fmt
 }
 
 /* A --set of study.KEY or optimizer.KEY (KEY is N bytes at key). */
-static fpm_status study_set(sloader *L, const char *label, int opt, const char *key,
-                            size_t n, const char *value)
+static fpm_status study_set(sloader *L, const char *label, int opt, const char *key, size_t n,
+                            const char *value)
 {
   const char *const *keys = opt ? opt_keys : study_keys;
   const char *sec = opt ? "optimizer" : "study";
@@ -241,8 +249,9 @@ static fpm_status route_set(sloader *L, const char *set)
 static fpm_status route_sets(sloader *L)
 {
   int i;
-  if (L->nsets && (!(L->sys_sets = malloc((size_t)L->nsets * sizeof *L->sys_sets)) ||
-                   !(L->prob_sets = malloc((size_t)L->nsets * sizeof *L->prob_sets))))
+  if (L->nsets &&
+      (!(L->sys_sets = malloc((size_t)L->nsets * sizeof *L->sys_sets)) ||
+       !(L->prob_sets = malloc((size_t)L->nsets * sizeof *L->prob_sets))))
     return nomem(L);
   for (i = 0; i < L->nsets; i++) {
     fpm_status st = route_set(L, L->sets[i]);
@@ -370,8 +379,8 @@ static fpm_status load_problem(sloader *L, fpm_study *s)
 {
   fpm_ydoc *doc = NULL;
   fpm_sctx pc;
-  fpm_status st = read_named(L, L->val[K_PROBLEM], "problem", &L->prob_path, &L->prob_text,
-                             &L->prob_len);
+  fpm_status st =
+    read_named(L, L->val[K_PROBLEM], "problem", &L->prob_path, &L->prob_text, &L->prob_len);
   if (st || (st = parse_doc(L, L->prob_text, L->prob_len, L->prob_path, 1, &doc))) return st;
   pc.err = L->c.err;
   pc.file = L->prob_path;
@@ -381,8 +390,7 @@ static fpm_status load_problem(sloader *L, fpm_study *s)
              fpm_yescape(L->prob_sets[i], strlen(L->prob_sets[i]), 120, e, sizeof e));
     if ((st = fpm_problem_set(&pc, &L->docs, doc->root, L->prob_sets[i], label))) return st;
   }
-  return fpm_problem_parse(&pc, doc->root, fpm_config_params(s->system), L->sys_path,
-                           &s->problem);
+  return fpm_problem_parse(&pc, doc->root, fpm_config_params(s->system), L->sys_path, &s->problem);
 }
 
 /* ---- robust studies ---------------------------------------------------- */
@@ -395,8 +403,10 @@ static fpm_status get_robust(const sloader *L, fpm_study *s)
   s->ks_rho = FPM_KS_RHO_DEFAULT;
   for (int id = K_AGGREGATE; id <= K_KS_RHO; id++)
     if (L->val[id] && !s->ncases)
-      return fpm_sc_error(&L->c, L->val[id], "study.%s: the study has no scenarios: and no "
-                          "scatter: to aggregate over", study_keys[id]);
+      return fpm_sc_error(&L->c, L->val[id],
+                          "study.%s: the study has no scenarios: and no "
+                          "scatter: to aggregate over",
+                          study_keys[id]);
   const fpm_ynode *a = L->val[K_AGGREGATE];
   if (a && (a->kind != FPM_YSCALAR || fpm_aggregate_parse(a->text, &s->aggregate) != FPM_OK))
     return fpm_sc_expected(&L->c, a, "study.aggregate",
@@ -431,9 +441,12 @@ static fpm_status load_start(sloader *L, fpm_study *s)
     fpm_study_var *x = &s->problem.var[k];
     double val = fpm_design_get(fpm_config_params(cfg), (fpm_design_id)x->design);
     if (val < x->lower || val > x->upper)
-      st = fpm_sc_error(&L->c, v, "study.start: '%s' has %s = %g, outside the variable's bounds "
-                        "[%g, %g]", fpm_yescape(path, strlen(path), FPM_YNAME_MAX, e, sizeof e),
-                        fpm_design_info_of((fpm_design_id)x->design)->name, val, x->lower, x->upper);
+      st =
+        fpm_sc_error(&L->c, v,
+                     "study.start: '%s' has %s = %g, outside the variable's bounds "
+                     "[%g, %g]",
+                     fpm_yescape(path, strlen(path), FPM_YNAME_MAX, e, sizeof e),
+                     fpm_design_info_of((fpm_design_id)x->design)->name, val, x->lower, x->upper);
     x->has_initial = 1;
     x->initial = val;
   }
@@ -492,8 +505,8 @@ static fpm_status make_source(const sloader *L, fpm_study *s)
 
 /* ---- the study object -------------------------------------------------- */
 
-static fpm_status check_args(const char *path, const char *const *sets, int nsets,
-                             fpm_study **out, fpm_error *err)
+static fpm_status check_args(const char *path, const char *const *sets, int nsets, fpm_study **out,
+                             fpm_error *err)
 {
   int i;
   if (out) *out = NULL;
@@ -527,15 +540,14 @@ static fpm_status build(sloader *L, fpm_study *s)
   fpm_status st;
   if ((st = read_study(L)) || (st = route_sets(L)) || (st = get_name(L, s)) ||
       (st = get_file(L, K_SYSTEM)) || (st = get_file(L, K_PROBLEM)) ||
-      (st = get_optimizer(L, &s->opt)) || (st = load_system(L, s)) ||
-      (st = load_problem(L, s)) || (st = load_start(L, s)) || (st = load_cases(L, s)) ||
-      (st = get_robust(L, s)))
+      (st = get_optimizer(L, &s->opt)) || (st = load_system(L, s)) || (st = load_problem(L, s)) ||
+      (st = load_start(L, s)) || (st = load_cases(L, s)) || (st = get_robust(L, s)))
     return st;
   return make_source(L, s);
 }
 
-fpm_status fpm_study_load(const char *path, const char *const *sets, int nsets,
-                          fpm_study **out, fpm_error *err)
+fpm_status fpm_study_load(const char *path, const char *const *sets, int nsets, fpm_study **out,
+                          fpm_error *err)
 {
   sloader L;
   fpm_study *s;
@@ -569,27 +581,57 @@ void fpm_study_free(fpm_study *s)
   free(s);
 }
 
-const char *fpm_study_name(const fpm_study *s) { return s->name; }
+const char *fpm_study_name(const fpm_study *s)
+{
+  return s->name;
+}
 
-const fpm_config *fpm_study_system(const fpm_study *s) { return s->system; }
+const fpm_config *fpm_study_system(const fpm_study *s)
+{
+  return s->system;
+}
 
-const fpm_problem_def *fpm_study_problem(const fpm_study *s) { return &s->problem; }
+const fpm_problem_def *fpm_study_problem(const fpm_study *s)
+{
+  return &s->problem;
+}
 
-const fpm_opt_settings *fpm_study_optimizer(const fpm_study *s) { return &s->opt; }
+const fpm_opt_settings *fpm_study_optimizer(const fpm_study *s)
+{
+  return &s->opt;
+}
 
-const char *fpm_study_source_text(const fpm_study *s) { return s->source; }
+const char *fpm_study_source_text(const fpm_study *s)
+{
+  return s->source;
+}
 
-int fpm_study_ncases(const fpm_study *s) { return s->ncases; }
+int fpm_study_ncases(const fpm_study *s)
+{
+  return s->ncases;
+}
 
-const fpm_study_case *fpm_study_case_at(const fpm_study *s, int k) { return &s->cases[k]; }
+const fpm_study_case *fpm_study_case_at(const fpm_study *s, int k)
+{
+  return &s->cases[k];
+}
 
-fpm_aggregate fpm_study_aggregate(const fpm_study *s) { return s->aggregate; }
+fpm_aggregate fpm_study_aggregate(const fpm_study *s)
+{
+  return s->aggregate;
+}
 
-double fpm_study_ks_rho(const fpm_study *s) { return s->ks_rho; }
+double fpm_study_ks_rho(const fpm_study *s)
+{
+  return s->ks_rho;
+}
 
 static const char *const aggregate_names[] = {[FPM_AGG_WORST] = "worst", [FPM_AGG_MEAN] = "mean"};
 
-const char *fpm_aggregate_name(fpm_aggregate a) { return aggregate_names[a]; }
+const char *fpm_aggregate_name(fpm_aggregate a)
+{
+  return aggregate_names[a];
+}
 
 fpm_status fpm_aggregate_parse(const char *text, fpm_aggregate *a)
 {

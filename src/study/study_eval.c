@@ -23,7 +23,7 @@
 /* One case's answers at the last evaluation. */
 typedef struct {
   fpm_design_eval *ev;
-  int m;                    /* its constraints */
+  int m; /* its constraints */
   int status;
   double f, *grad, *c, *cjac;
   fpm_metric metrics[FPM_NMETRICS];
@@ -32,7 +32,7 @@ typedef struct {
 } case_slot;
 
 typedef struct {
-  int s, j;                 /* case, its constraint */
+  int s, j; /* case, its constraint */
   char name[96];
 } row_def;
 
@@ -43,7 +43,7 @@ struct fpm_study_eval {
   row_def *row;
   fpm_aggregate agg;
   double rho;
-  fpm_metric metrics[FPM_NMETRICS];   /* aggregated */
+  fpm_metric metrics[FPM_NMETRICS]; /* aggregated */
   fpm_study_cases_fn runner;
   void *runner_ud;
   fpm_error err;
@@ -81,7 +81,7 @@ static int same_design(const fpm_study_case *a, const fpm_study_case *b, int n)
 {
   const fpm_params *p = &a->params, *q = &b->params;
   return p->link_length == q->link_length && p->modes == q->modes && p->gamma == q->gamma &&
-         !memcmp(a->factor, b->factor, (size_t)n * sizeof *a->factor);
+    !memcmp(a->factor, b->factor, (size_t)n * sizeof *a->factor);
 }
 
 /* 1 if an earlier case has kept row j of case s (static level LEVEL). */
@@ -98,7 +98,8 @@ static int shared(const fpm_study_eval *ev, int s, int level)
 static fpm_status layout_rows(fpm_study_eval *ev, fpm_error *err)
 {
   int total = 0;
-  for (int s = 0; s < ev->ncases; s++) total += ev->cs[s].m;
+  for (int s = 0; s < ev->ncases; s++)
+    total += ev->cs[s].m;
   if (!(ev->row = calloc((size_t)total + 1, sizeof *ev->row))) return nomem(err);
   for (int s = 0; s < ev->ncases; s++) {
     int skip[3] = {0, ev->robust && shared(ev, s, 1), ev->robust && shared(ev, s, 2)};
@@ -165,7 +166,7 @@ void fpm_study_eval_free(fpm_study_eval *ev)
 
 void fpm_study_eval_problem(fpm_study_eval *ev, fpm_opt_problem *p)
 {
-  fpm_design_eval_problem(ev->cs[0].ev, p);   /* variables, bounds, start, scales */
+  fpm_design_eval_problem(ev->cs[0].ev, p); /* variables, bounds, start, scales */
   p->m = ev->m;
   for (int j = 0; j < ev->m; j++) {
     fpm_opt_problem q;
@@ -185,7 +186,8 @@ void fpm_study_eval_case(fpm_study_eval *ev, int s, const double *x, int want_gr
                                   want_grad ? c->cjac : NULL, c->ev);
   c->msg[0] = '\0';
   if (c->status == FPM_EVAL_OK)
-    for (int id = 0; id < FPM_NMETRICS; id++) c->metrics[id] = *fpm_design_eval_metric(c->ev, id);
+    for (int id = 0; id < FPM_NMETRICS; id++)
+      c->metrics[id] = *fpm_design_eval_metric(c->ev, id);
   else
     snprintf(c->msg, sizeof c->msg, "%s", fpm_design_eval_error(c->ev)->msg);
 }
@@ -207,9 +209,12 @@ static double weights(fpm_study_eval *ev)
     return f;
   }
   double top = -INFINITY, sum = 0.0;
-  for (int s = 0; s < S; s++) top = fmax(top, ev->cs[s].f);
-  for (int s = 0; s < S; s++) sum += (ev->cs[s].w = exp(ev->rho * (ev->cs[s].f - top)));
-  for (int s = 0; s < S; s++) ev->cs[s].w /= sum;
+  for (int s = 0; s < S; s++)
+    top = fmax(top, ev->cs[s].f);
+  for (int s = 0; s < S; s++)
+    sum += (ev->cs[s].w = exp(ev->rho * (ev->cs[s].f - top)));
+  for (int s = 0; s < S; s++)
+    ev->cs[s].w /= sum;
   return top + log(sum) / ev->rho;
 }
 
@@ -232,10 +237,11 @@ static void aggregate_metrics(fpm_study_eval *ev)
       M->differentiable &= C->differentiable;
       M->value += w * C->value;
       M->exact_max = fmax(M->exact_max, C->exact_max);
-      for (int k = 0; k < ev->n; k++) M->grad[k] += w * C->grad[k];
+      for (int k = 0; k < ev->n; k++)
+        M->grad[k] += w * C->grad[k];
       if (!C->defined && !M->note[0])
-        snprintf(M->note, sizeof M->note, "case '%.60s': %.180s", fpm_study_case_at(ev->st, s)->name,
-                 C->note);
+        snprintf(M->note, sizeof M->note, "case '%.60s': %.180s",
+                 fpm_study_case_at(ev->st, s)->name, C->note);
     }
   }
 }
@@ -248,7 +254,8 @@ int fpm_study_evaluate(const double *x, double *f, double *grad, double *c, doub
   if (ev->runner)
     ev->runner(ev, x, want, ev->runner_ud);
   else
-    for (int s = 0; s < ev->ncases; s++) fpm_study_eval_case(ev, s, x, want);
+    for (int s = 0; s < ev->ncases; s++)
+      fpm_study_eval_case(ev, s, x, want);
   for (int s = 0; s < ev->ncases; s++)
     if (ev->cs[s].status != FPM_EVAL_OK) {
       if (ev->robust)
@@ -261,44 +268,77 @@ int fpm_study_evaluate(const double *x, double *f, double *grad, double *c, doub
   *f = weights(ev);
   for (int k = 0; grad && k < n; k++) {
     grad[k] = 0.0;
-    for (int s = 0; s < ev->ncases; s++) grad[k] += ev->cs[s].w * ev->cs[s].grad[k];
+    for (int s = 0; s < ev->ncases; s++)
+      grad[k] += ev->cs[s].w * ev->cs[s].grad[k];
   }
   for (int j = 0; j < ev->m; j++) {
     const case_slot *cs = &ev->cs[ev->row[j].s];
     c[j] = cs->c[ev->row[j].j];
-    if (cjac) memcpy(cjac + (size_t)j * n, cs->cjac + (size_t)ev->row[j].j * n, (size_t)n * sizeof *cjac);
+    if (cjac)
+      memcpy(cjac + (size_t)j * n, cs->cjac + (size_t)ev->row[j].j * n, (size_t)n * sizeof *cjac);
   }
   aggregate_metrics(ev);
   return FPM_EVAL_OK;
 }
 
-const fpm_error *fpm_study_eval_error(const fpm_study_eval *ev) { return &ev->err; }
+const fpm_error *fpm_study_eval_error(const fpm_study_eval *ev)
+{
+  return &ev->err;
+}
 
 /* ---- rows, variables, metrics ------------------------------------------ */
 
-int fpm_study_eval_ncons(const fpm_study_eval *ev) { return ev->m; }
-const char *fpm_study_eval_con_name(const fpm_study_eval *ev, int j) { return ev->row[j].name; }
+int fpm_study_eval_ncons(const fpm_study_eval *ev)
+{
+  return ev->m;
+}
+const char *fpm_study_eval_con_name(const fpm_study_eval *ev, int j)
+{
+  return ev->row[j].name;
+}
 
 #define ROW(ev, j) (ev)->cs[(ev)->row[j].s].ev, (ev)->row[j].j
 
-double fpm_study_eval_con_limit(const fpm_study_eval *ev, int j) { return fpm_design_eval_con_limit(ROW(ev, j)); }
-const char *fpm_study_eval_con_key(const fpm_study_eval *ev, int j) { return fpm_design_eval_con_key(ROW(ev, j)); }
-double fpm_study_eval_con_key_value(const fpm_study_eval *ev, int j) { return fpm_design_eval_con_key_value(ROW(ev, j)); }
-double fpm_study_eval_con_dkey(const fpm_study_eval *ev, int j) { return fpm_design_eval_con_dkey(ROW(ev, j)); }
-int fpm_study_eval_con_case(const fpm_study_eval *ev, int j) { return ev->row[j].s; }
+double fpm_study_eval_con_limit(const fpm_study_eval *ev, int j)
+{
+  return fpm_design_eval_con_limit(ROW(ev, j));
+}
+const char *fpm_study_eval_con_key(const fpm_study_eval *ev, int j)
+{
+  return fpm_design_eval_con_key(ROW(ev, j));
+}
+double fpm_study_eval_con_key_value(const fpm_study_eval *ev, int j)
+{
+  return fpm_design_eval_con_key_value(ROW(ev, j));
+}
+double fpm_study_eval_con_dkey(const fpm_study_eval *ev, int j)
+{
+  return fpm_design_eval_con_dkey(ROW(ev, j));
+}
+int fpm_study_eval_con_case(const fpm_study_eval *ev, int j)
+{
+  return ev->row[j].s;
+}
 
 int fpm_study_eval_con_eigenvalue(const fpm_study_eval *ev, int j, double *re, double *im)
 {
   return fpm_design_eval_con_eigenvalue(ROW(ev, j), re, im);
 }
 
-int fpm_study_eval_nvars(const fpm_study_eval *ev) { return ev->n; }
-int fpm_study_eval_var(const fpm_study_eval *ev, int k) { return fpm_design_eval_var(ev->cs[0].ev, k); }
+int fpm_study_eval_nvars(const fpm_study_eval *ev)
+{
+  return ev->n;
+}
+int fpm_study_eval_var(const fpm_study_eval *ev, int k)
+{
+  return fpm_design_eval_var(ev->cs[0].ev, k);
+}
 
 void fpm_study_eval_params(const fpm_study_eval *ev, const double *x, fpm_params *p)
 {
   *p = *fpm_config_params(fpm_study_system(ev->st));
-  for (int k = 0; k < ev->n; k++) fpm_design_set(p, (fpm_design_id)fpm_study_eval_var(ev, k), x[k]);
+  for (int k = 0; k < ev->n; k++)
+    fpm_design_set(p, (fpm_design_id)fpm_study_eval_var(ev, k), x[k]);
 }
 
 const fpm_metric *fpm_study_eval_metric(const fpm_study_eval *ev, fpm_metric_id id)
@@ -308,17 +348,32 @@ const fpm_metric *fpm_study_eval_metric(const fpm_study_eval *ev, fpm_metric_id 
 
 /* ---- the cases --------------------------------------------------------- */
 
-int fpm_study_eval_ncases(const fpm_study_eval *ev) { return ev->ncases; }
-int fpm_study_eval_robust(const fpm_study_eval *ev) { return ev->robust; }
+int fpm_study_eval_ncases(const fpm_study_eval *ev)
+{
+  return ev->ncases;
+}
+int fpm_study_eval_robust(const fpm_study_eval *ev)
+{
+  return ev->robust;
+}
 
 const char *fpm_study_eval_case_name(const fpm_study_eval *ev, int s)
 {
   return ev->robust ? fpm_study_case_at(ev->st, s)->name : fpm_study_name(ev->st);
 }
 
-double fpm_study_eval_case_f(const fpm_study_eval *ev, int s) { return ev->cs[s].f; }
-int fpm_study_eval_case_status(const fpm_study_eval *ev, int s) { return ev->cs[s].status; }
-double fpm_study_eval_case_weight(const fpm_study_eval *ev, int s) { return ev->cs[s].w; }
+double fpm_study_eval_case_f(const fpm_study_eval *ev, int s)
+{
+  return ev->cs[s].f;
+}
+int fpm_study_eval_case_status(const fpm_study_eval *ev, int s)
+{
+  return ev->cs[s].status;
+}
+double fpm_study_eval_case_weight(const fpm_study_eval *ev, int s)
+{
+  return ev->cs[s].w;
+}
 
 const fpm_metric *fpm_study_eval_case_metric(const fpm_study_eval *ev, int s, fpm_metric_id id)
 {
@@ -373,6 +428,7 @@ void fpm_study_eval_case_unpack(fpm_study_eval *ev, int s, const double *b, cons
   memcpy(c->c, b += n, m * sizeof *b);
   memcpy(c->cjac, b += m, m * n * sizeof *b);
   fpm_design_eval_state_unpack(c->ev, b + m * n);
-  for (int id = 0; id < FPM_NMETRICS; id++) c->metrics[id] = *fpm_design_eval_metric(c->ev, id);
+  for (int id = 0; id < FPM_NMETRICS; id++)
+    c->metrics[id] = *fpm_design_eval_metric(c->ev, id);
   snprintf(c->msg, sizeof c->msg, "%s", msg);
 }

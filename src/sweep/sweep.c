@@ -39,7 +39,7 @@
 /* ---- the keys of a sweep file ------------------------------------------- */
 
 enum { K_NAME, K_SYSTEM, K_DESIGN, K_SAMPLES, K_SEED, K_REOPT, K_WARM, K_SEGMENTS, K_N };
-static const char *const sweep_keys[] = {"name", "system", "design", "samples", "seed",
+static const char *const sweep_keys[] = {"name",       "system",     "design",   "samples", "seed",
                                          "reoptimize", "warm_start", "segments", NULL};
 enum { A_KEY, A_VALUES, A_RANGE, A_MATERIALS, A_RIGID, A_N };
 static const char *const axis_keys[] = {"key", "values", "range", "materials", "rigid", NULL};
@@ -54,8 +54,8 @@ typedef struct {
   fpm_yarena docs;
   const fpm_ynode *val[K_N];
   const fpm_ynode *axes;
-  fpm_ynode *root;         /* the sweep file's tree */
-  fpm_ynode *spec;         /* its spec: section (grafted by --set spec.KEY), or NULL */
+  fpm_ynode *root; /* the sweep file's tree */
+  fpm_ynode *spec; /* its spec: section (grafted by --set spec.KEY), or NULL */
 } wloader;
 
 static fpm_status nomem(const wloader *L)
@@ -70,8 +70,8 @@ static char *dup_str(const char *s)
   return d ? memcpy(d, s, n) : NULL;
 }
 
-static fpm_status parse_doc(wloader *L, const char *text, size_t len, const char *name,
-                            int has_pos, fpm_ydoc **out)
+static fpm_status parse_doc(wloader *L, const char *text, size_t len, const char *name, int has_pos,
+                            fpm_ydoc **out)
 {
   return fpm_yarena_parse(&L->docs, text, len, name, has_pos, out, L->c.err);
 }
@@ -87,7 +87,7 @@ static fpm_status sweep_root(wloader *L, const fpm_ynode *root)
   if (!v[0]) return fpm_sc_missing(&L->c, NULL, "sweep", "the sweep section");
   if (!v[1]) return fpm_sc_missing(&L->c, NULL, "axes", "a sequence of axes");
   L->axes = v[1];
-  L->spec = (fpm_ynode *)v[2];   /* the tree is the loader's: --set spec.KEY grafts into it */
+  L->spec = (fpm_ynode *)v[2]; /* the tree is the loader's: --set spec.KEY grafts into it */
   return fpm_sc_fields(&L->c, v[0], "sweep", "sweep", sweep_keys, NULL, L->val);
 }
 
@@ -96,7 +96,7 @@ static fpm_status sweep_root(wloader *L, const fpm_ynode *root)
 static int study_key(const char *set)
 {
   return !strncmp(set, "study.", 6) || !strncmp(set, "optimizer.", 10) ||
-         !strncmp(set, "problem.", 8);
+    !strncmp(set, "problem.", 8);
 }
 
 /* "spec.KEY=VALUE": the value grafted into the spec: section (made if the
@@ -108,15 +108,18 @@ static fpm_status set_spec(wloader *L, const char *set)
   char label[FPM_YESC_LEN];
   fpm_ydoc *doc;
   if (!eq || eq == set + 5)
-    return fpm_error_set(L->c.err, FPM_ERR_CONFIG, -1, 0, "--set '%s': expected spec.KEY=VALUE "
-                         "with KEY METRIC_max or METRIC_min", set);
+    return fpm_error_set(L->c.err, FPM_ERR_CONFIG, -1, 0,
+                         "--set '%s': expected spec.KEY=VALUE "
+                         "with KEY METRIC_max or METRIC_min",
+                         set);
   snprintf(label, sizeof label, "--set '%s'", set);
   fpm_status st = parse_doc(L, eq + 1, strlen(eq + 1), label, 0, &doc);
   if (st) return st;
   if (!L->spec && !(L->spec = fpm_ymap_ensure(L->root, "spec", doc))) return nomem(L);
   /* A spec: that is no mapping is reported as such when it is read. */
-  return L->spec->kind == FPM_YMAP ? fpm_ygraft(L->spec, set + 5, (size_t)(eq - set - 5), doc, L->c.err)
-                                   : FPM_OK;
+  return L->spec->kind == FPM_YMAP
+    ? fpm_ygraft(L->spec, set + 5, (size_t)(eq - set - 5), doc, L->c.err)
+    : FPM_OK;
 }
 
 /* "sweep.KEY=VALUE" overrides the sweep's key, "spec.KEY=VALUE" a key of
@@ -237,9 +240,11 @@ static fpm_status sweep_keys_values(wloader *L)
   sw->warm_start = !no_warm_start;
   sw->seed = (unsigned long)seed;
   if (sw->lhs && !L->val[K_SAMPLES])
-    return fpm_sc_missing(&L->c, NULL, "sweep.samples", "the number of points of the Latin hypercube");
+    return fpm_sc_missing(&L->c, NULL, "sweep.samples",
+                          "the number of points of the Latin hypercube");
   if (!sw->lhs && L->val[K_SAMPLES])
-    return fpm_sc_error(&L->c, L->val[K_SAMPLES], "sweep.samples: only for design: latin_hypercube");
+    return fpm_sc_error(&L->c, L->val[K_SAMPLES],
+                        "sweep.samples: only for design: latin_hypercube");
   if (L->val[K_SEGMENTS] && (st = get_long(L, K_SEGMENTS, 1, FPM_SWEEP_MAX_CASES, &segments)))
     return st;
   sw->segments = (int)segments;
@@ -262,8 +267,8 @@ static fpm_status sweep_keys_values(wloader *L)
 
 /* ---- axes ----------------------------------------------------------------- */
 
-static fpm_status add_case(const wloader *L, fpm_sweep_axis *ax, const char *label,
-                           const char *set, double value)
+static fpm_status add_case(const wloader *L, fpm_sweep_axis *ax, const char *label, const char *set,
+                           double value)
 {
   if (ax->ncases >= FPM_SWEEP_MAX_CASES)
     return fpm_error_set(L->c.err, FPM_ERR_CONFIG, -1, 0, "%s: axis %s: more than %d cases",
@@ -290,8 +295,8 @@ static fpm_status axis_values(const wloader *L, fpm_sweep_axis *ax, const fpm_yn
                               const char *path, int materials)
 {
   if (seq->kind != FPM_YSEQ || seq->n == 0)
-    return fpm_sc_expected(&L->c, seq, path, materials ? "a sequence of material names"
-                                                       : "a sequence of values");
+    return fpm_sc_expected(&L->c, seq, path,
+                           materials ? "a sequence of material names" : "a sequence of values");
   for (size_t i = 0; i < seq->n; i++) {
     const fpm_ynode *v = seq->item[i];
     char set[FPM_YESC_LEN], *end;
@@ -314,7 +319,8 @@ static fpm_status axis_range(const wloader *L, fpm_sweep_axis *ax, const fpm_yno
 {
   const fpm_ynode *v[4];
   char p[FPM_SPATH_LEN];
-  fpm_bound none = {FPM_BD_NONE, 0}, two = {FPM_BD_INCL, 2}, max = {FPM_BD_INCL, FPM_SWEEP_MAX_CASES};
+  fpm_bound none = {FPM_BD_NONE, 0}, two = {FPM_BD_INCL, 2},
+            max = {FPM_BD_INCL, FPM_SWEEP_MAX_CASES};
   long count = 0;
   int log_spacing = 0;
   fpm_status st = fpm_sc_fields(&L->c, map, path, "a range", range_keys, NULL, v);
@@ -377,16 +383,18 @@ static fpm_status one_axis(wloader *L, int a, const fpm_ynode *map)
   int kinds = (v[A_VALUES] != NULL) + (v[A_RANGE] != NULL) + (v[A_MATERIALS] != NULL);
   if (kinds > 1)
     return fpm_sc_error(&L->c, map, "%s: give one of values, range and materials", path);
-  if (!kinds && !v[A_RIGID])
-    return fpm_sc_missing(&L->c, map, path, "values, range or materials");
+  if (!kinds && !v[A_RIGID]) return fpm_sc_missing(&L->c, map, path, "values, range or materials");
   if (v[A_KEY]) {
     const char *dot = fpm_sc_is_word(v[A_KEY]) ? strchr(v[A_KEY]->text, '.') : NULL;
     if (!dot || v[A_KEY]->len >= sizeof ax->key || strchr(v[A_KEY]->text, '='))
-      return fpm_sc_expected(&L->c, v[A_KEY], fpm_sc_path(p, path, "key"), "a config key section.key");
+      return fpm_sc_expected(&L->c, v[A_KEY], fpm_sc_path(p, path, "key"),
+                             "a config key section.key");
     snprintf(ax->key, sizeof ax->key, "%s", v[A_KEY]->text);
     if (study_key(ax->key) && !L->sw->study_path)
-      return fpm_sc_error(&L->c, v[A_KEY], "%s: a study, optimizer or problem key (%s) needs "
-                          "sweep.reoptimize: it changes the study, not the system", p, ax->key);
+      return fpm_sc_error(&L->c, v[A_KEY],
+                          "%s: a study, optimizer or problem key (%s) needs "
+                          "sweep.reoptimize: it changes the study, not the system",
+                          p, ax->key);
     L->sw->study_axes += study_key(ax->key);
   } else if (v[A_MATERIALS]) {
     snprintf(ax->key, sizeof ax->key, "link.material");
@@ -396,16 +404,19 @@ static fpm_status one_axis(wloader *L, int a, const fpm_ynode *map)
     snprintf(ax->key, sizeof ax->key, "model.modes");
   }
   if (v[A_RIGID] && (st = axis_rigid(L, ax, v[A_RIGID], fpm_sc_path(p, path, "rigid")))) return st;
-  ax->rigid = ax->ncases;   /* the rigid case, if any, is the first */
+  ax->rigid = ax->ncases; /* the rigid case, if any, is the first */
   ax->numeric = v[A_VALUES] != NULL;
   if (v[A_VALUES]) st = axis_values(L, ax, v[A_VALUES], fpm_sc_path(p, path, "values"), 0);
   if (v[A_MATERIALS]) st = axis_values(L, ax, v[A_MATERIALS], fpm_sc_path(p, path, "materials"), 1);
   if (v[A_RANGE]) st = axis_range(L, ax, v[A_RANGE], fpm_sc_path(p, path, "range"));
   if (st) return st;
-  if (!ax->ncases) return fpm_sc_error(&L->c, map, "%s: no cases (rigid: false and nothing else)", path);
+  if (!ax->ncases)
+    return fpm_sc_error(&L->c, map, "%s: no cases (rigid: false and nothing else)", path);
   if (L->sw->lhs && (!ax->is_range || v[A_RIGID]))
-    return fpm_sc_error(&L->c, map, "%s: a Latin hypercube samples range axes only (no values, "
-                        "materials or rigid)", path);
+    return fpm_sc_error(&L->c, map,
+                        "%s: a Latin hypercube samples range axes only (no values, "
+                        "materials or rigid)",
+                        path);
   axis_name(L->sw, a);
   return FPM_OK;
 }
@@ -433,19 +444,25 @@ static fpm_status check_segments(const wloader *L)
   const fpm_ynode *v = L->val[K_SEGMENTS];
   if (!v) return FPM_OK;
   if (!sw->study_path || !sw->warm_start)
-    return fpm_sc_error(&L->c, v, "sweep.segments: only for a sweep with reoptimize and "
+    return fpm_sc_error(&L->c, v,
+                        "sweep.segments: only for a sweep with reoptimize and "
                         "warm_start: neighbour (it cuts the chain of warm starts)");
   if (sw->lhs)
-    return fpm_sc_error(&L->c, v, "sweep.segments: a Latin hypercube is not chained (its "
+    return fpm_sc_error(&L->c, v,
+                        "sweep.segments: a Latin hypercube is not chained (its "
                         "samples are not neighbours): nothing to cut");
   const fpm_sweep_axis *ax = &sw->ax[sw->naxes - 1];
   if (!ax->numeric)
-    return fpm_sc_error(&L->c, v, "sweep.segments: the last axis (%s) is categorical (materials "
-                        "or names), so it is not chained: nothing to cut", ax->name);
+    return fpm_sc_error(&L->c, v,
+                        "sweep.segments: the last axis (%s) is categorical (materials "
+                        "or names), so it is not chained: nothing to cut",
+                        ax->name);
   int n = ax->ncases - ax->rigid;
   if (sw->segments > n)
-    return fpm_sc_error(&L->c, v, "sweep.segments: %d segments of the last axis (%s), which has "
-                        "%d numeric cases: give 1 to %d", sw->segments, ax->name, n, n);
+    return fpm_sc_error(&L->c, v,
+                        "sweep.segments: %d segments of the last axis (%s), which has "
+                        "%d numeric cases: give 1 to %d",
+                        sw->segments, ax->name, n, n);
   return FPM_OK;
 }
 
@@ -472,8 +489,10 @@ static void fill_sets(fpm_sweep *sw)
 {
   for (int k = 0; k < sw->npoints; k++) {
     int n = 0;
-    for (int i = 0; i < sw->ncfg_sets; i++) sw->pt[k].all[n++] = sw->cfg_sets[i];
-    for (int a = 0; a < sw->naxes; a++) sw->pt[k].all[n++] = sw->pt[k].set[a];
+    for (int i = 0; i < sw->ncfg_sets; i++)
+      sw->pt[k].all[n++] = sw->cfg_sets[i];
+    for (int a = 0; a < sw->naxes; a++)
+      sw->pt[k].all[n++] = sw->pt[k].set[a];
   }
 }
 
@@ -509,7 +528,7 @@ static fpm_status lhs_points(wloader *L)
   fpm_status st = perm ? alloc_points(L, n) : nomem(L);
   for (int a = 0; st == FPM_OK && a < sw->naxes; a++) {
     fpm_sweep_axis *ax = &sw->ax[a];
-    fpm_random_permutation(&s, perm, n);   /* the same stream on every machine */
+    fpm_random_permutation(&s, perm, n); /* the same stream on every machine */
     for (int k = 0; k < n && st == FPM_OK; k++) {
       char num[40], set[160];
       double x = fpm_sweep_range_value(ax, (perm[k] + fpm_random_uniform(&s)) / n);
@@ -558,7 +577,7 @@ static fpm_status check_points(wloader *L)
     if (r > sw->max_modes) sw->max_modes = r;
     sw->pt[k].rigid = r == 0;
     fpm_config_free(cfg);
-    fpm_study *study = NULL;   /* an axis of the study's keys: its values checked too */
+    fpm_study *study = NULL; /* an axis of the study's keys: its values checked too */
     if (sw->study_axes && (st = fpm_sweep_point_study(sw, k, &study, &e)) != FPM_OK)
       return point_error(L, k, st, &e);
     fpm_study_free(study);
@@ -583,8 +602,10 @@ static fpm_status make_source(wloader *L)
     fputs(fpm_config_source_text(cfg), f);
     fpm_config_free(cfg);
   }
-  for (int i = 0; i < sw->ncfg_sets; i++) fprintf(f, "# --set %s\n", sw->cfg_sets[i]);
-  for (int i = 0; i < sw->nstudy_sets; i++) fprintf(f, "# --set %s\n", sw->study_sets[i]);
+  for (int i = 0; i < sw->ncfg_sets; i++)
+    fprintf(f, "# --set %s\n", sw->cfg_sets[i]);
+  for (int i = 0; i < sw->nstudy_sets; i++)
+    fprintf(f, "# --set %s\n", sw->study_sets[i]);
   int bad = ferror(f);
   if (fclose(f) || bad) return nomem(L);
   return FPM_OK;
@@ -664,13 +685,34 @@ double fpm_sweep_range_value(const fpm_sweep_axis *ax, double u)
   return ax->from + u * (ax->to - ax->from);
 }
 
-const char *fpm_sweep_name(const fpm_sweep *sw) { return sw->name; }
-int fpm_sweep_npoints(const fpm_sweep *sw) { return sw->npoints; }
-int fpm_sweep_naxes(const fpm_sweep *sw) { return sw->naxes; }
-const char *fpm_sweep_axis_name(const fpm_sweep *sw, int a) { return sw->ax[a].name; }
-const char *fpm_sweep_point_label(const fpm_sweep *sw, int k, int a) { return sw->pt[k].label[a]; }
-double fpm_sweep_point_value(const fpm_sweep *sw, int k, int a) { return sw->pt[k].value[a]; }
-const char *fpm_sweep_source_text(const fpm_sweep *sw) { return sw->source; }
+const char *fpm_sweep_name(const fpm_sweep *sw)
+{
+  return sw->name;
+}
+int fpm_sweep_npoints(const fpm_sweep *sw)
+{
+  return sw->npoints;
+}
+int fpm_sweep_naxes(const fpm_sweep *sw)
+{
+  return sw->naxes;
+}
+const char *fpm_sweep_axis_name(const fpm_sweep *sw, int a)
+{
+  return sw->ax[a].name;
+}
+const char *fpm_sweep_point_label(const fpm_sweep *sw, int k, int a)
+{
+  return sw->pt[k].label[a];
+}
+double fpm_sweep_point_value(const fpm_sweep *sw, int k, int a)
+{
+  return sw->pt[k].value[a];
+}
+const char *fpm_sweep_source_text(const fpm_sweep *sw)
+{
+  return sw->source;
+}
 
 int fpm_sweep_point_sets(const fpm_sweep *sw, int k, const char *const **sets)
 {
@@ -685,7 +727,7 @@ fpm_status fpm_sweep_point_config(const fpm_sweep *sw, int k, fpm_config **out, 
   const char **sets = malloc(((size_t)n + 1) * sizeof *sets);
   if (!sets) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   for (int i = 0; i < n; i++)
-    if (!study_key(all[i])) sets[m++] = all[i];   /* the study's keys are not the system's */
+    if (!study_key(all[i])) sets[m++] = all[i]; /* the study's keys are not the system's */
   fpm_status st = fpm_config_load(sw->system_path, sets, m, out, err);
   free(sets);
   return st;

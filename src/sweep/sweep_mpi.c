@@ -32,11 +32,14 @@ enum { TAG_REQUEST = 1, TAG_UNIT = 2, TAG_ROW = 3, TAG_DONE = 4 };
 typedef struct {
   fpm_sweep_ctx *x;
   fpm_mpi_dispatch *d;
-  int *left;            /* per unit: rows still to come from another rank */
-  int open;             /* units handed to other ranks and not yet done */
+  int *left; /* per unit: rows still to come from another rank */
+  int open;  /* units handed to other ranks and not yet done */
 } master;
 
-static int stopping(const master *M) { return M->x->o->interrupt && *M->x->o->interrupt; }
+static int stopping(const master *M)
+{
+  return M->x->o->interrupt && *M->x->o->interrupt;
+}
 
 /* The dispatcher's answer (under its lock): the largest unit left. */
 static int next_unit(void *ud)
@@ -79,12 +82,16 @@ static int service_some(master *M)
 {
   MPI_Status s;
   int n = fpm_mpi_dispatch_service(M->d);
-  for (; fpm_mpi_poll(MPI_ANY_SOURCE, TAG_ROW, &s) || fpm_mpi_poll(MPI_ANY_SOURCE, TAG_DONE, &s); n++)
+  for (; fpm_mpi_poll(MPI_ANY_SOURCE, TAG_ROW, &s) || fpm_mpi_poll(MPI_ANY_SOURCE, TAG_DONE, &s);
+       n++)
     handle(M, &s);
   return n > 0;
 }
 
-static void service(void *ud) { service_some(ud); }
+static void service(void *ud)
+{
+  service_some(ud);
+}
 
 /* Units out on other ranks, or ranks not yet told to stop. */
 static int pending(master *M)
@@ -118,8 +125,10 @@ static void run_master(master *M)
   }
   /* Then the rows still on their way, until every rank was told to stop. */
   for (long ns = 0; pending(M);)
-    if (service_some(M)) ns = 0;
-    else fpm_mpi_nap(&ns);
+    if (service_some(M))
+      ns = 0;
+    else
+      fpm_mpi_nap(&ns);
   fpm_mpi_dispatch_finish(M->d);
   M->d = NULL;
 }
@@ -142,8 +151,9 @@ static int run_worker(fpm_sweep_ctx *x)
   fpm_sweep_hooks h = {NULL, send_row, NULL, NULL};
   int computed = 0;
   for (int u; (u = ask()) >= 0;) {
-    int v[2] = {u, fpm_sweep_eval_unit(x->sw, &x->plan, u, x->o->outdir, &x->c, x->rows, &h,
-                                       x->o->interrupt)};
+    int v[2] = {
+      u,
+      fpm_sweep_eval_unit(x->sw, &x->plan, u, x->o->outdir, &x->c, x->rows, &h, x->o->interrupt)};
     MPI_Send(v, 2, MPI_INT, 0, TAG_DONE, MPI_COMM_WORLD);
     computed += v[1];
   }

@@ -25,11 +25,11 @@ typedef struct {
 } fpm_sweep_columns_t;
 
 typedef struct {
-  int k;                             /* the point (0-based) */
-  int done;                          /* evaluated (an interrupted sweep has gaps) */
+  int k;    /* the point (0-based) */
+  int done; /* evaluated (an interrupted sweep has gaps) */
   int failed;
-  double v[FPM_SWEEP_MAX_COLS];      /* NaN: undefined */
-  double x[FPM_OPT_MAX_VARS];        /* the re-optimized variables (warm start) */
+  double v[FPM_SWEEP_MAX_COLS]; /* NaN: undefined */
+  double x[FPM_OPT_MAX_VARS];   /* the re-optimized variables (warm start) */
   double wall_s;
   char solver[96];
   char msg[FPM_ERRMSG_LEN];
@@ -47,8 +47,8 @@ void fpm_sweep_columns(const fpm_sweep *sw, const fpm_problem_def *pb, fpm_sweep
  * re-optimization warm-started from the previous point of its unit. */
 typedef struct {
   int first, count;
-  int kinds[FPM_SWEEP_KINDS];  /* its points of each kind */
-  int cls;                     /* its class: the units with the same kinds */
+  int kinds[FPM_SWEEP_KINDS]; /* its points of each kind */
+  int cls;                    /* its class: the units with the same kinds */
 } fpm_sweep_unit;
 
 typedef struct {
@@ -58,12 +58,12 @@ typedef struct {
 } fpm_sweep_class;
 
 typedef struct {
-  int chained;          /* warm starts chain along the last axis */
-  int segments;         /* K: the runs each chain is cut into (0: not chained) */
-  int segments_given;   /* 1: sweep.segments; 0: the default for the ranks */
+  int chained;        /* warm starts chain along the last axis */
+  int segments;       /* K: the runs each chain is cut into (0: not chained) */
+  int segments_given; /* 1: sweep.segments; 0: the default for the ranks */
   int nunits;
   fpm_sweep_unit *unit;
-  int *unit_of;         /* the unit of each point */
+  int *unit_of; /* the unit of each point */
   int nclasses;
   fpm_sweep_class *cls;
   int *order;
@@ -115,8 +115,8 @@ void fpm_sweep_eval_point(const fpm_sweep *sw, int k, const char *outdir, const 
 /* Evaluate unit u into rows[first … first + count − 1], in order; stops
  * before a point when *stop.  Returns the points evaluated. */
 int fpm_sweep_eval_unit(const fpm_sweep *sw, const fpm_sweep_plan *p, int u, const char *outdir,
-                        const fpm_sweep_columns_t *c, fpm_sweep_row *rows,
-                        const fpm_sweep_hooks *h, volatile sig_atomic_t *stop);
+                        const fpm_sweep_columns_t *c, fpm_sweep_row *rows, const fpm_sweep_hooks *h,
+                        volatile sig_atomic_t *stop);
 
 /* The columns of the sweep (loading its study, if any, for the names of the
  * variables). */
@@ -143,13 +143,13 @@ typedef struct {
   fpm_sweep_plan plan;
   fpm_sweep_columns_t c;
   fpm_sweep_row *rows;
-  fpm_recorder *rec;      /* rank 0: sweep.db */
-  fpm_sweep_costs costs;  /* measured per kind of point */
+  fpm_recorder *rec;     /* rank 0: sweep.db */
+  fpm_sweep_costs costs; /* measured per kind of point */
   fpm_sweep_ckpt ck;
   double t0;
-  double own_s;           /* the points' own times: evaluated here */
-  double all_s;           /*   … and on every rank */
-  fpm_status st;          /* the first recording failure */
+  double own_s;  /* the points' own times: evaluated here */
+  double all_s;  /*   … and on every rank */
+  fpm_status st; /* the first recording failure */
   fpm_error *err;
 } fpm_sweep_ctx;
 

@@ -30,7 +30,6 @@
 #include "sweep_impl.h"
 #include "sweep_point.h"
 
-
 /* ---- the columns ------------------------------------------------------------ */
 
 /* Metric columns: the metrics with Eq. (34) margins up to the largest r of
@@ -62,7 +61,8 @@ void fpm_sweep_columns(const fpm_sweep *sw, const fpm_problem_def *pb, fpm_sweep
   c->nvars = 0;
   if (!pb) return;
   static const char *const head[] = {"objective", "feasible", "evaluations"};
-  for (int i = 0; i < 3; i++) c->name[c->n++] = head[i];
+  for (int i = 0; i < 3; i++)
+    c->name[c->n++] = head[i];
   c->nvars = pb->nvars;
   for (int k = 0; k < pb->nvars; k++) {
     int w = snprintf(c->buf + used, sizeof c->buf - used, "opt.%s",
@@ -76,7 +76,8 @@ void fpm_sweep_columns(const fpm_sweep *sw, const fpm_problem_def *pb, fpm_sweep
 /* ---- one point ---------------------------------------------------------------- */
 
 /* Simulate the config CFG and fill the metric columns at V. */
-static fpm_status simulate_into(const fpm_sweep *sw, const fpm_config *cfg, double *v, fpm_error *err)
+static fpm_status simulate_into(const fpm_sweep *sw, const fpm_config *cfg, double *v,
+                                fpm_error *err)
 {
   fpm_model *m = NULL;
   fpm_sim *s = NULL;
@@ -104,10 +105,16 @@ static fpm_status simulate_into(const fpm_sweep *sw, const fpm_config *cfg, doub
 }
 
 /* Where point K's study goes, below the sweep's folder. */
-static void point_dir(int k, char buf[32]) { snprintf(buf, 32, "points/%04d", k + 1); }
+static void point_dir(int k, char buf[32])
+{
+  snprintf(buf, 32, "points/%04d", k + 1);
+}
 
 /* The --set that puts the sweep's system under its study (caller frees). */
-static char *system_set(const fpm_sweep *sw) { return fpm_path_printf("study.system=%s", sw->system_path); }
+static char *system_set(const fpm_sweep *sw)
+{
+  return fpm_path_printf("study.system=%s", sw->system_path);
+}
 
 /* Re-optimize the sweep's study at point K into DIR/points/NNNN and fill
  * the optimization columns from the optimum simulated again. */
@@ -131,9 +138,14 @@ static fpm_status reoptimize(const fpm_sweep *sw, int k, const char *outdir, con
   fpm_study_outcome out;
   fpm_status s = fpm_study_load(sw->study_path, sets, ns, &st, err);
   if (s == FPM_OK) {
-    fpm_study_run_opts o = {.outdir = dir, .study_path = sw->study_path, .sets = sets,
-                            .nsets = ns, .x0 = x0, .ranks = 1,
-                            .tick = h ? h->tick : NULL, .tick_ud = h ? h->ud : NULL};
+    fpm_study_run_opts o = {.outdir = dir,
+                            .study_path = sw->study_path,
+                            .sets = sets,
+                            .nsets = ns,
+                            .x0 = x0,
+                            .ranks = 1,
+                            .tick = h ? h->tick : NULL,
+                            .tick_ud = h ? h->ud : NULL};
     s = fpm_study_run(st, &o, &out, err);
   }
   double *v = row->v + c->nplain;
@@ -147,7 +159,8 @@ static fpm_status reoptimize(const fpm_sweep *sw, int k, const char *outdir, con
     if (s == FPM_OK) {
       const fpm_problem_def *pb = fpm_study_problem(st);
       for (int i = 0; i < pb->nvars; i++)
-        v[3 + i] = row->x[i] = fpm_design_get(fpm_config_params(cfg), (fpm_design_id)pb->var[i].design);
+        v[3 + i] = row->x[i] =
+          fpm_design_get(fpm_config_params(cfg), (fpm_design_id)pb->var[i].design);
       s = simulate_into(sw, cfg, v + 3 + pb->nvars, err);
       fpm_config_free(cfg);
     }
@@ -172,7 +185,8 @@ void fpm_sweep_eval_point(const fpm_sweep *sw, int k, const char *outdir, const 
   double t0 = fpm_clock_monotonic();
   memset(&row, 0, sizeof row);
   row.k = k;
-  for (int i = 0; i < c->n; i++) row.v[i] = NAN;
+  for (int i = 0; i < c->n; i++)
+    row.v[i] = NAN;
   fpm_status s = fpm_sweep_point_config(sw, k, &cfg, &e);
   if (s == FPM_OK) s = simulate_into(sw, cfg, row.v, &e);
   fpm_config_free(cfg);
@@ -201,7 +215,8 @@ static void write_csv(FILE *f, const fpm_sweep *sw, const fpm_sweep_columns_t *c
     fpm_csv_put_field(f, sw->ax[a].name);
   }
   fputs(",status", f);
-  for (int i = 0; i < c->n; i++) fprintf(f, ",%s", c->name[i]);
+  for (int i = 0; i < c->n; i++)
+    fprintf(f, ",%s", c->name[i]);
   fputs(c->nplain < c->n ? ",solver,message\n" : ",message\n", f);
   for (int r = 0; r < n; r++) {
     const fpm_sweep_row *row = &rows[r];
@@ -241,7 +256,8 @@ static cJSON *points_json(const fpm_sweep *sw)
     cJSON_AddNumberToObject(p, "point", k + 1);
     for (int a = 0; a < sw->naxes; a++)
       cJSON_AddItemToArray(labels, cJSON_CreateString(fpm_sweep_point_label(sw, k, a)));
-    for (int i = 0; i < np; i++) cJSON_AddItemToArray(sets, cJSON_CreateString(ps[i]));
+    for (int i = 0; i < np; i++)
+      cJSON_AddItemToArray(sets, cJSON_CreateString(ps[i]));
     if (sw->study_path) {
       point_dir(k, dir);
       cJSON_AddStringToObject(p, "dir", dir); /* relative to the sweep's folder */
@@ -258,14 +274,18 @@ static void start_text(const fpm_sweep *sw, const fpm_sweep_plan *p, char *buf, 
   if (!sw->warm_start)
     snprintf(buf, size, "every point from the study's own start (warm_start: none)");
   else if (sw->lhs)
-    snprintf(buf, size, "every point from the study's own start (the samples of a Latin "
-                        "hypercube are not neighbours)");
+    snprintf(buf, size,
+             "every point from the study's own start (the samples of a Latin "
+             "hypercube are not neighbours)");
   else if (!p->chained)
-    snprintf(buf, size, "every point from the study's own start (the last axis, %s, is "
-                        "categorical)", ax->name);
+    snprintf(buf, size,
+             "every point from the study's own start (the last axis, %s, is "
+             "categorical)",
+             ax->name);
   else
-    snprintf(buf, size, "along %s, cut into %d segment%s: the first point of each from the "
-                        "study's own start, every other from the previous point's optimum%s",
+    snprintf(buf, size,
+             "along %s, cut into %d segment%s: the first point of each from the "
+             "study's own start, every other from the previous point's optimum%s",
              ax->name, p->segments, p->segments > 1 ? "s" : "",
              ax->rigid ? "; the rigid case from the study's own start" : "");
 }
@@ -309,7 +329,8 @@ static cJSON *sweep_json(const fpm_sweep_ctx *x, const fpm_sweep_outcome *out)
   cJSON_AddNumberToObject(st, "failed", out->failed);
   cJSON_AddBoolToObject(st, "interrupted", out->interrupted);
   cJSON *cols = cJSON_AddArrayToObject(j, "metric_columns");
-  for (int i = 0; i < c->n; i++) cJSON_AddItemToArray(cols, cJSON_CreateString(c->name[i]));
+  for (int i = 0; i < c->n; i++)
+    cJSON_AddItemToArray(cols, cJSON_CreateString(c->name[i]));
   cJSON_AddItemToObject(j, "points", points_json(sw));
   cJSON_AddStringToObject(j, "source", sw->source);
   return j;
@@ -352,11 +373,23 @@ static fpm_status record_row(const fpm_sweep_ctx *x, const fpm_sweep_row *row, f
   const fpm_sweep *sw = x->sw;
   const fpm_sweep_columns_t *c = &x->c;
   double v[FPM_SWEEP_MAX_AXES];
-  for (int a = 0; a < sw->naxes; a++) v[a] = sw->pt[row->k].value[a];
+  for (int a = 0; a < sw->naxes; a++)
+    v[a] = sw->pt[row->k].value[a];
   /* f: the objective of a re-optimized point, else the settling time. */
   double f = c->nplain < c->n ? row->v[c->nplain] : row->v[FPM_M_SETTLING_TIME];
-  fpm_case cs = {row->k + 1, sw->naxes, c->n, v, f, row->v, NULL, NULL, 0.0, row->wall_s,
-                 row->failed ? FPM_EVAL_FAILED : FPM_EVAL_OK, row->failed ? row->msg : NULL, NULL};
+  fpm_case cs = {row->k + 1,
+                 sw->naxes,
+                 c->n,
+                 v,
+                 f,
+                 row->v,
+                 NULL,
+                 NULL,
+                 0.0,
+                 row->wall_s,
+                 row->failed ? FPM_EVAL_FAILED : FPM_EVAL_OK,
+                 row->failed ? row->msg : NULL,
+                 NULL};
   return fpm_recorder_store(x->rec, &cs, err);
 }
 
@@ -372,7 +405,8 @@ static fpm_status record_meta(const fpm_sweep_ctx *x, fpm_error *err)
   char when[32];
   fpm_clock_utc(time(NULL), FPM_CLOCK_ISO, when, sizeof when);
   cJSON *cols = cJSON_CreateArray();
-  for (int i = 0; i < x->c.n; i++) cJSON_AddItemToArray(cols, cJSON_CreateString(x->c.name[i]));
+  for (int i = 0; i < x->c.n; i++)
+    cJSON_AddItemToArray(cols, cJSON_CreateString(x->c.name[i]));
   char *ctext = cJSON_PrintUnformatted(cols);
   cJSON_Delete(cols);
   fpm_recorder *rec = x->rec;
@@ -387,7 +421,8 @@ static fpm_status record_meta(const fpm_sweep_ctx *x, fpm_error *err)
   /* The segments a serial re-run needs (--set sweep.segments=K) to give
    * these bytes again. */
   if (s == FPM_OK && x->plan.chained) s = set_meta_num(rec, "segments", x->plan.segments, err);
-  if (s == FPM_OK && x->o->startup_s > 0) s = set_meta_num(rec, "mpi_startup_s", x->o->startup_s, err);
+  if (s == FPM_OK && x->o->startup_s > 0)
+    s = set_meta_num(rec, "mpi_startup_s", x->o->startup_s, err);
   free(ctext);
   return s;
 }
@@ -411,8 +446,10 @@ static void small_note(const fpm_sweep_ctx *x, char *buf, size_t size)
   if (o->ranks <= 1 || done == 0) return;
   double work = x->all_s / done * x->sw->npoints;
   if (work * (1.0 - 1.0 / o->ranks) < o->startup_s)
-    snprintf(buf, size, " | too small to gain from %d ranks: about %.1f s of work, %.2f s of "
-             "MPI start-up", o->ranks, work, o->startup_s);
+    snprintf(buf, size,
+             " | too small to gain from %d ranks: about %.1f s of work, %.2f s of "
+             "MPI start-up",
+             o->ranks, work, o->startup_s);
 }
 
 static void progress(const fpm_sweep_ctx *x)
@@ -423,7 +460,8 @@ static void progress(const fpm_sweep_ctx *x)
   char note[160];
   double el = fpm_clock_monotonic() - x->t0, left = done ? el / done * (n - done) : NAN;
   small_note(x, note, sizeof note);
-  fprintf(o->progress, "%sflexpm sweep %s: point %d/%d (%d failed) | %.1f s | about %.0f s left%s%s",
+  fprintf(o->progress,
+          "%sflexpm sweep %s: point %d/%d (%d failed) | %.1f s | about %.0f s left%s%s",
           o->progress_tty ? "\r" : "", x->sw->name, done, n, x->out->failed, el, left, note,
           o->progress_tty ? "   " : "\n");
   fflush(o->progress);
@@ -467,7 +505,8 @@ static fpm_status open_db(fpm_sweep_ctx *x, fpm_error *err)
     s = fpm_error_set(err, FPM_ERR_IO, -1, 0,
                       "'%s' holds a sweep already (its sweep.db exists): a sweep is not "
                       "continued; run it into another -o, or remove that directory to run it "
-                      "again", outdir);
+                      "again",
+                      outdir);
   if (s == FPM_OK) s = fpm_recorder_open(dbpath, 0, x->sw->naxes, x->c.n, &x->rec, err);
   if (s == FPM_OK) s = record_meta(x, err);
   free(dbpath);
@@ -511,7 +550,7 @@ static void checkpoint(fpm_sweep_ctx *x)
   double now = fpm_clock_monotonic();
   if (x->out->points >= x->sw->npoints || now - x->ck.last < fmax(0.5, 10.0 * x->ck.cost)) return;
   fpm_sweep_outcome part = *x->out;
-  fpm_error e;   /* best effort: the final write reports what fails */
+  fpm_error e; /* best effort: the final write reports what fails */
   part.interrupted = 1;
   write_outputs(x, &part, &e);
   x->ck.last = fpm_clock_monotonic();
@@ -536,7 +575,7 @@ fpm_status fpm_sweep_finish(fpm_sweep_ctx *x)
   const fpm_sweep_run_opts *o = x->o;
   fpm_sweep_outcome *out = x->out;
   char when[32], note[160];
-  fpm_error e2;   /* best effort: sweep.csv and sweep.json are what counts */
+  fpm_error e2; /* best effort: sweep.csv and sweep.json are what counts */
   if (o->progress && o->progress_tty) fputc('\n', o->progress);
   out->interrupted = out->points < x->sw->npoints;
   out->wall_s = fpm_clock_monotonic() - x->t0;
@@ -553,8 +592,8 @@ fpm_status fpm_sweep_finish(fpm_sweep_ctx *x)
 }
 
 int fpm_sweep_eval_unit(const fpm_sweep *sw, const fpm_sweep_plan *p, int u, const char *outdir,
-                        const fpm_sweep_columns_t *c, fpm_sweep_row *rows,
-                        const fpm_sweep_hooks *h, volatile sig_atomic_t *stop)
+                        const fpm_sweep_columns_t *c, fpm_sweep_row *rows, const fpm_sweep_hooks *h,
+                        volatile sig_atomic_t *stop)
 {
   int first = p->unit[u].first, count = p->unit[u].count, n = 0;
   for (int k = first; k < first + count; k++, n++) {
@@ -568,7 +607,10 @@ int fpm_sweep_eval_unit(const fpm_sweep *sw, const fpm_sweep_plan *p, int u, con
   return n;
 }
 
-static void after_point(fpm_sweep_row *row, void *ud) { fpm_sweep_take_row(ud, row, 1); }
+static void after_point(fpm_sweep_row *row, void *ud)
+{
+  fpm_sweep_take_row(ud, row, 1);
+}
 
 fpm_status fpm_sweep_run(const fpm_sweep *sw, const fpm_sweep_run_opts *o, fpm_sweep_outcome *out,
                          fpm_error *err)

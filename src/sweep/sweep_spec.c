@@ -83,9 +83,10 @@ static fpm_status unknown_key(const fpm_sctx *c, const fpm_ynode *k, int nmetric
   if (k->kind != FPM_YSCALAR)
     return fpm_sc_error(c, k, "spec: expected a key METRIC_max or METRIC_min, got %s",
                         fpm_ydescribe(k, got, sizeof got));
-  return fpm_sc_error(c, k, "spec.%s: unknown key (a spec key is METRIC_max or METRIC_min with "
-                      "METRIC one of %s)", fpm_yescape(k->text, k->len, FPM_YVALUE_MAX, got,
-                                                       sizeof got), list);
+  return fpm_sc_error(c, k,
+                      "spec.%s: unknown key (a spec key is METRIC_max or METRIC_min with "
+                      "METRIC one of %s)",
+                      fpm_yescape(k->text, k->len, FPM_YVALUE_MAX, got, sizeof got), list);
 }
 
 /* The slot of (metric, upper) in S, or −1. */
@@ -118,13 +119,16 @@ fpm_status fpm_sweep_spec_parse(const fpm_sctx *c, const fpm_ynode *map, int lhs
   const fpm_ynode *seen[FPM_SPEC_MAX] = {0};
   memset(s, 0, sizeof *s);
   if (map->kind == FPM_YMAP && map->n == 0)
-    return fpm_sc_error(c, map, "spec: empty: give at least one METRIC_max or METRIC_min, e.g. "
+    return fpm_sc_error(c, map,
+                        "spec: empty: give at least one METRIC_max or METRIC_min, e.g. "
                         "{settling_time_max: 0.012}");
   if (map->kind != FPM_YMAP)
-    return fpm_sc_expected(c, map, "spec", "a mapping of METRIC_max or METRIC_min to a number, "
+    return fpm_sc_expected(c, map, "spec",
+                           "a mapping of METRIC_max or METRIC_min to a number, "
                            "e.g. {settling_time_max: 0.012}");
   if (!lhs)
-    return fpm_sc_error(c, map, "spec: only for design: latin_hypercube (a yield is the "
+    return fpm_sc_error(c, map,
+                        "spec: only for design: latin_hypercube (a yield is the "
                         "fraction of a random sample that meets the spec)");
   for (size_t i = 0; i + 1 < map->n; i += 2) {
     const fpm_ynode *k = map->item[i];
@@ -166,8 +170,8 @@ static int spec_column(const fpm_sweep_columns_t *c, int metric)
 
 /* One point against the spec: "meets_spec" and the keys it fails into P;
  * each failed key counted in FAILS.  Returns 1 if it meets the spec. */
-static int point_json(const fpm_sweep_spec *s, const int *col, const fpm_sweep_row *row,
-                      int *fails, cJSON *p)
+static int point_json(const fpm_sweep_spec *s, const int *col, const fpm_sweep_row *row, int *fails,
+                      cJSON *p)
 {
   cJSON *out = cJSON_CreateArray();
   int ok = 1;
@@ -190,8 +194,9 @@ static void yield_json(const fpm_sweep_spec *s, int points, int pass, const int 
   cJSON *by = cJSON_CreateObject();
   char key[64];
   int most = -1;
-  cJSON_AddStringToObject(y, "of", reoptimized ? "the re-optimized design of each point (opt.*)"
-                                               : "each point as sampled");
+  cJSON_AddStringToObject(y, "of",
+                          reoptimized ? "the re-optimized design of each point (opt.*)"
+                                      : "each point as sampled");
   cJSON_AddNumberToObject(y, "points", points);
   cJSON_AddNumberToObject(y, "meeting_spec", pass);
   if (points > 0) {

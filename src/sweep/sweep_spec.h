@@ -20,13 +20,13 @@
 #define FPM_SPEC_MAX (2 * FPM_NMETRICS)
 
 typedef struct {
-  int metric;     /* fpm_metric_id */
-  int upper;      /* 1: METRIC_max (value ≤ limit); 0: METRIC_min (value ≥ limit) */
-  double limit;   /* in the metric's SI unit */
+  int metric;   /* fpm_metric_id */
+  int upper;    /* 1: METRIC_max (value ≤ limit); 0: METRIC_min (value ≥ limit) */
+  double limit; /* in the metric's SI unit */
 } fpm_spec_item;
 
 typedef struct {
-  int n;          /* 0: the sweep states no spec */
+  int n; /* 0: the sweep states no spec */
   fpm_spec_item item[FPM_SPEC_MAX];
 } fpm_sweep_spec;
 

@@ -54,7 +54,8 @@ static void add_unit(fpm_sweep_plan *p, int first, int count)
   fpm_sweep_unit *u = &p->unit[p->nunits];
   u->first = first;
   u->count = count;
-  for (int k = first; k < first + count; k++) p->unit_of[k] = p->nunits;
+  for (int k = first; k < first + count; k++)
+    p->unit_of[k] = p->nunits;
   p->nunits++;
 }
 
@@ -94,7 +95,8 @@ void fpm_sweep_costs_add(fpm_sweep_costs *c, const fpm_sweep *sw, const fpm_swee
 double fpm_sweep_unit_cost(const fpm_sweep_plan *p, int u, const fpm_sweep_costs *c)
 {
   double s = 0.0;
-  for (int i = 0; i < FPM_SWEEP_KINDS; i++) s += p->unit[u].kinds[i] * c->sum[i] / c->n[i];
+  for (int i = 0; i < FPM_SWEEP_KINDS; i++)
+    s += p->unit[u].kinds[i] * c->sum[i] / c->n[i];
   return s;
 }
 
@@ -113,9 +115,11 @@ static fpm_status make_classes(const fpm_sweep *sw, fpm_sweep_plan *p, fpm_error
   if (!p->order || !p->cls) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   for (int u = 0; u < p->nunits; u++) {
     fpm_sweep_unit *un = &p->unit[u];
-    for (int k = un->first; k < un->first + un->count; k++) un->kinds[point_kind(sw, p, k)]++;
+    for (int k = un->first; k < un->first + un->count; k++)
+      un->kinds[point_kind(sw, p, k)]++;
     int c = 0;
-    while (c < p->nclasses && !same_kinds(&p->unit[p->cls[c].first_unit], un)) c++;
+    while (c < p->nclasses && !same_kinds(&p->unit[p->cls[c].first_unit], un))
+      c++;
     if (c == p->nclasses) p->cls[p->nclasses++] = (fpm_sweep_class){.first_unit = u};
     un->cls = c;
     p->cls[c].count++;
@@ -141,12 +145,15 @@ fpm_status fpm_sweep_plan_make(const fpm_sweep *sw, int ranks, fpm_sweep_plan *p
   int n = fpm_sweep_chain_length(sw);
   p->chained = n > 0;
   p->segments_given = sw->segments > 0;
-  p->segments = !p->chained ? 0 : sw->segments ? sw->segments : fpm_sweep_default_segments(sw, ranks);
+  p->segments = !p->chained ? 0
+    : sw->segments          ? sw->segments
+                            : fpm_sweep_default_segments(sw, ranks);
   p->unit = calloc((size_t)sw->npoints, sizeof *p->unit);
   p->unit_of = malloc((size_t)sw->npoints * sizeof *p->unit_of);
   if (!p->unit || !p->unit_of) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   if (!p->chained) {
-    for (int k = 0; k < sw->npoints; k++) add_unit(p, k, 1);
+    for (int k = 0; k < sw->npoints; k++)
+      add_unit(p, k, 1);
   } else {
     const fpm_sweep_axis *ax = &sw->ax[sw->naxes - 1];
     int K = p->segments;

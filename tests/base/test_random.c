@@ -41,8 +41,10 @@ static void test_stream(void **state)
     assert_true(u == fpm_random_uniform(&b));
   }
   fpm_random_permutation(&a, perm, 37);
-  for (int i = 0; i < 37; i++) seen[perm[i]]++;
-  for (int i = 0; i < 37; i++) assert_int_equal(seen[i], 1);
+  for (int i = 0; i < 37; i++)
+    seen[perm[i]]++;
+  for (int i = 0; i < 37; i++)
+    assert_int_equal(seen[i], 1);
   /* splitmix64 from 0: its first output, as published */
   uint64_t s = 0;
   assert_true(fpm_random_next(&s) == 0xE220A8397B1DCDAFULL);
@@ -50,6 +52,7 @@ static void test_stream(void **state)
 
 int main(void)
 {
-  const struct CMUnitTest tests[] = {cmocka_unit_test(test_quantile), cmocka_unit_test(test_stream)};
+  const struct CMUnitTest tests[] = {cmocka_unit_test(test_quantile),
+                                     cmocka_unit_test(test_stream)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

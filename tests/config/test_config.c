@@ -16,14 +16,17 @@
 #include <unistd.h>
 
 #include "flexpm/config.h"
-#include "materials.h"   /* src/config, white-box */
+#include "materials.h" /* src/config, white-box */
 
 /* The conversion the config layer promises: YAML degrees * (pi/180). */
 static const double DEG = 3.14159265358979323846 / 180.0;
 
 /* ---- helpers ----------------------------------------------------------- */
 
-static const char *dir_of(void **state) { return (const char *)*state; }
+static const char *dir_of(void **state)
+{
+  return (const char *)*state;
+}
 
 static char *cat3(const char *a, const char *b, const char *c)
 {
@@ -36,8 +39,7 @@ static char *cat3(const char *a, const char *b, const char *c)
   return s;
 }
 
-static fpm_config *load_file(const char *dir, const char *name,
-                             const char *const *sets, int nsets)
+static fpm_config *load_file(const char *dir, const char *name, const char *const *sets, int nsets)
 {
   char *path = cat3(dir, "/", name);
   fpm_config *c = NULL;
@@ -79,29 +81,72 @@ static void write_all(const char *path, const char *text)
 #define SAME(f) assert_memory_equal(&a->f, &b->f, sizeof a->f)
 static void assert_params_equal(const fpm_params *a, const fpm_params *b)
 {
-  SAME(rail_angle); SAME(rail_offset); SAME(rail_stroke); SAME(link_length);
-  SAME(platform_side); SAME(vertex_angle); SAME(slider_mass);
-  SAME(platform_mass); SAME(platform_inertia); SAME(platform_inertia_auto);
+  SAME(rail_angle);
+  SAME(rail_offset);
+  SAME(rail_stroke);
+  SAME(link_length);
+  SAME(platform_side);
+  SAME(vertex_angle);
+  SAME(slider_mass);
+  SAME(platform_mass);
+  SAME(platform_inertia);
+  SAME(platform_inertia_auto);
   assert_string_equal(a->material, b->material);
-  SAME(density); SAME(youngs_modulus); SAME(yield_strength); SAME(width);
+  SAME(density);
+  SAME(youngs_modulus);
+  SAME(yield_strength);
+  SAME(width);
   SAME(thickness);
-  SAME(modes); SAME(kinetic_energy); SAME(gamma); SAME(formulation);
-  SAME(baumgarte); SAME(kp); SAME(kd);
-  SAME(pzt_enabled); SAME(kf); SAME(a1); SAME(a2); SAME(v_max); SAME(saturate);
-  SAME(pzt_youngs_modulus); SAME(d31); SAME(pzt_width); SAME(pzt_thickness);
-  SAME(home_x); SAME(home_y); SAME(home_phi); SAME(stroke); SAME(duration);
-  SAME(direction); SAME(horizon); SAME(rtol); SAME(atol); SAME(output_dt);
-  SAME(max_steps); SAME(settle_band); SAME(eta0);
+  SAME(modes);
+  SAME(kinetic_energy);
+  SAME(gamma);
+  SAME(formulation);
+  SAME(baumgarte);
+  SAME(kp);
+  SAME(kd);
+  SAME(pzt_enabled);
+  SAME(kf);
+  SAME(a1);
+  SAME(a2);
+  SAME(v_max);
+  SAME(saturate);
+  SAME(pzt_youngs_modulus);
+  SAME(d31);
+  SAME(pzt_width);
+  SAME(pzt_thickness);
+  SAME(home_x);
+  SAME(home_y);
+  SAME(home_phi);
+  SAME(stroke);
+  SAME(duration);
+  SAME(direction);
+  SAME(horizon);
+  SAME(rtol);
+  SAME(atol);
+  SAME(output_dt);
+  SAME(max_steps);
+  SAME(settle_band);
+  SAME(eta0);
   /* docs/servo.md §6 */
-  SAME(ki); SAME(tau_f); SAME(force_max); SAME(force_unlimited); SAME(loop_delay);
-  SAME(pade_order); SAME(tau_a); SAME(sample_rate); SAME(friction_coulomb);
-  SAME(friction_viscous); SAME(friction_velocity); SAME(slider_disturbance); SAME(tau_v);
+  SAME(ki);
+  SAME(tau_f);
+  SAME(force_max);
+  SAME(force_unlimited);
+  SAME(loop_delay);
+  SAME(pade_order);
+  SAME(tau_a);
+  SAME(sample_rate);
+  SAME(friction_coulomb);
+  SAME(friction_viscous);
+  SAME(friction_velocity);
+  SAME(slider_disturbance);
+  SAME(tau_v);
 }
 #undef SAME
 
 /* Load TEXT (named t.yaml) and expect FPM_ERR_CONFIG with exactly WANT. */
-static void expect_error_sets(const char *text, const char *const *sets,
-                              int nsets, const char *want)
+static void expect_error_sets(const char *text, const char *const *sets, int nsets,
+                              const char *want)
 {
   fpm_config *c = (fpm_config *)1;
   fpm_error e;
@@ -110,7 +155,8 @@ static void expect_error_sets(const char *text, const char *const *sets,
   assert_int_equal(st, FPM_ERR_CONFIG);
   assert_int_equal(e.status, FPM_ERR_CONFIG);
   assert_null(c);
-  for (p = e.msg; *p; p++) assert_true((unsigned char)*p >= 0x20);
+  for (p = e.msg; *p; p++)
+    assert_true((unsigned char)*p >= 0x20);
   assert_string_equal(e.msg, want);
 }
 
@@ -172,7 +218,8 @@ static fpm_material lib_material(const char *name)
   fpm_error e;
   int n, i;
   assert_int_equal(fpm_materials(&list, &n, &e), FPM_OK);
-  for (i = 0; i < n && strcmp(list[i].name, name) != 0; i++) continue;
+  for (i = 0; i < n && strcmp(list[i].name, name) != 0; i++)
+    continue;
   assert_true(i < n);
   m = list[i];
   free(list);
@@ -316,12 +363,17 @@ static void test_source_text(void **state)
   char *paper = read_all(pp), *rigid = read_all(rp);
   char *h1 = cat3("# ---- ", pp, " ----\n"), *h2 = cat3("# ---- ", rp, " ----\n");
   char *want1 = cat3(h1, paper, h2);
-  char *want = cat3(want1, rigid,
-                    "# --set control.kp=5\n# --set pzt.enabled=true\n");
+  char *want = cat3(want1, rigid, "# --set control.kp=5\n# --set pzt.enabled=true\n");
   assert_string_equal(fpm_config_source_text(c), want);
   assert_int_equal(fpm_config_params(c)->kp, 5);
-  free(pp); free(rp); free(paper); free(rigid); free(h1); free(h2);
-  free(want1); free(want);
+  free(pp);
+  free(rp);
+  free(paper);
+  free(rigid);
+  free(h1);
+  free(h2);
+  free(want1);
+  free(want);
   fpm_config_free(c);
 }
 
@@ -353,7 +405,8 @@ static void test_set_overrides(void **state)
     "link.material=steel",                        /* material (and its values) */
     "manipulator.platform_inertia=1.5e-4",        /* number instead of auto */
     "model.modes=6",                              /* integer */
-    "control.kd=1", "control.kd=2",               /* in order: last wins */
+    "control.kd=1",
+    "control.kd=2", /* in order: last wins */
   };
   fpm_config *c = load_file(dir_of(state), "paper.yaml", sets, 10);
   const fpm_params *p = fpm_config_params(c);
@@ -382,8 +435,7 @@ static void test_set_block_sequence(void **state)
 {
   const char *sets[] = {"manipulator.platform_vertex_angles_deg=\n- 1\n- 2\n- 3\n"};
   fpm_config *c = load_file(dir_of(state), "paper.yaml", sets, 1);
-  assert_memory_equal(&fpm_config_params(c)->vertex_angle[2], &(double){3 * DEG},
-                      sizeof(double));
+  assert_memory_equal(&fpm_config_params(c)->vertex_angle[2], &(double){3 * DEG}, sizeof(double));
   fpm_config_free(c);
 }
 
@@ -395,8 +447,9 @@ static void test_set_validated(void **state)
                    "--set 'model.modes=9': model.modes: expected an integer from 0 to 8, got '9'");
   expect_set_error(state, "pzt.enabled=yes",
                    "--set 'pzt.enabled=yes': pzt.enabled: expected true or false, got 'yes'");
-  expect_set_error(state, "model.gamma=Exact",
-                   "--set 'model.gamma=Exact': model.gamma: expected one of: paper, exact, got 'Exact'");
+  expect_set_error(
+    state, "model.gamma=Exact",
+    "--set 'model.gamma=Exact': model.gamma: expected one of: paper, exact, got 'Exact'");
   expect_set_error(state, "manipulator.rail_angles_deg=[1, 2]",
                    "--set 'manipulator.rail_angles_deg=[1, 2]': manipulator.rail_angles_deg: "
                    "expected a sequence of 3 finite numbers [deg], got a sequence of 2 items");
@@ -413,8 +466,7 @@ static void test_set_validated(void **state)
 
 static void test_set_bad_syntax(void **state)
 {
-  expect_set_error(state, "control.kp",
-                   "--set 'control.kp': expected section.key=value");
+  expect_set_error(state, "control.kp", "--set 'control.kp': expected section.key=value");
   expect_set_error(state, "kp=5", "--set 'kp=5': expected section.key=value");
   expect_set_error(state, "base=x.yaml", "--set 'base=x.yaml': expected section.key=value");
 }
@@ -423,7 +475,8 @@ static void test_set_unknown_key(void **state)
 {
   expect_set_error(state, "control.kz=1",
                    "--set 'control.kz=1': control.kz: unknown key (the keys of control are: "
-                   "kp, kd, ki, derivative_filter_tau, force_max, loop_delay, delay_pade_order, actuator_tau, sample_rate)");
+                   "kp, kd, ki, derivative_filter_tau, force_max, loop_delay, delay_pade_order, "
+                   "actuator_tau, sample_rate)");
   expect_set_error(state, "contrl.kp=1",
                    "--set 'contrl.kp=1': unknown section 'contrl' (known: manipulator, link, "
                    "model, control, pzt, trajectory, simulation, metrics)");
@@ -474,17 +527,22 @@ static void test_round_trip_odd(void **state)
     "trajectory.home_x=-0",
     "trajectory.home_y=0.30000000000000004",
     "link.material=\"beryllium\"",
-    "link.youngs_modulus=3.0300000000000006e11", "link.yield_strength=1e-300",
+    "link.youngs_modulus=3.0300000000000006e11",
+    "link.yield_strength=1e-300",
     "manipulator.platform_inertia=1.2345678901234567e-5",
-    "model.kinetic_energy=full", "model.gamma=exact",
-    "model.formulation=multipliers", "model.modes=8", "model.baumgarte=12.5",
-    "pzt.saturate=false", "pzt.enabled=false",
+    "model.kinetic_energy=full",
+    "model.gamma=exact",
+    "model.formulation=multipliers",
+    "model.modes=8",
+    "model.baumgarte=12.5",
+    "pzt.saturate=false",
+    "pzt.enabled=false",
     "simulation.max_steps=2147483647",
-    "control.kp=4.9406564584124654e-324", "control.kd=1.7976931348623157e308",
+    "control.kp=4.9406564584124654e-324",
+    "control.kd=1.7976931348623157e308",
     "simulation.rtol=0.1",
   };
-  fpm_config *c = load_file(dir_of(state), "paper.yaml", sets,
-                            (int)(sizeof sets / sizeof sets[0]));
+  fpm_config *c = load_file(dir_of(state), "paper.yaml", sets, (int)(sizeof sets / sizeof sets[0]));
   const fpm_params *p = fpm_config_params(c);
   assert_string_equal(p->material, "beryllium");
   assert_true(p->home_x == 0 && 1 / p->home_x < 0); /* -0 kept */
@@ -498,22 +556,28 @@ static void test_round_trip_odd(void **state)
 static void test_servo_keys_round_trip(void **state)
 {
   const char *sets[] = {
-    "control.ki=2.5e5", "control.derivative_filter_tau=3e-5", "control.force_max=120",
-    "control.loop_delay=1.5e-4", "control.delay_pade_order=3", "control.actuator_tau=1e-4",
-    "control.sample_rate=10000", "manipulator.rail_friction_coulomb=2",
-    "manipulator.rail_friction_viscous=3.5", "manipulator.rail_friction_velocity=1e-2",
-    "manipulator.slider_disturbance=[1, -0.5, 0]", "pzt.amplifier_tau=2e-5",
+    "control.ki=2.5e5",
+    "control.derivative_filter_tau=3e-5",
+    "control.force_max=120",
+    "control.loop_delay=1.5e-4",
+    "control.delay_pade_order=3",
+    "control.actuator_tau=1e-4",
+    "control.sample_rate=10000",
+    "manipulator.rail_friction_coulomb=2",
+    "manipulator.rail_friction_viscous=3.5",
+    "manipulator.rail_friction_velocity=1e-2",
+    "manipulator.slider_disturbance=[1, -0.5, 0]",
+    "pzt.amplifier_tau=2e-5",
   };
-  fpm_config *c = load_file(dir_of(state), "paper.yaml", sets,
-                            (int)(sizeof sets / sizeof sets[0]));
+  fpm_config *c = load_file(dir_of(state), "paper.yaml", sets, (int)(sizeof sets / sizeof sets[0]));
   const fpm_params *p = fpm_config_params(c);
   char *text;
-  assert_true(p->ki == 2.5e5 && p->tau_f == 3e-5 && p->force_max == 120 &&
-              !p->force_unlimited && p->loop_delay == 1.5e-4 && p->pade_order == 3 &&
-              p->tau_a == 1e-4 && p->sample_rate == 10000 && p->friction_coulomb == 2 &&
-              p->friction_viscous == 3.5 && p->friction_velocity == 1e-2 &&
-              p->slider_disturbance[0] == 1 && p->slider_disturbance[1] == -0.5 &&
-              p->slider_disturbance[2] == 0 && p->tau_v == 2e-5);
+  assert_true(p->ki == 2.5e5 && p->tau_f == 3e-5 && p->force_max == 120 && !p->force_unlimited &&
+              p->loop_delay == 1.5e-4 && p->pade_order == 3 && p->tau_a == 1e-4 &&
+              p->sample_rate == 10000 && p->friction_coulomb == 2 && p->friction_viscous == 3.5 &&
+              p->friction_velocity == 1e-2 && p->slider_disturbance[0] == 1 &&
+              p->slider_disturbance[1] == -0.5 && p->slider_disturbance[2] == 0 &&
+              p->tau_v == 2e-5);
   text = round_trip(p);
   assert_non_null(strstr(text, "  slider_disturbance: [1, -0.5, 0] "));
   assert_non_null(strstr(text, "  force_max: 120 "));
@@ -583,10 +647,12 @@ static void test_write_odd_label(void **state)
   assert_non_null(strstr(buf, "\n  material: \"al \\\"7075\\\" \\\\ \xc3\xa9\"  # "));
   assert_int_equal(fpm_config_load_string(buf, "w.yaml", NULL, 0, &back, &e), FPM_ERR_CONFIG);
   assert_null(back);
-  assert_non_null(strstr(e.msg, ": link.material: expected one of the materials in "
-                                "configs/materials.yaml ("));
-  assert_non_null(strstr(e.msg, ") or custom, got '\"al \"7075\" \\ \xc3\xa9\"' "
-                                "(a quoted string)"));
+  assert_non_null(strstr(e.msg,
+                         ": link.material: expected one of the materials in "
+                         "configs/materials.yaml ("));
+  assert_non_null(strstr(e.msg,
+                         ") or custom, got '\"al \"7075\" \\ \xc3\xa9\"' "
+                         "(a quoted string)"));
   free(buf);
   fpm_config_free(c);
 }
@@ -609,12 +675,15 @@ static void test_round_trip_degrees(void **state)
       v[j] = ((double)(x >> 11) / 9007199254740992.0 - 0.5) * 1440.0;
       if (j % 3 == 0) v[j] = (double)(long)(v[j] * 1000) / 1000;
     }
-    snprintf(s[0], sizeof s[0], "manipulator.rail_angles_deg=[%.17g, %.17g, %.17g]", v[0], v[1], v[2]);
-    snprintf(s[1], sizeof s[1], "manipulator.platform_vertex_angles_deg=[%.17g, %.17g, %.17g]", v[3], v[4], v[5]);
+    snprintf(s[0], sizeof s[0], "manipulator.rail_angles_deg=[%.17g, %.17g, %.17g]", v[0], v[1],
+             v[2]);
+    snprintf(s[1], sizeof s[1], "manipulator.platform_vertex_angles_deg=[%.17g, %.17g, %.17g]",
+             v[3], v[4], v[5]);
     snprintf(s[2], sizeof s[2], "trajectory.home_phi_deg=%.17g", v[6]);
     snprintf(s[3], sizeof s[3], "trajectory.direction_deg=%.17g", v[7]);
     snprintf(s[4], sizeof s[4], "trajectory.home_x=%.17g", v[0] * 1e-3);
-    for (j = 0; j < 5; j++) sets[j] = s[j];
+    for (j = 0; j < 5; j++)
+      sets[j] = s[j];
     c = load_file(dir_of(state), "paper.yaml", sets, 5);
     free(round_trip(fpm_config_params(c)));
     fpm_config_free(c);
@@ -627,7 +696,8 @@ static void test_err_unknown_key(void **state)
 {
   expect_body_error(state, "control:\n  kp: 1\n  kz: 3\n",
                     "t.yaml:4:3: control.kz: unknown key (the keys of control are: "
-                    "kp, kd, ki, derivative_filter_tau, force_max, loop_delay, delay_pade_order, actuator_tau, sample_rate)");
+                    "kp, kd, ki, derivative_filter_tau, force_max, loop_delay, delay_pade_order, "
+                    "actuator_tau, sample_rate)");
 }
 
 static void test_err_unknown_section(void **state)
@@ -651,8 +721,10 @@ static void test_err_wrong_type(void **state)
                     "t.yaml:3:7: control.kp: expected a number >= 0 [N/m], got 'fast'");
   expect_body_error(state, "control:\n  kp: {a: 1}\n",
                     "t.yaml:3:7: control.kp: expected a number >= 0 [N/m], got a mapping");
-  expect_body_error(state, "control: 3\n",
-                    "t.yaml:2:10: control: expected a mapping of keys (kp, kd, ki, derivative_filter_tau, force_max, loop_delay, delay_pade_order, actuator_tau, sample_rate), got '3'");
+  expect_body_error(
+    state, "control: 3\n",
+    "t.yaml:2:10: control: expected a mapping of keys (kp, kd, ki, derivative_filter_tau, "
+    "force_max, loop_delay, delay_pade_order, actuator_tau, sample_rate), got '3'");
   expect_body_error(state, "link:\n  material: [a]\n",
                     "t.yaml:3:13: link.material: expected a label of 1 to 63 bytes "
                     "without control characters, got a sequence of 1 item");
@@ -661,16 +733,16 @@ static void test_err_wrong_type(void **state)
 static void test_err_lax_numbers(void **state)
 {
   static const char *const bad[] = {
-    "12abc", "010", "1.5x", "nan", ".inf", "-.inf", ".NaN", "inf", "1e999",
-    "-1e999", "0x10", "1_000", "1e", "+", ".", "1.2.3", "1e5x", "00.5", "",
+    "12abc", "010",   "1.5x", "nan", ".inf", "-.inf", ".NaN", "inf",  "1e999", "-1e999",
+    "0x10",  "1_000", "1e",   "+",   ".",    "1.2.3", "1e5x", "00.5", "",
   };
   size_t i;
   for (i = 0; i < sizeof bad / sizeof bad[0]; i++) {
     char body[96], want[192];
     snprintf(body, sizeof body, "control:\n  kp: %s\n", bad[i]);
     if (bad[i][0])
-      snprintf(want, sizeof want,
-               "t.yaml:3:7: control.kp: expected a number >= 0 [N/m], got '%s'", bad[i]);
+      snprintf(want, sizeof want, "t.yaml:3:7: control.kp: expected a number >= 0 [N/m], got '%s'",
+               bad[i]);
     else
       snprintf(want, sizeof want,
                "t.yaml:3:6: control.kp: expected a number >= 0 [N/m], got an empty value");
@@ -717,11 +789,13 @@ static void test_err_zero_mass(void **state)
 
 static void test_err_other_bounds(void **state)
 {
-  expect_body_error(state, "simulation:\n  rtol: 0.2\n",
-                    "t.yaml:3:9: simulation.rtol: expected a number >= 1e-15 and <= 0.1, got '0.2'");
+  expect_body_error(
+    state, "simulation:\n  rtol: 0.2\n",
+    "t.yaml:3:9: simulation.rtol: expected a number >= 1e-15 and <= 0.1, got '0.2'");
   /* Subnormal and absurd tolerances and times are refused with their range. */
-  expect_body_error(state, "simulation:\n  atol: 1e-320\n",
-                    "t.yaml:3:9: simulation.atol: expected a number >= 1e-30 and <= 1, got '1e-320'");
+  expect_body_error(
+    state, "simulation:\n  atol: 1e-320\n",
+    "t.yaml:3:9: simulation.atol: expected a number >= 1e-30 and <= 1, got '1e-320'");
   expect_body_error(state, "trajectory:\n  duration: 1e-320\n",
                     "t.yaml:3:13: trajectory.duration: expected a number >= 1e-06 and <= 1000 [s], "
                     "got '1e-320'");
@@ -804,8 +878,9 @@ static void test_err_missing_required(void **state)
   expect_error(text, "t.yaml: pzt.kf: missing required value (a number >= 0 [V s/m])");
   free(text);
   text = paper_without(dir_of(state), "  rail_angles_deg:");
-  expect_error(text, "t.yaml: manipulator.rail_angles_deg: missing required value "
-                     "(a sequence of 3 finite numbers [deg])");
+  expect_error(text,
+               "t.yaml: manipulator.rail_angles_deg: missing required value "
+               "(a sequence of 3 finite numbers [deg])");
   free(text);
   /* Optional keys may be left out; they take their defaults. */
   {
@@ -844,12 +919,12 @@ static void test_err_yaml_syntax(void **state)
 static void test_err_unsupported_yaml(void **state)
 {
   (void)state;
-  expect_error("control:\n  kp: &a 1\n  kd: *a\n",
-               "t.yaml:3:7: YAML aliases are not supported");
+  expect_error("control:\n  kp: &a 1\n  kd: *a\n", "t.yaml:3:7: YAML aliases are not supported");
   expect_error("control:\n  kp: !!float 1\n", "t.yaml:2:7: YAML tags are not supported");
-  expect_error("- 1\n", "t.yaml:1:1: expected a mapping of sections (base, manipulator, "
-                        "link, model, control, pzt, trajectory, simulation, metrics), "
-                        "got a sequence of 1 item");
+  expect_error("- 1\n",
+               "t.yaml:1:1: expected a mapping of sections (base, manipulator, "
+               "link, model, control, pzt, trajectory, simulation, metrics), "
+               "got a sequence of 1 item");
   expect_error("? [a]\n: 1\n", "t.yaml:1:3: expected a key name, got a sequence of 1 item");
 }
 
@@ -858,15 +933,15 @@ static void test_err_missing_file(void **state)
   fpm_config *c = (fpm_config *)1;
   fpm_error e;
   char *text;
-  assert_int_equal(fpm_config_load("/nonexistent/dir/x.yaml", NULL, 0, &c, &e),
-                   FPM_ERR_CONFIG);
+  assert_int_equal(fpm_config_load("/nonexistent/dir/x.yaml", NULL, 0, &c, &e), FPM_ERR_CONFIG);
   assert_null(c);
   assert_string_equal(e.msg, "/nonexistent/dir/x.yaml: cannot read: No such file or directory");
   assert_int_equal(fpm_config_load(dir_of(state), NULL, 0, &c, &e), FPM_ERR_CONFIG);
   assert_non_null(strstr(e.msg, ": cannot read: Is a directory"));
   text = on_paper("/nonexistent", "");
-  expect_error(text, "t.yaml:1:7: base: cannot read '/nonexistent/paper.yaml': "
-                     "No such file or directory");
+  expect_error(text,
+               "t.yaml:1:7: base: cannot read '/nonexistent/paper.yaml': "
+               "No such file or directory");
   free(text);
 }
 
@@ -979,7 +1054,8 @@ static void test_err_in_base_file(void **state)
   tmp_add(&t, "bad.yaml", bad);
   child = tmp_add(&t, "child.yaml", "base: bad.yaml\n");
   free(bad);
-  expect_file_error(&t, child, "bad.yaml:34:7: control.kp: expected a number >= 0 [N/m], got '1e+x'");
+  expect_file_error(&t, child,
+                    "bad.yaml:34:7: control.kp: expected a number >= 0 [N/m], got '1e+x'");
 }
 
 static void test_err_messages_are_clean(void **state)
@@ -1003,8 +1079,7 @@ static void test_err_messages_are_clean(void **state)
 /* ---- the material library ---------------------------------------------- */
 
 /* The params of paper.yaml with BODY (from line 2) and SETS. */
-static fpm_params paper_with(void **state, const char *body, const char *const *sets,
-                             int nsets)
+static fpm_params paper_with(void **state, const char *body, const char *const *sets, int nsets)
 {
   char *text = on_paper(dir_of(state), body);
   fpm_config *c = NULL;
@@ -1070,7 +1145,8 @@ static void test_material_base_and_child(void **state)
 {
   tmpfiles t;
   char *head = cat3("base: ", dir_of(state), "/paper.yaml\n");
-  char *base = cat3(head, "link:\n  material: titanium\n  density: 1234\n  youngs_modulus: 99e9\n", "");
+  char *base =
+    cat3(head, "link:\n  material: titanium\n  density: 1234\n  youngs_modulus: 99e9\n", "");
   fpm_params want;
   fpm_config *c;
   tmp_init(&t);
@@ -1153,10 +1229,12 @@ static void test_material_unknown(void **state)
   tmpfiles t;
   assert_memory_equal(names, "aluminium, aluminium_730, ", 26);
   want1 = cat3("t.yaml:3:13: link.material: expected one of the materials in "
-               "configs/materials.yaml (", names, ") or custom, got 'unobtainium'");
+               "configs/materials.yaml (",
+               names, ") or custom, got 'unobtainium'");
   expect_body_error(state, "link:\n  material: unobtainium\n", want1);
   want = cat3("--set 'link.material=Steel': link.material: expected one of the materials in "
-              "configs/materials.yaml (", names, ") or custom, got 'Steel'");
+              "configs/materials.yaml (",
+              names, ") or custom, got 'Steel'");
   expect_set_error(state, "link.material=Steel", want);
   free(want);
   /* An unknown name in a base is an error even if the file overrides it. */
@@ -1166,7 +1244,8 @@ static void test_material_unknown(void **state)
   tmp_add(&t, "base.yaml", base);
   tmp_add(&t, "child.yaml", "base: base.yaml\nlink:\n  material: steel\n");
   want = cat3("base.yaml:3:13: link.material: expected one of the materials in "
-              "configs/materials.yaml (", names, ") or custom, got 'unobtainium'");
+              "configs/materials.yaml (",
+              names, ") or custom, got 'unobtainium'");
   expect_file_error(&t, t.names[1], want);
   free(want);
   free(want1);
@@ -1178,16 +1257,17 @@ static void test_material_unknown(void **state)
 /* Every entry is complete and loads; the paper's own materials. */
 static void test_material_library(void **state)
 {
-  static const char *const required[] = {"aluminium", "aluminium_730", "steel",
-                                         "titanium", "magnesium", "beryllium",
-                                         "cfrp_ud", "silicon_carbide", "alumina", NULL};
+  static const char *const required[] = {
+    "aluminium", "aluminium_730", "steel",           "titanium", "magnesium",
+    "beryllium", "cfrp_ud",       "silicon_carbide", "alumina",  NULL};
   fpm_material *list, al, al730;
   fpm_error e;
   fpm_config *c;
   int n, i, j;
   assert_int_equal(fpm_materials(&list, &n, &e), FPM_OK);
   for (j = 0; required[j]; j++) {
-    for (i = 0; i < n && strcmp(list[i].name, required[j]) != 0; i++) continue;
+    for (i = 0; i < n && strcmp(list[i].name, required[j]) != 0; i++)
+      continue;
     if (i == n) fprintf(stderr, "the library lacks %s\n", required[j]);
     assert_true(i < n);
   }
@@ -1275,8 +1355,7 @@ static void test_material_library_errors(void **state)
   for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
     char *want = cat3(cases[i][1], note, "");
     lib = (fpm_ydoc *)1;
-    assert_int_equal(fpm_matlib_parse(cases[i][0], strlen(cases[i][0]), &lib, &e),
-                     FPM_ERR_CONFIG);
+    assert_int_equal(fpm_matlib_parse(cases[i][0], strlen(cases[i][0]), &lib, &e), FPM_ERR_CONFIG);
     assert_null(lib);
     assert_string_equal(e.msg, want);
     free(want);
@@ -1287,8 +1366,10 @@ static void test_material_library_errors(void **state)
 static void test_round_trip_material(void **state)
 {
   const char *sets[] = {"link.yield_strength=3.0000000000000004e8"};
-  fpm_params p = paper_with(state, "link:\n  material: cfrp_ud\n  youngs_modulus: "
-                            "1.2345678901234567e11\n", sets, 1);
+  fpm_params p = paper_with(state,
+                            "link:\n  material: cfrp_ud\n  youngs_modulus: "
+                            "1.2345678901234567e11\n",
+                            sets, 1);
   char *text = round_trip(&p);
   assert_non_null(strstr(text, "\n  material: \"cfrp_ud\"  # "));
   assert_non_null(strstr(text, "\n  youngs_modulus: 123456789012.34567  # "));

@@ -28,9 +28,12 @@ static void codesign(fpm_problem_def *pb)
   static const struct {
     int id;
     double lo, hi, scale;
-  } vars[] = {{FPM_DP_A1, 0.005, 0.15, 0.05},     {FPM_DP_A2, 0.02, 0.195, 0.05},
-              {FPM_DP_KP, 2000, 40000, 1e4},       {FPM_DP_KD, 50, 2000, 500},
-              {FPM_DP_KF, 0, 6000, 1500},          {FPM_DP_WIDTH, 0.01, 0.05, 0.025},
+  } vars[] = {{FPM_DP_A1, 0.005, 0.15, 0.05},
+              {FPM_DP_A2, 0.02, 0.195, 0.05},
+              {FPM_DP_KP, 2000, 40000, 1e4},
+              {FPM_DP_KD, 50, 2000, 500},
+              {FPM_DP_KF, 0, 6000, 1500},
+              {FPM_DP_WIDTH, 0.01, 0.05, 0.025},
               {FPM_DP_THICKNESS, 8e-4, 6e-3, 1.5e-3}};
   memset(pb, 0, sizeof *pb);
   snprintf(pb->name, sizeof pb->name, "codesign");
@@ -92,8 +95,10 @@ static void gradients_match(void **st)
       x[k] += off[q];
       assert_int_equal(fpm_design_evaluate(x, &fp[q], NULL, cp + q * m, NULL, ev), FPM_EVAL_OK);
     }
-#define D6(v, j) ((45 * ((v)[j] - (v)[m * 1 + (j)]) - 9 * ((v)[m * 2 + (j)] - (v)[m * 3 + (j)]) + \
-                   ((v)[m * 4 + (j)] - (v)[m * 5 + (j)])) / (60 * h))
+#define D6(v, j)                                                                                   \
+  ((45 * ((v)[j] - (v)[m * 1 + (j)]) - 9 * ((v)[m * 2 + (j)] - (v)[m * 3 + (j)]) +                 \
+    ((v)[m * 4 + (j)] - (v)[m * 5 + (j)])) /                                                       \
+   (60 * h))
     double fd = (45 * (fp[0] - fp[1]) - 9 * (fp[2] - fp[3]) + (fp[4] - fp[5])) / (60 * h);
     worst_f = fmax(worst_f, fabs(fd - g[k]) / fmax(fabs(g[k]), 1e-8 * fabs(f) / op.x_scale[k]));
     for (int j = 0; j < m; j++) {
@@ -113,7 +118,8 @@ static void gradients_match(void **st)
     }
   }
   print_message("objective %.6f: worst relative gradient error %.3e; %d constraints, worst "
-                "relative Jacobian error %.3e\n", f, worst_f, m, worst_c);
+                "relative Jacobian error %.3e\n",
+                f, worst_f, m, worst_c);
   for (int j = 0; j < m; j++)
     if (c[j] > 0.0)
       print_message("  violated at the start: %s = %.4g\n", fpm_design_eval_con_name(ev, j), c[j]);
@@ -143,7 +149,7 @@ static void failed_evaluation(void **st)
   fpm_design_eval_problem(ev, &op);
   double x[7], f, g[7], c[64], J[64 * 7];
   memcpy(x, op.x0, sizeof x);
-  x[1] = 0.25;   /* a2 beyond l = 0.2 m */
+  x[1] = 0.25; /* a2 beyond l = 0.2 m */
   assert_int_equal(fpm_design_evaluate(x, &f, g, c, J, ev), FPM_EVAL_FAILED);
   print_message("failed: %s\n", fpm_design_eval_error(ev)->msg);
   assert_true(strlen(fpm_design_eval_error(ev)->msg) > 0);

@@ -56,25 +56,24 @@
  * run.sh as well. */
 #define FPM_FUZZ_MAX_INPUT 16384
 
-static char fpm_fuzz_tree[PATH_MAX];   /* T */
-static char fpm_fuzz_work[PATH_MAX];   /* W = T/w/x */
-static char fpm_fuzz_src[PATH_MAX];    /* SRC, absolute */
-static int fpm_fuzz_home = -1;         /* the directory libFuzzer was started in */
+static char fpm_fuzz_tree[PATH_MAX]; /* T */
+static char fpm_fuzz_work[PATH_MAX]; /* W = T/w/x */
+static char fpm_fuzz_src[PATH_MAX];  /* SRC, absolute */
+static int fpm_fuzz_home = -1;       /* the directory libFuzzer was started in */
 /* FPM_FUZZ_VERBOSE=1: print each input's outcome (to see what a replayed
  * input does, or that the seeds reach the success paths). */
 static int fpm_fuzz_verbose;
 
 /* A crash with a message is what libFuzzer reports; abort() keeps the
  * input as a crash-* artifact. */
-#define FPM_FUZZ_CHECK(cond, ...)                                          \
-  do {                                                                     \
-    if (!(cond)) {                                                         \
-      fprintf(stderr, "fuzz invariant broken (%s:%d): %s\n", __FILE__,    \
-              __LINE__, #cond);                                            \
-      fprintf(stderr, __VA_ARGS__);                                        \
-      fputc('\n', stderr);                                                 \
-      abort();                                                             \
-    }                                                                      \
+#define FPM_FUZZ_CHECK(cond, ...)                                                                  \
+  do {                                                                                             \
+    if (!(cond)) {                                                                                 \
+      fprintf(stderr, "fuzz invariant broken (%s:%d): %s\n", __FILE__, __LINE__, #cond);           \
+      fprintf(stderr, __VA_ARGS__);                                                                \
+      fputc('\n', stderr);                                                                         \
+      abort();                                                                                     \
+    }                                                                                              \
   } while (0)
 
 static inline void fpm_fuzz_rm_tree(void)
@@ -121,13 +120,22 @@ static inline void fpm_fuzz_setup(void)
   snprintf(target, sizeof target, "%s/configs", fpm_fuzz_src);
   fpm_fuzz_link(target, "%s/configs%s", "");
   snprintf(path, sizeof path, "%s/w", fpm_fuzz_tree);
-  if (mkdir(path, 0700) != 0) { perror(path); exit(1); }
+  if (mkdir(path, 0700) != 0) {
+    perror(path);
+    exit(1);
+  }
   snprintf(target, sizeof target, "%s/problems", fpm_fuzz_src);
   fpm_fuzz_link(target, "%s/w/problems%s", "");
   snprintf(path, sizeof path, "%s/w/x", fpm_fuzz_tree);
-  if (mkdir(path, 0700) != 0) { perror(path); exit(1); }
+  if (mkdir(path, 0700) != 0) {
+    perror(path);
+    exit(1);
+  }
   snprintf(target, sizeof target, "%s/configs", fpm_fuzz_src);
-  if (!(d = opendir(target))) { perror(target); exit(1); }
+  if (!(d = opendir(target))) {
+    perror(target);
+    exit(1);
+  }
   while ((e = readdir(d))) {
     size_t n = strlen(e->d_name);
     char one[PATH_MAX];
@@ -137,7 +145,10 @@ static inline void fpm_fuzz_setup(void)
   }
   closedir(d);
   snprintf(fpm_fuzz_work, sizeof fpm_fuzz_work, "%s", path);
-  if ((fpm_fuzz_home = open(".", O_RDONLY | O_DIRECTORY)) < 0) { perror("."); exit(1); }
+  if ((fpm_fuzz_home = open(".", O_RDONLY | O_DIRECTORY)) < 0) {
+    perror(".");
+    exit(1);
+  }
 }
 
 /* Around a loader call that resolves paths from the current directory. */
@@ -177,10 +188,14 @@ static inline size_t fpm_fuzz_utf8_char(const unsigned char *s, size_t n)
   size_t len, i;
   unsigned long cp;
   if (s[0] < 0x80) return 1;
-  if (s[0] >= 0xC2 && s[0] <= 0xDF) len = 2, cp = s[0] & 0x1F;
-  else if (s[0] >= 0xE0 && s[0] <= 0xEF) len = 3, cp = s[0] & 0x0F;
-  else if (s[0] >= 0xF0 && s[0] <= 0xF4) len = 4, cp = s[0] & 0x07;
-  else return 0;
+  if (s[0] >= 0xC2 && s[0] <= 0xDF)
+    len = 2, cp = s[0] & 0x1F;
+  else if (s[0] >= 0xE0 && s[0] <= 0xEF)
+    len = 3, cp = s[0] & 0x0F;
+  else if (s[0] >= 0xF0 && s[0] <= 0xF4)
+    len = 4, cp = s[0] & 0x07;
+  else
+    return 0;
   if (n < len) return 0;
   for (i = 1; i < len; i++) {
     if ((s[i] & 0xC0) != 0x80) return 0;
@@ -221,13 +236,13 @@ static inline void fpm_fuzz_check_error(fpm_status st, const void *out, const fp
   FPM_FUZZ_CHECK(err->status == st, "err.status %d, returned %d", (int)err->status, (int)st);
   FPM_FUZZ_CHECK(memchr(err->msg, '\0', sizeof err->msg) != NULL, "message not terminated");
   FPM_FUZZ_CHECK(err->msg[0] != '\0', "status %d without a message", (int)st);
-  FPM_FUZZ_CHECK(st == FPM_ERR_CONFIG || st == FPM_ERR_NOMEM,
-                 "bad input gave status %d (%s): %s", (int)st, fpm_strerror(st), err->msg);
+  FPM_FUZZ_CHECK(st == FPM_ERR_CONFIG || st == FPM_ERR_NOMEM, "bad input gave status %d (%s): %s",
+                 (int)st, fpm_strerror(st), err->msg);
   len = strlen(err->msg);
   for (i = 0; i < len; i++) {
     unsigned char c = (unsigned char)err->msg[i];
-    FPM_FUZZ_CHECK(c >= 0x20 && c != 0x7f, "control character 0x%02X at %zu of the message: %s",
-                   c, i, err->msg);
+    FPM_FUZZ_CHECK(c >= 0x20 && c != 0x7f, "control character 0x%02X at %zu of the message: %s", c,
+                   i, err->msg);
   }
   FPM_FUZZ_CHECK(!fpm_fuzz_utf8_valid(input, n) || fpm_fuzz_utf8_valid(err->msg, len),
                  "valid UTF-8 input, invalid UTF-8 message: %s", err->msg);

@@ -42,12 +42,22 @@ static void make_template(void)
   FPM_FUZZ_CHECK(fpm_recorder_open(path, 0, NVAR, NCON, &r, &e) == FPM_OK, "%s", e.msg);
   for (int k = 0; k < NCASE; k++) {
     double c[NCON] = {k - 1.5, 0.25 * k}, g[NVAR] = {1, 2, 3}, j[NCON * NVAR] = {1, 2, 3, 4, 5, 6};
-    fpm_case cs = {k + 1, NVAR, NCON, xs[k], k == 2 ? NAN : 10.0 - k, c, k & 1 ? g : NULL,
-                   k & 1 ? j : NULL, 0.0, 0.0, k == 2 ? FPM_CASE_FAILED : FPM_CASE_OK,
-                   k == 2 ? "failed" : NULL, NULL};
+    fpm_case cs = {k + 1,
+                   NVAR,
+                   NCON,
+                   xs[k],
+                   k == 2 ? NAN : 10.0 - k,
+                   c,
+                   k & 1 ? g : NULL,
+                   k & 1 ? j : NULL,
+                   0.0,
+                   0.0,
+                   k == 2 ? FPM_CASE_FAILED : FPM_CASE_OK,
+                   k == 2 ? "failed" : NULL,
+                   NULL};
     FPM_FUZZ_CHECK(fpm_recorder_store(r, &cs, &e) == FPM_OK, "%s", e.msg);
   }
-  fpm_recorder_close(r);   /* checkpoints the WAL into the file */
+  fpm_recorder_close(r); /* checkpoints the WAL into the file */
   FILE *f = fopen(path, "rb");
   FPM_FUZZ_CHECK(f != NULL, "template.db");
   fseek(f, 0, SEEK_END);
@@ -65,7 +75,10 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
   fpm_fuzz_setup();
   snprintf(dir_sim, sizeof dir_sim, "%s/sim", fpm_fuzz_work);
   snprintf(path_db, sizeof path_db, "%s/study.db", fpm_fuzz_work);
-  if (mkdir(dir_sim, 0700) != 0) { perror(dir_sim); exit(1); }
+  if (mkdir(dir_sim, 0700) != 0) {
+    perror(dir_sim);
+    exit(1);
+  }
   setenv("SOURCE_DATE_EPOCH", "1700000000", 1);
   make_template();
   return 0;
@@ -101,7 +114,8 @@ static void fuzz_csv(const uint8_t *p, size_t n)
   }
   FPM_FUZZ_CHECK(t.ncols >= 1 && t.nrows >= 0, "table %d x %d", t.ncols, t.nrows);
   for (int r = 0; r <= t.nrows; r++)
-    for (int c = 0; c < t.ncols; c++) FPM_FUZZ_CHECK(fpm_csv_cell(&t, r, c) != NULL, "cell");
+    for (int c = 0; c < t.ncols; c++)
+      FPM_FUZZ_CHECK(fpm_csv_cell(&t, r, c) != NULL, "cell");
   FPM_FUZZ_CHECK(*fpm_csv_cell(&t, t.nrows + 1, 0) == '\0' && *fpm_csv_cell(&t, 0, t.ncols) == '\0',
                  "a cell outside the table");
   fpm_csv_free(&t);
@@ -121,7 +135,8 @@ static void fuzz_db(const uint8_t *p, size_t n)
   unsigned char *db = malloc(db_size);
   FPM_FUZZ_CHECK(db != NULL, "memory");
   memcpy(db, db_template, db_size);
-  for (size_t k = 0; k + 1 < n; k += 2) db[((size_t)p[k] * 4 + 100) % db_size] = p[k + 1];
+  for (size_t k = 0; k + 1 < n; k += 2)
+    db[((size_t)p[k] * 4 + 100) % db_size] = p[k + 1];
   char wal[PATH_MAX + 8];
   snprintf(wal, sizeof wal, "%s-wal", path_db);
   unlink(wal);

@@ -91,8 +91,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     FPM_FUZZ_CHECK(fpm_study_name(s) && fpm_study_source_text(s) && fpm_study_system(s),
                    "a loaded study lacks its name, source or system");
     FPM_FUZZ_CHECK(p->nvars >= 1 && p->nvars <= FPM_OPT_MAX_VARS && p->nterms >= 1 &&
-                   p->nterms <= FPM_MAX_TERMS, "problem sizes out of range: %d vars, %d terms",
-                   p->nvars, p->nterms);
+                     p->nterms <= FPM_MAX_TERMS,
+                   "problem sizes out of range: %d vars, %d terms", p->nvars, p->nterms);
     fpm_fuzz_check_config(fpm_study_system(s));
     fpm_study_free(s);
   } else {

@@ -29,17 +29,15 @@
 
 typedef struct {
   const char *what;
-  double err;    /* worst absolute (or relative, as labelled) error */
-  double ratio;  /* worst err / tol */
+  double err;   /* worst absolute (or relative, as labelled) error */
+  double ratio; /* worst err / tol */
 } worst;
 
 static inline void worst_note(worst *w, double err, double tol)
 {
-  if (err > w->err)
-    w->err = err;
+  if (err > w->err) w->err = err;
   double r = tol > 0.0 ? err / tol : (err > 0.0 ? INFINITY : 0.0);
-  if (r > w->ratio)
-    w->ratio = r;
+  if (r > w->ratio) w->ratio = r;
 }
 
 static inline void worst_print(const worst *w)
@@ -48,18 +46,20 @@ static inline void worst_print(const worst *w)
 }
 
 /* Assert |a − b| <= tol and record it. */
-#define CHECK_CLOSE(w, a, b, tol)                                                    \
-  do {                                                                               \
-    double a_ = (a), b_ = (b), t_ = (tol), e_ = fabs(a_ - b_);                       \
-    worst_note((w), e_, t_);                                                         \
-    if (!(e_ <= t_))                                                                 \
-      fail_msg("%s: %s = %.17g vs %s = %.17g, |diff| %.3e > tol %.3e (%s:%d)",       \
-               (w)->what, #a, a_, #b, b_, e_, t_, __FILE__, __LINE__);               \
+#define CHECK_CLOSE(w, a, b, tol)                                                                  \
+  do {                                                                                             \
+    double a_ = (a), b_ = (b), t_ = (tol), e_ = fabs(a_ - b_);                                     \
+    worst_note((w), e_, t_);                                                                       \
+    if (!(e_ <= t_))                                                                               \
+      fail_msg("%s: %s = %.17g vs %s = %.17g, |diff| %.3e > tol %.3e (%s:%d)", (w)->what, #a, a_,  \
+               #b, b_, e_, t_, __FILE__, __LINE__);                                                \
   } while (0)
 
 /* ---- deterministic random numbers (xorshift64*) ----------------------- */
 
-typedef struct { uint64_t s; } rng;
+typedef struct {
+  uint64_t s;
+} rng;
 
 static inline double rng_uniform(rng *g, double lo, double hi)
 {
@@ -119,7 +119,7 @@ static inline void quad_make(quad_rule *qr, int panels, int points)
   qr->n = 0;
   for (int p = 0; p < panels; p++)
     for (int k = 0; k < points; k++) {
-      double v0 = z[k * points];  /* first component of eigenvector k */
+      double v0 = z[k * points]; /* first component of eigenvector k */
       qr->x[qr->n] = h * (p + 0.5 * (d[k] + 1.0));
       qr->w[qr->n] = 0.5 * h * 2.0 * v0 * v0;
       qr->n++;
@@ -130,7 +130,10 @@ static inline void quad_make(quad_rule *qr, int panels, int points)
  * e^{iωξ} with relative error about (ωh/2)^{40}/40! — below 1e-40 for the
  * fastest integrand used here (ψ_8 ψ_8'', ω = 2γ_8 ≈ 52).  What remains is
  * rounding in the 640-term sums, ≲ 640·eps·∫|f| in the worst case. */
-static inline void quad_default(quad_rule *qr) { quad_make(qr, 32, 20); }
+static inline void quad_default(quad_rule *qr)
+{
+  quad_make(qr, 32, 20);
+}
 
 /* ---- central differences with an error-derived tolerance --------------- */
 
@@ -150,8 +153,8 @@ typedef void (*fd_fun)(void *ctx, double s, double *out);
  * of the two evaluations.  f''' is estimated from the same function with
  * the step H = 100h, (f(2H) − 2f(H) + 2f(−H) − f(−2H))/(2H³), plus that
  * estimate's own rounding bound 3·FD_ROUND·eps·fscale/H³. */
-static inline void fd_derivative(fd_fun f, void *ctx, int nout, double h,
-                                 const double *fscale, double *d1, double *tol)
+static inline void fd_derivative(fd_fun f, void *ctx, int nout, double h, const double *fscale,
+                                 double *d1, double *tol)
 {
   double fp[NQ_MAX], fm[NQ_MAX], a[NQ_MAX], b[NQ_MAX], c[NQ_MAX], d[NQ_MAX];
   double H = 100.0 * h;
@@ -165,7 +168,7 @@ static inline void fd_derivative(fd_fun f, void *ctx, int nout, double h,
   for (int k = 0; k < nout; k++) {
     d1[k] = (fp[k] - fm[k]) / (2.0 * h);
     double d3 = fabs(a[k] - 2.0 * b[k] + 2.0 * c[k] - d[k]) / (2.0 * H * H * H) +
-                3.0 * FD_ROUND * EPS * fscale[k] / (H * H * H);
+      3.0 * FD_ROUND * EPS * fscale[k] / (H * H * H);
     tol[k] = FD_SAFETY * (h * h / 6.0 * d3 + FD_ROUND * EPS * fscale[k] / h);
   }
 }
@@ -178,8 +181,7 @@ static inline fpm_model *make_model_p(const fpm_params *p)
   fpm_error e;
   fpm_error_clear(&e);
   fpm_status st = fpm_model_create(p, &m, &e);
-  if (st != FPM_OK)
-    fprintf(stderr, "fpm_model_create: %s\n", e.msg);
+  if (st != FPM_OK) fprintf(stderr, "fpm_model_create: %s\n", e.msg);
   assert_int_equal(st, FPM_OK);
   assert_non_null(m);
   return m;
@@ -199,8 +201,8 @@ static inline fpm_model *make_model(int r, fpm_kinetic_energy ke, fpm_gamma_kind
  * η_ij = U(−1, 1)·1 mm / j (so |w_i| ≤ Σ 1/j mm, rescaled to ≤ 5 mm),
  * ẋ, ẏ within ±0.5 m/s, φ̇ within ±5 rad/s, η̇_ij within ±0.2/j m/s;
  * ρ, β, ρ̇, β̇ from fpm_model_complete_state.  z, zd may be NULL. */
-static inline void random_state(const fpm_model *m, rng *g, double *q, double *qd,
-                                double *zout, double *zdout)
+static inline void random_state(const fpm_model *m, rng *g, double *q, double *qd, double *zout,
+                                double *zdout)
 {
   const int r = fpm_model_modes(m);
   double z[NQ_MAX], zd[NQ_MAX];
@@ -223,13 +225,10 @@ static inline void random_state(const fpm_model *m, rng *g, double *q, double *q
   }
   fpm_error e;
   fpm_status st = fpm_model_complete_state(m, z, zd, q, qd, &e);
-  if (st != FPM_OK)
-    fprintf(stderr, "complete_state: %s\n", e.msg);
+  if (st != FPM_OK) fprintf(stderr, "complete_state: %s\n", e.msg);
   assert_int_equal(st, FPM_OK);
-  if (zout)
-    memcpy(zout, z, sizeof(double) * (3 + 3 * r));
-  if (zdout)
-    memcpy(zdout, zd, sizeof(double) * (3 + 3 * r));
+  if (zout) memcpy(zout, z, sizeof(double) * (3 + 3 * r));
+  if (zdout) memcpy(zdout, zd, sizeof(double) * (3 + 3 * r));
 }
 
 /* Length over which the model terms vary nonlinearly in coordinate k of q,
@@ -238,14 +237,10 @@ static inline void random_state(const fpm_model *m, rng *g, double *q, double *q
  * geometric coupling on the scale of l). */
 static inline double coord_scale(int k)
 {
-  if (k < 3)
-    return 0.1;
-  if (k < 6)
-    return 1.0;
-  if (k < 8)
-    return 0.1;
-  if (k == 8)
-    return 1.0;
+  if (k < 3) return 0.1;
+  if (k < 6) return 1.0;
+  if (k < 8) return 0.1;
+  if (k == 8) return 1.0;
   return 0.1;
 }
 

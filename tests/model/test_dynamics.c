@@ -35,7 +35,7 @@ static double dir_step(int n, const double *v)
 typedef struct {
   const fpm_model *m;
   const double *q, *qd;
-  int k;  /* coordinate, or −1 for the direction qd */
+  int k; /* coordinate, or −1 for the direction qd */
 } q_ctx;
 
 static void shifted(const q_ctx *c, double s, double *qs)
@@ -175,8 +175,7 @@ static double quad_form(int n, const double *M, const double *v, double *abs_out
       s += v[a] * M[a * n + b] * v[b];
       sa += fabs(v[a] * M[a * n + b] * v[b]);
     }
-  if (abs_out)
-    *abs_out = 0.5 * sa;
+  if (abs_out) *abs_out = 0.5 * sa;
   return 0.5 * s;
 }
 
@@ -339,8 +338,8 @@ static void test_elastic(void **state)
       const double l = p->link_length;
       const double EI = p->youngs_modulus * p->width * pow(p->thickness, 3) / 12.0;
       CHECK_CLOSE(&wc, fpm_model_link_EI(m) / EI, 1.0, 4.0 * EPS);
-      CHECK_CLOSE(&wc, fpm_model_link_mass(m) / (p->density * p->width * p->thickness * l),
-                  1.0, 4.0 * EPS);
+      CHECK_CLOSE(&wc, fpm_model_link_mass(m) / (p->density * p->width * p->thickness * l), 1.0,
+                  4.0 * EPS);
       for (int st = 0; st < STATES; st++) {
         double q[NQ_MAX], qd[NQ_MAX], k[NQ_MAX];
         random_state(m, &g, q, qd, NULL, NULL);
@@ -353,13 +352,13 @@ static void test_elastic(void **state)
             for (int j = 0; j < r; j++) {
               double d[4];
               ref_shape(fpm_gamma(p->gamma, j + 1), qr.x[t], d);
-              w2 += q[FPM_Q_ETA(r, i, j)] * d[2];   /* l²·w'' */
+              w2 += q[FPM_Q_ETA(r, i, j)] * d[2]; /* l²·w'' */
               w2a += fabs(q[FPM_Q_ETA(r, i, j)] * d[2]);
             }
             V += qr.w[t] * w2 * w2;
             Vabs += qr.w[t] * w2a * w2a;
           }
-        V *= 0.5 * EI / (l * l * l);  /* w'' = (1/l²) d²w/dξ², dx = l dξ */
+        V *= 0.5 * EI / (l * l * l); /* w'' = (1/l²) d²w/dξ², dx = l dξ */
         Vabs *= 0.5 * EI / (l * l * l);
         double Vm = fpm_model_strain_energy(m, q);
         /* 640 + 128 node sums and shape values (as for M̂, K̂):
@@ -375,8 +374,7 @@ static void test_elastic(void **state)
           q_ctx cc = {m, q, qd, c};
           double d1, tol;
           fd_derivative(v_fun, &cc, 1, coord_step(c), &Vabs, &d1, &tol);
-          if (c < 9)
-            assert_true(k[c] == 0.0);
+          if (c < 9) assert_true(k[c] == 0.0);
           CHECK_CLOSE(&wk, k[c], d1, tol);
         }
       }
@@ -390,10 +388,10 @@ static void test_elastic(void **state)
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_constraint_jacobian_bias),
-      cmocka_unit_test(test_mass_matrix),
-      cmocka_unit_test(test_velocity_terms),
-      cmocka_unit_test(test_elastic),
+    cmocka_unit_test(test_constraint_jacobian_bias),
+    cmocka_unit_test(test_mass_matrix),
+    cmocka_unit_test(test_velocity_terms),
+    cmocka_unit_test(test_elastic),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

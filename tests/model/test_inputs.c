@@ -75,8 +75,7 @@ static void test_desired_pose(void **state)
       if (t > 0.0 && t < tf) {
         /* x''' ≤ x_f (2π/t_f)³/(2π) ≈ 7.9e4 m/s³; h = 1e-6 s, H = 1e-4 s
          * keeps t ± 2H inside (0, t_f) except near the ends. */
-        if (t < 2.1e-4 || t > tf - 2.1e-4)
-          continue;
+        if (t < 2.1e-4 || t > tf - 2.1e-4) continue;
         t_ctx c = {m, t};
         double fs[3] = {xf, xf, 1.0}, d1[3], tol[3];
         fd_derivative(pose_fun, &c, 3, 1e-6, fs, d1, tol);
@@ -147,8 +146,7 @@ static void test_desired_sliders(void **state)
         double e9 = (vc[0] * b[0] + vc[1] * b[1]) / ab;
         /* A 2×2 solve vs a dot product: a few eps of |v_C|/|a·b|. */
         CHECK_CLOSE(&we9, rd[i], e9, 16.0 * EPS * hypot(vc[0], vc[1]) / fabs(ab));
-        if (t <= 0.0 || t >= tf)
-          assert_true(rd[i] == 0.0);
+        if (t <= 0.0 || t >= tf) assert_true(rd[i] == 0.0);
       }
       if (t > 2.1e-5 && t < tf - 2.1e-5) {
         /* ρ_d''' ≲ |∂ρ/∂x|·x''' ≈ 2·7.9e4 m/s³ and ρ_d is computed from
@@ -200,9 +198,9 @@ static void test_pd(void **state)
       /* Two differences of nearly equal numbers ≤ 1 m, 1 m/s: 8·eps times
        * k_p·(|ρ_d| + |ρ|) + k_d·(|ρ̇_d| + |ρ̇|). */
       double sc = p->kp * (fabs(rho_d[i]) + fabs(q[FPM_Q_RHO(i)])) +
-                  p->kd * (fabs(rd_d[i]) + fabs(qd[FPM_Q_RHO(i)]));
+        p->kd * (fabs(rd_d[i]) + fabs(qd[FPM_Q_RHO(i)]));
       CHECK_CLOSE(&wf, u.F[i], F, 8.0 * EPS * sc);
-      CHECK_CLOSE(&wf, Q[FPM_Q_RHO(i)], u.F[i], 0.0);   /* Eq. (25) */
+      CHECK_CLOSE(&wf, Q[FPM_Q_RHO(i)], u.F[i], 0.0); /* Eq. (25) */
       assert_true(Q[FPM_Q_BETA(i)] == 0.0);
     }
     for (int k = 6; k < 9; k++)
@@ -256,10 +254,10 @@ static void test_pzt(void **state)
       fpm_model *m = make_model_p(&p);
       const int n = fpm_model_ncoords(m);
       double c = fpm_params_moment_per_volt(&p);
-      CHECK_CLOSE(&wc,
-                  c / (p.pzt_youngs_modulus * p.d31 * p.pzt_width *
-                       (p.thickness + p.pzt_thickness) / 2.0),
-                  1.0, 4.0 * EPS);
+      CHECK_CLOSE(
+        &wc,
+        c / (p.pzt_youngs_modulus * p.d31 * p.pzt_width * (p.thickness + p.pzt_thickness) / 2.0),
+        1.0, 4.0 * EPS);
       double dpsi[FPM_MAX_MODES], ddpsi[FPM_MAX_MODES], sc[FPM_MAX_MODES], scd[FPM_MAX_MODES];
       patch_diffs(&p, r, dpsi, ddpsi, sc, scd);
       double s2 = 0.0;
@@ -274,16 +272,14 @@ static void test_pzt(void **state)
          * driven to +1.5 v_max, −1.5 v_max, +0.25 v_max; 2: the same with
          * saturate off; 3: the same with the PZT off. */
         fpm_params pp = p;
-        if (mode == 2)
-          pp.saturate = 0;
-        if (mode == 3)
-          pp.pzt_enabled = 0;
+        if (mode == 2) pp.saturate = 0;
+        if (mode == 3) pp.pzt_enabled = 0;
         fpm_model *mm = mode >= 2 ? make_model_p(&pp) : m;
         const double target[3] = {1.5 * p.v_max, -1.5 * p.v_max, 0.25 * p.v_max};
         for (int i = 0; i < 3; i++)
           for (int j = 0; j < r; j++)
-            qd[FPM_Q_ETA(r, i, j)] = mode == 0 ? rng_uniform(&g, -1e-3, 1e-3)
-                                               : -target[i] / (p.kf * s2) * dpsi[j];
+            qd[FPM_Q_ETA(r, i, j)] =
+              mode == 0 ? rng_uniform(&g, -1e-3, 1e-3) : -target[i] / (p.kf * s2) * dpsi[j];
         fpm_inputs u;
         fpm_error e;
         assert_int_equal(fpm_model_inputs(mm, 0.0, q, qd, &u, &e), FPM_OK);
@@ -309,8 +305,7 @@ static void test_pzt(void **state)
             Vwant = copysign(p.v_max, V);
             sat = 1;
           }
-          if (mode == 0)
-            assert_true(fabs(V) < 0.5 * p.v_max);
+          if (mode == 0) assert_true(fabs(V) < 0.5 * p.v_max);
           if (mode >= 1 && mode <= 2) /* our η̇ design hits its targets */
             assert_true(fabs(V - target[i]) <= 1e-9 * p.v_max);
           CHECK_CLOSE(&wv, u.V[i], Vwant, sat ? 0.0 : 8.0 * EPS * Vs);
@@ -331,8 +326,7 @@ static void test_pzt(void **state)
           Pa += fabs(Q[k] * qd2[k]);
         }
         CHECK_CLOSE(&wp, fpm_model_input_power(mm, &u, qd2), P, 4.0 * n * EPS * Pa);
-        if (mm != m)
-          fpm_model_free(mm);
+        if (mm != m) fpm_model_free(mm);
       }
       fpm_model_free(m);
     }
@@ -371,8 +365,7 @@ static void test_pzt_power_sign(void **state)
     /* A handful of products and two differences of shape values: the
      * relative rounding of S, a few tens of eps (S is O(1)–O(100)). */
     CHECK_CLOSE(&wp, P, want, 64.0 * EPS * fabs(want));
-    printf("  mode %d alone: PZT power %+.4e W (%s)\n", j + 1, P,
-           P < 0 ? "damped" : "fed");
+    printf("  mode %d alone: PZT power %+.4e W (%s)\n", j + 1, P, P < 0 ? "damped" : "fed");
     if (j < 2)
       assert_true(P < 0.0);
     else
@@ -385,11 +378,11 @@ static void test_pzt_power_sign(void **state)
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_desired_pose),
-      cmocka_unit_test(test_desired_sliders),
-      cmocka_unit_test(test_pd),
-      cmocka_unit_test(test_pzt),
-      cmocka_unit_test(test_pzt_power_sign),
+    cmocka_unit_test(test_desired_pose),
+    cmocka_unit_test(test_desired_sliders),
+    cmocka_unit_test(test_pd),
+    cmocka_unit_test(test_pzt),
+    cmocka_unit_test(test_pzt_power_sign),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -75,8 +75,7 @@ static void test_ik_forward(void **state)
           q[FPM_Q_ETA(r, i, j)] = rng_uniform(&g, -2e-3, 2e-3);
           rest -= q[FPM_Q_ETA(r, i, j)];
         }
-        if (r > 0)
-          q[FPM_Q_ETA(r, i, r - 1)] = rest;
+        if (r > 0) q[FPM_Q_ETA(r, i, r - 1)] = rest;
       }
       memcpy(q + 6, X, sizeof X);
       double gam[6];
@@ -123,8 +122,7 @@ static void test_ik_home(void **state)
   assert_true(X[0] == 0.0 && X[1] == 0.0 && fabs(X[2] - 10.0 * DEG) < 1e-15);
   assert_int_equal(fpm_model_inverse_kinematics(m, X, w, rho, beta, NULL), FPM_OK);
   for (int i = 0; i < 3; i++) {
-    printf("  home: rho_%d = %.9f m, beta_%d = %.6f deg\n", i + 1, rho[i], i + 1,
-           beta[i] / DEG);
+    printf("  home: rho_%d = %.9f m, beta_%d = %.6f deg\n", i + 1, rho[i], i + 1, beta[i] / DEG);
     assert_true(rho[i] >= 0.0 && rho[i] <= p->rail_stroke);
   }
   /* fpm_model_desired_sliders at t = 0 is the same rigid IK at home. */
@@ -151,8 +149,7 @@ static void test_ik_failures(void **state)
   for (int i = 0; i < 3 && !first; i++) {
     double M, S;
     ms_of(p, i, X, &M, &S);
-    if (l * l - S * S < 0.0)
-      first = i + 1;
+    if (l * l - S * S < 0.0) first = i + 1;
   }
   assert_true(first > 0);
   fpm_error e;
@@ -291,11 +288,11 @@ static void test_complete_state(void **state)
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_ik_forward),
-      cmocka_unit_test(test_ik_home),
-      cmocka_unit_test(test_ik_failures),
-      cmocka_unit_test(test_complete_state),
-      cmocka_unit_test(test_complete_state_at_rest),
+    cmocka_unit_test(test_ik_forward),
+    cmocka_unit_test(test_ik_home),
+    cmocka_unit_test(test_ik_failures),
+    cmocka_unit_test(test_complete_state),
+    cmocka_unit_test(test_complete_state_at_rest),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

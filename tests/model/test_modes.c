@@ -35,8 +35,7 @@ static double bisect_gamma(int j)
   double flo = sin(lo) - cos(lo) * tanh(lo);
   for (int it = 0; it < 200; it++) {
     double mid = 0.5 * (lo + hi);
-    if (mid <= lo || mid >= hi)
-      break;
+    if (mid <= lo || mid >= hi) break;
     double fm = sin(mid) - cos(mid) * tanh(mid);
     if ((fm < 0.0) == (flo < 0.0)) {
       lo = mid;
@@ -112,10 +111,8 @@ static void test_shape_ends(void **state)
         /* Clearly nonzero (100× the rounding level) for modes 1…3; it
          * falls below the rounding level from mode 5 on (γ³e^{−2γ} ≈ 2e-11
          * vs 2e-10): there the paper's γ is the root to double precision. */
-        printf("  paper gamma, mode %d: psi'''(1) = %.6e (rounding level %.1e)\n", j, d1[3],
-               tol3);
-        if (j <= 3)
-          assert_true(fabs(d1[3]) > 100.0 * tol3);
+        printf("  paper gamma, mode %d: psi'''(1) = %.6e (rounding level %.1e)\n", j, d1[3], tol3);
+        if (j <= 3) assert_true(fabs(d1[3]) > 100.0 * tol3);
       }
     }
   worst_print(&w0);
@@ -262,8 +259,9 @@ static void test_integrals_M_K(void **state)
          * (see test_shape_ends); divided by γ_j⁴ − γ_k⁴ that is ≲ eps. */
         if (j != k) {
           double gm = (dj - dk) / (pow(gj, 4) - pow(gk, 4));
-          double tg = tolM + 8.0 * EPS * ((1 + gj) * pow(gj, 3) + (1 + gk) * pow(gk, 3)) /
-                                 fabs(pow(gj, 4) - pow(gk, 4));
+          double tg = tolM +
+            8.0 * EPS * ((1 + gj) * pow(gj, 3) + (1 + gk) * pow(gk, 3)) /
+              fabs(pow(gj, 4) - pow(gk, 4));
           CHECK_CLOSE(&wgm, mi->Mhat[j][k], gm, tg);
           double rel = fabs(mi->Mhat[j][k]) / sqrt(mi->Mhat[j][j] * mi->Mhat[k][k]);
           if (KINDS[kind] == FPM_GAMMA_EXACT) {
@@ -288,8 +286,8 @@ static void test_integrals_M_K(void **state)
        * orders above the rounding level — hence the full quadrature. */
       double r12 = fabs(mi->Mhat[0][1]) / sqrt(mi->Mhat[0][0] * mi->Mhat[1][1]);
       double r13 = fabs(mi->Mhat[0][2]) / sqrt(mi->Mhat[0][0] * mi->Mhat[2][2]);
-      printf("  paper gamma: |Mhat_12|/diag = %.3e, |Mhat_13|/diag = %.3e, max %.3e\n", r12,
-             r13, maxoff_paper);
+      printf("  paper gamma: |Mhat_12|/diag = %.3e, |Mhat_13|/diag = %.3e, max %.3e\n", r12, r13,
+             maxoff_paper);
       assert_true(r12 > 1e-6);
       assert_true(r13 > 1e-6);
       double k12 = fabs(mi->Khat[0][1]) / sqrt(mi->Khat[0][0] * mi->Khat[1][1]);
@@ -325,7 +323,7 @@ static void test_sign_condition(void **state)
     fpm_shape(g, p.a2 / l, d2);
     ref_shape(g, p.a1 / l, r1);
     ref_shape(g, p.a2 / l, r2);
-    double own = (d2[0] - d1[0]) * (d2[1] - d1[1]) / l;   /* ψ' = (1/l) dψ/dξ */
+    double own = (d2[0] - d1[0]) * (d2[1] - d1[1]) / l; /* ψ' = (1/l) dψ/dξ */
     double lit = (r2[0] - r1[0]) * (r2[1] - r1[1]) / l;
     double got = fpm_model_sign_condition(m, j, p.a1, p.a2);
     /* Same formula, same inputs: only the ordering of a few roundings may
@@ -337,10 +335,8 @@ static void test_sign_condition(void **state)
                 16.0 * EPS * (1.0 + g) * 2.0 * shape_scale(g, 0) * 2.0 * shape_scale(g, 1) / l);
     printf("  Eq. (34), mode %d: %+.6e  (dpsi %+.4f, dpsi' %+.4f /m)\n", j, got, d2[0] - d1[0],
            (d2[1] - d1[1]) / l);
-    if (j <= 2)
-      assert_true(got > 0.0); /* docs/model.md §3: modes 1 and 2 satisfied */
-    if (j == 3)
-      assert_true(got < 0.0); /* … and mode 3 violated */
+    if (j <= 2) assert_true(got > 0.0); /* docs/model.md §3: modes 1 and 2 satisfied */
+    if (j == 3) assert_true(got < 0.0); /* … and mode 3 violated */
   }
   fpm_model_free(m);
   worst_print(&ws);
@@ -359,8 +355,7 @@ static void expect_reject(const fpm_params *p, fpm_status want, const char *need
   assert_int_equal(e.status, want);
   assert_null(m);
   assert_true(strlen(e.msg) > 0);
-  if (needle)
-    assert_non_null(strstr(e.msg, needle));
+  if (needle) assert_non_null(strstr(e.msg, needle));
   /* A NULL error record is allowed. */
   m = (fpm_model *)&m;
   assert_int_equal(fpm_model_create(p, &m, NULL), want);
@@ -393,8 +388,9 @@ static void test_create_rejects(void **state)
   fpm_params_default(&p);
   p.rail_offset = 0.1;
   expect_reject(&p, FPM_ERR_CONFIG, "outside the rail stroke");
-  expect_reject(&p, FPM_ERR_CONFIG, "trajectory.home_x = 0 m, trajectory.home_y = 0 m, "
-                                    "trajectory.home_phi_deg = 10");
+  expect_reject(&p, FPM_ERR_CONFIG,
+                "trajectory.home_x = 0 m, trajectory.home_y = 0 m, "
+                "trajectory.home_phi_deg = 10");
   expect_reject(&p, FPM_ERR_CONFIG, "rail_offset");
   fpm_error e;
   fpm_model *m2 = NULL;
@@ -419,13 +415,13 @@ static void test_create_rejects(void **state)
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_gamma),
-      cmocka_unit_test(test_shape_ends),
-      cmocka_unit_test(test_shape_derivatives),
-      cmocka_unit_test(test_integrals_e_f),
-      cmocka_unit_test(test_integrals_M_K),
-      cmocka_unit_test(test_sign_condition),
-      cmocka_unit_test(test_create_rejects),
+    cmocka_unit_test(test_gamma),
+    cmocka_unit_test(test_shape_ends),
+    cmocka_unit_test(test_shape_derivatives),
+    cmocka_unit_test(test_integrals_e_f),
+    cmocka_unit_test(test_integrals_M_K),
+    cmocka_unit_test(test_sign_condition),
+    cmocka_unit_test(test_create_rejects),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -96,13 +96,13 @@ static fpm_opt_settings settings_named(const char *alg)
 
 typedef struct {
   int calls, failed;
-  int with_grad;    /* calls that asked for gradients */
-  int stop_at;      /* FPM_EVAL_STOP at this call (1-based); 0: never */
-  int has_fail;     /* FPM_EVAL_FAILED where x[0] > fail_above */
+  int with_grad; /* calls that asked for gradients */
+  int stop_at;   /* FPM_EVAL_STOP at this call (1-based); 0: never */
+  int has_fail;  /* FPM_EVAL_FAILED where x[0] > fail_above */
   double fail_above;
   int nrec, n;
   double xs[MAXREC][4], fs[MAXREC], viol[MAXREC];
-  double sx1, sx2;  /* badly scaled problem: magnitudes of x1, x2 */
+  double sx1, sx2; /* badly scaled problem: magnitudes of x1, x2 */
 } probe;
 
 static int probe_begin(probe *pr, const double *x, const double *g)
@@ -260,8 +260,8 @@ static double rel_err(const double *x, const double *xs, int n)
 
 static void report(const char *what, const char *label, const fpm_opt_result *r, double err)
 {
-  printf("  %-22s %-20s nevals %6d  f %.10g  x err %.2e  %s%s\n", what, label, r->nevals, r->f,
-         err, r->solver_status, r->feasible ? "" : "  INFEASIBLE");
+  printf("  %-22s %-20s nevals %6d  f %.10g  x err %.2e  %s%s\n", what, label, r->nevals, r->f, err,
+         r->solver_status, r->feasible ? "" : "  INFEASIBLE");
 }
 
 static void solve(const fpm_opt_problem *p, const fpm_opt_settings *s, fpm_opt_result *r)
@@ -272,8 +272,8 @@ static void solve(const fpm_opt_problem *p, const fpm_opt_settings *s, fpm_opt_r
 }
 
 /* Run, check x* to rtol and f* to the matching accuracy, the count. */
-static void expect_optimum(const char *what, const algo_case *ac, double rtol,
-                           fpm_opt_problem *p, probe *pr, const double *xs, double fs)
+static void expect_optimum(const char *what, const algo_case *ac, double rtol, fpm_opt_problem *p,
+                           probe *pr, const double *xs, double fs)
 {
   fpm_opt_settings s = settings_for(ac);
   fpm_opt_result r;
@@ -446,8 +446,7 @@ static void test_budget(void **state)
 /* ---- 4: scaling --------------------------------------------------------------- */
 
 /* Rosenbrock in v = (x₁ / sx1, x₂ / sx2): x* = (sx1, sx2). */
-static int eval_badly_scaled(const double *x, double *f, double *g, double *c, double *cj,
-                             void *ud)
+static int eval_badly_scaled(const double *x, double *f, double *g, double *c, double *cj, void *ud)
 {
   probe *pr = ud;
   int rc = probe_begin(pr, x, g);
@@ -877,8 +876,8 @@ static void test_multistart_deterministic(void **state)
     assert_true(x7[k - 1] != x8[k - 1]);
     assert_true(x7[k - 1] >= -2 && x7[k - 1] <= 2);
   }
-  printf("  starts seed 7: %.6f %.6f %.6f; seed 8: %.6f %.6f %.6f\n", x7[0], x7[1], x7[2],
-         x8[0], x8[1], x8[2]);
+  printf("  starts seed 7: %.6f %.6f %.6f; seed 8: %.6f %.6f %.6f\n", x7[0], x7[1], x7[2], x8[0],
+         x8[1], x8[2]);
   /* Another seed: other starts, so another sequence of points. */
   assert_true(pc->nrec != pa->nrec ||
               memcmp(pa->xs, pc->xs, (size_t)pa->nrec * sizeof pa->xs[0]) != 0);

@@ -69,13 +69,11 @@ static fpm_status run_study(const char *study, const char *const *sets, int nset
   fpm_study *st;
   fpm_error e;
   fpm_status s = fpm_study_load(study, sets, nsets, &st, &e);
-  if (s != FPM_OK)
-    fail_msg("load %s: %s", study, e.msg);
-  fpm_study_run_opts o = {outdir, resume, NULL, 0, &stop_flag, study, sets, nsets, NULL, 1,
-                          NULL, NULL, 0};
+  if (s != FPM_OK) fail_msg("load %s: %s", study, e.msg);
+  fpm_study_run_opts o = {outdir, resume, NULL, 0,    &stop_flag, study, sets,
+                          nsets,  NULL,   1,    NULL, NULL,       0};
   s = fpm_study_run(st, &o, out, &e);
-  if (s != FPM_OK)
-    print_message("run: %s\n", e.msg);
+  if (s != FPM_OK) print_message("run: %s\n", e.msg);
   fpm_study_free(st);
   return s;
 }
@@ -83,14 +81,12 @@ static fpm_status run_study(const char *study, const char *const *sets, int nset
 static char *slurp(const char *path)
 {
   FILE *f = fopen(path, "rb");
-  if (!f)
-    return NULL;
+  if (!f) return NULL;
   fseek(f, 0, SEEK_END);
   long n = ftell(f);
   fseek(f, 0, SEEK_SET);
   char *b = malloc((size_t)n + 1);
-  if (fread(b, 1, (size_t)n, f) != (size_t)n)
-    n = 0;
+  if (fread(b, 1, (size_t)n, f) != (size_t)n) n = 0;
   b[n] = '\0';
   fclose(f);
   return b;
@@ -111,10 +107,8 @@ static cJSON *load_json(const char *dir)
 static double num(const cJSON *j, const char *a, const char *b, const char *c)
 {
   const cJSON *x = cJSON_GetObjectItem(j, a);
-  if (b)
-    x = cJSON_GetObjectItem(x, b);
-  if (c)
-    x = cJSON_GetObjectItem(x, c);
+  if (b) x = cJSON_GetObjectItem(x, b);
+  if (c) x = cJSON_GetObjectItem(x, c);
   return cJSON_IsNumber(x) ? x->valuedouble : NAN;
 }
 
@@ -123,7 +117,7 @@ static int optimum_x(const cJSON *j, double *x)
 {
   int k = 0;
   const cJSON *v;
-  cJSON_ArrayForEach(v, cJSON_GetObjectItem(j, "variables"))
+  cJSON_ArrayForEach (v, cJSON_GetObjectItem(j, "variables"))
     x[k++] = cJSON_GetObjectItem(v, "optimum")->valuedouble;
   return k;
 }
@@ -156,7 +150,8 @@ static void constraints_hold_again(const char *study, const char *dir, const cJS
       jw = k;
     }
   print_message("%s: %d constraints hold again from design.yaml, largest scaled c %.2e (%s); "
-                "objective %.10g\n", dir, op.m, worst, fpm_design_eval_con_name(ev, jw), f);
+                "objective %.10g\n",
+                dir, op.m, worst, fpm_design_eval_con_name(ev, jw), f);
   assert_true(worst <= ctol);
   assert_true(fabs(f - num(j, "objective", "optimum", NULL)) <= 1e-9 * fabs(f));
   fpm_design_eval_free(ev);
@@ -201,7 +196,7 @@ static cJSON *solved(const char *study, const char *alg, const char *dir)
   cJSON *j = load_json(dir);
   print_message("%s: %d evaluations, f %.10g\n", alg, out.evaluations, out.f_best);
   const cJSON *c;
-  cJSON_ArrayForEach(c, cJSON_GetObjectItem(j, "constraints"))
+  cJSON_ArrayForEach (c, cJSON_GetObjectItem(j, "constraints"))
     assert_true(cJSON_IsTrue(cJSON_GetObjectItem(c, "satisfied")));
   constraints_hold_again(study, dir, j);
   improves_baseline(j);
@@ -225,7 +220,7 @@ static void algorithms_agree(const char *study, const char *name)
     n = optimum_x(j, x[a]);
     int k = 0;
     const cJSON *v;
-    cJSON_ArrayForEach(v, cJSON_GetObjectItem(j, "variables")) {
+    cJSON_ArrayForEach (v, cJSON_GetObjectItem(j, "variables")) {
       lo[k] = cJSON_GetObjectItem(v, "lower")->valuedouble;
       hi[k++] = cJSON_GetObjectItem(v, "upper")->valuedouble;
     }
@@ -259,8 +254,8 @@ static void codesign_algorithms_agree(void **st)
 static void cross_section_solved(void **st)
 {
   (void)st;
-  cJSON_Delete(solved(path_of("configs/study_cross_section.yaml"), "LD_SLSQP",
-                      out_of("cross_section")));
+  cJSON_Delete(
+    solved(path_of("configs/study_cross_section.yaml"), "LD_SLSQP", out_of("cross_section")));
 }
 
 /* The placement optimum, simulated again from design.yaml: the settling
@@ -293,7 +288,8 @@ static void placement_optimum_verified(void **st)
   assert_int_equal(fpm_sim_run(s, &e), FPM_OK);
   const fpm_summary *S = fpm_sim_get_summary(s);
   print_message("optimum: a1 %.5f a2 %.5f, settling %.4f ms (baseline never), residual %.3e m "
-                "(baseline %.3e)\n", pp->a1, pp->a2, 1e3 * S->settling_time, S->residual_rms, r0);
+                "(baseline %.3e)\n",
+                pp->a1, pp->a2, 1e3 * S->settling_time, S->residual_rms, r0);
   assert_true(S->settled && fabs(S->settling_time - ts1) < 1e-9);
   assert_int_equal(fpm_linearize_modes(m, &lk, &cl, &e), FPM_OK);
   assert_true(cl.stable);
@@ -386,21 +382,16 @@ int main(int argc, char **argv)
 {
   root = argc > 1 ? argv[1] : ".";
   snprintf(tmpdir, sizeof tmpdir, "/tmp/flexpm_optXXXXXX");
-  if (!mkdtemp(tmpdir))
-    return 1;
+  if (!mkdtemp(tmpdir)) return 1;
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(placement_algorithms_agree),
-    cmocka_unit_test(placement_optimum_verified),
-    cmocka_unit_test(gains_algorithms_agree),
-    cmocka_unit_test(codesign_algorithms_agree),
-    cmocka_unit_test(cross_section_solved),
-    cmocka_unit_test(kill_and_resume),
+    cmocka_unit_test(placement_algorithms_agree),     cmocka_unit_test(placement_optimum_verified),
+    cmocka_unit_test(gains_algorithms_agree),         cmocka_unit_test(codesign_algorithms_agree),
+    cmocka_unit_test(cross_section_solved),           cmocka_unit_test(kill_and_resume),
     cmocka_unit_test(existing_study_not_overwritten),
   };
   int rc = cmocka_run_group_tests(tests, NULL, NULL);
   char cmd[300];
   snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmpdir);
-  if (system(cmd) != 0)
-    rc = rc ? rc : 1;
+  if (system(cmd) != 0) rc = rc ? rc : 1;
   return rc;
 }

@@ -68,11 +68,9 @@ static cJSON *solve(const char *alg, const char *dir)
   fpm_study *st;
   fpm_study_outcome out;
   fpm_error e;
-  if (fpm_study_load(study, sets, 3, &st, &e) != FPM_OK)
-    fail_msg("load: %s", e.msg);
+  if (fpm_study_load(study, sets, 3, &st, &e) != FPM_OK) fail_msg("load: %s", e.msg);
   fpm_study_run_opts o = {dir, 0, NULL, 0, &stop_flag, study, sets, 3, NULL, 1, NULL, NULL, 0};
-  if (fpm_study_run(st, &o, &out, &e) != FPM_OK)
-    fail_msg("run: %s", e.msg);
+  if (fpm_study_run(st, &o, &out, &e) != FPM_OK) fail_msg("run: %s", e.msg);
   print_message("%s: %d evaluations, f %.8g, feasible %d\n", alg, out.evaluations, out.f_best,
                 out.feasible);
   assert_true(out.feasible);
@@ -84,9 +82,8 @@ static cJSON *solve(const char *alg, const char *dir)
 static const cJSON *var(const cJSON *j, const char *name)
 {
   const cJSON *v;
-  cJSON_ArrayForEach(v, cJSON_GetObjectItem(j, "variables"))
-    if (!strcmp(cJSON_GetObjectItem(v, "name")->valuestring, name))
-      return v;
+  cJSON_ArrayForEach (v, cJSON_GetObjectItem(j, "variables"))
+    if (!strcmp(cJSON_GetObjectItem(v, "name")->valuestring, name)) return v;
   fail_msg("no variable %s", name);
   return NULL;
 }
@@ -118,7 +115,7 @@ static void constraints_hold_again(const char *dir, const cJSON *j)
   fpm_design_eval_problem(ev, &op);
   int k = 0;
   const cJSON *v;
-  cJSON_ArrayForEach(v, cJSON_GetObjectItem(j, "variables"))
+  cJSON_ArrayForEach (v, cJSON_GetObjectItem(j, "variables"))
     x[k++] = cJSON_GetObjectItem(v, "optimum")->valuedouble;
   assert_int_equal(k, op.n);
   assert_int_equal(fpm_design_evaluate(x, &f, NULL, c, NULL, ev), FPM_EVAL_OK);
@@ -141,7 +138,7 @@ static void gains_set_by_the_machine(const cJSON *j)
   for (int g = 0; g < 2; g++) {
     assert_string_equal(cJSON_GetObjectItem(var(j, gains[g]), "at_bound")->valuestring, "none");
     const char *by = NULL;
-    cJSON_ArrayForEach(v, cJSON_GetObjectItem(lim, "variables"))
+    cJSON_ArrayForEach (v, cJSON_GetObjectItem(lim, "variables"))
       if (!strcmp(cJSON_GetObjectItem(v, "variable")->valuestring, gains[g]))
         by = cJSON_GetObjectItem(v, "limited_by")->valuestring;
     assert_non_null(by);
@@ -166,8 +163,9 @@ static void sampled_check(const char *dir, double ts_cont)
   assert_int_equal(fpm_sim_run(s, &e), FPM_OK);
   const fpm_summary *S = fpm_sim_get_summary(s);
   print_message("sampled at 10 kHz: settled %d at %.4g ms (continuous %.4g ms), residual %.3g um,"
-                " peak force %.4g N\n", S->settled, 1e3 * S->settling_time, 1e3 * ts_cont,
-                1e6 * S->residual_rms, S->max_abs_F);
+                " peak force %.4g N\n",
+                S->settled, 1e3 * S->settling_time, 1e3 * ts_cont, 1e6 * S->residual_rms,
+                S->max_abs_F);
   assert_true(S->settled);
   assert_true(S->settling_time < 0.02);
   assert_false(S->force_saturated);
@@ -197,7 +195,8 @@ static void servo_study(void **st)
   gains_set_by_the_machine(a);
   gains_set_by_the_machine(b);
   double ts = cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetObjectItem(b, "metrics"), "optimum"),
-                                  "settling_time")->valuedouble;
+                                  "settling_time")
+                ->valuedouble;
   sampled_check(d2, ts);
   cJSON_Delete(a);
   cJSON_Delete(b);
@@ -219,7 +218,6 @@ int main(int argc, char **argv)
   int rc = cmocka_run_group_tests(tests, NULL, NULL);
   char cmd[400];
   snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmpdir);
-  if (system(cmd) != 0)
-    fprintf(stderr, "could not remove %s\n", tmpdir);
+  if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", tmpdir);
   return rc;
 }

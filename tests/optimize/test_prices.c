@@ -58,8 +58,10 @@ static cJSON *optimize(const char *study, const char *const *extra, int nextra, 
                           "optimizer.max_evals=60", "simulation.rtol=1e-10",
                           "simulation.atol=1e-14"};
   int n = 5;
-  for (int i = 0; i < nextra; i++) sets[n++] = extra[i];
-  char *dir = fpm_path_printf("%s/run%d", tmpdir, nrun++), *path = fpm_path_printf("%s/configs/%s", root, study);
+  for (int i = 0; i < nextra; i++)
+    sets[n++] = extra[i];
+  char *dir = fpm_path_printf("%s/run%d", tmpdir, nrun++),
+       *path = fpm_path_printf("%s/configs/%s", root, study);
   fpm_study *st;
   fpm_error e;
   if (fpm_study_load(path, sets, n, &st, &e) != FPM_OK) fail_msg("load %s: %s", study, e.msg);
@@ -80,7 +82,10 @@ static double num(const cJSON *o, const char *key)
   return cJSON_IsNumber(v) ? v->valuedouble : NAN;
 }
 
-static double optimum_f(const cJSON *j) { return num(cJSON_GetObjectItem(j, "objective"), "optimum"); }
+static double optimum_f(const cJSON *j)
+{
+  return num(cJSON_GetObjectItem(j, "objective"), "optimum");
+}
 
 /* Re-optimize with SET relaxed from the optimum of J (variables x0) and
  * compare with the price MULT (per unit), the physical prices PRICE. */
@@ -92,8 +97,8 @@ static void check_one(const char *study, const cJSON *j, const double *x0, const
   const char *sets[] = {set};
   cJSON *r = optimize(study, sets, 1, x0);
   double df = optimum_f(r) - optimum_f(j), want = mult * step;
-  print_message("  %s %s: f* moved by %.6g, the price says %.6g (%.2f %%)\n", study, set, df,
-                want, want != 0 ? 100.0 * (df - want) / want : 0.0);
+  print_message("  %s %s: f* moved by %.6g, the price says %.6g (%.2f %%)\n", study, set, df, want,
+                want != 0 ? 100.0 * (df - want) / want : 0.0);
   /* A price that is zero must move f* by (nearly) nothing. */
   if (fabs(want) < 1e-12 * fmax(1.0, fabs(optimum_f(j))))
     assert_true(fabs(df) <= 1e-7 * fmax(1.0, fabs(optimum_f(j))));
@@ -108,12 +113,14 @@ static void check_one(const char *study, const cJSON *j, const double *x0, const
     const char *m[] = {"settling_time", "residual_rms"};
     const double floor[] = {1e-6, 1e-12};
     for (int q = 0; q < 2; q++) {
-      double p = num(price, m[q]), d0 = num(cJSON_GetObjectItem(cJSON_GetObjectItem(j, "metrics"), "optimum"), m[q]);
+      double p = num(price, m[q]),
+             d0 = num(cJSON_GetObjectItem(cJSON_GetObjectItem(j, "metrics"), "optimum"), m[q]);
       double d1 = num(cJSON_GetObjectItem(cJSON_GetObjectItem(r, "metrics"), "optimum"), m[q]);
       if (isfinite(p) && isfinite(d0) && isfinite(d1) && fabs(p * step) > floor[q]) {
         print_message("    %s moved by %.6g, its price says %.6g\n", m[q], d1 - d0, p * step);
         if (fabs((d1 - d0) - p * step) > 0.25 * fabs(p * step))
-          fail_msg("%s: %s: %s moved by %g, its price says %g", study, set, m[q], d1 - d0, p * step);
+          fail_msg("%s: %s: %s moved by %g, its price says %g", study, set, m[q], d1 - d0,
+                   p * step);
       }
     }
   }
@@ -130,11 +137,13 @@ static void check_study(const char *study, const char *const *extra, int nextra,
   double x0[32];
   int n = 0, checked = 0;
   print_message("%s: f* = %.10g, multipliers from %s, KKT residual %.3g\n", study, optimum_f(j),
-                cJSON_GetStringValue(cJSON_GetObjectItem(s, "multipliers")), num(s, "kkt_residual"));
+                cJSON_GetStringValue(cJSON_GetObjectItem(s, "multipliers")),
+                num(s, "kkt_residual"));
   if (want_ipopt)
     assert_string_equal(cJSON_GetStringValue(cJSON_GetObjectItem(s, "multipliers")), "Ipopt");
   assert_true(num(s, "kkt_residual") < 1e-2);
-  cJSON_ArrayForEach(v, cJSON_GetObjectItem(j, "variables")) x0[n++] = num(v, "optimum");
+  cJSON_ArrayForEach (v, cJSON_GetObjectItem(j, "variables"))
+    x0[n++] = num(v, "optimum");
   /* A key's price is the sum over the constraints it sets (the stability
    * margin sets one per eigenvalue); each key is relaxed once, in the
    * direction that lowers f*. */
@@ -142,11 +151,12 @@ static void check_study(const char *study, const char *const *extra, int nextra,
   double value[64], mult[64];
   const cJSON *price[64];
   int nk = 0;
-  cJSON_ArrayForEach(v, cJSON_GetObjectItem(j, "constraints")) {
+  cJSON_ArrayForEach (v, cJSON_GetObjectItem(j, "constraints")) {
     const char *key = cJSON_GetStringValue(cJSON_GetObjectItem(v, "key"));
     if (!key || !cJSON_IsTrue(cJSON_GetObjectItem(v, "active"))) continue;
     int q = 0;
-    while (q < nk && strcmp(keys[q], key) != 0) q++;
+    while (q < nk && strcmp(keys[q], key) != 0)
+      q++;
     if (q == nk) {
       keys[nk] = key;
       value[nk] = num(v, "key_value");
@@ -154,20 +164,21 @@ static void check_study(const char *study, const char *const *extra, int nextra,
       price[nk++] = cJSON_GetObjectItem(v, "price");
     }
     mult[q] += num(v, "multiplier");
-    if (q != nk - 1 || mult[q] != num(v, "multiplier")) price[q] = NULL;   /* several: no single dx */
+    if (q != nk - 1 || mult[q] != num(v, "multiplier")) price[q] = NULL; /* several: no single dx */
   }
   for (int q = 0; q < nk; q++)
     if (mult[q] != 0.0)
-      check_one(study, j, x0, keys[q], value[q], (mult[q] < 0 ? 1.0 : -1.0) * FPM_PRICE_STEP * fabs(value[q]),
-                mult[q], price[q], &checked);
+      check_one(study, j, x0, keys[q], value[q],
+                (mult[q] < 0 ? 1.0 : -1.0) * FPM_PRICE_STEP * fabs(value[q]), mult[q], price[q],
+                &checked);
   int i = 0;
-  cJSON_ArrayForEach(v, cJSON_GetObjectItem(j, "variables")) {
+  cJSON_ArrayForEach (v, cJSON_GetObjectItem(j, "variables")) {
     const char *at = cJSON_GetStringValue(cJSON_GetObjectItem(v, "at_bound"));
     if (bounds && at && strcmp(at, "none") != 0) {
       char key[128];
       int up = !strcmp(at, "upper");
-      snprintf(key, sizeof key, "variables.%s.%s", cJSON_GetStringValue(cJSON_GetObjectItem(v, "name")),
-               up ? "upper" : "lower");
+      snprintf(key, sizeof key, "variables.%s.%s",
+               cJSON_GetStringValue(cJSON_GetObjectItem(v, "name")), up ? "upper" : "lower");
       double b = num(v, up ? "upper" : "lower"), range = num(v, "upper") - num(v, "lower");
       check_one(study, j, x0, key, b, (up ? 1.0 : -1.0) * FPM_PRICE_STEP * range,
                 num(v, "multiplier"), cJSON_GetObjectItem(v, "price"), &checked);
@@ -206,7 +217,7 @@ static void test_cross_section(void **state)
 static void test_codesign(void **state)
 {
   (void)state;
-  check_study("codesign.yaml", NULL, 0, 0, 0);   /* its bounds: as in the others */
+  check_study("codesign.yaml", NULL, 0, 0, 0); /* its bounds: as in the others */
 }
 
 static void test_material(void **state)
@@ -225,9 +236,9 @@ int main(int argc, char **argv)
   snprintf(tmpdir, sizeof tmpdir, "/tmp/fpm_test_prices_XXXXXX");
   if (!mkdtemp(tmpdir)) return 1;
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_gains), cmocka_unit_test(test_gains_ipopt),
-      cmocka_unit_test(test_placement), cmocka_unit_test(test_cross_section),
-      cmocka_unit_test(test_codesign), cmocka_unit_test(test_material),
+    cmocka_unit_test(test_gains),     cmocka_unit_test(test_gains_ipopt),
+    cmocka_unit_test(test_placement), cmocka_unit_test(test_cross_section),
+    cmocka_unit_test(test_codesign),  cmocka_unit_test(test_material),
   };
   int rc = cmocka_run_group_tests(tests, NULL, NULL);
   char cmd[300];

@@ -46,7 +46,8 @@ static fpm_study *load(const char *rel, const char *const *extra, int nextra)
 {
   const char *sets[16] = {tight[0], tight[1]};
   int n = 2;
-  for (int i = 0; i < nextra; i++) sets[n++] = extra[i];
+  for (int i = 0; i < nextra; i++)
+    sets[n++] = extra[i];
   char *path = fpm_path_printf("%s/%s", root, rel);
   fpm_study *st;
   fpm_error e;
@@ -100,7 +101,7 @@ static void test_cases_are_nominal_studies(void **state)
     static double cn[FPM_OPT_MAX_CONS];
     double fn;
     assert_int_equal(fpm_study_evaluate(p.x0, &fn, NULL, cn, NULL, ne), FPM_EVAL_OK);
-    assert_true(fn == fpm_study_eval_case_f(ev, s));   /* bit for bit */
+    assert_true(fn == fpm_study_eval_case_f(ev, s)); /* bit for bit */
     /* Its rows in the robust problem are the nominal ones. */
     for (int j = 0; j < p.m; j++) {
       if (fpm_study_eval_con_case(ev, j) != s) continue;
@@ -125,7 +126,8 @@ static void test_cases_are_nominal_studies(void **state)
   fpm_opt_problem pm;
   fpm_study_eval *em = evaluator(sm, &pm);
   double fm = eval(em, p.x0, NULL), want = 0.0;
-  for (int s = 0; s < S; s++) want += fpm_study_eval_case_f(ev, s) / S;
+  for (int s = 0; s < S; s++)
+    want += fpm_study_eval_case_f(ev, s) / S;
   assert_true(fabs(fm - want) <= 1e-15 * want);
   fpm_study_eval_free(em);
   fpm_study_free(sm);
@@ -176,10 +178,13 @@ static void test_gradient_at_switch(void **state)
   fpm_study_eval *ev = evaluator(st, &p);
   double x[3] = {2000.0, 2000.0, 0.0}, lo = 0.0, hi = 1000.0;
   double glo = gap(ev, x, lo), ghi = gap(ev, x, hi);
-  assert_true(glo > 0.0 && ghi < 0.0);   /* the worst case switches in [0, 1000] */
+  assert_true(glo > 0.0 && ghi < 0.0); /* the worst case switches in [0, 1000] */
   for (int it = 0; it < 30 && hi - lo > 1e-6; it++) {
     double mid = 0.5 * (lo + hi), g = gap(ev, x, mid);
-    if (g > 0.0) lo = mid; else hi = mid;
+    if (g > 0.0)
+      lo = mid;
+    else
+      hi = mid;
   }
   x[2] = 0.5 * (lo + hi);
   eval(ev, x, NULL);
@@ -219,7 +224,8 @@ static void test_scatter(void **state)
     seenK[(int)floor(4.0 * (kf - 0.95) / 0.1)]++;
     assert_true(c->factor[1] == kf && c->factor[0] == 1.0 && c->factor[2] == 1.0);
   }
-  for (int i = 0; i < 4; i++) assert_true(seenE[i] == 1 && seenK[i] == 1);
+  for (int i = 0; i < 4; i++)
+    assert_true(seenE[i] == 1 && seenK[i] == 1);
   /* Case 2 is the system with its E and k_d = factor · x, its gradient by
    * the chain rule. */
   fpm_opt_problem p;
@@ -269,7 +275,8 @@ static void check_scenario(const char *design, const cJSON *sc, double ctol)
   const char *sets[16];
   int n = 0;
   const cJSON *v;
-  cJSON_ArrayForEach(v, cJSON_GetObjectItem(sc, "set")) sets[n++] = v->valuestring;
+  cJSON_ArrayForEach (v, cJSON_GetObjectItem(sc, "set"))
+    sets[n++] = v->valuestring;
   fpm_config *cfg;
   fpm_model *m;
   fpm_sim *s;
@@ -282,12 +289,14 @@ static void check_scenario(const char *design, const cJSON *sc, double ctol)
   assert_int_equal(fpm_stability_margins(m, NULL, 0, &stab, &e), FPM_OK);
   double V = fpm_sim_get_metric(s, FPM_M_PEAK_VOLTAGE)->exact_max;
   double F = fpm_sim_get_metric(s, FPM_M_PEAK_FORCE)->exact_max, zmin = INFINITY;
-  for (int k = 0; k < stab.nmodes; k++) zmin = fmin(zmin, stab.zeta[k]);
+  for (int k = 0; k < stab.nmodes; k++)
+    zmin = fmin(zmin, stab.zeta[k]);
   const cJSON *mt = cJSON_GetObjectItem(sc, "metrics");
   double ts = fpm_sim_get_metric(s, FPM_M_SETTLING_TIME)->value;
   print_message("  %s: peak %.4g V, %.4g N, smallest damping %.4g, settles %.6g s (optimum.json "
-                "%.6g s)\n", cJSON_GetStringValue(cJSON_GetObjectItem(sc, "name")), V, F, zmin,
-                ts, num(mt, "settling_time"));
+                "%.6g s)\n",
+                cJSON_GetStringValue(cJSON_GetObjectItem(sc, "name")), V, F, zmin, ts,
+                num(mt, "settling_time"));
   assert_true(V <= 200.0 * (1.0 + ctol));
   assert_true(F <= 200.0 * (1.0 + ctol));
   assert_true(zmin >= 0.002 - 1e-3 * ctol && stab.stable);
@@ -310,16 +319,17 @@ static void test_optimum_holds_in_every_scenario(void **state)
   fpm_study_outcome out;
   if (fpm_study_run(st, &o, &out, &e) != FPM_OK) fail_msg("run: %s", e.msg);
   assert_true(out.feasible);
-  char *opt = fpm_path_printf("%s/optimum.json", dir), *design = fpm_path_printf("%s/design.yaml", dir);
+  char *opt = fpm_path_printf("%s/optimum.json", dir),
+       *design = fpm_path_printf("%s/design.yaml", dir);
   cJSON *j = read_json(opt), *sc;
   const cJSON *r = cJSON_GetObjectItem(j, "robust");
   print_message("worst case: start %.6g, optimum %.6g (%s)\n",
                 num(cJSON_GetObjectItem(cJSON_GetObjectItem(r, "worst"), "start"), "objective"),
                 num(cJSON_GetObjectItem(cJSON_GetObjectItem(r, "worst"), "optimum"), "objective"),
                 cJSON_GetStringValue(cJSON_GetObjectItem(
-                    cJSON_GetObjectItem(cJSON_GetObjectItem(r, "worst"), "optimum"), "case")));
+                  cJSON_GetObjectItem(cJSON_GetObjectItem(r, "worst"), "optimum"), "case")));
   assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(j, "scenarios")), 3);
-  cJSON_ArrayForEach(sc, cJSON_GetObjectItem(j, "scenarios"))
+  cJSON_ArrayForEach (sc, cJSON_GetObjectItem(j, "scenarios"))
     check_scenario(design, sc, fpm_study_optimizer(st)->ctol);
   cJSON_Delete(j);
   free(opt);
@@ -337,9 +347,11 @@ static void test_failing_case(void **state)
   char *path = fpm_path_printf("%s/fail.yaml", tmpdir);
   FILE *f = fopen(path, "w");
   assert_non_null(f);
-  fprintf(f, "study:\n  system: %s/configs/tip_patch.yaml\n  problem: %s/problems/gains.yaml\n"
-             "scenarios:\n  - {name: fine, set: [trajectory.direction_deg=30]}\n"
-             "  - {name: bad, set: [simulation.max_steps=5]}\n", root, root);
+  fprintf(f,
+          "study:\n  system: %s/configs/tip_patch.yaml\n  problem: %s/problems/gains.yaml\n"
+          "scenarios:\n  - {name: fine, set: [trajectory.direction_deg=30]}\n"
+          "  - {name: bad, set: [simulation.max_steps=5]}\n",
+          root, root);
   fclose(f);
   fpm_study *st;
   fpm_error e;

@@ -25,12 +25,9 @@ static inline simrun sim_run(const fpm_params *p)
 {
   simrun r = {NULL, NULL};
   fpm_error e;
-  if (fpm_model_create(p, &r.m, &e) != FPM_OK)
-    fail_msg("model: %s", e.msg);
-  if (fpm_sim_create(r.m, &r.s, &e) != FPM_OK)
-    fail_msg("sim: %s", e.msg);
-  if (fpm_sim_run(r.s, &e) != FPM_OK)
-    fail_msg("run: %s", e.msg);
+  if (fpm_model_create(p, &r.m, &e) != FPM_OK) fail_msg("model: %s", e.msg);
+  if (fpm_sim_create(r.m, &r.s, &e) != FPM_OK) fail_msg("sim: %s", e.msg);
+  if (fpm_sim_run(r.s, &e) != FPM_OK) fail_msg("run: %s", e.msg);
   return r;
 }
 
@@ -43,8 +40,7 @@ static inline void sim_done(simrun *r)
 static inline int sim_col(const simrun *r, const char *name)
 {
   int c = fpm_sim_col(r->s, name);
-  if (c < 0)
-    fail_msg("no column %s", name);
+  if (c < 0) fail_msg("no column %s", name);
   return c;
 }
 

@@ -19,7 +19,7 @@ static double energy_drift(const fpm_params *p)
   for (int k = 0; k < fpm_sim_nrows(r.s); k++)
     drift = fmax(drift, fabs(fpm_sim_row(r.s, k)[ce] - S->energy_initial));
   double e0 = S->energy_initial;
-  assert_true(e0 > 1e-3);   /* a real deflection: ~4 mJ */
+  assert_true(e0 > 1e-3); /* a real deflection: ~4 mJ */
   sim_done(&r);
   return drift / e0;
 }
@@ -38,17 +38,33 @@ static void conservation(fpm_formulation form, fpm_kinetic_energy ke)
   p.rtol = 1e-10;
   p.atol = 1e-14;
   double loose = energy_drift(&p);
-  print_message("form %d ke %d: drift %.3e (rtol 1e-12), %.3e (rtol 1e-10)\n", form, ke,
-                tight, loose);
+  print_message("form %d ke %d: drift %.3e (rtol 1e-12), %.3e (rtol 1e-10)\n", form, ke, tight,
+                loose);
   assert_true(tight < 1e-8);
   /* The drift must shrink with the tolerance (about 10x per decade seen). */
   assert_true(tight < loose / 10.0);
 }
 
-static void conservation_embedded_paper(void **st) { (void)st; conservation(FPM_FORM_EMBEDDED, FPM_KE_PAPER); }
-static void conservation_embedded_full(void **st) { (void)st; conservation(FPM_FORM_EMBEDDED, FPM_KE_FULL); }
-static void conservation_multipliers_paper(void **st) { (void)st; conservation(FPM_FORM_MULTIPLIERS, FPM_KE_PAPER); }
-static void conservation_multipliers_full(void **st) { (void)st; conservation(FPM_FORM_MULTIPLIERS, FPM_KE_FULL); }
+static void conservation_embedded_paper(void **st)
+{
+  (void)st;
+  conservation(FPM_FORM_EMBEDDED, FPM_KE_PAPER);
+}
+static void conservation_embedded_full(void **st)
+{
+  (void)st;
+  conservation(FPM_FORM_EMBEDDED, FPM_KE_FULL);
+}
+static void conservation_multipliers_paper(void **st)
+{
+  (void)st;
+  conservation(FPM_FORM_MULTIPLIERS, FPM_KE_PAPER);
+}
+static void conservation_multipliers_full(void **st)
+{
+  (void)st;
+  conservation(FPM_FORM_MULTIPLIERS, FPM_KE_FULL);
+}
 
 /* max |T + V − E0 − W| relative to max(T + V). */
 static double power_balance(const fpm_params *p)
@@ -61,7 +77,7 @@ static double power_balance(const fpm_params *p)
     emax = fmax(emax, fabs(row[ce]));
     bal = fmax(bal, fabs(row[ce] - e0 - row[cw]));
   }
-  assert_true(emax > 1e-3);   /* the move puts ~30 mJ into the system */
+  assert_true(emax > 1e-3); /* the move puts ~30 mJ into the system */
   sim_done(&r);
   return bal / emax;
 }
@@ -72,8 +88,8 @@ static void balance(fpm_formulation form, fpm_kinetic_energy ke, double v_max)
   fpm_params_default(&p);
   p.formulation = form;
   p.kinetic_energy = ke;
-  p.modes = 2;          /* r = 2: the PZT loop is stable (see test_modes) */
-  p.v_max = v_max;      /* 200 V: never reached; 2 V: saturates */
+  p.modes = 2;     /* r = 2: the PZT loop is stable (see test_modes) */
+  p.v_max = v_max; /* 200 V: never reached; 2 V: saturates */
   p.rtol = 1e-10;
   p.atol = 1e-14;
   double b = power_balance(&p);
@@ -84,10 +100,26 @@ static void balance(fpm_formulation form, fpm_kinetic_energy ke, double v_max)
   assert_true(b < 1e-7);
 }
 
-static void balance_embedded(void **st) { (void)st; balance(FPM_FORM_EMBEDDED, FPM_KE_PAPER, 200.0); }
-static void balance_embedded_full(void **st) { (void)st; balance(FPM_FORM_EMBEDDED, FPM_KE_FULL, 200.0); }
-static void balance_multipliers(void **st) { (void)st; balance(FPM_FORM_MULTIPLIERS, FPM_KE_PAPER, 200.0); }
-static void balance_saturated(void **st) { (void)st; balance(FPM_FORM_EMBEDDED, FPM_KE_PAPER, 2.0); }
+static void balance_embedded(void **st)
+{
+  (void)st;
+  balance(FPM_FORM_EMBEDDED, FPM_KE_PAPER, 200.0);
+}
+static void balance_embedded_full(void **st)
+{
+  (void)st;
+  balance(FPM_FORM_EMBEDDED, FPM_KE_FULL, 200.0);
+}
+static void balance_multipliers(void **st)
+{
+  (void)st;
+  balance(FPM_FORM_MULTIPLIERS, FPM_KE_PAPER, 200.0);
+}
+static void balance_saturated(void **st)
+{
+  (void)st;
+  balance(FPM_FORM_EMBEDDED, FPM_KE_PAPER, 2.0);
+}
 
 /* The patches must do work: with the PZT off the input work is the servo's
  * alone, so the two runs must differ (guards against a balance that holds

@@ -50,14 +50,13 @@ static void agreement(int pzt, int modes, fpm_kinetic_energy ke)
    * more, so 1e-8 still leaves a margin of ~10x (measured 1e-9 for V). */
   /* N_i: the axial link forces from the multipliers; the embedded
    * formulation has none and recovers them from the chain equations. */
-  const char *cols[] = {"ex", "ey", "ephi", "rho1", "rho2", "rho3", "w1", "w2", "w3", "F1", "V1",
-                        "N1", "N2", "N3"};
+  const char *cols[] = {"ex", "ey", "ephi", "rho1", "rho2", "rho3", "w1",
+                        "w2", "w3", "F1",   "V1",   "N1",   "N2",   "N3"};
   for (size_t k = 0; k < sizeof cols / sizeof cols[0]; k++) {
     double scale = sim_colmax(&a, cols[k]);
     if (cols[k][0] == 'r') /* slider motion, not position: the 2 mm move */
       scale = p.stroke;
-    if (scale == 0.0)
-      continue;
+    if (scale == 0.0) continue;
     double d = sim_coldiff(&a, &b, cols[k]) / scale;
     print_message("pzt %d r %d ke %d: %s relative difference %.3e\n", pzt, modes, ke, cols[k], d);
     assert_true(d < 1e-8);
@@ -69,10 +68,26 @@ static void agreement(int pzt, int modes, fpm_kinetic_energy ke)
   sim_done(&b);
 }
 
-static void agree_aluminium(void **st) { (void)st; agreement(0, 3, FPM_KE_PAPER); }
-static void agree_full_ke(void **st) { (void)st; agreement(0, 3, FPM_KE_FULL); }
-static void agree_pzt(void **st) { (void)st; agreement(1, 2, FPM_KE_PAPER); }
-static void agree_rigid(void **st) { (void)st; agreement(0, 0, FPM_KE_PAPER); }
+static void agree_aluminium(void **st)
+{
+  (void)st;
+  agreement(0, 3, FPM_KE_PAPER);
+}
+static void agree_full_ke(void **st)
+{
+  (void)st;
+  agreement(0, 3, FPM_KE_FULL);
+}
+static void agree_pzt(void **st)
+{
+  (void)st;
+  agreement(1, 2, FPM_KE_PAPER);
+}
+static void agree_rigid(void **st)
+{
+  (void)st;
+  agreement(0, 0, FPM_KE_PAPER);
+}
 
 /* The root-found settling time against the output samples. */
 static void settling_between_samples(void **st)
@@ -89,11 +104,10 @@ static void settling_between_samples(void **st)
   for (int k = 0; k < fpm_sim_nrows(r.s); k++) {
     const double *row = fpm_sim_row(r.s, k);
     double e = fmax(fmax(fabs(row[ce]), fabs(row[ce + 1])), R * fabs(row[ce + 2]));
-    if (e > band)
-      last_out = row[0];
+    if (e > band) last_out = row[0];
   }
-  print_message("settling time %.9f s, last sample outside the band %.4f s\n",
-                S->settling_time, last_out);
+  print_message("settling time %.9f s, last sample outside the band %.4f s\n", S->settling_time,
+                last_out);
   assert_true(S->settling_time > last_out);
   assert_true(S->settling_time <= last_out + p.output_dt);
   sim_done(&r);
@@ -102,12 +116,9 @@ static void settling_between_samples(void **st)
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(constraints_hold),
-    cmocka_unit_test(agree_aluminium),
-    cmocka_unit_test(agree_full_ke),
-    cmocka_unit_test(agree_pzt),
-    cmocka_unit_test(agree_rigid),
-    cmocka_unit_test(settling_between_samples),
+    cmocka_unit_test(constraints_hold), cmocka_unit_test(agree_aluminium),
+    cmocka_unit_test(agree_full_ke),    cmocka_unit_test(agree_pzt),
+    cmocka_unit_test(agree_rigid),      cmocka_unit_test(settling_between_samples),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

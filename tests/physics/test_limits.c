@@ -21,23 +21,22 @@ static void stiff_links_tend_to_rigid(void **st)
     p.youngs_modulus = 73e9 * f;
     simrun s = sim_run(&p);
     double d = sim_pose_diff(&s, &rigid), ts = fpm_sim_get_summary(s.s)->settling_time;
-    print_message("E = %g GPa: max pose difference to rigid %.3e m, settling %.6f ms (rigid %.6f)\n",
-                  73.0 * f, d, 1e3 * ts, 1e3 * ts_rigid);
+    print_message(
+      "E = %g GPa: max pose difference to rigid %.3e m, settling %.6f ms (rigid %.6f)\n", 73.0 * f,
+      d, 1e3 * ts, 1e3 * ts_rigid);
     /* Once the link modes lie far above the move's spectrum (a 10 ms move
      * has its energy below ~300 Hz; at 73 GPa the first chain mode is at
      * 87 Hz and resonates, at 730 GPa it is at 277 Hz) the deflections are
      * quasi-static, ∝ 1/EI: each decade of E then takes a decade off the
      * difference (±25 %).  The first decade gains more (leaving resonance). */
-    if (isfinite(prev))
-      assert_true(d < prev / 7.5);
-    if (f >= 100.0)
-      assert_true(d > prev / 13.0);
+    if (isfinite(prev)) assert_true(d < prev / 7.5);
+    if (f >= 100.0) assert_true(d > prev / 13.0);
     prev = d;
     if (f >= 100.0) /* within the first digits of a 38 ms settling time */
       assert_true(fabs(ts - ts_rigid) < 1e-5);
     sim_done(&s);
   }
-  assert_true(prev < 1e-8);   /* at 73 TPa: below 10 nm */
+  assert_true(prev < 1e-8); /* at 73 TPa: below 10 nm */
   sim_done(&rigid);
 }
 
@@ -58,9 +57,8 @@ static void convergence_in_modes(void **st)
     double d = sim_pose_diff(&s, &ref);
     print_message("r = %d: max pose difference to r = 7: %.3e m (settling %.6f ms)\n", r, d,
                   1e3 * fpm_sim_get_summary(s.s)->settling_time);
-    assert_true(d < prev);   /* monotone */
-    if (r == 1)
-      first = d;
+    assert_true(d < prev); /* monotone */
+    if (r == 1) first = d;
     prev = d;
     sim_done(&s);
   }

@@ -31,7 +31,8 @@ static int single_link(const fpm_params *p, double *omega)
   const int n = fpm_model_ncoords(m), r = p->modes, k = r + 1;
   double z[3 + 3 * FPM_MAX_MODES] = {p->home_x, p->home_y, p->home_phi};
   double q[9 + 3 * FPM_MAX_MODES], M[(9 + 3 * FPM_MAX_MODES) * (9 + 3 * FPM_MAX_MODES)];
-  double Ms[(1 + FPM_MAX_MODES) * (1 + FPM_MAX_MODES)], Ks[(1 + FPM_MAX_MODES) * (1 + FPM_MAX_MODES)];
+  double Ms[(1 + FPM_MAX_MODES) * (1 + FPM_MAX_MODES)],
+    Ks[(1 + FPM_MAX_MODES) * (1 + FPM_MAX_MODES)];
   double w[1 + FPM_MAX_MODES];
   assert_int_equal(fpm_model_complete_state(m, z, NULL, q, NULL, &e), FPM_OK);
   fpm_model_mass_matrix(m, q, M);
@@ -41,7 +42,7 @@ static int single_link(const fpm_params *p, double *omega)
     idx[1 + j] = FPM_Q_ETA(r, 0, j);
   for (int a = 0; a < k; a++) {
     double qa[9 + 3 * FPM_MAX_MODES] = {0}, f[9 + 3 * FPM_MAX_MODES];
-    qa[idx[a]] = 1.0;   /* V is quadratic in η: ∂V/∂q at a unit vector is a column of K */
+    qa[idx[a]] = 1.0; /* V is quadratic in η: ∂V/∂q at a unit vector is a column of K */
     fpm_model_elastic_forces(m, qa, f);
     for (int b = 0; b < k; b++) {
       Ms[a * k + b] = M[idx[a] * n + idx[b]];
@@ -108,11 +109,11 @@ static void locked_pinned_pinned(void **st)
       assert_true(fabs(lk.freq_hz[3 * (nn - 1) + 2] / f - 1.0) < 1e-9);
       print_message("r %d: pinned-pinned mode %d %.4f Hz (exact %.4f, rel %.3e)\n", r, nn, f, exact,
                     f / exact - 1.0);
-      assert_true(f >= exact * (1.0 - 1e-12));           /* from above */
-      assert_true(f <= prev[nn - 1] * (1.0 + 1e-12));    /* and monotonically */
+      assert_true(f >= exact * (1.0 - 1e-12));        /* from above */
+      assert_true(f <= prev[nn - 1] * (1.0 + 1e-12)); /* and monotonically */
       prev[nn - 1] = f;
     }
-    if (r == FPM_MAX_MODES)   /* eight shapes: mode 1 within 0.1 % */
+    if (r == FPM_MAX_MODES) /* eight shapes: mode 1 within 0.1 % */
       assert_true(lk.freq_hz[0] / (FPM_PI * FPM_PI * w0 / (2 * FPM_PI)) - 1.0 < 1e-3);
     fpm_model_free(m);
   }
@@ -212,7 +213,8 @@ static int closed_loop_stable(int modes, int pzt)
   double zmin = INFINITY;
   for (int k = 0; k < cl.nmodes; k++)
     zmin = fmin(zmin, cl.damping_ratio[k]);
-  print_message("r %d pzt %d: smallest damping ratio %.4f, stable %d\n", modes, pzt, zmin, cl.stable);
+  print_message("r %d pzt %d: smallest damping ratio %.4f, stable %d\n", modes, pzt, zmin,
+                cl.stable);
   assert_int_equal(cl.stable, zmin > 0.0);
   fpm_model_free(m);
   return cl.stable;

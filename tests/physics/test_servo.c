@@ -48,10 +48,22 @@ static double run_diff(const fpm_params *a, const fpm_params *b)
 }
 
 typedef void (*setter)(fpm_params *p, double v);
-static void set_T(fpm_params *p, double v) { p->loop_delay = v; }
-static void set_tf(fpm_params *p, double v) { p->tau_f = v; }
-static void set_ta(fpm_params *p, double v) { p->tau_a = v; }
-static void set_tv(fpm_params *p, double v) { p->tau_v = v; }
+static void set_T(fpm_params *p, double v)
+{
+  p->loop_delay = v;
+}
+static void set_tf(fpm_params *p, double v)
+{
+  p->tau_f = v;
+}
+static void set_ta(fpm_params *p, double v)
+{
+  p->tau_a = v;
+}
+static void set_tv(fpm_params *p, double v)
+{
+  p->tau_v = v;
+}
 
 /* d(h) and d(h/2) from the ideal run: the ratio is 2 at first order. */
 static void first_order(const char *what, setter set, double h)
@@ -62,16 +74,32 @@ static void first_order(const char *what, setter set, double h)
   set(&a, h);
   set(&b, h / 2);
   double da = run_diff(&ideal, &a), db = run_diff(&ideal, &b);
-  print_message("%s: difference from the ideal PD %.4e at %g, %.4e at %g (ratio %.4f)\n", what,
-                da, h, db, h / 2, da / db);
-  assert_true(da > 1e-8);   /* the term does something */
+  print_message("%s: difference from the ideal PD %.4e at %g, %.4e at %g (ratio %.4f)\n", what, da,
+                h, db, h / 2, da / db);
+  assert_true(da > 1e-8); /* the term does something */
   assert_true(fabs(da / db - 2.0) < 0.2);
 }
 
-static void delay_limit(void **st) { (void)st; first_order("loop delay T", set_T, 1e-4); }
-static void filter_limit(void **st) { (void)st; first_order("derivative filter", set_tf, 1e-4); }
-static void current_loop_limit(void **st) { (void)st; first_order("current loop", set_ta, 1e-4); }
-static void amplifier_limit(void **st) { (void)st; first_order("PZT amplifier", set_tv, 1e-4); }
+static void delay_limit(void **st)
+{
+  (void)st;
+  first_order("loop delay T", set_T, 1e-4);
+}
+static void filter_limit(void **st)
+{
+  (void)st;
+  first_order("derivative filter", set_tf, 1e-4);
+}
+static void current_loop_limit(void **st)
+{
+  (void)st;
+  first_order("current loop", set_ta, 1e-4);
+}
+static void amplifier_limit(void **st)
+{
+  (void)st;
+  first_order("PZT amplifier", set_tv, 1e-4);
+}
 
 static void pade_orders(void **st)
 {
@@ -85,8 +113,8 @@ static void pade_orders(void **st)
   }
   double d13 = run_diff(&p[1], &p[3]), d23 = run_diff(&p[2], &p[3]);
   double delay = run_diff(&p[0], &p[3]);
-  print_message("Pade at T = 0.3 ms: |N1 - N3| %.3e, |N2 - N3| %.3e; the delay itself %.3e\n",
-                d13, d23, delay);
+  print_message("Pade at T = 0.3 ms: |N1 - N3| %.3e, |N2 - N3| %.3e; the delay itself %.3e\n", d13,
+                d23, delay);
   /* (ωT)² ~ 1e-2 at the loop's bandwidth: each order gains a factor ~100
    * (measured 90); 30 leaves margin, and N = 1 is already within 1 % of
    * the delay's effect. */
@@ -160,11 +188,12 @@ static void energy_with_friction(void **st)
     }
     double wr = fpm_sim_row(r.s, fpm_sim_nrows(r.s) - 1)[cr];
     print_message("form %d: rail work %.4e J, |E - E0 - W - W_rail|/Emax %.3e, without "
-                  "W_rail %.3e\n", form, wr, bal / emax, bal_no_rail / emax);
+                  "W_rail %.3e\n",
+                  form, wr, bal / emax, bal_no_rail / emax);
     assert_true(wr < -1e-4 * emax);
     assert_true(monotone);
-    assert_true(bal / emax < 1e-7);          /* as in test_energy.c */
-    assert_true(bal_no_rail / emax > 1e-3);  /* the friction's work matters */
+    assert_true(bal / emax < 1e-7);         /* as in test_energy.c */
+    assert_true(bal_no_rail / emax > 1e-3); /* the friction's work matters */
     sim_done(&r);
   }
 }
@@ -203,8 +232,7 @@ static double growth_rate(const simrun *r, double t0, double t1)
   }
   for (int i = w + 1; i < n - w - 1; i++) {
     double t = fpm_sim_row(r->s, i)[0], a = fabs(hp[i]);
-    if (t < t0 || t > t1 || a < fabs(hp[i - 1]) || a < fabs(hp[i + 1]))
-      continue;
+    if (t < t0 || t > t1 || a < fabs(hp[i - 1]) || a < fabs(hp[i + 1])) continue;
     double y = log(a);
     sx += t;
     sy += y;
@@ -235,13 +263,14 @@ static void delay_limits_damping(void **st)
   p.kd = 2400;
   double re2400 = max_real(&p, &f);
   print_message("T = 150 us, tau_a = 100 us: max Re lambda %.1f 1/s at k_d = 500, %.1f 1/s "
-                "(%.0f Hz) at k_d = 2400\n", re500, re2400, f);
+                "(%.0f Hz) at k_d = 2400\n",
+                re500, re2400, f);
   assert_true(re500 < 0.0);
   assert_true(re2400 > 0.0);
   /* The simulation grows at that rate (output every 20 µs for the peaks). */
   p.output_dt = 2e-5;
   p.horizon = 0.03;
-  p.v_max = 1e6;   /* no voltage clamp: the linear loop */
+  p.v_max = 1e6; /* no voltage clamp: the linear loop */
   simrun r = sim_run(&p);
   double g = growth_rate(&r, 0.012, 0.03);
   sim_done(&r);
@@ -267,7 +296,7 @@ static void drag_static_error(void **st)
   fpm_params p;
   servo_base(&p);
   p.modes = 1;
-  p.kp = 4e4;   /* slowest pole ≈ −105 1/s: settled to 1e-5 in 0.15 s */
+  p.kp = 4e4; /* slowest pole ≈ −105 1/s: settled to 1e-5 in 0.15 s */
   p.kd = 400;
   p.horizon = 0.15;
   const double Fd[3] = {1.0, -0.5, 2.0};
@@ -289,7 +318,7 @@ static void integral_removes_drag(void **st)
   p.modes = 1;
   p.kp = 4e4;
   p.kd = 400;
-  p.ki = 8e5;   /* slowest pole near −k_i/k_p = −20 1/s */
+  p.ki = 8e5; /* slowest pole near −k_i/k_p = −20 1/s */
   p.horizon = 0.2;
   p.slider_disturbance[0] = p.slider_disturbance[1] = p.slider_disturbance[2] = 1.0;
   double f, lam = max_real(&p, &f);
@@ -300,8 +329,7 @@ static void integral_removes_drag(void **st)
   int np = 0;
   for (int k = 0; k < n; k++) {
     const double *row = fpm_sim_row(r.s, k);
-    if (row[0] < 0.12)
-      continue;
+    if (row[0] < 0.12) continue;
     double rd[3], rdd[3];
     fpm_error e;
     assert_int_equal(fpm_model_desired_sliders(r.m, row[0], rd, rdd, &e), FPM_OK);
@@ -315,7 +343,8 @@ static void integral_removes_drag(void **st)
   double rate = (np * sxy - sx * sy) / (np * sxx - sx * sx);
   double e_end = last_slider_error(&r, 0);
   print_message("k_i = %g: error %.3e m at %g s (F_d/k_p = %.3e m), decay %.3f 1/s, slowest "
-                "pole %.3f 1/s\n", p.ki, e_end, p.horizon, 1.0 / p.kp, rate, lam);
+                "pole %.3f 1/s\n",
+                p.ki, e_end, p.horizon, 1.0 / p.kp, rate, lam);
   assert_true(fabs(e_end) < 0.05 / p.kp);
   assert_true(fabs(rate / lam - 1.0) < 0.01);
   sim_done(&r);
@@ -346,9 +375,10 @@ static void formulations_agree(void **st)
   simrun a = sim_run(&p), b = sim_run(&q);
   double d = sim_pose_diff(&a, &b), dF = sim_coldiff(&a, &b, "F1");
   print_message("every servo term on: embedded vs multipliers %.3e m, F1 %.3e N; force "
-                "clamped: %d\n", d, dF, fpm_sim_get_summary(a.s)->force_saturated);
+                "clamped: %d\n",
+                d, dF, fpm_sim_get_summary(a.s)->force_saturated);
   assert_true(fpm_sim_get_summary(a.s)->force_saturated);
-  assert_true(d < 1e-11);   /* measured 1.1e-14 */
+  assert_true(d < 1e-11); /* measured 1.1e-14 */
   sim_done(&a);
   sim_done(&b);
 }
@@ -360,7 +390,7 @@ static void sampled_holds(void **st)
   (void)st;
   fpm_params p;
   servo_base(&p);
-  p.sample_rate = 2000.0;   /* hold 500 µs; output every 100 µs */
+  p.sample_rate = 2000.0; /* hold 500 µs; output every 100 µs */
   p.loop_delay = 2.5e-4;
   simrun r = sim_run(&p);
   int c = sim_col(&r, "Fcmd1"), changes = 0;
@@ -382,18 +412,12 @@ static void sampled_holds(void **st)
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(delay_limit),
-    cmocka_unit_test(filter_limit),
-    cmocka_unit_test(current_loop_limit),
-    cmocka_unit_test(amplifier_limit),
-    cmocka_unit_test(pade_orders),
-    cmocka_unit_test(sampled_converges),
-    cmocka_unit_test(sampled_holds),
-    cmocka_unit_test(energy_with_friction),
-    cmocka_unit_test(delay_limits_damping),
-    cmocka_unit_test(drag_static_error),
-    cmocka_unit_test(integral_removes_drag),
-    cmocka_unit_test(formulations_agree),
+    cmocka_unit_test(delay_limit),           cmocka_unit_test(filter_limit),
+    cmocka_unit_test(current_loop_limit),    cmocka_unit_test(amplifier_limit),
+    cmocka_unit_test(pade_orders),           cmocka_unit_test(sampled_converges),
+    cmocka_unit_test(sampled_holds),         cmocka_unit_test(energy_with_friction),
+    cmocka_unit_test(delay_limits_damping),  cmocka_unit_test(drag_static_error),
+    cmocka_unit_test(integral_removes_drag), cmocka_unit_test(formulations_agree),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -49,8 +49,7 @@ static const char *path_in(void **state, const char *name)
 static int group_setup(void **state)
 {
   fixture *fx = calloc(1, sizeof *fx);
-  if (!fx)
-    return -1;
+  if (!fx) return -1;
   snprintf(fx->dir, sizeof fx->dir, "/tmp/fpm_recorder_XXXXXX");
   if (!mkdtemp(fx->dir)) {
     free(fx);
@@ -73,8 +72,7 @@ static int group_teardown(void **state)
       unlink(p);
     }
   }
-  if (d)
-    closedir(d);
+  if (d) closedir(d);
   rmdir(fx->dir);
   free(fx);
   return 0;
@@ -93,8 +91,7 @@ static fpm_recorder *open_ok(const char *path, int resume, int n, int m)
   fpm_error e;
   fpm_error_clear(&e);
   fpm_status s = fpm_recorder_open(path, resume, n, m, &r, &e);
-  if (s)
-    fprintf(stderr, "unexpected error: %s\n", e.msg);
+  if (s) fprintf(stderr, "unexpected error: %s\n", e.msg);
   assert_int_equal(s, FPM_OK);
   assert_non_null(r);
   return r;
@@ -105,8 +102,7 @@ static void store_ok(fpm_recorder *r, const fpm_case *c)
   fpm_error e;
   fpm_error_clear(&e);
   fpm_status s = fpm_recorder_store(r, c, &e);
-  if (s)
-    fprintf(stderr, "unexpected error: %s\n", e.msg);
+  if (s) fprintf(stderr, "unexpected error: %s\n", e.msg);
   assert_int_equal(s, FPM_OK);
 }
 
@@ -124,8 +120,7 @@ static void open_fails(const char *path, int resume, int n, int m, const char *w
 
 static void assert_bits(const double *a, const double *b, size_t count)
 {
-  if (memcmp(a, b, count * sizeof *a) != 0)
-    fail_msg("values differ bit for bit");
+  if (memcmp(a, b, count * sizeof *a) != 0) fail_msg("values differ bit for bit");
 }
 
 static void write_text(const char *path, const char *text)
@@ -158,8 +153,7 @@ static char *sql_text(const char *path, const char *sql)
 static void assert_sql(const char *path, const char *sql, const char *want)
 {
   char *got = sql_text(path, sql);
-  if (strcmp(got, want) != 0)
-    fail_msg("%s: got '%s', want '%s'", sql, got, want);
+  if (strcmp(got, want) != 0) fail_msg("%s: got '%s', want '%s'", sql, got, want);
   free(got);
 }
 
@@ -188,11 +182,11 @@ static fpm_case mk(long it, const double *x, double f, const double *c, const do
 static void store_study(fpm_recorder *r)
 {
   fpm_case k[] = {
-      mk(1, xa, 1.5, ca, ga, ja, 0, "first"),
-      mk(2, xb, DBL_MAX, cb, NULL, NULL, 0, NULL),
-      mk(3, xa, 2.5, cb, NULL, NULL, 0, "same x, no gradient"),
-      mk(4, xb, DBL_TRUE_MIN, ca, gb, jb, 0, NULL),
-      mk(5, xb, NAN, cb, NULL, NULL, 1, "failed"),
+    mk(1, xa, 1.5, ca, ga, ja, 0, "first"),
+    mk(2, xb, DBL_MAX, cb, NULL, NULL, 0, NULL),
+    mk(3, xa, 2.5, cb, NULL, NULL, 0, "same x, no gradient"),
+    mk(4, xb, DBL_TRUE_MIN, ca, gb, jb, 0, NULL),
+    mk(5, xb, NAN, cb, NULL, NULL, 1, "failed"),
   };
   for (size_t i = 0; i < sizeof k / sizeof k[0]; i++)
     store_ok(r, &k[i]);
@@ -208,9 +202,8 @@ static hit look(fpm_recorder *r, const double *x, int need_grad)
   hit h;
   fpm_error e;
   memset(&h, 0, sizeof h);
-  assert_int_equal(fpm_recorder_lookup(r, x, need_grad, &h.found, &h.f, h.c, h.g, h.j,
-                                       &h.status, &e),
-                   FPM_OK);
+  assert_int_equal(
+    fpm_recorder_lookup(r, x, need_grad, &h.found, &h.f, h.c, h.g, h.j, &h.status, &e), FPM_OK);
   return h;
 }
 
@@ -230,18 +223,18 @@ static void sql_exec(const char *path, const char *sql)
 static void test_damaged_rows(void **state)
 {
   static const char *const edits[] = {
-      "UPDATE cases SET f = NULL WHERE id = 1",
-      "UPDATE cases SET f = f * (1 + 1e-15) WHERE id = 1",
-      "UPDATE cases SET status = 99 WHERE id = 1",
-      "UPDATE cases SET status = 1 WHERE id = 1",
-      "UPDATE cases SET iteration = 7 WHERE id = 1",
-      "UPDATE cases SET c = zeroblob(16) WHERE id = 1",
-      "UPDATE cases SET c = x'00000000000000800000000000000000' WHERE id = 1",
-      "UPDATE cases SET grad = zeroblob(24) WHERE id = 1",
-      "UPDATE cases SET checksum = NULL WHERE id = 1",
-      "UPDATE cases SET c = substr(c, 1, 8) WHERE id = 1",
+    "UPDATE cases SET f = NULL WHERE id = 1",
+    "UPDATE cases SET f = f * (1 + 1e-15) WHERE id = 1",
+    "UPDATE cases SET status = 99 WHERE id = 1",
+    "UPDATE cases SET status = 1 WHERE id = 1",
+    "UPDATE cases SET iteration = 7 WHERE id = 1",
+    "UPDATE cases SET c = zeroblob(16) WHERE id = 1",
+    "UPDATE cases SET c = x'00000000000000800000000000000000' WHERE id = 1",
+    "UPDATE cases SET grad = zeroblob(24) WHERE id = 1",
+    "UPDATE cases SET checksum = NULL WHERE id = 1",
+    "UPDATE cases SET c = substr(c, 1, 8) WHERE id = 1",
   };
-  char path[sizeof ((fixture *)0)->path];
+  char path[sizeof((fixture *)0)->path];
   snprintf(path, sizeof path, "%s", path_in(state, "damaged.db"));
   for (size_t k = 0; k < sizeof edits / sizeof edits[0]; k++) {
     unlink(path);
@@ -255,7 +248,7 @@ static void test_damaged_rows(void **state)
     fpm_status s = fpm_recorder_lookup(r, xa, 1, &h.found, &h.f, h.c, h.g, h.j, &h.status, &e);
     if (s != FPM_ERR_CONFIG || !h.found == 0 || !strstr(e.msg, "row 1 (evaluation "))
       fail_msg("%s: lookup gave %d (found %d): %s", edits[k], s, h.found, e.msg);
-    h = look(r, xb, 0);   /* row 5 (the latest at xb) was not touched */
+    h = look(r, xb, 0); /* row 5 (the latest at xb) was not touched */
     assert_true(h.found && h.status == 1);
     fpm_recorder_close(r);
     fpm_recorder_history hist;
@@ -322,8 +315,7 @@ static void test_lookup_exact(void **state)
   /* NULL output buffers are allowed. */
   int found = 0;
   fpm_error e;
-  assert_int_equal(fpm_recorder_lookup(r, xb, 0, &found, NULL, NULL, NULL, NULL, NULL, &e),
-                   FPM_OK);
+  assert_int_equal(fpm_recorder_lookup(r, xb, 0, &found, NULL, NULL, NULL, NULL, NULL, &e), FPM_OK);
   assert_true(found);
   fpm_recorder_close(r);
 }
@@ -346,8 +338,10 @@ static void test_schema_sql(void **state)
   assert_sql(path, "SELECT count(*) FROM cases WHERE grad IS NULL", "3");
   assert_sql(path, "SELECT note FROM cases WHERE id = 5", "failed");
   assert_sql(path, "SELECT group_concat(iteration) FROM cases", "1,2,3,4,5");
-  assert_sql(path, "SELECT name FROM sqlite_master WHERE type = 'index' AND tbl_name = 'cases'"
-                   " AND sql LIKE '%(x)%'", "cases_x");
+  assert_sql(path,
+             "SELECT name FROM sqlite_master WHERE type = 'index' AND tbl_name = 'cases'"
+             " AND sql LIKE '%(x)%'",
+             "cases_x");
   assert_sql(path, "PRAGMA journal_mode", "wal");
   assert_sql(path, "PRAGMA integrity_check", "ok");
 }
@@ -394,8 +388,7 @@ static void test_unconstrained(void **state)
   int found = 0, status = -1;
   double f = 0, gg[2] = {0, 0};
   fpm_error e;
-  assert_int_equal(fpm_recorder_lookup(r, x, 1, &found, &f, NULL, gg, NULL, &status, &e),
-                   FPM_OK);
+  assert_int_equal(fpm_recorder_lookup(r, x, 1, &found, &f, NULL, gg, NULL, &status, &e), FPM_OK);
   assert_true(found);
   assert_bits(gg, g, 2);
   fpm_recorder_close(r);
@@ -430,8 +423,9 @@ static void test_open_errors(void **state)
   open_fails(path_in(state, "study.db"), 1, N, M + 1, "this study has n = 3 and m = 3");
 
   const char *txt = path_in(state, "x.txt");
-  write_text(txt, "This is a text file, not a SQLite database; it is long enough to "
-                  "hold a whole database header and then some more characters.\n");
+  write_text(txt,
+             "This is a text file, not a SQLite database; it is long enough to "
+             "hold a whole database header and then some more characters.\n");
   open_fails(txt, 1, N, M, "is not a flexpm case database (SQLite: file is not a database)");
   open_fails(txt, 0, N, M, "exists");
 
@@ -504,9 +498,8 @@ static void test_busy_wait(void **state)
     close(p[0]);
     sqlite3 *db = NULL;
     int ok = sqlite3_open(path, &db) == SQLITE_OK &&
-             sqlite3_exec(db, "BEGIN IMMEDIATE", NULL, NULL, NULL) == SQLITE_OK;
-    if (write(p[1], "x", 1) != 1 || !ok)
-      _exit(1);
+      sqlite3_exec(db, "BEGIN IMMEDIATE", NULL, NULL, NULL) == SQLITE_OK;
+    if (write(p[1], "x", 1) != 1 || !ok) _exit(1);
     struct timespec hold = {0, 300000000};
     nanosleep(&hold, NULL);
     sqlite3_exec(db, "COMMIT", NULL, NULL, NULL);
@@ -525,8 +518,7 @@ static void test_busy_wait(void **state)
   int wst = 0;
   assert_int_equal(waitpid(pid, &wst, 0), pid);
   assert_true(WIFEXITED(wst) && WEXITSTATUS(wst) == 0);
-  if (waited < 0.05)
-    fail_msg("store did not wait for the lock (%.3f s)", waited);
+  if (waited < 0.05) fail_msg("store did not wait for the lock (%.3f s)", waited);
 }
 
 /* ---- crash safety ------------------------------------------------------ */
@@ -547,14 +539,11 @@ static void crash_child(const char *path, int fd)
   fpm_recorder *r = NULL;
   fpm_error e;
   double x[N], c[M];
-  if (fpm_recorder_open(path, 0, N, M, &r, &e) != FPM_OK)
-    _exit(1);
+  if (fpm_recorder_open(path, 0, N, M, &r, &e) != FPM_OK) _exit(1);
   for (long i = 1;; i++) {
     fpm_case k = crash_case(i, x, c);
-    if (fpm_recorder_store(r, &k, &e) != FPM_OK)
-      _exit(2);
-    if (write(fd, &i, sizeof i) != (ssize_t)sizeof i)
-      _exit(3);
+    if (fpm_recorder_store(r, &k, &e) != FPM_OK) _exit(2);
+    if (write(fd, &i, sizeof i) != (ssize_t)sizeof i) _exit(3);
   }
 }
 
@@ -615,10 +604,9 @@ static void full_child(const char *path, int fd)
   fpm_recorder *r = NULL;
   fpm_error e;
   long stored = 0;
-  memset(&e, 0, sizeof e); /* all of msg goes down the pipe */
+  memset(&e, 0, sizeof e);  /* all of msg goes down the pipe */
   signal(SIGXFSZ, SIG_IGN); /* get EFBIG instead of dying */
-  if (setrlimit(RLIMIT_FSIZE, &lim) != 0 || fpm_recorder_open(path, 0, NBIG, 0, &r, &e))
-    _exit(1);
+  if (setrlimit(RLIMIT_FSIZE, &lim) != 0 || fpm_recorder_open(path, 0, NBIG, 0, &r, &e)) _exit(1);
   for (fpm_status s = FPM_OK; s == FPM_OK && stored < 1000;) {
     for (int k = 0; k < NBIG; k++)
       x[k] = g[k] = (double)stored + 1.0 / (k + 1.0);
@@ -685,13 +673,13 @@ static void test_store_timing(void **state)
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_round_trip),  cmocka_unit_test(test_lookup_exact),
-      cmocka_unit_test(test_damaged_rows),
-      cmocka_unit_test(test_schema_sql),  cmocka_unit_test(test_meta),
-      cmocka_unit_test(test_unconstrained), cmocka_unit_test(test_bad_case),
-      cmocka_unit_test(test_open_errors), cmocka_unit_test(test_busy_error),
-      cmocka_unit_test(test_busy_wait),   cmocka_unit_test(test_crash),
-      cmocka_unit_test(test_disk_full),   cmocka_unit_test(test_store_timing),
+    cmocka_unit_test(test_round_trip),   cmocka_unit_test(test_lookup_exact),
+    cmocka_unit_test(test_damaged_rows), cmocka_unit_test(test_schema_sql),
+    cmocka_unit_test(test_meta),         cmocka_unit_test(test_unconstrained),
+    cmocka_unit_test(test_bad_case),     cmocka_unit_test(test_open_errors),
+    cmocka_unit_test(test_busy_error),   cmocka_unit_test(test_busy_wait),
+    cmocka_unit_test(test_crash),        cmocka_unit_test(test_disk_full),
+    cmocka_unit_test(test_store_timing),
   };
   return cmocka_run_group_tests(tests, group_setup, group_teardown);
 }

@@ -16,7 +16,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "doc.h"   /* src/report, white-box */
+#include "doc.h" /* src/report, white-box */
 #include "figure.h"
 
 /* 1 if WORD occurs in S as a word of its own ("nan" as a number, not in
@@ -35,7 +35,8 @@ static int has_word(const char *s, const char *word)
 static int count(const char *s, const char *what)
 {
   int n = 0;
-  for (const char *p = strstr(s, what); p; p = strstr(p + 1, what)) n++;
+  for (const char *p = strstr(s, what); p; p = strstr(p + 1, what))
+    n++;
   return n;
 }
 
@@ -62,7 +63,8 @@ static char *sine_svg(double a, int n, const char *label)
 static void test_svg_follows_data(void **state)
 {
   (void)state;
-  char *a = sine_svg(1.0, 201, "run"), *b = sine_svg(1.0, 201, "run"), *c = sine_svg(1.5, 201, "run");
+  char *a = sine_svg(1.0, 201, "run"), *b = sine_svg(1.0, 201, "run"),
+       *c = sine_svg(1.5, 201, "run");
   assert_non_null(strstr(a, "<svg"));
   assert_non_null(strstr(a, "</svg>"));
   /* The same data draw the same file; other data another one. */
@@ -124,9 +126,12 @@ static void test_degenerate_data(void **state)
     fpm_error err;
     char *s;
     assert_int_equal(fpm_figure_create("t", "x", "y", &f, &err), FPM_OK);
-    if (c == 1) assert_int_equal(fpm_figure_add_line(f, "one", x, k, 1, FPM_FIG_POINTS, &err), FPM_OK);
-    if (c == 2) assert_int_equal(fpm_figure_add_line(f, "flat", x, k, 3, FPM_FIG_LINE_POINTS, &err), FPM_OK);
-    if (c == 3) assert_int_equal(fpm_figure_add_line(f, "nan", x, nan3, 3, FPM_FIG_DASHED, &err), FPM_OK);
+    if (c == 1)
+      assert_int_equal(fpm_figure_add_line(f, "one", x, k, 1, FPM_FIG_POINTS, &err), FPM_OK);
+    if (c == 2)
+      assert_int_equal(fpm_figure_add_line(f, "flat", x, k, 3, FPM_FIG_LINE_POINTS, &err), FPM_OK);
+    if (c == 3)
+      assert_int_equal(fpm_figure_add_line(f, "nan", x, nan3, 3, FPM_FIG_DASHED, &err), FPM_OK);
     if (c == 4) {
       fpm_figure_set_log(f, 1, 1);
       assert_int_equal(fpm_figure_add_line(f, "log", z, z, 3, FPM_FIG_DOTTED, &err), FPM_OK);

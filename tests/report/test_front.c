@@ -60,7 +60,8 @@ static void run_front(const char *rel, const char *name, int free_kp, fpm_front 
   fpm_error e;
   snprintf(path, sizeof path, "%s/%s", root, rel);
   snprintf(dir, sizeof dir, "%s/%s", tmpdir, name);
-  if (fpm_sweep_load(path, tight, free_kp ? 3 : 2, &sw, &e) != FPM_OK) fail_msg("load %s: %s", rel, e.msg);
+  if (fpm_sweep_load(path, tight, free_kp ? 3 : 2, &sw, &e) != FPM_OK)
+    fail_msg("load %s: %s", rel, e.msg);
   fpm_sweep_run_opts o = {dir, NULL, 0, NULL, 1, 0};
   fpm_sweep_outcome out;
   if (fpm_sweep_run(sw, &o, &out, &e) != FPM_OK) fail_msg("run %s: %s", rel, e.msg);
@@ -108,8 +109,8 @@ static void check_triple(const fpm_front *fr, int m, const char *what)
     fail_msg("%s: the secant %.10g left of x = %g is not between the tangents %.10g, %.10g", what,
              s1, fr->x[m], fr->slope[m - 1], p);
   if (!between(s2, p, fr->slope[m + 1], n2))
-    fail_msg("%s: the secant %.10g right of x = %g is not between the tangents %.10g, %.10g",
-             what, s2, fr->x[m], p, fr->slope[m + 1]);
+    fail_msg("%s: the secant %.10g right of x = %g is not between the tangents %.10g, %.10g", what,
+             s2, fr->x[m], p, fr->slope[m + 1]);
   if (!between(p, s1, s2, fmax(n1, n2)))
     fail_msg("%s: the tangent %.10g at x = %g is not between the secants %.10g, %.10g", what, p,
              fr->x[m], s1, s2);
@@ -122,7 +123,8 @@ static void test_voltage_prices(void **state)
   run_front("tests/report/front_voltage.yaml", "voltage", 0, &fr);
   assert_int_equal(fr.kind, FPM_FRONT_CONSTRAINT);
   assert_int_equal(fr.n, 6);
-  for (int i = 0; i < fr.n; i++) assert_true(fr.slope[i] < 0); /* the limit is active */
+  for (int i = 0; i < fr.n; i++)
+    assert_true(fr.slope[i] < 0); /* the limit is active */
   check_triple(&fr, 1, "voltage price");
   check_triple(&fr, 4, "voltage price");
   fpm_front_free(&fr);

@@ -55,8 +55,7 @@ static int all_params(const fpm_params *p, int *ids)
 {
   int n = 0;
   for (int k = 0; k < FPM_NDESIGN; k++)
-    if (fpm_design_active(p, (fpm_design_id)k))
-      ids[n++] = k;
+    if (fpm_design_active(p, (fpm_design_id)k)) ids[n++] = k;
   return n;
 }
 
@@ -82,14 +81,13 @@ static void stable_design(fpm_params *p, fpm_formulation form)
 
 /* The gradcheck of every smooth metric in the parameters of p that are in
  * the model, but skip (or, with only = 1, in skip alone; skip < 0: none). */
-static fpm_gradcheck_result *check_some(const fpm_params *p, const fpm_gradcheck_opts *o,
-                                        int skip, int only)
+static fpm_gradcheck_result *check_some(const fpm_params *p, const fpm_gradcheck_opts *o, int skip,
+                                        int only)
 {
   int all[FPM_NDESIGN], params[FPM_NDESIGN], metrics[FPM_NMETRICS], np = 0;
   int na = all_params(p, all), nm = smooth_metrics(p->modes, metrics);
   for (int k = 0; k < na; k++)
-    if (only ? all[k] == skip : all[k] != skip)
-      params[np++] = all[k];
+    if (only ? all[k] == skip : all[k] != skip) params[np++] = all[k];
   assert_true(np > 0);
   fpm_gradcheck_result *r = malloc(sizeof *r);
   fpm_error e;
@@ -116,8 +114,7 @@ static void report(const fpm_gradcheck_result *r, const char *what, double tol)
                       fpm_metric_name(r->metrics[j]), fpm_design_info_of(r->params[k])->name,
                       e->analytic, e->fd, e->rel_err);
     }
-  print_message("%s: %d entries checked, worst relative error %.3e\n", what, checked,
-                r->worst_rel);
+  print_message("%s: %d entries checked, worst relative error %.3e\n", what, checked, r->worst_rel);
 }
 
 static void unsaturated(fpm_formulation form)
@@ -125,10 +122,10 @@ static void unsaturated(fpm_formulation form)
   fpm_params p;
   fpm_gradcheck_opts o, ot;
   stable_design(&p, form);
-  fpm_gradcheck_opts_default(&o);   /* order 6, h = 1e-3 |p| */
+  fpm_gradcheck_opts_default(&o); /* order 6, h = 1e-3 |p| */
   o.tol = 1e-5;
-  o.fd_rtol = 1e-13;                /* atol 1e-17 (scaled with rtol) */
-  ot = o;                           /* the thickness: see the top of the file */
+  o.fd_rtol = 1e-13; /* atol 1e-17 (scaled with rtol) */
+  ot = o;            /* the thickness: see the top of the file */
   ot.points = 16;
   ot.degree = 9;
   ot.step = 5e-4;
@@ -149,8 +146,16 @@ static void unsaturated(fpm_formulation form)
   }
 }
 
-static void embedded_unsaturated(void **st) { (void)st; unsaturated(FPM_FORM_EMBEDDED); }
-static void multipliers_unsaturated(void **st) { (void)st; unsaturated(FPM_FORM_MULTIPLIERS); }
+static void embedded_unsaturated(void **st)
+{
+  (void)st;
+  unsaturated(FPM_FORM_EMBEDDED);
+}
+static void multipliers_unsaturated(void **st)
+{
+  (void)st;
+  unsaturated(FPM_FORM_MULTIPLIERS);
+}
 
 /* Gradients of one sensitivity run at the given tolerance. */
 static void analytic_at(fpm_params p, double rtol, fpm_metric *out)
@@ -236,7 +241,11 @@ static void saturated(fpm_formulation form)
     free(r[k]);
 }
 
-static void embedded_saturated(void **st) { (void)st; saturated(FPM_FORM_EMBEDDED); }
+static void embedded_saturated(void **st)
+{
+  (void)st;
+  saturated(FPM_FORM_EMBEDDED);
+}
 
 /* The two formulations share only the model's terms: their sensitivity
  * runs must give the same gradients, with and without saturation. */
@@ -254,12 +263,11 @@ static void formulations_agree(void **st)
     double worst = 0.0;
     for (int id = 0; id < FPM_M_EQ34_MARGIN + 2; id++) {
       assert_int_equal(emb[id].differentiable, mul[id].differentiable);
-      if (!emb[id].differentiable)
-        continue;
+      if (!emb[id].differentiable) continue;
       int ids[FPM_NDESIGN], n = all_params(&p, ids);
       for (int k = 0; k < n; k++) {
-        double scale = fmax(fabs(emb[id].grad[k]), 1e-8 * fabs(emb[id].value) /
-                                                        fabs(fpm_design_get(&p, ids[k])));
+        double scale = fmax(fabs(emb[id].grad[k]),
+                            1e-8 * fabs(emb[id].value) / fabs(fpm_design_get(&p, ids[k])));
         worst = fmax(worst, fabs(emb[id].grad[k] - mul[id].grad[k]) / scale);
       }
     }
@@ -299,8 +307,7 @@ static fpm_metric settling_at_band(double band, double *peak_after)
     for (int q = 0; q < 3; q++) {
       double f = q == 2 ? R : 1.0;
       double ea = f * fabs(a[c + q]), eb = f * fabs(b[c + q]), ed = f * fabs(d[c + q]);
-      if (b[0] > ts.value && eb > ea && eb >= ed)
-        peak = fmax(peak, eb);
+      if (b[0] > ts.value && eb > ea && eb >= ed) peak = fmax(peak, eb);
     }
   }
   *peak_after = peak;
@@ -364,12 +371,9 @@ static void unstable_loop_withheld(void **st)
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(embedded_unsaturated),
-    cmocka_unit_test(multipliers_unsaturated),
-    cmocka_unit_test(embedded_saturated),
-    cmocka_unit_test(formulations_agree),
-    cmocka_unit_test(settling_jump_detected),
-    cmocka_unit_test(unstable_loop_withheld),
+    cmocka_unit_test(embedded_unsaturated),   cmocka_unit_test(multipliers_unsaturated),
+    cmocka_unit_test(embedded_saturated),     cmocka_unit_test(formulations_agree),
+    cmocka_unit_test(settling_jump_detected), cmocka_unit_test(unstable_loop_withheld),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

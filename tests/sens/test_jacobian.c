@@ -49,8 +49,8 @@ typedef struct {
   fpm_rhs_ctx ctx;
   SUNContext sun;
   int ny, nk;
-  double scale[FPM_NY_MAX];   /* the size of each state along the move */
-  double step[FPM_NY_MAX];    /* the length over which f is far from linear in it */
+  double scale[FPM_NY_MAX]; /* the size of each state along the move */
+  double step[FPM_NY_MAX];  /* the length over which f is far from linear in it */
 } rig;
 
 static void rig_init(rig *R, const fpm_params *p)
@@ -70,8 +70,7 @@ static void rig_init(rig *R, const fpm_params *p)
   }
   for (int i = 0; i < 3; i++)
     for (int k = 0; k < L->nx; k++)
-      R->scale[R->ctx.nmech + i * L->nx + k] =
-          k == L->xf ? 1e-4 : k == L->integ ? 1e-6 : 10.0;
+      R->scale[R->ctx.nmech + i * L->nx + k] = k == L->xf ? 1e-4 : k == L->integ ? 1e-6 : 10.0;
   /* Positions: the geometry's length, 0.1 m (also for η: the kinematics
    * bend with w/l); rates: 1 m/s; the controller is linear in its states
    * (up to the clamps): its scale. */
@@ -133,7 +132,7 @@ static double check_state(rig *R, double t, double *y)
   for (int j = 0; j < ny; j++) {
     const double h = 1e-3 * R->step[j];
     double yp[FPM_NY_MAX], d[3][FPM_NY_MAX], fmax_ = 0.0, jmax = 0.0;
-    for (int pass = 0; pass < 3; pass++) {   /* steps h/2, h, 2h */
+    for (int pass = 0; pass < 3; pass++) { /* steps h/2, h, 2h */
       double hs = 0.5 * h * (1 << pass), fp[FPM_NY_MAX], fm[FPM_NY_MAX];
       memcpy(yp, y, sizeof(double) * ny);
       yp[j] = y[j] + hs;
@@ -152,8 +151,8 @@ static double check_state(rig *R, double t, double *y)
       double tol = 10.0 * (trunc + round + 4.0 * 2.2e-16 * fmax_ / h) + 1e-12 * jmax;
       double ratio = fabs(SM_ELEMENT_D(J, i, j) - d[1][i]) / tol;
       if (ratio > 1.0)
-        print_message("column %d row %d: analytic %.10e, difference quotient %.10e (tol %.2e)\n",
-                      j, i, SM_ELEMENT_D(J, i, j), d[1][i], tol);
+        print_message("column %d row %d: analytic %.10e, difference quotient %.10e (tol %.2e)\n", j,
+                      i, SM_ELEMENT_D(J, i, j), d[1][i], tol);
       worst = fmax(worst, ratio);
     }
   }
@@ -207,7 +206,7 @@ static void ideal_pd(void **st)
         p.modes = rs[ri];
         p.kinetic_energy = (fpm_kinetic_energy)ke;
         p.formulation = form ? FPM_FORM_MULTIPLIERS : FPM_FORM_EMBEDDED;
-        p.v_max = 1e9;   /* the feedback voltage unclamped */
+        p.v_max = 1e9; /* the feedback voltage unclamped */
         p.baumgarte = form ? 50.0 : 0.0;
         worst = fmax(worst, check_params(&p, 7 + (uint64_t)(10 * ri + ke)));
       }
@@ -249,7 +248,7 @@ static void newton_solver(void **st)
     const int ny = R.ny;
     SUNMatrix M = SUNDenseMatrix(ny, ny, R.sun), M2 = SUNDenseMatrix(ny, ny, R.sun);
     jacobian(&R, 0.004, y, M);
-    const double gamma = 2.5e-5;   /* a step of about 50 µs at order 2 */
+    const double gamma = 2.5e-5; /* a step of about 50 µs at order 2 */
     assert_int_equal(SUNMatScaleAddI(-gamma, M), 0);
     assert_int_equal(SUNMatCopy(M, M2), 0);
     N_Vector b = N_VNew_Serial(ny, R.sun), x1 = N_VClone(b), x2 = N_VClone(b);

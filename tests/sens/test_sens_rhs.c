@@ -108,19 +108,18 @@ static void embedded_case(int r, fpm_kinetic_energy ke, double v_max, double *wo
     }
     double amax = fmax(rhs_embedded(m, t, yp, ap), rhs_embedded(m, t, ym, am));
     for (int k = 0; k < nz; k++)
-      *worst_state = fmax(*worst_state, fabs((ap[k] - am[k]) / (2 * h) - sdot[nz + k]) /
-                                            fmax(amax, 1e-30));
+      *worst_state =
+        fmax(*worst_state, fabs((ap[k] - am[k]) / (2 * h) - sdot[nz + k]) / fmax(amax, 1e-30));
     /* δλ against the difference of the recovered forces, relative to the
      * largest force change in the direction (h-scaled) or the forces. */
     double lmax = fmax(lam_scale(ap + nz), lam_scale(dlam));
     for (int k = 0; k < 6; k++)
-      *worst_state = fmax(*worst_state,
-                          fabs((ap[nz + k] - am[nz + k]) / (2 * h) - dlam[k]) / lmax);
+      *worst_state = fmax(*worst_state, fabs((ap[nz + k] - am[nz + k]) / (2 * h) - dlam[k]) / lmax);
     /* Each design parameter, s = 0. */
     memset(s, 0, sizeof s);
     for (int id = 0; id < FPM_NDESIGN; id++) {
       if (!fpm_design_active(&p, (fpm_design_id)id))
-        continue;   /* a servo term that is off: no state, nothing to compare (h = 0) */
+        continue; /* a servo term that is off: no state, nothing to compare (h = 0) */
       double v = fpm_design_get(&p, (fpm_design_id)id), hp = 1e-6 * fabs(v);
       fpm_params pp = p, pm = p;
       fpm_design_set(&pp, (fpm_design_id)id, v + hp);
@@ -136,8 +135,8 @@ static void embedded_case(int r, fpm_kinetic_energy ke, double v_max, double *wo
       for (int k = 0; k < 6; k++)
         err = fmax(err, fabs((ap[nz + k] - am[nz + k]) / (2 * hp) - dlam[k]) * fabs(v) / lmax);
       if (err > 1e-6)
-        print_message("r %d ke %d v_max %g: %s: %.3e\n", r, ke, v_max,
-                      fpm_design_info_of(id)->name, err);
+        print_message("r %d ke %d v_max %g: %s: %.3e\n", r, ke, v_max, fpm_design_info_of(id)->name,
+                      err);
       *worst_param = fmax(*worst_param, err);
       fpm_model_free(mp);
       fpm_model_free(mm);
@@ -226,12 +225,11 @@ static void mult_case(int r, fpm_kinetic_energy ke, double alpha, double *worst_
       *worst_state = fmax(*worst_state, fabs((ap[k] - am[k]) / (2 * h) - sdot[n + k]) / amax);
     double lmax = fmax(lam_scale(ap + n), lam_scale(dlam));
     for (int k = 0; k < 6; k++)
-      *worst_state = fmax(*worst_state,
-                          fabs((ap[n + k] - am[n + k]) / (2 * h) - dlam[k]) / lmax);
+      *worst_state = fmax(*worst_state, fabs((ap[n + k] - am[n + k]) / (2 * h) - dlam[k]) / lmax);
     memset(s, 0, sizeof s);
     for (int id = 0; id < FPM_NDESIGN; id++) {
       if (!fpm_design_active(&p, (fpm_design_id)id))
-        continue;   /* a servo term that is off: no state, nothing to compare (h = 0) */
+        continue; /* a servo term that is off: no state, nothing to compare (h = 0) */
       double v = fpm_design_get(&p, (fpm_design_id)id), hp = 1e-6 * fabs(v);
       fpm_params pp = p, pm = p;
       fpm_design_set(&pp, (fpm_design_id)id, v + hp);

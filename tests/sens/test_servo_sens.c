@@ -87,8 +87,14 @@ typedef struct {
   int (*nmech)(const fpm_model *m);
 } form_ops;
 
-static int emb_nmech(const fpm_model *m) { return 2 * (3 + 3 * m->r); }
-static int mult_nmech(const fpm_model *m) { return 2 * m->n; }
+static int emb_nmech(const fpm_model *m)
+{
+  return 2 * (3 + 3 * m->r);
+}
+static int mult_nmech(const fpm_model *m)
+{
+  return 2 * m->n;
+}
 
 static void emb_random(const fpm_model *m, uint64_t *g, double *y)
 {
@@ -193,7 +199,7 @@ static void rhs_case(const form_ops *F, fpm_formulation form, int r, int clamp, 
   servo_params(&p, r, form);
   if (clamp) {
     p.force_unlimited = 0;
-    p.force_max = 5.0;   /* below the random commands: the clamp is on */
+    p.force_max = 5.0; /* below the random commands: the clamp is on */
   }
   fpm_model *m = make(&p);
   const int ny = F->nmech(m) + 3 * m->sv.nx, na = form == FPM_FORM_EMBEDDED ? 3 + 3 * r : m->n;
@@ -204,7 +210,7 @@ static void rhs_case(const form_ops *F, fpm_formulation form, int r, int clamp, 
     F->random_y(m, &g, y);
     F->random_y(m, &g, s);
     for (int k = 0; k < ny; k++)
-      s[k] -= y[k] * (k == 2 && form == FPM_FORM_EMBEDDED);   /* φ direction small */
+      s[k] -= y[k] * (k == 2 && form == FPM_FORM_EMBEDDED); /* φ direction small */
     fpm_model_dot md0;
     memset(&md0, 0, sizeof md0);
     F->tangent(m, t, y, s, &md0, an);
@@ -258,8 +264,16 @@ static void sens_rhs(const form_ops *F, fpm_formulation form)
   assert_true(wp < 1e-6);
 }
 
-static void embedded_sens_rhs(void **st) { (void)st; sens_rhs(&EMB, FPM_FORM_EMBEDDED); }
-static void multipliers_sens_rhs(void **st) { (void)st; sens_rhs(&MULT, FPM_FORM_MULTIPLIERS); }
+static void embedded_sens_rhs(void **st)
+{
+  (void)st;
+  sens_rhs(&EMB, FPM_FORM_EMBEDDED);
+}
+static void multipliers_sens_rhs(void **st)
+{
+  (void)st;
+  sens_rhs(&MULT, FPM_FORM_MULTIPLIERS);
+}
 
 /* ---- stability gradients ------------------------------------------------- */
 
@@ -286,8 +300,7 @@ static void stability_gradients(void **st)
   int ids[FPM_NDESIGN];
   for (int k = 0; k < FPM_NDESIGN; k++)
     ids[k] = k;
-  fpm_stability *s = malloc(5 * sizeof *s), *sp = s + 1, *sm = s + 2, *sp2 = s + 3,
-                *sm2 = s + 4;
+  fpm_stability *s = malloc(5 * sizeof *s), *sp = s + 1, *sm = s + 2, *sp2 = s + 3, *sm2 = s + 4;
   margins(&p, ids, FPM_NDESIGN, s);
   /* 2k mechanical eigenvalues and 3 (filter, integral, 3 Padé, F, V) */
   assert_int_equal(s->neig, 2 * (3 + 3 * 2) + 3 * 7);
@@ -314,11 +327,11 @@ static void stability_gradients(void **st)
         double fd = (8.0 * d1 - d2) / (12.0 * h);
         double scale = 1e-4 * hypot(s->eig_re[k], s->eig_im[k]);
         if (fabs(an * v) < scale && fabs(fd * v) < scale)
-          continue;   /* negligible, as in test_stability.c */
+          continue; /* negligible, as in test_stability.c */
         double err = fabs(fd - an) / fmax(fabs(an), fabs(fd));
         if (err > 1e-5)
-          print_message("%s eig %d %s: analytic %.9e fd %.9e\n", fpm_design_info_of(id)->name,
-                        k, im ? "Im" : "Re", an, fd);
+          print_message("%s eig %d %s: analytic %.9e fd %.9e\n", fpm_design_info_of(id)->name, k,
+                        im ? "Im" : "Re", an, fd);
         worst = fmax(worst, err);
         checked++;
       }
@@ -361,17 +374,21 @@ static void stability_blocks(void **st)
     fpm_lin_inputs_dot(m, &md, d);
     const int n = m->n, nxs = a->nxs;
     /* each block relative to its largest entry */
-    const struct { const double *p, *m, *d; int size; } blk[] = {
-      {a->C, b->C, d->C, n * n}, {a->E, b->E, d->E, n * nxs}, {a->Gx, b->Gx, d->Gx, nxs * n},
-      {a->Hx, b->Hx, d->Hx, nxs * n}, {a->Ax, b->Ax, d->Ax, nxs * nxs}};
+    const struct {
+      const double *p, *m, *d;
+      int size;
+    } blk[] = {{a->C, b->C, d->C, n * n},
+               {a->E, b->E, d->E, n * nxs},
+               {a->Gx, b->Gx, d->Gx, nxs * n},
+               {a->Hx, b->Hx, d->Hx, nxs * n},
+               {a->Ax, b->Ax, d->Ax, nxs * nxs}};
     for (size_t k = 0; k < sizeof blk / sizeof blk[0]; k++) {
       double big = 0.0, err = 0.0;
       for (int j = 0; j < blk[k].size; j++)
         big = fmax(big, fabs(blk[k].p[j]));
       for (int j = 0; j < blk[k].size; j++)
         err = fmax(err, fabs((blk[k].p[j] - blk[k].m[j]) / (2 * h) - blk[k].d[j]) * fabs(v));
-      if (big > 0.0)
-        worst = fmax(worst, err / big);
+      if (big > 0.0) worst = fmax(worst, err / big);
     }
     /* K: the servo's entries only (the strain stiffness moves with EI in
      * matrix_derivatives, stability.c) */
@@ -401,12 +418,11 @@ static int gradcheck_group(const fpm_params *p, const int *ids, int n, double h,
   const int nm = 5;
   fpm_gradcheck_opts o;
   fpm_gradcheck_opts_default(&o);
-  o.tol = 1e-4;   /* the reference's noise: measured up to 3.6e-5 */
+  o.tol = 1e-4; /* the reference's noise: measured up to 3.6e-5 */
   o.step = h;
   fpm_gradcheck_result *r = malloc(sizeof *r);
   fpm_error e;
-  if (fpm_gradcheck(p, ids, n, metrics, nm, &o, r, &e) != FPM_OK)
-    fail_msg("gradcheck: %s", e.msg);
+  if (fpm_gradcheck(p, ids, n, metrics, nm, &o, r, &e) != FPM_OK) fail_msg("gradcheck: %s", e.msg);
   int checked = 0;
   for (int j = 0; j < nm; j++)
     for (int k = 0; k < n; k++) {
@@ -431,9 +447,9 @@ static void metric_gradients(fpm_formulation form)
   fpm_params p;
   servo_params(&p, 1, form);
   p.v_max = 200.0;
-  p.friction_coulomb = 0.0;   /* a smooth design: the tanh creep is its own study */
+  p.friction_coulomb = 0.0; /* a smooth design: the tanh creep is its own study */
   p.horizon = 0.025;
-  p.rtol = 1e-12;   /* the reference divides the integration error by h */
+  p.rtol = 1e-12; /* the reference divides the integration error by h */
   p.atol = 1e-16;
   int strong[FPM_NDESIGN], weak[FPM_NDESIGN], ns = 0, nw = 0, fails = 0;
   for (int k = 0; k < FPM_NDESIGN; k++) {
@@ -444,14 +460,18 @@ static void metric_gradients(fpm_formulation form)
   }
   double worst = 0.0;
   int checked = gradcheck_group(&p, strong, ns, 1e-3, &fails, &worst) +
-                gradcheck_group(&p, weak, nw, 3e-2, &fails, &worst);
-  print_message("form %d: %d gradient entries checked, worst relative error %.3e\n", form,
-                checked, worst);
+    gradcheck_group(&p, weak, nw, 3e-2, &fails, &worst);
+  print_message("form %d: %d gradient entries checked, worst relative error %.3e\n", form, checked,
+                worst);
   assert_int_equal(checked, 5 * FPM_NDESIGN);
   assert_int_equal(fails, 0);
 }
 
-static void embedded_gradients(void **st) { (void)st; metric_gradients(FPM_FORM_EMBEDDED); }
+static void embedded_gradients(void **st)
+{
+  (void)st;
+  metric_gradients(FPM_FORM_EMBEDDED);
+}
 
 /* The analytic gradients of the two formulations, every metric and
  * parameter (the references above agree with them only to their noise). */
@@ -489,17 +509,16 @@ static void formulations_gradients(void **st)
   double worst = 0.0;
   for (int id = 0; id < FPM_M_EQ34_MARGIN + 1; id++) {
     assert_int_equal(emb[id].differentiable, mul[id].differentiable);
-    if (!emb[id].differentiable)
-      continue;
+    if (!emb[id].differentiable) continue;
     for (int k = 0; k < FPM_NDESIGN; k++) {
-      double scale = fmax(fabs(emb[id].grad[k]),
-                          1e-8 * fabs(emb[id].value) / fabs(fpm_design_get(&p, k)));
+      double scale =
+        fmax(fabs(emb[id].grad[k]), 1e-8 * fabs(emb[id].value) / fabs(fpm_design_get(&p, k)));
       worst = fmax(worst, fabs(emb[id].grad[k] - mul[id].grad[k]) / scale);
     }
   }
   print_message("servo: embedded vs multipliers gradients, worst relative difference %.3e\n",
                 worst);
-  assert_true(worst < 1e-6);   /* as in test_gradients.c */
+  assert_true(worst < 1e-6); /* as in test_gradients.c */
 }
 
 /* Sensitivities refuse what they cannot follow. */
@@ -519,7 +538,7 @@ static void refusals(void **st)
   assert_non_null(strstr(e.msg, "continuous controller"));
   fpm_sim_free(s);
   fpm_model_free(m);
-  fpm_params_default(&p);   /* k_i = 0: no integral state */
+  fpm_params_default(&p); /* k_i = 0: no integral state */
   id = FPM_DP_KI;
   m = make(&p);
   assert_int_equal(fpm_sim_create(m, &s, &e), FPM_OK);

@@ -57,7 +57,7 @@ static void check_design(int modes, int pzt, fpm_kinetic_energy ke)
   int checked = 0, tiny = 0;
   for (int id = 0; id < FPM_NDESIGN; id++) {
     if (!fpm_design_active(&p, (fpm_design_id)id))
-      continue;   /* a servo term that is off: no state, nothing to compare (h = 0) */
+      continue; /* a servo term that is off: no state, nothing to compare (h = 0) */
     double v = fpm_design_get(&p, id), h = 1e-4 * fabs(v);
     fpm_params pp = p, pm = p;
     fpm_design_set(&pp, id, v + h);
@@ -77,7 +77,7 @@ static void check_design(int modes, int pzt, fpm_kinetic_energy ke)
       } else if (real) {
         an = s->dreal[kk][id];
         fd = (sp->real_pole[kk] - sm->real_pole[kk]) / (2 * h);
-      } else if (!im) {   /* every eigenvalue, real and imaginary parts */
+      } else if (!im) { /* every eigenvalue, real and imaginary parts */
         an = s->deig_re[kk][id];
         fd = (sp->eig_re[kk] - sm->eig_re[kk]) / (2 * h);
       } else {
@@ -89,8 +89,9 @@ static void check_design(int modes, int pzt, fpm_kinetic_energy ke)
        * eigenvalues' rounding (~1e-9 1/s, divided by h by the difference)
        * swamps the difference: both must then merely agree that the
        * derivative is negligible. */
-      double scale = osc ? 1e-4 : real ? 1e-4 * fabs(s->real_pole[kk])
-                                       : 1e-4 * hypot(s->eig_re[kk], s->eig_im[kk]);
+      double scale = osc ? 1e-4
+        : real           ? 1e-4 * fabs(s->real_pole[kk])
+                         : 1e-4 * hypot(s->eig_re[kk], s->eig_im[kk]);
       double a = fabs(an * v), f = fabs(fd * v);
       if (a < scale && f < scale) {
         tiny++;
@@ -100,24 +101,44 @@ static void check_design(int modes, int pzt, fpm_kinetic_energy ke)
       if (err > 1e-5)
         print_message("r %d pzt %d %s %s %d: analytic %.9e fd %.9e\n", modes, pzt,
                       fpm_design_info_of(id)->name,
-                      osc ? "mode" : real ? "real pole" : im ? "Im eig" : "Re eig", kk, an, fd);
+                      osc      ? "mode"
+                        : real ? "real pole"
+                        : im   ? "Im eig"
+                               : "Re eig",
+                      kk, an, fd);
       worst = fmax(worst, err);
       checked++;
     }
   }
   print_message("r %d pzt %d ke %d: %d modes, %d real poles; %d derivatives checked, worst "
-                "relative error %.3e; %d negligible\n", modes, pzt, ke, s->nmodes, s->nreal,
-                checked, worst, tiny);
+                "relative error %.3e; %d negligible\n",
+                modes, pzt, ke, s->nmodes, s->nreal, checked, worst, tiny);
   /* Truncation of the central difference at h = 1e-4: ~1e-8 relative. */
   assert_true(worst < 1e-5);
   assert_true(checked > 0 || s->nmodes == 0);
   free(s);
 }
 
-static void stable_pzt(void **st) { (void)st; check_design(2, 1, FPM_KE_PAPER); }
-static void unstable_pzt(void **st) { (void)st; check_design(3, 1, FPM_KE_PAPER); }
-static void no_pzt_full(void **st) { (void)st; check_design(3, 0, FPM_KE_FULL); }
-static void rigid(void **st) { (void)st; check_design(0, 0, FPM_KE_PAPER); }
+static void stable_pzt(void **st)
+{
+  (void)st;
+  check_design(2, 1, FPM_KE_PAPER);
+}
+static void unstable_pzt(void **st)
+{
+  (void)st;
+  check_design(3, 1, FPM_KE_PAPER);
+}
+static void no_pzt_full(void **st)
+{
+  (void)st;
+  check_design(3, 0, FPM_KE_FULL);
+}
+static void rigid(void **st)
+{
+  (void)st;
+  check_design(0, 0, FPM_KE_PAPER);
+}
 
 int main(void)
 {

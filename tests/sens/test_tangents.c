@@ -66,12 +66,18 @@ static int flatten(const fpm_model *m, const fpm_chain_terms *ct, double *v)
 {
   const int nc = 2 + m->r;
   int n = 0;
-  for (int k = 0; k < nc * nc; k++) v[n++] = ct->M[k];
-  for (int k = 0; k < nc; k++) v[n++] = ct->f[k];
-  for (int k = 0; k < 2 * nc; k++) v[n++] = ct->Gu[k];
-  for (int k = 0; k < 6; k++) v[n++] = ct->GX[k];
-  for (int k = 0; k < 2; k++) v[n++] = ct->bias[k];
-  for (int k = 0; k < 2; k++) v[n++] = ct->gam[k];
+  for (int k = 0; k < nc * nc; k++)
+    v[n++] = ct->M[k];
+  for (int k = 0; k < nc; k++)
+    v[n++] = ct->f[k];
+  for (int k = 0; k < 2 * nc; k++)
+    v[n++] = ct->Gu[k];
+  for (int k = 0; k < 6; k++)
+    v[n++] = ct->GX[k];
+  for (int k = 0; k < 2; k++)
+    v[n++] = ct->bias[k];
+  for (int k = 0; k < 2; k++)
+    v[n++] = ct->gam[k];
   return n;
 }
 
@@ -79,12 +85,18 @@ static int flatten_d(const fpm_model *m, const fpm_chain_dterms *dt, double *v)
 {
   const int nc = 2 + m->r;
   int n = 0;
-  for (int k = 0; k < nc * nc; k++) v[n++] = dt->dM[k];
-  for (int k = 0; k < nc; k++) v[n++] = dt->df[k];
-  for (int k = 0; k < 2 * nc; k++) v[n++] = dt->dGu[k];
-  for (int k = 0; k < 6; k++) v[n++] = dt->dGX[k];
-  for (int k = 0; k < 2; k++) v[n++] = dt->dbias[k];
-  for (int k = 0; k < 2; k++) v[n++] = dt->dgam[k];
+  for (int k = 0; k < nc * nc; k++)
+    v[n++] = dt->dM[k];
+  for (int k = 0; k < nc; k++)
+    v[n++] = dt->df[k];
+  for (int k = 0; k < 2 * nc; k++)
+    v[n++] = dt->dGu[k];
+  for (int k = 0; k < 6; k++)
+    v[n++] = dt->dGX[k];
+  for (int k = 0; k < 2; k++)
+    v[n++] = dt->dbias[k];
+  for (int k = 0; k < 2; k++)
+    v[n++] = dt->dgam[k];
   return n;
 }
 
@@ -168,13 +180,14 @@ static void chain_parameter_direction(void **st)
       fpm_params_default(&p);
       p.kinetic_energy = (fpm_kinetic_energy)ke;
       if (!fpm_design_active(&p, (fpm_design_id)id))
-        continue;   /* a servo term that is off: no state, nothing to compare (h = 0) */
+        continue; /* a servo term that is off: no state, nothing to compare (h = 0) */
       fpm_model *m = make(3, (fpm_kinetic_energy)ke, &p);
       double v = fpm_design_get(&p, (fpm_design_id)id), h = 1e-6 * fabs(v);
       fpm_params pp = p, pm = p;
       fpm_design_set(&pp, (fpm_design_id)id, v + h);
       fpm_design_set(&pm, (fpm_design_id)id, v - h);
-      fpm_model *mp = make(3, (fpm_kinetic_energy)ke, &pp), *mm = make(3, (fpm_kinetic_energy)ke, &pm);
+      fpm_model *mp = make(3, (fpm_kinetic_energy)ke, &pp),
+                *mm = make(3, (fpm_kinetic_energy)ke, &pm);
       fpm_model_dot md;
       fpm_design_model_dot(m, (fpm_design_id)id, &md);
       for (int trial = 0; trial < 6; trial++) {
@@ -197,7 +210,7 @@ static void chain_parameter_direction(void **st)
         flatten_d(m, &dt, vd);
         for (int k = 0; k < n; k++) {
           fd[k] = (vp[k] - vm[k]) / (2 * h);
-          vd[k] *= 1.0;   /* tangent per unit of the parameter */
+          vd[k] *= 1.0; /* tangent per unit of the parameter */
         }
         /* Compare per unit parameter, relative to the largest term × 1/v. */
         double scale = 0.0, err = 0.0;
@@ -295,9 +308,9 @@ static void input_tangents(void **st)
   for (int id = 0; id < FPM_NDESIGN; id++) {
     fpm_params p;
     fpm_params_default(&p);
-    p.v_max = 1e9;   /* unsaturated here; saturation is checked below */
+    p.v_max = 1e9; /* unsaturated here; saturation is checked below */
     if (!fpm_design_active(&p, (fpm_design_id)id))
-      continue;   /* a servo term that is off: no state, nothing to compare (h = 0) */
+      continue; /* a servo term that is off: no state, nothing to compare (h = 0) */
     fpm_model *m = make(3, FPM_KE_PAPER, &p);
     double v = fpm_design_get(&p, (fpm_design_id)id), h = 1e-6 * fabs(v);
     fpm_params pp = p, pm = p;
@@ -323,8 +336,10 @@ static void input_tangents(void **st)
     fpm_inputs_eval(mm, rd, rdd, q, qd, &um);
     fpm_inputs_tangent(m, rd, rdd, &u, q, qd, dq, dqd, &md, dF, dV);
     for (int i = 0; i < 3; i++) {
-      worst = fmax(worst, fabs((up.F[i] - um.F[i]) / (2 * h) - dF[i]) / fmax(1.0, fabs(u.F[i] / v)));
-      worst = fmax(worst, fabs((up.V[i] - um.V[i]) / (2 * h) - dV[i]) / fmax(1.0, fabs(u.V[i] / v)));
+      worst =
+        fmax(worst, fabs((up.F[i] - um.F[i]) / (2 * h) - dF[i]) / fmax(1.0, fabs(u.F[i] / v)));
+      worst =
+        fmax(worst, fabs((up.V[i] - um.V[i]) / (2 * h) - dV[i]) / fmax(1.0, fabs(u.V[i] / v)));
     }
     fpm_model_free(m);
     fpm_model_free(mp);
@@ -361,7 +376,7 @@ static void input_tangents(void **st)
     worst = fmax(worst, fabs((up.V[i] - um.V[i]) / (2 * h) - dV[i]) / fmax(1.0, fabs(dV[i])));
   }
   for (int k = 0; k < 18; k++)
-    qd[k] = 10.0;   /* |V| far above 200 V: clamped */
+    qd[k] = 10.0; /* |V| far above 200 V: clamped */
   fpm_inputs_eval(m, rd, rdd, q, qd, &u);
   fpm_inputs_tangent(m, rd, rdd, &u, q, qd, dq, dqd, &md, dF, dV);
   for (int i = 0; i < 3; i++) {

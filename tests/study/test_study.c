@@ -20,11 +20,14 @@
 #include "flexpm/study.h"
 
 typedef struct {
-  char root[2048];  /* absolute source root */
-  char tmp[2048];   /* scratch folder for bad inputs */
+  char root[2048]; /* absolute source root */
+  char tmp[2048];  /* scratch folder for bad inputs */
 } fixture;
 
-static const fixture *fx_of(void **state) { return (const fixture *)*state; }
+static const fixture *fx_of(void **state)
+{
+  return (const fixture *)*state;
+}
 
 /* ---- helpers ----------------------------------------------------------- */
 
@@ -99,8 +102,8 @@ static fpm_study *load(const char *path, const char *const *sets, int nsets)
   return s;
 }
 
-static fpm_study *load_shipped(const fixture *fx, const char *name,
-                               const char *const *sets, int nsets)
+static fpm_study *load_shipped(const fixture *fx, const char *name, const char *const *sets,
+                               int nsets)
 {
   char path[2100];
   snprintf(path, sizeof path, "%s/configs/%s", fx->root, name);
@@ -129,7 +132,8 @@ static void expect_error(void **state, const char *study, const char *problem,
   assert_int_equal(st, FPM_ERR_CONFIG);
   assert_int_equal(e.status, FPM_ERR_CONFIG);
   assert_null(s);
-  for (p = e.msg; *p; p++) assert_true((unsigned char)*p >= 0x20);
+  for (p = e.msg; *p; p++)
+    assert_true((unsigned char)*p >= 0x20);
   assert_string_equal(e.msg, w);
   free(w);
 }
@@ -195,8 +199,7 @@ static void assert_vars(const fpm_problem_def *d, const var_spec *const *v, int 
     assert_true(d->var[i].upper == v[i]->upper);
     assert_true(d->var[i].scale == v[i]->scale);
     assert_int_equal(d->var[i].has_initial, v[i]->has_initial);
-    if (v[i]->has_initial)
-      assert_true(d->var[i].initial == v[i]->initial);
+    if (v[i]->has_initial) assert_true(d->var[i].initial == v[i]->initial);
   }
 }
 
@@ -232,17 +235,15 @@ static void assert_system(const fixture *fx, const fpm_study *s, const char *nam
   fpm_error e;
   snprintf(path, sizeof path, "%s/configs/%s", fx->root, name);
   assert_int_equal(fpm_config_load(path, NULL, 0, &c, &e), FPM_OK);
-  assert_string_equal(fpm_config_source_text(fpm_study_system(s)),
-                      fpm_config_source_text(c));
+  assert_string_equal(fpm_config_source_text(fpm_study_system(s)), fpm_config_source_text(c));
   assert_memory_equal(fpm_config_params(fpm_study_system(s)), fpm_config_params(c),
                       sizeof(fpm_params));
   assert_int_equal(fpm_config_params(fpm_study_system(s))->modes, 3);
   fpm_config_free(c);
 }
 
-static void assert_no_constraints_but(const fpm_problem_def *d, int eq34, int patch,
-                                      int voltage, int force, int stress, int buckling,
-                                      int mass)
+static void assert_no_constraints_but(const fpm_problem_def *d, int eq34, int patch, int voltage,
+                                      int force, int stress, int buckling, int mass)
 {
   assert_int_equal(d->neq34, eq34 ? 2 : 0);
   assert_int_equal(d->has_patch_length, patch);
@@ -256,8 +257,9 @@ static void assert_no_constraints_but(const fpm_problem_def *d, int eq34, int pa
   if (eq34) assert_true(d->eq34_modes[0] == 1 && d->eq34_modes[1] == 2);
   if (voltage) assert_true(d->voltage_max == 200);
   if (force) assert_true(d->force_max == 200);
-  if (stress) assert_true(d->yield_strength == 276e6 && d->stress_safety == 2 &&
-                          !d->stress_yield_from_system);
+  if (stress)
+    assert_true(d->yield_strength == 276e6 && d->stress_safety == 2 &&
+                !d->stress_yield_from_system);
   if (buckling) assert_true(d->buckling_safety == 3);
   if (mass) assert_true(d->mass_max == 1.6);
 }
@@ -329,8 +331,8 @@ static void test_cross_section(void **state)
 
 static void test_sets(void **state)
 {
-  const char *sets[] = {"optimizer.algorithm=LD_MMA", "control.kp=20000",
-                        "optimizer.multistart=4", "study.name=fast"};
+  const char *sets[] = {"optimizer.algorithm=LD_MMA", "control.kp=20000", "optimizer.multistart=4",
+                        "study.name=fast"};
   fpm_study *s = load_shipped(fx_of(state), "study_gains.yaml", sets, 4);
   const char *src = fpm_study_source_text(s);
   assert_string_equal(fpm_study_optimizer(s)->algorithm, "LD_MMA");
@@ -351,8 +353,7 @@ static void test_problem_sets(void **state)
 {
   const char *sets[] = {"problem.constraints.voltage_max=300", "problem.constraints.force_max=150",
                         "problem.variables.control.kd.upper=3000",
-                        "problem.objective.residual_rms.weight=2.5",
-                        "problem.name=front"};
+                        "problem.objective.residual_rms.weight=2.5", "problem.name=front"};
   fpm_study *s = load_shipped(fx_of(state), "study_gains.yaml", sets, 5);
   const fpm_problem_def *p = fpm_study_problem(s);
   assert_true(p->has_voltage && p->voltage_max == 300);
@@ -365,7 +366,8 @@ static void test_problem_sets(void **state)
   assert_true(kd >= 0 && p->var[kd].upper == 3000);
   assert_true(rms >= 0 && p->term[rms].weight == 2.5);
   assert_string_equal(p->name, "front");
-  assert_non_null(strstr(fpm_study_source_text(s), "\n# --set problem.constraints.voltage_max=300\n"));
+  assert_non_null(
+    strstr(fpm_study_source_text(s), "\n# --set problem.constraints.voltage_max=300\n"));
   fpm_study_free(s);
 }
 
@@ -374,8 +376,7 @@ static void test_problem_sets(void **state)
 static void test_source_text(void **state)
 {
   const fixture *fx = fx_of(state);
-  const char *names[] = {"configs/codesign.yaml", "problems/codesign.yaml",
-                         "configs/paper.yaml"};
+  const char *names[] = {"configs/codesign.yaml", "problems/codesign.yaml", "configs/paper.yaml"};
   char path[2100], head[2200];
   fpm_study *s = load_shipped(fx, "codesign.yaml", NULL, 0);
   const char *src = fpm_study_source_text(s), *at = src;
@@ -395,8 +396,7 @@ static void test_source_text(void **state)
   }
   snprintf(head, sizeof head, "# ---- %s/configs/codesign.yaml ----\n", fx->root);
   assert_memory_equal(src, head, strlen(head));
-  snprintf(head, sizeof head, "# ---- %s/configs/../problems/codesign.yaml ----\n",
-           fx->root);
+  snprintf(head, sizeof head, "# ---- %s/configs/../problems/codesign.yaml ----\n", fx->root);
   assert_non_null(strstr(src, head));
   snprintf(head, sizeof head, "# ---- %s/configs/paper.yaml ----\n", fx->root);
   assert_non_null(strstr(src, head));
@@ -413,7 +413,8 @@ static void test_defaults(void **state)
   fpm_opt_settings def;
   fpm_study *s;
   write_pair(fx, STUDY, PROBLEM);
-  write_tmp(fx, "q.yaml", PROBLEM_HEAD
+  write_tmp(fx, "q.yaml",
+            PROBLEM_HEAD
             "  - {name: control.kp, lower: 2000, upper: 40000, initial: 3000}\n" OBJECTIVE);
   snprintf(path, sizeof path, "%s/s.yaml", fx->tmp);
   s = load(path, sets, 1);
@@ -453,7 +454,8 @@ static void test_stress_default_yield(void **state)
   s = load(path, steel, 1);
   d = fpm_study_problem(s);
   assert_int_equal(fpm_materials(&list, &n, &e), FPM_OK);
-  for (i = 0; i < n && strcmp(list[i].name, "steel") != 0; i++) continue;
+  for (i = 0; i < n && strcmp(list[i].name, "steel") != 0; i++)
+    continue;
   assert_true(i < n);
   assert_true(d->yield_strength == list[i].yield_strength);
   assert_true(d->yield_strength == fpm_config_params(fpm_study_system(s))->yield_strength);
@@ -471,7 +473,6 @@ static void test_stress_default_yield(void **state)
   assert_true(d->yield_strength == 2e8 && d->stress_safety == 3 && !d->stress_yield_from_system);
   fpm_study_free(s);
 }
-
 
 /* ---- robust studies: scenarios, scatter, aggregate, start --------------- */
 
@@ -504,13 +505,13 @@ static void test_err_aggregate_and_start(void **state)
   study_error(state, "  aggregate: max\n" SC1,
               "{S}:4:14: study.aggregate: expected worst (the worst case, a KS aggregate) or "
               "mean, got 'max'");
-  study_error(state, "  ks_rho: 0\n" SC1,
-              "{S}:4:11: study.ks_rho: expected a number > 0, got '0'");
+  study_error(state, "  ks_rho: 0\n" SC1, "{S}:4:11: study.ks_rho: expected a number > 0, got '0'");
   study_error(state, "  start: nothere.yaml\n",
               "{S}:4:10: study.start: cannot read '{T}/nothere.yaml': No such file or directory");
-  study_error(state, "  start: {C}/servo_optimum.yaml\n",
-              "{S}:4:10: study.start: '{C}/servo_optimum.yaml' has control.kp = 2.077e+06, outside the "
-              "variable's bounds [2000, 40000]");
+  study_error(
+    state, "  start: {C}/servo_optimum.yaml\n",
+    "{S}:4:10: study.start: '{C}/servo_optimum.yaml' has control.kp = 2.077e+06, outside the "
+    "variable's bounds [2000, 40000]");
 }
 
 #define SCATTER "scatter:\n  samples: 4\n  keys:\n"
@@ -525,23 +526,28 @@ static void test_err_scatter(void **state)
               "{S}:7:5: scatter.keys.control.kp: a design variable of the problem scatters "
               "about the value the optimizer chooses: give its scatter as factors, with "
               "relative: true");
-  study_error(state, SCATTER "    link.thickness: {distribution: normal, min: 0.001, max: 0.002, "
-                             "mean: 0.0015}\n",
+  study_error(state,
+              SCATTER "    link.thickness: {distribution: normal, min: 0.001, max: 0.002, "
+                      "mean: 0.0015}\n",
               "{S}:7:36: scatter.keys.link.thickness.sd: missing required value (a number)");
-  study_error(state, "scatter:\n  samples: 1\n  keys:\n    link.thickness: {distribution: "
-                     "uniform, min: 0.001, max: 0.002}\n",
+  study_error(state,
+              "scatter:\n  samples: 1\n  keys:\n    link.thickness: {distribution: "
+              "uniform, min: 0.001, max: 0.002}\n",
               "{S}:5:12: scatter.samples: expected an integer from 2 to 64, got '1'");
-  study_error(state, SCATTER "    link.thickness: {distribution: uniform, min: 0.002, max: 0.001}\n",
+  study_error(state,
+              SCATTER "    link.thickness: {distribution: uniform, min: 0.002, max: 0.001}\n",
               "{S}:7:62: scatter.keys.link.thickness: min must be below max");
   study_error(state, SCATTER "    link.thickness: {distribution: lognormal, min: 1, max: 2}\n",
               "{S}:7:36: scatter.keys.link.thickness.distribution: expected uniform or normal, "
               "got 'lognormal'");
-  study_error(state, "scatter:\n  samples: 40\n  keys:\n    link.thickness: {distribution: "
-                     "uniform, min: 0.001, max: 0.002}\n" SC1
-                     "  - {name: b, set: [trajectory.direction_deg=2]}\n",
+  study_error(state,
+              "scatter:\n  samples: 40\n  keys:\n    link.thickness: {distribution: "
+              "uniform, min: 0.001, max: 0.002}\n" SC1
+              "  - {name: b, set: [trajectory.direction_deg=2]}\n",
               "{S}:7:5: 2 scenarios × 40 samples = 80 cases: at most 64");
   /* a drawn value the config refuses names its sample and key */
-  study_error(state, SCATTER "    link.thickness: {distribution: uniform, min: -0.002, max: 0.001}\n",
+  study_error(state,
+              SCATTER "    link.thickness: {distribution: uniform, min: -0.002, max: 0.001}\n",
               "{S}:7:5: scatter, sample 1 (case 'sample_1'): --set "
               "'link.thickness=-0.0001667305872081711': link.thickness: expected a number > 0 "
               "[m], got '-0.0001667305872081711'");
@@ -572,12 +578,14 @@ static void test_err_unknown_section(void **state)
 
 static void test_err_study_shape(void **state)
 {
-  expect_error(state, "- study\n", PROBLEM, NULL, 0,
-               "{S}:1:1: expected a mapping of sections (study, optimizer, scenarios, scatter), got a "
-               "sequence of 1 item");
-  expect_error(state, "study: paper.yaml\n", PROBLEM, NULL, 0,
-               "{S}:1:8: study: expected a mapping of keys (name, system, problem, aggregate, ks_rho, start), "
-               "got 'paper.yaml'");
+  expect_error(
+    state, "- study\n", PROBLEM, NULL, 0,
+    "{S}:1:1: expected a mapping of sections (study, optimizer, scenarios, scatter), got a "
+    "sequence of 1 item");
+  expect_error(
+    state, "study: paper.yaml\n", PROBLEM, NULL, 0,
+    "{S}:1:8: study: expected a mapping of keys (name, system, problem, aggregate, ks_rho, start), "
+    "got 'paper.yaml'");
   study_error(state, "study:\n  name: x\n",
               "{S}:4:1: study: duplicate section (first at line 1, column 1)");
   expect_error(state, "study:\n  problem: p.yaml\n  problem: q.yaml\n", PROBLEM, NULL, 0,
@@ -604,7 +612,8 @@ static void test_err_wrong_type(void **state)
   problem_error(state, PROBLEM_HEAD "  - control.kp\n" OBJECTIVE,
                 "{P}:3:5: variables[1]: expected a mapping of keys (name, lower, upper, "
                 "initial, scale), got 'control.kp'");
-  problem_error(state, PROBLEM_HEAD VAR_KP
+  problem_error(state,
+                PROBLEM_HEAD VAR_KP
                 "objective:\n  - {metric: settling_surrogate, weight: heavy, scale: 0.01}\n",
                 "{P}:5:42: objective[1].weight: expected a number > 0, got 'heavy'");
   problem_error(state, PROBLEM "constraints:\n  stress: 276e6\n",
@@ -636,8 +645,7 @@ static void test_err_lax_number(void **state)
   study_error(state, "optimizer:\n  max_evals: 3000000000\n",
               "{S}:5:14: optimizer.max_evals: expected an integer from 1 to 2147483647, "
               "got '3000000000'");
-  problem_error(state, PROBLEM_HEAD "  - {name: control.kp, lower: 010, upper: 40000}\n"
-                OBJECTIVE,
+  problem_error(state, PROBLEM_HEAD "  - {name: control.kp, lower: 010, upper: 40000}\n" OBJECTIVE,
                 "{P}:3:31: variables[1].lower: expected a number >= 0 [N/m], got '010'");
 }
 
@@ -683,15 +691,14 @@ static void test_err_files(void **state)
                "directory");
   expect_error(state, STUDY "  problem: nope.yaml\n", PROBLEM, NULL, 0,
                "{S}:4:3: study.problem: duplicate key (first at line 3, column 3)");
-  expect_error(state, "study:\n  system: {C}/paper.yaml\n  problem: nope.yaml\n", PROBLEM,
-               NULL, 0,
+  expect_error(state, "study:\n  system: {C}/paper.yaml\n  problem: nope.yaml\n", PROBLEM, NULL, 0,
                "{S}:3:12: study.problem: cannot read '{T}/nope.yaml': No such file or "
                "directory");
   /* A folder cannot be read as a file (permissions do not stop root). */
   snprintf(dir, sizeof dir, "%s/sub", fx->tmp);
   assert_int_equal(mkdir(dir, 0700), 0);
-  expect_error(state, "study:\n  system: {C}/paper.yaml\n  problem: sub\n", PROBLEM, NULL,
-               0, "{S}:3:12: study.problem: cannot read '{T}/sub': Is a directory");
+  expect_error(state, "study:\n  system: {C}/paper.yaml\n  problem: sub\n", PROBLEM, NULL, 0,
+               "{S}:3:12: study.problem: cannot read '{T}/sub': Is a directory");
   expect_error(state, "study:\n  system: sub\n  problem: p.yaml\n", PROBLEM, NULL, 0,
                "{S}:2:11: study.system: cannot read '{T}/sub': Is a directory");
   assert_int_equal(rmdir(dir), 0);
@@ -727,11 +734,11 @@ static void test_err_sampled_system(void **state)
 /* docs/servo.md §6: k_i, tau_f and tau_v are states only for positive values. */
 static void test_err_servo_lower_bound(void **state)
 {
-  problem_error(state, PROBLEM_HEAD "  - {name: control.ki, lower: 0, upper: 2e6, initial: 1e5}\n"
-                OBJECTIVE,
-                "{P}:3:31: variables[1].lower (0) must be > 0: control.ki is a state of the "
-                "model only for positive values, and its derivative at 0 is one-sided "
-                "(docs/servo.md §6)");
+  problem_error(
+    state, PROBLEM_HEAD "  - {name: control.ki, lower: 0, upper: 2e6, initial: 1e5}\n" OBJECTIVE,
+    "{P}:3:31: variables[1].lower (0) must be > 0: control.ki is a state of the "
+    "model only for positive values, and its derivative at 0 is one-sided "
+    "(docs/servo.md §6)");
 }
 
 /* ---- bad problem files ------------------------------------------------- */
@@ -741,12 +748,11 @@ static void test_err_problem_unknown_keys(void **state)
   problem_error(state, PROBLEM "constraint:\n  force_max: 1\n",
                 "{P}:6:1: constraint: unknown key (the keys of a problem are: name, "
                 "description, variables, objective, constraints)");
-  problem_error(state, PROBLEM_HEAD "  - {name: control.kp, lower: 2000, uper: 40000}\n"
-                OBJECTIVE,
+  problem_error(state, PROBLEM_HEAD "  - {name: control.kp, lower: 2000, uper: 40000}\n" OBJECTIVE,
                 "{P}:3:37: variables[1].uper: unknown key (the keys of a variable are: "
                 "name, lower, upper, initial, scale)");
-  problem_error(state, PROBLEM_HEAD VAR_KP
-                "objective:\n  - {metric: settling_surrogate, scael: 0.01}\n",
+  problem_error(state,
+                PROBLEM_HEAD VAR_KP "objective:\n  - {metric: settling_surrogate, scael: 0.01}\n",
                 "{P}:5:34: objective[1].scael: unknown key (the keys of an objective term "
                 "are: metric, weight, scale)");
   problem_error(state, PROBLEM "constraints:\n  voltage: 200\n",
@@ -778,16 +784,14 @@ static void test_err_unknown_metric(void **state)
   n = (size_t)snprintf(want, sizeof want,
                        "{P}:5:14: objective[1].metric: expected one of the metrics (");
   for (i = 0; i < FPM_M_EQ34_MARGIN; i++)
-    n += (size_t)snprintf(want + n, sizeof want - n, "%s, ",
-                          fpm_metric_name((fpm_metric_id)i));
+    n += (size_t)snprintf(want + n, sizeof want - n, "%s, ", fpm_metric_name((fpm_metric_id)i));
   snprintf(want + n, sizeof want - n, "eq34_margin_1 to eq34_margin_%d), got 'settling'",
            FPM_MAX_MODES);
   assert_non_null(strstr(want, "settling_time, residual_rms, settling_surrogate, "));
-  problem_error(state, PROBLEM_HEAD VAR_KP "objective:\n  - {metric: settling, scale: 1}\n",
-                want);
-  problem_error(state, PROBLEM_HEAD VAR_KP
-                "objective:\n  - {metric: residual_rms, scale: 1}\n"
-                "  - {metric: residual_rms, scale: 2}\n",
+  problem_error(state, PROBLEM_HEAD VAR_KP "objective:\n  - {metric: settling, scale: 1}\n", want);
+  problem_error(state,
+                PROBLEM_HEAD VAR_KP "objective:\n  - {metric: residual_rms, scale: 1}\n"
+                                    "  - {metric: residual_rms, scale: 2}\n",
                 "{P}:6:14: objective[2].metric: duplicate metric residual_rms (first at "
                 "line 5, column 14)");
 }
@@ -795,44 +799,42 @@ static void test_err_unknown_metric(void **state)
 static void test_err_unknown_algorithm(void **state)
 {
   const char *what =
-      "an algorithm of fpm_optimize (an NLopt name such as LD_SLSQP, LD_MMA, LD_CCSAQ, "
-      "LN_COBYLA, LN_BOBYQA, GN_ISRES, G_MLSL_LDS, G_MLSL, or IPOPT)";
+    "an algorithm of fpm_optimize (an NLopt name such as LD_SLSQP, LD_MMA, LD_CCSAQ, "
+    "LN_COBYLA, LN_BOBYQA, GN_ISRES, G_MLSL_LDS, G_MLSL, or IPOPT)";
   char want[1024];
-  snprintf(want, sizeof want, "{S}:5:14: optimizer.algorithm: expected %s, got 'LD_FOO'",
-           what);
+  snprintf(want, sizeof want, "{S}:5:14: optimizer.algorithm: expected %s, got 'LD_FOO'", what);
   study_error(state, "optimizer:\n  algorithm: LD_FOO\n", want);
-  snprintf(want, sizeof want, "--set 'optimizer.local_algorithm=slsqp': "
-           "optimizer.local_algorithm: expected %s, got 'slsqp'", what);
+  snprintf(want, sizeof want,
+           "--set 'optimizer.local_algorithm=slsqp': "
+           "optimizer.local_algorithm: expected %s, got 'slsqp'",
+           what);
   set_error(state, "optimizer.local_algorithm=slsqp", want);
 }
 
 static void test_err_bounds(void **state)
 {
-  problem_error(state, PROBLEM_HEAD "  - {name: control.kp, lower: 40000, upper: 2000}\n"
-                OBJECTIVE,
+  problem_error(state, PROBLEM_HEAD "  - {name: control.kp, lower: 40000, upper: 2000}\n" OBJECTIVE,
                 "{P}:3:45: variables[1].lower (40000) must be less than variables[1].upper "
                 "(2000)");
-  problem_error(state, PROBLEM_HEAD "  - {name: control.kp, lower: 2000, upper: 2000}\n"
-                OBJECTIVE,
+  problem_error(state, PROBLEM_HEAD "  - {name: control.kp, lower: 2000, upper: 2000}\n" OBJECTIVE,
                 "{P}:3:44: variables[1].lower (2000) must be less than variables[1].upper "
                 "(2000)");
-  problem_error(state, PROBLEM_HEAD "  - {name: link.width, lower: 0, upper: 0.05}\n"
-                OBJECTIVE,
+  problem_error(state, PROBLEM_HEAD "  - {name: link.width, lower: 0, upper: 0.05}\n" OBJECTIVE,
                 "{P}:3:31: variables[1].lower: expected a number > 0 [m], got '0'");
-  problem_error(state, PROBLEM_HEAD
-                "  - {name: control.kp, lower: 2000, upper: 40000, scale: 0}\n" OBJECTIVE,
-                "{P}:3:58: variables[1].scale: expected a number > 0 [N/m], got '0'");
+  problem_error(
+    state, PROBLEM_HEAD "  - {name: control.kp, lower: 2000, upper: 40000, scale: 0}\n" OBJECTIVE,
+    "{P}:3:58: variables[1].scale: expected a number > 0 [N/m], got '0'");
 }
 
 static void test_err_initial(void **state)
 {
-  problem_error(state, PROBLEM_HEAD
-                "  - {name: control.kp, lower: 2000, upper: 40000, initial: 50000}\n"
-                OBJECTIVE,
+  problem_error(state,
+                PROBLEM_HEAD
+                "  - {name: control.kp, lower: 2000, upper: 40000, initial: 50000}\n" OBJECTIVE,
                 "{P}:3:60: variables[1].initial (50000) must lie within the bounds of "
                 "control.kp, [2000, 40000]");
-  problem_error(state, PROBLEM_HEAD "  - {name: control.kp, lower: 20000, upper: 40000}\n"
-                OBJECTIVE,
+  problem_error(state,
+                PROBLEM_HEAD "  - {name: control.kp, lower: 20000, upper: 40000}\n" OBJECTIVE,
                 "{P}:3:5: variables[1]: the initial value of control.kp from the system "
                 "config '{C}/paper.yaml' (10000) must lie within the bounds [20000, 40000]; "
                 "give variables[1].initial");
@@ -840,10 +842,10 @@ static void test_err_initial(void **state)
 
 static void test_err_duplicate_variable(void **state)
 {
-  problem_error(state, PROBLEM_HEAD VAR_KP
-                "  - {name: control.kd, lower: 50, upper: 2000}\n" VAR_KP OBJECTIVE,
-                "{P}:5:12: variables[3].name: duplicate variable control.kp (first at line "
-                "3, column 12)");
+  problem_error(
+    state, PROBLEM_HEAD VAR_KP "  - {name: control.kd, lower: 50, upper: 2000}\n" VAR_KP OBJECTIVE,
+    "{P}:5:12: variables[3].name: duplicate variable control.kp (first at line "
+    "3, column 12)");
 }
 
 static void test_err_eq34(void **state)
@@ -885,12 +887,11 @@ static void test_err_system_checks(void **state)
 {
   const char *off[] = {"pzt.enabled=false"};
   expect_error(state, STUDY,
-               PROBLEM_HEAD "  - {name: pzt.a1, lower: 0.005, upper: 0.1}\n" OBJECTIVE, off,
-               1,
+               PROBLEM_HEAD "  - {name: pzt.a1, lower: 0.005, upper: 0.1}\n" OBJECTIVE, off, 1,
                "{P}:3:12: variables[1].name: pzt.a1 needs pzt.enabled: true in the system "
                "config '{C}/paper.yaml'");
-  expect_error(state, STUDY, PROBLEM "constraints:\n  patch_length: {min: 0.02, max: 0.08}\n",
-               off, 1,
+  expect_error(state, STUDY, PROBLEM "constraints:\n  patch_length: {min: 0.02, max: 0.08}\n", off,
+               1,
                "{P}:7:17: constraints.patch_length: the patch length needs pzt.enabled: "
                "true in the system config '{C}/paper.yaml'");
   expect_error(state, STUDY, PROBLEM "constraints:\n  voltage_max: 100\n", off, 1,
@@ -900,8 +901,9 @@ static void test_err_system_checks(void **state)
                 "{P}:3:40: variables[1].upper (0.25) must not exceed "
                 "manipulator.link_length (0.2) of the system config '{C}/paper.yaml': "
                 "patch outside the link");
-  problem_error(state, PROBLEM_HEAD "  - {name: pzt.a1, lower: 0.005, upper: 0.15}\n"
-                "  - {name: pzt.a2, lower: 0.02, upper: 0.195}\n" OBJECTIVE,
+  problem_error(state,
+                PROBLEM_HEAD "  - {name: pzt.a1, lower: 0.005, upper: 0.15}\n"
+                             "  - {name: pzt.a2, lower: 0.02, upper: 0.195}\n" OBJECTIVE,
                 "{P}:4:5: variables[2]: pzt.a1 (at most 0.15) and pzt.a2 (at least 0.02) "
                 "may cross: add constraints.patch_length to keep pzt.a1 < pzt.a2");
   problem_error(state, PROBLEM "constraints:\n  patch_length: {min: 0.06, max: 0.08}\n",

@@ -77,32 +77,41 @@ static void test_spec_errors(void **state)
   /* The spec: section is on line 10 (8 for a full-factorial sweep). */
   expect_bad("unknown.yaml", "latin_hypercube", "spec: {settling_tim_max: 0.01}\n",
              (const char *const[]){"unknown.yaml:10:8", "spec.settling_tim_max", "unknown key",
-                                   "METRIC_max or METRIC_min", "settling_time, residual_rms", NULL});
-  expect_bad("bound.yaml", "latin_hypercube", "spec:\n  settling_time_below: 0.01\n",
-             (const char *const[]){"bound.yaml:11:3", "spec.settling_time_below", "unknown key", NULL});
+                                   "METRIC_max or METRIC_min", "settling_time, residual_rms",
+                                   NULL});
+  expect_bad(
+    "bound.yaml", "latin_hypercube", "spec:\n  settling_time_below: 0.01\n",
+    (const char *const[]){"bound.yaml:11:3", "spec.settling_time_below", "unknown key", NULL});
   expect_bad("value.yaml", "latin_hypercube", "spec:\n  residual_rms_max: small\n",
-             (const char *const[]){"value.yaml:11:21", "spec.residual_rms_max", "expected a finite number [m]",
-                                   "small", NULL});
+             (const char *const[]){"value.yaml:11:21", "spec.residual_rms_max",
+                                   "expected a finite number [m]", "small", NULL});
   expect_bad("inf.yaml", "latin_hypercube", "spec: {settling_time_max: .inf}\n",
-             (const char *const[]){"inf.yaml:10:27", "spec.settling_time_max", "expected a finite number [s]", NULL});
-  expect_bad("factorial.yaml", "full_factorial", "spec: {settling_time_max: 0.01}\n",
-             (const char *const[]){"factorial.yaml:8:7", "spec", "only for design: latin_hypercube", NULL});
+             (const char *const[]){"inf.yaml:10:27", "spec.settling_time_max",
+                                   "expected a finite number [s]", NULL});
+  expect_bad(
+    "factorial.yaml", "full_factorial", "spec: {settling_time_max: 0.01}\n",
+    (const char *const[]){"factorial.yaml:8:7", "spec", "only for design: latin_hypercube", NULL});
   expect_bad("duplicate.yaml", "latin_hypercube",
              "spec:\n  settling_time_max: 0.01\n  settling_time_max: 0.02\n",
              (const char *const[]){"duplicate.yaml:12:3", "spec.settling_time_max", "duplicate key",
                                    "line 11, column 3", NULL});
   expect_bad("pair.yaml", "latin_hypercube", "spec: {peak_force_min: 50, peak_force_max: 40}\n",
-             (const char *const[]){"pair.yaml:10:7", "peak_force_min (50) is above peak_force_max (40)", NULL});
+             (const char *const[]){"pair.yaml:10:7",
+                                   "peak_force_min (50) is above peak_force_max (40)", NULL});
   /* The rigid model has no link modes: no Eq. (34) margin is a metric here. */
-  expect_bad("margin.yaml", "latin_hypercube", "spec: {eq34_margin_1_min: 0}\n",
-             (const char *const[]){"margin.yaml:10:8", "spec.eq34_margin_1_min", "unknown key", NULL});
+  expect_bad(
+    "margin.yaml", "latin_hypercube", "spec: {eq34_margin_1_min: 0}\n",
+    (const char *const[]){"margin.yaml:10:8", "spec.eq34_margin_1_min", "unknown key", NULL});
   expect_bad("scalar.yaml", "latin_hypercube", "spec: 0.01\n",
-             (const char *const[]){"scalar.yaml:10:7", "spec", "expected a mapping of METRIC_max or "
-                                   "METRIC_min to a number", NULL});
+             (const char *const[]){"scalar.yaml:10:7", "spec",
+                                   "expected a mapping of METRIC_max or "
+                                   "METRIC_min to a number",
+                                   NULL});
   expect_bad("empty.yaml", "latin_hypercube", "spec: {}\n",
              (const char *const[]){"empty.yaml:10:7", "spec: empty", NULL});
-  expect_bad("section.yaml", "latin_hypercube", "specs: {settling_time_max: 0.01}\n",
-             (const char *const[]){"section.yaml:10:1", "specs", "unknown key", "sweep, axes, spec", NULL});
+  expect_bad(
+    "section.yaml", "latin_hypercube", "specs: {settling_time_max: 0.01}\n",
+    (const char *const[]){"section.yaml:10:1", "specs", "unknown key", "sweep, axes, spec", NULL});
 }
 
 /* --set spec.KEY=VALUE: a key of the file changed, a key added to a file
@@ -112,7 +121,8 @@ static void test_spec_set(void **state)
   (void)state;
   fpm_sweep *sw;
   fpm_error e;
-  const char *with = sweep_file("set.yaml", "latin_hypercube", 3, "spec: {settling_time_max: 0.01}\n");
+  const char *with =
+    sweep_file("set.yaml", "latin_hypercube", 3, "spec: {settling_time_max: 0.01}\n");
   const char *without = sweep_file("set0.yaml", "latin_hypercube", 3, "");
   const char *change[] = {"spec.settling_time_max=0.05", "spec.residual_rms_max=2e-5"};
   if (fpm_sweep_load(with, change, 2, &sw, &e) != FPM_OK) fail_msg("%s", e.msg);
@@ -121,10 +131,12 @@ static void test_spec_set(void **state)
   fpm_sweep_free(sw);
   const char *bad[] = {"spec.residual_rms_mx=2e-5"};
   assert_int_equal(fpm_sweep_load(with, bad, 1, &sw, &e), FPM_ERR_CONFIG);
-  assert_non_null(strstr(e.msg, "--set 'spec.residual_rms_mx=2e-5': spec.residual_rms_mx: unknown key"));
+  assert_non_null(
+    strstr(e.msg, "--set 'spec.residual_rms_mx=2e-5': spec.residual_rms_mx: unknown key"));
   const char *value[] = {"spec.settling_time_max=soon"};
   assert_int_equal(fpm_sweep_load(without, value, 1, &sw, &e), FPM_ERR_CONFIG);
-  assert_non_null(strstr(e.msg, "spec.settling_time_max: expected a finite number [s], got 'soon'"));
+  assert_non_null(
+    strstr(e.msg, "spec.settling_time_max: expected a finite number [s], got 'soon'"));
   /* The limits the run uses are the --set ones. */
   char dir[512], jp[600];
   snprintf(dir, sizeof dir, "%s/set", tmpdir);
@@ -166,7 +178,10 @@ static cJSON *read_json(const char *path)
   return j;
 }
 
-static double num(const cJSON *o, const char *k) { return cJSON_GetObjectItem(o, k)->valuedouble; }
+static double num(const cJSON *o, const char *k)
+{
+  return cJSON_GetObjectItem(o, k)->valuedouble;
+}
 
 /* Whether sweep.csv row R's COLUMN meets "≤ LIMIT" (UPPER) or "≥ LIMIT". */
 static int row_meets(const fpm_csv *t, int r, const char *column, double limit, int upper)
@@ -202,14 +217,16 @@ static void test_yield(void **state)
   assert_true(num(s0, "limit") == 0.04);
   /* Each point against its own row. */
   int r = 0, pass = 0, fails[3] = {0};
-  cJSON_ArrayForEach(p, cJSON_GetObjectItem(j, "points")) {
-    int m[3] = {row_meets(&t, r, "settling_time", 0.04, 1), row_meets(&t, r, "residual_rms", 1.8e-5, 1),
-                row_meets(&t, r, "peak_force", 1, 0)};
+  cJSON_ArrayForEach (p, cJSON_GetObjectItem(j, "points")) {
+    int m[3] = {row_meets(&t, r, "settling_time", 0.04, 1),
+                row_meets(&t, r, "residual_rms", 1.8e-5, 1), row_meets(&t, r, "peak_force", 1, 0)};
     int all = m[0] && m[1] && m[2];
     assert_int_equal(cJSON_IsTrue(cJSON_GetObjectItem(p, "meets_spec")), all);
-    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(p, "out_of_spec")), !m[0] + !m[1] + !m[2]);
+    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(p, "out_of_spec")),
+                     !m[0] + !m[1] + !m[2]);
     pass += all;
-    for (int i = 0; i < 3; i++) fails[i] += !m[i];
+    for (int i = 0; i < 3; i++)
+      fails[i] += !m[i];
     r++;
   }
   assert_int_equal(r, 6);
@@ -250,7 +267,7 @@ static void test_yield_all_pass(void **state)
   const cJSON *y = cJSON_GetObjectItem(j, "yield");
   assert_int_equal((int)num(y, "meeting_spec"), 6);
   assert_true(num(y, "yield") == 1.0 && num(y, "high") == 1.0);
-  assert_true(num(y, "low") > 0.60 && num(y, "low") < 0.61);   /* 0.6097 for 6 of 6 */
+  assert_true(num(y, "low") > 0.60 && num(y, "low") < 0.61); /* 0.6097 for 6 of 6 */
   assert_true(cJSON_IsNull(cJSON_GetObjectItem(y, "most_failed")));
   cJSON_Delete(j);
 }
@@ -259,7 +276,8 @@ static int same_file(const char *a, const char *b)
 {
   char *x, *y;
   size_t nx, ny;
-  if (fpm_file_read(a, &x, &nx, NULL) || fpm_file_read(b, &y, &ny, NULL)) fail_msg("read %s, %s", a, b);
+  if (fpm_file_read(a, &x, &nx, NULL) || fpm_file_read(b, &y, &ny, NULL))
+    fail_msg("read %s, %s", a, b);
   int same = nx == ny && memcmp(x, y, nx) == 0;
   free(x);
   free(y);
@@ -271,7 +289,8 @@ static void test_determinism(void **state)
   (void)state;
   char d[3][512], a[600], b[600];
   const char *files[] = {"sweep.json", "sweep.csv"};
-  for (int i = 0; i < 3; i++) snprintf(d[i], sizeof d[i], "%s/det%d", tmpdir, i);
+  for (int i = 0; i < 3; i++)
+    snprintf(d[i], sizeof d[i], "%s/det%d", tmpdir, i);
   run_into(sweep_file("det_a.yaml", "latin_hypercube", 3, yield_spec), d[0]);
   run_into(sweep_file("det_a.yaml", "latin_hypercube", 3, yield_spec), d[1]);
   run_into(sweep_file("det_a.yaml", "latin_hypercube", 4, yield_spec), d[2]);
@@ -290,10 +309,8 @@ int main(int argc, char **argv)
   snprintf(tmpdir, sizeof tmpdir, "/tmp/fpm_spec_XXXXXX");
   if (!mkdtemp(tmpdir)) return 1;
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(test_spec_errors),
-    cmocka_unit_test(test_spec_set),
-    cmocka_unit_test(test_yield),
-    cmocka_unit_test(test_yield_all_pass),
+    cmocka_unit_test(test_spec_errors), cmocka_unit_test(test_spec_set),
+    cmocka_unit_test(test_yield),       cmocka_unit_test(test_yield_all_pass),
     cmocka_unit_test(test_determinism),
   };
   int rc = cmocka_run_group_tests(tests, NULL, NULL);

@@ -59,8 +59,7 @@ static fpm_sweep *load(const char *rel)
 {
   fpm_sweep *sw;
   fpm_error e;
-  if (fpm_sweep_load(path_of(rel), NULL, 0, &sw, &e) != FPM_OK)
-    fail_msg("load %s: %s", rel, e.msg);
+  if (fpm_sweep_load(path_of(rel), NULL, 0, &sw, &e) != FPM_OK) fail_msg("load %s: %s", rel, e.msg);
   return sw;
 }
 
@@ -69,8 +68,7 @@ static fpm_sweep_outcome run(const fpm_sweep *sw, const char *dir)
   fpm_sweep_run_opts o = {dir, NULL, 0, NULL, 1, 0};
   fpm_sweep_outcome out;
   fpm_error e;
-  if (fpm_sweep_run(sw, &o, &out, &e) != FPM_OK)
-    fail_msg("run: %s", e.msg);
+  if (fpm_sweep_run(sw, &o, &out, &e) != FPM_OK) fail_msg("run: %s", e.msg);
   return out;
 }
 
@@ -97,7 +95,8 @@ static void read_csv(const char *path, csv *t)
       char *end;
       if (*p == '"') {
         end = strchr(p + 1, '"');
-        while (end && end[1] == '"') end = strchr(end + 2, '"');
+        while (end && end[1] == '"')
+          end = strchr(end + 2, '"');
         *end = '\0';
         t->cell[t->nrows][c++] = strdup(p + 1);
         p = end[1] == ',' ? end + 2 : NULL;
@@ -118,7 +117,8 @@ static void read_csv(const char *path, csv *t)
 static void free_csv(csv *t)
 {
   for (int r = 0; r < t->nrows; r++)
-    for (int c = 0; c < t->ncols; c++) free(t->cell[r][c]);
+    for (int c = 0; c < t->ncols; c++)
+      free(t->cell[r][c]);
 }
 
 static int col(const csv *t, const char *name)
@@ -201,7 +201,8 @@ static void latin_hypercube(void **st)
     seen[0][(int)(u0 * 5)]++;
     seen[1][(int)(u1 * 5)]++;
   }
-  for (int s = 0; s < 5; s++) assert_true(seen[0][s] == 1 && seen[1][s] == 1);
+  for (int s = 0; s < 5; s++)
+    assert_true(seen[0][s] == 1 && seen[1][s] == 1);
   fpm_sweep_free(a);
   fpm_sweep_free(b);
 }
@@ -247,8 +248,8 @@ static void stiffness_rows(void **st)
     /* The shortest exact digits: the same doubles. */
     assert_true(num(&t, k + 1, "settling_time") == ts);
     assert_true(num(&t, k + 1, "residual_rms") == rms);
-    print_message("%-8s settling %.4f ms, residual %.3f um, min damping %.5f\n",
-                  t.cell[k + 1][1], 1e3 * ts, 1e6 * rms, num(&t, k + 1, "min_damping_ratio"));
+    print_message("%-8s settling %.4f ms, residual %.3f um, min damping %.5f\n", t.cell[k + 1][1],
+                  1e3 * ts, 1e6 * rms, num(&t, k + 1, "min_damping_ratio"));
   }
   /* The rigid case is configs/rigid.yaml's model (the PZT is off in both). */
   fpm_config *cfg;
@@ -259,8 +260,8 @@ static void stiffness_rows(void **st)
   assert_int_equal(fpm_model_create(fpm_config_params(cfg), &m, &e), FPM_OK);
   assert_int_equal(fpm_sim_create(m, &s, &e), FPM_OK);
   assert_int_equal(fpm_sim_run(s, &e), FPM_OK);
-  assert_true(fabs(fpm_sim_get_metric(s, FPM_M_SETTLING_TIME)->value - num(&t, 1, "settling_time")) <
-              1e-12);
+  assert_true(
+    fabs(fpm_sim_get_metric(s, FPM_M_SETTLING_TIME)->value - num(&t, 1, "settling_time")) < 1e-12);
   fpm_sim_free(s);
   fpm_model_free(m);
   fpm_config_free(cfg);
@@ -350,10 +351,12 @@ static void reoptimized(void **st)
     assert_int_equal(fpm_model_create(fpm_config_params(cfg), &m, &e), FPM_OK);
     assert_int_equal(fpm_sim_create(m, &s, &e), FPM_OK);
     assert_int_equal(fpm_sim_run(s, &e), FPM_OK);
-    assert_true(fpm_sim_get_metric(s, FPM_M_RESIDUAL_RMS)->value == num(&t, k + 1, "opt.residual_rms"));
-    print_message("density %s: settling %.4f -> %.4f ms, kf %.1f, %g evaluations\n", t.cell[k + 1][1],
-                  1e3 * num(&t, k + 1, "settling_time"), 1e3 * num(&t, k + 1, "opt.settling_time"),
-                  num(&t, k + 1, "opt.pzt.kf"), num(&t, k + 1, "evaluations"));
+    assert_true(fpm_sim_get_metric(s, FPM_M_RESIDUAL_RMS)->value ==
+                num(&t, k + 1, "opt.residual_rms"));
+    print_message("density %s: settling %.4f -> %.4f ms, kf %.1f, %g evaluations\n",
+                  t.cell[k + 1][1], 1e3 * num(&t, k + 1, "settling_time"),
+                  1e3 * num(&t, k + 1, "opt.settling_time"), num(&t, k + 1, "opt.pzt.kf"),
+                  num(&t, k + 1, "evaluations"));
     fpm_sim_free(s);
     fpm_model_free(m);
     fpm_config_free(cfg);
@@ -403,8 +406,8 @@ static const char *units_text(const fpm_sweep *sw, int ranks)
   assert_int_equal(fpm_sweep_plan_make(sw, ranks, &p, &e), FPM_OK);
   buf[0] = 0;
   for (int u = 0; u < p.nunits; u++)
-    snprintf(buf + strlen(buf), sizeof buf - strlen(buf), "%s%d+%d", u ? " " : "",
-             p.unit[u].first, p.unit[u].count);
+    snprintf(buf + strlen(buf), sizeof buf - strlen(buf), "%s%d+%d", u ? " " : "", p.unit[u].first,
+             p.unit[u].count);
   fpm_sweep_plan_free(&p);
   return buf;
 }
@@ -428,8 +431,9 @@ static void units_and_segments(void **st)
   fpm_sweep_free(sw);
   /* One numeric chain with the rigid case: the rigid case alone, then
    * one run per rank (sizes differing by one at most). */
-  const char *f = sweep_file("chain.yaml", "axes:\n  - key: link.youngs_modulus\n    rigid: true\n"
-                                           "    range: {from: 73e9, to: 730e9, count: 5}\n");
+  const char *f = sweep_file("chain.yaml",
+                             "axes:\n  - key: link.youngs_modulus\n    rigid: true\n"
+                             "    range: {from: 73e9, to: 730e9, count: 5}\n");
   sw = load_sets(f, NULL);
   assert_int_equal(fpm_sweep_chain_length(sw), 5);
   assert_string_equal(units_text(sw, 1), "0+1 1+5");
@@ -471,7 +475,8 @@ static void segments_refused(void **st)
      "warm_start: neighbour"},
     {"  segments: 0\naxes:\n  - {key: link.density, values: [2700, 2800]}\n", "sweep.segments"},
     {"  segments: 2\n  design: latin_hypercube\n  samples: 4\naxes:\n"
-     "  - {key: link.density, range: {from: 2700, to: 2900, count: 2}}\n", "Latin hypercube"},
+     "  - {key: link.density, range: {from: 2700, to: 2900, count: 2}}\n",
+     "Latin hypercube"},
   };
   for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
     char name[32], where[64];
@@ -500,10 +505,10 @@ int main(int argc, char **argv)
   snprintf(tmpdir, sizeof tmpdir, "/tmp/flexpm_sweepXXXXXX");
   if (!mkdtemp(tmpdir)) return 1;
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(stiffness_cases),      cmocka_unit_test(factorial_order),
-    cmocka_unit_test(latin_hypercube),      cmocka_unit_test(stiffness_rows),
+    cmocka_unit_test(stiffness_cases),       cmocka_unit_test(factorial_order),
+    cmocka_unit_test(latin_hypercube),       cmocka_unit_test(stiffness_rows),
     cmocka_unit_test(failed_point_recorded), cmocka_unit_test(bad_value_names_point),
-    cmocka_unit_test(reoptimized),          cmocka_unit_test(units_and_segments),
+    cmocka_unit_test(reoptimized),           cmocka_unit_test(units_and_segments),
     cmocka_unit_test(segments_refused),
   };
   int rc = cmocka_run_group_tests(tests, NULL, NULL);

@@ -59,8 +59,8 @@ char *fpm_path_join(const char *dir, const char *name);
  * buffer cuts it.  NULL when out of memory.  Caller frees. */
 char *fpm_path_printf(const char *fmt, ...)
 #if defined(__GNUC__)
-    __attribute__((format(printf, 1, 2)))
+  __attribute__((format(printf, 1, 2)))
 #endif
-    ;
+  ;
 
 #endif

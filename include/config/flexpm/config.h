@@ -27,13 +27,12 @@ typedef struct fpm_config fpm_config;
 /* Load PATH, apply the NSETS overrides ("section.key=value") in order,
  * validate, and return a new config in *out.  On failure *out is NULL and
  * err->status is FPM_ERR_CONFIG (bad input) or FPM_ERR_IO/FPM_ERR_NOMEM. */
-fpm_status fpm_config_load(const char *path, const char *const *sets, int nsets,
-                           fpm_config **out, fpm_error *err);
+fpm_status fpm_config_load(const char *path, const char *const *sets, int nsets, fpm_config **out,
+                           fpm_error *err);
 
 /* Same, from YAML text in memory; NAME is used in messages as the file name. */
-fpm_status fpm_config_load_string(const char *text, const char *name,
-                                  const char *const *sets, int nsets,
-                                  fpm_config **out, fpm_error *err);
+fpm_status fpm_config_load_string(const char *text, const char *name, const char *const *sets,
+                                  int nsets, fpm_config **out, fpm_error *err);
 
 void fpm_config_free(fpm_config *c);
 
@@ -64,11 +63,11 @@ char *fpm_config_yaml_text(const fpm_params *p);
  * them; `custom` takes nothing.  See docs/configs.md. */
 
 typedef struct {
-  char name[64];          /* the link.material value */
-  double density;         /* [kg/m^3] */
-  double youngs_modulus;  /* E [Pa] */
-  double yield_strength;  /* yield, or the strength of a brittle material [Pa] */
-  char source[320];       /* handbook or datasheet the values come from */
+  char name[64];         /* the link.material value */
+  double density;        /* [kg/m^3] */
+  double youngs_modulus; /* E [Pa] */
+  double yield_strength; /* yield, or the strength of a brittle material [Pa] */
+  char source[320];      /* handbook or datasheet the values come from */
 } fpm_material;
 
 /* The library's entries in file order: *out is a new array of *n entries

@@ -16,15 +16,15 @@
 #include "flexpm/yaml_tree.h"
 
 typedef enum {
-  FPM_KT_NUMBER,    /* double */
-  FPM_KT_NUMBER3,   /* double[3] from a sequence of exactly 3 numbers */
-  FPM_KT_INT,       /* int, decimal integer */
-  FPM_KT_LONG,      /* long, decimal integer */
-  FPM_KT_BOOL,      /* int 0/1 from exactly true/false */
-  FPM_KT_ENUM,      /* one of choices[], stored by set_enum */
-  FPM_KT_LABEL,     /* char[size], any string without control characters */
+  FPM_KT_NUMBER,      /* double */
+  FPM_KT_NUMBER3,     /* double[3] from a sequence of exactly 3 numbers */
+  FPM_KT_INT,         /* int, decimal integer */
+  FPM_KT_LONG,        /* long, decimal integer */
+  FPM_KT_BOOL,        /* int 0/1 from exactly true/false */
+  FPM_KT_ENUM,        /* one of choices[], stored by set_enum */
+  FPM_KT_LABEL,       /* char[size], any string without control characters */
   FPM_KT_AUTO_NUMBER, /* double, or the word (auto, or .word) that sets the int at flag_offset */
-  FPM_KT_NUMBER_OR3  /* double[3] from one number (all three) or a sequence of 3 */
+  FPM_KT_NUMBER_OR3   /* double[3] from one number (all three) or a sequence of 3 */
 } fpm_key_type;
 
 typedef enum { FPM_BD_NONE, FPM_BD_INCL, FPM_BD_EXCL } fpm_bound_kind;
@@ -38,19 +38,19 @@ typedef struct {
   const char *section;
   const char *name;
   fpm_key_type type;
-  size_t offset;          /* offsetof(fpm_params, field) */
-  size_t flag_offset;     /* AUTO_NUMBER: the int set to 1 by 'auto' */
-  size_t size;            /* LABEL: capacity in bytes, NUL included */
-  fpm_bound lo, hi;       /* numbers (after the YAML value, before scale) */
-  double scale;           /* params value = YAML value * scale (deg -> rad) */
-  const char *unit;       /* unit in the YAML file, "" for none */
-  const char *const *choices;          /* ENUM: NULL-terminated */
+  size_t offset;              /* offsetof(fpm_params, field) */
+  size_t flag_offset;         /* AUTO_NUMBER: the int set to 1 by 'auto' */
+  size_t size;                /* LABEL: capacity in bytes, NUL included */
+  fpm_bound lo, hi;           /* numbers (after the YAML value, before scale) */
+  double scale;               /* params value = YAML value * scale (deg -> rad) */
+  const char *unit;           /* unit in the YAML file, "" for none */
+  const char *const *choices; /* ENUM: NULL-terminated */
   int (*get_enum)(const fpm_params *p);
   void (*set_enum)(fpm_params *p, int choice);
-  const char *def;        /* YAML text of the default; NULL = required */
-  const char *help;       /* one line, with its source (Table / docs/model.md §) */
-  const char *word;       /* AUTO_NUMBER: the word instead of a number (NULL: auto) */
-  int optional;           /* 1: written by fpm_config_write_yaml only when not at its
+  const char *def;  /* YAML text of the default; NULL = required */
+  const char *help; /* one line, with its source (Table / docs/model.md §) */
+  const char *word; /* AUTO_NUMBER: the word instead of a number (NULL: auto) */
+  int optional;     /* 1: written by fpm_config_write_yaml only when not at its
                              default (the servo keys of docs/servo.md §6, so that the
                              paper's results stay byte-identical) */
 } fpm_key;
@@ -90,8 +90,7 @@ int fpm_scalar_long(const fpm_ynode *v, long *x);
 /* Check VALUE strictly against key K and store it (converted) in P.  On a
  * bad value: FPM_ERR_CONFIG with "LOC: section.key: expected WHAT, got
  * 'VALUE'" in err. */
-fpm_status fpm_key_store(const fpm_key *k, const fpm_ynode *value,
-                         fpm_params *p, fpm_error *err);
+fpm_status fpm_key_store(const fpm_key *k, const fpm_ynode *value, fpm_params *p, fpm_error *err);
 
 /* Print the YAML value of key K in P (no newline) so that fpm_key_store
  * reads back the identical field.  Returns a negative number on a write

@@ -40,16 +40,16 @@ typedef struct {
 #endif
 
 /* "LOC: message" at node AT, or "FILE: message" when AT is NULL. */
-fpm_status fpm_sc_error(const fpm_sctx *c, const fpm_ynode *at,
-                        const char *fmt, ...) FPM_SPRINTF(3, 4);
+fpm_status fpm_sc_error(const fpm_sctx *c, const fpm_ynode *at, const char *fmt, ...)
+  FPM_SPRINTF(3, 4);
 
 /* "LOC: PATH: expected WHAT, got VALUE" at V. */
-fpm_status fpm_sc_expected(const fpm_sctx *c, const fpm_ynode *v,
-                           const char *path, const char *what);
+fpm_status fpm_sc_expected(const fpm_sctx *c, const fpm_ynode *v, const char *path,
+                           const char *what);
 
 /* "LOC: PATH: missing required value (WHAT)" at AT (NULL: the file). */
-fpm_status fpm_sc_missing(const fpm_sctx *c, const fpm_ynode *at,
-                          const char *path, const char *what);
+fpm_status fpm_sc_missing(const fpm_sctx *c, const fpm_ynode *at, const char *path,
+                          const char *what);
 
 /* "a, b, c" from the NULL-terminated list NAMES, cut to SIZE. */
 void fpm_sc_join(const char *const *names, char *buf, size_t size);
@@ -61,9 +61,8 @@ char *fpm_sc_path(char *buf, const char *prefix, const char *key);
  * (NULL-terminated), each at most once, and set val[i] (and key[i], when
  * KEY is not NULL) to the node of KEYS[i], or NULL.  PATH names MAP in
  * messages ("" for the root), OWNER in the list of known keys. */
-fpm_status fpm_sc_fields(const fpm_sctx *c, const fpm_ynode *map,
-                         const char *path, const char *owner,
-                         const char *const *keys, const fpm_ynode **key,
+fpm_status fpm_sc_fields(const fpm_sctx *c, const fpm_ynode *map, const char *path,
+                         const char *owner, const char *const *keys, const fpm_ynode **key,
                          const fpm_ynode **val);
 
 /* "a number > 0 [m]"-style text of what a value of type T within LO and
@@ -73,17 +72,15 @@ void fpm_sc_describe(fpm_key_type t, fpm_bound lo, fpm_bound hi, const char *uni
 
 /* A strict number within LO and HI (see schema.h); UNIT ("" for none)
  * only appears in the message. */
-fpm_status fpm_sc_number(const fpm_sctx *c, const fpm_ynode *v,
-                         const char *path, fpm_bound lo, fpm_bound hi,
-                         const char *unit, double *x);
+fpm_status fpm_sc_number(const fpm_sctx *c, const fpm_ynode *v, const char *path, fpm_bound lo,
+                         fpm_bound hi, const char *unit, double *x);
 
 /* A strict decimal integer within LO and HI. */
-fpm_status fpm_sc_long(const fpm_sctx *c, const fpm_ynode *v,
-                       const char *path, fpm_bound lo, fpm_bound hi, long *x);
+fpm_status fpm_sc_long(const fpm_sctx *c, const fpm_ynode *v, const char *path, fpm_bound lo,
+                       fpm_bound hi, long *x);
 
 /* A name (FPM_SNAME_WHAT) into dst[64]. */
-fpm_status fpm_sc_name(const fpm_sctx *c, const fpm_ynode *v,
-                       const char *path, char *dst);
+fpm_status fpm_sc_name(const fpm_sctx *c, const fpm_ynode *v, const char *path, char *dst);
 
 /* A plain or quoted string of 1 or more bytes without NUL: a file name or
  * an algorithm name. */

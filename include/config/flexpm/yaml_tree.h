@@ -26,11 +26,11 @@ typedef struct fpm_ynode fpm_ynode;
 
 struct fpm_ynode {
   fpm_ykind kind;
-  const fpm_ydoc *doc;   /* document (file) the node comes from */
-  int line, col;         /* 1-based position of the node's first character */
+  const fpm_ydoc *doc; /* document (file) the node comes from */
+  int line, col;       /* 1-based position of the node's first character */
   /* scalar */
-  char *text;            /* value, NUL-terminated (may hold inner NULs) */
-  size_t len;            /* bytes in text */
+  char *text; /* value, NUL-terminated (may hold inner NULs) */
+  size_t len; /* bytes in text */
   fpm_ystyle style;
   /* sequence: the items item[0..n-1];
    * mapping: n/2 pairs, key item[2k] (any node kind), value item[2k+1] */
@@ -39,17 +39,17 @@ struct fpm_ynode {
 };
 
 struct fpm_ydoc {
-  char *name;            /* file name (or "--set '...'") shown in messages */
-  int has_pos;           /* 0: positions are meaningless (a --set value) */
-  fpm_ynode *root;       /* never NULL after a successful parse */
+  char *name;      /* file name (or "--set '...'") shown in messages */
+  int has_pos;     /* 0: positions are meaningless (a --set value) */
+  fpm_ynode *root; /* never NULL after a successful parse */
 };
 
 /* Parse TEXT (LEN bytes) as one YAML document.  An empty stream gives an
  * empty plain scalar at 1:1 (YAML's null).  NAME is copied.  On failure
  * returns FPM_ERR_CONFIG (syntax error, alias, tag, several documents) or
  * FPM_ERR_NOMEM with the message in err, and *out is NULL. */
-fpm_status fpm_ydoc_parse(const char *text, size_t len, const char *name,
-                          int has_pos, fpm_ydoc **out, fpm_error *err);
+fpm_status fpm_ydoc_parse(const char *text, size_t len, const char *name, int has_pos,
+                          fpm_ydoc **out, fpm_error *err);
 
 void fpm_ydoc_free(fpm_ydoc *doc);
 
@@ -60,8 +60,7 @@ void fpm_ydoc_free(fpm_ydoc *doc);
  * tree owns it from then on (SRC keeps an empty scalar), and it keeps SRC
  * as its document, so that messages about it name the --set.  FPM_ERR_NOMEM
  * is the only failure. */
-fpm_status fpm_ygraft(fpm_ynode *map, const char *key, size_t len, fpm_ydoc *src,
-                      fpm_error *err);
+fpm_status fpm_ygraft(fpm_ynode *map, const char *key, size_t len, fpm_ydoc *src, fpm_error *err);
 
 /* The value of KEY in mapping MAP; when MAP has no such key, a new empty
  * mapping, added as its last pair (its nodes name DOC in messages).  NULL
@@ -86,8 +85,7 @@ void fpm_yarena_free(fpm_yarena *a);
 /* Copy S (LEN bytes) into BUF for a message: control characters and DEL
  * become \xNN, and text beyond LIMIT bytes (or what fits in BUF) is cut
  * with "...".  Always NUL-terminates; returns buf. */
-char *fpm_yescape(const char *s, size_t len, size_t limit, char *buf,
-                  size_t size);
+char *fpm_yescape(const char *s, size_t len, size_t limit, char *buf, size_t size);
 
 /* Values in messages are cut at this many bytes (a message quotes the
  * value, it does not reproduce a long one); file names at FPM_YNAME_MAX. */

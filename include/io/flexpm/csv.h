@@ -26,8 +26,7 @@ void fpm_csv_put_field(FILE *f, const char *s);
 
 /* Called for the header (row 1) and then every record: its N fields.
  * Return FPM_OK to go on, or a status (with err set) to stop. */
-typedef fpm_status (*fpm_csv_row_fn)(int row, int n, char *const *field, void *ud,
-                                     fpm_error *err);
+typedef fpm_status (*fpm_csv_row_fn)(int row, int n, char *const *field, void *ud, fpm_error *err);
 
 /* Parse the file PATH record by record.  Errors (FPM_ERR_IO, with
  * "PATH: row R, column C: reason"): not a regular file, unreadable, empty,
@@ -38,8 +37,8 @@ fpm_status fpm_csv_parse(const char *path, fpm_csv_row_fn row, void *ud, fpm_err
 
 /* A whole file as strings: cell(0, c) is the header. */
 typedef struct {
-  int ncols, nrows;   /* nrows: records after the header */
-  char **cell;        /* (nrows + 1) × ncols */
+  int ncols, nrows; /* nrows: records after the header */
+  char **cell;      /* (nrows + 1) × ncols */
 } fpm_csv;
 
 fpm_status fpm_csv_read(const char *path, fpm_csv *t, fpm_error *err);

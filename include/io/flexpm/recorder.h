@@ -26,13 +26,13 @@ enum { FPM_CASE_OK = 0, FPM_CASE_FAILED = 1 };
 
 /* One evaluation. */
 typedef struct {
-  long iteration;        /* 1-based evaluation counter of the study */
+  long iteration; /* 1-based evaluation counter of the study */
   int n, m;
-  const double *x;       /* n */
+  const double *x; /* n */
   double f;
-  const double *c;       /* m */
-  const double *grad;    /* n, or NULL if not evaluated */
-  const double *cjac;    /* m × n, or NULL */
+  const double *c;    /* m */
+  const double *grad; /* n, or NULL if not evaluated */
+  const double *cjac; /* m × n, or NULL */
   double grad_norm;
   double wall_s;
   int status;            /* FPM_CASE_OK / FPM_CASE_FAILED */
@@ -77,8 +77,7 @@ fpm_status fpm_recorder_set_busy_timeout(fpm_recorder *r, int ms, fpm_error *err
 
 /* Read one meta value of the study recorded in PATH (read-only; *value is
  * NULL when the key is absent; the caller frees it). */
-fpm_status fpm_recorder_read_meta(const char *path, const char *key, char **value,
-                                  fpm_error *err);
+fpm_status fpm_recorder_read_meta(const char *path, const char *key, char **value, fpm_error *err);
 
 /* Every evaluation recorded in PATH (read-only), in order: the objective
  * (NaN for a failed point), the m constraints of each (row-major), the

@@ -67,11 +67,10 @@ void fpm_atomic_unlink_pending(void);
 /* An open temporary file that becomes PATH on commit. */
 typedef struct fpm_atomic_file fpm_atomic_file;
 
-fpm_status fpm_atomic_open(const char *path, fpm_atomic_file **out, FILE **fp,
-                           fpm_error *err);
+fpm_status fpm_atomic_open(const char *path, fpm_atomic_file **out, FILE **fp, fpm_error *err);
 /* The same for DIR/NAME. */
-fpm_status fpm_atomic_open_in(const char *dir, const char *name, fpm_atomic_file **out,
-                              FILE **fp, fpm_error *err);
+fpm_status fpm_atomic_open_in(const char *dir, const char *name, fpm_atomic_file **out, FILE **fp,
+                              fpm_error *err);
 /* Write, sync and rename into place; frees af.  On a failure the
  * temporary file is removed and the target left untouched. */
 fpm_status fpm_atomic_commit(fpm_atomic_file *af, fpm_error *err);
@@ -93,9 +92,8 @@ typedef struct {
 } fpm_provenance;
 
 /* Write DIR/trajectory.csv and DIR/summary.json of a finished run. */
-fpm_status fpm_results_write_simulation(const char *dir, const fpm_sim *sim,
-                                        const fpm_model *m, const fpm_provenance *prov,
-                                        fpm_error *err);
+fpm_status fpm_results_write_simulation(const char *dir, const fpm_sim *sim, const fpm_model *m,
+                                        const fpm_provenance *prov, fpm_error *err);
 
 #ifdef __cplusplus
 }

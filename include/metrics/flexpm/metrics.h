@@ -14,16 +14,16 @@ extern "C" {
 #endif
 
 typedef enum {
-  FPM_M_SETTLING_TIME,       /* [s] last entry into the band (root finding) */
-  FPM_M_RESIDUAL_RMS,        /* [m] RMS of (e_x, e_y, R e_φ) over [t_f, horizon] */
-  FPM_M_SETTLING_SURROGATE,  /* [s] ∫₀ᵀ t |e|²/band² dt / T, smooth */
-  FPM_M_PEAK_VOLTAGE,        /* [V] KS aggregate of |V_i| over the samples */
-  FPM_M_PEAK_FORCE,          /* [N] KS aggregate of |F_i| */
-  FPM_M_PEAK_STRESS,         /* [Pa] KS aggregate of E h/2 |w_i''(x)| */
-  FPM_M_PEAK_DEFLECTION,     /* [m] KS aggregate of |w_i(l)| */
-  FPM_M_PEAK_COMPRESSION,    /* [N] KS aggregate of the axial link compression at C_i */
-  FPM_M_MOVING_MASS,         /* [kg] sliders, links, patches, platform */
-  FPM_M_EQ34_MARGIN,         /* Eq. (34) for mode 1 (+j−1 for mode j) [1/m] */
+  FPM_M_SETTLING_TIME,      /* [s] last entry into the band (root finding) */
+  FPM_M_RESIDUAL_RMS,       /* [m] RMS of (e_x, e_y, R e_φ) over [t_f, horizon] */
+  FPM_M_SETTLING_SURROGATE, /* [s] ∫₀ᵀ t |e|²/band² dt / T, smooth */
+  FPM_M_PEAK_VOLTAGE,       /* [V] KS aggregate of |V_i| over the samples */
+  FPM_M_PEAK_FORCE,         /* [N] KS aggregate of |F_i| */
+  FPM_M_PEAK_STRESS,        /* [Pa] KS aggregate of E h/2 |w_i''(x)| */
+  FPM_M_PEAK_DEFLECTION,    /* [m] KS aggregate of |w_i(l)| */
+  FPM_M_PEAK_COMPRESSION,   /* [N] KS aggregate of the axial link compression at C_i */
+  FPM_M_MOVING_MASS,        /* [kg] sliders, links, patches, platform */
+  FPM_M_EQ34_MARGIN,        /* Eq. (34) for mode 1 (+j−1 for mode j) [1/m] */
   FPM_NMETRICS = FPM_M_EQ34_MARGIN + FPM_MAX_MODES
 } fpm_metric_id;
 
@@ -38,11 +38,11 @@ const char *fpm_metric_unit(fpm_metric_id id);
 int fpm_metric_find(const char *name);
 
 typedef struct {
-  int defined;          /* 0: no value (e.g. never settled) */
+  int defined; /* 0: no value (e.g. never settled) */
   double value;
-  double exact_max;     /* for the KS aggregates: the plain maximum over the samples */
-  int differentiable;   /* gradient valid (with sensitivities on) */
-  char note[256];       /* why undefined / not differentiable, or a caveat */
+  double exact_max;         /* for the KS aggregates: the plain maximum over the samples */
+  int differentiable;       /* gradient valid (with sensitivities on) */
+  char note[256];           /* why undefined / not differentiable, or a caveat */
   double grad[FPM_NDESIGN]; /* d value / d p for the sim's parameter list, in its order */
 } fpm_metric;
 

@@ -16,10 +16,10 @@
 #include "flexpm/metrics.h"
 #include "flexpm/kernel.h"
 
-#define FPM_STRESS_POINTS 21   /* evaluation points along each link */
+#define FPM_STRESS_POINTS 21 /* evaluation points along each link */
 
 typedef struct {
-  double rho;                 /* [1/unit] */
+  double rho; /* [1/unit] */
   double shift, sum;
   double gsum[FPM_NDESIGN];
   double max;
@@ -30,7 +30,7 @@ enum { FPM_PEAK_V, FPM_PEAK_F, FPM_PEAK_STRESS, FPM_PEAK_W, FPM_PEAK_COMP, FPM_N
 
 typedef struct {
   fpm_ks ks[FPM_NPEAKS];
-  int np;                                    /* gradient components */
+  int np;                                         /* gradient components */
   double d2psi[FPM_STRESS_POINTS][FPM_MAX_MODES]; /* ψ_j''(ξ_k)/l² */
 } fpm_peaks;
 

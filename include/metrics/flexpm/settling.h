@@ -11,9 +11,9 @@
 
 typedef struct {
   double band;
-  int outside[3];     /* component k currently outside the band */
-  double t_entry;     /* last time all components became inside */
-  int resyncs;        /* samples that contradicted the root events */
+  int outside[3]; /* component k currently outside the band */
+  double t_entry; /* last time all components became inside */
+  int resyncs;    /* samples that contradicted the root events */
 } fpm_settling;
 
 void fpm_settling_init(fpm_settling *s, double band);

@@ -12,8 +12,8 @@
 
 #include "flexpm/model.h"
 
-#define FPM_NC_MAX (2 + FPM_MAX_MODES) /* chain coordinates */
-#define FPM_NX_MAX FPM_SERVO_STATES_MAX  /* controller states per chain */
+#define FPM_NC_MAX (2 + FPM_MAX_MODES)  /* chain coordinates */
+#define FPM_NX_MAX FPM_SERVO_STATES_MAX /* controller states per chain */
 #define FPM_PADE_MAX 3
 
 /* The controller states of one chain (docs/servo.md §1–4): offsets in the
@@ -25,19 +25,19 @@ typedef struct {
   int npade;
   /* [N/N] Padé of e^(−σ), σ = sT: den σ^N + Σ a_k σ^k, output Σ c_k z_k + d u */
   double pade_a[FPM_PADE_MAX], pade_c[FPM_PADE_MAX], pade_d;
-  int friction;            /* c_v, F_c or F_d non-zero */
-  int sampled;             /* f_s > 0: the loop is computed at the samples (§4) */
-  int ideal;               /* nothing of docs/servo.md is on */
+  int friction; /* c_v, F_c or F_d non-zero */
+  int sampled;  /* f_s > 0: the loop is computed at the samples (§4) */
+  int ideal;    /* nothing of docs/servo.md is on */
 } fpm_servo_layout;
 
 struct fpm_model {
   fpm_params p;
-  int r;                 /* modes per link */
-  int n;                 /* 9 + 3r */
+  int r; /* modes per link */
+  int n; /* 9 + 3r */
   fpm_mode_integrals mi;
   /* link */
   double l, rhoA, m, EI;
-  double K[FPM_MAX_MODES][FPM_MAX_MODES];   /* (EI/l³) K̂ */
+  double K[FPM_MAX_MODES][FPM_MAX_MODES]; /* (EI/l³) K̂ */
   /* platform */
   double mp, Ip, R;
   double ms;
@@ -54,16 +54,16 @@ struct fpm_model {
 
 /* State of one chain: coordinates, rates and the platform pose. */
 typedef struct {
-  double u[FPM_NC_MAX];   /* ρ, β, η_1 … η_r */
-  double ud[FPM_NC_MAX];  /* rates */
+  double u[FPM_NC_MAX];  /* ρ, β, η_1 … η_r */
+  double ud[FPM_NC_MAX]; /* rates */
 } fpm_chain_state;
 
 /* sin and cos of β_i and of θ_i = φ_i + φ: the trigonometry of one chain's
  * pose, made once by the kinematics (or from the angles) and shared by
  * every term; the angles α_i − β_i and θ_i follow from the sums. */
 typedef struct {
-  double sb, cb;                  /* sin, cos β */
-  double sth, cth;                /* sin, cos θ */
+  double sb, cb;   /* sin, cos β */
+  double sth, cth; /* sin, cos θ */
 } fpm_chain_trig;
 
 /* The trigonometry of chain i from β and the platform angle φ. */
@@ -78,40 +78,40 @@ fpm_status fpm_model_complete_state_trig(const fpm_model *m, const double *z, co
 /* Trigonometry and modal sums of one chain state, computed once and shared
  * by the mass, velocity, constraint and tangent terms. */
 typedef struct {
-  double sn, cs;                  /* sin, cos (α_i − β) */
-  double sb, cb;                  /* sin, cos β */
-  double sth, cth;                /* sin, cos θ, θ = φ_i + φ */
-  double w, wd;                   /* tip deflection Σ_j η_j and its rate */
-  double W1, W2, E1d, W2d;        /* eᵀη, ηᵀM̂η, eᵀη̇, ηᵀM̂η̇ */
-  double Meta[FPM_MAX_MODES];     /* M̂ η */
-  double Metad[FPM_MAX_MODES];    /* M̂ η̇ */
+  double sn, cs;               /* sin, cos (α_i − β) */
+  double sb, cb;               /* sin, cos β */
+  double sth, cth;             /* sin, cos θ, θ = φ_i + φ */
+  double w, wd;                /* tip deflection Σ_j η_j and its rate */
+  double W1, W2, E1d, W2d;     /* eᵀη, ηᵀM̂η, eᵀη̇, ηᵀM̂η̇ */
+  double Meta[FPM_MAX_MODES];  /* M̂ η */
+  double Metad[FPM_MAX_MODES]; /* M̂ η̇ */
 } fpm_chain_geom;
 
 /* Terms of one chain's equations, evaluated at one state. */
 typedef struct {
-  int nc;                         /* 2 + r */
+  int nc; /* 2 + r */
   fpm_chain_geom g;
-  double h[FPM_NC_MAX];           /* velocity terms Ṁu̇ − ∂T/∂u */
-  double w, wd;                   /* tip deflection Σ_j η_j and its rate */
+  double h[FPM_NC_MAX];              /* velocity terms Ṁu̇ − ∂T/∂u */
+  double w, wd;                      /* tip deflection Σ_j η_j and its rate */
   double M[FPM_NC_MAX * FPM_NC_MAX]; /* mass block, row-major */
-  double f[FPM_NC_MAX];           /* Q − h − ∂V/∂u */
-  double Gu[2 * FPM_NC_MAX];      /* ∂Γ/∂u (2 × nc) */
-  double GX[2 * 3];               /* ∂Γ/∂X_p (2 × 3) */
-  double bias[2];                 /* Ġ q̇ */
-  double gam[2];                  /* Γ */
+  double f[FPM_NC_MAX];              /* Q − h − ∂V/∂u */
+  double Gu[2 * FPM_NC_MAX];         /* ∂Γ/∂u (2 × nc) */
+  double GX[2 * 3];                  /* ∂Γ/∂X_p (2 × 3) */
+  double bias[2];                    /* Ġ q̇ */
+  double gam[2];                     /* Γ */
 } fpm_chain_terms;
 
 /* Derivatives of the model's derived constants along one design-parameter
  * direction (src/model/design.c fills it; the tangents read it). */
 typedef struct {
-  double m, ms, mp, Ip;           /* link, slider, platform masses, inertia */
-  double EI_rel;                  /* δEI/EI, so δK = EI_rel · K */
-  double c_pzt;                   /* moment per volt */
-  double dpsi[FPM_MAX_MODES];     /* δ(ψ_j(ξ2) − ψ_j(ξ1)) */
-  double ddpsi[FPM_MAX_MODES];    /* δ(ψ'_j(a2) − ψ'_j(a1)) */
+  double m, ms, mp, Ip;        /* link, slider, platform masses, inertia */
+  double EI_rel;               /* δEI/EI, so δK = EI_rel · K */
+  double c_pzt;                /* moment per volt */
+  double dpsi[FPM_MAX_MODES];  /* δ(ψ_j(ξ2) − ψ_j(ξ1)) */
+  double ddpsi[FPM_MAX_MODES]; /* δ(ψ'_j(a2) − ψ'_j(a1)) */
   double kp, kd, kf;
-  double ki, tau_f, tau_v;        /* servo gains and lags (zero where the term is off) */
-  double Eh2;                     /* δ(E h/2), the stress per unit curvature */
+  double ki, tau_f, tau_v; /* servo gains and lags (zero where the term is off) */
+  double Eh2;              /* δ(E h/2), the stress per unit curvature */
 } fpm_model_dot;
 
 /* How design parameter ID moves the derived constants of m (design.c). */
@@ -122,7 +122,7 @@ void fpm_mode_integrals_compute(fpm_gamma_kind kind, int r, fpm_mode_integrals *
 
 /* First-order changes of fpm_chain_terms (tangent.c). */
 typedef struct {
-  fpm_chain_geom dg;              /* δ of the trigonometry and modal sums */
+  fpm_chain_geom dg; /* δ of the trigonometry and modal sums */
   double dM[FPM_NC_MAX * FPM_NC_MAX];
   double df[FPM_NC_MAX];
   double dGu[2 * FPM_NC_MAX];
@@ -134,9 +134,9 @@ typedef struct {
 /* Tangent of fpm_chain_eval at (s, X, Xd) with voltage V, along the state
  * direction (ds, dX, dXd), input changes dF, dV and constants md. */
 void fpm_chain_tangent(const fpm_model *m, int i, const fpm_chain_state *s,
-                       const fpm_chain_terms *ct, const fpm_chain_state *ds,
-                       const double dX[3], const double Xd[3], const double dXd[3], double V,
-                       double dF, double dV, const fpm_model_dot *md, fpm_chain_dterms *dt);
+                       const fpm_chain_terms *ct, const fpm_chain_state *ds, const double dX[3],
+                       const double Xd[3], const double dXd[3], double V, double dF, double dV,
+                       const fpm_model_dot *md, fpm_chain_dterms *dt);
 
 /* Tangent of Eq. (7) for chain i at the pose of geometry g: δρ, δβ from δX
  * and δw. */
@@ -155,9 +155,8 @@ void fpm_inputs_eval(const fpm_model *m, const double rho_d[3], const double rho
 
 /* Tangent of fpm_inputs_eval: δF, δV (zero where V is saturated). */
 void fpm_inputs_tangent(const fpm_model *m, const double rho_d[3], const double rhod_d[3],
-                        const fpm_inputs *u, const double *q, const double *qd,
-                        const double *dq, const double *dqd, const fpm_model_dot *md,
-                        double dF[3], double dV[3]);
+                        const fpm_inputs *u, const double *q, const double *qd, const double *dq,
+                        const double *dqd, const fpm_model_dot *md, double dF[3], double dV[3]);
 
 /* Tangent of the commanded (unclamped) voltages u.V_cmd. */
 void fpm_voltage_command_tangent(const fpm_model *m, const double *qd, const double *dqd,
@@ -191,20 +190,19 @@ typedef struct {
  * lock == NULL decides from the values, as fpm_servo_eval.  A held
  * (sampled) force command is clamped by its value. */
 void fpm_servo_eval_clamped(const fpm_model *m, const double rho_d[3], const double rhod_d[3],
-                            const double *q, const double *qd, const double *x,
-                            const double *hold, const fpm_clamps *lock, fpm_inputs *u,
-                            double *xdot);
+                            const double *q, const double *qd, const double *x, const double *hold,
+                            const fpm_clamps *lock, fpm_inputs *u, double *xdot);
 
 /* The pattern the values of u give (u from fpm_servo_eval). */
 void fpm_clamps_of(const fpm_model *m, const fpm_inputs *u, fpm_clamps *c);
 
 /* First-order changes of the inputs (continuous controller). */
 typedef struct {
-  double F[3];       /* applied force */
-  double V[3];       /* applied voltage */
-  double F_cmd[3];   /* force command before the clamp */
-  double V_cmd[3];   /* voltage command before the clamp */
-  double F_rail[3];  /* rail friction */
+  double F[3];      /* applied force */
+  double V[3];      /* applied voltage */
+  double F_cmd[3];  /* force command before the clamp */
+  double V_cmd[3];  /* voltage command before the clamp */
+  double F_rail[3]; /* rail friction */
 } fpm_inputs_dot;
 
 /* Tangent of fpm_servo_eval at (q, q̇, x) with primal u along (δq, δq̇, δx)
@@ -249,17 +247,16 @@ void fpm_chain_geometry_trig(const fpm_model *m, int i, const fpm_chain_state *s
  * and bias for chain i at state s and platform pose X, Xd. */
 void fpm_chain_mass(const fpm_model *m, int i, const fpm_chain_state *s, double *M);
 void fpm_chain_velocity_terms(const fpm_model *m, int i, const fpm_chain_state *s, double *h);
-void fpm_chain_constraint(const fpm_model *m, int i, const fpm_chain_state *s,
-                          const double X[3], const double Xd[3], fpm_chain_terms *ct);
+void fpm_chain_constraint(const fpm_model *m, int i, const fpm_chain_state *s, const double X[3],
+                          const double Xd[3], fpm_chain_terms *ct);
 
 /* All terms of chain i; F and V are the chain's actuator force and voltage. */
-void fpm_chain_eval(const fpm_model *m, int i, const fpm_chain_state *s,
-                    const double X[3], const double Xd[3], double F, double V,
-                    fpm_chain_terms *ct);
+void fpm_chain_eval(const fpm_model *m, int i, const fpm_chain_state *s, const double X[3],
+                    const double Xd[3], double F, double V, fpm_chain_terms *ct);
 /* The same from the pose's trigonometry tr. */
 void fpm_chain_eval_trig(const fpm_model *m, int i, const fpm_chain_state *s,
-                         const fpm_chain_trig *tr, const double X[3], const double Xd[3],
-                         double F, double V, fpm_chain_terms *ct);
+                         const fpm_chain_trig *tr, const double X[3], const double Xd[3], double F,
+                         double V, fpm_chain_terms *ct);
 
 /* Solve [a_i, k × (l b + w n)] (ρ̇, β̇)ᵀ = v for chain i at angle beta and
  * tip deflection w; returns the determinant (= √(l² + w² − S²) on the
@@ -274,8 +271,8 @@ double fpm_chain_solve_dependent_transposed(const fpm_model *m, int i, const fpm
                                             const double v[2], double out[2]);
 
 /* Velocity of platform vertex C_i for pose X and rates Xd. */
-void fpm_chain_platform_velocity(const fpm_model *m, int i, const double X[3],
-                                 const double Xd[3], double v[2]);
+void fpm_chain_platform_velocity(const fpm_model *m, int i, const double X[3], const double Xd[3],
+                                 double v[2]);
 
 /* Column in q of chain i's coordinate c (0 ρ, 1 β, 2 + j η_j). */
 static inline int fpm_chain_col(const fpm_model *m, int i, int c)

@@ -41,8 +41,8 @@ fpm_status fpm_model_create(const fpm_params *p, fpm_model **out, fpm_error *err
 void fpm_model_free(fpm_model *m);
 
 const fpm_params *fpm_model_params(const fpm_model *m);
-int fpm_model_modes(const fpm_model *m);      /* r */
-int fpm_model_ncoords(const fpm_model *m);    /* n = 9 + 3r */
+int fpm_model_modes(const fpm_model *m);   /* r */
+int fpm_model_ncoords(const fpm_model *m); /* n = 9 + 3r */
 double fpm_model_circumradius(const fpm_model *m);
 
 /* ---- assumed modes, Eq. (14) ------------------------------------------ */
@@ -57,8 +57,8 @@ void fpm_shape(double gamma, double xi, double d[4]);
 typedef struct {
   int r;
   double gamma[FPM_MAX_MODES];
-  double e[FPM_MAX_MODES];                 /* ∫₀¹ ψ_j dξ */
-  double f[FPM_MAX_MODES];                 /* ∫₀¹ ξ ψ_j dξ */
+  double e[FPM_MAX_MODES];                   /* ∫₀¹ ψ_j dξ */
+  double f[FPM_MAX_MODES];                   /* ∫₀¹ ξ ψ_j dξ */
   double Mhat[FPM_MAX_MODES][FPM_MAX_MODES]; /* ∫₀¹ ψ_j ψ_k dξ */
   double Khat[FPM_MAX_MODES][FPM_MAX_MODES]; /* ∫₀¹ ψ_j'' ψ_k'' dξ */
 } fpm_mode_integrals;
@@ -75,30 +75,27 @@ double fpm_model_link_EI(const fpm_model *m);
  * for platform pose X = (x_p, y_p, φ) and tip deflections w_i.  Fails with
  * FPM_ERR_NO_IK_ROOT (and the chain) when the root is not real, and with
  * FPM_ERR_SINGULAR when it is (nearly) double. */
-fpm_status fpm_model_inverse_kinematics(const fpm_model *m, const double X[3],
-                                        const double w[3], double rho[3],
-                                        double beta[3], fpm_error *err);
+fpm_status fpm_model_inverse_kinematics(const fpm_model *m, const double X[3], const double w[3],
+                                        double rho[3], double beta[3], fpm_error *err);
 
 /* Complete q and q̇ from the independent coordinates (X_p, η) and their rates
  * through Eq. (7) and the velocity constraint (the embedded formulation).
  * zdot NULL means at rest; qdot may be NULL when only q is wanted. */
-fpm_status fpm_model_complete_state(const fpm_model *m, const double *z,
-                                    const double *zdot, double *q, double *qdot,
-                                    fpm_error *err);
+fpm_status fpm_model_complete_state(const fpm_model *m, const double *z, const double *zdot,
+                                    double *q, double *qdot, fpm_error *err);
 
 /* Γ(q) (6), G = ∂Γ/∂q (6 × n) and the bias Ġ q̇ (6) of the acceleration
  * constraint G q̈ + Ġ q̇ = 0. */
 void fpm_model_constraints(const fpm_model *m, const double *q, double g[6]);
 void fpm_model_constraint_jacobian(const fpm_model *m, const double *q, double *G);
-void fpm_model_constraint_bias(const fpm_model *m, const double *q,
-                               const double *qdot, double b[6]);
+void fpm_model_constraint_bias(const fpm_model *m, const double *q, const double *qdot,
+                               double b[6]);
 
 /* ---- energies and equations of motion, Eqs. (16)–(22) ------------------ */
 
 void fpm_model_mass_matrix(const fpm_model *m, const double *q, double *M);
 /* h = Ṁ q̇ − ∂T/∂q (Coriolis and centrifugal terms). */
-void fpm_model_velocity_terms(const fpm_model *m, const double *q,
-                              const double *qdot, double *h);
+void fpm_model_velocity_terms(const fpm_model *m, const double *q, const double *qdot, double *h);
 /* ∂V/∂q with V = ½ Σ_i ∫ EI (w_i'')² dx. */
 void fpm_model_elastic_forces(const fpm_model *m, const double *q, double *k);
 double fpm_model_kinetic_energy(const fpm_model *m, const double *q, const double *qdot);
@@ -110,29 +107,29 @@ double fpm_model_strain_energy(const fpm_model *m, const double *q);
 void fpm_model_desired_pose(const fpm_model *m, double t, double X[3], double Xdot[3]);
 
 /* Desired slider positions and rates from the rigid inverse kinematics. */
-fpm_status fpm_model_desired_sliders(const fpm_model *m, double t, double rho[3],
-                                     double rhodot[3], fpm_error *err);
+fpm_status fpm_model_desired_sliders(const fpm_model *m, double t, double rho[3], double rhodot[3],
+                                     fpm_error *err);
 
 typedef struct {
-  double F[3];       /* actuator forces [N] */
-  double V[3];       /* PZT voltages [V] (after saturation) */
-  double V_cmd[3];   /* voltages the feedback commands, before the ±v_max clamp [V] */
-  int saturated[3];  /* 1 where |V| was clamped to v_max */
+  double F[3];      /* actuator forces [N] */
+  double V[3];      /* PZT voltages [V] (after saturation) */
+  double V_cmd[3];  /* voltages the feedback commands, before the ±v_max clamp [V] */
+  int saturated[3]; /* 1 where |V| was clamped to v_max */
   /* The servo as built (docs/servo.md); in the ideal PD, F_cmd = F_bar = F
    * and F_rail = 0. */
-  double F_cmd[3];   /* force command after the loop delay, before the clamp [N] */
-  double F_bar[3];   /* the command the current loop tracks (clamped, or held) [N] */
+  double F_cmd[3];        /* force command after the loop delay, before the clamp [N] */
+  double F_bar[3];        /* the command the current loop tracks (clamped, or held) [N] */
   int force_saturated[3]; /* 1 where |F_cmd| was clamped to force_max */
-  double F_rail[3];  /* rail friction and disturbance on slider i [N] */
+  double F_rail[3];       /* rail friction and disturbance on slider i [N] */
 } fpm_inputs;
 
 /* PD forces (Eq. 31, corrected sign) and L-type PZT voltages (Eq. 32). */
-fpm_status fpm_model_inputs(const fpm_model *m, double t, const double *q,
-                            const double *qdot, fpm_inputs *u, fpm_error *err);
+fpm_status fpm_model_inputs(const fpm_model *m, double t, const double *q, const double *qdot,
+                            fpm_inputs *u, fpm_error *err);
 
 /* ---- the servo as built (docs/servo.md) --------------------------------- */
 
-#define FPM_SERVO_STATES_MAX 7   /* controller states per chain, at most */
+#define FPM_SERVO_STATES_MAX 7 /* controller states per chain, at most */
 
 /* Controller states per chain (derivative filter, integral, Padé delay,
  * current loop, amplifier); 0 for the ideal PD.  A simulation state holds
@@ -150,12 +147,11 @@ int fpm_params_servo_extended(const fpm_params *p);
 /* Inputs at t with the controller states x (3 · fpm_model_servo_states,
  * NULL when there are none) and, for the sampled controller, the held
  * commands hold[3] (NULL: continuous). */
-fpm_status fpm_model_servo_inputs(const fpm_model *m, double t, const double *q,
-                                  const double *qdot, const double *x, const double *hold,
-                                  fpm_inputs *u, fpm_error *err);
+fpm_status fpm_model_servo_inputs(const fpm_model *m, double t, const double *q, const double *qdot,
+                                  const double *x, const double *hold, fpm_inputs *u,
+                                  fpm_error *err);
 /* Initial controller states (x_f(0) = e(0), all others 0). */
-fpm_status fpm_model_servo_initial(const fpm_model *m, const double *q, double *x,
-                                   fpm_error *err);
+fpm_status fpm_model_servo_initial(const fpm_model *m, const double *q, double *x, fpm_error *err);
 /* Power of the rail forces Σ F_rail,i ρ̇_i [W]. */
 double fpm_model_rail_power(const fpm_model *m, const fpm_inputs *u, const double *qdot);
 /* Generalized forces Q of the inputs: F_i on ρ_i (25) and c V_i Δψ'_j on η_ij (33). */

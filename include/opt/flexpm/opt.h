@@ -15,41 +15,41 @@ extern "C" {
 #endif
 
 #define FPM_OPT_MAX_VARS 32
-#define FPM_OPT_MAX_CONS 1024   /* a robust study: every constraint in every case */
+#define FPM_OPT_MAX_CONS 1024 /* a robust study: every constraint in every case */
 
 /* Result of one evaluation. */
 enum {
-  FPM_EVAL_OK = 0,      /* f, c (and the gradients asked for) are valid */
-  FPM_EVAL_FAILED = 1,  /* the point could not be evaluated (e.g. the simulation
+  FPM_EVAL_OK = 0,     /* f, c (and the gradients asked for) are valid */
+  FPM_EVAL_FAILED = 1, /* the point could not be evaluated (e.g. the simulation
                            failed): the driver rejects or penalizes it */
-  FPM_EVAL_STOP = -1    /* stop the optimization now (interrupt) */
+  FPM_EVAL_STOP = -1   /* stop the optimization now (interrupt) */
 };
 
 /* Evaluate at x (unscaled, n): f, c (m) and, when grad != NULL, ∇f (n)
  * and ∂c/∂x (m × n, row-major).  Returns an FPM_EVAL_* code. */
-typedef int (*fpm_opt_eval_fn)(const double *x, double *f, double *grad, double *c,
-                               double *cjac, void *ud);
+typedef int (*fpm_opt_eval_fn)(const double *x, double *f, double *grad, double *c, double *cjac,
+                               void *ud);
 
 typedef struct {
   int n, m;
   double lb[FPM_OPT_MAX_VARS], ub[FPM_OPT_MAX_VARS];
   double x0[FPM_OPT_MAX_VARS];
-  double x_scale[FPM_OPT_MAX_VARS];   /* typical magnitude of each variable (> 0) */
-  double f_scale;                     /* typical magnitude of f (> 0) */
-  double c_scale[FPM_OPT_MAX_CONS];   /* typical magnitude of each constraint (> 0) */
+  double x_scale[FPM_OPT_MAX_VARS]; /* typical magnitude of each variable (> 0) */
+  double f_scale;                   /* typical magnitude of f (> 0) */
+  double c_scale[FPM_OPT_MAX_CONS]; /* typical magnitude of each constraint (> 0) */
   fpm_opt_eval_fn eval;
   void *ud;
 } fpm_opt_problem;
 
 typedef struct {
-  char algorithm[32];   /* NLopt name ("LD_SLSQP", "LD_MMA", "LD_CCSAQ", "LN_COBYLA",
+  char algorithm[32];       /* NLopt name ("LD_SLSQP", "LD_MMA", "LD_CCSAQ", "LN_COBYLA",
                            "LN_BOBYQA", "GN_ISRES", "G_MLSL_LDS", …) or "IPOPT" */
   char local_algorithm[32]; /* for G_MLSL*: the local optimizer (default "LD_SLSQP") */
-  double xtol_rel;      /* relative tolerance on the (scaled) variables */
-  double ftol_rel;      /* relative tolerance on f */
-  double ctol;          /* constraint violation accepted, in scaled units */
-  int max_evals;        /* per start */
-  int multistart;       /* number of starts (≥ 1); starts after the first are
+  double xtol_rel;          /* relative tolerance on the (scaled) variables */
+  double ftol_rel;          /* relative tolerance on f */
+  double ctol;              /* constraint violation accepted, in scaled units */
+  int max_evals;            /* per start */
+  int multistart;           /* number of starts (≥ 1); starts after the first are
                            drawn uniformly in the bounds from the seed */
   unsigned seed;
 } fpm_opt_settings;
@@ -76,19 +76,19 @@ typedef struct {
 /* Run the optimizer named in s on p.  FPM_ERR_ARG for an unknown algorithm
  * or one that cannot handle the problem (say LN_BOBYQA with constraints),
  * FPM_ERR_NUMERIC when no start produced a valid point. */
-fpm_status fpm_optimize(const fpm_opt_problem *p, const fpm_opt_settings *s,
-                        fpm_opt_result *r, fpm_error *err);
+fpm_status fpm_optimize(const fpm_opt_problem *p, const fpm_opt_settings *s, fpm_opt_result *r,
+                        fpm_error *err);
 
 /* ---- multistart across processes --------------------------------------- */
 
 /* One start of a multistart run. */
 typedef struct {
-  int ran;              /* run (by this process or another) */
-  int have;             /* produced a valid point */
-  double viol;          /* scaled violation of its best point */
+  int ran;     /* run (by this process or another) */
+  int have;    /* produced a valid point */
+  double viol; /* scaled violation of its best point */
   int nevals;
   int interrupted;
-  fpm_opt_result r;     /* its best point (x, f, c, violation, feasible, status) */
+  fpm_opt_result r; /* its best point (x, f, c, violation, feasible, status) */
 } fpm_opt_start;
 
 /* Which starts this process runs, and how the starts of all processes come
@@ -96,7 +96,7 @@ typedef struct {
  * each is a pure function of (problem, settings, k), so picking the best
  * over all starts in the order of k gives the serial result. */
 typedef struct {
-  int (*next_start)(void *ud);                          /* −1: none left here */
+  int (*next_start)(void *ud);                                /* −1: none left here */
   void (*combine)(fpm_opt_start *all, int nstarts, void *ud); /* fill others' slots */
   void *ud;
 } fpm_opt_scheduler;
@@ -105,8 +105,7 @@ typedef struct {
  * stopping after an interrupted one).  r is the best over the slots that
  * combine left filled. */
 fpm_status fpm_optimize_scheduled(const fpm_opt_problem *p, const fpm_opt_settings *s,
-                                  const fpm_opt_scheduler *sch, fpm_opt_result *r,
-                                  fpm_error *err);
+                                  const fpm_opt_scheduler *sch, fpm_opt_result *r, fpm_error *err);
 
 /* The one rule of feasibility, which every stage that ranks points uses:
  * the largest scaled violation max(0, max_j c_j / c_scale_j) of the
@@ -130,7 +129,7 @@ typedef struct {
   int active_c[FPM_OPT_MAX_CONS], active_lb[FPM_OPT_MAX_VARS], active_ub[FPM_OPT_MAX_VARS];
   double mult_c[FPM_OPT_MAX_CONS], mult_lb[FPM_OPT_MAX_VARS], mult_ub[FPM_OPT_MAX_VARS];
   double residual;
-  int from_solver;   /* the optimizer's own multipliers (Ipopt) */
+  int from_solver; /* the optimizer's own multipliers (Ipopt) */
 } fpm_opt_kkt;
 
 fpm_status fpm_opt_kkt_solve(const fpm_opt_problem *p, const fpm_opt_result *r, const double *grad,

@@ -24,10 +24,10 @@ extern "C" {
 #endif
 
 typedef struct {
-  double step;   /* relative step h/|p| (default 1e-3) */
-  int order;     /* 2, 4 or 6 (default 6) */
-  double tol;    /* pass threshold of the relative error (default 1e-4) */
-  double fd_rtol, fd_atol;   /* tolerances of the finite-difference runs (0: the params') */
+  double step;             /* relative step h/|p| (default 1e-3) */
+  int order;               /* 2, 4 or 6 (default 6) */
+  double tol;              /* pass threshold of the relative error (default 1e-4) */
+  double fd_rtol, fd_atol; /* tolerances of the finite-difference runs (0: the params') */
   /* Least squares instead of a stencil (points > 0): runs at p ± k h,
    * k = 1 … points, and the slope of the odd polynomial of the given odd
    * degree fitted to the half differences (f(p + kh) − f(p − kh))/2.  With
@@ -40,10 +40,10 @@ typedef struct {
 void fpm_gradcheck_opts_default(fpm_gradcheck_opts *o);
 
 typedef struct {
-  double analytic, fd, step;   /* step: absolute h */
-  double abs_err, rel_err;     /* rel_err = |a − fd| / max(|a|, |fd|, floor) */
-  double floor;                /* 1e-8 · |f| / |p|: gradients below are "zero" */
-  int checked;                 /* 0 when the metric is not differentiable there */
+  double analytic, fd, step; /* step: absolute h */
+  double abs_err, rel_err;   /* rel_err = |a − fd| / max(|a|, |fd|, floor) */
+  double floor;              /* 1e-8 · |f| / |p|: gradients below are "zero" */
+  int checked;               /* 0 when the metric is not differentiable there */
   int pass;
   char note[256];
 } fpm_gradcheck_entry;
@@ -53,16 +53,15 @@ typedef struct {
   int params[FPM_NDESIGN];
   int metrics[FPM_NMETRICS];
   double values[FPM_NMETRICS];
-  int defined[FPM_NMETRICS];   /* 0: the metric has no value (e.g. never settled) */
+  int defined[FPM_NMETRICS]; /* 0: the metric has no value (e.g. never settled) */
   fpm_gradcheck_entry e[FPM_NMETRICS][FPM_NDESIGN];
-  int failures;                /* entries checked and not passing */
+  int failures; /* entries checked and not passing */
   double worst_rel;
 } fpm_gradcheck_result;
 
 /* Check the metrics[nm] against the design parameters params[np] at p. */
-fpm_status fpm_gradcheck(const fpm_params *p, const int *params, int np, const int *metrics,
-                         int nm, const fpm_gradcheck_opts *o, fpm_gradcheck_result *res,
-                         fpm_error *err);
+fpm_status fpm_gradcheck(const fpm_params *p, const int *params, int np, const int *metrics, int nm,
+                         const fpm_gradcheck_opts *o, fpm_gradcheck_result *res, fpm_error *err);
 
 #ifdef __cplusplus
 }

@@ -28,25 +28,25 @@ typedef struct fpm_sim fpm_sim;
 typedef struct {
   long steps, rhs_evals, jac_evals, lin_setups;
   long err_test_fails, nonlin_conv_fails, proj_evals, root_events;
-  long clamp_switches;     /* restarts where a clamp engaged or let go */
+  long clamp_switches; /* restarts where a clamp engaged or let go */
   int last_order;
   double last_step;
 } fpm_sim_stats;
 
 typedef struct {
-  int settled;              /* 1 if within the band from settling_time to the horizon */
-  double settling_time;     /* [s], meaningful when settled */
-  double band;              /* [m] */
-  double residual_rms;      /* RMS of (e_x, e_y, R e_φ) over [t_f, horizon] [m] */
-  double max_abs_w;         /* tip deflection [m] */
-  double max_abs_V;         /* PZT voltage [V] */
-  double max_abs_F;         /* actuator force [N] */
-  int voltage_saturated;    /* 1 if any output sample had |V| = v_max */
-  int force_saturated;      /* 1 if any output sample had the force command clamped */
-  double max_constraint_pos;  /* max |Γ| over the samples [m] */
-  double max_constraint_vel;  /* max |G q̇| over the samples [m/s] */
-  double energy_initial;      /* T + V at t = 0 [J] */
-  double max_energy_balance;  /* max |T + V − E0 − ∫P dt| over the samples [J] */
+  int settled;               /* 1 if within the band from settling_time to the horizon */
+  double settling_time;      /* [s], meaningful when settled */
+  double band;               /* [m] */
+  double residual_rms;       /* RMS of (e_x, e_y, R e_φ) over [t_f, horizon] [m] */
+  double max_abs_w;          /* tip deflection [m] */
+  double max_abs_V;          /* PZT voltage [V] */
+  double max_abs_F;          /* actuator force [N] */
+  int voltage_saturated;     /* 1 if any output sample had |V| = v_max */
+  int force_saturated;       /* 1 if any output sample had the force command clamped */
+  double max_constraint_pos; /* max |Γ| over the samples [m] */
+  double max_constraint_vel; /* max |G q̇| over the samples [m/s] */
+  double energy_initial;     /* T + V at t = 0 [J] */
+  double max_energy_balance; /* max |T + V − E0 − ∫P dt| over the samples [J] */
 } fpm_summary;
 
 /* Prepare a simulation of model m (not copied: it must outlive the sim). */
@@ -100,12 +100,12 @@ int fpm_sim_sens_stable(const fpm_sim *s, double *zeta_min);
 #define FPM_LIN_EIG_MAX (2 * (3 + 3 * FPM_MAX_MODES) + 3 * FPM_SERVO_STATES_MAX)
 
 typedef struct {
-  int nmodes;                       /* oscillatory pole pairs */
+  int nmodes;                            /* oscillatory pole pairs */
   double freq_hz[FPM_LIN_EIG_MAX];       /* natural frequency |λ|/2π */
   double damping_ratio[FPM_LIN_EIG_MAX]; /* −Re λ/|λ| */
-  int nreal;                        /* real poles */
+  int nreal;                             /* real poles */
   double real_poles[FPM_LIN_EIG_MAX];    /* [1/s] */
-  int stable;                       /* 1 if no pole has a positive real part */
+  int stable;                            /* 1 if no pole has a positive real part */
 } fpm_modes;
 
 /* Eigenvalues of the linearization at the home pose, with the sliders locked
@@ -114,8 +114,8 @@ typedef struct {
  * tanh friction left out; a sampled controller by its continuous model
  * with the delay T + 1/(2 f_s)); see linearize.c for the reduction to the
  * independent coordinates. */
-fpm_status fpm_linearize_modes(const fpm_model *m, fpm_modes *locked,
-                               fpm_modes *closed_loop, fpm_error *err);
+fpm_status fpm_linearize_modes(const fpm_model *m, fpm_modes *locked, fpm_modes *closed_loop,
+                               fpm_error *err);
 
 /* Closed-loop damping ratios and real poles at the home pose, with their
  * gradients with respect to the np design parameters ids[] (eigenvalue
@@ -126,7 +126,7 @@ typedef struct {
   double zeta[FPM_LIN_EIG_MAX];
   double dzeta[FPM_LIN_EIG_MAX][FPM_NDESIGN];
   int nreal;
-  double real_pole[FPM_LIN_EIG_MAX];            /* [1/s] */
+  double real_pole[FPM_LIN_EIG_MAX]; /* [1/s] */
   double dreal[FPM_LIN_EIG_MAX][FPM_NDESIGN];
   int stable;
   /* Every eigenvalue (conjugates included), sorted by |λ| then Im λ, with

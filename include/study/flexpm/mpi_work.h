@@ -39,8 +39,7 @@ typedef struct fpm_mpi_dispatch fpm_mpi_dispatch;
  * after which that rank asks no more).  answer runs under the dispatcher's
  * lock, which the caller takes (fpm_mpi_lock) around anything answer reads
  * that it changes.  NULL when out of memory. */
-fpm_mpi_dispatch *fpm_mpi_dispatch_start(int request, int reply, int (*answer)(void *ud),
-                                         void *ud);
+fpm_mpi_dispatch *fpm_mpi_dispatch_start(int request, int reply, int (*answer)(void *ud), void *ud);
 void fpm_mpi_lock(fpm_mpi_dispatch *d);
 void fpm_mpi_unlock(fpm_mpi_dispatch *d);
 /* Without a thread: answer the requests that are waiting, and return how

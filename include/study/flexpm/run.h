@@ -25,32 +25,32 @@ typedef struct {
   const char *study_path;           /* recorded for --resume */
   const char *const *sets;          /* the --set list, recorded for --resume */
   int nsets;
-  const double *x0;                 /* start instead of the problem's (a warm start,
+  const double *x0;       /* start instead of the problem's (a warm start,
                                        clipped to the bounds), or NULL */
-  int ranks;                        /* > 1: MPI_COMM_WORLD shares the starts of a
+  int ranks;              /* > 1: MPI_COMM_WORLD shares the starts of a
                                        multistart study (MPI initialized by the caller);
                                        only rank 0 records and writes */
-  void (*tick)(void *ud);           /* called between evaluations (a sweep's rank 0
+  void (*tick)(void *ud); /* called between evaluations (a sweep's rank 0
                                        answers its other ranks there), or NULL */
   void *tick_ud;
-  double startup_s;                 /* measured MPI start-up of this process (launch and
+  double startup_s; /* measured MPI start-up of this process (launch and
                                        MPI_Init; 0: serial), recorded in study.db */
 } fpm_study_run_opts;
 
 typedef struct {
-  int evaluations;       /* evaluations the optimizer asked for */
-  int new_evaluations;   /* of these, computed (not answered from study.db) */
-  int failed;            /* evaluations that failed (rejected points) */
+  int evaluations;     /* evaluations the optimizer asked for */
+  int new_evaluations; /* of these, computed (not answered from study.db) */
+  int failed;          /* evaluations that failed (rejected points) */
   int interrupted;
   int feasible;
   double f_best, f_baseline;
   char solver_status[96];
-  double wall_s;         /* the run, loading and MPI start-up excluded */
-  double efficiency;     /* parallel efficiency (1 serially), in study.db's meta */
+  double wall_s;     /* the run, loading and MPI start-up excluded */
+  double efficiency; /* parallel efficiency (1 serially), in study.db's meta */
 } fpm_study_outcome;
 
-fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o,
-                         fpm_study_outcome *out, fpm_error *err);
+fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o, fpm_study_outcome *out,
+                         fpm_error *err);
 
 /* The study path and --set list recorded in DIR/study.db, for --resume
  * (caller frees the strings with fpm_study_resume_args_free), and the
@@ -64,8 +64,7 @@ typedef struct {
   char *cwd;
 } fpm_study_resume_args;
 
-fpm_status fpm_study_resume_args_read(const char *outdir, fpm_study_resume_args *a,
-                                      fpm_error *err);
+fpm_status fpm_study_resume_args_read(const char *outdir, fpm_study_resume_args *a, fpm_error *err);
 void fpm_study_resume_args_free(fpm_study_resume_args *a);
 
 #ifdef __cplusplus

@@ -20,15 +20,15 @@ typedef struct {
   double lower, upper; /* bounds */
   int has_initial;     /* 0: start from the system config's value */
   double initial;
-  double scale;        /* typical magnitude (> 0); 0 = automatic */
+  double scale; /* typical magnitude (> 0); 0 = automatic */
 } fpm_study_var;
 
 #define FPM_MAX_TERMS 8
 
 typedef struct {
-  int metric;          /* fpm_metric_id */
-  double weight;       /* > 0 */
-  double scale;        /* > 0: the term is weight · metric / scale */
+  int metric;    /* fpm_metric_id */
+  double weight; /* > 0 */
+  double scale;  /* > 0: the term is weight · metric / scale */
 } fpm_objective_term;
 
 typedef struct {
@@ -36,26 +36,26 @@ typedef struct {
   char description[512];
   int nvars;
   fpm_study_var var[FPM_OPT_MAX_VARS];
-  int nterms;          /* objective = Σ terms (minimized) */
+  int nterms; /* objective = Σ terms (minimized) */
   fpm_objective_term term[FPM_MAX_TERMS];
   /* Constraints, each optional (has_* = 0: absent). */
-  int neq34;                      /* Eq. (34) margin ≥ 0 for these modes (1-based) */
+  int neq34; /* Eq. (34) margin ≥ 0 for these modes (1-based) */
   int eq34_modes[FPM_MAX_MODES];
-  int has_patch_length;           /* patch_min ≤ a2 − a1 ≤ patch_max */
+  int has_patch_length; /* patch_min ≤ a2 − a1 ≤ patch_max */
   double patch_min, patch_max;
-  int has_voltage;                /* peak PZT voltage (KS) ≤ voltage_max [V] */
+  int has_voltage; /* peak PZT voltage (KS) ≤ voltage_max [V] */
   double voltage_max;
-  int has_force;                  /* peak actuator force (KS) ≤ force_max [N] */
+  int has_force; /* peak actuator force (KS) ≤ force_max [N] */
   double force_max;
-  int has_stress;                 /* peak bending stress (KS) ≤ yield / safety [Pa] */
+  int has_stress; /* peak bending stress (KS) ≤ yield / safety [Pa] */
   double yield_strength, stress_safety;
-  int stress_yield_from_system;   /* 1: no `yield` given; yield_strength is the
+  int stress_yield_from_system; /* 1: no `yield` given; yield_strength is the
                                      system's link.yield_strength */
-  int has_buckling;               /* peak axial compression ≤ π²EI/l² / safety */
+  int has_buckling;             /* peak axial compression ≤ π²EI/l² / safety */
   double buckling_safety;
-  int has_mass;                   /* moving mass ≤ mass_max [kg] */
+  int has_mass; /* moving mass ≤ mass_max [kg] */
   double mass_max;
-  int has_stability;              /* every closed-loop damping ratio ≥ damping_min */
+  int has_stability; /* every closed-loop damping ratio ≥ damping_min */
   double damping_min;
 } fpm_problem_def;
 
@@ -76,10 +76,10 @@ typedef struct {
 typedef enum { FPM_AGG_WORST, FPM_AGG_MEAN } fpm_aggregate;
 
 typedef struct {
-  char name[64];          /* "x_plus", "x_plus/3" (sample 3), "sample_3" */
-  int nsets;              /* the scenario's --set overrides of the system */
+  char name[64]; /* "x_plus", "x_plus/3" (sample 3), "sample_3" */
+  int nsets;     /* the scenario's --set overrides of the system */
   char **sets;
-  fpm_params params;      /* the system with them and the scatter of the
+  fpm_params params; /* the system with them and the scatter of the
                              parameters that are not design variables */
   /* The scatter of this case: parameter, sampled value (a factor of the
    * nominal value where relative), relative or not. */
@@ -87,8 +87,8 @@ typedef struct {
   int scatter_design[FPM_MAX_SCATTER];
   double scatter_value[FPM_MAX_SCATTER];
   int scatter_relative[FPM_MAX_SCATTER];
-  double factor[FPM_OPT_MAX_VARS];  /* per design variable: p_k = factor_k x_k */
-  char *group;            /* cases with the same group differ only in their
+  double factor[FPM_OPT_MAX_VARS]; /* per design variable: p_k = factor_k x_k */
+  char *group;                     /* cases with the same group differ only in their
                              move and share the constraints that do not
                              depend on it (fpm_design_eval_con_static) */
 } fpm_study_case;
@@ -98,12 +98,12 @@ typedef struct fpm_study fpm_study;
 /* Load a study file; sets ("section.key=value") whose section is "study",
  * "optimizer" or "problem" apply to the study, all others to its system
  * config.  Paths in the study file are relative to the study file. */
-fpm_status fpm_study_load(const char *path, const char *const *sets, int nsets,
-                          fpm_study **out, fpm_error *err);
+fpm_status fpm_study_load(const char *path, const char *const *sets, int nsets, fpm_study **out,
+                          fpm_error *err);
 void fpm_study_free(fpm_study *s);
 
-const char *fpm_study_name(const fpm_study *s);          /* study.name, or the file's base name */
-const fpm_config *fpm_study_system(const fpm_study *s);  /* the system config, with its --set */
+const char *fpm_study_name(const fpm_study *s);         /* study.name, or the file's base name */
+const fpm_config *fpm_study_system(const fpm_study *s); /* the system config, with its --set */
 const fpm_problem_def *fpm_study_problem(const fpm_study *s);
 const fpm_opt_settings *fpm_study_optimizer(const fpm_study *s);
 /* The cases (FPM_MAX_CASES at most); 0 for a nominal study, whose one
@@ -111,7 +111,7 @@ const fpm_opt_settings *fpm_study_optimizer(const fpm_study *s);
 int fpm_study_ncases(const fpm_study *s);
 const fpm_study_case *fpm_study_case_at(const fpm_study *s, int k);
 fpm_aggregate fpm_study_aggregate(const fpm_study *s);
-const char *fpm_aggregate_name(fpm_aggregate a);   /* "worst", "mean" */
+const char *fpm_aggregate_name(fpm_aggregate a); /* "worst", "mean" */
 /* The aggregate named TEXT: FPM_OK, or FPM_ERR_CONFIG for another name. */
 fpm_status fpm_aggregate_parse(const char *text, fpm_aggregate *a);
 /* The sharpness ρ of the worst-case aggregate, in 1/(objective units):

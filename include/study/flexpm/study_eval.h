@@ -30,8 +30,7 @@ void fpm_study_eval_problem(fpm_study_eval *ev, fpm_opt_problem *p);
 /* One evaluation: FPM_EVAL_OK, or FPM_EVAL_FAILED with the reason (and the
  * case that failed) in fpm_study_eval_error.  A case that fails makes the
  * design fail; the optimizer rejects it and goes on. */
-int fpm_study_evaluate(const double *x, double *f, double *grad, double *c, double *cjac,
-                       void *ev);
+int fpm_study_evaluate(const double *x, double *f, double *grad, double *c, double *cjac, void *ev);
 const fpm_error *fpm_study_eval_error(const fpm_study_eval *ev);
 
 /* The rows (fpm_design_eval's accessors, row by row; names carry the case
@@ -43,7 +42,7 @@ const char *fpm_study_eval_con_key(const fpm_study_eval *ev, int j);
 double fpm_study_eval_con_key_value(const fpm_study_eval *ev, int j);
 double fpm_study_eval_con_dkey(const fpm_study_eval *ev, int j);
 int fpm_study_eval_con_eigenvalue(const fpm_study_eval *ev, int j, double *re, double *im);
-int fpm_study_eval_con_case(const fpm_study_eval *ev, int j);   /* the case of row j */
+int fpm_study_eval_con_case(const fpm_study_eval *ev, int j); /* the case of row j */
 
 int fpm_study_eval_nvars(const fpm_study_eval *ev);
 int fpm_study_eval_var(const fpm_study_eval *ev, int k);
@@ -84,7 +83,8 @@ void fpm_study_eval_case(fpm_study_eval *ev, int s, const double *x, int want_gr
 /* Case s's slot as doubles (f, status, grad, c, cjac, the metrics' values,
  * flags and gradients) and its error text: the size, and pack / unpack. */
 size_t fpm_study_eval_case_size(const fpm_study_eval *ev, int s);
-void fpm_study_eval_case_pack(const fpm_study_eval *ev, int s, double *buf, char *msg, size_t msglen);
+void fpm_study_eval_case_pack(const fpm_study_eval *ev, int s, double *buf, char *msg,
+                              size_t msglen);
 void fpm_study_eval_case_unpack(fpm_study_eval *ev, int s, const double *buf, const char *msg);
 
 #ifdef __cplusplus

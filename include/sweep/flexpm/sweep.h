@@ -26,8 +26,8 @@ typedef struct fpm_sweep fpm_sweep;
 /* Load a sweep file.  sets ("section.key=value") with section "sweep"
  * change the sweep's own keys; all others apply to the system config of
  * every point (before the axes). */
-fpm_status fpm_sweep_load(const char *path, const char *const *sets, int nsets,
-                          fpm_sweep **out, fpm_error *err);
+fpm_status fpm_sweep_load(const char *path, const char *const *sets, int nsets, fpm_sweep **out,
+                          fpm_error *err);
 void fpm_sweep_free(fpm_sweep *sw);
 
 const char *fpm_sweep_name(const fpm_sweep *sw);
@@ -63,22 +63,22 @@ typedef struct {
 } fpm_sweep_run_opts;
 
 typedef struct {
-  int points;       /* points evaluated */
-  int failed;       /* of these, points whose simulation (or study) failed */
+  int points; /* points evaluated */
+  int failed; /* of these, points whose simulation (or study) failed */
   int interrupted;
   double wall_s;
-  int units;        /* units of work (docs/sweeps.md#warm-starts-and-segments) */
-  int segments;     /* the runs the chained last axis was cut into (0: not chained) */
+  int units;          /* units of work (docs/sweeps.md#warm-starts-and-segments) */
+  int segments;       /* the runs the chained last axis was cut into (0: not chained) */
   int segments_given; /* 1: sweep.segments; 0: the default for the ranks */
-  double serial_s;  /* the time on one rank, estimated from the points' own times */
-  double efficiency; /* serial_s / (ranks × wall_s) */
-  int too_small;    /* the work gains less than the MPI start-up from the ranks */
+  double serial_s;    /* the time on one rank, estimated from the points' own times */
+  double efficiency;  /* serial_s / (ranks × wall_s) */
+  int too_small;      /* the work gains less than the MPI start-up from the ranks */
 } fpm_sweep_outcome;
 
 /* Evaluate every point and write DIR/sweep.csv, DIR/sweep.db and
  * DIR/sweep.json (and DIR/points/ for re-optimized sweeps). */
-fpm_status fpm_sweep_run(const fpm_sweep *sw, const fpm_sweep_run_opts *o,
-                         fpm_sweep_outcome *out, fpm_error *err);
+fpm_status fpm_sweep_run(const fpm_sweep *sw, const fpm_sweep_run_opts *o, fpm_sweep_outcome *out,
+                         fpm_error *err);
 
 #ifdef __cplusplus
 }
