@@ -26,14 +26,18 @@ study:
   aggregate: worst
 
 # SLSQP: Ipopt's line search wandered on this worst-case objective (f up
-# to 4.6 from a start at 0.19 in its first 30 evaluations); SLSQP stays
-# feasible from its first step.  41 evaluations, 10 min of CPU (measured;
-# docs/robust.md section 5).
+# to 4.6 from a start at 0.19 in its first 30 evaluations).  ctol 1e-5
+# (scaled; a damping floor undercut by 1e-7 in zeta): SLSQP ends on the
+# floors of the least damped modes, whose ordering changes between
+# iterates, and at the default 1e-6 its last 24 iterates (3.6e-6 over at
+# the end) were refused, leaving a point 1.6 % worse that is no KKT point.
+# 41 evaluations, 3.4 min on one core (measured; docs/robust.md section 5).
 optimizer:
   algorithm: LD_SLSQP
   xtol_rel: 1e-4
   ftol_rel: 1e-8
-  max_evals: 60
+  ctol: 1e-5
+  max_evals: 80
 
 scenarios:
   - {name: d000_home, set: [trajectory.direction_deg=0]}
