@@ -87,15 +87,27 @@ static double optimum_f(const cJSON *j)
   return num(cJSON_GetObjectItem(j, "objective"), "optimum");
 }
 
-/* Re-optimize with SET relaxed from the optimum of J (variables x0) and
- * compare with the price MULT (per unit), the physical prices PRICE. */
-static void check_one(const char *study, const cJSON *j, const double *x0, const char *key,
-                      double value, double step, double mult, const cJSON *price, int *checked)
+/* The --set options of every run of a study, the re-optimizations too. */
+typedef struct {
+  const char *const *sets;
+  int n;
+} carry_sets;
+
+/* Re-optimize with SET relaxed from the optimum of J (variables x0), with
+ * the sets C carries, and compare with the price MULT (per unit), the
+ * physical prices PRICE. */
+static void check_one(const char *study, const carry_sets *C, const cJSON *j, const double *x0,
+                      const char *key, double value, double step, double mult, const cJSON *price,
+                      int *checked)
 {
   char set[256];
   snprintf(set, sizeof set, "problem.%s=%.17g", key, value + step);
-  const char *sets[] = {set};
-  cJSON *r = optimize(study, sets, 1, x0);
+  const char *sets[8];
+  int n = 0;
+  for (int i = 0; i < C->n && n < 7; i++)
+    sets[n++] = C->sets[i];
+  sets[n++] = set;
+  cJSON *r = optimize(study, sets, n, x0);
   double df = optimum_f(r) - optimum_f(j), want = mult * step;
   print_message("  %s %s: f* moved by %.6g, the price says %.6g (%.2f %%)\n", study, set, df, want,
                 want != 0 ? 100.0 * (df - want) / want : 0.0);
@@ -128,11 +140,18 @@ static void check_one(const char *study, const cJSON *j, const double *x0, const
   (*checked)++;
 }
 
-/* Every active limit of STUDY's optimum, relaxed. */
-static void check_study(const char *study, const char *const *extra, int nextra, int want_ipopt,
-                        int bounds)
+/* Every active limit of STUDY's optimum, relaxed.  EXTRA: sets of the
+ * first run only; C: of every run. */
+static void check_study(const char *study, const char *const *extra, int nextra,
+                        const carry_sets *C, int want_ipopt, int bounds)
 {
-  cJSON *j = optimize(study, extra, nextra, NULL);
+  const char *first[16];
+  int nf = 0;
+  for (int i = 0; i < C->n && nf < 16; i++)
+    first[nf++] = C->sets[i];
+  for (int i = 0; i < nextra && nf < 16; i++)
+    first[nf++] = extra[i];
+  cJSON *j = optimize(study, first, nf, NULL);
   const cJSON *s = cJSON_GetObjectItem(j, "status"), *v;
   double x0[32];
   int n = 0, checked = 0;
@@ -168,7 +187,7 @@ static void check_study(const char *study, const char *const *extra, int nextra,
   }
   for (int q = 0; q < nk; q++)
     if (mult[q] != 0.0)
-      check_one(study, j, x0, keys[q], value[q],
+      check_one(study, C, j, x0, keys[q], value[q],
                 (mult[q] < 0 ? 1.0 : -1.0) * FPM_PRICE_STEP * fabs(value[q]), mult[q], price[q],
                 &checked);
   int i = 0;
@@ -180,7 +199,7 @@ static void check_study(const char *study, const char *const *extra, int nextra,
       snprintf(key, sizeof key, "variables.%s.%s",
                cJSON_GetStringValue(cJSON_GetObjectItem(v, "name")), up ? "upper" : "lower");
       double b = num(v, up ? "upper" : "lower"), range = num(v, "upper") - num(v, "lower");
-      check_one(study, j, x0, key, b, (up ? 1.0 : -1.0) * FPM_PRICE_STEP * range,
+      check_one(study, C, j, x0, key, b, (up ? 1.0 : -1.0) * FPM_PRICE_STEP * range,
                 num(v, "multiplier"), cJSON_GetObjectItem(v, "price"), &checked);
     }
     i++;
@@ -189,41 +208,57 @@ static void check_study(const char *study, const char *const *extra, int nextra,
   cJSON_Delete(j);
 }
 
+static const carry_sets none = {NULL, 0};
+
 static void test_gains(void **state)
 {
   (void)state;
-  check_study("study_gains.yaml", NULL, 0, 0, 1);
+  check_study("study_gains.yaml", NULL, 0, &none, 0, 1);
 }
 
 static void test_gains_ipopt(void **state)
 {
   (void)state;
   const char *sets[] = {"optimizer.algorithm=IPOPT"};
-  check_study("study_gains.yaml", sets, 1, 1, 0);
+  check_study("study_gains.yaml", sets, 1, &none, 1, 0);
 }
 
 static void test_placement(void **state)
 {
   (void)state;
-  check_study("study_pzt_placement.yaml", NULL, 0, 0, 1);
+  check_study("study_pzt_placement.yaml", NULL, 0, &none, 0, 1);
 }
 
 static void test_cross_section(void **state)
 {
   (void)state;
-  check_study("study_cross_section.yaml", NULL, 0, 0, 1);
+  check_study("study_cross_section.yaml", NULL, 0, &none, 0, 1);
 }
 
 static void test_codesign(void **state)
 {
   (void)state;
-  check_study("codesign.yaml", NULL, 0, 0, 0); /* its bounds: as in the others */
+  check_study("codesign.yaml", NULL, 0, &none, 0, 0); /* its bounds: as in the others */
 }
 
 static void test_material(void **state)
 {
   (void)state;
-  check_study("study_material_design.yaml", NULL, 0, 0, 0);
+  check_study("study_material_design.yaml", NULL, 0, &none, 0, 0);
+}
+
+/* The servo co-design from the rounded nominal optimum, by SLSQP in every
+ * run (Ipopt's interior point, restarted at an optimum, pulls away from the
+ * active limits first).  Its active limits are the voltage and the damping
+ * floor (measured: f* moves by -2.399e-5 against -2.451e-5, and by
+ * -1.4086e-4 against -1.4095e-4); its bounds are checked in the others. */
+static void test_codesign_servo(void **state)
+{
+  (void)state;
+  const char *all[] = {"optimizer.algorithm=LD_SLSQP", "optimizer.max_evals=120"};
+  const char *first[] = {"study.start=servo_optimum.yaml"};
+  const carry_sets C = {all, 2};
+  check_study("codesign_servo.yaml", first, 1, &C, 0, 0);
 }
 
 int main(int argc, char **argv)
@@ -236,9 +271,10 @@ int main(int argc, char **argv)
   snprintf(tmpdir, sizeof tmpdir, "/tmp/fpm_test_prices_XXXXXX");
   if (!mkdtemp(tmpdir)) return 1;
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(test_gains),     cmocka_unit_test(test_gains_ipopt),
-    cmocka_unit_test(test_placement), cmocka_unit_test(test_cross_section),
-    cmocka_unit_test(test_codesign),  cmocka_unit_test(test_material),
+    cmocka_unit_test(test_gains),          cmocka_unit_test(test_gains_ipopt),
+    cmocka_unit_test(test_placement),      cmocka_unit_test(test_cross_section),
+    cmocka_unit_test(test_codesign),       cmocka_unit_test(test_material),
+    cmocka_unit_test(test_codesign_servo),
   };
   int rc = cmocka_run_group_tests(tests, NULL, NULL);
   char cmd[300];
