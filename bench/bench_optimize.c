@@ -17,13 +17,7 @@
 #include "flexpm/config.h"
 #include "flexpm/run.h"
 #include "flexpm/sim.h"
-
-static double now(void)
-{
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
+#include "bench_common.h"
 
 static void die(const char *what, const fpm_error *e)
 {
@@ -45,9 +39,9 @@ static double plain_run_time(const char *dir)
     die(path, &e);
   double t[5];
   for (int k = 0; k < 5; k++) {
-    double t0 = now();
+    double t0 = fpm_clock_monotonic();
     if (fpm_sim_run(s, &e) != FPM_OK) die("baseline", &e);
-    t[k] = now() - t0;
+    t[k] = fpm_clock_monotonic() - t0;
   }
   fpm_sim_free(s);
   fpm_model_free(m);
@@ -80,9 +74,9 @@ int main(int argc, char **argv)
     fpm_error e;
     if (fpm_study_load(study, sets, 2, &st, &e) != FPM_OK) die(study, &e);
     fpm_study_run_opts o = {dir, 0, NULL, 0, NULL, study, sets, 2, NULL, 1, NULL, NULL, 0};
-    double t0 = now();
+    double t0 = fpm_clock_monotonic();
     if (fpm_study_run(st, &o, &out[a], &e) != FPM_OK) die(algs[a], &e);
-    wall[a] = now() - t0;
+    wall[a] = fpm_clock_monotonic() - t0;
     fpm_study_free(st);
     if (a == 0) plain = plain_run_time(dir);
   }

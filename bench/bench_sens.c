@@ -10,22 +10,9 @@
  */
 #include <stdio.h>
 #include <stdlib.h>
-#include <time.h>
 
 #include "flexpm/sim.h"
-
-static double now(void)
-{
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b)
-{
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
+#include "bench_common.h"
 
 /* Median wall time of one run, and the step count. */
 static double median_run(const fpm_params *p, int ns, const int *ids, double min_s, long *steps)
@@ -38,21 +25,11 @@ static double median_run(const fpm_params *p, int ns, const int *ids, double min
     fprintf(stderr, "bench_sens: %s\n", e.msg);
     exit(1);
   }
-  double t[200], start = now();
-  int n = 0;
-  while (n < 200 && (n < 5 || now() - start < min_s)) {
-    double t0 = now();
-    if (fpm_sim_run(s, &e) != FPM_OK) {
-      fprintf(stderr, "bench_sens: %s\n", e.msg);
-      exit(1);
-    }
-    t[n++] = now() - t0;
-  }
-  qsort(t, (size_t)n, sizeof t[0], cmp);
+  double med = bench_median_run(s, min_s, 5, 200, "bench_sens", NULL);
   *steps = fpm_sim_get_stats(s)->steps;
   fpm_sim_free(s);
   fpm_model_free(m);
-  return t[n / 2];
+  return med;
 }
 
 int main(int argc, char **argv)
@@ -77,7 +54,7 @@ int main(int argc, char **argv)
     double sens = median_run(&p, 7, ids, min_s, &st1);
     /* Central differences, measured: the base run plus the runs at
      * p ± h for each parameter (h = 1e-6 |p|). */
-    double t0 = now();
+    double t0 = fpm_clock_monotonic();
     long dummy;
     median_run(&p, 0, NULL, 0.0, &dummy);
     for (int k = 0; k < 7; k++)
@@ -87,7 +64,7 @@ int main(int argc, char **argv)
         fpm_design_set(&q, (fpm_design_id)ids[k], v * (1.0 + sg * 1e-6));
         median_run(&q, 0, NULL, 0.0, &dummy);
       }
-    double fd = (now() - t0) / 5.0 / plain; /* median_run does at least 5 runs */
+    double fd = (fpm_clock_monotonic() - t0) / 5.0 / plain; /* median_run does at least 5 runs */
     printf("%-26s %10.2f %8ld %12.2f %8ld %9.2f %12.1f\n", cases[c].name, 1e3 * plain, st0,
            1e3 * sens, st1, sens / plain, fd);
   }

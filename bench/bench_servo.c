@@ -15,23 +15,10 @@
  */
 #include <stdio.h>
 #include <stdlib.h>
-#include <time.h>
 
 #include "flexpm/config.h"
 #include "flexpm/sim.h"
-
-static double now(void)
-{
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b)
-{
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
+#include "bench_common.h"
 
 typedef struct {
   const char *name, *config;
@@ -69,18 +56,10 @@ static double run_case(const char *root, const bench_case *c, double min_s, doub
     fprintf(stderr, "bench_servo: %s: %s\n", c->name, e.msg);
     exit(1);
   }
-  double t[200], t_start = now();
-  int n = 0;
-  while (n < 200 && (n < 3 || now() - t_start < min_s)) {
-    double t0 = now();
-    if (fpm_sim_run(s, &e) != FPM_OK) {
-      fprintf(stderr, "bench_servo: %s: %s\n", c->name, e.msg);
-      exit(1);
-    }
-    t[n++] = now() - t0;
-  }
-  qsort(t, (size_t)n, sizeof t[0], cmp);
-  double med = t[n / 2];
+  char who[128];
+  snprintf(who, sizeof who, "bench_servo: %s", c->name);
+  int n;
+  double med = bench_median_run(s, min_s, 3, 200, who, &n);
   const fpm_sim_stats *st = fpm_sim_get_stats(s);
   const fpm_summary *S = fpm_sim_get_summary(s);
   char ts[32];

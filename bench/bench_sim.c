@@ -9,22 +9,9 @@
  */
 #include <stdio.h>
 #include <stdlib.h>
-#include <time.h>
 
 #include "flexpm/sim.h"
-
-static double now(void)
-{
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b)
-{
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
+#include "bench_common.h"
 
 typedef struct {
   const char *name;
@@ -47,18 +34,8 @@ static double run_case(const bench_case *c, double min_s, double base)
     fprintf(stderr, "%s: %s\n", c->name, e.msg);
     exit(1);
   }
-  double t[1000], t_start = now();
-  int n = 0;
-  while (n < 1000 && (n < 5 || now() - t_start < min_s)) {
-    double t0 = now();
-    if (fpm_sim_run(s, &e) != FPM_OK) {
-      fprintf(stderr, "%s: %s\n", c->name, e.msg);
-      exit(1);
-    }
-    t[n++] = now() - t0;
-  }
-  qsort(t, (size_t)n, sizeof t[0], cmp);
-  double med = t[n / 2];
+  int n;
+  double med = bench_median_run(s, min_s, 5, 1000, c->name, &n);
   const fpm_sim_stats *st = fpm_sim_get_stats(s);
   printf("%-28s %-12s %9.3f %8.2f %4d %8ld %8ld %6ld\n", c->name,
          c->form == FPM_FORM_EMBEDDED ? "embedded" : "multipliers", 1e3 * med,
