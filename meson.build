@@ -42,7 +42,12 @@ subdir('src')
 # Everything: the command and the tests.  MPI first (see above).
 flexpm_dep = declare_dependency(dependencies: [mpi_dep, report_dep, sweep_dep])
 
-flexpm_exe = executable('flexpm', cli_sources, dependencies: flexpm_dep, install: true)
+# flexpm-full has every command; flexpm, the one users run, has those of one
+# run without MPI, NLopt, Ipopt and PLplot, and hands the others to
+# flexpm-full (src/cli/main.c).
+flexpm_full_exe = executable('flexpm-full', cli_sources, dependencies: flexpm_dep, install: true)
+flexpm_exe = executable('flexpm', cli_lean_sources, c_args: '-DFPM_CLI_LEAN=1',
+  dependencies: [config_dep, io_dep], include_directories: version_inc, install: true)
 
 subdir('tests')
 subdir('bench')

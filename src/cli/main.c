@@ -1,10 +1,27 @@
 /* main.c — the flexpm command: a table of subcommands, each one file
- * (cmd_*.c) and one row below; the top-level help is made from the rows. */
+ * (cmd_*.c) and one row below; the top-level help is made from the rows.
+ *
+ * It is built twice (docs/performance.md §start-up).  `flexpm` is the lean
+ * build (FPM_CLI_LEAN): the commands of one run (simulate, modes, config,
+ * gradcheck), linked without MPI, NLopt, Ipopt and PLplot, whose loading
+ * was most of the start-up; its rows of the other commands have no
+ * function, and it hands them to `flexpm-full` beside it (execv: the same
+ * process, arguments and environment, so mpirun sees no difference).
+ * `flexpm-full` has every command. */
+#include <errno.h>
+#include <limits.h>
 #include <stdio.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cli.h"
 #include "fpm_version.h"
+
+#if FPM_CLI_LEAN
+#define FULL(fn) NULL
+#else
+#define FULL(fn) fn
+#endif
 
 static const struct {
   const char *name;
@@ -22,16 +39,16 @@ static const struct {
   {"gradcheck", fpm_cmd_gradcheck,
    "  gradcheck CONFIG --params p1,...           metric gradients (forward sensitivities)\n"
    "                                              against central finite differences\n"},
-  {"optimize", fpm_cmd_optimize,
+  {"optimize", FULL(fpm_cmd_optimize),
    "  optimize STUDY [--set k=v ...] [-o DIR]    run an optimization study (NLopt, Ipopt);\n"
    "  optimize --resume DIR                      continue an interrupted one\n"},
-  {"sweep", fpm_cmd_sweep,
+  {"sweep", FULL(fpm_cmd_sweep),
    "  sweep SWEEP [--set k=v ...] [-o DIR]       simulate (and re-optimize) over a sweep\n"
    "                                              of config values or materials\n"},
-  {"report", fpm_cmd_report,
+  {"report", FULL(fpm_cmd_report),
    "  report DIR [-o FILE]                       the HTML/Markdown report of a results\n"
    "                                              directory (simulate, optimize, sweep)\n"},
-  {"reproduce", fpm_cmd_reproduce,
+  {"reproduce", FULL(fpm_cmd_reproduce),
    "  reproduce [CONFIG_DIR] [-o DIR]            the paper's simulations and a report\n"
    "                                              comparing them with the paper\n"},
 };
@@ -56,6 +73,28 @@ static void print_help(FILE *f)
         f);
 }
 
+/* The full build, beside this one: execv it with the same arguments.
+ * Returns only on failure, with the message. */
+static int run_full(char **argv)
+{
+  char self[PATH_MAX], path[PATH_MAX + 16];
+  ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  if (n <= 0) {
+    fprintf(stderr, "flexpm: cannot find its own path (/proc/self/exe): %s\n", strerror(errno));
+    return 1;
+  }
+  self[n] = '\0';
+  char *slash = strrchr(self, '/');
+  if (slash) *slash = '\0';
+  snprintf(path, sizeof path, "%s/flexpm-full", slash ? self : ".");
+  execv(path, argv);
+  fprintf(stderr,
+          "flexpm %s: needs %s (the full build, installed beside flexpm), which did not start: "
+          "%s\n",
+          argv[1], path, strerror(errno));
+  return 1;
+}
+
 int main(int argc, char **argv)
 {
   fpm_cli_signals_install();
@@ -69,7 +108,8 @@ int main(int argc, char **argv)
     return 0;
   }
   for (size_t k = 0; k < NCOMMANDS; k++)
-    if (!strcmp(argv[1], commands[k].name)) return commands[k].run(argc - 1, argv + 1);
+    if (!strcmp(argv[1], commands[k].name))
+      return commands[k].run ? commands[k].run(argc - 1, argv + 1) : run_full(argv);
   char cut[FPM_CLI_CUT];
   fprintf(stderr, "flexpm: unknown command '%s' (try flexpm --help)\n", fpm_cli_cut(argv[1], cut));
   return 2;

@@ -248,6 +248,28 @@ case_help_top() {
   done
 }
 
+# The lean flexpm (src/cli/main.c): a run's commands without MPI, NLopt,
+# Ipopt or PLplot loaded; the others handed to flexpm-full beside it, and a
+# clear error, exit 1, when that is missing.
+case_lean_binary() {
+  command -v ldd >/dev/null || skip "no ldd"
+  local libs
+  libs=$(ldd "$FLEXPM") || fail "ldd $FLEXPM failed" || return 1
+  if printf '%s\n' "$libs" | grep -E 'libmpi|libipopt|libnlopt|libplplot'; then
+    fail "flexpm loads the libraries of the other commands (above)"; return 1
+  fi
+  [ -x "$(dirname "$FLEXPM")/flexpm-full" ] || fail "no flexpm-full beside $FLEXPM" || return 1
+  fx optimize --help; LAST_ARGS="optimize --help"
+  expect_rc 0 || return 1
+  grep -q '^usage: flexpm optimize STUDY' out || fail "optimize --help not run by flexpm-full" || return 1
+  mkdir alone && cp "$FLEXPM" alone/flexpm || return 1
+  timeout "$RUN_TIMEOUT" ./alone/flexpm sweep "$CONFIGS/sweep_stiffness.yaml" -o s >out 2>err
+  RC=$?; LAST_ARGS="sweep (no flexpm-full)"
+  expect_rc 1 || return 1
+  err_has "needs" && err_has "flexpm-full" || return 1
+  [ ! -e s ] || fail "the refused sweep wrote its directory"
+}
+
 case_help_simulate() {
   fx simulate --help; LAST_ARGS="simulate --help"
   expect_rc 0 || return 1
@@ -1369,6 +1391,7 @@ echo "# source: $SRC"
 
 t "flexpm --help, -h, help print the usage" case_help_top
 t "flexpm simulate --help prints its usage" case_help_simulate
+t "flexpm loads no MPI/NLopt/Ipopt/PLplot; flexpm-full runs the other commands" case_lean_binary
 t "flexpm modes --help prints its usage" case_help_modes
 t "--help after other options runs nothing" case_help_after_config
 t "flexpm --version prints a version" case_version
