@@ -13,8 +13,20 @@
 
 #include "flexpm/files.h"
 #include "flexpm/json.h"
+#include "flexpm/numbers.h"
 #include "flexpm/results.h"
 #include "fpm_version.h"
+
+/* One row of CSV numbers, each as %.15g prints it (fpm_num_g15). */
+static void write_row(FILE *f, const double *row, int n)
+{
+  char t[FPM_NUM_LEN];
+  for (int c = 0; c < n; c++) {
+    if (c) putc(',', f);
+    fputs(fpm_num_g15(row[c], t), f);
+  }
+  putc('\n', f);
+}
 
 static fpm_status write_csv(FILE *f, const fpm_sim *sim)
 {
@@ -22,12 +34,8 @@ static fpm_status write_csv(FILE *f, const fpm_sim *sim)
   for (int c = 0; c < nc; c++)
     fprintf(f, "%s%s", c ? "," : "", fpm_sim_colname(sim, c));
   fputc('\n', f);
-  for (int k = 0; k < nr; k++) {
-    const double *row = fpm_sim_row(sim, k);
-    for (int c = 0; c < nc; c++)
-      fprintf(f, "%s%.15g", c ? "," : "", row[c]);
-    fputc('\n', f);
-  }
+  for (int k = 0; k < nr; k++)
+    write_row(f, fpm_sim_row(sim, k), nc);
   return FPM_OK;
 }
 
@@ -186,12 +194,8 @@ static void write_sens_csv(FILE *f, const fpm_sim *sim)
     for (int c = 0; c < 3; c++)
       fprintf(f, ",d%s_d(%s)", what[c], fpm_design_info_of(ids[k])->name);
   fputc('\n', f);
-  for (int r = 0; r < fpm_sim_sens_nrows(sim); r++) {
-    const double *row = fpm_sim_sens_row(sim, r);
-    for (int c = 0; c < 1 + 3 * np; c++)
-      fprintf(f, "%s%.15g", c ? "," : "", row[c]);
-    fputc('\n', f);
-  }
+  for (int r = 0; r < fpm_sim_sens_nrows(sim); r++)
+    write_row(f, fpm_sim_sens_row(sim, r), 1 + 3 * np);
 }
 
 fpm_status fpm_results_write_simulation(const char *dir, const fpm_sim *sim, const fpm_model *m,

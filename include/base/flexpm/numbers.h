@@ -22,6 +22,10 @@ int fpm_num_digits(double x);
  * (JSON null) test isfinite first. */
 char *fpm_num_text(double x, char *buf, size_t size);
 
+/* x as snprintf's "%.15g" prints it, byte for byte, in a fifth of the time
+ * (the columns of the CSV writers); buf holds FPM_NUM_LEN. */
+char *fpm_num_g15(double x, char *buf);
+
 #ifdef __cplusplus
 }
 #endif
