@@ -2,6 +2,7 @@
  * fast (flexpm/numbers.h). */
 #include "flexpm/numbers.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -96,7 +97,9 @@ static long double pow10l_of(int k)
 char *fpm_num_g15(double x, char *buf)
 {
   double a = fabs(x);
-  if (!(a >= 1e-290 && a <= 1e290)) goto exact;
+  /* the bound above needs a 64-bit significand (x86's long double; 113 bits
+   * elsewhere); where long double is double, printf always decides */
+  if (LDBL_MANT_DIG < 64 || !(a >= 1e-290 && a <= 1e290)) goto exact;
   int e = (int)floor(log10(a));
   for (int tries = 0; tries < 2; tries++) {
     int k = 14 - e;
