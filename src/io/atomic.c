@@ -1,7 +1,10 @@
 /* atomic.c — result files that appear whole or not at all (results.h),
  * and the output directory: mkdir -p with its limits checked first.
  *
- * The caller writes into memory (open_memstream); nothing touches the
+ * The caller writes into memory (a stream on a buffer grown with realloc,
+ * which moves a large block by remapping its pages: open_memstream copies
+ * and clears its buffer at every doubling, and for the 700 kB of a
+ * trajectory that was a tenth of a whole `flexpm simulate`); nothing touches the
  * disk until the commit, which for a group of files
  *   1. writes each file's bytes to a temporary file beside its target
  *      (TARGET.tmp.XXXXXX) with write(2), fsyncs and closes it — a full
@@ -19,6 +22,7 @@
  * A run killed outright (SIGKILL, power loss) can leave *.tmp.* and
  * *.old.* files; fpm_results_clean_stale (claim.c) removes them when the
  * next run claims the directory. */
+#define _GNU_SOURCE /* fopencookie */
 #include <errno.h>
 #include <limits.h>
 #include <signal.h>
@@ -33,7 +37,7 @@
 struct fpm_atomic_file {
   FILE *fp;  /* memory stream the caller writes */
   char *buf; /* its buffer */
-  size_t len;
+  size_t len, cap;
   char *path;
   char *tmp;  /* the temporary file, once made */
   char *old;  /* where the previous target went, while it is aside */
@@ -70,12 +74,37 @@ void fpm_atomic_unlink_pending(void)
 
 /* ---- one file, one group ------------------------------------------------------- */
 
+/* The memory stream's write: append, doubling the buffer as it fills; 0
+ * (an error, for stdio) when memory runs out. */
+static ssize_t memory_write(void *cookie, const char *b, size_t n)
+{
+  fpm_atomic_file *af = cookie;
+  if (n > af->cap - af->len) {
+    size_t cap = af->cap ? af->cap : 65536;
+    while (cap - af->len < n)
+      cap *= 2;
+    char *p = realloc(af->buf, cap);
+    if (!p) return 0;
+    af->buf = p;
+    af->cap = cap;
+  }
+  memcpy(af->buf + af->len, b, n);
+  af->len += n;
+  return (ssize_t)n;
+}
+
+static FILE *memory_stream(fpm_atomic_file *af)
+{
+  static const cookie_io_functions_t io = {.write = memory_write};
+  return fopencookie(af, "w", io);
+}
+
 fpm_status fpm_atomic_open(const char *path, fpm_atomic_file **out, FILE **fp, fpm_error *err)
 {
   *out = NULL;
   *fp = NULL;
   fpm_atomic_file *af = calloc(1, sizeof *af);
-  if (af && (af->path = strdup(path)) && (af->fp = open_memstream(&af->buf, &af->len))) {
+  if (af && (af->path = strdup(path)) && (af->fp = memory_stream(af))) {
     *out = af;
     *fp = af->fp;
     return FPM_OK;
