@@ -24,10 +24,17 @@ TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 export OPENBLAS_NUM_THREADS=1
 
-# median CMD...: the median wall time of RUNS runs, in ms.
+# median N CMD...: the median wall time of N runs, in ms: by hyperfine
+# without a shell where it is installed (Debian's hyperfine), else timed
+# around each run by this shell (which adds its fork and exec, ~5 ms here).
 median() {
   local n=$1 i t0 t1
   shift
+  if command -v hyperfine >/dev/null && command -v python3 >/dev/null; then
+    hyperfine -N -w 3 -r "$n" --export-json "$TMP/h.json" -- "$(printf '%q ' "$@")" >/dev/null 2>&1 &&
+      python3 -c 'import json,sys; print("%.1f" % (1e3 * json.load(open(sys.argv[1]))["results"][0]["median"]))' "$TMP/h.json" &&
+      return
+  fi
   for i in $(seq "$n"); do
     t0=$(date +%s%N)
     "$@" >/dev/null 2>&1
