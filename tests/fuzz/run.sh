@@ -71,15 +71,17 @@ if [ ! -f "$B/build.ninja" ]; then
     >"$B/fuzz-setup.log" 2>&1 || { cat "$B/fuzz-setup.log" >&2; exit 2; }
 fi
 log "building the libraries"
-ninja -C "$B" -j2 flexpm >/dev/null   # the command needs every layer's library
+ninja -C "$B" -j2 flexpm flexpm-full >/dev/null   # flexpm-full needs every layer's library
 # Each layer's interface is include/<layer>/flexpm/*.h.
 INCS=()
 for d in "$SRC"/include/*/; do INCS+=("-I${d%/}"); done
 
-# The link arguments of the flexpm executable: libflexpm.a and all its
-# dependencies in the order meson chose (MPI-first matters when MPI is on).
-LINK_ARGS=$(awk '/^build flexpm: /{f=1; next} f && /^ LINK_ARGS = /{sub(/^ LINK_ARGS = /, ""); print; exit}' "$B/build.ninja")
-[ -n "$LINK_ARGS" ] || { echo "run.sh: no link line for flexpm in $B/build.ninja" >&2; exit 2; }
+# The link arguments of the flexpm-full executable (every command, hence
+# every layer; flexpm itself links only those of one run): its libraries
+# and their dependencies in the order meson chose (MPI-first matters when
+# MPI is on).
+LINK_ARGS=$(awk '/^build flexpm-full: /{f=1; next} f && /^ LINK_ARGS = /{sub(/^ LINK_ARGS = /, ""); print; exit}' "$B/build.ninja")
+[ -n "$LINK_ARGS" ] || { echo "run.sh: no link line for flexpm-full in $B/build.ninja" >&2; exit 2; }
 mkdir -p "$B/fuzz"
 for t in "${TARGETS[@]}"; do
   [ -f "$HERE/fuzz_$t.c" ] || { echo "run.sh: no target fuzz_$t.c" >&2; exit 2; }
