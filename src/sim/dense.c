@@ -41,6 +41,30 @@ void fpm_chol_solve(int n, const double *L, double *b)
   }
 }
 
+void fpm_chol_solve_multi(int n, const double *L, double *B, int nb)
+{
+  for (int i = 0; i < n; i++) {
+    double *Bi = B + i * nb;
+    for (int k = 0; k < i; k++) {
+      const double l = L[i * n + k], *Bk = B + k * nb;
+      for (int c = 0; c < nb; c++)
+        Bi[c] -= l * Bk[c];
+    }
+    for (int c = 0; c < nb; c++)
+      Bi[c] /= L[i * n + i];
+  }
+  for (int i = n - 1; i >= 0; i--) {
+    double *Bi = B + i * nb;
+    for (int k = i + 1; k < n; k++) {
+      const double l = L[k * n + i], *Bk = B + k * nb;
+      for (int c = 0; c < nb; c++)
+        Bi[c] -= l * Bk[c];
+    }
+    for (int c = 0; c < nb; c++)
+      Bi[c] /= L[i * n + i];
+  }
+}
+
 int fpm_lu_factor(int n, double *A, int *piv)
 {
   for (int k = 0; k < n; k++) {

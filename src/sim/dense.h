@@ -20,6 +20,12 @@ int fpm_chol_factor(int n, double *A, double rel_tol);
 /* Solve L Lᵀ x = b in place with a factor from fpm_chol_factor. */
 void fpm_chol_solve(int n, const double *L, double *b);
 
+/* The same for nb right-hand sides at once, B row-major n × nb (column k
+ * is one b): each column gets the very operations, in the same order, of
+ * fpm_chol_solve, so the same bits; the columns are independent, which
+ * the processor overlaps (the single solve waits on each product). */
+void fpm_chol_solve_multi(int n, const double *L, double *B, int nb);
+
 /* LU factorization with partial pivoting, P A = L U in place (row-major
  * n × n, L unit lower); piv[k] is the row swapped with row k.  Returns 0,
  * or k + 1 when column k has no nonzero pivot. */

@@ -151,16 +151,17 @@ static int chain_still(const fpm_model *m, const fpm_chain_state *ds, const doub
   return 1;
 }
 
-void fpm_embedded_tangent(const fpm_model *m, const fpm_embedded_work *w, const double *s,
-                          const fpm_model_dot *md, double *sdot, double *dq, double *dqd,
-                          double *dlambda)
+/* The tangent along (s, md) up to its reduced system: sdot's ż and
+ * controller parts, and in rhs the right-hand side of M_r δz̈ = rhs; the
+ * chain tangents into dts and a for the multipliers' tangent. */
+static void reduced_tangent(const fpm_model *m, const fpm_embedded_work *w, const double *s,
+                            const fpm_model_dot *md, int forces, double *sdot, double *dq,
+                            double *dqd, double *rhs, fpm_chain_dterms dts[3], double a[3][2])
 {
   static const fpm_model_dot fixed;
   const int r = m->r, nz = 3 + 3 * r;
   const double *dz = s, *dzd = s + nz;
   const fpm_model_dot *mdv = md ? md : &fixed;
-  double rhs[FPM_NZ_MAX], a[3][2];
-  fpm_chain_dterms dts[3];
   fpm_inputs_dot du;
   fpm_embedded_state_tangent(m, w, dz, dzd, dq, dqd);
   fpm_servo_tangent(m, w->rho_d, w->rhod_d, &w->u, w->q, w->qd, w->x, dq, dqd, s + 2 * nz, mdv, &du,
@@ -176,18 +177,53 @@ void fpm_embedded_tangent(const fpm_model *m, const fpm_embedded_work *w, const 
     double dU[2 * FPM_NL_MAX], dzeta[2];
     fpm_chain_gather(m, i, dq, dqd, &ds);
     double dF = m->sv.friction ? du.F[i] + du.F_rail[i] : du.F[i];
-    if (!md && !dlambda && chain_still(m, &ds, dz, dzd, dF, du.V[i])) continue;
+    if (!md && !forces && chain_still(m, &ds, dz, dzd, dF, du.V[i])) continue;
     fpm_chain_tangent(m, i, &w->s[i], &w->ct[i], &ds, dz, w->qd + 6, dzd, w->u.V[i], dF, du.V[i],
                       mdv, &dts[i]);
     transform_tangent(m, i, w, &dts[i], dU, dzeta);
     reduce_tangent(m, i, w, &dts[i], dU, dzeta, a[i], rhs);
   }
-  fpm_chol_solve(nz, w->L, rhs); /* δz̈ */
   memcpy(sdot, dzd, sizeof(double) * nz);
+}
+
+void fpm_embedded_tangent(const fpm_model *m, const fpm_embedded_work *w, const double *s,
+                          const fpm_model_dot *md, double *sdot, double *dq, double *dqd,
+                          double *dlambda)
+{
+  const int nz = 3 + 3 * m->r;
+  double rhs[FPM_NZ_MAX], a[3][2];
+  fpm_chain_dterms dts[3];
+  reduced_tangent(m, w, s, md, dlambda != NULL, sdot, dq, dqd, rhs, dts, a);
+  fpm_chol_solve(nz, w->L, rhs); /* δz̈ */
   memcpy(sdot + nz, rhs, sizeof(double) * nz);
   if (dlambda)
     for (int i = 0; i < 3; i++)
       multiplier_tangent(m, i, w, &dts[i], a[i], rhs, dlambda + 2 * i);
+}
+
+/* fpm_embedded_tangent for n directions at once, without the multipliers:
+ * their reduced systems solved together (fpm_chol_solve_multi, the same
+ * bits), which is what the sensitivities and the Jacobian ask for. */
+static void tangents(const fpm_model *m, const fpm_embedded_work *w, int n, const double *const *s,
+                     const fpm_model_dot *md, double *const *sdot)
+{
+  enum { NB = FPM_NY_MAX };
+  const int nz = 3 + 3 * m->r;
+  double B[FPM_NZ_MAX * NB], rhs[FPM_NZ_MAX], a[3][2], dq[FPM_NQ_MAX], dqd[FPM_NQ_MAX];
+  fpm_chain_dterms dts[3];
+  for (int k0 = 0; k0 < n; k0 += NB) {
+    const int nb = n - k0 < NB ? n - k0 : NB;
+    for (int c = 0; c < nb; c++) {
+      reduced_tangent(m, w, s[k0 + c], md ? &md[k0 + c] : NULL, 0, sdot[k0 + c], dq, dqd, rhs, dts,
+                      a);
+      for (int i = 0; i < nz; i++)
+        B[i * nb + c] = rhs[i];
+    }
+    fpm_chol_solve_multi(nz, w->L, B, nb); /* δz̈ of each */
+    for (int c = 0; c < nb; c++)
+      for (int i = 0; i < nz; i++)
+        sdot[k0 + c][nz + i] = B[i * nb + c];
+  }
 }
 
 int fpm_embedded_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud, N_Vector tmp1,
@@ -195,18 +231,21 @@ int fpm_embedded_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *
 {
   fpm_rhs_ctx *ctx = ud;
   const double *yv = N_VGetArrayPointer(y);
-  double s[FPM_NY_MAX] = {0}, dq[FPM_NQ_MAX], dqd[FPM_NQ_MAX];
   fpm_error e;
   (void)fy;
   (void)tmp1;
   (void)tmp2;
   (void)tmp3;
   if (fpm_embedded_at(ctx, t, yv, &e) != FPM_OK) return fpm_rhs_fail(ctx, t, &e);
+  double unit[FPM_NY_MAX][FPM_NY_MAX] = {{0}};
+  const double *dirs[FPM_NY_MAX];
+  double *cols[FPM_NY_MAX];
   for (int j = 0; j < ctx->ny; j++) {
-    s[j] = 1.0;
-    fpm_embedded_tangent(ctx->m, ctx->work, s, NULL, SUNDenseMatrix_Column(J, j), dq, dqd, NULL);
-    s[j] = 0.0;
+    unit[j][j] = 1.0;
+    dirs[j] = unit[j];
+    cols[j] = SUNDenseMatrix_Column(J, j);
   }
+  tangents(ctx->m, ctx->work, ctx->ny, dirs, NULL, cols);
   return 0;
 }
 
@@ -215,15 +254,18 @@ int fpm_embedded_sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Ve
 {
   fpm_rhs_ctx *ctx = ud;
   const double *yv = N_VGetArrayPointer(y);
-  double dq[FPM_NQ_MAX], dqd[FPM_NQ_MAX];
   fpm_error e;
   (void)ydot;
   (void)tmp1;
   (void)tmp2;
   if (fpm_embedded_at(ctx, t, yv, &e) != FPM_OK) return fpm_rhs_fail(ctx, t, &e);
-  for (int k = 0; k < Ns; k++)
-    fpm_embedded_tangent(ctx->m, ctx->work, N_VGetArrayPointer(yS[k]), &ctx->md[k],
-                         N_VGetArrayPointer(ySdot[k]), dq, dqd, NULL);
+  const double *dirs[FPM_NDESIGN];
+  double *out[FPM_NDESIGN];
+  for (int k = 0; k < Ns; k++) {
+    dirs[k] = N_VGetArrayPointer(yS[k]);
+    out[k] = N_VGetArrayPointer(ySdot[k]);
+  }
+  tangents(ctx->m, ctx->work, Ns, dirs, ctx->md, out);
   return 0;
 }
 
