@@ -30,10 +30,9 @@ export OPENBLAS_NUM_THREADS=1
 median() {
   local n=$1 i t0 t1
   shift
-  if command -v hyperfine >/dev/null && command -v python3 >/dev/null; then
-    hyperfine -N -w 3 -r "$n" --export-json "$TMP/h.json" -- "$(printf '%q ' "$@")" >/dev/null 2>&1 &&
-      python3 -c 'import json,sys; print("%.1f" % (1e3 * json.load(open(sys.argv[1]))["results"][0]["median"]))' "$TMP/h.json" &&
-      return
+  if command -v hyperfine >/dev/null; then
+    hyperfine -N -w 3 -r "$n" --export-csv "$TMP/h.csv" -- "$(printf '%q ' "$@")" >/dev/null 2>&1 &&
+      awk -F, 'NR == 2 { printf "%.1f\n", 1e3 * $4 }' "$TMP/h.csv" && return   # column 4: median [s]
   fi
   for i in $(seq "$n"); do
     t0=$(date +%s%N)

@@ -47,12 +47,6 @@ typedef struct {
   long steps;
 } run_result;
 
-static int trajectory_metric(int id)
-{
-  return id == FPM_M_SETTLING_TIME || id == FPM_M_RESIDUAL_RMS || id == FPM_M_SETTLING_SURROGATE ||
-    (id >= FPM_M_FIRST_PEAK && id <= FPM_M_LAST_PEAK);
-}
-
 static void run(const char *root, const char *config, double rtol, double atol, int sens,
                 run_result *r)
 {
@@ -83,8 +77,10 @@ static void run(const char *root, const char *config, double rtol, double atol, 
   if (fpm_sim_run(s, &e)) goto fail;
   r->seconds = fpm_clock_monotonic() - t0;
   r->steps = fpm_sim_get_stats(s)->steps;
+  /* every metric: those that need no simulation (moving mass, Eq. (34))
+   * are the same at every rtol, so they add no error */
   for (int id = 0; id < FPM_NMETRICS; id++)
-    if (trajectory_metric(id)) r->m[id] = *fpm_sim_get_metric(s, (fpm_metric_id)id);
+    r->m[id] = *fpm_sim_get_metric(s, (fpm_metric_id)id);
   fpm_sim_free(s);
   fpm_model_free(m);
   fpm_config_free(cfg);
@@ -101,7 +97,7 @@ static void errors(const run_result *r, const run_result *ref, double *em, doubl
   *em = *eg = 0.0;
   for (int id = 0; id < FPM_NMETRICS; id++) {
     const fpm_metric *a = &r->m[id], *b = &ref->m[id];
-    if (!trajectory_metric(id) || !a->defined || !b->defined) continue;
+    if (!a->defined || !b->defined) continue;
     double d = fabs(a->value - b->value) / fmax(fabs(b->value), 1e-300);
     if (d > *em) *em = d, *worst_m = fpm_metric_name((fpm_metric_id)id);
     if (!a->differentiable || !b->differentiable) continue;

@@ -237,12 +237,12 @@ int fpm_embedded_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *
   (void)tmp2;
   (void)tmp3;
   if (fpm_embedded_at(ctx, t, yv, &e) != FPM_OK) return fpm_rhs_fail(ctx, t, &e);
-  double unit[FPM_NY_MAX][FPM_NY_MAX] = {{0}};
+  /* Unit vector j is unit + FPM_NY_MAX − j: zeros around a single 1. */
+  static const double unit[2 * FPM_NY_MAX] = {[FPM_NY_MAX] = 1.0};
   const double *dirs[FPM_NY_MAX];
   double *cols[FPM_NY_MAX];
   for (int j = 0; j < ctx->ny; j++) {
-    unit[j][j] = 1.0;
-    dirs[j] = unit[j];
+    dirs[j] = unit + FPM_NY_MAX - j;
     cols[j] = SUNDenseMatrix_Column(J, j);
   }
   tangents(ctx->m, ctx->work, ctx->ny, dirs, NULL, cols);
