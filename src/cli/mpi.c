@@ -18,8 +18,8 @@
  * (mpirun or its daemon) over a loopback TCP socket without TCP_NODELAY,
  * so a small message queued behind an unacknowledged one waits for the
  * server's delayed ACK (40 ms on Linux).  After MPI_Init each rank sets
- * TCP_NODELAY on its loopback TCP sockets (flexpm sends nothing else over
- * loopback TCP): MPI_Finalize then takes 6 ms.
+ * TCP_NODELAY on its loopback TCP sockets (flexpm/sockets.h; flexpm opens
+ * no other): MPI_Finalize then takes 6 ms.
  */
 #include <math.h>
 #include <stdio.h>
@@ -32,11 +32,9 @@
 #include "flexpm/clock.h"
 #include "fpm_version.h"
 #if FPM_HAVE_MPI
-#include <dirent.h>
 #include <mpi.h>
-#include <netinet/in.h>
-#include <netinet/tcp.h>
-#include <sys/socket.h>
+
+#include "flexpm/sockets.h"
 #endif
 
 #if FPM_HAVE_MPI
@@ -74,42 +72,6 @@ static double boot_now(void)
   return NAN;
 }
 
-/* A connected TCP socket whose peer is on this host's loopback. */
-static int loopback_tcp(int fd)
-{
-  struct sockaddr_storage a;
-  socklen_t len = sizeof a;
-  int type = 0;
-  socklen_t tlen = sizeof type;
-  if (getsockopt(fd, SOL_SOCKET, SO_TYPE, &type, &tlen) != 0 || type != SOCK_STREAM) return 0;
-  if (getpeername(fd, (struct sockaddr *)&a, &len) != 0) return 0;
-  if (a.ss_family == AF_INET)
-    return (ntohl(((struct sockaddr_in *)&a)->sin_addr.s_addr) >> 24) == 127;
-  if (a.ss_family == AF_INET6) {
-    const struct in6_addr *x = &((struct sockaddr_in6 *)&a)->sin6_addr;
-    return IN6_IS_ADDR_LOOPBACK(x) ||
-      (IN6_IS_ADDR_V4MAPPED(x) && x->s6_addr[12] == 127);
-  }
-  return 0;
-}
-
-/* TCP_NODELAY on every loopback TCP socket of this process: the PMIx
- * client's, opened by MPI_Init (see the header); the number set. */
-static int loopback_nodelay(void)
-{
-  DIR *d = opendir("/proc/self/fd");
-  struct dirent *e;
-  int n = 0, one = 1;
-  while (d && (e = readdir(d)) != NULL) {
-    char *end;
-    long fd = strtol(e->d_name, &end, 10);
-    if (*end || end == e->d_name || fd == dirfd(d) || !loopback_tcp((int)fd)) continue;
-    n += setsockopt((int)fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one) == 0;
-  }
-  if (d) closedir(d);
-  return n;
-}
-
 /* From the launcher's start (the parent: mpirun, or its daemon on other
  * nodes) to now; this process's own age alone when the parent is older
  * than a launch takes (a resident daemon) or /proc is not there. */
@@ -134,7 +96,7 @@ void fpm_cli_mpi_start(fpm_cli_mpi *w)
   double t0 = fpm_clock_monotonic();
   MPI_Init_thread(NULL, NULL, MPI_THREAD_MULTIPLE, &provided);
   w->init_s = fpm_clock_monotonic() - t0;
-  loopback_nodelay();
+  fpm_loopback_nodelay();
   MPI_Comm_rank(MPI_COMM_WORLD, &w->rank);
   MPI_Comm_size(MPI_COMM_WORLD, &w->ranks);
   double s = since_launch();
