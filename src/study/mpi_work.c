@@ -7,6 +7,8 @@
 #include <stdlib.h>
 #include <time.h>
 
+#include "flexpm/clock.h"
+
 int fpm_mpi_poll(int source, int tag, MPI_Status *st)
 {
   int flag = 0;
@@ -14,12 +16,14 @@ int fpm_mpi_poll(int source, int tag, MPI_Status *st)
   return flag;
 }
 
-void fpm_mpi_nap(long *ns)
+double fpm_mpi_nap(long *ns)
 {
   if (*ns < 50000) *ns = 50000;
   struct timespec t = {0, *ns};
+  double t0 = fpm_clock_monotonic();
   nanosleep(&t, NULL);
   if (*ns < 1000000) *ns *= 2;
+  return fpm_clock_monotonic() - t0;
 }
 
 void fpm_mpi_wait(int source, int tag, MPI_Status *st)

@@ -48,6 +48,7 @@ typedef struct {
   int rec_failed;
   double ctol;
   double forwarded_s; /* the time of the evaluations other ranks made */
+  double waited_s;    /* rank 0: idle, waiting for the other ranks */
   int have_base;      /* the baseline evaluated for the results (write_results) */
   double f0, *c0;
   cJSON *m0, *cases0;
@@ -456,17 +457,22 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
 
 /* ---- the run ------------------------------------------------------------ */
 
-/* The parallel efficiency: the time on one rank estimated as the run's
- * wall time with rank 0's own evaluations replaced by every rank's
- * (sweeps use the same rule, sweep_point.h), over ranks × wall time; 1
- * for a serial run.  Unknown (NaN, not recorded) when the cases of a
+/* The time on one rank, estimated as the run's wall time without rank 0's
+ * waits for the others and with every rank's evaluations added to its own
+ * (sweeps use the same rule, sweep_point.h); the parallel efficiency is
+ * that over ranks × wall time, 1 for a serial run.  Unknown (NaN, not recorded) when the cases of a
  * robust study are shared over the ranks: their times stay on the ranks
  * (cases_mpi.c). */
+static double serial_estimate(const runner *R, double wall_s)
+{
+  return wall_s - R->waited_s + R->forwarded_s;
+}
+
 static double efficiency(const runner *R, double wall_s)
 {
   int ranks = R->o->ranks > 1 ? R->o->ranks : 1;
   if (!(wall_s > 0) || R->cases_mpi) return NAN;
-  return (wall_s + R->forwarded_s) / (ranks * wall_s);
+  return serial_estimate(R, wall_s) / (ranks * wall_s);
 }
 
 static void set_num(fpm_recorder *rec, const char *key, double v, fpm_error *err)
@@ -480,8 +486,10 @@ static void record_times(const runner *R, const fpm_study_outcome *out, fpm_erro
 {
   set_num(R->rec, "ranks", R->o->ranks > 1 ? R->o->ranks : 1, err);
   set_num(R->rec, "wall_s", out->wall_s, err);
-  if (isfinite(out->efficiency))
-    set_num(R->rec, "serial_estimate_s", out->wall_s + R->forwarded_s, err);
+  if (isfinite(out->efficiency)) {
+    set_num(R->rec, "serial_estimate_s", serial_estimate(R, out->wall_s), err);
+    set_num(R->rec, "rank0_wait_s", R->waited_s, err);
+  }
   set_num(R->rec, "parallel_efficiency", out->efficiency, err);
   if (R->o->startup_s > 0) set_num(R->rec, "mpi_startup_s", R->o->startup_s, err);
 }
@@ -540,6 +548,7 @@ static fpm_status optimize(runner *R, const fpm_opt_problem *p, const fpm_opt_se
   if (!R->mpi) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   fpm_opt_scheduler sch = fpm_study_mpi_scheduler(R->mpi);
   fpm_status st = fpm_optimize_scheduled(p, s, &sch, res, err);
+  R->waited_s += fpm_study_mpi_waited(R->mpi);
   fpm_study_mpi_free(R->mpi);
   R->mpi = NULL;
   return st;

@@ -23,6 +23,7 @@ struct fpm_study_mpi {
   int rank, nranks, n, m, nstarts;
   int next;       /* rank 0: the next start to hand out (under d's lock) */
   int done_ranks; /* rank 0: ranks whose starts are all in */
+  double waited_s; /* rank 0: asleep, waiting for the others' last starts */
   void (*record)(const fpm_case *c, void *ud);
   void (*idle)(void *ud); /* rank 0: work for the wait in combine, or NULL */
   void *ud;
@@ -205,7 +206,12 @@ static void combine(fpm_opt_start *all, int nstarts, void *ud)
     else if (receive_cases(M))
       ns = 0;
     else
-      fpm_mpi_nap(&ns);
+      M->waited_s += fpm_mpi_nap(&ns);
+}
+
+double fpm_study_mpi_waited(const fpm_study_mpi *M)
+{
+  return M->waited_s;
 }
 
 fpm_status fpm_study_mpi_agree(fpm_status s)

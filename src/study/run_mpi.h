@@ -29,6 +29,9 @@ void fpm_study_mpi_service(fpm_study_mpi *M);
 void fpm_study_mpi_forward(fpm_study_mpi *M, const fpm_case *c);
 
 fpm_opt_scheduler fpm_study_mpi_scheduler(fpm_study_mpi *M);
+/* rank 0: the seconds it slept waiting for the other ranks' last starts,
+ * after its own and the baseline: idle, not work a serial run does. */
+double fpm_study_mpi_waited(const fpm_study_mpi *M);
 
 /* Every rank's status before the starts are shared (the largest), so
  * that no rank waits for one that could not start. */

@@ -128,7 +128,7 @@ static void run_master(master *M)
     if (service_some(M))
       ns = 0;
     else
-      fpm_mpi_nap(&ns);
+      x->idle_s += fpm_mpi_nap(&ns);
   fpm_mpi_dispatch_finish(M->d);
   M->d = NULL;
 }

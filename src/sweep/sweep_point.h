@@ -149,6 +149,7 @@ typedef struct {
   double t0;
   double own_s;  /* the points' own times: evaluated here */
   double all_s;  /*   … and on every rank */
+  double idle_s; /* rank 0: asleep, waiting for the other ranks' last rows */
   fpm_status st; /* the first recording failure */
   fpm_error *err;
 } fpm_sweep_ctx;
@@ -166,11 +167,13 @@ void fpm_sweep_take_row(fpm_sweep_ctx *x, const fpm_sweep_row *row, int own);
  * sweep.csv and sweep.json from the rows that are done, in point order. */
 fpm_status fpm_sweep_finish(fpm_sweep_ctx *x);
 
-/* The parallel efficiency of a run on `ranks` ranks that took wall_s:
- * the time on one rank estimated as wall_s with the points' time on this
- * rank (own_s) replaced by their time on all ranks (all_s), over
- * ranks × wall_s.  A serial run gives exactly 1. */
-double fpm_sweep_efficiency(double wall_s, double own_s, double all_s, int ranks);
+/* The time on one rank of a run that took wall_s, estimated as wall_s
+ * without rank 0's waits for the others (idle_s) and with the points'
+ * time on this rank (own_s) replaced by their time on all ranks (all_s). */
+double fpm_sweep_serial_estimate(double wall_s, double idle_s, double own_s, double all_s);
+/* The parallel efficiency: that estimate over ranks × wall_s.  A serial
+ * run gives exactly 1. */
+double fpm_sweep_efficiency(double wall_s, double idle_s, double own_s, double all_s, int ranks);
 
 #if FPM_HAVE_MPI
 /* The parallel run (sweep_mpi.c): MPI_COMM_WORLD shares the units; rank 0

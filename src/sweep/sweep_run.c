@@ -429,10 +429,15 @@ static fpm_status record_meta(const fpm_sweep_ctx *x, fpm_error *err)
 
 /* ---- the run ------------------------------------------------------------------------ */
 
-double fpm_sweep_efficiency(double wall_s, double own_s, double all_s, int ranks)
+double fpm_sweep_serial_estimate(double wall_s, double idle_s, double own_s, double all_s)
+{
+  return wall_s - idle_s - own_s + all_s;
+}
+
+double fpm_sweep_efficiency(double wall_s, double idle_s, double own_s, double all_s, int ranks)
 {
   if (!(wall_s > 0) || ranks < 1) return NAN;
-  return (wall_s - own_s + all_s) / (ranks * wall_s);
+  return fpm_sweep_serial_estimate(wall_s, idle_s, own_s, all_s) / (ranks * wall_s);
 }
 
 /* The work so far projected to the whole sweep, against what more ranks
@@ -579,14 +584,15 @@ fpm_status fpm_sweep_finish(fpm_sweep_ctx *x)
   if (o->progress && o->progress_tty) fputc('\n', o->progress);
   out->interrupted = out->points < x->sw->npoints;
   out->wall_s = fpm_clock_monotonic() - x->t0;
-  out->serial_s = out->wall_s - x->own_s + x->all_s;
-  out->efficiency = fpm_sweep_efficiency(out->wall_s, x->own_s, x->all_s, o->ranks);
+  out->serial_s = fpm_sweep_serial_estimate(out->wall_s, x->idle_s, x->own_s, x->all_s);
+  out->efficiency = fpm_sweep_efficiency(out->wall_s, x->idle_s, x->own_s, x->all_s, o->ranks);
   small_note(x, note, sizeof note);
   out->too_small = note[0] != 0;
   fpm_clock_utc(time(NULL), FPM_CLOCK_ISO, when, sizeof when);
   fpm_recorder_set_meta(x->rec, out->interrupted ? "interrupt_time" : "end_time", when, &e2);
   set_meta_num(x->rec, "wall_s", out->wall_s, &e2);
   set_meta_num(x->rec, "serial_estimate_s", out->serial_s, &e2);
+  set_meta_num(x->rec, "rank0_wait_s", x->idle_s, &e2);
   if (isfinite(out->efficiency)) set_meta_num(x->rec, "parallel_efficiency", out->efficiency, &e2);
   return write_outputs(x, out, x->err);
 }

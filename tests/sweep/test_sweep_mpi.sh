@@ -47,6 +47,9 @@ meta() { python3 -c 'import sqlite3,sys; r=sqlite3.connect(sys.argv[1]).execute(
   awk -v e="$(meta "$TMP/chain.mpi" parallel_efficiency)" 'BEGIN { exit !(e > 0 && e <= 1.5) }' &&
   echo "ok: sweep.db meta: segments 2, ranks 2, efficiency $(meta "$TMP/chain.mpi" parallel_efficiency)" ||
   { echo "not ok: sweep.db meta"; fail=1; }
+estimate_bounds "$TMP/chain.mpi/sweep.db" "$TMP/chain.serial/sweep.db" &&
+  echo "ok: serial_estimate_s within its bounds, rank0_wait_s in [0, wall_s] (0 serially)" ||
+  { echo "not ok: serial_estimate_s or rank0_wait_s out of bounds"; fail=1; }
 # A re-optimized point's study results come from the rank that computed it
 # and are there for every point.
 n=$(ls "$TMP/chain.mpi/points" | wc -l)

@@ -26,8 +26,10 @@
 int fpm_mpi_poll(int source, int tag, MPI_Status *st);
 /* Wait until one is, sleeping between polls (50 µs growing to 1 ms). */
 void fpm_mpi_wait(int source, int tag, MPI_Status *st);
-/* Sleep between polls: *ns (0 at first: 50 µs), doubled up to 1 ms. */
-void fpm_mpi_nap(long *ns);
+/* Sleep between polls: *ns (0 at first: 50 µs), doubled up to 1 ms; the
+ * seconds it slept, measured (rank 0's waits for the others are taken out
+ * of the one-rank estimate of the parallel efficiency). */
+double fpm_mpi_nap(long *ns);
 /* A rank other than 0: ask rank 0 for work (an int with tag `request`)
  * and wait for its answer (an int with tag `reply`, fpm_mpi_dispatch). */
 int fpm_mpi_ask(int request, int reply);
