@@ -12,9 +12,8 @@
 int fpm_is_loopback_tcp(int fd)
 {
   struct sockaddr_storage a;
-  socklen_t len = sizeof a, tlen;
   int type = 0;
-  tlen = sizeof type;
+  socklen_t len = sizeof a, tlen = sizeof type;
   if (getsockopt(fd, SOL_SOCKET, SO_TYPE, &type, &tlen) != 0 || type != SOCK_STREAM) return 0;
   if (getpeername(fd, (struct sockaddr *)&a, &len) != 0) return 0;
   if (a.ss_family == AF_INET)

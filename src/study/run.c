@@ -460,9 +460,9 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
 /* The time on one rank, estimated as the run's wall time without rank 0's
  * waits for the others and with every rank's evaluations added to its own
  * (sweeps use the same rule, sweep_point.h); the parallel efficiency is
- * that over ranks × wall time, 1 for a serial run.  Unknown (NaN, not recorded) when the cases of a
- * robust study are shared over the ranks: their times stay on the ranks
- * (cases_mpi.c). */
+ * that over ranks × wall time, 1 for a serial run.  Unknown (NaN, not
+ * recorded) when the cases of a robust study are shared over the ranks:
+ * their times stay on the ranks (cases_mpi.c). */
 static double serial_estimate(const runner *R, double wall_s)
 {
   return wall_s - R->waited_s + R->forwarded_s;

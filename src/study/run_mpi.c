@@ -21,8 +21,8 @@ enum { TAG_REQUEST = 11, TAG_START = 12, TAG_CASE = 13, TAG_DONE = 14 };
 
 struct fpm_study_mpi {
   int rank, nranks, n, m, nstarts;
-  int next;       /* rank 0: the next start to hand out (under d's lock) */
-  int done_ranks; /* rank 0: ranks whose starts are all in */
+  int next;        /* rank 0: the next start to hand out (under d's lock) */
+  int done_ranks;  /* rank 0: ranks whose starts are all in */
   double waited_s; /* rank 0: asleep, waiting for the others' last starts */
   void (*record)(const fpm_case *c, void *ud);
   void (*idle)(void *ud); /* rank 0: work for the wait in combine, or NULL */
