@@ -167,13 +167,12 @@ void fpm_sweep_take_row(fpm_sweep_ctx *x, const fpm_sweep_row *row, int own);
  * sweep.csv and sweep.json from the rows that are done, in point order. */
 fpm_status fpm_sweep_finish(fpm_sweep_ctx *x);
 
-/* The time on one rank of a run that took wall_s, estimated as wall_s
- * without rank 0's waits for the others (idle_s) and with the points'
- * time on this rank (own_s) replaced by their time on all ranks (all_s). */
-double fpm_sweep_serial_estimate(double wall_s, double idle_s, double own_s, double all_s);
-/* The parallel efficiency: that estimate over ranks × wall_s.  A serial
- * run gives exactly 1. */
-double fpm_sweep_efficiency(double wall_s, double idle_s, double own_s, double all_s, int ranks);
+/* The parallel efficiency of a run on `ranks` ranks that took wall_s and
+ * would take serial_s on one (fpm_sweep_finish: wall_s without rank 0's
+ * waits for the others, with the points' time on this rank replaced by
+ * their time on all ranks): serial_s over ranks × wall_s.  A serial run
+ * gives 1. */
+double fpm_sweep_efficiency(double serial_s, double wall_s, int ranks);
 
 #if FPM_HAVE_MPI
 /* The parallel run (sweep_mpi.c): MPI_COMM_WORLD shares the units; rank 0

@@ -429,15 +429,10 @@ static fpm_status record_meta(const fpm_sweep_ctx *x, fpm_error *err)
 
 /* ---- the run ------------------------------------------------------------------------ */
 
-double fpm_sweep_serial_estimate(double wall_s, double idle_s, double own_s, double all_s)
-{
-  return wall_s - idle_s - own_s + all_s;
-}
-
-double fpm_sweep_efficiency(double wall_s, double idle_s, double own_s, double all_s, int ranks)
+double fpm_sweep_efficiency(double serial_s, double wall_s, int ranks)
 {
   if (!(wall_s > 0) || ranks < 1) return NAN;
-  return fpm_sweep_serial_estimate(wall_s, idle_s, own_s, all_s) / (ranks * wall_s);
+  return serial_s / (ranks * wall_s);
 }
 
 /* The work so far projected to the whole sweep, against what more ranks
@@ -584,8 +579,8 @@ fpm_status fpm_sweep_finish(fpm_sweep_ctx *x)
   if (o->progress && o->progress_tty) fputc('\n', o->progress);
   out->interrupted = out->points < x->sw->npoints;
   out->wall_s = fpm_clock_monotonic() - x->t0;
-  out->serial_s = fpm_sweep_serial_estimate(out->wall_s, x->idle_s, x->own_s, x->all_s);
-  out->efficiency = fpm_sweep_efficiency(out->wall_s, x->idle_s, x->own_s, x->all_s, o->ranks);
+  out->serial_s = out->wall_s - x->idle_s - x->own_s + x->all_s;
+  out->efficiency = fpm_sweep_efficiency(out->serial_s, out->wall_s, o->ranks);
   small_note(x, note, sizeof note);
   out->too_small = note[0] != 0;
   fpm_clock_utc(time(NULL), FPM_CLOCK_ISO, when, sizeof when);

@@ -71,7 +71,7 @@ if [ ! -f "$B/build.ninja" ]; then
     >"$B/fuzz-setup.log" 2>&1 || { cat "$B/fuzz-setup.log" >&2; exit 2; }
 fi
 log "building the libraries"
-ninja -C "$B" -j2 flexpm flexpm-full >/dev/null   # flexpm-full needs every layer's library
+ninja -C "$B" -j2 flexpm-full >/dev/null   # flexpm-full needs every layer's library
 # Each layer's interface is include/<layer>/flexpm/*.h.
 INCS=()
 for d in "$SRC"/include/*/; do INCS+=("-I${d%/}"); done
