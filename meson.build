@@ -17,7 +17,12 @@ foreach n : ['sundials_cvodes', 'sundials_nvecserial', 'sundials_sunmatrixdense'
 endforeach
 yaml_dep = dependency('yaml-0.1')
 cjson_dep = dependency('libcjson')
+# LAPACK is loaded when first needed (src/base/lapack.c): flexpm compiles
+# against LAPACKE's header and does not link it; the tests that call
+# LAPACK themselves link lapack_dep.
 lapack_dep = [dependency('lapacke'), dependency('lapack')]
+lapacke_headers = dependency('lapacke').partial_dependency(compile_args: true, includes: true)
+dl_dep = dependency('dl')
 nlopt_dep = dependency('nlopt')
 ipopt_dep = dependency('ipopt')
 sqlite_dep = dependency('sqlite3')

@@ -16,7 +16,7 @@
  * limit b_j that enters c_j as ∂c_j/∂b_j has the price (the change of the
  * optimal objective per unit of b_j)
  * λ_j ∂c_j/∂b_j. */
-#include <lapacke.h>
+#include "flexpm/lapack.h"
 #include <math.h>
 #include <string.h>
 
@@ -76,7 +76,8 @@ static int solve_passive(const active_set *A, const int *P, int np, const double
   memcpy(b, rhs, (size_t)n * sizeof *b);
   for (int i = n; i < ldb; i++)
     b[i] = 0.0;
-  if (LAPACKE_dgelsd(LAPACK_COL_MAJOR, n, np, 1, B, n, b, ldb, sv, 1e-12, &rank) != 0) return -1;
+  if (fpm_lapack()->dgelsd(LAPACK_COL_MAJOR, n, np, 1, B, n, b, ldb, sv, 1e-12, &rank) != 0)
+    return -1;
   memcpy(y, b, (size_t)np * sizeof *y);
   return 0;
 }
@@ -209,8 +210,8 @@ int fpm_opt_kkt_step(const fpm_opt_problem *p, const fpm_opt_kkt *k, const doubl
   if (rows == 0) return 0;
   for (lapack_int r = rows; r < n; r++)
     b[r] = 0.0;
-  if (LAPACKE_dgelsd(LAPACK_COL_MAJOR, rows, n, 1, J, MAXC, b, rows > n ? rows : n, sv, 1e-12,
-                     &rank) != 0)
+  if (fpm_lapack()->dgelsd(LAPACK_COL_MAJOR, rows, n, 1, J, MAXC, b, rows > n ? rows : n, sv, 1e-12,
+                           &rank) != 0)
     return 0;
   for (int i = 0; i < n; i++)
     dx[i] = b[i] * p->x_scale[i];

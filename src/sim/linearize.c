@@ -16,7 +16,7 @@
  * from LAPACK (dsygv for the undamped locked case, dgeev otherwise).
  * Locking the sliders adds the constraints δρ = 0.
  */
-#include <lapacke.h>
+#include "flexpm/lapack.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -30,7 +30,7 @@ fpm_status fpm_lin_null_space(int rows, int n, const double *A, fpm_linsys *ls, 
     superb[FPM_NQ_MAX];
   memcpy(a, A, sizeof(double) * rows * n);
   lapack_int info =
-    LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'N', 'A', rows, n, a, n, s, u, 1, vt, n, superb);
+    fpm_lapack()->dgesvd(LAPACK_ROW_MAJOR, 'N', 'A', rows, n, a, n, s, u, 1, vt, n, superb);
   if (info != 0)
     return fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "LAPACK dgesvd failed (info %d)", (int)info);
   int rank = 0;
@@ -268,7 +268,7 @@ static fpm_status undamped_modes(const fpm_linsys *ls, fpm_modes *md, fpm_error 
   memset(md, 0, sizeof *md);
   md->stable = 1;
   if (k == 0) return FPM_OK;
-  lapack_int info = LAPACKE_dsygv(LAPACK_ROW_MAJOR, 1, 'N', 'U', k, Kr, k, Mr, k, w);
+  lapack_int info = fpm_lapack()->dsygv(LAPACK_ROW_MAJOR, 1, 'N', 'U', k, Kr, k, Mr, k, w);
   if (info != 0)
     return fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "LAPACK dsygv failed (info %d)", (int)info);
   for (int i = 0; i < k; i++) {
@@ -308,11 +308,11 @@ static fpm_status damped_modes(const fpm_linsys *ls, fpm_modes *md, fpm_error *e
     for (int c = 0; c < nxs; c++)
       B[i * nb + 2 * k + c] = Er[i * nxs + c];
   }
-  lapack_int info = LAPACKE_dgesv(LAPACK_ROW_MAJOR, k, nb, Mr, k, ipiv, B, nb);
+  lapack_int info = fpm_lapack()->dgesv(LAPACK_ROW_MAJOR, k, nb, Mr, k, ipiv, B, nb);
   if (info != 0)
     return fpm_error_set(err, FPM_ERR_SINGULAR, -1, 0, "reduced mass matrix is singular");
   fpm_lin_state_matrix(ls, B, nb, B + k, nb, B + 2 * k, nb, A);
-  info = LAPACKE_dgeev(LAPACK_ROW_MAJOR, 'N', 'N', k2, A, k2, wr, wi, vdum, 1, vdum, 1);
+  info = fpm_lapack()->dgeev(LAPACK_ROW_MAJOR, 'N', 'N', k2, A, k2, wr, wi, vdum, 1, vdum, 1);
   if (info != 0)
     return fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "LAPACK dgeev failed (info %d)", (int)info);
   double scale = 0.0;

@@ -15,7 +15,7 @@
  * located by bisection between the grid points that bracket them.
  */
 #include <complex.h>
-#include <lapacke.h>
+#include "flexpm/lapack.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -78,7 +78,7 @@ static fpm_status loop_system(const fpm_model *m, int i, loop_sys *sys, fpm_erro
         B[a * nb + 2 * k + c] = Er[a * nxs + c];
       B[a * nb + nb - 1] = ls->N[FPM_Q_RHO(i) * k + a];
     }
-    if (LAPACKE_dgesv(LAPACK_ROW_MAJOR, k, nb, Mr, k, ipiv, B, nb) != 0)
+    if (fpm_lapack()->dgesv(LAPACK_ROW_MAJOR, k, nb, Mr, k, ipiv, B, nb) != 0)
       st = fpm_error_set(err, FPM_ERR_SINGULAR, -1, 0, "reduced mass matrix is singular");
     if (st == FPM_OK) {
       fpm_lin_state_matrix(ls, B, nb, B + k, nb, B + 2 * k, nb, sys->A);
@@ -111,7 +111,7 @@ static fpm_status loop_gain(const loop_sys *s, double w, double complex *out, fp
       M[a * n + b] = -s->A[a * n + b] + (a == b ? I * w : 0.0);
     x[a] = s->b[a];
   }
-  lapack_int info = LAPACKE_zgesv(LAPACK_ROW_MAJOR, n, 1, M, n, ipiv, x, 1);
+  lapack_int info = fpm_lapack()->zgesv(LAPACK_ROW_MAJOR, n, 1, M, n, ipiv, x, 1);
   free(M);
   if (info != 0)
     return fpm_error_set(err, FPM_ERR_SINGULAR, -1, 0, "the open loop has a pole at %.6g Hz",

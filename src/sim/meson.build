@@ -6,6 +6,6 @@ sim_lib = static_library('fpm_sim',
         'driver.c', 'newton.c', 'vector.c', 'sampled.c', 'sensitivity.c', 'linearize.c', 'stability.c', 'loop.c',
         'gradcheck.c'),
   include_directories: sim_inc,
-  dependencies: [metrics_dep, sundials_deps, lapack_dep])
+  dependencies: [metrics_dep, sundials_deps])
 sim_dep = declare_dependency(link_with: sim_lib, include_directories: sim_inc,
-  dependencies: [metrics_dep, sundials_deps, lapack_dep])
+  dependencies: [metrics_dep, sundials_deps])

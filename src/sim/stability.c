@@ -10,7 +10,7 @@
  * parameters, so dM, dC, dK reduce with the same basis.  ζ = −Re λ/|λ|.
  */
 #include <complex.h>
-#include <lapacke.h>
+#include "flexpm/lapack.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -60,7 +60,7 @@ static int solve_mass_n(int k, const double *Mr, const double *B, int cols, doub
   if (cols == 0) return 0;
   memcpy(LU, Mr, sizeof(double) * k * k);
   memcpy(X, B, sizeof(double) * k * cols);
-  return LAPACKE_dgesv(LAPACK_ROW_MAJOR, k, cols, LU, k, ipiv, X, cols) == 0 ? 0 : -1;
+  return fpm_lapack()->dgesv(LAPACK_ROW_MAJOR, k, cols, LU, k, ipiv, X, cols) == 0 ? 0 : -1;
 }
 
 /* X = Mr⁻¹ B for k × k matrices. */
@@ -146,7 +146,8 @@ static fpm_status closed_loop(const fpm_model *m, fpm_linsys *ls, double *q, eig
   fpm_lin_state_matrix(ls, MK, k, MC, k, w->ME, nxs, w->A);
   double Ac[DMAX * DMAX];
   memcpy(Ac, w->A, sizeof(double) * k2 * k2);
-  if (LAPACKE_dgeev(LAPACK_ROW_MAJOR, 'V', 'V', k2, Ac, k2, w->wr, w->wi, w->VL, k2, w->VR, k2))
+  if (fpm_lapack()->dgeev(LAPACK_ROW_MAJOR, 'V', 'V', k2, Ac, k2, w->wr, w->wi, w->VL, k2, w->VR,
+                          k2))
     return fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "LAPACK dgeev failed");
   return FPM_OK;
 }

@@ -3,7 +3,7 @@
 cmocka_dep = dependency('cmocka')
 foreach t : ['energy', 'formulations', 'modes', 'limits', 'servo']
   test('physics_' + t,
-    executable('test_' + t, 'test_' + t + '.c', dependencies: [flexpm_dep, cmocka_dep],
+    executable('test_' + t, 'test_' + t + '.c', dependencies: [flexpm_dep, cmocka_dep, lapack_dep], # LAPACK: test_modes' references
       include_directories: include_directories('../../src/sim')),
     suite: 'physics', timeout: 300)
 endforeach
