@@ -36,7 +36,8 @@ char *fpm_num_text(double x, char *buf, size_t size)
  * those of %.15g.  The scaled value is within a few units of 2^-64 relative
  * (1e-4 absolute) of the exact one, so the rounding is certain unless the
  * fraction is within 1e-3 of one half; there, and outside [1e-290, 1e290]
- * (zeros, subnormals, the extremes, inf and nan), printf decides.
+ * (subnormals, the extremes, inf and nan), printf decides; zeros are
+ * "0" and "-0", as printf prints them.
  * tests/base/test_numbers.c compares the two over millions of values. */
 
 /* The n digits d with exponent exp, as %.{n}g prints them. */
@@ -97,6 +98,10 @@ static long double pow10l_of(int k)
 char *fpm_num_g15(double x, char *buf)
 {
   double a = fabs(x);
+  if (a == 0.0) { /* a trajectory's idle columns: a tenth of its numbers */
+    strcpy(buf, signbit(x) ? "-0" : "0");
+    return buf;
+  }
   /* the bound above needs a 64-bit significand (x86's long double; 113 bits
    * elsewhere); where long double is double, printf always decides */
   if (LDBL_MANT_DIG < 64 || !(a >= 1e-290 && a <= 1e290)) goto exact;

@@ -1,23 +1,24 @@
 /* atomic.c — result files that appear whole or not at all (results.h),
  * and the output directory: mkdir -p with its limits checked first.
  *
- * The caller writes into memory (a stream on a buffer grown with realloc,
- * which moves a large block by remapping its pages: open_memstream copies
- * and clears its buffer at every doubling, and for the 700 kB of a
- * trajectory that was a tenth of a whole `flexpm simulate`); nothing touches the
- * disk until the commit, which for a group of files
- *   1. writes each file's bytes to a temporary file beside its target
- *      (TARGET.tmp.XXXXXX) with write(2), fsyncs and closes it — a full
- *      disk or a file-size limit then surfaces with its own errno (ENOSPC,
- *      EFBIG, EDQUOT), which stdio's error flag would have turned into a
- *      bare "I/O error";
+ * Opening a result file makes a temporary file beside its target
+ * (TARGET.tmp.XXXXXX, mode 0644), and the caller's stream writes into it
+ * through a 64 kB buffer; the first failing write(2) is kept with its errno,
+ * so that a full disk or a file-size limit surfaces as itself (ENOSPC,
+ * EFBIG, EDQUOT) and not as stdio's bare error flag.  (The bytes used to
+ * go to memory first and to the disk at the commit; on this machine, a
+ * virtual one, touching fresh memory costs some 9 us a page, and the 1 MB
+ * buffer of a trajectory was 1.5 ms of a 30 ms `flexpm simulate`.)  The
+ * commit, for a group of files,
+ *   1. flushes, fsyncs and closes each temporary file;
  *   2. with SIGINT and SIGTERM held back, moves every existing target
  *      aside (TARGET.old.XXXXXX), renames every temporary into place, and
  *      removes the old files; if any step fails, the new files are removed
  *      and the old ones put back, so the group ends wholly old or wholly
  *      new.
- * Temporaries being written are listed in a small table that a signal
- * handler can empty (fpm_atomic_unlink_pending): the one piece of
+ * An abort removes the temporary file; the target is never touched until
+ * the commit.  Temporaries being written are listed in a small table that a
+ * signal handler can empty (fpm_atomic_unlink_pending): the one piece of
  * process-wide state here, because a handler has nowhere else to look.
  * A run killed outright (SIGKILL, power loss) can leave *.tmp.* and
  * *.old.* files; fpm_results_clean_stale (claim.c) removes them when the
@@ -35,9 +36,9 @@
 #include "flexpm/results.h"
 
 struct fpm_atomic_file {
-  FILE *fp;  /* memory stream the caller writes */
-  char *buf; /* its buffer */
-  size_t len, cap;
+  FILE *fp;  /* the caller's stream, onto fd */
+  int fd;    /* the temporary file, or -1 */
+  int error; /* errno of the first failed write, or 0 */
   char *path;
   char *tmp;  /* the temporary file, once made */
   char *old;  /* where the previous target went, while it is aside */
@@ -74,70 +75,6 @@ void fpm_atomic_unlink_pending(void)
 
 /* ---- one file, one group ------------------------------------------------------- */
 
-/* The memory stream's write: append, doubling the buffer as it fills; 0
- * (an error, for stdio) when memory runs out. */
-static ssize_t memory_write(void *cookie, const char *b, size_t n)
-{
-  fpm_atomic_file *af = cookie;
-  if (n > af->cap - af->len) {
-    size_t cap = af->cap ? af->cap : 65536;
-    while (cap - af->len < n)
-      cap *= 2;
-    char *p = realloc(af->buf, cap);
-    if (!p) return 0;
-    af->buf = p;
-    af->cap = cap;
-  }
-  memcpy(af->buf + af->len, b, n);
-  af->len += n;
-  return (ssize_t)n;
-}
-
-static FILE *memory_stream(fpm_atomic_file *af)
-{
-  static const cookie_io_functions_t io = {.write = memory_write};
-  return fopencookie(af, "w", io);
-}
-
-fpm_status fpm_atomic_open(const char *path, fpm_atomic_file **out, FILE **fp, fpm_error *err)
-{
-  *out = NULL;
-  *fp = NULL;
-  fpm_atomic_file *af = calloc(1, sizeof *af);
-  if (af && (af->path = strdup(path)) && (af->fp = memory_stream(af))) {
-    *out = af;
-    *fp = af->fp;
-    return FPM_OK;
-  }
-  if (af) free(af->path);
-  free(af);
-  return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-}
-
-fpm_status fpm_atomic_open_in(const char *dir, const char *name, fpm_atomic_file **out, FILE **fp,
-                              fpm_error *err)
-{
-  char *path = fpm_path_printf("%s/%s", dir, name);
-  fpm_status st = path ? fpm_atomic_open(path, out, fp, err)
-                       : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-  free(path);
-  return st;
-}
-
-static void atomic_release(fpm_atomic_file *af)
-{
-  if (af->fp) fclose(af->fp);
-  if (af->tmp) {
-    live_drop(af->tmp);
-    unlink(af->tmp); /* a no-op once renamed into place */
-  }
-  free(af->buf);
-  free(af->path);
-  free(af->tmp);
-  free(af->old);
-  free(af);
-}
-
 /* PATH.SUFFIX.XXXXXX made (empty) with mkstemp, its name in *out; for a
  * target name too long for that (NAME_MAX), DIR/FPM_ATOMIC_LONG.SUFFIX.XXXXXX. */
 static int make_unique(const char *path, const char *suffix, char **out, int *fd)
@@ -156,28 +93,103 @@ static int make_unique(const char *path, const char *suffix, char **out, int *fd
   return e;
 }
 
-/* Step 1: the bytes of the memory stream in a temporary file beside the
- * target, synced and closed; returns 0 or the errno of the failure. */
-static int write_temporary(fpm_atomic_file *af)
+static void atomic_release(fpm_atomic_file *af)
 {
-  int e = fclose(af->fp) != 0 ? ENOMEM : 0; /* a memory stream fails only so */
-  af->fp = NULL;
-  struct stat sb;
-  if (!e && stat(af->path, &sb) == 0 && S_ISDIR(sb.st_mode)) e = EISDIR;
-  int fd = -1;
-  if (!e) e = make_unique(af->path, "tmp", &af->tmp, &fd);
-  if (!e) live_add(af->tmp);
-  /* mkstemp creates the file 0600; results are meant to be shared. */
-  if (!e && fchmod(fd, 0644) != 0) e = errno;
-  for (size_t done = 0; !e && done < af->len;) {
-    ssize_t w = write(fd, af->buf + done, af->len - done);
+  if (af->fp) {
+    if (!af->error) af->error = ECANCELED; /* abandoned: its buffer is not written */
+    fclose(af->fp);
+  }
+  if (af->fd >= 0) close(af->fd);
+  if (af->tmp) {
+    live_drop(af->tmp);
+    unlink(af->tmp); /* a no-op once renamed into place */
+  }
+  free(af->path);
+  free(af->tmp);
+  free(af->old);
+  free(af);
+}
+
+/* The stream's write: all of it to the temporary file, or 0 (an error,
+ * for stdio) with the errno kept; after a failure, or once the file is
+ * abandoned (error set), nothing more is written. */
+static ssize_t file_write(void *cookie, const char *b, size_t n)
+{
+  fpm_atomic_file *af = cookie;
+  for (size_t done = 0; done < n;) {
+    if (af->error) return 0;
+    ssize_t w = write(af->fd, b + done, n - done);
     if (w < 0 && errno != EINTR)
-      e = errno;
+      af->error = errno;
     else if (w > 0)
       done += (size_t)w;
   }
-  if (!e && fsync(fd) != 0) e = errno;
-  if (fd >= 0 && close(fd) != 0 && !e) e = errno;
+  return (ssize_t)n;
+}
+
+#define FPM_ATOMIC_BUFFER 65536
+
+static FILE *file_stream(fpm_atomic_file *af)
+{
+  static const cookie_io_functions_t io = {.write = file_write};
+  FILE *f = fopencookie(af, "w", io);
+  if (f) setvbuf(f, NULL, _IOFBF, FPM_ATOMIC_BUFFER);
+  return f;
+}
+
+/* The temporary file beside af->path, and the stream onto it; 0 or an
+ * errno. */
+static int open_temporary(fpm_atomic_file *af)
+{
+  struct stat sb;
+  if (stat(af->path, &sb) == 0 && S_ISDIR(sb.st_mode)) return EISDIR;
+  int e = make_unique(af->path, "tmp", &af->tmp, &af->fd);
+  if (e) return e;
+  live_add(af->tmp);
+  /* mkstemp creates the file 0600; results are meant to be shared. */
+  if (fchmod(af->fd, 0644) != 0) return errno;
+  return (af->fp = file_stream(af)) ? 0 : ENOMEM;
+}
+
+fpm_status fpm_atomic_open(const char *path, fpm_atomic_file **out, FILE **fp, fpm_error *err)
+{
+  *out = NULL;
+  *fp = NULL;
+  fpm_atomic_file *af = calloc(1, sizeof *af);
+  if (!af) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  af->fd = -1;
+  int e = (af->path = strdup(path)) ? open_temporary(af) : ENOMEM;
+  if (e) {
+    atomic_release(af);
+    return e == ENOMEM
+      ? fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory")
+      : fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot write '%s': %s", path, strerror(e));
+  }
+  *out = af;
+  *fp = af->fp;
+  return FPM_OK;
+}
+
+fpm_status fpm_atomic_open_in(const char *dir, const char *name, fpm_atomic_file **out, FILE **fp,
+                              fpm_error *err)
+{
+  char *path = fpm_path_printf("%s/%s", dir, name);
+  fpm_status st = path ? fpm_atomic_open(path, out, fp, err)
+                       : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  free(path);
+  return st;
+}
+
+/* Step 1: the temporary file flushed, synced and closed; returns 0 or the
+ * errno of the first failure. */
+static int finish_temporary(fpm_atomic_file *af)
+{
+  int flushed = fclose(af->fp) == 0;
+  af->fp = NULL;
+  int e = af->error ? af->error : flushed ? 0 : EIO;
+  if (!e && fsync(af->fd) != 0) e = errno;
+  if (close(af->fd) != 0 && !e) e = errno;
+  af->fd = -1;
   return e;
 }
 
@@ -222,7 +234,7 @@ fpm_status fpm_atomic_commit_all(fpm_atomic_file **af, int n, fpm_error *err)
 {
   int e = 0, bad = 0;
   for (int k = 0; k < n && !e; k++)
-    if ((e = write_temporary(af[k]))) bad = k;
+    if ((e = finish_temporary(af[k]))) bad = k;
   if (!e) {
     sigset_t hold, was;
     sigemptyset(&hold);
