@@ -40,6 +40,7 @@ struct fpm_atomic_file {
   int fd;    /* the temporary file, or -1 */
   int error; /* errno of the first failed write, or 0 */
   char *path;
+  char *buf;  /* the stream's buffer (glibc ignores a size without one) */
   char *tmp;  /* the temporary file, once made */
   char *old;  /* where the previous target went, while it is aside */
   int placed; /* the new file is at path */
@@ -99,6 +100,7 @@ static void atomic_release(fpm_atomic_file *af)
     if (!af->error) af->error = ECANCELED; /* abandoned: its buffer is not written */
     fclose(af->fp);
   }
+  free(af->buf);
   if (af->fd >= 0) close(af->fd);
   if (af->tmp) {
     live_drop(af->tmp);
@@ -133,7 +135,7 @@ static FILE *file_stream(fpm_atomic_file *af)
 {
   static const cookie_io_functions_t io = {.write = file_write};
   FILE *f = fopencookie(af, "w", io);
-  if (f) setvbuf(f, NULL, _IOFBF, FPM_ATOMIC_BUFFER);
+  if (f && (af->buf = malloc(FPM_ATOMIC_BUFFER))) setvbuf(f, af->buf, _IOFBF, FPM_ATOMIC_BUFFER);
   return f;
 }
 
