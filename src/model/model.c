@@ -213,7 +213,8 @@ double fpm_model_link_EI(const fpm_model *m)
 #define SINGULAR_DET 1e-6
 
 /* Eq. (7) for chain i at pose X (cos, sin of φ in cph, sph) with tip
- * deflection w: ρ, β and the trigonometry of the chain's pose. */
+ * deflection w: ρ, β (not computed where beta is NULL) and the
+ * trigonometry of the chain's pose. */
 static fpm_status chain_ik(const fpm_model *m, int i, const double X[3], double cph, double sph,
                            double w, double *rho, double *beta, fpm_chain_trig *tr, fpm_error *err)
 {
@@ -240,7 +241,7 @@ static fpm_status chain_ik(const fpm_model *m, int i, const double X[3], double 
   /* l b + w n = d − ρ a is (l, w) rotated by β: b = R(−γ) (qx, qy)/|q|,
    * tan γ = w/l. */
   double qx = dx - *rho * ca, qy = dy - *rho * sa;
-  *beta = atan2(qy, qx) - atan2(w, m->l);
+  if (beta) *beta = atan2(qy, qx) - atan2(w, m->l);
   double bx = m->l * qx + w * qy, by = m->l * qy - w * qx, nb = 1.0 / sqrt(bx * bx + by * by);
   tr->cb = bx * nb;
   tr->sb = by * nb;
@@ -272,7 +273,7 @@ void fpm_chain_platform_velocity(const fpm_model *m, int i, const double X[3], c
 
 fpm_status fpm_model_complete_state_trig(const fpm_model *m, const double *z, const double *zdot,
                                          double *q, double *qdot, fpm_chain_trig tr[3],
-                                         fpm_error *err)
+                                         fpm_angles angles, fpm_error *err)
 {
   static const double rest[3] = {0, 0, 0};
   const int r = m->r, nz = 3 + 3 * r;
@@ -292,8 +293,12 @@ fpm_status fpm_model_complete_state_trig(const fpm_model *m, const double *z, co
       w += z[3 + i * r + j];
       wd += zdot ? zdot[3 + i * r + j] : 0.0;
     }
-    fpm_status st =
-      chain_ik(m, i, z, cph, sph, w, &q[FPM_Q_RHO(i)], &q[FPM_Q_BETA(i)], &tr[i], err);
+    double *beta = &q[FPM_Q_BETA(i)];
+    if (angles == FPM_WITHOUT_ANGLES) {
+      *beta = NAN;
+      beta = NULL;
+    }
+    fpm_status st = chain_ik(m, i, z, cph, sph, w, &q[FPM_Q_RHO(i)], beta, &tr[i], err);
     if (st != FPM_OK) return st;
     if (!qdot) continue;
     /* Velocity constraint: a ρ̇ + k×(l b + w n) β̇ = v_C − ẇ n, solved with
@@ -312,7 +317,7 @@ fpm_status fpm_model_complete_state_trig(const fpm_model *m, const double *z, co
 fpm_status fpm_model_complete_state(const fpm_model *m, const double *z, const double *zdot,
                                     double *q, double *qdot, fpm_error *err)
 {
-  return fpm_model_complete_state_trig(m, z, zdot, q, qdot, NULL, err);
+  return fpm_model_complete_state_trig(m, z, zdot, q, qdot, NULL, FPM_WITH_ANGLES, err);
 }
 
 static void chain_terms_at(const fpm_model *m, int i, const double *q, const double *qd,

@@ -173,7 +173,7 @@ static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error
   const int r = m->r, n = m->n;
   double q[FPM_NQ_MAX], qd[FPM_NQ_MAX], e[3], g[6], gv[6], G[6 * FPM_NQ_MAX];
   fpm_inputs u;
-  fpm_status st = s->ops->full_state(m, y, q, qd, err);
+  fpm_status st = s->ops->full_state(m, y, q, qd, FPM_WITH_ANGLES, err); /* the output's β */
   if (st == FPM_OK) st = fpm_reference_at(m, t, &s->ctx.ref, err);
   if (st == FPM_OK)
     fpm_servo_eval_clamped(m, s->ctx.ref.rho, s->ctx.ref.rhod, q, qd, y + s->ctx.nmech, s->ctx.hold,
@@ -291,7 +291,7 @@ static int quad_rhs(sunrealtype t, N_Vector yv, N_Vector qdot, void *ud)
   fpm_inputs u;
   fpm_error err;
   const double *y = N_VGetArrayPointer(yv);
-  if (ctx->ops->full_state(m, y, q, qd, &err) != FPM_OK ||
+  if (ctx->ops->full_state(m, y, q, qd, FPM_WITHOUT_ANGLES, &err) != FPM_OK ||
       fpm_reference_at(m, t, &ctx->ref, &err) != FPM_OK)
     return fpm_rhs_fail(ctx, t, &err);
   fpm_servo_eval_clamped(m, ctx->ref.rho, ctx->ref.rhod, q, qd, y + ctx->nmech, ctx->hold,
@@ -313,7 +313,7 @@ static fpm_status inputs_at(fpm_sim *s, double t, const double *y, const fpm_cla
   const fpm_model *m = s->m;
   fpm_rhs_ctx *ctx = &s->ctx;
   double q[FPM_NQ_MAX], qd[FPM_NQ_MAX];
-  fpm_status st = ctx->ops->full_state(m, y, q, qd, err);
+  fpm_status st = ctx->ops->full_state(m, y, q, qd, FPM_WITHOUT_ANGLES, err);
   if (st == FPM_OK) st = fpm_reference_at(m, t, &ctx->ref, err);
   if (st == FPM_OK)
     fpm_servo_eval_clamped(m, ctx->ref.rho, ctx->ref.rhod, q, qd, y + ctx->nmech, ctx->hold, lock,

@@ -112,7 +112,8 @@ fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y, fp
                                fpm_error *e)
 {
   const int nz = 3 + 3 * m->r;
-  fpm_status st = fpm_model_complete_state_trig(m, y, y + nz, w->q, w->qd, w->tr, e);
+  fpm_status st =
+    fpm_model_complete_state_trig(m, y, y + nz, w->q, w->qd, w->tr, FPM_WITHOUT_ANGLES, e);
   if (st == FPM_OK)
     st = fpm_reference_copy(m, t, w->ref ? w->ref : &w->own, w->rho_d, w->rhod_d, e);
   if (st != FPM_OK) return st;
@@ -181,9 +182,9 @@ static fpm_status embedded_initial(const fpm_model *m, double *y, fpm_error *err
 }
 
 static fpm_status embedded_full_state(const fpm_model *m, const double *y, double *q, double *qd,
-                                      fpm_error *err)
+                                      fpm_angles angles, fpm_error *err)
 {
-  return fpm_model_complete_state(m, y, y + 3 + 3 * m->r, q, qd, err);
+  return fpm_model_complete_state_trig(m, y, y + 3 + 3 * m->r, q, qd, NULL, angles, err);
 }
 
 static fpm_status embedded_forces(fpm_rhs_ctx *ctx, double t, const double *y, double *lambda,

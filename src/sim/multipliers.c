@@ -263,8 +263,9 @@ static fpm_status mult_initial(const fpm_model *m, double *y, fpm_error *err)
 }
 
 static fpm_status mult_full_state(const fpm_model *m, const double *y, double *q, double *qd,
-                                  fpm_error *err)
+                                  fpm_angles angles, fpm_error *err)
 {
+  (void)angles; /* β is a state here */
   (void)err;
   memcpy(q, y, sizeof(double) * m->n);
   memcpy(qd, y + m->n, sizeof(double) * m->n);

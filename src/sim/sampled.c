@@ -95,7 +95,7 @@ static fpm_status take_sample(fpm_sampler *sp, const fpm_model *m, const fpm_for
                               double t, const double *y, fpm_error *err)
 {
   double q[FPM_NQ_MAX], qd[FPM_NQ_MAX], rd[3], rdd[3];
-  fpm_status st = ops->full_state(m, y, q, qd, err);
+  fpm_status st = ops->full_state(m, y, q, qd, FPM_WITHOUT_ANGLES, err);
   if (st == FPM_OK) st = fpm_model_desired_sliders(m, t, rd, rdd, err);
   if (st != FPM_OK) return st;
   int slot = (sp->head + sp->n) % sp->cap;

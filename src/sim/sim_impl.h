@@ -97,8 +97,10 @@ struct fpm_formulation_ops {
   int plat_offset;                   /* index of x_p in y */
   fpm_status (*initial)(const fpm_model *m, double *y, fpm_error *err);
   CVRhsFn rhs;
+  /* q, q̇ from the state y; FPM_WITHOUT_ANGLES where only a right-hand
+   * side reads them (kernel.h) */
   fpm_status (*full_state)(const fpm_model *m, const double *y, double *q, double *qd,
-                           fpm_error *err);
+                           fpm_angles angles, fpm_error *err);
   CVProjFn project; /* NULL if the formulation needs none */
   /* The analytic Jacobian ∂f/∂y from the tangents (md fixed); its first
    * nstate/2 rows are [0 I 0] exactly, as the Newton solver of newton.h

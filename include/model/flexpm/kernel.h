@@ -69,11 +69,20 @@ typedef struct {
 /* The trigonometry of chain i from β and the platform angle φ. */
 void fpm_chain_trig_of(const fpm_model *m, int i, double beta, double phi, fpm_chain_trig *tr);
 
+/* Whether a complete state needs the link angles β_i themselves.  The
+ * right-hand sides, the quadratures and the inputs use only their cosine
+ * and sine (fpm_chain_trig, from the geometry without atan2) and the rates
+ * β̇_i; the two atan2 a chain that β_i costs were 7 % of a simulation.
+ * Without them q[FPM_Q_BETA(i)] is NaN, so that a use shows in every
+ * result; the outputs and everything that is not a right-hand side take
+ * them. */
+typedef enum { FPM_WITH_ANGLES, FPM_WITHOUT_ANGLES } fpm_angles;
+
 /* fpm_model_complete_state that also keeps each chain's trigonometry
- * (tr may be NULL). */
+ * (tr may be NULL), with or without the angles β_i. */
 fpm_status fpm_model_complete_state_trig(const fpm_model *m, const double *z, const double *zdot,
                                          double *q, double *qdot, fpm_chain_trig tr[3],
-                                         fpm_error *err);
+                                         fpm_angles angles, fpm_error *err);
 
 /* Trigonometry and modal sums of one chain state, computed once and shared
  * by the mass, velocity, constraint and tangent terms. */
