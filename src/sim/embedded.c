@@ -108,8 +108,18 @@ static void chain_multipliers(const fpm_model *m, int i, fpm_embedded_work *w)
   fpm_chain_solve_dependent_transposed(m, i, &ct->g, rr, w->lambda + 2 * i);
 }
 
-fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y, fpm_embedded_work *w,
-                               fpm_error *e)
+/* The chains' accelerations and constraint forces of the primal in w, once. */
+static void embedded_multipliers(const fpm_model *m, fpm_embedded_work *w)
+{
+  if (w->multipliers) return;
+  for (int i = 0; i < 3; i++)
+    chain_multipliers(m, i, w);
+  w->multipliers = 1;
+}
+
+/* The primal without the multipliers (z̈ and what it needs). */
+static fpm_status embedded_reduced(const fpm_model *m, double t, const double *y,
+                                   fpm_embedded_work *w, fpm_error *e)
 {
   const int nz = 3 + 3 * m->r;
   fpm_status st =
@@ -138,20 +148,35 @@ fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y, fp
     return fpm_error_set(e, FPM_ERR_SINGULAR, t, 0,
                          "the reduced mass matrix T^T M T is singular at t = %.9g s", t);
   fpm_chol_solve(nz, Mr, fr);
-  for (int i = 0; i < 3; i++)
-    chain_multipliers(m, i, w);
+  w->multipliers = 0;
   return FPM_OK;
 }
 
-fpm_status fpm_embedded_at(fpm_rhs_ctx *ctx, double t, const double *y, fpm_error *e)
+fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y, fpm_embedded_work *w,
+                               fpm_error *e)
+{
+  fpm_status st = embedded_reduced(m, t, y, w, e);
+  if (st == FPM_OK) embedded_multipliers(m, w);
+  return st;
+}
+
+/* The reduced primal at (t, y) in ctx->work, from the cache or evaluated. */
+static fpm_status reduced_at(fpm_rhs_ctx *ctx, double t, const double *y, fpm_error *e)
 {
   fpm_embedded_work *w = ctx->work;
   if (fpm_rhs_cache_hit(ctx, t, y)) return FPM_OK;
   w->hold = ctx->hold;
   w->lock = ctx->lock;
   w->ref = &ctx->ref;
-  fpm_status st = fpm_embedded_primal(ctx->m, t, y, w, e);
+  fpm_status st = embedded_reduced(ctx->m, t, y, w, e);
   if (st == FPM_OK) fpm_rhs_cache_set(ctx, t, y);
+  return st;
+}
+
+fpm_status fpm_embedded_at(fpm_rhs_ctx *ctx, double t, const double *y, fpm_error *e)
+{
+  fpm_status st = reduced_at(ctx, t, y, e);
+  if (st == FPM_OK) embedded_multipliers(ctx->m, ctx->work);
   return st;
 }
 
@@ -163,7 +188,7 @@ static int embedded_rhs(sunrealtype t, N_Vector yv, N_Vector ydv, void *ud)
   double *yd = N_VGetArrayPointer(ydv);
   fpm_embedded_work *w = ctx->work;
   fpm_error e;
-  if (fpm_embedded_at(ctx, t, y, &e) != FPM_OK) return fpm_rhs_fail(ctx, t, &e);
+  if (reduced_at(ctx, t, y, &e) != FPM_OK) return fpm_rhs_fail(ctx, t, &e);
   memcpy(yd, y + nz, sizeof(double) * nz);
   memcpy(yd + nz, w->zdd, sizeof(double) * nz);
   memcpy(yd + 2 * nz, w->xdot, sizeof(double) * (size_t)(3 * ctx->m->sv.nx));

@@ -27,6 +27,7 @@ typedef struct {
   double udd[3][FPM_NC_MAX];            /* ü of each chain */
   double res[3][2];                     /* (M ü − f)_{ρ,β} = Dᵀλ of each chain */
   double lambda[6];                     /* constraint forces on the link tips, Eq. (18) */
+  int multipliers;                      /* udd, res and lambda are those of this primal */
   /* the controller (docs/servo.md) */
   const double *hold;                       /* sampled commands, NULL: continuous */
   const fpm_clamps *lock;                   /* the clamps' pattern, NULL: from the values */
@@ -34,12 +35,15 @@ typedef struct {
 } fpm_embedded_work;
 
 /* Evaluate the right-hand side at (t, y) and keep every intermediate
- * (the held commands of a sampled controller come from w->hold). */
+ * (the held commands of a sampled controller come from w->hold), the
+ * chains' accelerations and the constraint forces with them. */
 fpm_status fpm_embedded_primal(const fpm_model *m, double t, const double *y, fpm_embedded_work *w,
                                fpm_error *e);
 
-/* The primal at (t, y) in ctx->work: kept from the last evaluation at the
- * same (t, y), or evaluated (fpm_rhs_ctx cache). */
+/* The primal at (t, y) in ctx->work, with the chains' accelerations and
+ * the constraint forces: kept from the last evaluation at the same (t, y),
+ * or evaluated (fpm_rhs_ctx cache).  (The right-hand side itself needs
+ * neither and leaves them for the first caller that does.) */
 fpm_status fpm_embedded_at(fpm_rhs_ctx *ctx, double t, const double *y, fpm_error *e);
 
 /* ---- tangents (embedded_sens.c) ---- */
