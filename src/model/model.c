@@ -470,7 +470,8 @@ fpm_status fpm_model_desired_sliders(const fpm_model *m, double t, double rho[3]
   fpm_model_desired_pose(m, t, X, Xd);
   memcpy(z, X, sizeof X);
   memcpy(zd, Xd, sizeof Xd);
-  fpm_status st = fpm_model_complete_state(m, z, zd, q, qd, err);
+  /* ρ and ρ̇ alone: the angles β are not needed */
+  fpm_status st = fpm_model_complete_state_trig(m, z, zd, q, qd, NULL, FPM_WITHOUT_ANGLES, err);
   if (st != FPM_OK) {
     if (err) {
       err->t = t;
