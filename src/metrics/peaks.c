@@ -17,22 +17,17 @@ static void ks_init(fpm_ks *k, double rho)
   k->shift = -INFINITY;
 }
 
-/* Shift the sums to a new running maximum x > k->shift, so that no term
- * exceeds 1. */
-static void ks_shift(fpm_ks *k, double x, int np)
-{
-  double f = isfinite(k->shift) ? exp(k->rho * (k->shift - x)) : 0.0;
-  k->sum *= f;
-  for (int p = 0; p < np; p++)
-    k->gsum[p] *= f;
-  k->shift = x;
-  k->scale = exp(-k->rho * x);
-}
-
-/* Add value x with derivatives dx[np] (NULL: none). */
+/* Add value x ≥ 0 with derivatives dx[np] (NULL: none). */
 static void ks_add(fpm_ks *k, double x, const double *dx, int np)
 {
-  if (x > k->shift) ks_shift(k, x, np);
+  if (x > k->shift) {
+    /* Rescale the sums to the new maximum so that no term exceeds 1. */
+    double f = isfinite(k->shift) ? exp(k->rho * (k->shift - x)) : 0.0;
+    k->sum *= f;
+    for (int p = 0; p < np; p++)
+      k->gsum[p] *= f;
+    k->shift = x;
+  }
   double wgt = exp(k->rho * (x - k->shift));
   k->sum += wgt;
   if (dx)
@@ -73,32 +68,14 @@ void fpm_peaks_init(fpm_peaks *pk, const fpm_model *m, int np)
 
 /* Add both x and −x: KS over the pair is (1/ρ) ln Σ 2 cosh(ρ x_k), an upper
  * bound of max |x_k| that stays smooth where a sample changes sign (|x|
- * alone would put a kink at every zero crossing into the aggregate).
- * With a = |x|, c the shift and S = exp(−ρc) kept with it, the two weights
- * exp(ρ(±a − c)) are E·S and S/E for E = exp(ρa): one exponential for the
- * pair instead of two (the stress's 126 pairs a sample were 5 % of a
- * simulation).  Where ρc > 300, E·S could overflow and S/E underflow, and
- * each weight has its own exponential. */
+ * alone would put a kink at every zero crossing into the aggregate). */
 static void ks_add_abs(fpm_ks *k, double x, const double *dx, int np)
 {
-  const double a = fabs(x);
-  if (a > k->shift) ks_shift(k, a, np);
-  double wp, wm;
-  if (k->rho * k->shift <= 300.0) {
-    double E = exp(k->rho * a);
-    wp = E * k->scale;
-    wm = k->scale / E;
-  } else {
-    wp = exp(k->rho * (a - k->shift));
-    wm = exp(-k->rho * (a + k->shift));
-  }
-  k->sum += wp + wm;
-  /* d/dp of the pair: (wp − wm) d|x|/dp, with d|x| = sign(x) dx */
-  const double g = x > 0.0 ? wp - wm : x < 0.0 ? wm - wp : 0.0;
+  double neg[FPM_NDESIGN];
   for (int p = 0; p < np; p++)
-    k->gsum[p] += g * dx[p];
-  k->max = k->n ? fmax(k->max, a) : a;
-  k->n += 2;
+    neg[p] = -dx[p];
+  ks_add(k, x, np ? dx : NULL, np);
+  ks_add(k, -x, np ? neg : NULL, np);
 }
 
 void fpm_peaks_add(fpm_peaks *pk, const fpm_model *m, const double *q, const fpm_inputs *u,

@@ -5,8 +5,8 @@
  *   dKS/dp  = Σ_k sinh(ρ x_k) dx_k/dp / Σ_k cosh(ρ x_k),
  *
  * over samples that grow from zero to 1.2 v_max, so that the voltage's
- * ρ·c crosses 300, where the pair ±x changes from one exponential
- * (E·S, S/E) to two; the force stays below it, the deflection passes
+ * ρ·c reaches 480 (exp(ρ·c) alone would be 1e208: the running shift must
+ * keep every term at most 1), the force stays small, the deflection passes
  * through zero.  Values within 1e-14 of their scale, gradients within 1e-12
  * relative, the exact maxima exact. */
 #include <math.h>
@@ -100,7 +100,7 @@ static void test_ks_against_definition(void **state)
       ref_add(&rw, rho_w, w, dw);
     }
   }
-  assert_true(rho_v * rv.max > 300.0); /* both branches were taken */
+  assert_true(rho_v * rv.max > 300.0); /* the large-exponent case is reached */
   const struct {
     const fpm_ks *k;
     const ref_ks *r;

@@ -21,7 +21,6 @@
 typedef struct {
   double rho; /* [1/unit] */
   double shift, sum;
-  double scale; /* exp(−ρ·shift), for the pairs ±x (peaks.c) */
   double gsum[FPM_NDESIGN];
   double max;
   long n;
