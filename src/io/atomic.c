@@ -25,6 +25,7 @@
  * next run claims the directory. */
 #define _GNU_SOURCE /* fopencookie */
 #include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
 #include <signal.h>
 #include <stdlib.h>
@@ -76,8 +77,9 @@ void fpm_atomic_unlink_pending(void)
 
 /* ---- one file, one group ------------------------------------------------------- */
 
-/* PATH.SUFFIX.XXXXXX made (empty) with mkstemp, its name in *out; for a
- * target name too long for that (NAME_MAX), DIR/FPM_ATOMIC_LONG.SUFFIX.XXXXXX. */
+/* PATH.SUFFIX.XXXXXX made (empty, close-on-exec: a report's chromium must
+ * not inherit it) with mkostemp, its name in *out; for a target name too
+ * long for that (NAME_MAX), DIR/FPM_ATOMIC_LONG.SUFFIX.XXXXXX. */
 static int make_unique(const char *path, const char *suffix, char **out, int *fd)
 {
   const char *slash = strrchr(path, '/'), *base = slash ? slash + 1 : path;
@@ -86,7 +88,7 @@ static int make_unique(const char *path, const char *suffix, char **out, int *fd
   else
     *out = fpm_path_printf("%.*s%s.%s.XXXXXX", (int)(base - path), path, FPM_ATOMIC_LONG, suffix);
   if (!*out) return ENOMEM;
-  *fd = mkstemp(*out);
+  *fd = mkostemp(*out, O_CLOEXEC);
   if (*fd >= 0) return 0;
   int e = errno;
   free(*out);
@@ -148,7 +150,7 @@ static int open_temporary(fpm_atomic_file *af)
   int e = make_unique(af->path, "tmp", &af->tmp, &af->fd);
   if (e) return e;
   live_add(af->tmp);
-  /* mkstemp creates the file 0600; results are meant to be shared. */
+  /* mkostemp creates the file 0600; results are meant to be shared. */
   if (fchmod(af->fd, 0644) != 0) return errno;
   return (af->fp = file_stream(af)) ? 0 : ENOMEM;
 }
