@@ -77,9 +77,9 @@ void fpm_atomic_unlink_pending(void)
 
 /* ---- one file, one group ------------------------------------------------------- */
 
-/* PATH.SUFFIX.XXXXXX made (empty, close-on-exec: a report's chromium must
- * not inherit it) with mkostemp, its name in *out; for a target name too
- * long for that (NAME_MAX), DIR/FPM_ATOMIC_LONG.SUFFIX.XXXXXX. */
+/* PATH.SUFFIX.XXXXXX made (empty, close-on-exec: no program this process
+ * may exec should hold it) with mkostemp, its name in *out; for a target
+ * name too long for that (NAME_MAX), DIR/FPM_ATOMIC_LONG.SUFFIX.XXXXXX. */
 static int make_unique(const char *path, const char *suffix, char **out, int *fd)
 {
   const char *slash = strrchr(path, '/'), *base = slash ? slash + 1 : path;
