@@ -37,8 +37,8 @@ static void load(void)
 {
   void *h = dlopen(FPM_LAPACKE_SONAME, RTLD_NOW | RTLD_LOCAL);
   if (!h) fail(dlerror());
-    /* ISO C has no cast between object and function pointers; POSIX
-   * guarantees dlsym's may be converted, through this copy. */
+/* ISO C has no cast between object and function pointers; POSIX guarantees
+ * that dlsym's may be converted, through this copy. */
 #define RESOLVE(f)                                                                                 \
   do {                                                                                             \
     void *p = symbol(h, "LAPACKE_" #f);                                                            \

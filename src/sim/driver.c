@@ -49,10 +49,13 @@ void fpm_rhs_cache_set(fpm_rhs_ctx *ctx, double t, const double *y)
   memcpy(ctx->work_y, y, sizeof(double) * (size_t)ctx->ny);
 }
 
-int fpm_rhs_cache_hit(const fpm_rhs_ctx *ctx, double t, const double *y)
+int fpm_rhs_cache_hit(fpm_rhs_ctx *ctx, double t, const double *y)
 {
-  return ctx->work_valid && ctx->work_t == t &&
-    memcmp(ctx->work_y, y, sizeof(double) * (size_t)ctx->ny) == 0;
+  if (ctx->work_valid && ctx->work_t == t &&
+      memcmp(ctx->work_y, y, sizeof(double) * (size_t)ctx->ny) == 0)
+    return 1;
+  ctx->work_valid = 0;
+  return 0;
 }
 
 fpm_status fpm_reference_at(const fpm_model *m, double t, fpm_reference *r, fpm_error *e)

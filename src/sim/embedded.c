@@ -122,6 +122,7 @@ static fpm_status embedded_reduced(const fpm_model *m, double t, const double *y
                                    fpm_embedded_work *w, fpm_error *e)
 {
   const int nz = 3 + 3 * m->r;
+  w->multipliers = 0; /* those in w are of another primal from here on */
   fpm_status st =
     fpm_model_complete_state_trig(m, y, y + nz, w->q, w->qd, w->tr, FPM_WITHOUT_ANGLES, e);
   if (st == FPM_OK)
@@ -148,7 +149,6 @@ static fpm_status embedded_reduced(const fpm_model *m, double t, const double *y
     return fpm_error_set(e, FPM_ERR_SINGULAR, t, 0,
                          "the reduced mass matrix T^T M T is singular at t = %.9g s", t);
   fpm_chol_solve(nz, Mr, fr);
-  w->multipliers = 0;
   return FPM_OK;
 }
 

@@ -88,8 +88,10 @@ void fpm_rhs_ctx_free(fpm_rhs_ctx *ctx);
 
 /* Mark ctx->work as holding the primal at (t, y). */
 void fpm_rhs_cache_set(fpm_rhs_ctx *ctx, double t, const double *y);
-/* 1 if ctx->work holds the primal at (t, y). */
-int fpm_rhs_cache_hit(const fpm_rhs_ctx *ctx, double t, const double *y);
+/* 1 if ctx->work holds the primal at (t, y).  A miss drops the entry: the
+ * caller is about to overwrite the work, and an evaluation that fails half
+ * way must not leave it claiming the previous (t, y). */
+int fpm_rhs_cache_hit(fpm_rhs_ctx *ctx, double t, const double *y);
 
 struct fpm_formulation_ops {
   const char *name;
