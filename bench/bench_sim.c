@@ -3,7 +3,8 @@
  * PZT and for the paper configuration, in both formulations, with the
  * integrator's step, RHS and Jacobian counts.  Times are also reported as
  * ratios to the rigid model (r = 0) measured in the same run, which makes
- * them comparable across machines.
+ * them comparable across machines.  The embedded rows are repeated with
+ * the output samples on a second thread, as `flexpm simulate` runs.
  *
  * usage: bench_sim [min_seconds_per_case (default 2)]
  */
@@ -17,6 +18,7 @@ typedef struct {
   const char *name;
   int modes, pzt;
   fpm_formulation form;
+  int sample_thread; /* the output samples on a second thread (fpm_sim_set_sample_thread) */
 } bench_case;
 
 static double run_case(const bench_case *c, double min_s, double base)
@@ -34,6 +36,7 @@ static double run_case(const bench_case *c, double min_s, double base)
     fprintf(stderr, "%s: %s\n", c->name, e.msg);
     exit(1);
   }
+  fpm_sim_set_sample_thread(s, c->sample_thread);
   int n;
   double med = bench_median_run(s, min_s, 5, 1000, c->name, &n);
   const fpm_sim_stats *st = fpm_sim_get_stats(s);
@@ -48,12 +51,14 @@ static double run_case(const bench_case *c, double min_s, double base)
 int main(int argc, char **argv)
 {
   double min_s = argc > 1 ? atof(argv[1]) : 2.0;
-  const bench_case base = {"rigid (r=0, baseline)", 0, 0, FPM_FORM_EMBEDDED};
+  const bench_case base = {"rigid (r=0, baseline)", 0, 0, FPM_FORM_EMBEDDED, 0};
   const bench_case cases[] = {
-    {"aluminium, no PZT (r=3)", 3, 0, FPM_FORM_EMBEDDED},
-    {"aluminium, no PZT (r=3)", 3, 0, FPM_FORM_MULTIPLIERS},
-    {"paper, PZT on (r=3)", 3, 1, FPM_FORM_EMBEDDED},
-    {"paper, PZT on (r=3)", 3, 1, FPM_FORM_MULTIPLIERS},
+    {"aluminium, no PZT (r=3)", 3, 0, FPM_FORM_EMBEDDED, 0},
+    {"  samples on a 2nd thread", 3, 0, FPM_FORM_EMBEDDED, 1},
+    {"aluminium, no PZT (r=3)", 3, 0, FPM_FORM_MULTIPLIERS, 0},
+    {"paper, PZT on (r=3)", 3, 1, FPM_FORM_EMBEDDED, 0},
+    {"  samples on a 2nd thread", 3, 1, FPM_FORM_EMBEDDED, 1},
+    {"paper, PZT on (r=3)", 3, 1, FPM_FORM_MULTIPLIERS, 0},
   };
   printf("%-28s %-12s %9s %8s %4s %8s %8s %6s\n", "case", "formulation", "median_ms", "x_rigid",
          "runs", "steps", "rhs", "jacs");

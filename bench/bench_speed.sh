@@ -58,12 +58,14 @@ echo
 awk -v sim="$sim_ms" -v ver="$ver_ms" -v opt="$opt_ms" '
   FILENAME ~ /sim$/ && /^aluminium, no PZT/ && /embedded/ { al = $(NF - 5); alx = $(NF - 4); alst = $(NF - 2); alrhs = $(NF - 1) }
   FILENAME ~ /sim$/ && /^paper, PZT on/ && /embedded/ { pa = $(NF - 5) }
+  FILENAME ~ /sim$/ && /^  samples on a 2nd thread/ && !th { th = $(NF - 5) }
   FILENAME ~ /sens$/ && /^aluminium, no PZT, r = 3/ { sx = $(NF - 1) }
   END {
     printf "%-58s %12s %10s\n", "target", "measured", "target"
     printf "%-58s %9.2f ms %10s\n", "1. bench_sim aluminium r = 3, rtol 1e-8, median", al, "<= 10 ms"
     printf "%-58s %12s\n", "   the same over the rigid model in this run", sprintf("%.2fx", alx)
     printf "%-58s %9.2f us\n", sprintf("   per step (%d steps, %d RHS)", alst, alrhs), 1e3 * al / alst
+    printf "%-58s %9.2f ms\n", "   the same with the samples on a 2nd thread (as simulate)", th
     printf "%-58s %9.1f ms %10s\n", "2. flexpm simulate configs/aluminium.yaml, whole process", sim, "<= 20 ms"
     printf "%-58s %9.1f ms\n", "   flexpm --version (start-up alone)", ver
     printf "%-58s %11.2fx %10s\n", "3. 7-parameter sensitivities / plain run (aluminium r = 3)", sx, "<= 3x"

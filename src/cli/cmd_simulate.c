@@ -103,17 +103,23 @@ int fpm_cmd_simulate(int argc, char **argv)
   char *resolved = NULL;
   fpm_status st = fpm_model_create(p, &m, &err);
   if (st == FPM_OK) st = fpm_sim_create(m, &sim, &err);
+  if (st == FPM_OK) fpm_sim_set_sample_thread(sim, 1); /* one run: the second core makes its rows */
   if (st == FPM_OK && nsens) {
     st = fpm_sim_set_sensitivities(sim, ids, nsens, &err);
     fpm_sim_record_sensitivities(sim, want_traj);
   }
+  /* trajectory.csv is written by the sample thread while the run goes on */
+  fpm_results_sim *out = NULL;
+  if (st == FPM_OK) st = fpm_results_sim_open(dir, sim, &out, &err);
   if (st == FPM_OK) st = fpm_sim_run(sim, &err);
   if (st == FPM_OK) {
     resolved = fpm_config_yaml_text(p);
     fpm_provenance pv = {fpm_config_name(cfg), a.config_path, fpm_config_source_text(cfg),
                          resolved};
-    st = fpm_results_write_simulation(dir, sim, m, &pv, &err);
+    st = fpm_results_sim_commit(out, sim, m, &pv, &err);
+    out = NULL;
   }
+  fpm_results_sim_abort(out);
   if (st == FPM_OK) {
     if (!a.quiet) print_summary(fpm_config_name(cfg), p, sim, dir);
     rc = 0;

@@ -28,15 +28,16 @@ static void write_row(FILE *f, const double *row, int n)
   putc('\n', f);
 }
 
-static fpm_status write_csv(FILE *f, const fpm_sim *sim)
+static void write_header(FILE *f, const fpm_sim *sim)
 {
-  const int nc = fpm_sim_ncols(sim), nr = fpm_sim_nrows(sim);
-  for (int c = 0; c < nc; c++)
+  for (int c = 0; c < fpm_sim_ncols(sim); c++)
     fprintf(f, "%s%s", c ? "," : "", fpm_sim_colname(sim, c));
   fputc('\n', f);
-  for (int k = 0; k < nr; k++)
-    write_row(f, fpm_sim_row(sim, k), nc);
-  return FPM_OK;
+}
+
+static void row_sink(void *ctx, const double *row, int ncols)
+{
+  write_row(ctx, row, ncols);
 }
 
 static const char *formulation_name(fpm_formulation f)
@@ -198,49 +199,104 @@ static void write_sens_csv(FILE *f, const fpm_sim *sim)
     write_row(f, fpm_sim_sens_row(sim, r), 1 + 3 * np);
 }
 
+struct fpm_results_sim {
+  char *dir;
+  fpm_atomic_file *traj;
+  FILE *f;
+  fpm_sim *fed; /* the sim whose rows are fed to f as they are made, or NULL */
+};
+
+fpm_status fpm_results_sim_open(const char *dir, fpm_sim *feed, fpm_results_sim **out,
+                                fpm_error *err)
+{
+  *out = NULL;
+  fpm_status st = fpm_results_mkdir(dir, err);
+  if (st != FPM_OK) return st;
+  fpm_results_sim *w = calloc(1, sizeof *w);
+  if (!w || !(w->dir = strdup(dir))) {
+    free(w);
+    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  }
+  if ((st = fpm_atomic_open_in(dir, "trajectory.csv", &w->traj, &w->f, err)) != FPM_OK) {
+    free(w->dir);
+    free(w);
+    return st;
+  }
+  if (feed) {
+    write_header(w->f, feed);
+    fpm_sim_set_row_sink(feed, row_sink, w->f);
+    w->fed = feed;
+  }
+  *out = w;
+  return FPM_OK;
+}
+
+static void results_sim_free(fpm_results_sim *w)
+{
+  if (w->fed) fpm_sim_set_row_sink(w->fed, NULL, NULL);
+  free(w->dir);
+  free(w);
+}
+
+void fpm_results_sim_abort(fpm_results_sim *w)
+{
+  if (!w) return;
+  fpm_atomic_abort(w->traj);
+  results_sim_free(w);
+}
+
+/* A sensitivity file of an earlier run would not belong to these. */
+static fpm_status remove_stale_sensitivities(const char *dir, fpm_error *err)
+{
+  char *sens_path = fpm_path_printf("%s/sensitivity.csv", dir);
+  fpm_status st = FPM_OK;
+  if (!sens_path)
+    st = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  else if (unlink(sens_path) != 0 && errno != ENOENT)
+    st = fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot remove the stale '%s': %s", sens_path,
+                       strerror(errno));
+  free(sens_path);
+  return st;
+}
+
+fpm_status fpm_results_sim_commit(fpm_results_sim *w, const fpm_sim *sim, const fpm_model *m,
+                                  const fpm_provenance *pv, fpm_error *err)
+{
+  fpm_atomic_file *files[3] = {w->traj, NULL, NULL};
+  FILE *fb, *fc;
+  int nf = 1;
+  fpm_status st = FPM_OK;
+  if (!w->fed) { /* the rows of a finished run */
+    write_header(w->f, sim);
+    for (int k = 0; k < fpm_sim_nrows(sim); k++)
+      write_row(w->f, fpm_sim_row(sim, k), fpm_sim_ncols(sim));
+  }
+  if (fpm_sim_sens_nrows(sim) > 0 &&
+      (st = fpm_atomic_open_in(w->dir, "sensitivity.csv", &files[nf], &fc, err)) == FPM_OK) {
+    write_sens_csv(fc, sim);
+    nf++;
+  }
+  /* summary.json last: its presence means the other files are complete. */
+  if (st == FPM_OK &&
+      (st = fpm_atomic_open_in(w->dir, "summary.json", &files[nf], &fb, err)) == FPM_OK) {
+    nf++;
+    st = write_json(fb, sim, m, pv, err);
+  }
+  if (st != FPM_OK) {
+    for (int k = 0; k < nf; k++)
+      fpm_atomic_abort(files[k]);
+  } else {
+    st = fpm_atomic_commit_all(files, nf, err);
+    if (st == FPM_OK && fpm_sim_sens_nrows(sim) == 0) st = remove_stale_sensitivities(w->dir, err);
+  }
+  results_sim_free(w);
+  return st;
+}
+
 fpm_status fpm_results_write_simulation(const char *dir, const fpm_sim *sim, const fpm_model *m,
                                         const fpm_provenance *pv, fpm_error *err)
 {
-  fpm_status st = fpm_results_mkdir(dir, err);
-  if (st != FPM_OK) return st;
-  fpm_atomic_file *a = NULL, *b = NULL;
-  FILE *fa, *fb;
-  if ((st = fpm_atomic_open_in(dir, "trajectory.csv", &a, &fa, err)) != FPM_OK) return st;
-  if ((st = fpm_atomic_open_in(dir, "summary.json", &b, &fb, err)) != FPM_OK) {
-    fpm_atomic_abort(a);
-    return st;
-  }
-  fpm_atomic_file *files[3] = {a, NULL, b};
-  int nf = 2;
-  if (fpm_sim_sens_nrows(sim) > 0) {
-    FILE *fc;
-    if ((st = fpm_atomic_open_in(dir, "sensitivity.csv", &files[1], &fc, err)) != FPM_OK) {
-      fpm_atomic_abort(a);
-      fpm_atomic_abort(b);
-      return st;
-    }
-    write_sens_csv(fc, sim);
-    nf = 3;
-  } else {
-    files[1] = b;
-  }
-  write_csv(fa, sim);
-  if ((st = write_json(fb, sim, m, pv, err)) != FPM_OK) {
-    for (int k = 0; k < nf; k++)
-      fpm_atomic_abort(files[k]);
-    return st;
-  }
-  /* summary.json last: its presence means the other files are complete. */
-  st = fpm_atomic_commit_all(files, nf, err);
-  if (st == FPM_OK && nf == 2) {
-    /* A sensitivity file of an earlier run would not belong to these. */
-    char *sens_path = fpm_path_printf("%s/sensitivity.csv", dir);
-    if (!sens_path)
-      st = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-    else if (unlink(sens_path) != 0 && errno != ENOENT)
-      st = fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot remove the stale '%s': %s", sens_path,
-                         strerror(errno));
-    free(sens_path);
-  }
-  return st;
+  fpm_results_sim *w;
+  fpm_status st = fpm_results_sim_open(dir, NULL, &w, err);
+  return st == FPM_OK ? fpm_results_sim_commit(w, sim, m, pv, err) : st;
 }

@@ -1,6 +1,7 @@
-/* driver.c — the CVODES run: set-up, output sampling, root finding on the
- * settling band, quadratures of input work and residual error, and error
- * reporting.  It is the same for both formulations (sim_impl.h).
+/* driver.c — the CVODES run: set-up, the output times (their samples are
+ * samples.c's), root finding on the settling band and the clamps,
+ * quadratures of input work and residual error, and error reporting.  It
+ * is the same for both formulations (sim_impl.h).
  */
 #include <math.h>
 #include <stdio.h>
@@ -105,60 +106,6 @@ fpm_status fpm_initial_coordinates(const fpm_model *m, double *q, double *qd, fp
   return st;
 }
 
-/* ---- output table ------------------------------------------------------ */
-
-static const char *const fixed_cols[] = {
-  "t",     "xp",    "yp", "phi", "ex", "ey", "ephi", "rho1", "rho2", "rho3", "beta1",
-  "beta2", "beta3", "w1", "w2",  "w3", "F1", "F2",   "F3",   "V1",   "V2",   "V3"};
-#define NFIXED ((int)(sizeof fixed_cols / sizeof fixed_cols[0]))
-/* After the η columns: energy T + V, input work, constraint residuals, and
- * the axial force of each link at C_i (tension positive). */
-static const char *const tail_cols[] = {"energy", "work", "res_pos", "res_vel", "N1", "N2", "N3"};
-#define NTAIL 7
-
-static fpm_status make_columns(fpm_sim *s, fpm_error *err)
-{
-  const int r = s->m->r;
-  /* The servo as built adds the command the current loop tracks (clamped,
-   * or held by the sampled controller) and the work of the rail forces. */
-  const int extended = fpm_model_servo_extended(s->m), rail = fpm_model_has_rail_forces(s->m);
-  s->ncols = NFIXED + 3 * r + NTAIL + 3 * extended + rail;
-  s->colnames = calloc((size_t)s->ncols, sizeof(char *));
-  if (!s->colnames) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-  int c = 0;
-  for (int k = 0; k < NFIXED; k++)
-    s->colnames[c++] = strdup(fixed_cols[k]);
-  for (int i = 0; i < 3; i++)
-    for (int j = 0; j < r; j++) {
-      char buf[16];
-      snprintf(buf, sizeof buf, "eta%d_%d", i + 1, j + 1);
-      s->colnames[c++] = strdup(buf);
-    }
-  for (int k = 0; k < NTAIL; k++)
-    s->colnames[c++] = strdup(tail_cols[k]);
-  for (int i = 0; i < 3 * extended; i++) {
-    char buf[16];
-    snprintf(buf, sizeof buf, "Fcmd%d", i + 1);
-    s->colnames[c++] = strdup(buf);
-  }
-  if (rail) s->colnames[c++] = strdup("rail_work");
-  for (int k = 0; k < s->ncols; k++)
-    if (!s->colnames[k]) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-  return FPM_OK;
-}
-
-static double *new_row(fpm_sim *s)
-{
-  if (s->nrows == s->cap) {
-    int cap = s->cap ? 2 * s->cap : 1024;
-    double *p = realloc(s->rows, sizeof(double) * (size_t)cap * (size_t)s->ncols);
-    if (!p) return NULL;
-    s->rows = p;
-    s->cap = cap;
-  }
-  return s->rows + (size_t)s->nrows++ * (size_t)s->ncols;
-}
-
 void fpm_tracking_error(const fpm_model *m, double t, const double *Xp, const double *Xpd,
                         double e[3], double edot[3])
 {
@@ -168,120 +115,6 @@ void fpm_tracking_error(const fpm_model *m, double t, const double *Xp, const do
     e[k] = Xd[k] - Xp[k];
     if (edot) edot[k] = Xdd[k] - Xpd[k];
   }
-}
-
-static fpm_status record_sample(fpm_sim *s, double t, const double *y, fpm_error *err)
-{
-  const fpm_model *m = s->m;
-  const int r = m->r, n = m->n;
-  double q[FPM_NQ_MAX], qd[FPM_NQ_MAX], e[3], g[6], gv[6], G[6 * FPM_NQ_MAX];
-  fpm_inputs u;
-  fpm_status st = s->ops->full_state(m, y, q, qd, FPM_WITH_ANGLES, err); /* the output's β */
-  if (st == FPM_OK) st = fpm_reference_at(m, t, &s->ctx.ref, err);
-  if (st == FPM_OK)
-    fpm_servo_eval_clamped(m, s->ctx.ref.rho, s->ctx.ref.rhod, q, qd, y + s->ctx.nmech, s->ctx.hold,
-                           s->ctx.lock, &u, NULL);
-  if (st != FPM_OK) {
-    err->t = t;
-    return st;
-  }
-  double *row = new_row(s);
-  if (!row) return fpm_error_set(err, FPM_ERR_NOMEM, t, 0, "out of memory storing the trajectory");
-  fpm_tracking_error(m, t, q + 6, NULL, e, NULL);
-  fpm_model_constraints(m, q, g);
-  fpm_model_constraint_jacobian(m, q, G);
-  for (int k = 0; k < 6; k++) {
-    gv[k] = 0.0;
-    for (int c = 0; c < n; c++)
-      gv[k] += G[k * n + c] * qd[c];
-  }
-  int c = 0;
-  row[c++] = t;
-  for (int k = 0; k < 3; k++)
-    row[c++] = q[6 + k];
-  for (int k = 0; k < 3; k++)
-    row[c++] = e[k];
-  for (int i = 0; i < 3; i++)
-    row[c++] = q[FPM_Q_RHO(i)];
-  for (int i = 0; i < 3; i++)
-    row[c++] = q[FPM_Q_BETA(i)];
-  double w[3] = {0, 0, 0};
-  for (int i = 0; i < 3; i++)
-    for (int j = 0; j < r; j++)
-      w[i] += q[FPM_Q_ETA(r, i, j)];
-  for (int i = 0; i < 3; i++)
-    row[c++] = w[i];
-  for (int i = 0; i < 3; i++)
-    row[c++] = u.F[i];
-  for (int i = 0; i < 3; i++)
-    row[c++] = u.V[i];
-  for (int k = 9; k < n; k++)
-    row[c++] = q[k];
-  double energy = fpm_model_kinetic_energy(m, q, qd) + fpm_model_strain_energy(m, q);
-  double gmax = 0.0, gvmax = 0.0;
-  for (int k = 0; k < 6; k++) {
-    gmax = fmax(gmax, fabs(g[k]));
-    gvmax = fmax(gvmax, fabs(gv[k]));
-  }
-  double work = 0.0, rail_work = 0.0;
-  if (t > 0.0) { /* before the first step CVODES has no quadrature to give */
-    sunrealtype tq;
-    CVodeGetQuad(s->cv, &tq, s->yq);
-    work = NV_Ith_S(s->yq, FPM_QUAD_WORK);
-    if (s->nquad > FPM_QUAD_RAIL) rail_work = NV_Ith_S(s->yq, FPM_QUAD_RAIL);
-  }
-  row[c++] = energy;
-  row[c++] = work;
-  row[c++] = gmax;
-  row[c++] = gvmax;
-  double lam[6], P[3];
-  if ((st = s->ops->constraint_forces(&s->ctx, t, y, lam, err)) != FPM_OK) {
-    err->t = t;
-    return st;
-  }
-  for (int i = 0; i < 3; i++) {
-    /* λ_i is the force of the platform on the link tip: along b_i it is the
-     * link's axial force (tension > 0); P_i = −λ_i·b_i is its compression. */
-    double N = lam[2 * i] * cos(q[FPM_Q_BETA(i)]) + lam[2 * i + 1] * sin(q[FPM_Q_BETA(i)]);
-    row[c++] = N;
-    P[i] = -N;
-  }
-  if (fpm_model_servo_extended(m))
-    for (int i = 0; i < 3; i++)
-      row[c++] = u.F_bar[i];
-  if (s->nquad > FPM_QUAD_RAIL) row[c++] = rail_work;
-
-  /* Running summary over the samples. */
-  fpm_summary *S = &s->sum;
-  if (s->nrows == 1) S->energy_initial = energy;
-  S->max_energy_balance =
-    fmax(S->max_energy_balance, fabs(energy - S->energy_initial - work - rail_work));
-  S->max_constraint_pos = fmax(S->max_constraint_pos, gmax);
-  S->max_constraint_vel = fmax(S->max_constraint_vel, gvmax);
-  for (int i = 0; i < 3; i++) {
-    S->max_abs_w = fmax(S->max_abs_w, fabs(w[i]));
-    S->max_abs_F = fmax(S->max_abs_F, fabs(u.F[i]));
-    S->max_abs_V = fmax(S->max_abs_V, fabs(u.V[i]));
-    S->voltage_saturated |= u.saturated[i];
-    S->force_saturated |= u.force_saturated[i];
-    if (!(q[FPM_Q_RHO(i)] >= 0.0 && q[FPM_Q_RHO(i)] <= m->p.rail_stroke))
-      return fpm_error_set(err, FPM_ERR_STROKE, t, i + 1,
-                           "chain %d: slider left its rail at t = %.9g s "
-                           "(rho = %.6g m outside [0, %g] m); if the motion grows, check "
-                           "the closed loop with `flexpm modes`",
-                           i + 1, t, q[FPM_Q_RHO(i)], m->p.rail_stroke);
-  }
-  for (int k = 0; k < c; k++)
-    if (!isfinite(row[k]))
-      return fpm_error_set(err, FPM_ERR_NUMERIC, t, 0,
-                           "non-finite value in column %s at t = %.9g s", s->colnames[k], t);
-  fpm_settling_check(&s->settle, t, e[0], e[1], m->R * e[2]);
-  if (!s->sens) {
-    fpm_peaks_add(&s->peaks, m, q, &u, NULL);
-    fpm_peaks_add_compression(&s->peaks, P, NULL);
-    return FPM_OK;
-  }
-  return fpm_sens_on_sample(s, t, y, q, qd, &u, lam, err);
 }
 
 /* ---- CVODES callbacks shared by both formulations ---------------------- */
@@ -496,7 +329,7 @@ fpm_status fpm_sim_create(const fpm_model *m, fpm_sim **out, fpm_error *err)
                        m->p.output_dt, m->p.horizon, FPM_MAX_SAMPLES);
   if (st == FPM_OK && m->sv.sampled && (st = fpm_sampler_create(m, &s->smp, err)) == FPM_OK)
     s->ctx.hold = fpm_sampler_hold(s->smp);
-  if (st == FPM_OK) st = make_columns(s, err);
+  if (st == FPM_OK) st = fpm_samples_columns(s, err);
   if (st == FPM_OK) st = setup_cvodes(s, err);
   if (st != FPM_OK) {
     fpm_sim_free(s);
@@ -521,6 +354,7 @@ void fpm_sim_free(fpm_sim *s)
     free(s->colnames[k]);
   free(s->colnames);
   free(s->rows);
+  fpm_samples_free(s);
   fpm_sens_free(s);
   fpm_sampler_free(s->smp);
   fpm_rhs_ctx_free(&s->ctx);
@@ -649,7 +483,7 @@ static fpm_status advance_to(fpm_sim *s, double tout, fpm_error *err)
       for (int k = 0; k < s->nroots; k++)
         *(k < s->root_clamp ? &band : &clamp) |= dir[k] != 0;
       if (band) {
-        fpm_settling_event(&s->settle, t, dir);
+        fpm_samples_band(s, t, dir);
         if (s->sens) fpm_sens_on_root(s, t, dir);
         s->stats.root_events++;
       }
@@ -777,7 +611,8 @@ fpm_status fpm_sim_run(fpm_sim *s, fpm_error *err)
   if (!err) err = &local;
   fpm_error_clear(err);
   fpm_status st = restart(s, err);
-  if (st == FPM_OK) st = record_sample(s, 0.0, N_VGetArrayPointer(s->y), err);
+  if (st == FPM_OK) st = fpm_samples_begin(s, err);
+  if (st == FPM_OK) st = fpm_samples_record(s, 0.0, N_VGetArrayPointer(s->y), err);
   int tf_done = 0;
   for (long k = 1; st == FPM_OK; k++) {
     double tout = k * p->output_dt;
@@ -796,9 +631,10 @@ fpm_status fpm_sim_run(fpm_sim *s, fpm_error *err)
       tf_done = 1;
     }
     st = advance(s, tout, err);
-    if (st == FPM_OK) st = record_sample(s, tout, N_VGetArrayPointer(s->y), err);
+    if (st == FPM_OK) st = fpm_samples_record(s, tout, N_VGetArrayPointer(s->y), err);
     if (tout >= p->horizon) break;
   }
+  st = fpm_samples_end(s, st, err);
   collect_stats(s);
   if (st != FPM_OK) return st;
 

@@ -17,6 +17,7 @@ enum { FPM_QUAD_WORK, FPM_QUAD_ERR2, FPM_QUAD_ITSE, FPM_NQUAD };
 enum { FPM_QUAD_RAIL = FPM_NQUAD };
 
 typedef struct fpm_sens_state fpm_sens_state;
+typedef struct fpm_sample_thread fpm_sample_thread;
 
 #define FPM_MAX_ROOTS 18 /* the most root functions of a run (nroots) */
 
@@ -42,6 +43,11 @@ struct fpm_sim {
   char **colnames;
   double *rows;
   int nrows, cap;
+  int sample_thread;      /* fpm_sim_set_sample_thread */
+  int thr_running;        /* the samples of this run are on the worker */
+  fpm_sample_thread *thr; /* samples.c, made on the first run that asks */
+  fpm_row_sink sink;      /* fpm_sim_set_row_sink */
+  void *sink_ctx;
   fpm_summary sum;
   fpm_sim_stats stats;
   fpm_sim_stats stats_base; /* counts before the last CVodeReInit (sampled controller) */
@@ -53,6 +59,21 @@ struct fpm_sim {
   struct fpm_sampler *smp; /* the sampled controller (docs/servo.md §4), or NULL */
   char cv_msg[256];        /* CVODES's own last error message */
 };
+
+/* The output table (samples.c): its columns, made once at creation. */
+fpm_status fpm_samples_columns(fpm_sim *s, fpm_error *err);
+/* At the start of a run (after its reset), the worker if one was asked
+ * for; fpm_samples_end, at its end (st: the run's status) joins it and
+ * returns the first failure in t, the run's or a sample's. */
+fpm_status fpm_samples_begin(fpm_sim *s, fpm_error *err);
+fpm_status fpm_samples_end(fpm_sim *s, fpm_status st, fpm_error *err);
+/* The sample at output time t of the state y (now or on the worker; a
+ * failure of the worker's makes it return non-zero at the next one). */
+fpm_status fpm_samples_record(fpm_sim *s, double t, const double *y, fpm_error *err);
+/* A crossing of the settling band at t (fpm_settling_event, in order with
+ * the samples). */
+void fpm_samples_band(fpm_sim *s, double t, const int dir[3]);
+void fpm_samples_free(fpm_sim *s);
 
 /* Platform tracking error e = X_d − X_p (Eq. 35) and its rate. */
 void fpm_tracking_error(const fpm_model *m, double t, const double *Xp, const double *Xpd,

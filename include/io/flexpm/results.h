@@ -91,9 +91,23 @@ typedef struct {
   const char *config_resolved; /* every key, as fpm_config_write_yaml prints it */
 } fpm_provenance;
 
-/* Write DIR/trajectory.csv and DIR/summary.json of a finished run. */
+/* Write DIR/trajectory.csv and DIR/summary.json (and sensitivity.csv when
+ * the run kept sensitivities) of a finished run, all or nothing. */
 fpm_status fpm_results_write_simulation(const char *dir, const fpm_sim *sim, const fpm_model *m,
                                         const fpm_provenance *prov, fpm_error *err);
+
+/* The same in two halves, so that trajectory.csv can be written while the
+ * run makes it: open creates its temporary file (and DIR); with feed, the
+ * rows of feed's next run go to it as they are made (fpm_sim_set_row_sink,
+ * on the sample thread if feed has one), else commit writes the finished
+ * run's.  commit writes the other files and commits the set; abort
+ * removes the temporary.  Each frees w. */
+typedef struct fpm_results_sim fpm_results_sim;
+fpm_status fpm_results_sim_open(const char *dir, fpm_sim *feed, fpm_results_sim **w,
+                                fpm_error *err);
+fpm_status fpm_results_sim_commit(fpm_results_sim *w, const fpm_sim *sim, const fpm_model *m,
+                                  const fpm_provenance *prov, fpm_error *err);
+void fpm_results_sim_abort(fpm_results_sim *w);
 
 #ifdef __cplusplus
 }

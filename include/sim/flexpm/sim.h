@@ -58,6 +58,19 @@ void fpm_sim_free(fpm_sim *s);
  * it applies, in which chain; the rows sampled so far stay readable. */
 fpm_status fpm_sim_run(fpm_sim *s, fpm_error *err);
 
+/* Make the output samples of the following runs on a second thread,
+ * beside the integration (runs with sensitivities keep them on the
+ * calling thread).  The results are the same bits either way; what it
+ * buys is the samples' share of a run on a second core. */
+void fpm_sim_set_sample_thread(fpm_sim *s, int on);
+
+/* Hand every row of the output table, as soon as it is made, to
+ * sink(ctx, row, ncols), in order of t, on the thread that makes the rows
+ * (the sample thread, if set); NULL: none.  A run that fails has fed the
+ * rows before its failure. */
+typedef void (*fpm_row_sink)(void *ctx, const double *row, int ncols);
+void fpm_sim_set_row_sink(fpm_sim *s, fpm_row_sink sink, void *ctx);
+
 int fpm_sim_ncols(const fpm_sim *s);
 const char *fpm_sim_colname(const fpm_sim *s, int c);
 /* Column index by name, or −1. */
