@@ -186,6 +186,21 @@ fpm_status fpm_atomic_open_in(const char *dir, const char *name, fpm_atomic_file
 
 /* Step 1: the temporary file flushed, synced and closed; returns 0 or the
  * errno of the first failure. */
+/* Ask the kernel to start writing what the stream holds so far, without
+ * waiting for it: the fsync of the commit then waits for less. */
+static void start_writeback(fpm_atomic_file *af)
+{
+  if (fflush(af->fp) != 0) return; /* the error is kept, and the commit reports it */
+#ifdef SYNC_FILE_RANGE_WRITE
+  sync_file_range(af->fd, 0, 0, SYNC_FILE_RANGE_WRITE);
+#endif
+}
+
+void fpm_atomic_start_writeback(fpm_atomic_file *af)
+{
+  if (af && af->fp) start_writeback(af);
+}
+
 static int finish_temporary(fpm_atomic_file *af)
 {
   int flushed = fclose(af->fp) == 0;
@@ -237,6 +252,8 @@ fpm_status fpm_atomic_commit(fpm_atomic_file *af, fpm_error *err)
 fpm_status fpm_atomic_commit_all(fpm_atomic_file **af, int n, fpm_error *err)
 {
   int e = 0, bad = 0;
+  for (int k = 0; k < n; k++) /* every file's writing under way before the first fsync */
+    start_writeback(af[k]);
   for (int k = 0; k < n && !e; k++)
     if ((e = finish_temporary(af[k]))) bad = k;
   if (!e) {

@@ -17,15 +17,23 @@
 #include "flexpm/results.h"
 #include "fpm_version.h"
 
-/* One row of CSV numbers, each as %.15g prints it (fpm_num_g15). */
+/* One row of CSV numbers, each as %.15g prints it (fpm_num_g15), made in
+ * a line and handed to the stream at once (a call a number was a tenth of
+ * the writing). */
 static void write_row(FILE *f, const double *row, int n)
 {
-  char t[FPM_NUM_LEN];
+  char line[64 * (FPM_NUM_LEN + 1)];
+  size_t len = 0;
   for (int c = 0; c < n; c++) {
-    if (c) putc(',', f);
-    fputs(fpm_num_g15(row[c], t), f);
+    if (len + FPM_NUM_LEN + 2 > sizeof line) {
+      fwrite(line, 1, len, f);
+      len = 0;
+    }
+    if (c) line[len++] = ',';
+    len += strlen(fpm_num_g15(row[c], line + len));
   }
-  putc('\n', f);
+  line[len++] = '\n';
+  fwrite(line, 1, len, f);
 }
 
 static void write_header(FILE *f, const fpm_sim *sim)
@@ -33,11 +41,6 @@ static void write_header(FILE *f, const fpm_sim *sim)
   for (int c = 0; c < fpm_sim_ncols(sim); c++)
     fprintf(f, "%s%s", c ? "," : "", fpm_sim_colname(sim, c));
   fputc('\n', f);
-}
-
-static void row_sink(void *ctx, const double *row, int ncols)
-{
-  write_row(ctx, row, ncols);
 }
 
 static const char *formulation_name(fpm_formulation f)
@@ -204,7 +207,17 @@ struct fpm_results_sim {
   fpm_atomic_file *traj;
   FILE *f;
   fpm_sim *fed; /* the sim whose rows are fed to f as they are made, or NULL */
+  int rows;     /* fed so far */
 };
+
+/* The rows fed as the run makes them; every 128 rows (about 90 kB) the
+ * kernel is asked to start writing them out. */
+static void row_sink(void *ctx, const double *row, int ncols)
+{
+  fpm_results_sim *w = ctx;
+  write_row(w->f, row, ncols);
+  if (++w->rows % 128 == 0) fpm_atomic_start_writeback(w->traj);
+}
 
 fpm_status fpm_results_sim_open(const char *dir, fpm_sim *feed, fpm_results_sim **out,
                                 fpm_error *err)
@@ -224,7 +237,7 @@ fpm_status fpm_results_sim_open(const char *dir, fpm_sim *feed, fpm_results_sim 
   }
   if (feed) {
     write_header(w->f, feed);
-    fpm_sim_set_row_sink(feed, row_sink, w->f);
+    fpm_sim_set_row_sink(feed, row_sink, w);
     w->fed = feed;
   }
   *out = w;
