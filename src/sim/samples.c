@@ -31,6 +31,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "flexpm/clock.h"
 #include "sensitivity.h"
 #include "sim_struct.h"
 
@@ -61,6 +62,7 @@ struct fpm_sample_thread {
   fpm_sample_in slot[QUEUE_LEN];
   atomic_long head, tail; /* captures pushed, consumed: head − tail ≤ QUEUE_LEN */
   atomic_int sleeping, full, closing, failed;
+  double t_end;  /* the last END_SAMPLES output times start here */
   fpm_status st; /* the worker's first failure, with err */
   fpm_error err;
   fpm_rhs_ctx ctx; /* the worker's references and primal workspace */
@@ -262,12 +264,34 @@ static fpm_status consume(fpm_sim *s, fpm_rhs_ctx *ctx, const fpm_sample_in *in,
 
 /* ---- the worker -------------------------------------------------------- */
 
+/* At the end of a run the integrating thread waits for the worker.  The
+ * worker makes a row in about 9 us (the sample and its CSV text), the
+ * integration one in about 13, so a worker woken for a batch of 64 is
+ * still 0 to 64 rows behind at the end: 0.2 to 0.55 ms of waiting,
+ * measured.  Over the last END_SAMPLES output times (t_end on) a sleeping
+ * worker is woken at once and then spins (pause) rather than sleeps, for
+ * at most SPIN_S at a time, and is one row behind at the end. */
+#define END_SAMPLES 160
+#define SPIN_S 2e-3
+static int spin_for(fpm_sample_thread *w, long k)
+{
+  const double t0 = fpm_clock_monotonic();
+  for (int n = 1; k == atomic_load(&w->head) && !atomic_load(&w->closing); n++) {
+    if (n % 64 == 0 && fpm_clock_monotonic() - t0 > SPIN_S) return 0;
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+  }
+  return 1;
+}
+
 static void *worker(void *arg)
 {
   fpm_sim *s = arg;
   fpm_sample_thread *w = s->thr;
+  int ending = 0; /* past t_end */
   for (long k = 0;; k++) {
-    if (k == atomic_load(&w->head)) {
+    if (k == atomic_load(&w->head) && !(ending && spin_for(w, k))) {
       pthread_mutex_lock(&w->mu);
       atomic_store(&w->sleeping, 1);
       while (k == atomic_load(&w->head) && !atomic_load(&w->closing))
@@ -276,8 +300,9 @@ static void *worker(void *arg)
       pthread_mutex_unlock(&w->mu);
     }
     if (k == atomic_load(&w->head)) break; /* closing, and nothing left */
-    if (w->st == FPM_OK &&
-        (w->st = consume(s, &w->ctx, &w->slot[k % QUEUE_LEN], &w->err)) != FPM_OK)
+    const fpm_sample_in *in = &w->slot[k % QUEUE_LEN];
+    ending |= in->t >= w->t_end;
+    if (w->st == FPM_OK && (w->st = consume(s, &w->ctx, in, &w->err)) != FPM_OK)
       atomic_store(&w->failed, 1);
     atomic_store(&w->tail, k + 1);
     if (atomic_load(&w->full)) {
@@ -311,11 +336,12 @@ static void wake(fpm_sample_thread *w)
   pthread_mutex_unlock(&w->mu);
 }
 
-static void push(fpm_sample_thread *w)
+static void push(fpm_sample_thread *w, double t)
 {
   long k = atomic_load_explicit(&w->head, memory_order_relaxed) + 1;
   atomic_store(&w->head, k);
-  if (atomic_load(&w->sleeping) && k - atomic_load(&w->tail) >= QUEUE_BATCH) wake(w);
+  if (atomic_load(&w->sleeping) && (k - atomic_load(&w->tail) >= QUEUE_BATCH || t >= w->t_end))
+    wake(w);
 }
 
 /* ---- the run's side ---------------------------------------------------- */
@@ -355,6 +381,7 @@ fpm_status fpm_samples_begin(fpm_sim *s, fpm_error *err)
   atomic_store(&w->full, 0);
   atomic_store(&w->closing, 0);
   atomic_store(&w->failed, 0);
+  w->t_end = s->m->p.horizon - END_SAMPLES * s->m->p.output_dt;
   w->st = FPM_OK;
   fpm_error_clear(&w->err);
   w->ctx.work_valid = 0;
@@ -376,7 +403,7 @@ fpm_status fpm_samples_record(fpm_sim *s, double t, const double *y, fpm_error *
   }
   fpm_sample_in *in = next_slot(s->thr);
   capture(s, t, y, in);
-  push(s->thr);
+  push(s->thr, t);
   return atomic_load(&s->thr->failed)
     ? FPM_ERR_NUMERIC /* a placeholder: fpm_samples_end reports the worker's failure */
     : FPM_OK;
@@ -392,7 +419,7 @@ void fpm_samples_band(fpm_sim *s, double t, const int dir[3])
   in->band = 1;
   in->t = t;
   memcpy(in->dir, dir, sizeof in->dir);
-  push(s->thr);
+  push(s->thr, t);
 }
 
 fpm_status fpm_samples_end(fpm_sim *s, fpm_status st, fpm_error *err)
