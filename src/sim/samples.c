@@ -24,8 +24,10 @@
  * the run.  On the worker the integration stops at its next output time;
  * the failure reported is the first in t, whichever thread met it.
  */
+#define _GNU_SOURCE /* sched_getaffinity */
 #include <math.h>
 #include <pthread.h>
+#include <sched.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -357,9 +359,17 @@ void fpm_sim_set_row_sink(fpm_sim *s, fpm_row_sink sink, void *ctx)
   s->sink_ctx = ctx;
 }
 
+/* The CPUs this process may run on (a rank that mpirun bound to a core
+ * has one). */
+static int cpus_available(void)
+{
+  cpu_set_t set;
+  return sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : 1;
+}
+
 fpm_status fpm_samples_begin(fpm_sim *s, fpm_error *err)
 {
-  if (!s->sample_thread || s->sens) return FPM_OK;
+  if (!s->sample_thread || s->sens || cpus_available() < 2) return FPM_OK;
   fpm_sample_thread *w = s->thr;
   if (!w) {
     if (!(w = calloc(1, sizeof *w)))
