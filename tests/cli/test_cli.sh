@@ -473,6 +473,44 @@ case_determinism() {
   done
 }
 
+# trajectory.csv is written by the sample thread while the run goes on
+# (two CPUs); on one CPU (taskset) the rows are made and written by the
+# integrating thread; with --sens too.  The same bytes every way.
+case_sample_thread_same_bytes() {
+  command -v taskset >/dev/null || skip "no taskset"
+  local cfg
+  for cfg in aluminium servo; do
+    fx simulate "$CONFIGS/$cfg.yaml" --quiet -o "$cfg.two"; expect_rc 0 || return 1
+    timeout "$RUN_TIMEOUT" taskset -c 0 "$FLEXPM" simulate "$CONFIGS/$cfg.yaml" --quiet -o "$cfg.one" >out 2>err
+    RC=$?; expect_rc 0 || return 1
+    local f
+    for f in trajectory.csv summary.json; do
+      cmp "$cfg.two/$f" "$cfg.one/$f" >/dev/null || fail "$cfg: $f differs between two CPUs and one" || return 1
+    done
+  done
+  # with sensitivities the samples stay on the integrating thread
+  fx simulate "$CONFIGS/aluminium.yaml" --sens control.kp --quiet -o sens.two; expect_rc 0 || return 1
+  timeout "$RUN_TIMEOUT" taskset -c 0 "$FLEXPM" simulate "$CONFIGS/aluminium.yaml" --sens control.kp \
+    --quiet -o sens.one >out 2>err
+  RC=$?; expect_rc 0 || return 1
+  cmp sens.two/trajectory.csv sens.one/trajectory.csv >/dev/null ||
+    fail "--sens: trajectory.csv differs between two CPUs and one" || return 1
+}
+
+# A run that fails after the sample thread wrote rows of trajectory.csv
+# leaves the previous results as they were, and no temporary file.
+case_fail_mid_run_keeps_old() {
+  fx simulate "$CONFIGS/aluminium.yaml" --quiet -o res; expect_rc 0 || return 1
+  cp res/trajectory.csv before.csv
+  fx simulate "$CONFIGS/aluminium.yaml" --set manipulator.slider_disturbance=20 \
+    --set manipulator.rail_stroke=0.1596 --quiet -o res
+  LAST_ARGS="slider_disturbance=20 rail_stroke=0.1596"
+  expect_rc 1 && err_has 'slider left its rail' || return 1
+  cmp res/trajectory.csv before.csv >/dev/null || fail "the previous trajectory.csv changed" || return 1
+  [ -z "$(ls res | grep -v '^trajectory.csv$' | grep -v '^summary.json$')" ] ||
+    fail "left in res/: $(ls res | tr '\n' ' ')" || return 1
+}
+
 # ---- 4. --set --------------------------------------------------------------
 
 case_set_override() {
@@ -1408,6 +1446,8 @@ t "voltage peak agrees with the samples (paper, PZT on)" case_peaks_pzt
 t "the trajectory does not depend on the output grid" case_grid_independence
 
 t "two runs give byte-identical results" case_determinism
+t "trajectory.csv streamed by the sample thread = written on one CPU, and with --sens" case_sample_thread_same_bytes
+t "a run failing after rows were streamed keeps the old results, no temporary" case_fail_mid_run_keeps_old
 
 t "--set control.kp=20000 changes the run and is recorded" case_set_override
 t "--set=k=v form; the last --set wins" case_set_equals_form
