@@ -184,8 +184,6 @@ fpm_status fpm_atomic_open_in(const char *dir, const char *name, fpm_atomic_file
   return st;
 }
 
-/* Step 1: the temporary file flushed, synced and closed; returns 0 or the
- * errno of the first failure. */
 /* Ask the kernel to start writing what the stream holds so far, without
  * waiting for it: the fsync of the commit then waits for less. */
 static void start_writeback(fpm_atomic_file *af)
@@ -196,11 +194,8 @@ static void start_writeback(fpm_atomic_file *af)
 #endif
 }
 
-void fpm_atomic_start_writeback(fpm_atomic_file *af)
-{
-  if (af && af->fp) start_writeback(af);
-}
-
+/* Step 1: the temporary file flushed, synced and closed; returns 0 or the
+ * errno of the first failure. */
 static int finish_temporary(fpm_atomic_file *af)
 {
   int flushed = fclose(af->fp) == 0;

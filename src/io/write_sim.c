@@ -207,16 +207,14 @@ struct fpm_results_sim {
   fpm_atomic_file *traj;
   FILE *f;
   fpm_sim *fed; /* the sim whose rows are fed to f as they are made, or NULL */
-  int rows;     /* fed so far */
 };
 
-/* The rows fed as the run makes them; every 128 rows (about 90 kB) the
- * kernel is asked to start writing them out. */
+/* The rows fed as the run makes them.  (Asking the kernel every 128 rows to
+ * start writing them out made `simulate` 0.4-0.6 ms slower, on two cores
+ * and on one: measured, not kept.) */
 static void row_sink(void *ctx, const double *row, int ncols)
 {
-  fpm_results_sim *w = ctx;
-  write_row(w->f, row, ncols);
-  if (++w->rows % 128 == 0) fpm_atomic_start_writeback(w->traj);
+  write_row(ctx, row, ncols);
 }
 
 fpm_status fpm_results_sim_open(const char *dir, fpm_sim *feed, fpm_results_sim **out,
@@ -237,7 +235,7 @@ fpm_status fpm_results_sim_open(const char *dir, fpm_sim *feed, fpm_results_sim 
   }
   if (feed) {
     write_header(w->f, feed);
-    fpm_sim_set_row_sink(feed, row_sink, w);
+    fpm_sim_set_row_sink(feed, row_sink, w->f);
     w->fed = feed;
   }
   *out = w;

@@ -82,9 +82,6 @@ fpm_status fpm_atomic_commit(fpm_atomic_file *af, fpm_error *err);
 fpm_status fpm_atomic_commit_all(fpm_atomic_file **af, int n, fpm_error *err);
 /* Close and remove the temporary file; frees af. */
 void fpm_atomic_abort(fpm_atomic_file *af);
-/* Flush af's stream and start the kernel writing it out, without waiting
- * (for a file written over a long run: less for the commit's fsync). */
-void fpm_atomic_start_writeback(fpm_atomic_file *af);
 
 /* What a simulation's summary.json records besides the metrics. */
 typedef struct {
