@@ -60,6 +60,7 @@ static fpm_status run_case(const char *cfgdir, const char *outdir, int k, run *r
     r->have_modes = fpm_linearize_modes(m, &locked, &r->modes, &e) == FPM_OK;
     sr = fpm_sim_create(m, &s, &e);
   }
+  if (sr == FPM_OK) fpm_sim_set_sample_thread(s, 1); /* where a second CPU is free */
   if (sr == FPM_OK) sr = fpm_sim_run(s, &e);
   r->ok = sr == FPM_OK;
   r->why = sr;

@@ -100,6 +100,7 @@ fpm_status fpm_trace_simulate(const fpm_params *p, fpm_trace *t, fpm_error *err)
   memset(t, 0, sizeof *t);
   fpm_status st = fpm_model_create(p, &m, err);
   if (st == FPM_OK) st = fpm_sim_create(m, &s, err);
+  if (st == FPM_OK) fpm_sim_set_sample_thread(s, 1); /* where a second CPU is free */
   if (st == FPM_OK) st = fpm_sim_run(s, err);
   if (st == FPM_OK) st = fpm_trace_from_sim(s, t, err);
   fpm_sim_free(s);
