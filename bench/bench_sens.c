@@ -4,7 +4,7 @@
  * ratio to the plain simulation measured in the same run, next to the
  * central finite-difference gradient (1 + 2·7 plain runs, timed).  Median of
  * repeated runs at rtol 1e-8, for two designs that are stable in closed
- * loop.
+ * loop; each design again with the output samples on a second thread.
  *
  * usage: bench_sens [min_seconds_per_case (default 2)]
  */
@@ -14,8 +14,10 @@
 #include "flexpm/sim.h"
 #include "bench_common.h"
 
-/* Median wall time of one run, and the step count. */
-static double median_run(const fpm_params *p, int ns, const int *ids, double min_s, long *steps)
+/* Median wall time of one run (its samples on a second thread if thread),
+ * and the step count. */
+static double median_run_on(const fpm_params *p, int ns, const int *ids, double min_s, long *steps,
+                            int thread)
 {
   fpm_model *m;
   fpm_sim *s;
@@ -25,11 +27,17 @@ static double median_run(const fpm_params *p, int ns, const int *ids, double min
     fprintf(stderr, "bench_sens: %s\n", e.msg);
     exit(1);
   }
+  fpm_sim_set_sample_thread(s, thread);
   double med = bench_median_run(s, min_s, 5, 200, "bench_sens", NULL);
   *steps = fpm_sim_get_stats(s)->steps;
   fpm_sim_free(s);
   fpm_model_free(m);
   return med;
+}
+
+static double median_run(const fpm_params *p, int ns, const int *ids, double min_s, long *steps)
+{
+  return median_run_on(p, ns, ids, min_s, steps, 0);
 }
 
 int main(int argc, char **argv)
@@ -67,6 +75,12 @@ int main(int argc, char **argv)
     double fd = (fpm_clock_monotonic() - t0) / 5.0 / plain; /* median_run does at least 5 runs */
     printf("%-26s %10.2f %8ld %12.2f %8ld %9.2f %12.1f\n", cases[c].name, 1e3 * plain, st0,
            1e3 * sens, st1, sens / plain, fd);
+    /* The same with the output samples on a second thread, as flexpm runs
+     * them where a second CPU is free. */
+    double plain2 = median_run_on(&p, 0, NULL, min_s, &st0, 1);
+    double sens2 = median_run_on(&p, 7, ids, min_s, &st1, 1);
+    printf("%-26s %10.2f %8ld %12.2f %8ld %9.2f %12s\n", "  samples on a 2nd thread", 1e3 * plain2,
+           st0, 1e3 * sens2, st1, sens2 / plain2, "");
   }
   return 0;
 }

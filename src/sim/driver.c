@@ -484,7 +484,6 @@ static fpm_status advance_to(fpm_sim *s, double tout, fpm_error *err)
         *(k < s->root_clamp ? &band : &clamp) |= dir[k] != 0;
       if (band) {
         fpm_samples_band(s, t, dir);
-        if (s->sens) fpm_sens_on_root(s, t, dir);
         s->stats.root_events++;
       }
       fpm_status st = clamp ? clamp_switch(s, t, dir + s->root_clamp, err) : FPM_OK;

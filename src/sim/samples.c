@@ -40,13 +40,14 @@
 /* What a sample or a band crossing needs from the integrating thread. */
 typedef struct {
   int band;   /* 1: a crossing of the settling band (dir), 0: a sample */
-  int dir[3]; /* the band roots' directions */
+  int dir[6]; /* the band roots' directions (and the error extrema's, with sensitivities) */
   double t;
   double y[FPM_NY_MAX];
   int held; /* the sampled controller's hold, when it has one */
   double hold[3];
   fpm_clamps lock;
   double work, rail_work; /* the quadratures of the input and rail work */
+  double *yS;             /* with sensitivities: theirs at t (fpm_sens_get), ns · ny */
 } fpm_sample_in;
 
 /* The queue between the integrating thread and the worker: a ring of
@@ -68,6 +69,8 @@ struct fpm_sample_thread {
   fpm_status st; /* the worker's first failure, with err */
   fpm_error err;
   fpm_rhs_ctx ctx; /* the worker's references and primal workspace */
+  double *yS;      /* the slots' sensitivities, QUEUE_LEN · ns · ny */
+  int yS_len;      /* ns · ny of yS */
 };
 
 static const char *const fixed_cols[] = {
@@ -233,14 +236,15 @@ static fpm_status sample_row(fpm_sim *s, fpm_rhs_ctx *ctx, const fpm_sample_in *
     fpm_peaks_add_compression(&s->peaks, P, NULL);
     return FPM_OK;
   }
-  return fpm_sens_on_sample(s, t, y, q, qd, &u, lam, err);
+  return fpm_sens_on_sample(s, ctx, t, y, in->yS, q, qd, &u, lam, err);
 }
 
-static void capture(const fpm_sim *s, double t, const double *y, fpm_sample_in *in)
+static void capture(fpm_sim *s, double t, const double *y, fpm_sample_in *in)
 {
   in->band = 0;
   in->t = t;
   memcpy(in->y, y, sizeof(double) * (size_t)s->ny);
+  if (s->sens) fpm_sens_get(s, t, in->yS);
   in->held = s->ctx.hold != NULL;
   if (in->held) memcpy(in->hold, s->ctx.hold, sizeof in->hold);
   in->lock = s->lock;
@@ -261,6 +265,7 @@ static fpm_status consume(fpm_sim *s, fpm_rhs_ctx *ctx, const fpm_sample_in *in,
   ctx->lock = &in->lock;
   if (!in->band) return sample_row(s, ctx, in, err);
   fpm_settling_event(&s->settle, in->t, in->dir);
+  if (s->sens) fpm_sens_on_root(s, in->t, in->y, in->yS, in->dir);
   return FPM_OK;
 }
 
@@ -367,15 +372,37 @@ static int cpus_available(void)
   return sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : 1;
 }
 
+/* The sensitivities' storage of the captures: one for the integrating
+ * thread's own, QUEUE_LEN for the worker's slots. */
+static fpm_status sens_storage(fpm_sim *s, fpm_sample_thread *w, fpm_error *err)
+{
+  const int len = s->sens ? s->ctx.ns * s->ny : 0;
+  if (len > s->yS_len) {
+    double *p = realloc(s->yS_own, sizeof(double) * (size_t)len);
+    if (!p) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+    s->yS_own = p;
+    s->yS_len = len;
+  }
+  if (w && len > w->yS_len) {
+    double *p = realloc(w->yS, sizeof(double) * (size_t)len * QUEUE_LEN);
+    if (!p) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+    w->yS = p;
+    w->yS_len = len;
+  }
+  for (int k = 0; w && k < QUEUE_LEN; k++)
+    w->slot[k].yS = w->yS ? w->yS + (size_t)k * (size_t)w->yS_len : NULL;
+  return FPM_OK;
+}
+
 fpm_status fpm_samples_begin(fpm_sim *s, fpm_error *err)
 {
-  if (!s->sample_thread || s->sens || cpus_available() < 2) return FPM_OK;
+  fpm_status st = sens_storage(s, NULL, err);
+  if (st != FPM_OK || !s->sample_thread || cpus_available() < 2) return st;
   fpm_sample_thread *w = s->thr;
   if (!w) {
     if (!(w = calloc(1, sizeof *w)))
       return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-    fpm_status st = fpm_rhs_ctx_init(&w->ctx, s->m, s->ops, err);
-    if (st != FPM_OK) {
+    if ((st = fpm_rhs_ctx_init(&w->ctx, s->m, s->ops, err)) != FPM_OK) {
       free(w);
       return st;
     }
@@ -396,6 +423,9 @@ fpm_status fpm_samples_begin(fpm_sim *s, fpm_error *err)
   fpm_error_clear(&w->err);
   w->ctx.work_valid = 0;
   w->ctx.ref.valid = 0;
+  w->ctx.ns = s->ctx.ns; /* the design directions of the sensitivities' tangents */
+  memcpy(w->ctx.md, s->ctx.md, sizeof w->ctx.md);
+  if ((st = sens_storage(s, w, err)) != FPM_OK) return st;
   if (pthread_create(&w->thread, NULL, worker, s) != 0) {
     s->thr_running = 0; /* the samples stay on this thread */
     return FPM_OK;
@@ -408,6 +438,7 @@ fpm_status fpm_samples_record(fpm_sim *s, double t, const double *y, fpm_error *
 {
   if (!s->thr_running) {
     fpm_sample_in in;
+    in.yS = s->yS_own;
     capture(s, t, y, &in);
     return sample_row(s, &s->ctx, &in, err);
   }
@@ -419,16 +450,25 @@ fpm_status fpm_samples_record(fpm_sim *s, double t, const double *y, fpm_error *
     : FPM_OK;
 }
 
-void fpm_samples_band(fpm_sim *s, double t, const int dir[3])
+void fpm_samples_band(fpm_sim *s, double t, const int *dir)
 {
+  const double *y = N_VGetArrayPointer(s->y);
   if (!s->thr_running) {
     fpm_settling_event(&s->settle, t, dir);
+    if (s->sens) {
+      fpm_sens_get(s, t, s->yS_own);
+      fpm_sens_on_root(s, t, y, s->yS_own, dir);
+    }
     return;
   }
   fpm_sample_in *in = next_slot(s->thr);
   in->band = 1;
   in->t = t;
-  memcpy(in->dir, dir, sizeof in->dir);
+  memcpy(in->dir, dir, sizeof(int) * (size_t)s->root_clamp); /* 3, or 6 with sensitivities */
+  if (s->sens) {
+    memcpy(in->y, y, sizeof(double) * (size_t)s->ny);
+    fpm_sens_get(s, t, in->yS);
+  }
   push(s->thr, t);
 }
 
@@ -449,12 +489,15 @@ fpm_status fpm_samples_end(fpm_sim *s, fpm_status st, fpm_error *err)
 
 void fpm_samples_free(fpm_sim *s)
 {
+  free(s->yS_own);
+  s->yS_own = NULL;
   fpm_sample_thread *w = s->thr;
   if (!w) return;
   pthread_mutex_destroy(&w->mu);
   pthread_cond_destroy(&w->ready);
   pthread_cond_destroy(&w->room);
   fpm_rhs_ctx_free(&w->ctx);
+  free(w->yS);
   free(w);
   s->thr = NULL;
 }

@@ -276,11 +276,10 @@ static int push_extremum(fpm_sens_state *ss, double t, int k, double a)
   return 0;
 }
 
-void fpm_sens_on_root(fpm_sim *s, double t, const int *dir)
+void fpm_sens_on_root(fpm_sim *s, double t, const double *y, const double *yS, const int *dir)
 {
   fpm_sens_state *ss = s->sens;
   const fpm_model *m = s->m;
-  const double *y = N_VGetArrayPointer(s->y);
   const int off = s->ops->plat_offset;
   double e[3], ed[3];
   fpm_tracking_error(m, t, y + off, y + fpm_plat_rate_offset(&s->ctx), e, ed);
@@ -296,18 +295,28 @@ void fpm_sens_on_root(fpm_sim *s, double t, const int *dir)
   if (entered < 0 || out[0] || out[1] || out[2]) return;
   /* A candidate T_s: e_k(T_s, p) = ±band ⇒ dT_s/dp = −(∂e_k/∂p)/ė_k, with
    * ∂e_k/∂p = −∂X_k/∂p (R ∂φ/∂p for the angle). */
-  sunrealtype ts;
-  CVodeGetSens(s->cv, &ts, ss->yS);
   double scale = entered == 2 ? m->R : 1.0;
   ss->entry_valid = 1;
   ss->entry_t = t;
   ss->entry_k = entered;
   ss->entry_rate = ed[entered];
   for (int p = 0; p < ss->ns; p++)
-    ss->entry_dT[p] = scale * NV_Ith_S(ss->yS[p], off + entered) / ed[entered];
+    ss->entry_dT[p] = scale * yS[(size_t)p * (size_t)s->ny + (size_t)(off + entered)] / ed[entered];
 }
 
-static int push_sens_row(fpm_sens_state *ss, double t, int off)
+void fpm_sens_get(fpm_sim *s, double t, double *yS)
+{
+  fpm_sens_state *ss = s->sens;
+  if (t > 0.0) {
+    sunrealtype ts;
+    CVodeGetSens(s->cv, &ts, ss->yS);
+  }
+  for (int p = 0; p < ss->ns; p++)
+    memcpy(yS + (size_t)p * (size_t)s->ny, N_VGetArrayPointer(ss->yS[p]),
+           sizeof(double) * (size_t)s->ny);
+}
+
+static int push_sens_row(fpm_sens_state *ss, double t, int off, const double *yS, int ny)
 {
   const int nc = 1 + 3 * ss->ns;
   if (ss->nrows == ss->caprows) {
@@ -321,36 +330,32 @@ static int push_sens_row(fpm_sens_state *ss, double t, int off)
   row[0] = t;
   for (int p = 0; p < ss->ns; p++)
     for (int c = 0; c < 3; c++)
-      row[1 + 3 * p + c] = NV_Ith_S(ss->yS[p], off + c);
+      row[1 + 3 * p + c] = yS[(size_t)p * (size_t)ny + (size_t)(off + c)];
   return 0;
 }
 
-fpm_status fpm_sens_on_sample(fpm_sim *s, double t, const double *y, const double *q,
-                              const double *qd, const fpm_inputs *u, const double *lambda,
-                              fpm_error *err)
+fpm_status fpm_sens_on_sample(fpm_sim *s, fpm_rhs_ctx *ctx, double t, const double *y,
+                              const double *yS, const double *q, const double *qd,
+                              const fpm_inputs *u, const double *lambda, fpm_error *err)
 {
   fpm_sens_state *ss = s->sens;
   const fpm_model *m = s->m;
   double dq[FPM_NDESIGN][9 + 3 * FPM_MAX_MODES], dqd[9 + 3 * FPM_MAX_MODES];
   double dF[FPM_NDESIGN][3], dV[FPM_NDESIGN][3], dP[FPM_NDESIGN][3], P[3];
-  if (t > 0.0) {
-    sunrealtype ts;
-    CVodeGetSens(s->cv, &ts, ss->yS);
-  }
-  fpm_status st = fpm_reference_at(m, t, &s->ctx.ref, err);
+  fpm_status st = fpm_reference_at(m, t, &ctx->ref, err);
   if (st != FPM_OK) return st;
-  const double *rd = s->ctx.ref.rho, *rdd = s->ctx.ref.rhod;
+  const double *rd = ctx->ref.rho, *rdd = ctx->ref.rhod;
   for (int i = 0; i < 3; i++) {
     double b = q[FPM_Q_BETA(i)];
     P[i] = -(lambda[2 * i] * cos(b) + lambda[2 * i + 1] * sin(b));
   }
   for (int k = 0; k < ss->ns; k++) {
     double dlam[6];
-    const double *sk = N_VGetArrayPointer(ss->yS[k]);
+    const double *sk = yS + (size_t)k * (size_t)s->ny;
     fpm_inputs_dot du;
-    s->ops->sample_tangent(m, y, s->ctx.work, sk, &s->ctx.md[k], dq[k], dqd, dlam);
-    fpm_servo_tangent(m, rd, rdd, u, q, qd, y + s->ctx.nmech, dq[k], dqd, sk + s->ctx.nmech,
-                      &s->ctx.md[k], &du, NULL);
+    s->ops->sample_tangent(m, y, ctx->work, sk, &ctx->md[k], dq[k], dqd, dlam);
+    fpm_servo_tangent(m, rd, rdd, u, q, qd, y + ctx->nmech, dq[k], dqd, sk + ctx->nmech,
+                      &ctx->md[k], &du, NULL);
     /* The peaks aggregate the commands, before their clamps. */
     memcpy(dF[k], du.F_cmd, sizeof du.F_cmd);
     memcpy(dV[k], du.V_cmd, sizeof du.V_cmd);
@@ -362,10 +367,10 @@ fpm_status fpm_sens_on_sample(fpm_sim *s, double t, const double *y, const doubl
     }
   }
   fpm_peaks_dsample d = {(const double(*)[9 + 3 * FPM_MAX_MODES]) dq, (const double(*)[3])dF,
-                         (const double(*)[3])dV, s->ctx.md};
+                         (const double(*)[3])dV, ctx->md};
   fpm_peaks_add(&s->peaks, m, q, u, &d);
   fpm_peaks_add_compression(&s->peaks, P, (const double(*)[3])dP);
-  if (ss->record && push_sens_row(ss, t, s->ops->plat_offset) != 0)
+  if (ss->record && push_sens_row(ss, t, s->ops->plat_offset, yS, s->ny) != 0)
     return fpm_error_set(err, FPM_ERR_NOMEM, t, 0, "out of memory storing the sensitivities");
   return FPM_OK;
 }

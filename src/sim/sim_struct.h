@@ -47,6 +47,8 @@ struct fpm_sim {
   int thr_running;        /* the samples of this run are on the worker */
   fpm_sample_thread *thr; /* samples.c, made on the first run that asks */
   fpm_row_sink sink;      /* fpm_sim_set_row_sink */
+  double *yS_own;         /* the integrating thread's capture of the sensitivities */
+  int yS_len;
   void *sink_ctx;
   fpm_summary sum;
   fpm_sim_stats stats;
@@ -70,9 +72,10 @@ fpm_status fpm_samples_end(fpm_sim *s, fpm_status st, fpm_error *err);
 /* The sample at output time t of the state y (now or on the worker; a
  * failure of the worker's makes it return non-zero at the next one). */
 fpm_status fpm_samples_record(fpm_sim *s, double t, const double *y, fpm_error *err);
-/* A crossing of the settling band at t (fpm_settling_event, in order with
- * the samples). */
-void fpm_samples_band(fpm_sim *s, double t, const int dir[3]);
+/* A root of the settling band's functions at t, dir as CVodeGetRootInfo
+ * gives it (the crossings, and with sensitivities the error extrema):
+ * fpm_settling_event and fpm_sens_on_root, in order with the samples. */
+void fpm_samples_band(fpm_sim *s, double t, const int *dir);
 void fpm_samples_free(fpm_sim *s);
 
 /* Platform tracking error e = X_d − X_p (Eq. 35) and its rate. */

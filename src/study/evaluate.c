@@ -381,6 +381,9 @@ int fpm_design_evaluate(const double *x, double *f, double *grad, double *c, dou
   fpm_status rc = st ? fpm_model_create(&p, &m, &ev->err)
                      : fpm_error_set(&ev->err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   if (rc == FPM_OK) rc = fpm_sim_create(m, &s, &ev->err);
+  /* The samples on a second CPU where the process may use one (not a rank
+   * that mpirun bound to a core); the same bits either way. */
+  if (rc == FPM_OK) fpm_sim_set_sample_thread(s, 1);
   /* Sensitivities only when a gradient is asked for (derivative-free
    * optimizers and finite differences need the values alone). */
   int np = grad || cjac ? ev->n : 0;

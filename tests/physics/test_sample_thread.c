@@ -10,8 +10,9 @@
  *   - a run that fails at a sample (a slider pushed off its rail) reports the
  *     same failure, at the same t, on either thread, and the next run of
  *     the same sim is whole again;
- *   - with sensitivities the samples stay on the calling thread, and the
- *     gradients are the same bits.
+ *   - with sensitivities (the worker then makes the tangents and gradient
+ *     aggregates of each sample and the settling entry of each crossing),
+ *     every gradient and kept sensitivity row is the same bits.
  */
 #include <string.h>
 
@@ -203,20 +204,60 @@ static void failure(void **st)
   run_free(&b);
 }
 
+/* With sensitivities the worker makes the gradients' samples too (the
+ * tangents, the KS gradients, the settling entry at a band crossing): the
+ * gradients and the kept sensitivity rows are the same bits. */
+static void sens_case(const fpm_params *p, const char *const *names, int n, const char *what)
+{
+  int ids[8];
+  for (int k = 0; k < n; k++)
+    assert_true((ids[k] = fpm_design_find(names[k])) >= 0);
+  run a, b;
+  for (int thread = 0; thread < 2; thread++) {
+    run *r = thread ? &b : &a;
+    memset(r, 0, sizeof *r);
+    if (fpm_model_create(p, &r->m, &r->err) != FPM_OK) fail_msg("model: %s", r->err.msg);
+    if (fpm_sim_create(r->m, &r->s, &r->err) != FPM_OK) fail_msg("sim: %s", r->err.msg);
+    if (fpm_sim_set_sensitivities(r->s, ids, n, &r->err) != FPM_OK)
+      fail_msg("sensitivities: %s", r->err.msg);
+    fpm_sim_record_sensitivities(r->s, 1);
+    fpm_sim_set_sample_thread(r->s, thread);
+    fpm_sim_set_row_sink(r->s, collect, &r->fed);
+    r->st = fpm_sim_run(r->s, &r->err);
+  }
+  assert_same_run(&a, &b);
+  const int nr = fpm_sim_sens_nrows(a.s);
+  assert_int_equal(nr, fpm_sim_sens_nrows(b.s));
+  assert_int_equal(nr, fpm_sim_nrows(a.s));
+  for (int k = 0; k < nr; k++)
+    assert_memory_equal(fpm_sim_sens_row(a.s, k), fpm_sim_sens_row(b.s, k),
+                        sizeof(double) * (size_t)(1 + 3 * n));
+  const fpm_metric *T = fpm_sim_get_metric(a.s, FPM_M_SETTLING_TIME);
+  print_message("%s, %d sensitivities: gradients and %d sensitivity rows the same bits "
+                "(settling %s, dT/dp0 = %.6g)\n",
+                what, n, nr, T->defined ? "defined" : "undefined", T->grad[0]);
+  run_free(&a);
+  run_free(&b);
+}
+
 static void sensitivities(void **st)
 {
   (void)st;
   fpm_params p;
   fpm_params_default(&p);
   p.pzt_enabled = 0;
-  const int ids[2] = {fpm_design_find("control.kp"), fpm_design_find("link.thickness")};
-  assert_true(ids[0] >= 0 && ids[1] >= 0);
-  run a, b;
-  run_with(&a, &p, 0, ids, 2);
-  run_with(&b, &p, 1, ids, 2);
-  assert_same_run(&a, &b);
-  run_free(&a);
-  run_free(&b);
+  const char *const al[] = {"control.kp", "control.kd", "link.thickness"};
+  sens_case(&p, al, 3, "aluminium");
+  fpm_params_default(&p); /* the paper's patch, saturating: the clamps restart the sensitivities */
+  const char *const pa[] = {"pzt.a1", "pzt.a2", "pzt.kf", "control.kp", "link.width"};
+  sens_case(&p, pa, 5, "paper, saturating");
+  fpm_params_default(&p);
+  p.a1 = 0.145;
+  p.a2 = 0.195;
+  p.modes = 2;
+  p.horizon = 0.03;
+  const char *const tp[] = {"pzt.a1", "pzt.kf", "control.kd"};
+  sens_case(&p, tp, 3, "tip patch, 30 ms");
 }
 
 int main(void)
