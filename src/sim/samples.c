@@ -6,19 +6,20 @@
  *
  * The integrating thread captures what a sample needs from CVODES: the
  * state interpolated to the output time, the quadratures, the clamps'
- * pattern and the sampled controller's hold (fpm_sample_in).  Everything
- * after that is a function of the capture alone, so it can run beside the
- * integration: with fpm_sim_set_sample_thread a second thread makes the
- * rows, in order, from a queue that also carries the settling band's
- * crossings (fpm_samples_band), so that the bookkeeping sees the events
- * and samples in the order of t, as on one thread.  The worker has its own
- * references and primal workspace (fpm_rhs_ctx), so a row is the same
- * bits on either thread, and the integration is the same bits with or
- * without the worker (the workspace is a cache of exact values).  A row
+ * pattern, the sampled controller's hold and, with sensitivities, the state
+ * sensitivities (fpm_sample_in).  Everything after that is a function of
+ * the capture alone, so it can run beside the integration: with
+ * fpm_sim_set_sample_thread a second thread makes the rows, in order, from
+ * a queue that also carries the roots of the settling band (fpm_samples_band:
+ * the crossings, and with sensitivities the error extrema and the settling
+ * entry's gradient, fpm_sens_on_root), so that the bookkeeping sees the
+ * events and samples in the order of t, as on one thread.  The worker has
+ * its own references and primal workspace (fpm_rhs_ctx, with the design
+ * directions of the tangents), so a row and its gradient terms are the
+ * same bits on either thread, and the integration is the same bits with
+ * or without the worker (the workspace is a cache of exact values).  A row
  * sink (fpm_sim_set_row_sink: the result file being written) is fed on
- * the thread that makes the rows.  A run with sensitivities keeps its
- * samples on the integrating thread: their tangents read the run's own
- * workspace.
+ * the thread that makes the rows.
  *
  * A sample that fails (a slider off its rail, a non-finite value) ends
  * the run.  On the worker the integration stops at its next output time;

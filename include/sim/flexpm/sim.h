@@ -58,10 +58,11 @@ void fpm_sim_free(fpm_sim *s);
  * it applies, in which chain; the rows sampled so far stay readable. */
 fpm_status fpm_sim_run(fpm_sim *s, fpm_error *err);
 
-/* Make the output samples of the following runs on a second thread,
- * beside the integration (runs with sensitivities, and a process that may
- * run on one CPU only, keep them on the calling thread).  The results are the same bits either way; what it
- * buys is the samples' share of a run on a second core. */
+/* Make the output samples of the following runs (with sensitivities,
+ * their gradient terms too) on a second thread, beside the integration; a
+ * process that may run on one CPU only keeps them on the calling thread.
+ * The results are the same bits either way; what it buys is the samples'
+ * share of a run on a second core. */
 void fpm_sim_set_sample_thread(fpm_sim *s, int on);
 
 /* Hand every row of the output table, as soon as it is made, to
