@@ -119,19 +119,40 @@ void fpm_tracking_error(const fpm_model *m, double t, const double *Xp, const do
 
 /* ---- CVODES callbacks shared by both formulations ---------------------- */
 
+/* The full state and the inputs at (t, y) with the run's clamps' pattern
+ * and hold, kept for the next caller at the same (t, y): CVODES evaluates
+ * the quadratures and the root functions both at the end of every step.
+ * The entry is dropped where the pattern or the hold change (reinit_here,
+ * restart). */
+static const fpm_step_inputs *step_inputs(fpm_sim *s, double t, const double *y, fpm_error *err)
+{
+  fpm_step_inputs *c = &s->at_step;
+  const size_t ny = sizeof(double) * (size_t)s->ny;
+  if (c->valid && c->t == t && memcmp(c->y, y, ny) == 0) return c;
+  fpm_rhs_ctx *ctx = &s->ctx;
+  const fpm_model *m = s->m;
+  c->valid = 0;
+  if (ctx->ops->full_state(m, y, c->q, c->qd, FPM_WITHOUT_ANGLES, err) != FPM_OK ||
+      fpm_reference_at(m, t, &ctx->ref, err) != FPM_OK)
+    return NULL;
+  fpm_servo_eval_clamped(m, ctx->ref.rho, ctx->ref.rhod, c->q, c->qd, y + ctx->nmech, ctx->hold,
+                         &s->lock, &c->u, NULL);
+  c->valid = 1;
+  c->t = t;
+  memcpy(c->y, y, ny);
+  return c;
+}
+
 static int quad_rhs(sunrealtype t, N_Vector yv, N_Vector qdot, void *ud)
 {
   fpm_rhs_ctx *ctx = ud;
   const fpm_model *m = ctx->m;
-  double q[FPM_NQ_MAX], qd[FPM_NQ_MAX], e[3];
-  fpm_inputs u;
+  double e[3];
   fpm_error err;
-  const double *y = N_VGetArrayPointer(yv);
-  if (ctx->ops->full_state(m, y, q, qd, FPM_WITHOUT_ANGLES, &err) != FPM_OK ||
-      fpm_reference_at(m, t, &ctx->ref, &err) != FPM_OK)
-    return fpm_rhs_fail(ctx, t, &err);
-  fpm_servo_eval_clamped(m, ctx->ref.rho, ctx->ref.rhod, q, qd, y + ctx->nmech, ctx->hold,
-                         ctx->lock, &u, NULL);
+  const fpm_step_inputs *in = step_inputs(ctx->sim, t, N_VGetArrayPointer(yv), &err);
+  if (!in) return fpm_rhs_fail(ctx, t, &err);
+  const double *q = in->q, *qd = in->qd;
+  const fpm_inputs u = in->u;
   fpm_tracking_error(m, t, q + 6, NULL, e, NULL);
   NV_Ith_S(qdot, FPM_QUAD_WORK) = fpm_model_input_power(m, &u, qd);
   if (m->sv.friction) NV_Ith_S(qdot, FPM_QUAD_RAIL) = fpm_model_rail_power(m, &u, qd);
@@ -165,9 +186,10 @@ static fpm_status inputs_at(fpm_sim *s, double t, const double *y, const fpm_cla
 static int clamp_roots(fpm_sim *s, double t, const double *y, double *g)
 {
   const fpm_model *m = s->m;
-  fpm_inputs u;
   fpm_error err;
-  if (inputs_at(s, t, y, &s->lock, &u, &err) != FPM_OK) return fpm_rhs_fail(&s->ctx, t, &err);
+  const fpm_step_inputs *in = step_inputs(s, t, y, &err);
+  if (!in) return fpm_rhs_fail(&s->ctx, t, &err);
+  const fpm_inputs u = in->u;
   int k = 0;
   for (int i = 0; s->clamp_v && i < 3; i++) {
     g[k++] = u.V_cmd[i] - m->p.v_max;
@@ -424,6 +446,7 @@ static fpm_status reinit_here(fpm_sim *s, double t, fpm_error *err)
 {
   fpm_status st;
   s->ctx.work_valid = 0;
+  s->at_step.valid = 0; /* the pattern or the hold changes here */
   if (t > 0.0) {
     sunrealtype tq;
     CVodeGetQuad(s->cv, &tq, s->yq);
@@ -537,6 +560,7 @@ static fpm_status restart(fpm_sim *s, fpm_error *err)
   fpm_status st = s->ops->initial(s->m, N_VGetArrayPointer(s->y), err);
   if (st != FPM_OK) return st;
   N_VConst(0.0, s->yq);
+  s->at_step.valid = 0;
   fpm_inputs u;
   if ((st = inputs_at(s, 0.0, N_VGetArrayPointer(s->y), NULL, &u, err)) != FPM_OK) return st;
   fpm_clamps_of(s->m, &u, &s->lock);

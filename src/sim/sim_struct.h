@@ -17,6 +17,15 @@ enum { FPM_QUAD_WORK, FPM_QUAD_ERR2, FPM_QUAD_ITSE, FPM_NQUAD };
 enum { FPM_QUAD_RAIL = FPM_NQUAD };
 
 typedef struct fpm_sens_state fpm_sens_state;
+
+/* The full state and inputs at one (t, y) (driver.c's step_inputs). */
+typedef struct {
+  int valid;
+  double t;
+  double y[FPM_NY_MAX];
+  double q[FPM_NQ_MAX], qd[FPM_NQ_MAX];
+  fpm_inputs u;
+} fpm_step_inputs;
 typedef struct fpm_sample_thread fpm_sample_thread;
 
 #define FPM_MAX_ROOTS 18 /* the most root functions of a run (nroots) */
@@ -37,7 +46,8 @@ struct fpm_sim {
                           * + 6 voltage and 6 force clamp switches where they can
                           * occur (clamp_v, clamp_f), from root_clamp on */
   int clamp_v, clamp_f, root_clamp;
-  fpm_clamps lock; /* the clamps' pattern since the last switch */
+  fpm_clamps lock;         /* the clamps' pattern since the last switch */
+  fpm_step_inputs at_step; /* of the last quadrature or root evaluation */
   /* output table */
   int ncols;
   char **colnames;
