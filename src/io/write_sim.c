@@ -207,6 +207,7 @@ struct fpm_results_sim {
   fpm_atomic_file *traj;
   FILE *f;
   fpm_sim *fed; /* the sim whose rows are fed to f as they are made, or NULL */
+  int rows;     /* fed so far */
 };
 
 /* The rows fed as the run makes them.  (Asking the kernel every 128 rows to
@@ -214,7 +215,9 @@ struct fpm_results_sim {
  * and on one: measured, not kept.) */
 static void row_sink(void *ctx, const double *row, int ncols)
 {
-  write_row(ctx, row, ncols);
+  fpm_results_sim *w = ctx;
+  write_row(w->f, row, ncols);
+  w->rows++;
 }
 
 fpm_status fpm_results_sim_open(const char *dir, fpm_sim *feed, fpm_results_sim **out,
@@ -235,7 +238,7 @@ fpm_status fpm_results_sim_open(const char *dir, fpm_sim *feed, fpm_results_sim 
   }
   if (feed) {
     write_header(w->f, feed);
-    fpm_sim_set_row_sink(feed, row_sink, w->f);
+    fpm_sim_set_row_sink(feed, row_sink, w);
     w->fed = feed;
   }
   *out = w;
@@ -281,8 +284,12 @@ fpm_status fpm_results_sim_commit(fpm_results_sim *w, const fpm_sim *sim, const 
     write_header(w->f, sim);
     for (int k = 0; k < fpm_sim_nrows(sim); k++)
       write_row(w->f, fpm_sim_row(sim, k), fpm_sim_ncols(sim));
+  } else if (w->fed != sim || w->rows != fpm_sim_nrows(sim)) {
+    st = fpm_error_set(err, FPM_ERR_ARG, -1, 0,
+                       "trajectory.csv was fed %d rows, the run has %d: one run per open", w->rows,
+                       fpm_sim_nrows(sim));
   }
-  if (fpm_sim_sens_nrows(sim) > 0 &&
+  if (st == FPM_OK && fpm_sim_sens_nrows(sim) > 0 &&
       (st = fpm_atomic_open_in(w->dir, "sensitivity.csv", &files[nf], &fc, err)) == FPM_OK) {
     write_sens_csv(fc, sim);
     nf++;
