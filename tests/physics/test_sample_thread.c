@@ -50,6 +50,7 @@ static void run_with(run *r, const fpm_params *p, int thread, const int *sens, i
   if (fpm_sim_create(r->m, &r->s, &r->err) != FPM_OK) fail_msg("sim: %s", r->err.msg);
   if (nsens && fpm_sim_set_sensitivities(r->s, sens, nsens, &r->err) != FPM_OK)
     fail_msg("sensitivities: %s", r->err.msg);
+  fpm_sim_record_sensitivities(r->s, nsens > 0);
   fpm_sim_set_sample_thread(r->s, thread);
   fpm_sim_set_row_sink(r->s, collect, &r->fed);
   r->st = fpm_sim_run(r->s, &r->err);
@@ -213,18 +214,8 @@ static void sens_case(const fpm_params *p, const char *const *names, int n, cons
   for (int k = 0; k < n; k++)
     assert_true((ids[k] = fpm_design_find(names[k])) >= 0);
   run a, b;
-  for (int thread = 0; thread < 2; thread++) {
-    run *r = thread ? &b : &a;
-    memset(r, 0, sizeof *r);
-    if (fpm_model_create(p, &r->m, &r->err) != FPM_OK) fail_msg("model: %s", r->err.msg);
-    if (fpm_sim_create(r->m, &r->s, &r->err) != FPM_OK) fail_msg("sim: %s", r->err.msg);
-    if (fpm_sim_set_sensitivities(r->s, ids, n, &r->err) != FPM_OK)
-      fail_msg("sensitivities: %s", r->err.msg);
-    fpm_sim_record_sensitivities(r->s, 1);
-    fpm_sim_set_sample_thread(r->s, thread);
-    fpm_sim_set_row_sink(r->s, collect, &r->fed);
-    r->st = fpm_sim_run(r->s, &r->err);
-  }
+  run_with(&a, p, 0, ids, n);
+  run_with(&b, p, 1, ids, n);
   assert_same_run(&a, &b);
   const int nr = fpm_sim_sens_nrows(a.s);
   assert_int_equal(nr, fpm_sim_sens_nrows(b.s));
