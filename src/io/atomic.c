@@ -23,7 +23,7 @@
  * A run killed outright (SIGKILL, power loss) can leave *.tmp.* and
  * *.old.* files; fpm_results_clean_stale (claim.c) removes them when the
  * next run claims the directory. */
-#define _GNU_SOURCE /* fopencookie */
+#define _GNU_SOURCE /* fopencookie, mkostemp, sync_file_range */
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>

@@ -26,8 +26,7 @@ fpm_status fpm_rhs_ctx_init(fpm_rhs_ctx *ctx, const fpm_model *m, const fpm_form
   ctx->nmech = ops->nstate(m);
   ctx->ny = ctx->nmech + 3 * fpm_model_servo_states(m);
   ctx->work = ops->work_size ? calloc(1, ops->work_size) : NULL;
-  ctx->work_y = calloc((size_t)ctx->ny, sizeof(double));
-  if ((ops->work_size && !ctx->work) || !ctx->work_y) {
+  if (ops->work_size && !ctx->work) {
     fpm_rhs_ctx_free(ctx);
     return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   }
@@ -38,24 +37,18 @@ fpm_status fpm_rhs_ctx_init(fpm_rhs_ctx *ctx, const fpm_model *m, const fpm_form
 void fpm_rhs_ctx_free(fpm_rhs_ctx *ctx)
 {
   free(ctx->work);
-  free(ctx->work_y);
   ctx->work = NULL;
-  ctx->work_y = NULL;
 }
 
 void fpm_rhs_cache_set(fpm_rhs_ctx *ctx, double t, const double *y)
 {
-  ctx->work_valid = 1;
-  ctx->work_t = t;
-  memcpy(ctx->work_y, y, sizeof(double) * (size_t)ctx->ny);
+  fpm_at_set(&ctx->work_at, t, y, ctx->ny);
 }
 
 int fpm_rhs_cache_hit(fpm_rhs_ctx *ctx, double t, const double *y)
 {
-  if (ctx->work_valid && ctx->work_t == t &&
-      memcmp(ctx->work_y, y, sizeof(double) * (size_t)ctx->ny) == 0)
-    return 1;
-  ctx->work_valid = 0;
+  if (fpm_at_is(&ctx->work_at, t, y, ctx->ny)) return 1;
+  ctx->work_at.valid = 0;
   return 0;
 }
 
@@ -127,19 +120,16 @@ void fpm_tracking_error(const fpm_model *m, double t, const double *Xp, const do
 static const fpm_step_inputs *step_inputs(fpm_sim *s, double t, const double *y, fpm_error *err)
 {
   fpm_step_inputs *c = &s->at_step;
-  const size_t ny = sizeof(double) * (size_t)s->ny;
-  if (c->valid && c->t == t && memcmp(c->y, y, ny) == 0) return c;
+  if (fpm_at_is(&c->at, t, y, s->ny)) return c;
   fpm_rhs_ctx *ctx = &s->ctx;
   const fpm_model *m = s->m;
-  c->valid = 0;
+  c->at.valid = 0;
   if (ctx->ops->full_state(m, y, c->q, c->qd, FPM_WITHOUT_ANGLES, err) != FPM_OK ||
       fpm_reference_at(m, t, &ctx->ref, err) != FPM_OK)
     return NULL;
   fpm_servo_eval_clamped(m, ctx->ref.rho, ctx->ref.rhod, c->q, c->qd, y + ctx->nmech, ctx->hold,
                          &s->lock, &c->u, NULL);
-  c->valid = 1;
-  c->t = t;
-  memcpy(c->y, y, ny);
+  fpm_at_set(&c->at, t, y, s->ny);
   return c;
 }
 
@@ -445,8 +435,8 @@ static void collect_stats(fpm_sim *s)
 static fpm_status reinit_here(fpm_sim *s, double t, fpm_error *err)
 {
   fpm_status st;
-  s->ctx.work_valid = 0;
-  s->at_step.valid = 0; /* the pattern or the hold changes here */
+  s->ctx.work_at.valid = 0;
+  s->at_step.at.valid = 0; /* the pattern or the hold changes here */
   if (t > 0.0) {
     sunrealtype tq;
     CVodeGetQuad(s->cv, &tq, s->yq);
@@ -560,7 +550,7 @@ static fpm_status restart(fpm_sim *s, fpm_error *err)
   fpm_status st = s->ops->initial(s->m, N_VGetArrayPointer(s->y), err);
   if (st != FPM_OK) return st;
   N_VConst(0.0, s->yq);
-  s->at_step.valid = 0;
+  s->at_step.at.valid = 0;
   fpm_inputs u;
   if ((st = inputs_at(s, 0.0, N_VGetArrayPointer(s->y), NULL, &u, err)) != FPM_OK) return st;
   fpm_clamps_of(s->m, &u, &s->lock);
@@ -581,7 +571,7 @@ static fpm_status restart(fpm_sim *s, fpm_error *err)
   memset(s->metrics, 0, sizeof s->metrics);
   if (s->smp) {
     fpm_sampler_reset(s->smp);
-    s->ctx.work_valid = 0;
+    s->ctx.work_at.valid = 0;
     if ((st = sampled_events(s, 0.0, err)) != FPM_OK) /* the sample at t = 0 */
       return st;
   }

@@ -258,12 +258,23 @@ static void capture(fpm_sim *s, double t, const double *y, fpm_sample_in *in)
   }
 }
 
-/* On the worker, ctx is its own: its primal (the constraint forces) reads
- * the hold and the clamps' pattern of the capture. */
+/* A root of the band's functions at t: its directions (3, or 6 with
+ * sensitivities) and, for the settling entry's gradient, y and yS. */
+static void capture_band(fpm_sim *s, double t, const int *dir, fpm_sample_in *in)
+{
+  in->band = 1;
+  in->t = t;
+  memcpy(in->dir, dir, sizeof(int) * (size_t)s->root_clamp);
+  if (s->sens) {
+    memcpy(in->y, N_VGetArrayPointer(s->y), sizeof(double) * (size_t)s->ny);
+    fpm_sens_get(s, t, in->yS);
+  }
+}
+
+/* A capture made into the table and the bookkeeping, with ctx: the run's
+ * own on the integrating thread, the worker's on the second. */
 static fpm_status consume(fpm_sim *s, fpm_rhs_ctx *ctx, const fpm_sample_in *in, fpm_error *err)
 {
-  ctx->hold = in->held ? in->hold : NULL;
-  ctx->lock = &in->lock;
   if (!in->band) return sample_row(s, ctx, in, err);
   fpm_settling_event(&s->settle, in->t, in->dir);
   if (s->sens) fpm_sens_on_root(s, in->t, in->y, in->yS, in->dir);
@@ -310,6 +321,10 @@ static void *worker(void *arg)
     if (k == atomic_load(&w->head)) break; /* closing, and nothing left */
     const fpm_sample_in *in = &w->slot[k % QUEUE_LEN];
     ending |= in->t >= w->t_end;
+    /* the worker's primal (the constraint forces) reads the capture's hold
+     * and clamps' pattern */
+    w->ctx.hold = in->held ? in->hold : NULL;
+    w->ctx.lock = &in->lock;
     if (w->st == FPM_OK && (w->st = consume(s, &w->ctx, in, &w->err)) != FPM_OK)
       atomic_store(&w->failed, 1);
     atomic_store(&w->tail, k + 1);
@@ -422,7 +437,7 @@ fpm_status fpm_samples_begin(fpm_sim *s, fpm_error *err)
   w->t_end = s->m->p.horizon - END_SAMPLES * s->m->p.output_dt;
   w->st = FPM_OK;
   fpm_error_clear(&w->err);
-  w->ctx.work_valid = 0;
+  w->ctx.work_at.valid = 0;
   w->ctx.ref.valid = 0;
   w->ctx.ns = s->ctx.ns; /* the design directions of the sensitivities' tangents */
   memcpy(w->ctx.md, s->ctx.md, sizeof w->ctx.md);
@@ -441,35 +456,27 @@ fpm_status fpm_samples_record(fpm_sim *s, double t, const double *y, fpm_error *
     fpm_sample_in in;
     in.yS = s->yS_own;
     capture(s, t, y, &in);
-    return sample_row(s, &s->ctx, &in, err);
+    return consume(s, &s->ctx, &in, err);
   }
   fpm_sample_in *in = next_slot(s->thr);
   capture(s, t, y, in);
   push(s->thr, t);
-  return atomic_load(&s->thr->failed)
-    ? FPM_ERR_NUMERIC /* a placeholder: fpm_samples_end reports the worker's failure */
-    : FPM_OK;
+  /* a failed sample ends the run: the worker's status and message */
+  return atomic_load(&s->thr->failed) ? fpm_samples_end(s, FPM_OK, err) : FPM_OK;
 }
 
 void fpm_samples_band(fpm_sim *s, double t, const int *dir)
 {
-  const double *y = N_VGetArrayPointer(s->y);
   if (!s->thr_running) {
-    fpm_settling_event(&s->settle, t, dir);
-    if (s->sens) {
-      fpm_sens_get(s, t, s->yS_own);
-      fpm_sens_on_root(s, t, y, s->yS_own, dir);
-    }
+    fpm_sample_in in;
+    in.yS = s->yS_own;
+    capture_band(s, t, dir, &in);
+    fpm_error unused; /* a band root cannot fail */
+    consume(s, &s->ctx, &in, &unused);
     return;
   }
   fpm_sample_in *in = next_slot(s->thr);
-  in->band = 1;
-  in->t = t;
-  memcpy(in->dir, dir, sizeof(int) * (size_t)s->root_clamp); /* 3, or 6 with sensitivities */
-  if (s->sens) {
-    memcpy(in->y, y, sizeof(double) * (size_t)s->ny);
-    fpm_sens_get(s, t, in->yS);
-  }
+  capture_band(s, t, dir, in);
   push(s->thr, t);
 }
 

@@ -20,6 +20,7 @@
 #include <cvodes/cvodes_proj.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <nvector/nvector_serial.h>
+#include <string.h>
 
 #include "flexpm/metrics.h"
 #include "flexpm/sim.h"
@@ -46,6 +47,27 @@ fpm_status fpm_reference_at(const fpm_model *m, double t, fpm_reference *r, fpm_
 fpm_status fpm_reference_copy(const fpm_model *m, double t, fpm_reference *r, double rho[3],
                               double rhod[3], fpm_error *e);
 
+/* The (t, y) at which a kept evaluation was made: the primal workspace's
+ * (fpm_rhs_cache_*), the step inputs' (driver.c).  A miss is exact: the
+ * same t and the same bits of y. */
+typedef struct {
+  int valid;
+  double t;
+  double y[FPM_NY_MAX];
+} fpm_at;
+
+static inline int fpm_at_is(const fpm_at *a, double t, const double *y, int ny)
+{
+  return a->valid && a->t == t && memcmp(a->y, y, sizeof(double) * (size_t)ny) == 0;
+}
+
+static inline void fpm_at_set(fpm_at *a, double t, const double *y, int ny)
+{
+  a->valid = 1;
+  a->t = t;
+  memcpy(a->y, y, sizeof(double) * (size_t)ny);
+}
+
 /* User data of every CVODES callback.  The first model failure inside a
  * callback is kept in err so the driver can report what stopped the run. */
 typedef struct fpm_formulation_ops fpm_formulation_ops;
@@ -59,9 +81,7 @@ typedef struct {
   /* The formulation's primal intermediates of the last right-hand side,
    * reused by the sensitivity right-hand side at the same (t, y). */
   void *work;
-  int work_valid;
-  double work_t;
-  double *work_y;
+  fpm_at work_at; /* where work was made (fpm_rhs_cache_set) */
   int ny;
   int nmech; /* the mechanical part of y (ops->nstate) */
   /* The sampled controller's held commands (docs/servo.md §4), NULL when

@@ -20,9 +20,7 @@ typedef struct fpm_sens_state fpm_sens_state;
 
 /* The full state and inputs at one (t, y) (driver.c's step_inputs). */
 typedef struct {
-  int valid;
-  double t;
-  double y[FPM_NY_MAX];
+  fpm_at at; /* where q, qd and u were evaluated */
   double q[FPM_NQ_MAX], qd[FPM_NQ_MAX];
   fpm_inputs u;
 } fpm_step_inputs;
@@ -79,8 +77,9 @@ fpm_status fpm_samples_columns(fpm_sim *s, fpm_error *err);
  * returns the first failure in t, the run's or a sample's. */
 fpm_status fpm_samples_begin(fpm_sim *s, fpm_error *err);
 fpm_status fpm_samples_end(fpm_sim *s, fpm_status st, fpm_error *err);
-/* The sample at output time t of the state y (now or on the worker; a
- * failure of the worker's makes it return non-zero at the next one). */
+/* The sample at output time t of the state y, now or on the worker; a
+ * sample that failed on the worker is returned, the worker joined, at the
+ * next one. */
 fpm_status fpm_samples_record(fpm_sim *s, double t, const double *y, fpm_error *err);
 /* A root of the settling band's functions at t, dir as CVodeGetRootInfo
  * gives it (the crossings, and with sensitivities the error extrema):

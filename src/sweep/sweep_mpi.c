@@ -114,7 +114,7 @@ static void after_own_point(fpm_sweep_row *row, void *ud)
 static void run_master(master *M)
 {
   fpm_sweep_ctx *x = M->x;
-  fpm_sweep_hooks h = {NULL, after_own_point, service, M, 0};
+  fpm_sweep_hooks h = {NULL, after_own_point, service, M};
   for (;;) {
     service(M);
     fpm_mpi_lock(M->d);
@@ -148,7 +148,7 @@ static int ask(void)
 
 static int run_worker(fpm_sweep_ctx *x)
 {
-  fpm_sweep_hooks h = {NULL, send_row, NULL, NULL, 0};
+  fpm_sweep_hooks h = {NULL, send_row, NULL, NULL};
   int computed = 0;
   for (int u; (u = ask()) >= 0;) {
     int v[2] = {

@@ -97,15 +97,12 @@ int fpm_sweep_plan_next(fpm_sweep_plan *p, const fpm_sweep_costs *c);
 /* What a runner does around the points of a unit (any may be NULL):
  * before(k, last) before point k (last: the unit's last point), after(row)
  * once the row is filled, tick() between the evaluations of a
- * re-optimization (a parallel rank 0 answers the other ranks there).
- * sample_thread: the points' simulations make their output samples on a
- * second thread (a serial run, whose other cores are idle). */
+ * re-optimization (a parallel rank 0 answers the other ranks there). */
 typedef struct {
   void (*before)(int k, int last, void *ud);
   void (*after)(fpm_sweep_row *row, void *ud);
   void (*tick)(void *ud);
   void *ud;
-  int sample_thread;
 } fpm_sweep_hooks;
 
 /* Evaluate point k (re-optimizing into OUTDIR/points/NNNN, starting from

@@ -75,17 +75,16 @@ void fpm_sweep_columns(const fpm_sweep *sw, const fpm_problem_def *pb, fpm_sweep
 
 /* ---- one point ---------------------------------------------------------------- */
 
-/* Simulate the config CFG (its samples on a second thread if h asks) and
- * fill the metric columns at V. */
-static fpm_status simulate_into(const fpm_sweep *sw, const fpm_config *cfg,
-                                const fpm_sweep_hooks *h, double *v, fpm_error *err)
+/* Simulate the config CFG and fill the metric columns at V. */
+static fpm_status simulate_into(const fpm_sweep *sw, const fpm_config *cfg, double *v,
+                                fpm_error *err)
 {
   fpm_model *m = NULL;
   fpm_sim *s = NULL;
   fpm_modes lk, cl;
   fpm_status st = fpm_model_create(fpm_config_params(cfg), &m, err);
   if (st == FPM_OK) st = fpm_sim_create(m, &s, err);
-  if (st == FPM_OK) fpm_sim_set_sample_thread(s, h && h->sample_thread);
+  if (st == FPM_OK) fpm_sim_set_sample_thread(s, 1); /* where a second CPU is free */
   if (st == FPM_OK) st = fpm_sim_run(s, err);
   if (st == FPM_OK) st = fpm_linearize_modes(m, &lk, &cl, err);
   if (st == FPM_OK) {
@@ -163,7 +162,7 @@ static fpm_status reoptimize(const fpm_sweep *sw, int k, const char *outdir, con
       for (int i = 0; i < pb->nvars; i++)
         v[3 + i] = row->x[i] =
           fpm_design_get(fpm_config_params(cfg), (fpm_design_id)pb->var[i].design);
-      s = simulate_into(sw, cfg, h, v + 3 + pb->nvars, err);
+      s = simulate_into(sw, cfg, v + 3 + pb->nvars, err);
       fpm_config_free(cfg);
     }
   }
@@ -190,7 +189,7 @@ void fpm_sweep_eval_point(const fpm_sweep *sw, int k, const char *outdir, const 
   for (int i = 0; i < c->n; i++)
     row.v[i] = NAN;
   fpm_status s = fpm_sweep_point_config(sw, k, &cfg, &e);
-  if (s == FPM_OK) s = simulate_into(sw, cfg, h, row.v, &e);
+  if (s == FPM_OK) s = simulate_into(sw, cfg, row.v, &e);
   fpm_config_free(cfg);
   if (s == FPM_OK && sw->study_path) s = reoptimize(sw, k, outdir, x0, c, h, &row, &e);
   row.failed = s != FPM_OK;
@@ -625,7 +624,7 @@ fpm_status fpm_sweep_run(const fpm_sweep *sw, const fpm_sweep_run_opts *o, fpm_s
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "flexpm was built without MPI (meson -Dmpi)");
   fpm_sweep_ctx x;
   fpm_status s = fpm_sweep_ctx_open(&x, sw, o, out, 1, err);
-  fpm_sweep_hooks h = {NULL, after_point, NULL, &x, 1}; /* serial: the other cores are free */
+  fpm_sweep_hooks h = {NULL, after_point, NULL, &x};
   for (int u = 0; s == FPM_OK && x.st == FPM_OK && u < x.plan.nunits; u++)
     fpm_sweep_eval_unit(sw, &x.plan, u, o->outdir, &x.c, x.rows, &h, o->interrupt);
   if (s == FPM_OK) s = x.st;
