@@ -14,7 +14,13 @@
 #
 # Each time is the whole command (report included, as a user runs it), the
 # best of REPEAT runs; beside it the run's own time (the "in X s" of the
-# summary: no process start, MPI start-up, loading or report).  "eff" is
+# summary: no process start, MPI start-up, loading or report).  Two
+# baselines: one process ("1p"), which makes its output samples on a second
+# core where one is free (src/sim/samples.c), and one rank ("1r",
+# `mpirun -n 1`, which binds the rank to one core, as it binds each of the
+# R ranks, so that no rank has a core for its samples): "×1p" is what
+# mpirun buys over the plain command on this machine, "×1r" what the
+# second rank buys over the first.  "eff" is
 # the parallel efficiency recorded in sweep.db/study.db (the one-rank time
 # estimated from the work measured on the ranks, over R × the run's time).
 # On a shared machine other work slows a parallel run most: before each
@@ -59,8 +65,8 @@ run() {
     b0=$(busy); t0=$(now)
     if [ "$ranks" = 1 ]; then
       /usr/bin/time -f "%U %S" -o "$TMP/cpu" "$FLEXPM" "$@" -o "$TMP/out" >"$TMP/log" 2>/dev/null || return 1
-    else
-      /usr/bin/time -f "%U %S" -o "$TMP/cpu" mpirun --oversubscribe -n "$ranks" "$FLEXPM" "$@" \
+    else   # "r1": one rank
+      /usr/bin/time -f "%U %S" -o "$TMP/cpu" mpirun --oversubscribe -n "${ranks#r}" "$FLEXPM" "$@" \
         -o "$TMP/out" >"$TMP/log" 2>/dev/null || return 1
     fi
     t1=$(now); b1=$(busy)
@@ -83,10 +89,11 @@ meta() {
 }
 db() { if [ -f "$TMP/best/sweep.db" ]; then echo "$TMP/best/sweep.db"; else echo "$TMP/best/study.db"; fi; }
 
-row() {   # LABEL "CMD1 RUN1" "CMDR RUNR" EFF
-  set -- "$1" $2 $3 "$4"
-  awk -v l="$1" -v a="$2" -v ar="$3" -v b="$4" -v br="$5" -v e="$6" -v o="$(cat "$TMP/other")" 'BEGIN {
-    printf "%-32s %6.2f %6.2f %6.2f %6.2f %5.2f %5.2f %5.2f %5.2f\n", l, a, ar, b, br, a / b, ar / br, e, o }'
+row() {   # LABEL "CMD RUN" of one process, of one rank, of R ranks; EFF
+  set -- "$1" $2 $3 $4 "$5"
+  awk -v l="$1" -v a="$2" -v ar="$3" -v m="$4" -v mr="$5" -v b="$6" -v br="$7" -v e="$8" -v o="$(cat "$TMP/other")" 'BEGIN {
+    printf "%-31s %5.2f %5.2f %5.2f %5.2f %5.2f | %5.2f %5.2f %5.2f %5.2f %5.2f | %4.2f %4.2f\n",
+      l, a, m, b, a / b, m / b, ar, mr, br, ar / br, mr / br, e, o }'
   echo 0 >"$TMP/other"
 }
 
@@ -109,44 +116,56 @@ awk -v a="${a% *}" -v b="${b% *}" -v c="${c% *}" -v s1="$s1" -v s2="$s2" -v r="$
 quiet
 t0=$(now); "$FLEXPM" optimize "$SRC/configs/study_gains.yaml" --set optimizer.multistart=4 -o "$TMP/h0" --quiet --no-report; t1=$(now)
 quiet
+rm -rf "$TMP/h0"
+t4=$(now); taskset -c 0 "$FLEXPM" optimize "$SRC/configs/study_gains.yaml" --set optimizer.multistart=4 -o "$TMP/h0" --quiet --no-report; t5=$(now)
+quiet
 t2=$(now)
 for i in $(seq "$R"); do
   "$FLEXPM" optimize "$SRC/configs/study_gains.yaml" --set optimizer.multistart=4 -o "$TMP/h$i" --quiet --no-report &
 done
 wait
 t3=$(now)
-awk -v a="$(sub "$t0" "$t1")" -v b="$(sub "$t2" "$t3")" -v r="$R" 'BEGIN {
-  printf "the hardware: one serial study %.2f s alone, %d at once %.2f s: at most %.2f× from %d ranks\n", a, r, b, r * a / b, r }'
+awk -v a="$(sub "$t0" "$t1")" -v c="$(sub "$t4" "$t5")" -v b="$(sub "$t2" "$t3")" -v r="$R" 'BEGIN {
+  printf "the hardware: one serial study %.2f s alone (%.2f s on one core), %d at once %.2f s:\n", a, c, r, b
+  printf "  at most %.2f× from %d ranks over one process, %.2f× over one core\n", r * a / b, r, r * c / b }'
 
 echo
-echo "== speed-ups: command and run times [s], one process against $R ranks"
-printf "%-32s %6s %6s %6s %6s %5s %5s %5s %5s\n" "" "1:cmd" "1:run" "R:cmd" "R:run" "cmd×" "run×" "eff" "other"
-a=$(run 1 sweep "$SRC/configs/sweep_materials.yaml") || exit 1
+echo "== speed-ups: times [s] of one process (1p), one rank (1r) and $R ranks (R)"
+printf "%-31s %5s %5s %5s %5s %5s | %5s %5s %5s %5s %5s | %4s %4s\n" "command, then its run:" \
+  "1p" "1r" "R" "×1p" "×1r" "1p" "1r" "R" "×1p" "×1r" "eff" "oth."
+mat=(sweep "$SRC/configs/sweep_materials.yaml")
+a=$(run 1 "${mat[@]}") || exit 1
+m=$(run r1 "${mat[@]}") || exit 1
 cp "$(db)" "$TMP/materials1.db"
-b=$(run "$R" sweep "$SRC/configs/sweep_materials.yaml") || exit 1
-row "materials (9 re-optimized)" "$a" "$b" "$(meta "$(db)" parallel_efficiency)"
+b=$(run "$R" "${mat[@]}") || exit 1
+row "materials (9 re-optimized)" "$a" "$m" "$b" "$(meta "$(db)" parallel_efficiency)"
 
 front=(sweep "$SRC/bench/front_stiffness.yaml")
 b=$(run "$R" "${front[@]}") || exit 1
 e=$(meta "$(db)" parallel_efficiency)
 k=$(meta "$(db)" segments)
 a=$(run 1 "${front[@]}") || exit 1
-row "front, 40 re-opt.: vs 1 chain" "$a" "$b" "$e"
+m=$(run r1 "${front[@]}") || exit 1
+row "front, 40 re-opt.: vs 1 chain" "$a" "$m" "$b" "$e"
 a=$(run 1 "${front[@]}" --set sweep.segments="$k") || exit 1
-row "front: vs the same $k segments" "$a" "$b" "$e"
+m=$(run r1 "${front[@]}" --set sweep.segments="$k") || exit 1
+row "front: vs the same $k segments" "$a" "$m" "$b" "$e"
 
 ms=(optimize "$SRC/configs/study_gains.yaml" --set optimizer.multistart=4)
 a=$(run 1 "${ms[@]}") || exit 1
+m=$(run r1 "${ms[@]}") || exit 1
 b=$(run "$R" "${ms[@]}") || exit 1
-row "multistart, 4 starts (gains)" "$a" "$b" "$(meta "$(db)" parallel_efficiency)"
+row "multistart, 4 starts (gains)" "$a" "$m" "$b" "$(meta "$(db)" parallel_efficiency)"
 
-a=$(run 1 sweep "$SRC/configs/sweep_stiffness.yaml") || exit 1
-b=$(run "$R" sweep "$SRC/configs/sweep_stiffness.yaml") || exit 1
-row "stiffness, 10 plain points" "$a" "$b" "$(meta "$(db)" parallel_efficiency)"
+st=(sweep "$SRC/configs/sweep_stiffness.yaml")
+a=$(run 1 "${st[@]}") || exit 1
+m=$(run r1 "${st[@]}") || exit 1
+b=$(run "$R" "${st[@]}") || exit 1
+row "stiffness, 10 plain points" "$a" "$m" "$b" "$(meta "$(db)" parallel_efficiency)"
 grep -h "too small" "$TMP/best.log" || true
 
 # What each rank count buys the material sweep: its nine units as measured
-# on one process, handed out as rank 0 does (equal estimates: in order, to
+# on one rank, handed out as rank 0 does (equal estimates: in order, to
 # the first rank free), without start-up or the sharing of a machine.
 echo
 python3 - "$TMP/materials1.db" <<'PY'
