@@ -4,6 +4,7 @@
 #define FPM_CLI_H
 
 #include <signal.h>
+#include <stdio.h>
 
 #include "flexpm/config.h"
 #include "flexpm/results.h"
@@ -94,8 +95,13 @@ typedef struct {
   int rank, ranks;
   double startup_s; /* from mpirun's start to the end of MPI_Init here */
   double init_s;    /* of which MPI_Init */
+  int node_ranks;   /* the ranks on this machine (0 without MPI) */
 } fpm_cli_mpi;
 void fpm_cli_mpi_start(fpm_cli_mpi *w);
+/* Where mpirun bound each rank to one CPU of a machine that has at least
+ * twice as many as it runs ranks: a line to OUT (for rank 0's summary)
+ * saying what the idle CPUs would buy.  Nothing otherwise. */
+void fpm_cli_mpi_cores_note(const fpm_cli_mpi *w, const char *command, FILE *out);
 int fpm_cli_mpi_stop(int rc);
 /* Every rank's exit code so far, the largest of them: where only rank 0
  * can fail (claiming the results directory), so that the others do not

@@ -112,6 +112,7 @@ static int run(const char *study_path, const char *const *sets, int nsets, const
              out.feasible ? "feasible" : "NOT feasible", out.evaluations, out.new_evaluations,
              out.failed, out.wall_s, w.ranks, w.ranks > 1 ? "s" : "",
              fpm_cli_ranks_note(w.ranks, out.efficiency, w.startup_s), dir);
+    if (!quiet) fpm_cli_mpi_cores_note(&w, "optimize", stdout);
     rc = report ? fpm_cli_write_report("optimize", dir, quiet) : 0;
   }
   fpm_results_release(held, rc == 0);

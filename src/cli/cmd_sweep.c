@@ -101,6 +101,7 @@ static int run(const fpm_cli_args *a, int report, const fpm_cli_mpi *w)
       printf("flexpm sweep %s: too small to gain from %d ranks: %.1f s of work against %.2f s "
              "of MPI start-up per rank; run it without mpirun\n",
              fpm_sweep_name(sw), ranks, out.serial_s, w->startup_s);
+    if (!quiet) fpm_cli_mpi_cores_note(w, "sweep", stdout);
     rc = report ? fpm_cli_write_report("sweep", dir, quiet) : 0;
   }
   fpm_results_release(held, rc == 0);

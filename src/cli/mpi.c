@@ -30,6 +30,7 @@
 
 #include "cli.h"
 #include "flexpm/clock.h"
+#include "flexpm/cpus.h"
 #include "fpm_version.h"
 #if FPM_HAVE_MPI
 #include <mpi.h>
@@ -99,6 +100,12 @@ void fpm_cli_mpi_start(fpm_cli_mpi *w)
   fpm_loopback_nodelay();
   MPI_Comm_rank(MPI_COMM_WORLD, &w->rank);
   MPI_Comm_size(MPI_COMM_WORLD, &w->ranks);
+  MPI_Comm node;
+  if (MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &node) ==
+      MPI_SUCCESS) {
+    MPI_Comm_size(node, &w->node_ranks);
+    MPI_Comm_free(&node);
+  }
   double s = since_launch();
   w->startup_s = isfinite(s) && s >= w->init_s ? s : w->init_s;
 #endif
@@ -134,6 +141,19 @@ int fpm_cli_mpi_share(const fpm_cli_mpi *w, char **buf, size_t *len)
   (void)len;
 #endif
   return 0;
+}
+
+void fpm_cli_mpi_cores_note(const fpm_cli_mpi *w, const char *command, FILE *out)
+{
+  const int online = fpm_cpus_online();
+  if (w->node_ranks < 1 || fpm_cpus_available() != 1 || online < 2 * w->node_ranks) return;
+  char who[64] = "the rank";
+  if (w->node_ranks > 1) snprintf(who, sizeof who, "each of the %d ranks", w->node_ranks);
+  fprintf(out,
+          "flexpm %s: mpirun bound %s on this machine to one of its %d CPUs; `mpirun -n %d` "
+          "would use them all, or `--map-by slot:PE=2` two for each rank (its output samples "
+          "on the second)\n",
+          command, who, online, online);
 }
 
 const char *fpm_cli_ranks_note(int ranks, double efficiency, double startup_s)

@@ -210,23 +210,27 @@ int fpm_rp_parallel_row(const char *dir, const char *db, char cells[2][256])
 {
   char *path = fpm_rp_exists(dir, db) ? fpm_path_printf("%s/%s", dir, db) : NULL;
   double ranks = path ? meta_num(path, "ranks") : NAN, wall = NAN, serial = NAN, eff = NAN,
-         up = NAN;
+         up = NAN, cpus = NAN;
   if (path && isfinite(ranks)) {
     wall = meta_num(path, "wall_s");
     serial = meta_num(path, "serial_estimate_s");
     eff = meta_num(path, "parallel_efficiency");
     up = meta_num(path, "mpi_startup_s");
+    cpus = meta_num(path, "rank_cpus");
   }
   free(path);
   /* A serial run has no row: its report holds no time, so a study resumed
    * after a kill reports like an uninterrupted one (tests/faults). */
   if (!isfinite(ranks) || ranks <= 1 || !isfinite(wall)) return 0;
   snprintf(cells[0], 256, "run");
-  snprintf(
-    cells[1], 256,
-    "%.0f ranks, %.1f s; parallel efficiency %.2f = %.1f s on one rank "
-    "(estimated from the work measured on every rank) / (%.0f × %.1f s); MPI start-up %.2f s",
-    ranks, wall, eff, serial, ranks, wall, up);
+  char per[64] = "";
+  if (isfinite(cpus))
+    snprintf(per, sizeof per, "; %.0f CPU%s for rank 0", cpus, cpus == 1 ? "" : "s");
+  snprintf(cells[1], 256,
+           "%.0f ranks, %.1f s; parallel efficiency %.2f = %.1f s on one rank "
+           "(estimated from the work measured on every rank) / (%.0f × %.1f s); MPI start-up "
+           "%.2f s%s",
+           ranks, wall, eff, serial, ranks, wall, up, per);
   return 1;
 }
 

@@ -25,16 +25,15 @@
  * the run.  On the worker the integration stops at its next output time;
  * the failure reported is the first in t, whichever thread met it.
  */
-#define _GNU_SOURCE /* sched_getaffinity */
 #include <math.h>
 #include <pthread.h>
-#include <sched.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "flexpm/clock.h"
+#include "flexpm/cpus.h"
 #include "sensitivity.h"
 #include "sim_struct.h"
 
@@ -380,14 +379,6 @@ void fpm_sim_set_row_sink(fpm_sim *s, fpm_row_sink sink, void *ctx)
   s->sink_ctx = ctx;
 }
 
-/* The CPUs this process may run on (a rank that mpirun bound to a core
- * has one). */
-static int cpus_available(void)
-{
-  cpu_set_t set;
-  return sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : 1;
-}
-
 /* The sensitivities' storage of the captures: one for the integrating
  * thread's own, QUEUE_LEN for the worker's slots. */
 static fpm_status sens_storage(fpm_sim *s, fpm_sample_thread *w, fpm_error *err)
@@ -413,7 +404,7 @@ static fpm_status sens_storage(fpm_sim *s, fpm_sample_thread *w, fpm_error *err)
 fpm_status fpm_samples_begin(fpm_sim *s, fpm_error *err)
 {
   fpm_status st = sens_storage(s, NULL, err);
-  if (st != FPM_OK || !s->sample_thread || cpus_available() < 2) return st;
+  if (st != FPM_OK || !s->sample_thread || fpm_cpus_available() < 2) return st;
   fpm_sample_thread *w = s->thr;
   if (!w) {
     if (!(w = calloc(1, sizeof *w)))

@@ -19,6 +19,7 @@
 #include "flexpm/json.h"
 #include "flexpm/numbers.h"
 #include "flexpm/clock.h"
+#include "flexpm/cpus.h"
 #include "flexpm/study_eval.h"
 #include "flexpm/files.h"
 #include "flexpm/recorder.h"
@@ -492,6 +493,7 @@ static void record_times(const runner *R, const fpm_study_outcome *out, fpm_erro
   }
   set_num(R->rec, "parallel_efficiency", out->efficiency, err);
   if (R->o->startup_s > 0) set_num(R->rec, "mpi_startup_s", R->o->startup_s, err);
+  set_num(R->rec, "rank_cpus", fpm_cpus_available(), err); /* as in sweep.db */
 }
 
 /* FLEXPM_FAULT="N:KILL", "N:INT" or "N:TERM" makes the process receive

@@ -17,6 +17,7 @@
 #include <time.h>
 
 #include "flexpm/clock.h"
+#include "flexpm/cpus.h"
 #include "flexpm/csv.h"
 #include "flexpm/design.h"
 #include "flexpm/files.h"
@@ -424,6 +425,9 @@ static fpm_status record_meta(const fpm_sweep_ctx *x, fpm_error *err)
   if (s == FPM_OK && x->plan.chained) s = set_meta_num(rec, "segments", x->plan.segments, err);
   if (s == FPM_OK && x->o->startup_s > 0)
     s = set_meta_num(rec, "mpi_startup_s", x->o->startup_s, err);
+  /* The CPUs rank 0 may use: with 2 or more its simulations make their
+   * output samples on a second one (a rank bound to a core has 1). */
+  if (s == FPM_OK) s = set_meta_num(rec, "rank_cpus", fpm_cpus_available(), err);
   free(ctext);
   return s;
 }

@@ -1,6 +1,6 @@
 # The base layer: seeded random numbers and the normal quantile; the fast
-# %.15g against printf's; TCP_NODELAY on loopback connections only; LAPACK
-# loaded on first use.
+# %.15g against printf's; TCP_NODELAY on loopback connections only; the
+# CPUs a process may use; LAPACK loaded on first use.
 test('random',
   executable('test_random', 'test_random.c', dependencies: [flexpm_dep, dependency('cmocka')]),
   suite: 'base', timeout: 60)
@@ -9,6 +9,9 @@ test('numbers',
   suite: 'base', timeout: 120)
 test('sockets',
   executable('test_sockets', 'test_sockets.c', dependencies: [flexpm_dep, dependency('cmocka')]),
+  suite: 'base', timeout: 30)
+test('cpus',
+  executable('test_cpus', 'test_cpus.c', dependencies: [base_dep, dependency('cmocka')]),
   suite: 'base', timeout: 30)
 # LAPACK on first use: the test links base alone, so that only the loader
 # can bring LAPACK in; lapack_missing is the loader built to look for a

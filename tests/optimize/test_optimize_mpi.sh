@@ -33,12 +33,15 @@ meta() { python3 -c 'import sqlite3,sys; r=sqlite3.connect(sys.argv[1]).execute(
 e=$(meta "$TMP/mpi" parallel_efficiency)
 [ "$(meta "$TMP/mpi" ranks)" = 2 ] && [ "$(meta "$TMP/serial" ranks)" = 1 ] &&
   [ "$(meta "$TMP/serial" parallel_efficiency)" = 1 ] && awk -v e="$e" 'BEGIN { exit !(e > 0 && e <= 1.5) }' &&
-  [ -n "$(meta "$TMP/mpi" mpi_startup_s)" ] && echo "ok: study.db meta: ranks 2, efficiency $e, start-up" ||
+  [ -n "$(meta "$TMP/mpi" mpi_startup_s)" ] &&
+  [ "$(meta "$TMP/serial" rank_cpus)" = "$(python3 -c 'import os; print(len(os.sched_getaffinity(0)))')" ] &&
+  [ "$(meta "$TMP/mpi" rank_cpus)" -ge 1 ] &&
+  echo "ok: study.db meta: ranks 2, efficiency $e, start-up, rank 0's CPUs" ||
   { echo "not ok: study.db meta (efficiency '$e')"; fail=1; }
 estimate_bounds "$TMP/mpi/study.db" "$TMP/serial/study.db" &&
   echo "ok: serial_estimate_s within its bounds, rank0_wait_s in [0, wall_s] (0 serially)" ||
   { echo "not ok: serial_estimate_s or rank0_wait_s out of bounds"; fail=1; }
-grep -q "| run | 2 ranks, .*parallel efficiency" "$TMP/mpi/report.md" && echo "ok: the report's provenance gives the run" ||
+grep -q "| run | 2 ranks, .*parallel efficiency.*; $(meta "$TMP/mpi" rank_cpus) CPUs\{0,1\} for rank 0" "$TMP/mpi/report.md" && echo "ok: the report's provenance gives the run" ||
   { echo "not ok: no run row in report.md"; fail=1; }
 "$FLEXPM" optimize --resume "$TMP/mpi" >"$TMP/resume.out" 2>/dev/null || { echo "not ok: resume"; fail=1; }
 grep -q "${n%% *} evaluations (0 computed" "$TMP/resume.out" &&

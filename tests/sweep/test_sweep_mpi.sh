@@ -5,7 +5,8 @@
 # 2 ranks cut into 2 segments by default: the serial run with --set
 # sweep.segments=2 gives the same bytes, and sweep.json, sweep.db and the
 # summary line say so.  (How chains and segments make units, for two axes
-# too, is checked in test_sweep.c.)  Then the material sweep on 2 ranks:
+# too, is checked in test_sweep.c.)  The CPUs of a rank, recorded and, where
+# CPUs are idle, the note that says so.  Then the material sweep on 2 ranks:
 # materials are not chained, and every re-optimized row is feasible.
 #
 #   bash tests/sweep/test_sweep_mpi.sh BUILD/flexpm SOURCE_ROOT HAVE_MPI
@@ -54,6 +55,43 @@ estimate_bounds "$TMP/chain.mpi/sweep.db" "$TMP/chain.serial/sweep.db" &&
 # and are there for every point.
 n=$(ls "$TMP/chain.mpi/points" | wc -l)
 [ "$n" = 3 ] && echo "ok: 3 point studies under points/" || { echo "not ok: $n point studies"; fail=1; }
+
+# The CPUs of a rank: recorded in sweep.db (rank_cpus) and in the report's
+# provenance; a rank bound to one CPU of a machine with CPUs to spare is
+# told what they would buy, and one that may use them is not.
+one="$SRC/configs/sweep_stiffness.yaml"
+"$MPIRUN" --allow-run-as-root -n 1 --bind-to core "$FLEXPM" sweep "$one" -o "$TMP/bound" --no-report >"$TMP/bound.out" 2>/dev/null ||
+  { echo "not ok: mpirun -n 1 --bind-to core"; fail=1; }
+"$MPIRUN" --allow-run-as-root -n 1 --bind-to none "$FLEXPM" sweep "$one" -o "$TMP/free" --no-report >"$TMP/free.out" 2>/dev/null ||
+  { echo "not ok: mpirun -n 1 --bind-to none"; fail=1; }
+mine=$(python3 -c 'import os; print(len(os.sched_getaffinity(0)))')
+online=$(getconf _NPROCESSORS_ONLN)
+[ "$(meta "$TMP/bound" rank_cpus)" = 1 ] && [ "$(meta "$TMP/free" rank_cpus)" = "$mine" ] &&
+  [ "$(meta "$TMP/sweep_stiffness.serial" rank_cpus)" = "$mine" ] &&
+  echo "ok: rank_cpus 1 bound to a core, $mine unbound and serially" ||
+  { echo "not ok: rank_cpus $(meta "$TMP/bound" rank_cpus), $(meta "$TMP/free" rank_cpus), $(meta "$TMP/sweep_stiffness.serial" rank_cpus) (expected 1, $mine, $mine)"; fail=1; }
+c=$(meta "$TMP/sweep_stiffness.mpi" rank_cpus)
+grep -q "MPI start-up [0-9.]* s; $c CPUs\{0,1\} for rank 0" "$TMP/sweep_stiffness.mpi/report.html" &&
+  echo "ok: the report's provenance gives rank 0's CPUs ($c)" ||
+  { echo "not ok: no CPUs in the report's provenance"; fail=1; }
+if [ "$online" -ge 2 ]; then
+  grep -q "mpirun bound the rank on this machine to one of its $online CPUs; .mpirun -n $online. would use them all, or .--map-by slot:PE=2. two" "$TMP/bound.out" &&
+    echo "ok: a rank bound to 1 of $online CPUs is told what the others buy" ||
+    { echo "not ok: no note on the bound rank: $(cat "$TMP/bound.out")"; fail=1; }
+fi
+quiet_ones=("$TMP/free.out")
+if [ "$online" -lt 4 ]; then
+  quiet_ones+=("$TMP/chain.out")   # 2 ranks (bound, as mpirun binds 2) on fewer than 4 CPUs
+elif grep -q "mpirun bound each of the 2 ranks on this machine" "$TMP/chain.out"; then
+  echo "ok: 2 ranks bound to 2 of $online CPUs are told what the others buy"
+else
+  echo "not ok: no note for 2 ranks on $online CPUs: $(cat "$TMP/chain.out")"; fail=1
+fi
+if grep -q "mpirun bound" "${quiet_ones[@]}"; then
+  echo "not ok: a note where no CPU is idle: $(grep -h "mpirun bound" "${quiet_ones[@]}")"; fail=1
+else
+  echo "ok: no note for an unbound rank$([ "$online" -lt 4 ] && echo ", nor for 2 ranks on $online CPUs")"
+fi
 
 # Materials: categorical, so every point from the study's own start; all
 # nine re-optimized rows feasible.

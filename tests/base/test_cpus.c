@@ -1,0 +1,50 @@
+/* test_cpus.c — fpm_cpus_available and fpm_cpus_online (src/base/cpus.c):
+ * the first follows this process's affinity mask, so a process bound to
+ * one CPU (as mpirun binds a rank) is told 1, and its whole mask again
+ * once unbound; the second is the machine's CPUs online. */
+#define _GNU_SOURCE /* sched_setaffinity, CPU_* */
+#include <sched.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+
+#include "flexpm/cpus.h"
+
+static void test_follows_the_affinity_mask(void **state)
+{
+  (void)state;
+  cpu_set_t all, one;
+  assert_int_equal(sched_getaffinity(0, sizeof all, &all), 0);
+  const int n = CPU_COUNT(&all);
+  assert_int_equal(fpm_cpus_available(), n);
+  int first = 0;
+  while (!CPU_ISSET(first, &all))
+    first++;
+  CPU_ZERO(&one);
+  CPU_SET(first, &one);
+  assert_int_equal(sched_setaffinity(0, sizeof one, &one), 0);
+  assert_int_equal(fpm_cpus_available(), 1);
+  assert_int_equal(sched_setaffinity(0, sizeof all, &all), 0);
+  assert_int_equal(fpm_cpus_available(), n);
+}
+
+static void test_online(void **state)
+{
+  (void)state;
+  const long n = sysconf(_SC_NPROCESSORS_ONLN);
+  assert_true(n >= 1);
+  assert_int_equal(fpm_cpus_online(), (int)n);
+}
+
+int main(void)
+{
+  const struct CMUnitTest tests[] = {
+    cmocka_unit_test(test_follows_the_affinity_mask),
+    cmocka_unit_test(test_online),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
