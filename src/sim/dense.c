@@ -111,3 +111,34 @@ void fpm_lu_solve(int n, const double *LU, const int *piv, double *b)
     b[i] = s / LU[i * n + i];
   }
 }
+
+void fpm_lu_solve_multi(int n, const double *LU, const int *piv, double *B, int nb)
+{
+  for (int k = 0; k < n; k++)
+    if (piv[k] != k) {
+      double *a = B + k * nb, *b = B + piv[k] * nb;
+      for (int c = 0; c < nb; c++) {
+        double t = a[c];
+        a[c] = b[c];
+        b[c] = t;
+      }
+    }
+  for (int i = 1; i < n; i++) {
+    double *Bi = B + i * nb;
+    for (int k = 0; k < i; k++) {
+      const double l = LU[i * n + k], *Bk = B + k * nb;
+      for (int c = 0; c < nb; c++)
+        Bi[c] -= l * Bk[c];
+    }
+  }
+  for (int i = n - 1; i >= 0; i--) {
+    double *Bi = B + i * nb;
+    for (int k = i + 1; k < n; k++) {
+      const double u = LU[i * n + k], *Bk = B + k * nb;
+      for (int c = 0; c < nb; c++)
+        Bi[c] -= u * Bk[c];
+    }
+    for (int c = 0; c < nb; c++)
+      Bi[c] /= LU[i * n + i];
+  }
+}

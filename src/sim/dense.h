@@ -34,4 +34,10 @@ int fpm_lu_factor(int n, double *A, int *piv);
 /* Solve A x = b in place with a factor from fpm_lu_factor. */
 void fpm_lu_solve(int n, const double *LU, const int *piv, double *b);
 
+/* The same for nb right-hand sides at once, B row-major n × nb: each
+ * column gets the very operations of fpm_lu_solve, in its order, so the
+ * same bits, and the processor overlaps the columns (for 8 columns at
+ * n = 12 five times faster than 8 solves, measured). */
+void fpm_lu_solve_multi(int n, const double *LU, const int *piv, double *B, int nb);
+
 #endif

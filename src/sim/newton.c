@@ -88,6 +88,41 @@ static int newton_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, 
   return SUNLS_SUCCESS;
 }
 
+void fpm_newton_solve_multi(SUNLinearSolver S, SUNMatrix A, N_Vector *b, int nb)
+{
+  enum { NB = FPM_NDESIGN + 1 };
+  newton_content *c = CONTENT(S);
+  const int nk = c->nk, nr = c->ny - nk;
+  double **M = SM_COLS_D(A), B[FPM_NY_MAX * NB];
+  for (int c0 = 0; c0 < nb; c0 += NB) {
+    const int w = nb - c0 < NB ? nb - c0 : NB;
+    /* newton_solve's operations, column by column */
+    for (int q = 0; q < w; q++) {
+      const double *bv = N_VGetArrayPointer(b[c0 + q]);
+      for (int i = 0; i < nr; i++)
+        B[i * w + q] = bv[nk + i];
+      for (int j = 0; j < nk; j++) {
+        const double *Mp = M[j] + nk, bp = bv[j];
+        for (int i = 0; i < nr; i++)
+          B[i * w + q] -= Mp[i] * bp;
+      }
+    }
+    fpm_lu_solve_multi(nr, c->K, c->piv, B, w);
+    for (int q = 0; q < w; q++) {
+      double *xv = N_VGetArrayPointer(b[c0 + q]);
+      for (int j = 0; j < nk; j++)
+        xv[j] += c->gamma * B[j * w + q];
+      for (int i = 0; i < nr; i++)
+        xv[nk + i] = B[i * w + q];
+    }
+  }
+}
+
+double fpm_newton_gamma(SUNLinearSolver S)
+{
+  return CONTENT(S)->gamma;
+}
+
 static sunindextype newton_last_flag(SUNLinearSolver S)
 {
   return CONTENT(S)->last_flag;

@@ -13,6 +13,15 @@
  * template vector of length ny; NULL if out of memory. */
 SUNLinearSolver fpm_newton_solver(N_Vector y, int nk, SUNContext ctx);
 
+/* Solve M x = b in place for each of b[0..nb) with the factor of the last
+ * setup of S (a solver of fpm_newton_solver) and A, its matrix: per vector
+ * the very operations of S's own solve, so the same bits, the columns'
+ * reduced systems solved together (fpm_lu_solve_multi). */
+void fpm_newton_solve_multi(SUNLinearSolver S, SUNMatrix A, N_Vector *b, int nb);
+
+/* γ of the matrix S last factored. */
+double fpm_newton_gamma(SUNLinearSolver S);
+
 /* CVLsLinSysFn (user data: the fpm_rhs_ctx): A = I − γJ, with J from the
  * formulation's analytic Jacobian into ctx->jac_saved when CVODES asks for
  * a new one (!jok), else the saved one.  It replaces CVODES's own copy and

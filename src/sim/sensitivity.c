@@ -25,6 +25,7 @@
 #include <string.h>
 
 #include "flexpm/metrics.h"
+#include "nls_sens.h"
 #include "sensitivity.h"
 #include "sim_struct.h"
 
@@ -46,6 +47,7 @@ typedef struct {
 
 struct fpm_sens_state {
   int ns;
+  SUNNonlinearSolver nls; /* the corrector's Newton iteration (nls_sens.c) */
   int ids[FPM_NDESIGN];
   double pbar[FPM_NDESIGN];
   N_Vector *yS, *yQS;
@@ -146,6 +148,22 @@ static fpm_status check_stability(fpm_sim *s, fpm_error *err)
   return FPM_OK;
 }
 
+/* The corrector's Newton iteration, with its linear systems solved
+ * together (nls_sens.c); CVODES's own, one system at a time, where
+ * FLEXPM_SENS_NEWTON=cvodes (the same bits: the tests compare the two). */
+static fpm_status attach_nls(fpm_sim *s, fpm_error *err)
+{
+  fpm_sens_state *ss = s->sens;
+  const char *how = getenv("FLEXPM_SENS_NEWTON");
+  if (how && strcmp(how, "cvodes") == 0) return FPM_OK;
+  if (how && *how)
+    return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
+                         "FLEXPM_SENS_NEWTON is '%.40s'; expected 'cvodes' or unset", how);
+  ss->nls = fpm_nls_sens_create(ss->ns, s->y, s->sunctx);
+  if (!ss->nls) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  return fpm_cv_check(CVodeSetNonlinearSolverSensSim(s->cv, ss->nls), "sensitivity corrector", err);
+}
+
 fpm_status fpm_sim_set_sensitivities(fpm_sim *s, const int *ids, int n, fpm_error *err)
 {
   const fpm_params *p = &s->m->p;
@@ -176,6 +194,7 @@ fpm_status fpm_sim_set_sensitivities(fpm_sim *s, const int *ids, int n, fpm_erro
       (st = fpm_cv_check(CVodeSetSensParams(s->cv, NULL, ss->pbar, NULL), "SensParams", err)) ||
       (st = fpm_cv_check(CVodeSensEEtolerances(s->cv), "sensitivity tolerances", err)) ||
       (st = fpm_cv_check(CVodeSetSensErrCon(s->cv, SUNTRUE), "sensitivity error control", err)) ||
+      (st = attach_nls(s, err)) ||
       (st = fpm_cv_check(CVodeQuadSensInit(s->cv, quad_sens_rhs, ss->yQS), "QuadSensInit", err)) ||
       (st = fpm_cv_check(CVodeQuadSensEEtolerances(s->cv), "quad sens tolerances", err)) ||
       (st = fpm_cv_check(CVodeSetQuadSensErrCon(s->cv, SUNTRUE), "quad sens error control", err)))
@@ -218,6 +237,7 @@ void fpm_sens_free(fpm_sim *s)
 {
   fpm_sens_state *ss = s->sens;
   if (!ss) return;
+  if (ss->nls) SUNNonlinSolFree(ss->nls); /* after CVodeFree (driver.c) */
   if (ss->yS) N_VDestroyVectorArray(ss->yS, ss->ns);
   if (ss->yQS) N_VDestroyVectorArray(ss->yQS, ss->ns);
   free(ss->ext);

@@ -13,6 +13,11 @@
  *   - with sensitivities (the worker then makes the tangents and gradient
  *     aggregates of each sample and the settling entry of each crossing),
  *     every gradient and kept sensitivity row is the same bits.
+ * And the sensitivity corrector's Newton systems solved together
+ * (src/sim/nls_sens.c) give the bits of CVODES's own iteration, which
+ * solves them one at a time (FLEXPM_SENS_NEWTON=cvodes): rows, metrics,
+ * gradients, sensitivity rows and counts, in both formulations, with the
+ * saturating patch's restarts and with the servo's controller states.
  */
 #include <string.h>
 
@@ -251,11 +256,81 @@ static void sensitivities(void **st)
   sens_case(&p, tp, 3, "tip patch, 30 ms");
 }
 
+/* The batched corrector (default) against CVODES's (environment), both on
+ * the integrating thread. */
+static void newton_case(const fpm_params *p, const char *const *names, int n, const char *what)
+{
+  int ids[8];
+  for (int k = 0; k < n; k++)
+    assert_true((ids[k] = fpm_design_find(names[k])) >= 0);
+  run a, b;
+  assert_int_equal(setenv("FLEXPM_SENS_NEWTON", "cvodes", 1), 0);
+  run_with(&a, p, 0, ids, n);
+  assert_int_equal(unsetenv("FLEXPM_SENS_NEWTON"), 0);
+  run_with(&b, p, 0, ids, n);
+  assert_same_run(&a, &b);
+  const int nr = fpm_sim_sens_nrows(a.s);
+  assert_int_equal(nr, fpm_sim_sens_nrows(b.s));
+  for (int k = 0; k < nr; k++)
+    assert_memory_equal(fpm_sim_sens_row(a.s, k), fpm_sim_sens_row(b.s, k),
+                        sizeof(double) * (size_t)(1 + 3 * n));
+  print_message("%s, %d sensitivities, %ld steps: CVODES's corrector and the batched one give "
+                "the same bits\n",
+                what, n, fpm_sim_get_stats(a.s)->steps);
+  run_free(&a);
+  run_free(&b);
+}
+
+static void sens_newton(void **st)
+{
+  (void)st;
+  fpm_params p;
+  fpm_params_default(&p);
+  p.pzt_enabled = 0;
+  const char *const seven[] = {"pzt.a1", "pzt.a2",     "control.kp",    "control.kd",
+                               "pzt.kf", "link.width", "link.thickness"};
+  newton_case(&p, seven + 2, 2, "aluminium");
+  p.formulation = FPM_FORM_MULTIPLIERS;
+  newton_case(&p, seven + 2, 3, "aluminium, multipliers");
+  fpm_params_default(&p); /* saturating: restarts at the clamp switches */
+  newton_case(&p, seven, 7, "paper, saturating");
+  fpm_params_default(&p);
+  p.a1 = 0.145;
+  p.a2 = 0.195;
+  p.modes = 2;
+  p.horizon = 0.03;
+  p.ki = 2e5; /* the servo as built: controller states in the Newton systems */
+  p.tau_f = 3e-5;
+  p.loop_delay = 1.5e-4;
+  p.pade_order = 2;
+  p.tau_a = 1e-4;
+  p.force_unlimited = 0;
+  p.force_max = 200;
+  p.friction_viscous = 3;
+  newton_case(&p, seven + 2, 3, "servo as built, 30 ms");
+  /* anything else is refused, naming the variable */
+  run r;
+  memset(&r, 0, sizeof r);
+  assert_int_equal(setenv("FLEXPM_SENS_NEWTON", "batched", 1), 0);
+  assert_int_equal(fpm_model_create(&p, &r.m, &r.err), FPM_OK);
+  assert_int_equal(fpm_sim_create(r.m, &r.s, &r.err), FPM_OK);
+  const int kp = fpm_design_find("control.kp");
+  assert_int_equal(fpm_sim_set_sensitivities(r.s, &kp, 1, &r.err), FPM_ERR_ARG);
+  assert_non_null(strstr(r.err.msg, "FLEXPM_SENS_NEWTON is 'batched'"));
+  unsetenv("FLEXPM_SENS_NEWTON");
+  run_free(&r);
+}
+
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(aluminium), cmocka_unit_test(saturating), cmocka_unit_test(sampled_controller),
-    cmocka_unit_test(repeated),  cmocka_unit_test(failure),    cmocka_unit_test(sensitivities),
+    cmocka_unit_test(aluminium),
+    cmocka_unit_test(saturating),
+    cmocka_unit_test(sampled_controller),
+    cmocka_unit_test(repeated),
+    cmocka_unit_test(failure),
+    cmocka_unit_test(sensitivities),
+    cmocka_unit_test(sens_newton),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
