@@ -96,16 +96,21 @@ void fpm_newton_solve_multi(SUNLinearSolver S, SUNMatrix A, N_Vector *b, int nb)
   double **M = SM_COLS_D(A), B[FPM_NY_MAX * NB];
   for (int c0 = 0; c0 < nb; c0 += NB) {
     const int w = nb - c0 < NB ? nb - c0 : NB;
-    /* newton_solve's operations, column by column */
-    for (int q = 0; q < w; q++) {
-      const double *bv = N_VGetArrayPointer(b[c0 + q]);
+    /* newton_solve's operations on each column, the columns side by side */
+    const double *bv[NB];
+    for (int q = 0; q < w; q++)
+      bv[q] = N_VGetArrayPointer(b[c0 + q]);
+    for (int i = 0; i < nr; i++)
+      for (int q = 0; q < w; q++)
+        B[i * w + q] = bv[q][nk + i];
+    for (int j = 0; j < nk; j++) {
+      const double *Mp = M[j] + nk;
+      double bp[NB];
+      for (int q = 0; q < w; q++)
+        bp[q] = bv[q][j];
       for (int i = 0; i < nr; i++)
-        B[i * w + q] = bv[nk + i];
-      for (int j = 0; j < nk; j++) {
-        const double *Mp = M[j] + nk, bp = bv[j];
-        for (int i = 0; i < nr; i++)
-          B[i * w + q] -= Mp[i] * bp;
-      }
+        for (int q = 0; q < w; q++)
+          B[i * w + q] -= Mp[i] * bp[q];
     }
     fpm_lu_solve_multi(nr, c->K, c->piv, B, w);
     for (int q = 0; q < w; q++) {
