@@ -52,6 +52,7 @@ struct fpm_design_eval {
   fpm_metric metrics[FPM_NMETRICS];
   double dkey[FPM_OPT_MAX_CONS]; /* ∂c_j/∂(its problem key) at the last evaluation */
   double eig_re[FPM_LIN_EIG_MAX], eig_im[FPM_LIN_EIG_MAX]; /* of the last evaluation */
+  int samples_here; /* 1: the samples on the evaluating thread (cases_threads.c) */
   fpm_error err;
 };
 
@@ -382,8 +383,9 @@ int fpm_design_evaluate(const double *x, double *f, double *grad, double *c, dou
                      : fpm_error_set(&ev->err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   if (rc == FPM_OK) rc = fpm_sim_create(m, &s, &ev->err);
   /* The samples on a second CPU where the process may use one (not a rank
-   * that mpirun bound to a core); the same bits either way. */
-  if (rc == FPM_OK) fpm_sim_set_sample_thread(s, 1);
+   * that mpirun bound to a core, nor a case on one of the threads that
+   * share a robust study's cases); the same bits either way. */
+  if (rc == FPM_OK) fpm_sim_set_sample_thread(s, !ev->samples_here);
   /* Sensitivities only when a gradient is asked for (derivative-free
    * optimizers and finite differences need the values alone). */
   int np = grad || cjac ? ev->n : 0;
@@ -406,6 +408,11 @@ int fpm_design_evaluate(const double *x, double *f, double *grad, double *c, dou
   fpm_model_free(m);
   free(st);
   return rc == FPM_OK ? FPM_EVAL_OK : FPM_EVAL_FAILED;
+}
+
+void fpm_design_eval_set_sample_thread(fpm_design_eval *ev, int on)
+{
+  ev->samples_here = !on;
 }
 
 const char *fpm_design_eval_con_key(const fpm_design_eval *ev, int j)

@@ -28,6 +28,7 @@
 #include "fpm_version.h"
 #include "cases_json.h"
 #include "cases_mpi.h"
+#include "cases_threads.h"
 #include "gain_limits.h"
 #include "prices.h"
 #include "run_mpi.h"
@@ -57,7 +58,8 @@ typedef struct {
    * many computed evaluations, raise signal fault_sig (0: never). */
   long fault_after;
   int fault_sig;
-  int cases_mpi; /* the cases of each evaluation are shared over the ranks */
+  int cases_mpi;                  /* the cases of each evaluation are shared over the ranks */
+  fpm_case_threads *case_threads; /* or over two threads of this process */
 #if FPM_HAVE_MPI
   fpm_study_mpi *mpi; /* a multistart study shared over MPI ranks, or NULL */
 #endif
@@ -494,6 +496,7 @@ static void record_times(const runner *R, const fpm_study_outcome *out, fpm_erro
   set_num(R->rec, "parallel_efficiency", out->efficiency, err);
   if (R->o->startup_s > 0) set_num(R->rec, "mpi_startup_s", R->o->startup_s, err);
   set_num(R->rec, "rank_cpus", fpm_cpus_available(), err); /* as in sweep.db */
+  set_num(R->rec, "case_threads", R->case_threads ? 2 : 1, err);
 }
 
 /* FLEXPM_FAULT="N:KILL", "N:INT" or "N:TERM" makes the process receive
@@ -669,6 +672,10 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o, fpm_s
   if (cases_mpi && (s = share_cases(&R, s, err)) != FPM_OK) cases_mpi = 0;
 #endif
   R.cases_mpi = cases_mpi;
+  if (s == FPM_OK && !cases_mpi && fpm_cases_threads_wanted(st, o->ranks) > 1) {
+    fpm_error e2; /* without the helper, the cases run on this thread alone */
+    R.case_threads = fpm_cases_threads_attach(R.ev, &e2);
+  }
   if (s == FPM_OK) s = fpm_results_mkdir(o->outdir, err);
   if (s == FPM_OK && !(dbpath = fpm_path_printf("%s/study.db", o->outdir)))
     s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
@@ -715,6 +722,7 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o, fpm_s
 #if FPM_HAVE_MPI
   if (cases_mpi) fpm_cases_mpi_release(R.ev);
 #endif
+  fpm_cases_threads_release(R.ev, R.case_threads);
   fpm_study_eval_free(R.ev);
   free(R.c0);
   cJSON_Delete(R.m0);

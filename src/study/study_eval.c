@@ -177,6 +177,12 @@ void fpm_study_eval_problem(fpm_study_eval *ev, fpm_opt_problem *p)
   p->ud = ev;
 }
 
+void fpm_study_eval_set_sample_thread(fpm_study_eval *ev, int on)
+{
+  for (int s = 0; s < ev->ncases; s++)
+    fpm_design_eval_set_sample_thread(ev->cs[s].ev, on);
+}
+
 /* ---- one evaluation ---------------------------------------------------- */
 
 void fpm_study_eval_case(fpm_study_eval *ev, int s, const double *x, int want_grad)

@@ -13,9 +13,14 @@
  *    scenario from design.yaml with each scenario's `set` list, meets every
  *    limit in every scenario, with the metrics optimum.json gives;
  *  - a case that fails at run time fails the design, naming the case and
- *    the key to change.
+ *    the key to change;
+ *  - a process that may use two CPUs evaluates the cases on two threads
+ *    (src/study/cases_threads.c), one bound to a CPU on one: the same
+ *    optimum.json and design.yaml, byte for byte, and the same failure,
+ *    and study.db says how many threads there were.
  * argv[1]: the source root.
  */
+#define _GNU_SOURCE /* sched_setaffinity, CPU_* */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -28,10 +33,12 @@
 
 #include <cjson/cJSON.h>
 #include <cmocka.h>
+#include <sched.h>
 
 #include "flexpm/config.h"
 #include "flexpm/files.h"
 #include "flexpm/random.h"
+#include "flexpm/recorder.h"
 #include "flexpm/run.h"
 #include "flexpm/sim.h"
 #include "flexpm/study_eval.h"
@@ -371,6 +378,104 @@ static void test_failing_case(void **state)
   free(path);
 }
 
+/* ---- the cases on two threads ----------------------------------------- */
+
+/* Run study file PATH into DIR on the CPUs this process may use now; the
+ * status, and the error in *e. */
+static fpm_status run_study(const char *path, const char *dir, fpm_error *e)
+{
+  fpm_study *st;
+  assert_int_equal(fpm_study_load(path, NULL, 0, &st, e), FPM_OK);
+  fpm_study_run_opts o = {dir, 0, NULL, 0, NULL, path, NULL, 0, NULL, 1, NULL, NULL, 0};
+  fpm_study_outcome out;
+  fpm_status s = fpm_study_run(st, &o, &out, e);
+  fpm_study_free(st);
+  return s;
+}
+
+static char *file_text(const char *dir, const char *name)
+{
+  char *path = fpm_path_printf("%s/%s", dir, name), *text = NULL;
+  size_t len;
+  assert_int_equal(fpm_file_read_max(path, 1L << 26, &text, &len, NULL), 0);
+  free(path);
+  return text;
+}
+
+static int meta_int(const char *dir, const char *key)
+{
+  char *db = fpm_path_printf("%s/study.db", dir), *v = NULL;
+  fpm_error e;
+  assert_int_equal(fpm_recorder_read_meta(db, key, &v, &e), FPM_OK);
+  assert_non_null(v);
+  int x = atoi(v);
+  free(v);
+  free(db);
+  return x;
+}
+
+/* The study at PATH on all the CPUs, then bound to one: the same result
+ * (files or failure); the thread counts recorded when it ran. */
+static void threads_against_one(const char *path, const char *name, int expect_ok)
+{
+  cpu_set_t all, one;
+  assert_int_equal(sched_getaffinity(0, sizeof all, &all), 0);
+  const int ncpu = CPU_COUNT(&all);
+  char *d2 = fpm_path_printf("%s/%s_threads", tmpdir, name),
+       *d1 = fpm_path_printf("%s/%s_one_cpu", tmpdir, name);
+  fpm_error e2, e1;
+  fpm_status s2 = run_study(path, d2, &e2);
+  int first = 0;
+  while (!CPU_ISSET(first, &all))
+    first++;
+  CPU_ZERO(&one);
+  CPU_SET(first, &one);
+  assert_int_equal(sched_setaffinity(0, sizeof one, &one), 0);
+  fpm_status s1 = run_study(path, d1, &e1);
+  assert_int_equal(sched_setaffinity(0, sizeof all, &all), 0);
+  assert_int_equal(s2, s1);
+  if (expect_ok) {
+    assert_int_equal(s2, FPM_OK);
+    for (const char *const *f = (const char *const[]){"optimum.json", "design.yaml", NULL}; *f;
+         f++) {
+      char *a = file_text(d2, *f), *b = file_text(d1, *f);
+      assert_string_equal(a, b);
+      free(a);
+      free(b);
+    }
+    assert_int_equal(meta_int(d2, "case_threads"), ncpu >= 2 ? 2 : 1);
+    assert_int_equal(meta_int(d1, "case_threads"), 1);
+    print_message("%s: %d thread(s) and 1: optimum.json and design.yaml the same bytes\n", name,
+                  ncpu >= 2 ? 2 : 1);
+  } else {
+    assert_int_not_equal(s2, FPM_OK);
+    assert_string_equal(e2.msg, e1.msg);
+    print_message("%s: the same failure on either: %s\n", name, e2.msg);
+  }
+  free(d1);
+  free(d2);
+}
+
+static void test_cases_on_two_threads(void **state)
+{
+  (void)state;
+  char *path = fpm_path_printf("%s/tests/optimize/robust_scatter.yaml", root);
+  threads_against_one(path, "scatter", 1);
+  free(path);
+  path = fpm_path_printf("%s/fail2.yaml", tmpdir);
+  FILE *f = fopen(path, "w");
+  assert_non_null(f);
+  fprintf(f,
+          "study:\n  system: %s/configs/tip_patch.yaml\n  problem: %s/problems/gains.yaml\n"
+          "scenarios:\n  - {name: fine, set: [trajectory.direction_deg=30]}\n"
+          "  - {name: bad, set: [simulation.max_steps=5]}\n"
+          "  - {name: fine_too, set: [trajectory.direction_deg=60]}\n",
+          root, root);
+  fclose(f);
+  threads_against_one(path, "failing", 0);
+  free(path);
+}
+
 int main(int argc, char **argv)
 {
   root = argc > 1 ? argv[1] : ".";
@@ -382,6 +487,7 @@ int main(int argc, char **argv)
     cmocka_unit_test(test_scatter),
     cmocka_unit_test(test_optimum_holds_in_every_scenario),
     cmocka_unit_test(test_failing_case),
+    cmocka_unit_test(test_cases_on_two_threads),
   };
   int rc = cmocka_run_group_tests(tests, NULL, NULL);
   char cmd[300];

@@ -49,6 +49,10 @@ int fpm_design_evaluate(const double *x, double *f, double *grad, double *c, dou
                         void *ev);
 const fpm_error *fpm_design_eval_error(const fpm_design_eval *ev);
 
+/* Whether an evaluation's simulation may make its output samples on a
+ * second thread (fpm_sim_set_sample_thread; the default, 1). */
+void fpm_design_eval_set_sample_thread(fpm_design_eval *ev, int on);
+
 /* The design parameter (fpm_design_id) of variable k. */
 int fpm_design_eval_var(const fpm_design_eval *ev, int k);
 

@@ -78,7 +78,11 @@ double fpm_study_eval_worst(const fpm_study_eval *ev, int *which);
  * depend on who evaluated what. */
 typedef void (*fpm_study_cases_fn)(fpm_study_eval *ev, const double *x, int want_grad, void *ud);
 void fpm_study_eval_set_runner(fpm_study_eval *ev, fpm_study_cases_fn fn, void *ud);
-/* Evaluate case s at x here, into its slot. */
+/* Whether the cases' simulations may make their samples on a second
+ * thread (fpm_design_eval_set_sample_thread; the default, 1). */
+void fpm_study_eval_set_sample_thread(fpm_study_eval *ev, int on);
+/* Evaluate case s at x here, into its slot: thread-safe for distinct s
+ * (each case has its own evaluator). */
 void fpm_study_eval_case(fpm_study_eval *ev, int s, const double *x, int want_grad);
 /* Case s's slot as doubles (f, status, grad, c, cjac, the metrics' values,
  * flags and gradients) and its error text: the size, and pack / unpack. */

@@ -1,0 +1,129 @@
+/* cases_threads.c — the cases of a robust study evaluated on two threads
+ * (cases_threads.h).
+ *
+ * A robust evaluation is S independent case evaluations (each with its
+ * own evaluator, model and simulation: fpm_study_eval_case), aggregated in
+ * the order of the cases (study_eval.c).  On a process that may use two
+ * CPUs they are handed out one at a time to the calling thread and a
+ * helper, each taking the next case not yet taken (the cases differ in
+ * cost, 0.01 to 0.2 s in the servo co-design), and the aggregate waits for
+ * both.  Which thread evaluates a case does not change its answer, so the
+ * result files are the one-thread run's, byte for byte.  The cases'
+ * simulations then make their output samples on their own thread: two
+ * threads on two CPUs, not four.  Under mpirun the ranks share the cases
+ * instead (cases_mpi.c).
+ */
+#include "cases_threads.h"
+
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+
+#include "flexpm/cpus.h"
+
+struct fpm_case_threads {
+  fpm_study_eval *ev;
+  pthread_t helper;
+  pthread_mutex_t mu;
+  pthread_cond_t go, done;
+  long job;        /* the evaluation being made (counts up) */
+  int helper_busy; /* the helper has not finished that job yet */
+  int stop;
+  const double *x; /* the job: the design and whether gradients are wanted */
+  int want_grad;
+  atomic_int next; /* the next case not yet taken */
+};
+
+int fpm_cases_threads_wanted(const fpm_study *st, int ranks)
+{
+  return ranks <= 1 && fpm_study_ncases(st) > 1 && fpm_cpus_available() >= 2 ? 2 : 1;
+}
+
+/* Take and evaluate cases until none is left. */
+static void take_cases(fpm_case_threads *t)
+{
+  const int n = fpm_study_eval_ncases(t->ev);
+  for (int s; (s = atomic_fetch_add(&t->next, 1)) < n;)
+    fpm_study_eval_case(t->ev, s, t->x, t->want_grad);
+}
+
+static void *helper(void *arg)
+{
+  fpm_case_threads *t = arg;
+  long seen = 0;
+  pthread_mutex_lock(&t->mu);
+  for (;;) {
+    while (!t->stop && t->job == seen)
+      pthread_cond_wait(&t->go, &t->mu);
+    if (t->stop) break;
+    seen = t->job;
+    pthread_mutex_unlock(&t->mu);
+    take_cases(t);
+    pthread_mutex_lock(&t->mu);
+    t->helper_busy = 0;
+    pthread_cond_signal(&t->done);
+  }
+  pthread_mutex_unlock(&t->mu);
+  return NULL;
+}
+
+/* The study's runner (fpm_study_cases_fn). */
+static void run_cases(fpm_study_eval *ev, const double *x, int want_grad, void *ud)
+{
+  fpm_case_threads *t = ud;
+  (void)ev;
+  pthread_mutex_lock(&t->mu);
+  t->x = x;
+  t->want_grad = want_grad;
+  atomic_store(&t->next, 0);
+  t->helper_busy = 1;
+  t->job++;
+  pthread_cond_signal(&t->go);
+  pthread_mutex_unlock(&t->mu);
+  take_cases(t);
+  pthread_mutex_lock(&t->mu);
+  while (t->helper_busy)
+    pthread_cond_wait(&t->done, &t->mu);
+  pthread_mutex_unlock(&t->mu);
+}
+
+fpm_case_threads *fpm_cases_threads_attach(fpm_study_eval *ev, fpm_error *err)
+{
+  fpm_case_threads *t = calloc(1, sizeof *t);
+  if (!t) {
+    fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+    return NULL;
+  }
+  t->ev = ev;
+  atomic_init(&t->next, 0);
+  pthread_mutex_init(&t->mu, NULL);
+  pthread_cond_init(&t->go, NULL);
+  pthread_cond_init(&t->done, NULL);
+  if (pthread_create(&t->helper, NULL, helper, t) != 0) {
+    pthread_cond_destroy(&t->done);
+    pthread_cond_destroy(&t->go);
+    pthread_mutex_destroy(&t->mu);
+    free(t);
+    fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "could not start a thread for the study's cases");
+    return NULL;
+  }
+  fpm_study_eval_set_sample_thread(ev, 0);
+  fpm_study_eval_set_runner(ev, run_cases, t);
+  return t;
+}
+
+void fpm_cases_threads_release(fpm_study_eval *ev, fpm_case_threads *t)
+{
+  if (!t) return;
+  pthread_mutex_lock(&t->mu);
+  t->stop = 1;
+  pthread_cond_signal(&t->go);
+  pthread_mutex_unlock(&t->mu);
+  pthread_join(t->helper, NULL);
+  fpm_study_eval_set_runner(ev, NULL, NULL);
+  fpm_study_eval_set_sample_thread(ev, 1);
+  pthread_cond_destroy(&t->done);
+  pthread_cond_destroy(&t->go);
+  pthread_mutex_destroy(&t->mu);
+  free(t);
+}
