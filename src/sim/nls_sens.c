@@ -13,10 +13,10 @@
  * newton.c's factor (fpm_newton_solve_multi), then does what cvLsSolve
  * does after a direct solve: scale the correction by 2/(1 + γ/γ_p) when
  * γ changed since the factorization (γ_p, CVODES's gammap, is the γ the
- * factor was made with).  The same bits as CVODES's path, checked in
- * tests/physics/test_sample_thread.c's sensitivity cases and by the cli
- * tests' sensitivity files; a 7-parameter run spends a fifth of its time
- * less in these solves (docs/performance.md).
+ * factor was made with).  The same bits as CVODES's path, which
+ * FLEXPM_SENS_NEWTON=cvodes keeps (sensitivity.c) and
+ * tests/physics/test_sample_thread.c compares with this one; a 7-parameter
+ * run takes 10 % less time (docs/performance.md#sensitivities).
  */
 #include <stdlib.h>
 
