@@ -239,6 +239,9 @@ expect "subnormal duration" 2 ">= 1e-06" || true
 SOURCE_DATE_EPOCH=99999999999999999999 fx report old; expect "huge SOURCE_DATE_EPOCH" 2 "SOURCE_DATE_EPOCH" || true
 SOURCE_DATE_EPOCH=12abc fx report old; expect "malformed SOURCE_DATE_EPOCH" 2 "SOURCE_DATE_EPOCH" || true
 FLEXPM_FAULT=3:BOGUS fx optimize "$configs/study_gains.yaml" -o s20; expect "unknown FLEXPM_FAULT" 2 "FLEXPM_FAULT" || true
+FLEXPM_SENS_NEWTON=batched fx simulate "$configs/rigid.yaml" --sens control.kp -o s21
+expect "unknown FLEXPM_SENS_NEWTON" 2 "FLEXPM_SENS_NEWTON is 'batched'; expected 'cvodes'" || true
+[ -e s21 ] && fail "a refused FLEXPM_SENS_NEWTON left s21"
 name=$(printf 'n%.0s' {1..250}).html
 fx report old -o "$tmp/$name"; expect "report -o a 255-byte name" 0 || true
 [ -s "$tmp/$name" ] || fail "no report under a 255-byte name"
