@@ -112,6 +112,21 @@ void fpm_tracking_error(const fpm_model *m, double t, const double *Xp, const do
 
 /* ---- CVODES callbacks shared by both formulations ---------------------- */
 
+/* The full state (q, qd) and the inputs at (t, y) with the clamps' pattern
+ * lock (NULL: from the values) and the run's hold. */
+static fpm_status state_inputs(fpm_sim *s, double t, const double *y, const fpm_clamps *lock,
+                               double *q, double *qd, fpm_inputs *u, fpm_error *err)
+{
+  const fpm_model *m = s->m;
+  fpm_rhs_ctx *ctx = &s->ctx;
+  fpm_status st = ctx->ops->full_state(m, y, q, qd, FPM_WITHOUT_ANGLES, err);
+  if (st == FPM_OK) st = fpm_reference_at(m, t, &ctx->ref, err);
+  if (st == FPM_OK)
+    fpm_servo_eval_clamped(m, ctx->ref.rho, ctx->ref.rhod, q, qd, y + ctx->nmech, ctx->hold, lock,
+                           u, NULL);
+  return st;
+}
+
 /* The full state and the inputs at (t, y) with the run's clamps' pattern
  * and hold, kept for the next caller at the same (t, y): CVODES evaluates
  * the quadratures and the root functions both at the end of every step.
@@ -121,14 +136,8 @@ static const fpm_step_inputs *step_inputs(fpm_sim *s, double t, const double *y,
 {
   fpm_step_inputs *c = &s->at_step;
   if (fpm_at_is(&c->at, t, y, s->ny)) return c;
-  fpm_rhs_ctx *ctx = &s->ctx;
-  const fpm_model *m = s->m;
   c->at.valid = 0;
-  if (ctx->ops->full_state(m, y, c->q, c->qd, FPM_WITHOUT_ANGLES, err) != FPM_OK ||
-      fpm_reference_at(m, t, &ctx->ref, err) != FPM_OK)
-    return NULL;
-  fpm_servo_eval_clamped(m, ctx->ref.rho, ctx->ref.rhod, c->q, c->qd, y + ctx->nmech, ctx->hold,
-                         &s->lock, &c->u, NULL);
+  if (state_inputs(s, t, y, &s->lock, c->q, c->qd, &c->u, err) != FPM_OK) return NULL;
   fpm_at_set(&c->at, t, y, s->ny);
   return c;
 }
@@ -150,22 +159,6 @@ static int quad_rhs(sunrealtype t, N_Vector yv, N_Vector qdot, void *ud)
   NV_Ith_S(qdot, FPM_QUAD_ERR2) = e2;
   NV_Ith_S(qdot, FPM_QUAD_ITSE) = t * e2 / (m->p.settle_band * m->p.settle_band);
   return 0;
-}
-
-/* The inputs at (t, y) with the clamps' pattern lock (NULL: from the
- * values). */
-static fpm_status inputs_at(fpm_sim *s, double t, const double *y, const fpm_clamps *lock,
-                            fpm_inputs *u, fpm_error *err)
-{
-  const fpm_model *m = s->m;
-  fpm_rhs_ctx *ctx = &s->ctx;
-  double q[FPM_NQ_MAX], qd[FPM_NQ_MAX];
-  fpm_status st = ctx->ops->full_state(m, y, q, qd, FPM_WITHOUT_ANGLES, err);
-  if (st == FPM_OK) st = fpm_reference_at(m, t, &ctx->ref, err);
-  if (st == FPM_OK)
-    fpm_servo_eval_clamped(m, ctx->ref.rho, ctx->ref.rhod, q, qd, y + ctx->nmech, ctx->hold, lock,
-                           u, NULL);
-  return st;
 }
 
 /* command ∓ limit of the clamps that can switch, two per chain from g[0]:
@@ -551,8 +544,10 @@ static fpm_status restart(fpm_sim *s, fpm_error *err)
   if (st != FPM_OK) return st;
   N_VConst(0.0, s->yq);
   s->at_step.at.valid = 0;
+  double q[FPM_NQ_MAX], qd[FPM_NQ_MAX];
   fpm_inputs u;
-  if ((st = inputs_at(s, 0.0, N_VGetArrayPointer(s->y), NULL, &u, err)) != FPM_OK) return st;
+  if ((st = state_inputs(s, 0.0, N_VGetArrayPointer(s->y), NULL, q, qd, &u, err)) != FPM_OK)
+    return st;
   fpm_clamps_of(s->m, &u, &s->lock);
   s->root_clamp = s->sens ? 6 : 3;
   s->nroots = s->root_clamp + 6 * (s->clamp_v + s->clamp_f);

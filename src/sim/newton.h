@@ -16,7 +16,9 @@ SUNLinearSolver fpm_newton_solver(N_Vector y, int nk, SUNContext ctx);
 /* Solve M x = b in place for each of b[0..nb) with the factor of the last
  * setup of S (a solver of fpm_newton_solver) and A, its matrix: per vector
  * the very operations of S's own solve, so the same bits, the columns'
- * reduced systems solved together (fpm_lu_solve_multi). */
+ * reduced systems solved together (fpm_lu_solve_multi).  S's own solve
+ * stays a loop of its own: made through this with one column, a plain run
+ * took 9 % longer (bench_sim, measured). */
 void fpm_newton_solve_multi(SUNLinearSolver S, SUNMatrix A, N_Vector *b, int nb);
 
 /* γ of the matrix S last factored. */

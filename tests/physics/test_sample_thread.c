@@ -213,21 +213,34 @@ static void failure(void **st)
 /* With sensitivities the worker makes the gradients' samples too (the
  * tangents, the KS gradients, the settling entry at a band crossing): the
  * gradients and the kept sensitivity rows are the same bits. */
+static void design_ids(const char *const *names, int n, int *ids)
+{
+  for (int k = 0; k < n; k++)
+    assert_true((ids[k] = fpm_design_find(names[k])) >= 0);
+}
+
+/* Two sensitivity runs of n parameters: assert_same_run, and the same
+ * number of kept sensitivity rows, the same bits; that number. */
+static int assert_same_sens(const run *a, const run *b, int n)
+{
+  assert_same_run(a, b);
+  const int nr = fpm_sim_sens_nrows(a->s);
+  assert_int_equal(nr, fpm_sim_sens_nrows(b->s));
+  for (int k = 0; k < nr; k++)
+    assert_memory_equal(fpm_sim_sens_row(a->s, k), fpm_sim_sens_row(b->s, k),
+                        sizeof(double) * (size_t)(1 + 3 * n));
+  return nr;
+}
+
 static void sens_case(const fpm_params *p, const char *const *names, int n, const char *what)
 {
   int ids[8];
-  for (int k = 0; k < n; k++)
-    assert_true((ids[k] = fpm_design_find(names[k])) >= 0);
+  design_ids(names, n, ids);
   run a, b;
   run_with(&a, p, 0, ids, n);
   run_with(&b, p, 1, ids, n);
-  assert_same_run(&a, &b);
-  const int nr = fpm_sim_sens_nrows(a.s);
-  assert_int_equal(nr, fpm_sim_sens_nrows(b.s));
+  const int nr = assert_same_sens(&a, &b, n);
   assert_int_equal(nr, fpm_sim_nrows(a.s));
-  for (int k = 0; k < nr; k++)
-    assert_memory_equal(fpm_sim_sens_row(a.s, k), fpm_sim_sens_row(b.s, k),
-                        sizeof(double) * (size_t)(1 + 3 * n));
   const fpm_metric *T = fpm_sim_get_metric(a.s, FPM_M_SETTLING_TIME);
   print_message("%s, %d sensitivities: gradients and %d sensitivity rows the same bits "
                 "(settling %s, dT/dp0 = %.6g)\n",
@@ -261,19 +274,13 @@ static void sensitivities(void **st)
 static void newton_case(const fpm_params *p, const char *const *names, int n, const char *what)
 {
   int ids[8];
-  for (int k = 0; k < n; k++)
-    assert_true((ids[k] = fpm_design_find(names[k])) >= 0);
+  design_ids(names, n, ids);
   run a, b;
   assert_int_equal(setenv("FLEXPM_SENS_NEWTON", "cvodes", 1), 0);
   run_with(&a, p, 0, ids, n);
   assert_int_equal(unsetenv("FLEXPM_SENS_NEWTON"), 0);
   run_with(&b, p, 0, ids, n);
-  assert_same_run(&a, &b);
-  const int nr = fpm_sim_sens_nrows(a.s);
-  assert_int_equal(nr, fpm_sim_sens_nrows(b.s));
-  for (int k = 0; k < nr; k++)
-    assert_memory_equal(fpm_sim_sens_row(a.s, k), fpm_sim_sens_row(b.s, k),
-                        sizeof(double) * (size_t)(1 + 3 * n));
+  assert_same_sens(&a, &b, n);
   print_message("%s, %d sensitivities, %ld steps: CVODES's corrector and the batched one give "
                 "the same bits\n",
                 what, n, fpm_sim_get_stats(a.s)->steps);
