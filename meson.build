@@ -30,7 +30,7 @@ sqlite_dep = dependency('sqlite3')
 # (libdmumps_seq exports stub MPI_Init and friends; linked after MPI, they lose).
 mpi_dep = dependency('mpi', language: 'c', required: get_option('mpi'))
 plplot_dep = dependency('plplot')   # figures of the reports (SVG driver)
-threads_dep = dependency('threads') # the dispatcher thread of rank 0 (src/study/mpi_work.c)
+threads_dep = dependency('threads') # rank 0's dispatcher, the sample worker, the cases' and starts' helpers
 
 conf = configuration_data()
 conf.set_quoted('FPM_VERSION', meson.project_version())

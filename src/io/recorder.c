@@ -89,7 +89,8 @@ struct fpm_recorder {
   unsigned char *xb, *cb, *gb, *jb;
   char *json;
   size_t json_len;
-  long last_id; /* row of the last case found */
+  long last_id;     /* row of the last case found */
+  long last_stored; /* row of the last case stored */
 };
 
 static const char *schema_sql =
@@ -692,6 +693,7 @@ fpm_status fpm_recorder_store(fpm_recorder *r, const fpm_case *c, fpm_error *err
   if (rc == SQLITE_OK && c->scenarios &&
       (rc = sqlite3_bind_text(r->insert_sc, 1, c->scenarios, -1, SQLITE_STATIC)) == SQLITE_OK)
     rc = step_done(r->insert_sc);
+  if (rc == SQLITE_OK) r->last_stored = (long)sqlite3_last_insert_rowid(r->db);
   if (rc != SQLITE_OK)
     s = rec_fail(r, rc, "store a case", err);
   else if ((rc = step_done(r->commit)) != SQLITE_OK)
@@ -967,4 +969,64 @@ void fpm_recorder_history_free(fpm_recorder_history *h)
 long fpm_recorder_last_row(const fpm_recorder *r)
 {
   return r ? r->last_id : 0;
+}
+
+long fpm_recorder_last_stored(const fpm_recorder *r)
+{
+  return r ? r->last_stored : 0;
+}
+
+/* ---- renumbering ----------------------------------------------------------- */
+
+/* Row id's new iteration and checksum; SQLITE_OK or an SQLite code. */
+static int renumber_row(sqlite3_stmt *get, sqlite3_stmt *set, long id, long iteration)
+{
+  int rc = sqlite3_bind_int64(get, 1, id);
+  if (rc == SQLITE_OK && (rc = sqlite3_step(get)) == SQLITE_ROW &&
+      sqlite3_column_int64(get, 6) == iteration) {
+    rc = SQLITE_OK; /* numbered so already */
+  } else if (rc == SQLITE_ROW) {
+    const unsigned char *g = sqlite3_column_blob(get, 3), *j = sqlite3_column_blob(get, 4);
+    if (!g && sqlite3_column_type(get, 3) != SQLITE_NULL) g = (const unsigned char *)"";
+    if (!j && sqlite3_column_type(get, 4) != SQLITE_NULL) j = (const unsigned char *)"";
+    double f = sqlite3_column_type(get, 1) == SQLITE_NULL ? NAN : sqlite3_column_double(get, 1);
+    int64_t sum =
+      row_checksum(iteration, sqlite3_column_blob(get, 0), (size_t)sqlite3_column_bytes(get, 0), f,
+                   sqlite3_column_blob(get, 2), (size_t)sqlite3_column_bytes(get, 2), g,
+                   (size_t)sqlite3_column_bytes(get, 3), j, (size_t)sqlite3_column_bytes(get, 4),
+                   sqlite3_column_int64(get, 5));
+    rc = sqlite3_bind_int64(set, 1, iteration);
+    if (rc == SQLITE_OK) rc = sqlite3_bind_int64(set, 2, sum);
+    if (rc == SQLITE_OK) rc = sqlite3_bind_int64(set, 3, id);
+    if (rc == SQLITE_OK) rc = step_done(set);
+  } else if (rc == SQLITE_DONE) {
+    rc = SQLITE_NOTFOUND;
+  }
+  sqlite3_reset(get);
+  return rc;
+}
+
+fpm_status fpm_recorder_renumber(fpm_recorder *r, const long *ids, const long *iterations, long n,
+                                 fpm_error *err)
+{
+  sqlite3_stmt *get = NULL, *set = NULL;
+  if (!r) return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "fpm_recorder_renumber: no recorder");
+  int rc = sqlite3_prepare_v2(
+    r->db, "SELECT x, f, c, grad, cjac, status, iteration FROM cases WHERE id = ?1", -1, &get,
+    NULL);
+  if (rc == SQLITE_OK)
+    rc = sqlite3_prepare_v2(r->db, "UPDATE cases SET iteration = ?1, checksum = ?2 WHERE id = ?3",
+                            -1, &set, NULL);
+  if (rc == SQLITE_OK) rc = step_done(r->begin);
+  for (long k = 0; rc == SQLITE_OK && k < n; k++)
+    rc = renumber_row(get, set, ids[k], iterations[k]);
+  fpm_status s = FPM_OK;
+  if (rc != SQLITE_OK)
+    s = rec_fail(r, rc, "renumber the cases", err);
+  else if ((rc = step_done(r->commit)) != SQLITE_OK)
+    s = rec_fail(r, rc, "commit the renumbered cases", err);
+  if (s && sqlite3_get_autocommit(r->db) == 0) step_done(r->rollback);
+  sqlite3_finalize(get);
+  sqlite3_finalize(set);
+  return s;
 }

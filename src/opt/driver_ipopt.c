@@ -283,4 +283,13 @@ static int ip_restartable(const char *algorithm)
   return 0; /* its restoration phase handles infeasible stops itself */
 }
 
-const fpm_opt_driver fpm_opt_ipopt_driver = {"Ipopt", ip_knows, ip_check, ip_restartable, ip_run};
+/* Not reentrant: its linear solver here, Debian's sequential MUMPS, is not
+ * documented as safe on two threads at once. */
+const fpm_opt_driver fpm_opt_ipopt_driver = {
+  .name = "Ipopt",
+  .knows = ip_knows,
+  .check = ip_check,
+  .restartable = ip_restartable,
+  .run = ip_run,
+  .reentrant = 0,
+};

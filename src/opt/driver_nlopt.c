@@ -273,4 +273,13 @@ static int nl_restartable(const char *algorithm)
   return strncmp(algorithm, "LD_", 3) == 0 || strncmp(algorithm, "LN_", 3) == 0;
 }
 
-const fpm_opt_driver fpm_opt_nlopt_driver = {"NLopt", nl_knows, nl_check, nl_restartable, nl_run};
+/* Reentrant: an nlopt_opt is its own, and the generator's state is per
+ * thread (libnlopt keeps it thread-local). */
+const fpm_opt_driver fpm_opt_nlopt_driver = {
+  .name = "NLopt",
+  .knows = nl_knows,
+  .check = nl_check,
+  .restartable = nl_restartable,
+  .run = nl_run,
+  .reentrant = 1,
+};

@@ -4,8 +4,8 @@
 # manipulator: it uses base alone.
 opt_inc = include_directories('../../include/opt')
 opt_lib = static_library('fpm_opt',
-  files('optimize.c', 'kkt.c', 'driver_nlopt.c', 'driver_ipopt.c'),
+  files('optimize.c', 'threads.c', 'kkt.c', 'driver_nlopt.c', 'driver_ipopt.c'),
   include_directories: opt_inc,
-  dependencies: [base_dep, nlopt_dep, ipopt_dep])
+  dependencies: [base_dep, nlopt_dep, ipopt_dep, threads_dep])
 opt_dep = declare_dependency(link_with: opt_lib, include_directories: opt_inc,
   dependencies: [base_dep, nlopt_dep, ipopt_dep])

@@ -83,6 +83,9 @@ typedef struct {
    * convergence is FPM_OK with its status in out. */
   fpm_status (*run)(fpm_opt_scaled *s, const fpm_opt_settings *st, unsigned long seed,
                     fpm_opt_run *out, fpm_error *err);
+  /* 1 if two runs may go at once, on two threads of one process, each
+   * with its own problem (threads.c). */
+  int reentrant;
 } fpm_opt_driver;
 
 extern const fpm_opt_driver fpm_opt_nlopt_driver; /* driver_nlopt.c */

@@ -47,6 +47,12 @@ int fpm_opt_algorithm_known(const char *name)
   return driver_of(name) != NULL;
 }
 
+int fpm_opt_reentrant(const char *algorithm)
+{
+  const fpm_opt_driver *d = driver_of(algorithm);
+  return d && d->reentrant;
+}
+
 /* ---- starts --------------------------------------------------------------- */
 
 /* SplitMix64: a counter-based generator, so start k depends on (seed, k)
@@ -426,6 +432,7 @@ static fpm_status run_starts(fpm_opt_scaled *s, const fpm_opt_settings *st,
   for (int next = 0;;) {
     int k = sch ? sch->next_start(sch->ud) : next++;
     if (k < 0 || k >= st->multistart) break;
+    if (s->p->start) s->p->start(k, s->p->ud);
     if ((status = one_start(s, st, k, &all[k], err))) break;
     /* Alone, an interrupt ends the run; a scheduler decides for itself. */
     if (!sch && all[k].interrupted) break;

@@ -9,6 +9,7 @@
  */
 #include <cjson/cJSON.h>
 #include <math.h>
+#include <pthread.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -32,11 +33,23 @@
 #include "gain_limits.h"
 #include "prices.h"
 #include "run_mpi.h"
+#include "starts_threads.h"
 #if FPM_HAVE_MPI
 #include <mpi.h>
 #endif
 
+typedef struct runner runner;
+
+/* One thread's evaluations: the runner's own evaluator (lane 0, the
+ * calling thread) or a helper's, and the start it is running. */
 typedef struct {
+  runner *R;
+  fpm_study_eval *ev;
+  int k;    /* the start (fpm_opt_problem.start) */
+  long seq; /* its evaluations so far */
+} lane;
+
+struct runner {
   fpm_study_eval *ev;
   fpm_recorder *rec;
   const fpm_study_run_opts *o;
@@ -63,7 +76,14 @@ typedef struct {
 #if FPM_HAVE_MPI
   fpm_study_mpi *mpi; /* a multistart study shared over MPI ranks, or NULL */
 #endif
-} runner;
+  /* The starts on threads of this process (starts_threads.h): what the
+   * lanes share is under mu. */
+  lane lanes[FPM_OPT_MAX_THREADS];
+  int nlanes;
+  pthread_mutex_t mu;
+  fpm_start_order *order; /* the evaluations' serial numbering, or NULL */
+  int start_threads;      /* the threads the starts ran on (1: this one) */
+};
 
 static void progress(runner *R, double f, const double *c, int status)
 {
@@ -122,74 +142,128 @@ static int replay_ok(runner *R, int status, const double *f, const double *grad,
   return 0;
 }
 
+/* Note evaluation of L's start (threads: for the serial numbering). */
+static void note_order(lane *L, long row)
+{
+  runner *R = L->R;
+  if (R->order && fpm_start_order_add(R->order, L->k, L->seq, row) != 0) {
+    fpm_error_set(&R->rec_err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+    R->rec_failed = 1;
+  }
+  L->seq++;
+}
+
+/* Under R->mu: 1 if the study stops; else the others' news (on the
+ * calling thread) and the lookup in study.db (*found: answered there). */
+static int eval_begin(lane *L, const double *x, double *f, double *grad, double *c, double *cjac,
+                      int *found, int *status)
+{
+  runner *R = L->R;
+  if ((R->o->interrupt && *R->o->interrupt) || R->rec_failed) return 1;
+  if (L == &R->lanes[0]) {
+#if FPM_HAVE_MPI
+    if (R->mpi && R->rec) fpm_study_mpi_service(R->mpi); /* rank 0: the others' news */
+#endif
+    if (R->o->tick) R->o->tick(R->o->tick_ud);
+  }
+  if (R->rec &&
+      (fpm_recorder_lookup(R->rec, x, grad != NULL, found, f, c, grad, cjac, status, &R->rec_err) !=
+         FPM_OK ||
+       (*found && !replay_ok(R, *status, f, grad, c, cjac)))) {
+    R->rec_failed = 1;
+    return 1;
+  }
+  if (*found) {
+    R->evals++;
+    note_order(L, fpm_recorder_last_row(R->rec));
+    if (*status != FPM_EVAL_OK) R->failed++;
+    progress(R, *f, c, *status);
+  }
+  return 0;
+}
+
+/* Under R->mu: record a computed evaluation (rank 0 or serial: study.db;
+ * another rank: forwarded to rank 0); 0, or 1 if the study stops. */
+static int eval_record(lane *L, fpm_case *cs)
+{
+  runner *R = L->R;
+  cs->iteration = ++R->evals;
+  if (R->rec && fpm_recorder_store(R->rec, cs, &R->rec_err) != FPM_OK) {
+    R->rec_failed = 1;
+    return 1;
+  }
+#if FPM_HAVE_MPI
+  if (!R->rec && R->mpi) fpm_study_mpi_forward(R->mpi, cs); /* to rank 0 */
+#endif
+  note_order(L, R->rec ? fpm_recorder_last_stored(R->rec) : 0);
+  R->fresh++;
+  if (cs->status != FPM_EVAL_OK) R->failed++;
+  progress(R, cs->f, cs->c, cs->status);
+  return 0;
+}
+
+/* Compute the evaluation on L's evaluator (no lock held) and record it. */
+static int eval_compute(lane *L, const double *x, double *f, double *grad, double *c, double *cjac)
+{
+  runner *R = L->R;
+  const int n = R->prob.n, m = R->prob.m;
+  double t = fpm_clock_monotonic();
+  int status = fpm_study_evaluate(x, f, grad, c, cjac, L->ev);
+  fpm_case cs = {.n = n,
+                 .m = m,
+                 .x = x,
+                 .f = *f,
+                 .c = c,
+                 .grad = grad,
+                 .cjac = cjac,
+                 .grad_norm = grad ? norm2(grad, n) : 0.0,
+                 .wall_s = fpm_clock_monotonic() - t,
+                 .status = status}; /* .iteration when recorded */
+  char *cases = NULL;               /* a robust study: every case of this evaluation */
+  if (fpm_study_eval_robust(L->ev)) {
+    cJSON *snap = fpm_cases_snapshot(L->ev);
+    cases = fpm_json_print(snap, 0);
+    cJSON_Delete(snap);
+    cs.scenarios = cases;
+  }
+  if (status != FPM_EVAL_OK) {
+    /* Nothing of a failed point is valid: record why, pass no numbers on. */
+    *f = NAN;
+    for (int j = 0; j < m; j++)
+      c[j] = NAN;
+    cs.f = NAN;
+    cs.grad = cs.cjac = NULL;
+    cs.grad_norm = 0.0;
+    cs.note = fpm_study_eval_error(L->ev)->msg;
+  }
+  pthread_mutex_lock(&R->mu);
+  int stop = eval_record(L, &cs);
+  int fault = !stop && R->fault_after && R->fresh == R->fault_after;
+  pthread_mutex_unlock(&R->mu);
+  free(cases);
+  if (fault) kill(getpid(), R->fault_sig); /* (to the calling thread: helpers block signals) */
+  return stop ? FPM_EVAL_STOP : status;
+}
+
 /* The optimizer's evaluation: from study.db when recorded, else computed
  * and recorded (one transaction) before the optimizer sees it. */
 static int run_eval(const double *x, double *f, double *grad, double *c, double *cjac, void *ud)
 {
-  runner *R = ud;
-  const int n = R->prob.n, m = R->prob.m;
-  if ((R->o->interrupt && *R->o->interrupt) || R->rec_failed) return FPM_EVAL_STOP;
-#if FPM_HAVE_MPI
-  if (R->mpi && R->rec) fpm_study_mpi_service(R->mpi); /* rank 0: the others' news */
-#endif
-  if (R->o->tick) R->o->tick(R->o->tick_ud);
-  R->evals++;
+  lane *L = ud;
   int found = 0, status = FPM_EVAL_OK;
-  if (R->rec &&
-      (fpm_recorder_lookup(R->rec, x, grad != NULL, &found, f, c, grad, cjac, &status,
-                           &R->rec_err) != FPM_OK ||
-       (found && !replay_ok(R, status, f, grad, c, cjac)))) {
-    R->rec_failed = 1;
-    return FPM_EVAL_STOP;
-  }
-  if (!found) {
-    double t = fpm_clock_monotonic();
-    status = fpm_study_evaluate(x, f, grad, c, cjac, R->ev);
-    fpm_case cs = {R->evals,
-                   n,
-                   m,
-                   x,
-                   *f,
-                   c,
-                   grad,
-                   cjac,
-                   grad ? norm2(grad, n) : 0.0,
-                   fpm_clock_monotonic() - t,
-                   status,
-                   NULL,
-                   NULL};
-    char *cases = NULL; /* a robust study: every case of this evaluation */
-    if (fpm_study_eval_robust(R->ev)) {
-      cJSON *snap = fpm_cases_snapshot(R->ev);
-      cases = fpm_json_print(snap, 0);
-      cJSON_Delete(snap);
-      cs.scenarios = cases;
-    }
-    if (status != FPM_EVAL_OK) {
-      /* Nothing of a failed point is valid: record why, pass no numbers on. */
-      *f = NAN;
-      for (int j = 0; j < m; j++)
-        c[j] = NAN;
-      cs.f = NAN;
-      cs.grad = cs.cjac = NULL;
-      cs.grad_norm = 0.0;
-      cs.note = fpm_study_eval_error(R->ev)->msg;
-    }
-    fpm_status stored = R->rec ? fpm_recorder_store(R->rec, &cs, &R->rec_err) : FPM_OK;
-    free(cases);
-    if (stored != FPM_OK) {
-      R->rec_failed = 1;
-      return FPM_EVAL_STOP;
-    }
-#if FPM_HAVE_MPI
-    if (!R->rec && R->mpi) fpm_study_mpi_forward(R->mpi, &cs); /* to rank 0 */
-#endif
-    R->fresh++;
-    if (R->fault_after && R->fresh == R->fault_after) raise(R->fault_sig);
-  }
-  if (status != FPM_EVAL_OK) R->failed++;
-  progress(R, *f, c, status);
-  return status;
+  pthread_mutex_lock(&L->R->mu);
+  int stop = eval_begin(L, x, f, grad, c, cjac, &found, &status);
+  pthread_mutex_unlock(&L->R->mu);
+  if (stop) return FPM_EVAL_STOP;
+  return found ? status : eval_compute(L, x, f, grad, c, cjac);
+}
+
+/* The start the lane's evaluations that follow belong to. */
+static void lane_start(int k, void *ud)
+{
+  lane *L = ud;
+  L->k = k;
+  L->seq = 0;
 }
 
 /* ---- provenance in study.db -------------------------------------------- */
@@ -497,6 +571,7 @@ static void record_times(const runner *R, const fpm_study_outcome *out, fpm_erro
   if (R->o->startup_s > 0) set_num(R->rec, "mpi_startup_s", R->o->startup_s, err);
   set_num(R->rec, "rank_cpus", fpm_cpus_available(), err); /* as in sweep.db */
   set_num(R->rec, "case_threads", R->case_threads ? 2 : 1, err);
+  set_num(R->rec, "start_threads", R->start_threads > 1 ? R->start_threads : 1, err);
 }
 
 /* FLEXPM_FAULT="N:KILL", "N:INT" or "N:TERM" makes the process receive
@@ -521,6 +596,77 @@ static fpm_status fault_injection(runner *R, fpm_error *err)
   return FPM_OK;
 }
 
+/* Rank 0 or the calling thread, waiting for the others' last starts. */
+static void idle_baseline(void *ud)
+{
+  runner *R = ud;
+  double xb[FPM_OPT_MAX_VARS];
+  baseline(R, R->study, xb);
+}
+
+/* ---- the starts on threads of this process (starts_threads.h) ---------- */
+
+/* Lane 0 is the runner's evaluator; a multistart study that may use more
+ * CPUs gets one more evaluator a thread (fewer if one cannot be made).
+ * Their samples stay on their own thread unless there is a CPU for each. */
+static void attach_lanes(runner *R, const fpm_study *st)
+{
+  int want = fpm_starts_threads_wanted(st, R->o->ranks);
+  fpm_error e2;
+  if (want < 2 || !(R->order = fpm_start_order_new())) return;
+  while (R->nlanes < want) {
+    fpm_study_eval *ev = NULL;
+    if (fpm_study_eval_create(st, &ev, &e2) != FPM_OK) break;
+    R->lanes[R->nlanes++] = (lane){R, ev, 0, 0};
+  }
+  int samples = fpm_cpus_available() >= 2 * R->nlanes;
+  for (int i = 0; R->nlanes > 1 && i < R->nlanes; i++)
+    fpm_study_eval_set_sample_thread(R->lanes[i].ev, samples);
+  if (R->nlanes == 1) {
+    fpm_start_order_free(R->order);
+    R->order = NULL;
+  }
+}
+
+/* Lane 0: the runner's own evaluator, on the calling thread. */
+static void lane0(runner *R)
+{
+  R->lanes[0] = (lane){R, R->ev, 0, 0};
+  R->nlanes = 1;
+}
+
+static void release_lanes(runner *R)
+{
+  for (int i = 1; i < R->nlanes; i++)
+    fpm_study_eval_free(R->lanes[i].ev);
+  if (R->nlanes > 1) fpm_study_eval_set_sample_thread(R->ev, 1);
+  R->nlanes = 1;
+  fpm_start_order_free(R->order);
+  R->order = NULL;
+}
+
+/* The starts on the lanes' threads, then study.db numbered as a serial
+ * run numbers it. */
+static fpm_status optimize_threads(runner *R, const fpm_opt_problem *p, const fpm_opt_settings *s,
+                                   fpm_opt_result *res, fpm_error *err)
+{
+  fpm_opt_problem pl[FPM_OPT_MAX_THREADS];
+  const fpm_opt_problem *pp[FPM_OPT_MAX_THREADS];
+  long first = R->evals + 1;
+  R->start_threads = R->nlanes;
+  for (int i = 0; i < R->nlanes; i++) {
+    pl[i] = *p;
+    pl[i].ud = &R->lanes[i];
+    pp[i] = &pl[i];
+  }
+  fpm_status st =
+    fpm_optimize_threads(pp, R->nlanes, s, R->rec ? idle_baseline : NULL, R, res, err);
+  if (R->rec && !R->rec_failed &&
+      fpm_start_order_apply(R->order, first, R->rec, &R->rec_err) != FPM_OK)
+    R->rec_failed = 1;
+  return st;
+}
+
 #if FPM_HAVE_MPI
 /* rank 0: an evaluation another rank made, recorded as if made here. */
 static void record_forwarded(const fpm_case *c, void *ud)
@@ -535,18 +681,11 @@ static void record_forwarded(const fpm_case *c, void *ud)
   progress(R, c->f, c->c, c->status);
 }
 
-/* rank 0, waiting for the other ranks' last starts. */
-static void idle_baseline(void *ud)
-{
-  runner *R = ud;
-  double xb[FPM_OPT_MAX_VARS];
-  baseline(R, R->study, xb);
-}
-
 /* The optimizer, with the starts shared over the ranks when asked. */
 static fpm_status optimize(runner *R, const fpm_opt_problem *p, const fpm_opt_settings *s,
                            fpm_opt_result *res, fpm_error *err)
 {
+  if (R->nlanes > 1) return optimize_threads(R, p, s, res, err);
   if (R->o->ranks <= 1 || R->cases_mpi) return fpm_optimize(p, s, res, err);
   R->mpi = fpm_study_mpi_create(p->n, p->m, s->multistart, record_forwarded,
                                 R->rec ? idle_baseline : NULL, R);
@@ -564,6 +703,7 @@ static fpm_status optimize(runner *R, const fpm_opt_problem *p, const fpm_opt_se
 {
   if (R->o->ranks > 1)
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0, "flexpm was built without MPI (meson -Dmpi)");
+  if (R->nlanes > 1) return optimize_threads(R, p, s, res, err);
   return fpm_optimize(p, s, res, err);
 }
 #endif
@@ -586,6 +726,7 @@ static fpm_status run_worker(runner *R, const fpm_study *st, fpm_study_outcome *
 {
   fpm_opt_result res;
   fpm_status s = fpm_study_eval_create(st, &R->ev, err);
+  lane0(R);
   fpm_status all = all_started(R->o, s);
   if (s == FPM_OK && all != FPM_OK) s = all; /* rank 0 says why */
   if (s == FPM_OK) {
@@ -594,7 +735,8 @@ static fpm_status run_worker(runner *R, const fpm_study *st, fpm_study_outcome *
       R->prob.x0[k] = fmin(fmax(R->o->x0[k], R->prob.lb[k]), R->prob.ub[k]);
     fpm_opt_problem p = R->prob;
     p.eval = run_eval;
-    p.ud = R;
+    p.ud = &R->lanes[0];
+    p.start = lane_start;
     /* The best start is rank 0's to report; a worker's own "no valid
      * point" is not an error. */
     s = optimize(R, &p, fpm_study_optimizer(st), &res, err);
@@ -654,6 +796,8 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o, fpm_s
   fpm_opt_result res;
   memset(&R, 0, sizeof R);
   memset(out, 0, sizeof *out);
+  pthread_mutex_t unlocked = PTHREAD_MUTEX_INITIALIZER;
+  R.mu = unlocked;
   R.o = o;
   R.study = st;
   R.name = fpm_study_name(st);
@@ -676,6 +820,8 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o, fpm_s
     fpm_error e2; /* without the helper, the cases run on this thread alone */
     R.case_threads = fpm_cases_threads_attach(R.ev, &e2);
   }
+  lane0(&R);
+  if (s == FPM_OK && !cases_mpi && !R.case_threads) attach_lanes(&R, st);
   if (s == FPM_OK) s = fpm_results_mkdir(o->outdir, err);
   if (s == FPM_OK && !(dbpath = fpm_path_printf("%s/study.db", o->outdir)))
     s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
@@ -694,8 +840,10 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o, fpm_s
   if (s == FPM_OK) {
     fpm_opt_problem p = R.prob;
     p.eval = run_eval;
-    p.ud = &R;
+    p.ud = &R.lanes[0];
+    p.start = lane_start;
     s = optimize(&R, &p, fpm_study_optimizer(st), &res, err);
+    release_lanes(&R);
     if (o->progress && o->progress_tty) fputc('\n', o->progress);
   }
   /* A failure of study.db ends the optimizer with a stop; its cause is

@@ -35,6 +35,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include <cmocka.h>
 
@@ -902,6 +903,113 @@ static void test_stochastic_repeatable(void **state)
   assert_memory_equal(&a, &b, sizeof a);
 }
 
+/* The starts shared by threads, each with its own problem (and probe):
+ * the result of fpm_optimize, bit for bit, for a deterministic, a
+ * derivative-free and a stochastic algorithm (NLopt's generator is per
+ * thread and seeded per start), more threads than starts included; every
+ * start is announced once, to the thread that runs it. */
+typedef struct {
+  probe pr;
+  int started[8];
+} lane_probe;
+
+static void note_start(int k, void *ud)
+{
+  lane_probe *lp = ud;
+  lp->started[k]++;
+}
+
+static void test_multistart_threads(void **state)
+{
+  static const char *algs[] = {"LD_SLSQP", "LN_COBYLA", "GN_ISRES"};
+  static const int threads[] = {1, 2, 3, 6};
+  (void)state;
+  for (size_t a = 0; a < sizeof algs / sizeof algs[0]; a++) {
+    fpm_opt_settings s = settings_named(algs[a]);
+    fpm_opt_problem p, pl[6];
+    const fpm_opt_problem *pp[6];
+    fpm_opt_result serial, r;
+    probe p0 = {0};
+    s.multistart = 5;
+    s.max_evals = 300;
+    two_wells(&p, &p0);
+    solve(&p, &s, &serial);
+    assert_int_equal(fpm_opt_reentrant(algs[a]), 1);
+    for (size_t t = 0; t < sizeof threads / sizeof threads[0]; t++) {
+      lane_probe *lp = calloc(6, sizeof *lp);
+      fpm_error err;
+      int calls = 0;
+      assert_non_null(lp);
+      for (int i = 0; i < threads[t]; i++) {
+        two_wells(&pl[i], &lp[i].pr);
+        pl[i].start = note_start;
+        pl[i].ud = &lp[i];
+        pp[i] = &pl[i];
+      }
+      assert_int_equal(fpm_optimize_threads(pp, threads[t], &s, NULL, NULL, &r, &err), FPM_OK);
+      assert_memory_equal(&r, &serial, sizeof r);
+      for (int k = 0; k < s.multistart; k++) {
+        int n = 0;
+        for (int i = 0; i < threads[t]; i++)
+          n += lp[i].started[k];
+        assert_int_equal(n, 1);
+      }
+      for (int i = 0; i < threads[t]; i++)
+        calls += lp[i].pr.calls;
+      assert_int_equal(calls, serial.nevals);
+      printf("  %s, 5 starts on %d thread(s): the serial result, %d evaluations\n", algs[a],
+             threads[t], calls);
+      free(lp);
+    }
+  }
+  /* Ipopt's starts stay on the calling thread. */
+  assert_int_equal(fpm_opt_reentrant("IPOPT"), 0);
+  assert_int_equal(fpm_opt_reentrant("no such algorithm"), 0);
+}
+
+static void count_idle(void *ud)
+{
+  (*(int *)ud)++;
+}
+
+/* two_wells, 0.2 ms a call: the calling thread leaves starts for a helper. */
+static int eval_slow_wells(const double *x, double *f, double *g, double *c, double *cj, void *ud)
+{
+  struct timespec ts = {0, 200000};
+  nanosleep(&ts, NULL);
+  return eval_two_wells(x, f, g, c, cj, ud);
+}
+
+/* A stop on a helper's thread ends its evaluations (no call after it) and
+ * the result says interrupted; the other thread's starts still count.  The
+ * calling thread's idle work runs at most once. */
+static void test_multistart_threads_stop(void **state)
+{
+  fpm_opt_settings s = settings_named("LD_SLSQP");
+  fpm_opt_problem pl[2];
+  const fpm_opt_problem *pp[2] = {&pl[0], &pl[1]};
+  fpm_opt_result r;
+  fpm_error err;
+  probe *pr = calloc(2, sizeof *pr);
+  int idle = 0;
+  (void)state;
+  assert_non_null(pr);
+  s.multistart = 40;
+  for (int i = 0; i < 2; i++)
+    two_wells(&pl[i], &pr[i]);
+  pl[0].eval = eval_slow_wells;
+  pr[1].stop_at = 2;
+  fpm_status st = fpm_optimize_threads(pp, 2, &s, count_idle, &idle, &r, &err);
+  printf("  stop on the helper: calls %d / %d, interrupted %d, idle %d\n", pr[0].calls, pr[1].calls,
+         r.interrupted, idle);
+  assert_int_equal(st, FPM_OK);
+  assert_int_equal(pr[1].calls, 2);
+  assert_int_equal(r.interrupted, 1);
+  assert_true(pr[0].calls < 100); /* 40 starts take about 660 without the stop */
+  assert_true(idle <= 1);
+  free(pr);
+}
+
 /* ---- main ------------------------------------------------------------------------- */
 
 typedef struct {
@@ -985,6 +1093,8 @@ int main(void)
   };
   static const struct CMUnitTest single[] = {
     cmocka_unit_test(test_fixed_variable),
+    cmocka_unit_test(test_multistart_threads),
+    cmocka_unit_test(test_multistart_threads_stop),
     cmocka_unit_test(test_kkt),
     cmocka_unit_test(test_unbounded),
     cmocka_unit_test(test_budget),

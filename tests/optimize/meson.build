@@ -13,6 +13,13 @@ test('optimize_mpi', find_program('bash'),
   depends: flexpm_exe,
   suite: 'optimize',
   timeout: 600)
+# A multistart study's starts on the threads of one process against one
+# CPU: the same result files and study.db rows; killed, interrupted, resumed.
+test('optimize_threads', find_program('bash'),
+  args: [files('test_optimize_threads.sh'), flexpm_exe, meson.project_source_root()],
+  depends: flexpm_exe,
+  suite: 'optimize',
+  timeout: 300)
 # The prices of the active limits (optimum.json) against re-optimization
 # with each limit relaxed by a small step.
 test('prices',

@@ -257,6 +257,36 @@ static void test_damaged_rows(void **state)
   }
 }
 
+/* Renumbered rows (a run whose starts ran on threads) read back in their
+ * new order with checksums that hold, and answer lookups as before; the
+ * last stored row is known. */
+static void test_renumber(void **state)
+{
+  const char *path = path_in(state, "renumber.db");
+  unlink(path);
+  fpm_recorder *r = open_ok(path, 0, N, M);
+  store_study(r);
+  assert_int_equal(fpm_recorder_last_stored(r), 5);
+  const long ids[] = {1, 2, 4, 5}, its[] = {5, 4, 2, 1}; /* row 3 keeps 3 */
+  fpm_error e;
+  assert_int_equal(fpm_recorder_renumber(r, ids, its, 4, &e), FPM_OK);
+  fpm_recorder_close(r);
+  assert_sql(path, "SELECT group_concat(id) FROM (SELECT id FROM cases ORDER BY iteration)",
+             "5,4,3,2,1");
+  fpm_recorder_history hist;
+  assert_int_equal(fpm_recorder_read_history(path, &hist, &e), FPM_OK);
+  assert_int_equal(hist.n, 5);
+  assert_true(isnan(hist.f[0]) && hist.f[1] == DBL_TRUE_MIN && hist.f[4] == 1.5);
+  fpm_recorder_history_free(&hist);
+  r = open_ok(path, 1, N, M);
+  hit h = look(r, xa, 1);
+  assert_true(h.found && h.f == 1.5);
+  assert_bits(h.g, ga, N);
+  const long missing[] = {99}, any[] = {1};
+  assert_int_equal(fpm_recorder_renumber(r, missing, any, 1, &e), FPM_ERR_IO);
+  fpm_recorder_close(r);
+}
+
 static void test_round_trip(void **state)
 {
   const char *path = path_in(state, "study.db");
@@ -673,13 +703,13 @@ static void test_store_timing(void **state)
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(test_round_trip),   cmocka_unit_test(test_lookup_exact),
-    cmocka_unit_test(test_damaged_rows), cmocka_unit_test(test_schema_sql),
-    cmocka_unit_test(test_meta),         cmocka_unit_test(test_unconstrained),
-    cmocka_unit_test(test_bad_case),     cmocka_unit_test(test_open_errors),
-    cmocka_unit_test(test_busy_error),   cmocka_unit_test(test_busy_wait),
-    cmocka_unit_test(test_crash),        cmocka_unit_test(test_disk_full),
-    cmocka_unit_test(test_store_timing),
+    cmocka_unit_test(test_round_trip),    cmocka_unit_test(test_lookup_exact),
+    cmocka_unit_test(test_renumber),      cmocka_unit_test(test_damaged_rows),
+    cmocka_unit_test(test_schema_sql),    cmocka_unit_test(test_meta),
+    cmocka_unit_test(test_unconstrained), cmocka_unit_test(test_bad_case),
+    cmocka_unit_test(test_open_errors),   cmocka_unit_test(test_busy_error),
+    cmocka_unit_test(test_busy_wait),     cmocka_unit_test(test_crash),
+    cmocka_unit_test(test_disk_full),     cmocka_unit_test(test_store_timing),
   };
   return cmocka_run_group_tests(tests, group_setup, group_teardown);
 }

@@ -70,6 +70,15 @@ fpm_status fpm_recorder_lookup(fpm_recorder *r, const double *x, int need_grad, 
 
 /* The row id of the case the last successful lookup found (for messages). */
 long fpm_recorder_last_row(const fpm_recorder *r);
+/* The row id of the case the last successful store added. */
+long fpm_recorder_last_stored(const fpm_recorder *r);
+
+/* Give row ids[k] the iteration iterations[k] (and the checksum that goes
+ * with it), k < n, in one transaction: a run whose evaluations arrived in
+ * another order than a serial run's (starts on several threads) numbers
+ * them as the serial run does. */
+fpm_status fpm_recorder_renumber(fpm_recorder *r, const long *ids, const long *iterations, long n,
+                                 fpm_error *err);
 
 /* Wait at most ms milliseconds for a database another process holds
  * (default 5000). */

@@ -39,6 +39,10 @@ typedef struct {
   double c_scale[FPM_OPT_MAX_CONS]; /* typical magnitude of each constraint (> 0) */
   fpm_opt_eval_fn eval;
   void *ud;
+  /* Called with ud before the first evaluation of start k, on the thread
+   * that runs it, or NULL (fpm_optimize_threads: which start an
+   * evaluation belongs to). */
+  void (*start)(int k, void *ud);
 } fpm_opt_problem;
 
 typedef struct {
@@ -106,6 +110,29 @@ typedef struct {
  * combine left filled. */
 fpm_status fpm_optimize_scheduled(const fpm_opt_problem *p, const fpm_opt_settings *s,
                                   const fpm_opt_scheduler *sch, fpm_opt_result *r, fpm_error *err);
+
+/* ---- multistart on the threads of one process --------------------------- */
+
+#define FPM_OPT_MAX_THREADS 8
+
+/* 1 if two starts of the algorithm may run at once on two threads, each
+ * with its own problem: NLopt's (its generator's state is per thread), not
+ * Ipopt's. */
+int fpm_opt_reentrant(const char *algorithm);
+
+/* fpm_optimize with the starts shared by the calling thread, evaluating
+ * p[0], and nthreads − 1 (≤ FPM_OPT_MAX_THREADS − 1) helper threads, helper
+ * i evaluating p[i]: the same problem but for eval, ud and start, so that
+ * each thread has its own evaluator.  Each thread takes the next start not
+ * yet taken; the result is fpm_optimize's (the best start in the order of
+ * k).  idle(idle_ud), if not NULL, is called once on the calling thread
+ * when its starts are done and a helper's are not.  FPM_EVAL_STOP from
+ * any thread stops them all (no further evaluation, no further start).
+ * The helpers block every signal.  With nthreads ≤ 1, an algorithm that is not reentrant or
+ * a helper that cannot be started, the starts run on the calling thread. */
+fpm_status fpm_optimize_threads(const fpm_opt_problem *const *p, int nthreads,
+                                const fpm_opt_settings *s, void (*idle)(void *), void *idle_ud,
+                                fpm_opt_result *r, fpm_error *err);
 
 /* The one rule of feasibility, which every stage that ranks points uses:
  * the largest scaled violation max(0, max_j c_j / c_scale_j) of the
