@@ -16,7 +16,8 @@
 # best of REPEAT runs; beside it the run's own time (the "in X s" of the
 # summary: no process start, MPI start-up, loading or report).  Two
 # baselines: one process ("1p"), which makes its output samples on a second
-# core where one is free (src/sim/samples.c), and one rank ("1r",
+# core where one is free (src/sim/samples.c) and runs a multistart study's
+# starts on threads (src/opt/threads.c), and one rank ("1r",
 # `mpirun -n 1`, which binds the rank to one core, as it binds each of the
 # R ranks, so that no rank has a core for its samples): "×1p" is what
 # mpirun buys over the plain command on this machine, "×1r" what the
@@ -112,7 +113,9 @@ awk -v a="${a% *}" -v b="${b% *}" -v c="${c% *}" -v s1="$s1" -v s2="$s2" -v r="$
   printf "a 1-point sweep: %.2f s on one process, %.2f s on %d ranks (ob1, flexpm'"'"'s default): %.2f s more;\n", a, b, r, b - a
   printf "  measured in the ranks, mpirun'"'"'s start to the end of MPI_Init: %.2f s with ob1, %.2f s with Open MPI'"'"'s own choice (%.2f s command)\n", s1, s2, c }'
 
-# What the hardware gives: the 4-start study alone, then R copies at once.
+# What the hardware gives: the 4-start study alone (one process: its
+# starts on threads; then on one core), then R copies at once, each bound
+# to a core of its own as mpirun binds the ranks.
 quiet
 t0=$(now); "$FLEXPM" optimize "$SRC/configs/study_gains.yaml" --set optimizer.multistart=4 -o "$TMP/h0" --quiet --no-report; t1=$(now)
 quiet
@@ -121,12 +124,13 @@ t4=$(now); taskset -c 0 "$FLEXPM" optimize "$SRC/configs/study_gains.yaml" --set
 quiet
 t2=$(now)
 for i in $(seq "$R"); do
-  "$FLEXPM" optimize "$SRC/configs/study_gains.yaml" --set optimizer.multistart=4 -o "$TMP/h$i" --quiet --no-report &
+  taskset -c $(((i - 1) % $(nproc))) "$FLEXPM" optimize "$SRC/configs/study_gains.yaml" \
+    --set optimizer.multistart=4 -o "$TMP/h$i" --quiet --no-report &
 done
 wait
 t3=$(now)
 awk -v a="$(sub "$t0" "$t1")" -v c="$(sub "$t4" "$t5")" -v b="$(sub "$t2" "$t3")" -v r="$R" 'BEGIN {
-  printf "the hardware: one serial study %.2f s alone (%.2f s on one core), %d at once %.2f s:\n", a, c, r, b
+  printf "the hardware: one study %.2f s alone (%.2f s on one core), %d at once, a core each, %.2f s:\n", a, c, r, b
   printf "  at most %.2f× from %d ranks over one process, %.2f× over one core\n", r * a / b, r, r * c / b }'
 
 echo
