@@ -5,10 +5,20 @@
 #include <sched.h>
 #include <unistd.h>
 
+static _Thread_local int share; /* the calling thread's share, 0: all */
+
 int fpm_cpus_available(void)
 {
   cpu_set_t set;
-  return sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : 1;
+  int n = sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : 1;
+  return share > 0 && share < n ? share : n;
+}
+
+int fpm_cpus_share(int n)
+{
+  int was = share;
+  share = n > 0 ? n : 0;
+  return was;
 }
 
 int fpm_cpus_online(void)

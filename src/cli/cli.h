@@ -110,9 +110,10 @@ int fpm_cli_mpi_agree(const fpm_cli_mpi *w, int rc);
 /* Rank 0's bytes (*buf, *len) to every rank: the others get a copy in
  * *buf (malloc).  0, or −1 when out of memory.  A no-op on one rank. */
 int fpm_cli_mpi_share(const fpm_cli_mpi *w, char **buf, size_t *len);
-/* " (2 ranks, parallel efficiency 0.93, MPI start-up 0.31 s)" for a
- * summary line; "" for one rank.  A static buffer. */
-const char *fpm_cli_ranks_note(int ranks, double efficiency, double startup_s);
+/* " (parallel efficiency 0.93, MPI start-up 0.31 s)" for a summary line
+ * of a run on ranks, " (2 threads)" for one on the threads of one
+ * process, "" for one thread.  A static buffer. */
+const char *fpm_cli_ranks_note(int ranks, int threads, double efficiency, double startup_s);
 
 int fpm_cmd_simulate(int argc, char **argv);
 int fpm_cmd_modes(int argc, char **argv);

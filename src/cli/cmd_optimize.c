@@ -111,7 +111,7 @@ static int run(const char *study_path, const char *const *sets, int nsets, const
              fpm_study_name(st), out.solver_status, out.f_best, out.f_baseline,
              out.feasible ? "feasible" : "NOT feasible", out.evaluations, out.new_evaluations,
              out.failed, out.wall_s, w.ranks, w.ranks > 1 ? "s" : "",
-             fpm_cli_ranks_note(w.ranks, out.efficiency, w.startup_s), dir);
+             fpm_cli_ranks_note(w.ranks, out.threads, out.efficiency, w.startup_s), dir);
     if (!quiet) fpm_cli_mpi_cores_note(&w, "optimize", stdout);
     rc = report ? fpm_cli_write_report("optimize", dir, quiet) : 0;
   }

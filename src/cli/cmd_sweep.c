@@ -95,7 +95,7 @@ static int run(const fpm_cli_args *a, int report, const fpm_cli_mpi *w)
     if (!quiet)
       printf("flexpm sweep %s: %d points (%d failed) in %.1f s on %d rank%s%s%s; results in %s/\n",
              fpm_sweep_name(sw), out.points, out.failed, out.wall_s, ranks, ranks > 1 ? "s" : "",
-             fpm_cli_ranks_note(ranks, out.efficiency, w->startup_s),
+             fpm_cli_ranks_note(ranks, out.threads, out.efficiency, w->startup_s),
              segments_note(&out, seg, sizeof seg), dir);
     if (!quiet && out.too_small)
       printf("flexpm sweep %s: too small to gain from %d ranks: %.1f s of work against %.2f s "

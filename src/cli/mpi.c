@@ -156,11 +156,13 @@ void fpm_cli_mpi_cores_note(const fpm_cli_mpi *w, const char *command, FILE *out
           command, who, online, online);
 }
 
-const char *fpm_cli_ranks_note(int ranks, double efficiency, double startup_s)
+const char *fpm_cli_ranks_note(int ranks, int threads, double efficiency, double startup_s)
 {
   static char buf[128];
   buf[0] = 0;
-  if (ranks > 1 && isfinite(efficiency))
+  if (ranks <= 1 && threads > 1)
+    snprintf(buf, sizeof buf, " (%d threads)", threads);
+  else if (ranks > 1 && isfinite(efficiency))
     snprintf(buf, sizeof buf, " (parallel efficiency %.2f, MPI start-up %.2f s)", efficiency,
              startup_s);
   else if (ranks > 1)

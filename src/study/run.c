@@ -861,6 +861,7 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o, fpm_s
   out->evaluations = (int)R.evals;
   out->new_evaluations = (int)R.fresh;
   out->failed = (int)R.failed;
+  out->threads = R.start_threads > 1 ? R.start_threads : R.case_threads ? 2 : 1;
   if (s == FPM_OK) {
     out->interrupted = res.interrupted;
     out->feasible = res.feasible;

@@ -150,6 +150,7 @@ typedef struct {
   double own_s;  /* the points' own times: evaluated here */
   double all_s;  /*   … and on every rank */
   double idle_s; /* rank 0: asleep, waiting for the other ranks' last rows */
+  int threads;   /* the threads that evaluated the units (0, 1: this one) */
   fpm_status st; /* the first recording failure */
   fpm_error *err;
 } fpm_sweep_ctx;
@@ -166,6 +167,17 @@ void fpm_sweep_take_row(fpm_sweep_ctx *x, const fpm_sweep_row *row, int own);
 /* The end: the run's times and parallel efficiency into sweep.db, and
  * sweep.csv and sweep.json from the rows that are done, in point order. */
 fpm_status fpm_sweep_finish(fpm_sweep_ctx *x);
+
+/* ---- the units on threads (sweep_threads.c) ----------------------------------- */
+
+/* The threads a serial run of X evaluates its units on: one a CPU the
+ * process may use, at most one a unit and 8; 1 under mpirun. */
+int fpm_sweep_threads_wanted(const fpm_sweep_ctx *x);
+/* Evaluate X's units on the calling thread and n − 1 helpers, each taking
+ * the unit not yet taken with the largest estimated cost; every row taken
+ * (fpm_sweep_take_row) under one lock.  Each thread counts one CPU
+ * (fpm_cpus_share): the points' own runs start no threads of theirs. */
+void fpm_sweep_run_threads(fpm_sweep_ctx *x, int n);
 
 /* The parallel efficiency of a run on `ranks` ranks that took wall_s and
  * would take serial_s on one (fpm_sweep_finish: wall_s without rank 0's

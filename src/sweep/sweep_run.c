@@ -594,6 +594,8 @@ fpm_status fpm_sweep_finish(fpm_sweep_ctx *x)
   set_meta_num(x->rec, "serial_estimate_s", out->serial_s, &e2);
   set_meta_num(x->rec, "rank0_wait_s", x->idle_s, &e2);
   if (isfinite(out->efficiency)) set_meta_num(x->rec, "parallel_efficiency", out->efficiency, &e2);
+  out->threads = x->threads > 1 ? x->threads : 1;
+  set_meta_num(x->rec, "threads", out->threads, &e2);
   return write_outputs(x, out, x->err);
 }
 
@@ -629,7 +631,9 @@ fpm_status fpm_sweep_run(const fpm_sweep *sw, const fpm_sweep_run_opts *o, fpm_s
   fpm_sweep_ctx x;
   fpm_status s = fpm_sweep_ctx_open(&x, sw, o, out, 1, err);
   fpm_sweep_hooks h = {NULL, after_point, NULL, &x};
-  for (int u = 0; s == FPM_OK && x.st == FPM_OK && u < x.plan.nunits; u++)
+  int threads = s == FPM_OK ? fpm_sweep_threads_wanted(&x) : 1;
+  if (threads > 1) fpm_sweep_run_threads(&x, threads);
+  for (int u = 0; threads <= 1 && s == FPM_OK && x.st == FPM_OK && u < x.plan.nunits; u++)
     fpm_sweep_eval_unit(sw, &x.plan, u, o->outdir, &x.c, x.rows, &h, o->interrupt);
   if (s == FPM_OK) s = x.st;
   if (s == FPM_OK) s = fpm_sweep_finish(&x);

@@ -1,8 +1,10 @@
 /* test_cpus.c — fpm_cpus_available and fpm_cpus_online (src/base/cpus.c):
  * the first follows this process's affinity mask, so a process bound to
  * one CPU (as mpirun binds a rank) is told 1, and its whole mask again
- * once unbound; the second is the machine's CPUs online. */
+ * once unbound, and a thread's share limits what that thread is told; the
+ * second is the machine's CPUs online. */
 #define _GNU_SOURCE /* sched_setaffinity, CPU_* */
+#include <pthread.h>
 #include <sched.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -32,6 +34,33 @@ static void test_follows_the_affinity_mask(void **state)
   assert_int_equal(fpm_cpus_available(), n);
 }
 
+/* A thread's share limits what it is told, not what the others are. */
+static void *shared_thread(void *arg)
+{
+  int *seen = arg;
+  seen[0] = fpm_cpus_available();
+  fpm_cpus_share(1);
+  seen[1] = fpm_cpus_available();
+  return NULL;
+}
+
+static void test_share(void **state)
+{
+  (void)state;
+  const int n = fpm_cpus_available();
+  int seen[2];
+  pthread_t t;
+  assert_int_equal(pthread_create(&t, NULL, shared_thread, seen), 0);
+  pthread_join(t, NULL);
+  assert_int_equal(seen[0], n);
+  assert_int_equal(seen[1], 1);
+  assert_int_equal(fpm_cpus_available(), n);
+  fpm_cpus_share(n + 5); /* more than the mask: the mask */
+  assert_int_equal(fpm_cpus_available(), n);
+  fpm_cpus_share(0);
+  assert_int_equal(fpm_cpus_available(), n);
+}
+
 static void test_online(void **state)
 {
   (void)state;
@@ -44,6 +73,7 @@ int main(void)
 {
   const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_follows_the_affinity_mask),
+    cmocka_unit_test(test_share),
     cmocka_unit_test(test_online),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

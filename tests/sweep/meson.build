@@ -15,6 +15,13 @@ test('sweep_mpi', find_program('bash'),
   depends: flexpm_exe,
   suite: 'sweep',
   timeout: 600)
+# A sweep's units on the threads of one process against one CPU: the same
+# sweep.csv, sweep.json and points; an interrupted threaded sweep.
+test('sweep_threads', find_program('bash'),
+  args: [files('test_sweep_threads.sh'), flexpm_exe, meson.project_source_root()],
+  depends: flexpm_exe,
+  suite: 'sweep',
+  timeout: 300)
 # The spec of a Monte Carlo sweep: bad specs, the yield of a small Latin
 # hypercube (exact counts, the Wilson interval), same seed -> same bytes.
 test_spec_exe = executable('test_spec', 'test_spec.c', dependencies: [flexpm_dep, dependency('cmocka')])

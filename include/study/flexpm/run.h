@@ -47,6 +47,7 @@ typedef struct {
   char solver_status[96];
   double wall_s;     /* the run, loading and MPI start-up excluded */
   double efficiency; /* parallel efficiency (1 serially), in study.db's meta */
+  int threads;       /* the threads of this process that ran the starts or the cases (1: one) */
 } fpm_study_outcome;
 
 fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o, fpm_study_outcome *out,

@@ -73,6 +73,7 @@ typedef struct {
   double serial_s;    /* the time on one rank, estimated from the points' own times */
   double efficiency;  /* serial_s / (ranks × wall_s) */
   int too_small;      /* the work gains less than the MPI start-up from the ranks */
+  int threads;        /* the threads of this process that evaluated the units (1: one) */
 } fpm_sweep_outcome;
 
 /* Evaluate every point and write DIR/sweep.csv, DIR/sweep.db and
