@@ -17,11 +17,14 @@
 # summary: no process start, MPI start-up, loading or report).  Two
 # baselines: one process ("1p"), which makes its output samples on a second
 # core where one is free (src/sim/samples.c) and runs a multistart study's
-# starts on threads (src/opt/threads.c), and one rank ("1r",
+# starts and a sweep's units on threads (src/opt/threads.c,
+# src/sweep/sweep_threads.c), and one rank ("1r",
 # `mpirun -n 1`, which binds the rank to one core, as it binds each of the
 # R ranks, so that no rank has a core for its samples): "×1p" is what
 # mpirun buys over the plain command on this machine, "×1r" what the
-# second rank buys over the first.  "eff" is
+# second rank buys over the first, "1r/1p" what the plain command's
+# threads (its samples, a study's starts, a sweep's units) buy over one
+# rank.  "eff" is
 # the parallel efficiency recorded in sweep.db/study.db (the one-rank time
 # estimated from the work measured on the ranks, over R × the run's time).
 # On a shared machine other work slows a parallel run most: before each
@@ -93,8 +96,8 @@ db() { if [ -f "$TMP/best/sweep.db" ]; then echo "$TMP/best/sweep.db"; else echo
 row() {   # LABEL "CMD RUN" of one process, of one rank, of R ranks; EFF
   set -- "$1" $2 $3 $4 "$5"
   awk -v l="$1" -v a="$2" -v ar="$3" -v m="$4" -v mr="$5" -v b="$6" -v br="$7" -v e="$8" -v o="$(cat "$TMP/other")" 'BEGIN {
-    printf "%-31s %5.2f %5.2f %5.2f %5.2f %5.2f | %5.2f %5.2f %5.2f %5.2f %5.2f | %4.2f %4.2f\n",
-      l, a, m, b, a / b, m / b, ar, mr, br, ar / br, mr / br, e, o }'
+    printf "%-31s %5.2f %5.2f %5.2f %5.2f %5.2f | %5.2f %5.2f %5.2f %5.2f %5.2f | %5.2f | %4.2f %4.2f\n",
+      l, a, m, b, a / b, m / b, ar, mr, br, ar / br, mr / br, m / a, e, o }'
   echo 0 >"$TMP/other"
 }
 
@@ -135,8 +138,8 @@ awk -v a="$(sub "$t0" "$t1")" -v c="$(sub "$t4" "$t5")" -v b="$(sub "$t2" "$t3")
 
 echo
 echo "== speed-ups: times [s] of one process (1p), one rank (1r) and $R ranks (R)"
-printf "%-31s %5s %5s %5s %5s %5s | %5s %5s %5s %5s %5s | %4s %4s\n" "command, then its run:" \
-  "1p" "1r" "R" "×1p" "×1r" "1p" "1r" "R" "×1p" "×1r" "eff" "oth."
+printf "%-31s %5s %5s %5s %5s %5s | %5s %5s %5s %5s %5s | %5s | %4s %4s\n" "command, then its run:" \
+  "1p" "1r" "R" "×1p" "×1r" "1p" "1r" "R" "×1p" "×1r" "1r/1p" "eff" "oth."
 mat=(sweep "$SRC/configs/sweep_materials.yaml")
 a=$(run 1 "${mat[@]}") || exit 1
 m=$(run r1 "${mat[@]}") || exit 1
