@@ -14,16 +14,9 @@
 # Exit 77 (skipped) on a machine that gives the process one CPU.
 set -u
 FLEXPM=$1 SRC=$2
-TMP=$(mktemp -d) || exit 1
-trap 'rm -rf "$TMP"' EXIT
-export OPENBLAS_NUM_THREADS=1
-cpus=$(python3 -c 'import os; print(len(os.sched_getaffinity(0)))')
-[ "$cpus" -ge 2 ] || { echo "skipped: this process may use one CPU"; exit 77; }
+. "$(dirname "$0")/../threads_common.sh"
 STUDY=$SRC/configs/study_gains.yaml
 SET=optimizer.multistart=4
-fail=0
-ok() { echo "ok: $1"; }
-bad() { echo "not ok: $1"; fail=1; }
 meta() { python3 -c 'import sqlite3,sys; r=sqlite3.connect(sys.argv[1]).execute("select value from meta where key=?", (sys.argv[2],)).fetchone(); print(r[0] if r else "")' "$1/study.db" "$2"; }
 rows() { sqlite3 "$1/study.db" "select iteration, x_text, f, c_text, status, checksum from cases order by iteration"; }
 

@@ -13,14 +13,7 @@
 # Exit 77 (skipped) on a machine that gives the process one CPU.
 set -u
 FLEXPM=$1 SRC=$2
-TMP=$(mktemp -d) || exit 1
-trap 'rm -rf "$TMP"' EXIT
-export OPENBLAS_NUM_THREADS=1
-cpus=$(python3 -c 'import os; print(len(os.sched_getaffinity(0)))')
-[ "$cpus" -ge 2 ] || { echo "skipped: this process may use one CPU"; exit 77; }
-fail=0
-ok() { echo "ok: $1"; }
-bad() { echo "not ok: $1"; fail=1; }
+. "$(dirname "$0")/../threads_common.sh"
 meta() { sqlite3 "$1/sweep.db" "select value from meta where key='$2'"; }
 
 # same NAME SWEEP [--set ...]: threaded and on one CPU, compared.
