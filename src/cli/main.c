@@ -11,10 +11,12 @@
 #include <errno.h>
 #include <limits.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
 #include "cli.h"
+#include "flexpm/cpus.h"
 #include "fpm_version.h"
 
 #if FPM_CLI_LEAN
@@ -68,6 +70,10 @@ static void print_help(FILE *f)
   fputs("\n"
         "  flexpm COMMAND --help    help on one command\n"
         "  flexpm --version         print the version\n"
+        "  --threads N              (any command) use N of the CPUs the process may use at\n"
+        "                           most, for a sweep's points, a study's starts or cases and\n"
+        "                           a run's output samples; 1: one thread.  The results are\n"
+        "                           the same bytes whatever N\n"
         "\n"
         "exit status: 0 ok, 1 run failed, 2 bad input\n",
         f);
@@ -95,6 +101,28 @@ static int run_full(char **argv)
   return 1;
 }
 
+/* --threads N, given to any command run here: the process (its main
+ * thread, which decides how many threads each run starts) counts N CPUs
+ * at most.  0 to go on, or the exit code after the message. */
+static int take_threads(const char *cmd, int *argc, char **argv)
+{
+  const char *v = NULL;
+  int r = fpm_cli_take(cmd, argc, argv, "--threads", 1, &v);
+  if (r <= 0) return r < 0 ? 2 : 0;
+  char *end, cut[FPM_CLI_CUT];
+  errno = 0;
+  long n = strtol(v, &end, 10);
+  if (errno || end == v || *end || n < 1 || n > 1024) {
+    fprintf(stderr,
+            "flexpm %s: --threads '%s': expected a whole number from 1 to 1024 (the threads, "
+            "and so the CPUs, that this run may use)\n",
+            cmd, fpm_cli_cut(v, cut));
+    return 2;
+  }
+  fpm_cpus_share((int)n);
+  return 0;
+}
+
 int main(int argc, char **argv)
 {
   fpm_cli_signals_install();
@@ -107,9 +135,12 @@ int main(int argc, char **argv)
     printf("flexpm %s\n", FPM_VERSION);
     return 0;
   }
-  for (size_t k = 0; k < NCOMMANDS; k++)
-    if (!strcmp(argv[1], commands[k].name))
-      return commands[k].run ? commands[k].run(argc - 1, argv + 1) : run_full(argv);
+  for (size_t k = 0; k < NCOMMANDS; k++) {
+    if (strcmp(argv[1], commands[k].name) != 0) continue;
+    if (!commands[k].run) return run_full(argv); /* which takes --threads itself */
+    int sub_argc = argc - 1, rc = take_threads(argv[1], &sub_argc, argv + 1);
+    return rc ? rc : commands[k].run(sub_argc, argv + 1);
+  }
   char cut[FPM_CLI_CUT];
   fprintf(stderr, "flexpm: unknown command '%s' (try flexpm --help)\n", fpm_cli_cut(argv[1], cut));
   return 2;

@@ -242,6 +242,15 @@ FLEXPM_FAULT=3:BOGUS fx optimize "$configs/study_gains.yaml" -o s20; expect "unk
 FLEXPM_SENS_NEWTON=batched fx simulate "$configs/rigid.yaml" --sens control.kp -o s21
 expect "unknown FLEXPM_SENS_NEWTON" 2 "FLEXPM_SENS_NEWTON is 'batched'; expected 'cvodes'" || true
 [ -e s21 ] && fail "a refused FLEXPM_SENS_NEWTON left s21"
+for bad in 0 -1 2x 1025 '' 99999999999999999999; do
+  fx sweep "$configs/sweep_stiffness.yaml" --threads "$bad" -o s22 --quiet
+  expect "--threads '$bad'" 2 "--threads '$bad': expected a whole number from 1 to 1024" || true
+  [ -e s22 ] && fail "a refused --threads '$bad' left s22"
+done
+fx simulate "$configs/rigid.yaml" --threads 1 --threads 2 -o s22
+expect "--threads twice" 2 "--threads is given twice" || true
+fx simulate "$configs/rigid.yaml" --threads
+expect "--threads without a value" 2 "--threads needs a value" || true
 name=$(printf 'n%.0s' {1..250}).html
 fx report old -o "$tmp/$name"; expect "report -o a 255-byte name" 0 || true
 [ -s "$tmp/$name" ] || fail "no report under a 255-byte name"

@@ -5,9 +5,10 @@
 # bound to a single CPU (taskset) writes the same optimum.json, design.yaml
 # and report, byte for byte, and a study.db with the same rows in the same
 # numbering (iteration, point, values, checksum); study.db's meta says how
-# many threads ran the starts; a study killed or interrupted on its threads
-# and resumed ends as the uninterrupted one (optimum and rows); an Ipopt
-# study keeps its starts on one thread.
+# many threads ran the starts; --threads 1 keeps them on one; a study
+# killed or interrupted on its threads and resumed ends as the
+# uninterrupted one (optimum and rows); an Ipopt study keeps its starts on
+# one thread.
 #
 #   bash tests/optimize/test_optimize_threads.sh BUILD/flexpm SOURCE_ROOT
 #
@@ -47,6 +48,12 @@ want=$((cpus < 4 ? cpus : 4))
 "$FLEXPM" optimize --resume "$TMP/thr" --no-report >"$TMP/res.out" 2>/dev/null &&
   grep -q "$n evaluations (0 computed" "$TMP/res.out" && ok "resume computes nothing" ||
   bad "resume: $(cat "$TMP/res.out")"
+
+# --threads 1: the starts on one thread, the same results.
+"$FLEXPM" optimize "$STUDY" --set "$SET" --threads 1 -o "$TMP/t1" --no-report >/dev/null 2>&1 &&
+  [ "$(meta "$TMP/t1" start_threads)" = 1 ] && [ "$(meta "$TMP/t1" rank_cpus)" = 1 ] &&
+  cmp -s "$TMP/one/optimum.json" "$TMP/t1/optimum.json" &&
+  ok "--threads 1: one thread, rank_cpus 1, the same optimum.json" || bad "--threads 1"
 
 # Killed (rows as they arrived) or interrupted on its threads, then resumed.
 for fault in 9:KILL 14:INT; do

@@ -50,6 +50,11 @@ same segments "$SRC/tests/sweep/reopt_chain.yaml" --set sweep.segments=2
   [ "$(meta "$TMP/chain" threads)" = 1 ] && [ "$(meta "$TMP/chain" units)" = 1 ] &&
   ok "one chain: one unit, one thread" || bad "one chain: threads '$(meta "$TMP/chain" threads)'"
 
+# --threads 1: one thread, the same rows.
+"$FLEXPM" sweep "$SRC/configs/sweep_stiffness.yaml" --threads 1 -o "$TMP/t1" --quiet --no-report &&
+  [ "$(meta "$TMP/t1" threads)" = 1 ] && cmp -s "$TMP/stiffness.thr/sweep.csv" "$TMP/t1/sweep.csv" &&
+  ok "--threads 1: one thread, the same sweep.csv" || bad "--threads 1"
+
 # Interrupted (SIGINT) while its threads work: the points done are kept,
 # sweep.json says interrupted, the exit status is not 0.
 "$FLEXPM" sweep "$SRC/configs/sweep_materials.yaml" -o "$TMP/int" --quiet --no-report 2>/dev/null &
