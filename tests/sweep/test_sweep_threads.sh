@@ -5,8 +5,8 @@
 # result files of every re-optimized point, for the stiffness sweep (ten
 # plain points, a unit each), a re-optimized sweep of two chained units and
 # a chain cut into two segments, and the report; one chain stays on one
-# thread; sweep.db says how many threads ran.  An interrupted threaded sweep keeps what it
-# finished.
+# thread; sweep.db says how many threads ran; --threads 1 keeps one.  An
+# interrupted threaded sweep keeps what it finished.
 #
 #   bash tests/sweep/test_sweep_threads.sh BUILD/flexpm SOURCE_ROOT
 #
