@@ -1,21 +1,23 @@
-/* cases_threads.c — the cases of a robust study evaluated on two threads
- * (cases_threads.h).
+/* cases_threads.c — the cases of a robust study evaluated on the threads of
+ * one process (cases_threads.h).
  *
  * A robust evaluation is S independent case evaluations (each with its
  * own evaluator, model and simulation: fpm_study_eval_case), aggregated in
- * the order of the cases (study_eval.c).  On a process that may use two
- * CPUs they are handed out one at a time to the calling thread and a
- * helper, each taking the next case not yet taken (the cases differ in
- * cost, 0.01 to 0.2 s in the servo co-design), and the aggregate waits for
- * both.  Which thread evaluates a case does not change its answer, so the
- * result files are the one-thread run's, byte for byte.  The cases'
- * simulations then make their output samples on their own thread: two
- * threads on two CPUs, not four.  Under mpirun the ranks share the cases
+ * the order of the cases (study_eval.c).  On a process that may use more
+ * than one CPU they are handed out one at a time to the calling thread and
+ * its helpers, one thread a CPU (at most one a case and
+ * FPM_CASES_MAX_THREADS), each taking the next case not yet taken (the
+ * cases differ in cost, 0.01 to 0.2 s in the servo co-design), and the
+ * aggregate waits for all.  Which thread evaluates a case does not change
+ * its answer, so the result files are the one-thread run's, byte for byte.
+ * The cases' simulations then make their output samples on their own
+ * thread: as many threads as CPUs.  Under mpirun the ranks share the cases
  * instead (cases_mpi.c).
  */
 #include "cases_threads.h"
 
 #include <pthread.h>
+#include <signal.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 
@@ -23,11 +25,12 @@
 
 struct fpm_case_threads {
   fpm_study_eval *ev;
-  pthread_t helper;
+  int nthreads; /* with the calling one */
+  pthread_t helper[FPM_CASES_MAX_THREADS - 1];
   pthread_mutex_t mu;
   pthread_cond_t go, done;
-  long job;        /* the evaluation being made (counts up) */
-  int helper_busy; /* the helper has not finished that job yet */
+  long job; /* the evaluation being made (counts up) */
+  int busy; /* helpers that have not finished that job yet */
   int stop;
   const double *x; /* the job: the design and whether gradients are wanted */
   int want_grad;
@@ -36,7 +39,11 @@ struct fpm_case_threads {
 
 int fpm_cases_threads_wanted(const fpm_study *st, int ranks)
 {
-  return ranks <= 1 && fpm_study_ncases(st) > 1 && fpm_cpus_available() >= 2 ? 2 : 1;
+  int n = fpm_cpus_available(), s = fpm_study_ncases(st);
+  if (ranks > 1 || s < 2) return 1;
+  if (n > s) n = s;
+  if (n > FPM_CASES_MAX_THREADS) n = FPM_CASES_MAX_THREADS;
+  return n > 1 ? n : 1;
 }
 
 /* Take and evaluate cases until none is left. */
@@ -60,8 +67,7 @@ static void *helper(void *arg)
     pthread_mutex_unlock(&t->mu);
     take_cases(t);
     pthread_mutex_lock(&t->mu);
-    t->helper_busy = 0;
-    pthread_cond_signal(&t->done);
+    if (--t->busy == 0) pthread_cond_signal(&t->done);
   }
   pthread_mutex_unlock(&t->mu);
   return NULL;
@@ -76,34 +82,61 @@ static void run_cases(fpm_study_eval *ev, const double *x, int want_grad, void *
   t->x = x;
   t->want_grad = want_grad;
   atomic_store(&t->next, 0);
-  t->helper_busy = 1;
+  t->busy = t->nthreads - 1;
   t->job++;
-  pthread_cond_signal(&t->go);
+  pthread_cond_broadcast(&t->go);
   pthread_mutex_unlock(&t->mu);
   take_cases(t);
   pthread_mutex_lock(&t->mu);
-  while (t->helper_busy)
+  while (t->busy > 0)
     pthread_cond_wait(&t->done, &t->mu);
   pthread_mutex_unlock(&t->mu);
 }
 
-fpm_case_threads *fpm_cases_threads_attach(fpm_study_eval *ev, fpm_error *err)
+/* Ask the helpers to end and join them. */
+static void stop_helpers(fpm_case_threads *t)
+{
+  pthread_mutex_lock(&t->mu);
+  t->stop = 1;
+  pthread_cond_broadcast(&t->go);
+  pthread_mutex_unlock(&t->mu);
+  for (int i = 0; i < t->nthreads - 1; i++)
+    pthread_join(t->helper[i], NULL);
+}
+
+static void destroy(fpm_case_threads *t)
+{
+  pthread_cond_destroy(&t->done);
+  pthread_cond_destroy(&t->go);
+  pthread_mutex_destroy(&t->mu);
+  free(t);
+}
+
+fpm_case_threads *fpm_cases_threads_attach(fpm_study_eval *ev, int n, fpm_error *err)
 {
   fpm_case_threads *t = calloc(1, sizeof *t);
-  if (!t) {
-    fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  if (!t || n < 2) {
+    free(t);
+    fpm_error_set(err, n < 2 ? FPM_ERR_ARG : FPM_ERR_NOMEM, -1, 0,
+                  n < 2 ? "the cases' threads: %d thread(s), at least 2 expected" : "out of memory",
+                  n);
     return NULL;
   }
   t->ev = ev;
+  t->nthreads = 1;
   atomic_init(&t->next, 0);
   pthread_mutex_init(&t->mu, NULL);
   pthread_cond_init(&t->go, NULL);
   pthread_cond_init(&t->done, NULL);
-  if (pthread_create(&t->helper, NULL, helper, t) != 0) {
-    pthread_cond_destroy(&t->done);
-    pthread_cond_destroy(&t->go);
-    pthread_mutex_destroy(&t->mu);
-    free(t);
+  sigset_t all, old; /* the helpers leave signals to the calling thread */
+  sigfillset(&all);
+  pthread_sigmask(SIG_SETMASK, &all, &old);
+  if (n > FPM_CASES_MAX_THREADS) n = FPM_CASES_MAX_THREADS;
+  while (t->nthreads < n && pthread_create(&t->helper[t->nthreads - 1], NULL, helper, t) == 0)
+    t->nthreads++;
+  pthread_sigmask(SIG_SETMASK, &old, NULL);
+  if (t->nthreads == 1) {
+    destroy(t);
     fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "could not start a thread for the study's cases");
     return NULL;
   }
@@ -112,18 +145,16 @@ fpm_case_threads *fpm_cases_threads_attach(fpm_study_eval *ev, fpm_error *err)
   return t;
 }
 
+int fpm_cases_threads_count(const fpm_case_threads *t)
+{
+  return t ? t->nthreads : 1;
+}
+
 void fpm_cases_threads_release(fpm_study_eval *ev, fpm_case_threads *t)
 {
   if (!t) return;
-  pthread_mutex_lock(&t->mu);
-  t->stop = 1;
-  pthread_cond_signal(&t->go);
-  pthread_mutex_unlock(&t->mu);
-  pthread_join(t->helper, NULL);
+  stop_helpers(t);
   fpm_study_eval_set_runner(ev, NULL, NULL);
   fpm_study_eval_set_sample_thread(ev, 1);
-  pthread_cond_destroy(&t->done);
-  pthread_cond_destroy(&t->go);
-  pthread_mutex_destroy(&t->mu);
-  free(t);
+  destroy(t);
 }

@@ -72,7 +72,7 @@ struct runner {
   long fault_after;
   int fault_sig;
   int cases_mpi;                  /* the cases of each evaluation are shared over the ranks */
-  fpm_case_threads *case_threads; /* or over two threads of this process */
+  fpm_case_threads *case_threads; /* or over the threads of this process */
 #if FPM_HAVE_MPI
   fpm_study_mpi *mpi; /* a multistart study shared over MPI ranks, or NULL */
 #endif
@@ -570,7 +570,7 @@ static void record_times(const runner *R, const fpm_study_outcome *out, fpm_erro
   set_num(R->rec, "parallel_efficiency", out->efficiency, err);
   if (R->o->startup_s > 0) set_num(R->rec, "mpi_startup_s", R->o->startup_s, err);
   set_num(R->rec, "rank_cpus", fpm_cpus_available(), err); /* as in sweep.db */
-  set_num(R->rec, "case_threads", R->case_threads ? 2 : 1, err);
+  set_num(R->rec, "case_threads", fpm_cases_threads_count(R->case_threads), err);
   set_num(R->rec, "start_threads", R->start_threads > 1 ? R->start_threads : 1, err);
 }
 
@@ -816,9 +816,10 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o, fpm_s
   if (cases_mpi && (s = share_cases(&R, s, err)) != FPM_OK) cases_mpi = 0;
 #endif
   R.cases_mpi = cases_mpi;
-  if (s == FPM_OK && !cases_mpi && fpm_cases_threads_wanted(st, o->ranks) > 1) {
-    fpm_error e2; /* without the helper, the cases run on this thread alone */
-    R.case_threads = fpm_cases_threads_attach(R.ev, &e2);
+  int nct = s == FPM_OK && !cases_mpi ? fpm_cases_threads_wanted(st, o->ranks) : 1;
+  if (nct > 1) {
+    fpm_error e2; /* without the helpers, the cases run on this thread alone */
+    R.case_threads = fpm_cases_threads_attach(R.ev, nct, &e2);
   }
   lane0(&R);
   if (s == FPM_OK && !cases_mpi && !R.case_threads) attach_lanes(&R, st);
@@ -861,7 +862,7 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o, fpm_s
   out->evaluations = (int)R.evals;
   out->new_evaluations = (int)R.fresh;
   out->failed = (int)R.failed;
-  out->threads = R.start_threads > 1 ? R.start_threads : R.case_threads ? 2 : 1;
+  out->threads = R.start_threads > 1 ? R.start_threads : fpm_cases_threads_count(R.case_threads);
   if (s == FPM_OK) {
     out->interrupted = res.interrupted;
     out->feasible = res.feasible;

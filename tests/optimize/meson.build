@@ -39,7 +39,8 @@ test('optimize_servo', test_optimize_servo_exe,
 # Robust studies: cases against nominal studies, the worst-case aggregate's
 # gradient at a switch, a scatter, the robust optimum in every scenario.
 test('robust',
-  executable('test_robust', 'test_robust.c', dependencies: [flexpm_dep, dependency('cmocka')]),
+  executable('test_robust', 'test_robust.c', dependencies: [flexpm_dep, dependency('cmocka')],
+    include_directories: include_directories('../../src/study')),   # cases_threads.h: white box
   args: [meson.project_source_root()],
   suite: 'optimize',
   timeout: 600)

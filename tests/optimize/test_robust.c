@@ -35,6 +35,7 @@
 #include <cmocka.h>
 #include <sched.h>
 
+#include "cases_threads.h" /* white box: the cases on a given number of threads */
 #include "flexpm/config.h"
 #include "flexpm/files.h"
 #include "flexpm/random.h"
@@ -443,10 +444,15 @@ static void threads_against_one(const char *path, const char *name, int expect_o
       free(a);
       free(b);
     }
-    assert_int_equal(meta_int(d2, "case_threads"), ncpu >= 2 ? 2 : 1);
+    fpm_study *st;
+    assert_int_equal(fpm_study_load(path, NULL, 0, &st, &e1), FPM_OK);
+    int want = ncpu < fpm_study_ncases(st) ? ncpu : fpm_study_ncases(st);
+    want = want > FPM_CASES_MAX_THREADS ? FPM_CASES_MAX_THREADS : want;
+    fpm_study_free(st);
+    assert_int_equal(meta_int(d2, "case_threads"), want);
     assert_int_equal(meta_int(d1, "case_threads"), 1);
     print_message("%s: %d thread(s) and 1: optimum.json and design.yaml the same bytes\n", name,
-                  ncpu >= 2 ? 2 : 1);
+                  want);
   } else {
     assert_int_not_equal(s2, FPM_OK);
     assert_string_equal(e2.msg, e1.msg);
@@ -454,6 +460,51 @@ static void threads_against_one(const char *path, const char *name, int expect_o
   }
   free(d1);
   free(d2);
+}
+
+/* The cases on 2, 3 and 4 threads (more than this machine may have CPUs:
+ * the count is the caller's here), against one: the same f, constraints
+ * and gradients, bit for bit, and every case's own objective. */
+static void test_cases_on_n_threads(void **state)
+{
+  (void)state;
+  fpm_study *st = load("tests/optimize/robust_scatter.yaml", NULL, 0);
+  fpm_opt_problem p;
+  fpm_study_eval *ev = evaluator(st, &p);
+  const int n = p.n, m = p.m, S = fpm_study_eval_ncases(ev);
+  double f1, *c1 = calloc((size_t)m, sizeof *c1), g1[FPM_OPT_MAX_VARS],
+             *J1 = calloc((size_t)(m * n), sizeof *J1);
+  double fk, *ck = calloc((size_t)m, sizeof *ck), gk[FPM_OPT_MAX_VARS],
+             *Jk = calloc((size_t)(m * n), sizeof *Jk);
+  double *cf = calloc((size_t)S, sizeof *cf);
+  assert_true(c1 && J1 && ck && Jk && cf && S >= 4);
+  assert_int_equal(fpm_study_evaluate(p.x0, &f1, g1, c1, J1, ev), FPM_EVAL_OK);
+  for (int s = 0; s < S; s++)
+    cf[s] = fpm_study_eval_case_f(ev, s);
+  for (int t = 2; t <= 4; t++) {
+    fpm_error e;
+    fpm_case_threads *ct = fpm_cases_threads_attach(ev, t, &e);
+    assert_non_null(ct);
+    assert_int_equal(fpm_cases_threads_count(ct), t);
+    assert_int_equal(fpm_study_evaluate(p.x0, &fk, gk, ck, Jk, ev), FPM_EVAL_OK);
+    fpm_cases_threads_release(ev, ct);
+    assert_memory_equal(&fk, &f1, sizeof fk);
+    assert_memory_equal(ck, c1, (size_t)m * sizeof *ck);
+    assert_memory_equal(gk, g1, (size_t)n * sizeof *gk);
+    assert_memory_equal(Jk, J1, (size_t)(m * n) * sizeof *Jk);
+    for (int s = 0; s < S; s++)
+      assert_true(fpm_study_eval_case_f(ev, s) == cf[s]);
+    print_message("%d cases on %d threads: f, c, gradients the one thread's bits\n", S, t);
+  }
+  fpm_error e;
+  assert_null(fpm_cases_threads_attach(ev, 1, &e));
+  free(c1);
+  free(J1);
+  free(ck);
+  free(Jk);
+  free(cf);
+  fpm_study_eval_free(ev);
+  fpm_study_free(st);
 }
 
 static void test_cases_on_two_threads(void **state)
@@ -487,6 +538,7 @@ int main(int argc, char **argv)
     cmocka_unit_test(test_scatter),
     cmocka_unit_test(test_optimum_holds_in_every_scenario),
     cmocka_unit_test(test_failing_case),
+    cmocka_unit_test(test_cases_on_n_threads),
     cmocka_unit_test(test_cases_on_two_threads),
   };
   int rc = cmocka_run_group_tests(tests, NULL, NULL);
