@@ -4,11 +4,11 @@
 # (codesign_servo.yaml, one case) and over the 24 cases of
 # codesign_robust.yaml: on one process bound to one CPU (taskset -c 0:
 # the cases one after the other), on one process that may use this
-# machine's CPUs (the cases on two threads, src/study/cases_threads.c),
+# machine's CPUs (the cases on one thread a CPU, src/study/cases_threads.c),
 # and on two ranks (mpirun -n 2, the cases of every evaluation shared over
 # the ranks).  Prints the times, the cost of the robust study in nominal
 # studies on one CPU (ideal: 24, the number of cases) and what the threads
-# and the ranks buy over one CPU (ideal: 2).  Times are whole commands,
+# and the ranks buy over one CPU (ideal: the CPUs, the ranks).  Times are whole commands,
 # best of REPEAT runs (default 1); MPI start-up (about 0.15 s here) is
 # inside the ranks' time.
 #
@@ -50,7 +50,7 @@ t1=$(best 1 "$SRC/configs/codesign_robust.yaml" "${SETS[@]}") ||
 printf 'nominal study (1 case), %s evaluations, one CPU: %8.2f s\n' "$EVALS" "$tn"
 printf 'robust study (24 cases), one CPU:              %8.2f s  = %.1f nominal studies (ideal 24)\n' \
   "$t0" "$(awk -v a="$t0" -v b="$tn" 'BEGIN { print a / b }')"
-printf 'robust study (24 cases), one process, %d CPUs:  %8.2f s  %.2f× one CPU (the cases on two threads)\n' \
+printf 'robust study (24 cases), one process, %d CPUs:  %8.2f s  %.2f× one CPU (the cases on one thread a CPU)\n' \
   "$(nproc)" "$t1" "$(awk -v a="$t0" -v b="$t1" 'BEGIN { print a / b }')"
 if command -v mpirun >/dev/null; then
   t2=$(best 2 "$SRC/configs/codesign_robust.yaml" "${SETS[@]}") ||
