@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "flexpm/cpus.h"
 #include "flexpm/sweep.h"
 
 static const char usage[] =
@@ -46,15 +47,29 @@ static const char help[] =
   "study's own start.\n";
 
 /* The summary's account of the segments: how to reproduce them serially. */
-static const char *segments_note(const fpm_sweep_outcome *out, char *buf, size_t size)
+static const char *segments_note(const fpm_sweep_outcome *out, int ranks, char *buf, size_t size)
 {
   buf[0] = 0;
-  if (out->segments > 0 && !out->segments_given)
+  if (ranks > 1 && out->segments > 0 && !out->segments_given)
     snprintf(buf, size,
              "; %d segment%s, the default for this rank count (a serial run gives "
              "the same results with --set sweep.segments=%d)",
              out->segments, out->segments > 1 ? "s" : "", out->segments);
   return buf;
+}
+
+/* A serial sweep whose points are one chain of warm starts ran on one
+ * thread; where the process has more CPUs, say how to share it. */
+static void chain_note(const fpm_sweep *sw, const fpm_sweep_outcome *out, int ranks)
+{
+  int cpus = fpm_cpus_available(), n = fpm_sweep_npoints(sw);
+  if (ranks > 1 || out->units != 1 || out->segments != 1 || cpus < 2 || n < 2) return;
+  int k = cpus < n ? cpus : n;
+  k = k > 8 ? 8 : k;
+  printf("flexpm sweep %s: its %d points are one chain of warm starts, run on one thread of the "
+         "%d CPUs here; --set sweep.segments=%d shares it over %d threads (each segment then "
+         "starts from the study's own start: other rows, within the optimizer's tolerance)\n",
+         fpm_sweep_name(sw), n, cpus, k, k);
 }
 
 static int run(const fpm_cli_args *a, int report, const fpm_cli_mpi *w)
@@ -96,12 +111,13 @@ static int run(const fpm_cli_args *a, int report, const fpm_cli_mpi *w)
       printf("flexpm sweep %s: %d points (%d failed) in %.1f s on %d rank%s%s%s; results in %s/\n",
              fpm_sweep_name(sw), out.points, out.failed, out.wall_s, ranks, ranks > 1 ? "s" : "",
              fpm_cli_ranks_note(ranks, out.threads, out.efficiency, w->startup_s),
-             segments_note(&out, seg, sizeof seg), dir);
+             segments_note(&out, ranks, seg, sizeof seg), dir);
     if (!quiet && out.too_small)
       printf("flexpm sweep %s: too small to gain from %d ranks: %.1f s of work against %.2f s "
              "of MPI start-up per rank; run it without mpirun\n",
              fpm_sweep_name(sw), ranks, out.serial_s, w->startup_s);
     if (!quiet) fpm_cli_mpi_cores_note(w, "sweep", stdout);
+    if (!quiet) chain_note(sw, &out, ranks);
     rc = report ? fpm_cli_write_report("sweep", dir, quiet) : 0;
   }
   fpm_results_release(held, rc == 0);

@@ -46,9 +46,14 @@ cmp -s <(grep -v '^| report written' "$TMP/stiffness.one/report.md") \
   bad "stiffness: report.md differs"
 same units "$SRC/tests/sweep/reopt_units.yaml"
 same segments "$SRC/tests/sweep/reopt_chain.yaml" --set sweep.segments=2
-"$FLEXPM" sweep "$SRC/tests/sweep/reopt_chain.yaml" -o "$TMP/chain" --quiet --no-report &&
+"$FLEXPM" sweep "$SRC/tests/sweep/reopt_chain.yaml" -o "$TMP/chain" --no-report >"$TMP/chain.out" 2>/dev/null &&
   [ "$(meta "$TMP/chain" threads)" = 1 ] && [ "$(meta "$TMP/chain" units)" = 1 ] &&
-  ok "one chain: one unit, one thread" || bad "one chain: threads '$(meta "$TMP/chain" threads)'"
+  grep -q "one chain of warm starts, run on one thread of the $cpus CPUs here; --set sweep.segments=[2-8] shares it" "$TMP/chain.out" &&
+  ok "one chain: one unit, one thread, and the summary says how to share it" ||
+  bad "one chain: threads '$(meta "$TMP/chain" threads)': $(cat "$TMP/chain.out")"
+"$FLEXPM" sweep "$SRC/tests/sweep/reopt_chain.yaml" --threads 1 -o "$TMP/chain1" --no-report >"$TMP/chain1.out" 2>/dev/null &&
+  ! grep -q "one chain of warm starts" "$TMP/chain1.out" && ok "one chain, --threads 1: no such note" ||
+  bad "one chain, --threads 1: $(cat "$TMP/chain1.out")"
 
 # --threads 1: one thread, the same rows.
 "$FLEXPM" sweep "$SRC/configs/sweep_stiffness.yaml" --threads 1 -o "$TMP/t1" --quiet --no-report &&
