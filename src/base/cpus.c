@@ -7,10 +7,15 @@
 
 static _Thread_local int share; /* the calling thread's share, 0: all */
 
-int fpm_cpus_available(void)
+int fpm_cpus_mask(void)
 {
   cpu_set_t set;
-  int n = sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : 1;
+  return sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : 1;
+}
+
+int fpm_cpus_available(void)
+{
+  int n = fpm_cpus_mask();
   return share > 0 && share < n ? share : n;
 }
 

@@ -146,7 +146,7 @@ int fpm_cli_mpi_share(const fpm_cli_mpi *w, char **buf, size_t *len)
 void fpm_cli_mpi_cores_note(const fpm_cli_mpi *w, const char *command, FILE *out)
 {
   const int online = fpm_cpus_online();
-  if (w->node_ranks < 1 || fpm_cpus_available() != 1 || online < 2 * w->node_ranks) return;
+  if (w->node_ranks < 1 || fpm_cpus_mask() != 1 || online < 2 * w->node_ranks) return;
   char who[64] = "the rank";
   if (w->node_ranks > 1) snprintf(who, sizeof who, "each of the %d ranks", w->node_ranks);
   fprintf(out,

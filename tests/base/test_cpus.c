@@ -55,6 +55,9 @@ static void test_share(void **state)
   assert_int_equal(seen[0], n);
   assert_int_equal(seen[1], 1);
   assert_int_equal(fpm_cpus_available(), n);
+  fpm_cpus_share(1); /* the mask stays what it is */
+  assert_int_equal(fpm_cpus_available(), 1);
+  assert_int_equal(fpm_cpus_mask(), n);
   fpm_cpus_share(n + 5); /* more than the mask: the mask */
   assert_int_equal(fpm_cpus_available(), n);
   fpm_cpus_share(0);

@@ -14,6 +14,10 @@ extern "C" {
  * the calling thread's share (fpm_cpus_share); 1 when it cannot be read. */
 int fpm_cpus_available(void);
 
+/* The CPUs of this process's affinity mask, whatever the thread's share
+ * (what mpirun or taskset gave it); 1 when it cannot be read. */
+int fpm_cpus_mask(void);
+
 /* From now on the calling thread counts n CPUs at most (its share of the
  * process's; 0: no limit); returns the share it had.  Per thread: the
  * threads it starts do not inherit it. */
