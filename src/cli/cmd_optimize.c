@@ -11,6 +11,8 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "flexpm/cpus.h"
+#include "flexpm/opt.h"
 #include "flexpm/results.h"
 #include "flexpm/run.h"
 
@@ -59,6 +61,21 @@ static int claim(const char *dir, place w, fpm_claim **c)
 {
   *c = NULL;
   return w.rank == 0 ? fpm_cli_claim("optimize", dir, FPM_RESULTS_STUDY, c) : 0;
+}
+
+/* A multistart study whose algorithm keeps its starts on one thread, on a
+ * process that has more CPUs: say what would share them. */
+static void serial_starts_note(const fpm_study *st, int ranks)
+{
+  const fpm_opt_settings *s = fpm_study_optimizer(st);
+  int cpus = fpm_cpus_available(), n = s->multistart < cpus ? s->multistart : cpus;
+  if (ranks > 1 || s->multistart < 2 || cpus < 2 || fpm_study_ncases(st) > 1 ||
+      fpm_opt_reentrant(s->algorithm))
+    return;
+  printf("flexpm optimize %s: the %d starts of %s ran one after the other (its linear solver is "
+         "not known to be safe on two threads at once); an NLopt algorithm "
+         "(--set optimizer.algorithm=LD_SLSQP) would run them on %d threads\n",
+         fpm_study_name(st), s->multistart, s->algorithm, n > 8 ? 8 : n);
 }
 
 static int run(const char *study_path, const char *const *sets, int nsets, const char *outdir,
@@ -113,6 +130,7 @@ static int run(const char *study_path, const char *const *sets, int nsets, const
              out.failed, out.wall_s, w.ranks, w.ranks > 1 ? "s" : "",
              fpm_cli_ranks_note(w.ranks, out.threads, out.efficiency, w.startup_s), dir);
     if (!quiet) fpm_cli_mpi_cores_note(&w, "optimize", stdout);
+    if (!quiet) serial_starts_note(st, w.ranks);
     rc = report ? fpm_cli_write_report("optimize", dir, quiet) : 0;
   }
   fpm_results_release(held, rc == 0);

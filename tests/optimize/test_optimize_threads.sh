@@ -69,7 +69,9 @@ done
 
 # Ipopt is not reentrant: its starts stay on the calling thread.
 "$FLEXPM" optimize "$STUDY" --set "$SET" --set optimizer.algorithm=IPOPT --set optimizer.max_evals=6 \
-  -o "$TMP/ip" --no-report >/dev/null 2>&1
-[ "$(meta "$TMP/ip" start_threads)" = 1 ] && ok "Ipopt: start_threads 1" ||
-  bad "Ipopt: start_threads '$(meta "$TMP/ip" start_threads)'"
+  -o "$TMP/ip" --no-report >"$TMP/ip.out" 2>/dev/null
+[ "$(meta "$TMP/ip" start_threads)" = 1 ] &&
+  grep -q "the 4 starts of IPOPT ran one after the other.*would run them on $want threads" "$TMP/ip.out" &&
+  ok "Ipopt: start_threads 1, and the summary says what would share them" ||
+  bad "Ipopt: start_threads '$(meta "$TMP/ip" start_threads)': $(cat "$TMP/ip.out")"
 exit $fail
