@@ -68,14 +68,12 @@ static int claim(const char *dir, place w, fpm_claim **c)
 static void serial_starts_note(const fpm_study *st, int ranks)
 {
   const fpm_opt_settings *s = fpm_study_optimizer(st);
-  int cpus = fpm_cpus_available(), n = s->multistart < cpus ? s->multistart : cpus;
-  if (ranks > 1 || s->multistart < 2 || cpus < 2 || fpm_study_ncases(st) > 1 ||
-      fpm_opt_reentrant(s->algorithm))
-    return;
+  int n = fpm_cpus_threads(s->multistart);
+  if (ranks > 1 || n < 2 || fpm_study_ncases(st) > 1 || fpm_opt_reentrant(s->algorithm)) return;
   printf("flexpm optimize %s: the %d starts of %s ran one after the other (its linear solver is "
          "not known to be safe on two threads at once); an NLopt algorithm "
          "(--set optimizer.algorithm=LD_SLSQP) would run them on %d threads\n",
-         fpm_study_name(st), s->multistart, s->algorithm, n > 8 ? 8 : n);
+         fpm_study_name(st), s->multistart, s->algorithm, n);
 }
 
 static int run(const char *study_path, const char *const *sets, int nsets, const char *outdir,

@@ -62,10 +62,8 @@ static const char *segments_note(const fpm_sweep_outcome *out, int ranks, char *
  * thread; where the process has more CPUs, say how to share it. */
 static void chain_note(const fpm_sweep *sw, const fpm_sweep_outcome *out, int ranks)
 {
-  int cpus = fpm_cpus_available(), n = fpm_sweep_npoints(sw);
-  if (ranks > 1 || out->units != 1 || out->segments != 1 || cpus < 2 || n < 2) return;
-  int k = cpus < n ? cpus : n;
-  k = k > 8 ? 8 : k;
+  int cpus = fpm_cpus_available(), n = fpm_sweep_npoints(sw), k = fpm_cpus_threads(n);
+  if (ranks > 1 || out->units != 1 || out->segments != 1 || k < 2) return;
   printf("flexpm sweep %s: its %d points are one chain of warm starts, run on one thread of the "
          "%d CPUs here; --set sweep.segments=%d shares it over %d threads (each segment then "
          "starts from the study's own start: other rows, within the optimizer's tolerance)\n",

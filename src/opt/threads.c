@@ -14,7 +14,6 @@
  * that run_mpi.c implements over MPI ranks.
  */
 #include <pthread.h>
-#include <signal.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
@@ -42,7 +41,7 @@ struct pool {
   atomic_int running; /* helpers not yet done */
   atomic_int stopped; /* an evaluation said FPM_EVAL_STOP: stop every thread */
   int nlanes;
-  lane lanes[FPM_OPT_MAX_THREADS];
+  lane lanes[FPM_MAX_THREADS];
   void (*idle)(void *);
   void *idle_ud;
 };
@@ -109,18 +108,15 @@ static void gather(fpm_opt_start *all, int nstarts, void *ud)
       if (P->lanes[i].started && P->lanes[i].slots[k].ran) all[k] = P->lanes[i].slots[k];
 }
 
-/* Start the helpers with every signal blocked (they stay on the calling
- * thread); the pool shrinks to those that started. */
+/* Start the helpers (signals stay with the calling thread); the pool
+ * shrinks to those that started. */
 static void start_helpers(pool *P)
 {
-  sigset_t all, old;
-  sigfillset(&all);
-  pthread_sigmask(SIG_SETMASK, &all, &old);
   for (int i = 1; i < P->nlanes; i++) {
     lane *L = &P->lanes[i];
     L->slots = calloc((size_t)P->s->multistart, sizeof *L->slots);
     atomic_fetch_add(&P->running, 1);
-    L->started = L->slots && pthread_create(&L->tid, NULL, helper, L) == 0;
+    L->started = L->slots && fpm_thread_start(&L->tid, helper, L) == 0;
     if (!L->started) {
       atomic_fetch_sub(&P->running, 1);
       free(L->slots);
@@ -128,7 +124,6 @@ static void start_helpers(pool *P)
       break;
     }
   }
-  pthread_sigmask(SIG_SETMASK, &old, NULL);
 }
 
 /* A helper's failure other than "no valid point among its starts" (which
@@ -154,7 +149,7 @@ fpm_status fpm_optimize_threads(const fpm_opt_problem *const *p, int nthreads,
   pool *P = calloc(1, sizeof *P);
   if (!P) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "optimizer: out of memory");
   P->s = s;
-  P->nlanes = nthreads < FPM_OPT_MAX_THREADS ? nthreads : FPM_OPT_MAX_THREADS;
+  P->nlanes = nthreads < FPM_MAX_THREADS ? nthreads : FPM_MAX_THREADS;
   P->idle = idle;
   P->idle_ud = idle_ud;
   atomic_init(&P->next, 0);

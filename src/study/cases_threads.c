@@ -6,7 +6,7 @@
  * the order of the cases (study_eval.c).  On a process that may use more
  * than one CPU they are handed out one at a time to the calling thread and
  * its helpers, one thread a CPU (at most one a case and
- * FPM_CASES_MAX_THREADS), each taking the next case not yet taken (the
+ * FPM_MAX_THREADS), each taking the next case not yet taken (the
  * cases differ in cost, 0.01 to 0.2 s in the servo co-design), and the
  * aggregate waits for all.  Which thread evaluates a case does not change
  * its answer, so the result files are the one-thread run's, byte for byte.
@@ -17,7 +17,6 @@
 #include "cases_threads.h"
 
 #include <pthread.h>
-#include <signal.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 
@@ -26,7 +25,7 @@
 struct fpm_case_threads {
   fpm_study_eval *ev;
   int nthreads; /* with the calling one */
-  pthread_t helper[FPM_CASES_MAX_THREADS - 1];
+  pthread_t helper[FPM_MAX_THREADS - 1];
   pthread_mutex_t mu;
   pthread_cond_t go, done;
   long job; /* the evaluation being made (counts up) */
@@ -39,11 +38,7 @@ struct fpm_case_threads {
 
 int fpm_cases_threads_wanted(const fpm_study *st, int ranks)
 {
-  int n = fpm_cpus_available(), s = fpm_study_ncases(st);
-  if (ranks > 1 || s < 2) return 1;
-  if (n > s) n = s;
-  if (n > FPM_CASES_MAX_THREADS) n = FPM_CASES_MAX_THREADS;
-  return n > 1 ? n : 1;
+  return ranks > 1 ? 1 : fpm_cpus_threads(fpm_study_ncases(st));
 }
 
 /* Take and evaluate cases until none is left. */
@@ -128,13 +123,9 @@ fpm_case_threads *fpm_cases_threads_attach(fpm_study_eval *ev, int n, fpm_error 
   pthread_mutex_init(&t->mu, NULL);
   pthread_cond_init(&t->go, NULL);
   pthread_cond_init(&t->done, NULL);
-  sigset_t all, old; /* the helpers leave signals to the calling thread */
-  sigfillset(&all);
-  pthread_sigmask(SIG_SETMASK, &all, &old);
-  if (n > FPM_CASES_MAX_THREADS) n = FPM_CASES_MAX_THREADS;
-  while (t->nthreads < n && pthread_create(&t->helper[t->nthreads - 1], NULL, helper, t) == 0)
+  if (n > FPM_MAX_THREADS) n = FPM_MAX_THREADS;
+  while (t->nthreads < n && fpm_thread_start(&t->helper[t->nthreads - 1], helper, t) == 0)
     t->nthreads++;
-  pthread_sigmask(SIG_SETMASK, &old, NULL);
   if (t->nthreads == 1) {
     destroy(t);
     fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "could not start a thread for the study's cases");

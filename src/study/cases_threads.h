@@ -3,15 +3,14 @@
 #ifndef FPM_STUDY_CASES_THREADS_H
 #define FPM_STUDY_CASES_THREADS_H
 
+#include "flexpm/cpus.h"
 #include "flexpm/study_eval.h"
-
-#define FPM_CASES_MAX_THREADS 8
 
 typedef struct fpm_case_threads fpm_case_threads;
 
 /* The threads that study ST on RANKS ranks evaluates its cases on: for a
  * robust study (more than one case) run by one process, the CPUs it may
- * use, at most its cases and FPM_CASES_MAX_THREADS; else 1 (no helper). */
+ * use, at most one a case (fpm_cpus_threads); else 1 (no helper). */
 int fpm_cases_threads_wanted(const fpm_study *st, int ranks);
 /* Evaluate EV's cases on the calling thread and N − 1 helpers from now on
  * (fewer if not all could be started), the cases' samples on their own

@@ -78,7 +78,7 @@ struct runner {
 #endif
   /* The starts on threads of this process (starts_threads.h): what the
    * lanes share is under mu. */
-  lane lanes[FPM_OPT_MAX_THREADS];
+  lane lanes[FPM_MAX_THREADS];
   int nlanes;
   pthread_mutex_t mu;
   fpm_start_order *order; /* the evaluations' serial numbering, or NULL */
@@ -650,8 +650,8 @@ static void release_lanes(runner *R)
 static fpm_status optimize_threads(runner *R, const fpm_opt_problem *p, const fpm_opt_settings *s,
                                    fpm_opt_result *res, fpm_error *err)
 {
-  fpm_opt_problem pl[FPM_OPT_MAX_THREADS];
-  const fpm_opt_problem *pp[FPM_OPT_MAX_THREADS];
+  fpm_opt_problem pl[FPM_MAX_THREADS];
+  const fpm_opt_problem *pp[FPM_MAX_THREADS];
   long first = R->evals + 1;
   R->start_threads = R->nlanes;
   for (int i = 0; i < R->nlanes; i++) {

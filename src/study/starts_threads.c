@@ -25,10 +25,7 @@ int fpm_starts_threads_wanted(const fpm_study *st, int ranks)
   if (ranks > 1 || s->multistart < 2 || fpm_study_ncases(st) > 1 ||
       !fpm_opt_reentrant(s->algorithm))
     return 1;
-  int n = fpm_cpus_available();
-  if (n > s->multistart) n = s->multistart;
-  if (n > FPM_OPT_MAX_THREADS) n = FPM_OPT_MAX_THREADS;
-  return n > 1 ? n : 1;
+  return fpm_cpus_threads(s->multistart);
 }
 
 typedef struct {

@@ -10,7 +10,7 @@
 /* The threads that study ST on RANKS ranks runs its starts on: for a
  * multistart study of a reentrant algorithm (fpm_opt_reentrant) run by one
  * process whose cases do not take the threads already (cases_threads.h),
- * the CPUs it may use, at most its starts and FPM_OPT_MAX_THREADS; else 1. */
+ * one thread a CPU, at most one a start (fpm_cpus_threads); else 1. */
 int fpm_starts_threads_wanted(const fpm_study *st, int ranks);
 
 /* The evaluations of a run in the order they arrived, each with its start,

@@ -171,7 +171,7 @@ fpm_status fpm_sweep_finish(fpm_sweep_ctx *x);
 /* ---- the units on threads (sweep_threads.c) ----------------------------------- */
 
 /* The threads a serial run of X evaluates its units on: one a CPU the
- * process may use, at most one a unit and 8; 1 under mpirun. */
+ * process may use, at most one a unit (fpm_cpus_threads); 1 under mpirun. */
 int fpm_sweep_threads_wanted(const fpm_sweep_ctx *x);
 /* Evaluate X's units on the calling thread and n − 1 helpers, each taking
  * the unit not yet taken with the largest estimated cost; every row taken

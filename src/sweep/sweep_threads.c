@@ -14,7 +14,6 @@
  * as many threads as CPUs, as under mpirun with a core a rank.
  */
 #include <pthread.h>
-#include <signal.h>
 #include <stdlib.h>
 
 #include "flexpm/cpus.h"
@@ -35,11 +34,7 @@ typedef struct {
 
 int fpm_sweep_threads_wanted(const fpm_sweep_ctx *x)
 {
-  if (x->o->ranks > 1) return 1;
-  int n = fpm_cpus_available();
-  if (n > x->plan.nunits) n = x->plan.nunits;
-  if (n > 8) n = 8;
-  return n > 1 ? n : 1;
+  return x->o->ranks > 1 ? 1 : fpm_cpus_threads(x->plan.nunits);
 }
 
 static void take(fpm_sweep_row *row, void *ud)
@@ -81,21 +76,17 @@ static void *helper(void *arg)
 void fpm_sweep_run_threads(fpm_sweep_ctx *x, int n)
 {
   pool P = {.x = x};
-  worker w[8] = {{0}};
-  sigset_t all, old;
-  if (n > 8) n = 8;
+  worker w[FPM_MAX_THREADS] = {{0}};
+  if (n > FPM_MAX_THREADS) n = FPM_MAX_THREADS;
   pthread_mutex_init(&P.mu, NULL);
-  sigfillset(&all);
-  pthread_sigmask(SIG_SETMASK, &all, &old); /* the helpers leave signals to this thread */
-  for (int i = 0; i < n; i++) {
+  for (int i = 0; i < n; i++) { /* (signals stay with this thread) */
     w[i].P = &P;
     w[i].rows = calloc((size_t)x->sw->npoints, sizeof *w[i].rows);
     if (!w[i].rows) break;
-    w[i].started = i == 0 || pthread_create(&w[i].tid, NULL, helper, &w[i]) == 0;
+    w[i].started = i == 0 || fpm_thread_start(&w[i].tid, helper, &w[i]) == 0;
     if (!w[i].started) break;
     x->threads = i + 1;
   }
-  pthread_sigmask(SIG_SETMASK, &old, NULL);
   if (w[0].started) work(&w[0]);
   for (int i = 1; i < n; i++)
     if (w[i].started) pthread_join(w[i].tid, NULL);

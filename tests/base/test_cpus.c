@@ -6,6 +6,7 @@
 #define _GNU_SOURCE /* sched_setaffinity, CPU_* */
 #include <pthread.h>
 #include <sched.h>
+#include <signal.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -64,6 +65,45 @@ static void test_share(void **state)
   assert_int_equal(fpm_cpus_available(), n);
 }
 
+/* One thread a CPU, at most one a unit and FPM_MAX_THREADS, at least one;
+ * the thread's share counts. */
+static void test_threads(void **state)
+{
+  (void)state;
+  const int n = fpm_cpus_available();
+  assert_int_equal(fpm_cpus_threads(0), 1);
+  assert_int_equal(fpm_cpus_threads(1), 1);
+  assert_int_equal(fpm_cpus_threads(1000), n < FPM_MAX_THREADS ? n : FPM_MAX_THREADS);
+  assert_int_equal(fpm_cpus_threads(2), n < 2 ? n : 2);
+  fpm_cpus_share(1);
+  assert_int_equal(fpm_cpus_threads(1000), 1);
+  fpm_cpus_share(0);
+}
+
+/* A thread from fpm_thread_start blocks every signal; its starter's mask
+ * is as it was. */
+static void *blocked_thread(void *arg)
+{
+  sigset_t now;
+  pthread_sigmask(SIG_BLOCK, NULL, &now);
+  *(int *)arg = sigismember(&now, SIGINT) && sigismember(&now, SIGTERM);
+  return NULL;
+}
+
+static void test_thread_start(void **state)
+{
+  (void)state;
+  int blocked = 0;
+  pthread_t t;
+  sigset_t before, after;
+  pthread_sigmask(SIG_BLOCK, NULL, &before);
+  assert_int_equal(fpm_thread_start(&t, blocked_thread, &blocked), 0);
+  pthread_join(t, NULL);
+  pthread_sigmask(SIG_BLOCK, NULL, &after);
+  assert_int_equal(blocked, 1);
+  assert_int_equal(sigismember(&after, SIGINT), sigismember(&before, SIGINT));
+}
+
 static void test_online(void **state)
 {
   (void)state;
@@ -77,6 +117,8 @@ int main(void)
   const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_follows_the_affinity_mask),
     cmocka_unit_test(test_share),
+    cmocka_unit_test(test_threads),
+    cmocka_unit_test(test_thread_start),
     cmocka_unit_test(test_online),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

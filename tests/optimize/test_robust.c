@@ -447,7 +447,7 @@ static void threads_against_one(const char *path, const char *name, int expect_o
     fpm_study *st;
     assert_int_equal(fpm_study_load(path, NULL, 0, &st, &e1), FPM_OK);
     int want = ncpu < fpm_study_ncases(st) ? ncpu : fpm_study_ncases(st);
-    want = want > FPM_CASES_MAX_THREADS ? FPM_CASES_MAX_THREADS : want;
+    want = want > FPM_MAX_THREADS ? FPM_MAX_THREADS : want;
     fpm_study_free(st);
     assert_int_equal(meta_int(d2, "case_threads"), want);
     assert_int_equal(meta_int(d1, "case_threads"), 1);

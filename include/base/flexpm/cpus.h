@@ -6,6 +6,8 @@
 #ifndef FLEXPM_CPUS_H
 #define FLEXPM_CPUS_H
 
+#include <pthread.h>
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -25,6 +27,19 @@ int fpm_cpus_share(int n);
 
 /* The CPUs online on this machine; 1 when the number cannot be read. */
 int fpm_cpus_online(void);
+
+/* ---- the threads of a run ------------------------------------------------ */
+
+#define FPM_MAX_THREADS 8
+
+/* The threads a run shares UNITS independent units of work over (a
+ * sweep's units, a study's starts or cases): one a CPU the calling thread
+ * may use, at most one a unit and FPM_MAX_THREADS; at least 1. */
+int fpm_cpus_threads(int units);
+
+/* pthread_create with every signal blocked in the new thread, so that
+ * signals reach the threads that handle them; 0 or pthread_create's code. */
+int fpm_thread_start(pthread_t *t, void *(*fn)(void *), void *arg);
 
 #ifdef __cplusplus
 }

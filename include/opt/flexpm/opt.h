@@ -8,6 +8,7 @@
 #ifndef FLEXPM_OPT_H
 #define FLEXPM_OPT_H
 
+#include "flexpm/cpus.h"
 #include "flexpm/status.h"
 
 #ifdef __cplusplus
@@ -113,15 +114,13 @@ fpm_status fpm_optimize_scheduled(const fpm_opt_problem *p, const fpm_opt_settin
 
 /* ---- multistart on the threads of one process --------------------------- */
 
-#define FPM_OPT_MAX_THREADS 8
-
 /* 1 if two starts of the algorithm may run at once on two threads, each
  * with its own problem: NLopt's (its generator's state is per thread), not
  * Ipopt's. */
 int fpm_opt_reentrant(const char *algorithm);
 
 /* fpm_optimize with the starts shared by the calling thread, evaluating
- * p[0], and nthreads − 1 (≤ FPM_OPT_MAX_THREADS − 1) helper threads, helper
+ * p[0], and nthreads − 1 (≤ FPM_MAX_THREADS − 1) helper threads, helper
  * i evaluating p[i]: the same problem but for eval, ud and start, so that
  * each thread has its own evaluator.  Each thread takes the next start not
  * yet taken; the result is fpm_optimize's (the best start in the order of
