@@ -3,6 +3,8 @@
 
 #include "dense.h"
 
+enum { ROW_MAX = 32 }; /* the widest block of columns solved together */
+
 int fpm_chol_factor(int n, double *A, double rel_tol)
 {
   double dmax = 0.0;
@@ -41,28 +43,38 @@ void fpm_chol_solve(int n, const double *L, double *b)
   }
 }
 
-void fpm_chol_solve_multi(int n, const double *L, double *B, int nb)
+/* Row i of B (nb columns) minus sum over k of coef[k * cs] times row k, for
+ * k from k0 up to k1 (exclusive), then divided by d unless d is 1: each
+ * entry's products subtracted in the order of k, as the single solves do,
+ * in a copy that the compiler can keep in registers (B's rows may alias as
+ * far as it knows, so in place it reloads and stores each entry at every
+ * k).  Inlined with a constant nb for the common sizes. */
+static inline __attribute__((always_inline)) void row_update(double *B, int ld, int nb, int i,
+                                                             const double *coef, int cs, int k0,
+                                                             int k1, double d)
 {
-  for (int i = 0; i < n; i++) {
-    double *Bi = B + i * nb;
-    for (int k = 0; k < i; k++) {
-      const double l = L[i * n + k], *Bk = B + k * nb;
-      for (int c = 0; c < nb; c++)
-        Bi[c] -= l * Bk[c];
-    }
+  double acc[ROW_MAX], *Bi = B + i * ld;
+  for (int c = 0; c < nb; c++)
+    acc[c] = Bi[c];
+  for (int k = k0; k < k1; k++) {
+    const double l = coef[k * cs], *Bk = B + k * ld;
     for (int c = 0; c < nb; c++)
-      Bi[c] /= L[i * n + i];
+      acc[c] -= l * Bk[c];
   }
-  for (int i = n - 1; i >= 0; i--) {
-    double *Bi = B + i * nb;
-    for (int k = i + 1; k < n; k++) {
-      const double l = L[k * n + i], *Bk = B + k * nb;
-      for (int c = 0; c < nb; c++)
-        Bi[c] -= l * Bk[c];
-    }
+  if (d != 1.0)
     for (int c = 0; c < nb; c++)
-      Bi[c] /= L[i * n + i];
-  }
+      acc[c] /= d;
+  for (int c = 0; c < nb; c++)
+    Bi[c] = acc[c];
+}
+
+static inline __attribute__((always_inline)) void chol_solve_multi_n(int n, const double *L,
+                                                                     double *B, int ld, int nb)
+{
+  for (int i = 0; i < n; i++)
+    row_update(B, ld, nb, i, L + i * n, 1, 0, i, L[i * n + i]);
+  for (int i = n - 1; i >= 0; i--)
+    row_update(B, ld, nb, i, L + i, n, i + 1, n, L[i * n + i]);
 }
 
 int fpm_lu_factor(int n, double *A, int *piv)
@@ -112,33 +124,59 @@ void fpm_lu_solve(int n, const double *LU, const int *piv, double *b)
   }
 }
 
-void fpm_lu_solve_multi(int n, const double *LU, const int *piv, double *B, int nb)
+static inline __attribute__((always_inline)) void lu_solve_multi_n(int n, const double *LU,
+                                                                   const int *piv, double *B,
+                                                                   int ld, int nb)
 {
   for (int k = 0; k < n; k++)
     if (piv[k] != k) {
-      double *a = B + k * nb, *b = B + piv[k] * nb;
+      double *a = B + k * ld, *b = B + piv[k] * ld;
       for (int c = 0; c < nb; c++) {
         double t = a[c];
         a[c] = b[c];
         b[c] = t;
       }
     }
-  for (int i = 1; i < n; i++) {
-    double *Bi = B + i * nb;
-    for (int k = 0; k < i; k++) {
-      const double l = LU[i * n + k], *Bk = B + k * nb;
-      for (int c = 0; c < nb; c++)
-        Bi[c] -= l * Bk[c];
-    }
+  for (int i = 1; i < n; i++)
+    row_update(B, ld, nb, i, LU + i * n, 1, 0, i, 1.0);
+  for (int i = n - 1; i >= 0; i--)
+    row_update(B, ld, nb, i, LU + i * n, 1, i + 1, n, LU[i * n + i]);
+}
+
+/* Each block of at most ROW_MAX columns on its own (the columns are
+ * independent), the common widths with a constant width. */
+#define WIDTHS(call)                                                                               \
+  switch (w) {                                                                                     \
+  case 2: call(2); break;                                                                          \
+  case 3: call(3); break;                                                                          \
+  case 4: call(4); break;                                                                          \
+  case 5: call(5); break;                                                                          \
+  case 6: call(6); break;                                                                          \
+  case 7: call(7); break;                                                                          \
+  case 8: call(8); break;                                                                          \
+  case 9: call(9); break;                                                                          \
+  case 10: call(10); break;                                                                        \
+  case 11: call(11); break;                                                                        \
+  case 12: call(12); break;                                                                        \
+  default: call(w);                                                                                \
   }
-  for (int i = n - 1; i >= 0; i--) {
-    double *Bi = B + i * nb;
-    for (int k = i + 1; k < n; k++) {
-      const double u = LU[i * n + k], *Bk = B + k * nb;
-      for (int c = 0; c < nb; c++)
-        Bi[c] -= u * Bk[c];
-    }
-    for (int c = 0; c < nb; c++)
-      Bi[c] /= LU[i * n + i];
+
+void fpm_lu_solve_multi(int n, const double *LU, const int *piv, double *B, int nb)
+{
+  for (int c0 = 0; c0 < nb; c0 += ROW_MAX) {
+    const int w = nb - c0 < ROW_MAX ? nb - c0 : ROW_MAX;
+#define LU_W(k) lu_solve_multi_n(n, LU, piv, B + c0, nb, k)
+    WIDTHS(LU_W)
+#undef LU_W
+  }
+}
+
+void fpm_chol_solve_multi(int n, const double *L, double *B, int nb)
+{
+  for (int c0 = 0; c0 < nb; c0 += ROW_MAX) {
+    const int w = nb - c0 < ROW_MAX ? nb - c0 : ROW_MAX;
+#define CHOL_W(k) chol_solve_multi_n(n, L, B + c0, nb, k)
+    WIDTHS(CHOL_W)
+#undef CHOL_W
   }
 }

@@ -17,10 +17,16 @@
 
 #include "vector.h"
 
+/* The element-wise loops also in an AVX2 version, chosen at load time
+ * where the processor has it: 4 elements an instruction instead of 2, the
+ * same operations on each (no fused multiply-add: ISO C mode keeps
+ * a * x + b separate), so the same bits on every machine. */
+#define WIDE __attribute__((target_clones("avx2", "default")))
+
 /* z = a x + b y for n elements, with SUNDIALS's special cases: each form
  * rounds differently (c (x + y) is not c x + c y). */
-static void linear_sum(double a, const double *x, double b, const double *y, double *z,
-                       sunindextype n)
+WIDE static void linear_sum(double a, const double *x, double b, const double *y, double *z,
+                            sunindextype n)
 {
   sunindextype i;
   if (a == 1.0 && b == 1.0) {
@@ -57,7 +63,7 @@ static void linear_sum(double a, const double *x, double b, const double *y, dou
 }
 
 /* z = c0 x0 + Σ c_k x_k, accumulated in the order of k (x0 may be z). */
-static void combination(int nv, const double *c, N_Vector *X, double *z, sunindextype n)
+WIDE static void combination(int nv, const double *c, N_Vector *X, double *z, sunindextype n)
 {
   const double *x = NV_DATA_S(X[0]);
   for (sunindextype i = 0; i < n; i++)
@@ -156,7 +162,7 @@ static int v_linear_combination(int nv, sunrealtype *c, N_Vector *X, N_Vector z)
   return 0;
 }
 
-static int v_scale_add_multi(int nv, sunrealtype *a, N_Vector x, N_Vector *Y, N_Vector *Z)
+WIDE static int v_scale_add_multi(int nv, sunrealtype *a, N_Vector x, N_Vector *Y, N_Vector *Z)
 {
   const double *xd = DATA(x);
   for (int k = 0; k < nv; k++) {
@@ -198,8 +204,8 @@ static int v_wrms_norm_array(int nv, N_Vector *X, N_Vector *W, sunrealtype *nrm)
 }
 
 /* Z[j][k] = a[j] X[k] + Y[j][k]. */
-static int v_scale_add_multi_array(int nv, int ns, sunrealtype *a, N_Vector *X, N_Vector **Y,
-                                   N_Vector **Z)
+WIDE static int v_scale_add_multi_array(int nv, int ns, sunrealtype *a, N_Vector *X, N_Vector **Y,
+                                        N_Vector **Z)
 {
   for (int k = 0; k < nv; k++) {
     const double *xd = DATA(X[k]);
@@ -214,7 +220,8 @@ static int v_scale_add_multi_array(int nv, int ns, sunrealtype *a, N_Vector *X, 
 }
 
 /* Z[k] = Σ_j c[j] X[j][k]; two terms are a linear sum (its special cases). */
-static int v_linear_combination_array(int nv, int ns, sunrealtype *c, N_Vector **X, N_Vector *Z)
+WIDE static int v_linear_combination_array(int nv, int ns, sunrealtype *c, N_Vector **X,
+                                           N_Vector *Z)
 {
   for (int k = 0; k < nv; k++) {
     const double *xj;
