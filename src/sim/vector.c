@@ -25,8 +25,9 @@
 
 /* z = a x + b y for n elements, with SUNDIALS's special cases: each form
  * rounds differently (c (x + y) is not c x + c y). */
-WIDE static void linear_sum(double a, const double *x, double b, const double *y, double *z,
-                            sunindextype n)
+static inline __attribute__((always_inline)) void linear_sum(double a, const double *x, double b,
+                                                             const double *y, double *z,
+                                                             sunindextype n)
 {
   sunindextype i;
   if (a == 1.0 && b == 1.0) {
@@ -88,19 +89,19 @@ static double wsqrsum(const double *x, const double *w, sunindextype n)
 #define DATA(v) NV_DATA_S(v)
 #define LEN(v) NV_LENGTH_S(v)
 
-static void v_linear_sum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z)
+WIDE static void v_linear_sum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z)
 {
   linear_sum(a, DATA(x), b, DATA(y), DATA(z), LEN(z));
 }
 
-static void v_const(sunrealtype c, N_Vector z)
+WIDE static void v_const(sunrealtype c, N_Vector z)
 {
   double *zd = DATA(z);
   for (sunindextype i = 0; i < LEN(z); i++)
     zd[i] = c;
 }
 
-static void v_scale(sunrealtype c, N_Vector x, N_Vector z)
+WIDE static void v_scale(sunrealtype c, N_Vector x, N_Vector z)
 {
   const double *xd = DATA(x);
   double *zd = DATA(z);
@@ -108,7 +109,7 @@ static void v_scale(sunrealtype c, N_Vector x, N_Vector z)
     zd[i] = c * xd[i];
 }
 
-static void v_abs(N_Vector x, N_Vector z)
+WIDE static void v_abs(N_Vector x, N_Vector z)
 {
   const double *xd = DATA(x);
   double *zd = DATA(z);
@@ -116,7 +117,7 @@ static void v_abs(N_Vector x, N_Vector z)
     zd[i] = fabs(xd[i]);
 }
 
-static void v_inv(N_Vector x, N_Vector z)
+WIDE static void v_inv(N_Vector x, N_Vector z)
 {
   const double *xd = DATA(x);
   double *zd = DATA(z);
@@ -124,7 +125,7 @@ static void v_inv(N_Vector x, N_Vector z)
     zd[i] = 1.0 / xd[i];
 }
 
-static void v_add_const(N_Vector x, sunrealtype b, N_Vector z)
+WIDE static void v_add_const(N_Vector x, sunrealtype b, N_Vector z)
 {
   const double *xd = DATA(x);
   double *zd = DATA(z);
@@ -174,11 +175,11 @@ WIDE static int v_scale_add_multi(int nv, sunrealtype *a, N_Vector x, N_Vector *
   return 0;
 }
 
-static int v_linear_sum_array(int nv, sunrealtype a, N_Vector *X, sunrealtype b, N_Vector *Y,
-                              N_Vector *Z)
+WIDE static int v_linear_sum_array(int nv, sunrealtype a, N_Vector *X, sunrealtype b, N_Vector *Y,
+                                   N_Vector *Z)
 {
   for (int k = 0; k < nv; k++)
-    v_linear_sum(a, X[k], b, Y[k], Z[k]);
+    linear_sum(a, DATA(X[k]), b, DATA(Y[k]), DATA(Z[k]), LEN(Z[k]));
   return 0;
 }
 
