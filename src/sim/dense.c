@@ -48,7 +48,9 @@ void fpm_chol_solve(int n, const double *L, double *b)
  * entry's products subtracted in the order of k, as the single solves do,
  * in a copy that the compiler can keep in registers (B's rows may alias as
  * far as it knows, so in place it reloads and stores each entry at every
- * k).  Inlined with a constant nb for the common sizes. */
+ * k).  Inlined with a constant nb for the common sizes; the two multi
+ * solves also have an AVX2 clone (4 columns an instruction, no FMA: the
+ * same bits). */
 static inline __attribute__((always_inline)) void row_update(double *B, int ld, int nb, int i,
                                                              const double *coef, int cs, int k0,
                                                              int k1, double d)
@@ -161,7 +163,9 @@ static inline __attribute__((always_inline)) void lu_solve_multi_n(int n, const 
   default: call(w);                                                                                \
   }
 
-void fpm_lu_solve_multi(int n, const double *LU, const int *piv, double *B, int nb)
+__attribute__((target_clones("avx2", "default"))) void fpm_lu_solve_multi(int n, const double *LU,
+                                                                          const int *piv, double *B,
+                                                                          int nb)
 {
   for (int c0 = 0; c0 < nb; c0 += ROW_MAX) {
     const int w = nb - c0 < ROW_MAX ? nb - c0 : ROW_MAX;
@@ -171,7 +175,8 @@ void fpm_lu_solve_multi(int n, const double *LU, const int *piv, double *B, int 
   }
 }
 
-void fpm_chol_solve_multi(int n, const double *L, double *B, int nb)
+__attribute__((target_clones("avx2", "default"))) void fpm_chol_solve_multi(int n, const double *L,
+                                                                            double *B, int nb)
 {
   for (int c0 = 0; c0 < nb; c0 += ROW_MAX) {
     const int w = nb - c0 < ROW_MAX ? nb - c0 : ROW_MAX;
