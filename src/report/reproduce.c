@@ -240,8 +240,8 @@ static void statements(fpm_doc *d, const run *r)
   static const char *const paper[] = {
     "the rigid-body model enters steady state after 30 ms (Fig. 4)",
     "the flexible aluminium links show persistent oscillation of the platform (Figs. 4-7)",
-    "with the PZT feedback, the vibrations of the linkages are completely damped after 40 ms (Fig. "
-    "8)",
+    ("with the PZT feedback, the vibrations of the linkages are completely damped after 40 ms "
+     "(Fig. 8)"),
     "the first mode has ten times the amplitude of the other modes (Fig. 9)",
     "the third mode does not satisfy Eq. (34), with little or no effect on the damping (Fig. 9)"};
   fpm_doc_table(d, 3, head);
