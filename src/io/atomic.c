@@ -239,11 +239,6 @@ static void unplace(fpm_atomic_file *af)
   af->placed = 0;
 }
 
-fpm_status fpm_atomic_commit(fpm_atomic_file *af, fpm_error *err)
-{
-  return fpm_atomic_commit_all(&af, 1, err);
-}
-
 fpm_status fpm_atomic_commit_all(fpm_atomic_file **af, int n, fpm_error *err)
 {
   int e = 0, bad = 0;

@@ -262,15 +262,6 @@ fpm_status fpm_model_inverse_kinematics(const fpm_model *m, const double X[3], c
   return FPM_OK;
 }
 
-void fpm_chain_platform_velocity(const fpm_model *m, int i, const double X[3], const double Xd[3],
-                                 double v[2])
-{
-  /* Velocity of vertex C_i of the platform, Eqs. (5)–(6) differentiated. */
-  double th = m->p.vertex_angle[i] + X[2];
-  v[0] = Xd[0] - Xd[2] * m->R * sin(th);
-  v[1] = Xd[1] + Xd[2] * m->R * cos(th);
-}
-
 fpm_status fpm_model_complete_state_trig(const fpm_model *m, const double *z, const double *zdot,
                                          double *q, double *qdot, fpm_chain_trig tr[3],
                                          fpm_angles angles, fpm_error *err)

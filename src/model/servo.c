@@ -88,21 +88,6 @@ int fpm_params_servo_extended(const fpm_params *p)
   return ext;
 }
 
-void fpm_model_servo_state_name(const fpm_model *m, int i, int k, char *buf, size_t size)
-{
-  const fpm_servo_layout *L = &m->sv;
-  if (k == L->xf)
-    snprintf(buf, size, "xf%d", i + 1);
-  else if (k == L->integ)
-    snprintf(buf, size, "I%d", i + 1);
-  else if (L->pade >= 0 && k >= L->pade && k < L->pade + L->npade)
-    snprintf(buf, size, "pade%d_%d", i + 1, k - L->pade + 1);
-  else if (k == L->F)
-    snprintf(buf, size, "Fa%d", i + 1);
-  else
-    snprintf(buf, size, "Va%d", i + 1);
-}
-
 /* ---- evaluation ---------------------------------------------------------- */
 
 /* The PID command u of chain i and the rates of x_f and I (§1). */
@@ -320,16 +305,6 @@ void fpm_servo_tangent(const fpm_model *m, const double rho_d[3], const double r
 }
 
 /* ---- public entries ----------------------------------------------------- */
-
-fpm_status fpm_model_servo_inputs(const fpm_model *m, double t, const double *q, const double *qdot,
-                                  const double *x, const double *hold, fpm_inputs *u,
-                                  fpm_error *err)
-{
-  double rd[3], rdd[3];
-  fpm_status st = fpm_model_desired_sliders(m, t, rd, rdd, err);
-  if (st == FPM_OK) fpm_servo_eval(m, rd, rdd, q, qdot, x, hold, u, NULL);
-  return st;
-}
 
 fpm_status fpm_model_servo_initial(const fpm_model *m, const double *q, double *x, fpm_error *err)
 {

@@ -252,12 +252,3 @@ fpm_status fpm_rp_simulate_file(const char *path, const char *const *sets, int n
   fpm_status st = fpm_config_load(path, sets, nsets, &c, err);
   return st ? st : simulate_config(c, t, p, err);
 }
-
-fpm_status fpm_rp_simulate_text(const char *text, const char *name, fpm_trace *t, fpm_params *p,
-                                fpm_error *err)
-{
-  fpm_config *c;
-  memset(t, 0, sizeof *t);
-  fpm_status st = fpm_config_load_string(text, name, NULL, 0, &c, err);
-  return st ? st : simulate_config(c, t, p, err);
-}

@@ -61,12 +61,10 @@ int fpm_rp_solver_rows(const fpm_params *p, char cells[][2][128]);
  * (a run of an older flexpm), else 1. */
 int fpm_rp_parallel_row(const char *dir, const char *db, char cells[2][256]);
 
-/* Simulate a config (a file with sets, or YAML text) and keep the trace
+/* Simulate a config file with its sets and keep the trace
  * (and the params, if p is not NULL). */
 fpm_status fpm_rp_simulate_file(const char *path, const char *const *sets, int nsets, fpm_trace *t,
                                 fpm_params *p, fpm_error *err);
-fpm_status fpm_rp_simulate_text(const char *text, const char *name, fpm_trace *t, fpm_params *p,
-                                fpm_error *err);
 
 /* The front of a sweep of one problem key re-optimized at every point
  * (report_front.c), as its figure draws it, row by row of sweep.csv:

@@ -84,11 +84,6 @@ void fpm_study_mpi_free(fpm_study_mpi *M)
   free(M);
 }
 
-int fpm_study_mpi_is_worker(const fpm_study_mpi *M)
-{
-  return M->rank != 0;
-}
-
 /* ---- evaluations ----------------------------------------------------------- */
 
 void fpm_study_mpi_forward(fpm_study_mpi *M, const fpm_case *c)

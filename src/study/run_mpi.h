@@ -20,7 +20,6 @@ fpm_study_mpi *fpm_study_mpi_create(int n, int m, int nstarts,
                                     void (*record)(const fpm_case *c, void *ud),
                                     void (*idle)(void *ud), void *ud);
 void fpm_study_mpi_free(fpm_study_mpi *M);
-int fpm_study_mpi_is_worker(const fpm_study_mpi *M);
 
 /* rank 0: handle what has arrived (evaluations, requests for starts);
  * call it between evaluations. */

@@ -294,10 +294,6 @@ const fpm_error *fpm_study_eval_error(const fpm_study_eval *ev)
 
 /* ---- rows, variables, metrics ------------------------------------------ */
 
-int fpm_study_eval_ncons(const fpm_study_eval *ev)
-{
-  return ev->m;
-}
 const char *fpm_study_eval_con_name(const fpm_study_eval *ev, int j)
 {
   return ev->row[j].name;

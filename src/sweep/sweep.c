@@ -709,10 +709,6 @@ double fpm_sweep_point_value(const fpm_sweep *sw, int k, int a)
 {
   return sw->pt[k].value[a];
 }
-const char *fpm_sweep_source_text(const fpm_sweep *sw)
-{
-  return sw->source;
-}
 
 int fpm_sweep_point_sets(const fpm_sweep *sw, int k, const char *const **sets)
 {

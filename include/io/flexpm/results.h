@@ -71,9 +71,6 @@ fpm_status fpm_atomic_open(const char *path, fpm_atomic_file **out, FILE **fp, f
 /* The same for DIR/NAME. */
 fpm_status fpm_atomic_open_in(const char *dir, const char *name, fpm_atomic_file **out, FILE **fp,
                               fpm_error *err);
-/* Write, sync and rename into place; frees af.  On a failure the
- * temporary file is removed and the target left untouched. */
-fpm_status fpm_atomic_commit(fpm_atomic_file *af, fpm_error *err);
 /* Commit several files as one: all are written and synced first, then,
  * with SIGINT and SIGTERM held, the old targets are moved aside and the
  * new files renamed into place; if any step fails, the new files are

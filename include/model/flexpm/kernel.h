@@ -279,10 +279,6 @@ double fpm_chain_solve_dependent_g(const fpm_model *m, int i, const fpm_chain_ge
 double fpm_chain_solve_dependent_transposed(const fpm_model *m, int i, const fpm_chain_geom *g,
                                             const double v[2], double out[2]);
 
-/* Velocity of platform vertex C_i for pose X and rates Xd. */
-void fpm_chain_platform_velocity(const fpm_model *m, int i, const double X[3], const double Xd[3],
-                                 double v[2]);
-
 /* Column in q of chain i's coordinate c (0 ρ, 1 β, 2 + j η_j). */
 static inline int fpm_chain_col(const fpm_model *m, int i, int c)
 {

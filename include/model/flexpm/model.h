@@ -135,21 +135,12 @@ fpm_status fpm_model_inputs(const fpm_model *m, double t, const double *q, const
  * current loop, amplifier); 0 for the ideal PD.  A simulation state holds
  * the mechanical coordinates, then 3 blocks of this many states. */
 int fpm_model_servo_states(const fpm_model *m);
-/* Name of controller state k of chain i's block ("xf1", "I2", "pade3_1",
- * "Fa1", "Va2", ...) into buf. */
-void fpm_model_servo_state_name(const fpm_model *m, int i, int k, char *buf, size_t size);
 /* 1 if the model has rail friction or disturbance forces. */
 int fpm_model_has_rail_forces(const fpm_model *m);
 /* 1 if any term of docs/servo.md is away from the ideal PD of docs/model.md §3. */
 int fpm_model_servo_extended(const fpm_model *m);
 int fpm_params_servo_extended(const fpm_params *p);
 
-/* Inputs at t with the controller states x (3 · fpm_model_servo_states,
- * NULL when there are none) and, for the sampled controller, the held
- * commands hold[3] (NULL: continuous). */
-fpm_status fpm_model_servo_inputs(const fpm_model *m, double t, const double *q, const double *qdot,
-                                  const double *x, const double *hold, fpm_inputs *u,
-                                  fpm_error *err);
 /* Initial controller states (x_f(0) = e(0), all others 0). */
 fpm_status fpm_model_servo_initial(const fpm_model *m, const double *q, double *x, fpm_error *err);
 /* Power of the rail forces Σ F_rail,i ρ̇_i [W]. */

@@ -35,7 +35,6 @@ const fpm_error *fpm_study_eval_error(const fpm_study_eval *ev);
 
 /* The rows (fpm_design_eval's accessors, row by row; names carry the case
  * in a robust study: "voltage@x_plus"). */
-int fpm_study_eval_ncons(const fpm_study_eval *ev);
 const char *fpm_study_eval_con_name(const fpm_study_eval *ev, int j);
 double fpm_study_eval_con_limit(const fpm_study_eval *ev, int j);
 const char *fpm_study_eval_con_key(const fpm_study_eval *ev, int j);

@@ -49,8 +49,6 @@ fpm_status fpm_sweep_point_config(const fpm_sweep *sw, int k, fpm_config **out, 
 /* The re-optimized study of point k (sweep.reoptimize), loaded afresh: the
  * sweep's system under it, the sweep's study --set, then the point's. */
 fpm_status fpm_sweep_point_study(const fpm_sweep *sw, int k, fpm_study **out, fpm_error *err);
-/* Every text that made the sweep (sweep file, system config, --set). */
-const char *fpm_sweep_source_text(const fpm_sweep *sw);
 
 typedef struct {
   const char *outdir;
