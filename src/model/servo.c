@@ -197,13 +197,6 @@ void fpm_servo_eval_clamped(const fpm_model *m, const double rho_d[3], const dou
   }
 }
 
-void fpm_servo_eval(const fpm_model *m, const double rho_d[3], const double rhod_d[3],
-                    const double *q, const double *qd, const double *x, const double *hold,
-                    fpm_inputs *u, double *xdot)
-{
-  fpm_servo_eval_clamped(m, rho_d, rhod_d, q, qd, x, hold, NULL, u, xdot);
-}
-
 void fpm_clamps_of(const fpm_model *m, const fpm_inputs *u, fpm_clamps *c)
 {
   for (int i = 0; i < 3; i++) {

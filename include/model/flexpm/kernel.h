@@ -176,14 +176,6 @@ void fpm_voltage_command_tangent(const fpm_model *m, const double *qd, const dou
 /* Fill m->sv from m->p. */
 void fpm_servo_layout_init(fpm_model *m);
 
-/* Inputs with the controller: x the 3 · nx controller states (NULL when
- * nx = 0), hold the sampled commands (NULL: continuous); writes u and, when
- * xdot != NULL, the rates of x.  With the ideal layout and no hold this is
- * fpm_inputs_eval, bit for bit. */
-void fpm_servo_eval(const fpm_model *m, const double rho_d[3], const double rhod_d[3],
-                    const double *q, const double *qd, const double *x, const double *hold,
-                    fpm_inputs *u, double *xdot);
-
 /* Which side of its clamps each chain is on: the PZT voltage (±v_max,
  * docs/model.md §3) and the drive's force after the delay (±F_max,
  * docs/servo.md §1), −1 or +1 at the limit of that sign, 0 free.  The
@@ -193,16 +185,19 @@ typedef struct {
   int V[3], F[3];
 } fpm_clamps;
 
-/* fpm_servo_eval with the clamps as lock has them, whatever the commands'
- * values (a command past its limit while free, or back inside while
- * clamped, is the pattern's smooth continuation up to the switch);
- * lock == NULL decides from the values, as fpm_servo_eval.  A held
- * (sampled) force command is clamped by its value. */
+/* Inputs with the controller: x the 3 · nx controller states (NULL when
+ * nx = 0), hold the sampled commands (NULL: continuous); writes u and, when
+ * xdot != NULL, the rates of x.  The clamps are as lock has them, whatever
+ * the commands' values (a command past its limit while free, or back
+ * inside while clamped, is the pattern's smooth continuation up to the
+ * switch); lock == NULL decides from the values.  A held (sampled) force
+ * command is clamped by its value.  With the ideal layout, no hold and no
+ * lock this is fpm_inputs_eval, bit for bit. */
 void fpm_servo_eval_clamped(const fpm_model *m, const double rho_d[3], const double rhod_d[3],
                             const double *q, const double *qd, const double *x, const double *hold,
                             const fpm_clamps *lock, fpm_inputs *u, double *xdot);
 
-/* The pattern the values of u give (u from fpm_servo_eval). */
+/* The pattern the values of u give (u from fpm_servo_eval_clamped). */
 void fpm_clamps_of(const fpm_model *m, const fpm_inputs *u, fpm_clamps *c);
 
 /* First-order changes of the inputs (continuous controller). */
@@ -214,7 +209,7 @@ typedef struct {
   double F_rail[3]; /* rail friction */
 } fpm_inputs_dot;
 
-/* Tangent of fpm_servo_eval at (q, q̇, x) with primal u along (δq, δq̇, δx)
+/* Tangent of fpm_servo_eval_clamped at (q, q̇, x) with primal u along (δq, δq̇, δx)
  * and constants md: δ of the inputs and, when dxdot != NULL, of ẋ. */
 void fpm_servo_tangent(const fpm_model *m, const double rho_d[3], const double rhod_d[3],
                        const fpm_inputs *u, const double *q, const double *qd, const double *x,
