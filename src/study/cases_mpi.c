@@ -5,8 +5,10 @@
  * result files); at every evaluation it broadcasts the design x, every rank
  * evaluates the cases s with s mod R = rank, and the others send theirs
  * to rank 0, which aggregates them in the order of the cases
- * (fpm_study_evaluate).  A case's answer is the same on whichever rank it
- * is computed, so the result files are the serial run's, byte for byte.
+ * (fpm_study_evaluate).  A rank with more than one CPU evaluates its share
+ * on a pool of threads (cases_threads.c); the messages stay on the calling
+ * thread.  A case's answer is the same on whichever rank and thread it is
+ * computed, so the result files are the serial run's, byte for byte.
  * When rank 0 is done it broadcasts a stop.
  */
 #include "cases_mpi.h"
@@ -32,11 +34,21 @@ static int broadcast(int cmd, double *x, int n)
   return cmd;
 }
 
+static fpm_case_threads *pool; /* this rank's threads for its share, or NULL */
+
+void fpm_cases_mpi_set_threads(fpm_case_threads *t)
+{
+  pool = t;
+}
+
 /* This rank's cases at x; the other ranks' go to rank 0. */
 static int own_cases(fpm_study_eval *ev, const double *x, int want_grad, int rank, int ranks)
 {
-  for (int s = rank; s < fpm_study_eval_ncases(ev); s += ranks)
-    fpm_study_eval_case(ev, s, x, want_grad);
+  if (pool)
+    fpm_cases_threads_share(pool, x, want_grad, rank, ranks);
+  else
+    for (int s = rank; s < fpm_study_eval_ncases(ev); s += ranks)
+      fpm_study_eval_case(ev, s, x, want_grad);
   if (rank == 0) return 0;
   for (int s = rank; s < fpm_study_eval_ncases(ev); s += ranks) {
     size_t size = fpm_study_eval_case_size(ev, s);

@@ -5,6 +5,7 @@
 #ifndef FPM_STUDY_CASES_MPI_H
 #define FPM_STUDY_CASES_MPI_H
 
+#include "cases_threads.h"
 #include "flexpm/study_eval.h"
 #include "fpm_version.h"
 
@@ -18,6 +19,9 @@ int fpm_cases_mpi_all_ok(int ok);
  * release the other ranks at the end. */
 void fpm_cases_mpi_attach(fpm_study_eval *ev, int ranks);
 void fpm_cases_mpi_release(fpm_study_eval *ev);
+/* Every rank: evaluate this rank's share on the threads of T (a pool from
+ * fpm_cases_threads_pool) from now on; NULL: on the calling thread. */
+void fpm_cases_mpi_set_threads(fpm_case_threads *t);
 /* the other ranks: evaluate their cases when rank 0 asks, until released. */
 fpm_status fpm_cases_mpi_serve(fpm_study_eval *ev, fpm_error *err);
 #endif

@@ -12,7 +12,9 @@
  * its answer, so the result files are the one-thread run's, byte for byte.
  * The cases' simulations then make their output samples on their own
  * thread: as many threads as CPUs.  Under mpirun the ranks share the cases
- * instead (cases_mpi.c).
+ * (cases_mpi.c), and a rank with more than one CPU (mpirun's
+ * --map-by slot:PE=k) evaluates its share, every R-th case, on such a pool
+ * of threads (fpm_cases_threads_pool).
  */
 #include "cases_threads.h"
 
@@ -31,9 +33,11 @@ struct fpm_case_threads {
   long job; /* the evaluation being made (counts up) */
   int busy; /* helpers that have not finished that job yet */
   int stop;
-  const double *x; /* the job: the design and whether gradients are wanted */
+  const double *x; /* the job: the design and whether gradients are wanted, */
   int want_grad;
-  atomic_int next; /* the next case not yet taken */
+  int first, stride; /* and its cases: first, first + stride, ... */
+  atomic_int next;   /* the next of them not yet taken, counted from 0 */
+  int runner;        /* 1: the evaluator's runner (attach), 0: a pool */
 };
 
 int fpm_cases_threads_wanted(const fpm_study *st, int ranks)
@@ -41,11 +45,16 @@ int fpm_cases_threads_wanted(const fpm_study *st, int ranks)
   return ranks > 1 ? 1 : fpm_cpus_threads(fpm_study_ncases(st));
 }
 
-/* Take and evaluate cases until none is left. */
+int fpm_cases_threads_share_wanted(const fpm_study *st, int ranks)
+{
+  return fpm_cpus_threads((fpm_study_ncases(st) + ranks - 1) / ranks);
+}
+
+/* Take and evaluate cases of the job until none is left. */
 static void take_cases(fpm_case_threads *t)
 {
   const int n = fpm_study_eval_ncases(t->ev);
-  for (int s; (s = atomic_fetch_add(&t->next, 1)) < n;)
+  for (int s; (s = t->first + atomic_fetch_add(&t->next, 1) * t->stride) < n;)
     fpm_study_eval_case(t->ev, s, t->x, t->want_grad);
 }
 
@@ -68,14 +77,14 @@ static void *helper(void *arg)
   return NULL;
 }
 
-/* The study's runner (fpm_study_cases_fn). */
-static void run_cases(fpm_study_eval *ev, const double *x, int want_grad, void *ud)
+void fpm_cases_threads_share(fpm_case_threads *t, const double *x, int want_grad, int first,
+                             int stride)
 {
-  fpm_case_threads *t = ud;
-  (void)ev;
   pthread_mutex_lock(&t->mu);
   t->x = x;
   t->want_grad = want_grad;
+  t->first = first;
+  t->stride = stride;
   atomic_store(&t->next, 0);
   t->busy = t->nthreads - 1;
   t->job++;
@@ -86,6 +95,13 @@ static void run_cases(fpm_study_eval *ev, const double *x, int want_grad, void *
   while (t->busy > 0)
     pthread_cond_wait(&t->done, &t->mu);
   pthread_mutex_unlock(&t->mu);
+}
+
+/* The study's runner (fpm_study_cases_fn): every case. */
+static void run_cases(fpm_study_eval *ev, const double *x, int want_grad, void *ud)
+{
+  (void)ev;
+  fpm_cases_threads_share(ud, x, want_grad, 0, 1);
 }
 
 /* Ask the helpers to end and join them. */
@@ -107,7 +123,8 @@ static void destroy(fpm_case_threads *t)
   free(t);
 }
 
-fpm_case_threads *fpm_cases_threads_attach(fpm_study_eval *ev, int n, fpm_error *err)
+/* The helpers started and the cases' samples on their own thread. */
+static fpm_case_threads *start(fpm_study_eval *ev, int n, fpm_error *err)
 {
   fpm_case_threads *t = calloc(1, sizeof *t);
   if (!t || n < 2) {
@@ -132,8 +149,22 @@ fpm_case_threads *fpm_cases_threads_attach(fpm_study_eval *ev, int n, fpm_error 
     return NULL;
   }
   fpm_study_eval_set_sample_thread(ev, 0);
-  fpm_study_eval_set_runner(ev, run_cases, t);
   return t;
+}
+
+fpm_case_threads *fpm_cases_threads_attach(fpm_study_eval *ev, int n, fpm_error *err)
+{
+  fpm_case_threads *t = start(ev, n, err);
+  if (t) {
+    t->runner = 1;
+    fpm_study_eval_set_runner(ev, run_cases, t);
+  }
+  return t;
+}
+
+fpm_case_threads *fpm_cases_threads_pool(fpm_study_eval *ev, int n, fpm_error *err)
+{
+  return start(ev, n, err);
 }
 
 int fpm_cases_threads_count(const fpm_case_threads *t)
@@ -145,7 +176,7 @@ void fpm_cases_threads_release(fpm_study_eval *ev, fpm_case_threads *t)
 {
   if (!t) return;
   stop_helpers(t);
-  fpm_study_eval_set_runner(ev, NULL, NULL);
+  if (t->runner) fpm_study_eval_set_runner(ev, NULL, NULL);
   fpm_study_eval_set_sample_thread(ev, 1);
   destroy(t);
 }

@@ -16,6 +16,17 @@ int fpm_cases_threads_wanted(const fpm_study *st, int ranks);
  * (fewer if not all could be started), the cases' samples on their own
  * thread; NULL with err set if none could be (or N < 2). */
 fpm_case_threads *fpm_cases_threads_attach(fpm_study_eval *ev, int n, fpm_error *err);
+/* The threads that evaluate a rank's share of the cases when R ranks
+ * share them (cases_mpi.c): the CPUs this rank may use, at most one a case
+ * of its share and FPM_MAX_THREADS. */
+int fpm_cases_threads_share_wanted(const fpm_study *st, int ranks);
+/* The same threads as a pool, without taking over EV's runner: the cases
+ * are evaluated by fpm_cases_threads_share. */
+fpm_case_threads *fpm_cases_threads_pool(fpm_study_eval *ev, int n, fpm_error *err);
+/* Evaluate EV's cases first, first + stride, ... at x on the threads (the
+ * calling one and its helpers) and wait for all of them. */
+void fpm_cases_threads_share(fpm_case_threads *t, const double *x, int want_grad, int first,
+                             int stride);
 /* The threads that evaluate the cases, the calling one included (1: NULL). */
 int fpm_cases_threads_count(const fpm_case_threads *t);
 /* Back to one thread; the helpers joined.  NULL: nothing. */

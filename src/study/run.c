@@ -749,6 +749,16 @@ static fpm_status run_worker(runner *R, const fpm_study *st, fpm_study_outcome *
 }
 
 #if FPM_HAVE_MPI
+/* A rank's threads for its share of the cases, if it has more than one
+ * CPU (without them, its share runs on the calling thread). */
+static void share_threads(runner *R, const fpm_study *st)
+{
+  int n = fpm_cases_threads_share_wanted(st, R->o->ranks);
+  fpm_error e2;
+  if (n > 1) R->case_threads = fpm_cases_threads_pool(R->ev, n, &e2);
+  fpm_cases_mpi_set_threads(R->case_threads);
+}
+
 /* A rank other than 0 of a robust study whose cases are shared: it
  * evaluates its cases of every evaluation rank 0 makes. */
 static fpm_status serve_cases(runner *R, const fpm_study *st, fpm_error *err)
@@ -758,8 +768,12 @@ static fpm_status serve_cases(runner *R, const fpm_study *st, fpm_error *err)
     s = s != FPM_OK
       ? s
       : fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "rank 0 could not set up the study");
-  else
+  else {
+    share_threads(R, st);
     s = fpm_cases_mpi_serve(R->ev, err);
+  }
+  fpm_cases_mpi_set_threads(NULL);
+  fpm_cases_threads_release(R->ev, R->case_threads);
   fpm_study_eval_free(R->ev);
   return s;
 }
@@ -772,6 +786,7 @@ static fpm_status share_cases(runner *R, fpm_status s, fpm_error *err)
                        : fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0,
                                        "another MPI rank could not set up the study's cases");
   fpm_cases_mpi_attach(R->ev, R->o->ranks);
+  share_threads(R, R->study);
   return FPM_OK;
 }
 #endif
@@ -871,6 +886,7 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o, fpm_s
   fpm_recorder_close(R.rec);
 #if FPM_HAVE_MPI
   if (cases_mpi) fpm_cases_mpi_release(R.ev);
+  fpm_cases_mpi_set_threads(NULL);
 #endif
   fpm_cases_threads_release(R.ev, R.case_threads);
   fpm_study_eval_free(R.ev);
