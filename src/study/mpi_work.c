@@ -93,13 +93,20 @@ static void *dispatch_thread(void *arg)
 
 fpm_mpi_dispatch *fpm_mpi_dispatch_start(int request, int reply, int (*answer)(void *ud), void *ud)
 {
-  fpm_mpi_dispatch *d = calloc(1, sizeof *d);
-  int level = MPI_THREAD_SINGLE, size;
-  if (!d) return NULL;
+  int size;
   MPI_Comm_size(MPI_COMM_WORLD, &size);
+  return fpm_mpi_dispatch_start_n(request, reply, size - 1, answer, ud);
+}
+
+fpm_mpi_dispatch *fpm_mpi_dispatch_start_n(int request, int reply, int requesters,
+                                           int (*answer)(void *ud), void *ud)
+{
+  fpm_mpi_dispatch *d = calloc(1, sizeof *d);
+  int level = MPI_THREAD_SINGLE;
+  if (!d) return NULL;
   d->request = request;
   d->reply = reply;
-  d->others = size - 1;
+  d->others = requesters;
   d->answer = answer;
   d->ud = ud;
   pthread_mutex_init(&d->lock, NULL);

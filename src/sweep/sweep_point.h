@@ -151,6 +151,7 @@ typedef struct {
   double all_s;  /*   … and on every rank */
   double idle_s; /* rank 0: asleep, waiting for the other ranks' last rows */
   int threads;   /* the threads that evaluated the units (0, 1: this one) */
+  int workers;   /* rank 0: the threads of every rank (0: one a rank) */
   fpm_status st; /* the first recording failure */
   fpm_error *err;
 } fpm_sweep_ctx;
@@ -179,11 +180,12 @@ int fpm_sweep_threads_wanted(const fpm_sweep_ctx *x);
  * (fpm_cpus_share): the points' own runs start no threads of theirs. */
 void fpm_sweep_run_threads(fpm_sweep_ctx *x, int n);
 
-/* The parallel efficiency of a run on `ranks` ranks that took wall_s and
- * would take serial_s on one (fpm_sweep_finish: wall_s without rank 0's
- * waits for the others, with the points' time on this rank replaced by
- * their time on all ranks): serial_s over ranks × wall_s.  A serial run
- * gives 1. */
+/* The parallel efficiency of a run on `ranks` ranks (or, with threads
+ * inside the ranks, that many threads in all) that took wall_s and would
+ * take serial_s on one (fpm_sweep_finish: wall_s without rank 0's waits
+ * for the others, with the points' time on rank 0's main thread replaced
+ * by their time on all ranks and threads): serial_s over ranks × wall_s.
+ * A serial run gives 1. */
 double fpm_sweep_efficiency(double serial_s, double wall_s, int ranks);
 
 #if FPM_HAVE_MPI

@@ -585,7 +585,8 @@ fpm_status fpm_sweep_finish(fpm_sweep_ctx *x)
   out->interrupted = out->points < x->sw->npoints;
   out->wall_s = fpm_clock_monotonic() - x->t0;
   out->serial_s = out->wall_s - x->idle_s - x->own_s + x->all_s;
-  out->efficiency = fpm_sweep_efficiency(out->serial_s, out->wall_s, o->ranks);
+  out->efficiency =
+    fpm_sweep_efficiency(out->serial_s, out->wall_s, x->workers > 0 ? x->workers : o->ranks);
   small_note(x, note, sizeof note);
   out->too_small = note[0] != 0;
   fpm_clock_utc(time(NULL), FPM_CLOCK_ISO, when, sizeof when);

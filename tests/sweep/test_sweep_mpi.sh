@@ -6,7 +6,9 @@
 # sweep.segments=2 gives the same bytes, and sweep.json, sweep.db and the
 # summary line say so.  (How chains and segments make units, for two axes
 # too, is checked in test_sweep.c.)  The CPUs of a rank, recorded and, where
-# CPUs are idle, the note that says so.  Then the material sweep on 2 ranks:
+# CPUs are idle, the note that says so.  Ranks that may use 2 CPUs each
+# (unbound, --threads 2) evaluate their units on 2 threads: the same bytes
+# (meta.threads 2 where the machine has 2 CPUs).  Then the material sweep on 2 ranks:
 # materials are not chained, and every re-optimized row is feasible.
 #
 #   bash tests/sweep/test_sweep_mpi.sh BUILD/flexpm SOURCE_ROOT HAVE_MPI
@@ -51,6 +53,21 @@ meta() { python3 -c 'import sqlite3,sys; r=sqlite3.connect(sys.argv[1]).execute(
 estimate_bounds "$TMP/chain.mpi/sweep.db" "$TMP/chain.serial/sweep.db" &&
   echo "ok: serial_estimate_s within its bounds, rank0_wait_s in [0, wall_s] (0 serially)" ||
   { echo "not ok: serial_estimate_s or rank0_wait_s out of bounds"; fail=1; }
+# Threads inside the ranks: 2 unbound ranks, 2 threads each (rank 0's
+# helper takes units from the plan, rank 1's threads each ask rank 0).
+for case in "sweep_stiffness.mpi:$SRC/configs/sweep_stiffness.yaml" "chain.mpi:$chain"; do
+  ref=${case%%:*} cfg=${case#*:}
+  mpi2 --bind-to none "$FLEXPM" sweep "$cfg" -o "$TMP/$ref.threads" --quiet --no-report --threads 2 ||
+    { echo "not ok: mpirun $cfg, 2 threads a rank"; fail=1; continue; }
+  for f in sweep.csv sweep.json; do
+    cmp -s "$TMP/$ref/$f" "$TMP/$ref.threads/$f" && echo "ok: $(basename "$cfg") $f identical, 2 threads a rank" ||
+      { echo "not ok: $(basename "$cfg") $f differs with 2 threads a rank"; fail=1; }
+  done
+done
+t=$(meta "$TMP/sweep_stiffness.mpi.threads" threads)
+if [ "$(nproc)" -ge 2 ] && [ "$t" != 2 ]; then echo "not ok: meta threads $t, 2 expected"; fail=1
+else echo "ok: meta threads $t with 2 threads a rank"; fi
+
 # A re-optimized point's study results come from the rank that computed it
 # and are there for every point.
 n=$(ls "$TMP/chain.mpi/points" | wc -l)

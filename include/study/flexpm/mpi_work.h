@@ -42,12 +42,17 @@ typedef struct fpm_mpi_dispatch fpm_mpi_dispatch;
  * lock, which the caller takes (fpm_mpi_lock) around anything answer reads
  * that it changes.  NULL when out of memory. */
 fpm_mpi_dispatch *fpm_mpi_dispatch_start(int request, int reply, int (*answer)(void *ud), void *ud);
+/* The same with `requesters` askers on the other ranks (a rank whose
+ * threads ask each for themselves counts once a thread); each asks until
+ * told there is no more work. */
+fpm_mpi_dispatch *fpm_mpi_dispatch_start_n(int request, int reply, int requesters,
+                                           int (*answer)(void *ud), void *ud);
 void fpm_mpi_lock(fpm_mpi_dispatch *d);
 void fpm_mpi_unlock(fpm_mpi_dispatch *d);
 /* Without a thread: answer the requests that are waiting, and return how
  * many (with one, a no-op: 0).  Call it between evaluations. */
 int fpm_mpi_dispatch_service(fpm_mpi_dispatch *d);
-/* The other ranks that were told there is no more work. */
+/* The requesters (ranks, or their threads) told there is no more work. */
 int fpm_mpi_dispatch_ended(fpm_mpi_dispatch *d);
 /* Stop answering and free the dispatcher: once the owner has all it waits
  * for (every rank told to stop, or a failure that ends the run). */

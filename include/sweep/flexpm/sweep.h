@@ -68,8 +68,8 @@ typedef struct {
   int units;          /* units of work (docs/sweeps.md#warm-starts-and-segments) */
   int segments;       /* the runs the chained last axis was cut into (0: not chained) */
   int segments_given; /* 1: sweep.segments; 0: the default for the ranks */
-  double serial_s;    /* the time on one rank, estimated from the points' own times */
-  double efficiency;  /* serial_s / (ranks × wall_s) */
+  double serial_s;    /* the time on one thread, estimated from the points' own times */
+  double efficiency;  /* serial_s / (threads of all ranks × wall_s) */
   int too_small;      /* the work gains less than the MPI start-up from the ranks */
   int threads;        /* the threads of this process that evaluated the units (1: one) */
 } fpm_sweep_outcome;
