@@ -163,9 +163,11 @@ static inline __attribute__((always_inline)) void lu_solve_multi_n(int n, const 
   default: call(w);                                                                                \
   }
 
-__attribute__((target_clones("avx2", "default"))) void fpm_lu_solve_multi(int n, const double *LU,
-                                                                          const int *piv, double *B,
-                                                                          int nb)
+/* The clones are static, called from the exported functions: clang 14
+ * emits the resolver of a target_clones function only where it is used. */
+#define CLONES __attribute__((target_clones("avx2", "default")))
+
+CLONES static void lu_solve_multi(int n, const double *LU, const int *piv, double *B, int nb)
 {
   for (int c0 = 0; c0 < nb; c0 += ROW_MAX) {
     const int w = nb - c0 < ROW_MAX ? nb - c0 : ROW_MAX;
@@ -175,8 +177,7 @@ __attribute__((target_clones("avx2", "default"))) void fpm_lu_solve_multi(int n,
   }
 }
 
-__attribute__((target_clones("avx2", "default"))) void fpm_chol_solve_multi(int n, const double *L,
-                                                                            double *B, int nb)
+CLONES static void chol_solve_multi(int n, const double *L, double *B, int nb)
 {
   for (int c0 = 0; c0 < nb; c0 += ROW_MAX) {
     const int w = nb - c0 < ROW_MAX ? nb - c0 : ROW_MAX;
@@ -184,4 +185,14 @@ __attribute__((target_clones("avx2", "default"))) void fpm_chol_solve_multi(int 
     WIDTHS(CHOL_W)
 #undef CHOL_W
   }
+}
+
+void fpm_lu_solve_multi(int n, const double *LU, const int *piv, double *B, int nb)
+{
+  lu_solve_multi(n, LU, piv, B, nb);
+}
+
+void fpm_chol_solve_multi(int n, const double *L, double *B, int nb)
+{
+  chol_solve_multi(n, L, B, nb);
 }

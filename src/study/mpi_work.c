@@ -151,4 +151,6 @@ void fpm_mpi_dispatch_finish(fpm_mpi_dispatch *d)
   pthread_mutex_destroy(&d->lock);
   free(d);
 }
+#else
+typedef int fpm_without_mpi; /* (ISO C: a translation unit declares something) */
 #endif

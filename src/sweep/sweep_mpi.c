@@ -331,4 +331,6 @@ fpm_status fpm_sweep_run_mpi(const fpm_sweep *sw, const fpm_sweep_run_opts *o,
   free(M.left);
   return s;
 }
+#else
+typedef int fpm_without_mpi; /* (ISO C: a translation unit declares something) */
 #endif

@@ -246,7 +246,7 @@ static void test_damaged_rows(void **state)
     hit h;
     fpm_error e;
     fpm_status s = fpm_recorder_lookup(r, xa, 1, &h.found, &h.f, h.c, h.g, h.j, &h.status, &e);
-    if (s != FPM_ERR_CONFIG || !h.found == 0 || !strstr(e.msg, "row 1 (evaluation "))
+    if (s != FPM_ERR_CONFIG || h.found != 0 || !strstr(e.msg, "row 1 (evaluation "))
       fail_msg("%s: lookup gave %d (found %d): %s", edits[k], s, h.found, e.msg);
     h = look(r, xb, 0); /* row 5 (the latest at xb) was not touched */
     assert_true(h.found && h.status == 1);

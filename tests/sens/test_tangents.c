@@ -270,9 +270,8 @@ static void kinematics_tangents(void **st)
       assert_int_equal(fpm_model_complete_state(m, zp, zdp, qp, qdp, &e), FPM_OK);
       assert_int_equal(fpm_model_complete_state(m, zm, zdm, qm, qdm, &e), FPM_OK);
       for (int i = 0; i < 3; i++) {
-        double w = 0, dw = 0, dwd = 0;
+        double dw = 0, dwd = 0;
         for (int j = 0; j < r; j++) {
-          w += z[3 + i * r + j];
           dw += dz[3 + i * r + j];
           dwd += dzd[3 + i * r + j];
         }

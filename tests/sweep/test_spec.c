@@ -274,8 +274,8 @@ static void test_yield_all_pass(void **state)
 
 static int same_file(const char *a, const char *b)
 {
-  char *x, *y;
-  size_t nx, ny;
+  char *x = NULL, *y = NULL;
+  size_t nx = 0, ny = 0;
   if (fpm_file_read(a, &x, &nx, NULL) || fpm_file_read(b, &y, &ny, NULL))
     fail_msg("read %s, %s", a, b);
   int same = nx == ny && memcmp(x, y, nx) == 0;
