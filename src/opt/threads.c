@@ -11,7 +11,10 @@
  * result is the one-thread run's, whichever thread ran which start.  A
  * stop from any thread's evaluation stops every thread and hands out no
  * more starts, as a stop ends a run on one thread.  This is the scheduler
- * that run_mpi.c implements over MPI ranks.
+ * that run_mpi.c implements over MPI ranks; under it (an outer scheduler,
+ * fpm_optimize_threads_scheduled) the threads take their starts from it,
+ * one call at a time, and the calling thread hands the slots of all of
+ * them to its combine.
  */
 #include <pthread.h>
 #include <stdatomic.h>
@@ -44,6 +47,8 @@ struct pool {
   lane lanes[FPM_MAX_THREADS];
   void (*idle)(void *);
   void *idle_ud;
+  const fpm_opt_scheduler *outer; /* the starts of all processes, or NULL */
+  pthread_mutex_t mu;             /* one call to outer at a time */
 };
 
 /* The caller's evaluation; a stop on one thread stops them all, as a stop
@@ -66,9 +71,16 @@ static void lane_start(int k, void *ud)
 static int next_start(void *ud)
 {
   lane *L = ud;
-  if (atomic_load(&L->P->stopped)) return -1;
-  int k = atomic_fetch_add(&L->P->next, 1);
-  return k < L->P->s->multistart ? k : -1;
+  pool *P = L->P;
+  if (atomic_load(&P->stopped)) return -1;
+  if (P->outer) {
+    pthread_mutex_lock(&P->mu);
+    int k = P->outer->next_start(P->outer->ud);
+    pthread_mutex_unlock(&P->mu);
+    return k;
+  }
+  int k = atomic_fetch_add(&P->next, 1);
+  return k < P->s->multistart ? k : -1;
 }
 
 /* A helper's combine: keep what it ran for the calling thread. */
@@ -106,6 +118,7 @@ static void gather(fpm_opt_start *all, int nstarts, void *ud)
   for (int i = 1; i < P->nlanes; i++)
     for (int k = 0; k < nstarts; k++)
       if (P->lanes[i].started && P->lanes[i].slots[k].ran) all[k] = P->lanes[i].slots[k];
+  if (P->outer && P->outer->combine) P->outer->combine(all, nstarts, P->outer->ud);
 }
 
 /* Start the helpers (signals stay with the calling thread); the pool
@@ -144,11 +157,22 @@ fpm_status fpm_optimize_threads(const fpm_opt_problem *const *p, int nthreads,
                                 const fpm_opt_settings *s, void (*idle)(void *), void *idle_ud,
                                 fpm_opt_result *r, fpm_error *err)
 {
+  return fpm_optimize_threads_scheduled(p, nthreads, s, NULL, idle, idle_ud, r, err);
+}
+
+fpm_status fpm_optimize_threads_scheduled(const fpm_opt_problem *const *p, int nthreads,
+                                          const fpm_opt_settings *s, const fpm_opt_scheduler *outer,
+                                          void (*idle)(void *), void *idle_ud, fpm_opt_result *r,
+                                          fpm_error *err)
+{
   if (!p || !p[0] || !s || nthreads <= 1 || s->multistart <= 1 || !fpm_opt_reentrant(s->algorithm))
-    return fpm_optimize(p ? p[0] : NULL, s, r, err);
+    return outer ? fpm_optimize_scheduled(p ? p[0] : NULL, s, outer, r, err)
+                 : fpm_optimize(p ? p[0] : NULL, s, r, err);
   pool *P = calloc(1, sizeof *P);
   if (!P) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "optimizer: out of memory");
   P->s = s;
+  P->outer = outer;
+  pthread_mutex_init(&P->mu, NULL);
   P->nlanes = nthreads < FPM_MAX_THREADS ? nthreads : FPM_MAX_THREADS;
   P->idle = idle;
   P->idle_ud = idle_ud;
@@ -176,6 +200,7 @@ fpm_status fpm_optimize_threads(const fpm_opt_problem *const *p, int nthreads,
   }
   for (int i = 1; i < P->nlanes; i++)
     free(P->lanes[i].slots);
+  pthread_mutex_destroy(&P->mu);
   free(P);
   return st;
 }

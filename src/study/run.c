@@ -74,7 +74,9 @@ struct runner {
   int cases_mpi;                  /* the cases of each evaluation are shared over the ranks */
   fpm_case_threads *case_threads; /* or over the threads of this process */
 #if FPM_HAVE_MPI
-  fpm_study_mpi *mpi; /* a multistart study shared over MPI ranks, or NULL */
+  fpm_study_mpi *mpi;        /* a multistart study shared over MPI ranks, or NULL */
+  fpm_opt_scheduler mpi_sch; /* its scheduler (the lanes call it under mu) */
+  int requesters;            /* rank 0: the other ranks' lanes, which ask for starts */
 #endif
   /* The starts on threads of this process (starts_threads.h): what the
    * lanes share is under mu. */
@@ -188,6 +190,8 @@ static int eval_record(lane *L, fpm_case *cs)
 {
   runner *R = L->R;
   cs->iteration = ++R->evals;
+  if (R->o->ranks > 1 && L != &R->lanes[0]) /* another thread's: as another rank's */
+    R->forwarded_s += cs->wall_s;
   if (R->rec && fpm_recorder_store(R->rec, cs, &R->rec_err) != FPM_OK) {
     R->rec_failed = 1;
     return 1;
@@ -537,7 +541,9 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
 /* The time on one rank, estimated as the run's wall time without rank 0's
  * waits for the others and with every rank's evaluations added to its own
  * (sweeps use the same rule, sweep_point.h); the parallel efficiency is
- * that over ranks × wall time, 1 for a serial run.  Unknown (NaN, not
+ * that over ranks × wall time, 1 for a serial run.  With threads inside
+ * the ranks, rank 0's other threads' evaluations count as another rank's
+ * and the efficiency is over every thread of every rank.  Unknown (NaN, not
  * recorded) when the cases of a robust study are shared over the ranks:
  * their times stay on the ranks (cases_mpi.c). */
 static double serial_estimate(const runner *R, double wall_s)
@@ -549,6 +555,8 @@ static double efficiency(const runner *R, double wall_s)
 {
   int ranks = R->o->ranks > 1 ? R->o->ranks : 1;
   if (!(wall_s > 0) || R->cases_mpi) return NAN;
+  if (ranks > 1 && R->requesters > 0) /* threads inside the ranks: every one of them */
+    ranks = (R->start_threads > 1 ? R->start_threads : 1) + R->requesters;
   return serial_estimate(R, wall_s) / (ranks * wall_s);
 }
 
@@ -609,11 +617,29 @@ static void idle_baseline(void *ud)
 /* Lane 0 is the runner's evaluator; a multistart study that may use more
  * CPUs gets one more evaluator a thread (fewer if one cannot be made).
  * Their samples stay on their own thread unless there is a CPU for each. */
+/* The threads of this process for its starts: on one process, as
+ * fpm_starts_threads_wanted says; under mpirun, where the ranks share the
+ * starts, those for this rank's share, if every thread may call MPI. */
+static int lanes_wanted(const runner *R, const fpm_study *st)
+{
+  const int ranks = R->o->ranks;
+  if (ranks <= 1) return fpm_starts_threads_wanted(st, 1);
+#if FPM_HAVE_MPI
+  int level = MPI_THREAD_SINGLE, multistart = fpm_study_optimizer(st)->multistart;
+  MPI_Query_thread(&level);
+  if (level != MPI_THREAD_MULTIPLE || fpm_starts_threads_wanted(st, 1) < 2) return 1;
+  return fpm_cpus_threads((multistart + ranks - 1) / ranks);
+#else
+  return 1;
+#endif
+}
+
 static void attach_lanes(runner *R, const fpm_study *st)
 {
-  int want = fpm_starts_threads_wanted(st, R->o->ranks);
+  int want = lanes_wanted(R, st);
   fpm_error e2;
-  if (want < 2 || !(R->order = fpm_start_order_new())) return;
+  /* (Under mpirun study.db holds the evaluations as they arrive.) */
+  if (want < 2 || (R->o->ranks <= 1 && !(R->order = fpm_start_order_new()))) return;
   while (R->nlanes < want) {
     fpm_study_eval *ev = NULL;
     if (fpm_study_eval_create(st, &ev, &e2) != FPM_OK) break;
@@ -647,18 +673,25 @@ static void release_lanes(runner *R)
 
 /* The starts on the lanes' threads, then study.db numbered as a serial
  * run numbers it. */
-static fpm_status optimize_threads(runner *R, const fpm_opt_problem *p, const fpm_opt_settings *s,
-                                   fpm_opt_result *res, fpm_error *err)
+/* Each lane's copy of p, evaluating on its own evaluator. */
+static void lane_problems(runner *R, const fpm_opt_problem *p, fpm_opt_problem *pl,
+                          const fpm_opt_problem **pp)
 {
-  fpm_opt_problem pl[FPM_MAX_THREADS];
-  const fpm_opt_problem *pp[FPM_MAX_THREADS];
-  long first = R->evals + 1;
   R->start_threads = R->nlanes;
   for (int i = 0; i < R->nlanes; i++) {
     pl[i] = *p;
     pl[i].ud = &R->lanes[i];
     pp[i] = &pl[i];
   }
+}
+
+static fpm_status optimize_threads(runner *R, const fpm_opt_problem *p, const fpm_opt_settings *s,
+                                   fpm_opt_result *res, fpm_error *err)
+{
+  fpm_opt_problem pl[FPM_MAX_THREADS];
+  const fpm_opt_problem *pp[FPM_MAX_THREADS];
+  long first = R->evals + 1;
+  lane_problems(R, p, pl, pp);
   fpm_status st =
     fpm_optimize_threads(pp, R->nlanes, s, R->rec ? idle_baseline : NULL, R, res, err);
   if (R->rec && !R->rec_failed &&
@@ -681,17 +714,48 @@ static void record_forwarded(const fpm_case *c, void *ud)
   progress(R, c->f, c->c, c->status);
 }
 
+/* The ranks' scheduler for the lanes of this rank: its next start (with
+ * the others' news, on rank 0) under the runner's lock, and its combine,
+ * which the calling lane makes once the others are done. */
+static int ranks_next_start(void *ud)
+{
+  runner *R = ud;
+  pthread_mutex_lock(&R->mu);
+  int k = R->mpi_sch.next_start(R->mpi_sch.ud);
+  pthread_mutex_unlock(&R->mu);
+  return k;
+}
+
+static void ranks_combine(fpm_opt_start *all, int nstarts, void *ud)
+{
+  runner *R = ud;
+  R->mpi_sch.combine(all, nstarts, R->mpi_sch.ud);
+}
+
+/* The starts shared over the ranks, and over this rank's lanes. */
+static fpm_status optimize_ranks(runner *R, const fpm_opt_problem *p, const fpm_opt_settings *s,
+                                 fpm_opt_result *res, fpm_error *err)
+{
+  R->mpi_sch = fpm_study_mpi_scheduler(R->mpi);
+  if (R->nlanes <= 1) return fpm_optimize_scheduled(p, s, &R->mpi_sch, res, err);
+  fpm_opt_problem pl[FPM_MAX_THREADS];
+  const fpm_opt_problem *pp[FPM_MAX_THREADS];
+  const fpm_opt_scheduler outer = {ranks_next_start, ranks_combine, R};
+  lane_problems(R, p, pl, pp);
+  return fpm_optimize_threads_scheduled(pp, R->nlanes, s, &outer, R->rec ? idle_baseline : NULL, R,
+                                        res, err);
+}
+
 /* The optimizer, with the starts shared over the ranks when asked. */
 static fpm_status optimize(runner *R, const fpm_opt_problem *p, const fpm_opt_settings *s,
                            fpm_opt_result *res, fpm_error *err)
 {
-  if (R->nlanes > 1) return optimize_threads(R, p, s, res, err);
-  if (R->o->ranks <= 1 || R->cases_mpi) return fpm_optimize(p, s, res, err);
-  R->mpi = fpm_study_mpi_create(p->n, p->m, s->multistart, record_forwarded,
+  if (R->o->ranks <= 1 || R->cases_mpi)
+    return R->nlanes > 1 ? optimize_threads(R, p, s, res, err) : fpm_optimize(p, s, res, err);
+  R->mpi = fpm_study_mpi_create(p->n, p->m, s->multistart, R->requesters, record_forwarded,
                                 R->rec ? idle_baseline : NULL, R);
   if (!R->mpi) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-  fpm_opt_scheduler sch = fpm_study_mpi_scheduler(R->mpi);
-  fpm_status st = fpm_optimize_scheduled(p, s, &sch, res, err);
+  fpm_status st = optimize_ranks(R, p, s, res, err);
   R->waited_s += fpm_study_mpi_waited(R->mpi);
   fpm_study_mpi_free(R->mpi);
   R->mpi = NULL;
@@ -721,13 +785,30 @@ static fpm_status all_started(const fpm_study_run_opts *o, fpm_status s)
   return s;
 }
 
+/* Under MPI: rank 0 learns how many lanes the other ranks have (each asks
+ * for starts on its own); collective, after all_started. */
+static void count_requesters(runner *R)
+{
+#if FPM_HAVE_MPI
+  if (R->o->ranks <= 1) return;
+  int rank, mine;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  mine = rank == 0 ? 0 : R->nlanes;
+  MPI_Reduce(&mine, &R->requesters, 1, MPI_INT, MPI_SUM, 0, MPI_COMM_WORLD);
+#else
+  (void)R;
+#endif
+}
+
 /* A rank other than 0: its share of the starts, nothing written. */
 static fpm_status run_worker(runner *R, const fpm_study *st, fpm_study_outcome *out, fpm_error *err)
 {
   fpm_opt_result res;
   fpm_status s = fpm_study_eval_create(st, &R->ev, err);
   lane0(R);
+  if (s == FPM_OK) attach_lanes(R, st);
   fpm_status all = all_started(R->o, s);
+  count_requesters(R);
   if (s == FPM_OK && all != FPM_OK) s = all; /* rank 0 says why */
   if (s == FPM_OK) {
     fpm_study_eval_problem(R->ev, &R->prob);
@@ -742,6 +823,7 @@ static fpm_status run_worker(runner *R, const fpm_study *st, fpm_study_outcome *
     s = optimize(R, &p, fpm_study_optimizer(st), &res, err);
     if (s == FPM_ERR_NUMERIC) s = FPM_OK;
   }
+  release_lanes(R);
   out->evaluations = (int)R->evals;
   out->new_evaluations = (int)R->fresh;
   fpm_study_eval_free(R->ev);
@@ -850,6 +932,7 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o, fpm_s
   if (s == FPM_OK) s = record_meta(R.rec, st, o, err);
   if (!cases_mpi) { /* (the cases' own protocol ends its ranks: cases_mpi.c) */
     fpm_status all = all_started(o, s);
+    count_requesters(&R);
     if (s == FPM_OK && all != FPM_OK)
       s = fpm_error_set(err, all, -1, 0, "another rank could not start the study");
   }

@@ -51,7 +51,7 @@ static int take_start(void *ud)
   return M->next < M->nstarts ? M->next++ : -1;
 }
 
-fpm_study_mpi *fpm_study_mpi_create(int n, int m, int nstarts,
+fpm_study_mpi *fpm_study_mpi_create(int n, int m, int nstarts, int requesters,
                                     void (*record)(const fpm_case *c, void *ud),
                                     void (*idle)(void *ud), void *ud)
 {
@@ -67,7 +67,8 @@ fpm_study_mpi *fpm_study_mpi_create(int n, int m, int nstarts,
   M->ud = ud;
   M->size = case_size(n, m);
   M->buf = malloc(M->size);
-  if (M->buf && M->rank == 0) M->d = fpm_mpi_dispatch_start(TAG_REQUEST, TAG_START, take_start, M);
+  if (M->buf && M->rank == 0)
+    M->d = fpm_mpi_dispatch_start_n(TAG_REQUEST, TAG_START, requesters, take_start, M);
   if (!M->buf || (M->rank == 0 && !M->d)) {
     free(M->buf);
     free(M);

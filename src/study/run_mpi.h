@@ -15,8 +15,9 @@ typedef struct fpm_study_mpi fpm_study_mpi;
 
 /* rank 0 passes every forwarded evaluation to record(c, ud), and calls
  * idle(ud) (if not NULL) once when its own starts are done and it waits
- * for the others'. */
-fpm_study_mpi *fpm_study_mpi_create(int n, int m, int nstarts,
+ * for the others'; it answers the requests for starts of `requesters`
+ * threads on the other ranks (one a rank without threads). */
+fpm_study_mpi *fpm_study_mpi_create(int n, int m, int nstarts, int requesters,
                                     void (*record)(const fpm_case *c, void *ud),
                                     void (*idle)(void *ud), void *ud);
 void fpm_study_mpi_free(fpm_study_mpi *M);

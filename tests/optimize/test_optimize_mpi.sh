@@ -5,7 +5,9 @@
 # the other rank's evaluations too, so a serial --resume of the MPI run
 # answers every evaluation from study.db and computes none; study.db and
 # the report record the ranks and the parallel efficiency; --resume under
-# mpirun works, and a directory rank 0 refuses ends all ranks.
+# mpirun works, and a directory rank 0 refuses ends all ranks.  Ranks
+# that may use 2 CPUs each (unbound, --threads 2) run their starts on 2
+# threads: the same result files and evaluations.
 #
 #   bash tests/optimize/test_optimize_mpi.sh BUILD/flexpm SOURCE_ROOT HAVE_MPI
 #
@@ -28,6 +30,24 @@ n=$(sed -n 's/.*; \([0-9]*\) evaluations (\([0-9]*\) computed.*/\1 \2/p' "$TMP/s
 m=$(sed -n 's/.*; \([0-9]*\) evaluations (\([0-9]*\) computed.*/\1 \2/p' "$TMP/mpi.out")
 [ -n "$n" ] && [ "$n" = "$m" ] && echo "ok: evaluations (all, computed) $n on both" ||
   { echo "not ok: evaluations '$n' serial, '$m' mpirun"; fail=1; }
+# Threads inside the ranks: 2 unbound ranks, 2 threads each, every thread
+# asking rank 0 for its starts: the same result files and the same
+# evaluations in study.db (in the order they arrived).
+mpi2 --bind-to none "$FLEXPM" optimize "$STUDY" --set "$SET" -o "$TMP/threads" --no-report --threads 2 \
+  >"$TMP/threads.out" 2>/dev/null || { echo "not ok: mpirun run, 2 threads a rank"; fail=1; }
+for f in optimum.json design.yaml; do
+  cmp -s "$TMP/serial/$f" "$TMP/threads/$f" && echo "ok: $f identical, 2 threads a rank" ||
+    { echo "not ok: $f differs, 2 threads a rank"; fail=1; }
+done
+q="select x, f, c, grad, cjac, status from cases order by x, iteration"
+if command -v sqlite3 >/dev/null; then
+  [ "$(sqlite3 "$TMP/serial/study.db" "$q" | md5sum)" = "$(sqlite3 "$TMP/threads/study.db" "$q" | md5sum)" ] &&
+    echo "ok: study.db holds the serial run's evaluations, 2 threads a rank" ||
+    { echo "not ok: study.db evaluations differ, 2 threads a rank"; fail=1; }
+  st=$(sqlite3 "$TMP/threads/study.db" "select value from meta where key = 'start_threads'")
+  if [ "$(nproc)" -ge 2 ] && [ "$st" != 2 ]; then echo "not ok: start_threads $st, 2 expected"; fail=1
+  else echo "ok: start_threads $st with 2 threads a rank"; fi
+fi
 # The run's sharing: study.db's meta and the report's provenance.
 meta() { python3 -c 'import sqlite3,sys; r=sqlite3.connect(sys.argv[1]).execute("select value from meta where key=?", (sys.argv[2],)).fetchone(); print(r[0] if r else "")' "$1/study.db" "$2"; }
 e=$(meta "$TMP/mpi" parallel_efficiency)

@@ -132,6 +132,14 @@ int fpm_opt_reentrant(const char *algorithm);
 fpm_status fpm_optimize_threads(const fpm_opt_problem *const *p, int nthreads,
                                 const fpm_opt_settings *s, void (*idle)(void *), void *idle_ud,
                                 fpm_opt_result *r, fpm_error *err);
+/* The same with the starts taken from outer (one call to its next_start
+ * at a time, from any of the threads), and the slots of all the threads
+ * handed to its combine on the calling thread: the threads of one MPI rank
+ * whose starts rank 0 hands out.  outer NULL: fpm_optimize_threads. */
+fpm_status fpm_optimize_threads_scheduled(const fpm_opt_problem *const *p, int nthreads,
+                                          const fpm_opt_settings *s, const fpm_opt_scheduler *outer,
+                                          void (*idle)(void *), void *idle_ud, fpm_opt_result *r,
+                                          fpm_error *err);
 
 /* The one rule of feasibility, which every stage that ranks points uses:
  * the largest scaled violation max(0, max_j c_j / c_scale_j) of the
