@@ -967,6 +967,80 @@ static void test_multistart_threads(void **state)
   assert_int_equal(fpm_opt_reentrant("no such algorithm"), 0);
 }
 
+/* An outer scheduler (as the ranks' under mpirun): it hands out the
+ * starts in its order, and its combine fills the slots another process
+ * ran. */
+typedef struct {
+  const int *order;
+  int n, next, combines;
+  fpm_opt_start *theirs; /* the other process's slots (NULL: none), or where
+                            a capture puts them */
+} outer_probe;
+
+static int outer_next(void *ud)
+{
+  outer_probe *o = ud;
+  return o->next < o->n ? o->order[o->next++] : -1;
+}
+
+static void outer_combine(fpm_opt_start *all, int nstarts, void *ud)
+{
+  outer_probe *o = ud;
+  o->combines++;
+  for (int k = 0; o->theirs && k < nstarts; k++)
+    if (o->theirs[k].ran) all[k] = o->theirs[k];
+}
+
+static void outer_capture(fpm_opt_start *all, int nstarts, void *ud)
+{
+  outer_probe *o = ud;
+  memcpy(o->theirs, all, (size_t)nstarts * sizeof *all);
+}
+
+/* Threads under an outer scheduler: 3 threads run starts 4, 0 and 2 (in
+ * that order of hand-out) while "another process" ran 1 and 3 on one
+ * thread; the combined result is fpm_optimize's, bit for bit, each of
+ * this process's starts ran once, and the outer combine is called once. */
+static void test_multistart_threads_outer(void **state)
+{
+  static const int mine[] = {4, 0, 2}, other[] = {1, 3};
+  fpm_opt_settings s = settings_named("LD_SLSQP");
+  fpm_opt_problem p, pl[3];
+  const fpm_opt_problem *pp[3] = {&pl[0], &pl[1], &pl[2]};
+  fpm_opt_result serial, r, rother;
+  fpm_error err;
+  probe p0 = {0};
+  lane_probe *lp = calloc(3, sizeof *lp);
+  fpm_opt_start *theirs = calloc(5, sizeof *theirs);
+  (void)state;
+  assert_non_null(lp);
+  assert_non_null(theirs);
+  s.multistart = 5;
+  s.max_evals = 300;
+  two_wells(&p, &p0);
+  solve(&p, &s, &serial);
+  outer_probe o2 = {other, 2, 0, 0, theirs};
+  fpm_opt_scheduler sch2 = {outer_next, outer_capture, &o2};
+  fpm_optimize_scheduled(&p, &s, &sch2, &rother, &err); /* (its own best is not the point) */
+  for (int i = 0; i < 3; i++) {
+    two_wells(&pl[i], &lp[i].pr);
+    pl[i].start = note_start;
+    pl[i].ud = &lp[i];
+  }
+  outer_probe o = {mine, 3, 0, 0, theirs};
+  fpm_opt_scheduler outer = {outer_next, outer_combine, &o};
+  assert_int_equal(fpm_optimize_threads_scheduled(pp, 3, &s, &outer, NULL, NULL, &r, &err), FPM_OK);
+  assert_memory_equal(&r, &serial, sizeof r);
+  assert_int_equal(o.combines, 1);
+  for (int k = 0; k < 5; k++) {
+    int n = lp[0].started[k] + lp[1].started[k] + lp[2].started[k];
+    assert_int_equal(n, k == 1 || k == 3 ? 0 : 1);
+  }
+  printf("  starts 4, 0, 2 on 3 threads and 1, 3 elsewhere: the serial result\n");
+  free(theirs);
+  free(lp);
+}
+
 static void count_idle(void *ud)
 {
   (*(int *)ud)++;
@@ -1095,6 +1169,7 @@ int main(void)
     cmocka_unit_test(test_fixed_variable),
     cmocka_unit_test(test_multistart_threads),
     cmocka_unit_test(test_multistart_threads_stop),
+    cmocka_unit_test(test_multistart_threads_outer),
     cmocka_unit_test(test_kkt),
     cmocka_unit_test(test_unbounded),
     cmocka_unit_test(test_budget),
