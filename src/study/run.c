@@ -76,8 +76,8 @@ struct runner {
 #if FPM_HAVE_MPI
   fpm_study_mpi *mpi;        /* a multistart study shared over MPI ranks, or NULL */
   fpm_opt_scheduler mpi_sch; /* its scheduler (the lanes call it under mu) */
-  int requesters;            /* rank 0: the other ranks' lanes, which ask for starts */
 #endif
+  int requesters; /* under MPI, rank 0: the other ranks' lanes, which ask for starts */
   /* The starts on threads of this process (starts_threads.h): what the
    * lanes share is under mu. */
   lane lanes[FPM_MAX_THREADS];
