@@ -166,8 +166,7 @@ fpm_status fpm_optimize_threads_scheduled(const fpm_opt_problem *const *p, int n
                                           fpm_error *err)
 {
   if (!p || !p[0] || !s || nthreads <= 1 || s->multistart <= 1 || !fpm_opt_reentrant(s->algorithm))
-    return outer ? fpm_optimize_scheduled(p ? p[0] : NULL, s, outer, r, err)
-                 : fpm_optimize(p ? p[0] : NULL, s, r, err);
+    return fpm_optimize_scheduled(p ? p[0] : NULL, s, outer, r, err); /* (outer NULL: all here) */
   pool *P = calloc(1, sizeof *P);
   if (!P) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "optimizer: out of memory");
   P->s = s;

@@ -91,6 +91,13 @@ static void *dispatch_thread(void *arg)
   return NULL;
 }
 
+int fpm_mpi_threads_ok(void)
+{
+  int level = MPI_THREAD_SINGLE;
+  MPI_Query_thread(&level);
+  return level == MPI_THREAD_MULTIPLE;
+}
+
 fpm_mpi_dispatch *fpm_mpi_dispatch_start(int request, int reply, int (*answer)(void *ud), void *ud)
 {
   int size;
@@ -102,7 +109,6 @@ fpm_mpi_dispatch *fpm_mpi_dispatch_start_n(int request, int reply, int requester
                                            int (*answer)(void *ud), void *ud)
 {
   fpm_mpi_dispatch *d = calloc(1, sizeof *d);
-  int level = MPI_THREAD_SINGLE;
   if (!d) return NULL;
   d->request = request;
   d->reply = reply;
@@ -110,8 +116,7 @@ fpm_mpi_dispatch *fpm_mpi_dispatch_start_n(int request, int reply, int requester
   d->answer = answer;
   d->ud = ud;
   pthread_mutex_init(&d->lock, NULL);
-  MPI_Query_thread(&level);
-  d->threaded = level == MPI_THREAD_MULTIPLE && d->others > 0 &&
+  d->threaded = fpm_mpi_threads_ok() && d->others > 0 &&
     pthread_create(&d->thread, NULL, dispatch_thread, d) == 0;
   return d;
 }

@@ -36,6 +36,8 @@
 #include "starts_threads.h"
 #if FPM_HAVE_MPI
 #include <mpi.h>
+
+#include "flexpm/mpi_work.h"
 #endif
 
 typedef struct runner runner;
@@ -614,9 +616,6 @@ static void idle_baseline(void *ud)
 
 /* ---- the starts on threads of this process (starts_threads.h) ---------- */
 
-/* Lane 0 is the runner's evaluator; a multistart study that may use more
- * CPUs gets one more evaluator a thread (fewer if one cannot be made).
- * Their samples stay on their own thread unless there is a CPU for each. */
 /* The threads of this process for its starts: on one process, as
  * fpm_starts_threads_wanted says; under mpirun, where the ranks share the
  * starts, those for this rank's share, if every thread may call MPI. */
@@ -625,15 +624,16 @@ static int lanes_wanted(const runner *R, const fpm_study *st)
   const int ranks = R->o->ranks;
   if (ranks <= 1) return fpm_starts_threads_wanted(st, 1);
 #if FPM_HAVE_MPI
-  int level = MPI_THREAD_SINGLE, multistart = fpm_study_optimizer(st)->multistart;
-  MPI_Query_thread(&level);
-  if (level != MPI_THREAD_MULTIPLE || fpm_starts_threads_wanted(st, 1) < 2) return 1;
-  return fpm_cpus_threads((multistart + ranks - 1) / ranks);
+  if (!fpm_mpi_threads_ok() || fpm_starts_threads_wanted(st, 1) < 2) return 1;
+  return fpm_cpus_threads((fpm_study_optimizer(st)->multistart + ranks - 1) / ranks);
 #else
   return 1;
 #endif
 }
 
+/* Lane 0 is the runner's evaluator; a multistart study that may use more
+ * CPUs gets one more evaluator a thread (fewer if one cannot be made).
+ * Their samples stay on their own thread unless there is a CPU for each. */
 static void attach_lanes(runner *R, const fpm_study *st)
 {
   int want = lanes_wanted(R, st);
@@ -671,8 +671,6 @@ static void release_lanes(runner *R)
   R->order = NULL;
 }
 
-/* The starts on the lanes' threads, then study.db numbered as a serial
- * run numbers it. */
 /* Each lane's copy of p, evaluating on its own evaluator. */
 static void lane_problems(runner *R, const fpm_opt_problem *p, fpm_opt_problem *pl,
                           const fpm_opt_problem **pp)
@@ -685,6 +683,8 @@ static void lane_problems(runner *R, const fpm_opt_problem *p, fpm_opt_problem *
   }
 }
 
+/* The starts on the lanes' threads, then study.db numbered as a serial
+ * run numbers it. */
 static fpm_status optimize_threads(runner *R, const fpm_opt_problem *p, const fpm_opt_settings *s,
                                    fpm_opt_result *res, fpm_error *err)
 {

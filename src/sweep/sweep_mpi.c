@@ -53,9 +53,7 @@ typedef struct {
  * one a unit (fpm_cpus_threads), where every thread may call MPI; else 1. */
 static int rank_threads(const fpm_sweep_ctx *x)
 {
-  int level = MPI_THREAD_SINGLE;
-  MPI_Query_thread(&level);
-  return level == MPI_THREAD_MULTIPLE ? fpm_cpus_threads(x->plan.nunits) : 1;
+  return fpm_mpi_threads_ok() ? fpm_cpus_threads(x->plan.nunits) : 1;
 }
 
 static int stopping(const master *M)

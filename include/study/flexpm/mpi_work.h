@@ -34,6 +34,10 @@ double fpm_mpi_nap(long *ns);
  * and wait for its answer (an int with tag `reply`, fpm_mpi_dispatch). */
 int fpm_mpi_ask(int request, int reply);
 
+/* 1 if every thread may call MPI (MPI_THREAD_MULTIPLE was provided): the
+ * dispatcher's thread, and a rank's threads that ask for their own work. */
+int fpm_mpi_threads_ok(void);
+
 typedef struct fpm_mpi_dispatch fpm_mpi_dispatch;
 
 /* Rank 0: answer every request (an int with tag `request`) from the other
