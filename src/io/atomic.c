@@ -21,8 +21,8 @@
  * signal handler can empty (fpm_atomic_unlink_pending): the one piece of
  * process-wide state here, because a handler has nowhere else to look.
  * A run killed outright (SIGKILL, power loss) can leave *.tmp.* and
- * *.old.* files; fpm_results_clean_stale (claim.c) removes them when the
- * next run claims the directory. */
+ * *.old.* files; the next run's claim of the directory removes them
+ * (fpm_results_claim, claim.c). */
 #define _GNU_SOURCE /* fopencookie, mkostemp, sync_file_range */
 #include <errno.h>
 #include <fcntl.h>

@@ -89,7 +89,10 @@ static size_t stale_target(const char *name)
   return n - 11;
 }
 
-void fpm_results_clean_stale(const char *dir)
+/* Remove what an earlier run killed outright left in DIR: temporaries
+ * (*.tmp.XXXXXX), and moved-aside old files (*.old.XXXXXX), which go back
+ * where their target is missing.  For a directory this process holds. */
+static void clean_stale(const char *dir)
 {
   DIR *d = opendir(dir);
   struct dirent *e;
@@ -133,7 +136,9 @@ static const struct {
 static const char *const kind_cmd[] = {"", "flexpm simulate", "flexpm optimize", "flexpm sweep",
                                        "flexpm reproduce"};
 
-fpm_results_kind fpm_results_kind_of(const char *dir, const char **mark)
+/* What DIR holds (fpm_results_kind); *mark (if not NULL) gets the file
+ * that told. */
+static fpm_results_kind results_kind_of(const char *dir, const char **mark)
 {
   for (size_t k = 0; k < sizeof marks / sizeof marks[0]; k++) {
     char *p = fpm_path_printf("%s/%s", dir, marks[k].file);
@@ -176,7 +181,7 @@ fpm_status fpm_results_claim(const char *dir, fpm_results_kind kind, fpm_claim *
                       strerror(errno));
   } else {
     const char *mark = NULL;
-    fpm_results_kind has = fpm_results_kind_of(dir, &mark);
+    fpm_results_kind has = results_kind_of(dir, &mark);
     if (kind != FPM_RESULTS_ANY && has != FPM_RESULTS_ANY && has != kind)
       st = fpm_error_set(err, FPM_ERR_CONFIG, -1, 0,
                          "'%s' holds the results of %s (%s); %s would mix its results with "
@@ -187,7 +192,7 @@ fpm_status fpm_results_claim(const char *dir, fpm_results_kind kind, fpm_claim *
     fpm_results_release(c, 0);
     return st;
   }
-  fpm_results_clean_stale(dir);
+  clean_stale(dir);
   *out = c;
   return FPM_OK;
 }

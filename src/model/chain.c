@@ -36,7 +36,8 @@ void fpm_chain_gather(const fpm_model *m, int i, const double *q, const double *
   }
 }
 
-void fpm_chain_tip(const fpm_model *m, const fpm_chain_state *s, double *w, double *wd)
+/* Tip deflection and its rate from a chain state. */
+static void chain_tip(const fpm_model *m, const fpm_chain_state *s, double *w, double *wd)
 {
   /* ψ_j(1) = 1, so w_i(l) = Σ_j η_ij (Eq. 13). */
   double a = 0.0, b = 0.0;
@@ -48,7 +49,8 @@ void fpm_chain_tip(const fpm_model *m, const fpm_chain_state *s, double *w, doub
   *wd = b;
 }
 
-void fpm_chain_trig_of(const fpm_model *m, int i, double beta, double phi, fpm_chain_trig *tr)
+/* The trigonometry of chain i from β and the platform angle φ. */
+static void chain_trig_of(const fpm_model *m, int i, double beta, double phi, fpm_chain_trig *tr)
 {
   double th = m->p.vertex_angle[i] + phi;
   tr->sb = sin(beta);
@@ -57,8 +59,10 @@ void fpm_chain_trig_of(const fpm_model *m, int i, double beta, double phi, fpm_c
   tr->cth = cos(th);
 }
 
-void fpm_chain_geometry_trig(const fpm_model *m, int i, const fpm_chain_state *s,
-                             const fpm_chain_trig *tr, fpm_chain_geom *g)
+/* Trigonometry and modal sums of chain i at state s from the pose's
+ * trigonometry tr (no trigonometric function). */
+static void geometry_trig(const fpm_model *m, int i, const fpm_chain_state *s,
+                          const fpm_chain_trig *tr, fpm_chain_geom *g)
 {
   const double *eta = s->u + 2, *etad = s->ud + 2;
   const double ca = m->a[i][0], sa = m->a[i][1];
@@ -68,7 +72,7 @@ void fpm_chain_geometry_trig(const fpm_model *m, int i, const fpm_chain_state *s
   g->cth = tr->cth;
   g->sn = sa * tr->cb - ca * tr->sb; /* sin(α − β) */
   g->cs = ca * tr->cb + sa * tr->sb; /* cos(α − β) */
-  fpm_chain_tip(m, s, &g->w, &g->wd);
+  chain_tip(m, s, &g->w, &g->wd);
   g->W1 = g->W2 = g->E1d = g->W2d = 0.0;
   for (int j = 0; j < m->r; j++) {
     double mj = 0.0, mdj = 0.0;
@@ -89,8 +93,8 @@ void fpm_chain_geometry(const fpm_model *m, int i, const fpm_chain_state *s, con
                         fpm_chain_geom *g)
 {
   fpm_chain_trig tr;
-  fpm_chain_trig_of(m, i, s->u[1], X[2], &tr);
-  fpm_chain_geometry_trig(m, i, s, &tr, g);
+  chain_trig_of(m, i, s->u[1], X[2], &tr);
+  geometry_trig(m, i, s, &tr, g);
 }
 
 static void chain_mass_g(const fpm_model *m, const fpm_chain_geom *g, double *M)
@@ -237,7 +241,7 @@ void fpm_chain_eval_trig(const fpm_model *m, int i, const fpm_chain_state *s,
                          const fpm_chain_trig *tr, const double X[3], const double Xd[3], double F,
                          double V, fpm_chain_terms *ct)
 {
-  fpm_chain_geometry_trig(m, i, s, tr, &ct->g);
+  geometry_trig(m, i, s, tr, &ct->g);
   chain_terms(m, i, s, X, Xd, F, V, ct);
 }
 

@@ -57,11 +57,6 @@ void fpm_embedded_tangent(const fpm_model *m, const fpm_embedded_work *w, const 
                           const fpm_model_dot *md, double *sdot, double *dq, double *dqd,
                           double *dlambda);
 
-/* δ(q, q̇) of the full coordinates along the independent direction
- * (δz, δż), from the primal w (Eq. 7 and the velocity constraint). */
-void fpm_embedded_state_tangent(const fpm_model *m, const fpm_embedded_work *w, const double *dz,
-                                const double *dzd, double *dq, double *dqd);
-
 /* CVLsJacFn: the analytic Jacobian ∂f/∂y, column by column from the
  * tangent; its first rows are [0 I 0] exactly (newton.h). */
 int fpm_embedded_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud, N_Vector tmp1,

@@ -24,8 +24,10 @@
 #include "dense.h"
 #include "embedded.h"
 
-void fpm_embedded_state_tangent(const fpm_model *m, const fpm_embedded_work *w, const double *dz,
-                                const double *dzd, double *dq, double *dqd)
+/* δ(q, q̇) of the full coordinates along the independent direction
+ * (δz, δż), from the primal w (Eq. 7 and the velocity constraint). */
+static void state_tangent(const fpm_model *m, const fpm_embedded_work *w, const double *dz,
+                          const double *dzd, double *dq, double *dqd)
 {
   const int r = m->r, nz = 3 + 3 * r;
   memcpy(dq + 6, dz, sizeof(double) * nz);
@@ -163,7 +165,7 @@ static void reduced_tangent(const fpm_model *m, const fpm_embedded_work *w, cons
   const double *dz = s, *dzd = s + nz;
   const fpm_model_dot *mdv = md ? md : &fixed;
   fpm_inputs_dot du;
-  fpm_embedded_state_tangent(m, w, dz, dzd, dq, dqd);
+  state_tangent(m, w, dz, dzd, dq, dqd);
   fpm_servo_tangent(m, w->rho_d, w->rhod_d, &w->u, w->q, w->qd, w->x, dq, dqd, s + 2 * nz, mdv, &du,
                     sdot + 2 * nz);
 

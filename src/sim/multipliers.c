@@ -42,7 +42,7 @@ static fpm_status singular_report(const fpm_model *m, const fpm_schur *w, double
 }
 
 /* Factor M and S from ct[i].M, Gu, GX (already evaluated). */
-int fpm_schur_factor(const fpm_model *m, fpm_schur *w)
+static int schur_factor(const fpm_model *m, fpm_schur *w)
 {
   const int nc = 2 + m->r;
   w->mp_inv[0] = w->mp_inv[1] = 1.0 / m->mp;
@@ -129,7 +129,7 @@ fpm_status fpm_multipliers_primal(const fpm_model *m, double t, const double *y,
     fpm_chain_eval(m, i, &w->s[i], q + 6, qd + 6, fpm_inputs_rail_total(m, &mw->u, i), mw->u.V[i],
                    &w->ct[i]);
   }
-  if (fpm_schur_factor(m, w) != 0) return singular_report(m, w, t, e);
+  if (schur_factor(m, w) != 0) return singular_report(m, w, t, e);
   /* Unconstrained accelerations M⁻¹ f (no external platform force). */
   memset(acc, 0, sizeof(double) * n);
   for (int i = 0; i < 3; i++) {
@@ -193,7 +193,7 @@ static int schur_at(const fpm_model *m, const double *q, fpm_schur *w)
     fpm_chain_mass(m, i, &w->s[i], w->ct[i].M);
     fpm_chain_constraint(m, i, &w->s[i], q + 6, zero3, &w->ct[i]);
   }
-  return fpm_schur_factor(m, w);
+  return schur_factor(m, w);
 }
 
 /* CVProjFn: project (q, q̇) onto Γ = 0 and G q̇ = 0 in the metric of M,

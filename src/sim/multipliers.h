@@ -31,8 +31,6 @@ typedef struct {
   double xdot[FPM_NXS_MAX]; /* rates of the controller states (y + 2n) */
 } fpm_mult_work;
 
-/* Factor the chain mass blocks and S from w->ct (M, Gu, GX filled). */
-int fpm_schur_factor(const fpm_model *m, fpm_schur *w);
 /* v ← v − M⁻¹ Gᵀ S⁻¹ c for v in q layout. */
 void fpm_schur_correct(const fpm_model *m, const fpm_schur *w, const double c[6], double *v);
 /* c = G v for v in q layout. */

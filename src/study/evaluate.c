@@ -22,6 +22,8 @@
 #include "flexpm/metrics.h"
 #include "flexpm/kernel.h"
 
+static void design_params(const fpm_design_eval *ev, const double *x, fpm_params *p);
+
 enum {
   C_EQ34,
   C_PATCH_MIN,
@@ -94,7 +96,7 @@ static fpm_status start_eigenvalues(fpm_design_eval *ev, int *neig, fpm_error *e
   fpm_params p;
   fpm_model *m = NULL;
   fpm_stability *st = malloc(sizeof *st);
-  fpm_design_params(ev, ev->x0, &p);
+  design_params(ev, ev->x0, &p);
   fpm_status s =
     st ? fpm_model_create(&p, &m, err) : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   if (s == FPM_OK) s = fpm_stability_margins(m, NULL, 0, st, err);
@@ -113,7 +115,7 @@ static fpm_status layout(fpm_design_eval *ev, fpm_error *err)
   const fpm_problem_def *pb = &ev->pb;
   char name[40];
   fpm_params p0;
-  fpm_design_params(ev, ev->x0, &p0);
+  design_params(ev, ev->x0, &p0);
   for (int k = 0; k < pb->neq34; k++) {
     fpm_model *m;
     fpm_metric g;
@@ -218,7 +220,9 @@ const fpm_metric *fpm_design_eval_metric(const fpm_design_eval *ev, fpm_metric_i
   return &ev->metrics[id];
 }
 
-void fpm_design_params(const fpm_design_eval *ev, const double *x, fpm_params *p)
+/* The parameters of design x (base with the variables set, times their
+ * factors). */
+static void design_params(const fpm_design_eval *ev, const double *x, fpm_params *p)
 {
   *p = ev->base;
   for (int k = 0; k < ev->n; k++)
@@ -378,7 +382,7 @@ int fpm_design_evaluate(const double *x, double *f, double *grad, double *c, dou
   fpm_sim *s = NULL;
   fpm_stability *st = malloc(sizeof *st);
   fpm_error_clear(&ev->err);
-  fpm_design_params(ev, x, &p);
+  design_params(ev, x, &p);
   fpm_status rc = st ? fpm_model_create(&p, &m, &ev->err)
                      : fpm_error_set(&ev->err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   if (rc == FPM_OK) rc = fpm_sim_create(m, &s, &ev->err);

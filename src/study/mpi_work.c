@@ -26,7 +26,8 @@ double fpm_mpi_nap(long *ns)
   return fpm_clock_monotonic() - t0;
 }
 
-void fpm_mpi_wait(int source, int tag, MPI_Status *st)
+/* Wait until one is, sleeping between polls (50 µs growing to 1 ms). */
+static void wait_for(int source, int tag, MPI_Status *st)
 {
   for (long ns = 0; !fpm_mpi_poll(source, tag, st);)
     fpm_mpi_nap(&ns);
@@ -37,7 +38,7 @@ int fpm_mpi_ask(int request, int reply)
   int dummy = 0, answer;
   MPI_Status s;
   MPI_Send(&dummy, 1, MPI_INT, 0, request, MPI_COMM_WORLD);
-  fpm_mpi_wait(0, reply, &s);
+  wait_for(0, reply, &s);
   MPI_Recv(&answer, 1, MPI_INT, 0, reply, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
   return answer;
 }
@@ -98,15 +99,8 @@ int fpm_mpi_threads_ok(void)
   return level == MPI_THREAD_MULTIPLE;
 }
 
-fpm_mpi_dispatch *fpm_mpi_dispatch_start(int request, int reply, int (*answer)(void *ud), void *ud)
-{
-  int size;
-  MPI_Comm_size(MPI_COMM_WORLD, &size);
-  return fpm_mpi_dispatch_start_n(request, reply, size - 1, answer, ud);
-}
-
-fpm_mpi_dispatch *fpm_mpi_dispatch_start_n(int request, int reply, int requesters,
-                                           int (*answer)(void *ud), void *ud)
+fpm_mpi_dispatch *fpm_mpi_dispatch_start(int request, int reply, int requesters,
+                                         int (*answer)(void *ud), void *ud)
 {
   fpm_mpi_dispatch *d = calloc(1, sizeof *d);
   if (!d) return NULL;

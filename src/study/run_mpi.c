@@ -68,7 +68,7 @@ fpm_study_mpi *fpm_study_mpi_create(int n, int m, int nstarts, int requesters,
   M->size = case_size(n, m);
   M->buf = malloc(M->size);
   if (M->buf && M->rank == 0)
-    M->d = fpm_mpi_dispatch_start_n(TAG_REQUEST, TAG_START, requesters, take_start, M);
+    M->d = fpm_mpi_dispatch_start(TAG_REQUEST, TAG_START, requesters, take_start, M);
   if (!M->buf || (M->rank == 0 && !M->d)) {
     free(M->buf);
     free(M);

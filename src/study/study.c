@@ -24,6 +24,8 @@
 #include "study_schema.h"
 #include "flexpm/yaml_tree.h"
 
+static fpm_status aggregate_parse(const char *text, fpm_aggregate *a);
+
 struct fpm_study {
   char *name;
   fpm_config *system;
@@ -408,7 +410,7 @@ static fpm_status get_robust(const sloader *L, fpm_study *s)
                           "scatter: to aggregate over",
                           study_keys[id]);
   const fpm_ynode *a = L->val[K_AGGREGATE];
-  if (a && (a->kind != FPM_YSCALAR || fpm_aggregate_parse(a->text, &s->aggregate) != FPM_OK))
+  if (a && (a->kind != FPM_YSCALAR || aggregate_parse(a->text, &s->aggregate) != FPM_OK))
     return fpm_sc_expected(&L->c, a, "study.aggregate",
                            "worst (the worst case, a KS aggregate) or mean");
   if (L->val[K_KS_RHO] &&
@@ -633,7 +635,8 @@ const char *fpm_aggregate_name(fpm_aggregate a)
   return aggregate_names[a];
 }
 
-fpm_status fpm_aggregate_parse(const char *text, fpm_aggregate *a)
+/* The aggregate named TEXT: FPM_OK, or FPM_ERR_CONFIG for another name. */
+static fpm_status aggregate_parse(const char *text, fpm_aggregate *a)
 {
   for (int k = 0; k < 2; k++)
     if (!strcmp(text, aggregate_names[k])) {

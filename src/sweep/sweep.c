@@ -36,6 +36,9 @@
 #include "sweep_impl.h"
 #include "flexpm/yaml_tree.h"
 
+static double range_value(const fpm_sweep_axis *ax, double u);
+static fpm_status point_study(const fpm_sweep *sw, int k, fpm_study **out, fpm_error *err);
+
 /* ---- the keys of a sweep file ------------------------------------------- */
 
 enum { K_NAME, K_SYSTEM, K_DESIGN, K_SAMPLES, K_SEED, K_REOPT, K_WARM, K_SEGMENTS, K_N };
@@ -343,8 +346,7 @@ static fpm_status axis_range(const wloader *L, fpm_sweep_axis *ax, const fpm_yno
   ax->log_spacing = log_spacing;
   ax->count = (int)count;
   for (long i = 0; i < count; i++)
-    if ((st = add_number(L, ax, fpm_sweep_range_value(ax, (double)i / (double)(count - 1)))))
-      return st;
+    if ((st = add_number(L, ax, range_value(ax, (double)i / (double)(count - 1))))) return st;
   return FPM_OK;
 }
 
@@ -531,7 +533,7 @@ static fpm_status lhs_points(wloader *L)
     fpm_random_permutation(&s, perm, n); /* the same stream on every machine */
     for (int k = 0; k < n && st == FPM_OK; k++) {
       char num[40], set[160];
-      double x = fpm_sweep_range_value(ax, (perm[k] + fpm_random_uniform(&s)) / n);
+      double x = range_value(ax, (perm[k] + fpm_random_uniform(&s)) / n);
       fpm_num_text(x, num, sizeof num);
       snprintf(set, sizeof set, "%s=%s", ax->key, num);
       sw->pt[k].label[a] = dup_str(num);
@@ -578,7 +580,7 @@ static fpm_status check_points(wloader *L)
     sw->pt[k].rigid = r == 0;
     fpm_config_free(cfg);
     fpm_study *study = NULL; /* an axis of the study's keys: its values checked too */
-    if (sw->study_axes && (st = fpm_sweep_point_study(sw, k, &study, &e)) != FPM_OK)
+    if (sw->study_axes && (st = point_study(sw, k, &study, &e)) != FPM_OK)
       return point_error(L, k, st, &e);
     fpm_study_free(study);
   }
@@ -675,7 +677,8 @@ void fpm_sweep_free(fpm_sweep *sw)
   free(sw);
 }
 
-double fpm_sweep_range_value(const fpm_sweep_axis *ax, double u)
+/* The range value at u in [0, 1] (linear or logarithmic spacing). */
+static double range_value(const fpm_sweep_axis *ax, double u)
 {
   if (u <= 0.0) return ax->from;
   if (u >= 1.0) return ax->to;
@@ -749,7 +752,9 @@ const char **fpm_sweep_study_sets(const fpm_sweep *sw, int k, int *n, char **sys
   return sets;
 }
 
-fpm_status fpm_sweep_point_study(const fpm_sweep *sw, int k, fpm_study **out, fpm_error *err)
+/* The re-optimized study of point k (sweep.reoptimize), loaded afresh: the
+ * sweep's system under it, the sweep's study --set, then the point's. */
+static fpm_status point_study(const fpm_sweep *sw, int k, fpm_study **out, fpm_error *err)
 {
   char *sysset;
   int n;

@@ -55,9 +55,6 @@ struct fpm_sweep {
   char *source;
 };
 
-/* The range value at u in [0, 1] (linear or logarithmic spacing). */
-double fpm_sweep_range_value(const fpm_sweep_axis *ax, double u);
-
 /* The --set list of point K's re-optimized study (study.system first,
  * then the sweep's study --set, then the point's), N of them; the caller
  * frees the list and *SYSSET.  NULL when out of memory. */

@@ -320,7 +320,7 @@ fpm_status fpm_sweep_run_mpi(const fpm_sweep *sw, const fpm_sweep_run_opts *o,
     return FPM_OK;
   }
   master M = {&x, NULL, calloc((size_t)x.plan.nunits, sizeof(int)), 0, requesters, 0};
-  if (M.left) M.d = fpm_mpi_dispatch_start_n(TAG_REQUEST, TAG_UNIT, requesters, next_unit, &M);
+  if (M.left) M.d = fpm_mpi_dispatch_start(TAG_REQUEST, TAG_UNIT, requesters, next_unit, &M);
   if (!M.left || !M.d) MPI_Abort(MPI_COMM_WORLD, 1);
   run_master(&M, nthreads);
   s = x.st;

@@ -35,8 +35,6 @@ typedef struct {
   char msg[FPM_ERRMSG_LEN];
 } fpm_sweep_row;
 
-void fpm_sweep_columns(const fpm_sweep *sw, const fpm_problem_def *pb, fpm_sweep_columns_t *c);
-
 /* ---- units of work (sweep_units.c) ------------------------------------------- */
 
 /* A point's kind for the cost model: rigid or flexible model × plain, a
@@ -105,22 +103,11 @@ typedef struct {
   void *ud;
 } fpm_sweep_hooks;
 
-/* Evaluate point k (re-optimizing into OUTDIR/points/NNNN, starting from
- * x0 when not NULL) into row, which is written only at the end; a failure
- * is recorded in the row, not returned. */
-void fpm_sweep_eval_point(const fpm_sweep *sw, int k, const char *outdir, const double *x0,
-                          const fpm_sweep_columns_t *c, const fpm_sweep_hooks *h,
-                          fpm_sweep_row *row);
-
 /* Evaluate unit u into rows[first … first + count − 1], in order; stops
  * before a point when *stop.  Returns the points evaluated. */
 int fpm_sweep_eval_unit(const fpm_sweep *sw, const fpm_sweep_plan *p, int u, const char *outdir,
                         const fpm_sweep_columns_t *c, fpm_sweep_row *rows, const fpm_sweep_hooks *h,
                         volatile sig_atomic_t *stop);
-
-/* The columns of the sweep (loading its study, if any, for the names of the
- * variables). */
-fpm_status fpm_sweep_layout(const fpm_sweep *sw, fpm_sweep_columns_t *c, fpm_error *err);
 
 /* ---- a run ---------------------------------------------------------------------- */
 
@@ -179,14 +166,6 @@ int fpm_sweep_threads_wanted(const fpm_sweep_ctx *x);
  * (fpm_sweep_take_row) under one lock.  Each thread counts one CPU
  * (fpm_cpus_share): the points' own runs start no threads of theirs. */
 void fpm_sweep_run_threads(fpm_sweep_ctx *x, int n);
-
-/* The parallel efficiency of a run on `ranks` ranks (or, with threads
- * inside the ranks, that many threads in all) that took wall_s and would
- * take serial_s on one (fpm_sweep_finish: wall_s without rank 0's waits
- * for the others, with the points' time on rank 0's main thread replaced
- * by their time on all ranks and threads): serial_s over ranks × wall_s.
- * A serial run gives 1. */
-double fpm_sweep_efficiency(double serial_s, double wall_s, int ranks);
 
 #if FPM_HAVE_MPI
 /* The parallel run (sweep_mpi.c): MPI_COMM_WORLD shares the units; rank 0

@@ -54,7 +54,7 @@ static int metric_columns(const fpm_sweep *sw, const char *prefix, const char **
   return n;
 }
 
-void fpm_sweep_columns(const fpm_sweep *sw, const fpm_problem_def *pb, fpm_sweep_columns_t *c)
+static void sweep_columns(const fpm_sweep *sw, const fpm_problem_def *pb, fpm_sweep_columns_t *c)
 {
   size_t used = 0;
   c->nplain = metric_columns(sw, "", c->name, c->buf, &used, sizeof c->buf);
@@ -175,9 +175,11 @@ static fpm_status reoptimize(const fpm_sweep *sw, int k, const char *outdir, con
   return s;
 }
 
-void fpm_sweep_eval_point(const fpm_sweep *sw, int k, const char *outdir, const double *x0,
-                          const fpm_sweep_columns_t *c, const fpm_sweep_hooks *h,
-                          fpm_sweep_row *out)
+/* Evaluate point k (re-optimizing into OUTDIR/points/NNNN, starting from
+ * x0 when not NULL) into *out, which is written only at the end; a failure
+ * is recorded in the row, not returned. */
+static void eval_point(const fpm_sweep *sw, int k, const char *outdir, const double *x0,
+                       const fpm_sweep_columns_t *c, const fpm_sweep_hooks *h, fpm_sweep_row *out)
 {
   /* Filled here and copied at the end: a checkpoint taken from a tick
    * meanwhile sees the row as not done. */
@@ -434,7 +436,13 @@ static fpm_status record_meta(const fpm_sweep_ctx *x, fpm_error *err)
 
 /* ---- the run ------------------------------------------------------------------------ */
 
-double fpm_sweep_efficiency(double serial_s, double wall_s, int ranks)
+/* The parallel efficiency of a run on `ranks` ranks (or, with threads
+ * inside the ranks, that many threads in all) that took wall_s and would
+ * take serial_s on one (fpm_sweep_finish: wall_s without rank 0's waits
+ * for the others, with the points' time on rank 0's main thread replaced
+ * by their time on all ranks and threads): serial_s over ranks × wall_s.
+ * A serial run gives 1. */
+static double run_efficiency(double serial_s, double wall_s, int ranks)
 {
   if (!(wall_s > 0) || ranks < 1) return NAN;
   return serial_s / (ranks * wall_s);
@@ -472,7 +480,9 @@ static void progress(const fpm_sweep_ctx *x)
   fflush(o->progress);
 }
 
-fpm_status fpm_sweep_layout(const fpm_sweep *sw, fpm_sweep_columns_t *c, fpm_error *err)
+/* The columns of the sweep (loading its study, if any, for the names of the
+ * variables). */
+static fpm_status layout(const fpm_sweep *sw, fpm_sweep_columns_t *c, fpm_error *err)
 {
   const fpm_problem_def *pb = NULL;
   fpm_study *st = NULL;
@@ -493,7 +503,7 @@ fpm_status fpm_sweep_layout(const fpm_sweep *sw, fpm_sweep_columns_t *c, fpm_err
     if (s) return s;
     pb = fpm_study_problem(st);
   }
-  fpm_sweep_columns(sw, pb, c);
+  sweep_columns(sw, pb, c);
   fpm_study_free(st);
   return FPM_OK;
 }
@@ -531,7 +541,7 @@ fpm_status fpm_sweep_ctx_open(fpm_sweep_ctx *x, const fpm_sweep *sw, const fpm_s
   x->ck.last = x->t0;
   fpm_sweep_costs_init(&x->costs);
   fpm_status s = fpm_sweep_plan_make(sw, o->ranks, &x->plan, err);
-  if (s == FPM_OK) s = fpm_sweep_layout(sw, &x->c, err);
+  if (s == FPM_OK) s = layout(sw, &x->c, err);
   if (s == FPM_OK && !(x->rows = calloc((size_t)sw->npoints, sizeof *x->rows)))
     s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   if (s == FPM_OK && rank0) s = open_db(x, err);
@@ -586,7 +596,7 @@ fpm_status fpm_sweep_finish(fpm_sweep_ctx *x)
   out->wall_s = fpm_clock_monotonic() - x->t0;
   out->serial_s = out->wall_s - x->idle_s - x->own_s + x->all_s;
   out->efficiency =
-    fpm_sweep_efficiency(out->serial_s, out->wall_s, x->workers > 0 ? x->workers : o->ranks);
+    run_efficiency(out->serial_s, out->wall_s, x->workers > 0 ? x->workers : o->ranks);
   small_note(x, note, sizeof note);
   out->too_small = note[0] != 0;
   fpm_clock_utc(time(NULL), FPM_CLOCK_ISO, when, sizeof when);
@@ -610,7 +620,7 @@ int fpm_sweep_eval_unit(const fpm_sweep *sw, const fpm_sweep_plan *p, int u, con
     if (h && h->before) h->before(k, k == first + count - 1, h->ud);
     /* Warm start: the previous point's optimum, when it has one. */
     const double *x0 = k > first && !rows[k - 1].failed ? rows[k - 1].x : NULL;
-    fpm_sweep_eval_point(sw, k, outdir, x0, c, h, &rows[k]);
+    eval_point(sw, k, outdir, x0, c, h, &rows[k]);
     if (h && h->after) h->after(&rows[k], h->ud);
   }
   return n;

@@ -25,19 +25,23 @@ enum { NBOUNDS = sizeof bounds / sizeof bounds[0] };
 /* z of a two-sided 95 % interval: the 0.975 quantile of the normal law. */
 static const double Z95 = 1.959963984540054;
 
-const char *fpm_spec_key(const fpm_spec_item *it, char *buf, size_t size)
+/* "settling_time_max" for item IT. */
+static const char *spec_key(const fpm_spec_item *it, char *buf, size_t size)
 {
   snprintf(buf, size, "%s%s", fpm_metric_name((fpm_metric_id)it->metric),
            bounds[it->upper ? 0 : 1].suffix);
   return buf;
 }
 
-int fpm_spec_meets(const fpm_spec_item *it, double v)
+/* 1 if V (NaN: undefined) meets item IT. */
+static int spec_meets(const fpm_spec_item *it, double v)
 {
   return isfinite(v) && (it->upper ? v <= it->limit : v >= it->limit);
 }
 
-void fpm_wilson_interval(int k, int n, double z, double *lo, double *hi)
+/* The Wilson score interval [*lo, *hi] of K successes in N trials at the
+ * two-sided normal quantile Z (1.96 for 95 %); N > 0. */
+static void wilson_interval(int k, int n, double z, double *lo, double *hi)
 {
   double p = (double)k / n, z2n = z * z / n;
   double centre = (p + 0.5 * z2n) / (1.0 + z2n);
@@ -105,8 +109,8 @@ static fpm_status check_pairs(const fpm_sctx *c, const fpm_ynode *map, const fpm
     if (j >= 0 && s->item[j].limit > s->item[i].limit) {
       char a[64], b[64];
       return fpm_sc_error(c, map, "spec: %s (%g) is above %s (%g): no point can meet the spec",
-                          fpm_spec_key(&s->item[j], a, sizeof a), s->item[j].limit,
-                          fpm_spec_key(&s->item[i], b, sizeof b), s->item[i].limit);
+                          spec_key(&s->item[j], a, sizeof a), s->item[j].limit,
+                          spec_key(&s->item[i], b, sizeof b), s->item[i].limit);
     }
   }
   return FPM_OK;
@@ -177,10 +181,10 @@ static int point_json(const fpm_sweep_spec *s, const int *col, const fpm_sweep_r
   int ok = 1;
   for (int i = 0; i < s->n; i++) {
     char key[64];
-    if (fpm_spec_meets(&s->item[i], col[i] >= 0 ? row->v[col[i]] : NAN)) continue;
+    if (spec_meets(&s->item[i], col[i] >= 0 ? row->v[col[i]] : NAN)) continue;
     ok = 0;
     fails[i]++;
-    cJSON_AddItemToArray(out, cJSON_CreateString(fpm_spec_key(&s->item[i], key, sizeof key)));
+    cJSON_AddItemToArray(out, cJSON_CreateString(spec_key(&s->item[i], key, sizeof key)));
   }
   cJSON_AddBoolToObject(p, "meets_spec", ok);
   cJSON_AddItemToObject(p, "out_of_spec", out);
@@ -201,7 +205,7 @@ static void yield_json(const fpm_sweep_spec *s, int points, int pass, const int 
   cJSON_AddNumberToObject(y, "meeting_spec", pass);
   if (points > 0) {
     double lo, hi;
-    fpm_wilson_interval(pass, points, Z95, &lo, &hi);
+    wilson_interval(pass, points, Z95, &lo, &hi);
     cJSON_AddNumberToObject(y, "yield", (double)pass / points);
     cJSON_AddStringToObject(y, "interval", "Wilson score, 95 %");
     cJSON_AddNumberToObject(y, "low", lo);
@@ -210,12 +214,12 @@ static void yield_json(const fpm_sweep_spec *s, int points, int pass, const int 
     cJSON_AddNullToObject(y, "yield");
   }
   for (int i = 0; i < s->n; i++) {
-    cJSON_AddNumberToObject(by, fpm_spec_key(&s->item[i], key, sizeof key), fails[i]);
+    cJSON_AddNumberToObject(by, spec_key(&s->item[i], key, sizeof key), fails[i]);
     if (fails[i] > 0 && (most < 0 || fails[i] > fails[most])) most = i;
   }
   cJSON_AddItemToObject(y, "out_of_spec", by);
   if (most >= 0)
-    cJSON_AddStringToObject(y, "most_failed", fpm_spec_key(&s->item[most], key, sizeof key));
+    cJSON_AddStringToObject(y, "most_failed", spec_key(&s->item[most], key, sizeof key));
   else
     cJSON_AddNullToObject(y, "most_failed");
 }
@@ -226,7 +230,7 @@ static cJSON *item_json(const fpm_spec_item *it, const char *column)
 {
   cJSON *o = cJSON_CreateObject();
   char key[64];
-  cJSON_AddStringToObject(o, "key", fpm_spec_key(it, key, sizeof key));
+  cJSON_AddStringToObject(o, "key", spec_key(it, key, sizeof key));
   cJSON_AddStringToObject(o, "metric", fpm_metric_name((fpm_metric_id)it->metric));
   cJSON_AddStringToObject(o, "bound", it->upper ? "max" : "min");
   cJSON_AddNumberToObject(o, "limit", it->limit);

@@ -38,16 +38,6 @@ typedef struct {
 fpm_status fpm_sweep_spec_parse(const fpm_sctx *c, const fpm_ynode *map, int lhs, int nmetrics,
                                 fpm_sweep_spec *s);
 
-/* "settling_time_max" for item IT. */
-const char *fpm_spec_key(const fpm_spec_item *it, char *buf, size_t size);
-
-/* 1 if V (NaN: undefined) meets item IT. */
-int fpm_spec_meets(const fpm_spec_item *it, double v);
-
-/* The Wilson score interval [*lo, *hi] of K successes in N trials at the
- * two-sided normal quantile Z (1.96 for 95 %); N > 0. */
-void fpm_wilson_interval(int k, int n, double z, double *lo, double *hi);
-
 /* Per-point and summary results into sweep.json J: "spec" (a list of
  * {key, metric, bound max or min, limit, unit, column}),
  * "yield" (points, meeting_spec, yield, the 95 % Wilson interval, how many

@@ -29,15 +29,9 @@ fpm_status fpm_results_mkdir(const char *dir, fpm_error *err);
  * when that is too long to carry a suffix (a 255-byte name). */
 #define FPM_ATOMIC_LONG ".flexpm-long-name"
 
-/* Remove what an earlier run killed outright left in DIR: temporaries
- * (*.tmp.XXXXXX), and moved-aside old files (*.old.XXXXXX), which go back
- * where their target is missing.  For a directory this process holds. */
-void fpm_results_clean_stale(const char *dir);
-
 /* What a results directory holds, told by the files each kind of run
  * leaves: study.db or optimum.json, sweep.db or sweep.json, summary.json;
- * FPM_RESULTS_ANY for an empty or other directory.  *mark (if not NULL)
- * gets the file that told. */
+ * FPM_RESULTS_ANY for an empty or other directory. */
 typedef enum {
   FPM_RESULTS_ANY,
   FPM_RESULTS_SIMULATION,
@@ -45,14 +39,15 @@ typedef enum {
   FPM_RESULTS_SWEEP,
   FPM_RESULTS_REPRODUCTION
 } fpm_results_kind;
-fpm_results_kind fpm_results_kind_of(const char *dir, const char **mark);
 
 /* Claim DIR (made if needed) for a run of KIND, for as long as the claim
  * is held: an exclusive lock on the directory, so that two flexpm runs
  * never write one directory (FPM_ERR_IO naming it while another holds
  * it), and FPM_ERR_CONFIG if it holds the results of another kind (KIND
  * FPM_RESULTS_ANY takes any: a report).  Then what a run killed outright
- * left there is cleaned up (fpm_results_clean_stale).  Release with
+ * left there is cleaned up: temporaries (*.tmp.XXXXXX), and moved-aside
+ * old files (*.old.XXXXXX), which go back where their target is missing.
+ * Release with
  * ok = 0 after a failed run: a directory the claim made is removed again
  * if it is still empty. */
 typedef struct fpm_claim fpm_claim;

@@ -66,9 +66,6 @@ typedef struct {
   double sth, cth; /* sin, cos θ */
 } fpm_chain_trig;
 
-/* The trigonometry of chain i from β and the platform angle φ. */
-void fpm_chain_trig_of(const fpm_model *m, int i, double beta, double phi, fpm_chain_trig *tr);
-
 /* Whether a complete state needs the link angles β_i themselves.  The
  * right-hand sides, the quadratures and the inputs use only their cosine
  * and sine (fpm_chain_trig, from the geometry without atan2) and the rates
@@ -237,15 +234,9 @@ void fpm_servo_linearize(const fpm_model *m, fpm_servo_linear *L);
 /* Its derivative along the design direction md. */
 void fpm_servo_linearize_dot(const fpm_model *m, const fpm_model_dot *md, fpm_servo_linear *dL);
 
-/* Tip deflection and its rate from a chain state. */
-void fpm_chain_tip(const fpm_model *m, const fpm_chain_state *s, double *w, double *wd);
-
 /* Trigonometry and modal sums of chain i at state s and platform angle X[2]. */
 void fpm_chain_geometry(const fpm_model *m, int i, const fpm_chain_state *s, const double X[3],
                         fpm_chain_geom *g);
-/* The same from the pose's trigonometry tr (no trigonometric function). */
-void fpm_chain_geometry_trig(const fpm_model *m, int i, const fpm_chain_state *s,
-                             const fpm_chain_trig *tr, fpm_chain_geom *g);
 
 /* Mass block (Eq. 16, paper or full), velocity terms h, constraint blocks
  * and bias for chain i at state s and platform pose X, Xd. */

@@ -71,10 +71,6 @@ void fpm_design_eval_set_factors(fpm_design_eval *ev, const double *factor);
  * the patch length).  Cases that agree in what it depends on share it. */
 int fpm_design_eval_con_static(const fpm_design_eval *ev, int j);
 
-/* The parameters of design x (base with the variables set, times their
- * factors). */
-void fpm_design_params(const fpm_design_eval *ev, const double *x, fpm_params *p);
-
 /* The metrics of the last successful evaluation (values, gradients). */
 const fpm_metric *fpm_design_eval_metric(const fpm_design_eval *ev, fpm_metric_id id);
 

@@ -24,8 +24,6 @@
 
 /* A message (source, tag; MPI_ANY_* allowed) is waiting: 1 and its status. */
 int fpm_mpi_poll(int source, int tag, MPI_Status *st);
-/* Wait until one is, sleeping between polls (50 µs growing to 1 ms). */
-void fpm_mpi_wait(int source, int tag, MPI_Status *st);
 /* Sleep between polls: *ns (0 at first: 50 µs), doubled up to 1 ms; the
  * seconds it slept, measured (rank 0's waits for the others are taken out
  * of the one-rank estimate of the parallel efficiency). */
@@ -40,17 +38,15 @@ int fpm_mpi_threads_ok(void);
 
 typedef struct fpm_mpi_dispatch fpm_mpi_dispatch;
 
-/* Rank 0: answer every request (an int with tag `request`) from the other
- * ranks with answer(ud) (an int with tag `reply`; negative: no more work,
- * after which that rank asks no more).  answer runs under the dispatcher's
- * lock, which the caller takes (fpm_mpi_lock) around anything answer reads
- * that it changes.  NULL when out of memory. */
-fpm_mpi_dispatch *fpm_mpi_dispatch_start(int request, int reply, int (*answer)(void *ud), void *ud);
-/* The same with `requesters` askers on the other ranks (a rank whose
- * threads ask each for themselves counts once a thread); each asks until
- * told there is no more work. */
-fpm_mpi_dispatch *fpm_mpi_dispatch_start_n(int request, int reply, int requesters,
-                                           int (*answer)(void *ud), void *ud);
+/* Rank 0: answer every request (an int with tag `request`) from the
+ * `requesters` askers on the other ranks (a rank whose threads ask each for
+ * themselves counts once a thread) with answer(ud) (an int with tag
+ * `reply`; negative: no more work, after which that asker asks no more).
+ * answer runs under the dispatcher's lock, which the caller takes
+ * (fpm_mpi_lock) around anything answer reads that it changes.  NULL when
+ * out of memory. */
+fpm_mpi_dispatch *fpm_mpi_dispatch_start(int request, int reply, int requesters,
+                                         int (*answer)(void *ud), void *ud);
 void fpm_mpi_lock(fpm_mpi_dispatch *d);
 void fpm_mpi_unlock(fpm_mpi_dispatch *d);
 /* Without a thread: answer the requests that are waiting, and return how

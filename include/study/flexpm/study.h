@@ -112,8 +112,6 @@ int fpm_study_ncases(const fpm_study *s);
 const fpm_study_case *fpm_study_case_at(const fpm_study *s, int k);
 fpm_aggregate fpm_study_aggregate(const fpm_study *s);
 const char *fpm_aggregate_name(fpm_aggregate a); /* "worst", "mean" */
-/* The aggregate named TEXT: FPM_OK, or FPM_ERR_CONFIG for another name. */
-fpm_status fpm_aggregate_parse(const char *text, fpm_aggregate *a);
 /* The sharpness ρ of the worst-case aggregate, in 1/(objective units):
  * f = max_s f_s + ln Σ_s exp(ρ (f_s − max)) / ρ, within ln(S)/ρ of the worst. */
 double fpm_study_ks_rho(const fpm_study *s);

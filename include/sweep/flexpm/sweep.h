@@ -46,9 +46,6 @@ int fpm_sweep_point_sets(const fpm_sweep *sw, int k, const char *const **sets);
 /* The system config of point k, loaded afresh (caller frees): the point's
  * --set list without the study's keys (study.*, optimizer.*, problem.*). */
 fpm_status fpm_sweep_point_config(const fpm_sweep *sw, int k, fpm_config **out, fpm_error *err);
-/* The re-optimized study of point k (sweep.reoptimize), loaded afresh: the
- * sweep's system under it, the sweep's study --set, then the point's. */
-fpm_status fpm_sweep_point_study(const fpm_sweep *sw, int k, fpm_study **out, fpm_error *err);
 
 typedef struct {
   const char *outdir;
