@@ -172,22 +172,46 @@ static void cases_table(fpm_doc *d, const run *r)
   fpm_doc_table_end(d);
 }
 
-static void statements(fpm_doc *d, const run *r)
-{
-  static const char *const head[] = {"the paper states", "flexpm finds", "agreement"};
-  char ours[5][512], ts[4][64];
-  const run *rg = &r[C_RIGID], *al = &r[C_ALU], *pz = &r[C_PAPER], *tp = &r[C_TIP];
-  settling_text(rg, ts[0], sizeof ts[0]);
-  settling_text(al, ts[1], sizeof ts[1]);
-  settling_text(pz, ts[2], sizeof ts[2]);
-  settling_text(tp, ts[3], sizeof ts[3]);
-  double b30 = band_after(rg, 0.030), b40 = band_after(pz, 0.040);
-  int wa = weakest_mode(al), wp = weakest_mode(pz);
-  double za = wa >= 0 ? al->modes.damping_ratio[wa] : NAN,
-         zp = wp >= 0 ? pz->modes.damping_ratio[wp] : NAN;
-  double ratio_p = mode1_ratio(pz), ratio_t = mode1_ratio(tp);
-  double band = 1e6 * rg->p.settle_band;
+/* What the statements compare, from the runs r. */
+typedef struct {
+  const run *rg, *al, *pz, *tp; /* rigid, aluminium, the paper's patch, the patch at the tip */
+  char ts[4][64];               /* their settling, as text */
+  double b30, b40;              /* the rigid error after 30 ms, the paper's after 40 ms */
+  int wa, wp;                   /* the weakest modes of aluminium and of the paper's patch */
+  double za, zp;                /* their damping ratios */
+  double ratio_p, ratio_t;      /* mode 1 over the others, the paper's patch and the tip's */
+  double band;                  /* [µm] the settling band */
+} findings;
 
+static void findings_of(const run *r, findings *F)
+{
+  F->rg = &r[C_RIGID];
+  F->al = &r[C_ALU];
+  F->pz = &r[C_PAPER];
+  F->tp = &r[C_TIP];
+  settling_text(F->rg, F->ts[0], sizeof F->ts[0]);
+  settling_text(F->al, F->ts[1], sizeof F->ts[1]);
+  settling_text(F->pz, F->ts[2], sizeof F->ts[2]);
+  settling_text(F->tp, F->ts[3], sizeof F->ts[3]);
+  F->b30 = band_after(F->rg, 0.030);
+  F->b40 = band_after(F->pz, 0.040);
+  F->wa = weakest_mode(F->al);
+  F->wp = weakest_mode(F->pz);
+  F->za = F->wa >= 0 ? F->al->modes.damping_ratio[F->wa] : NAN;
+  F->zp = F->wp >= 0 ? F->pz->modes.damping_ratio[F->wp] : NAN;
+  F->ratio_p = mode1_ratio(F->pz);
+  F->ratio_t = mode1_ratio(F->tp);
+  F->band = 1e6 * F->rg->p.settle_band;
+}
+
+/* What flexpm finds for each of the paper's five statements. */
+static void our_texts(const findings *F, char ours[5][512])
+{
+  const run *al = F->al, *pz = F->pz;
+  const int wa = F->wa, wp = F->wp;
+  const double za = F->za, zp = F->zp, ratio_p = F->ratio_p, ratio_t = F->ratio_t;
+  const double b30 = F->b30, b40 = F->b40, band = F->band;
+  const char(*ts)[64] = F->ts;
   snprintf(ours[0], 512,
            "settles at %s in the %.3g µm band; after 30 ms its error stays within %.3g µm", ts[0],
            band, 1e6 * b30);
@@ -208,8 +232,15 @@ static void statements(fpm_doc *d, const run *r)
            "mode 3 violates Eq. (34) at the paper's patch and the L-type feedback "
            "destabilizes it: ζ = %.2g; after 40 ms the error still reaches %.3g µm",
            zp, 1e6 * b40);
+}
+
+/* The verdict on each statement ("agrees", "differs", ...). */
+static void verdicts(const findings *F, const char *verdict[5])
+{
+  const run *rg = F->rg, *al = F->al, *pz = F->pz, *tp = F->tp;
+  const double b30 = F->b30, zp = F->zp, ratio_p = F->ratio_p, ratio_t = F->ratio_t;
   int tip_settles = tp->t.summary.settled && tp->t.summary.settling_time <= 0.045;
-  const char *verdict[5] = {
+  const char *v[5] = {
     fabs(1e3 * rg->t.summary.settling_time - 30.0) <= 3.0 && rg->t.summary.settled ? "agrees"
       : b30 <= 1.5 * rg->p.settle_band ? "nearly: it depends on the band"
                                        : "differs",
@@ -222,33 +253,18 @@ static void statements(fpm_doc *d, const run *r)
       ? "differs at the paper's patch; agrees with the patch at the tip"
       : "differs",
     !(zp < 0) ? "agrees" : "differs"};
-  /* A statement rests on the cases it compares; a failed one gives no
-   * numbers, hence no verdict. */
-  const run *needs[5][2] = {{rg, rg}, {al, al}, {pz, tp}, {pz, tp}, {pz, pz}};
-  char failed[5][96];
   for (int i = 0; i < 5; i++)
-    for (int k = 1; k >= 0; k--)
-      if (!needs[i][k]->ok) {
-        int c = (int)(needs[i][k] - r);
-        snprintf(failed[i], sizeof failed[i], "cannot tell: the run of %s failed", cases[c].file);
-        snprintf(ours[i], 512, "the run of %s failed: %.400s", cases[c].file, needs[i][k]->msg);
-        verdict[i] = failed[i];
-      }
-  int agree[5];
-  for (int i = 0; i < 5; i++)
-    agree[i] = strcmp(verdict[i], "agrees") == 0 || !strncmp(verdict[i], "cannot", 6);
-  static const char *const paper[] = {
-    "the rigid-body model enters steady state after 30 ms (Fig. 4)",
-    "the flexible aluminium links show persistent oscillation of the platform (Figs. 4-7)",
-    ("with the PZT feedback, the vibrations of the linkages are completely damped after 40 ms "
-     "(Fig. 8)"),
-    "the first mode has ten times the amplitude of the other modes (Fig. 9)",
-    "the third mode does not satisfy Eq. (34), with little or no effect on the damping (Fig. 9)"};
-  fpm_doc_table(d, 3, head);
-  for (int i = 0; i < 5; i++)
-    fpm_doc_row(d, (const char *const[]){paper[i], ours[i], verdict[i]});
-  fpm_doc_table_end(d);
+    verdict[i] = v[i];
+}
 
+/* Where a statement disagrees, a note on why. */
+static void notes(fpm_doc *d, const findings *F, const int agree[5])
+{
+  const run *al = F->al, *pz = F->pz, *tp = F->tp;
+  const int wp = F->wp;
+  const double za = F->za, zp = F->zp, ratio_p = F->ratio_p, ratio_t = F->ratio_t;
+  const double b30 = F->b30, band = F->band;
+  const char(*ts)[64] = F->ts;
   if (!agree[0])
     fpm_doc_note(
       d,
@@ -289,6 +305,46 @@ static void statements(fpm_doc *d, const run *r)
                  zp < 0 ? "the unstable mode 3 grows until the voltage saturates"
                         : "the higher modes are excited as strongly",
                  ratio_p, ratio_t);
+}
+
+static void statements(fpm_doc *d, const run *r)
+{
+  static const char *const head[] = {"the paper states", "flexpm finds", "agreement"};
+  findings F;
+  char ours[5][512];
+  const char *verdict[5];
+  findings_of(r, &F);
+  our_texts(&F, ours);
+  verdicts(&F, verdict);
+  const run *rg = F.rg, *al = F.al, *pz = F.pz, *tp = F.tp;
+  /* A statement rests on the cases it compares; a failed one gives no
+   * numbers, hence no verdict. */
+  const run *needs[5][2] = {{rg, rg}, {al, al}, {pz, tp}, {pz, tp}, {pz, pz}};
+  char failed[5][96];
+  for (int i = 0; i < 5; i++)
+    for (int k = 1; k >= 0; k--)
+      if (!needs[i][k]->ok) {
+        int c = (int)(needs[i][k] - r);
+        snprintf(failed[i], sizeof failed[i], "cannot tell: the run of %s failed", cases[c].file);
+        snprintf(ours[i], 512, "the run of %s failed: %.400s", cases[c].file, needs[i][k]->msg);
+        verdict[i] = failed[i];
+      }
+  int agree[5];
+  for (int i = 0; i < 5; i++)
+    agree[i] = strcmp(verdict[i], "agrees") == 0 || !strncmp(verdict[i], "cannot", 6);
+  static const char *const paper[] = {
+    "the rigid-body model enters steady state after 30 ms (Fig. 4)",
+    "the flexible aluminium links show persistent oscillation of the platform (Figs. 4-7)",
+    ("with the PZT feedback, the vibrations of the linkages are completely damped after 40 ms "
+     "(Fig. 8)"),
+    "the first mode has ten times the amplitude of the other modes (Fig. 9)",
+    "the third mode does not satisfy Eq. (34), with little or no effect on the damping (Fig. 9)"};
+  fpm_doc_table(d, 3, head);
+  for (int i = 0; i < 5; i++)
+    fpm_doc_row(d, (const char *const[]){paper[i], ours[i], verdict[i]});
+  fpm_doc_table_end(d);
+
+  notes(d, &F, agree);
 }
 
 static fpm_status figures(fpm_doc *d, run *r, fpm_error *err)

@@ -125,29 +125,26 @@ static double *new_row(fpm_sim *s)
   return s->rows + (size_t)s->nrows++ * (size_t)s->ncols;
 }
 
-/* One sample's row and its part of the running summary, from what the
- * integrating thread captured (in), with ctx's references and primal
- * workspace: the run's own ctx on the integrating thread, the worker's on
- * the second. */
-static fpm_status sample_row(fpm_sim *s, fpm_rhs_ctx *ctx, const fpm_sample_in *in, fpm_error *err)
+/* The full state (with the output's β) and the inputs of a sample. */
+static fpm_status sample_state(fpm_sim *s, fpm_rhs_ctx *ctx, double t, const double *y, double *q,
+                               double *qd, fpm_inputs *u, fpm_error *err)
 {
   const fpm_model *m = s->m;
-  const double t = in->t, *y = in->y;
-  const int r = m->r, n = m->n;
-  double q[FPM_NQ_MAX], qd[FPM_NQ_MAX], e[3], g[6], gv[6], G[6 * FPM_NQ_MAX];
-  fpm_inputs u;
-  fpm_status st = s->ops->full_state(m, y, q, qd, FPM_WITH_ANGLES, err); /* the output's β */
+  fpm_status st = s->ops->full_state(m, y, q, qd, FPM_WITH_ANGLES, err);
   if (st == FPM_OK) st = fpm_reference_at(m, t, &ctx->ref, err);
   if (st == FPM_OK)
     fpm_servo_eval_clamped(m, ctx->ref.rho, ctx->ref.rhod, q, qd, y + ctx->nmech, ctx->hold,
-                           ctx->lock, &u, NULL);
-  if (st != FPM_OK) {
-    err->t = t;
-    return st;
-  }
-  double *row = new_row(s);
-  if (!row) return fpm_error_set(err, FPM_ERR_NOMEM, t, 0, "out of memory storing the trajectory");
-  fpm_tracking_error(m, t, q + 6, NULL, e, NULL);
+                           ctx->lock, u, NULL);
+  if (st != FPM_OK) err->t = t;
+  return st;
+}
+
+/* The largest position and velocity constraint residuals, |g| and |G q̇|. */
+static void constraint_residuals(const fpm_model *m, const double *q, const double *qd,
+                                 double *gmax, double *gvmax)
+{
+  const int n = m->n;
+  double g[6], gv[6], G[6 * FPM_NQ_MAX];
   fpm_model_constraints(m, q, g);
   fpm_model_constraint_jacobian(m, q, G);
   for (int k = 0; k < 6; k++) {
@@ -155,7 +152,21 @@ static fpm_status sample_row(fpm_sim *s, fpm_rhs_ctx *ctx, const fpm_sample_in *
     for (int c = 0; c < n; c++)
       gv[k] += G[k * n + c] * qd[c];
   }
+  *gmax = *gvmax = 0.0;
+  for (int k = 0; k < 6; k++) {
+    *gmax = fmax(*gmax, fabs(g[k]));
+    *gvmax = fmax(*gvmax, fabs(gv[k]));
+  }
+}
+
+/* The row's columns from t to the modal coordinates (recorder.c's order);
+ * e the tracking error, w the tip deflections.  Returns the columns. */
+static int motion_columns(const fpm_model *m, double t, const double *q, const fpm_inputs *u,
+                          double *row, double e[3], double w[3])
+{
+  const int r = m->r, n = m->n;
   int c = 0;
+  fpm_tracking_error(m, t, q + 6, NULL, e, NULL);
   row[c++] = t;
   for (int k = 0; k < 3; k++)
     row[c++] = q[6 + k];
@@ -165,30 +176,71 @@ static fpm_status sample_row(fpm_sim *s, fpm_rhs_ctx *ctx, const fpm_sample_in *
     row[c++] = q[FPM_Q_RHO(i)];
   for (int i = 0; i < 3; i++)
     row[c++] = q[FPM_Q_BETA(i)];
-  double w[3] = {0, 0, 0};
-  for (int i = 0; i < 3; i++)
+  for (int i = 0; i < 3; i++) {
+    w[i] = 0.0;
     for (int j = 0; j < r; j++)
       w[i] += q[FPM_Q_ETA(r, i, j)];
+  }
   for (int i = 0; i < 3; i++)
     row[c++] = w[i];
   for (int i = 0; i < 3; i++)
-    row[c++] = u.F[i];
+    row[c++] = u->F[i];
   for (int i = 0; i < 3; i++)
-    row[c++] = u.V[i];
+    row[c++] = u->V[i];
   for (int k = 9; k < n; k++)
     row[c++] = q[k];
-  double energy = fpm_model_kinetic_energy(m, q, qd) + fpm_model_strain_energy(m, q);
-  double gmax = 0.0, gvmax = 0.0;
-  for (int k = 0; k < 6; k++) {
-    gmax = fmax(gmax, fabs(g[k]));
-    gvmax = fmax(gvmax, fabs(gv[k]));
+  return c;
+}
+
+/* The sample's part of the running summary, and the rail check. */
+static fpm_status summarize(fpm_sim *s, double t, const double *q, const fpm_inputs *u,
+                            const double w[3], double energy, const fpm_sample_in *in, double gmax,
+                            double gvmax, fpm_error *err)
+{
+  const fpm_model *m = s->m;
+  fpm_summary *S = &s->sum;
+  if (s->nrows == 1) S->energy_initial = energy;
+  S->max_energy_balance =
+    fmax(S->max_energy_balance, fabs(energy - S->energy_initial - in->work - in->rail_work));
+  S->max_constraint_pos = fmax(S->max_constraint_pos, gmax);
+  S->max_constraint_vel = fmax(S->max_constraint_vel, gvmax);
+  for (int i = 0; i < 3; i++) {
+    S->max_abs_w = fmax(S->max_abs_w, fabs(w[i]));
+    S->max_abs_F = fmax(S->max_abs_F, fabs(u->F[i]));
+    S->max_abs_V = fmax(S->max_abs_V, fabs(u->V[i]));
+    S->voltage_saturated |= u->saturated[i];
+    S->force_saturated |= u->force_saturated[i];
+    if (!(q[FPM_Q_RHO(i)] >= 0.0 && q[FPM_Q_RHO(i)] <= m->p.rail_stroke))
+      return fpm_error_set(err, FPM_ERR_STROKE, t, i + 1,
+                           "chain %d: slider left its rail at t = %.9g s "
+                           "(rho = %.6g m outside [0, %g] m); if the motion grows, check "
+                           "the closed loop with `flexpm modes`",
+                           i + 1, t, q[FPM_Q_RHO(i)], m->p.rail_stroke);
   }
-  const double work = in->work, rail_work = in->rail_work;
+  return FPM_OK;
+}
+
+/* One sample's row and its part of the running summary, from what the
+ * integrating thread captured (in), with ctx's references and primal
+ * workspace: the run's own ctx on the integrating thread, the worker's on
+ * the second. */
+static fpm_status sample_row(fpm_sim *s, fpm_rhs_ctx *ctx, const fpm_sample_in *in, fpm_error *err)
+{
+  const fpm_model *m = s->m;
+  const double t = in->t, *y = in->y;
+  double q[FPM_NQ_MAX], qd[FPM_NQ_MAX], e[3], w[3], gmax, gvmax, lam[6], P[3];
+  fpm_inputs u;
+  fpm_status st = sample_state(s, ctx, t, y, q, qd, &u, err);
+  if (st != FPM_OK) return st;
+  double *row = new_row(s);
+  if (!row) return fpm_error_set(err, FPM_ERR_NOMEM, t, 0, "out of memory storing the trajectory");
+  int c = motion_columns(m, t, q, &u, row, e, w);
+  constraint_residuals(m, q, qd, &gmax, &gvmax);
+  double energy = fpm_model_kinetic_energy(m, q, qd) + fpm_model_strain_energy(m, q);
   row[c++] = energy;
-  row[c++] = work;
+  row[c++] = in->work;
   row[c++] = gmax;
   row[c++] = gvmax;
-  double lam[6], P[3];
   if ((st = s->ops->constraint_forces(ctx, t, y, lam, err)) != FPM_OK) {
     err->t = t;
     return st;
@@ -203,28 +255,8 @@ static fpm_status sample_row(fpm_sim *s, fpm_rhs_ctx *ctx, const fpm_sample_in *
   if (fpm_model_servo_extended(m))
     for (int i = 0; i < 3; i++)
       row[c++] = u.F_bar[i];
-  if (s->nquad > FPM_QUAD_RAIL) row[c++] = rail_work;
-
-  /* Running summary over the samples. */
-  fpm_summary *S = &s->sum;
-  if (s->nrows == 1) S->energy_initial = energy;
-  S->max_energy_balance =
-    fmax(S->max_energy_balance, fabs(energy - S->energy_initial - work - rail_work));
-  S->max_constraint_pos = fmax(S->max_constraint_pos, gmax);
-  S->max_constraint_vel = fmax(S->max_constraint_vel, gvmax);
-  for (int i = 0; i < 3; i++) {
-    S->max_abs_w = fmax(S->max_abs_w, fabs(w[i]));
-    S->max_abs_F = fmax(S->max_abs_F, fabs(u.F[i]));
-    S->max_abs_V = fmax(S->max_abs_V, fabs(u.V[i]));
-    S->voltage_saturated |= u.saturated[i];
-    S->force_saturated |= u.force_saturated[i];
-    if (!(q[FPM_Q_RHO(i)] >= 0.0 && q[FPM_Q_RHO(i)] <= m->p.rail_stroke))
-      return fpm_error_set(err, FPM_ERR_STROKE, t, i + 1,
-                           "chain %d: slider left its rail at t = %.9g s "
-                           "(rho = %.6g m outside [0, %g] m); if the motion grows, check "
-                           "the closed loop with `flexpm modes`",
-                           i + 1, t, q[FPM_Q_RHO(i)], m->p.rail_stroke);
-  }
+  if (s->nquad > FPM_QUAD_RAIL) row[c++] = in->rail_work;
+  if ((st = summarize(s, t, q, &u, w, energy, in, gmax, gvmax, err))) return st;
   for (int k = 0; k < c; k++)
     if (!isfinite(row[k]))
       return fpm_error_set(err, FPM_ERR_NUMERIC, t, 0,

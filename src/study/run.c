@@ -437,36 +437,10 @@ static fpm_status add_prices(runner *R, const fpm_opt_result *res, cJSON *j, fpm
   return st;
 }
 
-static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_result *res,
-                                fpm_study_outcome *out, fpm_error *err)
+/* optimum.json's status and objective (the optimum's f1, the baseline's f0). */
+static void status_json(const runner *R, const fpm_problem_def *pb, const fpm_opt_result *res,
+                        double f1, double f0, cJSON *j)
 {
-  const fpm_problem_def *pb = fpm_study_problem(st);
-  const int m = R->prob.m;
-  double f1, *c1 = calloc((size_t)m + 1, sizeof(double));
-  double xb[FPM_OPT_MAX_VARS];
-  cJSON *m1;
-  baseline(R, st, xb);
-  if (!R->have_base || !c1) {
-    free(c1);
-    return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-  }
-  double f0 = R->f0, *c0 = R->c0;
-  cJSON *m0 = R->m0, *cases0 = R->cases0; /* given to the document below */
-  R->m0 = R->cases0 = NULL;
-  cJSON *cases_start = NULL, *cases1 = NULL, *ms = NULL;
-  int robust = fpm_study_eval_robust(R->ev);
-  if (robust) { /* the start (a nominal optimum, say) over the cases */
-    double fs;
-    report_eval(R, st, R->prob.x0, &fs, c1, &ms, &cases_start);
-    cJSON_Delete(ms);
-  }
-  int ok1 = report_eval(R, st, res->x, &f1, c1, &m1, &cases1) == FPM_EVAL_OK;
-  out->f_baseline = f0;
-  out->f_best = f1;
-  cJSON *j = cJSON_CreateObject();
-  cJSON_AddStringToObject(j, "flexpm_version", FPM_VERSION);
-  cJSON_AddStringToObject(j, "study", R->name);
-  cJSON_AddStringToObject(j, "problem", pb->name);
   cJSON *s = cJSON_AddObjectToObject(j, "status");
   cJSON_AddStringToObject(s, "solver", res->solver_status);
   cJSON_AddBoolToObject(s, "feasible", res->feasible);
@@ -486,6 +460,42 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
     cJSON_AddNumberToObject(x, "scale", pb->term[t].scale);
     cJSON_AddItemToArray(terms, x);
   }
+}
+
+/* optimum.json's text: the optimum re-evaluated (and, for a robust study,
+ * the start over the cases) beside the baseline; *ok1 whether the optimum
+ * re-evaluated.  NULL when out of memory. */
+static char *optimum_text(runner *R, const fpm_study *st, const fpm_opt_result *res,
+                          fpm_study_outcome *out, int *ok1)
+{
+  const fpm_problem_def *pb = fpm_study_problem(st);
+  double f1, *c1 = calloc((size_t)R->prob.m + 1, sizeof(double));
+  double xb[FPM_OPT_MAX_VARS];
+  cJSON *m1;
+  baseline(R, st, xb);
+  *ok1 = 0;
+  if (!R->have_base || !c1) {
+    free(c1);
+    return NULL;
+  }
+  double f0 = R->f0, *c0 = R->c0;
+  cJSON *m0 = R->m0, *cases0 = R->cases0; /* given to the document below */
+  R->m0 = R->cases0 = NULL;
+  cJSON *cases_start = NULL, *cases1 = NULL, *ms = NULL;
+  int robust = fpm_study_eval_robust(R->ev);
+  if (robust) { /* the start (a nominal optimum, say) over the cases */
+    double fs;
+    report_eval(R, st, R->prob.x0, &fs, c1, &ms, &cases_start);
+    cJSON_Delete(ms);
+  }
+  *ok1 = report_eval(R, st, res->x, &f1, c1, &m1, &cases1) == FPM_EVAL_OK;
+  out->f_baseline = f0;
+  out->f_best = f1;
+  cJSON *j = cJSON_CreateObject();
+  cJSON_AddStringToObject(j, "flexpm_version", FPM_VERSION);
+  cJSON_AddStringToObject(j, "study", R->name);
+  cJSON_AddStringToObject(j, "problem", pb->name);
+  status_json(R, pb, res, f1, f0, j);
   cJSON_AddItemToObject(j, "variables", variables_json(R, pb, xb, res->x));
   cJSON_AddItemToObject(j, "constraints", constraints_json(R, c1, c0));
   if (robust) fpm_cases_json(st, R->ev, res->x, cases0, cases_start, cases1, j);
@@ -493,10 +503,10 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
   cJSON_Delete(cases_start);
   cJSON_Delete(cases1);
   /* On the servo as built (docs/servo.md §7): what holds each variable. */
-  if (ok1 && fpm_params_servo_extended(fpm_config_params(fpm_study_system(st))))
+  if (*ok1 && fpm_params_servo_extended(fpm_config_params(fpm_study_system(st))))
     cJSON_AddItemToObject(j, "limits", fpm_limits_json(R->ev, &R->prob, res->x));
   fpm_error pe; /* prices that cannot be had are said so; the optimum stands */
-  if (ok1 && add_prices(R, res, j, &pe) != FPM_OK)
+  if (*ok1 && add_prices(R, res, j, &pe) != FPM_OK)
     cJSON_AddStringToObject(cJSON_GetObjectItem(j, "status"), "prices", pe.msg);
   cJSON *mt = cJSON_AddObjectToObject(j, "metrics");
   cJSON_AddItemToObject(mt, "baseline", m0);
@@ -508,13 +518,19 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
   char *text = fpm_json_print(j, 1);
   cJSON_Delete(j);
   free(c1);
+  return text;
+}
 
+/* design.yaml (the optimum as a complete config) and optimum.json (text),
+ * both or neither (atomic.c). */
+static fpm_status write_files(const runner *R, const fpm_opt_result *res, const char *text,
+                              fpm_error *err)
+{
   fpm_atomic_file *files[2] = {NULL, NULL};
   FILE *fy, *fj;
-  fpm_status st2 = text ? FPM_OK : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-  if (st2 == FPM_OK &&
-      (st2 = fpm_atomic_open_in(R->o->outdir, "design.yaml", &files[0], &fy, err)) == FPM_OK &&
-      (st2 = fpm_atomic_open_in(R->o->outdir, "optimum.json", &files[1], &fj, err)) == FPM_OK) {
+  fpm_status st = fpm_atomic_open_in(R->o->outdir, "design.yaml", &files[0], &fy, err);
+  if (st == FPM_OK &&
+      (st = fpm_atomic_open_in(R->o->outdir, "optimum.json", &files[1], &fj, err)) == FPM_OK) {
     fpm_params p;
     fpm_study_eval_params(R->ev, res->x, &p);
     fprintf(fy,
@@ -522,20 +538,28 @@ static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_re
             "# re-simulate it with: flexpm simulate design.yaml\n",
             R->name, FPM_VERSION);
     if (fpm_config_write_yaml(&p, fy) != 0)
-      st2 = fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot write %s/design.yaml", R->o->outdir);
+      st = fpm_error_set(err, FPM_ERR_IO, -1, 0, "cannot write %s/design.yaml", R->o->outdir);
     fputs(text, fj);
     fputc('\n', fj);
   }
-  if (st2 == FPM_OK)
-    st2 = fpm_atomic_commit_all(files, 2, err);
-  else
-    for (int k = 0; k < 2; k++)
-      fpm_atomic_abort(files[k]);
+  if (st == FPM_OK) return fpm_atomic_commit_all(files, 2, err);
+  for (int k = 0; k < 2; k++)
+    fpm_atomic_abort(files[k]);
+  return st;
+}
+
+static fpm_status write_results(runner *R, const fpm_study *st, const fpm_opt_result *res,
+                                fpm_study_outcome *out, fpm_error *err)
+{
+  int ok1;
+  char *text = optimum_text(R, st, res, out, &ok1);
+  fpm_status s = text ? write_files(R, res, text, err)
+                      : fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   free(text);
-  if (st2 == FPM_OK && !ok1)
-    st2 = fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "the optimum could not be re-evaluated: %s",
-                        fpm_study_eval_error(R->ev)->msg);
-  return st2;
+  if (s == FPM_OK && !ok1)
+    s = fpm_error_set(err, FPM_ERR_NUMERIC, -1, 0, "the optimum could not be re-evaluated: %s",
+                      fpm_study_eval_error(R->ev)->msg);
+  return s;
 }
 
 /* ---- the run ------------------------------------------------------------ */
@@ -885,13 +909,89 @@ static int is_worker(const fpm_study_run_opts *o)
 #endif
 }
 
+/* Rank 0's (or a serial run's) set-up: the evaluator, its threads or
+ * lanes, the results directory and study.db with its meta table; then
+ * every rank learns whether all started.  *dbpath is the caller's. */
+static fpm_status prepare(runner *R, const fpm_study *st, int cases_mpi, char **dbpath,
+                          fpm_error *err)
+{
+  const fpm_study_run_opts *o = R->o;
+  fpm_status s = fpm_study_eval_create(st, &R->ev, err);
+#if FPM_HAVE_MPI
+  if (cases_mpi && (s = share_cases(R, s, err)) != FPM_OK) cases_mpi = 0;
+#endif
+  R->cases_mpi = cases_mpi;
+  int nct = s == FPM_OK && !cases_mpi ? fpm_cases_threads_wanted(st, o->ranks) : 1;
+  if (nct > 1) {
+    fpm_error e2; /* without the helpers, the cases run on this thread alone */
+    R->case_threads = fpm_cases_threads_attach(R->ev, nct, &e2);
+  }
+  lane0(R);
+  if (s == FPM_OK && !cases_mpi && !R->case_threads) attach_lanes(R, st);
+  if (s == FPM_OK) s = fpm_results_mkdir(o->outdir, err);
+  if (s == FPM_OK && !(*dbpath = fpm_path_printf("%s/study.db", o->outdir)))
+    s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  if (s == FPM_OK) {
+    fpm_study_eval_problem(R->ev, &R->prob);
+    for (int k = 0; o->x0 && k < R->prob.n; k++)
+      R->prob.x0[k] = fmin(fmax(o->x0[k], R->prob.lb[k]), R->prob.ub[k]);
+    s = fpm_recorder_open(*dbpath, o->resume, R->prob.n, R->prob.m, &R->rec, err);
+  }
+  if (s == FPM_OK) s = record_meta(R->rec, st, o, err);
+  if (!cases_mpi) { /* (the cases' own protocol ends its ranks: cases_mpi.c) */
+    fpm_status all = all_started(o, s);
+    count_requesters(R);
+    if (s == FPM_OK && all != FPM_OK)
+      s = fpm_error_set(err, all, -1, 0, "another rank could not start the study");
+  }
+  return s;
+}
+
+/* The outcome of a run that ended with status s, and its end in study.db. */
+static void outcome(runner *R, fpm_status s, const fpm_opt_result *res, fpm_study_outcome *out)
+{
+  char when[32];
+  out->wall_s = fpm_clock_monotonic() - R->t0;
+  out->efficiency = efficiency(R, out->wall_s);
+  if (R->rec) {
+    fpm_clock_utc(time(NULL), FPM_CLOCK_ISO, when, sizeof when);
+    fpm_error e2;
+    fpm_recorder_set_meta(R->rec, res->interrupted ? "interrupt_time" : "end_time", when, &e2);
+    record_times(R, out, &e2);
+  }
+  out->evaluations = (int)R->evals;
+  out->new_evaluations = (int)R->fresh;
+  out->failed = (int)R->failed;
+  out->threads = R->start_threads > 1 ? R->start_threads : fpm_cases_threads_count(R->case_threads);
+  if (s == FPM_OK) {
+    out->interrupted = res->interrupted;
+    out->feasible = res->feasible;
+    snprintf(out->solver_status, sizeof out->solver_status, "%s", res->solver_status);
+  }
+}
+
+static void runner_free(runner *R)
+{
+  fpm_recorder_close(R->rec);
+#if FPM_HAVE_MPI
+  if (R->cases_mpi) fpm_cases_mpi_release(R->ev);
+  fpm_cases_mpi_set_threads(NULL);
+#endif
+  fpm_cases_threads_release(R->ev, R->case_threads);
+  fpm_study_eval_free(R->ev);
+  free(R->c0);
+  cJSON_Delete(R->m0);
+  cJSON_Delete(R->cases0);
+}
+
 fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o, fpm_study_outcome *out,
                          fpm_error *err)
 {
   runner R;
-  char when[32], *dbpath = NULL;
+  char *dbpath = NULL;
   fpm_opt_result res;
   memset(&R, 0, sizeof R);
+  memset(&res, 0, sizeof res);
   memset(out, 0, sizeof *out);
   pthread_mutex_t unlocked = PTHREAD_MUTEX_INITIALIZER;
   R.mu = unlocked;
@@ -908,34 +1008,7 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o, fpm_s
   if (cases_mpi && is_worker(o)) return serve_cases(&R, st, err);
 #endif
   if (is_worker(o)) return run_worker(&R, st, out, err);
-  fpm_status s = fpm_study_eval_create(st, &R.ev, err);
-#if FPM_HAVE_MPI
-  if (cases_mpi && (s = share_cases(&R, s, err)) != FPM_OK) cases_mpi = 0;
-#endif
-  R.cases_mpi = cases_mpi;
-  int nct = s == FPM_OK && !cases_mpi ? fpm_cases_threads_wanted(st, o->ranks) : 1;
-  if (nct > 1) {
-    fpm_error e2; /* without the helpers, the cases run on this thread alone */
-    R.case_threads = fpm_cases_threads_attach(R.ev, nct, &e2);
-  }
-  lane0(&R);
-  if (s == FPM_OK && !cases_mpi && !R.case_threads) attach_lanes(&R, st);
-  if (s == FPM_OK) s = fpm_results_mkdir(o->outdir, err);
-  if (s == FPM_OK && !(dbpath = fpm_path_printf("%s/study.db", o->outdir)))
-    s = fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-  if (s == FPM_OK) {
-    fpm_study_eval_problem(R.ev, &R.prob);
-    for (int k = 0; o->x0 && k < R.prob.n; k++)
-      R.prob.x0[k] = fmin(fmax(o->x0[k], R.prob.lb[k]), R.prob.ub[k]);
-    s = fpm_recorder_open(dbpath, o->resume, R.prob.n, R.prob.m, &R.rec, err);
-  }
-  if (s == FPM_OK) s = record_meta(R.rec, st, o, err);
-  if (!cases_mpi) { /* (the cases' own protocol ends its ranks: cases_mpi.c) */
-    fpm_status all = all_started(o, s);
-    count_requesters(&R);
-    if (s == FPM_OK && all != FPM_OK)
-      s = fpm_error_set(err, all, -1, 0, "another rank could not start the study");
-  }
+  fpm_status s = prepare(&R, st, cases_mpi, &dbpath, err);
   if (s == FPM_OK) {
     fpm_opt_problem p = R.prob;
     p.eval = run_eval;
@@ -949,33 +1022,8 @@ fpm_status fpm_study_run(const fpm_study *st, const fpm_study_run_opts *o, fpm_s
    * what the user must see, not the optimizer's "no valid evaluation". */
   if (R.rec_failed) s = fpm_error_set(err, R.rec_err.status, -1, 0, "%s", R.rec_err.msg);
   if (s == FPM_OK) s = write_results(&R, st, &res, out, err);
-  out->wall_s = fpm_clock_monotonic() - R.t0;
-  out->efficiency = efficiency(&R, out->wall_s);
-  if (R.rec) {
-    fpm_clock_utc(time(NULL), FPM_CLOCK_ISO, when, sizeof when);
-    fpm_error e2;
-    fpm_recorder_set_meta(R.rec, res.interrupted ? "interrupt_time" : "end_time", when, &e2);
-    record_times(&R, out, &e2);
-  }
-  out->evaluations = (int)R.evals;
-  out->new_evaluations = (int)R.fresh;
-  out->failed = (int)R.failed;
-  out->threads = R.start_threads > 1 ? R.start_threads : fpm_cases_threads_count(R.case_threads);
-  if (s == FPM_OK) {
-    out->interrupted = res.interrupted;
-    out->feasible = res.feasible;
-    snprintf(out->solver_status, sizeof out->solver_status, "%s", res.solver_status);
-  }
-  fpm_recorder_close(R.rec);
-#if FPM_HAVE_MPI
-  if (cases_mpi) fpm_cases_mpi_release(R.ev);
-  fpm_cases_mpi_set_threads(NULL);
-#endif
-  fpm_cases_threads_release(R.ev, R.case_threads);
-  fpm_study_eval_free(R.ev);
-  free(R.c0);
-  cJSON_Delete(R.m0);
-  cJSON_Delete(R.cases0);
+  outcome(&R, s, &res, out);
+  runner_free(&R);
   free(dbpath);
   return s;
 }
