@@ -1,6 +1,7 @@
 /* dense.c — row-major Cholesky and LU factorizations and solves (see dense.h). */
 #include <math.h>
 
+#include "clones.h"
 #include "dense.h"
 
 enum { ROW_MAX = 32 }; /* the widest block of columns solved together */
@@ -163,9 +164,10 @@ static inline __attribute__((always_inline)) void lu_solve_multi_n(int n, const 
   default: call(w);                                                                                \
   }
 
-/* The clones are static, called from the exported functions: clang 14
- * emits the resolver of a target_clones function only where it is used. */
-#define CLONES __attribute__((target_clones("avx2", "default")))
+/* The clones (clones.h) are static, called from the exported functions:
+ * clang 14 emits the resolver of a target_clones function only where it is
+ * used. */
+#define CLONES FPM_CLONES
 
 CLONES static void lu_solve_multi(int n, const double *LU, const int *piv, double *B, int nb)
 {

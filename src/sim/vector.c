@@ -15,13 +15,14 @@
  */
 #include <math.h>
 
+#include "clones.h"
 #include "vector.h"
 
-/* The element-wise loops also in an AVX2 version, chosen at load time
- * where the processor has it: 4 elements an instruction instead of 2, the
- * same operations on each (no fused multiply-add: ISO C mode keeps
- * a * x + b separate), so the same bits on every machine. */
-#define WIDE __attribute__((target_clones("avx2", "default")))
+/* The element-wise loops also in an AVX2 version (clones.h): 4 elements an
+ * instruction instead of 2, the same operations on each (no fused
+ * multiply-add: ISO C mode keeps a * x + b separate), so the same bits on
+ * every machine. */
+#define WIDE FPM_CLONES
 
 /* z = a x + b y for n elements, with SUNDIALS's special cases: each form
  * rounds differently (c (x + y) is not c x + c y). */
