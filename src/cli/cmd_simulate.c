@@ -61,41 +61,31 @@ static void print_summary(const char *name, const fpm_params *p, const fpm_sim *
   printf("  results in          %s/\n", dir);
 }
 
-int fpm_cmd_simulate(int argc, char **argv)
+/* --sens p1,p2,... into ids[*nsens] and --sens-trajectory: 0, or 2 (said). */
+static int take_sens(int *argc, char **argv, int *ids, int *nsens, int *want_traj)
 {
   const char *sens_list = NULL;
-  int ids[FPM_NDESIGN], nsens = 0;
-  if (fpm_cli_has_help(argc, argv)) {
-    printf("usage: %s\n\n%s", usage, help);
-    return 0;
-  }
-  int want_sens = fpm_cli_take("simulate", &argc, argv, "--sens", 1, &sens_list);
-  int want_traj = fpm_cli_take("simulate", &argc, argv, "--sens-trajectory", 0, NULL);
-  if (want_sens < 0 || want_traj < 0) return 2;
-  if (want_traj && !want_sens) {
+  int want_sens = fpm_cli_take("simulate", argc, argv, "--sens", 1, &sens_list);
+  *want_traj = fpm_cli_take("simulate", argc, argv, "--sens-trajectory", 0, NULL);
+  *nsens = 0;
+  if (want_sens < 0 || *want_traj < 0) return 2;
+  if (*want_traj && !want_sens) {
     fprintf(stderr, "flexpm simulate: --sens-trajectory needs --sens p1,p2,...\n");
     return 2;
   }
   if (want_sens &&
-      (nsens = fpm_cli_parse_list("simulate", sens_list, fpm_design_find, ids, FPM_NDESIGN,
-                                  "design parameter")) < 0)
+      (*nsens = fpm_cli_parse_list("simulate", sens_list, fpm_design_find, ids, FPM_NDESIGN,
+                                   "design parameter")) < 0)
     return 2;
-  fpm_cli_args a;
-  fpm_config *cfg = NULL;
-  const fpm_cli_command c = {"simulate", usage, help, FPM_OPT_OUTDIR | FPM_OPT_QUIET};
-  int rc = fpm_cli_begin(&c, argc, argv, &a, &cfg);
-  if (rc >= 0) return rc;
+  return 0;
+}
 
+/* The run of cfg into dir (claimed): its files, and the summary unless
+ * quiet.  The exit status. */
+static int simulate_into(const fpm_config *cfg, const fpm_cli_args *a, const char *dir,
+                         const int *ids, int nsens, int want_traj)
+{
   const fpm_params *p = fpm_config_params(cfg);
-  char *dir = fpm_cli_outdir("simulate", a.outdir, fpm_config_name(cfg));
-  fpm_claim *held = NULL;
-  rc = dir ? fpm_cli_claim("simulate", dir, FPM_RESULTS_SIMULATION, &held) : 2;
-  if (rc) {
-    fpm_config_free(cfg);
-    free(dir);
-    return rc;
-  }
-
   fpm_error err;
   fpm_error_clear(&err);
   fpm_model *m = NULL;
@@ -114,23 +104,42 @@ int fpm_cmd_simulate(int argc, char **argv)
   if (st == FPM_OK) st = fpm_sim_run(sim, &err);
   if (st == FPM_OK) {
     resolved = fpm_config_yaml_text(p);
-    fpm_provenance pv = {fpm_config_name(cfg), a.config_path, fpm_config_source_text(cfg),
+    fpm_provenance pv = {fpm_config_name(cfg), a->config_path, fpm_config_source_text(cfg),
                          resolved};
     st = fpm_results_sim_commit(out, sim, m, &pv, &err);
     out = NULL;
   }
   fpm_results_sim_abort(out);
-  if (st == FPM_OK) {
-    if (!a.quiet) print_summary(fpm_config_name(cfg), p, sim, dir);
-    rc = 0;
-  } else {
-    rc = fpm_cli_fail("simulate", st, &err);
-  }
-  fpm_results_release(held, rc == 0);
+  int rc = 0;
+  if (st == FPM_OK && !a->quiet) print_summary(fpm_config_name(cfg), p, sim, dir);
+  if (st != FPM_OK) rc = fpm_cli_fail("simulate", st, &err);
   free(resolved);
-  free(dir);
   fpm_sim_free(sim);
   fpm_model_free(m);
+  return rc;
+}
+
+int fpm_cmd_simulate(int argc, char **argv)
+{
+  int ids[FPM_NDESIGN], nsens, want_traj;
+  if (fpm_cli_has_help(argc, argv)) {
+    printf("usage: %s\n\n%s", usage, help);
+    return 0;
+  }
+  if (take_sens(&argc, argv, ids, &nsens, &want_traj)) return 2;
+  fpm_cli_args a;
+  fpm_config *cfg = NULL;
+  const fpm_cli_command c = {"simulate", usage, help, FPM_OPT_OUTDIR | FPM_OPT_QUIET};
+  int rc = fpm_cli_begin(&c, argc, argv, &a, &cfg);
+  if (rc >= 0) return rc;
+  char *dir = fpm_cli_outdir("simulate", a.outdir, fpm_config_name(cfg));
+  fpm_claim *held = NULL;
+  rc = dir ? fpm_cli_claim("simulate", dir, FPM_RESULTS_SIMULATION, &held) : 2;
+  if (rc == 0) {
+    rc = simulate_into(cfg, &a, dir, ids, nsens, want_traj);
+    fpm_results_release(held, rc == 0);
+  }
   fpm_config_free(cfg);
+  free(dir);
   return rc;
 }
