@@ -76,7 +76,8 @@ static fpm_ynode *target(const fpm_sctx *c, const char *label, fpm_ynode *root, 
     return root;
   size_t ns = dot ? (size_t)(dot - path) : n;
   fpm_ynode *sec = map_get(root, path, ns);
-  const char *rest = dot + 1;
+  /* variables.NAME.FIELD: rest is NAME (nrest bytes); empty without a dot */
+  const char *rest = dot ? dot + 1 : last;
   size_t nrest = (size_t)(last - rest) - (last > rest ? 1 : 0); /* without the field */
   char names[FPM_ERRMSG_LEN / 2];
   int isvar = ns == 9 && !strncmp(path, "variables", 9);
