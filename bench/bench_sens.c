@@ -5,6 +5,9 @@
  * central finite-difference gradient (1 + 2·7 plain runs, timed).  Median of
  * repeated runs at rtol 1e-8, for two designs that are stable in closed
  * loop; each design again with the output samples on a second thread.
+ * Column "integ": how many of the 7 CVODES integrates (without the PZT,
+ * pzt.a1, pzt.a2 and pzt.kf do not move the model, and their zero
+ * sensitivities are left out: fpm_sim_sens_integrated).
  *
  * usage: bench_sens [min_seconds_per_case (default 2)]
  */
@@ -16,6 +19,8 @@
 
 /* Median wall time of one run (its samples on a second thread if thread),
  * and the step count. */
+static int integrated; /* of the last sensitivity run */
+
 static double median_run_on(const fpm_params *p, int ns, const int *ids, double min_s, long *steps,
                             int thread)
 {
@@ -30,6 +35,7 @@ static double median_run_on(const fpm_params *p, int ns, const int *ids, double 
   fpm_sim_set_sample_thread(s, thread);
   double med = bench_median_run(s, min_s, 5, 200, "bench_sens", NULL);
   *steps = fpm_sim_get_stats(s)->steps;
+  if (ns) integrated = fpm_sim_sens_integrated(s);
   fpm_sim_free(s);
   fpm_model_free(m);
   return med;
@@ -49,8 +55,8 @@ int main(int argc, char **argv)
     const char *name;
     int modes, pzt;
   } cases[] = {{"paper, PZT on, r = 2", 2, 1}, {"aluminium, no PZT, r = 3", 3, 0}};
-  printf("%-26s %10s %8s %12s %8s %9s %12s\n", "design", "plain_ms", "steps", "sens7_ms", "steps",
-         "x_plain", "fd_x_plain");
+  printf("%-26s %10s %8s %12s %8s %6s %9s %12s\n", "design", "plain_ms", "steps", "sens7_ms",
+         "steps", "integ", "x_plain", "fd_x_plain");
   for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
     fpm_params p;
     fpm_params_default(&p);
@@ -73,14 +79,14 @@ int main(int argc, char **argv)
         median_run(&q, 0, NULL, 0.0, &dummy);
       }
     double fd = (fpm_clock_monotonic() - t0) / 5.0 / plain; /* median_run does at least 5 runs */
-    printf("%-26s %10.2f %8ld %12.2f %8ld %9.2f %12.1f\n", cases[c].name, 1e3 * plain, st0,
-           1e3 * sens, st1, sens / plain, fd);
+    printf("%-26s %10.2f %8ld %12.2f %8ld %6d %9.2f %12.1f\n", cases[c].name, 1e3 * plain, st0,
+           1e3 * sens, st1, integrated, sens / plain, fd);
     /* The same with the output samples on a second thread, as flexpm runs
      * them where a second CPU is free. */
     double plain2 = median_run_on(&p, 0, NULL, min_s, &st0, 1);
     double sens2 = median_run_on(&p, 7, ids, min_s, &st1, 1);
-    printf("%-26s %10.2f %8ld %12.2f %8ld %9.2f %12s\n", "  samples on a 2nd thread", 1e3 * plain2,
-           st0, 1e3 * sens2, st1, sens2 / plain2, "");
+    printf("%-26s %10.2f %8ld %12.2f %8ld %6d %9.2f %12s\n", "  samples on a 2nd thread",
+           1e3 * plain2, st0, 1e3 * sens2, st1, integrated, sens2 / plain2, "");
   }
   return 0;
 }

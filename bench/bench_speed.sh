@@ -59,7 +59,8 @@ awk -v sim="$sim_ms" -v ver="$ver_ms" -v opt="$opt_ms" '
   FILENAME ~ /sim$/ && /^aluminium, no PZT/ && /embedded/ { al = $(NF - 5); alx = $(NF - 4); alst = $(NF - 2); alrhs = $(NF - 1) }
   FILENAME ~ /sim$/ && /^paper, PZT on/ && /embedded/ { pa = $(NF - 5) }
   FILENAME ~ /sim$/ && /^  samples on a 2nd thread/ && !th { th = $(NF - 5) }
-  FILENAME ~ /sens$/ && /^aluminium, no PZT, r = 3/ { sx = $(NF - 1) }
+  FILENAME ~ /sens$/ && /^aluminium, no PZT, r = 3/ { sx = $(NF - 1); si = $(NF - 2) }
+  FILENAME ~ /sens$/ && /^paper, PZT on, r = 2/ { px = $(NF - 1); pi = $(NF - 2) }
   END {
     printf "%-58s %12s %10s\n", "target", "measured", "target"
     printf "%-58s %9.2f ms %10s\n", "1. bench_sim aluminium r = 3, rtol 1e-8, median", al, "<= 10 ms"
@@ -69,6 +70,8 @@ awk -v sim="$sim_ms" -v ver="$ver_ms" -v opt="$opt_ms" '
     printf "%-58s %9.1f ms %10s\n", "2. flexpm simulate configs/aluminium.yaml, whole process", sim, "<= 20 ms"
     printf "%-58s %9.1f ms\n", "   flexpm --version (start-up alone)", ver
     printf "%-58s %11.2fx %10s\n", "3. 7-parameter sensitivities / plain run (aluminium r = 3)", sx, "<= 3x"
+    printf "%-58s %12s\n", sprintf("   of which CVODES integrates %d (no PZT: 3 stay zero)", si), ""
+    printf "%-58s %11.2fx\n", sprintf("   paper's design, PZT on, r = 2 (%d integrated)", pi), px
     printf "%-58s %11.2fx %10s\n", "4. paper.yaml (saturating) / aluminium, bench_sim", pa / al, "<= 5x"
     printf "%-58s %10.2f s %10s\n", "5. flexpm optimize configs/codesign.yaml, median of 3", opt / 1000, "<= 3 s"
   }' "$TMP/sim" "$TMP/sens"

@@ -562,7 +562,7 @@ static fpm_status restart(fpm_sim *s, fpm_error *err)
   memset(&s->stats_base, 0, sizeof s->stats_base);
   s->sum.band = s->m->p.settle_band;
   fpm_settling_init(&s->settle, s->m->p.settle_band);
-  fpm_peaks_init(&s->peaks, s->m, s->sens ? s->ctx.ns : 0);
+  fpm_peaks_init(&s->peaks, s->m, fpm_sim_sens_nparams(s));
   memset(s->metrics, 0, sizeof s->metrics);
   if (s->smp) {
     fpm_sampler_reset(s->smp);

@@ -415,7 +415,7 @@ void fpm_sim_set_row_sink(fpm_sim *s, fpm_row_sink sink, void *ctx)
  * thread's own, QUEUE_LEN for the worker's slots. */
 static fpm_status sens_storage(fpm_sim *s, fpm_sample_thread *w, fpm_error *err)
 {
-  const int len = s->sens ? s->ctx.ns * s->ny : 0;
+  const int len = fpm_sim_sens_nparams(s) * s->ny;
   if (len > s->yS_len) {
     double *p = realloc(s->yS_own, sizeof(double) * (size_t)len);
     if (!p) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
@@ -462,8 +462,7 @@ fpm_status fpm_samples_begin(fpm_sim *s, fpm_error *err)
   fpm_error_clear(&w->err);
   w->ctx.work_at.valid = 0;
   w->ctx.ref.valid = 0;
-  w->ctx.ns = s->ctx.ns; /* the design directions of the sensitivities' tangents */
-  memcpy(w->ctx.md, s->ctx.md, sizeof w->ctx.md);
+  w->ctx.ns = s->ctx.ns;
   if ((st = sens_storage(s, w, err)) != FPM_OK) return st;
   if (pthread_create(&w->thread, NULL, worker, s) != 0) {
     s->thr_running = 0; /* the samples stay on this thread */

@@ -5,7 +5,9 @@
  * CVODES integrates the state sensitivities s_k = ∂y/∂p_k (simultaneous
  * corrector, analytic right-hand side of the formulation: its ops table's
  * sens_rhs and sample_tangent, in embedded_sens.c or multipliers_sens.c)
- * and the sensitivities of the quadratures (analytic fQS below).  From them:
+ * and the sensitivities of the quadratures (analytic fQS below), of the
+ * parameters that move the model (moves_model: the others' are zero).
+ * From them:
  *   - residual RMS and the settling surrogate: quadrature sensitivities;
  *   - peak aggregates: sample by sample (metrics/peaks.c);
  *   - settling time T_s: at the last entry into the band of component k,
@@ -49,8 +51,15 @@ struct fpm_sens_state {
   int ns;
   SUNNonlinearSolver nls; /* the corrector's Newton iteration (nls_sens.c) */
   int ids[FPM_NDESIGN];
-  double pbar[FPM_NDESIGN];
-  N_Vector *yS, *yQS;
+  fpm_model_dot md[FPM_NDESIGN]; /* each parameter's direction, as ids */
+  N_Vector *yS, *yQS;            /* each parameter's sensitivities, as ids */
+  /* The parameters CVODES integrates: those that move the model (live[j]
+   * is an index into ids; nlive ≥ 1).  The others' sensitivities are zero
+   * at every t, and yS, yQS keep them at zero.  yS_live[j] is yS[live[j]]
+   * (the same vector), and likewise yQS_live. */
+  int nlive, live[FPM_NDESIGN];
+  double pbar[FPM_NDESIGN]; /* tolerance scaling of each live s_j */
+  N_Vector yS_live[FPM_NDESIGN], yQS_live[FPM_NDESIGN];
   CVSensRhsFn rhs;
   /* the latest entry into the band after which all errors were inside */
   int entry_valid, entry_k;
@@ -159,9 +168,60 @@ static fpm_status attach_nls(fpm_sim *s, fpm_error *err)
   if (how && *how)
     return fpm_error_set(err, FPM_ERR_ARG, -1, 0,
                          "FLEXPM_SENS_NEWTON is '%.40s'; expected 'cvodes' or unset", how);
-  ss->nls = fpm_nls_sens_create(ss->ns, s->y, s->sunctx);
+  ss->nls = fpm_nls_sens_create(ss->nlive, s->y, s->sunctx);
   if (!ss->nls) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   return fpm_cv_check(CVodeSetNonlinearSolverSensSim(s->cv, ss->nls), "sensitivity corrector", err);
+}
+
+/* A parameter moves the model unless its direction is zero throughout
+ * (the patch's a1, a2 and kf with the PZT off): then ∂f/∂p = 0, and with
+ * s(0) = 0 its sensitivities stay zero, so CVODES need not integrate them.
+ * Leaving them out changes no bit of the others: CVODES's error and
+ * convergence norms over the sensitivities are maxima, to which a zero
+ * vector adds nothing, and each vector's operations are its own. */
+static int moves_model(const fpm_model_dot *md)
+{
+  static const fpm_model_dot zero;
+  return memcmp(md, &zero, sizeof zero) != 0;
+}
+
+/* The parameters, their directions and which of them CVODES integrates. */
+static void take_params(fpm_sim *s, const int *ids, int n)
+{
+  fpm_sens_state *ss = s->sens;
+  const fpm_params *p = &s->m->p;
+  ss->ns = n;
+  ss->nlive = 0;
+  for (int k = 0; k < n; k++) {
+    ss->ids[k] = ids[k];
+    fpm_design_model_dot(s->m, (fpm_design_id)ids[k], &ss->md[k]);
+    if (moves_model(&ss->md[k])) ss->live[ss->nlive++] = k;
+  }
+  if (ss->nlive == 0) ss->live[ss->nlive++] = 0; /* CVODES needs one */
+  s->ctx.ns = ss->nlive;
+  for (int j = 0; j < ss->nlive; j++) {
+    const int k = ss->live[j];
+    double v = fabs(fpm_design_get(p, (fpm_design_id)ids[k]));
+    ss->pbar[j] = v > 0.0 ? v : 1.0; /* tolerance scaling of s_k */
+    s->ctx.md[j] = ss->md[k];
+  }
+}
+
+static fpm_status alloc_vectors(fpm_sim *s, fpm_error *err)
+{
+  fpm_sens_state *ss = s->sens;
+  ss->yS = N_VCloneVectorArray(ss->ns, s->y);
+  ss->yQS = N_VCloneVectorArray(ss->ns, s->yq);
+  if (!ss->yS || !ss->yQS) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
+  for (int k = 0; k < ss->ns; k++) {
+    N_VConst(0.0, ss->yS[k]);
+    N_VConst(0.0, ss->yQS[k]);
+  }
+  for (int j = 0; j < ss->nlive; j++) {
+    ss->yS_live[j] = ss->yS[ss->live[j]];
+    ss->yQS_live[j] = ss->yQS[ss->live[j]];
+  }
+  return FPM_OK;
 }
 
 fpm_status fpm_sim_set_sensitivities(fpm_sim *s, const int *ids, int n, fpm_error *err)
@@ -174,28 +234,18 @@ fpm_status fpm_sim_set_sensitivities(fpm_sim *s, const int *ids, int n, fpm_erro
   fpm_sens_state *ss = calloc(1, sizeof *ss);
   if (!ss) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
   s->sens = ss;
-  ss->ns = s->ctx.ns = n;
   ss->rhs = s->ops->sens_rhs;
-  for (int k = 0; k < n; k++) {
-    ss->ids[k] = ids[k];
-    fpm_design_model_dot(s->m, (fpm_design_id)ids[k], &s->ctx.md[k]);
-    double v = fabs(fpm_design_get(p, (fpm_design_id)ids[k]));
-    ss->pbar[k] = v > 0.0 ? v : 1.0; /* tolerance scaling of s_k */
-  }
-  ss->yS = N_VCloneVectorArray(n, s->y);
-  ss->yQS = N_VCloneVectorArray(n, s->yq);
-  if (!ss->yS || !ss->yQS) return fpm_error_set(err, FPM_ERR_NOMEM, -1, 0, "out of memory");
-  for (int k = 0; k < n; k++) {
-    N_VConst(0.0, ss->yS[k]);
-    N_VConst(0.0, ss->yQS[k]);
-  }
-  if ((st = fpm_cv_check(CVodeSensInit(s->cv, n, FPM_SENS_CORRECTOR, ss->rhs, ss->yS), "SensInit",
-                         err)) ||
+  take_params(s, ids, n);
+  const int nl = ss->nlive;
+  if ((st = alloc_vectors(s, err)) ||
+      (st = fpm_cv_check(CVodeSensInit(s->cv, nl, FPM_SENS_CORRECTOR, ss->rhs, ss->yS_live),
+                         "SensInit", err)) ||
       (st = fpm_cv_check(CVodeSetSensParams(s->cv, NULL, ss->pbar, NULL), "SensParams", err)) ||
       (st = fpm_cv_check(CVodeSensEEtolerances(s->cv), "sensitivity tolerances", err)) ||
       (st = fpm_cv_check(CVodeSetSensErrCon(s->cv, SUNTRUE), "sensitivity error control", err)) ||
       (st = attach_nls(s, err)) ||
-      (st = fpm_cv_check(CVodeQuadSensInit(s->cv, quad_sens_rhs, ss->yQS), "QuadSensInit", err)) ||
+      (st = fpm_cv_check(CVodeQuadSensInit(s->cv, quad_sens_rhs, ss->yQS_live), "QuadSensInit",
+                         err)) ||
       (st = fpm_cv_check(CVodeQuadSensEEtolerances(s->cv), "quad sens tolerances", err)) ||
       (st = fpm_cv_check(CVodeSetQuadSensErrCon(s->cv, SUNTRUE), "quad sens error control", err)))
     return st;
@@ -219,6 +269,10 @@ int fpm_sim_sens_nparams(const fpm_sim *s)
 const int *fpm_sim_sens_params(const fpm_sim *s)
 {
   return s->sens ? s->sens->ids : NULL;
+}
+int fpm_sim_sens_integrated(const fpm_sim *s)
+{
+  return s->sens ? s->sens->nlive : 0;
 }
 
 const double *fpm_sim_sens_row(const fpm_sim *s, int k)
@@ -256,8 +310,9 @@ fpm_status fpm_sens_restart(fpm_sim *s, fpm_error *err)
     N_VConst(0.0, ss->yS[k]); /* the initial state does not depend on p */
     N_VConst(0.0, ss->yQS[k]);
   }
-  if ((st = fpm_cv_check(CVodeSensReInit(s->cv, FPM_SENS_CORRECTOR, ss->yS), "SensReInit", err)) ||
-      (st = fpm_cv_check(CVodeQuadSensReInit(s->cv, ss->yQS), "QuadSensReInit", err)))
+  if ((st = fpm_cv_check(CVodeSensReInit(s->cv, FPM_SENS_CORRECTOR, ss->yS_live), "SensReInit",
+                         err)) ||
+      (st = fpm_cv_check(CVodeQuadSensReInit(s->cv, ss->yQS_live), "QuadSensReInit", err)))
     return st;
   ss->entry_valid = 0;
   ss->next = 0;
@@ -269,16 +324,17 @@ void fpm_sens_save(fpm_sim *s)
 {
   fpm_sens_state *ss = s->sens;
   sunrealtype t;
-  CVodeGetSens(s->cv, &t, ss->yS);
-  CVodeGetQuadSens(s->cv, &t, ss->yQS);
+  CVodeGetSens(s->cv, &t, ss->yS_live);
+  CVodeGetQuadSens(s->cv, &t, ss->yQS_live);
 }
 
 fpm_status fpm_sens_reinit(fpm_sim *s, fpm_error *err)
 {
   fpm_sens_state *ss = s->sens;
   fpm_status st;
-  if ((st = fpm_cv_check(CVodeSensReInit(s->cv, FPM_SENS_CORRECTOR, ss->yS), "SensReInit", err)) ||
-      (st = fpm_cv_check(CVodeQuadSensReInit(s->cv, ss->yQS), "QuadSensReInit", err)))
+  if ((st = fpm_cv_check(CVodeSensReInit(s->cv, FPM_SENS_CORRECTOR, ss->yS_live), "SensReInit",
+                         err)) ||
+      (st = fpm_cv_check(CVodeQuadSensReInit(s->cv, ss->yQS_live), "QuadSensReInit", err)))
     return st;
   return FPM_OK;
 }
@@ -329,7 +385,7 @@ void fpm_sens_get(fpm_sim *s, double t, double *yS)
   fpm_sens_state *ss = s->sens;
   if (t > 0.0) {
     sunrealtype ts;
-    CVodeGetSens(s->cv, &ts, ss->yS);
+    CVodeGetSens(s->cv, &ts, ss->yS_live);
   }
   for (int p = 0; p < ss->ns; p++)
     memcpy(yS + (size_t)p * (size_t)s->ny, N_VGetArrayPointer(ss->yS[p]),
@@ -373,9 +429,9 @@ fpm_status fpm_sens_on_sample(fpm_sim *s, fpm_rhs_ctx *ctx, double t, const doub
     double dlam[6];
     const double *sk = yS + (size_t)k * (size_t)s->ny;
     fpm_inputs_dot du;
-    s->ops->sample_tangent(m, y, ctx->work, sk, &ctx->md[k], dq[k], dqd, dlam);
-    fpm_servo_tangent(m, rd, rdd, u, q, qd, y + ctx->nmech, dq[k], dqd, sk + ctx->nmech,
-                      &ctx->md[k], &du, NULL);
+    s->ops->sample_tangent(m, y, ctx->work, sk, &ss->md[k], dq[k], dqd, dlam);
+    fpm_servo_tangent(m, rd, rdd, u, q, qd, y + ctx->nmech, dq[k], dqd, sk + ctx->nmech, &ss->md[k],
+                      &du, NULL);
     /* The peaks aggregate the commands, before their clamps. */
     memcpy(dF[k], du.F_cmd, sizeof du.F_cmd);
     memcpy(dV[k], du.V_cmd, sizeof du.V_cmd);
@@ -387,7 +443,7 @@ fpm_status fpm_sens_on_sample(fpm_sim *s, fpm_rhs_ctx *ctx, double t, const doub
     }
   }
   fpm_peaks_dsample d = {(const double(*)[9 + 3 * FPM_MAX_MODES]) dq, (const double(*)[3])dF,
-                         (const double(*)[3])dV, ctx->md};
+                         (const double(*)[3])dV, ss->md};
   fpm_peaks_add(&s->peaks, m, q, u, &d);
   fpm_peaks_add_compression(&s->peaks, P, (const double(*)[3])dP);
   if (ss->record && push_sens_row(ss, t, s->ops->plat_offset, yS, s->ny) != 0)
@@ -399,7 +455,7 @@ void fpm_sens_at_tf(fpm_sim *s)
 {
   fpm_sens_state *ss = s->sens;
   sunrealtype t;
-  CVodeGetQuadSens(s->cv, &t, ss->yQS);
+  CVodeGetQuadSens(s->cv, &t, ss->yQS_live);
   for (int p = 0; p < ss->ns; p++)
     for (int q = 0; q < FPM_NQUAD; q++)
       ss->quadS_tf[p][q] = NV_Ith_S(ss->yQS[p], q);
@@ -459,7 +515,7 @@ static void quad_gradients(fpm_sim *s)
   const fpm_params *p = &s->m->p;
   fpm_metric *rms = &s->metrics[FPM_M_RESIDUAL_RMS], *sur = &s->metrics[FPM_M_SETTLING_SURROGATE];
   sunrealtype t;
-  CVodeGetQuadSens(s->cv, &t, ss->yQS);
+  CVodeGetQuadSens(s->cv, &t, ss->yQS_live);
   double span = p->horizon - p->duration;
   for (int k = 0; k < ss->ns; k++) {
     double dQ = NV_Ith_S(ss->yQS[k], FPM_QUAD_ERR2) - ss->quadS_tf[k][FPM_QUAD_ERR2];

@@ -95,7 +95,8 @@ typedef struct {
   /* The references at the t of the last evaluation, shared by the
    * formulation's primal, the quadratures and the samples. */
   fpm_reference ref;
-  /* Sensitivities: the design-parameter directions. */
+  /* Sensitivities: the directions of the design parameters CVODES
+   * integrates (sensitivity.c leaves out those that do not move the model). */
   int ns;
   fpm_model_dot md[FPM_NDESIGN];
 } fpm_rhs_ctx;

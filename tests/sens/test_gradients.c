@@ -2,8 +2,9 @@
  * gradient from CVODES forward sensitivities against central finite
  * differences (flexpm/gradcheck.h), in both formulations, on designs that
  * are stable in closed loop, with and without PZT voltage saturation; the
- * settling-time jump detection on a constructed example; and the withheld
- * gradients of an unstable loop.
+ * settling-time jump detection on a constructed example; the withheld
+ * gradients of an unstable loop; and the parameters that do not move the
+ * model, left out of the integration without changing a bit.
  *
  * The reference (unsaturated): the analytic side runs at rtol 1e-12, the
  * finite differences at rtol 1e-13 (atol 1e-17), where every run's metric
@@ -368,12 +369,102 @@ static void unstable_loop_withheld(void **st)
   fpm_model_free(m);
 }
 
+/* One sensitivity run of p for the parameters ids, kept in full. */
+typedef struct {
+  fpm_metric metric[FPM_NMETRICS];
+  fpm_sim_stats stats;
+  int integrated, nrows;
+  double *rows; /* nrows × (1 + 3n) */
+} sens_run;
+
+static void run_sens(const fpm_params *p, const int *ids, int n, sens_run *r)
+{
+  fpm_model *m;
+  fpm_sim *s;
+  fpm_error e;
+  assert_int_equal(fpm_model_create(p, &m, &e), FPM_OK);
+  assert_int_equal(fpm_sim_create(m, &s, &e), FPM_OK);
+  assert_int_equal(fpm_sim_set_sensitivities(s, ids, n, &e), FPM_OK);
+  fpm_sim_record_sensitivities(s, 1);
+  assert_int_equal(fpm_sim_run(s, &e), FPM_OK);
+  for (int id = 0; id < FPM_NMETRICS; id++)
+    r->metric[id] = *fpm_sim_get_metric(s, id);
+  r->stats = *fpm_sim_get_stats(s);
+  r->integrated = fpm_sim_sens_integrated(s);
+  r->nrows = fpm_sim_sens_nrows(s);
+  const size_t nc = 1 + 3 * (size_t)n;
+  r->rows = malloc(sizeof(double) * nc * (size_t)r->nrows);
+  assert_non_null(r->rows);
+  for (int k = 0; k < r->nrows; k++)
+    memcpy(r->rows + nc * (size_t)k, fpm_sim_sens_row(s, k), sizeof(double) * nc);
+  fpm_sim_free(s);
+  fpm_model_free(m);
+}
+
+/* With the PZT off, pzt.a1, pzt.a2 and pzt.kf do not move the model: their
+ * sensitivities are zero at every t, and CVODES integrates only the others.
+ * A run for six parameters, three of them such, interleaved, must then give
+ * bit for bit what a run for the other three gives (steps, gradients,
+ * sensitivity rows), with every trajectory gradient of the three exactly
+ * zero and their design-only gradients (the Eq. (34) margins) as a run of
+ * those three alone gives them; with the PZT on, all are integrated. */
+static void zero_directions_left_out(void **st)
+{
+  (void)st;
+  fpm_params p;
+  fpm_params_default(&p);
+  p.pzt_enabled = 0;
+  p.horizon = 0.05;
+  const int all[6] = {FPM_DP_A1, FPM_DP_KP, FPM_DP_A2, FPM_DP_KD, FPM_DP_KF, FPM_DP_THICKNESS};
+  const int live_at[3] = {1, 3, 5}, dead_at[3] = {0, 2, 4};
+  const int live[3] = {FPM_DP_KP, FPM_DP_KD, FPM_DP_THICKNESS};
+  const int dead[3] = {FPM_DP_A1, FPM_DP_A2, FPM_DP_KF};
+  sens_run a, b, c;
+  run_sens(&p, all, 6, &a);
+  run_sens(&p, live, 3, &b);
+  run_sens(&p, dead, 3, &c);
+  assert_int_equal(a.integrated, 3);
+  assert_int_equal(b.integrated, 3);
+  assert_int_equal(c.integrated, 1); /* CVODES needs one */
+  assert_memory_equal(&a.stats, &b.stats, sizeof a.stats);
+  for (int id = 0; id < FPM_NMETRICS; id++) {
+    const fpm_metric *A = &a.metric[id], *B = &b.metric[id], *C = &c.metric[id];
+    assert_memory_equal(&A->value, &B->value, sizeof A->value);
+    assert_int_equal(A->differentiable, B->differentiable);
+    for (int j = 0; j < 3; j++) {
+      assert_memory_equal(&A->grad[live_at[j]], &B->grad[j], sizeof(double));
+      if (id < FPM_M_MOVING_MASS) assert_true(A->grad[dead_at[j]] == 0.0);
+      assert_memory_equal(&A->grad[dead_at[j]], &C->grad[j], sizeof(double));
+    }
+  }
+  assert_int_equal(a.nrows, b.nrows);
+  assert_true(a.nrows > 100);
+  for (int k = 0; k < a.nrows; k++) {
+    const double *ra = a.rows + 19 * (size_t)k, *rb = b.rows + 10 * (size_t)k;
+    assert_memory_equal(ra, rb, sizeof(double));
+    for (int j = 0; j < 3; j++)
+      for (int q = 0; q < 3; q++) {
+        assert_memory_equal(&ra[1 + 3 * live_at[j] + q], &rb[1 + 3 * j + q], sizeof(double));
+        assert_true(ra[1 + 3 * dead_at[j] + q] == 0.0);
+      }
+  }
+  free(a.rows);
+  free(b.rows);
+  free(c.rows);
+  p.pzt_enabled = 1;
+  p.modes = 2;
+  run_sens(&p, all, 6, &a);
+  assert_int_equal(a.integrated, 6);
+  free(a.rows);
+}
+
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(embedded_unsaturated),   cmocka_unit_test(multipliers_unsaturated),
-    cmocka_unit_test(embedded_saturated),     cmocka_unit_test(formulations_agree),
-    cmocka_unit_test(settling_jump_detected), cmocka_unit_test(unstable_loop_withheld),
+    cmocka_unit_test(embedded_unsaturated),     cmocka_unit_test(multipliers_unsaturated),
+    cmocka_unit_test(embedded_saturated),       cmocka_unit_test(formulations_agree),
+    cmocka_unit_test(settling_jump_detected),   cmocka_unit_test(unstable_loop_withheld),
+    cmocka_unit_test(zero_directions_left_out),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

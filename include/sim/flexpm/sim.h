@@ -103,6 +103,10 @@ int fpm_sim_sens_nrows(const fpm_sim *s);
 const double *fpm_sim_sens_row(const fpm_sim *s, int k);
 int fpm_sim_sens_nparams(const fpm_sim *s);
 const int *fpm_sim_sens_params(const fpm_sim *s);
+/* How many of them CVODES integrates: a parameter that does not move the
+ * model (pzt.a1, pzt.a2 and pzt.kf with the PZT off) has zero
+ * sensitivities at every t, and is left out (0 without sensitivities). */
+int fpm_sim_sens_integrated(const fpm_sim *s);
 
 /* Closed-loop stability at the home pose, as the sensitivities saw it. */
 int fpm_sim_sens_stable(const fpm_sim *s, double *zeta_min);
