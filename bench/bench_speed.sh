@@ -71,7 +71,7 @@ awk -v sim="$sim_ms" -v ver="$ver_ms" -v opt="$opt_ms" '
     printf "%-58s %9.1f ms\n", "   flexpm --version (start-up alone)", ver
     printf "%-58s %11.2fx %10s\n", "3. 7-parameter sensitivities / plain run (aluminium r = 3)", sx, "<= 3x"
     printf "%-58s %12s\n", sprintf("   of which CVODES integrates %d (no PZT: 3 stay zero)", si), ""
-    printf "%-58s %11.2fx\n", sprintf("   paper's design, PZT on, r = 2 (%d integrated)", pi), px
+    printf "%-58s %11.2fx\n", sprintf("   the paper design, PZT on, r = 2 (%d integrated)", pi), px
     printf "%-58s %11.2fx %10s\n", "4. paper.yaml (saturating) / aluminium, bench_sim", pa / al, "<= 5x"
     printf "%-58s %10.2f s %10s\n", "5. flexpm optimize configs/codesign.yaml, median of 3", opt / 1000, "<= 3 s"
   }' "$TMP/sim" "$TMP/sens"
