@@ -452,6 +452,16 @@ void fpm_model_desired_pose(const fpm_model *m, double t, double X[3], double Xd
   Xdot[2] = 0.0;
 }
 
+int fpm_model_same_desired_pose(const fpm_model *m, double t1, double t2)
+{
+  /* The cases of fpm_model_desired_pose: s = 0 and ṡ = 0 for t <= 0;
+   * s = stroke and ṡ = 0 for t >= duration where t > 0. */
+  if (t1 == t2) return 1;
+  if (t1 <= 0.0 && t2 <= 0.0) return 1;
+  const double T = m->p.duration;
+  return t1 > 0.0 && t2 > 0.0 && t1 >= T && t2 >= T;
+}
+
 fpm_status fpm_model_desired_sliders(const fpm_model *m, double t, double rho[3], double rhodot[3],
                                      fpm_error *err)
 {

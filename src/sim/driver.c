@@ -54,7 +54,7 @@ int fpm_rhs_cache_hit(fpm_rhs_ctx *ctx, double t, const double *y)
 
 fpm_status fpm_reference_at(const fpm_model *m, double t, fpm_reference *r, fpm_error *e)
 {
-  if (r->valid && r->t == t) return FPM_OK;
+  if (r->valid && fpm_model_same_desired_pose(m, r->t, t)) return FPM_OK; /* after the move: once */
   fpm_status st = fpm_model_desired_sliders(m, t, r->rho, r->rhod, e);
   r->valid = st == FPM_OK;
   r->t = t;

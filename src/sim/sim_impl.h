@@ -34,7 +34,8 @@
 
 /* The slider references ρ_d, ρ̇_d at one t (docs/model.md §3): they depend on
  * t alone, and the Newton iterations, Jacobian columns and quadratures of
- * a step share its t. */
+ * a step share its t; after the move (and before it) they are the same at
+ * every t, and fpm_reference_at keeps them (t is the time they were made). */
 typedef struct {
   int valid;
   double t, rho[3], rhod[3];

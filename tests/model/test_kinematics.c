@@ -285,14 +285,48 @@ static void test_complete_state(void **state)
   worst_print(&wd);
 }
 
+/* fpm_model_same_desired_pose: where it says the same, the pose, its rate
+ * and the slider references are the same bits (so fpm_reference_at may
+ * keep them); where the platform moves, it says otherwise. */
+static void test_same_desired_pose(void **state)
+{
+  (void)state;
+  fpm_model *m = make_model(3, FPM_KE_PAPER, FPM_GAMMA_PAPER);
+  const double T = fpm_model_params(m)->duration;
+  const double ts[] = {-1e-3,   0.0,     1e-12, 0.5 * T, T * (1.0 - 1e-12), T, T * (1.0 + 1e-15),
+                       5.0 * T, 10.0 * T};
+  const int n = (int)(sizeof ts / sizeof ts[0]);
+  int same = 0;
+  for (int a = 0; a < n; a++)
+    for (int b = 0; b < n; b++) {
+      if (!fpm_model_same_desired_pose(m, ts[a], ts[b])) continue;
+      double X1[3], V1[3], X2[3], V2[3], r1[3], rd1[3], r2[3], rd2[3];
+      fpm_model_desired_pose(m, ts[a], X1, V1);
+      fpm_model_desired_pose(m, ts[b], X2, V2);
+      assert_memory_equal(X1, X2, sizeof X1);
+      assert_memory_equal(V1, V2, sizeof V1);
+      assert_int_equal(fpm_model_desired_sliders(m, ts[a], r1, rd1, NULL), FPM_OK);
+      assert_int_equal(fpm_model_desired_sliders(m, ts[b], r2, rd2, NULL), FPM_OK);
+      assert_memory_equal(r1, r2, sizeof r1);
+      assert_memory_equal(rd1, rd2, sizeof rd1);
+      same++;
+    }
+  /* the pairs said the same: each t with itself, {-1e-3, 0} and the 4 at
+   * or after T, both ways */
+  assert_int_equal(same, n + 2 + 4 * 3);
+  assert_true(fpm_model_same_desired_pose(m, T, 10.0 * T));
+  assert_false(fpm_model_same_desired_pose(m, 0.0, 1e-12));
+  assert_false(fpm_model_same_desired_pose(m, 0.5 * T, T));
+  assert_false(fpm_model_same_desired_pose(m, T * (1.0 - 1e-12), T));
+  fpm_model_free(m);
+}
+
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-    cmocka_unit_test(test_ik_forward),
-    cmocka_unit_test(test_ik_home),
-    cmocka_unit_test(test_ik_failures),
-    cmocka_unit_test(test_complete_state),
-    cmocka_unit_test(test_complete_state_at_rest),
+    cmocka_unit_test(test_ik_forward),        cmocka_unit_test(test_ik_home),
+    cmocka_unit_test(test_same_desired_pose), cmocka_unit_test(test_ik_failures),
+    cmocka_unit_test(test_complete_state),    cmocka_unit_test(test_complete_state_at_rest),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -106,6 +106,12 @@ double fpm_model_strain_energy(const fpm_model *m, const double *q);
 /* Desired platform pose and velocity at t, Eq. (35). */
 void fpm_model_desired_pose(const fpm_model *m, double t, double X[3], double Xdot[3]);
 
+/* Whether Eq. (35) gives the same pose and velocity, bit for bit, at t1
+ * and t2: at home before the move (t <= 0), at rest at its end after it
+ * (t >= duration), or t1 == t2.  Then what follows from the pose alone
+ * (the slider references) need not be computed again. */
+int fpm_model_same_desired_pose(const fpm_model *m, double t1, double t2);
+
 /* Desired slider positions and rates from the rigid inverse kinematics. */
 fpm_status fpm_model_desired_sliders(const fpm_model *m, double t, double rho[3], double rhodot[3],
                                      fpm_error *err);
