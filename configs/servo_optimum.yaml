@@ -2,7 +2,10 @@
 # (configs/codesign_servo.yaml, docs/servo.md §7) as a config: the design
 # that settles fastest on the 2 mm / 10 ms move along X from the home pose,
 # with the platform alone.  Values rounded to 5 significant digits from
-# results/codesign_servo/design.yaml.  The robust co-design
+# results/codesign_servo/design.yaml as of 2026-12-22; since 2026-12-25
+# (the Jacobian kept across the clamps' restarts) Ipopt ends 0.16 % higher
+# in k_f (4865) and 3e-4 relative or less in the others, within its
+# tolerance (the objective 1.3e-6 apart), and this design stays as it was.  The robust co-design
 # (configs/codesign_robust.yaml) starts here and compares its optimum with
 # this one over every move it must make.
 base: servo.yaml

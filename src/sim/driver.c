@@ -422,9 +422,17 @@ static void collect_stats(fpm_sim *s)
   st->proj_evals += b->proj_evals;
 }
 
+void fpm_sim_set_fresh_jacobian_at_restart(fpm_sim *s, int on)
+{
+  s->fresh_restart_jac = on != 0;
+}
+
 /* Restart CVODES at t from the current state, quadratures and
  * sensitivities: the right-hand side changes there (a sampled command, a
- * clamp that engages or lets go), and no step's history may span that. */
+ * clamp that engages or lets go), and no step's history may span that.
+ * The Jacobian of before stays for the first Newton set-up after it
+ * (keep_jac, newton.c): at the restart's first tiny steps M = I − γJ
+ * hardly depends on J. */
 static fpm_status reinit_here(fpm_sim *s, double t, fpm_error *err)
 {
   fpm_status st;
@@ -440,6 +448,7 @@ static fpm_status reinit_here(fpm_sim *s, double t, fpm_error *err)
     s->stats.clamp_switches = switches;
     if (s->sens) fpm_sens_save(s);
   }
+  s->ctx.keep_jac = s->ctx.jac_made && !s->fresh_restart_jac;
   if ((st = fpm_cv_check(CVodeReInit(s->cv, t, s->y), "CVodeReInit", err)) ||
       (st = fpm_cv_check(CVodeQuadReInit(s->cv, s->yq), "CVodeQuadReInit", err)))
     return st;
@@ -556,6 +565,7 @@ static fpm_status restart(fpm_sim *s, fpm_error *err)
       (st = fpm_cv_check(CVodeRootInit(s->cv, s->nroots, run_roots), "root finding", err)))
     return st;
   s->ctx.failed = 0;
+  s->ctx.jac_made = s->ctx.keep_jac = 0; /* a run makes its own first Jacobian */
   s->nrows = 0;
   memset(&s->sum, 0, sizeof s->sum);
   memset(&s->stats, 0, sizeof s->stats);

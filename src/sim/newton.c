@@ -154,10 +154,13 @@ int fpm_newton_linsys(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix A, sunbo
 {
   fpm_rhs_ctx *ctx = ud;
   const int ny = ctx->ny;
-  *jcur = !jok;
+  if (!jok && ctx->keep_jac) jok = SUNTRUE; /* the first set-up after a restart */
+  ctx->keep_jac = 0;
+  *jcur = !jok; /* not current: a Newton failure makes CVODES ask for a new one */
   if (!jok) {
     int flag = ctx->ops->jac(t, y, fy, ctx->jac_saved, ud, tmp1, tmp2, tmp3);
     if (flag != 0) return flag;
+    ctx->jac_made = 1;
   }
   double **J = SM_COLS_D(ctx->jac_saved), **M = SM_COLS_D(A);
   for (int j = 0; j < ny; j++) {

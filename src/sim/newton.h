@@ -26,8 +26,10 @@ double fpm_newton_gamma(SUNLinearSolver S);
 
 /* CVLsLinSysFn (user data: the fpm_rhs_ctx): A = I − γJ, with J from the
  * formulation's analytic Jacobian into ctx->jac_saved when CVODES asks for
- * a new one (!jok), else the saved one.  It replaces CVODES's own copy and
- * scale-and-add of the whole matrix by one pass. */
+ * a new one (!jok), else the saved one; the first set-up after a restart
+ * (ctx->keep_jac) keeps the saved one and says it is not current.  It
+ * replaces CVODES's own copy and scale-and-add of the whole matrix by one
+ * pass. */
 int fpm_newton_linsys(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix A, sunbooleantype jok,
                       sunbooleantype *jcur, sunrealtype gamma, void *ud, N_Vector tmp1,
                       N_Vector tmp2, N_Vector tmp3);

@@ -52,6 +52,7 @@ struct fpm_sim {
   double *rows;
   int nrows, cap;
   int sample_thread;      /* fpm_sim_set_sample_thread */
+  int fresh_restart_jac;  /* fpm_sim_set_fresh_jacobian_at_restart */
   int thr_running;        /* the samples of this run are on the worker */
   fpm_sample_thread *thr; /* samples.c, made on the first run that asks */
   fpm_row_sink sink;      /* fpm_sim_set_row_sink */

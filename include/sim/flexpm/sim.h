@@ -65,6 +65,16 @@ fpm_status fpm_sim_run(fpm_sim *s, fpm_error *err);
  * share of a run on a second core. */
 void fpm_sim_set_sample_thread(fpm_sim *s, int on);
 
+/* Where a run restarts CVODES at a clamp switch or a change of the held
+ * commands, the Newton iteration goes on with the Jacobian made before the
+ * restart: CVODES starts again with a tiny step, where M = I − γJ hardly
+ * depends on J, and makes a new Jacobian where it would anyway (after 20
+ * steps, or where the iteration fails to converge with the one it has).
+ * on = 1 makes a new one at every restart instead, as flexpm did before
+ * 2026-12-25 (the tests compare the two); the results differ within the
+ * integrator's tolerance. */
+void fpm_sim_set_fresh_jacobian_at_restart(fpm_sim *s, int on);
+
 /* Hand every row of the output table, as soon as it is made, to
  * sink(ctx, row, ncols), in order of t, on the thread that makes the rows
  * (the sample thread, if set); NULL: none.  A run that fails has fed the
