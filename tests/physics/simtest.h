@@ -88,4 +88,17 @@ static inline void params_free_vibration(fpm_params *p)
   p->eta0[2][2] = 1e-4;
 }
 
+/* The patch near the tip, r = 2, 30 ms, the controller sampled at 2 kHz
+ * behind 250 µs: a run that restarts at every sample. */
+static inline void params_sampled_2khz(fpm_params *p)
+{
+  fpm_params_default(p);
+  p->a1 = 0.145;
+  p->a2 = 0.195;
+  p->modes = 2;
+  p->horizon = 0.03;
+  p->sample_rate = 2000.0;
+  p->loop_delay = 2.5e-4;
+}
+
 #endif

@@ -144,13 +144,7 @@ static void sampled_controller(void **st)
 {
   (void)st;
   fpm_params p;
-  fpm_params_default(&p);
-  p.a1 = 0.145;
-  p.a2 = 0.195;
-  p.modes = 2;
-  p.horizon = 0.03;
-  p.sample_rate = 2000.0;
-  p.loop_delay = 2.5e-4;
+  params_sampled_2khz(&p);
   long crossings, switches;
   compare(&p, "servo, sampled at 2 kHz", &crossings, &switches);
 }
