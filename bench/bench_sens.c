@@ -18,11 +18,9 @@
 #include "bench_common.h"
 
 /* Median wall time of one run (its samples on a second thread if thread),
- * and the step count. */
-static int integrated; /* of the last sensitivity run */
-
+ * the step count and, if integ, how many sensitivities CVODES integrates. */
 static double median_run_on(const fpm_params *p, int ns, const int *ids, double min_s, long *steps,
-                            int thread)
+                            int thread, int *integ)
 {
   fpm_model *m;
   fpm_sim *s;
@@ -35,7 +33,7 @@ static double median_run_on(const fpm_params *p, int ns, const int *ids, double 
   fpm_sim_set_sample_thread(s, thread);
   double med = bench_median_run(s, min_s, 5, 200, "bench_sens", NULL);
   *steps = fpm_sim_get_stats(s)->steps;
-  if (ns) integrated = fpm_sim_sens_integrated(s);
+  if (integ) *integ = fpm_sim_sens_integrated(s);
   fpm_sim_free(s);
   fpm_model_free(m);
   return med;
@@ -43,7 +41,7 @@ static double median_run_on(const fpm_params *p, int ns, const int *ids, double 
 
 static double median_run(const fpm_params *p, int ns, const int *ids, double min_s, long *steps)
 {
-  return median_run_on(p, ns, ids, min_s, steps, 0);
+  return median_run_on(p, ns, ids, min_s, steps, 0, NULL);
 }
 
 int main(int argc, char **argv)
@@ -65,7 +63,8 @@ int main(int argc, char **argv)
     p.rtol = 1e-8;
     long st0, st1;
     double plain = median_run(&p, 0, NULL, min_s, &st0);
-    double sens = median_run(&p, 7, ids, min_s, &st1);
+    int integrated;
+    double sens = median_run_on(&p, 7, ids, min_s, &st1, 0, &integrated);
     /* Central differences, measured: the base run plus the runs at
      * p ± h for each parameter (h = 1e-6 |p|). */
     double t0 = fpm_clock_monotonic();
@@ -83,8 +82,8 @@ int main(int argc, char **argv)
            1e3 * sens, st1, integrated, sens / plain, fd);
     /* The same with the output samples on a second thread, as flexpm runs
      * them where a second CPU is free. */
-    double plain2 = median_run_on(&p, 0, NULL, min_s, &st0, 1);
-    double sens2 = median_run_on(&p, 7, ids, min_s, &st1, 1);
+    double plain2 = median_run_on(&p, 0, NULL, min_s, &st0, 1, NULL);
+    double sens2 = median_run_on(&p, 7, ids, min_s, &st1, 1, NULL);
     printf("%-26s %10.2f %8ld %12.2f %8ld %6d %9.2f %12s\n", "  samples on a 2nd thread",
            1e3 * plain2, st0, 1e3 * sens2, st1, integrated, sens2 / plain2, "");
   }

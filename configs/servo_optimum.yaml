@@ -5,9 +5,9 @@
 # results/codesign_servo/design.yaml as of 2026-12-22; since 2026-12-25
 # (the Jacobian kept across the clamps' restarts) Ipopt ends 0.16 % higher
 # in k_f (4865) and 3e-4 relative or less in the others, within its
-# tolerance (the objective 1.3e-6 apart), and this design stays as it was.  The robust co-design
-# (configs/codesign_robust.yaml) starts here and compares its optimum with
-# this one over every move it must make.
+# tolerance (the objective 1.3e-6 apart), and this design stays as it
+# was.  The robust co-design (configs/codesign_robust.yaml) starts here and
+# compares its optimum with this one over every move it must make.
 base: servo.yaml
 
 control:

@@ -448,7 +448,8 @@ static fpm_status reinit_here(fpm_sim *s, double t, fpm_error *err)
     s->stats.clamp_switches = switches;
     if (s->sens) fpm_sens_save(s);
   }
-  s->ctx.keep_jac = s->ctx.jac_made && !s->fresh_restart_jac;
+  /* After t = 0 the run's first step has made a Jacobian to keep. */
+  s->ctx.keep_jac = t > 0.0 && !s->fresh_restart_jac;
   if ((st = fpm_cv_check(CVodeReInit(s->cv, t, s->y), "CVodeReInit", err)) ||
       (st = fpm_cv_check(CVodeQuadReInit(s->cv, s->yq), "CVodeQuadReInit", err)))
     return st;
@@ -565,7 +566,7 @@ static fpm_status restart(fpm_sim *s, fpm_error *err)
       (st = fpm_cv_check(CVodeRootInit(s->cv, s->nroots, run_roots), "root finding", err)))
     return st;
   s->ctx.failed = 0;
-  s->ctx.jac_made = s->ctx.keep_jac = 0; /* a run makes its own first Jacobian */
+  s->ctx.keep_jac = 0; /* a run makes its own first Jacobian */
   s->nrows = 0;
   memset(&s->sum, 0, sizeof s->sum);
   memset(&s->stats, 0, sizeof s->stats);

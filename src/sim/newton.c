@@ -160,7 +160,6 @@ int fpm_newton_linsys(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix A, sunbo
   if (!jok) {
     int flag = ctx->ops->jac(t, y, fy, ctx->jac_saved, ud, tmp1, tmp2, tmp3);
     if (flag != 0) return flag;
-    ctx->jac_made = 1;
   }
   double **J = SM_COLS_D(ctx->jac_saved), **M = SM_COLS_D(A);
   for (int j = 0; j < ny; j++) {

@@ -462,7 +462,6 @@ fpm_status fpm_samples_begin(fpm_sim *s, fpm_error *err)
   fpm_error_clear(&w->err);
   w->ctx.work_at.valid = 0;
   w->ctx.ref.valid = 0;
-  w->ctx.ns = s->ctx.ns;
   if ((st = sens_storage(s, w, err)) != FPM_OK) return st;
   if (pthread_create(&w->thread, NULL, worker, s) != 0) {
     s->thr_running = 0; /* the samples stay on this thread */

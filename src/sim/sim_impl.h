@@ -92,10 +92,10 @@ typedef struct {
    * NULL: from the values. */
   const fpm_clamps *lock;
   /* The last analytic Jacobian (newton.c's linear system function);
-   * jac_made: it holds one of this run; keep_jac: the next set-up keeps it
-   * (set at a restart, reinit_here in driver.c; cleared by that set-up). */
+   * keep_jac: the next set-up keeps it (set at a restart after t = 0,
+   * reinit_here in driver.c; cleared by that set-up). */
   SUNMatrix jac_saved;
-  int jac_made, keep_jac;
+  int keep_jac;
   /* The references at the t of the last evaluation, shared by the
    * formulation's primal, the quadratures and the samples. */
   fpm_reference ref;
